@@ -1,0 +1,42 @@
+// The one sparse backup kernel. Every solver — AP-PI evaluation (Eq. 5), improvement
+// (Eq. 8), AP-VI (Eq. 11) and the baselines' standard solvers — calls backup_state.
+//
+//   q[a] = R(s,a) + gamma * sum_{s'} P(s'|s,a) * W[s' * next_stride + next_fixed[a]]
+//
+// W is the next phase's value table indexed by (state, fixed part of the previous action at
+// the next phase): W_{t+1}[s', x] = Q_{t+1}(s', Gamma_{t+1,a}(pi_{t+1}(a, s'))) with x the
+// fixed part of a (or the max over free factors for the optimality operator). For a
+// standard MDP next_stride = 1 and next_fixed = nullptr.
+#pragma once
+#include <cstdint>
+
+#include "apsolve/model.hpp"
+
+namespace apsolve {
+
+inline void backup_state(const TransitionMatrix& P, const double* reward, double gamma,
+                         std::uint32_t s, const double* W, std::uint32_t next_stride,
+                         const std::uint32_t* next_fixed, double* q) {
+  const std::uint64_t r0 = P.group_start[s], r1 = P.group_start[s + 1];
+  const std::uint64_t* rs = P.row_start.data();
+  const std::uint32_t* col = P.column.data();
+  const double* val = P.value.data();
+  for (std::uint64_t r = r0; r < r1; ++r) {
+    const double* w = W + (next_fixed ? next_fixed[r - r0] : 0u);
+    double acc = 0.0;
+    for (std::uint64_t j = rs[r], je = rs[r + 1]; j < je; ++j)
+      acc += val[j] * w[std::uint64_t{col[j]} * next_stride];
+    q[r - r0] = reward[r] + gamma * acc;
+  }
+}
+
+// Counts of the work one call does, for the complexity checks (Remarks of Sec. 3).
+struct BackupCount {
+  std::uint64_t rows = 0, entries = 0;
+};
+inline BackupCount backup_state_count(const TransitionMatrix& P, std::uint32_t s) {
+  const std::uint64_t r0 = P.group_start[s], r1 = P.group_start[s + 1];
+  return {r1 - r0, P.row_start[r1] - P.row_start[r0]};
+}
+
+}  // namespace apsolve

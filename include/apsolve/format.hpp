@@ -1,0 +1,69 @@
+// The fa-mdp/1 model format and the ap-solution/1 result format
+// (../shared/contracts/fa-mdp-format.md; docs/formats.md for the extensions).
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "apsolve/model.hpp"
+#include "apsolve/policy.hpp"
+
+namespace apsolve {
+
+enum class Encoding { json, cbor, msgpack };
+// By file ending: .cbor, .msgpack (also .mpk), anything else JSON.
+Encoding encoding_for(const std::filesystem::path& path);
+
+struct LoadOptions {
+  std::uint64_t memory_limit = 0;  // 0: default_memory_limit()
+};
+
+// Loads an fa-mdp/1 model. Every violation throws InputError(file, JSON Pointer, problem);
+// sizes over the documented limits throw ResourceError before any large allocation.
+Model load_model(const std::filesystem::path& path, const LoadOptions& options = {});
+// Same, from an already parsed document; `file` only names the source in messages.
+Model model_from_json(const nlohmann::json& doc, const std::string& file,
+                      const LoadOptions& options = {});
+
+// Writes fa-mdp/1 (one rule per (state, action) pair, indices for actions, names for
+// states); load_model(write_model(m)) reproduces m exactly.
+nlohmann::json model_to_json(const Model& model);
+void write_model(const Model& model, const std::filesystem::path& path);
+
+// Everything ap-solution/1 holds (contract keys plus documented extensions).
+struct Solution {
+  std::string model, method;
+  double discount = 0.0;
+  std::vector<std::uint32_t> persistence;
+  std::uint32_t period = 1;
+  bool converged = false;
+  double objective = 0.0;
+  std::vector<std::string> states;
+  std::vector<double> values;
+  std::optional<double> error_bound;  // null where the method has none
+  PeriodicPolicy policy;
+  double seconds = 0.0;
+  std::uint64_t iterations = 0;
+  nlohmann::json extra = nlohmann::json::object();  // more documented keys (statistics, ...)
+};
+
+nlohmann::json solution_to_json(const Solution& solution, const Model& model);
+// Reads ap-solution/1 and checks it against the model (persistence, period, policy shape).
+Solution load_solution(const std::filesystem::path& path, const Model& model);
+Solution solution_from_json(const nlohmann::json& doc, const std::string& file,
+                            const Model& model);
+
+// Writes bytes atomically: a temporary file in the same directory, flushed, then renamed.
+// "-" writes to standard output.
+void write_file_atomic(const std::filesystem::path& path, const std::string& bytes);
+// Serialises by the path's encoding and writes atomically.
+void write_document(const nlohmann::json& doc, const std::filesystem::path& path);
+// Reads and parses by the file's encoding; syntax errors throw InputError.
+nlohmann::json read_document(const std::filesystem::path& path);
+
+}  // namespace apsolve

@@ -1,0 +1,21 @@
+add_library(apsolve
+  errors.cpp
+  limits.cpp
+  schedule.cpp
+  model.cpp
+  policy.cpp
+)
+# Sources of the later modules are appended here as they land.
+file(GLOB APSOLVE_MODULE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/format/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/solvers/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/generators/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/baselines/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/analysis/*.cpp)
+target_sources(apsolve PRIVATE ${APSOLVE_MODULE_SOURCES})
+target_compile_features(apsolve PUBLIC cxx_std_20)
+target_include_directories(apsolve PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+target_link_libraries(apsolve
+  PUBLIC nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen OpenMP::OpenMP_CXX
+  PRIVATE SuiteSparse::UMFPACK Boost::graph apsolve_warnings)

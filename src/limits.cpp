@@ -1,0 +1,39 @@
+#include "apsolve/limits.hpp"
+
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "apsolve/errors.hpp"
+
+namespace apsolve {
+
+std::uint64_t default_memory_limit() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return 4ull << 30;
+  return mul_sat(static_cast<std::uint64_t>(pages), static_cast<std::uint64_t>(page)) / 4 * 3;
+}
+
+void check_memory(const std::string& what, std::uint64_t bytes, std::uint64_t limit) {
+  if (bytes > limit) throw ResourceError(what, bytes, limit);
+}
+
+std::uint64_t mul_sat(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t r;
+  return __builtin_mul_overflow(a, b, &r) ? UINT64_MAX : r;
+}
+std::uint64_t add_sat(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t r;
+  return __builtin_add_overflow(a, b, &r) ? UINT64_MAX : r;
+}
+
+std::string format_bytes(std::uint64_t bytes) {
+  if (bytes == UINT64_MAX) return "more than 16 EiB";
+  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+  double v = static_cast<double>(bytes);
+  int u = 0;
+  while (v >= 1024.0 && u < 6) v /= 1024.0, ++u;
+  return u == 0 ? fmt::format("{} B", bytes) : fmt::format("{:.2f} {}", v, units[u]);
+}
+
+}  // namespace apsolve
