@@ -27,7 +27,9 @@ if(APSOLVE_BUILD_TESTS)
 endif()
 
 add_library(apsolve_warnings INTERFACE)
+# -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC PR 105329).
 target_compile_options(apsolve_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>
   $<$<BOOL:${APSOLVE_WARNINGS_AS_ERRORS}>:-Werror>)
 
 add_subdirectory(src)

@@ -16,6 +16,7 @@ target_sources(apsolve PRIVATE ${APSOLVE_MODULE_SOURCES})
 target_compile_features(apsolve PUBLIC cxx_std_20)
 target_include_directories(apsolve PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+target_include_directories(apsolve PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(apsolve
   PUBLIC nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE SuiteSparse::UMFPACK Boost::graph apsolve_warnings)

@@ -14,20 +14,25 @@
 
 namespace apsolve {
 
+// One row r = (s,a); `w` already points at column x = fixed part of a at the next phase.
+inline double backup_row(const TransitionMatrix& P, const double* reward, double gamma,
+                         std::uint64_t r, const double* w, std::uint32_t next_stride) {
+  const std::uint32_t* col = P.column.data();
+  const double* val = P.value.data();
+  double acc = 0.0;
+  for (std::uint64_t j = P.row_start[r], je = P.row_start[r + 1]; j < je; ++j)
+    acc += val[j] * w[std::uint64_t{col[j]} * next_stride];
+  return reward[r] + gamma * acc;
+}
+
+// All rows of state s: q[a] for every action a of the group.
 inline void backup_state(const TransitionMatrix& P, const double* reward, double gamma,
                          std::uint32_t s, const double* W, std::uint32_t next_stride,
                          const std::uint32_t* next_fixed, double* q) {
   const std::uint64_t r0 = P.group_start[s], r1 = P.group_start[s + 1];
-  const std::uint64_t* rs = P.row_start.data();
-  const std::uint32_t* col = P.column.data();
-  const double* val = P.value.data();
-  for (std::uint64_t r = r0; r < r1; ++r) {
-    const double* w = W + (next_fixed ? next_fixed[r - r0] : 0u);
-    double acc = 0.0;
-    for (std::uint64_t j = rs[r], je = rs[r + 1]; j < je; ++j)
-      acc += val[j] * w[std::uint64_t{col[j]} * next_stride];
-    q[r - r0] = reward[r] + gamma * acc;
-  }
+  for (std::uint64_t r = r0; r < r1; ++r)
+    q[r - r0] = backup_row(P, reward, gamma, r, W + (next_fixed ? next_fixed[r - r0] : 0u),
+                           next_stride);
 }
 
 // Counts of the work one call does, for the complexity checks (Remarks of Sec. 3).

@@ -1,0 +1,77 @@
+// The c-persistent operators of Sec. 3 over value tables, built on the one backup kernel.
+//
+// Value tables: W_t[s * X_t + x] = Q_t(s, a) for the action a that phase t takes in state s
+// when the previous action's fixed part at phase t is x: pi_t's choice for evaluation
+// (Eq. 5, Corollary 1) or the best free part for the optimality operator (Eq. 11).
+// Q_t = T_t W_{(t+1) mod L} is formed row by row and never stored whole, so memory is the
+// transitions plus sum_t |S| X_t doubles (X_0 = 1: W_0 is V).
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include "apsolve/model.hpp"
+#include "apsolve/policy.hpp"
+#include "apsolve/schedule.hpp"
+
+namespace apsolve {
+
+using ValueTables = std::vector<std::vector<double>>;  // W[t][s * X_t + x]
+
+struct SweepStats {
+  double max_change = 0.0;  // max |W_t new - old| over the table written
+  std::uint64_t changed = 0;  // policy entries changed (improvement only)
+};
+
+class PhaseOperators {
+public:
+  PhaseOperators(const Model& model, unsigned threads);
+
+  const Model& model() const { return *model_; }
+  std::uint32_t period() const { return model_->period(); }
+  std::uint32_t fixed_count(std::uint32_t t) const { return tables_[class_of_[t]].fixed_count; }
+  const PhaseTables& phase_tables(std::uint32_t t) const { return tables_[class_of_[t]]; }
+  unsigned threads() const { return threads_; }
+  ValueTables zero_tables() const;
+  static std::uint64_t workspace_bytes(const Model& model, unsigned threads);
+
+  // W_t <- select(T_t^pi W_{t+1}): evaluation backup of phase t (Eq. 5).
+  SweepStats evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi, ValueTables& W) const;
+  // W_t <- max_free(T_t W_{t+1}): optimality backup (Eq. 11).
+  SweepStats optimal_phase(std::uint32_t t, ValueTables& W) const;
+  // pi_t(x, s) <- argmax_f Q_t(s, compose(t, x, f)) with Q_t = T_t W_{t+1} (Eq. 8, factored:
+  // one max over the free part per (state, fixed part), O(|S||A|)). The incumbent stays unless
+  // beaten by more than `tie`; otherwise the lowest index wins. W is not modified.
+  SweepStats improve_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi,
+                           double tie, bool keep_incumbent = true) const;
+  // Eq. 8 as the paper writes it: for every previous action abar (all |A| of them), the max
+  // over all |A| proposals a' of Q_t(s, Gamma_{t,abar}(a')): O(|S||A|^2). For benchmarks and
+  // for checking the factored version; returns the same policy.
+  SweepStats improve_phase_plain(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi) const;
+  // The full table Q_t = T_t W_{t+1} (|S||A| doubles), for checks and tests.
+  void q_table(std::uint32_t t, const ValueTables& W, std::vector<double>& Q) const;
+
+  // One L-cycle t = L-1, ..., 0 (Gauss-Seidel over phases); returns max |W_0 new - old|,
+  // the residual that the gamma^L contraction (Theorem 1 / Lemma 2) turns into a bound.
+  double evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const;
+  double optimal_cycle(ValueTables& W) const;
+
+  // Allowance for floating-point rounding in a certified bound on tables of size `scale`.
+  double rounding_allowance(double scale) const;
+
+private:
+  template <class RowFn>
+  SweepStats for_states(RowFn&& fn) const;
+
+  const Model* model_;
+  unsigned threads_;
+  std::vector<std::uint32_t> class_of_;  // phase -> distinct free-mask class
+  std::vector<PhaseTables> tables_;
+  std::uint64_t max_row_nnz_ = 0;
+  double max_abs_reward_ = 0.0;
+  const double* snapshot(const std::vector<double>& table) const;
+  mutable std::vector<double> q_;        // threads * |A| row buffer, allocated once
+  mutable std::vector<double> scratch_;  // |S|, only for L = 1
+};
+
+}  // namespace apsolve

@@ -1,0 +1,102 @@
+// AP-PI (Algorithm 1), AP-VI (Eq. 11-12) and the evaluation of an L-periodic policy.
+// Each call takes a typed options struct and returns a result value; nothing is global.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apsolve/model.hpp"
+#include "apsolve/operators.hpp"
+#include "apsolve/policy.hpp"
+
+namespace apsolve {
+
+// How AP-PI evaluates a policy (docs/algorithms.md):
+//   sweeps: cyclic one-step backups T_{L-1}, ..., T_0 (Corollary 1), warm-started;
+//   direct: the L-cyclic linear system (I - gamma M) W = R by UMFPACK;
+//   krylov: the same system by Eigen's BiCGSTAB.
+// Every method ends with one certifying cycle, so all report the same kind of bound.
+enum class Evaluation { sweeps, direct, krylov };
+const char* to_string(Evaluation e);
+std::optional<Evaluation> parse_evaluation(const std::string& name);
+
+// precision_limit: the tolerance is below what double precision can certify for this model
+// (the rounding allowance in the bound alone exceeds it); the result is as good as it gets.
+enum class Status { converged, iteration_limit, sweep_limit, precision_limit, interrupted };
+const char* to_string(Status s);
+
+struct Progress {
+  const char* method;
+  std::uint64_t iteration, sweeps;
+  double residual, bound, seconds;
+  std::uint64_t changed;  // policy entries changed in the last improvement (AP-PI)
+};
+
+struct SolveOptions {
+  double tolerance = 1e-8;             // target for the certified bound on max_s |V - V*|
+  std::uint64_t max_iterations = 1000; // AP-PI improvements or AP-VI cycles; never overridden
+  std::uint64_t max_sweeps = 10'000'000;  // evaluation cycles over the whole solve
+  Evaluation evaluation = Evaluation::sweeps;
+  double tie_tolerance = 1e-12;        // relative; improvement keeps ties (no cycling)
+  unsigned threads = 0;                // 0: OpenMP default
+  std::uint64_t memory_limit = 0;      // 0: default_memory_limit()
+  std::optional<std::uint64_t> initial_policy_seed;  // random pi^0 (Algorithm 1); default lowest index
+  std::function<void(const Progress&)> progress;     // called once per outer iteration
+  const std::atomic<bool>* stop = nullptr;            // set asynchronously to interrupt
+};
+
+struct IterationRecord {
+  std::uint64_t iteration, sweeps, changed;
+  double residual, bound, seconds;
+};
+
+struct SolveResult {
+  std::string method;
+  Status status = Status::converged;
+  bool converged = false;
+  std::vector<double> values;  // V(s) at phase 0
+  double objective = 0.0;      // sum_s initial(s) V(s)
+  double error_bound = 0.0;    // certified bound on max_s |V(s) - V*(s)|
+  PeriodicPolicy policy;
+  std::uint64_t iterations = 0, sweeps = 0;
+  double seconds = 0.0, evaluation_seconds = 0.0, improvement_seconds = 0.0;
+  std::vector<IterationRecord> history;
+};
+
+struct EvaluationResult {
+  Status status = Status::converged;
+  bool converged = false;
+  std::vector<double> values;  // V^pi(s) at phase 0
+  double objective = 0.0;
+  double error_bound = 0.0;    // certified bound on max_s |V(s) - V^pi(s)|
+  ValueTables tables;
+  std::uint64_t sweeps = 0;
+  double seconds = 0.0;
+};
+
+// Memory the solvers need besides the model; checked against the limit before allocating.
+std::uint64_t value_table_bytes(const Model& model);
+std::uint64_t solver_bytes(const Model& model, const SolveOptions& options);
+
+SolveResult solve_ap_pi(const Model& model, const SolveOptions& options = {});
+SolveResult solve_ap_vi(const Model& model, const SolveOptions& options = {});
+EvaluationResult evaluate_policy(const Model& model, const PeriodicPolicy& policy,
+                                 const SolveOptions& options = {});
+
+// Lower-level evaluation used by AP-PI: improves `W` in place until its certified bound is at
+// most `tolerance`, spending at most `sweep_budget` cycles.
+struct EvaluationStep {
+  Status status;
+  double bound;        // on max |W_0 - W_0^pi|, i.e. on the values
+  double table_bound;  // on every table W_t
+  double residual;     // max |W_0 new - old| of the last cycle
+  std::uint64_t sweeps;
+};
+EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& policy,
+                                 ValueTables& W, Evaluation method, double tolerance,
+                                 std::uint64_t sweep_budget, const std::atomic<bool>* stop);
+
+}  // namespace apsolve

@@ -1,0 +1,314 @@
+// Reading and writing whole documents: encoding by file ending, a SAX parse that catches
+// what nlohmann's own DOM parser lets through (duplicate keys, unbounded nesting), and
+// atomic writes.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <stdexcept>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "apsolve/errors.hpp"
+#include "apsolve/format.hpp"
+
+namespace apsolve {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr std::size_t kMaxDepth = 256;  // fa-mdp/1 needs 5; bounds the CBOR reader's recursion
+
+// Builds the DOM like nlohmann's json_sax_dom_parser, but refuses duplicate object keys
+// (the default keeps the last one silently, so {"s1": 0.5, "s1": 0.5} would lose mass) and
+// remembers where it is, so that every error carries a JSON Pointer.
+class DomBuilder {
+public:
+  using number_integer_t = json::number_integer_t;
+  using number_unsigned_t = json::number_unsigned_t;
+  using number_float_t = json::number_float_t;
+  using string_t = json::string_t;
+  using binary_t = json::binary_t;
+
+  bool null() { return put(json(nullptr)); }
+  bool boolean(bool v) { return put(json(v)); }
+  bool number_integer(number_integer_t v) { return put(json(v)); }
+  bool number_unsigned(number_unsigned_t v) { return put(json(v)); }
+  bool number_float(number_float_t v, const string_t&) { return put(json(v)); }
+  bool string(string_t& v) { return put(json(std::move(v))); }
+  bool binary(binary_t& v) { return put(json::binary(std::move(v))); }
+  bool start_object(std::size_t) { return open(json::object()); }
+  bool start_array(std::size_t) { return open(json::array()); }
+  bool end_object() { return close(); }
+  bool end_array() { return close(); }
+
+  bool key(string_t& k) {
+    Frame& f = frames_.back();
+    f.key = std::move(k);
+    f.has_key = true;
+    if (frames_.back().node->contains(f.key))
+      return stop(fmt::format("duplicate key \"{}\" (each key may appear once per object)", f.key));
+    return true;
+  }
+
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) {
+    std::string what = e.what();
+    // Drop nlohmann's "[json.exception.parse_error.101] " prefix.
+    if (const auto close = what.find("] "); what.starts_with("[json.exception.") &&
+                                           close != std::string::npos)
+      what.erase(0, close + 2);
+    return stop(what);
+  }
+
+  json& root() { return root_; }
+  const std::string& pointer() const { return pointer_; }
+  const std::string& problem() const { return problem_; }
+
+private:
+  struct Frame {
+    json* node;
+    std::size_t index = 0;  // arrays: element being parsed
+    std::string key;        // objects: member being parsed
+    bool has_key = false;
+  };
+
+  json* slot() {
+    if (frames_.empty()) return &root_;
+    Frame& f = frames_.back();
+    if (f.node->is_array()) {
+      auto& a = f.node->get_ref<json::array_t&>();
+      f.index = a.size();
+      a.emplace_back();
+      return &a.back();
+    }
+    return &f.node->get_ref<json::object_t&>()[f.key];
+  }
+  void advance() {
+    if (!frames_.empty() && frames_.back().node->is_array()) ++frames_.back().index;
+  }
+  bool put(json v) {
+    *slot() = std::move(v);
+    advance();
+    return true;
+  }
+  bool open(json container) {
+    if (frames_.size() >= kMaxDepth)
+      return stop(fmt::format("nesting deeper than {} levels", kMaxDepth));
+    json* node = slot();
+    *node = std::move(container);
+    frames_.push_back(Frame{node, 0, {}, false});
+    return true;
+  }
+  bool close() {
+    frames_.pop_back();
+    advance();
+    return true;
+  }
+  bool stop(std::string problem) {
+    for (const Frame& f : frames_) {
+      if (f.node->is_array()) pointer_ += "/" + std::to_string(f.index);
+      else if (f.has_key) pointer_ += "/" + pointer_token(f.key);
+    }
+    problem_ = std::move(problem);
+    return false;
+  }
+
+  json root_;
+  std::vector<Frame> frames_;
+  std::string pointer_, problem_;
+};
+
+std::string display_name(const fs::path& path) {
+  return path == "-" ? std::string("<stdin>") : path.string();
+}
+
+std::string read_bytes(const fs::path& path) {
+  if (path == "-") return std::string(std::istreambuf_iterator<char>(std::cin), {});
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError(path.string(), "", "is a directory, not a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), "", fmt::format("cannot open the file: {}",
+                                                           std::strerror(errno)));
+  std::string bytes;
+  if (const auto size = fs::file_size(path, ec); !ec) bytes.reserve(size);
+  try {
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  } catch (const std::ios_base::failure& e) {
+    throw InputError(path.string(), "", fmt::format("cannot read the file: {}", e.what()));
+  }
+  if (in.bad()) throw InputError(path.string(), "", "cannot read the file");
+  return bytes;
+}
+
+bool ends_with_nocase(const std::string& s, std::string_view suffix) {
+  if (s.size() < suffix.size()) return false;
+  for (std::size_t i = 0; i < suffix.size(); ++i) {
+    const char c = s[s.size() - suffix.size() + i];
+    if (std::tolower(static_cast<unsigned char>(c)) != suffix[i]) return false;
+  }
+  return true;
+}
+
+// JSON text for people and diffs: a container that fits on one line is written on one line,
+// others one member per line. A model then reads as one rule per line, about a third of the
+// size of dump(2).
+constexpr std::size_t kLineWidth = 100;
+
+// The length of j.dump(), or any value over `budget` once it is clear it exceeds it.
+std::size_t compact_size(const json& j, std::size_t budget) {
+  if (!j.is_structured()) return j.dump().size();
+  std::size_t n = 2;
+  if (n > budget) return n;
+  if (j.is_object()) {
+    for (const auto& [key, value] : j.get_ref<const json::object_t&>()) {
+      n += json(key).dump().size() + 2;
+      if (n > budget) return n;
+      n += compact_size(value, budget - n);
+      if (n > budget) return n;
+    }
+  } else {
+    for (const json& value : j) {
+      n += 1 + compact_size(value, budget - n);
+      if (n > budget) return n;
+    }
+  }
+  return n;
+}
+
+void write_text(const json& j, std::size_t indent, std::string& out) {
+  const std::size_t room = indent < kLineWidth ? kLineWidth - indent : 0;
+  if (!j.is_structured() || j.empty() || compact_size(j, room) <= room) {
+    out += j.dump();
+    return;
+  }
+  const std::string pad(indent + 2, ' ');
+  out += j.is_object() ? "{\n" : "[\n";
+  bool first = true;
+  auto next = [&] {
+    if (!first) out += ",\n";
+    first = false;
+    out += pad;
+  };
+  if (j.is_object()) {
+    for (const auto& [key, value] : j.get_ref<const json::object_t&>()) {
+      next();
+      out += json(key).dump() + ": ";
+      write_text(value, indent + 2, out);
+    }
+  } else {
+    for (const json& value : j) {
+      next();
+      write_text(value, indent + 2, out);
+    }
+  }
+  out += "\n" + std::string(indent, ' ') + (j.is_object() ? "}" : "]");
+}
+
+[[noreturn]] void io_failure(const std::string& what, const fs::path& path, int err) {
+  throw std::runtime_error(fmt::format("cannot {} {}: {}", what, path.string(), std::strerror(err)));
+}
+
+}  // namespace
+
+Encoding encoding_for(const fs::path& path) {
+  const std::string name = path.filename().string();
+  if (ends_with_nocase(name, ".cbor")) return Encoding::cbor;
+  if (ends_with_nocase(name, ".msgpack") || ends_with_nocase(name, ".mpk")) return Encoding::msgpack;
+  return Encoding::json;
+}
+
+json read_document(const fs::path& path) {
+  const std::string bytes = read_bytes(path);
+  DomBuilder builder;
+  json::input_format_t format = json::input_format_t::json;
+  switch (encoding_for(path)) {
+    case Encoding::json: break;
+    case Encoding::cbor: format = json::input_format_t::cbor; break;
+    case Encoding::msgpack: format = json::input_format_t::msgpack; break;
+  }
+  if (!json::sax_parse(bytes, &builder, format, true))
+    throw InputError(display_name(path), builder.pointer(), builder.problem());
+  return std::move(builder.root());
+}
+
+void write_document(const json& doc, const fs::path& path) {
+  std::string bytes;
+  try {
+    switch (encoding_for(path)) {
+      case Encoding::json:
+        write_text(doc, 0, bytes);
+        bytes += '\n';
+        break;
+      case Encoding::cbor: json::to_cbor(doc, nlohmann::detail::output_adapter<char>(bytes)); break;
+      case Encoding::msgpack:
+        json::to_msgpack(doc, nlohmann::detail::output_adapter<char>(bytes));
+        break;
+    }
+  } catch (const json::exception& e) {
+    throw std::runtime_error(fmt::format("cannot encode {}: {}", path.string(), e.what()));
+  }
+  write_file_atomic(path, bytes);
+}
+
+void write_file_atomic(const fs::path& path, const std::string& bytes) {
+  if (path == "-") {
+    std::cout.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    std::cout.flush();
+    if (!std::cout) throw std::runtime_error("cannot write to standard output");
+    return;
+  }
+  if (path.filename().empty()) throw std::runtime_error("cannot write " + path.string() + ": not a file name");
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+
+  // O_EXCL on a fresh name instead of mkstemp: the file gets 0666 & ~umask like any other.
+  static std::atomic<std::uint64_t> counter{0};
+  fs::path temp;
+  int fd = -1;
+  for (int attempt = 0; fd < 0; ++attempt) {
+    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+    temp = dir / fmt::format(".{}.tmp.{}.{}.{}", path.filename().string(), ::getpid(),
+                             counter.fetch_add(1), stamp & 0xFFFFFF);
+    fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && (errno != EEXIST || attempt > 100)) io_failure("create a temporary file for", path, errno);
+  }
+  auto abandon = [&](const char* what, int err) {
+    ::close(fd);
+    ::unlink(temp.c_str());
+    io_failure(what, path, err);
+  };
+  for (std::size_t done = 0; done < bytes.size();) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) abandon("write", errno);
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) abandon("flush", errno);
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(temp.c_str());
+    io_failure("close", path, err);
+  }
+  if (::rename(temp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(temp.c_str());
+    io_failure("rename the temporary file onto", path, err);
+  }
+  // Make the rename itself durable; a failure here no longer endangers the file's contents.
+  if (const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+}  // namespace apsolve

@@ -1,0 +1,541 @@
+// fa-mdp/1 reader. Pairs are never matched against the rule list: rules are walked in file
+// order and each claims the (state, action) pairs it covers that no earlier rule claimed,
+// which is first-match semantics in O(covered pairs) instead of O(pairs x rules).
+#include <algorithm>
+#include <cmath>
+#include <span>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "apsolve/errors.hpp"
+#include "apsolve/format.hpp"
+#include "apsolve/limits.hpp"
+#include "json_check.hpp"
+
+namespace apsolve {
+
+namespace {
+
+using namespace format_detail;
+
+constexpr std::uint32_t kNoRule = UINT32_MAX;
+constexpr double kSumTolerance = 1e-9;
+constexpr std::uint64_t kStringBytes = sizeof(std::string);
+constexpr std::uint64_t kIndexEntryBytes = 48;  // one hash node plus its bucket (estimate)
+
+bool is_wildcard(const json& v) {
+  return v.is_string() && v.get_ref<const std::string&>() == "*";
+}
+
+struct FactorSpec {
+  std::string name;
+  std::uint32_t size = 0, persistence = 1;
+  const json::array_t* names = nullptr;  // null: the file gave a count
+  NameIndex index;
+};
+
+struct Successor {
+  std::uint32_t state;
+  double prob;
+  std::uint64_t position;  // entry in the file's list, for the duplicate message
+};
+
+class ModelReader {
+public:
+  ModelReader(const json& doc, const std::string& file, const LoadOptions& options)
+      : doc_(doc), check_(file),
+        limit_(options.memory_limit ? options.memory_limit : default_memory_limit()) {}
+  Model read();
+
+private:
+  void read_header();
+  void read_states();
+  void read_factors();
+  void read_factor(std::uint32_t k, const json& f, const Ptr& at);
+  void check_sizes();
+  void read_initial();
+  void read_rules();
+  void read_rule(std::uint32_t id, const json& rule, const Ptr& at);
+  void read_next(const json& next, const Ptr& at, double& reward);
+  void claim(std::uint32_t id, bool all_states, std::uint32_t state);
+  void build();
+
+  std::uint32_t state_ref(const json& ref, const Ptr& at) const;
+  std::uint32_t value_ref(std::uint32_t k, const json& ref, const Ptr& at) const;
+  double probability(const json& v, const Ptr& at) const;
+  std::string unknown_state(const std::string& name) const;
+  std::string factor_names() const;
+  std::string pair_label(std::uint64_t row) const;
+  std::string what() const {
+    return fmt::format("loading {} ({} states x {} joint actions)", check_.file(), num_states_,
+                       num_actions_);
+  }
+
+  const json& doc_;
+  Checker check_;
+  std::uint64_t limit_;
+  const Ptr root_;
+  Model m_;
+
+  std::uint64_t num_states_ = 0, num_actions_ = 0, pairs_ = 0, base_bytes_ = 0;
+  const json::array_t* state_names_ = nullptr;  // null: the file gave a count
+  NameIndex state_index_;
+  std::uint64_t state_name_heap_ = 0;
+  std::vector<FactorSpec> factors_;
+  std::vector<std::uint64_t> stride_;
+
+  std::vector<std::uint32_t> owner_;  // per pair: the first rule that matches it
+  std::vector<std::uint32_t> open_;   // per state: pairs no rule has claimed yet
+  std::uint64_t unclaimed_ = 0, nnz_ = 0;
+  std::vector<std::uint64_t> rule_begin_{0};  // rule i's successors: rule_succ_[begin[i]..begin[i+1])
+  std::vector<std::pair<std::uint32_t, double>> rule_succ_;
+  std::vector<double> rule_reward_;
+  std::vector<Successor> scratch_;
+  std::vector<std::uint32_t> digits_, wild_, counter_;
+};
+
+Model ModelReader::read() {
+  if (!doc_.is_object()) check_.fail(root_, "a model must be a JSON object, got " + describe(doc_));
+  read_header();
+  read_states();
+  read_factors();
+  check_sizes();
+  if (state_names_) {
+    m_.states.reserve(num_states_);
+    for (const json& name : *state_names_) m_.states.push_back(name.get<std::string>());
+  } else {
+    m_.states = index_names(num_states_);
+  }
+  for (const FactorSpec& f : factors_) {
+    Factor factor{f.name, {}, f.persistence};
+    if (f.names)
+      for (const json& v : *f.names) factor.values.push_back(v.get<std::string>());
+    else
+      factor.values = index_names(f.size);
+    m_.factors.push_back(std::move(factor));
+  }
+  m_.rebuild_schedule();
+  read_initial();
+  read_rules();
+  build();
+  m_.check_consistency(kSumTolerance);  // guards the reader itself; never fails on valid input
+  return std::move(m_);
+}
+
+void ModelReader::read_header() {
+  const Ptr at_format(root_, "format");
+  const json& format = check_.need(doc_, "format", root_);
+  if (!format.is_string() || format.get_ref<const std::string&>() != "fa-mdp/1")
+    check_.fail(at_format, "format must be the string \"fa-mdp/1\", got " + describe(format));
+  if (const json* name = check_.find(doc_, "name"))
+    m_.name = check_.string(*name, Ptr(root_, "name"), "name");
+  else
+    m_.name = std::filesystem::path(check_.file()).stem().string();
+  if (const json* text = check_.find(doc_, "description"))
+    m_.description = check_.string(*text, Ptr(root_, "description"), "description");
+  const Ptr at(root_, "discount");
+  const double g = check_.finite(check_.need(doc_, "discount", root_), at, "discount");
+  if (!(g >= 0.0 && g < 1.0))
+    check_.fail(at, fmt::format("discount must satisfy 0 <= discount < 1, got {}", g));
+  m_.discount = g;
+}
+
+void ModelReader::read_states() {
+  const Ptr at(root_, "states");
+  const json& states = check_.need(doc_, "states", root_);
+  if (states.is_number_integer()) {
+    const auto n = non_negative(states);
+    if (!n || *n == 0) check_.fail(at, "the number of states must be positive, got " + describe(states));
+    if (*n > kMaxStates)
+      check_.fail(at, fmt::format("{} states exceed the limit of {} (state indices are 32-bit)",
+                                  *n, kMaxStates));
+    num_states_ = *n;
+    state_index_ = NameIndex::counted(*n);
+    return;
+  }
+  if (!states.is_array())
+    check_.fail(at, "states must be a positive integer or a list of state names, got " +
+                        describe(states));
+  const auto& list = states.get_ref<const json::array_t&>();
+  if (list.empty()) check_.fail(at, "the state list is empty");
+  if (list.size() > kMaxStates)
+    check_.fail(at, fmt::format("{} states exceed the limit of {}", list.size(), kMaxStates));
+  state_index_.reserve(list.size());
+  for (std::uint64_t i = 0; i < list.size(); ++i) {
+    const Ptr ai(at, i);
+    const std::string& name = check_.string(list[i], ai, "a state name");
+    if (name.empty()) check_.fail(ai, "a state name must not be empty");
+    if (name == "*") check_.fail(ai, "\"*\" cannot be a state name: it is the wildcard");
+    if (const auto prev = state_index_.add(name, static_cast<std::uint32_t>(i)))
+      check_.fail(ai, fmt::format("duplicate state name {} (also state {})", quote(name), *prev));
+    if (name.size() > 15) state_name_heap_ += name.size() + 1;  // beyond the SSO buffer
+  }
+  num_states_ = list.size();
+  state_names_ = &list;
+}
+
+void ModelReader::read_factors() {
+  const Ptr at(root_, "factors");
+  const auto& list = check_.list(check_.need(doc_, "factors", root_), at, "factors");
+  if (list.empty()) check_.fail(at, "at least one action factor is required");
+  if (list.size() > kMaxFactors)
+    check_.fail(at, fmt::format("{} factors exceed the limit of {}", list.size(), kMaxFactors));
+  factors_.resize(list.size());
+  for (std::uint32_t k = 0; k < list.size(); ++k) {
+    const Ptr ak(at, k);
+    read_factor(k, list[k], ak);
+  }
+  std::vector<std::uint32_t> sizes, persistence;
+  for (const FactorSpec& f : factors_) sizes.push_back(f.size), persistence.push_back(f.persistence);
+  Schedule schedule;
+  try {
+    schedule = Schedule(sizes, persistence);
+  } catch (const std::invalid_argument& e) {
+    check_.fail(at, e.what());
+  }
+  num_actions_ = schedule.num_actions();
+  stride_.assign(factors_.size(), 1);
+  for (std::size_t k = factors_.size() - 1; k-- > 0;)
+    stride_[k] = stride_[k + 1] * factors_[k + 1].size;
+  digits_.assign(factors_.size(), 0);
+}
+
+void ModelReader::read_factor(std::uint32_t k, const json& f, const Ptr& at) {
+  check_.object(f, at, "a factor");
+  check_.only_keys(f, at, {"name", "values", "persistence"}, "a factor");
+  FactorSpec& spec = factors_[k];
+  const Ptr at_name(at, "name");
+  const json* name = check_.find(f, "name");
+  spec.name = name ? check_.string(*name, at_name, "a factor name") : fmt::format("a{}", k + 1);
+  if (spec.name.empty()) check_.fail(at_name, "a factor name must not be empty");
+  for (std::uint32_t j = 0; j < k; ++j)
+    if (factors_[j].name == spec.name)
+      check_.fail(name ? at_name : at,
+                  fmt::format("duplicate factor name {} (also factor {})", quote(spec.name), j));
+
+  const Ptr av(at, "values");
+  const json& values = check_.need(f, "values", at);
+  if (values.is_number_integer()) {
+    const auto n = non_negative(values);
+    if (!n || *n == 0) check_.fail(av, "a factor needs at least one value, got " + describe(values));
+    if (*n > kMaxActions)
+      check_.fail(av, fmt::format("{} values exceed the joint action limit of {}", *n, kMaxActions));
+    spec.size = static_cast<std::uint32_t>(*n);
+    spec.index = NameIndex::counted(*n);
+  } else if (values.is_array()) {
+    const auto& list = values.get_ref<const json::array_t&>();
+    if (list.empty()) check_.fail(av, "a factor needs at least one value, got an empty list");
+    if (list.size() > kMaxActions)
+      check_.fail(av, fmt::format("{} values exceed the joint action limit of {}", list.size(),
+                                  kMaxActions));
+    spec.index.reserve(list.size());
+    for (std::uint32_t j = 0; j < list.size(); ++j) {
+      const Ptr aj(av, j);
+      const std::string& v = check_.string(list[j], aj, "a value name");
+      if (v.empty()) check_.fail(aj, "a value name must not be empty");
+      if (v == "*") check_.fail(aj, "\"*\" cannot be a value name: it is the wildcard");
+      if (const auto prev = spec.index.add(v, j))
+        check_.fail(aj, fmt::format("duplicate value name {} (also value {})", quote(v), *prev));
+    }
+    spec.size = static_cast<std::uint32_t>(list.size());
+    spec.names = &list;
+  } else {
+    check_.fail(av, "values must be a positive integer or a list of value names, got " +
+                        describe(values));
+  }
+  if (const json* c = check_.find(f, "persistence"))
+    spec.persistence = static_cast<std::uint32_t>(
+        check_.integer(*c, Ptr(at, "persistence"), "persistence", 1, kMaxPeriod));
+}
+
+void ModelReader::check_sizes() {
+  const std::uint64_t S = num_states_, A = num_actions_;
+  pairs_ = S * A;  // S < 2^32 and A <= 2^31: no overflow
+  if (pairs_ > kMaxPairs)
+    check_.fail(root_, fmt::format("{} states x {} joint actions = {} (state, action) pairs exceed "
+                                   "the limit of {}", S, A, pairs_, kMaxPairs));
+  // Everything the model and the reader hold before the successor counts are known.
+  std::uint64_t b = add_sat(mul_sat(S, kStringBytes), state_name_heap_);
+  if (state_names_) b = add_sat(b, mul_sat(S, kIndexEntryBytes));
+  for (const FactorSpec& f : factors_)
+    b = add_sat(b, mul_sat(f.size, kStringBytes + (f.names ? kIndexEntryBytes : 0)));
+  b = add_sat(b, mul_sat(pairs_, 4 + 8 + 8));  // owner_, row_start, reward
+  b = add_sat(b, mul_sat(S, 4 + 8 + 8));       // open_, group_start, initial
+  base_bytes_ = b;
+  check_memory(what(), base_bytes_, limit_);
+}
+
+void ModelReader::read_initial() {
+  m_.initial.assign(num_states_, 0.0);
+  const json* initial = check_.find(doc_, "initial");
+  if (!initial) {
+    m_.initial[0] = 1.0;
+    return;
+  }
+  const Ptr at(root_, "initial");
+  check_.object(*initial, at, "initial (an object state -> probability)");
+  double sum = 0.0;
+  for (const auto& [key, value] : initial->get_ref<const json::object_t&>()) {
+    const Ptr ak(at, key);
+    const auto s = state_index_.find(key);
+    if (!s) check_.fail(ak, unknown_state(key));
+    m_.initial[*s] = probability(value, ak);
+    sum += m_.initial[*s];
+  }
+  if (!(std::abs(sum - 1.0) <= kSumTolerance))
+    check_.fail(at, fmt::format("the initial probabilities sum to {} instead of 1 (tolerance 1e-9)",
+                                sum));
+}
+
+void ModelReader::read_rules() {
+  const Ptr at(root_, "transitions");
+  const auto& rules = check_.list(check_.need(doc_, "transitions", root_), at, "transitions");
+  if (rules.size() >= kNoRule)
+    check_.fail(at, fmt::format("{} rules exceed the limit of {}", rules.size(), kNoRule - 1));
+  owner_.assign(pairs_, kNoRule);
+  open_.assign(num_states_, static_cast<std::uint32_t>(num_actions_));
+  unclaimed_ = pairs_;
+  rule_begin_.reserve(rules.size() + 1);
+  rule_reward_.reserve(rules.size());
+  for (std::uint32_t i = 0; i < rules.size(); ++i) {
+    const Ptr ai(at, i);
+    read_rule(i, rules[i], ai);
+  }
+}
+
+void ModelReader::read_rule(std::uint32_t id, const json& rule, const Ptr& at) {
+  check_.object(rule, at, "a rule");
+  check_.only_keys(rule, at, {"state", "action", "next", "reward"}, "a rule");
+
+  const Ptr at_state(at, "state");
+  const json& state = check_.need(rule, "state", at);
+  const bool all_states = is_wildcard(state);
+  const std::uint32_t s = all_states ? 0 : state_ref(state, at_state);
+
+  const Ptr at_action(at, "action");
+  const json& action = check_.need(rule, "action", at);
+  wild_.clear();
+  if (is_wildcard(action)) {
+    for (std::uint32_t k = 0; k < factors_.size(); ++k) wild_.push_back(k), digits_[k] = 0;
+  } else if (action.is_array()) {
+    const auto& list = action.get_ref<const json::array_t&>();
+    if (list.size() != factors_.size())
+      check_.fail(at_action, fmt::format("action has {} entries but the model has {} factors ({})",
+                                         list.size(), factors_.size(), factor_names()));
+    for (std::uint32_t k = 0; k < list.size(); ++k) {
+      const Ptr ak(at_action, k);
+      if (is_wildcard(list[k])) wild_.push_back(k), digits_[k] = 0;
+      else digits_[k] = value_ref(k, list[k], ak);
+    }
+  } else {
+    check_.fail(at_action, fmt::format("action must be \"*\" or a list with one entry per factor "
+                                       "({}), got {}", factor_names(), describe(action)));
+  }
+
+  const Ptr at_reward(at, "reward");
+  double reward = 0.0;
+  if (const json* r = check_.find(rule, "reward")) reward = check_.finite(*r, at_reward, "reward");
+  const Ptr at_next(at, "next");
+  read_next(check_.need(rule, "next", at), at_next, reward);
+  if (!std::isfinite(reward)) check_.fail(at_next, "the expected reward of this rule overflows");
+  rule_reward_.push_back(reward);
+  rule_begin_.push_back(rule_succ_.size());
+  if (unclaimed_ > 0) claim(id, all_states, s);
+}
+
+void ModelReader::read_next(const json& next, const Ptr& at, double& reward) {
+  scratch_.clear();
+  if (next.is_object()) {
+    for (const auto& [key, value] : next.get_ref<const json::object_t&>()) {
+      const Ptr ak(at, key);
+      const auto s = state_index_.find(key);
+      if (!s) check_.fail(ak, unknown_state(key));
+      scratch_.push_back({*s, probability(value, ak), scratch_.size()});
+    }
+  } else if (next.is_array()) {
+    const auto& list = next.get_ref<const json::array_t&>();
+    for (std::uint64_t j = 0; j < list.size(); ++j) {
+      const Ptr aj(at, j);
+      const json& entry = list[j];
+      check_.object(entry, aj, "a successor");
+      check_.only_keys(entry, aj, {"state", "prob", "reward"}, "a successor");
+      const Ptr aj_state(aj, "state"), aj_prob(aj, "prob"), aj_reward(aj, "reward");
+      const json& ref = check_.need(entry, "state", aj);
+      if (is_wildcard(ref)) check_.fail(aj_state, "a successor must be one state, not \"*\"");
+      const std::uint32_t s = state_ref(ref, aj_state);
+      const double p = probability(check_.need(entry, "prob", aj), aj_prob);
+      // Only entries that carry a reward add to it: R + 0.0 would turn R = -0.0 into +0.0.
+      if (const json* r = check_.find(entry, "reward"))
+        reward += p * check_.finite(*r, aj_reward, "reward");
+      scratch_.push_back({s, p, j});
+    }
+  } else {
+    check_.fail(at, "next must be an object state -> probability or a list of "
+                    "{\"state\", \"prob\", \"reward\"} objects, got " + describe(next));
+  }
+  if (scratch_.empty()) check_.fail(at, "next lists no successor state");
+  std::sort(scratch_.begin(), scratch_.end(), [](const Successor& a, const Successor& b) {
+    return a.state != b.state ? a.state < b.state : a.position < b.position;
+  });
+  // Summed in state order, the order of the CSR row, so check_consistency agrees exactly.
+  double sum = 0.0;
+  for (std::size_t i = 0; i < scratch_.size(); ++i) {
+    if (i > 0 && scratch_[i].state == scratch_[i - 1].state)
+      check_.fail(Ptr(at, scratch_[i].position),
+                  fmt::format("successor {} appears twice in this rule (also entry {})",
+                              quote(m_.states[scratch_[i].state]), scratch_[i - 1].position));
+    sum += scratch_[i].prob;
+    rule_succ_.emplace_back(scratch_[i].state, scratch_[i].prob);
+  }
+  if (!(std::abs(sum - 1.0) <= kSumTolerance))
+    check_.fail(at, fmt::format("the probabilities sum to {} instead of 1 (tolerance 1e-9)", sum));
+}
+
+void ModelReader::claim(std::uint32_t id, bool all_states, std::uint32_t state) {
+  const std::uint64_t A = num_actions_, count = rule_begin_[id + 1] - rule_begin_[id];
+  std::uint64_t base = 0;
+  for (std::size_t k = 0; k < factors_.size(); ++k) base += digits_[k] * stride_[k];
+  auto visit = [&](std::uint64_t row, std::uint32_t s) {
+    if (owner_[row] != kNoRule) return;
+    owner_[row] = id;
+    --open_[s];
+    --unclaimed_;
+    nnz_ += count;
+  };
+  auto claim_state = [&](std::uint32_t s) {
+    if (open_[s] == 0) return;
+    const std::uint64_t row0 = std::uint64_t{s} * A;
+    if (wild_.empty()) return visit(row0 + base, s);
+    if (wild_.size() == factors_.size()) {
+      for (std::uint64_t a = 0; a < A; ++a) visit(row0 + a, s);
+      return;
+    }
+    // Odometer over the wildcard factors, last one fastest.
+    counter_.assign(wild_.size(), 0);
+    std::uint64_t a = base;
+    for (bool more = true; more;) {
+      visit(row0 + a, s);
+      more = false;
+      for (std::size_t w = wild_.size(); w-- > 0;) {
+        const std::uint32_t k = wild_[w];
+        a += stride_[k];
+        if (++counter_[w] < factors_[k].size) { more = true; break; }
+        a -= stride_[k] * factors_[k].size;
+        counter_[w] = 0;
+      }
+    }
+  };
+  if (!all_states) return claim_state(state);
+  for (std::uint64_t s = 0; s < num_states_ && unclaimed_ > 0; ++s)
+    claim_state(static_cast<std::uint32_t>(s));
+}
+
+void ModelReader::build() {
+  if (unclaimed_ > 0) {
+    const auto row = static_cast<std::uint64_t>(
+        std::find(owner_.begin(), owner_.end(), kNoRule) - owner_.begin());
+    check_.fail(Ptr(root_, "transitions"),
+                fmt::format("no rule matches {} ({} of the {} (state, action) pairs are not "
+                            "covered; a last rule {{\"state\": \"*\", \"action\": \"*\", ...}} "
+                            "would cover the rest)",
+                            pair_label(row), unclaimed_, pairs_));
+  }
+  std::uint64_t b = add_sat(base_bytes_, mul_sat(nnz_, 4 + 8));
+  b = add_sat(b, mul_sat(rule_succ_.capacity(), 16));
+  b = add_sat(b, mul_sat(rule_reward_.capacity(), 16));
+  check_memory(what(), b, limit_);
+
+  const std::uint64_t A = num_actions_;
+  TransitionBuilder builder;
+  builder.reserve(num_states_, pairs_, nnz_);
+  m_.reward.resize(pairs_);
+  for (std::uint64_t s = 0, row = 0; s < num_states_; ++s) {
+    for (std::uint64_t a = 0; a < A; ++a, ++row) {
+      const std::uint32_t id = owner_[row];
+      builder.add_row(std::span(rule_succ_.data() + rule_begin_[id],
+                                rule_begin_[id + 1] - rule_begin_[id]));
+      m_.reward[row] = rule_reward_[id];
+    }
+    builder.end_state();
+  }
+  m_.transitions = builder.finish();
+}
+
+std::uint32_t ModelReader::state_ref(const json& ref, const Ptr& at) const {
+  if (ref.is_number_integer()) {
+    const auto i = non_negative(ref);
+    if (i && *i < num_states_) return static_cast<std::uint32_t>(*i);
+    check_.fail(at, fmt::format("state index {} is out of range: the model has {} states "
+                                "(indices 0 to {})", ref.dump(), num_states_, num_states_ - 1));
+  }
+  if (ref.is_string()) {
+    const auto& name = ref.get_ref<const std::string&>();
+    if (const auto s = state_index_.find(name)) return *s;
+    check_.fail(at, unknown_state(name));
+  }
+  check_.fail(at, "a state reference must be an integer index or a state name, got " +
+                      describe(ref));
+}
+
+std::uint32_t ModelReader::value_ref(std::uint32_t k, const json& ref, const Ptr& at) const {
+  const FactorSpec& f = factors_[k];
+  if (ref.is_number_integer()) {
+    const auto i = non_negative(ref);
+    if (i && *i < f.size) return static_cast<std::uint32_t>(*i);
+    check_.fail(at, fmt::format("value index {} is out of range for factor {}: it has {} values "
+                                "(indices 0 to {})", ref.dump(), quote(f.name), f.size, f.size - 1));
+  }
+  if (ref.is_string()) {
+    const auto& name = ref.get_ref<const std::string&>();
+    if (const auto v = f.index.find(name)) return *v;
+    std::string hint;
+    if (!f.names) hint = fmt::format(" (its values are named \"0\" to \"{}\")", f.size - 1);
+    check_.fail(at, fmt::format("unknown value name {} for factor {}{}", quote(name),
+                                quote(f.name), hint));
+  }
+  check_.fail(at, "an action entry must be a value index (integer), a value name (string) or "
+                  "\"*\", got " + describe(ref));
+}
+
+double ModelReader::probability(const json& v, const Ptr& at) const {
+  const double p = check_.finite(v, at, "a probability");
+  if (p < 0.0) check_.fail(at, fmt::format("a probability must not be negative, got {}", p));
+  return p;
+}
+
+std::string ModelReader::unknown_state(const std::string& name) const {
+  if (name == "*") return "\"*\" (every state) is not allowed here; name one state";
+  if (state_names_) return "unknown state name " + quote(name);
+  return fmt::format("unknown state name {} (the states are named \"0\" to \"{}\")", quote(name),
+                     num_states_ - 1);
+}
+
+std::string ModelReader::factor_names() const {
+  std::string out;
+  for (const FactorSpec& f : factors_) out += (out.empty() ? "" : ", ") + f.name;
+  return out;
+}
+
+std::string ModelReader::pair_label(std::uint64_t row) const {
+  const auto s = static_cast<std::uint32_t>(row / num_actions_);
+  const auto a = static_cast<std::uint32_t>(row % num_actions_);
+  std::string action;
+  for (std::uint32_t k = 0; k < m_.factors.size(); ++k)
+    action += fmt::format("{}{}={}", k ? ", " : "", m_.factors[k].name,
+                          m_.factors[k].values[m_.schedule.digit(a, k)]);
+  return fmt::format("state {} with action ({})", quote(m_.states[s]), action);
+}
+
+}  // namespace
+
+Model model_from_json(const nlohmann::json& doc, const std::string& file,
+                      const LoadOptions& options) {
+  return ModelReader(doc, file, options).read();
+}
+
+Model load_model(const std::filesystem::path& path, const LoadOptions& options) {
+  return model_from_json(read_document(path), path == "-" ? "<stdin>" : path.string(), options);
+}
+
+}  // namespace apsolve

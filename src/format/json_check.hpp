@@ -1,0 +1,87 @@
+// Internal to src/format: lazily rendered JSON Pointers and typed accessors shared by the
+// fa-mdp/1 and ap-solution/1 readers. Every wrong type or value becomes an InputError.
+#pragma once
+#include <cstdint>
+#include <initializer_list>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+
+#include <nlohmann/json.hpp>
+
+namespace apsolve::format_detail {
+
+using nlohmann::json;
+
+// A JSON Pointer kept as a chain of frames on the caller's stack and rendered only when an
+// error is thrown, so the per-rule hot path allocates nothing. A child must not outlive its
+// parent, and a key must outlive the Ptr (literals and keys of the parsed document do).
+class Ptr {
+public:
+  Ptr() = default;
+  Ptr(const Ptr& parent, std::string_view key) : parent_(&parent), key_(key), kind_(Kind::key) {}
+  Ptr(const Ptr& parent, std::uint64_t index)
+      : parent_(&parent), index_(index), kind_(Kind::index) {}
+  std::string str() const;
+
+private:
+  enum class Kind { root, key, index };
+  const Ptr* parent_ = nullptr;
+  std::string_view key_;
+  std::uint64_t index_ = 0;
+  Kind kind_ = Kind::root;
+};
+
+// "the string \"abc\"", "the number 2.5", "a list", ... for messages.
+std::string describe(const json& value);
+// A name quoted for messages (long names are shortened).
+std::string quote(std::string_view name);
+// The value of an integer JSON value when it is non-negative (msgpack stores small positive
+// integers as signed), nullopt when negative. Precondition: value.is_number_integer().
+std::optional<std::uint64_t> non_negative(const json& value);
+
+class Checker {
+public:
+  explicit Checker(std::string file) : file_(std::move(file)) {}
+  const std::string& file() const { return file_; }
+
+  [[noreturn]] void fail(const Ptr& at, const std::string& problem) const;
+
+  const json* find(const json& object, std::string_view key) const;
+  // Fails with "required key is missing" at the member's own pointer.
+  const json& need(const json& object, std::string_view key, const Ptr& object_at) const;
+  // Rejects members not in `keys` (typos such as "rewards" would otherwise be ignored).
+  void only_keys(const json& object, const Ptr& at, std::initializer_list<std::string_view> keys,
+                 std::string_view what) const;
+
+  void object(const json& value, const Ptr& at, std::string_view what) const;
+  const json::array_t& list(const json& value, const Ptr& at, std::string_view what) const;
+  const std::string& string(const json& value, const Ptr& at, std::string_view what) const;
+  bool boolean(const json& value, const Ptr& at, std::string_view what) const;
+  double finite(const json& value, const Ptr& at, std::string_view what) const;
+  // An integer in [min, max]; `what` names it in the message.
+  std::uint64_t integer(const json& value, const Ptr& at, std::string_view what,
+                        std::uint64_t min, std::uint64_t max) const;
+
+private:
+  std::string file_;
+};
+
+// Name -> index for states or factor values. A count-form list ("0".."n-1") is resolved by
+// parsing the decimal, so "states": 10^8 builds no hash table.
+class NameIndex {
+public:
+  static NameIndex counted(std::uint64_t n);
+  // The view must outlive the index. Returns the earlier index when the name is taken.
+  std::optional<std::uint32_t> add(std::string_view name, std::uint32_t index);
+  std::optional<std::uint32_t> find(std::string_view name) const;
+  void reserve(std::uint64_t n) { map_.reserve(n); }
+
+private:
+  bool counted_ = false;
+  std::uint64_t count_ = 0;
+  std::unordered_map<std::string_view, std::uint32_t> map_;
+};
+
+}  // namespace apsolve::format_detail

@@ -1,0 +1,94 @@
+// AP-PI, Algorithm 1: evaluate the L-periodic policy (warm-started), improve every phase by
+// Eq. 8, stop when no phase changes and the certified bound meets the tolerance.
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include "apsolve/limits.hpp"
+#include "apsolve/solvers.hpp"
+#include "solvers/certify.hpp"
+
+namespace apsolve {
+
+namespace {
+
+PeriodicPolicy random_policy(const Schedule& sc, std::uint32_t states, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  PeriodicPolicy pi = initial_policy(sc, states);
+  for (std::uint32_t t = 0; t < sc.period(); ++t) {
+    const std::uint32_t X = sc.fixed_count(t), F = sc.free_count(t);
+    for (std::uint64_t i = 0; i < pi.actions[t].size(); ++i)
+      pi.actions[t][i] = sc.compose(t, static_cast<std::uint32_t>(i % X),
+                                    static_cast<std::uint32_t>(rng() % F));
+  }
+  return pi;
+}
+
+}  // namespace
+
+SolveResult solve_ap_pi(const Model& model, const SolveOptions& options) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  auto since = [](clock::time_point t0) { return std::chrono::duration<double>(clock::now() - t0).count(); };
+  const std::uint64_t limit = options.memory_limit ? options.memory_limit : default_memory_limit();
+  check_memory("AP-PI's value and policy tables", solver_bytes(model, options), limit);
+
+  PhaseOperators ops(model, options.threads);
+  const std::uint32_t L = model.period(), S = model.num_states();
+  SolveResult res;
+  res.method = "ap-pi";
+  res.policy = options.initial_policy_seed
+                   ? random_policy(model.schedule, S, *options.initial_policy_seed)
+                   : initial_policy(model.schedule, S);
+  ValueTables W = ops.zero_tables();
+  Certificate cert;
+  bool certified = false;
+  // The evaluation target shrinks only when a stable policy fails to certify.
+  double eval_tol = options.tolerance / 4;
+  res.status = Status::iteration_limit;
+
+  while (res.iterations < options.max_iterations) {
+    if (options.stop && options.stop->load()) { res.status = Status::interrupted; break; }
+    const auto t_eval = clock::now();
+    const EvaluationStep ev = evaluate_in_place(ops, res.policy, W, options.evaluation, eval_tol,
+                                                options.max_sweeps - res.sweeps, options.stop);
+    res.evaluation_seconds += since(t_eval);
+    res.sweeps += ev.sweeps;
+    const bool at_floor = ev.status == Status::precision_limit;
+    if (ev.status != Status::converged && !at_floor) { res.status = ev.status; break; }
+    ++res.iterations;
+
+    // Ties within the evaluation error are not improvements: that keeps PI from cycling.
+    const double tie = std::max(options.tie_tolerance * std::max(1.0, max_abs_tables(W)),
+                                2.0 * ev.table_bound);
+    const auto t_imp = clock::now();
+    std::uint64_t changed = 0;
+    for (std::uint32_t t = 0; t < L; ++t) changed += ops.improve_phase(t, W, res.policy, tie).changed;
+    res.improvement_seconds += since(t_imp);
+
+    certified = false;
+    double bound = INFINITY;
+    if (changed == 0) {
+      cert = certify(ops, W);
+      certified = true;
+      bound = cert.bound;
+    }
+    res.history.push_back({res.iterations, res.sweeps, changed, ev.residual, bound, since(start)});
+    if (options.progress)
+      options.progress({"ap-pi", res.iterations, res.sweeps, ev.residual, bound, since(start), changed});
+    if (changed == 0) {
+      if (cert.bound <= options.tolerance) { res.status = Status::converged; break; }
+      if (at_floor) { res.status = Status::precision_limit; break; }
+      eval_tol = std::max(eval_tol / 16, ops.rounding_allowance(max_abs_tables(W)));
+    }
+  }
+  if (!certified) cert = certify(ops, W);  // the bound is reported however the loop ended
+  res.converged = res.status == Status::converged;
+  res.values = std::move(cert.values);
+  res.error_bound = cert.bound;
+  for (std::uint32_t s = 0; s < S; ++s) res.objective += model.initial[s] * res.values[s];
+  res.seconds = since(start);
+  return res;
+}
+
+}  // namespace apsolve

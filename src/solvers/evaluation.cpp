@@ -1,0 +1,226 @@
+// Policy evaluation for an L-periodic policy: cyclic sweeps (Corollary 1), a direct sparse
+// solve of the L-cyclic linear system (UMFPACK) and a Krylov solve (Eigen BiCGSTAB).
+#include <umfpack.h>
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "apsolve/backup.hpp"
+#include "apsolve/errors.hpp"
+#include "apsolve/limits.hpp"
+#include "apsolve/solvers.hpp"
+
+namespace apsolve {
+
+const char* to_string(Evaluation e) {
+  switch (e) {
+    case Evaluation::sweeps: return "sweeps";
+    case Evaluation::direct: return "direct";
+    case Evaluation::krylov: return "krylov";
+  }
+  return "?";
+}
+
+std::optional<Evaluation> parse_evaluation(const std::string& name) {
+  if (name == "sweeps") return Evaluation::sweeps;
+  if (name == "direct") return Evaluation::direct;
+  if (name == "krylov") return Evaluation::krylov;
+  return std::nullopt;
+}
+
+const char* to_string(Status s) {
+  switch (s) {
+    case Status::converged: return "converged";
+    case Status::iteration_limit: return "iteration limit reached";
+    case Status::sweep_limit: return "evaluation sweep limit reached";
+    case Status::interrupted: return "interrupted";
+    case Status::precision_limit: return "tolerance below certifiable precision";
+  }
+  return "?";
+}
+
+std::uint64_t value_table_bytes(const Model& model) {
+  std::uint64_t entries = 0;
+  for (std::uint32_t t = 0; t < model.period(); ++t)
+    entries = add_sat(entries, mul_sat(model.num_states(), model.schedule.fixed_count(t)));
+  return mul_sat(entries, 8 + 4);  // one double value and one policy entry each
+}
+
+namespace {
+
+std::uint64_t system_size(const Model& model, std::vector<std::uint64_t>* offsets) {
+  std::uint64_t n = 0;
+  for (std::uint32_t t = 0; t < model.period(); ++t) {
+    if (offsets) offsets->push_back(n);
+    n += std::uint64_t{model.num_states()} * model.schedule.fixed_count(t);
+  }
+  return n;
+}
+
+std::uint64_t system_nnz(const Model& model) {
+  // Each unknown (t, s, x) has one row of P plus the diagonal; bounded by the longest row.
+  std::uint64_t longest = 0;
+  const TransitionMatrix& P = model.transitions;
+  for (std::uint64_t r = 0; r < P.num_rows(); ++r)
+    longest = std::max(longest, P.row_start[r + 1] - P.row_start[r]);
+  return mul_sat(system_size(model, nullptr), longest + 1);
+}
+
+// Triplets of (I - gamma M) for the unknowns W_t[s * X_t + x], stacked phase after phase:
+// W_t[s,x] - gamma sum_s' P(s'|s,a) W_{t+1}[s', fixed_{t+1}(a)] = R(s,a), a = pi_t(x, s).
+struct CyclicSystem {
+  std::uint64_t n = 0;
+  std::vector<std::int64_t> row, col;
+  std::vector<double> val, rhs;
+  std::vector<std::uint64_t> offset;
+};
+
+CyclicSystem build_system(const PhaseOperators& ops, const PeriodicPolicy& pi) {
+  const Model& m = ops.model();
+  CyclicSystem sys;
+  sys.n = system_size(m, &sys.offset);
+  const std::uint64_t A = m.num_actions();
+  const TransitionMatrix& P = m.transitions;
+  sys.rhs.resize(sys.n);
+  for (std::uint32_t t = 0; t < m.period(); ++t) {
+    const std::uint32_t u = (t + 1) % m.period(), X = ops.fixed_count(t);
+    const PhaseTables& next = ops.phase_tables(u);
+    for (std::uint64_t s = 0; s < m.num_states(); ++s)
+      for (std::uint32_t x = 0; x < X; ++x) {
+        const std::uint64_t i = sys.offset[t] + s * X + x;
+        const std::uint32_t a = pi.actions[t][s * X + x];
+        const std::uint64_t r = s * A + a;
+        sys.rhs[i] = m.reward[r];
+        sys.row.push_back(i), sys.col.push_back(i), sys.val.push_back(1.0);
+        for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j) {
+          sys.row.push_back(i);
+          sys.col.push_back(sys.offset[u] + std::uint64_t{P.column[j]} * next.fixed_count + next.fixed_of[a]);
+          sys.val.push_back(-m.discount * P.value[j]);
+        }
+      }
+  }
+  return sys;
+}
+
+void scatter(const CyclicSystem& sys, const double* x, ValueTables& W) {
+  for (std::size_t t = 0; t < W.size(); ++t)
+    std::copy(x + sys.offset[t], x + sys.offset[t] + W[t].size(), W[t].begin());
+}
+
+void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W) {
+  CyclicSystem sys = build_system(ops, pi);
+  const auto n = static_cast<SuiteSparse_long>(sys.n);
+  const auto nz = static_cast<SuiteSparse_long>(sys.val.size());
+  std::vector<SuiteSparse_long> Ap(sys.n + 1), Ai(nz);
+  std::vector<double> Ax(nz), x(sys.n);
+  std::vector<SuiteSparse_long> ti(sys.row.begin(), sys.row.end()), tj(sys.col.begin(), sys.col.end());
+  sys.row.clear(), sys.row.shrink_to_fit(), sys.col.clear(), sys.col.shrink_to_fit();
+  // Sums duplicates (a successor that is the state itself with L = 1).
+  SuiteSparse_long st = umfpack_dl_triplet_to_col(n, n, nz, ti.data(), tj.data(), sys.val.data(),
+                                                  Ap.data(), Ai.data(), Ax.data(), nullptr);
+  if (st != UMFPACK_OK) throw std::runtime_error(fmt::format("UMFPACK triplet_to_col failed ({})", st));
+  double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
+  umfpack_dl_defaults(control);
+  void *symbolic = nullptr, *numeric = nullptr;
+  st = umfpack_dl_symbolic(n, n, Ap.data(), Ai.data(), Ax.data(), &symbolic, control, info);
+  if (st == UMFPACK_OK)
+    st = umfpack_dl_numeric(Ap.data(), Ai.data(), Ax.data(), symbolic, &numeric, control, info);
+  if (symbolic) umfpack_dl_free_symbolic(&symbolic);
+  if (st == UMFPACK_OK)
+    st = umfpack_dl_solve(UMFPACK_A, Ap.data(), Ai.data(), Ax.data(), x.data(), sys.rhs.data(),
+                          numeric, control, info);
+  if (numeric) umfpack_dl_free_numeric(&numeric);
+  if (st == UMFPACK_ERROR_out_of_memory)
+    throw ResourceError("the direct (UMFPACK) evaluation", static_cast<std::uint64_t>(info[UMFPACK_PEAK_MEMORY] * info[UMFPACK_SIZE_OF_UNIT]), default_memory_limit());
+  if (st != UMFPACK_OK && st != UMFPACK_WARNING_singular_matrix)
+    throw std::runtime_error(fmt::format("UMFPACK failed with status {}", st));
+  scatter(sys, x.data(), W);
+}
+
+void solve_krylov(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W) {
+  const CyclicSystem sys = build_system(ops, pi);
+  using Matrix = Eigen::SparseMatrix<double, Eigen::RowMajor, std::int64_t>;
+  std::vector<Eigen::Triplet<double, std::int64_t>> trip;
+  trip.reserve(sys.val.size());
+  for (std::size_t k = 0; k < sys.val.size(); ++k) trip.emplace_back(sys.row[k], sys.col[k], sys.val[k]);
+  Matrix M(static_cast<std::int64_t>(sys.n), static_cast<std::int64_t>(sys.n));
+  M.setFromTriplets(trip.begin(), trip.end());
+  trip.clear(), trip.shrink_to_fit();
+  Eigen::VectorXd b = Eigen::Map<const Eigen::VectorXd>(sys.rhs.data(), sys.rhs.size());
+  Eigen::VectorXd guess(sys.n);
+  for (std::size_t t = 0; t < W.size(); ++t)
+    std::copy(W[t].begin(), W[t].end(), guess.data() + sys.offset[t]);
+  Eigen::BiCGSTAB<Matrix> solver;
+  solver.setTolerance(1e-14);
+  solver.compute(M);
+  Eigen::VectorXd x = solver.solveWithGuess(b, guess);
+  // A stalled BiCGSTAB still leaves a usable warm start; the certifying sweeps finish the job.
+  if (x.allFinite()) scatter(sys, x.data(), W);
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+
+}  // namespace
+
+EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& pi,
+                                 ValueTables& W, Evaluation method, double tolerance,
+                                 std::uint64_t sweep_budget, const std::atomic<bool>* stop) {
+  const Model& m = ops.model();
+  if (method != Evaluation::sweeps) {
+    check_memory("the linear system of the direct/Krylov evaluation",
+                 mul_sat(system_nnz(m), method == Evaluation::direct ? 64 : 48), default_memory_limit());
+    method == Evaluation::direct ? solve_direct(ops, pi, W) : solve_krylov(ops, pi, W);
+  }
+  const double gL = std::pow(m.discount, m.period());
+  EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
+  while (step.sweeps < sweep_budget) {
+    if (stop && stop->load(std::memory_order_relaxed)) return step.status = Status::interrupted, step;
+    step.residual = ops.evaluation_cycle(pi, W);
+    ++step.sweeps;
+    const double round = ops.rounding_allowance(max_abs(W[0]));
+    step.bound = gL * step.residual / (1.0 - gL) + round;
+    step.table_bound = step.residual / (1.0 - gL) + round;
+    if (step.bound <= tolerance) return step.status = Status::converged, step;
+    // Once rounding dominates the bound, more sweeps cannot certify anything tighter.
+    if (gL * step.residual / (1.0 - gL) <= round) return step.status = Status::precision_limit, step;
+  }
+  return step;
+}
+
+EvaluationResult evaluate_policy(const Model& model, const PeriodicPolicy& policy,
+                                 const SolveOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  check_policy(model.schedule, model.num_states(), policy);
+  const std::uint64_t limit = options.memory_limit ? options.memory_limit : default_memory_limit();
+  check_memory("evaluating the policy", solver_bytes(model, options), limit);
+  PhaseOperators ops(model, options.threads);
+  EvaluationResult res;
+  res.tables = ops.zero_tables();
+  const EvaluationStep step = evaluate_in_place(ops, policy, res.tables, options.evaluation,
+                                                options.tolerance, options.max_sweeps, options.stop);
+  res.status = step.status;
+  res.converged = step.status == Status::converged;
+  res.error_bound = step.bound;
+  res.sweeps = step.sweeps;
+  res.values = res.tables[0];
+  for (std::uint32_t s = 0; s < model.num_states(); ++s) res.objective += model.initial[s] * res.values[s];
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return res;
+}
+
+std::uint64_t solver_bytes(const Model& model, const SolveOptions& options) {
+  return add_sat(value_table_bytes(model),
+                 PhaseOperators::workspace_bytes(model, options.threads ? options.threads : 2));
+}
+
+}  // namespace apsolve

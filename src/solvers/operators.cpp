@@ -1,0 +1,212 @@
+#include "apsolve/operators.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "apsolve/backup.hpp"
+
+namespace apsolve {
+
+namespace {
+constexpr std::uint64_t kParallelEntries = 1u << 15;
+}
+
+PhaseOperators::PhaseOperators(const Model& model, unsigned threads)
+    : model_(&model), threads_(threads == 0 ? std::max(1, omp_get_max_threads()) : threads) {
+  const Schedule& sc = model.schedule;
+  std::map<std::uint64_t, std::uint32_t> class_of_mask;
+  class_of_.resize(sc.period());
+  for (std::uint32_t t = 0; t < sc.period(); ++t) {
+    const std::uint64_t mask = sc.free_mask(t);
+    auto [it, inserted] = class_of_mask.try_emplace(mask, static_cast<std::uint32_t>(tables_.size()));
+    if (inserted) tables_.emplace_back().fill(sc, t);
+    class_of_[t] = it->second;
+  }
+  const TransitionMatrix& P = model.transitions;
+  for (std::uint64_t r = 0; r < P.num_rows(); ++r)
+    max_row_nnz_ = std::max(max_row_nnz_, P.row_start[r + 1] - P.row_start[r]);
+  for (double r : model.reward) max_abs_reward_ = std::max(max_abs_reward_, std::abs(r));
+  q_.assign(std::uint64_t{threads_} * model.num_actions(), 0.0);
+  if (sc.period() == 1) scratch_.resize(model.num_states());
+}
+
+// With L = 1 a phase reads the table it writes; a snapshot keeps the sweep race-free.
+const double* PhaseOperators::snapshot(const std::vector<double>& table) const {
+  std::copy(table.begin(), table.end(), scratch_.begin());
+  return scratch_.data();
+}
+
+std::uint64_t PhaseOperators::workspace_bytes(const Model& model, unsigned threads) {
+  const Schedule& sc = model.schedule;
+  const std::uint64_t per_class = (std::uint64_t{sc.num_actions()} * 3 + 2) * 4;
+  const std::uint64_t classes = std::min<std::uint64_t>(sc.period(), 64);
+  return std::uint64_t{std::max(threads, 2u)} * sc.num_actions() * 8 + classes * per_class +
+         std::uint64_t{model.num_states()} * 8;
+}
+
+ValueTables PhaseOperators::zero_tables() const {
+  ValueTables W(period());
+  for (std::uint32_t t = 0; t < period(); ++t)
+    W[t].assign(std::uint64_t{model_->num_states()} * fixed_count(t), 0.0);
+  return W;
+}
+
+// Runs fn(s, q) for every state in parallel; fn returns the stats of its state.
+template <class RowFn>
+SweepStats PhaseOperators::for_states(RowFn&& fn) const {
+  const std::int64_t S = model_->num_states();
+  const std::uint64_t A = model_->num_actions();
+  double max_change = 0.0;
+  std::uint64_t changed = 0;
+  // Small phases run on one thread: a parallel region costs more than their whole sweep.
+  const bool parallel = threads_ > 1 && model_->transitions.nnz() >= kParallelEntries;
+#pragma omp parallel if (parallel) num_threads(threads_) reduction(max : max_change) reduction(+ : changed)
+  {
+    double* q = q_.data() + std::uint64_t(omp_get_thread_num()) * A;
+#pragma omp for schedule(static)
+    for (std::int64_t s = 0; s < S; ++s) {
+      const SweepStats st = fn(static_cast<std::uint32_t>(s), q);
+      max_change = std::max(max_change, st.max_change);
+      changed += st.changed;
+    }
+  }
+  return {max_change, changed};
+}
+
+SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi,
+                                          ValueTables& W) const {
+  const std::uint32_t u = (t + 1) % period();
+  const PhaseTables& next = tables_[class_of_[u]];
+  const std::uint32_t X = fixed_count(t);
+  const Model& m = *model_;
+  const std::uint64_t A = m.num_actions();
+  const double* Wn = u == t ? snapshot(W[u]) : W[u].data();
+  double* Wt = W[t].data();
+  const std::uint32_t* act = pi.actions[t].data();
+  return for_states([&](std::uint32_t s, double*) {
+    SweepStats st;
+    for (std::uint64_t i = std::uint64_t{s} * X, ie = i + X; i < ie; ++i) {
+      const std::uint32_t a = act[i];
+      const double v = backup_row(m.transitions, m.reward.data(), m.discount, s * A + a,
+                                  Wn + next.fixed_of[a], next.fixed_count);
+      st.max_change = std::max(st.max_change, std::abs(v - Wt[i]));
+      Wt[i] = v;
+    }
+    return st;
+  });
+}
+
+SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W) const {
+  const std::uint32_t u = (t + 1) % period();
+  const PhaseTables& next = tables_[class_of_[u]];
+  const PhaseTables& cur = tables_[class_of_[t]];
+  const Model& m = *model_;
+  const double* Wn = u == t ? snapshot(W[u]) : W[u].data();
+  double* Wt = W[t].data();
+  return for_states([&](std::uint32_t s, double* q) {
+    backup_state(m.transitions, m.reward.data(), m.discount, s, Wn, next.fixed_count,
+                 next.fixed_of.data(), q);
+    SweepStats st;
+    for (std::uint32_t x = 0; x < cur.fixed_count; ++x) {
+      const double* qx = q + cur.fixed_base[x];
+      double best = -std::numeric_limits<double>::infinity();
+      for (std::uint32_t f = 0; f < cur.free_count; ++f) best = std::max(best, qx[cur.free_offset[f]]);
+      double& w = Wt[std::uint64_t{s} * cur.fixed_count + x];
+      st.max_change = std::max(st.max_change, std::abs(best - w));
+      w = best;
+    }
+    return st;
+  });
+}
+
+SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
+                                         PeriodicPolicy& pi, double tie,
+                                         bool keep_incumbent) const {
+  const std::uint32_t u = (t + 1) % period();
+  const PhaseTables& next = tables_[class_of_[u]];
+  const PhaseTables& cur = tables_[class_of_[t]];
+  const Model& m = *model_;
+  const double* Wn = W[u].data();
+  std::uint32_t* act = pi.actions[t].data();
+  return for_states([&](std::uint32_t s, double* q) {
+    backup_state(m.transitions, m.reward.data(), m.discount, s, Wn, next.fixed_count,
+                 next.fixed_of.data(), q);
+    SweepStats st;
+    for (std::uint32_t x = 0; x < cur.fixed_count; ++x) {
+      const std::uint32_t base = cur.fixed_base[x];
+      double best = -std::numeric_limits<double>::infinity();
+      for (std::uint32_t f = 0; f < cur.free_count; ++f) best = std::max(best, q[base + cur.free_offset[f]]);
+      std::uint32_t& a = act[std::uint64_t{s} * cur.fixed_count + x];
+      if (keep_incumbent && q[a] >= best - tie) continue;
+      std::uint32_t f = 0;
+      while (q[base + cur.free_offset[f]] < best - tie) ++f;
+      const std::uint32_t chosen = base + cur.free_offset[f];
+      st.changed += chosen != a;
+      a = chosen;
+    }
+    return st;
+  });
+}
+
+SweepStats PhaseOperators::improve_phase_plain(std::uint32_t t, const ValueTables& W,
+                                               PeriodicPolicy& pi) const {
+  const std::uint32_t u = (t + 1) % period();
+  const PhaseTables& next = tables_[class_of_[u]];
+  const Schedule& sc = model_->schedule;
+  const Model& m = *model_;
+  const std::uint32_t A = m.num_actions(), X = fixed_count(t);
+  const double* Wn = W[u].data();
+  std::uint32_t* act = pi.actions[t].data();
+  return for_states([&](std::uint32_t s, double* q) {
+    backup_state(m.transitions, m.reward.data(), m.discount, s, Wn, next.fixed_count,
+                 next.fixed_of.data(), q);
+    SweepStats st;
+    for (std::uint32_t prev = 0; prev < A; ++prev) {
+      std::uint32_t best_a = 0;
+      double best = -std::numeric_limits<double>::infinity();
+      for (std::uint32_t proposal = 0; proposal < A; ++proposal) {
+        const std::uint32_t a = sc.project_action(t, prev, proposal);
+        if (q[a] > best) best = q[a], best_a = a;
+      }
+      std::uint32_t& slot = act[std::uint64_t{s} * X + sc.fixed_part(t, prev)];
+      st.changed += slot != best_a;
+      slot = best_a;
+    }
+    return st;
+  });
+}
+
+void PhaseOperators::q_table(std::uint32_t t, const ValueTables& W, std::vector<double>& Q) const {
+  const std::uint32_t u = (t + 1) % period();
+  const PhaseTables& next = tables_[class_of_[u]];
+  const Model& m = *model_;
+  const std::uint64_t A = m.num_actions();
+  Q.resize(std::uint64_t{m.num_states()} * A);
+  for (std::uint32_t s = 0; s < m.num_states(); ++s)
+    backup_state(m.transitions, m.reward.data(), m.discount, s, W[u].data(), next.fixed_count,
+                 next.fixed_of.data(), Q.data() + s * A);
+}
+
+double PhaseOperators::evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const {
+  double change = 0.0;
+  for (std::uint32_t t = period(); t-- > 0;) change = evaluate_phase(t, pi, W).max_change;
+  return change;
+}
+
+double PhaseOperators::optimal_cycle(ValueTables& W) const {
+  double change = 0.0;
+  for (std::uint32_t t = period(); t-- > 0;) change = optimal_phase(t, W).max_change;
+  return change;
+}
+
+double PhaseOperators::rounding_allowance(double scale) const {
+  const double u = std::numeric_limits<double>::epsilon() / 2;  // unit roundoff
+  const double gL = std::pow(model_->discount, period());
+  return double(max_row_nnz_ + 3) * period() * u * (max_abs_reward_ + scale) / (1.0 - gL);
+}
+
+}  // namespace apsolve

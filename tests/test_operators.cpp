@@ -1,0 +1,62 @@
+// The phase operators: Corollary 1 (Q_t = T_t Q_{t+1} at the fixed point), the factored
+// improvement equals Eq. 8's plain O(|S||A|^2) maximisation, and Theorem 2 (monotone).
+#include <doctest/doctest.h>
+
+#include "apsolve/operators.hpp"
+#include "apsolve/solvers.hpp"
+#include "reference.hpp"
+
+using namespace apsolve;
+
+TEST_CASE("Corollary 1: the evaluated tables satisfy W_t = select(T_t W_{t+1}) for every phase") {
+  const Model m = ref::random_model(7, {2, 3}, {2, 3}, 3, 0.9, 3);
+  PhaseOperators ops(m, 2);
+  const PeriodicPolicy pi = initial_policy(m.schedule, m.num_states());
+  SolveOptions o;
+  o.tolerance = 1e-12;
+  const EvaluationResult ev = evaluate_policy(m, pi, o);
+  REQUIRE(ev.converged);
+  std::vector<double> Q;
+  for (std::uint32_t t = 0; t < m.period(); ++t) {
+    ops.q_table(t, ev.tables, Q);
+    const std::uint32_t X = m.schedule.fixed_count(t);
+    for (std::uint32_t s = 0; s < m.num_states(); ++s)
+      for (std::uint32_t x = 0; x < X; ++x) {
+        const std::uint32_t a = pi.actions[t][s * X + x];
+        CHECK(ev.tables[t][s * X + x] == doctest::Approx(Q[s * m.num_actions() + a]).epsilon(1e-10));
+      }
+  }
+}
+
+TEST_CASE("the factored improvement equals the plain O(|S||A|^2) Eq. 8") {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const Model m = ref::random_model(6, {2, 3, 2}, {1, 2, 3}, 2, 0.9, seed);
+    PhaseOperators ops(m, 2);
+    const EvaluationResult ev = evaluate_policy(m, initial_policy(m.schedule, m.num_states()));
+    PeriodicPolicy a = initial_policy(m.schedule, m.num_states()), b = a;
+    for (std::uint32_t t = 0; t < m.period(); ++t) {
+      ops.improve_phase(t, ev.tables, a, 0.0, false);
+      ops.improve_phase_plain(t, ev.tables, b);
+      CHECK(a.actions[t] == b.actions[t]);
+    }
+    check_policy(m.schedule, m.num_states(), a);
+  }
+}
+
+TEST_CASE("Theorem 2: one improvement step never lowers any value") {
+  const Model m = ref::random_model(8, {2, 2}, {2, 3}, 3, 0.95, 9);
+  PhaseOperators ops(m, 2);
+  SolveOptions o;
+  o.tolerance = 1e-12;
+  o.evaluation = Evaluation::direct;
+  PeriodicPolicy pi = initial_policy(m.schedule, m.num_states());
+  EvaluationResult before = evaluate_policy(m, pi, o);
+  for (int step = 0; step < 5; ++step) {
+    for (std::uint32_t t = 0; t < m.period(); ++t) ops.improve_phase(t, before.tables, pi, 1e-12);
+    const EvaluationResult after = evaluate_policy(m, pi, o);
+    for (std::uint32_t t = 0; t < m.period(); ++t)
+      for (std::size_t i = 0; i < after.tables[t].size(); ++i)
+        CHECK(after.tables[t][i] >= before.tables[t][i] - 1e-9);
+    before = after;
+  }
+}

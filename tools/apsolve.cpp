@@ -1,0 +1,151 @@
+// apsolve: solve an fa-mdp/1 model with AP-PI or AP-VI, evaluate or simulate a stored policy.
+// Exit status: 0 solved, 1 not converged, 2 bad input or usage, 130/143 interrupted.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "apsolve/errors.hpp"
+#include "apsolve/format.hpp"
+#include "apsolve/limits.hpp"
+#include "apsolve/simulation.hpp"
+#include "apsolve/solvers.hpp"
+#include "apsolve/version.hpp"
+#include "cli/common.hpp"
+
+using namespace apsolve;
+using namespace apsolve::cli;
+
+namespace {
+
+int run_solve(int argc, char** argv) {
+  CLI::App app{"Solve an FA-MDP with multiple action persistences for the optimal L-periodic "
+               "policy (AP-PI, Algorithm 1; or AP-VI, Eq. 11).\n"
+               "Subcommands: apsolve evaluate MODEL SOLUTION, apsolve simulate MODEL SOLUTION.",
+               "apsolve"};
+  std::string model_path, output, method = "ap-pi";
+  CommonOptions common;
+  bool quiet = false;
+  std::size_t show = 10;
+  app.add_option("model", model_path, "fa-mdp/1 model (.json, .cbor, .msgpack)")->required();
+  app.add_option("--method", method, "ap-pi or ap-vi")->check(CLI::IsMember({"ap-pi", "ap-vi"}));
+  app.add_option("-o,--output", output, "write ap-solution/1 to FILE ('-' for stdout)");
+  app.add_flag("-q,--quiet", quiet, "print nothing but errors");
+  app.add_option("--show", show, "how many state values to print (default 10)");
+  add_common_options(app, common);
+  app.set_version_flag("--version", std::string(kVersion));
+  CLI11_PARSE_OR_USAGE(app, argc, argv);
+
+  const Model model = load_model(model_path, {common.memory_limit});
+  SolveOptions opts = make_solve_options(common);
+  if (common.seed) opts.initial_policy_seed = common.seed;
+  ProgressLine progress(common.progress || isatty(STDERR_FILENO));
+  opts.progress = [&](const Progress& p) { progress.update(p); };
+  const SolveResult res = method == "ap-pi" ? solve_ap_pi(model, opts) : solve_ap_vi(model, opts);
+  progress.finish();
+  if (res.status == Status::interrupted) return interrupted_exit();
+
+  Solution sol = make_solution(model, res.method, res.converged, res.objective, res.values,
+                               res.error_bound, res.policy, res.seconds, res.iterations);
+  sol.extra["status"] = to_string(res.status);
+  sol.extra["evaluation"] = method == "ap-pi" ? to_string(opts.evaluation) : "none";
+  sol.extra["sweeps"] = res.sweeps;
+  sol.extra["tolerance"] = opts.tolerance;
+  sol.extra["statistics"] = history_json(res.history);
+  if (!output.empty()) write_document(solution_to_json(sol, model), output);
+  if (!quiet && output != "-") {
+    print_model_summary(model, model_path);
+    fmt::print("method      {}{}, {} thread(s)\n", res.method,
+               method == "ap-pi" ? fmt::format(" (evaluation: {})", to_string(opts.evaluation)) : "",
+               opts.threads ? opts.threads : default_threads());
+    fmt::print("status      {} after {} iteration(s), {} sweep(s), {:.3f} s "
+               "(evaluation {:.3f} s, improvement {:.3f} s)\n",
+               to_string(res.status), res.iterations, res.sweeps, res.seconds,
+               res.evaluation_seconds, res.improvement_seconds);
+    fmt::print("objective   {:.10g}   certified bound max_s |V(s) - V*(s)| <= {:.3g}\n",
+               res.objective, res.error_bound);
+    print_values(model, res.values, show);
+    if (!output.empty()) fmt::print("wrote       {}\n", output);
+  }
+  return res.converged ? 0 : 1;
+}
+
+int run_evaluate(int argc, char** argv) {
+  CLI::App app{"Evaluate a stored L-periodic policy exactly (its value V^pi at phase 0).",
+               "apsolve evaluate"};
+  std::string model_path, solution_path, output;
+  CommonOptions common;
+  std::size_t show = 10;
+  app.add_option("model", model_path, "fa-mdp/1 model")->required();
+  app.add_option("solution", solution_path, "ap-solution/1 file holding the policy")->required();
+  app.add_option("-o,--output", output, "write the evaluated ap-solution/1 to FILE ('-' for stdout)");
+  app.add_option("--show", show, "how many state values to print");
+  add_common_options(app, common);
+  CLI11_PARSE_OR_USAGE(app, argc, argv);
+
+  const Model model = load_model(model_path, {common.memory_limit});
+  const Solution stored = load_solution(solution_path, model);
+  const EvaluationResult ev = evaluate_policy(model, stored.policy, make_solve_options(common));
+  if (ev.status == Status::interrupted) return interrupted_exit();
+  Solution sol = make_solution(model, stored.method, ev.converged, ev.objective, ev.values,
+                               std::nullopt, stored.policy, ev.seconds, 0);
+  sol.extra["evaluation_error_bound"] = ev.error_bound;
+  sol.extra["evaluated_from"] = solution_path;
+  if (!output.empty()) write_document(solution_to_json(sol, model), output);
+  if (output != "-") {
+    print_model_summary(model, model_path);
+    fmt::print("policy      {} from {} (stored objective {:.10g})\n", stored.method, solution_path,
+               stored.objective);
+    fmt::print("status      {} after {} sweep(s), {:.3f} s\n", to_string(ev.status), ev.sweeps, ev.seconds);
+    fmt::print("objective   {:.10g}   certified bound max_s |V(s) - V^pi(s)| <= {:.3g}\n",
+               ev.objective, ev.error_bound);
+    print_values(model, ev.values, show);
+  }
+  return ev.converged ? 0 : 1;
+}
+
+int run_simulate(int argc, char** argv) {
+  CLI::App app{"Execute a stored policy as App. D describes and compare the mean discounted "
+               "return with the exact objective.", "apsolve simulate"};
+  std::string model_path, solution_path;
+  CommonOptions common;
+  SimulationOptions sim;
+  app.add_option("model", model_path, "fa-mdp/1 model")->required();
+  app.add_option("solution", solution_path, "ap-solution/1 file holding the policy")->required();
+  app.add_option("--episodes", sim.episodes, "number of episodes (default 1000)")->check(CLI::PositiveNumber);
+  app.add_option("--horizon", sim.horizon, "steps per episode (default 1000)")->check(CLI::PositiveNumber);
+  app.add_option("--seed", sim.seed, "random seed (default 1)");
+  add_common_options(app, common, /*with_seed=*/false);
+  CLI11_PARSE_OR_USAGE(app, argc, argv);
+
+  const Model model = load_model(model_path, {common.memory_limit});
+  const Solution stored = load_solution(solution_path, model);
+  const EvaluationResult ev = evaluate_policy(model, stored.policy, make_solve_options(common));
+  if (ev.status == Status::interrupted) return interrupted_exit();
+  const SimulationResult r = simulate(model, stored.policy, sim);
+  fmt::print("episodes    {} x {} steps, seed {}\n", r.episodes, r.horizon, sim.seed);
+  fmt::print("simulated   {:.6f} +- {:.6f} (95% CI [{:.6f}, {:.6f}]; horizon bias <= {:.2g})\n",
+             r.mean, 1.96 * r.std_error, r.ci_low, r.ci_high, r.truncation_bound);
+  fmt::print("exact       {:.6f} (certified bound {:.2g})\n", ev.objective, ev.error_bound);
+  const bool inside = ev.objective >= r.ci_low - r.truncation_bound - ev.error_bound &&
+                      ev.objective <= r.ci_high + r.truncation_bound + ev.error_bound;
+  fmt::print("agreement   exact objective {} the 95% interval\n", inside ? "inside" : "OUTSIDE");
+  return ev.converged ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  install_signal_handlers();
+  return guarded_main([&] {
+    const std::string sub = argc > 1 ? argv[1] : "";
+    if (sub == "evaluate") return run_evaluate(argc - 1, argv + 1);
+    if (sub == "simulate") return run_simulate(argc - 1, argv + 1);
+    return run_solve(argc, argv);
+  });
+}
