@@ -3,12 +3,14 @@ add_library(apsolve_cli STATIC cli/common.cpp)
 target_include_directories(apsolve_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(apsolve_cli PUBLIC apsolve CLI11::CLI11 fmt::fmt PRIVATE apsolve_warnings)
 
-# Executables: each tool is one source file (plus optional tools/<name>/ helpers).
+# Executables: each tool is one source file (plus optional tools/<name>/ helpers); targets are
+# <name>_tool because the library owns the name "apsolve".
 foreach(tool apsolve apgen apbench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}.cpp)
     file(GLOB ${tool}_EXTRA CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}/*.cpp)
-    add_executable(${tool} ${tool}.cpp ${${tool}_EXTRA})
-    target_link_libraries(${tool} PRIVATE apsolve_cli apsolve_warnings)
-    set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+    add_executable(${tool}_tool ${tool}.cpp ${${tool}_EXTRA})
+    target_link_libraries(${tool}_tool PRIVATE apsolve_cli apsolve_warnings)
+    set_target_properties(${tool}_tool PROPERTIES OUTPUT_NAME ${tool}
+                          RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   endif()
 endforeach()

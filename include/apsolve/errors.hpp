@@ -22,6 +22,8 @@ private:
 class ResourceError : public std::runtime_error {
 public:
   ResourceError(std::string what, std::uint64_t bytes_needed, std::uint64_t bytes_allowed);
+  explicit ResourceError(const std::string& message)  // a limit that is not about bytes
+      : std::runtime_error(message), needed_(0), allowed_(0) {}
   std::uint64_t bytes_needed() const noexcept { return needed_; }
   std::uint64_t bytes_allowed() const noexcept { return allowed_; }
 

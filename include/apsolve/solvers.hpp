@@ -97,6 +97,7 @@ struct EvaluationStep {
 };
 EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& policy,
                                  ValueTables& W, Evaluation method, double tolerance,
-                                 std::uint64_t sweep_budget, const std::atomic<bool>* stop);
+                                 std::uint64_t sweep_budget, const std::atomic<bool>* stop,
+                                 std::uint64_t memory_limit = 0);
 
 }  // namespace apsolve

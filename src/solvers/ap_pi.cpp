@@ -51,7 +51,7 @@ SolveResult solve_ap_pi(const Model& model, const SolveOptions& options) {
     if (options.stop && options.stop->load()) { res.status = Status::interrupted; break; }
     const auto t_eval = clock::now();
     const EvaluationStep ev = evaluate_in_place(ops, res.policy, W, options.evaluation, eval_tol,
-                                                options.max_sweeps - res.sweeps, options.stop);
+                                                options.max_sweeps - res.sweeps, options.stop, limit);
     res.evaluation_seconds += since(t_eval);
     res.sweeps += ev.sweeps;
     const bool at_floor = ev.status == Status::precision_limit;

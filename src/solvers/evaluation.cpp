@@ -54,6 +54,9 @@ std::uint64_t value_table_bytes(const Model& model) {
 
 namespace {
 
+// About a minute of factorisation on this class of machine; beyond it sweeps win anyway.
+constexpr double kDirectFlopLimit = 2e11;
+
 std::uint64_t system_size(const Model& model, std::vector<std::uint64_t>* offsets) {
   std::uint64_t n = 0;
   for (std::uint32_t t = 0; t < model.period(); ++t) {
@@ -113,7 +116,8 @@ void scatter(const CyclicSystem& sys, const double* x, ValueTables& W) {
     std::copy(x + sys.offset[t], x + sys.offset[t] + W[t].size(), W[t].begin());
 }
 
-void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W) {
+void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W,
+                  std::uint64_t memory_limit) {
   CyclicSystem sys = build_system(ops, pi);
   const auto n = static_cast<SuiteSparse_long>(sys.n);
   const auto nz = static_cast<SuiteSparse_long>(sys.val.size());
@@ -129,6 +133,24 @@ void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTabl
   umfpack_dl_defaults(control);
   void *symbolic = nullptr, *numeric = nullptr;
   st = umfpack_dl_symbolic(n, n, Ap.data(), Ai.data(), Ax.data(), &symbolic, control, info);
+  // The symbolic analysis predicts the factorisation's peak memory: refuse before fill-in
+  // (cyclic systems of well-mixing chains fill in badly) rather than exhaust the machine.
+  if (st == UMFPACK_OK) {
+    const double peak = info[UMFPACK_PEAK_MEMORY_ESTIMATE] * info[UMFPACK_SIZE_OF_UNIT];
+    const double flops = info[UMFPACK_FLOPS_ESTIMATE];
+    if (flops > kDirectFlopLimit) {
+      umfpack_dl_free_symbolic(&symbolic);
+      throw ResourceError(fmt::format(
+          "the direct (UMFPACK) evaluation of {} unknowns would need {:.2g} floating-point "
+          "operations and {} (limit {:.0g} operations); use --evaluation sweeps or krylov",
+          sys.n, flops, format_bytes(static_cast<std::uint64_t>(peak)), kDirectFlopLimit));
+    }
+    if (peak > double(memory_limit)) {
+      umfpack_dl_free_symbolic(&symbolic);
+      throw ResourceError(fmt::format("the direct (UMFPACK) evaluation of {} unknowns", sys.n),
+                          static_cast<std::uint64_t>(peak), memory_limit);
+    }
+  }
   if (st == UMFPACK_OK)
     st = umfpack_dl_numeric(Ap.data(), Ai.data(), Ax.data(), symbolic, &numeric, control, info);
   if (symbolic) umfpack_dl_free_symbolic(&symbolic);
@@ -137,7 +159,7 @@ void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTabl
                           numeric, control, info);
   if (numeric) umfpack_dl_free_numeric(&numeric);
   if (st == UMFPACK_ERROR_out_of_memory)
-    throw ResourceError("the direct (UMFPACK) evaluation", static_cast<std::uint64_t>(info[UMFPACK_PEAK_MEMORY] * info[UMFPACK_SIZE_OF_UNIT]), default_memory_limit());
+    throw ResourceError("the direct (UMFPACK) evaluation", static_cast<std::uint64_t>(info[UMFPACK_PEAK_MEMORY] * info[UMFPACK_SIZE_OF_UNIT]), memory_limit);
   if (st != UMFPACK_OK && st != UMFPACK_WARNING_singular_matrix)
     throw std::runtime_error(fmt::format("UMFPACK failed with status {}", st));
   scatter(sys, x.data(), W);
@@ -157,7 +179,9 @@ void solve_krylov(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTabl
   for (std::size_t t = 0; t < W.size(); ++t)
     std::copy(W[t].begin(), W[t].end(), guess.data() + sys.offset[t]);
   Eigen::BiCGSTAB<Matrix> solver;
-  solver.setTolerance(1e-14);
+  // Loose enough to stop before stagnation; the certifying sweeps polish the last digits.
+  solver.setTolerance(1e-12);
+  solver.setMaxIterations(1000);
   solver.compute(M);
   Eigen::VectorXd x = solver.solveWithGuess(b, guess);
   // A stalled BiCGSTAB still leaves a usable warm start; the certifying sweeps finish the job.
@@ -174,12 +198,14 @@ double max_abs(const std::vector<double>& v) {
 
 EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& pi,
                                  ValueTables& W, Evaluation method, double tolerance,
-                                 std::uint64_t sweep_budget, const std::atomic<bool>* stop) {
+                                 std::uint64_t sweep_budget, const std::atomic<bool>* stop,
+                                 std::uint64_t memory_limit) {
   const Model& m = ops.model();
+  if (memory_limit == 0) memory_limit = default_memory_limit();
   if (method != Evaluation::sweeps) {
     check_memory("the linear system of the direct/Krylov evaluation",
-                 mul_sat(system_nnz(m), method == Evaluation::direct ? 64 : 48), default_memory_limit());
-    method == Evaluation::direct ? solve_direct(ops, pi, W) : solve_krylov(ops, pi, W);
+                 mul_sat(system_nnz(m), method == Evaluation::direct ? 64 : 48), memory_limit);
+    method == Evaluation::direct ? solve_direct(ops, pi, W, memory_limit) : solve_krylov(ops, pi, W);
   }
   const double gL = std::pow(m.discount, m.period());
   EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
@@ -207,7 +233,7 @@ EvaluationResult evaluate_policy(const Model& model, const PeriodicPolicy& polic
   EvaluationResult res;
   res.tables = ops.zero_tables();
   const EvaluationStep step = evaluate_in_place(ops, policy, res.tables, options.evaluation,
-                                                options.tolerance, options.max_sweeps, options.stop);
+                                                options.tolerance, options.max_sweeps, options.stop, limit);
   res.status = step.status;
   res.converged = step.status == Status::converged;
   res.error_bound = step.bound;

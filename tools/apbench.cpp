@@ -1,0 +1,177 @@
+// apbench: the core benchmark. On a model with >= 10^6 (s,a) pairs it measures
+//   - this machine's random-gather bound (8-byte gathers/s) over an array as large as the
+//     value table the backups read, and over a DRAM-sized array, in the same run;
+//   - backup throughput (transition entries/s, GB/s) of the one kernel, and its fraction of
+//     the gather bound, single-threaded and with all threads;
+//   - improvement time per phase (factored Eq. 8), and the plain O(|S||A|^2) Eq. 8 on one phase;
+//   - total solve time per evaluation method (sweeps, direct, krylov) and for AP-VI.
+// Figures are medians of --repeat runs. It prints; nothing here is a timed test.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "apsolve/errors.hpp"
+#include "apsolve/format.hpp"
+#include "apsolve/generators.hpp"
+#include "apsolve/operators.hpp"
+#include "apsolve/solvers.hpp"
+#include "cli/common.hpp"
+
+using namespace apsolve;
+
+namespace {
+
+using clock_type = std::chrono::steady_clock;
+
+template <class F>
+double median_seconds(int repeat, F&& f) {
+  std::vector<double> t;
+  for (int i = 0; i < repeat; ++i) {
+    const auto t0 = clock_type::now();
+    f();
+    t.push_back(std::chrono::duration<double>(clock_type::now() - t0).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+// Sum of data[idx[i]] with random idx: the cost model of a sparse backup's gathers.
+double gather_rate(std::uint64_t elements, unsigned threads, int repeat) {
+  std::vector<double> data(elements, 1.0);
+  const std::uint64_t n = std::max<std::uint64_t>(elements, 1u << 24);
+  std::vector<std::uint32_t> idx(n);
+  std::mt19937_64 rng(7);
+  for (auto& i : idx) i = static_cast<std::uint32_t>(rng() % elements);
+  volatile double sink = 0;
+  const double secs = median_seconds(repeat, [&] {
+    double acc = 0;
+#pragma omp parallel for num_threads(threads) reduction(+ : acc) schedule(static)
+    for (std::int64_t i = 0; i < std::int64_t(n); ++i) acc += data[idx[i]];
+    sink = sink + acc;
+  });
+  return double(n) / secs;
+}
+
+struct Row {
+  std::string what;
+  double value;
+  std::string unit, note;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"apsolve core benchmark: gather bound, backup throughput, improvement, solve times", "apbench"};
+  std::string model_path;
+  std::uint32_t capacity = 3;
+  int repeat = 3;
+  unsigned threads = cli::default_threads();
+  bool quick = false;
+  app.add_option("--model", model_path, "fa-mdp/1 model (default: apgen traffic --capacity 3, 1,048,576 pairs)");
+  app.add_option("--capacity", capacity, "queue capacity of the default traffic model");
+  app.add_option("--repeat", repeat, "repetitions per figure (median reported)")->check(CLI::PositiveNumber);
+  app.add_option("--threads", threads, "threads for the parallel figures");
+  app.add_flag("--quick", quick, "small model, one repetition (seconds; for CI)");
+  CLI11_PARSE_OR_USAGE(app, argc, argv);
+  return cli::guarded_main([&] {
+    if (quick) capacity = std::min(capacity, 1u), repeat = 1;
+    TrafficOptions to;
+    to.capacity = capacity;
+    const Model model = model_path.empty() ? make_traffic(to) : load_model(model_path);
+    const std::uint32_t L = model.period(), S = model.num_states(), A = model.num_actions();
+    std::uint64_t table = 0;
+    for (std::uint32_t t = 0; t < L; ++t) table += std::uint64_t{S} * model.schedule.fixed_count(t);
+    fmt::print("model     {}: {} states, {} actions, {} pairs, {} entries, L = {}, value tables {} doubles\n",
+               model_path.empty() ? fmt::format("traffic --capacity {}", capacity) : model_path, S, A,
+               std::uint64_t{S} * A, model.transitions.nnz(), L, table);
+    fmt::print("threads   {} (1-thread and {}-thread figures)\n\n", threads, threads);
+
+    // Gather bounds, measured now, on this machine.
+    std::uint64_t largest_table = 0;
+    for (std::uint32_t t = 0; t < L; ++t)
+      largest_table = std::max<std::uint64_t>(largest_table, std::uint64_t{S} * model.schedule.fixed_count(t));
+    const double g_table_1 = gather_rate(largest_table, 1, repeat);
+    const double g_table_n = gather_rate(largest_table, threads, repeat);
+    const double g_dram_1 = gather_rate(quick ? 1u << 22 : 1u << 25, 1, repeat);
+    fmt::print("gather bound   table-sized ({} doubles): {:.1f} M/s (1 thread), {:.1f} M/s ({} threads); "
+               "DRAM-sized (256 MiB): {:.1f} M/s (1 thread)\n",
+               largest_table, g_table_1 / 1e6, g_table_n / 1e6, threads, g_dram_1 / 1e6);
+
+    // Backup throughput: the optimality backup touches every entry once per phase.
+    const double nnz = double(model.transitions.nnz());
+    const double bytes_per_entry = 4 + 8 + 8;  // column, probability, gathered value
+    for (unsigned th : {1u, threads}) {
+      PhaseOperators ops(model, th);
+      ValueTables W = ops.zero_tables();
+      ops.optimal_cycle(W);
+      const double secs = median_seconds(repeat, [&] { ops.optimal_cycle(W); }) / L;
+      const double rate = nnz / secs;
+      const double bound = th == 1 ? g_table_1 : g_table_n;
+      fmt::print("backup (T*_t)  {} thread(s): {:.1f} M entries/s, {:.2f} GB/s, {:.0f}% of the table-sized gather bound, "
+                 "{:.0f}% of {} x the DRAM gather bound, {:.1f} ms per phase\n",
+                 th, rate / 1e6, rate * bytes_per_entry / 1e9, 100 * rate / bound,
+                 100 * rate / (g_dram_1 * th), th, secs * 1e3);
+    }
+    PhaseOperators ops(model, threads);
+    ValueTables W = ops.zero_tables();
+    for (int i = 0; i < 3; ++i) ops.optimal_cycle(W);
+    PeriodicPolicy pi = initial_policy(model.schedule, S);
+    const double eval_cycle = median_seconds(repeat, [&] { ops.evaluation_cycle(pi, W); });
+    std::uint64_t eval_entries = 0;
+    for (std::uint32_t t = 0; t < L; ++t)
+      for (std::uint32_t s = 0; s < S; ++s)
+        for (std::uint32_t x = 0, X = model.schedule.fixed_count(t); x < X; ++x) {
+          const std::uint64_t r = model.row(s, pi.actions[t][std::uint64_t{s} * X + x]);
+          eval_entries += model.transitions.row_start[r + 1] - model.transitions.row_start[r];
+        }
+    fmt::print("evaluation     one L-cycle of T^pi_t: {:.1f} ms ({:.1f} M entries/s over the {} rows the policy selects)\n",
+               eval_cycle * 1e3, double(eval_entries) / eval_cycle / 1e6, table);
+
+    // Improvement per phase (factored), and Eq. 8 written plainly on one phase.
+    std::string per_phase;
+    double total_imp = 0;
+    for (std::uint32_t t = 0; t < L; ++t) {
+      const double s = median_seconds(repeat, [&] { ops.improve_phase(t, W, pi, 0.0); });
+      total_imp += s;
+      per_phase += fmt::format("{}{:.1f}", t ? " " : "", s * 1e3);
+    }
+    fmt::print("improvement    factored Eq. 8 per phase (ms): {} (total {:.1f} ms)\n", per_phase, total_imp * 1e3);
+    {
+      const std::uint32_t t = L > 1 ? 1 : 0;
+      PeriodicPolicy plain = pi;
+      const double s = median_seconds(1, [&] { ops.improve_phase_plain(t, W, plain); });
+      const double f = median_seconds(repeat, [&] { ops.improve_phase(t, W, pi, 0.0, false); });
+      fmt::print("               plain O(|S||A|^2) Eq. 8 on phase {}: {:.1f} ms ({:.1f}x the factored {:.1f} ms)\n",
+                 t, s * 1e3, s / f, f * 1e3);
+    }
+
+    // Total solve times.
+    fmt::print("\nsolve to a certified bound of 1e-6\n");
+    fmt::print("  {:<16} {:>10} {:>7} {:>8} {:>14} {:>11}  {}\n", "method", "seconds", "iters", "sweeps", "objective", "bound", "status");
+    struct M { const char* name; bool vi; Evaluation ev; };
+    for (const M m : {M{"ap-pi/sweeps", false, Evaluation::sweeps}, M{"ap-pi/krylov", false, Evaluation::krylov},
+                      M{"ap-pi/direct", false, Evaluation::direct}, M{"ap-vi", true, Evaluation::sweeps}}) {
+      SolveOptions o;
+      o.tolerance = 1e-6;
+      o.evaluation = m.ev;
+      o.threads = threads;
+      SolveResult r;
+      try {
+        r = m.vi ? solve_ap_vi(model, o) : solve_ap_pi(model, o);
+      } catch (const ResourceError& e) {  // the direct solve refuses systems that fill in too much
+        fmt::print("  {:<16} skipped: {}\n", m.name, e.what());
+        continue;
+      }
+      fmt::print("  {:<16} {:>10.3f} {:>7} {:>8} {:>14.8f} {:>11.2e}  {}\n", m.name, r.seconds, r.iterations,
+                 r.sweeps, r.objective, r.error_bound, to_string(r.status));
+    }
+    return 0;
+  });
+}

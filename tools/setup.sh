@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs apsolve's build and test dependencies from Debian 12's packages. Idempotent: when
+# everything is present it changes nothing; otherwise it runs apt-get update, then install.
+set -euo pipefail
+packages=(
+  build-essential cmake
+  libeigen3-dev libsuitesparse-dev libboost-graph-dev nlohmann-json3-dev libfmt-dev
+  doctest-dev libcli11-dev libbenchmark-dev gnuplot-nox
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+echo "setup: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -q
+$sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
