@@ -7,3 +7,8 @@ target_compile_definitions(apsolve_tests PRIVATE
   APSOLVE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 include(doctest)
 doctest_discover_tests(apsolve_tests)
+
+if(APSOLVE_BUILD_TOOLS)
+  add_test(NAME cli_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_smoke.sh
+           ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+endif()

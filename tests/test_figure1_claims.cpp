@@ -83,8 +83,12 @@ TEST_CASE("Figure 1: the naive policy (optimal without persistence) loops betwee
   Model flat = make_figure1();
   for (auto& f : flat.factors) f.persistence = 1;
   flat.rebuild_schedule();
-  const SolveResult r = solve_ap_pi(flat);
-  CHECK(r.objective == doctest::Approx(std::pow(0.95, 3) / 0.05).epsilon(1e-10));
+  SolveOptions o;
+  o.tolerance = 1e-11;
+  const SolveResult r = solve_ap_pi(flat, o);
+  CHECK(r.converged);
+  CHECK(std::abs(r.objective - std::pow(0.95, 3) / 0.05) <= r.error_bound);
+  CHECK(r.error_bound <= 1e-11);
   std::vector<std::uint32_t> naive(4);
   for (std::uint32_t s = 0; s < 4; ++s) naive[s] = r.policy.actions[0][s];
   CHECK(naive[0] == 3);  // (1,1)

@@ -21,6 +21,7 @@ using ValueTables = std::vector<std::vector<double>>;  // W[t][s * X_t + x]
 struct SweepStats {
   double max_change = 0.0;  // max |W_t new - old| over the table written
   std::uint64_t changed = 0;  // policy entries changed (improvement only)
+  double max_gain = 0.0;      // max over entries of best - incumbent (improvement only)
 };
 
 class PhaseOperators {
@@ -70,6 +71,7 @@ private:
   std::uint64_t max_row_nnz_ = 0;
   double max_abs_reward_ = 0.0;
   const double* snapshot(const std::vector<double>& table) const;
+  void q_row(const PhaseTables& next, std::uint32_t s, const double* Wn, double* q) const;
   mutable std::vector<double> q_;        // threads * |A| row buffer, allocated once
   mutable std::vector<double> scratch_;  // |S|, only for L = 1
 };

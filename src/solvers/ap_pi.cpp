@@ -12,6 +12,8 @@ namespace apsolve {
 
 namespace {
 
+constexpr double kGainFraction = 0.01;
+
 PeriodicPolicy random_policy(const Schedule& sc, std::uint32_t states, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   PeriodicPolicy pi = initial_policy(sc, states);
@@ -43,13 +45,17 @@ SolveResult solve_ap_pi(const Model& model, const SolveOptions& options) {
   ValueTables W = ops.zero_tables();
   Certificate cert;
   bool certified = false;
-  // The evaluation target shrinks only when a stable policy fails to certify.
-  double eval_tol = options.tolerance / 4;
+  // Inexact evaluation (as in modified/inexact PI): while the policy still changes a lot,
+  // evaluating it to full precision is wasted work, so the target follows the last
+  // improvement's gain; `floor_tol` is the target once the policy is stable, and it shrinks
+  // only when a stable policy fails to certify.
+  double floor_tol = options.tolerance / 4, gain = INFINITY;
   res.status = Status::iteration_limit;
 
   while (res.iterations < options.max_iterations) {
     if (options.stop && options.stop->load()) { res.status = Status::interrupted; break; }
     const auto t_eval = clock::now();
+    const double eval_tol = std::max(floor_tol, kGainFraction * gain);
     const EvaluationStep ev = evaluate_in_place(ops, res.policy, W, options.evaluation, eval_tol,
                                                 options.max_sweeps - res.sweeps, options.stop, limit);
     res.evaluation_seconds += since(t_eval);
@@ -58,17 +64,24 @@ SolveResult solve_ap_pi(const Model& model, const SolveOptions& options) {
     if (ev.status != Status::converged && !at_floor) { res.status = ev.status; break; }
     ++res.iterations;
 
-    // Ties within the evaluation error are not improvements: that keeps PI from cycling.
+    // Ties within the evaluation error are not improvements: that keeps PI from cycling once
+    // the evaluation is precise; loose early evaluations only use the user's tie tolerance.
+    const bool precise = eval_tol <= floor_tol;
     const double tie = std::max(options.tie_tolerance * std::max(1.0, max_abs_tables(W)),
-                                2.0 * ev.table_bound);
+                                precise ? 2.0 * ev.table_bound : 0.0);
     const auto t_imp = clock::now();
     std::uint64_t changed = 0;
-    for (std::uint32_t t = 0; t < L; ++t) changed += ops.improve_phase(t, W, res.policy, tie).changed;
+    gain = 0.0;
+    for (std::uint32_t t = 0; t < L; ++t) {
+      const SweepStats st = ops.improve_phase(t, W, res.policy, tie);
+      changed += st.changed;
+      gain = std::max(gain, st.max_gain);
+    }
     res.improvement_seconds += since(t_imp);
 
     certified = false;
     double bound = INFINITY;
-    if (changed == 0) {
+    if (changed == 0 && precise) {
       cert = certify(ops, W);
       certified = true;
       bound = cert.bound;
@@ -77,9 +90,11 @@ SolveResult solve_ap_pi(const Model& model, const SolveOptions& options) {
     if (options.progress)
       options.progress({"ap-pi", res.iterations, res.sweeps, ev.residual, bound, since(start), changed});
     if (changed == 0) {
+      if (!precise) { gain = 0.0; continue; }  // stable under a loose evaluation: tighten first
       if (cert.bound <= options.tolerance) { res.status = Status::converged; break; }
       if (at_floor) { res.status = Status::precision_limit; break; }
-      eval_tol = std::max(eval_tol / 16, ops.rounding_allowance(max_abs_tables(W)));
+      floor_tol = std::max(floor_tol / 16, ops.rounding_allowance(max_abs_tables(W)));
+      gain = 0.0;
     }
   }
   if (!certified) cert = certify(ops, W);  // the bound is reported however the loop ended

@@ -13,6 +13,20 @@ namespace apsolve {
 
 namespace {
 constexpr std::uint64_t kParallelEntries = 1u << 15;
+
+// max over the free parts f of q[compose(t, x, f)]: the inner step of Eq. 8 and Eq. 11.
+double best_free(const double* q, const PhaseTables& cur, std::uint32_t x) {
+  const double* qx = q + cur.fixed_base[x];
+  double best = -std::numeric_limits<double>::infinity();
+  for (std::uint32_t f = 0; f < cur.free_count; ++f) best = std::max(best, qx[cur.free_offset[f]]);
+  return best;
+}
+}  // namespace
+
+// Q_t(s, .) for every action from the next phase's table (the kernel over a whole group).
+void PhaseOperators::q_row(const PhaseTables& next, std::uint32_t s, const double* Wn, double* q) const {
+  backup_state(model_->transitions, model_->reward.data(), model_->discount, s, Wn,
+               next.fixed_count, next.fixed_of.data(), q);
 }
 
 PhaseOperators::PhaseOperators(const Model& model, unsigned threads)
@@ -60,21 +74,22 @@ template <class RowFn>
 SweepStats PhaseOperators::for_states(RowFn&& fn) const {
   const std::int64_t S = model_->num_states();
   const std::uint64_t A = model_->num_actions();
-  double max_change = 0.0;
+  double max_change = 0.0, max_gain = 0.0;
   std::uint64_t changed = 0;
   // Small phases run on one thread: a parallel region costs more than their whole sweep.
   const bool parallel = threads_ > 1 && model_->transitions.nnz() >= kParallelEntries;
-#pragma omp parallel if (parallel) num_threads(threads_) reduction(max : max_change) reduction(+ : changed)
+#pragma omp parallel if (parallel) num_threads(threads_) reduction(max : max_change, max_gain) reduction(+ : changed)
   {
     double* q = q_.data() + std::uint64_t(omp_get_thread_num()) * A;
 #pragma omp for schedule(static)
     for (std::int64_t s = 0; s < S; ++s) {
       const SweepStats st = fn(static_cast<std::uint32_t>(s), q);
       max_change = std::max(max_change, st.max_change);
+      max_gain = std::max(max_gain, st.max_gain);
       changed += st.changed;
     }
   }
-  return {max_change, changed};
+  return {max_change, changed, max_gain};
 }
 
 SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi,
@@ -104,17 +119,13 @@ SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W) const 
   const std::uint32_t u = (t + 1) % period();
   const PhaseTables& next = tables_[class_of_[u]];
   const PhaseTables& cur = tables_[class_of_[t]];
-  const Model& m = *model_;
   const double* Wn = u == t ? snapshot(W[u]) : W[u].data();
   double* Wt = W[t].data();
   return for_states([&](std::uint32_t s, double* q) {
-    backup_state(m.transitions, m.reward.data(), m.discount, s, Wn, next.fixed_count,
-                 next.fixed_of.data(), q);
+    q_row(next, s, Wn, q);
     SweepStats st;
     for (std::uint32_t x = 0; x < cur.fixed_count; ++x) {
-      const double* qx = q + cur.fixed_base[x];
-      double best = -std::numeric_limits<double>::infinity();
-      for (std::uint32_t f = 0; f < cur.free_count; ++f) best = std::max(best, qx[cur.free_offset[f]]);
+      const double best = best_free(q, cur, x);
       double& w = Wt[std::uint64_t{s} * cur.fixed_count + x];
       st.max_change = std::max(st.max_change, std::abs(best - w));
       w = best;
@@ -129,18 +140,16 @@ SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
   const std::uint32_t u = (t + 1) % period();
   const PhaseTables& next = tables_[class_of_[u]];
   const PhaseTables& cur = tables_[class_of_[t]];
-  const Model& m = *model_;
   const double* Wn = W[u].data();
   std::uint32_t* act = pi.actions[t].data();
   return for_states([&](std::uint32_t s, double* q) {
-    backup_state(m.transitions, m.reward.data(), m.discount, s, Wn, next.fixed_count,
-                 next.fixed_of.data(), q);
+    q_row(next, s, Wn, q);
     SweepStats st;
     for (std::uint32_t x = 0; x < cur.fixed_count; ++x) {
       const std::uint32_t base = cur.fixed_base[x];
-      double best = -std::numeric_limits<double>::infinity();
-      for (std::uint32_t f = 0; f < cur.free_count; ++f) best = std::max(best, q[base + cur.free_offset[f]]);
+      const double best = best_free(q, cur, x);
       std::uint32_t& a = act[std::uint64_t{s} * cur.fixed_count + x];
+      st.max_gain = std::max(st.max_gain, best - q[a]);
       if (keep_incumbent && q[a] >= best - tie) continue;
       std::uint32_t f = 0;
       while (q[base + cur.free_offset[f]] < best - tie) ++f;
@@ -162,8 +171,7 @@ SweepStats PhaseOperators::improve_phase_plain(std::uint32_t t, const ValueTable
   const double* Wn = W[u].data();
   std::uint32_t* act = pi.actions[t].data();
   return for_states([&](std::uint32_t s, double* q) {
-    backup_state(m.transitions, m.reward.data(), m.discount, s, Wn, next.fixed_count,
-                 next.fixed_of.data(), q);
+    q_row(next, s, Wn, q);
     SweepStats st;
     for (std::uint32_t prev = 0; prev < A; ++prev) {
       std::uint32_t best_a = 0;
@@ -186,9 +194,7 @@ void PhaseOperators::q_table(std::uint32_t t, const ValueTables& W, std::vector<
   const Model& m = *model_;
   const std::uint64_t A = m.num_actions();
   Q.resize(std::uint64_t{m.num_states()} * A);
-  for (std::uint32_t s = 0; s < m.num_states(); ++s)
-    backup_state(m.transitions, m.reward.data(), m.discount, s, W[u].data(), next.fixed_count,
-                 next.fixed_of.data(), Q.data() + s * A);
+  for (std::uint32_t s = 0; s < m.num_states(); ++s) q_row(next, s, W[u].data(), Q.data() + s * A);
 }
 
 double PhaseOperators::evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const {
