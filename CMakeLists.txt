@@ -32,6 +32,10 @@ target_compile_options(apsolve_warnings INTERFACE -Wall -Wextra -Wpedantic
   $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>
   $<$<BOOL:${APSOLVE_WARNINGS_AS_ERRORS}>:-Werror>)
 
+if(APSOLVE_BUILD_TESTS)
+  enable_testing()
+endif()
+
 add_subdirectory(src)
 if(APSOLVE_BUILD_TOOLS)
   add_subdirectory(tools)
@@ -40,7 +44,6 @@ if(APSOLVE_BUILD_PROOFS_CHECK AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/proofs-che
   add_subdirectory(proofs-check)
 endif()
 if(APSOLVE_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 
