@@ -16,6 +16,7 @@
 
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -23,26 +24,10 @@ namespace fs = std::filesystem;
 using apsolve::Model;
 using nlohmann::json;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static int counter = 0;
-    path = fs::temp_directory_path() /
-           ("apsolve-format-models-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
+using TempDir = support::TempDir;
 
-using Row = std::vector<std::pair<std::uint32_t, double>>;
-
-Row row_of(const Model& m, std::uint32_t s, std::uint32_t a) {
-  Row out;
-  const std::uint64_t r = m.row(s, a);
-  for (std::uint64_t j = m.transitions.row_start[r]; j < m.transitions.row_start[r + 1]; ++j)
-    out.emplace_back(m.transitions.column[j], m.transitions.value[j]);
-  return out;
-}
+using support::Row;
+using support::row_of;
 
 template <class T>
 bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {

@@ -13,20 +13,14 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
+#include "test_support.hpp"
 
 using namespace apsolve;
 
 namespace {
 
-using Row = std::vector<std::pair<std::uint32_t, double>>;
-
-Row row_of(const Model& m, std::uint32_t s, std::uint32_t a) {
-  Row out;
-  const std::uint64_t r = m.row(s, a);
-  for (std::uint64_t j = m.transitions.row_start[r]; j < m.transitions.row_start[r + 1]; ++j)
-    out.emplace_back(m.transitions.column[j], m.transitions.value[j]);
-  return out;
-}
+using support::Row;
+using support::row_of;
 
 // Counts rows whose columns are not strictly increasing (so also not distinct).
 void check_rows_sorted_distinct(const Model& m) {
