@@ -7,6 +7,7 @@
 #include <cmath>
 #include <set>
 
+#include "apsolve/analysis.hpp"
 #include "apsolve/generators.hpp"
 #include "apsolve/solvers.hpp"
 #include "reference.hpp"
@@ -97,4 +98,20 @@ TEST_CASE("Figure 1: the naive policy (optimal without persistence) loops betwee
   std::set<std::uint32_t> visited;
   CHECK(rollout_stationary(m, naive, &visited) == 0.0);
   CHECK(visited == std::set<std::uint32_t>{0, 1});
+}
+
+TEST_CASE("Figure 1: the naive policy's chain reaches exactly {s0, s1}; AP-PI's reaches s3") {
+  const Model m = make_figure1();
+  Model flat = m;
+  for (auto& f : flat.factors) f.persistence = 1;
+  flat.rebuild_schedule();
+  const SolveResult naive = solve_ap_pi(flat);
+  std::vector<std::uint32_t> pi(4);
+  for (std::uint32_t s = 0; s < 4; ++s) pi[s] = naive.policy.actions[0][s];
+  const Reachability rn = reachable_states(m, stationary_policy(m.schedule, pi));
+  CHECK(rn.state_reached == std::vector<bool>{true, true, false, false});
+  const Reachability ra = reachable_states(m, solve_ap_pi(m).policy);
+  CHECK(ra.state_reached[3]);
+  CHECK(ra.states_reached() == 4);
+  CHECK(ra.nodes == 4 * (1 + 4 + 2 + 2 + 2 + 4));  // |S| * sum_t X_t for c = (2, 3)
 }

@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "apsolve/analysis.hpp"
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/limits.hpp"
@@ -30,13 +31,14 @@ int run_solve(int argc, char** argv) {
                "apsolve"};
   std::string model_path, output, method = "ap-pi";
   CommonOptions common;
-  bool quiet = false;
+  bool quiet = false, reachable = false;
   std::size_t show = 10;
   app.add_option("model", model_path, "fa-mdp/1 model (.json, .cbor, .msgpack)")->required();
   app.add_option("--method", method, "ap-pi or ap-vi")->check(CLI::IsMember({"ap-pi", "ap-vi"}));
   app.add_option("-o,--output", output, "write ap-solution/1 to FILE ('-' for stdout)");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
   app.add_option("--show", show, "how many state values to print (default 10)");
+  app.add_flag("--reachable", reachable, "report the states the policy reaches from the initial distribution (Boost.Graph BFS)");
   add_common_options(app, common);
   app.set_version_flag("--version", std::string(kVersion));
   CLI11_PARSE_OR_USAGE(app, argc, argv);
@@ -70,6 +72,15 @@ int run_solve(int argc, char** argv) {
     fmt::print("objective   {:.10g}   certified bound max_s |V(s) - V*(s)| <= {:.3g}\n",
                res.objective, res.error_bound);
     print_values(model, res.values, show);
+    if (reachable) {
+      const Reachability r = reachable_states(model, res.policy, common.memory_limit);
+      std::string names;
+      for (std::uint32_t s = 0, n = 0; s < model.num_states() && n < show; ++s)
+        if (r.state_reached[s]) names += (n++ ? " " : "") + model.states[s];
+      fmt::print("reachable   {} of {} states ({}{}); {} of {} (phase, state, fixed part) nodes\n",
+                 r.states_reached(), model.num_states(), names,
+                 r.states_reached() > show ? " ..." : "", r.nodes_reached, r.nodes);
+    }
     if (!output.empty()) fmt::print("wrote       {}\n", output);
   }
   return res.converged ? 0 : 1;
