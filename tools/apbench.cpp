@@ -6,6 +6,8 @@
 //   - improvement time per phase (factored Eq. 8), and the plain O(|S||A|^2) Eq. 8 on one phase;
 //   - total solve time per evaluation method (sweeps, direct, krylov) and for AP-VI.
 // Figures are medians of --repeat runs. It prints; nothing here is a timed test.
+#include <sys/resource.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -59,11 +61,12 @@ double gather_rate(std::uint64_t elements, unsigned threads, int repeat) {
   return double(n) / secs;
 }
 
-struct Row {
-  std::string what;
-  double value;
-  std::string unit, note;
-};
+// getrusage's high-water mark of the resident set, in bytes (Linux reports KiB).
+double peak_rss_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) * 1024.0;
+}
 
 }  // namespace
 
@@ -92,6 +95,20 @@ int main(int argc, char** argv) {
                model_path.empty() ? fmt::format("traffic --capacity {}", capacity) : model_path, S, A,
                std::uint64_t{S} * A, model.transitions.nnz(), L, table);
     fmt::print("threads   {} (1-thread and {}-thread figures)\n\n", threads, threads);
+
+    // Peak memory of a plain AP-PI solve against the transitions plus the value tables.
+    {
+      const double before = peak_rss_bytes();
+      SolveOptions o;
+      o.tolerance = 1e-6;
+      o.threads = threads;
+      (void)solve_ap_pi(model, o);
+      const double peak = peak_rss_bytes();
+      const double base = double(model.bytes()), tables = double(value_table_bytes(model));
+      fmt::print("memory    peak RSS {:.1f} MiB after the solve ({:.1f} MiB before it); transitions + rewards {:.1f} MiB, "
+                 "value + policy tables {:.1f} MiB: peak / (model + tables) = {:.2f}\n\n",
+                 peak / 1048576, before / 1048576, base / 1048576, tables / 1048576, peak / (base + tables));
+    }
 
     // Gather bounds, measured now, on this machine.
     std::uint64_t largest_table = 0;
