@@ -17,6 +17,7 @@
 #include "apsolve/simulation.hpp"
 #include "apsolve/solvers.hpp"
 #include "apsolve/version.hpp"
+#include "apsolve/compare.hpp"  // tools/apsolve/: the baselines and --compare
 #include "cli/common.hpp"
 
 using namespace apsolve;
@@ -31,10 +32,18 @@ int run_solve(int argc, char** argv) {
                "apsolve"};
   std::string model_path, output, method = "ap-pi";
   CommonOptions common;
-  bool quiet = false, reachable = false;
+  bool quiet = false, reachable = false, compare = false;
   std::size_t show = 10;
+  std::uint64_t budget = 0;
+  std::vector<std::string> methods{"ap-pi", "ap-vi"};
+  for (const auto& b : baseline_names()) methods.push_back(b);
   app.add_option("model", model_path, "fa-mdp/1 model (.json, .cbor, .msgpack)")->required();
-  app.add_option("--method", method, "ap-pi or ap-vi")->check(CLI::IsMember({"ap-pi", "ap-vi"}));
+  app.add_option("--method", method, "ap-pi, ap-vi, or a baseline of Sec. 3: exhaustive, "
+                 "augmented, augmented-history, naive, stationary")->check(CLI::IsMember(methods));
+  app.add_flag("--compare", compare, "run AP-PI and every baseline that fits the budget; print one table");
+  app.add_option_function<std::string>("--budget", [&](const std::string& b) { budget = parse_bytes(b); },
+                                       "memory a baseline's built problem may take (e.g. 512M, 4G; "
+                 "default: the memory limit)");
   app.add_option("-o,--output", output, "write ap-solution/1 to FILE ('-' for stdout)");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
   app.add_option("--show", show, "how many state values to print (default 10)");
@@ -44,6 +53,11 @@ int run_solve(int argc, char** argv) {
   CLI11_PARSE_OR_USAGE(app, argc, argv);
 
   const Model model = load_model(model_path, {common.memory_limit});
+  if (compare || (method != "ap-pi" && method != "ap-vi")) {
+    BaselineRun run{model_path, output, quiet, show,
+                    budget ? budget : common.memory_limit};
+    return compare ? run_compare(model, common, run) : run_baseline(model, method, common, run);
+  }
   SolveOptions opts = make_solve_options(common);
   if (common.seed) opts.initial_policy_seed = common.seed;
   ProgressLine progress(common.progress || isatty(STDERR_FILENO));

@@ -75,11 +75,13 @@ std::uint64_t system_nnz(const Model& model) {
   return mul_sat(system_size(model, nullptr), longest + 1);
 }
 
-// Triplets of (I - gamma M) for the unknowns W_t[s * X_t + x], stacked phase after phase:
+// (I - gamma M) in CSR for the unknowns W_t[s * X_t + x], stacked phase after phase:
 // W_t[s,x] - gamma sum_s' P(s'|s,a) W_{t+1}[s', fixed_{t+1}(a)] = R(s,a), a = pi_t(x, s).
+// Rows come out sorted and duplicate-free (UMFPACK needs both): successor columns map
+// monotonically, and the diagonal is merged in place (a self-loop when L = 1).
 struct CyclicSystem {
   std::uint64_t n = 0;
-  std::vector<std::int64_t> row, col;
+  std::vector<SuiteSparse_long> start, index;
   std::vector<double> val, rhs;
   std::vector<std::uint64_t> offset;
 };
@@ -91,6 +93,15 @@ CyclicSystem build_system(const PhaseOperators& ops, const PeriodicPolicy& pi) {
   const std::uint64_t A = m.num_actions();
   const TransitionMatrix& P = m.transitions;
   sys.rhs.resize(sys.n);
+  sys.start.assign(sys.n + 1, 0);
+  std::uint64_t nnz = 0;
+  for (std::uint32_t t = 0; t < m.period(); ++t)
+    for (std::uint64_t k = 0; k < pi.actions[t].size(); ++k) {
+      const std::uint64_t r = (k / ops.fixed_count(t)) * A + pi.actions[t][k];
+      nnz += 1 + P.row_start[r + 1] - P.row_start[r];
+    }
+  sys.index.reserve(nnz);
+  sys.val.reserve(nnz);
   for (std::uint32_t t = 0; t < m.period(); ++t) {
     const std::uint32_t u = (t + 1) % m.period(), X = ops.fixed_count(t);
     const PhaseTables& next = ops.phase_tables(u);
@@ -100,12 +111,19 @@ CyclicSystem build_system(const PhaseOperators& ops, const PeriodicPolicy& pi) {
         const std::uint32_t a = pi.actions[t][s * X + x];
         const std::uint64_t r = s * A + a;
         sys.rhs[i] = m.reward[r];
-        sys.row.push_back(i), sys.col.push_back(i), sys.val.push_back(1.0);
+        bool diagonal = false;
         for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j) {
-          sys.row.push_back(i);
-          sys.col.push_back(sys.offset[u] + std::uint64_t{P.column[j]} * next.fixed_count + next.fixed_of[a]);
-          sys.val.push_back(-m.discount * P.value[j]);
+          const auto c = static_cast<SuiteSparse_long>(sys.offset[u] + std::uint64_t{P.column[j]} * next.fixed_count + next.fixed_of[a]);
+          double v = -m.discount * P.value[j];
+          if (!diagonal && c >= SuiteSparse_long(i)) {
+            diagonal = true;
+            if (c == SuiteSparse_long(i)) v += 1.0;
+            else sys.index.push_back(SuiteSparse_long(i)), sys.val.push_back(1.0);
+          }
+          sys.index.push_back(c), sys.val.push_back(v);
         }
+        if (!diagonal) sys.index.push_back(SuiteSparse_long(i)), sys.val.push_back(1.0);
+        sys.start[i + 1] = SuiteSparse_long(sys.index.size());
       }
   }
   return sys;
@@ -120,19 +138,15 @@ void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTabl
                   std::uint64_t memory_limit) {
   CyclicSystem sys = build_system(ops, pi);
   const auto n = static_cast<SuiteSparse_long>(sys.n);
-  const auto nz = static_cast<SuiteSparse_long>(sys.val.size());
-  std::vector<SuiteSparse_long> Ap(sys.n + 1), Ai(nz);
-  std::vector<double> Ax(nz), x(sys.n);
-  std::vector<SuiteSparse_long> ti(sys.row.begin(), sys.row.end()), tj(sys.col.begin(), sys.col.end());
-  sys.row.clear(), sys.row.shrink_to_fit(), sys.col.clear(), sys.col.shrink_to_fit();
-  // Sums duplicates (a successor that is the state itself with L = 1).
-  SuiteSparse_long st = umfpack_dl_triplet_to_col(n, n, nz, ti.data(), tj.data(), sys.val.data(),
-                                                  Ap.data(), Ai.data(), Ax.data(), nullptr);
-  if (st != UMFPACK_OK) throw std::runtime_error(fmt::format("UMFPACK triplet_to_col failed ({})", st));
+  std::vector<double> x(sys.n);
+  // Our CSR of A is UMFPACK's CSC of A^T; solving with UMFPACK_At gives A x = b.
+  const SuiteSparse_long *Ap = sys.start.data(), *Ai = sys.index.data();
+  const double* Ax = sys.val.data();
+  SuiteSparse_long st = UMFPACK_OK;
   double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
   umfpack_dl_defaults(control);
   void *symbolic = nullptr, *numeric = nullptr;
-  st = umfpack_dl_symbolic(n, n, Ap.data(), Ai.data(), Ax.data(), &symbolic, control, info);
+  st = umfpack_dl_symbolic(n, n, Ap, Ai, Ax, &symbolic, control, info);
   // The symbolic analysis predicts the factorisation's peak memory: refuse before fill-in
   // (cyclic systems of well-mixing chains fill in badly) rather than exhaust the machine.
   if (st == UMFPACK_OK) {
@@ -152,10 +166,10 @@ void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTabl
     }
   }
   if (st == UMFPACK_OK)
-    st = umfpack_dl_numeric(Ap.data(), Ai.data(), Ax.data(), symbolic, &numeric, control, info);
+    st = umfpack_dl_numeric(Ap, Ai, Ax, symbolic, &numeric, control, info);
   if (symbolic) umfpack_dl_free_symbolic(&symbolic);
   if (st == UMFPACK_OK)
-    st = umfpack_dl_solve(UMFPACK_A, Ap.data(), Ai.data(), Ax.data(), x.data(), sys.rhs.data(),
+    st = umfpack_dl_solve(UMFPACK_At, Ap, Ai, Ax, x.data(), sys.rhs.data(),
                           numeric, control, info);
   if (numeric) umfpack_dl_free_numeric(&numeric);
   if (st == UMFPACK_ERROR_out_of_memory)
@@ -165,22 +179,25 @@ void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTabl
   scatter(sys, x.data(), W);
 }
 
-void solve_krylov(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W) {
-  const CyclicSystem sys = build_system(ops, pi);
-  using Matrix = Eigen::SparseMatrix<double, Eigen::RowMajor, std::int64_t>;
-  std::vector<Eigen::Triplet<double, std::int64_t>> trip;
-  trip.reserve(sys.val.size());
-  for (std::size_t k = 0; k < sys.val.size(); ++k) trip.emplace_back(sys.row[k], sys.col[k], sys.val[k]);
-  Matrix M(static_cast<std::int64_t>(sys.n), static_cast<std::int64_t>(sys.n));
-  M.setFromTriplets(trip.begin(), trip.end());
-  trip.clear(), trip.shrink_to_fit();
+void solve_krylov(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W,
+                  double target) {
+  CyclicSystem sys = build_system(ops, pi);
+  using Matrix = Eigen::SparseMatrix<double, Eigen::RowMajor, SuiteSparse_long>;
+  const auto n = static_cast<SuiteSparse_long>(sys.n);
+  // One copy of the CSR arrays into Eigen's own storage (its solvers do not take a Map).
+  const Matrix M = Eigen::Map<Matrix>(n, n, SuiteSparse_long(sys.val.size()), sys.start.data(),
+                                      sys.index.data(), sys.val.data());
+  sys.index = {}, sys.val = {};
   Eigen::VectorXd b = Eigen::Map<const Eigen::VectorXd>(sys.rhs.data(), sys.rhs.size());
   Eigen::VectorXd guess(sys.n);
   for (std::size_t t = 0; t < W.size(); ++t)
     std::copy(W[t].begin(), W[t].end(), guess.data() + sys.offset[t]);
   Eigen::BiCGSTAB<Matrix> solver;
-  // Loose enough to stop before stagnation; the certifying sweeps polish the last digits.
-  solver.setTolerance(1e-12);
+  // ||W - W^pi||_inf <= ||r||_inf / (1 - gamma) <= tol ||b||_2 / (1 - gamma): ask for what
+  // the target needs (inexact PI starts loose), never below where BiCGSTAB stagnates; the
+  // certifying sweeps polish the last digits.
+  const double bnorm = std::max(b.norm(), 1e-300);
+  solver.setTolerance(std::clamp(target * (1.0 - ops.model().discount) / bnorm, 1e-12, 1e-2));
   solver.setMaxIterations(1000);
   solver.compute(M);
   Eigen::VectorXd x = solver.solveWithGuess(b, guess);
@@ -205,7 +222,7 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
   if (method != Evaluation::sweeps) {
     check_memory("the linear system of the direct/Krylov evaluation",
                  mul_sat(system_nnz(m), method == Evaluation::direct ? 64 : 48), memory_limit);
-    method == Evaluation::direct ? solve_direct(ops, pi, W, memory_limit) : solve_krylov(ops, pi, W);
+    method == Evaluation::direct ? solve_direct(ops, pi, W, memory_limit) : solve_krylov(ops, pi, W, tolerance);
   }
   const double gL = std::pow(m.discount, m.period());
   EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};

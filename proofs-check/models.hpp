@@ -1,0 +1,36 @@
+// The models proofs-check runs on: a seeded family of random FA-MDPs made by make_random
+// (so every failing model can be rebuilt smaller from its options) and the shipped models.
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apsolve/generators.hpp"
+#include "apsolve/model.hpp"
+
+namespace proofs {
+
+struct ModelCase {
+  std::string label;                             // what the model is, for reports
+  std::optional<apsolve::RandomOptions> recipe;  // set for random models: rebuilt when shrinking
+  apsolve::Model model;
+};
+
+// `count` random models (2-8 states, 1-3 factors, L = 1..6); models.cpp lists the coverage.
+std::vector<ModelCase> random_family(std::uint64_t seed, std::uint32_t count);
+ModelCase make_case(const apsolve::RandomOptions& options, const std::string& prefix);
+std::string describe(const apsolve::RandomOptions& options);
+
+// Every *.json under `dir`, loaded with load_model (sorted by name).
+std::vector<ModelCase> shipped_models(const std::filesystem::path& dir);
+
+// Smallest recipe that still violates: fewer states, then fewer factors, then fewer values,
+// then fewer successors, each step keeping the first smaller model that still fails.
+// Models without a recipe come back unchanged. `tries` counts the models checked.
+ModelCase shrink(const ModelCase& failing, const std::function<bool(const ModelCase&)>& violates,
+                 std::uint32_t* tries = nullptr);
+
+}  // namespace proofs

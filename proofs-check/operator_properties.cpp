@@ -1,0 +1,401 @@
+// Properties of the c-persistent operators (Sec. 3.1-3.2, App. A-C): Theorem 1, Corollary 1,
+// Lemma 1, Theorem 2, Lemma 2 and the complexity Remark. The library is driven through its
+// public operators; the reference side uses proofs::ref (digit arithmetic, dense solves).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "apsolve/backup.hpp"
+#include "apsolve/operators.hpp"
+#include "apsolve/solvers.hpp"
+#include "properties.hpp"
+#include "reference.hpp"
+
+namespace proofs {
+
+using apsolve::Model;
+using apsolve::PeriodicPolicy;
+using apsolve::PhaseOperators;
+using apsolve::ValueTables;
+
+namespace {
+
+constexpr int kPairKinds = 5;
+const char* const kPairName[kPairKinds] = {"constant shift", "uniform", "random signs",
+                                           "one entry", "nonnegative"};
+
+double tables_max(const ValueTables& W) {
+  double m = 0.0;
+  for (const auto& t : W) m = std::max(m, max_abs(t));
+  return m;
+}
+
+double worst_gap(const std::vector<double>& a, const std::vector<double>& b) {
+  double m = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i] - b[i]));
+  return m;
+}
+
+std::vector<double> random_vector(std::size_t n, std::mt19937_64& rng, double lo, double hi) {
+  std::vector<double> v(n);
+  for (double& x : v) x = uniform(rng, lo, hi);
+  return v;
+}
+
+// W2 - W1 for the contraction pairs. Constant shifts make the bound tight (ratio exactly
+// gamma^L), the others probe it from below.
+std::vector<double> difference(int kind, std::size_t n, double kappa, std::mt19937_64& rng) {
+  std::vector<double> d(n, 0.0);
+  switch (kind) {
+    case 0: std::fill(d.begin(), d.end(), kappa); break;
+    case 1: d = random_vector(n, rng, -kappa, kappa); break;
+    case 2: for (double& x : d) x = apsolve::uniform_below(rng, 2) ? kappa : -kappa; break;
+    case 3: d[apsolve::uniform_below(rng, n)] = kappa; break;
+    default:
+      d = random_vector(n, rng, 0.0, kappa);
+      d[apsolve::uniform_below(rng, n)] = kappa;
+  }
+  return d;
+}
+
+// The size of W2 - W1. H is affine, so the ratio does not depend on it in exact arithmetic;
+// making gamma^L ||W1 - W2|| dominate the tables and the rewards by 10^4 keeps rounding
+// (about L * (row + 3) * 2^-53 relative) far below the 1e-12 the check allows.
+double pair_scale(const Model& m, double table_scale) {
+  const double gL = std::pow(m.discount, m.period());
+  const double base = 1.0 + table_scale + max_abs(m.reward) / (1.0 - m.discount);
+  return std::min(1e4 * base / std::max(gL, 1e-300), 1e15);
+}
+
+// Q-form of an L-step operator: W_t = sel(Q), the one-step backups t-1, ..., t+1, then
+// Q' = T_t W_{t+1} (q_table). `sel` fills W[t] from Q, `phase` is one backup.
+template <class Select, class Phase>
+std::vector<double> on_q(const PhaseOperators& ops, std::uint32_t t, const std::vector<double>& Q,
+                         Select&& sel, Phase&& phase) {
+  const std::uint32_t L = ops.period();
+  ValueTables W = ops.zero_tables();
+  sel(t, Q, W[t]);
+  for (std::uint32_t j = 1; j < L; ++j) phase((t + L - j) % L, W);
+  std::vector<double> out;
+  ops.q_table(t, W, out);
+  return out;
+}
+
+// Theorem 1 / Lemma 2 on one operator: random pairs differing only in W_t (value form, every
+// phase; H_0 is evaluation_cycle / optimal_cycle) and random pairs of full Q tables.
+struct Contraction {
+  std::function<void(std::uint32_t, ValueTables&)> tables;  // W[t] <- H_t W[t]
+  std::function<std::vector<double>(std::uint32_t, const std::vector<double>&)> q;
+};
+
+void check_contraction(const Model& m, const PhaseOperators& ops, const Contraction& H,
+                       double claimed, const char* claim, std::mt19937_64& rng, Tally& tally) {
+  const std::uint32_t L = m.period();
+  const std::uint64_t SA = std::uint64_t{m.num_states()} * m.num_actions();
+  auto record = [&](double ratio, std::uint32_t t, const char* form, int kind) {
+    const double margin = claimed > 0 ? ratio / claimed : (ratio == 0 ? 0.0 : INFINITY);
+    tally.check(ratio <= claimed * (1 + 1e-12), margin, [&] {
+      return fmt::format("H_{} ({} form, {} pair): ||H W1 - H W2|| / ||W1 - W2|| = {:.17g} > {} = {:.17g}",
+                         t, form, kPairName[kind], ratio, claim, claimed);
+    });
+  };
+  for (int kind = 0; kind < kPairKinds; ++kind)
+    for (std::uint32_t t = 0; t < L; ++t) {
+      ValueTables W1 = ops.zero_tables();
+      for (auto& table : W1) table = random_vector(table.size(), rng, -5.0, 5.0);
+      const std::vector<double> D = difference(kind, W1[t].size(), pair_scale(m, 5.0), rng);
+      ValueTables W2 = W1;  // the other tables are equal (and overwritten by the cycle)
+      for (std::size_t i = 0; i < D.size(); ++i) W2[t][i] += D[i];
+      H.tables(t, W1);
+      H.tables(t, W2);
+      record(worst_gap(W1[t], W2[t]) / max_abs(D), t, "value-table", kind);
+
+      const std::vector<double> Q1 = random_vector(SA, rng, -5.0, 5.0);
+      const std::vector<double> E = difference(kind, SA, pair_scale(m, 5.0), rng);
+      std::vector<double> Q2 = Q1;
+      for (std::size_t i = 0; i < E.size(); ++i) Q2[i] += E[i];
+      record(worst_gap(H.q(t, Q1), H.q(t, Q2)) / max_abs(E), t, "Q-table", kind);
+    }
+}
+
+void theorem1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
+  const ref::Digits d(m);
+  const PhaseOperators ops(m, 1);
+  const std::uint32_t L = m.period(), A = m.num_actions();
+  const double gL = std::pow(m.discount, L);
+  // --inject-fault claims half the modulus: the constant-shift pairs then fail everywhere.
+  const double claimed = ctx.inject_fault ? 0.5 * gL : gL;
+  for (int p = 0; p < 3; ++p) {
+    const PeriodicPolicy pi = ref::random_policy(m, d, rng);
+    Contraction H;
+    H.tables = [&](std::uint32_t t, ValueTables& W) {
+      if (t == 0) ops.evaluation_cycle(pi, W);
+      else
+        for (std::uint32_t j = 1; j <= L; ++j) ops.evaluate_phase((t + L - j) % L, pi, W);
+    };
+    H.q = [&](std::uint32_t t, const std::vector<double>& Q) {
+      auto sel = [&](std::uint32_t u, const std::vector<double>& Qu, std::vector<double>& Wu) {
+        const std::uint32_t X = d.fixed_count(u);
+        for (std::size_t i = 0; i < Wu.size(); ++i) Wu[i] = Qu[(i / X) * A + pi.actions[u][i]];
+      };
+      return on_q(ops, t, Q, sel, [&](std::uint32_t u, ValueTables& W) { ops.evaluate_phase(u, pi, W); });
+    };
+    check_contraction(m, ops, H, claimed, ctx.inject_fault ? "0.5 gamma^L (injected fault)" : "gamma^L",
+                      rng, tally);
+  }
+}
+
+void lemma2(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+  const ref::Digits d(m);
+  const PhaseOperators ops(m, 1);
+  const std::uint32_t L = m.period(), A = m.num_actions();
+  Contraction H;
+  H.tables = [&](std::uint32_t t, ValueTables& W) {
+    if (t == 0) ops.optimal_cycle(W);
+    else
+      for (std::uint32_t j = 1; j <= L; ++j) ops.optimal_phase((t + L - j) % L, W);
+  };
+  H.q = [&](std::uint32_t t, const std::vector<double>& Q) {
+    // max over the free part (Eq. 11), by digits
+    auto sel = [&](std::uint32_t u, const std::vector<double>& Qu, std::vector<double>& Wu) {
+      const std::uint32_t X = d.fixed_count(u), F = d.free_count(u);
+      for (std::size_t i = 0; i < Wu.size(); ++i) {
+        double best = -INFINITY;
+        for (std::uint32_t f = 0; f < F; ++f)
+          best = std::max(best, Qu[(i / X) * A + d.compose(u, static_cast<std::uint32_t>(i % X), f)]);
+        Wu[i] = best;
+      }
+    };
+    return on_q(ops, t, Q, sel, [&](std::uint32_t u, ValueTables& W) { ops.optimal_phase(u, W); });
+  };
+  for (int rep = 0; rep < 3; ++rep)
+    check_contraction(m, ops, H, std::pow(m.discount, L), "gamma^L", rng, tally);
+}
+
+// Evaluation to a tight target; precision_limit is fine (the bound is still certified).
+apsolve::EvaluationStep evaluate(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W,
+                                 apsolve::Evaluation method, double tolerance, Tally& tally) {
+  W = ops.zero_tables();
+  const auto step = apsolve::evaluate_in_place(ops, pi, W, method, tolerance, 1'000'000, nullptr);
+  const bool ok = step.status == apsolve::Status::converged || step.status == apsolve::Status::precision_limit;
+  tally.check(ok, ok ? 0.0 : INFINITY, [&] {
+    return fmt::format("evaluate_in_place ({}) stopped with '{}'", apsolve::to_string(method),
+                       apsolve::to_string(step.status));
+  });
+  return step;
+}
+
+void corollary1(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+  const ref::Digits d(m);
+  const PhaseOperators ops(m, 1);
+  const std::uint32_t L = m.period(), S = m.num_states(), A = m.num_actions();
+  std::vector<std::uint32_t> stationary(S);
+  for (auto& a : stationary) a = static_cast<std::uint32_t>(apsolve::uniform_below(rng, A));
+  std::vector<PeriodicPolicy> policies{apsolve::initial_policy(m.schedule, S), ref::random_policy(m, d, rng),
+                                       ref::random_policy(m, d, rng),
+                                       apsolve::stationary_policy(m.schedule, stationary)};
+  std::vector<double> Q;
+  for (const PeriodicPolicy& pi : policies) {
+    // Eq. 7 independently: the policy's value on the chain (phase, state, previous action).
+    const auto chain = ref::chain_values(m, d, L, ref::deterministic_rule(pi, d));
+    if (!chain) tally.count("chain comparisons skipped (too large)");
+    for (auto method : {apsolve::Evaluation::sweeps, apsolve::Evaluation::direct, apsolve::Evaluation::krylov}) {
+      ValueTables W;
+      const auto step = evaluate(ops, pi, W, method, 1e-10, tally);
+      const double scale = tables_max(W);
+      for (std::uint32_t t = 0; t < L; ++t) {
+        ops.q_table(t, W, Q);
+        const std::uint32_t X = d.fixed_count(t);
+        const double allowed = (1 + m.discount) * step.table_bound + slack(scale);
+        for (std::uint32_t i = 0; i < W[t].size(); ++i) {
+          const double gap = std::abs(W[t][i] - Q[(i / X) * A + pi.actions[t][i]]);
+          tally.check(gap <= allowed, gap / allowed, [&] {
+            return fmt::format("{}: W_{}[{}] = {:.17g} but select(T_{} W_{}) = {:.17g} (allowed {:.3g})",
+                               apsolve::to_string(method), t, i, W[t][i], t, (t + 1) % L,
+                               Q[(i / X) * A + pi.actions[t][i]], allowed);
+          });
+        }
+        if (!chain) continue;
+        for (std::uint32_t s = 0; s < S; ++s)
+          for (std::uint32_t prev = 0; prev < A; ++prev) {
+            const double w = W[t][s * X + d.fixed_index(t, prev)], v = chain->at(t, s, prev);
+            const double ok = step.table_bound + chain->error + slack(scale);
+            tally.check(std::abs(w - v) <= ok, std::abs(w - v) / ok, [&] {
+              return fmt::format("{}: W_{}(s={}, prev={}) = {:.17g}, exact chain value {:.17g} (allowed {:.3g})",
+                                 apsolve::to_string(method), t, s, prev, w, v, ok);
+            });
+          }
+      }
+    }
+  }
+}
+
+void lemma1(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+  const ref::Digits d(m);
+  const PhaseOperators ops(m, 1);
+  const std::uint32_t L = m.period(), S = m.num_states(), A = m.num_actions();
+  const std::uint64_t SA = std::uint64_t{S} * A;
+  for (int p = 0; p < 2; ++p) {
+    const PeriodicPolicy pi = ref::random_policy(m, d, rng);
+    const std::vector<double> Q = random_vector(SA, rng, -5.0, 5.0);
+    for (std::uint32_t t = 0; t < L; ++t)
+      for (std::uint32_t k = 1; k <= 3; ++k) {
+        // T_t ... T_{t+k-1} Q: select Q at phase t+k, k-1 evaluation backups, then q_table.
+        ValueTables W = ops.zero_tables();
+        const std::uint32_t u = (t + k) % L, X = d.fixed_count(u);
+        for (std::size_t i = 0; i < W[u].size(); ++i) W[u][i] = Q[(i / X) * A + pi.actions[u][i]];
+        for (std::uint32_t j = k - 1; j >= 1; --j) ops.evaluate_phase((t + j) % L, pi, W);
+        std::vector<double> lib;
+        ops.q_table(t, W, lib);
+        const double allowed = slack(max_abs(Q) + k * max_abs(m.reward));
+        for (std::uint32_t s = 0; s < S; ++s)
+          for (std::uint32_t a = 0; a < A; ++a) {
+            const double exact = ref::trajectory_expectation(m, d, pi, t, s, a, k, Q);
+            const double gap = std::abs(lib[s * A + a] - exact);
+            tally.check(gap <= allowed, gap / allowed, [&] {
+              return fmt::format("k = {} from phase {}: composed operators give {:.17g} at (s={}, a={}), "
+                                 "the trajectory expectation {:.17g}", k, t, lib[s * A + a], s, a, exact);
+            });
+          }
+      }
+  }
+}
+
+void theorem2(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+  const ref::Digits d(m);
+  const PhaseOperators ops(m, 1);
+  const std::uint32_t L = m.period();
+  const double g = m.discount;
+  std::vector<double> Q1, Q2;
+  for (int start = 0; start < 2; ++start) {
+    PeriodicPolicy pi = ref::random_policy(m, d, rng);
+    ValueTables W;
+    auto step = evaluate(ops, pi, W, apsolve::Evaluation::direct, 1e-11, tally);
+    for (int iteration = 0; iteration < 4; ++iteration) {
+      PeriodicPolicy next = pi;
+      std::uint64_t changed = 0;
+      for (std::uint32_t t = 0; t < L; ++t) changed += ops.improve_phase(t, W, next, 0.0).changed;
+      tally.count("improvement steps");
+      if (changed == 0) break;
+      ValueTables W2;
+      const auto step2 = evaluate(ops, next, W2, apsolve::Evaluation::direct, 1e-11, tally);
+      // Greedy on tables within eps of exact loses at most 2 gamma eps / (1 - gamma).
+      const double eps = step.table_bound, eps2 = step2.table_bound;
+      const double loss = eps + eps2 + 2 * g * eps / (1 - g);
+      const double scale = std::max(tables_max(W), tables_max(W2));
+      for (std::uint32_t t = 0; t < L; ++t) {
+        const double allowed = loss + slack(scale);
+        for (std::size_t i = 0; i < W[t].size(); ++i) {
+          const double drop = W[t][i] - W2[t][i];
+          tally.check(drop <= allowed, drop / allowed, [&] {
+            return fmt::format("step {}: W_{}[{}] fell from {:.17g} to {:.17g} (allowed {:.3g})",
+                               iteration + 1, t, i, W[t][i], W2[t][i], allowed);
+          });
+        }
+        // The theorem's own form: Q_t^new(s, a) >= Q_t(s, a) for every action.
+        ops.q_table(t, W, Q1);
+        ops.q_table(t, W2, Q2);
+        const double q_allowed = g * loss + slack(scale);
+        for (std::size_t i = 0; i < Q1.size(); ++i) {
+          const double drop = Q1[i] - Q2[i];
+          tally.check(drop <= q_allowed, drop / q_allowed, [&] {
+            return fmt::format("step {}: Q_{}[{}] fell from {:.17g} to {:.17g} (allowed {:.3g})",
+                               iteration + 1, t, i, Q1[i], Q2[i], q_allowed);
+          });
+        }
+      }
+      pi = std::move(next);
+      W = std::move(W2);
+      step = step2;
+    }
+  }
+}
+
+void complexity(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+  const ref::Digits d(m);
+  const PhaseOperators ops(m, 1);
+  const auto& P = m.transitions;
+  const std::uint32_t L = m.period(), S = m.num_states(), A = m.num_actions();
+  const double nnz = double(P.nnz()), SA = double(S) * A;
+  // count == formula (or count <= bound): margin = count / formula.
+  auto count = [&](double measured, double formula, bool exact, const std::string& what) {
+    const bool ok = exact ? measured == formula : measured <= formula;
+    tally.check(ok, measured / formula, [&] {
+      return fmt::format("{}: counted {} but the formula gives {}", what, measured, formula);
+    });
+  };
+  const PeriodicPolicy pi = ref::random_policy(m, d, rng);
+  ValueTables evaluated;
+  evaluate(ops, pi, evaluated, apsolve::Evaluation::direct, 1e-11, tally);
+  ValueTables noise = ops.zero_tables();
+  for (auto& table : noise) table = random_vector(table.size(), rng, -1.0, 1.0);
+  std::vector<double> Q;
+  for (std::uint32_t t = 0; t < L; ++t) {
+    const std::string at = fmt::format("phase {}", t);
+    double optimality = 0.0, entries = 0.0, rows = 0.0;
+    for (std::uint32_t s = 0; s < S; ++s) optimality += double(apsolve::backup_state_count(P, s).entries);
+    count(optimality, nnz, true, at + ": one optimality backup touches every entry once (nnz)");
+    const std::uint32_t X = d.fixed_count(t);
+    for (std::uint32_t s = 0; s < S; ++s)
+      for (std::uint32_t x = 0; x < X; ++x) {
+        const std::uint64_t r = m.row(s, pi.actions[t][s * X + x]);
+        entries += double(P.row_start[r + 1] - P.row_start[r]);
+        rows += 1;
+      }
+    count(rows, double(S) * X, true, at + ": evaluation backs up |S| X_t selected rows");
+    count(entries, nnz, false, at + ": evaluation touches the selected rows' entries, at most nnz");
+    const auto& tables = ops.phase_tables(t);
+    count(double(tables.fixed_count), double(X), true, at + ": X_t (library) vs digit count");
+    count(double(tables.free_count), double(d.free_count(t)), true, at + ": F_t (library) vs digit count");
+    count(double(S) * tables.fixed_count * tables.free_count, SA, true,
+          at + ": factored improvement compares |S| X_t F_t = |S||A| candidates");
+    for (const ValueTables* W : {&evaluated, &noise}) {
+      PeriodicPolicy factored = pi, plain = pi;
+      ops.improve_phase(t, *W, factored, 0.0, false);
+      ops.improve_phase_plain(t, *W, plain);
+      const bool same = factored.actions[t] == plain.actions[t];
+      tally.check(same, same ? 1.0 : INFINITY,
+                  [&] { return at + ": improve_phase and improve_phase_plain chose different policies"; });
+      // Eq. 8 by hand: every previous action against every proposal, first maximum wins.
+      ops.q_table(t, *W, Q);
+      double candidates = 0.0;
+      std::uint64_t mismatches = 0;
+      for (std::uint32_t s = 0; s < S; ++s)
+        for (std::uint32_t prev = 0; prev < A; ++prev) {
+          std::uint32_t chosen = 0;
+          double best = -INFINITY;
+          for (std::uint32_t proposed = 0; proposed < A; ++proposed, ++candidates) {
+            const std::uint32_t a = d.project(t, prev, proposed);
+            if (Q[std::uint64_t{s} * A + a] > best) best = Q[std::uint64_t{s} * A + a], chosen = a;
+          }
+          mismatches += plain.actions[t][s * X + d.fixed_index(t, prev)] != chosen;
+        }
+      count(candidates, SA * A, true, at + ": plain Eq. 8 compares |S||A|^2 candidates");
+      tally.check(mismatches == 0, mismatches == 0 ? 1.0 : INFINITY, [&] {
+        return fmt::format("{}: {} entries of improve_phase_plain differ from Eq. 8 by hand", at, mismatches);
+      });
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<Property> operator_properties() {
+  return {
+      {"Theorem 1", "H_t^pi is a gamma^L-contraction: ||H W1 - H W2|| / ||W1 - W2|| <= gamma^L",
+       Scope::family, theorem1},
+      {"Corollary 1", "evaluated tables satisfy W_t = select(T_t W_{t+1}) and equal Eq. 7's values",
+       Scope::family, corollary1},
+      {"Lemma 1", "k-fold T_t...T_{t+k-1} Q equals the expectation over all k-step trajectories",
+       Scope::family, lemma1},
+      {"Theorem 2", "improvement (Eq. 8) on exact tables never lowers any W_t or Q_t entry",
+       Scope::family, theorem2},
+      {"Lemma 2", "H*_t is a gamma^L-contraction: ||H* W1 - H* W2|| / ||W1 - W2|| <= gamma^L",
+       Scope::family, lemma2},
+      {"Remark (complexity)", "backup and improvement counts match |S||A|, |S||A|^2, nnz; factored = plain",
+       Scope::family, complexity},
+  };
+}
+
+}  // namespace proofs

@@ -1,0 +1,399 @@
+// Properties about optimality (Sec. 3, App. C): Theorem 3 / Corollary 2, Lemma 3, the
+// Figure-1 claims of Section 3, and the certified bounds the solvers report. References are
+// brute force (proofs::ref): value iteration on the augmented MDP, exact chain values,
+// enumeration of every deterministic L-periodic policy on tiny models.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "apsolve/generators.hpp"
+#include "apsolve/solvers.hpp"
+#include "properties.hpp"
+#include "reference.hpp"
+
+namespace proofs {
+
+using apsolve::Evaluation;
+using apsolve::Model;
+using apsolve::PeriodicPolicy;
+
+namespace {
+
+constexpr double kEnumerationCap = 5000;  // policies; beyond it the enumeration is skipped
+
+apsolve::SolveOptions options(double tolerance, Evaluation method = Evaluation::sweeps) {
+  apsolve::SolveOptions o;
+  o.tolerance = tolerance;
+  o.evaluation = method;
+  o.threads = 1;
+  o.max_iterations = 100000;
+  return o;
+}
+
+apsolve::EvaluationResult exact_value(const Model& m, const PeriodicPolicy& pi) {
+  return apsolve::evaluate_policy(m, pi, options(1e-11, Evaluation::direct));
+}
+
+double objective_of(const Model& m, const std::vector<double>& v) {
+  double j = 0.0;
+  for (std::size_t s = 0; s < v.size(); ++s) j += m.initial[s] * v[s];
+  return j;
+}
+
+// Objective from the chain values at t = 0 (every factor free, so prev does not matter).
+double chain_objective(const Model& m, const ref::ChainValues& c) {
+  double j = 0.0;
+  for (std::uint32_t s = 0; s < m.num_states(); ++s) j += m.initial[s] * c.at(0, s, 0);
+  return j;
+}
+
+bool solver_finished(const apsolve::SolveResult& r) {
+  return r.converged || r.status == apsolve::Status::precision_limit;
+}
+
+// Stationary stochastic factorized policy executed under persistence: in state s every free
+// factor k draws its value from probs[s][k], the fixed ones keep the previous action's.
+ref::Rule factorized_rule(const ref::Digits& d, std::vector<std::vector<std::vector<double>>> probs) {
+  return [&d, probs = std::move(probs)](std::uint32_t t, std::uint32_t s, std::uint32_t prev, ref::Executed& out) {
+    out.clear();
+    const auto p = d.split(prev);
+    for (std::uint32_t a = 0; a < d.A; ++a) {
+      const auto q = d.split(a);
+      double w = 1.0;
+      for (std::size_t k = 0; k < q.size() && w > 0; ++k)
+        w *= d.is_free(k, t) ? probs[s][k][q[k]] : (q[k] == p[k] ? 1.0 : 0.0);
+      if (w > 0) out.push_back({a, w});
+    }
+  };
+}
+
+std::vector<std::vector<std::vector<double>>> random_factor_probs(const Model& m, const ref::Digits& d,
+                                                                  std::mt19937_64& rng) {
+  std::vector<std::vector<std::vector<double>>> probs(m.num_states());
+  for (auto& per_state : probs)
+    for (std::uint32_t nk : d.n) {
+      std::vector<double> w(nk);
+      double total = 0.0;
+      for (double& x : w) total += (x = std::pow(uniform(rng, 0.0, 1.0), 2.0) + 1e-3);
+      for (double& x : w) x /= total;
+      per_state.push_back(std::move(w));
+    }
+  return probs;
+}
+
+void theorem3(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+  const ref::Digits d(m);
+  const ref::Optimum opt = ref::augmented_optimum(m, d);
+  const std::uint32_t L = m.period(), S = m.num_states();
+  double appi_objective = 0.0, appi_bound = 0.0;
+  for (int variant = 0; variant < 2; ++variant) {
+    auto o = options(1e-9);
+    if (variant == 1) o.initial_policy_seed = rng();  // Theorem 3: from any pi^0
+    const std::string name = variant ? "AP-PI (random pi^0)" : "AP-PI";
+    const apsolve::SolveResult r = apsolve::solve_ap_pi(m, o);
+    tally.check(solver_finished(r), solver_finished(r) ? 0.0 : INFINITY,
+                [&] { return fmt::format("{} stopped with '{}'", name, apsolve::to_string(r.status)); });
+    appi_objective = r.objective, appi_bound = r.error_bound;
+    const apsolve::EvaluationResult ev = exact_value(m, r.policy);
+    for (std::uint32_t s = 0; s < S; ++s) {
+      const double vs = opt.at(0, s, 0);
+      const double allowed = r.error_bound + opt.bound0 + slack(vs);
+      tally.check(std::abs(r.values[s] - vs) <= allowed, std::abs(r.values[s] - vs) / allowed, [&] {
+        return fmt::format("{}: V({}) = {:.17g}, augmented-MDP optimum {:.17g} (bound {:.3g})", name, s,
+                           r.values[s], vs, r.error_bound);
+      });
+      // The returned policy itself is optimal within the solve's tolerance.
+      const double allowed_pi = r.error_bound + o.tolerance + ev.error_bound + opt.bound0 + slack(vs);
+      tally.check(std::abs(ev.values[s] - vs) <= allowed_pi, std::abs(ev.values[s] - vs) / allowed_pi, [&] {
+        return fmt::format("{}: its policy's exact value at {} is {:.17g}, the optimum {:.17g}", name, s,
+                           ev.values[s], vs);
+      });
+    }
+  }
+
+  // Corollary 2 by enumeration: prod_t F_t^(|S| X_t) deterministic L-periodic policies.
+  double count = 1.0;
+  for (std::uint32_t t = 0; t < L && count <= kEnumerationCap; ++t)
+    count *= std::pow(double(d.free_count(t)), double(S) * d.fixed_count(t));
+  if (count > kEnumerationCap) {
+    tally.count("models with enumeration skipped (> 5000 policies)");
+    return;
+  }
+  tally.count("models enumerated");
+  tally.count("policies enumerated", count);
+  PeriodicPolicy pi;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> slots;  // (phase, entry) with a choice
+  std::vector<std::uint32_t> digit;
+  pi.actions.resize(L);
+  for (std::uint32_t t = 0; t < L; ++t) {
+    pi.actions[t].resize(std::uint64_t{S} * d.fixed_count(t));
+    for (std::uint32_t i = 0; i < pi.actions[t].size(); ++i) {
+      pi.actions[t][i] = d.compose(t, i % d.fixed_count(t), 0);
+      if (d.free_count(t) > 1) slots.push_back({t, i});
+    }
+  }
+  digit.assign(slots.size(), 0);
+  double best_objective = -INFINITY, best_error = 0.0;
+  std::vector<double> best_value(S, -INFINITY);
+  bool one_policy_optimal_everywhere = false;
+  for (bool more = true; more;) {
+    const apsolve::EvaluationResult ev = exact_value(m, pi);
+    bool everywhere = true;
+    for (std::uint32_t s = 0; s < S; ++s) {
+      const double vs = opt.at(0, s, 0), allowed = ev.error_bound + opt.bound0 + slack(vs);
+      tally.check(ev.values[s] <= vs + allowed, (ev.values[s] - vs) / allowed, [&] {
+        return fmt::format("an enumerated policy has V({}) = {:.17g} above the optimum {:.17g}", s,
+                           ev.values[s], vs);
+      });
+      best_value[s] = std::max(best_value[s], ev.values[s]);
+      everywhere = everywhere && ev.values[s] >= vs - allowed;
+    }
+    one_policy_optimal_everywhere = one_policy_optimal_everywhere || everywhere;
+    if (ev.objective > best_objective) best_objective = ev.objective, best_error = ev.error_bound;
+    // next policy: odometer over the free part of every (phase, state, fixed part)
+    more = false;
+    for (std::size_t j = 0; j < slots.size(); ++j) {
+      const auto [t, i] = slots[j];
+      const bool wrap = ++digit[j] == d.free_count(t);
+      if (wrap) digit[j] = 0;
+      pi.actions[t][i] = d.compose(t, i % d.fixed_count(t), digit[j]);
+      if (!wrap) { more = true; break; }
+    }
+  }
+  const double allowed = appi_bound + best_error + opt.bound0 + slack(best_objective);
+  tally.check(std::abs(best_objective - appi_objective) <= allowed,
+              std::abs(best_objective - appi_objective) / allowed, [&] {
+                return fmt::format("best of {} enumerated policies has objective {:.17g}, AP-PI {:.17g}",
+                                   count, best_objective, appi_objective);
+              });
+  for (std::uint32_t s = 0; s < S; ++s) {
+    const double vs = opt.at(0, s, 0), ok = best_error + opt.bound0 + slack(vs);
+    tally.check(best_value[s] >= vs - ok, (vs - best_value[s]) / ok, [&] {
+      return fmt::format("no enumerated policy reaches the optimum {:.17g} at state {} (best {:.17g})", vs, s,
+                         best_value[s]);
+    });
+  }
+  tally.check(one_policy_optimal_everywhere, one_policy_optimal_everywhere ? 0.0 : INFINITY,
+              [&] { return std::string("no single enumerated policy is optimal in every state"); });
+}
+
+void lemma3(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+  const ref::Digits d(m);
+  const ref::Optimum opt = ref::augmented_optimum(m, d);
+  const std::uint32_t L = m.period(), S = m.num_states(), A = m.num_actions();
+  const apsolve::SolveResult r = apsolve::solve_ap_pi(m, options(1e-10));
+  tally.check(solver_finished(r), solver_finished(r) ? 0.0 : INFINITY,
+              [&] { return fmt::format("AP-PI stopped with '{}'", apsolve::to_string(r.status)); });
+  struct Candidate {
+    std::string name;
+    std::uint32_t period;
+    ref::Rule rule;
+  };
+  std::vector<Candidate> candidates;
+  for (int i = 0; i < 2; ++i)
+    candidates.push_back({"stationary stochastic factorized", L, factorized_rule(d, random_factor_probs(m, d, rng))});
+  // Finite memory beyond Pi_L: stochastic in (t mod M, s, prev), M = 2L when small enough.
+  const std::uint32_t M = std::uint64_t{2} * L * S * A <= 1600 ? 2 * L : L;
+  auto table = std::make_shared<std::vector<ref::Executed>>(std::uint64_t{M} * S * A);
+  for (auto& e : *table) {
+    const std::uint64_t k = 1 + apsolve::uniform_below(rng, 3);
+    for (std::uint64_t j = 0; j < k; ++j)
+      e.push_back({static_cast<std::uint32_t>(apsolve::uniform_below(rng, A)), uniform(rng, 0.05, 1.0)});
+    double total = 0.0;
+    for (const auto& pr : e) total += pr.second;
+    for (auto& pr : e) pr.second /= total;
+  }
+  candidates.push_back({fmt::format("stochastic finite-memory (period {})", M), M,
+                        [&d, table, S, A](std::uint32_t t, std::uint32_t s, std::uint32_t prev, ref::Executed& out) {
+                          out.clear();
+                          for (const auto& [proposed, p] : (*table)[(std::uint64_t{t} * S + s) * A + prev])
+                            out.push_back({d.project(t, prev, proposed), p});
+                        }});
+  // Near the optimum, where the check is sharpest: AP-PI's policy, and 10% random moves.
+  const ref::Rule greedy = ref::deterministic_rule(r.policy, d);
+  candidates.push_back({"AP-PI's policy", L, greedy});
+  candidates.push_back({"AP-PI's policy with 10% random proposals", L,
+                        [&d, greedy](std::uint32_t t, std::uint32_t s, std::uint32_t prev, ref::Executed& out) {
+                          greedy(t, s, prev, out);
+                          out[0].second = 0.9;
+                          for (std::uint32_t q = 0; q < d.A; ++q) out.push_back({d.project(t, prev, q), 0.1 / d.A});
+                        }});
+  for (const Candidate& c : candidates) {
+    const auto chain = ref::chain_values(m, d, c.period, c.rule);
+    if (!chain) {
+      tally.count("policies skipped (chain too large)");
+      continue;
+    }
+    for (std::uint32_t t = 0; t < c.period; ++t)
+      for (std::uint32_t s = 0; s < S; ++s)
+        for (std::uint32_t prev = 0; prev < A; ++prev) {
+          const double v = chain->at(t, s, prev), vs = opt.at(t % L, s, prev);
+          const double allowed = opt.bound + chain->error + slack(vs);
+          tally.check(v <= vs + allowed, (v - vs) / allowed, [&] {
+            return fmt::format("{}: V(t={}, s={}, prev={}) = {:.17g} above Q* = {:.17g}", c.name, t, s, prev, v, vs);
+          });
+        }
+    for (std::uint32_t s = 0; s < S; ++s) {
+      const double v = chain->at(0, s, 0), allowed = r.error_bound + chain->error + slack(v);
+      tally.check(v <= r.values[s] + allowed, (v - r.values[s]) / allowed, [&] {
+        return fmt::format("{}: V({}) = {:.17g} above AP-PI's {:.17g} (bound {:.3g})", c.name, s, v, r.values[s],
+                           r.error_bound);
+      });
+    }
+  }
+}
+
+bool same_model(const Model& a, const Model& b) {
+  if (a.discount != b.discount || a.num_states() != b.num_states() || a.factors.size() != b.factors.size())
+    return false;
+  for (std::size_t k = 0; k < a.factors.size(); ++k)
+    if (a.factors[k].values.size() != b.factors[k].values.size() ||
+        a.factors[k].persistence != b.factors[k].persistence)
+      return false;
+  const auto &p = a.transitions, &q = b.transitions;
+  return p.group_start == q.group_start && p.row_start == q.row_start && p.column == q.column &&
+         p.value == q.value && a.reward == b.reward && a.initial == b.initial;
+}
+
+void figure1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
+  if (ctx.figure1) {
+    const bool same = same_model(*ctx.figure1, apsolve::make_figure1());
+    tally.check(same, same ? 0.0 : INFINITY, [] { return std::string("models/figure1.json differs from make_figure1()"); });
+  }
+  const ref::Digits d(m);
+  const std::uint32_t S = m.num_states(), A = m.num_actions();
+  const apsolve::SolveResult r = apsolve::solve_ap_pi(m, options(1e-10));
+  const double analytic = std::pow(m.discount, 6) / (1 - m.discount);
+  const double ok = r.error_bound + slack(analytic);
+  tally.check(std::abs(r.objective - analytic) <= ok, std::abs(r.objective - analytic) / ok, [&] {
+    return fmt::format("AP-PI's objective {:.17g} is not gamma^6/(1-gamma) = {:.17g}", r.objective, analytic);
+  });
+  const double optimum_floor = r.objective - r.error_bound;  // what the non-stationary optimum surely reaches
+  tally.record_max("AP-PI objective", r.objective);
+  // margin = (value + its bound) / (optimum - its bound); strict claim: violated at >= 1.
+  auto strictly_below = [&](double upper, const std::string& what) {
+    tally.check(upper < optimum_floor, upper / optimum_floor, [&] {
+      return fmt::format("{} reaches {:.17g}, not strictly below AP-PI's {:.17g}", what, upper, optimum_floor);
+    });
+  };
+  // Every stationary deterministic policy (|A|^|S| = 256), by the library and by the chain.
+  std::uint64_t total = 1;
+  for (std::uint32_t s = 0; s < S; ++s) total *= A;
+  for (std::uint64_t code = 0; code < total; ++code) {
+    std::vector<std::uint32_t> pi(S);
+    for (std::uint32_t s = 0, c = static_cast<std::uint32_t>(code); s < S; ++s, c /= A) pi[s] = c % A;
+    const auto ev = exact_value(m, apsolve::stationary_policy(m.schedule, pi));
+    strictly_below(ev.objective + ev.error_bound, fmt::format("stationary policy #{} (evaluate_policy)", code));
+    const auto chain = ref::chain_values(m, d, d.L, [&](std::uint32_t t, std::uint32_t s, std::uint32_t prev,
+                                                        ref::Executed& out) {
+      out.assign(1, {d.project(t, prev, pi[s]), 1.0});
+    });
+    const double v = chain_objective(m, *chain);
+    strictly_below(v + chain->error, fmt::format("stationary policy #{} (chain)", code));
+    tally.record_max("best stationary deterministic objective", v);
+  }
+  tally.count("stationary deterministic policies", double(total));
+  // Stationary stochastic factorized policies: probs[s][k] = (1 - p, p) for binary factors.
+  // A grid of 5 values for the four parameters of s0 and s1 (s2 plays (0,1), the only way
+  // on; s3 is absorbing), then 2000 uniform samples of all eight parameters.
+  auto run = [&](const std::vector<double>& p, const std::string& what) {
+    std::vector<std::vector<std::vector<double>>> probs(S);
+    for (std::uint32_t s = 0; s < S; ++s)
+      for (std::size_t k = 0; k < d.n.size(); ++k) probs[s].push_back({1 - p[s * 2 + k], p[s * 2 + k]});
+    const auto chain = ref::chain_values(m, d, d.L, factorized_rule(d, std::move(probs)));
+    const double v = chain_objective(m, *chain);
+    strictly_below(v + chain->error, what);
+    tally.record_max("best stochastic factorized objective", v);
+  };
+  const double grid[] = {0.0, 0.25, 0.5, 0.75, 1.0};
+  for (double a : grid)
+    for (double b : grid)
+      for (double c : grid)
+        for (double e : grid) {
+          const std::vector<double> p{a, b, c, e, 0.0, 1.0, 0.5, 0.5};
+          run(p, fmt::format("stochastic policy p(s0)=({},{}) p(s1)=({},{})", a, b, c, e));
+        }
+  for (int i = 0; i < 2000; ++i) {
+    std::vector<double> p(2 * S);
+    for (double& x : p) x = uniform(rng, 0.0, 1.0);
+    run(p, fmt::format("random stochastic policy #{}", i));
+  }
+  tally.count("stochastic factorized policies", 625 + 2000);
+}
+
+void certified_bound(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+  const ref::Digits d(m);
+  const ref::Optimum opt = ref::augmented_optimum(m, d);
+  const std::uint32_t S = m.num_states();
+  std::vector<double> vstar(S);
+  for (std::uint32_t s = 0; s < S; ++s) vstar[s] = opt.at(0, s, 0);
+  const double jstar = objective_of(m, vstar);
+  auto check_solve = [&](const std::string& name, const apsolve::SolveResult& r, double tolerance) {
+    for (std::uint32_t s = 0; s <= S; ++s) {  // s == S: the objective
+      const double v = s < S ? r.values[s] : r.objective, ref_v = s < S ? vstar[s] : jstar;
+      const double allowed = r.error_bound + opt.bound0 + slack(ref_v);
+      tally.check(std::abs(v - ref_v) <= allowed, std::abs(v - ref_v) / allowed, [&] {
+        return fmt::format("{}: {} = {:.17g}, reference {:.17g}, |error| {:.3g} > bound {:.3g}", name,
+                           s < S ? fmt::format("V({})", s) : std::string("objective"), v, ref_v,
+                           std::abs(v - ref_v), r.error_bound);
+      });
+    }
+    if (r.converged)  // "converged" promises that the bound meets the tolerance
+      tally.check(r.error_bound <= tolerance, r.error_bound / tolerance, [&] {
+        return fmt::format("{}: converged with bound {:.3g} above the tolerance {:.3g}", name, r.error_bound, tolerance);
+      });
+  };
+  for (Evaluation e : {Evaluation::sweeps, Evaluation::direct, Evaluation::krylov})
+    for (double tol : {1e-8, 1e-4})
+      check_solve(fmt::format("ap-pi/{} tol {}", apsolve::to_string(e), tol), apsolve::solve_ap_pi(m, options(tol, e)), tol);
+  for (double tol : {1e-8, 1e-4})
+    check_solve(fmt::format("ap-vi tol {}", tol), apsolve::solve_ap_vi(m, options(tol)), tol);
+  // A cap ends the solve early; the reported bound must still hold.
+  auto capped = options(1e-8);
+  capped.max_iterations = 1;
+  check_solve("ap-pi capped at 1 iteration", apsolve::solve_ap_pi(m, capped), 1e-8);
+  capped.max_iterations = 3;
+  check_solve("ap-vi capped at 3 iterations", apsolve::solve_ap_vi(m, capped), 1e-8);
+
+  // evaluate_policy's bound against the exact value of a random policy.
+  const PeriodicPolicy pi = ref::random_policy(m, d, rng);
+  const auto chain = ref::chain_values(m, d, d.L, ref::deterministic_rule(pi, d));
+  if (!chain) {
+    tally.count("policy evaluations skipped (chain too large)");
+    return;
+  }
+  auto check_eval = [&](const std::string& name, const apsolve::EvaluationResult& ev) {
+    for (std::uint32_t s = 0; s < S; ++s) {
+      const double v = chain->at(0, s, 0), allowed = ev.error_bound + chain->error + slack(v);
+      tally.check(std::abs(ev.values[s] - v) <= allowed, std::abs(ev.values[s] - v) / allowed, [&] {
+        return fmt::format("{}: V({}) = {:.17g}, exact {:.17g}, bound {:.3g}", name, s, ev.values[s], v, ev.error_bound);
+      });
+    }
+  };
+  for (Evaluation e : {Evaluation::sweeps, Evaluation::direct, Evaluation::krylov})
+    for (double tol : {1e-9, 1e-5})
+      check_eval(fmt::format("evaluate_policy/{} tol {}", apsolve::to_string(e), tol),
+                 apsolve::evaluate_policy(m, pi, options(tol, e)));
+  auto few = options(1e-9);
+  few.max_sweeps = 2;
+  check_eval("evaluate_policy capped at 2 sweeps", apsolve::evaluate_policy(m, pi, few));
+}
+
+}  // namespace
+
+std::vector<Property> optimality_properties() {
+  return {
+      {"Theorem 3 / Corollary 2",
+       "AP-PI reaches the augmented-MDP optimum; on tiny models the best of all pi in Pi_L equals it",
+       Scope::family, theorem3},
+      {"Lemma 3", "no stochastic or finite-memory policy beats Q* (AP-PI's values plus bound)", Scope::family, lemma3},
+      {"Section 3 (Figure 1)",
+       "all 256 stationary deterministic and sampled stochastic policies are strictly below AP-PI",
+       Scope::figure1, figure1},
+      {"Certified bound", "|V - V_ref| <= reported error_bound for every solver, evaluation and cap",
+       Scope::family, certified_bound},
+  };
+}
+
+}  // namespace proofs

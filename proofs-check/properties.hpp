@@ -1,0 +1,69 @@
+// proofs-check: every claim of the paper as a property that is checked on many models and
+// can fail. A property records each check in a Tally with a margin (measured / allowed, see
+// README.md); the driver (main.cpp) runs it on the model family (models.hpp), shrinks the
+// first failing model and writes it out (report.hpp).
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <random>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "apsolve/generators.hpp"
+#include "apsolve/model.hpp"
+
+namespace proofs {
+
+// What the checks of one property found on one or more models.
+struct Tally {
+  std::uint64_t checks = 0, violations = 0;
+  double worst_margin = -INFINITY;            // the largest margin of any check
+  std::string first;                          // the first violation, described
+  std::map<std::string, double> counters;     // what was skipped, enumerated, found best
+
+  // One check. `describe` runs only for the first violation, so checks stay cheap.
+  template <class Describe>
+  void check(bool ok, double margin, Describe&& describe) {
+    ++checks;
+    if (std::isnan(margin)) margin = INFINITY, ok = false;  // a NaN is never a pass
+    worst_margin = std::max(worst_margin, margin);
+    if (!ok) {
+      if (violations++ == 0) first = describe();
+    }
+  }
+  void count(const std::string& key, double amount = 1.0) { counters[key] += amount; }
+  void record_max(const std::string& key, double value);
+  void merge(const Tally& other);
+};
+
+struct Context {
+  std::uint64_t seed = 1;
+  bool inject_fault = false;             // --inject-fault: Theorem 1 claims half its modulus
+  std::optional<apsolve::Model> figure1; // models/figure1.json as loaded, when found
+};
+
+enum class Scope { family, figure1 };  // the random family plus shipped models, or Figure 1 only
+
+struct Property {
+  std::string name;       // the paper's numbering, e.g. "Theorem 1"
+  std::string statement;  // one line: what is checked
+  Scope scope = Scope::family;
+  std::function<void(const apsolve::Model&, std::mt19937_64&, const Context&, Tally&)> check;
+};
+
+std::vector<Property> operator_properties();    // operator_properties.cpp: Thm 1, Cor 1, Lem 1, Thm 2, Lem 2, Remark
+std::vector<Property> optimality_properties();  // optimality_properties.cpp: Thm 3/Cor 2, Lem 3, Fig. 1, bounds
+
+// Shared numeric helpers.
+double max_abs(const std::vector<double>& v);
+double uniform(std::mt19937_64& rng, double lo, double hi);
+// The slack every comparison allows on top of certified bounds: rounding of the
+// comparison's own arithmetic, relative to the size of the numbers compared.
+inline double slack(double scale) { return 1e-12 * (1.0 + std::abs(scale)); }
+
+}  // namespace proofs

@@ -1,0 +1,248 @@
+#include "reference.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+#include "apsolve/generators.hpp"
+
+namespace proofs::ref {
+
+namespace {
+constexpr double kUnit = std::numeric_limits<double>::epsilon() / 2;
+
+std::uint32_t lcm_of(const std::vector<std::uint32_t>& c) {
+  std::uint64_t L = 1;
+  for (std::uint32_t x : c) L = L / std::gcd(L, std::uint64_t{x}) * x;
+  if (L > (1u << 20)) throw std::invalid_argument("reference: period too large");
+  return static_cast<std::uint32_t>(L);
+}
+
+std::uint64_t longest_row(const apsolve::Model& m) {
+  const auto& P = m.transitions;
+  std::uint64_t n = 0;
+  for (std::uint64_t r = 0; r < P.num_rows(); ++r) n = std::max(n, P.row_start[r + 1] - P.row_start[r]);
+  return n;
+}
+}  // namespace
+
+Digits::Digits(const apsolve::Model& m) {
+  for (const auto& f : m.factors) {
+    n.push_back(static_cast<std::uint32_t>(f.values.size()));
+    c.push_back(f.persistence);
+  }
+  for (std::uint32_t x : n) A *= x;
+  L = lcm_of(c);
+}
+
+std::vector<std::uint32_t> Digits::split(std::uint32_t a) const {
+  std::vector<std::uint32_t> d(n.size());
+  for (std::size_t k = n.size(); k-- > 0;) d[k] = a % n[k], a /= n[k];
+  return d;
+}
+
+std::uint32_t Digits::join(const std::vector<std::uint32_t>& d) const {
+  std::uint32_t a = 0;
+  for (std::size_t k = 0; k < n.size(); ++k) a = a * n[k] + d[k];
+  return a;
+}
+
+std::uint32_t Digits::project(std::uint32_t t, std::uint32_t prev, std::uint32_t proposed) const {
+  const auto p = split(prev);
+  auto q = split(proposed);
+  for (std::size_t k = 0; k < n.size(); ++k)
+    if (!is_free(k, t)) q[k] = p[k];
+  return join(q);
+}
+
+std::uint32_t Digits::fixed_count(std::uint32_t t) const {
+  std::uint32_t x = 1;
+  for (std::size_t k = 0; k < n.size(); ++k)
+    if (!is_free(k, t)) x *= n[k];
+  return x;
+}
+
+std::uint32_t Digits::free_count(std::uint32_t t) const { return A / fixed_count(t); }
+
+std::uint32_t Digits::fixed_index(std::uint32_t t, std::uint32_t a) const {
+  const auto d = split(a);
+  std::uint32_t x = 0;
+  for (std::size_t k = 0; k < n.size(); ++k)
+    if (!is_free(k, t)) x = x * n[k] + d[k];
+  return x;
+}
+
+std::uint32_t Digits::compose(std::uint32_t t, std::uint32_t x, std::uint32_t f) const {
+  std::vector<std::uint32_t> d(n.size());
+  for (std::size_t k = n.size(); k-- > 0;) {  // least significant first, separately per part
+    if (is_free(k, t)) d[k] = f % n[k], f /= n[k];
+    else d[k] = x % n[k], x /= n[k];
+  }
+  return join(d);
+}
+
+apsolve::PeriodicPolicy random_policy(const apsolve::Model& m, const Digits& d,
+                                      std::mt19937_64& rng) {
+  apsolve::PeriodicPolicy pi;
+  pi.actions.resize(d.L);
+  for (std::uint32_t t = 0; t < d.L; ++t) {
+    const std::uint32_t X = d.fixed_count(t), F = d.free_count(t);
+    pi.actions[t].resize(std::uint64_t{m.num_states()} * X);
+    for (std::uint64_t i = 0; i < pi.actions[t].size(); ++i)
+      pi.actions[t][i] = d.compose(t, static_cast<std::uint32_t>(i % X),
+                                   static_cast<std::uint32_t>(apsolve::uniform_below(rng, F)));
+  }
+  return pi;
+}
+
+std::uint32_t proposal(const apsolve::PeriodicPolicy& pi, const Digits& d, std::uint32_t t,
+                       std::uint32_t s, std::uint32_t prev) {
+  const std::uint32_t phase = t % d.L;
+  return pi.actions[phase][std::uint64_t{s} * d.fixed_count(phase) + d.fixed_index(phase, prev)];
+}
+
+Rule deterministic_rule(const apsolve::PeriodicPolicy& pi, const Digits& d) {
+  return [&pi, &d](std::uint32_t t, std::uint32_t s, std::uint32_t prev, Executed& out) {
+    out.assign(1, {d.project(t, prev, proposal(pi, d, t, s, prev)), 1.0});
+  };
+}
+
+std::optional<ChainValues> chain_values(const apsolve::Model& m, const Digits& d,
+                                        std::uint32_t period, const Rule& rule,
+                                        std::uint64_t max_unknowns) {
+  const std::uint32_t S = m.num_states(), A = d.A;
+  const std::uint64_t n = std::uint64_t{period} * S * A;
+  if (n > max_unknowns) return std::nullopt;
+  const auto& P = m.transitions;
+  const double g = m.discount;
+  auto index = [&](std::uint32_t t, std::uint32_t s, std::uint32_t a) {
+    return (std::uint64_t{t} * S + s) * A + a;
+  };
+  // Rows of A = I - gamma P_chain, kept sparse as well for the long-double residual.
+  std::vector<std::vector<std::pair<std::uint64_t, double>>> rows(n);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+  Executed ex;
+  for (std::uint32_t t = 0; t < period; ++t)
+    for (std::uint32_t s = 0; s < S; ++s)
+      for (std::uint32_t prev = 0; prev < A; ++prev) {
+        const std::uint64_t i = index(t, s, prev);
+        rule(t, s, prev, ex);
+        rows[i].push_back({i, 1.0});
+        for (const auto& [a, p] : ex) {
+          if (p == 0.0) continue;
+          const std::uint64_t r = std::uint64_t{s} * A + a;
+          b[static_cast<Eigen::Index>(i)] += p * m.reward[r];
+          for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
+            rows[i].push_back({index((t + 1) % period, P.column[j], a), -g * p * P.value[j]});
+        }
+      }
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  for (std::uint64_t i = 0; i < n; ++i)
+    for (const auto& [j, v] : rows[i]) M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) += v;
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(M);
+  Eigen::VectorXd x = lu.solve(b);
+  Eigen::VectorXd r(static_cast<Eigen::Index>(n));
+  double bound = 0.0;
+  // Residual in long double plus a bound on its own rounding; one refinement step first.
+  auto residual = [&] {
+    bound = 0.0;
+    for (std::uint64_t i = 0; i < n; ++i) {
+      long double acc = b[static_cast<Eigen::Index>(i)], mag = std::abs(acc);
+      for (const auto& [j, v] : rows[i]) {
+        const long double term = static_cast<long double>(v) * x[static_cast<Eigen::Index>(j)];
+        acc -= term;
+        mag += std::abs(term);
+      }
+      r[static_cast<Eigen::Index>(i)] = static_cast<double>(acc);
+      const long double err = std::abs(acc) + (rows[i].size() + 2) *
+                                                  std::numeric_limits<long double>::epsilon() * mag;
+      bound = std::max(bound, static_cast<double>(err));
+    }
+  };
+  residual();
+  x += lu.solve(r);
+  residual();
+  ChainValues out;
+  out.period = period, out.S = S, out.A = A;
+  out.v.assign(x.data(), x.data() + n);
+  out.error = bound / (1.0 - g) * (1.0 + 1e-9);
+  if (!std::isfinite(out.error)) out.error = INFINITY;
+  return out;
+}
+
+Optimum augmented_optimum(const apsolve::Model& m, const Digits& d) {
+  const std::uint32_t L = d.L, S = m.num_states(), A = d.A;
+  const auto& P = m.transitions;
+  const double g = m.discount, gL = std::pow(g, L);
+  std::vector<std::vector<std::uint32_t>> proj(L, std::vector<std::uint32_t>(std::size_t{A} * A));
+  for (std::uint32_t t = 0; t < L; ++t)
+    for (std::uint32_t p = 0; p < A; ++p)
+      for (std::uint32_t q = 0; q < A; ++q) proj[t][p * A + q] = d.project(t, p, q);
+  Optimum o;
+  o.S = S, o.A = A;
+  o.V.assign(L, std::vector<double>(std::size_t{S} * A, 0.0));
+  double max_r = 0.0;
+  for (double r : m.reward) max_r = std::max(max_r, std::abs(r));
+  const double rows = double(longest_row(m) + A + 3);
+  std::vector<double> Q(std::size_t{S} * A), old0, next;
+  for (o.cycles = 1; o.cycles <= 1'000'000; ++o.cycles) {
+    old0 = o.V[0];
+    for (std::uint32_t t = L; t-- > 0;) {
+      next = o.V[(t + 1) % L];
+      for (std::uint32_t s = 0; s < S; ++s)
+        for (std::uint32_t a = 0; a < A; ++a) {
+          const std::uint64_t r = std::uint64_t{s} * A + a;
+          double acc = 0.0;
+          for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
+            acc += P.value[j] * next[std::uint64_t{P.column[j]} * A + a];
+          Q[r] = m.reward[r] + g * acc;
+        }
+      for (std::uint32_t s = 0; s < S; ++s)
+        for (std::uint32_t p = 0; p < A; ++p) {
+          double best = -INFINITY;
+          for (std::uint32_t q = 0; q < A; ++q) best = std::max(best, Q[s * A + proj[t][p * A + q]]);
+          o.V[t][s * A + p] = best;
+        }
+    }
+    double delta = 0.0, scale = 0.0;
+    for (std::size_t i = 0; i < old0.size(); ++i) delta = std::max(delta, std::abs(o.V[0][i] - old0[i]));
+    for (const auto& v : o.V)
+      for (double x : v) scale = std::max(scale, std::abs(x));
+    // Same kind of rounding allowance as the library documents: per cycle (row + A + 3) u
+    // relative to the magnitudes, accumulated over the contraction.
+    const double rho = L * rows * kUnit * (max_r + scale) / (1.0 - gL);
+    o.bound0 = gL * delta / (1.0 - gL) + rho;
+    o.bound = delta / (1.0 - gL) + rho;
+    if (delta / (1.0 - gL) <= std::max(1e-13 * (1.0 + scale), rho)) break;
+  }
+  return o;
+}
+
+double trajectory_expectation(const apsolve::Model& m, const Digits& d,
+                              const apsolve::PeriodicPolicy& pi, std::uint32_t t, std::uint32_t s,
+                              std::uint32_t a, std::uint32_t k, const std::vector<double>& Q) {
+  const auto& P = m.transitions;
+  const double g = m.discount;
+  const std::uint32_t A = d.A;
+  double total = 0.0;
+  // One path at a time: its probability, its discounted reward so far, the discount at depth.
+  std::function<void(std::uint32_t, std::uint32_t, std::uint32_t, double, double, double, std::uint32_t)> walk =
+      [&](std::uint32_t tau, std::uint32_t st, std::uint32_t act, double prob, double ret, double disc,
+          std::uint32_t depth) {
+        const std::uint64_t r = std::uint64_t{st} * A + act;
+        ret += disc * m.reward[r];
+        for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j) {
+          const std::uint32_t s1 = P.column[j];
+          const std::uint32_t a1 = d.project(tau + 1, act, proposal(pi, d, tau + 1, s1, act));
+          if (depth + 1 == k) total += prob * P.value[j] * (ret + disc * g * Q[std::uint64_t{s1} * A + a1]);
+          else walk(tau + 1, s1, a1, prob * P.value[j], ret, disc * g, depth + 1);
+        }
+      };
+  walk(t, s, a, 1.0, 0.0, 1.0, 0);
+  return total;
+}
+
+}  // namespace proofs::ref

@@ -1,0 +1,110 @@
+#include "report.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+
+#include "apsolve/format.hpp"
+
+namespace proofs {
+
+void Tally::record_max(const std::string& key, double value) {
+  auto [it, inserted] = counters.try_emplace(key, value);
+  if (!inserted) it->second = std::max(it->second, value);
+}
+
+void Tally::merge(const Tally& other) {
+  checks += other.checks;
+  if (violations == 0 && other.violations > 0) first = other.first;
+  violations += other.violations;
+  worst_margin = std::max(worst_margin, other.worst_margin);
+  for (const auto& [key, value] : other.counters) {
+    // "best ..." and "... objective" entries are maxima; the others are counts.
+    if (key.rfind("best", 0) == 0 || key.find("objective") != std::string::npos) record_max(key, value);
+    else counters[key] += value;
+  }
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+
+double uniform(std::mt19937_64& rng, double lo, double hi) {
+  return lo + (hi - lo) * apsolve::uniform_unit(rng);
+}
+
+std::string slug(const std::string& name) {
+  std::string out;
+  for (char ch : name) {
+    if (std::isalnum(static_cast<unsigned char>(ch))) out += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    else if (!out.empty() && out.back() != '-') out += '-';
+  }
+  while (!out.empty() && out.back() == '-') out.pop_back();
+  return out;
+}
+
+std::string format_margin(double margin) {
+  if (margin == -INFINITY) return "-";  // no checks
+  return fmt::format("{:.6g}", margin);
+}
+
+void print_table(std::FILE* out, const std::vector<PropertyResult>& results) {
+  std::size_t width = std::string("property").size();
+  for (const auto& r : results) width = std::max(width, r.name.size());
+  fmt::print(out, "{:<{}} | {:>6} | {:>9} | {:>10} | {}\n", "property", width, "models", "checks", "violations",
+             "worst margin");
+  fmt::print(out, "{:-<{}}-+-{:-<6}-+-{:-<9}-+-{:-<10}-+-{:-<12}\n", "", width, "", "", "", "");
+  for (const auto& r : results)
+    fmt::print(out, "{:<{}} | {:>6} | {:>9} | {:>10} | {}\n", r.name, width, r.models, r.tally.checks,
+               r.tally.violations, format_margin(r.tally.worst_margin));
+}
+
+nlohmann::json report_json(const std::vector<PropertyResult>& results, const RunInfo& info) {
+  nlohmann::json doc;
+  doc["program"] = "proofs-check";
+  doc["seed"] = info.seed;
+  doc["random_models"] = info.random_models;
+  doc["shipped_models"] = info.shipped_models;
+  doc["inject_fault"] = info.inject_fault;
+  doc["seconds"] = info.seconds;
+  std::uint64_t violations = 0;
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& r : results) {
+    nlohmann::json p;
+    p["name"] = r.name;
+    p["statement"] = r.statement;
+    p["models"] = r.models;
+    p["checks"] = r.tally.checks;
+    p["violations"] = r.tally.violations;
+    if (r.tally.worst_margin == -INFINITY) p["worst_margin"] = nullptr;
+    else if (std::isinf(r.tally.worst_margin)) p["worst_margin"] = "inf";
+    else p["worst_margin"] = r.tally.worst_margin;
+    p["first_counterexample"] = r.tally.violations ? nlohmann::json(r.tally.first) : nlohmann::json(nullptr);
+    p["counterexample_model"] = r.counterexample_model.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.counterexample_model);
+    p["counterexample_file"] = r.counterexample_file.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.counterexample_file);
+    p["counters"] = r.tally.counters;
+    p["seconds"] = r.seconds;
+    violations += r.tally.violations;
+    list.push_back(std::move(p));
+  }
+  doc["properties"] = std::move(list);
+  doc["violations"] = violations;
+  return doc;
+}
+
+std::filesystem::path write_counterexample(const ModelCase& c, const PropertyResult& result,
+                                           const std::filesystem::path& dir) {
+  apsolve::Model m = c.model;
+  m.name = "proofs-check-counterexample-" + slug(result.name);
+  m.description = fmt::format("proofs-check counterexample for {} ({}). Model: {}. First violation: {}",
+                              result.name, result.statement, c.label, result.tally.first);
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path path = dir / (m.name + ".json");
+  apsolve::write_model(m, path);
+  return path;
+}
+
+}  // namespace proofs

@@ -1,0 +1,45 @@
+// What proofs-check reports: the table on stdout, the JSON report (--output) and the
+// counterexample files.
+#pragma once
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "models.hpp"
+#include "properties.hpp"
+
+namespace proofs {
+
+struct PropertyResult {
+  std::string name, statement;
+  std::uint64_t models = 0;
+  Tally tally;
+  std::string counterexample_model;  // label of the (shrunk) model that fails
+  std::string counterexample_file;   // written fa-mdp/1 file, empty when none
+  std::uint32_t shrink_tries = 0;
+  double seconds = 0.0;
+};
+
+struct RunInfo {
+  std::uint64_t seed = 1;
+  std::uint32_t random_models = 0, shipped_models = 0;
+  bool inject_fault = false;
+  double seconds = 0.0;
+};
+
+// "Theorem 3 / Corollary 2" -> "theorem-3-corollary-2": the file-name part of a property.
+std::string slug(const std::string& name);
+std::string format_margin(double margin);
+
+void print_table(std::FILE* out, const std::vector<PropertyResult>& results);
+nlohmann::json report_json(const std::vector<PropertyResult>& results, const RunInfo& info);
+
+// Writes the model as proofs-check-counterexample-<slug>.json under `dir`; returns the path.
+std::filesystem::path write_counterexample(const ModelCase& c, const PropertyResult& result,
+                                           const std::filesystem::path& dir);
+
+}  // namespace proofs

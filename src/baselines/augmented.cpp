@@ -1,0 +1,244 @@
+// The augmented-state baselines: a standard MDP whose state carries what Eq. 4 needs.
+//   augmented          node (t, s, prev): prev = the previous joint action. Nodes reachable
+//                      from (0, s, 0), s initial, are found by a Boost.Graph BFS over the full
+//                      L|S||A| node space; only they are built (Theorem 3: same optimum).
+//   augmented-history  node (t, s, h): h = the last L joint actions (oldest first, zeros at
+//                      the start); reachable part by a hashed BFS (the full space is
+//                      L|S||A|^L). Exponential in L by design: the extra history is redundant.
+// A node's actions are compose(t, fixed_t(prev), f) for every free part f, so each node has
+// F_t rows. The optimal action depends on prev only through its fixed part at t, so the
+// solution maps to pi_t(x, s) directly: pi_t[s * X_t + fixed_t(prev)] = the node's choice.
+// Entries of pi that no reached node decides keep initial_policy()'s default; the objective
+// is the exact evaluation of the written policy, so it only counts reached nodes' choices.
+#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/breadth_first_search.hpp>
+#include <chrono>
+#include <deque>
+#include <unordered_map>
+
+#include "baselines/common.hpp"
+
+namespace apsolve {
+
+using namespace baseline_detail;
+
+namespace {
+
+struct Node {
+  std::uint32_t t, s, prev;
+};
+
+std::uint64_t free_sum(const Schedule& sc) {  // sum_t F_t
+  std::uint64_t f = 0;
+  for (std::uint32_t t = 0; t < sc.period(); ++t) f += sc.free_count(t);
+  return f;
+}
+
+// Builds the reached nodes' MDP (successor(i, a, s') gives the node index; the first
+// `initial_count` nodes are the initial ones), solves it and fills res with the mapped policy
+// and its exact evaluation.
+template <class Successor>
+void build_and_solve(const Model& model, const BaselineOptions& o, const std::vector<Node>& nodes,
+                     std::uint64_t initial_count, Successor&& successor, BaselineResult& res) {
+  const Schedule& sc = model.schedule;
+  const TransitionMatrix& P = model.transitions;
+  TransitionBuilder b;
+  std::vector<double> reward;
+  for (std::uint64_t i = 0; i < nodes.size(); ++i) {
+    const Node& n = nodes[i];
+    const std::uint32_t x = sc.fixed_part(n.t, n.prev);
+    for (std::uint32_t f = 0; f < sc.free_count(n.t); ++f) {
+      const std::uint32_t a = sc.compose(n.t, x, f);
+      const std::uint64_t r = model.row(n.s, a);
+      for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
+        if (P.value[j] > 0) b.add_entry(successor(i, a, P.column[j]), P.value[j]);
+      b.end_row();
+      reward.push_back(model.reward[r]);
+    }
+    b.end_state();
+  }
+  const TransitionMatrix M = b.finish();
+  res.solved.states = nodes.size();
+  res.solved.actions = M.num_rows();
+  res.solved.entries = M.nnz();
+  res.solved.bytes = M.bytes() + reward.size() * 8;
+
+  StandardPiOptions po;
+  po.tolerance = o.tolerance;
+  po.max_iterations = o.max_iterations;
+  po.stop = o.stop;
+  const StandardPiResult pi = solve_standard_pi(M, reward, model.discount, po);
+  res.converged = pi.converged;
+  res.iterations = pi.iterations;
+
+  res.policy = initial_policy(sc, model.num_states());
+  std::vector<std::vector<char>> set(sc.period());
+  for (std::uint32_t t = 0; t < sc.period(); ++t) set[t].assign(res.policy.actions[t].size(), 0);
+  double own = 0.0;
+  for (std::uint64_t i = 0; i < nodes.size(); ++i) {
+    const Node& n = nodes[i];
+    const std::uint32_t x = sc.fixed_part(n.t, n.prev);
+    const std::uint64_t e = std::uint64_t{n.s} * sc.fixed_count(n.t) + x;
+    if (!set[n.t][e]) set[n.t][e] = 1, res.policy.actions[n.t][e] = sc.compose(n.t, x, pi.choice[i]);
+    if (i < initial_count) own += model.initial[n.s] * pi.values[i];
+  }
+  res.extra["augmented_states"] = nodes.size();
+  res.extra["augmented_objective"] = own;  // the augmented MDP's own optimum
+  evaluate_into(model, o, res);
+}
+
+std::uint64_t initial_count(const Model& model) {
+  std::uint64_t k = 0;
+  for (double p : model.initial) k += p > 0;
+  return k;
+}
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+BaselineSize augmented_size(const Model& model) {
+  const Schedule& sc = model.schedule;
+  BaselineSize z;
+  z.states = mul_sat(mul_sat(sc.period(), model.num_states()), sc.num_actions());
+  z.actions = mul_sat(mul_sat(model.num_states(), sc.num_actions()), free_sum(sc));
+  z.entries = mul_sat(model.transitions.nnz(), free_sum(sc));
+  // The BFS graph (vertices and edges, as in reachability.cpp) plus the MDP itself.
+  z.bytes = add_sat(add_sat(mul_sat(z.states, 40), mul_sat(z.entries, 24)),
+                    mdp_bytes(z.states, z.actions, z.entries));
+  return z;
+}
+
+BaselineResult solve_augmented(const Model& model, const BaselineOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  check_budget("augmented", augmented_size(model), options);
+  const Schedule& sc = model.schedule;
+  const std::uint32_t L = sc.period(), S = model.num_states(), A = sc.num_actions();
+  const TransitionMatrix& P = model.transitions;
+  auto id = [&](std::uint32_t t, std::uint32_t s, std::uint32_t prev) {
+    return (std::uint64_t{t} * S + s) * A + prev;
+  };
+  const std::uint64_t N = std::uint64_t{L} * S * A;
+  using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
+  Graph g(N + 1);  // vertex N: a source joined to the initial nodes
+  for (std::uint32_t t = 0; t < L; ++t)
+    for (std::uint32_t s = 0; s < S; ++s)
+      for (std::uint32_t prev = 0; prev < A; ++prev) {
+        const std::uint32_t x = sc.fixed_part(t, prev);
+        for (std::uint32_t f = 0; f < sc.free_count(t); ++f) {
+          const std::uint32_t a = sc.compose(t, x, f);
+          const std::uint64_t r = model.row(s, a);
+          for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
+            if (P.value[j] > 0) boost::add_edge(id(t, s, prev), id((t + 1) % L, P.column[j], a), g);
+        }
+      }
+  for (std::uint32_t s = 0; s < S; ++s)
+    if (model.initial[s] > 0) boost::add_edge(N, id(0, s, 0), g);
+  std::vector<boost::default_color_type> color(N + 1);
+  std::vector<std::uint32_t> index(N, UINT32_MAX);
+  std::vector<Node> nodes;
+  struct Visitor : boost::default_bfs_visitor {
+    std::vector<std::uint32_t>* index;
+    std::vector<Node>* nodes;
+    std::uint64_t N;
+    std::uint32_t S, A;
+    void discover_vertex(std::uint64_t v, const Graph&) const {
+      if (v == N) return;
+      (*index)[v] = static_cast<std::uint32_t>(nodes->size());
+      nodes->push_back({static_cast<std::uint32_t>(v / A / S), static_cast<std::uint32_t>(v / A % S),
+                        static_cast<std::uint32_t>(v % A)});
+    }
+  } vis;
+  vis.index = &index, vis.nodes = &nodes, vis.N = N, vis.S = S, vis.A = A;
+  boost::breadth_first_search(g, boost::vertex(N, g), boost::visitor(vis).color_map(
+      boost::make_iterator_property_map(color.begin(), boost::get(boost::vertex_index, g))));
+  g.clear();
+
+  BaselineResult res;
+  res.method = "augmented";
+  build_and_solve(model, options, nodes, initial_count(model),
+                  [&](std::uint64_t i, std::uint32_t a, std::uint32_t s2) {
+                    return index[id((nodes[i].t + 1) % L, s2, a)];
+                  }, res);
+  res.seconds = since(t0);
+  return res;
+}
+
+BaselineSize augmented_history_size(const Model& model) {
+  const Schedule& sc = model.schedule;
+  const std::uint32_t L = sc.period();
+  std::uint64_t hist = 1;
+  for (std::uint32_t k = 0; k < L; ++k) hist = mul_sat(hist, sc.num_actions());
+  BaselineSize z;
+  z.states = mul_sat(mul_sat(L, model.num_states()), hist);
+  std::uint64_t max_free = 0;
+  for (std::uint32_t t = 0; t < L; ++t) max_free = std::max<std::uint64_t>(max_free, sc.free_count(t));
+  z.actions = mul_sat(z.states, max_free);
+  std::uint64_t widest = 0;
+  const TransitionMatrix& P = model.transitions;
+  for (std::uint64_t r = 0; r < P.num_rows(); ++r) widest = std::max(widest, P.row_start[r + 1] - P.row_start[r]);
+  z.entries = mul_sat(z.actions, widest);
+  // Hashed keys (L + 2 words and bucket overhead) plus the MDP.
+  z.bytes = add_sat(mul_sat(z.states, 4ull * (L + 2) + 64), mdp_bytes(z.states, z.actions, z.entries));
+  return z;
+}
+
+BaselineResult solve_augmented_history(const Model& model, const BaselineOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  check_budget("augmented-history", augmented_history_size(model), options);
+  const Schedule& sc = model.schedule;
+  const std::uint32_t L = sc.period();
+  const TransitionMatrix& P = model.transitions;
+  using Key = std::vector<std::uint32_t>;  // t, s, then L actions, oldest first
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      std::size_t h = 1469598103934665603ull;
+      for (auto v : k) h = (h ^ v) * 1099511628211ull;
+      return h;
+    }
+  };
+  std::unordered_map<Key, std::uint32_t, Hash> index;
+  std::vector<Key> keys;
+  std::vector<Node> nodes;
+  auto next_key = [&](const Key& k, std::uint32_t a, std::uint32_t s2) {
+    Key n(k.size());
+    n[0] = (k[0] + 1) % L, n[1] = s2;
+    std::copy(k.begin() + 3, k.end(), n.begin() + 2);
+    n.back() = a;
+    return n;
+  };
+  auto visit = [&](Key k) {
+    auto [it, fresh] = index.try_emplace(k, static_cast<std::uint32_t>(keys.size()));
+    if (fresh) nodes.push_back({k[0], k[1], k.back()}), keys.push_back(std::move(k));
+    return it->second;
+  };
+  for (std::uint32_t s = 0; s < model.num_states(); ++s)
+    if (model.initial[s] > 0) {
+      Key k(L + 2, 0);
+      k[1] = s;
+      visit(std::move(k));
+    }
+  for (std::uint64_t i = 0; i < keys.size(); ++i) {  // BFS: keys grows as nodes are found
+    const Node n = nodes[i];
+    const std::uint32_t x = sc.fixed_part(n.t, n.prev);
+    for (std::uint32_t f = 0; f < sc.free_count(n.t); ++f) {
+      const std::uint32_t a = sc.compose(n.t, x, f);
+      const std::uint64_t r = model.row(n.s, a);
+      for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
+        if (P.value[j] > 0) visit(next_key(keys[i], a, P.column[j]));
+    }
+  }
+  BaselineResult res;
+  res.method = "augmented-history";
+  build_and_solve(model, options, nodes, initial_count(model),
+                  [&](std::uint64_t i, std::uint32_t a, std::uint32_t s2) {
+                    const auto it = index.find(next_key(keys[i], a, s2));
+                    return it->second;  // every positive entry was visited
+                  }, res);
+  res.seconds = since(t0);
+  return res;
+}
+
+}  // namespace apsolve

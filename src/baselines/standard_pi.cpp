@@ -1,0 +1,67 @@
+// Standard policy iteration for a general MDP in row-grouped CSR form (groups = states,
+// rows = actions), the solver every baseline shares. It uses the one backup kernel with
+// next_stride = 1 and next_fixed = nullptr, i.e. the plain Bellman backup.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "apsolve/backup.hpp"
+#include "apsolve/baselines.hpp"
+
+namespace apsolve {
+
+StandardPiResult solve_standard_pi(const TransitionMatrix& P, const std::vector<double>& reward,
+                                   double discount, const StandardPiOptions& options) {
+  const std::uint32_t S = P.num_states();
+  StandardPiResult res;
+  res.values.assign(S, 0.0);
+  res.choice.assign(S, 0);
+  std::uint64_t widest = 0;
+  for (std::uint32_t s = 0; s < S; ++s) widest = std::max(widest, P.group_size(s));
+  std::vector<double> q(widest);
+  std::vector<double>& V = res.values;
+  const double g = discount, one_minus = 1.0 - g;
+  // Evaluation stops when the Gauss-Seidel change implies about tolerance/4 of error; the
+  // final bound does not rely on this: it is the optimality residual, valid for any V.
+  double eval_change = options.tolerance * one_minus / 4;
+  const double floor_change = 1e-15;
+
+  while (res.iterations < options.max_iterations) {
+    if (options.stop && options.stop->load()) { res.interrupted = true; break; }
+    for (std::uint64_t sweep = 0; sweep < 100'000'000; ++sweep) {
+      double change = 0.0;
+      for (std::uint32_t s = 0; s < S; ++s) {
+        const double v = backup_row(P, reward.data(), g, P.group_start[s] + res.choice[s], V.data(), 1);
+        change = std::max(change, std::abs(v - V[s]));
+        V[s] = v;
+      }
+      ++res.sweeps;
+      if (change <= eval_change) break;
+    }
+    ++res.iterations;
+    double scale = 1.0;
+    for (double v : V) scale = std::max(scale, std::abs(v));
+    const double tie = 1e-12 * scale;
+    std::uint64_t changed = 0;
+    double residual = 0.0;
+    for (std::uint32_t s = 0; s < S; ++s) {
+      backup_state(P, reward.data(), g, s, V.data(), 1, nullptr, q.data());
+      const std::uint64_t n = P.group_size(s);
+      std::uint32_t best = res.choice[s];
+      for (std::uint32_t a = 0; a < n; ++a)
+        if (q[a] > q[best] + tie) best = a;
+      residual = std::max(residual, std::abs(q[best] - V[s]));
+      if (best != res.choice[s]) res.choice[s] = best, ++changed;
+    }
+    if (changed == 0) {
+      res.error_bound = one_minus > 0 ? residual / one_minus : residual;
+      if (res.error_bound <= options.tolerance) { res.converged = true; break; }
+      if (eval_change <= floor_change * scale) { res.converged = false; break; }  // precision
+      eval_change = std::max(eval_change / 16, floor_change * scale);
+    }
+  }
+  if (!res.converged && res.error_bound == 0.0) res.error_bound = std::numeric_limits<double>::infinity();
+  return res;
+}
+
+}  // namespace apsolve

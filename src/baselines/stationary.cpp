@@ -1,0 +1,148 @@
+// The two stationary baselines of Section 3, both executed under persistence (Eq. 4) through
+// stationary_policy() and evaluated exactly:
+//   naive       the optimal policy of the same model with every c_k = 1 (standard PI on the
+//               model's own transitions), then forced to respect persistence;
+//   stationary  the best stationary deterministic policy under persistence: all |A|^|S| of
+//               them when that is at most enumeration_limit, otherwise coordinate ascent
+//               (one state's action at a time, first improvement, until no single change
+//               helps) from the naive policy and from `restarts` seeded random policies.
+#include <chrono>
+#include <random>
+
+#include "baselines/common.hpp"
+
+namespace apsolve {
+
+using namespace baseline_detail;
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::vector<std::uint32_t> naive_actions(const Model& model, const BaselineOptions& o,
+                                         StandardPiResult* out = nullptr) {
+  StandardPiOptions po;
+  po.tolerance = o.tolerance;
+  po.max_iterations = o.max_iterations;
+  po.stop = o.stop;
+  StandardPiResult r = solve_standard_pi(model.transitions, model.reward, model.discount, po);
+  std::vector<std::uint32_t> a = r.choice;  // every group has |A| rows: the choice is the action
+  if (out) *out = std::move(r);
+  return a;
+}
+
+BaselineSize model_size(const Model& m) {
+  return {m.num_states(), m.transitions.num_rows(), m.transitions.nnz(), m.transitions.bytes()};
+}
+
+// Exact objective of the persistent execution of a stationary policy.
+double score(const Model& model, const std::vector<std::uint32_t>& a, const BaselineOptions& o) {
+  SolveOptions so;
+  so.tolerance = o.tolerance;
+  so.stop = o.stop;
+  so.memory_limit = o.budget;
+  return evaluate_policy(model, stationary_policy(model.schedule, a), so).objective;
+}
+
+}  // namespace
+
+BaselineResult solve_naive(const Model& model, const BaselineOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  BaselineResult res;
+  res.method = "naive";
+  StandardPiResult pi;
+  const auto actions = naive_actions(model, options, &pi);
+  res.converged = pi.converged;
+  res.iterations = pi.iterations;
+  res.solved = model_size(model);
+  res.policy = stationary_policy(model.schedule, actions);
+  double unconstrained = 0;
+  for (std::uint32_t s = 0; s < model.num_states(); ++s) unconstrained += model.initial[s] * pi.values[s];
+  res.extra["unconstrained_objective"] = unconstrained;  // what it promises without persistence
+  evaluate_into(model, options, res);
+  res.seconds = since(t0);
+  return res;
+}
+
+BaselineResult solve_stationary(const Model& model, const BaselineOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::uint32_t S = model.num_states(), A = model.num_actions();
+  BaselineResult res;
+  res.method = "stationary";
+  res.converged = true;
+  res.solved = model_size(model);
+  std::vector<std::uint32_t> best;
+  double best_value = -INFINITY;
+  std::uint64_t evaluations = 0;
+  // |A|^|S| <= limit, computed without overflow.
+  std::uint64_t count = 1;
+  for (std::uint32_t s = 0; s < S && count <= options.enumeration_limit; ++s) count = mul_sat(count, A);
+  const bool enumerate = count <= options.enumeration_limit;
+  if (enumerate) {
+    std::vector<std::uint32_t> a(S, 0);
+    for (std::uint64_t code = 0; code < count; ++code) {
+      std::uint64_t c = code;
+      for (std::uint32_t s = 0; s < S; ++s) a[s] = static_cast<std::uint32_t>(c % A), c /= A;
+      const double v = score(model, a, options);
+      ++evaluations;
+      if (v > best_value + 1e-12 * std::max(1.0, std::abs(best_value))) best_value = v, best = a;
+    }
+  } else {
+    std::mt19937_64 rng(options.seed);
+    for (std::uint32_t start = 0; start <= options.restarts; ++start) {
+      std::vector<std::uint32_t> a;
+      if (start == 0) {
+        a = naive_actions(model, options);
+      } else {
+        a.resize(S);
+        for (auto& x : a) x = static_cast<std::uint32_t>(rng() % A);
+      }
+      double v = score(model, a, options);
+      ++evaluations;
+      for (bool improved = true; improved;) {
+        improved = false;
+        for (std::uint32_t s = 0; s < S; ++s) {
+          if (options.stop && options.stop->load()) break;
+          for (std::uint32_t b = 0; b < A; ++b) {
+            if (b == a[s]) continue;
+            const std::uint32_t keep = a[s];
+            a[s] = b;
+            const double w = score(model, a, options);
+            ++evaluations;
+            if (w > v + 1e-12 * std::max(1.0, std::abs(v))) { v = w, improved = true; }
+            else a[s] = keep;
+          }
+        }
+      }
+      if (v > best_value) best_value = v, best = a;
+    }
+  }
+  res.iterations = evaluations;
+  res.extra["search"] = enumerate ? "enumeration" : "coordinate ascent";
+  res.extra["evaluations"] = evaluations;
+  res.extra["stationary_policy"] = best;
+  res.policy = stationary_policy(model.schedule, best);
+  evaluate_into(model, options, res);
+  res.seconds = since(t0);
+  return res;
+}
+
+const std::vector<std::string>& baseline_names() {
+  static const std::vector<std::string> names{"exhaustive", "augmented", "augmented-history",
+                                              "naive", "stationary"};
+  return names;
+}
+
+BaselineResult solve_baseline(const std::string& name, const Model& model,
+                              const BaselineOptions& options) {
+  if (name == "exhaustive") return solve_exhaustive(model, options);
+  if (name == "augmented") return solve_augmented(model, options);
+  if (name == "augmented-history") return solve_augmented_history(model, options);
+  if (name == "naive") return solve_naive(model, options);
+  if (name == "stationary") return solve_stationary(model, options);
+  throw std::invalid_argument("unknown baseline " + name);
+}
+
+}  // namespace apsolve

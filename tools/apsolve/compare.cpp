@@ -1,0 +1,150 @@
+// apsolve --method <baseline> and apsolve --compare (docs/cli.md, "Baselines and --compare").
+#include "compare.hpp"
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "apsolve/errors.hpp"
+#include "apsolve/limits.hpp"
+#include "apsolve/solvers.hpp"
+
+namespace apsolve::cli {
+
+namespace {
+
+// getrusage's high-water mark of the resident set (Linux reports KiB). It is the process's
+// peak so far, so it only grows from row to row; the methods run smallest first.
+std::uint64_t peak_rss_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<std::uint64_t>(u.ru_maxrss) * 1024;
+}
+
+struct Row {
+  std::string method, skipped;  // skipped: why it did not run ("" when it ran)
+  double objective = NAN, seconds = 0;
+  std::uint64_t states = 0, actions = 0, entries = 0, peak = 0;
+  bool converged = false;
+};
+
+}  // namespace
+
+BaselineOptions make_baseline_options(const CommonOptions& common, const BaselineRun& run) {
+  BaselineOptions o;
+  o.tolerance = common.tolerance;
+  o.max_iterations = common.max_iterations;
+  o.budget = run.budget;
+  if (common.seed) o.seed = *common.seed;
+  o.stop = stop_flag();
+  return o;
+}
+
+int run_baseline(const Model& model, const std::string& method, const CommonOptions& common,
+                 const BaselineRun& run) {
+  const BaselineResult res = solve_baseline(method, model, make_baseline_options(common, run));
+  if (stop_flag()->load()) return interrupted_exit();
+  Solution sol = make_solution(model, res.method, res.converged, res.objective, res.values,
+                               std::nullopt, res.policy, res.seconds, res.iterations);
+  sol.extra = res.extra;
+  sol.extra["evaluation_error_bound"] = res.error_bound;
+  sol.extra["policy_exact"] = res.policy_exact;
+  sol.extra["solved"] = {{"states", res.solved.states}, {"actions", res.solved.actions},
+                         {"entries", res.solved.entries}, {"bytes", res.solved.bytes}};
+  if (!run.output.empty()) write_document(solution_to_json(sol, model), run.output);
+  if (!run.quiet && run.output != "-") {
+    print_model_summary(model, run.model_path);
+    fmt::print("method      {} (baseline, Sec. 3)\n", res.method);
+    if (res.extra.contains("macro_actions"))
+      fmt::print("macro       {} macro-actions (open-loop c-persistent sequences of {} steps); "
+                 "written policy {}\n", res.extra["macro_actions"].get<std::uint64_t>(),
+                 model.period(), res.policy_exact ? "executes them exactly" : "is a closed-loop approximation");
+    fmt::print("solved      {} states, {} (state, action) rows, {} transition entries ({})\n",
+               res.solved.states, res.solved.actions, res.solved.entries, format_bytes(res.solved.bytes));
+    fmt::print("status      {} after {} iteration(s), {:.3f} s\n",
+               res.converged ? "converged" : "not converged", res.iterations, res.seconds);
+    fmt::print("objective   {:.10g}   exact value of the produced policy under persistence "
+               "(evaluation bound {:.3g})\n", res.objective, res.error_bound);
+    print_values(model, res.values, run.show);
+    if (!run.output.empty()) fmt::print("wrote       {}\n", run.output);
+  }
+  return res.converged ? 0 : 1;
+}
+
+int run_compare(const Model& model, const CommonOptions& common, const BaselineRun& run) {
+  using clock = std::chrono::steady_clock;
+  std::vector<Row> rows;
+  SolveOptions so = make_solve_options(common);
+  so.memory_limit = run.budget ? run.budget : common.memory_limit;
+  {
+    const auto t0 = clock::now();
+    const SolveResult r = solve_ap_pi(model, so);
+    Row row{"ap-pi", "", r.objective, std::chrono::duration<double>(clock::now() - t0).count(),
+            model.num_states(), model.transitions.num_rows(), model.transitions.nnz(),
+            peak_rss_bytes(), r.converged};
+    rows.push_back(row);
+  }
+  const BaselineOptions bo = make_baseline_options(common, run);
+  for (const std::string& name : baseline_names()) {
+    if (stop_flag()->load()) return interrupted_exit();
+    Row row;
+    row.method = name;
+    try {
+      const auto t0 = clock::now();
+      const BaselineResult r = solve_baseline(name, model, bo);
+      row.seconds = std::chrono::duration<double>(clock::now() - t0).count();
+      row.objective = r.objective;
+      row.states = r.solved.states, row.actions = r.solved.actions, row.entries = r.solved.entries;
+      row.converged = r.converged;
+      row.peak = peak_rss_bytes();
+    } catch (const ResourceError& e) {
+      row.skipped = e.what();
+    }
+    rows.push_back(row);
+  }
+  if (stop_flag()->load()) return interrupted_exit();
+
+  const double ref = rows[0].objective;
+  auto rel = [&](double gap) { return ref != 0 ? gap / std::abs(ref) : NAN; };
+  if (!run.quiet && run.output != "-") {
+    print_model_summary(model, run.model_path);
+    fmt::print("{:<18} {:>14} {:>12} {:>9} {:>9} {:>10} {:>11} {:>9} {:>10}\n", "method", "objective",
+               "gap", "gap %", "states", "actions", "entries", "time s", "peak MiB");
+    for (const Row& r : rows) {
+      if (!r.skipped.empty()) {
+        fmt::print("{:<18} skipped: {}\n", r.method, r.skipped);
+        continue;
+      }
+      const double gap = ref - r.objective;
+      fmt::print("{:<18} {:>14.8g} {:>12.4g} {:>9.3f} {:>9} {:>10} {:>11} {:>9.3f} {:>10.1f}{}\n",
+                 r.method, r.objective, gap, 100 * rel(gap), r.states, r.actions, r.entries,
+                 r.seconds, r.peak / 1048576.0, r.converged ? "" : "  (not converged)");
+    }
+  }
+  if (!run.output.empty()) {
+    nlohmann::json out = {{"format", "ap-compare/1"}, {"model", model.name}, {"rows", nlohmann::json::array()}};
+    for (const Row& r : rows) {
+      nlohmann::json j = {{"method", r.method}};
+      if (!r.skipped.empty()) {
+        j["skipped"] = r.skipped;
+      } else {
+        const double gap = ref - r.objective, rg = rel(gap);
+        j.update({{"objective", r.objective}, {"gap", gap},
+                  {"relative_gap", std::isfinite(rg) ? nlohmann::json(rg) : nlohmann::json()},
+                  {"states", r.states}, {"actions", r.actions}, {"entries", r.entries},
+                  {"seconds", r.seconds}, {"peak_rss_bytes", r.peak}, {"converged", r.converged}});
+      }
+      out["rows"].push_back(j);
+    }
+    write_document(out, run.output);
+    if (!run.quiet && run.output != "-") fmt::print("wrote       {}\n", run.output);
+  }
+  for (const Row& r : rows)
+    if (r.skipped.empty() && !r.converged) return kExitNotConverged;
+  return kExitSolved;
+}
+
+}  // namespace apsolve::cli

@@ -1,0 +1,27 @@
+// apsolve's baseline methods (--method exhaustive|augmented|...) and --compare, which runs
+// AP-PI and every baseline that fits the budget and prints one table (docs/cli.md).
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include "apsolve/baselines.hpp"
+#include "apsolve/model.hpp"
+#include "cli/common.hpp"
+
+namespace apsolve::cli {
+
+struct BaselineRun {
+  std::string model_path, output;
+  bool quiet = false;
+  std::size_t show = 10;
+  std::uint64_t budget = 0;  // bytes; 0: default
+};
+
+BaselineOptions make_baseline_options(const CommonOptions& common, const BaselineRun& run);
+// One baseline: prints a summary, writes ap-solution/1 with the method's extras.
+int run_baseline(const Model& model, const std::string& method, const CommonOptions& common,
+                 const BaselineRun& run);
+// AP-PI and every baseline; `run.output` gets the rows as JSON.
+int run_compare(const Model& model, const CommonOptions& common, const BaselineRun& run);
+
+}  // namespace apsolve::cli
