@@ -9,6 +9,7 @@ option(APSOLVE_BUILD_TESTS "Build the doctest suites" ON)
 option(APSOLVE_BUILD_TOOLS "Build apsolve, apgen and the benchmarks" ON)
 option(APSOLVE_BUILD_PROOFS_CHECK "Build the proofs-check program" ON)
 option(APSOLVE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(APSOLVE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
@@ -24,6 +25,12 @@ if(APSOLVE_BUILD_TOOLS)
 endif()
 if(APSOLVE_BUILD_TESTS)
   find_package(doctest REQUIRED)
+endif()
+
+if(APSOLVE_SANITIZE)
+  # Everything in the tree, third-party headers included, so that ODR and container checks agree.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 add_library(apsolve_warnings INTERFACE)
@@ -60,4 +67,5 @@ message(STATUS "  OpenMP            : ${OpenMP_CXX_VERSION}")
 message(STATUS "  CLI11             : ${CLI11_VERSION} (tools: ${APSOLVE_BUILD_TOOLS})")
 message(STATUS "  doctest           : ${doctest_VERSION} (tests: ${APSOLVE_BUILD_TESTS})")
 message(STATUS "  proofs-check      : ${APSOLVE_BUILD_PROOFS_CHECK}")
+message(STATUS "  sanitizers        : ${APSOLVE_SANITIZE}")
 message(STATUS "")

@@ -87,7 +87,7 @@ BaselineResult solve_stationary(const Model& model, const BaselineOptions& optio
       for (std::uint32_t s = 0; s < S; ++s) a[s] = static_cast<std::uint32_t>(c % A), c /= A;
       const double v = score(model, a, options);
       ++evaluations;
-      if (v > best_value + 1e-12 * std::max(1.0, std::abs(best_value))) best_value = v, best = a;
+      if (best.empty() || v > best_value + 1e-12 * std::max(1.0, std::abs(best_value))) best_value = v, best = a;
     }
   } else {
     std::mt19937_64 rng(options.seed);
@@ -116,7 +116,7 @@ BaselineResult solve_stationary(const Model& model, const BaselineOptions& optio
           }
         }
       }
-      if (v > best_value) best_value = v, best = a;
+      if (best.empty() || v > best_value) best_value = v, best = a;
     }
   }
   res.iterations = evaluations;
