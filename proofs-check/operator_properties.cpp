@@ -96,7 +96,7 @@ void check_contraction(const Model& m, const PhaseOperators& ops, const Contract
   auto record = [&](double ratio, std::uint32_t t, const char* form, int kind) {
     const double margin = claimed > 0 ? ratio / claimed : (ratio == 0 ? 0.0 : INFINITY);
     tally.check(ratio <= claimed * (1 + 1e-12), margin, [&] {
-      return fmt::format("H_{} ({} form, {} pair): ||H W1 - H W2|| / ||W1 - W2|| = {:.17g} > {} = {:.17g}",
+      return fmt::format("H_{} ({} form, {} pair): ||H W1 - H W2|| / ||W1 - W2|| = {:.17g}, claimed modulus {} = {:.17g}",
                          t, form, kPairName[kind], ratio, claim, claimed);
     });
   };
@@ -173,13 +173,22 @@ void lemma2(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) 
     check_contraction(m, ops, H, std::pow(m.discount, L), "gamma^L", rng, tally);
 }
 
+apsolve::SolveOptions single_thread(double tolerance, apsolve::Evaluation method) {
+  apsolve::SolveOptions o;
+  o.tolerance = tolerance;
+  o.evaluation = method;
+  o.threads = 1;
+  o.max_sweeps = 1'000'000;
+  return o;
+}
+
 // Evaluation to a tight target; precision_limit is fine (the bound is still certified).
 apsolve::EvaluationStep evaluate(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W,
                                  apsolve::Evaluation method, double tolerance, Tally& tally) {
   W = ops.zero_tables();
   const auto step = apsolve::evaluate_in_place(ops, pi, W, method, tolerance, 1'000'000, nullptr);
   const bool ok = step.status == apsolve::Status::converged || step.status == apsolve::Status::precision_limit;
-  tally.check(ok, ok ? 0.0 : INFINITY, [&] {
+  tally.check(ok, ok ? -INFINITY : INFINITY, [&] {  // a status has no margin
     return fmt::format("evaluate_in_place ({}) stopped with '{}'", apsolve::to_string(method),
                        apsolve::to_string(step.status));
   });
@@ -203,6 +212,11 @@ void corollary1(const Model& m, std::mt19937_64& rng, const Context&, Tally& tal
     for (auto method : {apsolve::Evaluation::sweeps, apsolve::Evaluation::direct, apsolve::Evaluation::krylov}) {
       ValueTables W;
       const auto step = evaluate(ops, pi, W, method, 1e-10, tally);
+      // evaluate_policy is this computation from zero tables: its tables are these, bit for bit.
+      const auto ev = apsolve::evaluate_policy(m, pi, single_thread(1e-10, method));
+      tally.check(ev.tables == W, ev.tables == W ? -INFINITY : INFINITY, [&] {
+        return fmt::format("{}: evaluate_policy's tables differ from evaluate_in_place's", apsolve::to_string(method));
+      });
       const double scale = tables_max(W);
       for (std::uint32_t t = 0; t < L; ++t) {
         ops.q_table(t, W, Q);
@@ -289,7 +303,7 @@ void theorem2(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally
         for (std::size_t i = 0; i < W[t].size(); ++i) {
           const double drop = W[t][i] - W2[t][i];
           tally.check(drop <= allowed, drop / allowed, [&] {
-            return fmt::format("step {}: W_{}[{}] fell from {:.17g} to {:.17g} (allowed {:.3g})",
+            return fmt::format("step {}: W_{}[{}] = {:.17g} before, {:.17g} after (allowed drop {:.3g})",
                                iteration + 1, t, i, W[t][i], W2[t][i], allowed);
           });
         }
@@ -300,7 +314,7 @@ void theorem2(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally
         for (std::size_t i = 0; i < Q1.size(); ++i) {
           const double drop = Q1[i] - Q2[i];
           tally.check(drop <= q_allowed, drop / q_allowed, [&] {
-            return fmt::format("step {}: Q_{}[{}] fell from {:.17g} to {:.17g} (allowed {:.3g})",
+            return fmt::format("step {}: Q_{}[{}] = {:.17g} before, {:.17g} after (allowed drop {:.3g})",
                                iteration + 1, t, i, Q1[i], Q2[i], q_allowed);
           });
         }
@@ -322,7 +336,7 @@ void complexity(const Model& m, std::mt19937_64& rng, const Context&, Tally& tal
   auto count = [&](double measured, double formula, bool exact, const std::string& what) {
     const bool ok = exact ? measured == formula : measured <= formula;
     tally.check(ok, measured / formula, [&] {
-      return fmt::format("{}: counted {} but the formula gives {}", what, measured, formula);
+      return fmt::format("{}: counted {}, formula {}", what, measured, formula);
     });
   };
   const PeriodicPolicy pi = ref::random_policy(m, d, rng);

@@ -92,7 +92,7 @@ void theorem3(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally
     if (variant == 1) o.initial_policy_seed = rng();  // Theorem 3: from any pi^0
     const std::string name = variant ? "AP-PI (random pi^0)" : "AP-PI";
     const apsolve::SolveResult r = apsolve::solve_ap_pi(m, o);
-    tally.check(solver_finished(r), solver_finished(r) ? 0.0 : INFINITY,
+    tally.check(solver_finished(r), solver_finished(r) ? -INFINITY : INFINITY,
                 [&] { return fmt::format("{} stopped with '{}'", name, apsolve::to_string(r.status)); });
     appi_objective = r.objective, appi_bound = r.error_bound;
     const apsolve::EvaluationResult ev = exact_value(m, r.policy);
@@ -143,8 +143,8 @@ void theorem3(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally
     for (std::uint32_t s = 0; s < S; ++s) {
       const double vs = opt.at(0, s, 0), allowed = ev.error_bound + opt.bound0 + slack(vs);
       tally.check(ev.values[s] <= vs + allowed, (ev.values[s] - vs) / allowed, [&] {
-        return fmt::format("an enumerated policy has V({}) = {:.17g} above the optimum {:.17g}", s,
-                           ev.values[s], vs);
+        return fmt::format("an enumerated policy: V({}) = {:.17g}, optimum {:.17g} (allowed {:.3g})", s,
+                           ev.values[s], vs, allowed);
       });
       best_value[s] = std::max(best_value[s], ev.values[s]);
       everywhere = everywhere && ev.values[s] >= vs - allowed;
@@ -164,17 +164,16 @@ void theorem3(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally
   const double allowed = appi_bound + best_error + opt.bound0 + slack(best_objective);
   tally.check(std::abs(best_objective - appi_objective) <= allowed,
               std::abs(best_objective - appi_objective) / allowed, [&] {
-                return fmt::format("best of {} enumerated policies has objective {:.17g}, AP-PI {:.17g}",
+                return fmt::format("best of {} enumerated policies: objective {:.17g}, AP-PI {:.17g}",
                                    count, best_objective, appi_objective);
               });
   for (std::uint32_t s = 0; s < S; ++s) {
     const double vs = opt.at(0, s, 0), ok = best_error + opt.bound0 + slack(vs);
     tally.check(best_value[s] >= vs - ok, (vs - best_value[s]) / ok, [&] {
-      return fmt::format("no enumerated policy reaches the optimum {:.17g} at state {} (best {:.17g})", vs, s,
-                         best_value[s]);
+      return fmt::format("best enumerated V({}) = {:.17g}, optimum {:.17g}", s, best_value[s], vs);
     });
   }
-  tally.check(one_policy_optimal_everywhere, one_policy_optimal_everywhere ? 0.0 : INFINITY,
+  tally.check(one_policy_optimal_everywhere, one_policy_optimal_everywhere ? -INFINITY : INFINITY,
               [&] { return std::string("no single enumerated policy is optimal in every state"); });
 }
 
@@ -183,7 +182,7 @@ void lemma3(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) 
   const ref::Optimum opt = ref::augmented_optimum(m, d);
   const std::uint32_t L = m.period(), S = m.num_states(), A = m.num_actions();
   const apsolve::SolveResult r = apsolve::solve_ap_pi(m, options(1e-10));
-  tally.check(solver_finished(r), solver_finished(r) ? 0.0 : INFINITY,
+  tally.check(solver_finished(r), solver_finished(r) ? -INFINITY : INFINITY,
               [&] { return fmt::format("AP-PI stopped with '{}'", apsolve::to_string(r.status)); });
   struct Candidate {
     std::string name;
@@ -193,8 +192,8 @@ void lemma3(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) 
   std::vector<Candidate> candidates;
   for (int i = 0; i < 2; ++i)
     candidates.push_back({"stationary stochastic factorized", L, factorized_rule(d, random_factor_probs(m, d, rng))});
-  // Finite memory beyond Pi_L: stochastic in (t mod M, s, prev), M = 2L when small enough.
-  const std::uint32_t M = std::uint64_t{2} * L * S * A <= 1600 ? 2 * L : L;
+  // Finite memory beyond Pi_L: stochastic in (t mod 2L, s, prev).
+  const std::uint32_t M = 2 * L;
   auto table = std::make_shared<std::vector<ref::Executed>>(std::uint64_t{M} * S * A);
   for (auto& e : *table) {
     const std::uint64_t k = 1 + apsolve::uniform_below(rng, 3);
@@ -231,13 +230,14 @@ void lemma3(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) 
           const double v = chain->at(t, s, prev), vs = opt.at(t % L, s, prev);
           const double allowed = opt.bound + chain->error + slack(vs);
           tally.check(v <= vs + allowed, (v - vs) / allowed, [&] {
-            return fmt::format("{}: V(t={}, s={}, prev={}) = {:.17g} above Q* = {:.17g}", c.name, t, s, prev, v, vs);
+            return fmt::format("{}: V(t={}, s={}, prev={}) = {:.17g}, optimum {:.17g} (allowed {:.3g})", c.name, t, s,
+                               prev, v, vs, allowed);
           });
         }
     for (std::uint32_t s = 0; s < S; ++s) {
       const double v = chain->at(0, s, 0), allowed = r.error_bound + chain->error + slack(v);
       tally.check(v <= r.values[s] + allowed, (v - r.values[s]) / allowed, [&] {
-        return fmt::format("{}: V({}) = {:.17g} above AP-PI's {:.17g} (bound {:.3g})", c.name, s, v, r.values[s],
+        return fmt::format("{}: V({}) = {:.17g}, AP-PI {:.17g} (bound {:.3g})", c.name, s, v, r.values[s],
                            r.error_bound);
       });
     }
@@ -259,7 +259,7 @@ bool same_model(const Model& a, const Model& b) {
 void figure1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
   if (ctx.figure1) {
     const bool same = same_model(*ctx.figure1, apsolve::make_figure1());
-    tally.check(same, same ? 0.0 : INFINITY, [] { return std::string("models/figure1.json differs from make_figure1()"); });
+    tally.check(same, same ? -INFINITY : INFINITY, [] { return std::string("models/figure1.json differs from make_figure1()"); });
   }
   const ref::Digits d(m);
   const std::uint32_t S = m.num_states(), A = m.num_actions();
@@ -274,7 +274,7 @@ void figure1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& ta
   // margin = (value + its bound) / (optimum - its bound); strict claim: violated at >= 1.
   auto strictly_below = [&](double upper, const std::string& what) {
     tally.check(upper < optimum_floor, upper / optimum_floor, [&] {
-      return fmt::format("{} reaches {:.17g}, not strictly below AP-PI's {:.17g}", what, upper, optimum_floor);
+      return fmt::format("{} reaches at most {:.17g}, AP-PI at least {:.17g}", what, upper, optimum_floor);
     });
   };
   // Every stationary deterministic policy (|A|^|S| = 256), by the library and by the chain.
@@ -334,7 +334,7 @@ void certified_bound(const Model& m, std::mt19937_64& rng, const Context&, Tally
       const double v = s < S ? r.values[s] : r.objective, ref_v = s < S ? vstar[s] : jstar;
       const double allowed = r.error_bound + opt.bound0 + slack(ref_v);
       tally.check(std::abs(v - ref_v) <= allowed, std::abs(v - ref_v) / allowed, [&] {
-        return fmt::format("{}: {} = {:.17g}, reference {:.17g}, |error| {:.3g} > bound {:.3g}", name,
+        return fmt::format("{}: {} = {:.17g}, reference {:.17g}, |error| {:.3g}, bound {:.3g}", name,
                            s < S ? fmt::format("V({})", s) : std::string("objective"), v, ref_v,
                            std::abs(v - ref_v), r.error_bound);
       });

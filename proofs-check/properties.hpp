@@ -24,19 +24,22 @@ struct Tally {
   std::uint64_t checks = 0, violations = 0;
   double worst_margin = -INFINITY;            // the largest margin of any check
   std::string first;                          // the first violation, described
-  std::map<std::string, double> counters;     // what was skipped, enumerated, found best
+  std::string worst;                          // the check with the largest margin, described
+  std::map<std::string, double> counts;       // what was skipped or enumerated (summed)
+  std::map<std::string, double> maxima;       // best values found (maximum over models)
 
-  // One check. `describe` runs only for the first violation, so checks stay cheap.
+  // One check. `describe` runs only for the first violation and for a new worst margin.
   template <class Describe>
   void check(bool ok, double margin, Describe&& describe) {
     ++checks;
     if (std::isnan(margin)) margin = INFINITY, ok = false;  // a NaN is never a pass
-    worst_margin = std::max(worst_margin, margin);
-    if (!ok) {
-      if (violations++ == 0) first = describe();
+    if (margin > worst_margin) {  // records are rare, so describing each one is cheap
+      worst_margin = margin;
+      worst = describe();
     }
+    if (!ok && violations++ == 0) first = describe();
   }
-  void count(const std::string& key, double amount = 1.0) { counters[key] += amount; }
+  void count(const std::string& key, double amount = 1.0) { counts[key] += amount; }
   void record_max(const std::string& key, double value);
   void merge(const Tally& other);
 };

@@ -114,36 +114,54 @@ std::optional<ChainValues> chain_values(const apsolve::Model& m, const Digits& d
                                         std::uint32_t period, const Rule& rule,
                                         std::uint64_t max_unknowns) {
   const std::uint32_t S = m.num_states(), A = d.A;
-  const std::uint64_t n = std::uint64_t{period} * S * A;
-  if (n > max_unknowns) return std::nullopt;
+  const std::uint64_t block = std::uint64_t{S} * A, n = period * block;
+  if (n > max_unknowns || block > 600) return std::nullopt;
   const auto& P = m.transitions;
   const double g = m.discount;
-  auto index = [&](std::uint32_t t, std::uint32_t s, std::uint32_t a) {
-    return (std::uint64_t{t} * S + s) * A + a;
-  };
-  // Rows of A = I - gamma P_chain, kept sparse as well for the long-double residual.
+  const auto nb = static_cast<Eigen::Index>(block);
+  // V_t = r_t + B_t V_{t+1} (t mod period) with B_t = gamma * (transitions of the chain).
+  // Dense blocks for the solve, sparse rows of I - gamma P_chain for the residual.
+  std::vector<Eigen::MatrixXd> B(period, Eigen::MatrixXd::Zero(nb, nb));
   std::vector<std::vector<std::pair<std::uint64_t, double>>> rows(n);
   Eigen::VectorXd b = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
   Executed ex;
   for (std::uint32_t t = 0; t < period; ++t)
     for (std::uint32_t s = 0; s < S; ++s)
       for (std::uint32_t prev = 0; prev < A; ++prev) {
-        const std::uint64_t i = index(t, s, prev);
+        const std::uint64_t local = std::uint64_t{s} * A + prev, i = t * block + local;
+        const std::uint64_t next = ((t + 1) % period) * block;
         rule(t, s, prev, ex);
         rows[i].push_back({i, 1.0});
         for (const auto& [a, p] : ex) {
           if (p == 0.0) continue;
           const std::uint64_t r = std::uint64_t{s} * A + a;
           b[static_cast<Eigen::Index>(i)] += p * m.reward[r];
-          for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
-            rows[i].push_back({index((t + 1) % period, P.column[j], a), -g * p * P.value[j]});
+          for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j) {
+            const std::uint64_t col = std::uint64_t{P.column[j]} * A + a;
+            B[t](static_cast<Eigen::Index>(local), static_cast<Eigen::Index>(col)) += g * p * P.value[j];
+            rows[i].push_back({next + col, -g * p * P.value[j]});
+          }
         }
       }
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-  for (std::uint64_t i = 0; i < n; ++i)
-    for (const auto& [j, v] : rows[i]) M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) += v;
-  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(M);
-  Eigen::VectorXd x = lu.solve(b);
+  // Cyclic reduction to phase 0: V_0 = c + G V_0 with G = B_0 ... B_{M-1}, ||G|| <= gamma^M,
+  // so I - G is well conditioned; then V_t = r_t + B_t V_{t+1} backwards.
+  Eigen::MatrixXd G = Eigen::MatrixXd::Identity(nb, nb);
+  for (std::uint32_t t = period; t-- > 0;) G = B[t] * G;
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(Eigen::MatrixXd::Identity(nb, nb) - G);
+  auto solve = [&](const Eigen::VectorXd& rhs) {
+    auto part = [&](std::uint32_t t) { return rhs.segment(static_cast<Eigen::Index>(t * block), nb); };
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(nb);
+    for (std::uint32_t t = period; t-- > 0;) c = part(t) + B[t] * c;
+    Eigen::VectorXd x(static_cast<Eigen::Index>(n));
+    Eigen::VectorXd v = lu.solve(c);
+    x.segment(0, nb) = v;
+    for (std::uint32_t t = period; t-- > 1;) {
+      v = part(t) + B[t] * v;
+      x.segment(static_cast<Eigen::Index>(t * block), nb) = v;
+    }
+    return x;
+  };
+  Eigen::VectorXd x = solve(b);
   Eigen::VectorXd r(static_cast<Eigen::Index>(n));
   double bound = 0.0;
   // Residual in long double plus a bound on its own rounding; one refinement step first.
@@ -163,7 +181,7 @@ std::optional<ChainValues> chain_values(const apsolve::Model& m, const Digits& d
     }
   };
   residual();
-  x += lu.solve(r);
+  x += solve(r);
   residual();
   ChainValues out;
   out.period = period, out.S = S, out.A = A;

@@ -48,8 +48,9 @@ using Rule = std::function<void(std::uint32_t t, std::uint32_t s, std::uint32_t 
 Rule deterministic_rule(const apsolve::PeriodicPolicy& pi, const Digits& d);
 
 // V(t, s, prev): expected discounted return from time t (mod M) in s with previous action
-// prev. `error` bounds max |v - exact| a posteriori: ||b - A v||_inf / (1 - gamma), the
-// residual summed in long double (A = I - gamma P_chain has ||A^-1||_inf <= 1/(1-gamma)).
+// prev, solved densely by reduction to phase 0 (one |S||A| LU) and one refinement step.
+// `error` bounds max |v - exact| a posteriori: ||b - A v||_inf / (1 - gamma), the residual
+// summed in long double (A = I - gamma P_chain has ||A^-1||_inf <= 1/(1-gamma)).
 struct ChainValues {
   std::uint32_t period = 1, S = 0, A = 0;
   std::vector<double> v;
@@ -58,10 +59,10 @@ struct ChainValues {
     return v[(std::uint64_t{t % period} * S + s) * A + prev];
   }
 };
-// nullopt when the chain has more than max_unknowns states (the dense solve is cubic).
+// nullopt when the chain has more than max_unknowns states or |S||A| > 600 (dense blocks).
 std::optional<ChainValues> chain_values(const apsolve::Model& m, const Digits& d,
                                         std::uint32_t period, const Rule& rule,
-                                        std::uint64_t max_unknowns = 1600);
+                                        std::uint64_t max_unknowns = 20000);
 
 // V*_t(s, prev) by value iteration on the compact augmented MDP; `bound` holds for every
 // phase, `bound0` for phase 0 (gamma^L delta / (1 - gamma^L) plus a rounding allowance).

@@ -4,26 +4,25 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 
 #include "apsolve/format.hpp"
 
 namespace proofs {
 
 void Tally::record_max(const std::string& key, double value) {
-  auto [it, inserted] = counters.try_emplace(key, value);
+  auto [it, inserted] = maxima.try_emplace(key, value);
   if (!inserted) it->second = std::max(it->second, value);
 }
 
 void Tally::merge(const Tally& other) {
   checks += other.checks;
   if (violations == 0 && other.violations > 0) first = other.first;
+  if (other.worst_margin > worst_margin) worst = other.worst;
   violations += other.violations;
   worst_margin = std::max(worst_margin, other.worst_margin);
-  for (const auto& [key, value] : other.counters) {
-    // "best ..." and "... objective" entries are maxima; the others are counts.
-    if (key.rfind("best", 0) == 0 || key.find("objective") != std::string::npos) record_max(key, value);
-    else counters[key] += value;
-  }
+  for (const auto& [key, value] : other.counts) counts[key] += value;
+  for (const auto& [key, value] : other.maxima) record_max(key, value);
 }
 
 double max_abs(const std::vector<double>& v) {
@@ -47,7 +46,10 @@ std::string slug(const std::string& name) {
 }
 
 std::string format_margin(double margin) {
-  if (margin == -INFINITY) return "-";  // no checks
+  if (margin == -INFINITY) return "-";  // no check with a margin
+  // Right at the limit (tight bounds, exact counts) six digits would print "1" either way.
+  if (margin != 1.0 && std::abs(margin - 1.0) < 5e-7)
+    return fmt::format("1 {} {:.2g}", margin > 1.0 ? '+' : '-', std::abs(margin - 1.0));
   return fmt::format("{:.6g}", margin);
 }
 
@@ -82,10 +84,12 @@ nlohmann::json report_json(const std::vector<PropertyResult>& results, const Run
     if (r.tally.worst_margin == -INFINITY) p["worst_margin"] = nullptr;
     else if (std::isinf(r.tally.worst_margin)) p["worst_margin"] = "inf";
     else p["worst_margin"] = r.tally.worst_margin;
+    p["worst_check"] = r.tally.worst;
     p["first_counterexample"] = r.tally.violations ? nlohmann::json(r.tally.first) : nlohmann::json(nullptr);
     p["counterexample_model"] = r.counterexample_model.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.counterexample_model);
     p["counterexample_file"] = r.counterexample_file.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.counterexample_file);
-    p["counters"] = r.tally.counters;
+    p["counts"] = r.tally.counts;
+    p["maxima"] = r.tally.maxima;
     p["seconds"] = r.seconds;
     violations += r.tally.violations;
     list.push_back(std::move(p));
@@ -96,11 +100,11 @@ nlohmann::json report_json(const std::vector<PropertyResult>& results, const Run
 }
 
 std::filesystem::path write_counterexample(const ModelCase& c, const PropertyResult& result,
-                                           const std::filesystem::path& dir) {
+                                           const std::string& violation, const std::filesystem::path& dir) {
   apsolve::Model m = c.model;
   m.name = "proofs-check-counterexample-" + slug(result.name);
-  m.description = fmt::format("proofs-check counterexample for {} ({}). Model: {}. First violation: {}",
-                              result.name, result.statement, c.label, result.tally.first);
+  m.description = fmt::format("proofs-check counterexample for {} ({}). Model: {}. Violation: {}", result.name,
+                              result.statement, c.label, violation);
   std::filesystem::create_directories(dir);
   const std::filesystem::path path = dir / (m.name + ".json");
   apsolve::write_model(m, path);

@@ -39,7 +39,8 @@ void print_table(std::FILE* out, const std::vector<PropertyResult>& results);
 nlohmann::json report_json(const std::vector<PropertyResult>& results, const RunInfo& info);
 
 // Writes the model as proofs-check-counterexample-<slug>.json under `dir`; returns the path.
+// `violation` (what fails on this model) goes into the model's description.
 std::filesystem::path write_counterexample(const ModelCase& c, const PropertyResult& result,
-                                           const std::filesystem::path& dir);
+                                           const std::string& violation, const std::filesystem::path& dir);
 
 }  // namespace proofs

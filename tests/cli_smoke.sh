@@ -41,6 +41,13 @@ check "missing model" 2 "$bin/apsolve" "$tmp/nope.json"
 check "help" 0 "$bin/apsolve" --help
 check "evaluate help" 0 "$bin/apsolve" evaluate --help
 
+check "compare baselines" 0 "$bin/apsolve" "$src/models/figure1.json" --compare -o "$tmp/compare.json"
+contains "compare lists naive" "$tmp/out" "naive"
+contains "compare JSON" "$tmp/compare.json" "augmented-history"
+check "budget refusal" 2 "$bin/apsolve" "$src/models/figure1.json" --method augmented-history --budget 1000
+check "augmented baseline" 0 "$bin/apsolve" "$src/models/figure1.json" --method augmented -o "$tmp/aug.json"
+check "evaluate augmented policy" 0 "$bin/apsolve" evaluate "$src/models/figure1.json" "$tmp/aug.json"
+contains "augmented policy value" "$tmp/out" "objective   14.7018378"
 check "apgen random" 0 "$bin/apgen" random --states 30 --sizes 2,3 --persistence 2,3 --successors 3 --seed 4 -o "$tmp/r.cbor"
 check "solve generated CBOR" 0 "$bin/apsolve" "$tmp/r.cbor" --evaluation direct
 check "apgen traffic" 0 "$bin/apgen" traffic --rows 1 --cols 2 --persistence 2,3 -o "$tmp/t.msgpack"

@@ -1,0 +1,19 @@
+# proofs-check: the paper's claims as properties checked on many models (README.md).
+# It uses the tools' command-line helpers, so it needs APSOLVE_BUILD_TOOLS.
+if(NOT TARGET apsolve_cli)
+  message(STATUS "proofs-check skipped: it needs apsolve_cli (APSOLVE_BUILD_TOOLS=ON)")
+  return()
+endif()
+
+file(GLOB PROOFS_CHECK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(proofs_check ${PROOFS_CHECK_SOURCES})
+target_link_libraries(proofs_check PRIVATE apsolve apsolve_cli apsolve_warnings)
+# The shipped models (models/figure1.json) are found through the source tree by default.
+target_compile_definitions(proofs_check PRIVATE APSOLVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(proofs_check PROPERTIES OUTPUT_NAME proofs-check
+                      RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+if(APSOLVE_BUILD_TESTS)
+  add_test(NAME proofs_check_small COMMAND proofs_check --models 12 --seed 1)
+  set_tests_properties(proofs_check_small PROPERTIES TIMEOUT 300)
+endif()

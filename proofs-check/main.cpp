@@ -1,0 +1,185 @@
+// proofs-check: states each claim of the paper as a property, checks it on a seeded family of
+// random models plus the shipped ones, and fails (exit 1) with a shrunk counterexample when a
+// claim does not hold. README.md describes every property and the meaning of the margins.
+#include <fmt/format.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <filesystem>
+
+#include "apsolve/format.hpp"
+#include "apsolve/generators.hpp"
+#include "cli/common.hpp"
+#include "models.hpp"
+#include "properties.hpp"
+#include "report.hpp"
+
+#ifndef APSOLVE_SOURCE_DIR
+#define APSOLVE_SOURCE_DIR "."
+#endif
+
+namespace {
+
+using namespace proofs;
+
+constexpr std::uint64_t kMaxShippedSize = 2000;
+
+struct Options {
+  std::uint64_t seed = 1;
+  std::uint32_t models = 50;
+  std::string only, output, models_dir, counterexample_dir = ".";
+  bool inject_fault = false, list = false;
+};
+
+std::uint64_t fnv1a(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ull;
+  return h;
+}
+
+std::string lower(std::string s) {
+  for (char& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return s;
+}
+
+// One property on one model. The random draws depend on the run's seed, the property and
+// the model's own seed only, so a shrunk model (same recipe seed) replays the same kind of
+// draws. An exception from the library while checking a claim counts as a violation.
+Tally run_case(const Property& p, const ModelCase& c, const Context& ctx) {
+  const std::uint64_t model_seed = c.recipe ? c.recipe->seed : fnv1a(c.label);
+  const std::uint64_t name = fnv1a(p.name);
+  std::seed_seq seq{std::uint32_t(ctx.seed), std::uint32_t(ctx.seed >> 32), std::uint32_t(name),
+                    std::uint32_t(name >> 32), std::uint32_t(model_seed), std::uint32_t(model_seed >> 32)};
+  std::mt19937_64 rng(seq);
+  Tally t;
+  try {
+    p.check(c.model, rng, ctx, t);
+  } catch (const std::exception& e) {
+    t.check(false, INFINITY, [&] { return std::string("exception: ") + e.what(); });
+  }
+  if (t.violations) t.first = c.label + ": " + t.first;
+  t.worst = c.label + ": " + t.worst;
+  return t;
+}
+
+int run(const Options& o) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<Property> properties = operator_properties();
+  for (Property& p : optimality_properties()) properties.push_back(std::move(p));
+  if (o.list) {
+    for (const Property& p : properties) fmt::print("{:<24} {}\n", p.name, p.statement);
+    return 0;
+  }
+  if (!o.only.empty()) {
+    std::erase_if(properties, [&](const Property& p) { return lower(p.name).find(lower(o.only)) == std::string::npos; });
+    if (properties.empty()) {
+      fmt::print(stderr, "proofs-check: error: no property name contains '{}' (see --list)\n", o.only);
+      return apsolve::cli::kExitBadInput;
+    }
+  }
+
+  Context ctx;
+  ctx.seed = o.seed;
+  ctx.inject_fault = o.inject_fault;
+  std::vector<ModelCase> shipped;
+  const std::filesystem::path dir = o.models_dir.empty() ? std::filesystem::path(APSOLVE_SOURCE_DIR) / "models" : std::filesystem::path(o.models_dir);
+  if (std::filesystem::is_directory(dir)) {
+    shipped = shipped_models(dir);
+    for (const ModelCase& c : shipped)
+      if (c.label == "shipped figure1.json") ctx.figure1 = c.model;
+  } else {
+    fmt::print(stderr, "proofs-check: warning: no shipped models at {}; Figure 1 uses make_figure1()\n", dir.string());
+  }
+  ModelCase figure;
+  figure.label = ctx.figure1 ? "shipped figure1.json" : "make_figure1()";
+  figure.model = ctx.figure1 ? *ctx.figure1 : apsolve::make_figure1();
+  std::vector<ModelCase> family = random_family(o.seed, o.models);
+  std::uint32_t shipped_used = 0;
+  for (const ModelCase& c : shipped) {
+    // Brute force is polynomial in L |S| |A| with high powers; large shipped models are left
+    // to the solver tests.
+    const std::uint64_t size = std::uint64_t{c.model.period()} * c.model.num_states() * c.model.num_actions();
+    if (size > kMaxShippedSize) {
+      fmt::print(stderr, "proofs-check: {} skipped (L|S||A| = {} > {})\n", c.label, size, kMaxShippedSize);
+      continue;
+    }
+    family.push_back(c);
+    ++shipped_used;
+  }
+
+  std::vector<PropertyResult> results;
+  std::vector<std::string> notes;
+  for (const Property& p : properties) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<ModelCase> one{figure};
+    const std::vector<ModelCase>& cases = p.scope == Scope::family ? family : one;
+    PropertyResult res;
+    res.name = p.name, res.statement = p.statement, res.models = cases.size();
+    const ModelCase* failing = nullptr;
+    for (const ModelCase& c : cases) {
+      const Tally t = run_case(p, c, ctx);
+      if (t.violations && !failing) failing = &c;
+      res.tally.merge(t);
+    }
+    if (failing) {
+      const ModelCase small = shrink(
+          *failing, [&](const ModelCase& c) { return run_case(p, c, ctx).violations > 0; }, &res.shrink_tries);
+      // The smallest model's own first violation, without the label run_case puts in front.
+      std::string violation = run_case(p, small, ctx).first;
+      if (violation.rfind(small.label + ": ", 0) == 0) violation.erase(0, small.label.size() + 2);
+      res.counterexample_model = small.label;
+      res.counterexample_file = write_counterexample(small, res, violation, o.counterexample_dir).string();
+      notes.push_back(fmt::format("{}: {} violation(s); the first: {}\n  shrunk (tried {} smaller model{}) to: {}\n"
+                                  "  where: {}\n  counterexample written to {}",
+                                  p.name, res.tally.violations, res.tally.first, res.shrink_tries,
+                                  res.shrink_tries == 1 ? "" : "s", small.label, violation, res.counterexample_file));
+    }
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    results.push_back(std::move(res));
+  }
+
+  RunInfo info;
+  info.seed = o.seed;
+  info.random_models = o.models;
+  info.shipped_models = shipped_used;
+  info.inject_fault = o.inject_fault;
+  info.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  print_table(stdout, results);
+  std::uint64_t checks = 0, violations = 0;
+  for (const auto& r : results) checks += r.tally.checks, violations += r.tally.violations;
+  fmt::print("\n{} checks, {} violations; seed {}, {} random + {} shipped models{}; {:.1f} s\n", checks, violations,
+             o.seed, o.models, shipped_used, o.inject_fault ? ", fault injected into Theorem 1" : "", info.seconds);
+  for (const auto& n : notes) fmt::print("\n{}\n", n);
+  if (!o.output.empty()) apsolve::write_file_atomic(o.output, report_json(results, info).dump(2) + "\n");
+  return violations ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // The reference solves are small: Eigen's OpenMP threads in them only add contention.
+  Eigen::setNbThreads(1);
+  return apsolve::cli::guarded_main([&] {
+    Options o;
+    CLI::App app{"Checks every claim of the paper (Theorems 1-3, Lemmas 1-3, Corollaries 1-2, the complexity "
+                 "remark, Figure 1 and the solvers' certified bounds) on many models. Exit 0: no violation; "
+                 "1: a violation (the smallest counterexample is written); 2: usage error.",
+                 "proofs-check"};
+    app.add_option("--seed", o.seed, "seed of the random model family and of every random draw (default 1)");
+    app.add_option("--models", o.models, "random models per property (default 50), plus the shipped models")
+        ->check(CLI::Range(0u, 1000000u));
+    app.add_option("--only", o.only, "run only the properties whose name contains this text (case-insensitive)");
+    app.add_option("--output", o.output, "write the JSON report to this file ('-': standard output)");
+    app.add_option("--models-dir", o.models_dir, "shipped fa-mdp/1 models (default: the source tree's models/)")
+        ->check(CLI::ExistingDirectory);
+    app.add_option("--counterexample-dir", o.counterexample_dir,
+                   "where proofs-check-counterexample-<property>.json is written (default: .)");
+    app.add_flag("--inject-fault", o.inject_fault,
+                 "deliberately claim half of Theorem 1's modulus, to see a failure, the shrinking and the file");
+    app.add_flag("--list", o.list, "list the properties and exit");
+    CLI11_PARSE_OR_USAGE(app, argc, argv);
+    return run(o);
+  });
+}
