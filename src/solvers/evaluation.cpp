@@ -139,9 +139,24 @@ void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTabl
   CyclicSystem sys = build_system(ops, pi);
   const auto n = static_cast<SuiteSparse_long>(sys.n);
   std::vector<double> x(sys.n);
-  // Our CSR of A is UMFPACK's CSC of A^T; solving with UMFPACK_At gives A x = b.
-  const SuiteSparse_long *Ap = sys.start.data(), *Ai = sys.index.data();
-  const double* Ax = sys.val.data();
+  // UMFPACK takes CSC: transpose the CSR by a counting pass (factorising A^T instead would
+  // order the columns differently and fill in several times more on these systems).
+  const std::size_t nz = sys.val.size();
+  std::vector<SuiteSparse_long> col_start(sys.n + 1, 0), row_index(nz);
+  std::vector<double> col_value(nz);
+  for (std::size_t k = 0; k < nz; ++k) ++col_start[sys.index[k] + 1];
+  for (std::uint64_t c = 0; c < sys.n; ++c) col_start[c + 1] += col_start[c];
+  {
+    std::vector<SuiteSparse_long> next(col_start.begin(), col_start.end() - 1);
+    for (std::uint64_t r = 0; r < sys.n; ++r)
+      for (SuiteSparse_long k = sys.start[r]; k < sys.start[r + 1]; ++k) {
+        const SuiteSparse_long dst = next[sys.index[k]]++;
+        row_index[dst] = SuiteSparse_long(r), col_value[dst] = sys.val[k];
+      }
+  }
+  sys.index = {}, sys.val = {};
+  const SuiteSparse_long *Ap = col_start.data(), *Ai = row_index.data();
+  const double* Ax = col_value.data();
   SuiteSparse_long st = UMFPACK_OK;
   double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
   umfpack_dl_defaults(control);
@@ -169,7 +184,7 @@ void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTabl
     st = umfpack_dl_numeric(Ap, Ai, Ax, symbolic, &numeric, control, info);
   if (symbolic) umfpack_dl_free_symbolic(&symbolic);
   if (st == UMFPACK_OK)
-    st = umfpack_dl_solve(UMFPACK_At, Ap, Ai, Ax, x.data(), sys.rhs.data(),
+    st = umfpack_dl_solve(UMFPACK_A, Ap, Ai, Ax, x.data(), sys.rhs.data(),
                           numeric, control, info);
   if (numeric) umfpack_dl_free_numeric(&numeric);
   if (st == UMFPACK_ERROR_out_of_memory)
