@@ -8,6 +8,7 @@
 
 #include "apsolve/baselines.hpp"
 #include "apsolve/errors.hpp"
+#include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
 #include "apsolve/solvers.hpp"
 #include "reference.hpp"
@@ -88,6 +89,65 @@ TEST_CASE("augmented (Theorem 3) equals AP-PI and the dense reference on random 
     CHECK(r.solved.states <= std::uint64_t{6} * 9 * 6);
     check_written_policy(m, r);
   }
+}
+
+TEST_CASE("augmented equals AP-PI in the objective and every state value on 50 random models") {
+  struct Shape {
+    std::uint32_t S;
+    std::vector<std::uint32_t> n, c;
+    std::uint32_t succ;
+    double g;
+  };
+  const std::vector<Shape> shapes{{5, {2}, {3}, 2, 0.9},          {6, {2, 2}, {2, 3}, 1, 0.95},
+                                  {6, {2, 2}, {2, 3}, 3, 0.8},    {5, {3, 2}, {2, 4}, 2, 0.9},
+                                  {4, {2, 2, 2}, {1, 2, 4}, 2, 0.7}, {4, {2, 3, 2}, {2, 3, 1}, 3, 0.99},
+                                  {3, {2, 2, 2}, {2, 2, 3}, 2, 0.5}, {7, {3, 3}, {3, 1}, 4, 0.3},
+                                  {8, {2}, {1}, 3, 0.9},          {5, {4, 2}, {2, 2}, 2, 0.95}};
+  SolveOptions tight;
+  tight.tolerance = 1e-10;
+  for (std::uint64_t k = 0; k < 50; ++k) {
+    const Shape& sh = shapes[k % shapes.size()];
+    CAPTURE(k);
+    const Model m = ref::random_model(sh.S, sh.n, sh.c, sh.succ, sh.g, 1000 + k);
+    const SolveResult pi = solve_ap_pi(m, tight);
+    BaselineOptions o;
+    o.tolerance = 1e-10;
+    const BaselineResult r = solve_augmented(m, o);
+    REQUIRE(r.converged);
+    CHECK(std::abs(r.objective - pi.objective) <= 1e-8 * (1 + std::abs(pi.objective)));
+    REQUIRE(r.values.size() == m.num_states());
+    // The augmented MDP solves only the nodes (phase, state, previous action) reachable from
+    // the initial states with feasible actions Gamma_{t,prev}(a'); compare V(s) where some
+    // (phase 0, s, .) is reachable.
+    const std::uint32_t L = m.period(), S = m.num_states(), A = m.num_actions();
+    const auto node = [&](std::uint64_t t, std::uint64_t st, std::uint64_t p) { return (t * S + st) * A + p; };
+    std::vector<char> seen(std::size_t{L} * S * A, 0), at_phase0(S, 0);
+    std::vector<std::uint64_t> queue;
+    for (std::uint32_t st = 0; st < S; ++st)
+      if (m.initial[st] > 0) seen[node(0, st, 0)] = 1, queue.push_back(node(0, st, 0));
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const std::uint32_t p = std::uint32_t(queue[q] % A), st = std::uint32_t(queue[q] / A % S),
+                          t = std::uint32_t(queue[q] / A / S);
+      if (t == 0) at_phase0[st] = 1;
+      for (std::uint32_t prop = 0; prop < A; ++prop) {
+        const std::uint32_t a = ref::gamma_proj(t, p, prop, sh.n, sh.c);
+        for (auto j = m.transitions.row_start[m.row(st, a)]; j < m.transitions.row_start[m.row(st, a) + 1]; ++j) {
+          const std::uint64_t nx = node((t + 1) % L, m.transitions.column[j], a);
+          if (!seen[nx]) seen[nx] = 1, queue.push_back(nx);
+        }
+      }
+    }
+    for (std::uint32_t s = 0; s < S; ++s)
+      if (at_phase0[s]) CHECK(std::abs(r.values[s] - pi.values[s]) <= 1e-8 * (1 + std::abs(pi.values[s])));
+  }
+}
+
+TEST_CASE("the shipped open-loop-trap model: exhaustive gamma/2, AP-PI gamma") {
+  const Model m = load_model(std::string(APSOLVE_SOURCE_DIR) + "/models/open-loop-trap.json");
+  const double g = m.discount;
+  CHECK(solve_exhaustive(m).objective == doctest::Approx(g / 2).epsilon(1e-9));
+  CHECK(ap_pi_objective(m) == doctest::Approx(g).epsilon(1e-9));
+  CHECK(solve_augmented(m).objective == doctest::Approx(g).epsilon(1e-9));
 }
 
 TEST_CASE("augmented-history equals AP-PI (and is larger than augmented)") {
