@@ -1,6 +1,7 @@
 // apsolve --method <baseline> and apsolve --compare (docs/cli.md, "Baselines and --compare").
 #include "compare.hpp"
 
+#include <cstdio>
 #include <sys/resource.h>
 
 #include <chrono>
@@ -16,9 +17,25 @@ namespace apsolve::cli {
 
 namespace {
 
-// getrusage's high-water mark of the resident set (Linux reports KiB). It is the process's
-// peak so far, so it only grows from row to row; the methods run smallest first.
+// Per-method peak resident memory: Linux resets the high-water mark VmHWM when "5" is written
+// to /proc/self/clear_refs, so each row reports the peak of its own method (the model, resident
+// throughout, included). Elsewhere it falls back to getrusage's process-wide peak.
+void reset_peak_rss() {
+  if (std::FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
+    std::fputs("5", f);
+    std::fclose(f);
+  }
+}
+
 std::uint64_t peak_rss_bytes() {
+  if (std::FILE* f = std::fopen("/proc/self/status", "r")) {
+    char line[256];
+    unsigned long long kib = 0;
+    bool found = false;
+    while (!found && std::fgets(line, sizeof line, f)) found = std::sscanf(line, "VmHWM: %llu kB", &kib) == 1;
+    std::fclose(f);
+    if (found) return kib * 1024;
+  }
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return static_cast<std::uint64_t>(u.ru_maxrss) * 1024;
@@ -80,6 +97,7 @@ int run_compare(const Model& model, const CommonOptions& common, const BaselineR
   SolveOptions so = make_solve_options(common);
   so.memory_limit = run.budget ? run.budget : common.memory_limit;
   {
+    reset_peak_rss();
     const auto t0 = clock::now();
     const SolveResult r = solve_ap_pi(model, so);
     Row row{"ap-pi", "", r.objective, std::chrono::duration<double>(clock::now() - t0).count(),
@@ -93,6 +111,7 @@ int run_compare(const Model& model, const CommonOptions& common, const BaselineR
     Row row;
     row.method = name;
     try {
+      reset_peak_rss();
       const auto t0 = clock::now();
       const BaselineResult r = solve_baseline(name, model, bo);
       row.seconds = std::chrono::duration<double>(clock::now() - t0).count();
