@@ -48,6 +48,11 @@ check "budget refusal" 2 "$bin/apsolve" "$src/models/figure1.json" --method augm
 check "augmented baseline" 0 "$bin/apsolve" "$src/models/figure1.json" --method augmented -o "$tmp/aug.json"
 check "evaluate augmented policy" 0 "$bin/apsolve" evaluate "$src/models/figure1.json" "$tmp/aug.json"
 contains "augmented policy value" "$tmp/out" "objective   14.7018378"
+check "dot of the naive policy" 0 "$bin/apsolve" "$src/models/figure1.json" --method naive --dot "$tmp/naive graph.dot" -q
+contains "naive graph visits s1" "$tmp/naive graph.dot" 's1\\nt=1'
+if grep -q 's3' "$tmp/naive graph.dot"; then echo "FAIL naive graph reaches s3"; fail=$((fail+1)); else passed=$((passed+1)); fi
+check "dot of AP-PI" 0 "$bin/apsolve" "$src/models/figure1.json" --dot "$tmp/appi.dot" -q
+contains "AP-PI graph reaches s3" "$tmp/appi.dot" 's3\\nt=0'
 check "apgen random" 0 "$bin/apgen" random --states 30 --sizes 2,3 --persistence 2,3 --successors 3 --seed 4 -o "$tmp/r.cbor"
 check "solve generated CBOR" 0 "$bin/apsolve" "$tmp/r.cbor" --evaluation direct
 check "apgen traffic" 0 "$bin/apgen" traffic --rows 1 --cols 2 --persistence 2,3 -o "$tmp/t.msgpack"

@@ -48,13 +48,15 @@ int run_solve(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
   app.add_option("--show", show, "how many state values to print (default 10)");
   app.add_flag("--reachable", reachable, "report the states the policy reaches from the initial distribution (Boost.Graph BFS)");
+  std::string dot_path;
+  app.add_option("--dot", dot_path, "write the policy's reached chain as Graphviz DOT (and FILE.png when `dot` is installed)");
   add_common_options(app, common);
   app.set_version_flag("--version", std::string(kVersion));
   CLI11_PARSE_OR_USAGE(app, argc, argv);
 
   const Model model = load_model(model_path, {common.memory_limit});
   if (compare || (method != "ap-pi" && method != "ap-vi")) {
-    BaselineRun run{model_path, output, quiet, show,
+    BaselineRun run{model_path, output, quiet, dot_path, show,
                     budget ? budget : common.memory_limit};
     return compare ? run_compare(model, common, run) : run_baseline(model, method, common, run);
   }
@@ -74,6 +76,7 @@ int run_solve(int argc, char** argv) {
   sol.extra["tolerance"] = opts.tolerance;
   sol.extra["statistics"] = history_json(res.history);
   if (!output.empty()) write_document(solution_to_json(sol, model), output);
+  if (!dot_path.empty()) write_policy_dot(model, res.policy, dot_path, common.memory_limit, quiet || output == "-");
   if (!quiet && output != "-") {
     print_model_summary(model, model_path);
     fmt::print("method      {}{}, {} thread(s)\n", res.method,

@@ -57,12 +57,14 @@ Reachability reachable_states(const Model& model, const PeriodicPolicy& policy,
 
   Reachability out;
   out.state_reached.assign(S, false);
+  out.node_reached.resize(L);
   out.nodes = offset[L];
   out.edges = boost::num_edges(g);
   for (std::uint32_t t = 0; t < L; ++t) {
     const std::uint32_t X = sc.fixed_count(t);
+    out.node_reached[t].assign(std::uint64_t{S} * X, false);
     for (std::uint64_t i = 0; i < std::uint64_t{S} * X; ++i)
-      if (seen[offset[t] + i]) out.state_reached[i / X] = true, ++out.nodes_reached;
+      if (seen[offset[t] + i]) out.state_reached[i / X] = true, out.node_reached[t][i] = true, ++out.nodes_reached;
   }
   return out;
 }

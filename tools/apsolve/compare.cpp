@@ -72,6 +72,7 @@ int run_baseline(const Model& model, const std::string& method, const CommonOpti
   sol.extra["solved"] = {{"states", res.solved.states}, {"actions", res.solved.actions},
                          {"entries", res.solved.entries}, {"bytes", res.solved.bytes}};
   if (!run.output.empty()) write_document(solution_to_json(sol, model), run.output);
+  if (!run.dot.empty()) write_policy_dot(model, res.policy, run.dot, run.budget, run.quiet || run.output == "-");
   if (!run.quiet && run.output != "-") {
     print_model_summary(model, run.model_path);
     fmt::print("method      {} (baseline, Sec. 3)\n", res.method);

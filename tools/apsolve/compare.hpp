@@ -13,6 +13,7 @@ namespace apsolve::cli {
 struct BaselineRun {
   std::string model_path, output;
   bool quiet = false;
+  std::string dot;  // --dot FILE, empty: none
   std::size_t show = 10;
   std::uint64_t budget = 0;  // bytes; 0: default
 };

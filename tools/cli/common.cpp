@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "apsolve/analysis.hpp"
 #include "apsolve/errors.hpp"
 #include "apsolve/limits.hpp"
 
@@ -183,6 +184,16 @@ void print_model_summary(const Model& model, const std::string& path) {
              std::uint64_t{model.num_states()} * model.num_actions(), model.transitions.nnz());
   fmt::print("factors     {}\n", factors);
   fmt::print("period      L = {}, discount {}\n", model.period(), model.discount);
+}
+
+void write_policy_dot(const Model& model, const PeriodicPolicy& policy, const std::string& path,
+                      std::uint64_t memory_limit, bool quiet) {
+  const Reachability reach = reachable_states(model, policy, memory_limit);
+  write_file_atomic(path, policy_graph_dot(model, policy, reach));
+  const bool png = render_png(path, path + ".png");
+  if (!quiet)
+    fmt::print("graph       {} ({} of {} states reached){}\n", path, reach.states_reached(),
+               model.num_states(), png ? fmt::format(", {}.png", path) : " (no PNG: Graphviz `dot` not found)");
 }
 
 void print_values(const Model& model, const std::vector<double>& values, std::size_t show) {

@@ -68,6 +68,10 @@ Solution make_solution(const Model& model, const std::string& method, bool conve
 nlohmann::json history_json(const std::vector<IterationRecord>& history);
 
 void print_model_summary(const Model& model, const std::string& path);
+// --dot: the policy's reached chain as Graphviz DOT, written atomically, plus PATH.png when
+// Graphviz is installed. Prints what it wrote unless quiet.
+void write_policy_dot(const Model& model, const PeriodicPolicy& policy, const std::string& path,
+                      std::uint64_t memory_limit, bool quiet);
 void print_values(const Model& model, const std::vector<double>& values, std::size_t show);
 
 }  // namespace apsolve::cli
