@@ -10,6 +10,7 @@ option(APSOLVE_BUILD_TOOLS "Build apsolve, apgen and the benchmarks" ON)
 option(APSOLVE_BUILD_PROOFS_CHECK "Build the proofs-check program" ON)
 option(APSOLVE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(APSOLVE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(APSOLVE_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only; implies ASan+UBSan)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
@@ -27,7 +28,15 @@ if(APSOLVE_BUILD_TESTS)
   find_package(doctest REQUIRED)
 endif()
 
-if(APSOLVE_SANITIZE)
+if(APSOLVE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "APSOLVE_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  # Coverage instrumentation everywhere; only the harnesses link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+elseif(APSOLVE_SANITIZE)
   # Everything in the tree, third-party headers included, so that ODR and container checks agree.
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -53,6 +62,9 @@ endif()
 if(APSOLVE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+if(APSOLVE_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 message(STATUS "")
 message(STATUS "apsolve ${PROJECT_VERSION} configuration summary")
@@ -68,4 +80,5 @@ message(STATUS "  CLI11             : ${CLI11_VERSION} (tools: ${APSOLVE_BUILD_T
 message(STATUS "  doctest           : ${doctest_VERSION} (tests: ${APSOLVE_BUILD_TESTS})")
 message(STATUS "  proofs-check      : ${APSOLVE_BUILD_PROOFS_CHECK}")
 message(STATUS "  sanitizers        : ${APSOLVE_SANITIZE}")
+message(STATUS "  fuzz harnesses    : ${APSOLVE_FUZZ}")
 message(STATUS "")

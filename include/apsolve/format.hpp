@@ -65,5 +65,7 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& byt
 void write_document(const nlohmann::json& doc, const std::filesystem::path& path);
 // Reads and parses by the file's encoding; syntax errors throw InputError.
 nlohmann::json read_document(const std::filesystem::path& path);
+// Same, from bytes already in memory (the fuzz harnesses); `file` only names them in messages.
+nlohmann::json parse_document(const std::string& bytes, Encoding encoding, const std::string& file);
 
 }  // namespace apsolve

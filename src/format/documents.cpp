@@ -229,16 +229,19 @@ Encoding encoding_for(const fs::path& path) {
 }
 
 json read_document(const fs::path& path) {
-  const std::string bytes = read_bytes(path);
+  return parse_document(read_bytes(path), encoding_for(path), display_name(path));
+}
+
+json parse_document(const std::string& bytes, Encoding encoding, const std::string& file) {
   DomBuilder builder;
   json::input_format_t format = json::input_format_t::json;
-  switch (encoding_for(path)) {
+  switch (encoding) {
     case Encoding::json: break;
     case Encoding::cbor: format = json::input_format_t::cbor; break;
     case Encoding::msgpack: format = json::input_format_t::msgpack; break;
   }
   if (!json::sax_parse(bytes, &builder, format, true))
-    throw InputError(display_name(path), builder.pointer(), builder.problem());
+    throw InputError(file, builder.pointer(), builder.problem());
   return std::move(builder.root());
 }
 

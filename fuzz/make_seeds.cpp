@@ -1,0 +1,76 @@
+// Writes the seed corpora for the fuzz harnesses: every model file given is copied as is into
+// model_json/ and, when it parses, re-encoded into model_cbor/ and model_msgpack/ (so the
+// binary harnesses start from the same shapes, bad ones included); Figure 1's AP-PI solution
+// goes into solution_json/.
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "apsolve/errors.hpp"
+#include "apsolve/format.hpp"
+#include "apsolve/generators.hpp"
+#include "apsolve/solvers.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+void put(const fs::path& file, const std::string& bytes) {
+  fs::create_directories(file.parent_path());
+  std::ofstream(file, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+std::string to_string(const std::vector<std::uint8_t>& v) { return std::string(v.begin(), v.end()); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: make_seeds OUT_DIR [MODEL.json ...]\n");
+    return 2;
+  }
+  const fs::path out = argv[1];
+  int copied = 0, encoded = 0;
+  for (int i = 2; i < argc; ++i) {
+    const fs::path in = argv[i];
+    std::ifstream f(in, std::ios::binary);
+    const std::string bytes(std::istreambuf_iterator<char>(f), {});
+    const std::string stem = in.stem().string();
+    put(out / "model_json" / (stem + ".json"), bytes);
+    ++copied;
+    try {
+      const json doc = apsolve::parse_document(bytes, apsolve::Encoding::json, in.string());
+      put(out / "model_cbor" / (stem + ".cbor"), to_string(json::to_cbor(doc)));
+      put(out / "model_msgpack" / (stem + ".msgpack"), to_string(json::to_msgpack(doc)));
+      ++encoded;
+    } catch (const apsolve::InputError&) {
+      // Syntax errors exist only as text.
+    }
+  }
+  const apsolve::Model model = apsolve::make_figure1();
+  const apsolve::SolveResult r = apsolve::solve_ap_pi(model);
+  apsolve::Solution s;
+  s.model = model.name;
+  s.method = r.method;
+  s.discount = model.discount;
+  s.persistence = model.schedule.persistence();
+  s.period = model.period();
+  s.converged = r.converged;
+  s.objective = r.objective;
+  s.states = model.states;
+  s.values = r.values;
+  s.error_bound = r.error_bound;
+  s.policy = r.policy;
+  s.iterations = r.iterations;
+  put(out / "solution_json" / "figure1-ap-pi.json", apsolve::solution_to_json(s, model).dump(1));
+  std::printf("make_seeds: %d model seeds as JSON, %d also as CBOR and MessagePack, 1 solution\n",
+              copied, encoded);
+  return 0;
+}
