@@ -5,7 +5,7 @@ target_link_libraries(apsolve_cli PUBLIC apsolve CLI11::CLI11 fmt::fmt PRIVATE a
 
 # Executables: each tool is one source file (plus optional tools/<name>/ helpers); targets are
 # <name>_tool because the library owns the name "apsolve".
-foreach(tool apsolve apgen apbench)
+foreach(tool apsolve apgen apbench apcomplexity)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}.cpp)
     file(GLOB ${tool}_EXTRA CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}/*.cpp)
     add_executable(${tool}_tool ${tool}.cpp ${${tool}_EXTRA})
@@ -14,3 +14,12 @@ foreach(tool apsolve apgen apbench)
                           RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   endif()
 endforeach()
+
+# apcomplexity --quick in CI: every axis and method at tiny sizes; checks the outputs exist and
+# that the required growth exponents were fitted (docs/benchmarks.md, "Complexity").
+if(APSOLVE_BUILD_TESTS)
+  add_test(NAME apcomplexity_quick
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apcomplexity/check_quick.sh
+                   $<TARGET_FILE:apcomplexity_tool> ${PROJECT_BINARY_DIR}/apcomplexity-quick)
+  set_tests_properties(apcomplexity_quick PROPERTIES LABELS benchmark TIMEOUT 300)
+endif()
