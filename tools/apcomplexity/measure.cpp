@@ -1,5 +1,6 @@
 #include "measure.hpp"
 
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -220,7 +221,10 @@ double triad_gbps(std::uint64_t elements, int repeat) {
 }
 
 // Linux resets VmHWM when "5" is written to /proc/self/clear_refs (as apsolve --compare does).
+// malloc_trim first returns the heap an earlier run freed, which would otherwise stay resident
+// and be counted in the next run's peak.
 void reset_peak_rss() {
+  malloc_trim(0);
   if (std::FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
     std::fputs("5", f);
     std::fclose(f);
