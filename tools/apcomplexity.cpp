@@ -10,6 +10,8 @@
 // per point, the AP-PI kernels (evaluation cycle, optimality backup against a triad measured
 // in the same run, improvement factored and plain). Output: <axis>.csv, <axis>-kernels.csv,
 // log-log PNGs via gnuplot, exponents.{csv,txt} and run.txt. Exit 1 if a required fit failed.
+#include <omp.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -165,6 +167,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"states", "factors", "sizes", "period", "successors"}));
   CLI11_PARSE_OR_USAGE(app, argc, argv);
   return cli::guarded_main([&] {
+    // One thread everywhere, including the parts that take the OpenMP default (the baselines'
+    // final evaluation, Eigen's sparse products): comparable numbers, and no spinning threads
+    // fighting for a loaded machine's cores.
+    omp_set_num_threads(1);
     if (quick) {
       if (app.count("--repeat") == 0) cfg.repeat = 1;
       if (app.count("--cap") == 0) cfg.cap_seconds = 5;
@@ -215,7 +221,8 @@ int main(int argc, char** argv) {
           }
           if (row.status == "ok") tr.ok.emplace_back(p.x, row.total_s);
           if (row.status == "skipped" && row.reason.rfind("time cap", 0) == 0 && tr.capped.empty())
-            tr.capped = fmt::format("time cap: an earlier point (x={:g}) was over the cap", p.x);
+            tr.capped = fmt::format("time cap: skipped since x={:g}, where the run was {}", p.x,
+                                    why.empty() ? "stopped at the cap" : "predicted over the cap");
           fmt::print("  {:<18} {}\n", method,
                      row.status == "skipped" ? "skipped: " + row.reason
                                              : fmt::format("{:>9.4f} s  {:>5} it  {:>7} sweeps  {:>9} entries  {:>7.1f} MiB{}",
