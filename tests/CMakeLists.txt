@@ -9,6 +9,9 @@ include(doctest)
 doctest_discover_tests(apsolve_tests)
 
 if(APSOLVE_BUILD_TOOLS)
+  # The bad-model corpus runs the real apsolve.
+  target_compile_definitions(apsolve_tests PRIVATE APSOLVE_CLI="$<TARGET_FILE:apsolve_tool>")
+  add_dependencies(apsolve_tests apsolve_tool)
   add_test(NAME cli_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_smoke.sh
            ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 endif()

@@ -147,9 +147,11 @@ void ModelReader::read_states() {
   if (states.is_number_integer()) {
     const auto n = non_negative(states);
     if (!n || *n == 0) check_.fail(at, "the number of states must be positive, got " + describe(states));
+    // The figure says why at once: a name, a row and a reward per state at the very least.
     if (*n > kMaxStates)
-      check_.fail(at, fmt::format("{} states exceed the limit of {} (state indices are 32-bit)",
-                                  *n, kMaxStates));
+      check_.fail(at, fmt::format("{} states exceed the limit of {} (state indices are 32-bit); "
+                                  "they alone would need at least {}", *n, kMaxStates,
+                                  format_bytes(mul_sat(*n, kStringBytes + 20 + 20))));
     num_states_ = *n;
     state_index_ = NameIndex::counted(*n);
     return;
@@ -535,7 +537,8 @@ Model model_from_json(const nlohmann::json& doc, const std::string& file,
 }
 
 Model load_model(const std::filesystem::path& path, const LoadOptions& options) {
-  return model_from_json(read_document(path), path == "-" ? "<stdin>" : path.string(), options);
+  return model_from_json(read_document(path, options.memory_limit),
+                         path == "-" ? "<stdin>" : path.string(), options);
 }
 
 }  // namespace apsolve
