@@ -60,5 +60,42 @@ check "solve generated MessagePack" 0 "$bin/apsolve" "$tmp/t.msgpack" --method a
 check "apbench quick" 0 "$bin/apbench" --quick
 contains "bench prints the gather bound" "$tmp/out" "gather bound"
 
+# File names with spaces and both kinds of quote: output, --dot and the PNG Graphviz renders
+# (dot is spawned without a shell, so nothing in a name is interpreted).
+odd="$tmp/it's a \"quoted\" name"
+check "output to an odd name" 0 "$bin/apsolve" "$src/models/figure1.json" -q -o "$odd.json"
+contains "odd-named solution" "$odd.json" '"format": "ap-solution/1"'
+check "evaluate from an odd name" 0 "$bin/apsolve" evaluate "$src/models/figure1.json" "$odd.json"
+check "dot to an odd name" 0 "$bin/apsolve" "$src/models/figure1.json" -q --dot "$odd.dot"
+contains "odd-named DOT" "$odd.dot" 'digraph'
+if command -v dot >/dev/null; then
+  [ -s "$odd.dot.png" ] && passed=$((passed+1)) || { echo "FAIL no PNG for an odd name"; fail=$((fail+1)); }
+fi
+cp "$src/models/figure1.json" "$odd model.json"
+check "model from an odd name" 0 "$bin/apsolve" "$odd model.json" -q -o "$odd out.cbor"
+[ -s "$odd out.cbor" ] && passed=$((passed+1)) || { echo "FAIL no CBOR for an odd name"; fail=$((fail+1)); }
+
+# A closed standard output ends the run quietly, without a crash or a signal status.
+"$bin/apsolve" "$src/models/figure1.json" --compare | head -1 >/dev/null; got=${PIPESTATUS[0]}
+[ "$got" -eq 0 ] && passed=$((passed+1)) || { echo "FAIL closed stdout (table): exit $got"; fail=$((fail+1)); }
+"$bin/apsolve" "$src/models/figure1.json" -o - | head -c 10 >/dev/null; got=${PIPESTATUS[0]}
+[ "$got" -eq 0 ] && passed=$((passed+1)) || { echo "FAIL closed stdout (JSON): exit $got"; fail=$((fail+1)); }
+
+# SIGINT and SIGTERM during a long solve: a clean stop, 130/143, and no output file. A tolerance
+# of 1e-6 at discount 0.9999 keeps AP-VI busy for minutes (some 10^5 cycles), far longer than
+# the signal takes to come.
+"$bin/apgen" random --states 3000 --sizes 2,3 --persistence 2,3 --successors 4 --discount 0.9999 --seed 5 -o "$tmp/long.json" >/dev/null
+for sig in INT TERM; do
+  want=130; [ "$sig" = TERM ] && want=143
+  "$bin/apsolve" "$tmp/long.json" --method ap-vi --tolerance 1e-6 -o "$tmp/interrupted.json" >"$tmp/out" 2>"$tmp/err" &
+  pid=$!
+  sleep 1.5
+  kill -"$sig" "$pid"
+  wait "$pid"; got=$?
+  [ "$got" -eq "$want" ] && passed=$((passed+1)) || { echo "FAIL SIG$sig: exit $got, expected $want"; cat "$tmp/err"; fail=$((fail+1)); }
+  contains "SIG$sig message" "$tmp/err" "interrupted by SIG$sig: stopped cleanly, nothing written"
+  if ls "$tmp" | grep -q interrupted; then echo "FAIL SIG$sig left $(ls "$tmp" | grep interrupted)"; fail=$((fail+1)); else passed=$((passed+1)); fi
+done
+
 echo "$passed passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -6,7 +6,7 @@ packages=(
   build-essential cmake
   libeigen3-dev libsuitesparse-dev libboost-graph-dev nlohmann-json3-dev libfmt-dev
   doctest-dev libcli11-dev libbenchmark-dev gnuplot-nox
-  clang-14 libclang-rt-14-dev libomp-14-dev
+  clang-14 libclang-rt-14-dev libomp-14-dev graphviz
 )
 missing=()
 for p in "${packages[@]}"; do

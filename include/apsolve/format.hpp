@@ -63,9 +63,12 @@ Solution solution_from_json(const nlohmann::json& doc, const std::string& file,
 void write_file_atomic(const std::filesystem::path& path, const std::string& bytes);
 // Serialises by the path's encoding and writes atomically.
 void write_document(const nlohmann::json& doc, const std::filesystem::path& path);
-// Reads and parses by the file's encoding; syntax errors throw InputError.
-nlohmann::json read_document(const std::filesystem::path& path);
+// Reads and parses by the file's encoding; syntax errors throw InputError. The parsed tree's
+// memory is counted as it grows: past memory_limit (0: default_memory_limit()) the parse
+// stops with ResourceError instead of exhausting memory.
+nlohmann::json read_document(const std::filesystem::path& path, std::uint64_t memory_limit = 0);
 // Same, from bytes already in memory (the fuzz harnesses); `file` only names them in messages.
-nlohmann::json parse_document(const std::string& bytes, Encoding encoding, const std::string& file);
+nlohmann::json parse_document(const std::string& bytes, Encoding encoding, const std::string& file,
+                              std::uint64_t memory_limit = 0);
 
 }  // namespace apsolve

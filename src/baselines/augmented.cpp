@@ -105,8 +105,9 @@ BaselineSize augmented_size(const Model& model) {
   z.states = mul_sat(mul_sat(sc.period(), model.num_states()), sc.num_actions());
   z.actions = mul_sat(mul_sat(model.num_states(), sc.num_actions()), free_sum(sc));
   z.entries = mul_sat(model.transitions.nnz(), free_sum(sc));
-  // The BFS graph (vertices and edges, as in reachability.cpp) plus the MDP itself.
-  z.bytes = add_sat(add_sat(mul_sat(z.states, 40), mul_sat(z.entries, 24)),
+  // The BFS graph (a 24-byte edge list per vertex, 8-byte edges with vector slack), its colour
+  // map, the index and node lists (4 + 4 + 12 per vertex), plus the MDP itself.
+  z.bytes = add_sat(add_sat(mul_sat(z.states, 24 + 20), mul_sat(z.entries, 24)),
                     mdp_bytes(z.states, z.actions, z.entries));
   return z;
 }
@@ -180,8 +181,11 @@ BaselineSize augmented_history_size(const Model& model) {
   const TransitionMatrix& P = model.transitions;
   for (std::uint64_t r = 0; r < P.num_rows(); ++r) widest = std::max(widest, P.row_start[r + 1] - P.row_start[r]);
   z.entries = mul_sat(z.actions, widest);
-  // Hashed keys (L + 2 words and bucket overhead) plus the MDP.
-  z.bytes = add_sat(mul_sat(z.states, 4ull * (L + 2) + 64), mdp_bytes(z.states, z.actions, z.entries));
+  // Each key (L + 2 words on the heap behind a 24-byte vector, ~16 bytes of malloc overhead)
+  // is held twice, in the hash map (node, hash, bucket: ~40 more) and in the key list, plus a
+  // 12-byte node, plus the MDP.
+  const std::uint64_t key = 24 + 4ull * (L + 2) + 16;
+  z.bytes = add_sat(mul_sat(z.states, 2 * key + 40 + 12), mdp_bytes(z.states, z.actions, z.entries));
   return z;
 }
 

@@ -46,10 +46,21 @@ double score(const Model& model, const std::vector<std::uint32_t>& a, const Base
   return evaluate_policy(model, stationary_policy(model.schedule, a), so).objective;
 }
 
+// What naive and stationary hold besides the model: the induced periodic policy, the
+// evaluation's tables and workspace, and a few per-state vectors (choices, standard PI values).
+BaselineSize stationary_size(const Model& m, const BaselineOptions& o) {
+  SolveOptions so;
+  so.memory_limit = o.budget;
+  BaselineSize z = model_size(m);
+  z.bytes = add_sat(add_sat(value_table_bytes(m), solver_bytes(m, so)), mul_sat(m.num_states(), 4 * 3 + 8 + 4));
+  return z;
+}
+
 }  // namespace
 
 BaselineResult solve_naive(const Model& model, const BaselineOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
+  check_budget("naive", stationary_size(model, options), options);
   BaselineResult res;
   res.method = "naive";
   StandardPiResult pi;
@@ -68,6 +79,7 @@ BaselineResult solve_naive(const Model& model, const BaselineOptions& options) {
 
 BaselineResult solve_stationary(const Model& model, const BaselineOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
+  check_budget("stationary", stationary_size(model, options), options);
   const std::uint32_t S = model.num_states(), A = model.num_actions();
   BaselineResult res;
   res.method = "stationary";

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
@@ -20,6 +21,7 @@
 
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
+#include "apsolve/limits.hpp"
 
 namespace apsolve {
 
@@ -32,9 +34,13 @@ constexpr std::size_t kMaxDepth = 256;  // fa-mdp/1 needs 5; bounds the CBOR rea
 
 // Builds the DOM like nlohmann's json_sax_dom_parser, but refuses duplicate object keys
 // (the default keeps the last one silently, so {"s1": 0.5, "s1": 0.5} would lose mass) and
-// remembers where it is, so that every error carries a JSON Pointer.
+// remembers where it is, so that every error carries a JSON Pointer. It also counts the
+// bytes the tree holds (libstdc++ sizes; a little under the truth, so a refusal is certain)
+// and stops before the tree outgrows the memory limit.
 class DomBuilder {
 public:
+  DomBuilder(std::uint64_t held, std::uint64_t limit) : bytes_(held), limit_(limit) {}
+
   using number_integer_t = json::number_integer_t;
   using number_unsigned_t = json::number_unsigned_t;
   using number_float_t = json::number_float_t;
@@ -46,14 +52,16 @@ public:
   bool number_integer(number_integer_t v) { return put(json(v)); }
   bool number_unsigned(number_unsigned_t v) { return put(json(v)); }
   bool number_float(number_float_t v, const string_t&) { return put(json(v)); }
-  bool string(string_t& v) { return put(json(std::move(v))); }
-  bool binary(binary_t& v) { return put(json::binary(std::move(v))); }
-  bool start_object(std::size_t) { return open(json::object()); }
-  bool start_array(std::size_t) { return open(json::array()); }
+  bool string(string_t& v) { return count(heap_string(v.size())) && put(json(std::move(v))); }
+  bool binary(binary_t& v) { return count(32 + v.size()) && put(json::binary(std::move(v))); }
+  bool start_object(std::size_t) { return count(48) && open(json::object()); }  // the std::map
+  bool start_array(std::size_t) { return count(24) && open(json::array()); }    // the std::vector
   bool end_object() { return close(); }
   bool end_array() { return close(); }
 
   bool key(string_t& k) {
+    // A map node: links and colour (32), the key string (32, more when long), the value (16).
+    if (!count(80 + heap_string(k.size()))) return false;
     Frame& f = frames_.back();
     f.key = std::move(k);
     f.has_key = true;
@@ -72,6 +80,8 @@ public:
   }
 
   json& root() { return root_; }
+  bool over_limit() const { return over_limit_; }
+  std::uint64_t bytes() const { return bytes_; }
   const std::string& pointer() const { return pointer_; }
   const std::string& problem() const { return problem_; }
 
@@ -83,11 +93,21 @@ private:
     bool has_key = false;
   };
 
+  static std::uint64_t heap_string(std::size_t n) { return n > 15 ? n + 1 : 0; }
+  bool count(std::uint64_t n) {
+    bytes_ = add_sat(bytes_, n);
+    if (bytes_ <= limit_) return true;
+    over_limit_ = true;
+    return stop("the parsed document outgrows the memory limit");
+  }
+
   json* slot() {
     if (frames_.empty()) return &root_;
     Frame& f = frames_.back();
     if (f.node->is_array()) {
       auto& a = f.node->get_ref<json::array_t&>();
+      // 16 bytes an element; a vector grown by doubling holds up to twice that.
+      if (a.size() == a.capacity()) count(16 * std::max<std::size_t>(1, a.size()));
       f.index = a.size();
       a.emplace_back();
       return &a.back();
@@ -100,7 +120,7 @@ private:
   bool put(json v) {
     *slot() = std::move(v);
     advance();
-    return true;
+    return !over_limit_;
   }
   bool open(json container) {
     if (frames_.size() >= kMaxDepth)
@@ -108,7 +128,7 @@ private:
     json* node = slot();
     *node = std::move(container);
     frames_.push_back(Frame{node, 0, {}, false});
-    return true;
+    return !over_limit_;
   }
   bool close() {
     frames_.pop_back();
@@ -116,6 +136,7 @@ private:
     return true;
   }
   bool stop(std::string problem) {
+    if (!problem_.empty()) return false;  // the first problem is the one reported
     for (const Frame& f : frames_) {
       if (f.node->is_array()) pointer_ += "/" + std::to_string(f.index);
       else if (f.has_key) pointer_ += "/" + pointer_token(f.key);
@@ -127,6 +148,8 @@ private:
   json root_;
   std::vector<Frame> frames_;
   std::string pointer_, problem_;
+  std::uint64_t bytes_, limit_;
+  bool over_limit_ = false;
 };
 
 std::string display_name(const fs::path& path) {
@@ -219,6 +242,15 @@ void write_text(const json& j, std::size_t indent, std::string& out) {
   throw std::runtime_error(fmt::format("cannot {} {}: {}", what, path.string(), std::strerror(err)));
 }
 
+const char* encoding_name(Encoding e) {
+  switch (e) {
+    case Encoding::cbor: return "CBOR";
+    case Encoding::msgpack: return "MessagePack";
+    case Encoding::json: break;
+  }
+  return "JSON";
+}
+
 }  // namespace
 
 Encoding encoding_for(const fs::path& path) {
@@ -228,20 +260,29 @@ Encoding encoding_for(const fs::path& path) {
   return Encoding::json;
 }
 
-json read_document(const fs::path& path) {
-  return parse_document(read_bytes(path), encoding_for(path), display_name(path));
+json read_document(const fs::path& path, std::uint64_t memory_limit) {
+  return parse_document(read_bytes(path), encoding_for(path), display_name(path), memory_limit);
 }
 
-json parse_document(const std::string& bytes, Encoding encoding, const std::string& file) {
-  DomBuilder builder;
+json parse_document(const std::string& bytes, Encoding encoding, const std::string& file,
+                    std::uint64_t memory_limit) {
+  const std::uint64_t limit = memory_limit ? memory_limit : default_memory_limit();
+  // The bytes read are held while the tree grows.
+  DomBuilder builder(bytes.size(), limit);
   json::input_format_t format = json::input_format_t::json;
   switch (encoding) {
     case Encoding::json: break;
     case Encoding::cbor: format = json::input_format_t::cbor; break;
     case Encoding::msgpack: format = json::input_format_t::msgpack; break;
   }
-  if (!json::sax_parse(bytes, &builder, format, true))
+  if (!json::sax_parse(bytes, &builder, format, true)) {
+    if (builder.over_limit())
+      throw ResourceError(fmt::format("parsing {} ({} of {}; stopped at {})", file,
+                                      format_bytes(bytes.size()), encoding_name(encoding),
+                                      builder.pointer().empty() ? "/" : builder.pointer()),
+                          builder.bytes(), limit);
     throw InputError(file, builder.pointer(), builder.problem());
+  }
   return std::move(builder.root());
 }
 
