@@ -153,12 +153,13 @@ int main(int argc, char** argv) {
   std::string out_dir, budget_text;
   bool quick = false;
   RunConfig cfg;
+  cfg.cap_seconds = 60;
   std::uint64_t seed = 1;
   std::vector<std::string> only;
   app.add_option("--out", out_dir, "directory for the CSV files, plots and exponent table")->required();
   app.add_flag("--quick", quick, "tiny sizes, one repetition, 5 s cap (seconds in all; for CI)");
   app.add_option("--repeat", cfg.repeat, "runs per measurement, median reported (default 3; --quick 1)")->check(CLI::PositiveNumber);
-  app.add_option("--cap", cfg.cap_seconds, "time cap per run in seconds (default 30; --quick 5)")->check(CLI::PositiveNumber);
+  app.add_option("--cap", cfg.cap_seconds, "time cap per run in seconds (default 60; --quick 5)")->check(CLI::PositiveNumber);
   app.add_option("--budget", budget_text, "memory a method may build, e.g. 4G (default 4G; --quick 256M)");
   app.add_option("--tolerance", cfg.tolerance, "certified bound every method solves to")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "seed of the random models");

@@ -177,6 +177,14 @@ KernelRow run_kernels(const Model& model, const RunConfig& cfg, double triad) {
   ValueTables W = ops.zero_tables();
   for (int i = 0; i < 3; ++i) ops.optimal_cycle(W);  // realistic values, warm caches
   PeriodicPolicy pi = initial_policy(model.schedule, S);
+  const TransitionMatrix& P = model.transitions;
+  for (std::uint32_t t = 0; t < L; ++t)
+    for (std::uint32_t s = 0, X = model.schedule.fixed_count(t); s < S; ++s)
+      for (std::uint32_t x = 0; x < X; ++x) {
+        const std::uint64_t r = model.row(s, pi.actions[t][std::uint64_t{s} * X + x]);
+        k.cycle_entries += P.row_start[r + 1] - P.row_start[r];
+        ++k.table_rows;
+      }
   k.cycle_s = median_seconds(cfg.repeat, [&] { ops.evaluation_cycle(pi, W); });
   k.backup_phase_s = median_seconds(cfg.repeat, [&] { ops.optimal_cycle(W); }) / L;
   k.backup_entries_per_s = double(model.transitions.nnz()) / k.backup_phase_s;

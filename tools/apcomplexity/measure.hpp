@@ -16,7 +16,7 @@ const std::vector<std::string>& method_names();
 
 struct RunConfig {
   double tolerance = 1e-6;       // certified bound every method solves to
-  double cap_seconds = 30;       // per run: the stop flag is raised at the cap
+  double cap_seconds = 60;       // per run: the stop flag is raised at the cap
   std::uint64_t budget = 0;      // bytes a method may build (memory estimate); 0: library default
   int repeat = 3;                // runs per measurement; the median is reported
   double repeat_below = 3;       // runs slower than this are not repeated
@@ -45,6 +45,8 @@ bool refused_by_budget(const std::string& method, const Model& model, const RunC
 
 // Kernels of AP-PI at one point, single-threaded, medians of cfg.repeat.
 struct KernelRow {
+  std::uint64_t table_rows = 0;    // sum_t |S| X_t: value-table entries one cycle writes
+  std::uint64_t cycle_entries = 0; // transition entries one evaluation cycle reads
   double cycle_s = NAN;            // one evaluation L-cycle T^pi_{L-1} ... T^pi_0
   double backup_phase_s = NAN;     // one optimality backup T*_t, averaged over the phases
   double backup_entries_per_s = NAN, backup_gbps = NAN;  // 20 bytes per transition entry

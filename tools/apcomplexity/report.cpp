@@ -132,7 +132,7 @@ void write_axis_csv(const fs::path& dir, const Axis& axis) {
   std::string m = fmt::format("{},method,status,reason,repeats,total_s,per_sweep_s,per_improvement_s,"
                               "per_iteration_s,iterations,sweeps,solved_states,solved_rows,solved_entries,"
                               "macro_actions,peak_mib,model_mib,objective,bound\n", kPointHeader);
-  std::string k = fmt::format("{},model_mib,eval_cycle_s,backup_phase_s,backup_entries_per_s,backup_gbps,"
+  std::string k = fmt::format("{},model_mib,table_rows,cycle_entries,eval_cycle_s,backup_phase_s,backup_entries_per_s,backup_gbps,"
                               "triad_fraction,improve_factored_s,improve_plain_s,plain_over_factored,"
                               "plain_reason,plain_differences\n", kPointHeader);
   for (const PointRecord& p : axis.points) {
@@ -143,7 +143,8 @@ void write_axis_csv(const fs::path& dir, const Axis& axis) {
                        r.solved_states, r.solved_rows, r.solved_entries, r.macro_actions, num(r.peak_mib),
                        num(p.model_mib), num(r.objective), num(r.bound));
     const KernelRow& q = p.kernel;
-    k += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", point_columns(p), num(p.model_mib), num(q.cycle_s),
+    k += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", point_columns(p), num(p.model_mib),
+                     q.table_rows, q.cycle_entries, num(q.cycle_s),
                      num(q.backup_phase_s), num(q.backup_entries_per_s), num(q.backup_gbps),
                      num(q.triad_fraction), num(q.improve_s), num(q.improve_plain_s),
                      num(q.improve_plain_s / q.improve_s), quoted(q.plain_reason), q.plain_differences);
@@ -164,15 +165,20 @@ std::vector<Fit> fit_axis(const Axis& axis) {
                           (axis.name == "period" && (name == "exhaustive" || name == "augmented-history"));
     fits.push_back(fit_samples(axis, name, s, required));
   }
-  auto kernel = [&](const std::string& what, double KernelRow::*field, bool required) {
+  // "vs entries" for a kernel: the transition entries that one call reads.
+  using Reads = double (*)(const PointRecord&);
+  auto kernel = [&](const std::string& what, double KernelRow::*field, bool required, Reads reads) {
     std::vector<Sample> s;
-    for (const PointRecord& p : axis.points) s.push_back({p.x, p.kernel.*field, double(p.entries)});
+    for (const PointRecord& p : axis.points) s.push_back({p.x, p.kernel.*field, reads(p)});
     fits.push_back(fit_samples(axis, "kernel:" + what, s, required));
   };
-  kernel("eval-cycle", &KernelRow::cycle_s, true);
-  kernel("backup-phase", &KernelRow::backup_phase_s, false);
-  kernel("improve-factored", &KernelRow::improve_s, actions_axis);
-  kernel("improve-plain", &KernelRow::improve_plain_s, actions_axis);
+  const Reads cycle = [](const PointRecord& p) { return double(p.kernel.cycle_entries); };
+  const Reads phase = [](const PointRecord& p) { return double(p.entries); };
+  const Reads all_phases = [](const PointRecord& p) { return double(p.entries) * p.period; };
+  kernel("eval-cycle", &KernelRow::cycle_s, true, cycle);
+  kernel("backup-phase", &KernelRow::backup_phase_s, false, phase);
+  kernel("improve-factored", &KernelRow::improve_s, actions_axis, all_phases);
+  kernel("improve-plain", &KernelRow::improve_plain_s, actions_axis, all_phases);
   return fits;
 }
 
