@@ -101,14 +101,21 @@ std::string gp_string(const std::string& s) {  // gnuplot single quotes: '' is a
 
 struct Series { std::string title; std::vector<std::pair<double, double>> xy; };
 
+// Eight colours that stay distinct on white (gnuplot's default 5th, yellow, does not).
+const char* kPalette =
+    "set linetype 1 lc rgb '#1f77b4' lw 2 pt 7\nset linetype 2 lc rgb '#d62728' lw 2 pt 5\n"
+    "set linetype 3 lc rgb '#2ca02c' lw 2 pt 9\nset linetype 4 lc rgb '#9467bd' lw 2 pt 11\n"
+    "set linetype 5 lc rgb '#ff7f0e' lw 2 pt 13\nset linetype 6 lc rgb '#8c564b' lw 2 pt 6\n"
+    "set linetype 7 lc rgb '#e377c2' lw 2 pt 4\nset linetype 8 lc rgb '#000000' lw 2 pt 8\n";
+
 // One log-log plot from inline data blocks; the PNG is renamed into place once gnuplot succeeds.
 fs::path plot(const fs::path& dir, const std::string& name, const std::string& title, const std::string& xlabel,
               const std::string& ylabel, const std::vector<Series>& series) {
   const fs::path png = dir / (name + ".png"), tmp = dir / (name + ".png.tmp"), gp = dir / (name + ".gp");
   std::string script = fmt::format(
       "set terminal pngcairo size 960,640 noenhanced font ',10'\nset output {}\nset logscale xy\n"
-      "set grid\nset key top left box opaque\nset title {}\nset xlabel {}\nset ylabel {}\n",
-      gp_string(tmp.string()), gp_string(title), gp_string(xlabel), gp_string(ylabel));
+      "set grid\nset key top left box opaque\nset title {}\nset xlabel {}\nset ylabel {}\n{}",
+      gp_string(tmp.string()), gp_string(title), gp_string(xlabel), gp_string(ylabel), kPalette);
   std::string plots;
   int block = 0;
   for (const Series& s : series) {
