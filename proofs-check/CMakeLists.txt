@@ -16,4 +16,7 @@ set_target_properties(proofs_check PROPERTIES OUTPUT_NAME proofs-check
 if(APSOLVE_BUILD_TESTS)
   add_test(NAME proofs_check_small COMMAND proofs_check --models 12 --seed 1)
   set_tests_properties(proofs_check_small PROPERTIES TIMEOUT 300)
+  # Every known fault (proofs-check --list-mutants) must be caught by some property.
+  add_test(NAME proofs_check_mutants COMMAND proofs_check --all-mutants --models 8 --seed 1)
+  set_tests_properties(proofs_check_mutants PROPERTIES TIMEOUT 600)
 endif()

@@ -8,11 +8,15 @@
 #include <cctype>
 #include <chrono>
 #include <filesystem>
+#include <optional>
+
+#include <fmt/ranges.h>
 
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
 #include "cli/common.hpp"
 #include "models.hpp"
+#include "mutants.hpp"
 #include "properties.hpp"
 #include "report.hpp"
 
@@ -30,7 +34,8 @@ struct Options {
   std::uint64_t seed = 1;
   std::uint32_t models = 50;
   std::string only, output, models_dir, counterexample_dir = ".";
-  bool inject_fault = false, list = false;
+  std::string mutant;
+  bool inject_fault = false, list = false, list_mutants = false, all_mutants = false;
 };
 
 std::uint64_t fnv1a(const std::string& text) {
@@ -64,57 +69,64 @@ Tally run_case(const Property& p, const ModelCase& c, const Context& ctx) {
   return t;
 }
 
-int run(const Options& o) {
-  const auto start = std::chrono::steady_clock::now();
-  std::vector<Property> properties = operator_properties();
-  for (Property& p : optimality_properties()) properties.push_back(std::move(p));
-  if (o.list) {
-    for (const Property& p : properties) fmt::print("{:<24} {}\n", p.name, p.statement);
-    return 0;
-  }
+// The properties, the model family and Figure 1 for one run.
+struct Suite {
+  std::vector<Property> properties;
+  std::vector<ModelCase> family;
+  ModelCase figure;
+  Context ctx;
+  std::uint32_t shipped_used = 0;
+};
+
+// nullopt after printing a usage error.
+std::optional<Suite> prepare(const Options& o) {
+  Suite su;
+  su.properties = operator_properties();
+  for (Property& p : optimality_properties()) su.properties.push_back(std::move(p));
   if (!o.only.empty()) {
-    std::erase_if(properties, [&](const Property& p) { return lower(p.name).find(lower(o.only)) == std::string::npos; });
-    if (properties.empty()) {
+    std::erase_if(su.properties, [&](const Property& p) { return lower(p.name).find(lower(o.only)) == std::string::npos; });
+    if (su.properties.empty()) {
       fmt::print(stderr, "proofs-check: error: no property name contains '{}' (see --list)\n", o.only);
-      return apsolve::cli::kExitBadInput;
+      return std::nullopt;
     }
   }
-
-  Context ctx;
-  ctx.seed = o.seed;
-  ctx.inject_fault = o.inject_fault;
+  su.ctx.seed = o.seed;
+  su.ctx.inject_fault = o.inject_fault;
   std::vector<ModelCase> shipped;
   const std::filesystem::path dir = o.models_dir.empty() ? std::filesystem::path(APSOLVE_SOURCE_DIR) / "models" : std::filesystem::path(o.models_dir);
   if (std::filesystem::is_directory(dir)) {
     shipped = shipped_models(dir);
     for (const ModelCase& c : shipped)
-      if (c.label == "shipped figure1.json") ctx.figure1 = c.model;
+      if (c.label == "shipped figure1.json") su.ctx.figure1 = c.model;
   } else {
     fmt::print(stderr, "proofs-check: warning: no shipped models at {}; Figure 1 uses make_figure1()\n", dir.string());
   }
-  ModelCase figure;
-  figure.label = ctx.figure1 ? "shipped figure1.json" : "make_figure1()";
-  figure.model = ctx.figure1 ? *ctx.figure1 : apsolve::make_figure1();
-  std::vector<ModelCase> family = random_family(o.seed, o.models);
-  std::uint32_t shipped_used = 0;
+  su.figure.label = su.ctx.figure1 ? "shipped figure1.json" : "make_figure1()";
+  su.figure.model = su.ctx.figure1 ? *su.ctx.figure1 : apsolve::make_figure1();
+  su.family = random_family(o.seed, o.models);
   for (const ModelCase& c : shipped) {
     // Brute force is polynomial in L |S| |A| with high powers; large shipped models are left
     // to the solver tests.
     const std::uint64_t size = std::uint64_t{c.model.period()} * c.model.num_states() * c.model.num_actions();
     if (size > kMaxShippedSize) {
-      fmt::print(stderr, "proofs-check: {} skipped (L|S||A| = {} > {})\n", c.label, size, kMaxShippedSize);
+      if (!o.all_mutants) fmt::print(stderr, "proofs-check: {} skipped (L|S||A| = {} > {})\n", c.label, size, kMaxShippedSize);
       continue;
     }
-    family.push_back(c);
-    ++shipped_used;
+    su.family.push_back(c);
+    ++su.shipped_used;
   }
+  return su;
+}
 
+// Every property on its models. With `shrink`, the first failing model of each property is
+// shrunk and written as a counterexample, and `notes` says where.
+std::vector<PropertyResult> run_properties(const Suite& su, const Context& ctx, const Options& o, bool shrink_failures,
+                                           std::vector<std::string>& notes) {
   std::vector<PropertyResult> results;
-  std::vector<std::string> notes;
-  for (const Property& p : properties) {
+  for (const Property& p : su.properties) {
     const auto t0 = std::chrono::steady_clock::now();
-    const std::vector<ModelCase> one{figure};
-    const std::vector<ModelCase>& cases = p.scope == Scope::family ? family : one;
+    const std::vector<ModelCase> one{su.figure};
+    const std::vector<ModelCase>& cases = p.scope == Scope::family ? su.family : one;
     PropertyResult res;
     res.name = p.name, res.statement = p.statement, res.models = cases.size();
     const ModelCase* failing = nullptr;
@@ -123,7 +135,7 @@ int run(const Options& o) {
       if (t.violations && !failing) failing = &c;
       res.tally.merge(t);
     }
-    if (failing) {
+    if (failing && shrink_failures) {
       const ModelCase small = shrink(
           *failing, [&](const ModelCase& c) { return run_case(p, c, ctx).violations > 0; }, &res.shrink_tries);
       // The smallest model's own first violation, without the label run_case puts in front.
@@ -139,18 +151,84 @@ int run(const Options& o) {
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     results.push_back(std::move(res));
   }
+  return results;
+}
 
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// --all-mutants: every mutant against every property, without shrinking. Exit 0 iff each
+// mutant is caught by at least one property.
+int run_all_mutants(const Options& o, const Suite& su) {
+  const auto start = std::chrono::steady_clock::now();
+  nlohmann::json doc = {{"format", "proofs-check-mutants/1"}, {"seed", o.seed}, {"random_models", o.models},
+                        {"shipped_models", su.shipped_used}, {"mutants", nlohmann::json::array()}};
+  fmt::print("{:<24} {:>8} {:>11} {:>8}  {}\n", "mutant", "checks", "violations", "seconds", "caught by");
+  std::uint32_t missed = 0;
+  for (const Mutant& mu : mutants()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Context ctx = su.ctx;
+    ctx.operators = mu.make;
+    std::vector<std::string> notes;
+    const std::vector<PropertyResult> results = run_properties(su, ctx, o, false, notes);
+    std::uint64_t checks = 0, violations = 0;
+    std::vector<std::string> by;
+    nlohmann::json caught = nlohmann::json::array();
+    for (const auto& r : results) {
+      checks += r.tally.checks, violations += r.tally.violations;
+      if (r.tally.violations) by.push_back(r.name), caught.push_back({{"property", r.name}, {"violations", r.tally.violations}, {"first", r.tally.first}});
+    }
+    missed += by.empty();
+    const double secs = seconds_since(t0);
+    fmt::print("{:<24} {:>8} {:>11} {:>8.1f}  {}\n", mu.name, checks, violations, secs,
+               by.empty() ? std::string("NOT CAUGHT") : fmt::format("{}", fmt::join(by, ", ")));
+    doc["mutants"].push_back({{"name", mu.name}, {"fault", mu.fault}, {"checks", checks}, {"violations", violations},
+                              {"caught", !by.empty()}, {"caught_by", caught}, {"seconds", secs}});
+  }
+  doc["seconds"] = seconds_since(start);
+  fmt::print("\n{} of {} mutants caught; seed {}, {} random + {} shipped models; {:.1f} s\n", mutants().size() - missed,
+             mutants().size(), o.seed, o.models, su.shipped_used, seconds_since(start));
+  if (!o.output.empty()) apsolve::write_file_atomic(o.output, doc.dump(2) + "\n");
+  return missed ? 1 : 0;
+}
+
+int run(const Options& o) {
+  const auto start = std::chrono::steady_clock::now();
+  if (o.list_mutants) {
+    for (const Mutant& mu : mutants()) fmt::print("{:<24} {}\n", mu.name, mu.fault);
+    return 0;
+  }
+  const Mutant* mutant = nullptr;
+  if (!o.mutant.empty() && !(mutant = find_mutant(o.mutant))) {
+    fmt::print(stderr, "proofs-check: error: no mutant named '{}' (see --list-mutants)\n", o.mutant);
+    return apsolve::cli::kExitBadInput;
+  }
+  std::optional<Suite> su = prepare(o);
+  if (!su) return apsolve::cli::kExitBadInput;
+  if (o.list) {
+    for (const Property& p : su->properties) fmt::print("{:<24} {}\n", p.name, p.statement);
+    return 0;
+  }
+  if (o.all_mutants) return run_all_mutants(o, *su);
+  Context ctx = su->ctx;
+  if (mutant) ctx.operators = mutant->make;
+
+  std::vector<std::string> notes;
+  const std::vector<PropertyResult> results = run_properties(*su, ctx, o, true, notes);
   RunInfo info;
   info.seed = o.seed;
   info.random_models = o.models;
-  info.shipped_models = shipped_used;
+  info.shipped_models = su->shipped_used;
   info.inject_fault = o.inject_fault;
-  info.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  info.mutant = o.mutant;
+  info.seconds = seconds_since(start);
   print_table(stdout, results);
   std::uint64_t checks = 0, violations = 0;
   for (const auto& r : results) checks += r.tally.checks, violations += r.tally.violations;
-  fmt::print("\n{} checks, {} violations; seed {}, {} random + {} shipped models{}; {:.1f} s\n", checks, violations,
-             o.seed, o.models, shipped_used, o.inject_fault ? ", fault injected into Theorem 1" : "", info.seconds);
+  fmt::print("\n{} checks, {} violations; seed {}, {} random + {} shipped models{}{}; {:.1f} s\n", checks, violations,
+             o.seed, o.models, su->shipped_used, o.inject_fault ? ", fault injected into Theorem 1" : "",
+             mutant ? fmt::format(", mutant {} ({})", mutant->name, mutant->fault) : std::string(), info.seconds);
   for (const auto& n : notes) fmt::print("\n{}\n", n);
   if (!o.output.empty()) apsolve::write_file_atomic(o.output, report_json(results, info).dump(2) + "\n");
   return violations ? 1 : 0;
@@ -179,6 +257,12 @@ int main(int argc, char** argv) {
     app.add_flag("--inject-fault", o.inject_fault,
                  "deliberately claim half of Theorem 1's modulus, to see a failure, the shrinking and the file");
     app.add_flag("--list", o.list, "list the properties and exit");
+    app.add_option("--mutant", o.mutant,
+                   "run every property against a solver assembled with this known fault (see --list-mutants); "
+                   "exit 1 means the fault was caught");
+    app.add_flag("--list-mutants", o.list_mutants, "list the mutants and exit");
+    app.add_flag("--all-mutants", o.all_mutants,
+                 "run every mutant (without shrinking) and exit 0 iff each is caught by some property");
     CLI11_PARSE_OR_USAGE(app, argc, argv);
     return run(o);
   });

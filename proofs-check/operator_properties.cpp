@@ -89,6 +89,22 @@ struct Contraction {
   std::function<std::vector<double>(std::uint32_t, const std::vector<double>&)> q;
 };
 
+// Definition 1 by digits: the operators' table layout (X_t per phase) and successor phase are
+// the schedule's. The checks below index the operators' tables with the reference layout, so
+// a mismatch ends the property here (as a violation).
+bool follows_schedule(const PhaseOperators& ops, const ref::Digits& d, Tally& tally) {
+  bool ok = ops.period() == d.L;
+  std::string what = ok ? "" : fmt::format("period {} instead of {}", ops.period(), d.L);
+  for (std::uint32_t t = 0; ok && t < d.L; ++t) {
+    if (ops.fixed_count(t) != d.fixed_count(t))
+      ok = false, what = fmt::format("phase {} has X_t = {} fixed parts, the schedule {}", t, ops.fixed_count(t), d.fixed_count(t));
+    else if (ops.next_phase(t) != (t + 1) % d.L)
+      ok = false, what = fmt::format("phase {} is followed by phase {}, not {}", t, ops.next_phase(t), (t + 1) % d.L);
+  }
+  tally.check(ok, ok ? -INFINITY : INFINITY, [&] { return "the operators do not follow the schedule: " + what; });
+  return ok;
+}
+
 void check_contraction(const Model& m, const PhaseOperators& ops, const Contraction& H,
                        double claimed, const char* claim, std::mt19937_64& rng, Tally& tally) {
   const std::uint32_t L = m.period();
@@ -121,7 +137,9 @@ void check_contraction(const Model& m, const PhaseOperators& ops, const Contract
 
 void theorem1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
   const ref::Digits d(m);
-  const PhaseOperators ops(m, 1);
+  const auto owned = ctx.operators(m);
+  const PhaseOperators& ops = *owned;
+  if (!follows_schedule(ops, d, tally)) return;
   const std::uint32_t L = m.period(), A = m.num_actions();
   const double gL = std::pow(m.discount, L);
   // --inject-fault claims half the modulus: the constant-shift pairs then fail everywhere.
@@ -146,9 +164,11 @@ void theorem1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& t
   }
 }
 
-void lemma2(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+void lemma2(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
   const ref::Digits d(m);
-  const PhaseOperators ops(m, 1);
+  const auto owned = ctx.operators(m);
+  const PhaseOperators& ops = *owned;
+  if (!follows_schedule(ops, d, tally)) return;
   const std::uint32_t L = m.period(), A = m.num_actions();
   Contraction H;
   H.tables = [&](std::uint32_t t, ValueTables& W) {
@@ -195,9 +215,11 @@ apsolve::EvaluationStep evaluate(const PhaseOperators& ops, const PeriodicPolicy
   return step;
 }
 
-void corollary1(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+void corollary1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
   const ref::Digits d(m);
-  const PhaseOperators ops(m, 1);
+  const auto owned = ctx.operators(m);
+  const PhaseOperators& ops = *owned;
+  if (!follows_schedule(ops, d, tally)) return;
   const std::uint32_t L = m.period(), S = m.num_states(), A = m.num_actions();
   std::vector<std::uint32_t> stationary(S);
   for (auto& a : stationary) a = static_cast<std::uint32_t>(apsolve::uniform_below(rng, A));
@@ -213,7 +235,7 @@ void corollary1(const Model& m, std::mt19937_64& rng, const Context&, Tally& tal
       ValueTables W;
       const auto step = evaluate(ops, pi, W, method, 1e-10, tally);
       // evaluate_policy is this computation from zero tables: its tables are these, bit for bit.
-      const auto ev = apsolve::evaluate_policy(m, pi, single_thread(1e-10, method));
+      const auto ev = apsolve::evaluate_policy(ops, pi, single_thread(1e-10, method));
       tally.check(ev.tables == W, ev.tables == W ? -INFINITY : INFINITY, [&] {
         return fmt::format("{}: evaluate_policy's tables differ from evaluate_in_place's", apsolve::to_string(method));
       });
@@ -245,9 +267,11 @@ void corollary1(const Model& m, std::mt19937_64& rng, const Context&, Tally& tal
   }
 }
 
-void lemma1(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+void lemma1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
   const ref::Digits d(m);
-  const PhaseOperators ops(m, 1);
+  const auto owned = ctx.operators(m);
+  const PhaseOperators& ops = *owned;
+  if (!follows_schedule(ops, d, tally)) return;
   const std::uint32_t L = m.period(), S = m.num_states(), A = m.num_actions();
   const std::uint64_t SA = std::uint64_t{S} * A;
   for (int p = 0; p < 2; ++p) {
@@ -276,9 +300,11 @@ void lemma1(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) 
   }
 }
 
-void theorem2(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+void theorem2(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
   const ref::Digits d(m);
-  const PhaseOperators ops(m, 1);
+  const auto owned = ctx.operators(m);
+  const PhaseOperators& ops = *owned;
+  if (!follows_schedule(ops, d, tally)) return;
   const std::uint32_t L = m.period();
   const double g = m.discount;
   std::vector<double> Q1, Q2;
@@ -326,9 +352,11 @@ void theorem2(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally
   }
 }
 
-void complexity(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+void complexity(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
   const ref::Digits d(m);
-  const PhaseOperators ops(m, 1);
+  const auto owned = ctx.operators(m);
+  const PhaseOperators& ops = *owned;
+  if (!follows_schedule(ops, d, tally)) return;
   const auto& P = m.transitions;
   const std::uint32_t L = m.period(), S = m.num_states(), A = m.num_actions();
   const double nnz = double(P.nnz()), SA = double(S) * A;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "apsolve/baselines.hpp"
 #include "apsolve/generators.hpp"
 #include "apsolve/solvers.hpp"
 #include "properties.hpp"
@@ -28,7 +29,16 @@ apsolve::SolveOptions options(double tolerance, Evaluation method = Evaluation::
   o.evaluation = method;
   o.threads = 1;
   o.max_iterations = 100000;
+  o.max_sweeps = 200000;  // a faulty solver (--mutant) that never settles ends here, as a violation
   return o;
+}
+
+// AP-PI through the operators under test. On these models it needs a few dozen improvements
+// at most; a faulty improvement (--mutant) that cycles is stopped by the cap and then fails
+// solver_finished instead of running for minutes.
+apsolve::SolveResult solve_pi(const Context& ctx, const Model& m, apsolve::SolveOptions o) {
+  o.max_iterations = std::min<std::uint64_t>(o.max_iterations, 500);
+  return apsolve::solve_ap_pi(*ctx.operators(m), o);
 }
 
 apsolve::EvaluationResult exact_value(const Model& m, const PeriodicPolicy& pi) {
@@ -82,7 +92,7 @@ std::vector<std::vector<std::vector<double>>> random_factor_probs(const Model& m
   return probs;
 }
 
-void theorem3(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+void theorem3(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
   const ref::Digits d(m);
   const ref::Optimum opt = ref::augmented_optimum(m, d);
   const std::uint32_t L = m.period(), S = m.num_states();
@@ -91,7 +101,7 @@ void theorem3(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally
     auto o = options(1e-9);
     if (variant == 1) o.initial_policy_seed = rng();  // Theorem 3: from any pi^0
     const std::string name = variant ? "AP-PI (random pi^0)" : "AP-PI";
-    const apsolve::SolveResult r = apsolve::solve_ap_pi(m, o);
+    const apsolve::SolveResult r = solve_pi(ctx, m, o);
     tally.check(solver_finished(r), solver_finished(r) ? -INFINITY : INFINITY,
                 [&] { return fmt::format("{} stopped with '{}'", name, apsolve::to_string(r.status)); });
     appi_objective = r.objective, appi_bound = r.error_bound;
@@ -177,11 +187,11 @@ void theorem3(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally
               [&] { return std::string("no single enumerated policy is optimal in every state"); });
 }
 
-void lemma3(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+void lemma3(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
   const ref::Digits d(m);
   const ref::Optimum opt = ref::augmented_optimum(m, d);
   const std::uint32_t L = m.period(), S = m.num_states(), A = m.num_actions();
-  const apsolve::SolveResult r = apsolve::solve_ap_pi(m, options(1e-10));
+  const apsolve::SolveResult r = solve_pi(ctx, m, options(1e-10));
   tally.check(solver_finished(r), solver_finished(r) ? -INFINITY : INFINITY,
               [&] { return fmt::format("AP-PI stopped with '{}'", apsolve::to_string(r.status)); });
   struct Candidate {
@@ -263,7 +273,7 @@ void figure1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& ta
   }
   const ref::Digits d(m);
   const std::uint32_t S = m.num_states(), A = m.num_actions();
-  const apsolve::SolveResult r = apsolve::solve_ap_pi(m, options(1e-10));
+  const apsolve::SolveResult r = solve_pi(ctx, m, options(1e-10));
   const double analytic = std::pow(m.discount, 6) / (1 - m.discount);
   const double ok = r.error_bound + slack(analytic);
   tally.check(std::abs(r.objective - analytic) <= ok, std::abs(r.objective - analytic) / ok, [&] {
@@ -322,7 +332,7 @@ void figure1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& ta
   tally.count("stochastic factorized policies", 625 + 2000);
 }
 
-void certified_bound(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+void certified_bound(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
   const ref::Digits d(m);
   const ref::Optimum opt = ref::augmented_optimum(m, d);
   const std::uint32_t S = m.num_states();
@@ -346,15 +356,35 @@ void certified_bound(const Model& m, std::mt19937_64& rng, const Context&, Tally
   };
   for (Evaluation e : {Evaluation::sweeps, Evaluation::direct, Evaluation::krylov})
     for (double tol : {1e-8, 1e-4})
-      check_solve(fmt::format("ap-pi/{} tol {}", apsolve::to_string(e), tol), apsolve::solve_ap_pi(m, options(tol, e)), tol);
+      check_solve(fmt::format("ap-pi/{} tol {}", apsolve::to_string(e), tol), solve_pi(ctx, m, options(tol, e)), tol);
   for (double tol : {1e-8, 1e-4})
-    check_solve(fmt::format("ap-vi tol {}", tol), apsolve::solve_ap_vi(m, options(tol)), tol);
+    check_solve(fmt::format("ap-vi tol {}", tol), apsolve::solve_ap_vi(*ctx.operators(m), options(tol)), tol);
   // A cap ends the solve early; the reported bound must still hold.
   auto capped = options(1e-8);
   capped.max_iterations = 1;
-  check_solve("ap-pi capped at 1 iteration", apsolve::solve_ap_pi(m, capped), 1e-8);
+  check_solve("ap-pi capped at 1 iteration", solve_pi(ctx, m, capped), 1e-8);
   capped.max_iterations = 3;
-  check_solve("ap-vi capped at 3 iterations", apsolve::solve_ap_vi(m, capped), 1e-8);
+  check_solve("ap-vi capped at 3 iterations", apsolve::solve_ap_vi(*ctx.operators(m), capped), 1e-8);
+
+  // With R == 1 every value is 1/(1 - gamma), and from zero tables each solver's error equals
+  // its bound exactly (the errors are uniform), so a bound too small by any factor shows here.
+  if (m.discount > 0) {
+    apsolve::Model flat = m;
+    std::fill(flat.reward.begin(), flat.reward.end(), 1.0);
+    const double exact = 1.0 / (1.0 - m.discount);
+    auto check_flat = [&](const std::string& name, const apsolve::SolveResult& r) {
+      const double allowed = r.error_bound + slack(exact);
+      double err = 0.0;
+      for (double v : r.values) err = std::max(err, std::abs(v - exact));
+      tally.check(err <= allowed, err / allowed, [&] {
+        return fmt::format("{} on R = 1: max |V - 1/(1-gamma)| = {:.3g} > bound {:.3g}", name, err, r.error_bound);
+      });
+    };
+    auto few_cycles = options(1e-8);
+    few_cycles.max_iterations = 2;
+    check_flat("ap-vi capped at 2 iterations", apsolve::solve_ap_vi(*ctx.operators(flat), few_cycles));
+    check_flat("ap-pi tol 1e-6", solve_pi(ctx, flat, options(1e-6)));
+  }
 
   // evaluate_policy's bound against the exact value of a random policy.
   const PeriodicPolicy pi = ref::random_policy(m, d, rng);
@@ -374,10 +404,50 @@ void certified_bound(const Model& m, std::mt19937_64& rng, const Context&, Tally
   for (Evaluation e : {Evaluation::sweeps, Evaluation::direct, Evaluation::krylov})
     for (double tol : {1e-9, 1e-5})
       check_eval(fmt::format("evaluate_policy/{} tol {}", apsolve::to_string(e), tol),
-                 apsolve::evaluate_policy(m, pi, options(tol, e)));
+                 apsolve::evaluate_policy(*ctx.operators(m), pi, options(tol, e)));
   auto few = options(1e-9);
   few.max_sweeps = 2;
-  check_eval("evaluate_policy capped at 2 sweeps", apsolve::evaluate_policy(m, pi, few));
+  check_eval("evaluate_policy capped at 2 sweeps", apsolve::evaluate_policy(*ctx.operators(m), pi, few));
+}
+
+// Section 3's naive approach: open-loop macro-actions over one period (the exhaustive
+// baseline, solved independently of the operators under test). An open-loop plan is one
+// history-dependent policy, so by Lemma 3 it never beats Q*; with deterministic transitions
+// nothing is lost by planning open-loop, so it ties; on the shipped stochastic trap it loses.
+void open_loop(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tally) {
+  if (apsolve::macro_action_count(m) > kEnumerationCap) {
+    tally.count("models skipped (> 5000 macro-actions)");
+    return;
+  }
+  apsolve::BaselineOptions bo;
+  bo.tolerance = 1e-10;
+  const apsolve::BaselineResult ex = apsolve::solve_exhaustive(m, bo);
+  const apsolve::SolveResult r = solve_pi(ctx, m, options(1e-10));
+  bool deterministic = true;
+  for (double p : m.transitions.value) deterministic = deterministic && p == 1.0;
+  tally.count(deterministic ? "deterministic models" : "stochastic models");
+  const std::uint32_t S = m.num_states();
+  for (std::uint32_t s = 0; s <= S; ++s) {  // s == S: the objective
+    const double open = s < S ? ex.values[s] : ex.objective, closed = s < S ? r.values[s] : r.objective;
+    const double allowed = ex.error_bound + r.error_bound + slack(closed);
+    const std::string where = s < S ? fmt::format("V({})", s) : std::string("objective");
+    tally.check(open <= closed + allowed, (open - closed) / allowed, [&] {
+      return fmt::format("open-loop {} = {:.17g} above AP-PI's {:.17g} (bounds {:.3g}, {:.3g})", where, open, closed,
+                         ex.error_bound, r.error_bound);
+    });
+    if (deterministic)
+      tally.check(std::abs(open - closed) <= allowed, std::abs(open - closed) / allowed, [&] {
+        return fmt::format("deterministic model: open-loop {} = {:.17g}, AP-PI {:.17g}", where, open, closed);
+      });
+  }
+  if (m.name == "open-loop-trap") {
+    const double gap_floor = (r.objective - r.error_bound) - (ex.objective + ex.error_bound);
+    tally.check(gap_floor > 0, gap_floor > 0 ? 0.0 : INFINITY, [&] {
+      return fmt::format("open-loop-trap: open-loop {:.17g} is not strictly below AP-PI's {:.17g}", ex.objective, r.objective);
+    });
+    tally.record_max("open-loop-trap: AP-PI objective", r.objective);
+    tally.record_max("open-loop-trap: open-loop objective", ex.objective);
+  }
 }
 
 }  // namespace
@@ -391,6 +461,9 @@ std::vector<Property> optimality_properties() {
       {"Section 3 (Figure 1)",
        "all 256 stationary deterministic and sampled stochastic policies are strictly below AP-PI",
        Scope::figure1, figure1},
+      {"Section 3 (open loop)",
+       "open-loop macro-actions never beat AP-PI, tie on deterministic models, lose on open-loop-trap",
+       Scope::family, open_loop},
       {"Certified bound", "|V - V_ref| <= reported error_bound for every solver, evaluation and cap",
        Scope::family, certified_bound},
   };

@@ -16,6 +16,7 @@
 
 #include "apsolve/generators.hpp"
 #include "apsolve/model.hpp"
+#include "mutants.hpp"
 
 namespace proofs {
 
@@ -48,6 +49,9 @@ struct Context {
   std::uint64_t seed = 1;
   bool inject_fault = false;             // --inject-fault: Theorem 1 claims half its modulus
   std::optional<apsolve::Model> figure1; // models/figure1.json as loaded, when found
+  // The operators under test, handed to every solver call the properties make: apsolve's own
+  // or a mutant's (--mutant). References (reference.hpp) never use them.
+  OperatorFactory operators = real_operators();
 };
 
 enum class Scope { family, figure1 };  // the random family plus shipped models, or Figure 1 only

@@ -71,6 +71,7 @@ nlohmann::json report_json(const std::vector<PropertyResult>& results, const Run
   doc["random_models"] = info.random_models;
   doc["shipped_models"] = info.shipped_models;
   doc["inject_fault"] = info.inject_fault;
+  if (!info.mutant.empty()) doc["mutant"] = info.mutant;
   doc["seconds"] = info.seconds;
   std::uint64_t violations = 0;
   nlohmann::json list = nlohmann::json::array();

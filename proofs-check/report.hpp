@@ -28,6 +28,7 @@ struct RunInfo {
   std::uint64_t seed = 1;
   std::uint32_t random_models = 0, shipped_models = 0;
   bool inject_fault = false;
+  std::string mutant;  // empty: the real solver
   double seconds = 0.0;
 };
 

@@ -24,33 +24,52 @@ struct SweepStats {
   double max_gain = 0.0;      // max over entries of best - incumbent (improvement only)
 };
 
+// The solvers (AP-PI, AP-VI, evaluation, certification) see the schedule and the operators
+// only through this class. Its extension points are virtual so that a solver can be assembled
+// from other parts; proofs-check/mutants.cpp does so to show that its properties catch known
+// faults. Virtual calls happen once per phase, never per row.
 class PhaseOperators {
 public:
   PhaseOperators(const Model& model, unsigned threads);
+  virtual ~PhaseOperators() = default;
+  PhaseOperators(const PhaseOperators&) = delete;
+  PhaseOperators& operator=(const PhaseOperators&) = delete;
 
   const Model& model() const { return *model_; }
   std::uint32_t period() const { return model_->period(); }
-  std::uint32_t fixed_count(std::uint32_t t) const { return tables_[class_of_[t]].fixed_count; }
-  const PhaseTables& phase_tables(std::uint32_t t) const { return tables_[class_of_[t]]; }
   unsigned threads() const { return threads_; }
-  ValueTables zero_tables() const;
   static std::uint64_t workspace_bytes(const Model& model, unsigned threads);
 
+  // The schedule as the operators use it. next_phase is the head of Eq. 5, Q_t = T_t W_{(t+1) mod L};
+  // phase_tables(t) the free/fixed split of Eq. 4 at phase t; contraction_modulus the gamma^L of
+  // Theorem 1 and Lemma 2 that turns a residual into a certified bound.
+  virtual std::uint32_t next_phase(std::uint32_t t) const { return (t + 1) % period(); }
+  virtual const PhaseTables& phase_tables(std::uint32_t t) const { return tables_[class_of_[t]]; }
+  virtual double contraction_modulus() const;
+  std::uint32_t fixed_count(std::uint32_t t) const { return phase_tables(t).fixed_count; }
+
+  ValueTables zero_tables() const;
+  // pi_t(x, s) = compose(t, x, 0), and a random free part per entry, in this layout.
+  PeriodicPolicy initial_policy() const;
+  PeriodicPolicy random_policy(std::uint64_t seed) const;
+  // Throws std::invalid_argument unless every table has |S| X_t entries of actions below |A|.
+  void check_shape(const PeriodicPolicy& pi) const;
+
   // W_t <- select(T_t^pi W_{t+1}): evaluation backup of phase t (Eq. 5).
-  SweepStats evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi, ValueTables& W) const;
+  virtual SweepStats evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi, ValueTables& W) const;
   // W_t <- max_free(T_t W_{t+1}): optimality backup (Eq. 11).
-  SweepStats optimal_phase(std::uint32_t t, ValueTables& W) const;
+  virtual SweepStats optimal_phase(std::uint32_t t, ValueTables& W) const;
   // pi_t(x, s) <- argmax_f Q_t(s, compose(t, x, f)) with Q_t = T_t W_{t+1} (Eq. 8, factored:
   // one max over the free part per (state, fixed part), O(|S||A|)). The incumbent stays unless
   // beaten by more than `tie`; otherwise the lowest index wins. W is not modified.
-  SweepStats improve_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi,
-                           double tie, bool keep_incumbent = true) const;
+  virtual SweepStats improve_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi,
+                                   double tie, bool keep_incumbent = true) const;
   // Eq. 8 as the paper writes it: for every previous action abar (all |A| of them), the max
   // over all |A| proposals a' of Q_t(s, Gamma_{t,abar}(a')): O(|S||A|^2). For benchmarks and
   // for checking the factored version; returns the same policy.
   SweepStats improve_phase_plain(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi) const;
   // The full table Q_t = T_t W_{t+1} (|S||A| doubles), for checks and tests.
-  void q_table(std::uint32_t t, const ValueTables& W, std::vector<double>& Q) const;
+  virtual void q_table(std::uint32_t t, const ValueTables& W, std::vector<double>& Q) const;
 
   // One L-cycle t = L-1, ..., 0 (Gauss-Seidel over phases); returns max |W_0 new - old|,
   // the residual that the gamma^L contraction (Theorem 1 / Lemma 2) turns into a bound.
@@ -71,9 +90,10 @@ private:
   std::uint64_t max_row_nnz_ = 0;
   double max_abs_reward_ = 0.0;
   const double* snapshot(const std::vector<double>& table) const;
+  void check_phase(std::uint32_t t, const ValueTables& W, const PeriodicPolicy* pi) const;
   void q_row(const PhaseTables& next, std::uint32_t s, const double* Wn, double* q) const;
   mutable std::vector<double> q_;        // threads * |A| row buffer, allocated once
-  mutable std::vector<double> scratch_;  // |S|, only for L = 1
+  mutable std::vector<double> scratch_;  // a copy of W_t when phase t reads its own table (L = 1)
 };
 
 }  // namespace apsolve

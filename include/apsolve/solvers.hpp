@@ -85,6 +85,12 @@ SolveResult solve_ap_pi(const Model& model, const SolveOptions& options = {});
 SolveResult solve_ap_vi(const Model& model, const SolveOptions& options = {});
 EvaluationResult evaluate_policy(const Model& model, const PeriodicPolicy& policy,
                                  const SolveOptions& options = {});
+// The same solvers on operators built by the caller (their thread count is used, options.threads
+// ignored), for instance a PhaseOperators subclass; the memory check is the caller's.
+SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options = {});
+SolveResult solve_ap_vi(const PhaseOperators& ops, const SolveOptions& options = {});
+EvaluationResult evaluate_policy(const PhaseOperators& ops, const PeriodicPolicy& policy,
+                                 const SolveOptions& options = {});
 
 // Lower-level evaluation used by AP-PI: improves `W` in place until its certified bound is at
 // most `tolerance`, spending at most `sweep_budget` cycles.

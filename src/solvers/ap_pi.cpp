@@ -14,34 +14,26 @@ namespace {
 
 constexpr double kGainFraction = 0.01;
 
-PeriodicPolicy random_policy(const Schedule& sc, std::uint32_t states, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  PeriodicPolicy pi = initial_policy(sc, states);
-  for (std::uint32_t t = 0; t < sc.period(); ++t) {
-    const std::uint32_t X = sc.fixed_count(t), F = sc.free_count(t);
-    for (std::uint64_t i = 0; i < pi.actions[t].size(); ++i)
-      pi.actions[t][i] = sc.compose(t, static_cast<std::uint32_t>(i % X),
-                                    static_cast<std::uint32_t>(rng() % F));
-  }
-  return pi;
-}
-
 }  // namespace
 
 SolveResult solve_ap_pi(const Model& model, const SolveOptions& options) {
+  const std::uint64_t limit = options.memory_limit ? options.memory_limit : default_memory_limit();
+  check_memory("AP-PI's value and policy tables", solver_bytes(model, options), limit);
+  const PhaseOperators ops(model, options.threads);
+  return solve_ap_pi(ops, options);
+}
+
+SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto since = [](clock::time_point t0) { return std::chrono::duration<double>(clock::now() - t0).count(); };
   const std::uint64_t limit = options.memory_limit ? options.memory_limit : default_memory_limit();
-  check_memory("AP-PI's value and policy tables", solver_bytes(model, options), limit);
-
-  PhaseOperators ops(model, options.threads);
+  const Model& model = ops.model();
   const std::uint32_t L = model.period(), S = model.num_states();
   SolveResult res;
   res.method = "ap-pi";
-  res.policy = options.initial_policy_seed
-                   ? random_policy(model.schedule, S, *options.initial_policy_seed)
-                   : initial_policy(model.schedule, S);
+  res.policy = options.initial_policy_seed ? ops.random_policy(*options.initial_policy_seed)
+                                           : ops.initial_policy();
   ValueTables W = ops.zero_tables();
   Certificate cert;
   bool certified = false;

@@ -10,15 +10,19 @@
 namespace apsolve {
 
 SolveResult solve_ap_vi(const Model& model, const SolveOptions& options) {
+  const std::uint64_t limit = options.memory_limit ? options.memory_limit : default_memory_limit();
+  check_memory("AP-VI's value and policy tables", solver_bytes(model, options), limit);
+  const PhaseOperators ops(model, options.threads);
+  return solve_ap_vi(ops, options);
+}
+
+SolveResult solve_ap_vi(const PhaseOperators& ops, const SolveOptions& options) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto since = [](clock::time_point t0) { return std::chrono::duration<double>(clock::now() - t0).count(); };
-  const std::uint64_t limit = options.memory_limit ? options.memory_limit : default_memory_limit();
-  check_memory("AP-VI's value and policy tables", solver_bytes(model, options), limit);
-
-  PhaseOperators ops(model, options.threads);
+  const Model& model = ops.model();
   const std::uint32_t L = model.period(), S = model.num_states();
-  const double gL = std::pow(model.discount, L);
+  const double gL = ops.contraction_modulus();
   SolveResult res;
   res.method = "ap-vi";
   ValueTables W = ops.zero_tables();
@@ -41,7 +45,7 @@ SolveResult solve_ap_vi(const Model& model, const SolveOptions& options) {
   res.evaluation_seconds = since(start);
   // Greedy policy w.r.t. the final tables (Eq. 8); ties go to the lowest index.
   const auto t_imp = clock::now();
-  res.policy = initial_policy(model.schedule, S);
+  res.policy = ops.initial_policy();
   for (std::uint32_t t = 0; t < L; ++t) ops.improve_phase(t, W, res.policy, 0.0, false);
   res.improvement_seconds = since(t_imp);
   res.converged = res.status == Status::converged;

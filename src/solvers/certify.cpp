@@ -18,7 +18,7 @@ Certificate certify(const PhaseOperators& ops, ValueTables& W) {
   ops.optimal_cycle(W);
   for (std::size_t s = 0; s < c.values.size(); ++s)
     c.residual = std::max(c.residual, std::abs(W[0][s] - c.values[s]));
-  const double gL = std::pow(ops.model().discount, ops.period());
+  const double gL = ops.contraction_modulus();
   c.bound = c.residual / (1.0 - gL) + ops.rounding_allowance(max_abs_tables(W));
   return c;
 }

@@ -89,7 +89,7 @@ struct CyclicSystem {
 CyclicSystem build_system(const PhaseOperators& ops, const PeriodicPolicy& pi) {
   const Model& m = ops.model();
   CyclicSystem sys;
-  sys.n = system_size(m, &sys.offset);
+  for (const auto& table : pi.actions) sys.offset.push_back(sys.n), sys.n += table.size();
   const std::uint64_t A = m.num_actions();
   const TransitionMatrix& P = m.transitions;
   sys.rhs.resize(sys.n);
@@ -103,7 +103,7 @@ CyclicSystem build_system(const PhaseOperators& ops, const PeriodicPolicy& pi) {
   sys.index.reserve(nnz);
   sys.val.reserve(nnz);
   for (std::uint32_t t = 0; t < m.period(); ++t) {
-    const std::uint32_t u = (t + 1) % m.period(), X = ops.fixed_count(t);
+    const std::uint32_t u = ops.next_phase(t), X = ops.fixed_count(t);
     const PhaseTables& next = ops.phase_tables(u);
     for (std::uint64_t s = 0; s < m.num_states(); ++s)
       for (std::uint32_t x = 0; x < X; ++x) {
@@ -239,7 +239,8 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
                  mul_sat(system_nnz(m), method == Evaluation::direct ? 64 : 48), memory_limit);
     method == Evaluation::direct ? solve_direct(ops, pi, W, memory_limit) : solve_krylov(ops, pi, W, tolerance);
   }
-  const double gL = std::pow(m.discount, m.period());
+  ops.check_shape(pi);
+  const double gL = ops.contraction_modulus();
   EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
   while (step.sweeps < sweep_budget) {
     if (stop && stop->load(std::memory_order_relaxed)) return step.status = Status::interrupted, step;
@@ -257,11 +258,18 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
 
 EvaluationResult evaluate_policy(const Model& model, const PeriodicPolicy& policy,
                                  const SolveOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
   check_policy(model.schedule, model.num_states(), policy);
+  check_memory("evaluating the policy", solver_bytes(model, options),
+               options.memory_limit ? options.memory_limit : default_memory_limit());
+  const PhaseOperators ops(model, options.threads);
+  return evaluate_policy(ops, policy, options);
+}
+
+EvaluationResult evaluate_policy(const PhaseOperators& ops, const PeriodicPolicy& policy,
+                                 const SolveOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const Model& model = ops.model();
   const std::uint64_t limit = options.memory_limit ? options.memory_limit : default_memory_limit();
-  check_memory("evaluating the policy", solver_bytes(model, options), limit);
-  PhaseOperators ops(model, options.threads);
   EvaluationResult res;
   res.tables = ops.zero_tables();
   const EvaluationStep step = evaluate_in_place(ops, policy, res.tables, options.evaluation,

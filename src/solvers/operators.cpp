@@ -6,6 +6,10 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <random>
+#include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "apsolve/backup.hpp"
 
@@ -48,8 +52,45 @@ PhaseOperators::PhaseOperators(const Model& model, unsigned threads)
   if (sc.period() == 1) scratch_.resize(model.num_states());
 }
 
+double PhaseOperators::contraction_modulus() const { return std::pow(model_->discount, period()); }
+
+PeriodicPolicy PhaseOperators::initial_policy() const {
+  PeriodicPolicy pi;
+  pi.actions.resize(period());
+  for (std::uint32_t t = 0; t < period(); ++t) {
+    const PhaseTables& cur = phase_tables(t);
+    pi.actions[t].resize(std::uint64_t{model_->num_states()} * cur.fixed_count);
+    for (std::uint64_t i = 0; i < pi.actions[t].size(); ++i) pi.actions[t][i] = cur.fixed_base[i % cur.fixed_count];
+  }
+  return pi;
+}
+
+PeriodicPolicy PhaseOperators::random_policy(std::uint64_t seed) const {
+  std::mt19937_64 rng(seed);
+  PeriodicPolicy pi = initial_policy();
+  for (std::uint32_t t = 0; t < period(); ++t) {
+    const PhaseTables& cur = phase_tables(t);
+    for (std::uint32_t& a : pi.actions[t]) a += cur.free_offset[rng() % cur.free_count];
+  }
+  return pi;
+}
+
+void PhaseOperators::check_shape(const PeriodicPolicy& pi) const {
+  if (pi.period() != period())
+    throw std::invalid_argument(fmt::format("policy has {} phase tables, the model's period is {}", pi.period(), period()));
+  for (std::uint32_t t = 0; t < period(); ++t) {
+    const std::uint64_t want = std::uint64_t{model_->num_states()} * fixed_count(t);
+    if (pi.actions[t].size() != want)
+      throw std::invalid_argument(fmt::format("policy table of phase {} has {} entries, expected {}", t, pi.actions[t].size(), want));
+    for (std::uint32_t a : pi.actions[t])
+      if (a >= model_->num_actions())
+        throw std::invalid_argument(fmt::format("policy table of phase {} holds action {} >= |A| = {}", t, a, model_->num_actions()));
+  }
+}
+
 // With L = 1 a phase reads the table it writes; a snapshot keeps the sweep race-free.
 const double* PhaseOperators::snapshot(const std::vector<double>& table) const {
+  if (scratch_.size() < table.size()) scratch_.resize(table.size());
   std::copy(table.begin(), table.end(), scratch_.begin());
   return scratch_.data();
 }
@@ -67,6 +108,16 @@ ValueTables PhaseOperators::zero_tables() const {
   for (std::uint32_t t = 0; t < period(); ++t)
     W[t].assign(std::uint64_t{model_->num_states()} * fixed_count(t), 0.0);
   return W;
+}
+
+// O(1) per phase: the tables handed in have this operator's layout (a wrong one would be read
+// out of bounds by the loops below).
+void PhaseOperators::check_phase(std::uint32_t t, const ValueTables& W, const PeriodicPolicy* pi) const {
+  const std::uint64_t S = model_->num_states();
+  const std::uint32_t u = next_phase(t);
+  if (t >= period() || u >= period() || W.size() != period() || W[t].size() != S * fixed_count(t) ||
+      W[u].size() != S * fixed_count(u) || (pi && (pi->period() != period() || pi->actions[t].size() != S * fixed_count(t))))
+    throw std::invalid_argument(fmt::format("phase {}: value or policy table does not match the operators' layout", t));
 }
 
 // Runs fn(s, q) for every state in parallel; fn returns the stats of its state.
@@ -94,8 +145,9 @@ SweepStats PhaseOperators::for_states(RowFn&& fn) const {
 
 SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi,
                                           ValueTables& W) const {
-  const std::uint32_t u = (t + 1) % period();
-  const PhaseTables& next = tables_[class_of_[u]];
+  check_phase(t, W, &pi);
+  const std::uint32_t u = next_phase(t);
+  const PhaseTables& next = phase_tables(u);
   const std::uint32_t X = fixed_count(t);
   const Model& m = *model_;
   const std::uint64_t A = m.num_actions();
@@ -116,9 +168,10 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
 }
 
 SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W) const {
-  const std::uint32_t u = (t + 1) % period();
-  const PhaseTables& next = tables_[class_of_[u]];
-  const PhaseTables& cur = tables_[class_of_[t]];
+  check_phase(t, W, nullptr);
+  const std::uint32_t u = next_phase(t);
+  const PhaseTables& next = phase_tables(u);
+  const PhaseTables& cur = phase_tables(t);
   const double* Wn = u == t ? snapshot(W[u]) : W[u].data();
   double* Wt = W[t].data();
   return for_states([&](std::uint32_t s, double* q) {
@@ -137,9 +190,10 @@ SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W) const 
 SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
                                          PeriodicPolicy& pi, double tie,
                                          bool keep_incumbent) const {
-  const std::uint32_t u = (t + 1) % period();
-  const PhaseTables& next = tables_[class_of_[u]];
-  const PhaseTables& cur = tables_[class_of_[t]];
+  check_phase(t, W, &pi);
+  const std::uint32_t u = next_phase(t);
+  const PhaseTables& next = phase_tables(u);
+  const PhaseTables& cur = phase_tables(t);
   const double* Wn = W[u].data();
   std::uint32_t* act = pi.actions[t].data();
   return for_states([&](std::uint32_t s, double* q) {
@@ -163,11 +217,14 @@ SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
 
 SweepStats PhaseOperators::improve_phase_plain(std::uint32_t t, const ValueTables& W,
                                                PeriodicPolicy& pi) const {
-  const std::uint32_t u = (t + 1) % period();
-  const PhaseTables& next = tables_[class_of_[u]];
+  check_phase(t, W, &pi);
+  const std::uint32_t u = next_phase(t);
+  const PhaseTables& next = phase_tables(u);
   const Schedule& sc = model_->schedule;
   const Model& m = *model_;
   const std::uint32_t A = m.num_actions(), X = fixed_count(t);
+  if (pi.actions[t].size() != std::uint64_t{m.num_states()} * sc.fixed_count(t) || X != sc.fixed_count(t))
+    throw std::invalid_argument("improve_phase_plain: the policy's layout is not the model schedule's");
   const double* Wn = W[u].data();
   std::uint32_t* act = pi.actions[t].data();
   return for_states([&](std::uint32_t s, double* q) {
@@ -189,8 +246,9 @@ SweepStats PhaseOperators::improve_phase_plain(std::uint32_t t, const ValueTable
 }
 
 void PhaseOperators::q_table(std::uint32_t t, const ValueTables& W, std::vector<double>& Q) const {
-  const std::uint32_t u = (t + 1) % period();
-  const PhaseTables& next = tables_[class_of_[u]];
+  check_phase(t, W, nullptr);
+  const std::uint32_t u = next_phase(t);
+  const PhaseTables& next = phase_tables(u);
   const Model& m = *model_;
   const std::uint64_t A = m.num_actions();
   Q.resize(std::uint64_t{m.num_states()} * A);
@@ -211,7 +269,7 @@ double PhaseOperators::optimal_cycle(ValueTables& W) const {
 
 double PhaseOperators::rounding_allowance(double scale) const {
   const double u = std::numeric_limits<double>::epsilon() / 2;  // unit roundoff
-  const double gL = std::pow(model_->discount, period());
+  const double gL = contraction_modulus();
   return double(max_row_nnz_ + 3) * period() * u * (max_abs_reward_ + scale) / (1.0 - gL);
 }
 
