@@ -96,8 +96,8 @@ CyclicSystem build_system(const PhaseOperators& ops, const PeriodicPolicy& pi) {
   sys.start.assign(sys.n + 1, 0);
   std::uint64_t nnz = 0;
   for (std::uint32_t t = 0; t < m.period(); ++t)
-    for (std::uint64_t k = 0; k < pi.actions[t].size(); ++k) {
-      const std::uint64_t r = (k / ops.fixed_count(t)) * A + pi.actions[t][k];
+    for (std::uint64_t k = 0, X = ops.fixed_count(t); k < pi.actions[t].size(); ++k) {
+      const std::uint64_t r = (k / X) * A + pi.actions[t][k];
       nnz += 1 + P.row_start[r + 1] - P.row_start[r];
     }
   sys.index.reserve(nnz);
