@@ -1,5 +1,5 @@
-// Writes the seed corpora for the fuzz harnesses: every model file given is copied as is into
-// model_json/ and, when it parses, re-encoded into model_cbor/ and model_msgpack/ (so the
+// Writes the seed corpora for the fuzz harnesses: every JSON model file given is copied as is
+// into model_json/ and, when it parses, re-encoded into model_cbor/ and model_msgpack/ (so the
 // binary harnesses start from the same shapes, bad ones included); Figure 1's AP-PI solution
 // goes into solution_json/.
 #include <cstdio>
@@ -37,12 +37,18 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path out = argv[1];
-  int copied = 0, encoded = 0;
+  int copied = 0, encoded = 0, binary = 0;
   for (int i = 2; i < argc; ++i) {
     const fs::path in = argv[i];
     std::ifstream f(in, std::ios::binary);
     const std::string bytes(std::istreambuf_iterator<char>(f), {});
     const std::string stem = in.stem().string();
+    // Files already in a binary encoding (NaN, binary data, ...) seed their own harness as is.
+    if (const auto e = apsolve::encoding_for(in); e != apsolve::Encoding::json) {
+      put(out / (e == apsolve::Encoding::cbor ? "model_cbor" : "model_msgpack") / in.filename(), bytes);
+      ++binary;
+      continue;
+    }
     put(out / "model_json" / (stem + ".json"), bytes);
     ++copied;
     try {
@@ -70,7 +76,7 @@ int main(int argc, char** argv) {
   s.policy = r.policy;
   s.iterations = r.iterations;
   put(out / "solution_json" / "figure1-ap-pi.json", apsolve::solution_to_json(s, model).dump(1));
-  std::printf("make_seeds: %d model seeds as JSON, %d also as CBOR and MessagePack, 1 solution\n",
-              copied, encoded);
+  std::printf("make_seeds: %d model seeds as JSON, %d also as CBOR and MessagePack, %d binary "
+              "as they are, 1 solution\n", copied, encoded, binary);
   return 0;
 }

@@ -22,7 +22,7 @@ cmake --build "$build" -j"${FUZZ_JOBS:-2}" --target make_seeds "${harnesses[@]}"
 seeds="$build/seeds"
 rm -rf "$seeds"
 shopt -s nullglob
-"$build/fuzz/make_seeds" "$seeds" models/*.json tests/bad-models/*.json
+"$build/fuzz/make_seeds" "$seeds" models/*.json tests/bad-models/*.{json,cbor,msgpack}
 shopt -u nullglob
 mkdir -p "$build/crashes" "$build/logs"
 
