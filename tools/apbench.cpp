@@ -6,7 +6,6 @@
 //   - improvement time per phase (factored Eq. 8), and the plain O(|S||A|^2) Eq. 8 on one phase;
 //   - total solve time per evaluation method (sweeps, direct, krylov) and for AP-VI.
 // Figures are medians of --repeat runs. It prints; nothing here is a timed test.
-#include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -25,6 +24,7 @@
 #include "apsolve/operators.hpp"
 #include "apsolve/solvers.hpp"
 #include "cli/common.hpp"
+#include "cli/measure.hpp"
 
 using namespace apsolve;
 
@@ -32,17 +32,7 @@ namespace {
 
 using clock_type = std::chrono::steady_clock;
 
-template <class F>
-double median_seconds(int repeat, F&& f) {
-  std::vector<double> t;
-  for (int i = 0; i < repeat; ++i) {
-    const auto t0 = clock_type::now();
-    f();
-    t.push_back(std::chrono::duration<double>(clock_type::now() - t0).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
+using cli::median_seconds;
 
 // Sum of data[idx[i]] with random idx: the cost model of a sparse backup's gathers.
 double gather_rate(std::uint64_t elements, unsigned threads, int repeat) {
@@ -61,12 +51,7 @@ double gather_rate(std::uint64_t elements, unsigned threads, int repeat) {
   return double(n) / secs;
 }
 
-// getrusage's high-water mark of the resident set, in bytes (Linux reports KiB).
-double peak_rss_bytes() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_maxrss) * 1024.0;
-}
+double peak_rss_bytes() { return double(cli::peak_rss_bytes()); }
 
 }  // namespace
 

@@ -54,6 +54,7 @@ struct BaselineOptions {
   std::uint64_t enumeration_limit = 4096;
   std::uint32_t restarts = 4;   // stationary local search: random restarts besides `naive`
   std::uint64_t seed = 1;
+  unsigned threads = 0;  // for the exact evaluations in the persistent model; 0: OpenMP default
   const std::atomic<bool>* stop = nullptr;
 };
 

@@ -39,6 +39,7 @@ inline void evaluate_into(const Model& model, const BaselineOptions& o, Baseline
   so.tolerance = o.tolerance;
   so.stop = o.stop;
   so.memory_limit = o.budget;
+  so.threads = o.threads;
   const EvaluationResult ev = evaluate_policy(model, res.policy, so);
   res.objective = ev.objective;
   res.values = ev.values;

@@ -43,6 +43,7 @@ double score(const Model& model, const std::vector<std::uint32_t>& a, const Base
   so.tolerance = o.tolerance;
   so.stop = o.stop;
   so.memory_limit = o.budget;
+  so.threads = o.threads;
   return evaluate_policy(model, stationary_policy(model.schedule, a), so).objective;
 }
 

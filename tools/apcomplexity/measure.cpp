@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "apsolve/baselines.hpp"
+#include "cli/measure.hpp"
 #include "apsolve/errors.hpp"
 #include "apsolve/limits.hpp"
 #include "apsolve/operators.hpp"
@@ -29,24 +30,10 @@ double since(clock_type::time_point t0) {
   return std::chrono::duration<double>(clock_type::now() - t0).count();
 }
 
-double median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-template <class F>
-double median_seconds(int repeat, F&& f) {
-  std::vector<double> t;
-  for (int i = 0; i < repeat; ++i) {
-    const auto t0 = clock_type::now();
-    f();
-    t.push_back(since(t0));
-  }
-  return median(t);
-}
+using cli::median;
+using cli::median_seconds;
+using cli::peak_rss_bytes;
+using cli::reset_peak_rss;
 
 // Raises `stop` once `seconds` have passed, unless destroyed first: the per-run time cap.
 class Deadline {
@@ -106,6 +93,7 @@ MethodRow run_once(const std::string& method, const Model& model, const RunConfi
       BaselineOptions o;
       o.tolerance = cfg.tolerance;
       o.budget = cfg.budget;
+      o.threads = 1;
       o.stop = deadline.flag();
       const BaselineResult r = solve_baseline(method, model, o);
       row.total_s = since(t0);
@@ -228,29 +216,5 @@ double triad_gbps(std::uint64_t elements, int repeat) {
   return best;
 }
 
-// Linux resets VmHWM when "5" is written to /proc/self/clear_refs (as apsolve --compare does).
-// malloc_trim first returns the heap an earlier run freed, which would otherwise stay resident
-// and be counted in the next run's peak.
-void reset_peak_rss() {
-  malloc_trim(0);
-  if (std::FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
-    std::fputs("5", f);
-    std::fclose(f);
-  }
-}
-
-std::uint64_t peak_rss_bytes() {
-  if (std::FILE* f = std::fopen("/proc/self/status", "r")) {
-    char line[256];
-    unsigned long long kib = 0;
-    bool found = false;
-    while (!found && std::fgets(line, sizeof line, f)) found = std::sscanf(line, "VmHWM: %llu kB", &kib) == 1;
-    std::fclose(f);
-    if (found) return kib * 1024;
-  }
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<std::uint64_t>(u.ru_maxrss) * 1024;
-}
 
 }  // namespace apsolve::complexity

@@ -63,8 +63,4 @@ KernelRow run_kernels(const Model& model, const RunConfig& cfg, double triad_gbp
 // 24 bytes per element (STREAM's convention), best of `repeat`.
 double triad_gbps(std::uint64_t elements, int repeat);
 
-// Resident-memory high-water mark (VmHWM; getrusage where /proc is missing), and its reset.
-void reset_peak_rss();
-std::uint64_t peak_rss_bytes();
-
 }  // namespace apsolve::complexity

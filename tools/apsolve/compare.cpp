@@ -2,7 +2,6 @@
 #include "compare.hpp"
 
 #include <cstdio>
-#include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
@@ -10,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "apsolve/errors.hpp"
+#include "cli/measure.hpp"
 #include "apsolve/limits.hpp"
 #include "apsolve/solvers.hpp"
 
@@ -17,29 +17,10 @@ namespace apsolve::cli {
 
 namespace {
 
-// Per-method peak resident memory: Linux resets the high-water mark VmHWM when "5" is written
-// to /proc/self/clear_refs, so each row reports the peak of its own method (the model, resident
-// throughout, included). Elsewhere it falls back to getrusage's process-wide peak.
-void reset_peak_rss() {
-  if (std::FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
-    std::fputs("5", f);
-    std::fclose(f);
-  }
-}
-
-std::uint64_t peak_rss_bytes() {
-  if (std::FILE* f = std::fopen("/proc/self/status", "r")) {
-    char line[256];
-    unsigned long long kib = 0;
-    bool found = false;
-    while (!found && std::fgets(line, sizeof line, f)) found = std::sscanf(line, "VmHWM: %llu kB", &kib) == 1;
-    std::fclose(f);
-    if (found) return kib * 1024;
-  }
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<std::uint64_t>(u.ru_maxrss) * 1024;
-}
+// Per-method peak resident memory: each row reports the peak of its own method (the model,
+// resident throughout, included); cli/measure.hpp says how.
+using cli::peak_rss_bytes;
+using cli::reset_peak_rss;
 
 struct Row {
   std::string method, skipped;  // skipped: why it did not run ("" when it ran)
@@ -55,6 +36,7 @@ BaselineOptions make_baseline_options(const CommonOptions& common, const Baselin
   o.tolerance = common.tolerance;
   o.max_iterations = common.max_iterations;
   o.budget = run.budget;
+  o.threads = common.threads;
   if (common.seed) o.seed = *common.seed;
   o.stop = stop_flag();
   return o;
