@@ -1,6 +1,7 @@
 #include "apsolve/schedule.hpp"
 
 #include <numeric>
+#include <string>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -25,11 +26,13 @@ Schedule::Schedule(std::vector<std::uint32_t> sizes, std::vector<std::uint32_t> 
     actions = mul_sat(actions, sizes_[k]);
     if (actions > kMaxActions)
       throw std::invalid_argument(
-          fmt::format("the joint action count exceeds the limit of {}", kMaxActions));
+          fmt::format("the joint action count exceeds the limit of {}: the first {} factor(s) already give {}",
+                      kMaxActions, k + 1, actions == UINT64_MAX ? std::string("more than 2^64") : std::to_string(actions)));
     period = mul_sat(period / std::gcd(period, std::uint64_t{persistence_[k]}), persistence_[k]);
     if (period > kMaxPeriod)
       throw std::invalid_argument(fmt::format(
-          "the period L = lcm(persistence) exceeds the limit of {}", kMaxPeriod));
+          "the period L = lcm(persistence) exceeds the limit of {}: the first {} persistence(s) already give L = {}",
+          kMaxPeriod, k + 1, period == UINT64_MAX ? std::string("more than 2^64") : std::to_string(period)));
   }
   num_actions_ = static_cast<std::uint32_t>(actions);
   period_ = static_cast<std::uint32_t>(period);

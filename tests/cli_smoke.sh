@@ -71,6 +71,11 @@ contains "odd-named DOT" "$odd.dot" 'digraph'
 if command -v dot >/dev/null; then
   [ -s "$odd.dot.png" ] && passed=$((passed+1)) || { echo "FAIL no PNG for an odd name"; fail=$((fail+1)); }
 fi
+# A relative name that starts with '-' is a file for Graphviz too, not an option.
+if command -v dot >/dev/null; then
+  (cd "$tmp" && "$bin/apsolve" "$src/models/figure1.json" -q --dot -dash.dot) &&
+    [ -s "$tmp/-dash.dot.png" ] && passed=$((passed+1)) || { echo "FAIL no PNG for a name starting with -"; fail=$((fail+1)); }
+fi
 cp "$src/models/figure1.json" "$odd model.json"
 check "model from an odd name" 0 "$bin/apsolve" "$odd model.json" -q -o "$odd out.cbor"
 [ -s "$odd out.cbor" ] && passed=$((passed+1)) || { echo "FAIL no CBOR for an odd name"; fail=$((fail+1)); }

@@ -61,8 +61,13 @@ std::string policy_graph_dot(const Model& model, const PeriodicPolicy& policy,
   return out + "}\n";
 }
 
+namespace {
+// A relative name that starts with '-' would be read as an option: "./-x" is the same file.
+std::string not_an_option(const std::string& path) { return path.starts_with('-') ? "./" + path : path; }
+}  // namespace
+
 bool render_png(const std::string& dot_file, const std::string& png_file) {
-  std::vector<std::string> args{"dot", "-Tpng", "-o", png_file, dot_file};
+  std::vector<std::string> args{"dot", "-Tpng", "-o" + not_an_option(png_file), not_an_option(dot_file)};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
