@@ -38,7 +38,11 @@ apsolve::SolveOptions options(double tolerance, Evaluation method = Evaluation::
 // solver_finished instead of running for minutes.
 apsolve::SolveResult solve_pi(const Context& ctx, const Model& m, apsolve::SolveOptions o) {
   o.max_iterations = std::min<std::uint64_t>(o.max_iterations, 500);
-  return apsolve::solve_ap_pi(*ctx.operators(m), o);
+  apsolve::SolveResult r = apsolve::solve_ap_pi(*ctx.operators(m), o);
+  // The references read the policy in the schedule's layout: one that is not a c-persistent
+  // L-periodic policy of this model (a mutant's) is a violation here, not a wild read later.
+  apsolve::check_policy(m.schedule, m.num_states(), r.policy);
+  return r;
 }
 
 apsolve::EvaluationResult exact_value(const Model& m, const PeriodicPolicy& pi) {
