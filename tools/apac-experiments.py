@@ -86,7 +86,11 @@ def report_task(args, task, methods, seeds):
         curves[method] = curve
         finals = [r[-1][1] for r in runs]
         m, se = mean_se(finals)
-        table.append((method, len(runs), runs[0][-1][0], m, se))
+        # The last evaluation alone is noisy (a few episodes); the mean of the last three
+        # evaluations of each seed is reported beside it.
+        tail_m, tail_se = mean_se([sum(v for _, v in r[-3:]) / len(r[-3:]) for r in runs])
+        table.append((method, len(runs), min(r[-1][0] for r in runs), m, se, tail_m, tail_se,
+                      finals))
     if not curves:
         return ""
     summary = os.path.join(args.out, base + "-curves.csv")
@@ -97,10 +101,14 @@ def report_task(args, task, methods, seeds):
                 f.write(f"{method},{step},{m:.4f},{se:.4f}\n")
     os.replace(summary + ".tmp", summary)
     plot_task(args, base, curves, len(seeds))
-    lines = [f"### {base}", "", "| method | seeds | steps | final return (mean ± s.e.) |",
-             "|---|---|---|---|"]
-    for method, n, steps, m, se in sorted(table, key=lambda t: -t[3]):
-        lines.append(f"| {method} | {n} | {steps} | {m:.1f} ± {se:.1f} |")
+    lines = [f"### {base}", "",
+             "| method | seeds | steps | final return (mean ± s.e.) | per seed "
+             "| mean of the last 3 evaluations (± s.e.) |",
+             "|---|---|---|---|---|---|"]
+    for method, n, steps, m, se, tail_m, tail_se, finals in sorted(table, key=lambda t: -t[3]):
+        per_seed = ", ".join(f"{v:.0f}" for v in finals)
+        lines.append(f"| {method} | {n} | {steps} | {m:.1f} ± {se:.1f} | {per_seed} "
+                     f"| {tail_m:.1f} ± {tail_se:.1f} |")
     text = "\n".join(lines) + "\n"
     with open(os.path.join(args.out, base + "-final.md"), "w") as f:
         f.write(text)
