@@ -11,4 +11,15 @@ if(APSOLVE_BUILD_TOOLS)
   add_test(NAME apac_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apac_smoke.sh
            $<TARGET_FILE:apac_train_tool> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/apac-smoke)
   set_tests_properties(apac_smoke PROPERTIES TIMEOUT 900 ENVIRONMENT OMP_NUM_THREADS=1)
+
+  # The experiment grid script: runs, resume, failure status and reports on a tiny Hopper grid.
+  find_package(Python3 COMPONENTS Interpreter)
+  find_program(APSOLVE_GNUPLOT gnuplot)
+  if(Python3_Interpreter_FOUND AND APSOLVE_GNUPLOT)
+    add_test(NAME apac_experiments_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apac_experiments_smoke.sh
+             $<TARGET_FILE:apac_train_tool> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/apac-experiments-smoke ${Python3_EXECUTABLE})
+    set_tests_properties(apac_experiments_smoke PROPERTIES TIMEOUT 600 ENVIRONMENT OMP_NUM_THREADS=1)
+  else()
+    message(WARNING "apac_experiments_smoke needs python3 and gnuplot; not registered")
+  endif()
 endif()

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Smoke test of tools/apac-experiments.py on a tiny grid (Hopper, two methods, two seeds,
+# 300 steps): the runs, the resume rule, the failure status, and the reports. The final table's
+# mean ± s.e. is recomputed here from the run CSVs.
+set -euo pipefail
+bin=$1 src=$2 out=$3 py=${4:-python3}
+rm -rf "$out" && mkdir -p "$out"
+fail() { echo "apac_experiments_smoke: FAIL: $*" >&2; exit 1; }
+grid() {
+  "$py" "$src/tools/apac-experiments.py" --apac-train "$bin" --out "$out" \
+    --tasks hopper --seeds 1,2 --steps 300 --eval-every 150 \
+    --eval-episodes 1 --extra "--start-steps 100" --jobs 2 "$@"
+}
+
+grid --methods ap-ac,sac-ap-env > "$out/first.log" 2>&1 || { cat "$out/first.log"; fail "grid exited $?"; }
+for m in ap-ac sac-ap-env; do
+  for s in 1 2; do
+    csv="$out/runs/hopper-$m-s$s.csv"
+    [ "$(tail -1 "$csv" | cut -d, -f1)" = 300 ] || fail "$csv does not end at step 300"
+  done
+done
+[ "$(head -c 4 "$out/hopper.png" | tail -c 3)" = PNG ] || fail "hopper.png is not a PNG"
+[ "$(grep -c '^| ap-ac \|^| sac-ap-env ' "$out/hopper-final.md")" = 2 ] || fail "final table rows"
+[ "$(grep -c ',300,' "$out/hopper-curves.csv")" = 2 ] || fail "curves at step 300"
+
+# Mean and standard error of the two seeds' last returns, independently of the script.
+expected=$(for s in 1 2; do tail -1 "$out/runs/hopper-ap-ac-s$s.csv" | cut -d, -f3; done |
+  awk '{x[NR]=$1; t+=$1} END {m=t/2; v=((x[1]-m)^2+(x[2]-m)^2); printf "%.1f ± %.1f", m, sqrt(v/2)}')
+grep -q "^| ap-ac | 2 | 300 | $expected |" "$out/hopper-final.md" ||
+  fail "ap-ac final: expected '$expected' in $(grep '^| ap-ac' "$out/hopper-final.md")"
+echo "apac_experiments_smoke: reports ok (ap-ac final $expected)"
+
+# A second call skips the finished runs and leaves their CSVs as they were.
+before=$(md5sum "$out"/runs/*.csv)
+grid --methods ap-ac,sac-ap-env > "$out/second.log" 2>&1 || fail "resumed grid exited $?"
+[ "$(grep -c ': skipped' "$out/second.log")" = 4 ] || fail "resume did not skip the 4 runs"
+[ "$before" = "$(md5sum "$out"/runs/*.csv)" ] || fail "resume changed finished CSVs"
+echo "apac_experiments_smoke: resume ok"
+
+# A run that fails (unknown algorithm) makes the grid exit 1.
+set +e
+grid --methods no-such-method > "$out/bad.log" 2>&1
+rc=$?
+set -e
+[ "$rc" = 1 ] || fail "a failed run gave exit status $rc, expected 1"
+echo "apac_experiments_smoke: failure status ok"
