@@ -53,9 +53,15 @@ def run_one(args, task, method, seed, extra):
     return name, "ok" if rc == 0 else f"exit {rc}", time.time() - start
 
 
-def load_curve(path):
+def load_curve(path, column="return_mean"):
     with open(path) as f:
-        return [(int(r["step"]), float(r["return_mean"])) for r in csv.DictReader(f)]
+        return [(int(r["step"]), float(r[column])) for r in csv.DictReader(f)]
+
+
+def mean_curve(runs):
+    """(step, mean, s.e.) at the steps every run evaluated."""
+    steps = sorted(set.intersection(*[set(s for s, _ in r) for r in runs]))
+    return [(step,) + mean_se([dict(r)[step] for r in runs]) for step in steps]
 
 
 def mean_se(values):
@@ -69,28 +75,24 @@ def mean_se(values):
 
 def report_task(args, task, methods, seeds):
     base = os.path.splitext(os.path.basename(task))[0] + args.tag
-    curves, table = {}, []
+    curves, train_curves, table = {}, {}, []
     for method in methods:
-        runs = []
-        for seed in seeds:
-            path = os.path.join(args.out, "runs", run_name(task, method, seed, args.tag) + ".csv")
-            if os.path.exists(path):
-                runs.append(load_curve(path))
-        if not runs:
+        paths = [os.path.join(args.out, "runs", run_name(task, method, seed, args.tag) + ".csv")
+                 for seed in seeds]
+        paths = [p for p in paths if os.path.exists(p)]
+        if not paths:
             continue
-        steps = sorted(set.intersection(*[set(s for s, _ in r) for r in runs]))
-        curve = []
-        for step in steps:
-            vals = [dict(r)[step] for r in runs]
-            curve.append((step,) + mean_se(vals))
-        curves[method] = curve
+        runs = [load_curve(p) for p in paths]
+        curves[method] = mean_curve(runs)
+        train_curves[method] = mean_curve([load_curve(p, "train_return") for p in paths])
         finals = [r[-1][1] for r in runs]
         m, se = mean_se(finals)
         # The last evaluation alone is noisy (a few episodes); the mean of the last three
         # evaluations of each seed is reported beside it.
         tail_m, tail_se = mean_se([sum(v for _, v in r[-3:]) / len(r[-3:]) for r in runs])
+        train_m, train_se = mean_se([c[-1][1] for c in (load_curve(p, "train_return") for p in paths)])
         table.append((method, len(runs), min(r[-1][0] for r in runs), m, se, tail_m, tail_se,
-                      finals))
+                      finals, train_m, train_se))
     if not curves:
         return ""
     summary = os.path.join(args.out, base + "-curves.csv")
@@ -100,30 +102,34 @@ def report_task(args, task, methods, seeds):
             for step, m, se in curve:
                 f.write(f"{method},{step},{m:.4f},{se:.4f}\n")
     os.replace(summary + ".tmp", summary)
-    plot_task(args, base, curves, len(seeds))
+    plot_task(args, base, "", curves, f"deterministic evaluation, mean ± s.e. over {len(seeds)} seeds")
+    # The stochastic policy's last finished training episode at each evaluation; SAC's is in
+    # the environment without persistence, so it is not comparable with the others.
+    plot_task(args, base, "-train", train_curves,
+              f"last training episode (stochastic policy), mean ± s.e. over {len(seeds)} seeds")
     lines = [f"### {base}", "",
              "| method | seeds | steps | final return (mean ± s.e.) | per seed "
-             "| mean of the last 3 evaluations (± s.e.) |",
-             "|---|---|---|---|---|---|"]
-    for method, n, steps, m, se, tail_m, tail_se, finals in sorted(table, key=lambda t: -t[3]):
+             "| mean of the last 3 evaluations (± s.e.) | last training episode (± s.e.) |",
+             "|---|---|---|---|---|---|---|"]
+    for method, n, steps, m, se, tail_m, tail_se, finals, train_m, train_se in sorted(table, key=lambda t: -t[3]):
         per_seed = ", ".join(f"{v:.0f}" for v in finals)
         lines.append(f"| {method} | {n} | {steps} | {m:.1f} ± {se:.1f} | {per_seed} "
-                     f"| {tail_m:.1f} ± {tail_se:.1f} |")
+                     f"| {tail_m:.1f} ± {tail_se:.1f} | {train_m:.1f} ± {train_se:.1f} |")
     text = "\n".join(lines) + "\n"
     with open(os.path.join(args.out, base + "-final.md"), "w") as f:
         f.write(text)
     return text
 
 
-def plot_task(args, base, curves, nseeds):
-    data = os.path.join(args.out, base + "-plot.dat")
+def plot_task(args, base, suffix, curves, title):
+    data = os.path.join(args.out, base + suffix + "-plot.dat")
     with open(data, "w") as f:
         for method, curve in curves.items():
             f.write(f'"{method}"\n')
             for step, m, se in curve:
                 f.write(f"{step} {m} {m - se} {m + se}\n")
             f.write("\n\n")
-    png = os.path.join(args.out, base + ".png")
+    png = os.path.join(args.out, base + suffix + ".png")
     plots = []
     for i, method in enumerate(curves):
         c = COLOURS.get(method, "#444444")
@@ -134,7 +140,7 @@ def plot_task(args, base, curves, nseeds):
         "set terminal pngcairo size 800,560 font ',11'" if has_cairo() else
         "set terminal png size 800,560",
         f"set output '{png}'",
-        f"set title '{base}: deterministic evaluation, mean ± s.e. over {nseeds} seeds'",
+        f"set title '{base}: {title}'",
         "set xlabel 'environment steps'", "set ylabel 'return'", "set key left top",
         "set grid", "plot " + ", \\\n  ".join(plots), ""])
     subprocess.run(["gnuplot"], input=script, text=True, check=True)
