@@ -19,7 +19,9 @@ for m in ap-ac sac-ap-env; do
     [ "$(tail -1 "$csv" | cut -d, -f1)" = 300 ] || fail "$csv does not end at step 300"
   done
 done
-[ "$(head -c 4 "$out/hopper.png" | tail -c 3)" = PNG ] || fail "hopper.png is not a PNG"
+for png in hopper.png hopper-train.png; do
+  [ "$(head -c 4 "$out/$png" | tail -c 3)" = PNG ] || fail "$png is not a PNG"
+done
 [ "$(grep -c '^| ap-ac \|^| sac-ap-env ' "$out/hopper-final.md")" = 2 ] || fail "final table rows"
 [ "$(grep -c ',300,' "$out/hopper-curves.csv")" = 2 ] || fail "curves at step 300"
 
