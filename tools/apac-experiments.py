@@ -90,7 +90,12 @@ def report_task(args, task, methods, seeds):
         # The last evaluation alone is noisy (a few episodes); the mean of the last three
         # evaluations of each seed is reported beside it.
         tail_m, tail_se = mean_se([sum(v for _, v in r[-3:]) / len(r[-3:]) for r in runs])
-        train_m, train_se = mean_se([c[-1][1] for c in (load_curve(p, "train_return") for p in paths)])
+        # The stochastic policy's training episodes, averaged per seed over the second half.
+        halves = []
+        for c in (load_curve(p, "train_return") for p in paths):
+            late = [v for step, v in c if 2 * step > c[-1][0]]
+            halves.append(sum(late) / len(late))
+        train_m, train_se = mean_se(halves)
         table.append((method, len(runs), min(r[-1][0] for r in runs), m, se, tail_m, tail_se,
                       finals, train_m, train_se))
     if not curves:
@@ -109,7 +114,7 @@ def report_task(args, task, methods, seeds):
               f"last training episode (stochastic policy), mean ± s.e. over {len(seeds)} seeds")
     lines = [f"### {base}", "",
              "| method | seeds | steps | final return (mean ± s.e.) | per seed "
-             "| mean of the last 3 evaluations (± s.e.) | last training episode (± s.e.) |",
+             "| mean of the last 3 evaluations (± s.e.) | training episodes, second half (± s.e.) |",
              "|---|---|---|---|---|---|---|"]
     for method, n, steps, m, se, tail_m, tail_se, finals, train_m, train_se in sorted(table, key=lambda t: -t[3]):
         per_seed = ", ".join(f"{v:.0f}" for v in finals)
