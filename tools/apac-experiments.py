@@ -83,8 +83,9 @@ def report_task(args, task, methods, seeds):
         if not paths:
             continue
         runs = [load_curve(p) for p in paths]
+        train_runs = [load_curve(p, "train_return") for p in paths]
         curves[method] = mean_curve(runs)
-        train_curves[method] = mean_curve([load_curve(p, "train_return") for p in paths])
+        train_curves[method] = mean_curve(train_runs)
         finals = [r[-1][1] for r in runs]
         m, se = mean_se(finals)
         # The last evaluation alone is noisy (a few episodes); the mean of the last three
@@ -92,7 +93,7 @@ def report_task(args, task, methods, seeds):
         tail_m, tail_se = mean_se([sum(v for _, v in r[-3:]) / len(r[-3:]) for r in runs])
         # The stochastic policy's training episodes, averaged per seed over the second half.
         halves = []
-        for c in (load_curve(p, "train_return") for p in paths):
+        for c in train_runs:
             late = [v for step, v in c if 2 * step > c[-1][0]]
             halves.append(sum(late) / len(late))
         train_m, train_se = mean_se(halves)
