@@ -12,8 +12,19 @@ option(APSOLVE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(APSOLVE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(APSOLVE_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only; implies ASan+UBSan)" OFF)
 option(APSOLVE_WITH_APAC "Build the AP-AC module (libtorch + MuJoCo) when both are found" ON)
+option(APSOLVE_REQUIRE_ALL "Every module requested above must be built: a missing dependency is a configure error naming its Debian package (CI)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(apsolve_modules)
+
+# Debian's python3-numpy, -scipy, -pytest and pybind11 are installed for /usr/bin/python3, not for
+# an interpreter that happens to come first on PATH (pyenv, venvs).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+
+apsolve_debian_packages(core build-essential cmake libeigen3-dev nlohmann-json3-dev libfmt-dev
+                        libboost-graph-dev libsuitesparse-dev)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -23,10 +34,15 @@ find_package(UMFPACK REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(Threads REQUIRED)
 if(APSOLVE_BUILD_TOOLS)
+  apsolve_debian_packages(tools libcli11-dev gnuplot-nox graphviz)
   find_package(CLI11 2.0 REQUIRED)
 endif()
 if(APSOLVE_BUILD_TESTS)
+  apsolve_debian_packages(tests doctest-dev)
   find_package(doctest REQUIRED)
+endif()
+if(APSOLVE_FUZZ)
+  apsolve_debian_packages(fuzz clang-14 libclang-rt-14-dev libomp-14-dev)
 endif()
 
 if(APSOLVE_FUZZ)
@@ -91,5 +107,7 @@ message(STATUS "  doctest           : ${doctest_VERSION} (tests: ${APSOLVE_BUILD
 message(STATUS "  proofs-check      : ${APSOLVE_BUILD_PROOFS_CHECK}")
 message(STATUS "  sanitizers        : ${APSOLVE_SANITIZE}")
 message(STATUS "  fuzz harnesses    : ${APSOLVE_FUZZ}")
-message(STATUS "  AP-AC module      : ${APSOLVE_APAC_ENABLED} (requested: ${APSOLVE_WITH_APAC}; libtorch ${Torch_VERSION}, MuJoCo ${mujoco_VERSION})")
+message(STATUS "  AP-AC module      : ${APSOLVE_APAC_ENABLED} (requested: ${APSOLVE_WITH_APAC}; libtorch ${Torch_VERSION}, MuJoCo ${mujoco_VERSION}, SUMO ${APSOLVE_SUMO_BINARY})")
+message(STATUS "  every module      : ${APSOLVE_REQUIRE_ALL} (APSOLVE_REQUIRE_ALL)")
 message(STATUS "")
+apsolve_write_package_list()

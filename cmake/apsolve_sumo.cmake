@@ -2,6 +2,7 @@
 # (the C++ TraCI client, target SUMO::libtracicpp) with a CMake config in /usr/share/sumo/cmake;
 # the task also runs the `sumo` and `netgenerate` binaries. Included from src/apac/CMakeLists.txt
 # after apsolve_apac is defined; without SUMO the task is left out.
+apsolve_debian_packages("AP-AC SUMO task" sumo sumo-tools)
 find_package(SUMO CONFIG QUIET HINTS /usr/share/sumo/cmake)
 find_program(APSOLVE_SUMO_BINARY sumo)
 find_program(APSOLVE_NETGENERATE_BINARY netgenerate)
@@ -15,5 +16,5 @@ if(TARGET SUMO::libtracicpp AND APSOLVE_SUMO_BINARY AND APSOLVE_NETGENERATE_BINA
             APSOLVE_NETGENERATE_BINARY="${APSOLVE_NETGENERATE_BINARY}")
   message(STATUS "AP-AC: SUMO task sumo-2x2 enabled (${APSOLVE_SUMO_BINARY})")
 else()
-  message(STATUS "AP-AC: SUMO not found (apt-get install sumo); task sumo-2x2 skipped")
+  apsolve_module_missing("AP-AC SUMO task sumo-2x2" "SUMO (libtracicpp, sumo, netgenerate)" "sumo")
 endif()

@@ -7,7 +7,10 @@ packages=(
   libeigen3-dev libsuitesparse-dev libboost-graph-dev nlohmann-json3-dev libfmt-dev
   doctest-dev libcli11-dev libbenchmark-dev gnuplot-nox
   clang-14 libclang-rt-14-dev libomp-14-dev graphviz
+  libtorch-dev libopenblas0-openmp libmujoco-dev
   sumo sumo-tools
+  petsc-dev libopenmpi-dev openmpi-bin
+  python3 pybind11-dev python3-dev python3-numpy python3-scipy python3-pytest python3-matplotlib
 )
 missing=()
 for p in "${packages[@]}"; do
