@@ -13,6 +13,8 @@ endif()
 # libtorch-dev's CMake config runs on OpenBLAS; the OpenMP build keeps training single-threaded
 # under OMP_NUM_THREADS=1 like the rest of the toolkit.
 apsolve_debian_packages(AP-AC libtorch-dev libopenblas0-openmp libmujoco-dev)
+# mujocoConfig.cmake calls find_dependency(OpenGL), which libmujoco-dev does not pull in.
+apsolve_debian_packages(AP-AC libgl-dev libegl-dev libglu1-mesa-dev libopengl-dev libglx-dev)
 if(NOT Torch_FOUND)
   apsolve_module_missing(AP-AC libtorch libtorch-dev)
 endif()

@@ -37,7 +37,7 @@ apsolve::SolveOptions options(double tolerance, Evaluation method = Evaluation::
 // at most; a faulty improvement (--mutant) that cycles is stopped by the cap and then fails
 // solver_finished instead of running for minutes.
 apsolve::SolveResult solve_pi(const Context& ctx, const Model& m, apsolve::SolveOptions o) {
-  o.max_iterations = std::min<std::uint64_t>(o.max_iterations, 500);
+  o.max_iterations = std::min<std::uint64_t>(o.max_iterations.value_or(500), 500);
   apsolve::SolveResult r = apsolve::solve_ap_pi(*ctx.operators(m), o);
   // The references read the policy in the schedule's layout: one that is not a c-persistent
   // L-periodic policy of this model (a mutant's) is a violation here, not a wild read later.

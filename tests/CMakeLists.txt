@@ -19,3 +19,26 @@ endif()
 if(APSOLVE_APAC_ENABLED)
   add_subdirectory(apac)
 endif()
+
+# tools/setup.sh installs every Debian package this configuration looked for or found.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME setup_packages COMMAND ${Python3_EXECUTABLE}
+           ${PROJECT_SOURCE_DIR}/tools/check-setup-packages.py ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(setup_packages PROPERTIES SKIP_RETURN_CODE 77)
+else()
+  apsolve_module_missing("test setup_packages" "python3" "python3")
+endif()
+
+# The transcripts of README.md and docs/*.md, re-run and compared (tools/check-transcripts.py).
+# They show every tool, so they run where every tool is built (not in the sanitizer build).
+file(GLOB APSOLVE_DOCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
+if(APSOLVE_BUILD_TOOLS AND APSOLVE_BUILD_PROOFS_CHECK AND APSOLVE_APAC_ENABLED AND Python3_Interpreter_FOUND)
+  add_test(NAME doc_transcripts COMMAND ${Python3_EXECUTABLE}
+           ${PROJECT_SOURCE_DIR}/tools/check-transcripts.py --bin ${PROJECT_BINARY_DIR}/bin
+           --source ${PROJECT_SOURCE_DIR} --scratch ${PROJECT_BINARY_DIR}/transcripts
+           ${PROJECT_SOURCE_DIR}/README.md ${APSOLVE_DOCS})
+  set_tests_properties(doc_transcripts PROPERTIES TIMEOUT 1200 ENVIRONMENT OMP_NUM_THREADS=1)
+else()
+  message(STATUS "doc_transcripts: needs every tool, proofs-check and AP-AC; not registered")
+endif()

@@ -8,6 +8,7 @@ packages=(
   doctest-dev libcli11-dev libbenchmark-dev gnuplot-nox
   clang-14 libclang-rt-14-dev libomp-14-dev graphviz
   libtorch-dev libopenblas0-openmp libmujoco-dev
+  libgl-dev libegl-dev libglu1-mesa-dev libopengl-dev libglx-dev
   sumo sumo-tools
   petsc-dev libopenmpi-dev openmpi-bin
   python3 pybind11-dev python3-dev python3-numpy python3-scipy python3-pytest python3-matplotlib
@@ -26,3 +27,4 @@ echo "setup: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 $sudo apt-get update -q
 $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+echo "setup: installed ${#missing[@]} packages in $SECONDS s"

@@ -13,6 +13,7 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,7 +28,7 @@ namespace apsolve {
 
 struct StandardPiOptions {
   double tolerance = 1e-10;              // certified bound on max_s |V - V*|
-  std::uint64_t max_iterations = 10000;  // improvements
+  std::optional<std::uint64_t> max_iterations;  // improvements; unset: cycles_to_certify
   const std::atomic<bool>* stop = nullptr;
 };
 
@@ -48,7 +49,7 @@ StandardPiResult solve_standard_pi(const TransitionMatrix& P, const std::vector<
 
 struct BaselineOptions {
   double tolerance = 1e-9;
-  std::uint64_t max_iterations = 10000;
+  std::optional<std::uint64_t> max_iterations;  // unset: each solver's default (default_caps)
   std::uint64_t budget = 0;  // bytes the built problem may hold; 0: default_memory_limit()
   // stationary: enumerate all |A|^|S| policies up to this many, else local search.
   std::uint64_t enumeration_limit = 4096;

@@ -37,8 +37,9 @@ struct Progress {
 
 struct SolveOptions {
   double tolerance = 1e-8;             // target for the certified bound on max_s |V - V*|
-  std::uint64_t max_iterations = 1000; // AP-PI improvements or AP-VI cycles; never overridden
-  std::uint64_t max_sweeps = 10'000'000;  // evaluation cycles over the whole solve
+  // Caps, never overridden; unset: derived from the tolerance and gamma^L (default_caps).
+  std::optional<std::uint64_t> max_iterations;  // AP-PI improvements or AP-VI cycles
+  std::optional<std::uint64_t> max_sweeps;      // evaluation cycles over the whole solve
   Evaluation evaluation = Evaluation::sweeps;
   double tie_tolerance = 1e-12;        // relative; improvement keeps ties (no cycling)
   unsigned threads = 0;                // 0: OpenMP default
@@ -47,6 +48,19 @@ struct SolveOptions {
   std::function<void(const Progress&)> progress;     // called once per outer iteration
   const std::atomic<bool>* stop = nullptr;            // set asynchronously to interrupt
 };
+
+// The caps a solve runs under. default_caps: the L-cycles that value iteration from zero needs
+// to certify the tolerance at contraction gamma^L (worst case, with a margin), for iterations;
+// times the cycles one evaluation needs to reach double precision, for sweeps.
+struct SolveCaps {
+  std::uint64_t iterations = 0, sweeps = 0;
+};
+SolveCaps default_caps(const Model& model, double tolerance);
+// L-cycles (steps when period = 1) that value iteration from zero needs, in the worst case and
+// with a margin, to certify `target`; the one formula behind every default cap.
+std::uint64_t cycles_to_certify(double discount, std::uint32_t period, double max_abs_reward,
+                                double target);
+SolveCaps solve_caps(const Model& model, const SolveOptions& options);  // explicit caps win
 
 struct IterationRecord {
   std::uint64_t iteration, sweeps, changed;
@@ -62,6 +76,7 @@ struct SolveResult {
   double error_bound = 0.0;    // certified bound on max_s |V(s) - V*(s)|
   PeriodicPolicy policy;
   std::uint64_t iterations = 0, sweeps = 0;
+  SolveCaps caps;              // the caps this solve ran under
   double seconds = 0.0, evaluation_seconds = 0.0, improvement_seconds = 0.0;
   std::vector<IterationRecord> history;
 };

@@ -7,6 +7,7 @@
 
 #include "apsolve/backup.hpp"
 #include "apsolve/baselines.hpp"
+#include "apsolve/solvers.hpp"
 
 namespace apsolve {
 
@@ -26,7 +27,11 @@ StandardPiResult solve_standard_pi(const TransitionMatrix& P, const std::vector<
   double eval_change = options.tolerance * one_minus / 4;
   const double floor_change = 1e-15;
 
-  while (res.iterations < options.max_iterations) {
+  double reward_scale = 0.0;
+  for (double r : reward) reward_scale = std::max(reward_scale, std::abs(r));
+  const std::uint64_t max_iterations = options.max_iterations.value_or(
+      cycles_to_certify(discount, 1, reward_scale, options.tolerance) + 64);
+  while (res.iterations < max_iterations) {
     if (options.stop && options.stop->load()) { res.interrupted = true; break; }
     for (std::uint64_t sweep = 0; sweep < 100'000'000; ++sweep) {
       double change = 0.0;

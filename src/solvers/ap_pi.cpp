@@ -43,13 +43,14 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
   // only when a stable policy fails to certify.
   double floor_tol = options.tolerance / 4, gain = INFINITY;
   res.status = Status::iteration_limit;
+  res.caps = solve_caps(model, options);
 
-  while (res.iterations < options.max_iterations) {
+  while (res.iterations < res.caps.iterations) {
     if (options.stop && options.stop->load()) { res.status = Status::interrupted; break; }
     const auto t_eval = clock::now();
     const double eval_tol = std::max(floor_tol, kGainFraction * gain);
     const EvaluationStep ev = evaluate_in_place(ops, res.policy, W, options.evaluation, eval_tol,
-                                                options.max_sweeps - res.sweeps, options.stop, limit);
+                                                res.caps.sweeps - res.sweeps, options.stop, limit);
     res.evaluation_seconds += since(t_eval);
     res.sweeps += ev.sweeps;
     const bool at_floor = ev.status == Status::precision_limit;

@@ -27,8 +27,9 @@ SolveResult solve_ap_vi(const PhaseOperators& ops, const SolveOptions& options) 
   res.method = "ap-vi";
   ValueTables W = ops.zero_tables();
   res.status = Status::iteration_limit;
+  res.caps = solve_caps(model, options);
   double bound = INFINITY;
-  while (res.iterations < options.max_iterations && res.sweeps < options.max_sweeps) {
+  while (res.iterations < res.caps.iterations && res.sweeps < res.caps.sweeps) {
     if (options.stop && options.stop->load()) { res.status = Status::interrupted; break; }
     const double residual = ops.optimal_cycle(W);
     ++res.iterations, ++res.sweeps;
@@ -39,8 +40,8 @@ SolveResult solve_ap_vi(const PhaseOperators& ops, const SolveOptions& options) 
     if (bound <= options.tolerance) { res.status = Status::converged; break; }
     if (bound <= 2 * round) { res.status = Status::precision_limit; break; }
   }
-  if (res.status == Status::iteration_limit && res.sweeps >= options.max_sweeps &&
-      res.iterations < options.max_iterations)
+  if (res.status == Status::iteration_limit && res.sweeps >= res.caps.sweeps &&
+      res.iterations < res.caps.iterations)
     res.status = Status::sweep_limit;
   res.evaluation_seconds = since(start);
   // Greedy policy w.r.t. the final tables (Eq. 8); ties go to the lowest index.

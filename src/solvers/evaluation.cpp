@@ -273,7 +273,7 @@ EvaluationResult evaluate_policy(const PhaseOperators& ops, const PeriodicPolicy
   EvaluationResult res;
   res.tables = ops.zero_tables();
   const EvaluationStep step = evaluate_in_place(ops, policy, res.tables, options.evaluation,
-                                                options.tolerance, options.max_sweeps, options.stop, limit);
+                                                options.tolerance, solve_caps(model, options).sweeps, options.stop, limit);
   res.status = step.status;
   res.converged = step.status == Status::converged;
   res.error_bound = step.bound;

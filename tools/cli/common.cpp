@@ -69,8 +69,10 @@ void add_common_options(CLI::App& app, CommonOptions& o, bool with_seed) {
       ->check(CLI::IsMember({"sweeps", "direct", "krylov"}));
   app.add_option("--tolerance", o.tolerance, "target certified bound on max_s |V(s) - V*(s)| (default 1e-8)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--max-iterations", o.max_iterations, "cap on AP-PI improvements / AP-VI cycles (default 1000)");
-  app.add_option("--max-sweeps", o.max_sweeps, "cap on evaluation sweeps over the whole solve (default 1e7)");
+  app.add_option_function<std::uint64_t>("--max-iterations", [&o](std::uint64_t n) { o.max_iterations = n; },
+                                         "cap on AP-PI improvements / AP-VI cycles (default: what the tolerance needs at contraction gamma^L)");
+  app.add_option_function<std::uint64_t>("--max-sweeps", [&o](std::uint64_t n) { o.max_sweeps = n; },
+                                         "cap on evaluation sweeps over the whole solve (default: derived like --max-iterations)");
   app.add_option("--threads", o.threads, "threads for the backups (default: all cores)");
   app.add_option_function<std::string>("--memory-limit", [&o](const std::string& s) { o.memory_limit = parse_bytes(s); },
                                        "refuse work needing more memory (default: 3/4 of RAM), e.g. 8G");

@@ -21,8 +21,8 @@ inline constexpr int kExitSolved = 0, kExitNotConverged = 1, kExitBadInput = 2, 
 struct CommonOptions {
   std::string evaluation = "sweeps";
   double tolerance = 1e-8;
-  std::uint64_t max_iterations = 1000;
-  std::uint64_t max_sweeps = 10'000'000;
+  std::optional<std::uint64_t> max_iterations;  // unset: the library's default_caps
+  std::optional<std::uint64_t> max_sweeps;
   unsigned threads = 0;
   std::uint64_t memory_limit = 0;
   bool progress = false;
