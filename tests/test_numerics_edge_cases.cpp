@@ -261,6 +261,7 @@ TEST_CASE("numerics: a cap reached before convergence is reported, and the bound
   // The sweep budget of AP-PI's evaluations is a cap too.
   SolveOptions o;
   o.tolerance = 1e-9;
+  o.evaluation = Evaluation::sweeps;
   o.max_sweeps = 10;
   const SolveResult r = solve_ap_pi(m, o);
   CHECK_FALSE(r.converged);

@@ -71,7 +71,7 @@ int run_solve(int argc, char** argv) {
   Solution sol = make_solution(model, res.method, res.converged, res.objective, res.values,
                                res.error_bound, res.policy, res.seconds, res.iterations);
   sol.extra["status"] = to_string(res.status);
-  sol.extra["evaluation"] = method == "ap-pi" ? to_string(opts.evaluation) : "none";
+  sol.extra["evaluation"] = method == "ap-pi" ? to_string(res.evaluation.method) : "none";
   sol.extra["sweeps"] = res.sweeps;
   sol.extra["tolerance"] = opts.tolerance;
   sol.extra["statistics"] = history_json(res.history);
@@ -80,7 +80,10 @@ int run_solve(int argc, char** argv) {
   if (!quiet && output != "-") {
     print_model_summary(model, model_path);
     fmt::print("method      {}{}, {} thread(s)\n", res.method,
-               method == "ap-pi" ? fmt::format(" (evaluation: {})", to_string(opts.evaluation)) : "",
+               method != "ap-pi" ? std::string()
+               : opts.evaluation == Evaluation::automatic
+                   ? fmt::format(" (evaluation: {}, auto: {})", to_string(res.evaluation.method), res.evaluation.reason)
+                   : fmt::format(" (evaluation: {})", to_string(res.evaluation.method)),
                opts.threads ? opts.threads : default_threads());
     fmt::print("status      {} after {} iteration(s), {} sweep(s), {:.3f} s "
                "(evaluation {:.3f} s, improvement {:.3f} s)\n",

@@ -17,11 +17,24 @@ namespace apsolve {
 // How AP-PI evaluates a policy (docs/algorithms.md):
 //   sweeps: cyclic one-step backups T_{L-1}, ..., T_0 (Corollary 1), warm-started;
 //   direct: the L-cyclic linear system (I - gamma M) W = R by UMFPACK;
-//   krylov: the same system by Eigen's BiCGSTAB.
+//   krylov: the same system by Eigen's BiCGSTAB;
+//   automatic: sweeps or krylov, chosen from the model by choose_evaluation.
 // Every method ends with one certifying cycle, so all report the same kind of bound.
-enum class Evaluation { sweeps, direct, krylov };
+enum class Evaluation { automatic, sweeps, direct, krylov };
 const char* to_string(Evaluation e);
-std::optional<Evaluation> parse_evaluation(const std::string& name);
+std::optional<Evaluation> parse_evaluation(const std::string& name);  // "auto", "sweeps", ...
+
+// What `automatic` becomes for this model (docs/algorithms.md, "Choosing the evaluation"):
+// Krylov when a sweep contracts so little (gamma^L near 1) that the sweeps one evaluation needs
+// cost more than a Krylov solve, and its linear system fits the memory limit; sweeps otherwise.
+// Direct is never chosen: it fills in. `reason` says why, for the summary line.
+struct EvaluationChoice {
+  Evaluation method = Evaluation::sweeps;
+  std::string reason;
+};
+EvaluationChoice choose_evaluation(const Model& model, std::uint64_t memory_limit = 0);
+// Bytes the direct or Krylov evaluation's linear system takes (checked before building it).
+std::uint64_t linear_system_bytes(const Model& model, Evaluation method);
 
 // precision_limit: the tolerance is below what double precision can certify for this model
 // (the rounding allowance in the bound alone exceeds it); the result is as good as it gets.
@@ -40,7 +53,7 @@ struct SolveOptions {
   // Caps, never overridden; unset: derived from the tolerance and gamma^L (default_caps).
   std::optional<std::uint64_t> max_iterations;  // AP-PI improvements or AP-VI cycles
   std::optional<std::uint64_t> max_sweeps;      // evaluation cycles over the whole solve
-  Evaluation evaluation = Evaluation::sweeps;
+  Evaluation evaluation = Evaluation::automatic;
   double tie_tolerance = 1e-12;        // relative; improvement keeps ties (no cycling)
   unsigned threads = 0;                // 0: OpenMP default
   std::uint64_t memory_limit = 0;      // 0: default_memory_limit()
@@ -77,6 +90,7 @@ struct SolveResult {
   PeriodicPolicy policy;
   std::uint64_t iterations = 0, sweeps = 0;
   SolveCaps caps;              // the caps this solve ran under
+  EvaluationChoice evaluation; // the evaluation AP-PI ran (automatic resolved), and why
   double seconds = 0.0, evaluation_seconds = 0.0, improvement_seconds = 0.0;
   std::vector<IterationRecord> history;
 };

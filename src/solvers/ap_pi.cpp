@@ -44,12 +44,15 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
   double floor_tol = options.tolerance / 4, gain = INFINITY;
   res.status = Status::iteration_limit;
   res.caps = solve_caps(model, options);
+  res.evaluation = options.evaluation == Evaluation::automatic
+                       ? choose_evaluation(model, limit)
+                       : EvaluationChoice{options.evaluation, "requested"};
 
   while (res.iterations < res.caps.iterations) {
     if (options.stop && options.stop->load()) { res.status = Status::interrupted; break; }
     const auto t_eval = clock::now();
     const double eval_tol = std::max(floor_tol, kGainFraction * gain);
-    const EvaluationStep ev = evaluate_in_place(ops, res.policy, W, options.evaluation, eval_tol,
+    const EvaluationStep ev = evaluate_in_place(ops, res.policy, W, res.evaluation.method, eval_tol,
                                                 res.caps.sweeps - res.sweeps, options.stop, limit);
     res.evaluation_seconds += since(t_eval);
     res.sweeps += ev.sweeps;

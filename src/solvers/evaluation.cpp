@@ -20,6 +20,7 @@ namespace apsolve {
 
 const char* to_string(Evaluation e) {
   switch (e) {
+    case Evaluation::automatic: return "auto";
     case Evaluation::sweeps: return "sweeps";
     case Evaluation::direct: return "direct";
     case Evaluation::krylov: return "krylov";
@@ -28,6 +29,7 @@ const char* to_string(Evaluation e) {
 }
 
 std::optional<Evaluation> parse_evaluation(const std::string& name) {
+  if (name == "auto") return Evaluation::automatic;
   if (name == "sweeps") return Evaluation::sweeps;
   if (name == "direct") return Evaluation::direct;
   if (name == "krylov") return Evaluation::krylov;
@@ -228,15 +230,20 @@ double max_abs(const std::vector<double>& v) {
 
 }  // namespace
 
+std::uint64_t linear_system_bytes(const Model& model, Evaluation method) {
+  return mul_sat(system_nnz(model), method == Evaluation::direct ? 64 : 48);
+}
+
 EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& pi,
                                  ValueTables& W, Evaluation method, double tolerance,
                                  std::uint64_t sweep_budget, const std::atomic<bool>* stop,
                                  std::uint64_t memory_limit) {
   const Model& m = ops.model();
   if (memory_limit == 0) memory_limit = default_memory_limit();
+  if (method == Evaluation::automatic) method = choose_evaluation(m, memory_limit).method;
   if (method != Evaluation::sweeps) {
     check_memory("the linear system of the direct/Krylov evaluation",
-                 mul_sat(system_nnz(m), method == Evaluation::direct ? 64 : 48), memory_limit);
+                 linear_system_bytes(m, method), memory_limit);
     method == Evaluation::direct ? solve_direct(ops, pi, W, memory_limit) : solve_krylov(ops, pi, W, tolerance);
   }
   ops.check_shape(pi);

@@ -65,8 +65,8 @@ std::uint64_t parse_bytes(const std::string& text) {
 }
 
 void add_common_options(CLI::App& app, CommonOptions& o, bool with_seed) {
-  app.add_option("--evaluation", o.evaluation, "AP-PI policy evaluation: sweeps (default), direct (UMFPACK), krylov (BiCGSTAB)")
-      ->check(CLI::IsMember({"sweeps", "direct", "krylov"}));
+  app.add_option("--evaluation", o.evaluation, "AP-PI policy evaluation: auto (default: sweeps or krylov, from gamma^L and the rows), sweeps, direct (UMFPACK), krylov (BiCGSTAB)")
+      ->check(CLI::IsMember({"auto", "sweeps", "direct", "krylov"}));
   app.add_option("--tolerance", o.tolerance, "target certified bound on max_s |V(s) - V*(s)| (default 1e-8)")
       ->check(CLI::PositiveNumber);
   app.add_option_function<std::uint64_t>("--max-iterations", [&o](std::uint64_t n) { o.max_iterations = n; },

@@ -19,7 +19,7 @@ namespace apsolve::cli {
 inline constexpr int kExitSolved = 0, kExitNotConverged = 1, kExitBadInput = 2, kExitFailure = 3;
 
 struct CommonOptions {
-  std::string evaluation = "sweeps";
+  std::string evaluation = "auto";
   double tolerance = 1e-8;
   std::optional<std::uint64_t> max_iterations;  // unset: the library's default_caps
   std::optional<std::uint64_t> max_sweeps;
