@@ -109,23 +109,23 @@ int main(int argc, char** argv) {
     // Backup throughput: the optimality backup touches every entry once per phase.
     const double nnz = double(model.transitions.nnz());
     const double bytes_per_entry = 4 + 8 + 8;  // column, probability, gathered value
+    double backup_rate[2] = {0, 0};
     for (unsigned th : {1u, threads}) {
       PhaseOperators ops(model, th);
       ValueTables W = ops.zero_tables();
       ops.optimal_cycle(W);
       const double secs = median_seconds(repeat, [&] { ops.optimal_cycle(W); }) / L;
       const double rate = nnz / secs;
+      backup_rate[th == 1 ? 0 : 1] = rate;
       const double bound = th == 1 ? g_table_1 : g_table_n;
       fmt::print("backup (T*_t)  {} thread(s): {:.1f} M entries/s, {:.2f} GB/s, {:.0f}% of the table-sized gather bound, "
                  "{:.0f}% of {} x the DRAM gather bound, {:.1f} ms per phase\n",
                  th, rate / 1e6, rate * bytes_per_entry / 1e9, 100 * rate / bound,
                  100 * rate / (g_dram_1 * th), th, secs * 1e3);
     }
-    PhaseOperators ops(model, threads);
-    ValueTables W = ops.zero_tables();
-    for (int i = 0; i < 3; ++i) ops.optimal_cycle(W);
+    // The evaluation cycle T^pi at the same thread counts: its rate per entry against the
+    // backup's is what the default sweeps spend their time in (issue: "the evaluation sweep").
     PeriodicPolicy pi = initial_policy(model.schedule, S);
-    const double eval_cycle = median_seconds(repeat, [&] { ops.evaluation_cycle(pi, W); });
     std::uint64_t eval_entries = 0;
     for (std::uint32_t t = 0; t < L; ++t)
       for (std::uint32_t s = 0; s < S; ++s)
@@ -133,8 +133,19 @@ int main(int argc, char** argv) {
           const std::uint64_t r = model.row(s, pi.actions[t][std::uint64_t{s} * X + x]);
           eval_entries += model.transitions.row_start[r + 1] - model.transitions.row_start[r];
         }
-    fmt::print("evaluation     one L-cycle of T^pi_t: {:.1f} ms ({:.1f} M entries/s over the {} rows the policy selects)\n",
-               eval_cycle * 1e3, double(eval_entries) / eval_cycle / 1e6, table);
+    for (unsigned th : {1u, threads}) {
+      PhaseOperators eops(model, th);
+      ValueTables EW = eops.zero_tables();
+      for (int i = 0; i < 3; ++i) eops.optimal_cycle(EW);
+      const double eval_cycle = median_seconds(repeat, [&] { eops.evaluation_cycle(pi, EW); });
+      const double rate = double(eval_entries) / eval_cycle;
+      fmt::print("evaluation     {} thread(s): one L-cycle of T^pi_t {:.1f} ms, {:.1f} M entries/s over the {} rows "
+                 "the policy selects ({:.0f}% of the backup's rate per entry)\n",
+                 th, eval_cycle * 1e3, rate / 1e6, table, 100 * rate / backup_rate[th == 1 ? 0 : 1]);
+    }
+    PhaseOperators ops(model, threads);
+    ValueTables W = ops.zero_tables();
+    for (int i = 0; i < 3; ++i) ops.optimal_cycle(W);
 
     // Improvement per phase (factored), and Eq. 8 written plainly on one phase.
     std::string per_phase;

@@ -18,6 +18,21 @@ namespace apsolve {
 namespace {
 constexpr std::uint64_t kParallelEntries = 1u << 15;
 
+// States ahead of the evaluation sweep whose selected rows are prefetched: enough to cover
+// DRAM latency at about 20 entries per row, few enough to stay in L1.
+constexpr std::uint32_t kPrefetchAhead = 6;
+
+// always_inline: GCC 12 finds an out-of-line prefetch-only function pure and deletes its calls.
+[[gnu::always_inline]] inline void prefetch_rows(const TransitionMatrix& P, std::uint64_t first_row, const std::uint32_t* actions,
+                   std::uint32_t count) {
+  for (std::uint32_t k = 0; k < count; ++k) {
+    const std::uint64_t r = first_row + actions[k];
+    const std::uint64_t j0 = P.row_start[r], j1 = P.row_start[r + 1];
+    for (std::uint64_t j = j0; j < j1; j += 16) __builtin_prefetch(P.column.data() + j);
+    for (std::uint64_t j = j0; j < j1; j += 8) __builtin_prefetch(P.value.data() + j);
+  }
+}
+
 // max over the free parts f of q[compose(t, x, f)]: the inner step of Eq. 8 and Eq. 11.
 double best_free(const double* q, const PhaseTables& cur, std::uint32_t x) {
   const double* qx = q + cur.fixed_base[x];
@@ -154,7 +169,11 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
   const double* Wn = u == t ? snapshot(W[u]) : W[u].data();
   double* Wt = W[t].data();
   const std::uint32_t* act = pi.actions[t].data();
+  const std::uint32_t S = m.num_states();
   return for_states([&](std::uint32_t s, double*) {
+    // The policy picks one row in every group, so the rows it reads are not contiguous and
+    // the hardware prefetcher loses the stream at each: fetch a later state's rows now.
+    if (s + kPrefetchAhead < S) prefetch_rows(m.transitions, (s + kPrefetchAhead) * A, act + std::uint64_t{s + kPrefetchAhead} * X, X);
     SweepStats st;
     for (std::uint64_t i = std::uint64_t{s} * X, ie = i + X; i < ie; ++i) {
       const std::uint32_t a = act[i];
