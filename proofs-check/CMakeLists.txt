@@ -7,7 +7,7 @@ endif()
 
 file(GLOB PROOFS_CHECK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(proofs_check ${PROOFS_CHECK_SOURCES})
-target_link_libraries(proofs_check PRIVATE apsolve apsolve_cli apsolve_warnings)
+target_link_libraries(proofs_check PRIVATE apsolve apsolve_reference apsolve_cli apsolve_warnings)
 # The shipped models (models/figure1.json) are found through the source tree by default.
 target_compile_definitions(proofs_check PRIVATE APSOLVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(proofs_check PROPERTIES OUTPUT_NAME proofs-check
@@ -19,4 +19,19 @@ if(APSOLVE_BUILD_TESTS)
   # Every known fault (proofs-check --list-mutants) must be caught by some property.
   add_test(NAME proofs_check_mutants COMMAND proofs_check --all-mutants --models 8 --seed 1)
   set_tests_properties(proofs_check_mutants PROPERTIES TIMEOUT 600)
+  # Source-level mutation testing (mutation/): a bounded subset, label `mutation`. It builds a
+  # scratch copy of the tree (fast with ccache, which it uses when found), so it runs alone.
+  apsolve_debian_packages(proofs-check python3)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME proofs_check_mutation_subset
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mutation/mutation.py
+                     --source ${PROJECT_SOURCE_DIR} --scratch ${PROJECT_BINARY_DIR}/mutation-ctest
+                     --only operators-best-free-skips-first,certify-bound-post-cycle,ap-vi-policy-skip-phase-0,loader-discount-one
+                     --models 8 --seed 1)
+    set_tests_properties(proofs_check_mutation_subset PROPERTIES LABELS mutation TIMEOUT 2400
+                         RUN_SERIAL TRUE)
+  else()
+    apsolve_module_missing(proofs-check "Python 3 (the mutation-testing script)" python3)
+  endif()
 endif()

@@ -1,6 +1,6 @@
 // Properties of the c-persistent operators (Sec. 3.1-3.2, App. A-C): Theorem 1, Corollary 1,
 // Lemma 1, Theorem 2, Lemma 2 and the complexity Remark. The library is driven through its
-// public operators; the reference side uses proofs::ref (digit arithmetic, dense solves).
+// public operators; the reference side uses ref (tests/reference: digit arithmetic, dense solves).
 #include <fmt/format.h>
 
 #include <algorithm>

@@ -1,6 +1,6 @@
 // Properties about optimality (Sec. 3, App. C): Theorem 3 / Corollary 2, Lemma 3, the
 // Figure-1 claims of Section 3, and the certified bounds the solvers report. References are
-// brute force (proofs::ref): value iteration on the augmented MDP, exact chain values,
+// brute force (ref, tests/reference): value iteration on the augmented MDP, exact chain values,
 // enumeration of every deterministic L-periodic policy on tiny models.
 #include <fmt/format.h>
 

@@ -50,7 +50,7 @@ struct Context {
   bool inject_fault = false;             // --inject-fault: Theorem 1 claims half its modulus
   std::optional<apsolve::Model> figure1; // models/figure1.json as loaded, when found
   // The operators under test, handed to every solver call the properties make: apsolve's own
-  // or a mutant's (--mutant). References (reference.hpp) never use them.
+  // or a mutant's (--mutant). References (tests/reference) never use them.
   OperatorFactory operators = real_operators();
 };
 

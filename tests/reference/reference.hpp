@@ -1,9 +1,12 @@
-// Brute-force references for proofs-check, written without apsolve's Schedule, kernel or
-// solvers (only the Model's arrays are read), so that agreement with the library means
-// something: Eq. 4 by digit arithmetic, exact values on the augmented chain
-// (phase, state, previous action) by a dense LU solve, the optimum by value iteration on the
-// same augmented MDP, and Lemma 1's expectation by enumerating successor sequences.
+// apsolve_reference: the brute-force references that the doctest suites (tests/) and
+// proofs-check both use, written without apsolve's Schedule, kernel, evaluation or solvers
+// (only the Model's arrays are read), so that agreement with the library means something:
+// Eq. 4 by digit arithmetic, exact values on the augmented chain (phase, state, previous
+// action) by a dense LU solve, the optimum by value iteration on the same augmented MDP, and
+// Lemma 1's expectation by enumerating successor sequences.
 #pragma once
+#include <algorithm>  // the suites that include this rely on it and <cmath>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -14,7 +17,26 @@
 #include "apsolve/model.hpp"
 #include "apsolve/policy.hpp"
 
-namespace proofs::ref {
+namespace ref {
+
+// Digits of a joint action, first factor most significant, and back.
+std::vector<std::uint32_t> digits(std::uint32_t a, const std::vector<std::uint32_t>& n);
+std::uint32_t number(const std::vector<std::uint32_t>& d, const std::vector<std::uint32_t>& n);
+// Gamma_{t,prev}(proposed), Eq. 4, digit by digit: factor k is free at t iff t mod c_k = 0.
+std::uint32_t gamma_proj(std::uint32_t t, std::uint32_t prev, std::uint32_t proposed,
+                         const std::vector<std::uint32_t>& n, const std::vector<std::uint32_t>& c);
+std::uint64_t lcm_of(const std::vector<std::uint32_t>& c);
+
+// sum_j P(row, j) v[column_j * stride + offset].
+double row_dot(const apsolve::Model& m, std::uint64_t row, const std::vector<double>& v,
+               std::size_t stride = 1, std::size_t offset = 0);
+double dot_initial(const apsolve::Model& m, const std::vector<double>& v);
+
+// A small random FA-MDP built directly (not through apgen), rows stochastic: succ distinct
+// successors per row, rewards in [-0.5, 1.5], initial mass on the first and last state.
+apsolve::Model random_model(std::uint32_t S, std::vector<std::uint32_t> sizes,
+                            std::vector<std::uint32_t> persistence, std::uint32_t succ,
+                            double gamma, std::uint64_t seed);
 
 // Definition 1 and Eq. 4 on mixed-radix joint actions, first factor most significant.
 struct Digits {
@@ -76,6 +98,8 @@ struct Optimum {
   }
 };
 Optimum augmented_optimum(const apsolve::Model& m, const Digits& d);
+// V*(s) at phase 0 (all factors free there, so the previous action does not matter).
+std::vector<double> augmented_optimum(const apsolve::Model& m);
 
 // Lemma 1's right-hand side: the expectation over all successor sequences of
 // sum_{tau<k} gamma^tau R(s_tau, a_tau) + gamma^k Q(s_k, a_k), starting at time t in s with
@@ -84,4 +108,4 @@ double trajectory_expectation(const apsolve::Model& m, const Digits& d,
                               const apsolve::PeriodicPolicy& pi, std::uint32_t t, std::uint32_t s,
                               std::uint32_t a, std::uint32_t k, const std::vector<double>& Q);
 
-}  // namespace proofs::ref
+}  // namespace ref

@@ -9,17 +9,10 @@
 
 #include "apsolve/generators.hpp"
 
-namespace proofs::ref {
+namespace ref {
 
 namespace {
 constexpr double kUnit = std::numeric_limits<double>::epsilon() / 2;
-
-std::uint32_t lcm_of(const std::vector<std::uint32_t>& c) {
-  std::uint64_t L = 1;
-  for (std::uint32_t x : c) L = L / std::gcd(L, std::uint64_t{x}) * x;
-  if (L > (1u << 20)) throw std::invalid_argument("reference: period too large");
-  return static_cast<std::uint32_t>(L);
-}
 
 std::uint64_t longest_row(const apsolve::Model& m) {
   const auto& P = m.transitions;
@@ -29,33 +22,65 @@ std::uint64_t longest_row(const apsolve::Model& m) {
 }
 }  // namespace
 
+std::vector<std::uint32_t> digits(std::uint32_t a, const std::vector<std::uint32_t>& n) {
+  std::vector<std::uint32_t> d(n.size());
+  for (std::size_t k = n.size(); k-- > 0;) d[k] = a % n[k], a /= n[k];
+  return d;
+}
+
+std::uint32_t number(const std::vector<std::uint32_t>& d, const std::vector<std::uint32_t>& n) {
+  std::uint32_t a = 0;
+  for (std::size_t k = 0; k < n.size(); ++k) a = a * n[k] + d[k];
+  return a;
+}
+
+std::uint32_t gamma_proj(std::uint32_t t, std::uint32_t prev, std::uint32_t proposed,
+                         const std::vector<std::uint32_t>& n, const std::vector<std::uint32_t>& c) {
+  const auto p = digits(prev, n);
+  auto q = digits(proposed, n);
+  for (std::size_t k = 0; k < n.size(); ++k)
+    if (t % c[k] != 0) q[k] = p[k];
+  return number(q, n);
+}
+
+std::uint64_t lcm_of(const std::vector<std::uint32_t>& c) {
+  std::uint64_t L = 1;
+  for (std::uint32_t x : c) L = L / std::gcd(L, std::uint64_t{x}) * x;
+  return L;
+}
+
+double row_dot(const apsolve::Model& m, std::uint64_t row, const std::vector<double>& v,
+               std::size_t stride, std::size_t offset) {
+  const auto& P = m.transitions;
+  double acc = 0.0;
+  for (std::uint64_t j = P.row_start[row]; j < P.row_start[row + 1]; ++j)
+    acc += P.value[j] * v[P.column[j] * stride + offset];
+  return acc;
+}
+
+double dot_initial(const apsolve::Model& m, const std::vector<double>& v) {
+  double j = 0.0;
+  for (std::size_t s = 0; s < v.size(); ++s) j += m.initial[s] * v[s];
+  return j;
+}
+
 Digits::Digits(const apsolve::Model& m) {
   for (const auto& f : m.factors) {
     n.push_back(static_cast<std::uint32_t>(f.values.size()));
     c.push_back(f.persistence);
   }
   for (std::uint32_t x : n) A *= x;
-  L = lcm_of(c);
+  const std::uint64_t period = lcm_of(c);
+  if (period > (1u << 20)) throw std::invalid_argument("reference: period too large");
+  L = static_cast<std::uint32_t>(period);
 }
 
-std::vector<std::uint32_t> Digits::split(std::uint32_t a) const {
-  std::vector<std::uint32_t> d(n.size());
-  for (std::size_t k = n.size(); k-- > 0;) d[k] = a % n[k], a /= n[k];
-  return d;
-}
+std::vector<std::uint32_t> Digits::split(std::uint32_t a) const { return digits(a, n); }
 
-std::uint32_t Digits::join(const std::vector<std::uint32_t>& d) const {
-  std::uint32_t a = 0;
-  for (std::size_t k = 0; k < n.size(); ++k) a = a * n[k] + d[k];
-  return a;
-}
+std::uint32_t Digits::join(const std::vector<std::uint32_t>& d) const { return number(d, n); }
 
 std::uint32_t Digits::project(std::uint32_t t, std::uint32_t prev, std::uint32_t proposed) const {
-  const auto p = split(prev);
-  auto q = split(proposed);
-  for (std::size_t k = 0; k < n.size(); ++k)
-    if (!is_free(k, t)) q[k] = p[k];
-  return join(q);
+  return gamma_proj(t, prev, proposed, n, c);
 }
 
 std::uint32_t Digits::fixed_count(std::uint32_t t) const {
@@ -239,6 +264,14 @@ Optimum augmented_optimum(const apsolve::Model& m, const Digits& d) {
   return o;
 }
 
+std::vector<double> augmented_optimum(const apsolve::Model& m) {
+  const Digits d(m);
+  const Optimum o = augmented_optimum(m, d);
+  std::vector<double> v(m.num_states());
+  for (std::uint32_t s = 0; s < v.size(); ++s) v[s] = o.at(0, s, 0);
+  return v;
+}
+
 double trajectory_expectation(const apsolve::Model& m, const Digits& d,
                               const apsolve::PeriodicPolicy& pi, std::uint32_t t, std::uint32_t s,
                               std::uint32_t a, std::uint32_t k, const std::vector<double>& Q) {
@@ -263,4 +296,4 @@ double trajectory_expectation(const apsolve::Model& m, const Digits& d,
   return total;
 }
 
-}  // namespace proofs::ref
+}  // namespace ref
