@@ -223,9 +223,8 @@ void corollary1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally&
   const std::uint32_t L = m.period(), S = m.num_states(), A = m.num_actions();
   std::vector<std::uint32_t> stationary(S);
   for (auto& a : stationary) a = static_cast<std::uint32_t>(apsolve::uniform_below(rng, A));
-  std::vector<PeriodicPolicy> policies{apsolve::initial_policy(m.schedule, S), ref::random_policy(m, d, rng),
-                                       ref::random_policy(m, d, rng),
-                                       apsolve::stationary_policy(m.schedule, stationary)};
+  std::vector<PeriodicPolicy> policies{ref::initial_policy(m, d), ref::random_policy(m, d, rng),
+                                       ref::random_policy(m, d, rng), ref::stationary_policy(m, d, stationary)};
   std::vector<double> Q;
   for (const PeriodicPolicy& pi : policies) {
     // Eq. 7 independently: the policy's value on the chain (phase, state, previous action).

@@ -45,8 +45,29 @@ apsolve::SolveResult solve_pi(const Context& ctx, const Model& m, apsolve::Solve
   return r;
 }
 
-apsolve::EvaluationResult exact_value(const Model& m, const PeriodicPolicy& pi) {
+// The library's own evaluation: Figure 1 checks it against the chain.
+apsolve::EvaluationResult library_value(const Model& m, const PeriodicPolicy& pi) {
   return apsolve::evaluate_policy(m, pi, options(1e-11, Evaluation::direct));
+}
+
+// A policy's exact value from the reference chain (phase 0, where prev does not matter). Only
+// when the dense chain is too large does the library's evaluation stand in (counted).
+struct Exact {
+  std::vector<double> values;
+  double objective = 0.0, error_bound = 0.0;
+};
+Exact exact_value(const Model& m, const ref::Digits& d, const PeriodicPolicy& pi, Tally& tally) {
+  Exact e;
+  if (const auto c = ref::chain_values(m, d, d.L, ref::deterministic_rule(pi, d))) {
+    for (std::uint32_t s = 0; s < m.num_states(); ++s) e.values.push_back(c->at(0, s, 0));
+    e.error_bound = c->error;
+  } else {
+    tally.count("policy values from the library (chain too large for the reference)");
+    const apsolve::EvaluationResult ev = library_value(m, pi);
+    e.values = ev.values, e.error_bound = ev.error_bound;
+  }
+  for (std::uint32_t s = 0; s < m.num_states(); ++s) e.objective += m.initial[s] * e.values[s];
+  return e;
 }
 
 double objective_of(const Model& m, const std::vector<double>& v) {
@@ -109,7 +130,8 @@ void theorem3(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& t
     tally.check(solver_finished(r), solver_finished(r) ? -INFINITY : INFINITY,
                 [&] { return fmt::format("{} stopped with '{}'", name, apsolve::to_string(r.status)); });
     appi_objective = r.objective, appi_bound = r.error_bound;
-    const apsolve::EvaluationResult ev = exact_value(m, r.policy);
+    apsolve::check_policy(m.schedule, S, r.policy);
+    const Exact ev = exact_value(m, d, r.policy, tally);
     for (std::uint32_t s = 0; s < S; ++s) {
       const double vs = opt.at(0, s, 0);
       const double allowed = r.error_bound + opt.bound0 + slack(vs);
@@ -152,7 +174,7 @@ void theorem3(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& t
   std::vector<double> best_value(S, -INFINITY);
   bool one_policy_optimal_everywhere = false;
   for (bool more = true; more;) {
-    const apsolve::EvaluationResult ev = exact_value(m, pi);
+    const Exact ev = exact_value(m, d, pi, tally);
     bool everywhere = true;
     for (std::uint32_t s = 0; s < S; ++s) {
       const double vs = opt.at(0, s, 0), allowed = ev.error_bound + opt.bound0 + slack(vs);
@@ -297,7 +319,7 @@ void figure1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& ta
   for (std::uint64_t code = 0; code < total; ++code) {
     std::vector<std::uint32_t> pi(S);
     for (std::uint32_t s = 0, c = static_cast<std::uint32_t>(code); s < S; ++s, c /= A) pi[s] = c % A;
-    const auto ev = exact_value(m, apsolve::stationary_policy(m.schedule, pi));
+    const auto ev = library_value(m, apsolve::stationary_policy(m.schedule, pi));
     strictly_below(ev.objective + ev.error_bound, fmt::format("stationary policy #{} (evaluate_policy)", code));
     const auto chain = ref::chain_values(m, d, d.L, [&](std::uint32_t t, std::uint32_t s, std::uint32_t prev,
                                                         ref::Executed& out) {

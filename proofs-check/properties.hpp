@@ -65,6 +65,7 @@ struct Property {
 
 std::vector<Property> operator_properties();    // operator_properties.cpp: Thm 1, Cor 1, Lem 1, Thm 2, Lem 2, Remark
 std::vector<Property> optimality_properties();  // optimality_properties.cpp: Thm 3/Cor 2, Lem 3, Fig. 1, bounds
+std::vector<Property> solver_properties();      // solver_properties.cpp: returned policies, direct/Krylov solves
 
 // Shared numeric helpers.
 double max_abs(const std::vector<double>& v);

@@ -100,6 +100,14 @@ std::uint32_t Digits::fixed_index(std::uint32_t t, std::uint32_t a) const {
   return x;
 }
 
+std::uint32_t Digits::free_index(std::uint32_t t, std::uint32_t a) const {
+  const auto d = split(a);
+  std::uint32_t f = 0;
+  for (std::size_t k = 0; k < n.size(); ++k)
+    if (is_free(k, t)) f = f * n[k] + d[k];
+  return f;
+}
+
 std::uint32_t Digits::compose(std::uint32_t t, std::uint32_t x, std::uint32_t f) const {
   std::vector<std::uint32_t> d(n.size());
   for (std::size_t k = n.size(); k-- > 0;) {  // least significant first, separately per part
@@ -109,18 +117,36 @@ std::uint32_t Digits::compose(std::uint32_t t, std::uint32_t x, std::uint32_t f)
   return join(d);
 }
 
-apsolve::PeriodicPolicy random_policy(const apsolve::Model& m, const Digits& d,
-                                      std::mt19937_64& rng) {
+namespace {
+template <class FreePart>
+apsolve::PeriodicPolicy build_policy(const apsolve::Model& m, const Digits& d, FreePart&& free_part) {
   apsolve::PeriodicPolicy pi;
   pi.actions.resize(d.L);
   for (std::uint32_t t = 0; t < d.L; ++t) {
-    const std::uint32_t X = d.fixed_count(t), F = d.free_count(t);
+    const std::uint32_t X = d.fixed_count(t);
     pi.actions[t].resize(std::uint64_t{m.num_states()} * X);
     for (std::uint64_t i = 0; i < pi.actions[t].size(); ++i)
       pi.actions[t][i] = d.compose(t, static_cast<std::uint32_t>(i % X),
-                                   static_cast<std::uint32_t>(apsolve::uniform_below(rng, F)));
+                                   free_part(t, static_cast<std::uint32_t>(i / X)));
   }
   return pi;
+}
+}  // namespace
+
+apsolve::PeriodicPolicy initial_policy(const apsolve::Model& m, const Digits& d) {
+  return build_policy(m, d, [](std::uint32_t, std::uint32_t) { return 0u; });
+}
+
+apsolve::PeriodicPolicy stationary_policy(const apsolve::Model& m, const Digits& d,
+                                          const std::vector<std::uint32_t>& actions) {
+  return build_policy(m, d, [&](std::uint32_t t, std::uint32_t s) { return d.free_index(t, actions[s]); });
+}
+
+apsolve::PeriodicPolicy random_policy(const apsolve::Model& m, const Digits& d,
+                                      std::mt19937_64& rng) {
+  return build_policy(m, d, [&](std::uint32_t t, std::uint32_t) {
+    return static_cast<std::uint32_t>(apsolve::uniform_below(rng, d.free_count(t)));
+  });
 }
 
 std::uint32_t proposal(const apsolve::PeriodicPolicy& pi, const Digits& d, std::uint32_t t,

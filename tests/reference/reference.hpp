@@ -52,11 +52,16 @@ struct Digits {
   std::uint32_t fixed_count(std::uint32_t t) const;  // prod of n_k over factors not free at t
   std::uint32_t free_count(std::uint32_t t) const;
   std::uint32_t fixed_index(std::uint32_t t, std::uint32_t a) const;  // mixed radix of fixed digits
+  std::uint32_t free_index(std::uint32_t t, std::uint32_t a) const;   // mixed radix of free digits
   std::uint32_t compose(std::uint32_t t, std::uint32_t x, std::uint32_t f) const;
 };
 
-// A deterministic L-periodic policy in the library's layout (actions[t][s * X_t + x]) with a
-// uniformly random free part per entry, built by digits.
+// Deterministic L-periodic policies in the library's layout (actions[t][s * X_t + x]), built
+// by digits: free part 0 everywhere (Algorithm 1's pi^0); the free factors of actions[s] in
+// state s (a stationary policy executed under persistence); a uniformly random free part.
+apsolve::PeriodicPolicy initial_policy(const apsolve::Model& m, const Digits& d);
+apsolve::PeriodicPolicy stationary_policy(const apsolve::Model& m, const Digits& d,
+                                          const std::vector<std::uint32_t>& actions);
 apsolve::PeriodicPolicy random_policy(const apsolve::Model& m, const Digits& d,
                                       std::mt19937_64& rng);
 // The proposal pi_t(prev, s) of a library policy, looked up by digits.

@@ -1,0 +1,142 @@
+// Properties of what the solvers hand back, judged only by the reference (tests/reference):
+// the policies AP-PI and AP-VI return (Theorem 3 for every phase, state and previous
+// action, App. D's execution rule), and the direct and Krylov solves of Eq. 7 on their own,
+// before any certifying sweep could repair them.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "apsolve/operators.hpp"
+#include "apsolve/solvers.hpp"
+#include "properties.hpp"
+#include "reference.hpp"
+
+namespace proofs {
+
+using apsolve::Evaluation;
+using apsolve::Model;
+using apsolve::PeriodicPolicy;
+
+namespace {
+
+apsolve::SolveOptions options(double tolerance, Evaluation method) {
+  apsolve::SolveOptions o;
+  o.tolerance = tolerance;
+  o.evaluation = method;
+  o.threads = 1;
+  o.max_iterations = 500;  // a faulty solver that never settles ends here, as a violation
+  o.max_sweeps = 200000;
+  return o;
+}
+
+// Theorem 3 claims Q_t(s, a) for every t and a, so the returned policy must be optimal at every
+// node (t, s, prev) of the augmented MDP, reachable or not. A policy greedy within e on tables
+// within e of exact loses at most 3e / (1 - gamma) per node (e per step, discounted), where
+// e is the solver's bound on its tables: error_bound / gamma^L for AP-VI (its bound is for the
+// tables after the cycle's last phase) and error_bound plus the tolerance for AP-PI.
+void returned_policies(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tally) {
+  const ref::Digits d(m);
+  const ref::Optimum opt = ref::augmented_optimum(m, d);
+  const std::uint32_t L = d.L, S = m.num_states(), A = d.A;
+  const double g = m.discount, gL = std::pow(g, L);
+  auto judge = [&](const std::string& name, const apsolve::SolveResult& r, double table_error) {
+    const bool finished = r.converged || r.status == apsolve::Status::precision_limit;
+    tally.check(finished, finished ? -INFINITY : INFINITY,
+                [&] { return fmt::format("{} stopped with '{}'", name, apsolve::to_string(r.status)); });
+    try {
+      apsolve::check_policy(m.schedule, m.num_states(), r.policy);
+    } catch (const std::exception& e) {
+      tally.check(false, INFINITY, [&] { return fmt::format("{}: its policy is not in Pi_L: {}", name, e.what()); });
+      return;
+    }
+    const auto chain = ref::chain_values(m, d, L, ref::deterministic_rule(r.policy, d));
+    if (!chain) {
+      tally.count("policies not evaluated (chain too large)");
+      return;
+    }
+    tally.count("policies evaluated on the chain");
+    for (std::uint32_t t = 0; t < L; ++t)
+      for (std::uint32_t s = 0; s < S; ++s)
+        for (std::uint32_t prev = 0; prev < (t == 0 ? 1u : A); ++prev) {
+          const double best = opt.at(t, s, prev), got = chain->at(t, s, prev);
+          const double allowed = 3.0 * table_error / (1.0 - g) + opt.bound + chain->error + slack(best);
+          const double loss = best - got;
+          tally.check(std::abs(loss) <= allowed, std::abs(loss) / allowed, [&] {
+            return fmt::format("{}: its policy's exact value at (t={}, s={}, prev={}) is {:.17g}, "
+                               "the optimum {:.17g} (allowed {:.3g})", name, t, s, prev, got, best, allowed);
+          });
+        }
+  };
+  const double tol = 1e-9;
+  for (Evaluation e : {Evaluation::sweeps, Evaluation::direct, Evaluation::krylov}) {
+    const apsolve::SolveResult r = apsolve::solve_ap_pi(*ctx.operators(m), options(tol, e));
+    judge(fmt::format("AP-PI/{}", apsolve::to_string(e)), r, r.error_bound + tol);
+  }
+  auto vo = options(tol, Evaluation::sweeps);
+  vo.max_iterations = 200000;  // AP-VI's cycles are cheap, and at gamma = 0.99 it needs thousands
+  const apsolve::SolveResult vi = apsolve::solve_ap_vi(*ctx.operators(m), vo);
+  // gamma^L below 1e-3: the tables after one cycle are within round-off of exact; use the
+  // tolerance as their error rather than dividing by a tiny modulus.
+  judge("AP-VI", vi, gL > 1e-3 ? vi.error_bound / gL : vi.error_bound + tol);
+}
+
+// The direct (UMFPACK) and Krylov (BiCGSTAB) solves of the cyclic system, with a sweep budget
+// of 0 so that no certifying sweep runs: the tables must already be Eq. 7's values. Direct is
+// exact up to rounding times the condition number (1 + gamma) / (1 - gamma); BiCGSTAB is asked
+// for ||r|| <= 1e-12 ||b|| at least, so its error is within 1e-9 relative even if it stalls a
+// little (the solver's own sweeps are what certify it, so this is a loose sanity bound).
+void evaluation_solves(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
+  const ref::Digits d(m);
+  const auto owned = ctx.operators(m);
+  const apsolve::PhaseOperators& ops = *owned;
+  const std::uint32_t L = d.L, S = m.num_states(), A = d.A;
+  for (int k = 0; k < 2; ++k) {
+    const PeriodicPolicy pi = k == 0 ? ref::initial_policy(m, d) : ref::random_policy(m, d, rng);
+    const auto chain = ref::chain_values(m, d, L, ref::deterministic_rule(pi, d));
+    if (!chain) {
+      tally.count("solves skipped (chain too large)");
+      return;
+    }
+    double scale = 0.0;
+    for (double v : chain->v) scale = std::max(scale, std::abs(v));
+    for (Evaluation e : {Evaluation::direct, Evaluation::krylov}) {
+      apsolve::ValueTables W = ops.zero_tables();
+      try {
+        apsolve::evaluate_in_place(ops, pi, W, e, 1e-10, 0, nullptr);
+      } catch (const std::exception& ex) {
+        tally.check(false, INFINITY, [&] { return fmt::format("{} solve failed: {}", apsolve::to_string(e), ex.what()); });
+        continue;
+      }
+      const double rel = e == Evaluation::direct ? 1e-10 * (1.0 + m.discount) / (1.0 - m.discount) : 1e-9;
+      const double allowed = rel * (1.0 + scale) / (1.0 - m.discount) + chain->error;
+      for (std::uint32_t t = 0; t < L; ++t) {
+        const std::uint32_t X = d.fixed_count(t);
+        for (std::uint32_t s = 0; s < S; ++s)
+          for (std::uint32_t prev = 0; prev < (t == 0 ? 1u : A); ++prev) {
+            const std::uint64_t i = std::uint64_t{s} * X + d.fixed_index(t, prev);
+            const double w = i < W[t].size() ? W[t][i] : NAN, v = chain->at(t, s, prev);
+            tally.check(std::abs(w - v) <= allowed, std::abs(w - v) / allowed, [&] {
+              return fmt::format("{} solve alone: W_{}(s={}, prev={}) = {:.17g}, exact {:.17g} (allowed {:.3g})",
+                                 apsolve::to_string(e), t, s, prev, w, v, allowed);
+            });
+          }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<Property> solver_properties() {
+  return {
+      {"Theorem 3 (returned policies)",
+       "AP-PI's and AP-VI's policies, evaluated on the chain, are optimal at every (t, s, prev)",
+       Scope::family, returned_policies},
+      {"Corollary 1 (direct, Krylov)",
+       "the direct and Krylov solves alone give Eq. 7's values at every (t, s, prev)", Scope::family,
+       evaluation_solves},
+  };
+}
+
+}  // namespace proofs
