@@ -102,6 +102,14 @@ bool follows_schedule(const PhaseOperators& ops, const ref::Digits& d, Tally& ta
       ok = false, what = fmt::format("phase {} is followed by phase {}, not {}", t, ops.next_phase(t), (t + 1) % d.L);
   }
   tally.check(ok, ok ? -INFINITY : INFINITY, [&] { return "the operators do not follow the schedule: " + what; });
+  // The modulus the solvers turn residuals into bounds with is gamma^L (Theorem 1, Lemma 2),
+  // computed here by repeated multiplication; two-sided, to the rounding of pow.
+  double gL = 1.0;
+  for (std::uint32_t t = 0; t < d.L; ++t) gL *= ops.model().discount;
+  const double used = ops.contraction_modulus(), gap = std::abs(used - gL), allowed = 1e-14 * gL + 1e-300;
+  tally.check(gap <= allowed, gap / allowed, [&] {
+    return fmt::format("the operators' contraction modulus is {:.17g}, gamma^L = {:.17g}", used, gL);
+  });
   return ok;
 }
 
@@ -110,8 +118,11 @@ void check_contraction(const Model& m, const PhaseOperators& ops, const Contract
   const std::uint32_t L = m.period();
   const std::uint64_t SA = std::uint64_t{m.num_states()} * m.num_actions();
   auto record = [&](double ratio, std::uint32_t t, const char* form, int kind) {
-    const double margin = claimed > 0 ? ratio / claimed : (ratio == 0 ? 0.0 : INFINITY);
-    tally.check(ratio <= claimed * (1 + 1e-12), margin, [&] {
+    double margin = claimed > 0 ? ratio / claimed : (ratio == 0 ? 0.0 : INFINITY);
+    // A constant shift W + c 1 moves H W by exactly gamma^L c (rows are stochastic), so there
+    // the claim is two-sided: a modulus that is too large fails as well as one too small.
+    if (kind == 0 && ratio < claimed * (1 - 1e-12)) margin = ratio > 0 ? claimed / ratio : INFINITY;
+    tally.check(margin <= 1 + 1e-12, margin, [&] {
       return fmt::format("H_{} ({} form, {} pair): ||H W1 - H W2|| / ||W1 - W2|| = {:.17g}, claimed modulus {} = {:.17g}",
                          t, form, kPairName[kind], ratio, claim, claimed);
     });
@@ -299,6 +310,14 @@ void lemma1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tal
   }
 }
 
+// Q_t(s, a) = R(s, a) + gamma sum_s' P(s'|s, a) W_{t+1}[s', fixed part of a at t+1], by digits.
+double reference_q(const Model& m, const ref::Digits& d, const ValueTables& W, std::uint32_t t,
+                   std::uint32_t s, std::uint32_t a) {
+  const std::uint32_t u = (t + 1) % d.L, X = d.fixed_count(u), x = d.fixed_index(u, a);
+  const std::uint64_t r = std::uint64_t{s} * d.A + a;
+  return m.reward[r] + m.discount * ref::row_dot(m, r, W[u], X, x);
+}
+
 void theorem2(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
   const ref::Digits d(m);
   const auto owned = ctx.operators(m);
@@ -316,6 +335,24 @@ void theorem2(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& t
       std::uint64_t changed = 0;
       for (std::uint32_t t = 0; t < L; ++t) changed += ops.improve_phase(t, W, next, 0.0).changed;
       tally.count("improvement steps");
+      // Eq. 8 by the reference: each new entry is greedy for T_t W_{t+1}; gain[t][i] is what it
+      // promises over the incumbent (0 where the incumbent was greedy).
+      std::vector<std::vector<double>> gain(L);
+      for (std::uint32_t t = 0; t < L; ++t) {
+        const std::uint32_t X = d.fixed_count(t), F = d.free_count(t);
+        for (std::uint32_t i = 0; i < W[t].size(); ++i) {
+          const std::uint32_t s = i / X, x = i % X;
+          double best = -INFINITY;
+          for (std::uint32_t f = 0; f < F; ++f) best = std::max(best, reference_q(m, d, W, t, s, d.compose(t, x, f)));
+          const double got = reference_q(m, d, W, t, s, next.actions[t][i]);
+          const double allowed = slack(best);
+          tally.check(best - got <= allowed, (best - got) / allowed, [&] {
+            return fmt::format("step {}: the improved entry ({}, {}) has Q = {:.17g}, the greedy one {:.17g}",
+                               iteration + 1, t, i, got, best);
+          });
+          gain[t].push_back(got - W[t][i]);
+        }
+      }
       if (changed == 0) break;
       ValueTables W2;
       const auto step2 = evaluate(ops, next, W2, apsolve::Evaluation::direct, 1e-11, tally);
@@ -331,6 +368,14 @@ void theorem2(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& t
             return fmt::format("step {}: W_{}[{}] = {:.17g} before, {:.17g} after (allowed drop {:.3g})",
                                iteration + 1, t, i, W[t][i], W2[t][i], allowed);
           });
+          // Strict where the incumbent was not greedy: the entry gains at least its promise.
+          if (gain[t][i] > allowed) {
+            const double short_of = W[t][i] + gain[t][i] - W2[t][i];
+            tally.check(short_of <= allowed, short_of / allowed, [&] {
+              return fmt::format("step {}: W_{}[{}] rose by {:.3g}, its greedy action promised {:.3g}",
+                                 iteration + 1, t, i, W2[t][i] - W[t][i], gain[t][i]);
+            });
+          }
         }
         // The theorem's own form: Q_t^new(s, a) >= Q_t(s, a) for every action.
         ops.q_table(t, W, Q1);
