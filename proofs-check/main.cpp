@@ -34,7 +34,7 @@ struct Options {
   std::uint64_t seed = 1;
   std::uint32_t models = 50;
   std::string only, output, models_dir, counterexample_dir = ".";
-  std::string mutant;
+  std::string mutant, replay;
   bool inject_fault = false, list = false, list_mutants = false, all_mutants = false;
 };
 
@@ -49,11 +49,15 @@ std::string lower(std::string s) {
   return s;
 }
 
+std::uint64_t draw_seed_of(const ModelCase& c) {
+  return c.draw_seed ? *c.draw_seed : c.recipe ? c.recipe->seed : fnv1a(c.label);
+}
+
 // One property on one model. The random draws depend on the run's seed, the property and
 // the model's own seed only, so a shrunk model (same recipe seed) replays the same kind of
 // draws. An exception from the library while checking a claim counts as a violation.
 Tally run_case(const Property& p, const ModelCase& c, const Context& ctx) {
-  const std::uint64_t model_seed = c.recipe ? c.recipe->seed : fnv1a(c.label);
+  const std::uint64_t model_seed = draw_seed_of(c);
   const std::uint64_t name = fnv1a(p.name);
   std::seed_seq seq{std::uint32_t(ctx.seed), std::uint32_t(ctx.seed >> 32), std::uint32_t(name),
                     std::uint32_t(name >> 32), std::uint32_t(model_seed), std::uint32_t(model_seed >> 32)};
@@ -143,7 +147,8 @@ std::vector<PropertyResult> run_properties(const Suite& su, const Context& ctx, 
       std::string violation = run_case(p, small, ctx).first;
       if (violation.rfind(small.label + ": ", 0) == 0) violation.erase(0, small.label.size() + 2);
       res.counterexample_model = small.label;
-      res.counterexample_file = write_counterexample(small, res, violation, o.counterexample_dir).string();
+      const Replay replay{p.name, small.label, o.mutant, violation, o.seed, draw_seed_of(small), o.inject_fault};
+      res.counterexample_file = write_counterexample(small, res, replay, o.counterexample_dir).string();
       notes.push_back(fmt::format("{}: {} violation(s); the first: {}\n  shrunk (tried {} smaller model{}) to: {}\n"
                                   "  where: {}\n  counterexample written to {}",
                                   p.name, res.tally.violations, res.tally.first, res.shrink_tries,
@@ -194,8 +199,50 @@ int run_all_mutants(const Options& o, const Suite& su) {
   return missed ? 1 : 0;
 }
 
+// --replay FILE: the written counterexample's property, run seed, draw seed and mutant, on
+// the model as written. Exit 1 when it violates again (saying whether it is the same check).
+int replay(const Options& o) {
+  const apsolve::Model model = apsolve::load_model(o.replay);
+  Replay r;
+  try {
+    r = read_replay(model.description);
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "proofs-check: error: {}: {}\n", o.replay, e.what());
+    return apsolve::cli::kExitBadInput;
+  }
+  std::vector<Property> all = operator_properties();
+  for (Property& p : optimality_properties()) all.push_back(std::move(p));
+  for (Property& p : solver_properties()) all.push_back(std::move(p));
+  const auto p = std::find_if(all.begin(), all.end(), [&](const Property& q) { return q.name == r.property; });
+  const Mutant* mutant = r.mutant.empty() ? nullptr : find_mutant(r.mutant);
+  if (p == all.end() || (!r.mutant.empty() && !mutant)) {
+    fmt::print(stderr, "proofs-check: error: {}: unknown {} '{}'\n", o.replay, p == all.end() ? "property" : "mutant",
+               p == all.end() ? r.property : r.mutant);
+    return apsolve::cli::kExitBadInput;
+  }
+  Context ctx;
+  ctx.seed = r.seed, ctx.inject_fault = r.inject_fault;
+  if (p->scope == Scope::figure1) ctx.figure1 = model;
+  if (mutant) ctx.operators = mutant->make;
+  ModelCase c;
+  c.label = r.label, c.model = model, c.draw_seed = r.draw_seed;
+  Tally t = run_case(*p, c, ctx);
+  std::string got = t.first;
+  if (got.rfind(c.label + ": ", 0) == 0) got.erase(0, c.label.size() + 2);
+  fmt::print("replay of {}: {}, seed {}, draw seed {}{}{}\n", o.replay, r.property, r.seed, r.draw_seed,
+             mutant ? ", mutant " + r.mutant : std::string(), r.inject_fault ? ", fault injected" : "");
+  if (!t.violations) {
+    fmt::print("no violation in {} checks: the counterexample does not reproduce\n", t.checks);
+    return 0;
+  }
+  fmt::print("{} violation(s) in {} checks; the first: {}\n{}\n", t.violations, t.checks, got,
+             got == r.violation ? "the same violation as recorded" : "recorded: " + r.violation);
+  return 1;
+}
+
 int run(const Options& o) {
   const auto start = std::chrono::steady_clock::now();
+  if (!o.replay.empty()) return replay(o);
   if (o.list_mutants) {
     for (const Mutant& mu : mutants()) fmt::print("{:<24} {}\n", mu.name, mu.fault);
     return 0;
@@ -262,6 +309,9 @@ int main(int argc, char** argv) {
                    "run every property against a solver assembled with this known fault (see --list-mutants); "
                    "exit 1 means the fault was caught");
     app.add_flag("--list-mutants", o.list_mutants, "list the mutants and exit");
+    app.add_option("--replay", o.replay,
+                   "rerun a written counterexample (its property, seed, draws and mutant); exit 1 if it still fails")
+        ->check(CLI::ExistingFile);
     app.add_flag("--all-mutants", o.all_mutants,
                  "run every mutant (without shrinking) and exit 0 iff each is caught by some property");
     CLI11_PARSE_OR_USAGE(app, argc, argv);

@@ -17,6 +17,8 @@ struct ModelCase {
   std::string label;                             // what the model is, for reports
   std::optional<apsolve::RandomOptions> recipe;  // set for random models: rebuilt when shrinking
   apsolve::Model model;
+  // The seed of this model's random draws when it is not the recipe's (a replayed file).
+  std::optional<std::uint64_t> draw_seed;
 };
 
 // `count` random models (2-8 states, 1-3 factors, L = 1..6); models.cpp lists the coverage.

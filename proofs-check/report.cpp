@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <stdexcept>
 
 #include "apsolve/format.hpp"
 
@@ -100,16 +101,37 @@ nlohmann::json report_json(const std::vector<PropertyResult>& results, const Run
   return doc;
 }
 
-std::filesystem::path write_counterexample(const ModelCase& c, const PropertyResult& result,
-                                           const std::string& violation, const std::filesystem::path& dir) {
+std::filesystem::path write_counterexample(const ModelCase& c, const PropertyResult& result, const Replay& replay,
+                                           const std::filesystem::path& dir) {
   apsolve::Model m = c.model;
   m.name = "proofs-check-counterexample-" + slug(result.name);
-  m.description = fmt::format("proofs-check counterexample for {} ({}). Model: {}. Violation: {}", result.name,
-                              result.statement, c.label, violation);
+  const nlohmann::json record = {{"property", replay.property}, {"label", replay.label},
+                                 {"seed", replay.seed},         {"draw_seed", replay.draw_seed},
+                                 {"mutant", replay.mutant},     {"inject_fault", replay.inject_fault},
+                                 {"violation", replay.violation}};
+  m.description = fmt::format("proofs-check counterexample for {} ({}). Model: {}. Violation: {}\n{}{}", result.name,
+                              result.statement, c.label, replay.violation, kReplayMarker, record.dump());
   std::filesystem::create_directories(dir);
   const std::filesystem::path path = dir / (m.name + ".json");
   apsolve::write_model(m, path);
   return path;
+}
+
+Replay read_replay(const std::string& description) {
+  const std::size_t at = description.rfind(kReplayMarker);
+  if (at == std::string::npos)
+    throw std::invalid_argument(std::string("its description has no '") + kReplayMarker + "' record");
+  try {
+    const auto j = nlohmann::json::parse(description.substr(at + std::string(kReplayMarker).size()));
+    Replay r;
+    r.property = j.at("property").get<std::string>(), r.label = j.at("label").get<std::string>();
+    r.seed = j.at("seed").get<std::uint64_t>(), r.draw_seed = j.at("draw_seed").get<std::uint64_t>();
+    r.mutant = j.at("mutant").get<std::string>(), r.inject_fault = j.at("inject_fault").get<bool>();
+    r.violation = j.at("violation").get<std::string>();
+    return r;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("its replay record is malformed: ") + e.what());
+  }
 }
 
 }  // namespace proofs

@@ -41,7 +41,17 @@ nlohmann::json report_json(const std::vector<PropertyResult>& results, const Run
 
 // Writes the model as proofs-check-counterexample-<slug>.json under `dir`; returns the path.
 // `violation` (what fails on this model) goes into the model's description.
-std::filesystem::path write_counterexample(const ModelCase& c, const PropertyResult& result,
-                                           const std::string& violation, const std::filesystem::path& dir);
+// What --replay needs to rerun the violation exactly; stored at the end of the written model's
+// description after kReplayMarker (the fa-mdp/1 format itself is not extended).
+struct Replay {
+  std::string property, label, mutant, violation;
+  std::uint64_t seed = 1, draw_seed = 0;
+  bool inject_fault = false;
+};
+inline constexpr const char* kReplayMarker = "proofs-check-replay/1 ";
+std::filesystem::path write_counterexample(const ModelCase& c, const PropertyResult& result, const Replay& replay,
+                                           const std::filesystem::path& dir);
+// The replay record of a counterexample file's description; throws std::invalid_argument.
+Replay read_replay(const std::string& description);
 
 }  // namespace proofs

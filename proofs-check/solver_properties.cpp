@@ -33,8 +33,8 @@ apsolve::SolveOptions options(double tolerance, Evaluation method) {
 // Theorem 3 claims Q_t(s, a) for every t and a, so the returned policy must be optimal at every
 // node (t, s, prev) of the augmented MDP, reachable or not. A policy greedy within e on tables
 // within e of exact loses at most 3e / (1 - gamma) per node (e per step, discounted), where
-// e is the solver's bound on its tables: error_bound / gamma^L for AP-VI (its bound is for the
-// tables after the cycle's last phase) and error_bound plus the tolerance for AP-PI.
+// e bounds the solver's tables: error_bound / gamma^L for AP-VI (its bound is for the tables
+// after the cycle's last phase) and twice the tolerance for AP-PI (its evaluation's target).
 void returned_policies(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tally) {
   const ref::Digits d(m);
   const ref::Optimum opt = ref::augmented_optimum(m, d);
@@ -71,7 +71,9 @@ void returned_policies(const Model& m, std::mt19937_64&, const Context& ctx, Tal
   const double tol = 1e-9;
   for (Evaluation e : {Evaluation::sweeps, Evaluation::direct, Evaluation::krylov}) {
     const apsolve::SolveResult r = apsolve::solve_ap_pi(*ctx.operators(m), options(tol, e));
-    judge(fmt::format("AP-PI/{}", apsolve::to_string(e)), r, r.error_bound + tol);
+    // Judged against the tolerance asked for, not the solver's own bound: a large but valid
+    // bound (a solver that stops at 'precision limit' far from the optimum) must not pass.
+    judge(fmt::format("AP-PI/{}", apsolve::to_string(e)), r, 2 * tol);
   }
   auto vo = options(tol, Evaluation::sweeps);
   vo.max_iterations = 200000;  // AP-VI's cycles are cheap, and at gamma = 0.99 it needs thousands
