@@ -76,7 +76,7 @@ Tally run_case(const Property& p, const ModelCase& c, const Context& ctx) {
 // The properties, the model family and Figure 1 for one run.
 struct Suite {
   std::vector<Property> properties;
-  std::vector<ModelCase> family;
+  std::vector<ModelCase> family, parallel;
   ModelCase figure;
   Context ctx;
   std::uint32_t shipped_used = 0;
@@ -109,6 +109,7 @@ std::optional<Suite> prepare(const Options& o) {
   su.figure.label = su.ctx.figure1 ? "shipped figure1.json" : "make_figure1()";
   su.figure.model = su.ctx.figure1 ? *su.ctx.figure1 : apsolve::make_figure1();
   su.family = random_family(o.seed, o.models);
+  su.parallel = parallel_models(o.seed);
   for (const ModelCase& c : shipped) {
     // Brute force is polynomial in L |S| |A| with high powers; large shipped models are left
     // to the solver tests.
@@ -131,7 +132,8 @@ std::vector<PropertyResult> run_properties(const Suite& su, const Context& ctx, 
   for (const Property& p : su.properties) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<ModelCase> one{su.figure};
-    const std::vector<ModelCase>& cases = p.scope == Scope::family ? su.family : one;
+    const std::vector<ModelCase>& cases =
+        p.scope == Scope::family ? su.family : p.scope == Scope::parallel ? su.parallel : one;
     PropertyResult res;
     res.name = p.name, res.statement = p.statement, res.models = cases.size();
     const ModelCase* failing = nullptr;

@@ -62,6 +62,17 @@ std::vector<ModelCase> random_family(std::uint64_t seed, std::uint32_t count) {
   return out;
 }
 
+std::vector<ModelCase> parallel_models(std::uint64_t seed) {
+  std::vector<ModelCase> out;
+  for (const auto& c : std::vector<std::vector<std::uint32_t>>{{1, 2}, {1, 1}}) {
+    apsolve::RandomOptions o;
+    o.states = 1200, o.sizes = {2, 2}, o.persistence = c, o.successors = 7, o.discount = 0.8;
+    o.reward_min = -1.0, o.uniform_initial = true, o.seed = seed * 1000003 + out.size();
+    out.push_back(make_case(o, fmt::format("parallel #{}", out.size())));
+  }
+  return out;
+}
+
 std::vector<ModelCase> shipped_models(const std::filesystem::path& dir) {
   std::vector<std::filesystem::path> files;
   for (const auto& e : std::filesystem::directory_iterator(dir))

@@ -25,6 +25,9 @@ struct ModelCase {
 std::vector<ModelCase> random_family(std::uint64_t seed, std::uint32_t count);
 ModelCase make_case(const apsolve::RandomOptions& options, const std::string& prefix);
 std::string describe(const apsolve::RandomOptions& options);
+// Two models large enough for the operators' parallel path (nnz >= 2^15): L = 2 and L = 1
+// (the snapshot path of a phase that reads its own table).
+std::vector<ModelCase> parallel_models(std::uint64_t seed);
 
 // Every *.json under `dir`, loaded with load_model (sorted by name).
 std::vector<ModelCase> shipped_models(const std::filesystem::path& dir);

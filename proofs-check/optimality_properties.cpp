@@ -385,6 +385,9 @@ void certified_bound(const Model& m, std::mt19937_64& rng, const Context& ctx, T
       check_solve(fmt::format("ap-pi/{} tol {}", apsolve::to_string(e), tol), solve_pi(ctx, m, options(tol, e)), tol);
   for (double tol : {1e-8, 1e-4})
     check_solve(fmt::format("ap-vi tol {}", tol), apsolve::solve_ap_vi(*ctx.operators(m), options(tol)), tol);
+  // Near the rounding floor the first certificate of a stable policy usually misses the
+  // tolerance, so a solver that calls a looser bound "converged" shows here.
+  check_solve("ap-pi/sweeps tol 1e-12", solve_pi(ctx, m, options(1e-12)), 1e-12);
   // A cap ends the solve early; the reported bound must still hold.
   auto capped = options(1e-8);
   capped.max_iterations = 1;

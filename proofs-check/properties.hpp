@@ -54,7 +54,9 @@ struct Context {
   OperatorFactory operators = real_operators();
 };
 
-enum class Scope { family, figure1 };  // the random family plus shipped models, or Figure 1 only
+// The random family plus shipped models; Figure 1 only; or the large models (nnz >= 2^15)
+// on which the operators' sweeps run in parallel.
+enum class Scope { family, figure1, parallel };
 
 struct Property {
   std::string name;       // the paper's numbering, e.g. "Theorem 1"

@@ -128,6 +128,44 @@ void evaluation_solves(const Model& m, std::mt19937_64& rng, const Context& ctx,
   }
 }
 
+// The parallel path of the sweeps (nnz >= 2^15, threads > 1) must compute what one thread
+// computes, bit for bit: every state's backup reads only the other phase's table (or a snapshot
+// when L = 1), so the split over threads cannot change a value. And the result is the optimum.
+// These runs use the library's own operators (a --mutant is single-threaded by construction).
+void parallel_sweeps(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+  const ref::Digits d(m);
+  const PeriodicPolicy pi = ref::random_policy(m, d, rng);
+  auto with = [](unsigned threads, double tol) {
+    apsolve::SolveOptions o = options(tol, Evaluation::sweeps);
+    o.threads = threads, o.max_iterations = 100000;
+    return o;
+  };
+  const auto ev1 = apsolve::evaluate_policy(m, pi, with(1, 1e-8));
+  const auto pi1 = apsolve::solve_ap_pi(m, with(1, 1e-6));
+  const auto vi1 = apsolve::solve_ap_vi(m, with(1, 1e-6));
+  for (unsigned threads : {2u, 3u}) {
+    const auto ev = apsolve::evaluate_policy(m, pi, with(threads, 1e-8));
+    const auto r = apsolve::solve_ap_pi(m, with(threads, 1e-6));
+    const auto vi = apsolve::solve_ap_vi(m, with(threads, 1e-6));
+    auto same = [&](bool ok, const char* what) {
+      tally.check(ok, ok ? -INFINITY : INFINITY,
+                  [&] { return fmt::format("{} threads: {} differs from one thread's", threads, what); });
+    };
+    same(ev.tables == ev1.tables && ev.sweeps == ev1.sweeps, "evaluate_policy's tables");
+    same(r.values == pi1.values && r.policy.actions == pi1.policy.actions, "AP-PI's values or policy");
+    same(vi.values == vi1.values && vi.policy.actions == vi1.policy.actions, "AP-VI's values or policy");
+  }
+  const ref::Optimum opt = ref::augmented_optimum(m, d);
+  for (const auto* r : {&pi1, &vi1})
+    for (std::uint32_t s = 0; s < m.num_states(); ++s) {
+      const double vs = opt.at(0, s, 0), allowed = r->error_bound + opt.bound0 + slack(vs);
+      tally.check(std::abs(r->values[s] - vs) <= allowed, std::abs(r->values[s] - vs) / allowed, [&] {
+        return fmt::format("{}: V({}) = {:.17g}, optimum {:.17g} (bound {:.3g})", r->method, s, r->values[s], vs,
+                           r->error_bound);
+      });
+    }
+}
+
 }  // namespace
 
 std::vector<Property> solver_properties() {
@@ -138,6 +176,8 @@ std::vector<Property> solver_properties() {
       {"Corollary 1 (direct, Krylov)",
        "the direct and Krylov solves alone give Eq. 7's values at every (t, s, prev)", Scope::family,
        evaluation_solves},
+      {"Parallel sweeps", "with 2 and 3 threads on models with nnz >= 2^15, the same values and policies as 1 thread",
+       Scope::parallel, parallel_sweeps},
   };
 }
 
