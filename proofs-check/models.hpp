@@ -17,13 +17,14 @@ struct ModelCase {
   std::string label;                             // what the model is, for reports
   std::optional<apsolve::RandomOptions> recipe;  // set for random models: rebuilt when shrinking
   apsolve::Model model;
+  std::uint32_t twist = 0;  // a model class make_random alone does not produce (models.cpp)
   // The seed of this model's random draws when it is not the recipe's (a replayed file).
   std::optional<std::uint64_t> draw_seed;
 };
 
 // `count` random models (2-8 states, 1-3 factors, L = 1..6); models.cpp lists the coverage.
 std::vector<ModelCase> random_family(std::uint64_t seed, std::uint32_t count);
-ModelCase make_case(const apsolve::RandomOptions& options, const std::string& prefix);
+ModelCase make_case(const apsolve::RandomOptions& options, const std::string& prefix, std::uint32_t twist = 0);
 std::string describe(const apsolve::RandomOptions& options);
 // Two models large enough for the operators' parallel path (nnz >= 2^15): L = 2 and L = 1
 // (the snapshot path of a phase that reads its own table).

@@ -166,6 +166,33 @@ void parallel_sweeps(const Model& m, std::mt19937_64& rng, const Context&, Tally
     }
 }
 
+// The library's policy constructors against the reference's (built by digits): Algorithm 1's
+// pi^0, a stationary policy under persistence, and the operators' own pi^0 and random policies
+// (whose free parts are random, so only their fixed parts can be compared).
+void policy_constructors(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
+  const ref::Digits d(m);
+  const auto owned = ctx.operators(m);
+  std::vector<std::uint32_t> actions(m.num_states());
+  for (auto& a : actions) a = static_cast<std::uint32_t>(apsolve::uniform_below(rng, d.A));
+  auto same = [&](const PeriodicPolicy& got, const PeriodicPolicy& want, const char* what) {
+    const bool ok = got.actions == want.actions;
+    tally.check(ok, ok ? -INFINITY : INFINITY, [&] { return fmt::format("{} differs from the reference's", what); });
+  };
+  same(apsolve::initial_policy(m.schedule, m.num_states()), ref::initial_policy(m, d), "initial_policy");
+  same(owned->initial_policy(), ref::initial_policy(m, d), "PhaseOperators::initial_policy");
+  same(apsolve::stationary_policy(m.schedule, actions), ref::stationary_policy(m, d, actions), "stationary_policy");
+  const PeriodicPolicy random = owned->random_policy(rng());
+  bool shaped = random.actions.size() == d.L;
+  for (std::uint32_t t = 0; shaped && t < d.L; ++t) {
+    const std::uint32_t X = d.fixed_count(t);
+    shaped = random.actions[t].size() == std::uint64_t{m.num_states()} * X;
+    for (std::uint64_t i = 0; shaped && i < random.actions[t].size(); ++i)
+      shaped = random.actions[t][i] < d.A && d.fixed_index(t, random.actions[t][i]) == i % X;
+  }
+  tally.check(shaped, shaped ? -INFINITY : INFINITY,
+              [&] { return std::string("PhaseOperators::random_policy changes a factor that is not free"); });
+}
+
 }  // namespace
 
 std::vector<Property> solver_properties() {
@@ -176,6 +203,8 @@ std::vector<Property> solver_properties() {
       {"Corollary 1 (direct, Krylov)",
        "the direct and Krylov solves alone give Eq. 7's values at every (t, s, prev)", Scope::family,
        evaluation_solves},
+      {"Policy constructors", "initial, stationary and random policies equal (or are shaped as) the reference's",
+       Scope::family, policy_constructors},
       {"Parallel sweeps", "with 2 and 3 threads on models with nnz >= 2^15, the same values and policies as 1 thread",
        Scope::parallel, parallel_sweeps},
   };

@@ -103,10 +103,13 @@ def caught_by_proofs_check(out):
 
 
 def failed_test_cases(out):
+    """doctest prints a block per test case with output; only blocks with an error count."""
     names = []
-    for m in re.finditer(r"^TEST CASE:\s+(.*)$", out, re.M):
-        if m.group(1) not in names:
-            names.append(m.group(1).strip())
+    for block in re.split(r"^={20,}$", out, flags=re.M):
+        m = re.search(r"^TEST CASE:\s+(.*)$", block, re.M)
+        if m and re.search(r": (FATAL )?ERROR:|TEST CASE FAILED|SIG[A-Z]+|exception", block):
+            if m.group(1).strip() not in names:
+                names.append(m.group(1).strip())
     return names
 
 
