@@ -14,6 +14,30 @@
 
 namespace proofs {
 
+// Definition 1 by digits: the operators' table layout (X_t per phase) and successor phase are
+// the schedule's. The checks below index the operators' tables with the reference layout, so
+// a mismatch ends the property here (as a violation).
+bool follows_schedule(const apsolve::PhaseOperators& ops, const ref::Digits& d, Tally& tally) {
+  bool ok = ops.period() == d.L;
+  std::string what = ok ? "" : fmt::format("period {} instead of {}", ops.period(), d.L);
+  for (std::uint32_t t = 0; ok && t < d.L; ++t) {
+    if (ops.fixed_count(t) != d.fixed_count(t))
+      ok = false, what = fmt::format("phase {} has X_t = {} fixed parts, the schedule {}", t, ops.fixed_count(t), d.fixed_count(t));
+    else if (ops.next_phase(t) != (t + 1) % d.L)
+      ok = false, what = fmt::format("phase {} is followed by phase {}, not {}", t, ops.next_phase(t), (t + 1) % d.L);
+  }
+  tally.check(ok, ok ? -INFINITY : INFINITY, [&] { return "the operators do not follow the schedule: " + what; });
+  // The modulus the solvers turn residuals into bounds with is gamma^L (Theorem 1, Lemma 2),
+  // computed here by repeated multiplication; two-sided, to the rounding of pow.
+  double gL = 1.0;
+  for (std::uint32_t t = 0; t < d.L; ++t) gL *= ops.model().discount;
+  const double used = ops.contraction_modulus(), gap = std::abs(used - gL), allowed = 1e-14 * gL + 1e-300;
+  tally.check(gap <= allowed, gap / allowed, [&] {
+    return fmt::format("the operators' contraction modulus is {:.17g}, gamma^L = {:.17g}", used, gL);
+  });
+  return ok;
+}
+
 using apsolve::Model;
 using apsolve::PeriodicPolicy;
 using apsolve::PhaseOperators;
@@ -88,30 +112,6 @@ struct Contraction {
   std::function<void(std::uint32_t, ValueTables&)> tables;  // W[t] <- H_t W[t]
   std::function<std::vector<double>(std::uint32_t, const std::vector<double>&)> q;
 };
-
-// Definition 1 by digits: the operators' table layout (X_t per phase) and successor phase are
-// the schedule's. The checks below index the operators' tables with the reference layout, so
-// a mismatch ends the property here (as a violation).
-bool follows_schedule(const PhaseOperators& ops, const ref::Digits& d, Tally& tally) {
-  bool ok = ops.period() == d.L;
-  std::string what = ok ? "" : fmt::format("period {} instead of {}", ops.period(), d.L);
-  for (std::uint32_t t = 0; ok && t < d.L; ++t) {
-    if (ops.fixed_count(t) != d.fixed_count(t))
-      ok = false, what = fmt::format("phase {} has X_t = {} fixed parts, the schedule {}", t, ops.fixed_count(t), d.fixed_count(t));
-    else if (ops.next_phase(t) != (t + 1) % d.L)
-      ok = false, what = fmt::format("phase {} is followed by phase {}, not {}", t, ops.next_phase(t), (t + 1) % d.L);
-  }
-  tally.check(ok, ok ? -INFINITY : INFINITY, [&] { return "the operators do not follow the schedule: " + what; });
-  // The modulus the solvers turn residuals into bounds with is gamma^L (Theorem 1, Lemma 2),
-  // computed here by repeated multiplication; two-sided, to the rounding of pow.
-  double gL = 1.0;
-  for (std::uint32_t t = 0; t < d.L; ++t) gL *= ops.model().discount;
-  const double used = ops.contraction_modulus(), gap = std::abs(used - gL), allowed = 1e-14 * gL + 1e-300;
-  tally.check(gap <= allowed, gap / allowed, [&] {
-    return fmt::format("the operators' contraction modulus is {:.17g}, gamma^L = {:.17g}", used, gL);
-  });
-  return ok;
-}
 
 void check_contraction(const Model& m, const PhaseOperators& ops, const Contraction& H,
                        double claimed, const char* claim, std::mt19937_64& rng, Tally& tally) {

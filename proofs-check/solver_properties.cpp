@@ -92,6 +92,7 @@ void evaluation_solves(const Model& m, std::mt19937_64& rng, const Context& ctx,
   const ref::Digits d(m);
   const auto owned = ctx.operators(m);
   const apsolve::PhaseOperators& ops = *owned;
+  if (!follows_schedule(ops, d, tally)) return;
   const std::uint32_t L = d.L, S = m.num_states(), A = d.A;
   for (int k = 0; k < 2; ++k) {
     const PeriodicPolicy pi = k == 0 ? ref::initial_policy(m, d) : ref::random_policy(m, d, rng);
