@@ -1,6 +1,6 @@
 // Properties about optimality (Sec. 3, App. C): Theorem 3 / Corollary 2, Lemma 3, the
 // Figure-1 claims of Section 3, and the certified bounds the solvers report. References are
-// brute force (proofs::ref): value iteration on the augmented MDP, exact chain values,
+// brute force (ref, tests/reference): value iteration on the augmented MDP, exact chain values,
 // enumeration of every deterministic L-periodic policy on tiny models.
 #include <fmt/format.h>
 
@@ -45,8 +45,29 @@ apsolve::SolveResult solve_pi(const Context& ctx, const Model& m, apsolve::Solve
   return r;
 }
 
-apsolve::EvaluationResult exact_value(const Model& m, const PeriodicPolicy& pi) {
+// The library's own evaluation: Figure 1 checks it against the chain.
+apsolve::EvaluationResult library_value(const Model& m, const PeriodicPolicy& pi) {
   return apsolve::evaluate_policy(m, pi, options(1e-11, Evaluation::direct));
+}
+
+// A policy's exact value from the reference chain (phase 0, where prev does not matter). Only
+// when the dense chain is too large does the library's evaluation stand in (counted).
+struct Exact {
+  std::vector<double> values;
+  double objective = 0.0, error_bound = 0.0;
+};
+Exact exact_value(const Model& m, const ref::Digits& d, const PeriodicPolicy& pi, Tally& tally) {
+  Exact e;
+  if (const auto c = ref::chain_values(m, d, d.L, ref::deterministic_rule(pi, d))) {
+    for (std::uint32_t s = 0; s < m.num_states(); ++s) e.values.push_back(c->at(0, s, 0));
+    e.error_bound = c->error;
+  } else {
+    tally.count("policy values from the library (chain too large for the reference)");
+    const apsolve::EvaluationResult ev = library_value(m, pi);
+    e.values = ev.values, e.error_bound = ev.error_bound;
+  }
+  for (std::uint32_t s = 0; s < m.num_states(); ++s) e.objective += m.initial[s] * e.values[s];
+  return e;
 }
 
 double objective_of(const Model& m, const std::vector<double>& v) {
@@ -109,7 +130,8 @@ void theorem3(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& t
     tally.check(solver_finished(r), solver_finished(r) ? -INFINITY : INFINITY,
                 [&] { return fmt::format("{} stopped with '{}'", name, apsolve::to_string(r.status)); });
     appi_objective = r.objective, appi_bound = r.error_bound;
-    const apsolve::EvaluationResult ev = exact_value(m, r.policy);
+    apsolve::check_policy(m.schedule, S, r.policy);
+    const Exact ev = exact_value(m, d, r.policy, tally);
     for (std::uint32_t s = 0; s < S; ++s) {
       const double vs = opt.at(0, s, 0);
       const double allowed = r.error_bound + opt.bound0 + slack(vs);
@@ -152,7 +174,7 @@ void theorem3(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& t
   std::vector<double> best_value(S, -INFINITY);
   bool one_policy_optimal_everywhere = false;
   for (bool more = true; more;) {
-    const apsolve::EvaluationResult ev = exact_value(m, pi);
+    const Exact ev = exact_value(m, d, pi, tally);
     bool everywhere = true;
     for (std::uint32_t s = 0; s < S; ++s) {
       const double vs = opt.at(0, s, 0), allowed = ev.error_bound + opt.bound0 + slack(vs);
@@ -297,7 +319,7 @@ void figure1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& ta
   for (std::uint64_t code = 0; code < total; ++code) {
     std::vector<std::uint32_t> pi(S);
     for (std::uint32_t s = 0, c = static_cast<std::uint32_t>(code); s < S; ++s, c /= A) pi[s] = c % A;
-    const auto ev = exact_value(m, apsolve::stationary_policy(m.schedule, pi));
+    const auto ev = library_value(m, apsolve::stationary_policy(m.schedule, pi));
     strictly_below(ev.objective + ev.error_bound, fmt::format("stationary policy #{} (evaluate_policy)", code));
     const auto chain = ref::chain_values(m, d, d.L, [&](std::uint32_t t, std::uint32_t s, std::uint32_t prev,
                                                         ref::Executed& out) {
@@ -363,6 +385,9 @@ void certified_bound(const Model& m, std::mt19937_64& rng, const Context& ctx, T
       check_solve(fmt::format("ap-pi/{} tol {}", apsolve::to_string(e), tol), solve_pi(ctx, m, options(tol, e)), tol);
   for (double tol : {1e-8, 1e-4})
     check_solve(fmt::format("ap-vi tol {}", tol), apsolve::solve_ap_vi(*ctx.operators(m), options(tol)), tol);
+  // Near the rounding floor the first certificate of a stable policy usually misses the
+  // tolerance, so a solver that calls a looser bound "converged" shows here.
+  check_solve("ap-pi/sweeps tol 1e-12", solve_pi(ctx, m, options(1e-12)), 1e-12);
   // A cap ends the solve early; the reported bound must still hold.
   auto capped = options(1e-8);
   capped.max_iterations = 1;

@@ -17,6 +17,7 @@
 #include "apsolve/generators.hpp"
 #include "apsolve/model.hpp"
 #include "mutants.hpp"
+#include "reference.hpp"
 
 namespace proofs {
 
@@ -50,11 +51,13 @@ struct Context {
   bool inject_fault = false;             // --inject-fault: Theorem 1 claims half its modulus
   std::optional<apsolve::Model> figure1; // models/figure1.json as loaded, when found
   // The operators under test, handed to every solver call the properties make: apsolve's own
-  // or a mutant's (--mutant). References (reference.hpp) never use them.
+  // or a mutant's (--mutant). References (tests/reference) never use them.
   OperatorFactory operators = real_operators();
 };
 
-enum class Scope { family, figure1 };  // the random family plus shipped models, or Figure 1 only
+// The random family plus shipped models; Figure 1 only; or the large models (nnz >= 2^15)
+// on which the operators' sweeps run in parallel.
+enum class Scope { family, figure1, parallel };
 
 struct Property {
   std::string name;       // the paper's numbering, e.g. "Theorem 1"
@@ -65,6 +68,12 @@ struct Property {
 
 std::vector<Property> operator_properties();    // operator_properties.cpp: Thm 1, Cor 1, Lem 1, Thm 2, Lem 2, Remark
 std::vector<Property> optimality_properties();  // optimality_properties.cpp: Thm 3/Cor 2, Lem 3, Fig. 1, bounds
+std::vector<Property> solver_properties();      // solver_properties.cpp: returned policies, direct/Krylov solves
+
+// Definition 1 by digits: the operators' layout (X_t), successor phase and modulus are the
+// schedule's; a check (a violation when not). The other checks index tables by the
+// reference's layout, so they stop when this fails.
+bool follows_schedule(const apsolve::PhaseOperators& ops, const ref::Digits& d, Tally& tally);
 
 // Shared numeric helpers.
 double max_abs(const std::vector<double>& v);

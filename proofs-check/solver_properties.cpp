@@ -1,0 +1,214 @@
+// Properties of what the solvers hand back, judged only by the reference (tests/reference):
+// the policies AP-PI and AP-VI return (Theorem 3 for every phase, state and previous
+// action, App. D's execution rule), and the direct and Krylov solves of Eq. 7 on their own,
+// before any certifying sweep could repair them.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "apsolve/operators.hpp"
+#include "apsolve/solvers.hpp"
+#include "properties.hpp"
+#include "reference.hpp"
+
+namespace proofs {
+
+using apsolve::Evaluation;
+using apsolve::Model;
+using apsolve::PeriodicPolicy;
+
+namespace {
+
+apsolve::SolveOptions options(double tolerance, Evaluation method) {
+  apsolve::SolveOptions o;
+  o.tolerance = tolerance;
+  o.evaluation = method;
+  o.threads = 1;
+  o.max_iterations = 500;  // a faulty solver that never settles ends here, as a violation
+  o.max_sweeps = 200000;
+  return o;
+}
+
+// Theorem 3 claims Q_t(s, a) for every t and a, so the returned policy must be optimal at every
+// node (t, s, prev) of the augmented MDP, reachable or not. A policy greedy within e on tables
+// within e of exact loses at most 3e / (1 - gamma) per node (e per step, discounted), where
+// e bounds the solver's tables: error_bound / gamma^L for AP-VI (its bound is for the tables
+// after the cycle's last phase) and twice the tolerance for AP-PI (its evaluation's target).
+void returned_policies(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tally) {
+  const ref::Digits d(m);
+  const ref::Optimum opt = ref::augmented_optimum(m, d);
+  const std::uint32_t L = d.L, S = m.num_states(), A = d.A;
+  const double g = m.discount, gL = std::pow(g, L);
+  auto judge = [&](const std::string& name, const apsolve::SolveResult& r, double table_error) {
+    const bool finished = r.converged || r.status == apsolve::Status::precision_limit;
+    tally.check(finished, finished ? -INFINITY : INFINITY,
+                [&] { return fmt::format("{} stopped with '{}'", name, apsolve::to_string(r.status)); });
+    try {
+      apsolve::check_policy(m.schedule, m.num_states(), r.policy);
+    } catch (const std::exception& e) {
+      tally.check(false, INFINITY, [&] { return fmt::format("{}: its policy is not in Pi_L: {}", name, e.what()); });
+      return;
+    }
+    const auto chain = ref::chain_values(m, d, L, ref::deterministic_rule(r.policy, d));
+    if (!chain) {
+      tally.count("policies not evaluated (chain too large)");
+      return;
+    }
+    tally.count("policies evaluated on the chain");
+    for (std::uint32_t t = 0; t < L; ++t)
+      for (std::uint32_t s = 0; s < S; ++s)
+        for (std::uint32_t prev = 0; prev < (t == 0 ? 1u : A); ++prev) {
+          const double best = opt.at(t, s, prev), got = chain->at(t, s, prev);
+          const double allowed = 3.0 * table_error / (1.0 - g) + opt.bound + chain->error + slack(best);
+          const double loss = best - got;
+          tally.check(std::abs(loss) <= allowed, std::abs(loss) / allowed, [&] {
+            return fmt::format("{}: its policy's exact value at (t={}, s={}, prev={}) is {:.17g}, "
+                               "the optimum {:.17g} (allowed {:.3g})", name, t, s, prev, got, best, allowed);
+          });
+        }
+  };
+  const double tol = 1e-9;
+  for (Evaluation e : {Evaluation::sweeps, Evaluation::direct, Evaluation::krylov}) {
+    const apsolve::SolveResult r = apsolve::solve_ap_pi(*ctx.operators(m), options(tol, e));
+    // Judged against the tolerance asked for, not the solver's own bound: a large but valid
+    // bound (a solver that stops at 'precision limit' far from the optimum) must not pass.
+    judge(fmt::format("AP-PI/{}", apsolve::to_string(e)), r, 2 * tol);
+  }
+  auto vo = options(tol, Evaluation::sweeps);
+  vo.max_iterations = 200000;  // AP-VI's cycles are cheap, and at gamma = 0.99 it needs thousands
+  const apsolve::SolveResult vi = apsolve::solve_ap_vi(*ctx.operators(m), vo);
+  // gamma^L below 1e-3: the tables after one cycle are within round-off of exact; use the
+  // tolerance as their error rather than dividing by a tiny modulus.
+  judge("AP-VI", vi, gL > 1e-3 ? vi.error_bound / gL : vi.error_bound + tol);
+}
+
+// The direct (UMFPACK) and Krylov (BiCGSTAB) solves of the cyclic system, with a sweep budget
+// of 0 so that no certifying sweep runs: the tables must already be Eq. 7's values. Direct is
+// exact up to rounding times the condition number (1 + gamma) / (1 - gamma); BiCGSTAB is asked
+// for ||r|| <= 1e-12 ||b|| at least, so its error is within 1e-9 relative even if it stalls a
+// little (the solver's own sweeps are what certify it, so this is a loose sanity bound).
+void evaluation_solves(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
+  const ref::Digits d(m);
+  const auto owned = ctx.operators(m);
+  const apsolve::PhaseOperators& ops = *owned;
+  if (!follows_schedule(ops, d, tally)) return;
+  const std::uint32_t L = d.L, S = m.num_states(), A = d.A;
+  for (int k = 0; k < 2; ++k) {
+    const PeriodicPolicy pi = k == 0 ? ref::initial_policy(m, d) : ref::random_policy(m, d, rng);
+    const auto chain = ref::chain_values(m, d, L, ref::deterministic_rule(pi, d));
+    if (!chain) {
+      tally.count("solves skipped (chain too large)");
+      return;
+    }
+    double scale = 0.0;
+    for (double v : chain->v) scale = std::max(scale, std::abs(v));
+    for (Evaluation e : {Evaluation::direct, Evaluation::krylov}) {
+      apsolve::ValueTables W = ops.zero_tables();
+      try {
+        apsolve::evaluate_in_place(ops, pi, W, e, 1e-10, 0, nullptr);
+      } catch (const std::exception& ex) {
+        tally.check(false, INFINITY, [&] { return fmt::format("{} solve failed: {}", apsolve::to_string(e), ex.what()); });
+        continue;
+      }
+      const double rel = e == Evaluation::direct ? 1e-10 * (1.0 + m.discount) / (1.0 - m.discount) : 1e-9;
+      const double allowed = rel * (1.0 + scale) / (1.0 - m.discount) + chain->error;
+      for (std::uint32_t t = 0; t < L; ++t) {
+        const std::uint32_t X = d.fixed_count(t);
+        for (std::uint32_t s = 0; s < S; ++s)
+          for (std::uint32_t prev = 0; prev < (t == 0 ? 1u : A); ++prev) {
+            const std::uint64_t i = std::uint64_t{s} * X + d.fixed_index(t, prev);
+            const double w = i < W[t].size() ? W[t][i] : NAN, v = chain->at(t, s, prev);
+            tally.check(std::abs(w - v) <= allowed, std::abs(w - v) / allowed, [&] {
+              return fmt::format("{} solve alone: W_{}(s={}, prev={}) = {:.17g}, exact {:.17g} (allowed {:.3g})",
+                                 apsolve::to_string(e), t, s, prev, w, v, allowed);
+            });
+          }
+      }
+    }
+  }
+}
+
+// The parallel path of the sweeps (nnz >= 2^15, threads > 1) must compute what one thread
+// computes, bit for bit: every state's backup reads only the other phase's table (or a snapshot
+// when L = 1), so the split over threads cannot change a value. And the result is the optimum.
+// These runs use the library's own operators (a --mutant is single-threaded by construction).
+void parallel_sweeps(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
+  const ref::Digits d(m);
+  const PeriodicPolicy pi = ref::random_policy(m, d, rng);
+  auto with = [](unsigned threads, double tol) {
+    apsolve::SolveOptions o = options(tol, Evaluation::sweeps);
+    o.threads = threads, o.max_iterations = 100000;
+    return o;
+  };
+  const auto ev1 = apsolve::evaluate_policy(m, pi, with(1, 1e-8));
+  const auto pi1 = apsolve::solve_ap_pi(m, with(1, 1e-6));
+  const auto vi1 = apsolve::solve_ap_vi(m, with(1, 1e-6));
+  for (unsigned threads : {2u, 3u}) {
+    const auto ev = apsolve::evaluate_policy(m, pi, with(threads, 1e-8));
+    const auto r = apsolve::solve_ap_pi(m, with(threads, 1e-6));
+    const auto vi = apsolve::solve_ap_vi(m, with(threads, 1e-6));
+    auto same = [&](bool ok, const char* what) {
+      tally.check(ok, ok ? -INFINITY : INFINITY,
+                  [&] { return fmt::format("{} threads: {} differs from one thread's", threads, what); });
+    };
+    same(ev.tables == ev1.tables && ev.sweeps == ev1.sweeps, "evaluate_policy's tables");
+    same(r.values == pi1.values && r.policy.actions == pi1.policy.actions, "AP-PI's values or policy");
+    same(vi.values == vi1.values && vi.policy.actions == vi1.policy.actions, "AP-VI's values or policy");
+  }
+  const ref::Optimum opt = ref::augmented_optimum(m, d);
+  for (const auto* r : {&pi1, &vi1})
+    for (std::uint32_t s = 0; s < m.num_states(); ++s) {
+      const double vs = opt.at(0, s, 0), allowed = r->error_bound + opt.bound0 + slack(vs);
+      tally.check(std::abs(r->values[s] - vs) <= allowed, std::abs(r->values[s] - vs) / allowed, [&] {
+        return fmt::format("{}: V({}) = {:.17g}, optimum {:.17g} (bound {:.3g})", r->method, s, r->values[s], vs,
+                           r->error_bound);
+      });
+    }
+}
+
+// The library's policy constructors against the reference's (built by digits): Algorithm 1's
+// pi^0, a stationary policy under persistence, and the operators' own pi^0 and random policies
+// (whose free parts are random, so only their fixed parts can be compared).
+void policy_constructors(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
+  const ref::Digits d(m);
+  const auto owned = ctx.operators(m);
+  std::vector<std::uint32_t> actions(m.num_states());
+  for (auto& a : actions) a = static_cast<std::uint32_t>(apsolve::uniform_below(rng, d.A));
+  auto same = [&](const PeriodicPolicy& got, const PeriodicPolicy& want, const char* what) {
+    const bool ok = got.actions == want.actions;
+    tally.check(ok, ok ? -INFINITY : INFINITY, [&] { return fmt::format("{} differs from the reference's", what); });
+  };
+  same(apsolve::initial_policy(m.schedule, m.num_states()), ref::initial_policy(m, d), "initial_policy");
+  same(owned->initial_policy(), ref::initial_policy(m, d), "PhaseOperators::initial_policy");
+  same(apsolve::stationary_policy(m.schedule, actions), ref::stationary_policy(m, d, actions), "stationary_policy");
+  const PeriodicPolicy random = owned->random_policy(rng());
+  bool shaped = random.actions.size() == d.L;
+  for (std::uint32_t t = 0; shaped && t < d.L; ++t) {
+    const std::uint32_t X = d.fixed_count(t);
+    shaped = random.actions[t].size() == std::uint64_t{m.num_states()} * X;
+    for (std::uint64_t i = 0; shaped && i < random.actions[t].size(); ++i)
+      shaped = random.actions[t][i] < d.A && d.fixed_index(t, random.actions[t][i]) == i % X;
+  }
+  tally.check(shaped, shaped ? -INFINITY : INFINITY,
+              [&] { return std::string("PhaseOperators::random_policy changes a factor that is not free"); });
+}
+
+}  // namespace
+
+std::vector<Property> solver_properties() {
+  return {
+      {"Theorem 3 (returned policies)",
+       "AP-PI's and AP-VI's policies, evaluated on the chain, are optimal at every (t, s, prev)",
+       Scope::family, returned_policies},
+      {"Corollary 1 (direct, Krylov)",
+       "the direct and Krylov solves alone give Eq. 7's values at every (t, s, prev)", Scope::family,
+       evaluation_solves},
+      {"Policy constructors", "initial, stationary and random policies equal (or are shaped as) the reference's",
+       Scope::family, policy_constructors},
+      {"Parallel sweeps", "with 2 and 3 threads on models with nnz >= 2^15, the same values and policies as 1 thread",
+       Scope::parallel, parallel_sweeps},
+  };
+}
+
+}  // namespace proofs
