@@ -4,6 +4,7 @@ add_library(apsolve
   schedule.cpp
   model.cpp
   policy.cpp
+  model_checks.cpp
 )
 # Sources of the later modules are appended here as they land.
 file(GLOB APSOLVE_MODULE_SOURCES CONFIGURE_DEPENDS

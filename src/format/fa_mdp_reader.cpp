@@ -11,6 +11,7 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/limits.hpp"
+#include "apsolve/model_checks.hpp"
 #include "json_check.hpp"
 
 namespace apsolve {
@@ -20,7 +21,7 @@ namespace {
 using namespace format_detail;
 
 constexpr std::uint32_t kNoRule = UINT32_MAX;
-constexpr double kSumTolerance = 1e-9;
+constexpr double kSumTolerance = kProbabilitySumTolerance;
 constexpr std::uint64_t kStringBytes = sizeof(std::string);
 constexpr std::uint64_t kIndexEntryBytes = 48;  // one hash node plus its bucket (estimate)
 
@@ -136,8 +137,7 @@ void ModelReader::read_header() {
     m_.description = check_.string(*text, Ptr(root_, "description"), "description");
   const Ptr at(root_, "discount");
   const double g = check_.finite(check_.need(doc_, "discount", root_), at, "discount");
-  if (!(g >= 0.0 && g < 1.0))
-    check_.fail(at, fmt::format("discount must satisfy 0 <= discount < 1, got {}", g));
+  if (const std::string problem = discount_problem(g); !problem.empty()) check_.fail(at, problem);
   m_.discount = g;
 }
 
@@ -285,9 +285,9 @@ void ModelReader::read_initial() {
     m_.initial[*s] = probability(value, ak);
     sum += m_.initial[*s];
   }
-  if (!(std::abs(sum - 1.0) <= kSumTolerance))
-    check_.fail(at, fmt::format("the initial probabilities sum to {} instead of 1 (tolerance 1e-9)",
-                                sum));
+  if (const std::string problem = probability_sum_problem(sum, "the initial probabilities");
+      !problem.empty())
+    check_.fail(at, problem);
 }
 
 void ModelReader::read_rules() {
@@ -385,13 +385,13 @@ void ModelReader::read_next(const json& next, const Ptr& at, double& reward) {
   for (std::size_t i = 0; i < scratch_.size(); ++i) {
     if (i > 0 && scratch_[i].state == scratch_[i - 1].state)
       check_.fail(Ptr(at, scratch_[i].position),
-                  fmt::format("successor {} appears twice in this rule (also entry {})",
-                              quote(m_.states[scratch_[i].state]), scratch_[i - 1].position));
+                  duplicate_successor_problem(quote(m_.states[scratch_[i].state]), "this rule",
+                                              scratch_[i - 1].position));
     sum += scratch_[i].prob;
     rule_succ_.emplace_back(scratch_[i].state, scratch_[i].prob);
   }
-  if (!(std::abs(sum - 1.0) <= kSumTolerance))
-    check_.fail(at, fmt::format("the probabilities sum to {} instead of 1 (tolerance 1e-9)", sum));
+  if (const std::string problem = probability_sum_problem(sum, "the probabilities"); !problem.empty())
+    check_.fail(at, problem);
 }
 
 void ModelReader::claim(std::uint32_t id, bool all_states, std::uint32_t state) {
@@ -468,8 +468,7 @@ std::uint32_t ModelReader::state_ref(const json& ref, const Ptr& at) const {
   if (ref.is_number_integer()) {
     const auto i = non_negative(ref);
     if (i && *i < num_states_) return static_cast<std::uint32_t>(*i);
-    check_.fail(at, fmt::format("state index {} is out of range: the model has {} states "
-                                "(indices 0 to {})", ref.dump(), num_states_, num_states_ - 1));
+    check_.fail(at, state_index_problem(ref.dump(), num_states_));
   }
   if (ref.is_string()) {
     const auto& name = ref.get_ref<const std::string&>();
@@ -502,7 +501,7 @@ std::uint32_t ModelReader::value_ref(std::uint32_t k, const json& ref, const Ptr
 
 double ModelReader::probability(const json& v, const Ptr& at) const {
   const double p = check_.finite(v, at, "a probability");
-  if (p < 0.0) check_.fail(at, fmt::format("a probability must not be negative, got {}", p));
+  if (const std::string problem = probability_problem(p); !problem.empty()) check_.fail(at, problem);
   return p;
 }
 

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "apsolve/errors.hpp"
+#include "apsolve/model_checks.hpp"
 
 namespace apsolve::format_detail {
 
@@ -28,19 +29,13 @@ std::string quote(std::string_view name) {
   return fmt::format("\"{}...\"", name.substr(0, kMax));
 }
 
-static std::string number_text(double v) {
-  if (std::isnan(v)) return "NaN";
-  if (std::isinf(v)) return v > 0 ? "infinity" : "-infinity";
-  return fmt::format("{}", v);
-}
-
 std::string describe(const json& v) {
   switch (v.type()) {
     case json::value_t::null: return "null";
     case json::value_t::boolean: return v.get<bool>() ? "true" : "false";
     case json::value_t::number_integer:
     case json::value_t::number_unsigned: return "the integer " + v.dump();
-    case json::value_t::number_float: return "the number " + number_text(v.get<double>());
+    case json::value_t::number_float: return number_description(v.get<double>());
     case json::value_t::string: return "the string " + quote(v.get_ref<const std::string&>());
     case json::value_t::array: return "a list";
     case json::value_t::object: return "an object";
@@ -112,8 +107,7 @@ std::uint64_t Checker::integer(const json& v, const Ptr& at, std::string_view wh
                                std::uint64_t min, std::uint64_t max) const {
   const auto value = v.is_number_integer() ? non_negative(v) : std::nullopt;
   if (!value || *value < min || *value > max)
-    fail(at, fmt::format("{} must be an integer from {} to {}, got {}", what, min, max,
-                         describe(v)));
+    fail(at, integer_range_problem(what, min, max, describe(v)));
   return *value;
 }
 

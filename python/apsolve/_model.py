@@ -1,0 +1,257 @@
+"""Models from arrays: pymdptoolbox's (P, R) layouts and apsolve's own row-grouped CSR.
+
+Shapes and dtypes are checked here; every value (discount, factors, persistence, initial
+distribution, probabilities, row sums, rewards) is checked by the C++ loader's own rules, which
+report it in the loader's words at the array index: ``P[3][17, 4]: a probability must not be
+negative, got -0.1``.
+"""
+import numpy as np
+
+from . import _apsolve
+
+_INDEX = np.int64
+_REAL = np.float64
+
+
+def load(path, memory_limit=0):
+    """Load an fa-mdp/1 model (JSON, CBOR or MessagePack by the file ending), like the CLI."""
+    return _apsolve.load(str(path), memory_limit)
+
+
+def _array(name, value, kinds):
+    a = np.asarray(value) if not hasattr(value, "dtype") else value
+    if not isinstance(a, np.ndarray):
+        a = np.asarray(a)
+    if a.dtype.kind not in kinds:
+        wanted = "integers" if kinds == "iu" else "real numbers"
+        raise ValueError(f"{name} must hold {wanted}, got dtype {a.dtype}")
+    return a
+
+
+def _real(name, value):
+    return _array(name, value, "fiu")
+
+
+def _factor_list(factors, persistence, actions):
+    """[(name, values, persistence)] from a factor list, or one factor with `persistence`."""
+    if factors is None:
+        if actions is None:
+            raise ValueError("factors are required: [(name, values, persistence), ...]")
+        c = 1 if persistence is None else persistence
+        if not isinstance(c, (int, np.integer)):
+            raise ValueError("persistence must be one integer for the single action factor; "
+                             "give several factors as factors=[(name, values, persistence), ...]")
+        factors = [("a", actions, c)]
+    elif persistence is not None:
+        raise ValueError("give persistence inside factors=[(name, values, persistence), ...] "
+                         "or as persistence= for a single factor, not both")
+    out = []
+    for k, f in enumerate(factors):
+        if not isinstance(f, (tuple, list)) or len(f) not in (2, 3):
+            raise ValueError(f"factors[{k}] must be (name, values) or (name, values, persistence), "
+                             f"got {f!r}")
+        entry = {"name": f[0], "values": list(f[1]) if isinstance(f[1], (list, tuple)) else f[1]}
+        if len(f) == 3:
+            entry["persistence"] = f[2]
+        out.append(entry)
+    return out
+
+
+def _joint_actions(factors):
+    n = 1
+    for f in factors:
+        v = f["values"]
+        n *= len(v) if isinstance(v, list) else int(v) if isinstance(v, (int, np.integer)) else 1
+    return n
+
+
+def _header(discount, factors, states, initial, name, description):
+    header = {"name": name, "description": description, "discount": discount,
+              "factors": factors}
+    if isinstance(states, (list, tuple)):
+        header["states"] = list(states)
+        names = list(states)
+    else:
+        header["states"] = states
+        names = None
+    if initial is not None:
+        if isinstance(initial, dict):
+            header["initial"] = dict(initial)
+        else:
+            p = _real("initial", initial)
+            n = len(names) if names is not None else states
+            if p.shape != (n,):
+                raise ValueError(f"initial has shape {p.shape}; expected (S,) = ({n},)")
+            p = p.astype(_REAL, copy=False)
+            keys = names if names is not None else [str(i) for i in range(n)]
+            header["initial"] = {keys[i]: float(p[i]) for i in np.flatnonzero(p != 0)}
+    return header
+
+
+def from_csr(indptr, indices, data, reward, discount, factors, initial=None, states=None,
+             name="arrays", description="", where=None):
+    """A model from apsolve's row-grouped CSR: row s*A + a holds the successors of (s, a).
+
+    indptr (S*A + 1), indices and data (one entry per successor) and reward (S*A, the expected
+    R(s, a)). factors: [(name, values, persistence)], values a count or a list of names; the
+    joint action a follows fa-mdp/1's order (first factor most significant). int64 index arrays
+    and float64 value arrays are read in place; other integer or float dtypes are converted
+    first. The Model owns its arrays, so they are copied once into it (model.indptr etc. are
+    read-only views of the model's copy).
+    """
+    factors = _factor_list(factors, None, None)
+    A = _joint_actions(factors)
+    indptr = _array("indptr", indptr, "iu")
+    indices = _array("indices", indices, "iu")
+    data = _real("data", data)
+    reward = _real("reward", reward)
+    for label, a in (("indptr", indptr), ("indices", indices), ("data", data), ("reward", reward)):
+        if a.ndim != 1:
+            raise ValueError(f"{label} must be one-dimensional, got shape {a.shape}")
+    rows = indptr.shape[0] - 1
+    if rows < 1 or A < 1 or rows % A:
+        raise ValueError(f"indptr has {indptr.shape[0]} entries: S*A + 1 with A = {A} joint "
+                         "actions needs a multiple of A plus one")
+    S = rows // A
+    if states is not None and isinstance(states, (list, tuple)) and len(states) != S:
+        raise ValueError(f"{len(states)} state names for {S} states")
+    header = _header(discount, factors, states if states is not None else S, initial, name,
+                     description)
+    if where is None:
+        def where(kind, row, entry, column):
+            s, a = divmod(row, A)
+            if kind == "reward":
+                return f"reward[{row}] (state {s}, action {a})"
+            if kind == "sum":
+                return f"data[indptr[{row}]:indptr[{row + 1}]] (state {s}, action {a})"
+            array = "indices" if kind == "column" else "data"
+            return f"{array}[{entry}] (state {s}, action {a})"
+    return _apsolve.build_model(header, np.ascontiguousarray(indptr, dtype=_INDEX),
+                                np.ascontiguousarray(indices, dtype=_INDEX),
+                                np.ascontiguousarray(data, dtype=_REAL),
+                                np.ascontiguousarray(reward, dtype=_REAL), where)
+
+
+def _is_sparse(x):
+    return hasattr(x, "tocsr") and hasattr(x, "nnz")
+
+
+def _sparse_rows(P):
+    """P as a list of scipy.sparse matrices: (A, S, indptr, indices, data)."""
+    from scipy import sparse
+    mats = []
+    for a, m in enumerate(P):
+        m = sparse.csr_matrix(m if _is_sparse(m) else _real(f"P[{a}]", m))
+        if m.dtype.kind not in "fiu":
+            raise ValueError(f"P[{a}] must hold real numbers, got dtype {m.dtype}")
+        mats.append(m)
+    A, S = len(mats), mats[0].shape[0]
+    for a, m in enumerate(mats):
+        if m.shape != (S, S):
+            raise ValueError(f"P[{a}] has shape {m.shape}; every P[a] must be (S, S) = ({S}, {S})")
+    rows = sparse.vstack(mats, format="csr")[np.arange(A * S).reshape(A, S).T.ravel()]
+    return A, S, rows.indptr, rows.indices, rows.data
+
+
+def _transition_rows(P):
+    """(A, S, indptr, indices, data) with row s*A + a = P[a][s, :]."""
+    if isinstance(P, (list, tuple)):
+        if len(P) == 0:
+            raise ValueError("P lists no action")
+        if any(_is_sparse(m) for m in P):
+            return _sparse_rows(P)
+        mats = [_real(f"P[{a}]", m) for a, m in enumerate(P)]
+        for a, m in enumerate(mats):
+            if m.shape != mats[0].shape or m.ndim != 2:
+                raise ValueError(f"P[{a}] has shape {m.shape}; every P[a] must be (S, S)")
+        P = np.stack(mats)
+    P = _real("P", P)
+    if P.ndim != 3 or P.shape[1] != P.shape[2]:
+        raise ValueError(f"P has shape {P.shape}; expected (A, S, S)")
+    A, S = P.shape[0], P.shape[1]
+    flat = P.transpose(1, 0, 2).reshape(S * A, S)
+    mask = flat != 0  # NaN and negative entries stay, for the loader's checks
+    indptr = np.zeros(S * A + 1, dtype=_INDEX)
+    np.cumsum(mask.sum(axis=1), out=indptr[1:])
+    return A, S, indptr, np.nonzero(mask)[1], flat[mask]
+
+
+def _reward_rows(R, P, A, S):
+    """(reward per row s*A + a, namer of a reward location (s, a) -> str)."""
+    if isinstance(R, (list, tuple)) and not any(_is_sparse(m) for m in R):
+        R = _real("R", R)
+    if isinstance(R, (list, tuple)) or np.ndim(R) == 3:
+        return _expected_reward(R, P, A, S), lambda s, a: f"R[{a}][{s}, :]"
+    R = _real("R", R)
+    if R.shape == (S, A):
+        return R.reshape(S * A), lambda s, a: f"R[{s}, {a}]"
+    if R.shape == (S,):
+        return np.repeat(R, A), lambda s, a: f"R[{s}]"
+    raise ValueError(f"R has shape {R.shape}; expected (S, A) = ({S}, {A}), (S,) = ({S},) or "
+                     f"(A, S, S) = ({A}, {S}, {S})")
+
+
+def _expected_reward(R, P, A, S):
+    """pymdptoolbox's R[a][s, s']: the expected reward sum_s' P[a][s, s'] R[a][s, s']."""
+    if len(R) != A:
+        raise ValueError(f"R lists {len(R)} actions but P has {A}")
+    out = np.empty((S, A))
+    for a in range(A):
+        Ra, Pa = R[a], P[a]
+        if _is_sparse(Ra):
+            Ra = Ra.tocoo()
+            rows, cols, vals = Ra.row, Ra.col, Ra.data
+        else:
+            Ra = _real(f"R[{a}]", Ra)
+            bad = np.argwhere(~np.isfinite(Ra))
+            rows, cols = (bad[:, 0], bad[:, 1]) if Ra.ndim == 2 else (None, None)
+            vals = Ra[~np.isfinite(Ra)] if Ra.ndim == 2 else None
+        if Ra.shape != (S, S):
+            raise ValueError(f"R[{a}] has shape {Ra.shape}; expected (S, S) = ({S}, {S})")
+        bad = np.flatnonzero(~np.isfinite(vals))
+        if len(bad):
+            j = bad[0]
+            raise ValueError(f"R[{a}][{rows[j]}, {cols[j]}]: " +
+                             _apsolve.finite_problem(float(vals[j]), "reward"))
+        if _is_sparse(Pa) or _is_sparse(Ra):
+            from scipy import sparse
+            prod = sparse.csr_matrix(Pa).multiply(sparse.csr_matrix(Ra))
+            out[:, a] = np.asarray(prod.sum(axis=1)).ravel()
+        else:
+            out[:, a] = (np.asarray(Pa, dtype=_REAL) * Ra).sum(axis=1)
+    return out.reshape(S * A)
+
+
+def model(P, R, discount, factors=None, persistence=None, initial=None, states=None,
+          name="arrays", description=""):
+    """A model from pymdptoolbox's layouts.
+
+    P: an (A, S, S) array or a list of A (S, S) matrices (numpy or scipy.sparse), P[a][s, s'].
+    R: (S, A), (S,), or (A, S, S) / a list of A (S, S) matrices (reward per successor; the model
+    keeps the expected reward over successors). persistence: one integer for a single action
+    factor; or factors=[(name, values, persistence), ...] whose joint actions, first factor
+    most significant, are P's A actions. initial: (S,) probabilities (default: state 0).
+    """
+    A, S, indptr, indices, data = _transition_rows(P)
+    factors = _factor_list(factors, persistence, A)
+    if _joint_actions(factors) != A:
+        raise ValueError(f"the factors give {_joint_actions(factors)} joint actions but P has {A}")
+    Pm = list(P) if isinstance(P, (list, tuple)) else _real("P", P)
+    reward, reward_at = _reward_rows(R, Pm, A, S)
+    if states is not None and len(states) != S:
+        raise ValueError(f"{len(states)} state names for {S} states")
+
+    def where(kind, row, entry, column):
+        s, a = divmod(row, A)
+        if kind == "reward":
+            return reward_at(s, a)
+        if kind == "sum":
+            return f"P[{a}][{s}, :]"
+        return f"P[{a}][{s}, {column}]"
+
+    header = _header(discount, factors, states if states is not None else S, initial, name,
+                     description)
+    return _apsolve.build_model(header, np.ascontiguousarray(indptr, dtype=_INDEX),
+                                np.ascontiguousarray(indices, dtype=_INDEX),
+                                np.ascontiguousarray(data, dtype=_REAL),
+                                np.ascontiguousarray(reward, dtype=_REAL), where)

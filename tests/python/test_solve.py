@@ -1,0 +1,190 @@
+"""solve / evaluate / simulate / compare against an independent dense numpy solve."""
+import pickle
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import apsolve
+from conftest import BUILD, SOURCE
+from reference import persistent_optimum, random_model
+
+CASES = [  # (S, sizes, persistence, discount)
+    (6, [3], [1], 0.9),
+    (8, [2, 2], [2, 3], 0.95),
+    (5, [2, 3], [1, 2], 0.8),
+    (7, [2, 2, 2], [1, 2, 4], 0.9),
+]
+
+
+@pytest.mark.parametrize("S, sizes, persistence, discount", CASES)
+@pytest.mark.parametrize("method, evaluation", [("ap-pi", "sweeps"), ("ap-pi", "direct"),
+                                                ("ap-pi", "krylov"), ("ap-vi", "sweeps")])
+def test_optimum_matches_dense_reference(S, sizes, persistence, discount, method, evaluation):
+    rng = np.random.default_rng(S * 31 + len(sizes))
+    A = int(np.prod(sizes))
+    P, R = random_model(rng, S, A)
+    initial = rng.random(S)
+    initial /= initial.sum()
+    factors = [(f"f{k}", n, c) for k, (n, c) in enumerate(zip(sizes, persistence))]
+    m = apsolve.model(P, R, discount, factors=factors, initial=initial)
+    r = apsolve.solve(m, method=method, evaluation=evaluation, tolerance=1e-9, threads=1)
+    v_star = persistent_optimum(P, R, discount, sizes, persistence)
+    assert r.converged and r.status == "converged"
+    assert r.error_bound <= 1e-9
+    assert np.max(np.abs(r.values - v_star)) <= r.error_bound + 1e-11
+    assert abs(r.objective - initial @ v_star) <= r.error_bound + 1e-11
+    assert len(r.policy) == m.period
+    for t, table in enumerate(r.policy):
+        free = [t % c == 0 for c in persistence]
+        fixed = int(np.prod([n for n, f in zip(sizes, free) if not f]))
+        assert table.shape == (S, fixed)
+    # The policy's exact value is the optimum.
+    ev = apsolve.evaluate(m, r, tolerance=1e-10)
+    assert np.max(np.abs(ev.values - v_star)) <= ev.error_bound + r.error_bound + 1e-10
+    if method == "ap-pi":
+        assert r.history and r.history[-1].iteration == r.iterations
+
+
+def test_baselines_against_reference():
+    rng = np.random.default_rng(11)
+    P, R = random_model(rng, 6, 4)
+    m = apsolve.model(P, R, 0.9, factors=[("x", 2, 2), ("y", 2, 3)])
+    v_star = persistent_optimum(P, R, 0.9, [2, 2], [2, 3])
+    for method in ("augmented", "augmented-history"):  # Theorem 3: the same optimum
+        r = apsolve.solve(m, method=method, tolerance=1e-10)
+        assert r.error_bound is None and r.converged
+        assert abs(r.objective - v_star[0]) <= 1e-8
+    for method in ("exhaustive", "naive", "stationary"):
+        r = apsolve.solve(m, method=method, tolerance=1e-10)
+        assert r.objective <= v_star[0] + 1e-8
+        # Each baseline's objective is the exact value of its policy.
+        ev = apsolve.evaluate(m, r.policy, tolerance=1e-11)
+        assert abs(ev.objective - r.objective) <= 1e-8
+
+
+def test_compare_rows():
+    rng = np.random.default_rng(12)
+    P, R = random_model(rng, 5, 4)
+    m = apsolve.model(P, R, 0.9, factors=[("x", 2, 2), ("y", 2, 3)])
+    rows = apsolve.compare(m)
+    assert [r["method"] for r in rows] == ["ap-pi"] + [m for m in apsolve.METHODS if m not in ("ap-pi", "ap-vi")]
+    assert rows[0]["gap"] == 0
+    v_star = persistent_optimum(P, R, 0.9, [2, 2], [2, 3])
+    for r in rows:
+        assert r["objective"] <= v_star[0] + 1e-7
+        assert abs(r["gap"] - (rows[0]["objective"] - r["objective"])) < 1e-15
+    text = apsolve.table(rows)
+    assert text.splitlines()[1].startswith("ap-pi")
+
+
+def test_iteration_limit_is_not_overridden():
+    rng = np.random.default_rng(13)
+    P, R = random_model(rng, 30, 4)
+    m = apsolve.model(P, R, 0.99, persistence=3)
+    r = apsolve.solve(m, method="ap-vi", max_iterations=2)
+    assert r.status == "iteration limit reached" and not r.converged and r.iterations == 2
+
+
+def test_simulation_agrees_with_exact_value():
+    rng = np.random.default_rng(14)
+    P, R = random_model(rng, 6, 4)
+    m = apsolve.model(P, R, 0.9, factors=[("x", 2, 2), ("y", 2, 3)])
+    r = apsolve.solve(m)
+    sim = apsolve.simulate(m, r, episodes=4000, horizon=300, seed=5)
+    slack = sim.truncation_bound + r.error_bound
+    assert sim.ci_low - slack <= r.objective <= sim.ci_high + slack
+    assert sim.episodes == 4000 and sim.std_error > 0
+
+
+def test_results_pickle():
+    rng = np.random.default_rng(15)
+    P, R = random_model(rng, 4, 2)
+    r = apsolve.solve(apsolve.model(P, R, 0.9, persistence=2))
+    back = pickle.loads(pickle.dumps(r))
+    assert back.objective == r.objective and back.status == r.status
+    np.testing.assert_array_equal(back.values, r.values)
+    for a, b in zip(back.policy, r.policy):
+        np.testing.assert_array_equal(a, b)
+    assert back.history == r.history
+
+
+def test_bad_policy_and_options():
+    rng = np.random.default_rng(16)
+    P, R = random_model(rng, 4, 4)
+    m = apsolve.model(P, R, 0.9, factors=[("x", 2, 2), ("y", 2, 1)])
+    r = apsolve.solve(m)
+    with pytest.raises(ValueError, match="^the policy has 1 phases, the period is 2$"):
+        apsolve.evaluate(m, r.policy[:1])
+    with pytest.raises(ValueError, match="^a policy is one integer array per phase, got float64$"):
+        apsolve.evaluate(m, [t.astype(float) for t in r.policy])
+    broken = [t.copy() for t in r.policy]
+    broken[1][:] = 3 - broken[1]  # flips the fixed factor x
+    with pytest.raises(ValueError, match="changes a factor that is not free at that phase"):
+        apsolve.evaluate(m, broken)
+    with pytest.raises(ValueError, match="method must be one of"):
+        apsolve.solve(m, method="qlearning")
+    with pytest.raises(ValueError, match="evaluation must be"):
+        apsolve.solve(m, evaluation="exact")
+
+
+def large_model():
+    rng = np.random.default_rng(17)
+    S, A, k = 60000, 4, 4
+    rows = np.sort(rng.integers(0, S, size=(S * A, k)), axis=1)
+    keep = np.ones_like(rows, dtype=bool)
+    keep[:, 1:] = rows[:, 1:] != rows[:, :-1]
+    counts = keep.sum(axis=1)  # a repeated successor is kept once
+    indptr = np.concatenate([[0], np.cumsum(counts)])
+    indices = rows[keep]
+    data = np.repeat(1.0 / counts, counts)
+    return apsolve.from_csr(indptr, indices, data, rng.random(S * A), 0.9999,
+                            factors=[("x", 2, 2), ("y", 2, 3)])
+
+
+def test_gil_is_released_during_a_solve():
+    m = large_model()
+    done = threading.Event()
+    ticks = 0
+
+    def work():
+        apsolve.solve(m, method="ap-vi", max_iterations=20, threads=1)
+        done.set()
+
+    thread = threading.Thread(target=work)
+    thread.start()
+    while not done.is_set():
+        ticks += 1
+        time.sleep(0.001)
+    thread.join()
+    assert ticks > 20  # the main thread kept running Python code throughout
+
+
+def test_ctrl_c_raises_keyboard_interrupt_and_the_interpreter_goes_on():
+    script = textwrap.dedent(f"""
+        import os, signal, sys, threading, time
+        sys.path[:0] = [{str(BUILD / 'python')!r}, {str(SOURCE / 'tests' / 'python')!r}]
+        import apsolve
+        from test_solve import large_model
+        m = large_model()
+        threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT)).start()
+        t0 = time.time()
+        try:
+            apsolve.solve(m, tolerance=1e-14, max_iterations=100000)
+            print("not interrupted")
+        except KeyboardInterrupt:
+            print(f"KeyboardInterrupt after {{time.time() - t0:.1f}} s")
+        r = apsolve.solve(apsolve.model([[[1.0]]], [[1.0]], 0.5))
+        print("objective", round(r.objective, 6))
+    """)
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0].startswith("KeyboardInterrupt after"), proc.stdout
+    assert float(lines[0].split()[2]) < 10
+    assert lines[1] == "objective 2.0"
