@@ -19,9 +19,7 @@ def load(path, memory_limit=0):
 
 
 def _array(name, value, kinds):
-    a = np.asarray(value) if not hasattr(value, "dtype") else value
-    if not isinstance(a, np.ndarray):
-        a = np.asarray(a)
+    a = np.asarray(value)
     if a.dtype.kind not in kinds:
         wanted = "integers" if kinds == "iu" else "real numbers"
         raise ValueError(f"{name} must hold {wanted}, got dtype {a.dtype}")
@@ -58,11 +56,24 @@ def _factor_list(factors, persistence, actions):
 
 
 def _joint_actions(factors):
+    """|A|, or None when a factor's values are not a positive count or a non-empty list (the
+    loader then reports it)."""
     n = 1
     for f in factors:
         v = f["values"]
-        n *= len(v) if isinstance(v, list) else int(v) if isinstance(v, (int, np.integer)) else 1
+        if isinstance(v, list) and v:
+            n *= len(v)
+        elif isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v > 0:
+            n *= int(v)
+        else:
+            return None
     return n
+
+
+def _header_error(header):
+    """Raises the loader's error for a header that cannot describe any model."""
+    _apsolve.build_model(dict(header, states=1), np.zeros(2, dtype=_INDEX),
+                         np.zeros(0, dtype=_INDEX), np.zeros(0), np.zeros(1), None)
 
 
 def _header(discount, factors, states, initial, name, description):
@@ -101,6 +112,8 @@ def from_csr(indptr, indices, data, reward, discount, factors, initial=None, sta
     """
     factors = _factor_list(factors, None, None)
     A = _joint_actions(factors)
+    if A is None:
+        _header_error(_header(discount, factors, 1, None, name, description))
     indptr = _array("indptr", indptr, "iu")
     indices = _array("indices", indices, "iu")
     data = _real("data", data)
@@ -234,6 +247,8 @@ def model(P, R, discount, factors=None, persistence=None, initial=None, states=N
     """
     A, S, indptr, indices, data = _transition_rows(P)
     factors = _factor_list(factors, persistence, A)
+    if _joint_actions(factors) is None:
+        _header_error(_header(discount, factors, S, None, name, description))
     if _joint_actions(factors) != A:
         raise ValueError(f"the factors give {_joint_actions(factors)} joint actions but P has {A}")
     Pm = list(P) if isinstance(P, (list, tuple)) else _real("P", P)

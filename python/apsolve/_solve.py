@@ -80,7 +80,8 @@ def solve(model, method="ap-pi", evaluation="sweeps", tolerance=1e-8, threads=0,
 
     method: one of METHODS. evaluation (AP-PI): sweeps, direct or krylov. tolerance: target for
     the certified bound. max_iterations is never overridden: hitting it returns status
-    "iteration limit reached" and converged False (status is the library's text). threads 0: OpenMP's default. The GIL is released;
+    "iteration limit reached" and converged False (status is the library's text). threads 0:
+    OpenMP's default. The GIL is released;
     Ctrl-C stops the solve and raises KeyboardInterrupt.
     """
     d = _apsolve.solve(model, method, evaluation, tolerance, max_iterations, max_sweeps, threads,
@@ -120,8 +121,8 @@ def compare(model, tolerance=1e-8, max_iterations=1000, threads=0, seed=None, bu
 
 def table(rows):
     """compare()'s rows as text, one line per method."""
-    head = f"{'method':<18} {'objective':>14} {'gap':>12} {'states':>9} {'actions':>10} {'time s':>9}"
-    lines = [head]
+    lines = [f"{'method':<18} {'objective':>14} {'gap':>12} {'states':>9} {'actions':>10} "
+             f"{'time s':>9}"]
     for r in rows:
         if "skipped" in r:
             lines.append(f"{r['method']:<18} skipped: {r['skipped']}")

@@ -33,7 +33,8 @@ json to_json(py::handle v) {
   if (PyUnicode_Check(v.ptr())) return v.cast<std::string>();
   if (py::isinstance<py::dict>(v)) {
     json out = json::object();
-    for (auto [key, value] : v.cast<py::dict>()) out[py::str(key).cast<std::string>()] = to_json(value);
+    for (auto [key, value] : v.cast<py::dict>())
+      out[py::str(key).cast<std::string>()] = to_json(value);
     return out;
   }
   if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
@@ -67,7 +68,7 @@ std::string python_location(const std::string& pointer) {
   return out;
 }
 
-[[noreturn]] void fail(const py::function& where, const char* kind, std::uint64_t row,
+[[noreturn]] void fail(const py::object& where, const char* kind, std::uint64_t row,
                        std::uint64_t entry, std::int64_t column, const std::string& problem) {
   const std::string at = py::str(where(kind, row, entry, column));
   throw py::value_error(at + ": " + problem);
@@ -84,7 +85,7 @@ py::array_t<T> exact(const py::array& a, const char* name) {
 
 ModelPtr build_model(const py::dict& header, const py::array& indptr_in,
                      const py::array& indices_in, const py::array& data_in,
-                     const py::array& reward_in, const py::function& where) {
+                     const py::array& reward_in, const py::object& where) {
   json doc = to_json(header);
   doc["format"] = "fa-mdp/1";
   // One placeholder rule: the loader checks the header; the rows come from the arrays below.
@@ -103,7 +104,8 @@ ModelPtr build_model(const py::dict& header, const py::array& indptr_in,
   const std::uint64_t S = m.num_states(), A = m.num_actions(), rows = S * A;
   if (static_cast<std::uint64_t>(indptr.size()) != rows + 1)
     throw py::value_error(fmt::format("indptr has {} entries; {} states x {} joint actions need "
-                                      "{} (rows s*A + a, then the end)", indptr.size(), S, A, rows + 1));
+                                      "{} (rows s*A + a, then the end)",
+                                      indptr.size(), S, A, rows + 1));
   if (indices.size() != data.size())
     throw py::value_error(fmt::format("indices has {} entries but data has {}", indices.size(),
                                       data.size()));

@@ -37,7 +37,8 @@ PeriodicPolicy policy_from_python(const py::sequence& tables) {
     if (kind != 'i' && kind != 'u')
       throw py::value_error("a policy is one integer array per phase, got " +
                             std::string(py::str(raw ? py::object(raw.dtype()) : py::type::of(t))));
-    const auto a = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(raw);
+    using Int64 = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+    const auto a = Int64::ensure(raw);  // an integer dtype: no value changes
     auto& table = policy.actions.emplace_back();
     table.reserve(a.size());
     for (py::ssize_t i = 0; i < a.size(); ++i) {
@@ -99,7 +100,8 @@ PYBIND11_MODULE(_apsolve, m) {
       .def_property_readonly("num_states", &Model::num_states)
       .def_property_readonly("num_actions", &Model::num_actions)
       .def_property_readonly("period", &Model::period, "L = lcm of the persistences")
-      .def_property_readonly("persistence", [](const Model& md) { return md.schedule.persistence(); })
+      .def_property_readonly("persistence",
+                             [](const Model& md) { return md.schedule.persistence(); })
       .def_property_readonly("sizes", [](const Model& md) { return md.schedule.sizes(); })
       .def_property_readonly("nnz", [](const Model& md) { return md.transitions.nnz(); })
       // Zero-copy read-only views of the model's own arrays.

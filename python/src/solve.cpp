@@ -114,7 +114,8 @@ BaselineOptions baseline_options(const Options& o, const std::atomic<bool>* stop
 
 void check_tolerance(const Options& o) {
   if (!(o.tolerance > 0.0) || !std::isfinite(o.tolerance))
-    throw py::value_error(fmt::format("tolerance must be a positive finite number, got {}", o.tolerance));
+    throw py::value_error(
+        fmt::format("tolerance must be a positive finite number, got {}", o.tolerance));
 }
 
 bool is_baseline(const std::string& method) {
@@ -246,7 +247,8 @@ py::dict simulate_policy(const ModelPtr& model, const py::sequence& policy_table
   }
   if (PyErr_CheckSignals() != 0) throw py::error_already_set();
   py::dict d;
-  d["mean"] = r.mean, d["std_error"] = r.std_error, d["ci_low"] = r.ci_low, d["ci_high"] = r.ci_high;
+  d["mean"] = r.mean, d["std_error"] = r.std_error;
+  d["ci_low"] = r.ci_low, d["ci_high"] = r.ci_high;
   d["truncation_bound"] = r.truncation_bound, d["episodes"] = r.episodes, d["horizon"] = r.horizon;
   return d;
 }
@@ -286,7 +288,8 @@ py::list compare(const ModelPtr& model, const Options& o) {
         const BaselineResult b = solve_baseline(name, *model, bo);
         row.seconds = std::chrono::duration<double>(clock::now() - t0).count();
         row.objective = b.objective;
-        row.states = b.solved.states, row.actions = b.solved.actions, row.entries = b.solved.entries;
+        row.states = b.solved.states, row.actions = b.solved.actions;
+        row.entries = b.solved.entries;
         row.converged = b.converged;
       } catch (const ResourceError& e) {
         row.skipped = e.what();
@@ -322,7 +325,8 @@ double cpp_solve_loop(const std::vector<ModelPtr>& models, const Options& o) {
   double checksum = 0;
   for (const ModelPtr& m : models)
     checksum += (o.method == "ap-vi" ? solve_ap_vi(*m, so) : solve_ap_pi(*m, so)).objective;
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto elapsed = std::chrono::steady_clock::now() - t0;
+  const double seconds = std::chrono::duration<double>(elapsed).count();
   if (!std::isfinite(checksum)) throw std::runtime_error("non-finite objective");
   return seconds;
 }
@@ -343,13 +347,15 @@ Options make_options(std::string method, std::string evaluation, double toleranc
 }  // namespace
 
 void register_solve(py::module_& m) {
-  g_main_thread = py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
+  g_main_thread =
+      py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
   m.def("solve", [](const ModelPtr& model, std::string method, std::string evaluation,
                     double tolerance, std::uint64_t max_iterations, std::uint64_t max_sweeps,
                     unsigned threads, std::optional<std::uint64_t> seed, std::uint64_t memory_limit,
                     std::uint64_t budget) {
     return solve(model, make_options(std::move(method), std::move(evaluation), tolerance,
-                                     max_iterations, max_sweeps, threads, seed, memory_limit, budget));
+                                     max_iterations, max_sweeps, threads, seed, memory_limit,
+                                     budget));
   }, py::arg("model"), APSOLVE_OPTION_ARGS);
   m.def("evaluate", [](const ModelPtr& model, const py::sequence& policy, double tolerance,
                        std::uint64_t max_sweeps, unsigned threads, std::uint64_t memory_limit) {

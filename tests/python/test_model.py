@@ -122,7 +122,8 @@ def test_bad_values_name_the_array_and_index(edit, message):
 
 def test_bad_header_values_use_the_loader_messages():
     P, R = bad_forest()
-    with pytest.raises(ValueError, match=r"^discount: discount must satisfy 0 <= discount < 1, got 1.5$"):
+    with pytest.raises(ValueError,
+                       match=r"^discount: discount must satisfy 0 <= discount < 1, got 1.5$"):
         apsolve.model(P, R, 1.5)
     with pytest.raises(ValueError, match=r"^factors\[1\]\.persistence: persistence must be an "
                                          r"integer from 1 to 1048576, got the integer 0$"):
@@ -130,6 +131,12 @@ def test_bad_header_values_use_the_loader_messages():
                       factors=[("x", 2, 1), ("y", 2, 0)])
     with pytest.raises(ValueError, match=r"^factors\[0\]\.persistence: .*got the integer 0$"):
         apsolve.model(P, R, 0.9, persistence=0)
+    with pytest.raises(ValueError, match=r"^factors\[0\]\.values: a factor needs at least one "
+                                         r"value, got the integer 0$"):
+        apsolve.from_csr([0, 1], [0], [1.0], [0.0], 0.9, factors=[("x", 0, 1)])
+    with pytest.raises(ValueError, match=r"^factors\[1\]\.name: duplicate factor name \"x\""):
+        apsolve.model(np.stack([P[0], P[1], P[0], P[1]]), np.ones((4, 4)), 0.9,
+                      factors=[("x", 2, 1), ("x", 2, 1)])
     with pytest.raises(ValueError, match=r"^initial: the initial probabilities sum to 0.5 instead"):
         apsolve.model(P, R, 0.9, initial=[0.25, 0.25, 0, 0])
     with pytest.raises(ValueError, match=r"^initial\[2\]: a probability must not be negative"):

@@ -72,7 +72,7 @@ def test_compare_rows():
     P, R = random_model(rng, 5, 4)
     m = apsolve.model(P, R, 0.9, factors=[("x", 2, 2), ("y", 2, 3)])
     rows = apsolve.compare(m)
-    assert [r["method"] for r in rows] == ["ap-pi"] + [m for m in apsolve.METHODS if m not in ("ap-pi", "ap-vi")]
+    assert [r["method"] for r in rows] == ["ap-pi"] + list(apsolve.METHODS[2:])
     assert rows[0]["gap"] == 0
     v_star = persistent_optimum(P, R, 0.9, [2, 2], [2, 3])
     for r in rows:

@@ -61,5 +61,6 @@ def rand(S, A, is_sparse=False, mask=None):
         R[a] = m * (2 * np.random.random((S, S)) - 1)
     if is_sparse:
         from scipy import sparse
-        return [sparse.csr_matrix(P[a]) for a in range(A)], [sparse.csr_matrix(R[a]) for a in range(A)]
+        return ([sparse.csr_matrix(P[a]) for a in range(A)],
+                [sparse.csr_matrix(R[a]) for a in range(A)])
     return P, R
