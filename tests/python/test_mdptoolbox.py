@@ -37,6 +37,19 @@ def test_forest_solvers(cls):
     assert solver.iter >= 1 and solver.time >= 0 and solver.converged
 
 
+def test_small_example():
+    P, R = mdptoolbox.example.small()
+    assert P.shape == (2, 2, 2) and R.shape == (2, 2)
+    best = max((stationary_value(P, R.astype(float), 0.9, np.array(pi))
+                for pi in np.ndindex(2, 2)), key=lambda v: v.sum())
+    for solver in (mdptoolbox.mdp.ValueIteration(P, R, 0.9),
+                   mdptoolbox.mdp.PolicyIteration(P, R, 0.9)):
+        solver.run()
+        assert np.max(np.abs(np.array(solver.V) - best)) <= (solver.epsilon or 1e-8)
+        v_pi = stationary_value(P, R.astype(float), 0.9, np.array(solver.policy))
+        assert np.max(np.abs(v_pi - best)) <= 1e-6
+
+
 @pytest.mark.parametrize("is_sparse", [False, True])
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_random_models_within_epsilon(is_sparse, seed):

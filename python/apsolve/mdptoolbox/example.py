@@ -31,6 +31,17 @@ def forest(S=3, r1=4, r2=2, p=0.1, is_sparse=False):
     return P, R
 
 
+def small():
+    """pymdptoolbox's very small MDP: two states, two actions, P (2, 2, 2) and R (2, 2).
+
+    P[0] = [[0.5, 0.5], [0.8, 0.2]], P[1] = [[0, 1], [0.1, 0.9]]; R = [[5, 10], [-1, 2]]
+    (R[s, a]).
+    """
+    P = np.array([[[0.5, 0.5], [0.8, 0.2]], [[0.0, 1.0], [0.1, 0.9]]])
+    R = np.array([[5, 10], [-1, 2]])
+    return P, R
+
+
 def rand(S, A, is_sparse=False, mask=None):
     """A random MDP: P (A, S, S) and R (A, S, S), reward per (s, a, s').
 
