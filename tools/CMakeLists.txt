@@ -31,3 +31,11 @@ if(APSOLVE_APAC_ENABLED)
   set_target_properties(apac_train_tool PROPERTIES OUTPUT_NAME apac-train
                         RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
+
+# apsolve-mpi (docs/mpi.md): built when PETSc and Open MPI were found.
+if(APSOLVE_PETSC_ENABLED)
+  add_executable(apsolve_mpi_tool apsolve-mpi.cpp)
+  target_link_libraries(apsolve_mpi_tool PRIVATE apsolve_mpi apsolve_cli apsolve_warnings)
+  set_target_properties(apsolve_mpi_tool PROPERTIES OUTPUT_NAME apsolve-mpi
+                        RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()

@@ -9,7 +9,7 @@ packages=(
   clang-14 libclang-rt-14-dev libomp-14-dev graphviz
   libtorch-dev libopenblas0-openmp libmujoco-dev
   sumo sumo-tools
-  petsc-dev libopenmpi-dev openmpi-bin
+  petsc-dev libopenmpi-dev openmpi-bin pkg-config
   python3 pybind11-dev python3-dev python3-numpy python3-scipy python3-pytest python3-matplotlib
 )
 missing=()

@@ -30,13 +30,17 @@ struct SweepStats {
 // faults. Virtual calls happen once per phase, never per row.
 class PhaseOperators {
 public:
-  PhaseOperators(const Model& model, unsigned threads);
+  // `columns` (0: |S|) is the number of states the value tables hold. A distributed rank builds
+  // its model from its own rows and numbers columns owned states first, then ghosts (states of
+  // other ranks); the operators write rows 0..|S|-1 and only read the ghost rows.
+  PhaseOperators(const Model& model, unsigned threads, std::uint32_t columns = 0);
   virtual ~PhaseOperators() = default;
   PhaseOperators(const PhaseOperators&) = delete;
   PhaseOperators& operator=(const PhaseOperators&) = delete;
 
   const Model& model() const { return *model_; }
   std::uint32_t period() const { return model_->period(); }
+  std::uint32_t columns() const { return columns_; }
   unsigned threads() const { return threads_; }
   static std::uint64_t workspace_bytes(const Model& model, unsigned threads);
 
@@ -85,6 +89,7 @@ private:
 
   const Model* model_;
   unsigned threads_;
+  std::uint32_t columns_;
   std::vector<std::uint32_t> class_of_;  // phase -> distinct free-mask class
   std::vector<PhaseTables> tables_;
   std::uint64_t max_row_nnz_ = 0;

@@ -33,8 +33,11 @@ void PhaseOperators::q_row(const PhaseTables& next, std::uint32_t s, const doubl
                next.fixed_count, next.fixed_of.data(), q);
 }
 
-PhaseOperators::PhaseOperators(const Model& model, unsigned threads)
-    : model_(&model), threads_(threads == 0 ? std::max(1, omp_get_max_threads()) : threads) {
+PhaseOperators::PhaseOperators(const Model& model, unsigned threads, std::uint32_t columns)
+    : model_(&model), threads_(threads == 0 ? std::max(1, omp_get_max_threads()) : threads),
+      columns_(columns == 0 ? model.num_states() : columns) {
+  if (columns_ < model.num_states())
+    throw std::invalid_argument(fmt::format("{} table columns for {} states", columns_, model.num_states()));
   const Schedule& sc = model.schedule;
   std::map<std::uint64_t, std::uint32_t> class_of_mask;
   class_of_.resize(sc.period());
@@ -49,7 +52,7 @@ PhaseOperators::PhaseOperators(const Model& model, unsigned threads)
     max_row_nnz_ = std::max(max_row_nnz_, P.row_start[r + 1] - P.row_start[r]);
   for (double r : model.reward) max_abs_reward_ = std::max(max_abs_reward_, std::abs(r));
   q_.assign(std::uint64_t{threads_} * model.num_actions(), 0.0);
-  if (sc.period() == 1) scratch_.resize(model.num_states());
+  if (sc.period() == 1) scratch_.resize(columns_);
 }
 
 double PhaseOperators::contraction_modulus() const { return std::pow(model_->discount, period()); }
@@ -106,17 +109,17 @@ std::uint64_t PhaseOperators::workspace_bytes(const Model& model, unsigned threa
 ValueTables PhaseOperators::zero_tables() const {
   ValueTables W(period());
   for (std::uint32_t t = 0; t < period(); ++t)
-    W[t].assign(std::uint64_t{model_->num_states()} * fixed_count(t), 0.0);
+    W[t].assign(std::uint64_t{columns_} * fixed_count(t), 0.0);
   return W;
 }
 
 // O(1) per phase: the tables handed in have this operator's layout (a wrong one would be read
 // out of bounds by the loops below).
 void PhaseOperators::check_phase(std::uint32_t t, const ValueTables& W, const PeriodicPolicy* pi) const {
-  const std::uint64_t S = model_->num_states();
+  const std::uint64_t S = model_->num_states(), C = columns_;
   const std::uint32_t u = next_phase(t);
-  if (t >= period() || u >= period() || W.size() != period() || W[t].size() != S * fixed_count(t) ||
-      W[u].size() != S * fixed_count(u) || (pi && (pi->period() != period() || pi->actions[t].size() != S * fixed_count(t))))
+  if (t >= period() || u >= period() || W.size() != period() || W[t].size() != C * fixed_count(t) ||
+      W[u].size() != C * fixed_count(u) || (pi && (pi->period() != period() || pi->actions[t].size() != S * fixed_count(t))))
     throw std::invalid_argument(fmt::format("phase {}: value or policy table does not match the operators' layout", t));
 }
 

@@ -1,0 +1,88 @@
+// AP-PI and AP-VI over MPI with PETSc (docs/mpi.md). Each rank holds a RowSlice; its value
+// tables hold the owned rows and the ghosts. Before a phase reads W_u, one VecScatter per phase
+// (planned once) copies the ghosts' rows from their owners; the rows themselves are computed by
+// the library's PhaseOperators on the slice. Convergence, ties and the certified bound are
+// decided on global reductions, so every rank takes the same branch. The Krylov evaluation is
+// PETSc's KSP (BiCGStab) on a MatShell of the L-cyclic system (I - gamma M) W = R.
+#pragma once
+#include <mpi.h>
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "apsolve/mpi/partition.hpp"
+#include "apsolve/operators.hpp"
+#include "apsolve/solvers.hpp"
+
+namespace apsolve::mpi {
+
+// PetscLayout's contiguous ownership ranges (PETSC_DECIDE) of `states` over `comm`.
+RowRange row_range(MPI_Comm comm, std::uint32_t states);
+
+struct ExchangeStats {
+  std::uint64_t ghost_states = 0;     // over all ranks (a state counts once per rank needing it)
+  std::uint64_t bytes_per_cycle = 0;  // doubles moved by the L ghost exchanges of one cycle, x8
+  double ghost_fraction = 0.0;        // transition entries with a successor on another rank
+};
+
+class DistributedOperators {
+public:
+  // Collective. Needs PETSc initialised; `global_states` is |S| of the whole model.
+  DistributedOperators(MPI_Comm comm, RowSlice slice, std::uint32_t global_states, unsigned threads);
+  ~DistributedOperators();
+  DistributedOperators(const DistributedOperators&) = delete;
+  DistributedOperators& operator=(const DistributedOperators&) = delete;
+
+  MPI_Comm comm() const { return comm_; }
+  int rank() const { return rank_; }
+  const RowSlice& slice() const { return slice_; }
+  const PhaseOperators& local() const { return *ops_; }
+  std::uint32_t global_states() const { return global_states_; }
+  const ExchangeStats& exchange_stats() const { return stats_; }
+
+  // The ghost rows of W_t from their owners (VecScatter of phase t).
+  void exchange(std::uint32_t t, std::vector<double>& table) const;
+  double max(double local) const;
+  std::uint64_t sum(std::uint64_t local) const;
+  bool any(bool local) const;
+  double max_abs(const std::vector<double>& table) const;  // over owned rows of all ranks
+  double max_abs(const ValueTables& W) const;
+  double rounding_allowance(double scale) const;  // PhaseOperators' allowance for the whole model
+
+  // Collective forms of the PhaseOperators calls; stats reduced over all ranks.
+  SweepStats evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi, ValueTables& W) const;
+  SweepStats optimal_phase(std::uint32_t t, ValueTables& W) const;
+  SweepStats improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie,
+                           bool keep_incumbent = true) const;
+  // One L-cycle; max |W_0 new - old| over all ranks.
+  double evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const;
+  double optimal_cycle(ValueTables& W) const;
+  // KSP (BiCGStab, no preconditioner) on the MatShell of (I - gamma M_pi), warm-started from W,
+  // to a residual tied to `target` as in the serial Krylov evaluation. Returns KSP iterations.
+  std::uint64_t krylov_solve(const PeriodicPolicy& pi, ValueTables& W, double target) const;
+
+  // Rank 0 receives every rank's owned rows, in global order; others get an empty vector.
+  std::vector<double> gather(const std::vector<double>& table, std::uint32_t per_state) const;
+  std::vector<std::uint32_t> gather(const std::vector<std::uint32_t>& table, std::uint32_t per_state) const;
+
+private:
+  struct Petsc;
+  MPI_Comm comm_;
+  int rank_ = 0, size_ = 1;
+  RowSlice slice_;
+  std::uint32_t global_states_;
+  std::unique_ptr<PhaseOperators> ops_;
+  std::unique_ptr<Petsc> petsc_;
+  ExchangeStats stats_;
+  double allowance_k_ = 0.0, allowance_r_ = 0.0;
+};
+
+// AP-PI (Algorithm 1, the serial solver's inexact evaluation schedule) and AP-VI on the
+// distributed operators. Evaluation::direct is refused. values and policy are gathered on
+// rank 0 (in the slices' global numbering) and empty elsewhere; the scalars agree on every rank.
+SolveResult solve_ap_pi(const DistributedOperators& ops, const SolveOptions& options);
+SolveResult solve_ap_vi(const DistributedOperators& ops, const SolveOptions& options);
+
+}  // namespace apsolve::mpi

@@ -1,0 +1,5 @@
+# The distributed engine: row slices, ordering, and the PETSc-based operators and solvers.
+add_library(apsolve_mpi STATIC partition.cpp distributed.cpp distributed_solvers.cpp)
+target_include_directories(apsolve_mpi PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+target_link_libraries(apsolve_mpi PUBLIC apsolve PkgConfig::PETSC MPI::MPI_CXX
+                      PRIVATE Boost::graph apsolve_warnings)

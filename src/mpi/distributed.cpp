@@ -1,0 +1,313 @@
+#include "apsolve/mpi/distributed.hpp"
+
+#include <petscksp.h>
+#include <petscvec.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "apsolve/errors.hpp"
+
+namespace apsolve::mpi {
+
+namespace {
+
+void ok(PetscErrorCode e, const char* what) {
+  if (e != 0) throw std::runtime_error(fmt::format("PETSc failed in {} (error {})", what, int(e)));
+}
+
+PetscInt petsc_int(std::uint64_t n, const char* what) {
+  if (n > std::uint64_t(std::numeric_limits<PetscInt>::max()))
+    throw ResourceError(fmt::format("{} has {} entries, over PETSc's {}-bit index range", what, n,
+                                    8 * sizeof(PetscInt)));
+  return static_cast<PetscInt>(n);
+}
+
+}  // namespace
+
+RowRange row_range(MPI_Comm comm, std::uint32_t states) {
+  PetscLayout map;
+  ok(PetscLayoutCreate(comm, &map), "PetscLayoutCreate");
+  ok(PetscLayoutSetLocalSize(map, PETSC_DECIDE), "PetscLayoutSetLocalSize");
+  ok(PetscLayoutSetSize(map, petsc_int(states, "the state space")), "PetscLayoutSetSize");
+  ok(PetscLayoutSetUp(map), "PetscLayoutSetUp");
+  PetscInt first = 0, end = 0;
+  ok(PetscLayoutGetRange(map, &first, &end), "PetscLayoutGetRange");
+  ok(PetscLayoutDestroy(&map), "PetscLayoutDestroy");
+  return {static_cast<std::uint32_t>(first), static_cast<std::uint32_t>(end - first)};
+}
+
+// Per phase t: the global Vec of W_t's owned rows, the sequential Vec of its ghost rows (both
+// placed on a table's storage when used) and the scatter between them, planned once.
+struct DistributedOperators::Petsc {
+  std::vector<Vec> owned, ghost;
+  std::vector<VecScatter> scatter;
+  ~Petsc() {
+    for (auto& v : owned) VecDestroy(&v);
+    for (auto& v : ghost) VecDestroy(&v);
+    for (auto& s : scatter) VecScatterDestroy(&s);
+  }
+};
+
+DistributedOperators::DistributedOperators(MPI_Comm comm, RowSlice slice, std::uint32_t global_states,
+                                           unsigned threads)
+    : comm_(comm), slice_(std::move(slice)), global_states_(global_states),
+      ops_(std::make_unique<PhaseOperators>(slice_.local, threads, slice_.columns())),
+      petsc_(std::make_unique<Petsc>()) {
+  MPI_Comm_rank(comm_, &rank_);
+  MPI_Comm_size(comm_, &size_);
+  const std::uint32_t L = ops_->period();
+  std::uint64_t entries = 0;
+  for (std::uint32_t t = 0; t < L; ++t) entries += std::uint64_t{global_states_} * ops_->fixed_count(t);
+  petsc_int(entries, "the L-cyclic system");
+  const std::vector<PetscInt> ghosts(slice_.ghosts.begin(), slice_.ghosts.end());
+  std::uint64_t doubles = 0;
+  for (std::uint32_t t = 0; t < L; ++t) {
+    const PetscInt X = static_cast<PetscInt>(ops_->fixed_count(t));
+    Vec owned, ghost;
+    IS from, to;
+    VecScatter sc;
+    ok(VecCreateMPIWithArray(comm_, 1, PetscInt(slice_.count) * X, PetscInt(global_states_) * X, nullptr, &owned), "VecCreateMPIWithArray");
+    ok(VecCreateSeqWithArray(PETSC_COMM_SELF, 1, PetscInt(ghosts.size()) * X, nullptr, &ghost), "VecCreateSeqWithArray");
+    ok(ISCreateBlock(PETSC_COMM_SELF, X, PetscInt(ghosts.size()), ghosts.data(), PETSC_COPY_VALUES, &from), "ISCreateBlock");
+    ok(ISCreateStride(PETSC_COMM_SELF, PetscInt(ghosts.size()) * X, 0, 1, &to), "ISCreateStride");
+    ok(VecScatterCreate(owned, from, ghost, to, &sc), "VecScatterCreate");
+    ISDestroy(&from), ISDestroy(&to);
+    petsc_->owned.push_back(owned), petsc_->ghost.push_back(ghost), petsc_->scatter.push_back(sc);
+    doubles += ghosts.size() * std::uint64_t(X);
+  }
+  stats_.ghost_states = sum(std::uint64_t{slice_.ghosts.size()});
+  stats_.bytes_per_cycle = 8 * sum(doubles);
+  const std::uint64_t nnz = sum(slice_.local.transitions.nnz());
+  stats_.ghost_fraction = nnz ? double(sum(slice_.ghost_entries)) / double(nnz) : 0.0;
+  // PhaseOperators' allowance is K (R + scale) with K and R from the longest row and the largest
+  // reward; the whole model's are the maxima over the slices.
+  const double a0 = ops_->rounding_allowance(0.0), k = ops_->rounding_allowance(1.0) - a0;
+  allowance_k_ = max(k);
+  allowance_r_ = max(k > 0 ? a0 / k : 0.0);
+}
+
+DistributedOperators::~DistributedOperators() = default;
+
+void DistributedOperators::exchange(std::uint32_t t, std::vector<double>& table) const {
+  Vec owned = petsc_->owned[t], ghost = petsc_->ghost[t];
+  const std::uint64_t X = ops_->fixed_count(t);
+  ok(VecPlaceArray(owned, table.data()), "VecPlaceArray");
+  ok(VecPlaceArray(ghost, table.data() + std::uint64_t{slice_.count} * X), "VecPlaceArray");
+  ok(VecScatterBegin(petsc_->scatter[t], owned, ghost, INSERT_VALUES, SCATTER_FORWARD), "VecScatterBegin");
+  ok(VecScatterEnd(petsc_->scatter[t], owned, ghost, INSERT_VALUES, SCATTER_FORWARD), "VecScatterEnd");
+  ok(VecResetArray(owned), "VecResetArray");
+  ok(VecResetArray(ghost), "VecResetArray");
+}
+
+double DistributedOperators::max(double local) const {
+  double g = 0.0;
+  MPI_Allreduce(&local, &g, 1, MPI_DOUBLE, MPI_MAX, comm_);
+  return g;
+}
+
+std::uint64_t DistributedOperators::sum(std::uint64_t local) const {
+  std::uint64_t g = 0;
+  MPI_Allreduce(&local, &g, 1, MPI_UINT64_T, MPI_SUM, comm_);
+  return g;
+}
+
+bool DistributedOperators::any(bool local) const {
+  int l = local ? 1 : 0, g = 0;
+  MPI_Allreduce(&l, &g, 1, MPI_INT, MPI_LOR, comm_);
+  return g != 0;
+}
+
+double DistributedOperators::max_abs(const std::vector<double>& table) const {
+  const std::uint64_t owned = std::uint64_t{slice_.count} * (table.size() / slice_.columns() );
+  double m = 0.0;
+  for (std::uint64_t i = 0; i < owned && i < table.size(); ++i) m = std::max(m, std::abs(table[i]));
+  return max(m);
+}
+
+double DistributedOperators::max_abs(const ValueTables& W) const {
+  double m = 0.0;
+  for (std::uint32_t t = 0; t < W.size(); ++t)
+    for (std::uint64_t i = 0, n = std::uint64_t{slice_.count} * ops_->fixed_count(t); i < n; ++i)
+      m = std::max(m, std::abs(W[t][i]));
+  return max(m);
+}
+
+double DistributedOperators::rounding_allowance(double scale) const {
+  return allowance_k_ * (allowance_r_ + scale);
+}
+
+SweepStats DistributedOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi, ValueTables& W) const {
+  exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
+  SweepStats st = ops_->evaluate_phase(t, pi, W);
+  st.max_change = max(st.max_change);
+  return st;
+}
+
+SweepStats DistributedOperators::optimal_phase(std::uint32_t t, ValueTables& W) const {
+  exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
+  SweepStats st = ops_->optimal_phase(t, W);
+  st.max_change = max(st.max_change);
+  return st;
+}
+
+SweepStats DistributedOperators::improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi,
+                                               double tie, bool keep_incumbent) const {
+  exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
+  SweepStats st = ops_->improve_phase(t, W, pi, tie, keep_incumbent);
+  st.changed = sum(st.changed);
+  st.max_gain = max(st.max_gain);
+  return st;
+}
+
+double DistributedOperators::evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const {
+  double change = 0.0;
+  for (std::uint32_t t = ops_->period(); t-- > 0;) {
+    exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
+    change = ops_->evaluate_phase(t, pi, W).max_change;
+  }
+  return max(change);  // the cycle's residual is phase 0's change
+}
+
+double DistributedOperators::optimal_cycle(ValueTables& W) const {
+  double change = 0.0;
+  for (std::uint32_t t = ops_->period(); t-- > 0;) {
+    exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
+    change = ops_->optimal_phase(t, W).max_change;
+  }
+  return max(change);
+}
+
+namespace {
+
+// y = (I - gamma M_pi) x over the stacked owned rows of W_0 .. W_{L-1}: one Jacobi application
+// of the phases' evaluation backups (T_t^pi x_{t+1} = R_t + gamma M_t x_{t+1}).
+struct ShellContext {
+  const DistributedOperators* ops;
+  const PeriodicPolicy* pi;
+  ValueTables* T;
+  std::vector<double> saved0;
+  std::vector<std::uint64_t> offset, length;
+  std::vector<double> rhs;
+};
+
+PetscErrorCode shell_mult(Mat A, Vec x, Vec y) {
+  ShellContext* c = nullptr;
+  PetscCall(MatShellGetContext(A, &c));
+  const PhaseOperators& local = c->ops->local();
+  const std::uint32_t L = local.period();
+  ValueTables& T = *c->T;
+  const PetscScalar* xa;
+  PetscCall(VecGetArrayRead(x, &xa));
+  for (std::uint32_t t = 0; t < L; ++t) std::copy(xa + c->offset[t], xa + c->offset[t] + c->length[t], T[t].begin());
+  c->saved0 = T[0];
+  // Ascending phases read x_{t+1} before it is overwritten; the last one reads the saved x_0.
+  for (std::uint32_t t = 0; t < L; ++t) {
+    const bool wrap = L > 1 && local.next_phase(t) == 0;
+    if (wrap) std::swap(T[0], c->saved0);
+    c->ops->exchange(local.next_phase(t), T[local.next_phase(t)]);
+    local.evaluate_phase(t, *c->pi, T);
+    if (wrap) std::swap(T[0], c->saved0);
+  }
+  PetscScalar* ya;
+  PetscCall(VecGetArray(y, &ya));
+  for (std::uint32_t t = 0; t < L; ++t)
+    for (std::uint64_t i = 0; i < c->length[t]; ++i) {
+      const std::uint64_t k = c->offset[t] + i;
+      ya[k] = xa[k] - (T[t][i] - c->rhs[k]);
+    }
+  PetscCall(VecRestoreArray(y, &ya));
+  PetscCall(VecRestoreArrayRead(x, &xa));
+  return 0;
+}
+
+}  // namespace
+
+std::uint64_t DistributedOperators::krylov_solve(const PeriodicPolicy& pi, ValueTables& W, double target) const {
+  const std::uint32_t L = ops_->period();
+  ValueTables T = ops_->zero_tables();
+  ShellContext c{this, &pi, &T, {}, {}, {}, {}};
+  std::uint64_t n = 0, N = 0;
+  for (std::uint32_t t = 0; t < L; ++t) {
+    c.offset.push_back(n);
+    c.length.push_back(std::uint64_t{slice_.count} * ops_->fixed_count(t));
+    n += c.length.back(), N += std::uint64_t{global_states_} * ops_->fixed_count(t);
+  }
+  // R_t = T_t^pi 0, phase by phase on zero tables.
+  c.rhs.resize(n);
+  for (std::uint32_t t = 0; t < L; ++t) {
+    ops_->evaluate_phase(t, pi, T);
+    std::copy(T[t].begin(), T[t].begin() + c.length[t], c.rhs.begin() + c.offset[t]);
+    std::fill(T[t].begin(), T[t].end(), 0.0);
+  }
+  Mat A;
+  Vec b, x;
+  KSP ksp;
+  PC pc;
+  ok(MatCreateShell(comm_, PetscInt(n), PetscInt(n), PetscInt(N), PetscInt(N), &c, &A), "MatCreateShell");
+  ok(MatShellSetOperation(A, MATOP_MULT, reinterpret_cast<void (*)(void)>(shell_mult)), "MatShellSetOperation");
+  ok(VecCreateMPIWithArray(comm_, 1, PetscInt(n), PetscInt(N), c.rhs.data(), &b), "VecCreateMPIWithArray");
+  ok(VecCreateMPI(comm_, PetscInt(n), PetscInt(N), &x), "VecCreateMPI");
+  PetscScalar* xa;
+  ok(VecGetArray(x, &xa), "VecGetArray");
+  for (std::uint32_t t = 0; t < L; ++t) std::copy(W[t].begin(), W[t].begin() + c.length[t], xa + c.offset[t]);
+  ok(VecRestoreArray(x, &xa), "VecRestoreArray");
+  PetscReal bnorm = 0;
+  ok(VecNorm(b, NORM_2, &bnorm), "VecNorm");
+  // As the serial Krylov evaluation: ||W - W^pi||_inf <= ||r|| / (1 - gamma); the certifying
+  // sweeps that follow polish the last digits.
+  const double rtol = std::clamp(target * (1.0 - slice_.local.discount) / std::max<double>(bnorm, 1e-300), 1e-12, 1e-2);
+  ok(KSPCreate(comm_, &ksp), "KSPCreate");
+  ok(KSPSetOperators(ksp, A, A), "KSPSetOperators");
+  ok(KSPSetType(ksp, KSPBCGS), "KSPSetType");
+  ok(KSPGetPC(ksp, &pc), "KSPGetPC");
+  ok(PCSetType(pc, PCNONE), "PCSetType");
+  ok(KSPSetTolerances(ksp, rtol, 0.0, PETSC_DEFAULT, 1000), "KSPSetTolerances");
+  ok(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE), "KSPSetInitialGuessNonzero");
+  ok(KSPSolve(ksp, b, x), "KSPSolve");
+  PetscInt its = 0;
+  ok(KSPGetIterationNumber(ksp, &its), "KSPGetIterationNumber");
+  const PetscScalar* r;
+  ok(VecGetArrayRead(x, &r), "VecGetArrayRead");
+  bool finite = true;
+  for (std::uint64_t i = 0; i < n; ++i) finite = finite && std::isfinite(r[i]);
+  // A stalled solve still leaves a usable warm start, unless it diverged somewhere.
+  if (!any(!finite))
+    for (std::uint32_t t = 0; t < L; ++t) std::copy(r + c.offset[t], r + c.offset[t] + c.length[t], W[t].begin());
+  ok(VecRestoreArrayRead(x, &r), "VecRestoreArrayRead");
+  KSPDestroy(&ksp), MatDestroy(&A), VecDestroy(&b), VecDestroy(&x);
+  return std::uint64_t(its);
+}
+
+namespace {
+template <class T>
+std::vector<T> gather_rows(MPI_Comm comm, int rank, int size, const std::vector<T>& table,
+                           std::uint64_t owned, MPI_Datatype type) {
+  const int mine = static_cast<int>(owned);
+  std::vector<int> counts(size), displs(size);
+  MPI_Gather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
+  std::vector<T> out;
+  if (rank == 0) {
+    std::uint64_t total = 0;
+    for (int k = 0; k < size; ++k) displs[k] = static_cast<int>(total), total += counts[k];
+    out.resize(total);
+  }
+  MPI_Gatherv(table.data(), mine, type, out.data(), counts.data(), displs.data(), type, 0, comm);
+  return out;
+}
+}  // namespace
+
+std::vector<double> DistributedOperators::gather(const std::vector<double>& table, std::uint32_t per_state) const {
+  return gather_rows(comm_, rank_, size_, table, std::uint64_t{slice_.count} * per_state, MPI_DOUBLE);
+}
+
+std::vector<std::uint32_t> DistributedOperators::gather(const std::vector<std::uint32_t>& table,
+                                                        std::uint32_t per_state) const {
+  return gather_rows(comm_, rank_, size_, table, std::uint64_t{slice_.count} * per_state, MPI_UINT32_T);
+}
+
+}  // namespace apsolve::mpi

@@ -1,0 +1,118 @@
+#include "apsolve/mpi/partition.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/cuthill_mckee_ordering.hpp>
+
+namespace apsolve::mpi {
+
+RowSlice slice_rows(const Model& model, std::uint32_t first, std::uint32_t count) {
+  if (std::uint64_t{first} + count > model.num_states())
+    throw std::invalid_argument("slice_rows: the range exceeds the model's states");
+  const TransitionMatrix& P = model.transitions;
+  const std::uint64_t r0 = P.group_start[first], r1 = P.group_start[first + count];
+  const std::uint64_t j0 = P.row_start[r0], j1 = P.row_start[r1];
+  RowSlice sl;
+  sl.first = first, sl.count = count;
+  for (std::uint64_t j = j0; j < j1; ++j)
+    if (P.column[j] < first || P.column[j] >= first + count) sl.ghosts.push_back(P.column[j]);
+  sl.ghost_entries = sl.ghosts.size();
+  std::sort(sl.ghosts.begin(), sl.ghosts.end());
+  sl.ghosts.erase(std::unique(sl.ghosts.begin(), sl.ghosts.end()), sl.ghosts.end());
+
+  Model& m = sl.local;
+  m.name = model.name, m.description = model.description, m.discount = model.discount;
+  m.factors = model.factors, m.schedule = model.schedule;
+  m.states.assign(model.states.begin() + first, model.states.begin() + first + count);
+  m.reward.assign(model.reward.begin() + r0, model.reward.begin() + r1);
+  m.initial.assign(model.initial.begin() + first, model.initial.begin() + first + count);
+  TransitionMatrix& L = m.transitions;
+  L.group_start.resize(count + 1);
+  for (std::uint32_t s = 0; s <= count; ++s) L.group_start[s] = P.group_start[first + s] - r0;
+  L.row_start.resize(r1 - r0 + 1);
+  for (std::uint64_t r = r0; r <= r1; ++r) L.row_start[r - r0] = P.row_start[r] - j0;
+  L.value.assign(P.value.begin() + j0, P.value.begin() + j1);
+  L.column.resize(j1 - j0);
+  for (std::uint64_t j = j0; j < j1; ++j) {
+    const std::uint32_t c = P.column[j];
+    L.column[j - j0] = c >= first && c < first + count
+        ? c - first
+        : count + static_cast<std::uint32_t>(std::lower_bound(sl.ghosts.begin(), sl.ghosts.end(), c) - sl.ghosts.begin());
+  }
+  return sl;
+}
+
+RowRange block_range(std::uint32_t states, std::uint32_t ranks, std::uint32_t rank) {
+  const std::uint32_t base = states / ranks, extra = states % ranks;
+  return {rank * base + std::min(rank, extra), base + (rank < extra ? 1u : 0u)};
+}
+
+double ghost_fraction(const Model& model, std::uint32_t ranks) {
+  const TransitionMatrix& P = model.transitions;
+  std::uint64_t remote = 0;
+  for (std::uint32_t k = 0; k < ranks; ++k) {
+    const RowRange g = block_range(model.num_states(), ranks, k);
+    for (std::uint64_t j = P.row_start[P.group_start[g.first]],
+                       je = P.row_start[P.group_start[g.first + g.count]]; j < je; ++j)
+      remote += P.column[j] < g.first || P.column[j] >= g.first + g.count;
+  }
+  return P.nnz() ? double(remote) / double(P.nnz()) : 0.0;
+}
+
+std::vector<std::uint32_t> cuthill_mckee_order(const Model& model) {
+  using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS,
+                                      boost::property<boost::vertex_color_t, boost::default_color_type,
+                                                      boost::property<boost::vertex_degree_t, int>>>;
+  const std::uint32_t S = model.num_states();
+  const TransitionMatrix& P = model.transitions;
+  Graph g(S);
+  std::vector<std::uint32_t> succ;
+  for (std::uint32_t s = 0; s < S; ++s) {
+    succ.assign(P.column.begin() + P.row_start[P.group_start[s]],
+                P.column.begin() + P.row_start[P.group_start[s + 1]]);
+    std::sort(succ.begin(), succ.end());
+    succ.erase(std::unique(succ.begin(), succ.end()), succ.end());
+    for (std::uint32_t c : succ)
+      if (c != s) boost::add_edge(s, c, g);
+  }
+  std::vector<Graph::vertex_descriptor> inv(S);
+  boost::cuthill_mckee_ordering(g, inv.rbegin(), boost::get(boost::vertex_color, g),
+                                boost::make_degree_map(g));
+  return {inv.begin(), inv.end()};
+}
+
+Model renumber_states(const Model& model, const std::vector<std::uint32_t>& order) {
+  const std::uint32_t S = model.num_states();
+  const std::uint64_t A = model.num_actions();
+  if (order.size() != S) throw std::invalid_argument("renumber_states: the order has the wrong size");
+  std::vector<std::uint32_t> new_of(S, S);
+  for (std::uint32_t i = 0; i < S; ++i) {
+    if (order[i] >= S || new_of[order[i]] != S) throw std::invalid_argument("renumber_states: not a permutation");
+    new_of[order[i]] = i;
+  }
+  Model m;
+  m.name = model.name, m.description = model.description, m.discount = model.discount;
+  m.factors = model.factors, m.schedule = model.schedule;
+  m.states.resize(S), m.initial.resize(S), m.reward.resize(model.reward.size());
+  const TransitionMatrix& P = model.transitions;
+  TransitionBuilder b;
+  b.reserve(S, P.num_rows(), P.nnz());
+  for (std::uint32_t i = 0; i < S; ++i) {
+    const std::uint32_t s = order[i];
+    m.states[i] = model.states[s], m.initial[i] = model.initial[s];
+    for (std::uint64_t a = 0; a < A; ++a) {
+      const std::uint64_t r = std::uint64_t{s} * A + a;
+      m.reward[std::uint64_t{i} * A + a] = model.reward[r];
+      // Entries keep their order, so every row sums in the same order as before.
+      for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j) b.add_entry(new_of[P.column[j]], P.value[j]);
+      b.end_row();
+    }
+    b.end_state();
+  }
+  m.transitions = b.finish();
+  return m;
+}
+
+}  // namespace apsolve::mpi

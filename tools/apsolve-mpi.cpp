@@ -1,0 +1,207 @@
+// apsolve-mpi: AP-PI / AP-VI over MPI with PETSc (docs/mpi.md). Same model files, solver
+// options and ap-solution/1 output as apsolve; rank 0 prints and writes.
+// Exit status: 0 solved, 1 not converged, 2 bad input or usage, 3 I/O failure, 130/143 interrupted.
+#include <mpi.h>
+#include <petscsys.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "apsolve/errors.hpp"
+#include "apsolve/format.hpp"
+#include "apsolve/limits.hpp"
+#include "apsolve/mpi/distributed.hpp"
+#include "apsolve/mpi/partition.hpp"
+#include "apsolve/version.hpp"
+#include "cli/common.hpp"
+
+using namespace apsolve;
+using namespace apsolve::cli;
+
+namespace {
+
+struct Failure {
+  int code;
+  std::string message;
+};
+
+// The exit status and message apsolve's guarded_main gives an exception.
+Failure classify(const std::exception& e) {
+  const bool input = dynamic_cast<const InputError*>(&e) || dynamic_cast<const ResourceError*>(&e);
+  return {input ? kExitBadInput : kExitFailure, e.what()};
+}
+
+// Collective: every rank learns whether any failed; the lowest failing rank prints its message
+// and its status becomes everyone's. Returns nullopt when no rank failed.
+std::optional<int> agree(MPI_Comm comm, const std::optional<Failure>& mine) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  int candidate = mine ? rank : size, first = size;
+  MPI_Allreduce(&candidate, &first, 1, MPI_INT, MPI_MIN, comm);
+  if (first == size) return std::nullopt;
+  int code = mine ? mine->code : 0;
+  MPI_Bcast(&code, 1, MPI_INT, first, comm);
+  if (rank == first) {
+    fmt::print(stderr, "error: {}{}\n", size > 1 ? fmt::format("rank {}: ", rank) : "", mine->message);
+    std::fflush(stderr);
+  }
+  return code;
+}
+
+// Back to the model's own state numbering after --order rcm: new state i is order[i].
+void restore_order(const std::vector<std::uint32_t>& order, const Schedule& sc, SolveResult& res) {
+  std::vector<double> values(res.values.size());
+  for (std::size_t i = 0; i < order.size(); ++i) values[order[i]] = res.values[i];
+  res.values = std::move(values);
+  for (std::uint32_t t = 0; t < res.policy.period(); ++t) {
+    const std::uint64_t X = sc.fixed_count(t);
+    std::vector<std::uint32_t> table(res.policy.actions[t].size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+      std::copy_n(res.policy.actions[t].begin() + i * X, X, table.begin() + order[i] * X);
+    res.policy.actions[t] = std::move(table);
+  }
+}
+
+int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
+  CLI::App app{"Solve an FA-MDP for the optimal L-periodic policy with AP-PI or AP-VI, its states "
+               "distributed over MPI ranks with PETSc: mpirun -n N apsolve-mpi MODEL.", "apsolve-mpi"};
+  std::string model_path, output, method = "ap-pi", order = "none";
+  CommonOptions common;
+  common.threads = 1;  // one thread per rank unless asked
+  bool quiet = false;
+  std::size_t show = 10;
+  app.add_option("model", model_path, "fa-mdp/1 model (.json, .cbor, .msgpack)")->required();
+  app.add_option("--method", method, "ap-pi (default) or ap-vi")->check(CLI::IsMember({"ap-pi", "ap-vi"}));
+  app.add_option("--order", order, "renumber states before distribution: none (default) or rcm "
+                 "(reverse Cuthill-McKee, fewer successors on other ranks)")->check(CLI::IsMember({"none", "rcm"}));
+  app.add_option("-o,--output", output, "write ap-solution/1 to FILE ('-' for stdout), from rank 0");
+  app.add_flag("-q,--quiet", quiet, "print nothing but errors");
+  app.add_option("--show", show, "how many state values to print (default 10)");
+  add_common_options(app, common, false);
+  app.get_option("--evaluation")->description("AP-PI policy evaluation: sweeps (default) or krylov (PETSc KSP BiCGStab)");
+  app.get_option("--threads")->description("OpenMP threads per rank (default 1)");
+  app.set_version_flag("--version", std::string(kVersion));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    if (rank == 0) fmt::print("{}", app.help());
+    return 0;
+  } catch (const CLI::CallForVersion& e) {
+    if (rank == 0) fmt::print("{}\n", e.what());
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    if (rank == 0) fmt::print(stderr, "apsolve-mpi: error: {}\nRun 'apsolve-mpi --help' for usage.\n", e.what());
+    return kExitBadInput;
+  }
+  if (common.evaluation == "direct") {
+    if (rank == 0) fmt::print(stderr, "apsolve-mpi: error: --evaluation direct is serial only; use sweeps or krylov\n");
+    return kExitBadInput;
+  }
+  SolveOptions opts = make_solve_options(common);
+  const std::uint64_t limit = opts.memory_limit ? opts.memory_limit : default_memory_limit();
+
+  // Every rank loads the model and keeps its own rows; with a container that can be read by row
+  // range, this block becomes "read rows [first, first + count)" (docs/mpi.md).
+  Model model;
+  std::vector<std::uint32_t> perm;
+  mpi::RowSlice slice;
+  std::optional<Failure> failure;
+  try {
+    model = load_model(model_path, {limit});
+    if (order == "rcm") {
+      perm = mpi::cuthill_mckee_order(model);
+      model = mpi::renumber_states(model, perm);
+    }
+  } catch (const std::exception& e) {
+    failure = classify(e);
+  }
+  if (auto code = agree(comm, failure)) return *code;
+  const mpi::RowRange range = mpi::row_range(comm, model.num_states());
+  try {
+    slice = mpi::slice_rows(model, range.first, range.count);
+    std::uint64_t bytes = PhaseOperators::workspace_bytes(slice.local, opts.threads);
+    for (std::uint32_t t = 0; t < model.period(); ++t)
+      bytes = add_sat(bytes, mul_sat(model.schedule.fixed_count(t), 8ull * slice.columns() + 4ull * slice.count));
+    check_memory(fmt::format("rank {}'s value and policy tables", rank), bytes, limit);
+  } catch (const std::exception& e) {
+    failure = classify(e);
+  }
+  if (auto code = agree(comm, failure)) return *code;
+
+  const mpi::DistributedOperators ops(comm, std::move(slice), model.num_states(), opts.threads);
+  ProgressLine progress(rank == 0 && !quiet && (common.progress || isatty(STDERR_FILENO)));
+  opts.progress = [&](const Progress& p) { progress.update(p); };
+  SolveResult res = method == "ap-pi" ? mpi::solve_ap_pi(ops, opts) : mpi::solve_ap_vi(ops, opts);
+  progress.finish();
+  if (res.status == Status::interrupted) {
+    if (rank == 0) return interrupted_exit();
+    return 128 + 2;
+  }
+  int rc = res.converged ? kExitSolved : kExitNotConverged;
+  if (rank == 0) {
+    if (!perm.empty()) restore_order(perm, model.schedule, res);
+    try {
+      Solution sol = make_solution(model, res.method, res.converged, res.objective, res.values,
+                                   res.error_bound, res.policy, res.seconds, res.iterations);
+      if (!perm.empty()) sol.states = load_model(model_path, {limit}).states;
+      sol.extra["status"] = to_string(res.status);
+      sol.extra["evaluation"] = method == "ap-pi" ? to_string(opts.evaluation) : "none";
+      sol.extra["sweeps"] = res.sweeps;
+      sol.extra["tolerance"] = opts.tolerance;
+      sol.extra["statistics"] = history_json(res.history);
+      sol.extra["ranks"] = size;
+      if (!output.empty()) write_document(solution_to_json(sol, model), output);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "error: {}\n", e.what());
+      rc = kExitFailure;
+    }
+    if (rc != kExitFailure && !quiet && output != "-") {
+      print_model_summary(model, model_path);
+      fmt::print("method      {}{}, {} rank(s) x {} thread(s)\n", res.method,
+                 method == "ap-pi" ? fmt::format(" (evaluation: {})", to_string(opts.evaluation)) : "",
+                 size, opts.threads ? opts.threads : default_threads());
+      const mpi::ExchangeStats& ex = ops.exchange_stats();
+      fmt::print("ranks       order {}, ghost fraction {:.4f}, {} ghost states, {} bytes exchanged per cycle\n",
+                 order, ex.ghost_fraction, ex.ghost_states, ex.bytes_per_cycle);
+      fmt::print("status      {} after {} iteration(s), {} sweep(s), {:.3f} s "
+                 "(evaluation {:.3f} s, improvement {:.3f} s)\n",
+                 to_string(res.status), res.iterations, res.sweeps, res.seconds,
+                 res.evaluation_seconds, res.improvement_seconds);
+      fmt::print("objective   {:.10g}   certified bound max_s |V(s) - V*(s)| <= {:.3g}\n",
+                 res.objective, res.error_bound);
+      print_values(model, res.values, show);
+      if (!output.empty()) fmt::print("wrote       {}\n", output);
+    }
+  }
+  MPI_Bcast(&rc, 1, MPI_INT, 0, comm);
+  return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (PetscInitializeNoArguments() != 0) return kExitFailure;
+  install_signal_handlers();  // after PETSc's, which would otherwise catch SIGINT
+  MPI_Comm comm = PETSC_COMM_WORLD;
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  int rc = kExitFailure;
+  try {
+    rc = run(argc, argv, comm, rank, size);
+  } catch (const std::exception& e) {
+    // A failure inside the collective solve: the other ranks may be waiting on this one.
+    fmt::print(stderr, "error: rank {}: {}\n", rank, e.what());
+    std::fflush(stderr);
+    MPI_Abort(comm, kExitFailure);
+  }
+  std::fflush(stdout);
+  PetscFinalize();
+  return rc;
+}
