@@ -145,11 +145,15 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   }
   int rc = res.converged ? kExitSolved : kExitNotConverged;
   if (rank == 0) {
-    if (!perm.empty()) restore_order(perm, model.schedule, res);
+    if (!perm.empty()) {
+      restore_order(perm, model.schedule, res);
+      std::vector<std::uint32_t> inverse(perm.size());
+      for (std::uint32_t i = 0; i < perm.size(); ++i) inverse[perm[i]] = i;
+      model = mpi::renumber_states(model, inverse);
+    }
     try {
       Solution sol = make_solution(model, res.method, res.converged, res.objective, res.values,
                                    res.error_bound, res.policy, res.seconds, res.iterations);
-      if (!perm.empty()) sol.states = load_model(model_path, {limit}).states;
       sol.extra["status"] = to_string(res.status);
       sol.extra["evaluation"] = method == "ap-pi" ? to_string(opts.evaluation) : "none";
       sol.extra["sweeps"] = res.sweeps;

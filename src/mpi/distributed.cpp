@@ -123,9 +123,9 @@ bool DistributedOperators::any(bool local) const {
 }
 
 double DistributedOperators::max_abs(const std::vector<double>& table) const {
-  const std::uint64_t owned = std::uint64_t{slice_.count} * (table.size() / slice_.columns() );
+  const std::uint64_t per_state = slice_.columns() ? table.size() / slice_.columns() : 0;
   double m = 0.0;
-  for (std::uint64_t i = 0; i < owned && i < table.size(); ++i) m = std::max(m, std::abs(table[i]));
+  for (std::uint64_t i = 0, n = std::uint64_t{slice_.count} * per_state; i < n; ++i) m = std::max(m, std::abs(table[i]));
   return max(m);
 }
 

@@ -1,0 +1,17 @@
+# The distributed engine's tests: the doctest suites under mpirun with 1, 2 and 3 ranks, and the
+# apsolve-mpi command line against apsolve.
+add_executable(apsolve_mpi_tests main.cpp test_partition.cpp test_agreement.cpp)
+target_link_libraries(apsolve_mpi_tests PRIVATE apsolve_mpi doctest::doctest apsolve_warnings)
+target_compile_definitions(apsolve_mpi_tests PRIVATE APSOLVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Open MPI refuses to run as root without these (CI containers run as root).
+set(APSOLVE_MPI_ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1)
+foreach(n 1 2 3)
+  add_test(NAME mpi_agreement_${n}
+           COMMAND ${MPIEXEC_EXECUTABLE} -n ${n} --oversubscribe $<TARGET_FILE:apsolve_mpi_tests>)
+  set_tests_properties(mpi_agreement_${n} PROPERTIES ENVIRONMENT "${APSOLVE_MPI_ENV}" LABELS mpi TIMEOUT 120)
+endforeach()
+if(APSOLVE_BUILD_TOOLS)
+  add_test(NAME mpi_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_cli.sh ${PROJECT_BINARY_DIR}/bin
+                                ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi_cli PROPERTIES ENVIRONMENT "${APSOLVE_MPI_ENV}" LABELS mpi TIMEOUT 180)
+endif()

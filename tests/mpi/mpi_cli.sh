@@ -1,0 +1,102 @@
+#!/usr/bin/env bash
+# apsolve-mpi end to end under mpirun -n 1, 2, 3: the ap-solution/1 it writes against apsolve's on
+# the shipped models and one generated model of every apgen family (objective and values within
+# the sum of both certified bounds, same policy tables, same keys), bad input (exit 2, one
+# message, nothing written) and interruption (exit 130, nothing written).
+set -u
+bin="$1"; src="$2"; mpirun="$3"
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail=0; passed=0
+ok() { passed=$((passed+1)); }
+bad() { echo "FAIL $*"; fail=$((fail+1)); }
+run() {  # run NAME EXPECTED_STATUS COMMAND...
+  local name="$1" want="$2"; shift 2
+  "$@" >"$tmp/out" 2>"$tmp/err"; local got=$?
+  if [ "$got" -ne "$want" ]; then bad "$name: exit $got, expected $want"; head -20 "$tmp/out" "$tmp/err"; else ok; fi
+}
+mpi() { local n="$1"; shift; "$mpirun" -n "$n" --oversubscribe "$bin/apsolve-mpi" "$@"; }
+
+# compare SERIAL DISTRIBUTED [policy]: same format and keys, numbers within the sum of the bounds,
+# and (unless the third argument is "nopolicy") the same policy tables.
+compare() {
+  /usr/bin/python3 - "$1" "$2" "${3:-policy}" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+check_policy = sys.argv[3] != "nopolicy"
+m = a["error_bound"] + b["error_bound"]
+problems = []
+if a["format"] != b["format"] or a["method"] != b["method"]: problems.append("format or method differs")
+if set(a) - set(b) - {"threads"}: problems.append(f"keys missing: {sorted(set(a) - set(b))}")
+if abs(a["objective"] - b["objective"]) > m: problems.append(f"objective {a['objective']} vs {b['objective']}, margin {m}")
+if a["state_order"] != b["state_order"]: problems.append("state names differ")
+worst = max(abs(a["values"][s] - b["values"][s]) for s in a["state_order"])
+if a["values"].keys() != b["values"].keys() or worst > m: problems.append(f"values differ by {worst}, margin {m}")
+if check_policy and a["policy"] != b["policy"]: problems.append("policy differs")
+if not b["converged"]: problems.append("not converged")
+print("; ".join(problems) if problems else f"ok: objective {b['objective']:.10g}, worst value gap {worst:.2g} <= {m:.2g}")
+sys.exit(1 if problems else 0)
+PY
+}
+
+"$bin/apgen" -q -o "$tmp/random.json" random --states 300 --sizes 2,3 --persistence 1,2 --successors 4 --seed 3 || bad "apgen random"
+"$bin/apgen" -q -o "$tmp/portfolio.json" portfolio --persistence 1,3 || bad "apgen portfolio"
+"$bin/apgen" -q -o "$tmp/traffic.cbor" traffic --rows 1 --cols 2 --persistence 2,3 || bad "apgen traffic"
+"$bin/apgen" -q -o "$tmp/figure1.json" figure1 || bad "apgen figure1"
+models=("$src/models/figure1.json" "$src/models/figure1-slippery.json" "$src/models/open-loop-trap.json"
+        "$tmp/random.json" "$tmp/portfolio.json" "$tmp/traffic.cbor" "$tmp/figure1.json")
+# Each mpirun costs about a second here, so every model gets three rank counts and methods in
+# turn; tests/mpi/test_agreement.cpp covers every combination in-process. The distributed rows
+# are summed in the same order as the serial ones, so sweeps and AP-VI give the same policy;
+# BiCGStab (KSP against Eigen's) may settle ties differently, and is compared on values only.
+for model in "${models[@]}"; do
+  name=$(basename "$model")
+  run "apsolve $name" 0 "$bin/apsolve" "$model" -q --threads 1 -o "$tmp/serial.json"
+  run "apsolve $name ap-vi" 0 "$bin/apsolve" "$model" -q --threads 1 --method ap-vi -o "$tmp/serial-vi.json"
+  for spec in "2:" "3:--order rcm" "1:--method ap-vi" "3:--evaluation krylov"; do
+    n=${spec%%:*}; opts=${spec#*:}
+    # shellcheck disable=SC2086
+    run "apsolve-mpi -n $n $name $opts" 0 mpi "$n" "$model" -q $opts -o "$tmp/dist.json"
+    ref="$tmp/serial.json"; [ "$opts" = "--method ap-vi" ] && ref="$tmp/serial-vi.json"
+    policy=policy; [ "$opts" = "--evaluation krylov" ] && policy=nopolicy
+    if result=$(compare "$ref" "$tmp/dist.json" "$policy"); then ok; else bad "-n $n $name $opts: $result"; fi
+  done
+done
+
+# The summary: the same lines as apsolve's plus the exchange figures.
+run "summary" 0 mpi 2 "$src/models/figure1.json"
+grep -q "objective   14.70183781" "$tmp/out" && ok || bad "summary objective"
+grep -q "2 rank(s)" "$tmp/out" && ok || bad "summary ranks"
+grep -q "ghost fraction 0.0625" "$tmp/out" && ok || bad "summary ghost fraction"
+[ "$(grep -c "^objective" "$tmp/out")" -eq 1 ] && ok || bad "only rank 0 prints"
+
+# Bad input: exit 2 on every rank, one message with the pointer, nothing written.
+printf '{"format": "fa-mdp/1", "discount": 1.5, "states": 2, "factors": [{"values": 2}], "transitions": []}' > "$tmp/bad.json"
+for n in 1 3; do
+  run "bad discount -n $n" 2 mpi "$n" "$tmp/bad.json" -o "$tmp/never.json"
+  [ "$(grep -c "at /discount" "$tmp/err")" -eq 1 ] && ok || { bad "one message naming the pointer (-n $n)"; cat "$tmp/err"; }
+  [ ! -e "$tmp/never.json" ] && ok || bad "output written on bad input"
+done
+run "missing model" 2 mpi 2 "$tmp/nope.json"
+run "unknown option" 2 mpi 2 "$src/models/figure1.json" --no-such-option
+run "direct refused" 2 mpi 2 "$src/models/figure1.json" --evaluation direct
+run "memory limit per rank" 2 mpi 2 "$tmp/random.json" --memory-limit 4K -o "$tmp/never.json"
+[ ! -e "$tmp/never.json" ] && ok || bad "output written over the memory limit"
+run "iteration cap" 1 mpi 2 "$src/models/figure1.json" -q --max-iterations 1 -o "$tmp/capped.json"
+grep -q '"converged": false' "$tmp/capped.json" && ok || bad "capped run reported"
+
+# SIGINT to one rank stops every rank: exit 130, nothing written.
+"$bin/apgen" -q -o "$tmp/big.cbor" random --states 20000 --sizes 4,4 --persistence 1,2 --successors 8 --seed 1
+"$mpirun" -n 2 --oversubscribe "$bin/apsolve-mpi" "$tmp/big.cbor" -q --tolerance 1e-12 --max-sweeps 100000000 -o "$tmp/never.json" >"$tmp/out" 2>"$tmp/err" &
+job=$!
+for _ in $(seq 100); do
+  pids=$(pgrep -P "$job" -f apsolve-mpi || true)
+  [ "$(echo "$pids" | wc -w)" -ge 2 ] && break; sleep 0.1
+done
+sleep 1.5
+kill -INT "$(echo "$pids" | tail -1)" 2>/dev/null
+wait "$job"; got=$?
+[ "$got" -eq 130 ] && ok || { bad "SIGINT: exit $got, expected 130"; cat "$tmp/err"; }
+[ ! -e "$tmp/never.json" ] && ok || bad "output written after SIGINT"
+
+echo "mpi_cli: $passed passed, $fail failed"
+[ "$fail" -eq 0 ]
