@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -129,6 +130,11 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     for (std::uint32_t t = 0; t < model.period(); ++t)
       bytes = add_sat(bytes, mul_sat(model.schedule.fixed_count(t), 8ull * slice.columns() + 4ull * slice.count));
     check_memory(fmt::format("rank {}'s value and policy tables", rank), bytes, limit);
+    std::uint64_t unknowns = 0;
+    for (std::uint32_t t = 0; t < model.period(); ++t) unknowns += std::uint64_t{model.num_states()} * model.schedule.fixed_count(t);
+    if (opts.evaluation == Evaluation::krylov && unknowns > std::uint64_t(std::numeric_limits<PetscInt>::max()))
+      throw ResourceError(fmt::format("the Krylov evaluation's L-cyclic system has {} unknowns, over "
+                                      "PETSc's {}-bit index range; use --evaluation sweeps", unknowns, 8 * sizeof(PetscInt)));
   } catch (const std::exception& e) {
     failure = classify(e);
   }
@@ -173,6 +179,8 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
       const mpi::ExchangeStats& ex = ops.exchange_stats();
       fmt::print("ranks       order {}, ghost fraction {:.4f}, {} ghost states, {} bytes exchanged per cycle\n",
                  order, ex.ghost_fraction, ex.ghost_states, ex.bytes_per_cycle);
+      if (res.sweeps > 0 && method == "ap-pi" && opts.evaluation == Evaluation::sweeps)
+        fmt::print("per sweep   {:.4f} s (evaluation time / sweeps)\n", res.evaluation_seconds / double(res.sweeps));
       fmt::print("status      {} after {} iteration(s), {} sweep(s), {:.3f} s "
                  "(evaluation {:.3f} s, improvement {:.3f} s)\n",
                  to_string(res.status), res.iterations, res.sweeps, res.seconds,

@@ -61,9 +61,8 @@ DistributedOperators::DistributedOperators(MPI_Comm comm, RowSlice slice, std::u
   MPI_Comm_rank(comm_, &rank_);
   MPI_Comm_size(comm_, &size_);
   const std::uint32_t L = ops_->period();
-  std::uint64_t entries = 0;
-  for (std::uint32_t t = 0; t < L; ++t) entries += std::uint64_t{global_states_} * ops_->fixed_count(t);
-  petsc_int(entries, "the L-cyclic system");
+  for (std::uint32_t t = 0; t < L; ++t)
+    petsc_int(std::uint64_t{global_states_} * ops_->fixed_count(t), fmt::format("value table W_{}", t).c_str());
   const std::vector<PetscInt> ghosts(slice_.ghosts.begin(), slice_.ghosts.end());
   std::uint64_t doubles = 0;
   for (std::uint32_t t = 0; t < L; ++t) {
@@ -237,6 +236,7 @@ std::uint64_t DistributedOperators::krylov_solve(const PeriodicPolicy& pi, Value
     c.length.push_back(std::uint64_t{slice_.count} * ops_->fixed_count(t));
     n += c.length.back(), N += std::uint64_t{global_states_} * ops_->fixed_count(t);
   }
+  petsc_int(N, "the L-cyclic system of the Krylov evaluation");
   // R_t = T_t^pi 0, phase by phase on zero tables.
   c.rhs.resize(n);
   for (std::uint32_t t = 0; t < L; ++t) {
