@@ -26,33 +26,10 @@ using namespace apsolve::cli;
 
 namespace {
 
-struct Failure {
-  int code;
-  std::string message;
-};
-
 // The exit status and message apsolve's guarded_main gives an exception.
-Failure classify(const std::exception& e) {
+mpi::Failure classify(const std::exception& e) {
   const bool input = dynamic_cast<const InputError*>(&e) || dynamic_cast<const ResourceError*>(&e);
   return {input ? kExitBadInput : kExitFailure, e.what()};
-}
-
-// Collective: every rank learns whether any failed; the lowest failing rank prints its message
-// and its status becomes everyone's. Returns nullopt when no rank failed.
-std::optional<int> agree(MPI_Comm comm, const std::optional<Failure>& mine) {
-  int rank = 0, size = 1;
-  MPI_Comm_rank(comm, &rank);
-  MPI_Comm_size(comm, &size);
-  int candidate = mine ? rank : size, first = size;
-  MPI_Allreduce(&candidate, &first, 1, MPI_INT, MPI_MIN, comm);
-  if (first == size) return std::nullopt;
-  int code = mine ? mine->code : 0;
-  MPI_Bcast(&code, 1, MPI_INT, first, comm);
-  if (rank == first) {
-    fmt::print(stderr, "error: {}{}\n", size > 1 ? fmt::format("rank {}: ", rank) : "", mine->message);
-    std::fflush(stderr);
-  }
-  return code;
 }
 
 // Back to the model's own state numbering after --order rcm: new state i is order[i].
@@ -112,7 +89,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   Model model;
   std::vector<std::uint32_t> perm;
   mpi::RowSlice slice;
-  std::optional<Failure> failure;
+  std::optional<mpi::Failure> failure;
   try {
     model = load_model(model_path, {limit});
     if (order == "rcm") {
@@ -122,7 +99,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   } catch (const std::exception& e) {
     failure = classify(e);
   }
-  if (auto code = agree(comm, failure)) return *code;
+  if (auto code = mpi::agree_on_failure(comm, failure)) return *code;
   const mpi::RowRange range = mpi::row_range(comm, model.num_states());
   try {
     slice = mpi::slice_rows(model, range.first, range.count);
@@ -138,7 +115,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   } catch (const std::exception& e) {
     failure = classify(e);
   }
-  if (auto code = agree(comm, failure)) return *code;
+  if (auto code = mpi::agree_on_failure(comm, failure)) return *code;
 
   const mpi::DistributedOperators ops(comm, std::move(slice), model.num_states(), opts.threads);
   ProgressLine progress(rank == 0 && !quiet && (common.progress || isatty(STDERR_FILENO)));

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -28,6 +29,22 @@ PetscInt petsc_int(std::uint64_t n, const char* what) {
 }
 
 }  // namespace
+
+std::optional<int> agree_on_failure(MPI_Comm comm, const std::optional<Failure>& mine) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  int candidate = mine ? rank : size, first = size;
+  MPI_Allreduce(&candidate, &first, 1, MPI_INT, MPI_MIN, comm);
+  if (first == size) return std::nullopt;
+  int status = mine ? mine->status : 0;
+  MPI_Bcast(&status, 1, MPI_INT, first, comm);
+  if (rank == first) {
+    fmt::print(stderr, "error: {}{}\n", size > 1 ? fmt::format("rank {}: ", rank) : "", mine->message);
+    std::fflush(stderr);
+  }
+  return status;
+}
 
 RowRange row_range(MPI_Comm comm, std::uint32_t states) {
   PetscLayout map;

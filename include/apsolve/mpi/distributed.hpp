@@ -10,6 +10,8 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "apsolve/mpi/partition.hpp"
@@ -17,6 +19,16 @@
 #include "apsolve/solvers.hpp"
 
 namespace apsolve::mpi {
+
+// A failure on one rank before the collective solve (bad input, a slice over the memory limit):
+// agree_on_failure() is collective; every rank learns whether any failed, the lowest failing
+// rank prints "error: [rank k: ]message" on stderr and its exit status becomes everyone's.
+// Returns nullopt when no rank failed.
+struct Failure {
+  int status;
+  std::string message;
+};
+std::optional<int> agree_on_failure(MPI_Comm comm, const std::optional<Failure>& mine);
 
 // PetscLayout's contiguous ownership ranges (PETSC_DECIDE) of `states` over `comm`.
 RowRange row_range(MPI_Comm comm, std::uint32_t states);
