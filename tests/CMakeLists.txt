@@ -42,3 +42,7 @@ if(APSOLVE_BUILD_TOOLS AND APSOLVE_BUILD_PROOFS_CHECK AND APSOLVE_APAC_ENABLED A
 else()
   message(STATUS "doc_transcripts: needs every tool, proofs-check and AP-AC; not registered")
 endif()
+
+if(APSOLVE_PETSC_ENABLED)
+  add_subdirectory(mpi)
+endif()

@@ -10,7 +10,7 @@ packages=(
   libtorch-dev libopenblas0-openmp libmujoco-dev
   libgl-dev libegl-dev libglu1-mesa-dev libopengl-dev libglx-dev
   sumo sumo-tools
-  petsc-dev libopenmpi-dev openmpi-bin
+  petsc-dev libopenmpi-dev openmpi-bin pkg-config
   python3 pybind11-dev python3-dev python3-numpy python3-scipy python3-pytest python3-matplotlib
 )
 missing=()
