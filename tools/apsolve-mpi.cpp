@@ -62,7 +62,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
   app.add_option("--show", show, "how many state values to print (default 10)");
   add_common_options(app, common, false);
-  app.get_option("--evaluation")->description("AP-PI policy evaluation: sweeps (default) or krylov (PETSc KSP BiCGStab)");
+  app.get_option("--evaluation")->description("AP-PI policy evaluation: auto (default: sweeps or krylov from gamma^L and the row length), sweeps, or krylov (PETSc KSP BiCGStab)");
   app.get_option("--threads")->description("OpenMP threads per rank (default 1)");
   app.set_version_flag("--version", std::string(kVersion));
   try {
@@ -109,7 +109,9 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     check_memory(fmt::format("rank {}'s value and policy tables", rank), bytes, limit);
     std::uint64_t unknowns = 0;
     for (std::uint32_t t = 0; t < model.period(); ++t) unknowns += std::uint64_t{model.num_states()} * model.schedule.fixed_count(t);
-    if (opts.evaluation == Evaluation::krylov && unknowns > std::uint64_t(std::numeric_limits<PetscInt>::max()))
+    const bool over_index = unknowns > std::uint64_t(std::numeric_limits<PetscInt>::max());
+    if (opts.evaluation == Evaluation::automatic && over_index) opts.evaluation = Evaluation::sweeps;
+    if (opts.evaluation == Evaluation::krylov && over_index)
       throw ResourceError(fmt::format("the Krylov evaluation's L-cyclic system has {} unknowns, over "
                                       "PETSc's {}-bit index range; use --evaluation sweeps", unknowns, 8 * sizeof(PetscInt)));
   } catch (const std::exception& e) {
@@ -138,7 +140,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
       Solution sol = make_solution(model, res.method, res.converged, res.objective, res.values,
                                    res.error_bound, res.policy, res.seconds, res.iterations);
       sol.extra["status"] = to_string(res.status);
-      sol.extra["evaluation"] = method == "ap-pi" ? to_string(opts.evaluation) : "none";
+      sol.extra["evaluation"] = method == "ap-pi" ? to_string(res.evaluation.method) : "none";
       sol.extra["sweeps"] = res.sweeps;
       sol.extra["tolerance"] = opts.tolerance;
       sol.extra["statistics"] = history_json(res.history);
@@ -151,12 +153,15 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     if (rc != kExitFailure && !quiet && output != "-") {
       print_model_summary(model, model_path);
       fmt::print("method      {}{}, {} rank(s) x {} thread(s)\n", res.method,
-                 method == "ap-pi" ? fmt::format(" (evaluation: {})", to_string(opts.evaluation)) : "",
+                 method != "ap-pi" ? std::string()
+                 : opts.evaluation == Evaluation::automatic
+                     ? fmt::format(" (evaluation: {}, auto: {})", to_string(res.evaluation.method), res.evaluation.reason)
+                     : fmt::format(" (evaluation: {})", to_string(res.evaluation.method)),
                  size, opts.threads ? opts.threads : default_threads());
       const mpi::ExchangeStats& ex = ops.exchange_stats();
       fmt::print("ranks       order {}, ghost fraction {:.4f}, {} ghost states, {} bytes exchanged per cycle\n",
                  order, ex.ghost_fraction, ex.ghost_states, ex.bytes_per_cycle);
-      if (res.sweeps > 0 && method == "ap-pi" && opts.evaluation == Evaluation::sweeps)
+      if (res.sweeps > 0 && method == "ap-pi" && res.evaluation.method == Evaluation::sweeps)
         fmt::print("per sweep   {:.4f} s (evaluation time / sweeps)\n", res.evaluation_seconds / double(res.sweeps));
       fmt::print("status      {} after {} iteration(s), {} sweep(s), {:.3f} s "
                  "(evaluation {:.3f} s, improvement {:.3f} s)\n",

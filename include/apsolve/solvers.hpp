@@ -33,6 +33,9 @@ struct EvaluationChoice {
   std::string reason;
 };
 EvaluationChoice choose_evaluation(const Model& model, std::uint64_t memory_limit = 0);
+// The contraction rule alone, from the model's figures: for engines whose Krylov evaluation is
+// matrix-free (no system to fit in memory) or that hold only part of the model.
+EvaluationChoice choose_evaluation(double discount, std::uint32_t period, double mean_row_length);
 // Bytes the direct or Krylov evaluation's linear system takes (checked before building it).
 std::uint64_t linear_system_bytes(const Model& model, Evaluation method);
 
@@ -69,6 +72,10 @@ struct SolveCaps {
   std::uint64_t iterations = 0, sweeps = 0;
 };
 SolveCaps default_caps(const Model& model, double tolerance);
+// The same from the figures it depends on (an engine that holds only part of the model passes
+// the global ones, so that every part runs under the same caps).
+SolveCaps default_caps(double discount, std::uint32_t period, double max_abs_reward, double tolerance);
+SolveCaps solve_caps(SolveCaps defaults, const SolveOptions& options);
 // L-cycles (steps when period = 1) that value iteration from zero needs, in the worst case and
 // with a margin, to certify `target`; the one formula behind every default cap.
 std::uint64_t cycles_to_certify(double discount, std::uint32_t period, double max_abs_reward,

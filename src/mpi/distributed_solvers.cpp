@@ -39,6 +39,20 @@ EvaluationStep evaluate(const DistributedOperators& ops, const PeriodicPolicy& p
   return step;
 }
 
+// Every rank must run under the same caps and evaluation: both come from global figures.
+SolveCaps global_caps(const DistributedOperators& ops, const SolveOptions& options) {
+  const Model& m = ops.slice().local;
+  double reward = 0.0;
+  for (double r : m.reward) reward = std::max(reward, std::abs(r));
+  return solve_caps(default_caps(m.discount, m.period(), ops.max(reward), options.tolerance), options);
+}
+
+double global_row_length(const DistributedOperators& ops) {
+  const TransitionMatrix& P = ops.slice().local.transitions;
+  const double rows = double(ops.sum(P.num_rows()));
+  return rows > 0 ? double(ops.sum(P.nnz())) / rows : 1.0;
+}
+
 struct Certified {
   std::vector<double> values;  // owned rows of W_0 before the cycle
   double bound = 0.0;
@@ -87,12 +101,17 @@ SolveResult solve_ap_pi(const DistributedOperators& ops, const SolveOptions& opt
   bool certified = false;
   double floor_tol = options.tolerance / 4, gain = INFINITY;
   res.status = Status::iteration_limit;
-  while (res.iterations < options.max_iterations) {
+  res.caps = global_caps(ops, options);
+  // The MatShell system is matrix-free: only the contraction rule decides, not memory.
+  res.evaluation = options.evaluation == Evaluation::automatic
+                       ? choose_evaluation(local.model().discount, L, global_row_length(ops))
+                       : EvaluationChoice{options.evaluation, "requested"};
+  while (res.iterations < res.caps.iterations) {
     if (stopped(ops, options.stop)) { res.status = Status::interrupted; break; }
     const auto t_eval = clock::now();
     const double eval_tol = std::max(floor_tol, kGainFraction * gain);
-    const EvaluationStep ev = evaluate(ops, pi, W, options.evaluation, eval_tol,
-                                       options.max_sweeps - res.sweeps, options.stop);
+    const EvaluationStep ev = evaluate(ops, pi, W, res.evaluation.method, eval_tol,
+                                       res.caps.sweeps - res.sweeps, options.stop);
     res.evaluation_seconds += since(t_eval);
     res.sweeps += ev.sweeps;
     const bool at_floor = ev.status == Status::precision_limit;
@@ -146,8 +165,9 @@ SolveResult solve_ap_vi(const DistributedOperators& ops, const SolveOptions& opt
   res.method = "ap-vi";
   ValueTables W = local.zero_tables();
   res.status = Status::iteration_limit;
+  res.caps = global_caps(ops, options);
   double bound = INFINITY;
-  while (res.iterations < options.max_iterations && res.sweeps < options.max_sweeps) {
+  while (res.iterations < res.caps.iterations && res.sweeps < res.caps.sweeps) {
     if (stopped(ops, options.stop)) { res.status = Status::interrupted; break; }
     const double residual = ops.optimal_cycle(W);
     ++res.iterations, ++res.sweeps;
@@ -160,8 +180,8 @@ SolveResult solve_ap_vi(const DistributedOperators& ops, const SolveOptions& opt
     if (bound <= 2 * round) { res.status = Status::precision_limit; break; }
   }
   if (res.status == Status::interrupted) return res;
-  if (res.status == Status::iteration_limit && res.sweeps >= options.max_sweeps &&
-      res.iterations < options.max_iterations)
+  if (res.status == Status::iteration_limit && res.sweeps >= res.caps.sweeps &&
+      res.iterations < res.caps.iterations)
     res.status = Status::sweep_limit;
   res.evaluation_seconds = since(start);
   const auto t_imp = clock::now();

@@ -39,8 +39,10 @@ std::uint64_t cycles_to_certify(double discount, std::uint32_t period, double ma
 }
 
 SolveCaps default_caps(const Model& model, double tolerance) {
-  const double gamma = model.discount, R = max_abs(model.reward);
-  const std::uint32_t L = model.period();
+  return default_caps(model.discount, model.period(), max_abs(model.reward), tolerance);
+}
+
+SolveCaps default_caps(double gamma, std::uint32_t L, double R, double tolerance) {
   // The finest target an evaluation aims at: the values' scale times the unit roundoff (below
   // it the solvers stop at precision_limit), or the tolerance when that is coarser.
   const double finest = std::max(std::min(tolerance, R / (1.0 - gamma) * 1e-16), 1e-300);
@@ -54,7 +56,10 @@ SolveCaps default_caps(const Model& model, double tolerance) {
 }
 
 SolveCaps solve_caps(const Model& model, const SolveOptions& options) {
-  SolveCaps caps = default_caps(model, options.tolerance);
+  return solve_caps(default_caps(model, options.tolerance), options);
+}
+
+SolveCaps solve_caps(SolveCaps caps, const SolveOptions& options) {
   if (options.max_iterations) caps.iterations = *options.max_iterations;
   if (options.max_sweeps) caps.sweeps = *options.max_sweeps;
   return caps;

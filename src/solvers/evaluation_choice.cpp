@@ -6,6 +6,7 @@
 // those rows, plus vector work on every unknown that weighs more when rows are short. On the
 // committed apcomplexity run (bench/results) that is about kKrylovPasses * (1 + kVectorWork /
 // row length) passes; the rule picks whichever of the two is smaller.
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -20,25 +21,29 @@ constexpr double kKrylovPasses = 35.0;
 constexpr double kVectorWork = 6.0;
 }  // namespace
 
-EvaluationChoice choose_evaluation(const Model& model, std::uint64_t memory_limit) {
-  if (memory_limit == 0) memory_limit = default_memory_limit();
-  const double g = std::pow(model.discount, double(model.period()));
-  const double rows = double(model.transitions.num_rows());
-  const double row_length = rows > 0 ? double(model.transitions.nnz()) / rows : 1.0;
+EvaluationChoice choose_evaluation(double discount, std::uint32_t period, double row_length) {
+  const double g = std::pow(discount, double(period));
   if (!(g > 0.0)) return {Evaluation::sweeps, "gamma^L = 0: one cycle is exact"};
   const double sweeps = std::log(1e-3) / std::log(g);
-  const double krylov = kKrylovPasses * (1.0 + kVectorWork / row_length);
+  const double krylov = kKrylovPasses * (1.0 + kVectorWork / std::max(row_length, 1.0));
   if (sweeps <= krylov)
-    return {Evaluation::sweeps,
-            fmt::format("gamma^L = {:.3g}: {:.0f} cycles per 3 digits < {:.0f} for Krylov", g, sweeps, krylov)};
+    return {Evaluation::sweeps, fmt::format("gamma^L = {:.3g}: {:.0f} cycles per 3 digits < {:.0f} for Krylov", g, sweeps, krylov)};
+  return {Evaluation::krylov, fmt::format("gamma^L = {:.3g}: {:.0f} cycles per 3 digits > {:.0f} for Krylov", g, sweeps, krylov)};
+}
+
+EvaluationChoice choose_evaluation(const Model& model, std::uint64_t memory_limit) {
+  if (memory_limit == 0) memory_limit = default_memory_limit();
+  const double rows = double(model.transitions.num_rows());
+  EvaluationChoice c = choose_evaluation(model.discount, model.period(),
+                                         rows > 0 ? double(model.transitions.nnz()) / rows : 1.0);
+  if (c.method != Evaluation::krylov) return c;
   const std::uint64_t needs = add_sat(add_sat(linear_system_bytes(model, Evaluation::krylov), model.bytes()),
                                       value_table_bytes(model));
   if (needs > memory_limit)
-    return {Evaluation::sweeps,
-            fmt::format("gamma^L = {:.3g} favours Krylov, but its linear system would need {} (limit {})", g,
-                        format_bytes(needs), format_bytes(memory_limit))};
-  return {Evaluation::krylov,
-          fmt::format("gamma^L = {:.3g}: {:.0f} cycles per 3 digits > {:.0f} for Krylov", g, sweeps, krylov)};
+    return {Evaluation::sweeps, fmt::format("{} favours Krylov, but its linear system would need {} (limit {})",
+                                            c.reason.substr(0, c.reason.find(':')), format_bytes(needs),
+                                            format_bytes(memory_limit))};
+  return c;
 }
 
 }  // namespace apsolve
