@@ -70,12 +70,27 @@ set(APSOLVE_PYTHON_ENABLED ON PARENT_SCOPE)
 set(APSOLVE_PYTHON_SUMMARY "; Python ${Python3_VERSION} ${Python3_EXECUTABLE}, pybind11 ${pybind11_VERSION}"
     PARENT_SCOPE)
 
+# Under the sanitizers the extension is instrumented but the interpreter is not: the tests
+# preload the runtimes, and leaks are not checked (the interpreter keeps much until exit).
+set(python_test_env PYTHONDONTWRITEBYTECODE=1)
+if(APSOLVE_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(runtimes)
+  foreach(runtime libasan.so libubsan.so)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${runtime}
+                    OUTPUT_VARIABLE path OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND runtimes ${path})
+  endforeach()
+  list(JOIN runtimes ":" preload)
+  list(APPEND python_test_env "LD_PRELOAD=${preload}"
+       "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1")
+endif()
+
 if(APSOLVE_BUILD_TESTS AND have_pytest AND APSOLVE_BUILD_TOOLS)
   add_test(NAME python_package
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${PROJECT_SOURCE_DIR}/tests/python)
   set_tests_properties(python_package PROPERTIES TIMEOUT 600 ENVIRONMENT
-    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;APSOLVE_BUILD_DIR=${PROJECT_BINARY_DIR};APSOLVE_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;APSOLVE_BUILD_DIR=${PROJECT_BINARY_DIR};APSOLVE_SOURCE_DIR=${PROJECT_SOURCE_DIR};${python_test_env}")
 endif()
 
 # `cmake --install` of the package alone into a scratch prefix; the installed copy must import
@@ -84,5 +99,5 @@ if(APSOLVE_BUILD_TESTS)
   set(prefix ${PROJECT_BINARY_DIR}/python-install-test)
   add_test(NAME python_install COMMAND bash -c
     "rm -rf '${prefix}' && '${CMAKE_COMMAND}' --install '${PROJECT_BINARY_DIR}' --prefix '${prefix}' --component python >/dev/null && cd / && PYTHONPATH='${prefix}/${APSOLVE_PYTHON_INSTALL_DIR}' '${Python3_EXECUTABLE}' -c \"import apsolve; assert apsolve.__file__.startswith('${prefix}/'), apsolve.__file__; r = apsolve.solve(apsolve.load('${PROJECT_SOURCE_DIR}/models/figure1.json')); assert abs(r.objective - 0.95**6 / 0.05) <= r.error_bound, r.objective; print('installed apsolve', apsolve.__version__, 'objective', r.objective)\"")
-  set_tests_properties(python_install PROPERTIES TIMEOUT 120)
+  set_tests_properties(python_install PROPERTIES TIMEOUT 120 ENVIRONMENT "${python_test_env}")
 endif()
