@@ -8,7 +8,7 @@ from conftest import SHIPPED_MODELS
 
 
 @pytest.mark.parametrize("path", SHIPPED_MODELS, ids=lambda p: p.name)
-@pytest.mark.parametrize("method", ["ap-pi", "ap-vi", "augmented", "naive"])
+@pytest.mark.parametrize("method", apsolve.METHODS)
 def test_shipped_model_matches_cli(tmp_path, cli, path, method):
     sol = cli(path, tmp_path / "sol.json", "--method", method, "--threads", "1")
     m = apsolve.load(path)
