@@ -143,13 +143,15 @@ std::vector<PropertyResult> run_properties(const Suite& su, const Context& ctx, 
       res.tally.merge(t);
     }
     if (failing && shrink_failures) {
-      const ModelCase small = shrink(
-          *failing, [&](const ModelCase& c) { return run_case(p, c, ctx).violations > 0; }, &res.shrink_tries);
+      // Figure 1's model is the paper's: a smaller one would not be the claim's model.
+      const ModelCase small = p.scope == Scope::figure1 ? *failing : shrink(
+          *failing, [&](const ModelCase& c) { return run_case(p, c, ctx).violations > 0; }, draw_seed_of(*failing),
+          &res.shrink_tries);
       // The smallest model's own first violation, without the label run_case puts in front.
       std::string violation = run_case(p, small, ctx).first;
       if (violation.rfind(small.label + ": ", 0) == 0) violation.erase(0, small.label.size() + 2);
       res.counterexample_model = small.label;
-      const Replay replay{p.name, small.label, o.mutant, violation, o.seed, draw_seed_of(small), o.inject_fault};
+      const Replay replay{p.name, small.label, o.mutant, violation, o.seed, draw_seed_of(small), o.inject_fault, small.model.name};
       res.counterexample_file = write_counterexample(small, res, replay, o.counterexample_dir).string();
       notes.push_back(fmt::format("{}: {} violation(s); the first: {}\n  shrunk (tried {} smaller model{}) to: {}\n"
                                   "  where: {}\n  counterexample written to {}",
@@ -204,7 +206,7 @@ int run_all_mutants(const Options& o, const Suite& su) {
 // --replay FILE: the written counterexample's property, run seed, draw seed and mutant, on
 // the model as written. Exit 1 when it violates again (saying whether it is the same check).
 int replay(const Options& o) {
-  const apsolve::Model model = apsolve::load_model(o.replay);
+  apsolve::Model model = apsolve::load_model(o.replay);
   Replay r;
   try {
     r = read_replay(model.description);
@@ -222,6 +224,7 @@ int replay(const Options& o) {
                p == all.end() ? r.property : r.mutant);
     return apsolve::cli::kExitBadInput;
   }
+  model.name = r.model_name;
   Context ctx;
   ctx.seed = r.seed, ctx.inject_fault = r.inject_fault;
   if (p->scope == Scope::figure1) ctx.figure1 = model;

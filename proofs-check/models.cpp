@@ -114,7 +114,9 @@ void apply_twist(apsolve::Model& m, std::uint32_t twist) {
 
 ModelCase make_case(const apsolve::RandomOptions& o, const std::string& prefix, std::uint32_t twist) {
   ModelCase c;
-  c.label = prefix + kTwistName[twist] + " (" + describe(o) + ")";
+  const std::string tag = kTwistName[twist];
+  const bool tagged = prefix.size() >= tag.size() && prefix.compare(prefix.size() - tag.size(), tag.size(), tag) == 0;
+  c.label = prefix + (tagged ? "" : tag) + " (" + describe(o) + ")";
   c.recipe = o;
   c.twist = twist;
   c.model = apsolve::make_random(o);
@@ -176,9 +178,14 @@ std::vector<ModelCase> shipped_models(const std::filesystem::path& dir) {
 }
 
 ModelCase shrink(const ModelCase& failing, const std::function<bool(const ModelCase&)>& violates,
-                 std::uint32_t* tries) {
+                 std::uint64_t draw_seed, std::uint32_t* tries) {
   ModelCase best = failing;
-  if (!best.recipe) return best;
+  if (!best.recipe) {
+    std::uint32_t count = 0;
+    best = shrink_model(best, violates, draw_seed, count);
+    if (tries) *tries = count;
+    return best;
+  }
   const std::string prefix = "shrunk from " + failing.label.substr(0, failing.label.find(" ("));
   std::uint32_t count = 0;
   auto attempt = [&](const apsolve::RandomOptions& o) {
@@ -220,6 +227,7 @@ ModelCase shrink(const ModelCase& failing, const std::function<bool(const ModelC
     o.successors = k;
     if (attempt(o)) break;
   }
+  best = shrink_model(best, violates, draw_seed, count);
   if (tries) *tries = count;
   return best;
 }

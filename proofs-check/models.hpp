@@ -34,9 +34,15 @@ std::vector<ModelCase> parallel_models(std::uint64_t seed);
 std::vector<ModelCase> shipped_models(const std::filesystem::path& dir);
 
 // Smallest recipe that still violates: fewer states, then fewer factors, then fewer values,
-// then fewer successors, each step keeping the first smaller model that still fails.
-// Models without a recipe come back unchanged. `tries` counts the models checked.
+// then fewer successors, each step keeping the first smaller model that still fails; then
+// shrink_model on the result. `draw_seed` is the failing case's (kept, so the draws replay).
+// `tries` counts the models checked.
 ModelCase shrink(const ModelCase& failing, const std::function<bool(const ModelCase&)>& violates,
-                 std::uint32_t* tries = nullptr);
+                 std::uint64_t draw_seed, std::uint32_t* tries = nullptr);
+// shrink.cpp: edits of the failing model itself, each kept while it still violates: drop
+// states (their incoming mass moves to another state), drop factors (fixed at value 0),
+// lower gamma and the persistences, merge successors, round probabilities and rewards.
+ModelCase shrink_model(const ModelCase& failing, const std::function<bool(const ModelCase&)>& violates,
+                       std::uint64_t draw_seed, std::uint32_t& tries);
 
 }  // namespace proofs

@@ -108,7 +108,7 @@ std::filesystem::path write_counterexample(const ModelCase& c, const PropertyRes
   const nlohmann::json record = {{"property", replay.property}, {"label", replay.label},
                                  {"seed", replay.seed},         {"draw_seed", replay.draw_seed},
                                  {"mutant", replay.mutant},     {"inject_fault", replay.inject_fault},
-                                 {"violation", replay.violation}};
+                                 {"violation", replay.violation}, {"model_name", replay.model_name}};
   m.description = fmt::format("proofs-check counterexample for {} ({}). Model: {}. Violation: {}\n{}{}", result.name,
                               result.statement, c.label, replay.violation, kReplayMarker, record.dump());
   std::filesystem::create_directories(dir);
@@ -127,7 +127,7 @@ Replay read_replay(const std::string& description) {
     r.property = j.at("property").get<std::string>(), r.label = j.at("label").get<std::string>();
     r.seed = j.at("seed").get<std::uint64_t>(), r.draw_seed = j.at("draw_seed").get<std::uint64_t>();
     r.mutant = j.at("mutant").get<std::string>(), r.inject_fault = j.at("inject_fault").get<bool>();
-    r.violation = j.at("violation").get<std::string>();
+    r.violation = j.at("violation").get<std::string>(), r.model_name = j.at("model_name").get<std::string>();
     return r;
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("its replay record is malformed: ") + e.what());

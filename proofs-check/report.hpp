@@ -47,6 +47,7 @@ struct Replay {
   std::string property, label, mutant, violation;
   std::uint64_t seed = 1, draw_seed = 0;
   bool inject_fault = false;
+  std::string model_name;  // the model's own name (properties may read it), restored on replay
 };
 inline constexpr const char* kReplayMarker = "proofs-check-replay/1 ";
 std::filesystem::path write_counterexample(const ModelCase& c, const PropertyResult& result, const Replay& replay,

@@ -138,7 +138,7 @@ void parallel_sweeps(const Model& m, std::mt19937_64& rng, const Context&, Tally
   const PeriodicPolicy pi = ref::random_policy(m, d, rng);
   auto with = [](unsigned threads, double tol) {
     apsolve::SolveOptions o = options(tol, Evaluation::sweeps);
-    o.threads = threads, o.max_iterations = 100000;
+    o.threads = threads, o.max_iterations = 1000;  // AP-VI needs ~40 cycles here; a faulty AP-PI ends early
     return o;
   };
   const auto ev1 = apsolve::evaluate_policy(m, pi, with(1, 1e-8));

@@ -13,6 +13,7 @@ import argparse
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -123,11 +124,13 @@ def main():
     ap.add_argument("--models", type=int, default=12, help="proofs-check --models")
     ap.add_argument("--seed", type=int, default=1, help="proofs-check --seed")
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--timeout", type=int, default=600, help="seconds per check run")
+    ap.add_argument("--timeout", type=int, default=300, help="seconds per check run")
     ap.add_argument("--table", default=None, help="write the Markdown table here too")
     ap.add_argument("--list", action="store_true", help="list the mutants and exit")
     args = ap.parse_args()
 
+    # A SIGTERM (ctest's timeout) unwinds like an exception, so the mutated file is restored.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     mutants = parse_mutants(args.mutants)
     if args.list:
         for m in mutants:
