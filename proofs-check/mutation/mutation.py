@@ -184,7 +184,7 @@ def main():
         """(verdict, detail): run proofs-check, then the doctest suite if it passed."""
         st, _, out = build_targets(["proofs_check"])
         if st != 0:
-            return "build failed", out[-400:]
+            return "build failed", "see mutation.log"
         st, _, out = run(pc_cmd, log, args.timeout, cwd=scratch)
         if st != 0:
             props = caught_by_proofs_check(out)
@@ -192,7 +192,7 @@ def main():
             return "proofs-check", ", ".join(props) if props else how
         st, _, out = build_targets(["apsolve_tests", "apsolve_tool"])
         if st != 0:
-            return "build failed", out[-400:]
+            return "build failed", "see mutation.log"
         st, _, out = run([tests, "--no-intro", "--minimal"], log, args.timeout, cwd=build)
         if st != 0:
             cases = failed_test_cases(out)
@@ -231,7 +231,8 @@ def main():
 
     lines = ["| mutant | area | fault | caught by | detail |", "|---|---|---|---|---|"]
     for m, verdict, detail, _ in rows:
-        lines.append(f"| `{m['name']}` | {m['area']} | {m['fault']} | {verdict} | {detail} |")
+        cell = " ".join(detail.split()).replace("|", "\\|")
+        lines.append(f"| `{m['name']}` | {m['area']} | {m['fault']} | {verdict} | {cell} |")
     caught = sum(1 for r in rows if r[1] in ("proofs-check", "test suite"))
     summary = (f"{caught} of {len(rows)} mutants caught, {survivors} survived; proofs-check "
                f"--models {args.models} --seed {args.seed}; {time.time() - t0:.0f} s")
