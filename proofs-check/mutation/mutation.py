@@ -126,6 +126,8 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--timeout", type=int, default=300, help="seconds per check run")
     ap.add_argument("--table", default=None, help="write the Markdown table here too")
+    ap.add_argument("--proofs-check-only", action="store_true",
+                    help="skip the doctest stage (and its build): for mutants proofs-check catches")
     ap.add_argument("--list", action="store_true", help="list the mutants and exit")
     args = ap.parse_args()
 
@@ -190,6 +192,8 @@ def main():
             props = caught_by_proofs_check(out)
             how = "timeout" if st == "timeout" else f"exit {st}"
             return "proofs-check", ", ".join(props) if props else how
+        if args.proofs_check_only:
+            return "survived", ""
         st, _, out = build_targets(["apsolve_tests", "apsolve_tool"])
         if st != 0:
             return "build failed", "see mutation.log"
