@@ -13,6 +13,7 @@ import argparse
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -123,11 +124,15 @@ def main():
     ap.add_argument("--models", type=int, default=12, help="proofs-check --models")
     ap.add_argument("--seed", type=int, default=1, help="proofs-check --seed")
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--timeout", type=int, default=600, help="seconds per check run")
+    ap.add_argument("--timeout", type=int, default=300, help="seconds per check run")
     ap.add_argument("--table", default=None, help="write the Markdown table here too")
+    ap.add_argument("--proofs-check-only", action="store_true",
+                    help="skip the doctest stage (and its build): for mutants proofs-check catches")
     ap.add_argument("--list", action="store_true", help="list the mutants and exit")
     args = ap.parse_args()
 
+    # A SIGTERM (ctest's timeout) unwinds like an exception, so the mutated file is restored.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     mutants = parse_mutants(args.mutants)
     if args.list:
         for m in mutants:
@@ -181,15 +186,17 @@ def main():
         """(verdict, detail): run proofs-check, then the doctest suite if it passed."""
         st, _, out = build_targets(["proofs_check"])
         if st != 0:
-            return "build failed", out[-400:]
+            return "build failed", "see mutation.log"
         st, _, out = run(pc_cmd, log, args.timeout, cwd=scratch)
         if st != 0:
             props = caught_by_proofs_check(out)
             how = "timeout" if st == "timeout" else f"exit {st}"
             return "proofs-check", ", ".join(props) if props else how
+        if args.proofs_check_only:
+            return "survived", ""
         st, _, out = build_targets(["apsolve_tests", "apsolve_tool"])
         if st != 0:
-            return "build failed", out[-400:]
+            return "build failed", "see mutation.log"
         st, _, out = run([tests, "--no-intro", "--minimal"], log, args.timeout, cwd=build)
         if st != 0:
             cases = failed_test_cases(out)
@@ -228,7 +235,8 @@ def main():
 
     lines = ["| mutant | area | fault | caught by | detail |", "|---|---|---|---|---|"]
     for m, verdict, detail, _ in rows:
-        lines.append(f"| `{m['name']}` | {m['area']} | {m['fault']} | {verdict} | {detail} |")
+        cell = " ".join(detail.split()).replace("|", "\\|")
+        lines.append(f"| `{m['name']}` | {m['area']} | {m['fault']} | {verdict} | {cell} |")
     caught = sum(1 for r in rows if r[1] in ("proofs-check", "test suite"))
     summary = (f"{caught} of {len(rows)} mutants caught, {survivors} survived; proofs-check "
                f"--models {args.models} --seed {args.seed}; {time.time() - t0:.0f} s")
