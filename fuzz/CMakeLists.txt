@@ -1,10 +1,12 @@
-# libFuzzer harnesses (APSOLVE_FUZZ, clang only): fa-mdp/1 in JSON, CBOR and MessagePack, and
-# ap-solution/1. tools/fuzz.sh builds them, writes the seeds and runs each for a bounded time.
+# libFuzzer harnesses (APSOLVE_FUZZ, clang only): fa-mdp/1 in JSON, CBOR and MessagePack, the
+# binary container, and ap-solution/1. tools/fuzz.sh builds them, writes the seeds and runs each for a bounded time.
 foreach(encoding json cbor msgpack)
   add_executable(fuzz_model_${encoding} fuzz_model.cpp)
   target_compile_definitions(fuzz_model_${encoding} PRIVATE APSOLVE_FUZZ_ENCODING=apsolve::Encoding::${encoding})
   list(APPEND APSOLVE_FUZZERS fuzz_model_${encoding})
 endforeach()
+add_executable(fuzz_model_binary fuzz_model_binary.cpp)
+list(APPEND APSOLVE_FUZZERS fuzz_model_binary)
 add_executable(fuzz_solution_json fuzz_solution.cpp)
 target_compile_definitions(fuzz_solution_json PRIVATE APSOLVE_FUZZ_ENCODING=apsolve::Encoding::json)
 list(APPEND APSOLVE_FUZZERS fuzz_solution_json)

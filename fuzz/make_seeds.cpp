@@ -1,7 +1,8 @@
 // Writes the seed corpora for the fuzz harnesses: every JSON model file given is copied as is
 // into model_json/ and, when it parses, re-encoded into model_cbor/ and model_msgpack/ (so the
-// binary harnesses start from the same shapes, bad ones included); Figure 1's AP-PI solution
-// goes into solution_json/.
+// binary harnesses start from the same shapes, bad ones included) and, when it loads, into
+// model_binary/; files in another encoding seed their own harness as they are; Figure 1's
+// AP-PI solution goes into solution_json/.
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -45,7 +46,10 @@ int main(int argc, char** argv) {
     const std::string stem = in.stem().string();
     // Files already in a binary encoding (NaN, binary data, ...) seed their own harness as is.
     if (const auto e = apsolve::encoding_for(in); e != apsolve::Encoding::json) {
-      put(out / (e == apsolve::Encoding::cbor ? "model_cbor" : "model_msgpack") / in.filename(), bytes);
+      const char* dir = e == apsolve::Encoding::cbor      ? "model_cbor"
+                        : e == apsolve::Encoding::msgpack ? "model_msgpack"
+                                                          : "model_binary";
+      put(out / dir / in.filename(), bytes);
       ++binary;
       continue;
     }
@@ -56,8 +60,10 @@ int main(int argc, char** argv) {
       put(out / "model_cbor" / (stem + ".cbor"), to_string(json::to_cbor(doc)));
       put(out / "model_msgpack" / (stem + ".msgpack"), to_string(json::to_msgpack(doc)));
       ++encoded;
+      const apsolve::Model m = apsolve::model_from_json(doc, in.string());
+      put(out / "model_binary" / (stem + ".fab"), apsolve::binary_model_bytes(m));
     } catch (const apsolve::InputError&) {
-      // Syntax errors exist only as text.
+      // Syntax errors exist only as text, bad models only as documents.
     }
   }
   const apsolve::Model model = apsolve::make_figure1();

@@ -19,3 +19,7 @@ endif()
 if(APSOLVE_APAC_ENABLED)
   add_subdirectory(apac)
 endif()
+
+# Writes the binary bad models (make_bad_binaries tests/bad-models); not part of the suite.
+add_executable(make_bad_binaries EXCLUDE_FROM_ALL make_bad_binaries.cpp)
+target_link_libraries(make_bad_binaries PRIVATE apsolve apsolve_warnings)

@@ -1,6 +1,6 @@
 // apgen: write generated fa-mdp/1 models (docs/generators.md).
 //   apgen figure1 | random | portfolio | traffic [family options] [-o FILE]
-// The encoding follows FILE's ending (.json, .cbor, .msgpack); "-" (the default) is JSON on
+// The encoding follows FILE's ending (.json, .cbor, .msgpack, .fab); "-" (the default) is JSON on
 // standard output. Exit status: 0 written, 2 usage error, bad option or size over a limit
 // (refused before anything large is allocated), 3 a write that failed.
 #include <fmt/format.h>
@@ -32,7 +32,9 @@ struct Output {
 // object per (s,a) pair and one object member per entry: measured about 700 + 16 m bytes a
 // rule and 100 bytes an entry, plus long names) and the encoded text (about 200 bytes a
 // rule and 40 an entry pretty-printed, up to twice that while the string grows).
-std::uint64_t writing_bytes(const ModelSize& z, std::uint64_t factors) {
+// The binary container is written from the model's arrays as they are: the model alone.
+std::uint64_t writing_bytes(const ModelSize& z, std::uint64_t factors, Encoding encoding) {
+  if (encoding == Encoding::binary) return z.bytes();
   std::uint64_t dom = mul_sat(z.pairs, 700 + 16 * factors);
   dom = add_sat(dom, mul_sat(z.nnz, 100));
   dom = add_sat(dom, mul_sat(z.name_bytes, 2));  // names are copied into keys and values
@@ -40,12 +42,13 @@ std::uint64_t writing_bytes(const ModelSize& z, std::uint64_t factors) {
   return add_sat(add_sat(z.bytes(), dom), text);
 }
 
-void describe(const std::string& family, const ModelSize& z, std::uint64_t factors) {
+void describe(const std::string& family, const ModelSize& z, std::uint64_t factors,
+              Encoding encoding) {
   fmt::print(stderr,
              "apgen {}: {} states, {} joint actions, {} (s,a) pairs, {} transition entries; "
              "model {}, writing needs about {}\n",
              family, z.states, z.actions, z.pairs, z.nnz, format_bytes(z.bytes()),
-             format_bytes(writing_bytes(z, factors)));
+             format_bytes(writing_bytes(z, factors, encoding)));
 }
 
 // Checks the size guard, then builds and writes. `size` validates the options and computes
@@ -58,14 +61,15 @@ int generate(const std::string& family, const Output& out, const std::function<M
     throw std::invalid_argument(
         fmt::format("{}: the model would exceed the limit of {} states or {} (state, action) pairs",
                     family, kMaxStates, kMaxPairs));
-  if (out.dry_run || !out.quiet) describe(family, z, factors);
+  const Encoding encoding = out.path == "-" ? Encoding::json : encoding_for(out.path);
+  if (out.dry_run || !out.quiet) describe(family, z, factors, encoding);
   check_memory(
       fmt::format("apgen {} ({} pairs, {} entries, written as fa-mdp/1)", family, z.pairs, z.nnz),
-      writing_bytes(z, factors), out.memory_limit ? out.memory_limit : default_memory_limit());
+      writing_bytes(z, factors, encoding), out.memory_limit ? out.memory_limit : default_memory_limit());
   if (out.dry_run) return cli::kExitSolved;
   const Model model = make();
   model.check_consistency();
-  write_document(model_to_json(model), out.path);
+  write_model(model, out.path);
   return cli::kExitSolved;
 }
 
@@ -84,8 +88,8 @@ int run(int argc, char** argv) {
   app.fallthrough();  // -o and friends may follow the subcommand
   Output out;
   app.add_option("-o,--output", out.path,
-                 "write to FILE; .cbor and .msgpack endings select those encodings, anything "
-                 "else JSON; '-' is standard output")
+                 "write to FILE; .cbor, .msgpack and .fab (binary container) endings select those "
+                 "encodings, anything else JSON; '-' is standard output")
       ->capture_default_str();
   app.add_option_function<std::string>(
       "--memory-limit", [&out](const std::string& s) { out.memory_limit = cli::parse_bytes(s); },

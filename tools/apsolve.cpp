@@ -28,7 +28,8 @@ namespace {
 int run_solve(int argc, char** argv) {
   CLI::App app{"Solve an FA-MDP with multiple action persistences for the optimal L-periodic "
                "policy (AP-PI, Algorithm 1; or AP-VI, Eq. 11).\n"
-               "Subcommands: apsolve evaluate MODEL SOLUTION, apsolve simulate MODEL SOLUTION.",
+               "Subcommands: apsolve evaluate MODEL SOLUTION, apsolve simulate MODEL SOLUTION, "
+               "apsolve convert IN OUT.",
                "apsolve"};
   std::string model_path, output, method = "ap-pi";
   CommonOptions common;
@@ -37,7 +38,7 @@ int run_solve(int argc, char** argv) {
   std::uint64_t budget = 0;
   std::vector<std::string> methods{"ap-pi", "ap-vi"};
   for (const auto& b : baseline_names()) methods.push_back(b);
-  app.add_option("model", model_path, "fa-mdp/1 model (.json, .cbor, .msgpack)")->required();
+  app.add_option("model", model_path, "fa-mdp/1 model (.json, .cbor, .msgpack, .fab)")->required();
   app.add_option("--method", method, "ap-pi, ap-vi, or a baseline of Sec. 3: exhaustive, "
                  "augmented, augmented-history, naive, stationary")->check(CLI::IsMember(methods));
   app.add_flag("--compare", compare, "run AP-PI and every baseline that fits the budget; print one table");
@@ -166,6 +167,26 @@ int run_simulate(int argc, char** argv) {
   return ev.converged ? 0 : 1;
 }
 
+int run_convert(int argc, char** argv) {
+  CLI::App app{"Convert an fa-mdp/1 model between encodings (by the files' endings: .json, .cbor, "
+               ".msgpack, .fab); the model is checked on the way and written atomically.",
+               "apsolve convert"};
+  std::string in, out;
+  std::uint64_t memory_limit = 0;
+  app.add_option("input", in, "fa-mdp/1 model")->required();
+  app.add_option("output", out, "the converted model")->required();
+  app.add_option_function<std::string>(
+      "--memory-limit", [&](const std::string& s) { memory_limit = parse_bytes(s); },
+      "refuse models that would need more (default: 3/4 of RAM), e.g. 8G");
+  CLI11_PARSE_OR_USAGE(app, argc, argv);
+  const Model model = load_model(in, {memory_limit});
+  write_model(model, out);
+  if (out != "-")
+    fmt::print("converted   {} -> {}: {} states, {} (s,a) pairs, {} transition entries\n", in, out,
+               model.num_states(), model.transitions.num_rows(), model.transitions.nnz());
+  return kExitSolved;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -174,6 +195,7 @@ int main(int argc, char** argv) {
     const std::string sub = argc > 1 ? argv[1] : "";
     if (sub == "evaluate") return run_evaluate(argc - 1, argv + 1);
     if (sub == "simulate") return run_simulate(argc - 1, argv + 1);
+    if (sub == "convert") return run_convert(argc - 1, argv + 1);
     return run_solve(argc, argv);
   });
 }

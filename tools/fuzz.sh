@@ -3,14 +3,14 @@
 # the seeds (models/, tests/bad-models/, their CBOR/MessagePack forms, Figure 1's solution)
 # plus the corpus earlier runs grew. Then replays fuzz/regressions/ (inputs that once crashed).
 # Exits non-zero when a harness crashes; the crashing input is left in $FUZZ_BUILD/crashes/.
-#   usage: tools/fuzz.sh SECONDS [HARNESS...]     (default: all four)
+#   usage: tools/fuzz.sh SECONDS [HARNESS...]     (default: all five)
 #   FUZZ_BUILD (default build-fuzz), FUZZ_JOBS (build parallelism, default 2)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:?usage: tools/fuzz.sh SECONDS [HARNESS...]}
 shift
 harnesses=("$@")
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_model_json fuzz_model_cbor fuzz_model_msgpack fuzz_solution_json)
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_model_json fuzz_model_cbor fuzz_model_msgpack fuzz_model_binary fuzz_solution_json)
 build=${FUZZ_BUILD:-build-fuzz}
 
 if [ ! -f "$build/CMakeCache.txt" ]; then
@@ -22,7 +22,7 @@ cmake --build "$build" -j"${FUZZ_JOBS:-2}" --target make_seeds "${harnesses[@]}"
 seeds="$build/seeds"
 rm -rf "$seeds"
 shopt -s nullglob
-"$build/fuzz/make_seeds" "$seeds" models/*.json tests/bad-models/*.{json,cbor,msgpack}
+"$build/fuzz/make_seeds" "$seeds" models/*.json tests/bad-models/*.{json,cbor,msgpack,fab}
 shopt -u nullglob
 mkdir -p "$build/crashes" "$build/logs"
 

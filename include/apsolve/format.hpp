@@ -6,6 +6,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -15,15 +16,18 @@
 
 namespace apsolve {
 
-enum class Encoding { json, cbor, msgpack };
-// By file ending: .cbor, .msgpack (also .mpk), anything else JSON.
+// binary: the fa-mdp/1 binary container (docs/formats.md, "Binary container"); it holds a
+// model, not a document, so read_document and write_document refuse it.
+enum class Encoding { json, cbor, msgpack, binary };
+// By file ending: .cbor, .msgpack (also .mpk), .fab (binary container), anything else JSON.
 Encoding encoding_for(const std::filesystem::path& path);
 
 struct LoadOptions {
   std::uint64_t memory_limit = 0;  // 0: default_memory_limit()
+  bool map_file = true;            // binary container: mmap it (false: plain reads)
 };
 
-// Loads an fa-mdp/1 model. Every violation throws InputError(file, JSON Pointer, problem);
+// Loads an fa-mdp/1 model in any encoding (by the path's ending). Every violation throws InputError(file, JSON Pointer, problem);
 // sizes over the documented limits throw ResourceError before any large allocation.
 Model load_model(const std::filesystem::path& path, const LoadOptions& options = {});
 // Same, from an already parsed document; `file` only names the source in messages.
@@ -33,7 +37,18 @@ Model model_from_json(const nlohmann::json& doc, const std::string& file,
 // Writes fa-mdp/1 (one rule per (state, action) pair, indices for actions, names for
 // states); load_model(write_model(m)) reproduces m exactly.
 nlohmann::json model_to_json(const Model& model);
+// By the path's ending, the binary container included.
 void write_model(const Model& model, const std::filesystem::path& path);
+
+// The binary container: the CSR arrays as they sit in memory, each with its checksum. The
+// reader validates everything the JSON reader does (errors name the array and index, e.g.
+// /rows/12/entries/2) and never trusts a length it has not checked against the file.
+Model load_binary_model(const std::filesystem::path& path, const LoadOptions& options = {});
+Model binary_model_from_bytes(std::string_view bytes, const std::string& file,
+                              const LoadOptions& options = {});
+std::string binary_model_bytes(const Model& model);
+// XXH64 with seed 0, the container's checksum.
+std::uint64_t xxh64(const void* data, std::size_t size);
 
 // Everything ap-solution/1 holds (contract keys plus documented extensions).
 struct Solution {

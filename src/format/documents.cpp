@@ -1,14 +1,10 @@
 // Reading and writing whole documents: encoding by file ending, a SAX parse that catches
 // what nlohmann's own DOM parser lets through (duplicate keys, unbounded nesting), and
 // atomic writes.
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <cerrno>
-#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -22,6 +18,7 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/limits.hpp"
+#include "atomic_file.hpp"
 
 namespace apsolve {
 
@@ -238,14 +235,11 @@ void write_text(const json& j, std::size_t indent, std::string& out) {
   out += "\n" + std::string(indent, ' ') + (j.is_object() ? "}" : "]");
 }
 
-[[noreturn]] void io_failure(const std::string& what, const fs::path& path, int err) {
-  throw std::runtime_error(fmt::format("cannot {} {}: {}", what, path.string(), std::strerror(err)));
-}
-
 const char* encoding_name(Encoding e) {
   switch (e) {
     case Encoding::cbor: return "CBOR";
     case Encoding::msgpack: return "MessagePack";
+    case Encoding::binary: return "the binary container";
     case Encoding::json: break;
   }
   return "JSON";
@@ -257,6 +251,7 @@ Encoding encoding_for(const fs::path& path) {
   const std::string name = path.filename().string();
   if (ends_with_nocase(name, ".cbor")) return Encoding::cbor;
   if (ends_with_nocase(name, ".msgpack") || ends_with_nocase(name, ".mpk")) return Encoding::msgpack;
+  if (ends_with_nocase(name, ".fab")) return Encoding::binary;
   return Encoding::json;
 }
 
@@ -274,6 +269,8 @@ json parse_document(const std::string& bytes, Encoding encoding, const std::stri
     case Encoding::json: break;
     case Encoding::cbor: format = json::input_format_t::cbor; break;
     case Encoding::msgpack: format = json::input_format_t::msgpack; break;
+    case Encoding::binary:
+      throw InputError(file, "", "the binary container holds a model (load_model), not a document");
   }
   if (!json::sax_parse(bytes, &builder, format, true)) {
     if (builder.over_limit())
@@ -298,6 +295,9 @@ void write_document(const json& doc, const fs::path& path) {
       case Encoding::msgpack:
         json::to_msgpack(doc, nlohmann::detail::output_adapter<char>(bytes));
         break;
+      case Encoding::binary:
+        throw std::runtime_error(fmt::format(
+            "cannot write {}: the binary container (.fab) holds models only", path.string()));
     }
   } catch (const json::exception& e) {
     throw std::runtime_error(fmt::format("cannot encode {}: {}", path.string(), e.what()));
@@ -312,47 +312,9 @@ void write_file_atomic(const fs::path& path, const std::string& bytes) {
     if (!std::cout) throw std::runtime_error("cannot write to standard output");
     return;
   }
-  if (path.filename().empty()) throw std::runtime_error("cannot write " + path.string() + ": not a file name");
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-
-  // O_EXCL on a fresh name instead of mkstemp: the file gets 0666 & ~umask like any other.
-  static std::atomic<std::uint64_t> counter{0};
-  fs::path temp;
-  int fd = -1;
-  for (int attempt = 0; fd < 0; ++attempt) {
-    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
-    temp = dir / fmt::format(".{}.tmp.{}.{}.{}", path.filename().string(), ::getpid(),
-                             counter.fetch_add(1), stamp & 0xFFFFFF);
-    fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && (errno != EEXIST || attempt > 100)) io_failure("create a temporary file for", path, errno);
-  }
-  auto abandon = [&](const char* what, int err) {
-    ::close(fd);
-    ::unlink(temp.c_str());
-    io_failure(what, path, err);
-  };
-  for (std::size_t done = 0; done < bytes.size();) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) abandon("write", errno);
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) abandon("flush", errno);
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(temp.c_str());
-    io_failure("close", path, err);
-  }
-  if (::rename(temp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(temp.c_str());
-    io_failure("rename the temporary file onto", path, err);
-  }
-  // Make the rename itself durable; a failure here no longer endangers the file's contents.
-  if (const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
+  format_detail::AtomicFile file(path);
+  file.write(bytes.data(), bytes.size());
+  file.commit();
 }
 
 }  // namespace apsolve

@@ -11,6 +11,7 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/limits.hpp"
+#include "binary_container.hpp"
 #include "json_check.hpp"
 
 namespace apsolve {
@@ -47,6 +48,9 @@ public:
       : doc_(doc), check_(file),
         limit_(options.memory_limit ? options.memory_limit : default_memory_limit()) {}
   Model read();
+  // Format, name, description, discount, states and factors only; `arrays` is what the
+  // caller will allocate for the rest, counted with the names against the memory limit.
+  Model header(std::uint64_t arrays);
 
 private:
   void read_header();
@@ -54,6 +58,8 @@ private:
   void read_factors();
   void read_factor(std::uint32_t k, const json& f, const Ptr& at);
   void check_sizes();
+  void read_top();
+  void name_all();
   void read_initial();
   void read_rules();
   void read_rule(std::uint32_t id, const json& rule, const Ptr& at);
@@ -96,11 +102,37 @@ private:
 };
 
 Model ModelReader::read() {
+  read_top();
+  check_sizes();
+  name_all();
+  read_initial();
+  read_rules();
+  build();
+  m_.check_consistency(kSumTolerance);  // guards the reader itself; never fails on valid input
+  return std::move(m_);
+}
+
+Model ModelReader::header(std::uint64_t arrays) {
+  read_top();
+  std::uint64_t b = add_sat(mul_sat(num_states_, kStringBytes), state_name_heap_);
+  for (const FactorSpec& f : factors_) b = add_sat(b, mul_sat(f.size, kStringBytes));
+  check_memory(what(), add_sat(b, arrays), limit_);
+  name_all();
+  return std::move(m_);
+}
+
+void ModelReader::read_top() {
   if (!doc_.is_object()) check_.fail(root_, "a model must be a JSON object, got " + describe(doc_));
   read_header();
   read_states();
   read_factors();
-  check_sizes();
+  pairs_ = num_states_ * num_actions_;  // S < 2^32 and A <= 2^31: no overflow
+  if (pairs_ > kMaxPairs)
+    check_.fail(root_, fmt::format("{} states x {} joint actions = {} (state, action) pairs exceed "
+                                   "the limit of {}", num_states_, num_actions_, pairs_, kMaxPairs));
+}
+
+void ModelReader::name_all() {
   if (state_names_) {
     m_.states.reserve(num_states_);
     for (const json& name : *state_names_) m_.states.push_back(name.get<std::string>());
@@ -116,11 +148,6 @@ Model ModelReader::read() {
     m_.factors.push_back(std::move(factor));
   }
   m_.rebuild_schedule();
-  read_initial();
-  read_rules();
-  build();
-  m_.check_consistency(kSumTolerance);  // guards the reader itself; never fails on valid input
-  return std::move(m_);
 }
 
 void ModelReader::read_header() {
@@ -252,11 +279,7 @@ void ModelReader::read_factor(std::uint32_t k, const json& f, const Ptr& at) {
 }
 
 void ModelReader::check_sizes() {
-  const std::uint64_t S = num_states_, A = num_actions_;
-  pairs_ = S * A;  // S < 2^32 and A <= 2^31: no overflow
-  if (pairs_ > kMaxPairs)
-    check_.fail(root_, fmt::format("{} states x {} joint actions = {} (state, action) pairs exceed "
-                                   "the limit of {}", S, A, pairs_, kMaxPairs));
+  const std::uint64_t S = num_states_;
   // Everything the model and the reader hold before the successor counts are known.
   std::uint64_t b = add_sat(mul_sat(S, kStringBytes), state_name_heap_);
   if (state_names_) b = add_sat(b, mul_sat(S, kIndexEntryBytes));
@@ -536,7 +559,15 @@ Model model_from_json(const nlohmann::json& doc, const std::string& file,
   return ModelReader(doc, file, options).read();
 }
 
+namespace format_detail {
+Model model_header_from_json(const json& doc, const std::string& file, const LoadOptions& options,
+                             std::uint64_t arrays) {
+  return ModelReader(doc, file, options).header(arrays);
+}
+}  // namespace format_detail
+
 Model load_model(const std::filesystem::path& path, const LoadOptions& options) {
+  if (encoding_for(path) == Encoding::binary) return load_binary_model(path, options);
   return model_from_json(read_document(path, options.memory_limit),
                          path == "-" ? "<stdin>" : path.string(), options);
 }

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "apsolve/format.hpp"
+#include "binary_container.hpp"
 
 namespace apsolve {
 
@@ -51,6 +52,7 @@ json model_to_json(const Model& model) {
 }
 
 void write_model(const Model& model, const std::filesystem::path& path) {
+  if (encoding_for(path) == Encoding::binary) return write_binary_model(model, path);
   write_document(model_to_json(model), path);
 }
 

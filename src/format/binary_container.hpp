@@ -1,0 +1,52 @@
+// Internal to src/format: the binary container's layout (docs/formats.md, "Binary container"),
+// shared by its writer and reader, and the header reader it borrows from the fa-mdp/1 reader.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "apsolve/format.hpp"
+
+namespace apsolve::format_detail {
+
+inline constexpr char kMagic[8] = {'\x89', 'F', 'A', 'M', 'D', 'P', '\r', '\n'};
+inline constexpr std::uint32_t kByteOrderMark = 0x01020304;
+inline constexpr std::uint32_t kVersion = 1;
+inline constexpr std::uint64_t kAlign = 64;
+inline constexpr std::uint32_t kSections = 7;
+inline constexpr std::uint64_t kTableOffset = 32, kEntryBytes = 32;
+inline constexpr std::uint64_t kHeaderChecksumOffset = kTableOffset + kSections * kEntryBytes;
+inline constexpr std::uint64_t kHeaderBytes = kHeaderChecksumOffset + 8;  // 264
+
+// Section i has id i + 1; they lie in this order, each aligned to kAlign.
+struct SectionSpec {
+  const char* name;
+  std::uint32_t element_bytes;
+};
+inline constexpr std::array<SectionSpec, kSections> kSectionSpecs{{{"meta", 1},
+                                                                   {"group_start", 8},
+                                                                   {"row_start", 8},
+                                                                   {"column", 4},
+                                                                   {"value", 8},
+                                                                   {"reward", 8},
+                                                                   {"initial", 8}}};
+
+struct SectionEntry {
+  std::uint32_t id = 0, element_bytes = 0;
+  std::uint64_t offset = 0, count = 0, checksum = 0;
+};
+
+inline std::uint64_t align_up(std::uint64_t x) { return (x + kAlign - 1) / kAlign * kAlign; }
+
+// The fa-mdp/1 reader stopped after format, name, description, discount, states and factors
+// (same checks, same messages); `arrays` bytes are counted with the names against the limit.
+Model model_header_from_json(const nlohmann::json& doc, const std::string& file,
+                             const LoadOptions& options, std::uint64_t arrays);
+
+}  // namespace apsolve::format_detail
+
+namespace apsolve {
+void write_binary_model(const Model& model, const std::filesystem::path& path);
+}  // namespace apsolve

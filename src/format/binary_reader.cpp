@@ -1,0 +1,376 @@
+// Validating reader of the binary container. The header and table are checked against the
+// file's real size before anything is allocated; the arrays are then read once, in file
+// order, in chunks that are checksummed and checked as they arrive. A content error found in
+// an array is held until the array's checksum is known: a damaged file is reported as
+// damaged, not as whatever its damage happens to look like.
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "apsolve/errors.hpp"
+#include "apsolve/format.hpp"
+#include "apsolve/limits.hpp"
+#include "binary_container.hpp"
+#include "checksum.hpp"
+
+namespace apsolve {
+
+namespace {
+
+using namespace format_detail;
+constexpr double kSumTolerance = 1e-9;  // as in fa-mdp/1 text
+constexpr std::size_t kChunk = 8u << 20;
+
+// Where the bytes come from: memory, a mapping, or plain reads.
+class Source {
+public:
+  virtual ~Source() = default;
+  virtual std::uint64_t size() const = 0;
+  // Copies [offset, offset + n); false when the bytes are not there (the file shrank).
+  virtual bool read(std::uint64_t offset, void* dst, std::size_t n) = 0;
+};
+
+class MemorySource final : public Source {
+public:
+  explicit MemorySource(std::string_view bytes) : bytes_(bytes) {}
+  std::uint64_t size() const override { return bytes_.size(); }
+  bool read(std::uint64_t offset, void* dst, std::size_t n) override {
+    if (offset + n > bytes_.size()) return false;
+    std::memcpy(dst, bytes_.data() + offset, n);
+    return true;
+  }
+
+private:
+  std::string_view bytes_;
+};
+
+class FileSource final : public Source {
+public:
+  FileSource(const std::filesystem::path& path, bool map) : name_(path.string()) {
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0) throw InputError(name_, "", fmt::format("cannot open the file: {}", std::strerror(errno)));
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+      ::close(fd_);
+      throw InputError(name_, "", S_ISDIR(st.st_mode) ? "is a directory, not a file"
+                                                      : "a binary container must be a regular file");
+    }
+    size_ = static_cast<std::uint64_t>(st.st_size);
+    if (map && size_ > 0) {
+      void* p = ::mmap(nullptr, size_, PROT_READ, MAP_SHARED, fd_, 0);
+      if (p != MAP_FAILED) {  // refused (some file systems): plain reads below
+        map_ = static_cast<const char*>(p);
+        ::madvise(p, size_, MADV_SEQUENTIAL);
+      }
+    }
+  }
+  ~FileSource() override {
+    if (map_) ::munmap(const_cast<char*>(map_), size_);
+    ::close(fd_);
+  }
+  std::uint64_t size() const override { return size_; }
+  bool read(std::uint64_t offset, void* dst, std::size_t n) override {
+    if (offset + n > size_) return false;
+    if (map_) {
+      std::memcpy(dst, map_ + offset, n);
+      // The copy is what stays: drop the mapped pages so resident memory is the model alone.
+      static const std::uint64_t page = static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
+      const std::uint64_t lo = offset / page * page, hi = (offset + n) / page * page;
+      if (hi > lo) ::madvise(const_cast<char*>(map_) + lo, hi - lo, MADV_DONTNEED);
+      return true;
+    }
+    auto* out = static_cast<char*>(dst);
+    for (std::size_t done = 0; done < n;) {
+      const ssize_t r = ::pread(fd_, out + done, n - done, static_cast<off_t>(offset + done));
+      if (r < 0 && errno == EINTR) continue;
+      if (r < 0) throw InputError(name_, "", fmt::format("cannot read the file: {}", std::strerror(errno)));
+      if (r == 0) return false;
+      done += static_cast<std::size_t>(r);
+    }
+    return true;
+  }
+
+private:
+  std::string name_;
+  int fd_ = -1;
+  std::uint64_t size_ = 0;
+  const char* map_ = nullptr;
+};
+
+template <class T>
+T get(const char* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+class BinaryReader {
+public:
+  BinaryReader(Source& src, std::string file, const LoadOptions& options)
+      : src_(src), file_(std::move(file)), options_(options) {}
+  Model read();
+
+private:
+  [[noreturn]] void fail(const std::string& pointer, const std::string& problem) const {
+    throw InputError(file_, pointer, problem);
+  }
+  void defer(std::string pointer, std::string problem) {
+    if (!deferred_) deferred_.emplace(std::move(pointer), std::move(problem));
+  }
+  static std::string at(std::uint32_t i, const char* field) {
+    return fmt::format("/sections/{}/{}", kSectionSpecs[i].name, field);
+  }
+  void read_header();
+  void check_counts();
+  template <class T, class Check>
+  void read_array(std::uint32_t i, T* dst, Check&& check);
+  void check_offsets();
+  void check_columns(std::uint64_t j0, std::uint64_t j1);
+  void check_values(std::uint64_t j0, std::uint64_t j1);
+  void close_row();
+  std::string entry(std::uint64_t j) const {
+    return fmt::format("/rows/{}/entries/{}", row_, j - row_start()[row_]);
+  }
+  const std::vector<std::uint64_t>& row_start() const { return m_.transitions.row_start; }
+
+  Source& src_;
+  std::string file_;
+  LoadOptions options_;
+  SectionEntry sec_[kSections];
+  Model m_;
+  std::uint64_t S_ = 0, A_ = 0, pairs_ = 0, nnz_ = 0;
+  std::optional<std::pair<std::string, std::string>> deferred_;
+  std::uint64_t row_ = 0;  // cursor of the column and value checks
+  double sum_ = 0.0;
+};
+
+void BinaryReader::read_header() {
+  const std::uint64_t size = src_.size();
+  char h[kHeaderBytes];
+  const std::size_t got = static_cast<std::size_t>(std::min<std::uint64_t>(size, kHeaderBytes));
+  if (!src_.read(0, h, got)) fail("/header", "cannot read the header");
+  if (got < sizeof kMagic || std::memcmp(h, kMagic, sizeof kMagic) != 0) {
+    if (got >= sizeof kMagic || (got > 0 && std::memcmp(h, kMagic, got) != 0))
+      fail("/header/magic", "not an fa-mdp binary container (wrong magic number; models in JSON, "
+                            "CBOR or MessagePack need the ending .json, .cbor or .msgpack)");
+  }
+  if (got < kHeaderBytes)
+    fail("/header", fmt::format("the file is truncated: {} bytes, shorter than the {}-byte header",
+                                size, kHeaderBytes));
+  const auto bom = get<std::uint32_t>(h + 8);
+  if (bom == __builtin_bswap32(kByteOrderMark))
+    fail("/header/byte_order", "the file is big-endian; the container is little-endian");
+  if (bom != kByteOrderMark)
+    fail("/header/byte_order", fmt::format("byte-order mark 0x{:08x} instead of 0x{:08x}", bom,
+                                           kByteOrderMark));
+  if (const auto v = get<std::uint32_t>(h + 12); v != kVersion)
+    fail("/header/version", fmt::format("version {} is not supported (this apsolve reads version {})",
+                                        v, kVersion));
+  const auto stored = get<std::uint64_t>(h + kHeaderChecksumOffset);
+  if (const auto computed = xxh64(h, kHeaderChecksumOffset); stored != computed)
+    fail("/header/checksum", fmt::format("checksum mismatch (stored {:016x}, computed {:016x}): "
+                                         "the header is damaged", stored, computed));
+  const auto declared = get<std::uint64_t>(h + 16);
+  if (declared > size)
+    fail("/header/file_size", fmt::format("the file is truncated: the header declares {} bytes, "
+                                          "the file has {}", declared, size));
+  if (declared < size)
+    fail("/header/file_size", fmt::format("the file has {} bytes, {} more than the header declares",
+                                          size, size - declared));
+  if (const auto n = get<std::uint32_t>(h + 24); n != kSections)
+    fail("/header/section_count", fmt::format("{} sections instead of {}", n, kSections));
+  std::uint64_t end = kHeaderBytes;
+  const char* end_name = "the header";
+  for (std::uint32_t i = 0; i < kSections; ++i) {
+    const char* e = h + kTableOffset + i * kEntryBytes;
+    SectionEntry& s = sec_[i];
+    s = {get<std::uint32_t>(e), get<std::uint32_t>(e + 4), get<std::uint64_t>(e + 8),
+         get<std::uint64_t>(e + 16), get<std::uint64_t>(e + 24)};
+    const SectionSpec& spec = kSectionSpecs[i];
+    if (s.id != i + 1)
+      fail(fmt::format("/sections/{}/id", i),
+           fmt::format("section {} must be {} (id {}), got id {}", i, spec.name, i + 1, s.id));
+    if (s.element_bytes != spec.element_bytes)
+      fail(at(i, "element_bytes"), fmt::format("{} elements have {} bytes, not {}", spec.name,
+                                               spec.element_bytes, s.element_bytes));
+    if (s.offset % kAlign != 0)
+      fail(at(i, "offset"), fmt::format("offset {} is not a multiple of {}", s.offset, kAlign));
+    if (s.offset < end)
+      fail(at(i, "offset"), fmt::format("the array at byte {} overlaps {}, which ends at byte {}",
+                                        s.offset, end_name, end));
+    const std::uint64_t bytes = mul_sat(s.count, s.element_bytes);
+    if (add_sat(s.offset, bytes) > size)
+      fail(at(i, "count"), fmt::format("{} elements of {} bytes at byte {} run past the end of the "
+                                       "file ({} bytes)", s.count, s.element_bytes, s.offset, size));
+    end = s.offset + bytes;
+    end_name = spec.name;
+  }
+}
+
+void BinaryReader::check_counts() {
+  auto need = [&](std::uint32_t i, std::uint64_t want, const std::string& why) {
+    if (sec_[i].count != want)
+      fail(at(i, "count"), fmt::format("{} entries, but {} need {}", sec_[i].count, why, want));
+  };
+  need(1, S_ + 1, fmt::format("the model's {} states", S_));
+  need(2, pairs_ + 1, fmt::format("its {} (state, action) pairs", pairs_));
+  need(4, sec_[3].count, fmt::format("the {} columns", sec_[3].count));
+  need(5, pairs_, fmt::format("its {} (state, action) pairs", pairs_));
+  need(6, S_, fmt::format("the model's {} states", S_));
+}
+
+template <class T, class Check>
+void BinaryReader::read_array(std::uint32_t i, T* dst, Check&& check) {
+  const SectionEntry& s = sec_[i];
+  Xxh64 h;
+  auto* out = reinterpret_cast<char*>(dst);
+  const std::uint64_t bytes = s.count * sizeof(T);
+  for (std::uint64_t off = 0; off < bytes; off += kChunk) {
+    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(kChunk, bytes - off));
+    if (!src_.read(s.offset + off, out + off, n))
+      fail(fmt::format("/sections/{}", kSectionSpecs[i].name), "the file ended early (it shrank while read)");
+    h.update(out + off, n);
+    check(off / sizeof(T), (off + n) / sizeof(T));
+  }
+  if (const std::uint64_t computed = h.digest(); computed != s.checksum)
+    fail(at(i, "checksum"), fmt::format("checksum mismatch (stored {:016x}, computed {:016x}): "
+                                        "the array is damaged", s.checksum, computed));
+  if (deferred_) fail(deferred_->first, deferred_->second);
+}
+
+void BinaryReader::check_offsets() {
+  const auto& gs = m_.transitions.group_start;
+  for (std::uint64_t s = 0; s <= S_; ++s)
+    if (gs[s] != s * A_)
+      fail(fmt::format("/group_start/{}", s),
+           fmt::format("offset {}, expected {} x {} = {} (each state has one row per joint action)",
+                       gs[s], s, A_, s * A_));
+  const auto& rs = row_start();
+  if (rs[0] != 0) fail("/row_start/0", fmt::format("the first offset must be 0, got {}", rs[0]));
+  for (std::uint64_t r = 0; r < pairs_; ++r) {
+    if (rs[r + 1] < rs[r])
+      fail(fmt::format("/row_start/{}", r + 1),
+           fmt::format("offsets must not decrease: {} after {}", rs[r + 1], rs[r]));
+    if (rs[r + 1] == rs[r]) fail(fmt::format("/rows/{}", r), "the row lists no successor state");
+  }
+  if (rs[pairs_] != nnz_)
+    fail(fmt::format("/row_start/{}", pairs_),
+         fmt::format("the last offset {} must equal the number of entries ({})", rs[pairs_], nnz_));
+}
+
+void BinaryReader::check_columns(std::uint64_t j0, std::uint64_t j1) {
+  const auto& col = m_.transitions.column;
+  const auto& rs = row_start();
+  for (std::uint64_t j = j0; j < j1 && !deferred_; ++j) {
+    while (j >= rs[row_ + 1]) ++row_;
+    const std::uint32_t c = col[j];
+    if (c >= S_)
+      defer(entry(j), fmt::format("column {} is out of range: the model has {} states (indices 0 "
+                                  "to {})", c, S_, S_ - 1));
+    else if (j > rs[row_] && c == col[j - 1])
+      defer(entry(j), fmt::format("successor {} appears twice in this row (also entry {})", c,
+                                  j - 1 - rs[row_]));
+    else if (j > rs[row_] && c < col[j - 1])
+      defer(entry(j), fmt::format("successors must be in increasing state order: {} after {}", c,
+                                  col[j - 1]));
+  }
+}
+
+void BinaryReader::close_row() {
+  if (!(std::abs(sum_ - 1.0) <= kSumTolerance))
+    defer(fmt::format("/rows/{}", row_),
+          fmt::format("the probabilities sum to {} instead of 1 (tolerance 1e-9)", sum_));
+  sum_ = 0.0;
+  ++row_;
+}
+
+void BinaryReader::check_values(std::uint64_t j0, std::uint64_t j1) {
+  const auto& val = m_.transitions.value;
+  const auto& rs = row_start();
+  for (std::uint64_t j = j0; j < j1 && !deferred_; ++j) {
+    while (j >= rs[row_ + 1]) close_row();
+    const double p = val[j];
+    if (!std::isfinite(p)) defer(entry(j), fmt::format("a probability must be finite, got {}", p));
+    else if (p < 0.0) defer(entry(j), fmt::format("a probability must not be negative, got {}", p));
+    sum_ += p;
+  }
+}
+
+Model BinaryReader::read() {
+  read_header();
+  // The meta document: the fa-mdp/1 top level without initial and transitions.
+  std::string meta(sec_[0].count, '\0');
+  read_array(0, meta.data(), [](std::uint64_t, std::uint64_t) {});
+  const std::uint64_t limit = options_.memory_limit ? options_.memory_limit : default_memory_limit();
+  const nlohmann::json doc = parse_document(meta, Encoding::json, file_, limit);
+  nnz_ = sec_[3].count;
+  {
+    // Sizes from the table are bounded by the file size already; these are the arrays'.
+    std::uint64_t arrays = 0;
+    for (std::uint32_t i = 1; i < kSections; ++i)
+      arrays = add_sat(arrays, mul_sat(sec_[i].count, sec_[i].element_bytes));
+    m_ = model_header_from_json(doc, file_, options_, arrays);
+  }
+  S_ = m_.num_states(), A_ = m_.num_actions(), pairs_ = S_ * A_;
+  check_counts();
+
+  TransitionMatrix& P = m_.transitions;
+  auto none = [](std::uint64_t, std::uint64_t) {};
+  P.group_start.resize(S_ + 1);
+  read_array(1, P.group_start.data(), none);
+  P.row_start.resize(pairs_ + 1);
+  read_array(2, P.row_start.data(), none);
+  check_offsets();
+  P.column.resize(nnz_);
+  row_ = 0;
+  read_array(3, P.column.data(), [&](std::uint64_t a, std::uint64_t b) { check_columns(a, b); });
+  P.value.resize(nnz_);
+  row_ = 0, sum_ = 0.0;
+  read_array(4, P.value.data(), [&](std::uint64_t a, std::uint64_t b) {
+    check_values(a, b);
+    if (b == nnz_ && !deferred_) close_row();  // the last row ends with the array
+  });
+  m_.reward.resize(pairs_);
+  read_array(5, m_.reward.data(), [&](std::uint64_t a, std::uint64_t b) {
+    for (std::uint64_t r = a; r < b && !deferred_; ++r)
+      if (!std::isfinite(m_.reward[r]))
+        defer(fmt::format("/rows/{}/reward", r), fmt::format("a reward must be finite, got {}", m_.reward[r]));
+  });
+  m_.initial.resize(S_);
+  double sum = 0.0;
+  read_array(6, m_.initial.data(), [&](std::uint64_t a, std::uint64_t b) {
+    for (std::uint64_t s = a; s < b && !deferred_; ++s) {
+      const double p = m_.initial[s];
+      if (!std::isfinite(p)) defer(fmt::format("/initial/{}", s), fmt::format("a probability must be finite, got {}", p));
+      else if (p < 0.0) defer(fmt::format("/initial/{}", s), fmt::format("a probability must not be negative, got {}", p));
+      sum += p;
+    }
+  });
+  if (!(std::abs(sum - 1.0) <= kSumTolerance))
+    fail("/initial", fmt::format("the initial probabilities sum to {} instead of 1 (tolerance 1e-9)", sum));
+  return std::move(m_);
+}
+
+}  // namespace
+
+Model binary_model_from_bytes(std::string_view bytes, const std::string& file,
+                              const LoadOptions& options) {
+  MemorySource src(bytes);
+  return BinaryReader(src, file, options).read();
+}
+
+Model load_binary_model(const std::filesystem::path& path, const LoadOptions& options) {
+  FileSource src(path, options.map_file);
+  return BinaryReader(src, path.string(), options).read();
+}
+
+}  // namespace apsolve
