@@ -41,12 +41,15 @@ TEST_CASE("guards: a document whose parsed tree outgrows the limit is refused wh
     CHECK(msg.find("the memory limit is 256.00 KiB") != std::string::npos);
     CHECK(e.bytes_needed() > 256 * 1024);
   }
-  // The same through load_model and --memory-limit's LoadOptions, from a file.
+  // load_model streams the rules (each is dropped once read), so the tree never holds them:
+  // from a file the same model loads within the limit that refused its document, and a limit
+  // below the model's own arrays still refuses.
   support::TempDir dir("guards");
   const auto path = dir.path / "big.cbor";
   write_document(nlohmann::json::parse(text), path);
-  CHECK_THROWS_AS(load_model(path, {256 * 1024}), ResourceError);
-  CHECK_NOTHROW(load_model(path));
+  CHECK_NOTHROW(load_model(path, {256 * 1024}));
+  CHECK_THROWS_AS(load_model(path, {64 * 1024}), ResourceError);
+  CHECK_THROWS_AS(read_document(path, 256 * 1024), ResourceError);
 }
 
 #if !defined(__SANITIZE_ADDRESS__)

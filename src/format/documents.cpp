@@ -19,6 +19,7 @@
 #include "apsolve/format.hpp"
 #include "apsolve/limits.hpp"
 #include "atomic_file.hpp"
+#include "json_check.hpp"
 
 namespace apsolve {
 
@@ -33,10 +34,14 @@ constexpr std::size_t kMaxDepth = 256;  // fa-mdp/1 needs 5; bounds the CBOR rea
 // (the default keeps the last one silently, so {"s1": 0.5, "s1": 0.5} would lose mass) and
 // remembers where it is, so that every error carries a JSON Pointer. It also counts the
 // bytes the tree holds (libstdc++ sizes; a little under the truth, so a refusal is certain)
-// and stops before the tree outgrows the memory limit.
+// and stops before the tree outgrows the memory limit. With a hook, each element of the
+// top-level "transitions" array is handed over as soon as it is complete and then dropped
+// (its bytes no longer count), until the hook declines one: then it and the rest stay.
 class DomBuilder {
 public:
-  DomBuilder(std::uint64_t held, std::uint64_t limit) : bytes_(held), limit_(limit) {}
+  DomBuilder(json& root, std::uint64_t held, std::uint64_t limit,
+             const format_detail::ElementHook* hook = nullptr)
+      : root_(root), bytes_(held), limit_(limit), hook_(hook) {}
 
   using number_integer_t = json::number_integer_t;
   using number_unsigned_t = json::number_unsigned_t;
@@ -76,7 +81,6 @@ public:
     return stop(what);
   }
 
-  json& root() { return root_; }
   bool over_limit() const { return over_limit_; }
   std::uint64_t bytes() const { return bytes_; }
   const std::string& pointer() const { return pointer_; }
@@ -105,7 +109,7 @@ private:
       auto& a = f.node->get_ref<json::array_t&>();
       // 16 bytes an element; a vector grown by doubling holds up to twice that.
       if (a.size() == a.capacity()) count(16 * std::max<std::size_t>(1, a.size()));
-      f.index = a.size();
+      if (frames_.size() == 2) element_start_ = bytes_;
       a.emplace_back();
       return &a.back();
     }
@@ -116,6 +120,7 @@ private:
   }
   bool put(json v) {
     *slot() = std::move(v);
+    hand_over();
     advance();
     return !over_limit_;
   }
@@ -129,6 +134,7 @@ private:
   }
   bool close() {
     frames_.pop_back();
+    hand_over();
     advance();
     return true;
   }
@@ -142,12 +148,56 @@ private:
     return false;
   }
 
-  json root_;
+  // Called when an element at depth 2 is complete (frames_: the root, an array).
+  void hand_over() {
+    if (!hook_ || frames_.size() != 2) return;
+    const Frame& top = frames_[0];
+    Frame& rules = frames_[1];
+    if (!top.node->is_object() || top.key != "transitions" || !rules.node->is_array()) return;
+    auto& a = rules.node->get_ref<json::array_t&>();
+    if (!(*hook_)(root_, a.back(), rules.index)) {
+      hook_ = nullptr;
+      return;
+    }
+    a.pop_back();
+    bytes_ = element_start_;
+  }
+
+  json& root_;
   std::vector<Frame> frames_;
   std::string pointer_, problem_;
   std::uint64_t bytes_, limit_;
   bool over_limit_ = false;
+  const format_detail::ElementHook* hook_;
+  std::uint64_t element_start_ = 0;
 };
+
+json::input_format_t input_format(Encoding encoding, const std::string& file) {
+  switch (encoding) {
+    case Encoding::json: break;
+    case Encoding::cbor: return json::input_format_t::cbor;
+    case Encoding::msgpack: return json::input_format_t::msgpack;
+    case Encoding::binary:
+      throw InputError(file, "", "the binary container holds a model (load_model), not a document");
+  }
+  return json::input_format_t::json;
+}
+
+const char* encoding_name(Encoding e);
+
+// Parses `input` (bytes or a stream) into `root` through `builder`; errors as documented.
+template <class Input>
+void parse_into(Input&& input, DomBuilder& builder, Encoding encoding, const std::string& file,
+                std::uint64_t input_bytes, std::uint64_t limit) {
+  if (!json::sax_parse(std::forward<Input>(input), &builder, input_format(encoding, file), true)) {
+    if (builder.over_limit())
+      throw ResourceError(fmt::format("parsing {} ({} of {}; stopped at {})", file,
+                                      format_bytes(input_bytes), encoding_name(encoding),
+                                      builder.pointer().empty() ? "/" : builder.pointer()),
+                          builder.bytes(), limit);
+    throw InputError(file, builder.pointer(), builder.problem());
+  }
+}
 
 std::string display_name(const fs::path& path) {
   return path == "-" ? std::string("<stdin>") : path.string();
@@ -262,26 +312,34 @@ json read_document(const fs::path& path, std::uint64_t memory_limit) {
 json parse_document(const std::string& bytes, Encoding encoding, const std::string& file,
                     std::uint64_t memory_limit) {
   const std::uint64_t limit = memory_limit ? memory_limit : default_memory_limit();
+  json root;
   // The bytes read are held while the tree grows.
-  DomBuilder builder(bytes.size(), limit);
-  json::input_format_t format = json::input_format_t::json;
-  switch (encoding) {
-    case Encoding::json: break;
-    case Encoding::cbor: format = json::input_format_t::cbor; break;
-    case Encoding::msgpack: format = json::input_format_t::msgpack; break;
-    case Encoding::binary:
-      throw InputError(file, "", "the binary container holds a model (load_model), not a document");
-  }
-  if (!json::sax_parse(bytes, &builder, format, true)) {
-    if (builder.over_limit())
-      throw ResourceError(fmt::format("parsing {} ({} of {}; stopped at {})", file,
-                                      format_bytes(bytes.size()), encoding_name(encoding),
-                                      builder.pointer().empty() ? "/" : builder.pointer()),
-                          builder.bytes(), limit);
-    throw InputError(file, builder.pointer(), builder.problem());
-  }
-  return std::move(builder.root());
+  DomBuilder builder(root, bytes.size(), limit);
+  parse_into(bytes, builder, encoding, file, bytes.size(), limit);
+  return root;
 }
+
+namespace format_detail {
+
+void stream_document(const fs::path& path, std::uint64_t memory_limit, json& root,
+                     const ElementHook& rules) {
+  const std::uint64_t limit = memory_limit ? memory_limit : default_memory_limit();
+  const std::string file = display_name(path);
+  DomBuilder builder(root, 0, limit, &rules);
+  if (path == "-") return parse_into(std::cin, builder, Encoding::json, file, 0, limit);
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError(file, "", "is a directory, not a file");
+  std::vector<char> buffer(1u << 20);
+  std::ifstream in;
+  in.rdbuf()->pubsetbuf(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+  in.open(path, std::ios::binary);
+  if (!in) throw InputError(file, "", fmt::format("cannot open the file: {}", std::strerror(errno)));
+  const auto size = fs::file_size(path, ec);
+  parse_into(in, builder, encoding_for(path), file, ec ? 0 : size, limit);
+  if (in.bad()) throw InputError(file, "", "cannot read the file");
+}
+
+}  // namespace format_detail
 
 void write_document(const json& doc, const fs::path& path) {
   std::string bytes;

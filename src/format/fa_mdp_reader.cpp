@@ -3,7 +3,7 @@
 // which is first-match semantics in O(covered pairs) instead of O(pairs x rules).
 #include <algorithm>
 #include <cmath>
-#include <span>
+#include <memory>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -29,6 +29,35 @@ bool is_wildcard(const json& v) {
   return v.is_string() && v.get_ref<const std::string&>() == "*";
 }
 
+// An append-only array in fixed blocks: growing never copies (so never holds twice the
+// entries), and drain_into hands the entries over block by block, freeing each behind it.
+template <class T>
+class Blocks {
+public:
+  static constexpr std::uint64_t kShift = 20, kBlock = 1ull << kShift;
+  void push_back(T v) {
+    if ((size_ & (kBlock - 1)) == 0) blocks_.emplace_back(new T[kBlock]);
+    blocks_.back()[size_++ & (kBlock - 1)] = v;
+  }
+  const T& operator[](std::uint64_t i) const { return blocks_[i >> kShift][i & (kBlock - 1)]; }
+  std::uint64_t size() const { return size_; }
+  // What is in use: a block's untouched tail is never faulted in (new T[] leaves it alone).
+  std::uint64_t bytes() const { return size_ * sizeof(T); }
+  void drain_into(std::vector<T>& out) {
+    for (std::uint64_t b = 0; b < blocks_.size(); ++b) {
+      const std::uint64_t n = std::min(kBlock, size_ - b * kBlock);
+      out.insert(out.end(), blocks_[b].get(), blocks_[b].get() + n);
+      blocks_[b].reset();
+    }
+    blocks_.clear();
+    size_ = 0;
+  }
+
+private:
+  std::vector<std::unique_ptr<T[]>> blocks_;
+  std::uint64_t size_ = 0;
+};
+
 struct FactorSpec {
   std::string name;
   std::uint32_t size = 0, persistence = 1;
@@ -48,6 +77,10 @@ public:
       : doc_(doc), check_(file),
         limit_(options.memory_limit ? options.memory_limit : default_memory_limit()) {}
   Model read();
+  // Streaming: each rule as the parser completes it (false: not yet possible, because a
+  // required key comes after the rules; the rules then stay in the document), then finish().
+  bool stream_rule(const json& rule, std::uint64_t index);
+  Model finish();
   // Format, name, description, discount, states and factors only; `arrays` is what the
   // caller will allocate for the rest, counted with the names against the memory limit.
   Model header(std::uint64_t arrays);
@@ -62,6 +95,7 @@ private:
   void name_all();
   void read_initial();
   void read_rules();
+  void begin_rules(std::uint64_t expected);
   void read_rule(std::uint32_t id, const json& rule, const Ptr& at);
   void read_next(const json& next, const Ptr& at, double& reward);
   void claim(std::uint32_t id, bool all_states, std::uint32_t state);
@@ -94,11 +128,15 @@ private:
   std::vector<std::uint32_t> owner_;  // per pair: the first rule that matches it
   std::vector<std::uint32_t> open_;   // per state: pairs no rule has claimed yet
   std::uint64_t unclaimed_ = 0, nnz_ = 0;
-  std::vector<std::uint64_t> rule_begin_{0};  // rule i's successors: rule_succ_[begin[i]..begin[i+1])
-  std::vector<std::pair<std::uint32_t, double>> rule_succ_;
+  // Rule i's successors: rule_column_ and rule_prob_ [begin[i], begin[i+1]).
+  std::vector<std::uint64_t> rule_begin_{0};
+  Blocks<std::uint32_t> rule_column_;
+  Blocks<double> rule_prob_;
+  std::uint64_t next_check_ = 0;  // rule entries at which the memory guard runs again
   std::vector<double> rule_reward_;
   std::vector<Successor> scratch_;
   std::vector<std::uint32_t> digits_, wild_, counter_;
+  bool streaming_ = false, declined_ = false, initial_done_ = false;
 };
 
 Model ModelReader::read() {
@@ -313,16 +351,52 @@ void ModelReader::read_initial() {
                                 sum));
 }
 
+void ModelReader::begin_rules(std::uint64_t expected) {
+  owner_.assign(pairs_, kNoRule);
+  open_.assign(num_states_, static_cast<std::uint32_t>(num_actions_));
+  unclaimed_ = pairs_;
+  rule_begin_.reserve(expected + 1);
+  rule_reward_.reserve(expected);
+}
+
+bool ModelReader::stream_rule(const json& rule, std::uint64_t index) {
+  if (!streaming_) {
+    if (declined_ || index != 0 || !doc_.is_object()) return false;
+    for (const char* key : {"format", "discount", "states", "factors"})
+      if (!doc_.contains(key)) {
+        declined_ = true;
+        return false;
+      }
+    read_top();
+    check_sizes();
+    name_all();
+    if (doc_.contains("initial")) read_initial(), initial_done_ = true;
+    begin_rules(std::min<std::uint64_t>(pairs_, 1u << 20));
+    streaming_ = true;
+  }
+  const Ptr at(root_, "transitions");
+  if (index >= kNoRule - 1)
+    check_.fail(at, fmt::format("more than {} rules exceed the limit", kNoRule - 1));
+  const Ptr ai(at, index);
+  read_rule(static_cast<std::uint32_t>(index), rule, ai);
+  return true;
+}
+
+Model ModelReader::finish() {
+  if (!streaming_) return read();
+  read_header();  // again: name and description may follow the rules
+  if (!initial_done_) read_initial();
+  build();
+  m_.check_consistency(kSumTolerance);
+  return std::move(m_);
+}
+
 void ModelReader::read_rules() {
   const Ptr at(root_, "transitions");
   const auto& rules = check_.list(check_.need(doc_, "transitions", root_), at, "transitions");
   if (rules.size() >= kNoRule)
     check_.fail(at, fmt::format("{} rules exceed the limit of {}", rules.size(), kNoRule - 1));
-  owner_.assign(pairs_, kNoRule);
-  open_.assign(num_states_, static_cast<std::uint32_t>(num_actions_));
-  unclaimed_ = pairs_;
-  rule_begin_.reserve(rules.size() + 1);
-  rule_reward_.reserve(rules.size());
+  begin_rules(rules.size());
   for (std::uint32_t i = 0; i < rules.size(); ++i) {
     const Ptr ai(at, i);
     read_rule(i, rules[i], ai);
@@ -365,7 +439,13 @@ void ModelReader::read_rule(std::uint32_t id, const json& rule, const Ptr& at) {
   read_next(check_.need(rule, "next", at), at_next, reward);
   if (!std::isfinite(reward)) check_.fail(at_next, "the expected reward of this rule overflows");
   rule_reward_.push_back(reward);
-  rule_begin_.push_back(rule_succ_.size());
+  rule_begin_.push_back(rule_column_.size());
+  if (rule_column_.size() >= next_check_) {  // the rules are held outside the document
+    next_check_ = rule_column_.size() + Blocks<double>::kBlock;
+    std::uint64_t b = add_sat(base_bytes_, rule_column_.bytes() + rule_prob_.bytes());
+    b = add_sat(b, mul_sat(rule_reward_.capacity() + rule_begin_.capacity(), 8));
+    check_memory(what(), b, limit_);
+  }
   if (unclaimed_ > 0) claim(id, all_states, s);
 }
 
@@ -411,7 +491,8 @@ void ModelReader::read_next(const json& next, const Ptr& at, double& reward) {
                   fmt::format("successor {} appears twice in this rule (also entry {})",
                               quote(m_.states[scratch_[i].state]), scratch_[i - 1].position));
     sum += scratch_[i].prob;
-    rule_succ_.emplace_back(scratch_[i].state, scratch_[i].prob);
+    rule_column_.push_back(scratch_[i].state);
+    rule_prob_.push_back(scratch_[i].prob);
   }
   if (!(std::abs(sum - 1.0) <= kSumTolerance))
     check_.fail(at, fmt::format("the probabilities sum to {} instead of 1 (tolerance 1e-9)", sum));
@@ -466,20 +547,40 @@ void ModelReader::build() {
                             "would cover the rest)",
                             pair_label(row), unclaimed_, pairs_));
   }
+  // One rule per pair in row order (what write_model writes): the rules are the CSR already,
+  // and move into it block by block.
+  bool in_order = rule_reward_.size() == pairs_;
+  for (std::uint64_t r = 0; r < pairs_ && in_order; ++r) in_order = owner_[r] == r;
+  const std::uint64_t rules = in_order ? std::min(nnz_, 2 * Blocks<double>::kBlock) * 12  // in flight
+                                       : add_sat(rule_column_.bytes(), rule_prob_.bytes());
   std::uint64_t b = add_sat(base_bytes_, mul_sat(nnz_, 4 + 8));
-  b = add_sat(b, mul_sat(rule_succ_.capacity(), 16));
-  b = add_sat(b, mul_sat(rule_reward_.capacity(), 16));
+  b = add_sat(b, add_sat(rules, mul_sat(rule_reward_.capacity() + rule_begin_.capacity(), 8)));
   check_memory(what(), b, limit_);
 
   const std::uint64_t A = num_actions_;
+  if (in_order) {
+    TransitionMatrix& P = m_.transitions;
+    P.group_start.resize(num_states_ + 1);
+    for (std::uint64_t s = 0; s <= num_states_; ++s) P.group_start[s] = s * A;
+    P.row_start = std::move(rule_begin_);
+    P.column.reserve(nnz_);
+    rule_column_.drain_into(P.column);
+    P.value.reserve(nnz_);
+    rule_prob_.drain_into(P.value);
+    m_.reward = std::move(rule_reward_);
+    P.row_start.shrink_to_fit();  // grown by doubling while the rules streamed in
+    m_.reward.shrink_to_fit();
+    return;
+  }
   TransitionBuilder builder;
   builder.reserve(num_states_, pairs_, nnz_);
   m_.reward.resize(pairs_);
   for (std::uint64_t s = 0, row = 0; s < num_states_; ++s) {
     for (std::uint64_t a = 0; a < A; ++a, ++row) {
       const std::uint32_t id = owner_[row];
-      builder.add_row(std::span(rule_succ_.data() + rule_begin_[id],
-                                rule_begin_[id + 1] - rule_begin_[id]));
+      for (std::uint64_t j = rule_begin_[id]; j < rule_begin_[id + 1]; ++j)
+        builder.add_entry(rule_column_[j], rule_prob_[j]);
+      builder.end_row();
       m_.reward[row] = rule_reward_[id];
     }
     builder.end_state();
@@ -566,10 +667,15 @@ Model model_header_from_json(const json& doc, const std::string& file, const Loa
 }
 }  // namespace format_detail
 
+// Streams: the rules are read as the parser completes each one and are not kept, so the
+// document held is the header alone (unless a required key follows the rules).
 Model load_model(const std::filesystem::path& path, const LoadOptions& options) {
   if (encoding_for(path) == Encoding::binary) return load_binary_model(path, options);
-  return model_from_json(read_document(path, options.memory_limit),
-                         path == "-" ? "<stdin>" : path.string(), options);
+  json doc;
+  ModelReader reader(doc, path == "-" ? "<stdin>" : path.string(), options);
+  stream_document(path, options.memory_limit, doc,
+                  [&](const json&, json& rule, std::uint64_t i) { return reader.stream_rule(rule, i); });
+  return reader.finish();
 }
 
 }  // namespace apsolve

@@ -2,6 +2,8 @@
 // fa-mdp/1 and ap-solution/1 readers. Every wrong type or value becomes an InputError.
 #pragma once
 #include <cstdint>
+#include <filesystem>
+#include <functional>
 #include <initializer_list>
 #include <optional>
 #include <string>
@@ -83,5 +85,13 @@ private:
   std::uint64_t count_ = 0;
   std::unordered_map<std::string_view, std::uint32_t> map_;
 };
+
+// Receives each element of the top-level "transitions" array as soon as the parser has it
+// (the document parsed so far, the element, its index); true: the element is consumed and
+// dropped from the document, false: it and every later one stay in the document.
+using ElementHook = std::function<bool(const json& root, json& element, std::uint64_t index)>;
+// read_document, streaming from the file (or standard input) into `root`, with the hook.
+void stream_document(const std::filesystem::path& path, std::uint64_t memory_limit, json& root,
+                     const ElementHook& rules);
 
 }  // namespace apsolve::format_detail

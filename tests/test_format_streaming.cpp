@@ -1,0 +1,103 @@
+// load_model streams fa-mdp/1 documents: rules are read as the parser completes each one and
+// are then dropped. These check that the order of the top-level keys does not change the
+// model, and that the rules are not held as a document.
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
+
+#include "apsolve/errors.hpp"
+#include "apsolve/format.hpp"
+#include "apsolve/generators.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace apsolve;
+using nlohmann::ordered_json;
+
+// The written model's document with its top-level keys in the given order.
+void write_ordered(const Model& m, const std::vector<std::string>& order, const fs::path& path) {
+  const nlohmann::json doc = model_to_json(m);
+  ordered_json out = ordered_json::object();
+  for (const std::string& key : order) out[key] = ordered_json::parse(doc.at(key).dump());
+  std::ofstream(path) << out.dump();
+}
+
+void check_same(const Model& a, const Model& b) {
+  CHECK(a.name == b.name);
+  CHECK(a.description == b.description);
+  CHECK(a.discount == b.discount);
+  CHECK(a.states == b.states);
+  CHECK(a.transitions.row_start == b.transitions.row_start);
+  CHECK(a.transitions.column == b.transitions.column);
+  CHECK(a.transitions.value == b.transitions.value);
+  CHECK(a.reward == b.reward);
+  CHECK(a.initial == b.initial);
+}
+
+}  // namespace
+
+TEST_CASE("streaming load: any order of the top-level keys gives the same model") {
+  RandomOptions ro;
+  ro.states = 40, ro.sizes = {2, 3}, ro.persistence = {1, 2}, ro.successors = 4;
+  ro.uniform_initial = true;
+  const Model m = make_random(ro);
+  support::TempDir dir("streaming");
+  const std::vector<std::vector<std::string>> orders = {
+      // the rules last (what apsolve writes): streamed
+      {"format", "name", "description", "discount", "states", "factors", "initial", "transitions"},
+      // name, description and initial after the rules: streamed, read at the end
+      {"format", "discount", "states", "factors", "transitions", "initial", "name", "description"},
+      // a required key after the rules: the rules stay in the document, read at the end
+      {"transitions", "format", "name", "description", "discount", "states", "factors", "initial"},
+      {"format", "discount", "factors", "transitions", "states", "initial", "name", "description"}};
+  int n = 0;
+  for (const auto& order : orders) {
+    INFO("order ", n);
+    const fs::path path = dir.path / ("m" + std::to_string(n++) + ".json");
+    write_ordered(m, order, path);
+    check_same(load_model(path), m);
+  }
+}
+
+TEST_CASE("streaming load: rule errors keep their pointers, and header errors come first") {
+  RandomOptions ro;
+  ro.states = 6, ro.sizes = {2}, ro.persistence = {1}, ro.successors = 2;
+  nlohmann::json doc = model_to_json(make_random(ro));
+  doc["transitions"][4]["next"] = {{"0", 0.5}, {"1", -0.5}};
+  support::TempDir dir("streaming-errors");
+  const fs::path path = dir.path / "bad.json";
+  std::ofstream(path) << doc.dump();
+  try {
+    load_model(path);
+    FAIL("accepted");
+  } catch (const InputError& e) {
+    CHECK(e.pointer() == "/transitions/4/next/1");
+    CHECK(e.problem() == "a probability must not be negative, got -0.5");
+  }
+  doc["discount"] = 1.0;  // before the rules in the file: reported although a rule is bad too
+  std::ofstream(path) << doc.dump();
+  try {
+    load_model(path);
+    FAIL("accepted");
+  } catch (const InputError& e) {
+    CHECK(e.pointer() == "/discount");
+  }
+}
+
+TEST_CASE("streaming load: the rules never count as a document against the memory limit") {
+  RandomOptions ro;
+  ro.states = 2000, ro.sizes = {2, 3}, ro.persistence = {1, 2}, ro.successors = 10;
+  const Model m = make_random(ro);
+  support::TempDir dir("streaming-memory");
+  const fs::path path = dir.path / "m.json";
+  write_model(m, path);
+  // The whole document would need far more than the model; loading needs about the model.
+  const std::uint64_t limit = 3 * m.bytes() + m.states.size() * 64;
+  CHECK_THROWS_AS(read_document(path, limit), ResourceError);
+  check_same(load_model(path, {limit}), m);
+}
