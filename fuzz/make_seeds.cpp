@@ -64,6 +64,8 @@ int main(int argc, char** argv) {
       put(out / "model_binary" / (stem + ".fab"), apsolve::binary_model_bytes(m));
     } catch (const apsolve::InputError&) {
       // Syntax errors exist only as text, bad models only as documents.
+    } catch (const apsolve::ResourceError&) {
+      // Nor do models too large to load.
     }
   }
   const apsolve::Model model = apsolve::make_figure1();

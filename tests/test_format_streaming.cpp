@@ -3,6 +3,7 @@
 // model, and that the rules are not held as a document.
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <doctest/doctest.h>
@@ -100,4 +101,27 @@ TEST_CASE("streaming load: the rules never count as a document against the memor
   const std::uint64_t limit = 3 * m.bytes() + m.states.size() * 64;
   CHECK_THROWS_AS(read_document(path, limit), ResourceError);
   check_same(load_model(path, {limit}), m);
+}
+
+TEST_CASE("streaming write: write_model's JSON is write_document's text of model_to_json") {
+  RandomOptions ro;
+  ro.states = 50, ro.sizes = {2, 3}, ro.persistence = {1, 2}, ro.successors = 3;
+  RandomOptions tiny;
+  tiny.states = 1, tiny.sizes = {1}, tiny.persistence = {1}, tiny.successors = 1;
+  TrafficOptions to;
+  to.rows = 1, to.cols = 2, to.persistence = {2, 3};
+  PortfolioOptions po;
+  support::TempDir dir("streaming-write");
+  for (const Model& m : {make_figure1(), make_random(ro), make_random(tiny), make_traffic(to),
+                         make_portfolio(po)}) {
+    INFO("model ", m.name, " with ", m.transitions.num_rows(), " rows");
+    write_model(m, dir.path / "streamed.json");
+    write_document(model_to_json(m), dir.path / "document.json");
+    std::ifstream a(dir.path / "streamed.json"), b(dir.path / "document.json");
+    const std::string sa(std::istreambuf_iterator<char>(a), {}), sb(std::istreambuf_iterator<char>(b), {});
+    CHECK(sa.size() > 100);
+    CHECK(sa == sb);
+    check_same(load_model(dir.path / "streamed.json"), m);
+  }
+  CHECK(dir.entries() == std::vector<std::string>{"document.json", "streamed.json"});
 }

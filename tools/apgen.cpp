@@ -32,9 +32,14 @@ struct Output {
 // object per (s,a) pair and one object member per entry: measured about 700 + 16 m bytes a
 // rule and 100 bytes an entry, plus long names) and the encoded text (about 200 bytes a
 // rule and 40 an entry pretty-printed, up to twice that while the string grows).
-// The binary container is written from the model's arrays as they are: the model alone.
-std::uint64_t writing_bytes(const ModelSize& z, std::uint64_t factors, Encoding encoding) {
+// The binary container is written from the model's arrays as they are: the model alone. A
+// JSON file is written rule by rule: the model, the header's document (about 100 bytes a
+// state name) and a 1 MiB buffer. Standard output, CBOR and MessagePack go through a document.
+std::uint64_t writing_bytes(const ModelSize& z, std::uint64_t factors, Encoding encoding,
+                            bool to_file) {
   if (encoding == Encoding::binary) return z.bytes();
+  if (encoding == Encoding::json && to_file)
+    return add_sat(add_sat(z.bytes(), mul_sat(z.states, 100)), add_sat(mul_sat(z.name_bytes, 2), 2u << 20));
   std::uint64_t dom = mul_sat(z.pairs, 700 + 16 * factors);
   dom = add_sat(dom, mul_sat(z.nnz, 100));
   dom = add_sat(dom, mul_sat(z.name_bytes, 2));  // names are copied into keys and values
@@ -43,12 +48,12 @@ std::uint64_t writing_bytes(const ModelSize& z, std::uint64_t factors, Encoding 
 }
 
 void describe(const std::string& family, const ModelSize& z, std::uint64_t factors,
-              Encoding encoding) {
+              Encoding encoding, bool to_file) {
   fmt::print(stderr,
              "apgen {}: {} states, {} joint actions, {} (s,a) pairs, {} transition entries; "
              "model {}, writing needs about {}\n",
              family, z.states, z.actions, z.pairs, z.nnz, format_bytes(z.bytes()),
-             format_bytes(writing_bytes(z, factors, encoding)));
+             format_bytes(writing_bytes(z, factors, encoding, to_file)));
 }
 
 // Checks the size guard, then builds and writes. `size` validates the options and computes
@@ -61,11 +66,12 @@ int generate(const std::string& family, const Output& out, const std::function<M
     throw std::invalid_argument(
         fmt::format("{}: the model would exceed the limit of {} states or {} (state, action) pairs",
                     family, kMaxStates, kMaxPairs));
-  const Encoding encoding = out.path == "-" ? Encoding::json : encoding_for(out.path);
-  if (out.dry_run || !out.quiet) describe(family, z, factors, encoding);
+  const bool to_file = out.path != "-";
+  const Encoding encoding = to_file ? encoding_for(out.path) : Encoding::json;
+  if (out.dry_run || !out.quiet) describe(family, z, factors, encoding, to_file);
   check_memory(
       fmt::format("apgen {} ({} pairs, {} entries, written as fa-mdp/1)", family, z.pairs, z.nnz),
-      writing_bytes(z, factors, encoding), out.memory_limit ? out.memory_limit : default_memory_limit());
+      writing_bytes(z, factors, encoding, to_file), out.memory_limit ? out.memory_limit : default_memory_limit());
   if (out.dry_run) return cli::kExitSolved;
   const Model model = make();
   model.check_consistency();

@@ -230,6 +230,16 @@ bool ends_with_nocase(const std::string& s, std::string_view suffix) {
   return true;
 }
 
+const char* encoding_name(Encoding e) {
+  switch (e) {
+    case Encoding::cbor: return "CBOR";
+    case Encoding::msgpack: return "MessagePack";
+    case Encoding::binary: return "the binary container";
+    case Encoding::json: break;
+  }
+  return "JSON";
+}
+
 // JSON text for people and diffs: a container that fits on one line is written on one line,
 // others one member per line. A model then reads as one rule per line, about a third of the
 // size of dump(2).
@@ -256,7 +266,9 @@ std::size_t compact_size(const json& j, std::size_t budget) {
   return n;
 }
 
-void write_text(const json& j, std::size_t indent, std::string& out) {
+}  // namespace
+
+void format_detail::write_text(const json& j, std::size_t indent, std::string& out) {
   const std::size_t room = indent < kLineWidth ? kLineWidth - indent : 0;
   if (!j.is_structured() || j.empty() || compact_size(j, room) <= room) {
     out += j.dump();
@@ -284,18 +296,6 @@ void write_text(const json& j, std::size_t indent, std::string& out) {
   }
   out += "\n" + std::string(indent, ' ') + (j.is_object() ? "}" : "]");
 }
-
-const char* encoding_name(Encoding e) {
-  switch (e) {
-    case Encoding::cbor: return "CBOR";
-    case Encoding::msgpack: return "MessagePack";
-    case Encoding::binary: return "the binary container";
-    case Encoding::json: break;
-  }
-  return "JSON";
-}
-
-}  // namespace
 
 Encoding encoding_for(const fs::path& path) {
   const std::string name = path.filename().string();
@@ -346,7 +346,7 @@ void write_document(const json& doc, const fs::path& path) {
   try {
     switch (encoding_for(path)) {
       case Encoding::json:
-        write_text(doc, 0, bytes);
+        format_detail::write_text(doc, 0, bytes);
         bytes += '\n';
         break;
       case Encoding::cbor: json::to_cbor(doc, nlohmann::detail::output_adapter<char>(bytes)); break;

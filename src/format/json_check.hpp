@@ -86,6 +86,10 @@ private:
   std::unordered_map<std::string_view, std::uint32_t> map_;
 };
 
+// The JSON text write_document writes: a container that fits in 100 columns on one line, the
+// members of others one per line, `indent` spaces in.
+void write_text(const json& j, std::size_t indent, std::string& out);
+
 // Receives each element of the top-level "transitions" array as soon as the parser has it
 // (the document parsed so far, the element, its index); true: the element is consumed and
 // dropped from the document, false: it and every later one stay in the document.
