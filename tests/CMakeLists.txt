@@ -14,6 +14,9 @@ if(APSOLVE_BUILD_TOOLS)
   add_dependencies(apsolve_tests apsolve_tool)
   add_test(NAME cli_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_smoke.sh
            ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  add_test(NAME ladder_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ladder_smoke.sh
+           ${PROJECT_BINARY_DIR}/bin)
+  set_tests_properties(ladder_smoke PROPERTIES LABELS benchmark TIMEOUT 300)
 endif()
 
 if(APSOLVE_APAC_ENABLED)

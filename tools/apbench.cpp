@@ -25,6 +25,7 @@
 #include "apsolve/solvers.hpp"
 #include "cli/common.hpp"
 #include "cli/measure.hpp"
+#include "apbench/ladder.hpp"  // tools/apbench/: the scale ladder
 
 using namespace apsolve;
 
@@ -34,8 +35,12 @@ using clock_type = std::chrono::steady_clock;
 
 using cli::median_seconds;
 
+double peak_rss_bytes() { return double(cli::peak_rss_bytes()); }
+
+}  // namespace
+
 // Sum of data[idx[i]] with random idx: the cost model of a sparse backup's gathers.
-double gather_rate(std::uint64_t elements, unsigned threads, int repeat) {
+double bench::gather_rate(std::uint64_t elements, unsigned threads, int repeat) {
   std::vector<double> data(elements, 1.0);
   const std::uint64_t n = std::max<std::uint64_t>(elements, 1u << 24);
   std::vector<std::uint32_t> idx(n);
@@ -51,9 +56,7 @@ double gather_rate(std::uint64_t elements, unsigned threads, int repeat) {
   return double(n) / secs;
 }
 
-double peak_rss_bytes() { return double(cli::peak_rss_bytes()); }
-
-}  // namespace
+using bench::gather_rate;
 
 int main(int argc, char** argv) {
   CLI::App app{"apsolve core benchmark: gather bound, backup throughput, improvement, solve times", "apbench"};
@@ -67,8 +70,19 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "repetitions per figure (median reported)")->check(CLI::PositiveNumber);
   app.add_option("--threads", threads, "threads for the parallel figures");
   app.add_flag("--quick", quick, "small model, one repetition (seconds; for CI)");
+  bench::LadderOptions ladder;
+  bool run_ladder = false;
+  app.add_option("--ladder", ladder.states, "run the scale ladder instead: random rungs at these "
+                 "numbers of states (e.g. 100000,1000000), then traffic and portfolio")
+      ->delimiter(',')->each([&](const std::string&) { run_ladder = true; });
+  app.add_option("--ladder-dir", ladder.dir, "where the ladder writes its model files");
+  app.add_flag("!--no-families", ladder.families, "ladder: only the random rungs");
   CLI11_PARSE_OR_USAGE(app, argc, argv);
   return cli::guarded_main([&] {
+    if (run_ladder) {
+      ladder.threads = threads;
+      return bench::run_ladder(ladder);
+    }
     if (quick) capacity = std::min(capacity, 1u), repeat = 1;
     TrafficOptions to;
     to.capacity = capacity;

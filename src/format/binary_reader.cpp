@@ -28,7 +28,7 @@ namespace {
 
 using namespace format_detail;
 constexpr double kSumTolerance = 1e-9;  // as in fa-mdp/1 text
-constexpr std::size_t kChunk = 8u << 20;
+constexpr std::size_t kChunk = 1u << 20;  // what the mapping holds resident at a time
 
 // Where the bytes come from: memory, a mapping, or plain reads.
 class Source {
