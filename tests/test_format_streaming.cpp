@@ -1,9 +1,11 @@
 // load_model streams fa-mdp/1 documents: rules are read as the parser completes each one and
 // are then dropped. These check that the order of the top-level keys does not change the
 // model, and that the rules are not held as a document.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <string>
 
 #include <doctest/doctest.h>
@@ -124,4 +126,40 @@ TEST_CASE("streaming write: write_model's JSON is write_document's text of model
     check_same(load_model(dir.path / "streamed.json"), m);
   }
   CHECK(dir.entries() == std::vector<std::string>{"document.json", "streamed.json"});
+}
+
+TEST_CASE("streaming load: agrees with the document reader on every shipped and bad model") {
+  // Same model, or the same pointer and message, file by file (JSON, CBOR, MessagePack).
+  std::vector<fs::path> files;
+  for (const char* dir : {"models", "tests/bad-models"})
+    for (const auto& e : fs::directory_iterator(fs::path(APSOLVE_SOURCE_DIR) / dir))
+      if (e.path().filename() != "expected.json" && encoding_for(e.path()) != Encoding::binary)
+        files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  int loaded = 0, refused = 0;
+  for (const fs::path& file : files) {
+    INFO("file ", file.string());
+    std::optional<Model> a, b;
+    std::string ea, eb;
+    try {
+      a = load_model(file);
+    } catch (const InputError& e) {
+      ea = e.what();
+    } catch (const ResourceError& e) {
+      ea = std::string("resource: ") + e.what();
+    }
+    try {
+      b = model_from_json(read_document(file), file.string());
+    } catch (const InputError& e) {
+      eb = e.what();
+    } catch (const ResourceError& e) {
+      eb = std::string("resource: ") + e.what();
+    }
+    CHECK(ea == eb);
+    REQUIRE(a.has_value() == b.has_value());
+    if (a) check_same(*a, *b), ++loaded;
+    else ++refused;
+  }
+  CHECK(loaded >= 3);
+  CHECK(refused >= 80);
 }
