@@ -308,9 +308,10 @@ void BinaryReader::check_values(std::uint64_t j0, std::uint64_t j1) {
 Model BinaryReader::read() {
   read_header();
   // The meta document: the fa-mdp/1 top level without initial and transitions.
+  const std::uint64_t limit = options_.memory_limit ? options_.memory_limit : default_memory_limit();
+  check_memory(fmt::format("reading the header document of {}", file_), sec_[0].count, limit);
   std::string meta(sec_[0].count, '\0');
   read_array(0, meta.data(), [](std::uint64_t, std::uint64_t) {});
-  const std::uint64_t limit = options_.memory_limit ? options_.memory_limit : default_memory_limit();
   const nlohmann::json doc = parse_document(meta, Encoding::json, file_, limit);
   nnz_ = sec_[3].count;
   {
