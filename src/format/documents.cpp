@@ -1,14 +1,10 @@
 // Reading and writing whole documents: encoding by file ending, a SAX parse that catches
 // what nlohmann's own DOM parser lets through (duplicate keys, unbounded nesting), and
 // atomic writes.
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <cerrno>
-#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -22,6 +18,8 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/limits.hpp"
+#include "atomic_file.hpp"
+#include "json_check.hpp"
 
 namespace apsolve {
 
@@ -36,10 +34,14 @@ constexpr std::size_t kMaxDepth = 256;  // fa-mdp/1 needs 5; bounds the CBOR rea
 // (the default keeps the last one silently, so {"s1": 0.5, "s1": 0.5} would lose mass) and
 // remembers where it is, so that every error carries a JSON Pointer. It also counts the
 // bytes the tree holds (libstdc++ sizes; a little under the truth, so a refusal is certain)
-// and stops before the tree outgrows the memory limit.
+// and stops before the tree outgrows the memory limit. With a hook, each element of the
+// top-level "transitions" array is handed over as soon as it is complete and then dropped
+// (its bytes no longer count), until the hook declines one: then it and the rest stay.
 class DomBuilder {
 public:
-  DomBuilder(std::uint64_t held, std::uint64_t limit) : bytes_(held), limit_(limit) {}
+  DomBuilder(json& root, std::uint64_t held, std::uint64_t limit,
+             const format_detail::ElementHook* hook = nullptr)
+      : root_(root), bytes_(held), limit_(limit), hook_(hook) {}
 
   using number_integer_t = json::number_integer_t;
   using number_unsigned_t = json::number_unsigned_t;
@@ -79,7 +81,6 @@ public:
     return stop(what);
   }
 
-  json& root() { return root_; }
   bool over_limit() const { return over_limit_; }
   std::uint64_t bytes() const { return bytes_; }
   const std::string& pointer() const { return pointer_; }
@@ -108,7 +109,7 @@ private:
       auto& a = f.node->get_ref<json::array_t&>();
       // 16 bytes an element; a vector grown by doubling holds up to twice that.
       if (a.size() == a.capacity()) count(16 * std::max<std::size_t>(1, a.size()));
-      f.index = a.size();
+      if (frames_.size() == 2) element_start_ = bytes_;
       a.emplace_back();
       return &a.back();
     }
@@ -119,6 +120,7 @@ private:
   }
   bool put(json v) {
     *slot() = std::move(v);
+    hand_over();
     advance();
     return !over_limit_;
   }
@@ -132,6 +134,7 @@ private:
   }
   bool close() {
     frames_.pop_back();
+    hand_over();
     advance();
     return true;
   }
@@ -145,12 +148,56 @@ private:
     return false;
   }
 
-  json root_;
+  // Called when an element at depth 2 is complete (frames_: the root, an array).
+  void hand_over() {
+    if (!hook_ || frames_.size() != 2) return;
+    const Frame& top = frames_[0];
+    Frame& rules = frames_[1];
+    if (!top.node->is_object() || top.key != "transitions" || !rules.node->is_array()) return;
+    auto& a = rules.node->get_ref<json::array_t&>();
+    if (!(*hook_)(root_, a.back(), rules.index)) {
+      hook_ = nullptr;
+      return;
+    }
+    a.pop_back();
+    bytes_ = element_start_;
+  }
+
+  json& root_;
   std::vector<Frame> frames_;
   std::string pointer_, problem_;
   std::uint64_t bytes_, limit_;
   bool over_limit_ = false;
+  const format_detail::ElementHook* hook_;
+  std::uint64_t element_start_ = 0;
 };
+
+json::input_format_t input_format(Encoding encoding, const std::string& file) {
+  switch (encoding) {
+    case Encoding::json: break;
+    case Encoding::cbor: return json::input_format_t::cbor;
+    case Encoding::msgpack: return json::input_format_t::msgpack;
+    case Encoding::binary:
+      throw InputError(file, "", "the binary container holds a model (load_model), not a document");
+  }
+  return json::input_format_t::json;
+}
+
+const char* encoding_name(Encoding e);
+
+// Parses `input` (bytes or a stream) into `root` through `builder`; errors as documented.
+template <class Input>
+void parse_into(Input&& input, DomBuilder& builder, Encoding encoding, const std::string& file,
+                std::uint64_t input_bytes, std::uint64_t limit) {
+  if (!json::sax_parse(std::forward<Input>(input), &builder, input_format(encoding, file), true)) {
+    if (builder.over_limit())
+      throw ResourceError(fmt::format("parsing {} ({} of {}; stopped at {})", file,
+                                      format_bytes(input_bytes), encoding_name(encoding),
+                                      builder.pointer().empty() ? "/" : builder.pointer()),
+                          builder.bytes(), limit);
+    throw InputError(file, builder.pointer(), builder.problem());
+  }
+}
 
 std::string display_name(const fs::path& path) {
   return path == "-" ? std::string("<stdin>") : path.string();
@@ -183,6 +230,16 @@ bool ends_with_nocase(const std::string& s, std::string_view suffix) {
   return true;
 }
 
+const char* encoding_name(Encoding e) {
+  switch (e) {
+    case Encoding::cbor: return "CBOR";
+    case Encoding::msgpack: return "MessagePack";
+    case Encoding::binary: return "the binary container";
+    case Encoding::json: break;
+  }
+  return "JSON";
+}
+
 // JSON text for people and diffs: a container that fits on one line is written on one line,
 // others one member per line. A model then reads as one rule per line, about a third of the
 // size of dump(2).
@@ -209,7 +266,9 @@ std::size_t compact_size(const json& j, std::size_t budget) {
   return n;
 }
 
-void write_text(const json& j, std::size_t indent, std::string& out) {
+}  // namespace
+
+void format_detail::write_text(const json& j, std::size_t indent, std::string& out) {
   const std::size_t room = indent < kLineWidth ? kLineWidth - indent : 0;
   if (!j.is_structured() || j.empty() || compact_size(j, room) <= room) {
     out += j.dump();
@@ -238,25 +297,11 @@ void write_text(const json& j, std::size_t indent, std::string& out) {
   out += "\n" + std::string(indent, ' ') + (j.is_object() ? "}" : "]");
 }
 
-[[noreturn]] void io_failure(const std::string& what, const fs::path& path, int err) {
-  throw std::runtime_error(fmt::format("cannot {} {}: {}", what, path.string(), std::strerror(err)));
-}
-
-const char* encoding_name(Encoding e) {
-  switch (e) {
-    case Encoding::cbor: return "CBOR";
-    case Encoding::msgpack: return "MessagePack";
-    case Encoding::json: break;
-  }
-  return "JSON";
-}
-
-}  // namespace
-
 Encoding encoding_for(const fs::path& path) {
   const std::string name = path.filename().string();
   if (ends_with_nocase(name, ".cbor")) return Encoding::cbor;
   if (ends_with_nocase(name, ".msgpack") || ends_with_nocase(name, ".mpk")) return Encoding::msgpack;
+  if (ends_with_nocase(name, ".fab")) return Encoding::binary;
   return Encoding::json;
 }
 
@@ -267,37 +312,50 @@ json read_document(const fs::path& path, std::uint64_t memory_limit) {
 json parse_document(const std::string& bytes, Encoding encoding, const std::string& file,
                     std::uint64_t memory_limit) {
   const std::uint64_t limit = memory_limit ? memory_limit : default_memory_limit();
+  json root;
   // The bytes read are held while the tree grows.
-  DomBuilder builder(bytes.size(), limit);
-  json::input_format_t format = json::input_format_t::json;
-  switch (encoding) {
-    case Encoding::json: break;
-    case Encoding::cbor: format = json::input_format_t::cbor; break;
-    case Encoding::msgpack: format = json::input_format_t::msgpack; break;
-  }
-  if (!json::sax_parse(bytes, &builder, format, true)) {
-    if (builder.over_limit())
-      throw ResourceError(fmt::format("parsing {} ({} of {}; stopped at {})", file,
-                                      format_bytes(bytes.size()), encoding_name(encoding),
-                                      builder.pointer().empty() ? "/" : builder.pointer()),
-                          builder.bytes(), limit);
-    throw InputError(file, builder.pointer(), builder.problem());
-  }
-  return std::move(builder.root());
+  DomBuilder builder(root, bytes.size(), limit);
+  parse_into(bytes, builder, encoding, file, bytes.size(), limit);
+  return root;
 }
+
+namespace format_detail {
+
+void stream_document(const fs::path& path, std::uint64_t memory_limit, json& root,
+                     const ElementHook& rules) {
+  const std::uint64_t limit = memory_limit ? memory_limit : default_memory_limit();
+  const std::string file = display_name(path);
+  DomBuilder builder(root, 0, limit, &rules);
+  if (path == "-") return parse_into(std::cin, builder, Encoding::json, file, 0, limit);
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError(file, "", "is a directory, not a file");
+  std::vector<char> buffer(1u << 20);
+  std::ifstream in;
+  in.rdbuf()->pubsetbuf(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+  in.open(path, std::ios::binary);
+  if (!in) throw InputError(file, "", fmt::format("cannot open the file: {}", std::strerror(errno)));
+  const auto size = fs::file_size(path, ec);
+  parse_into(in, builder, encoding_for(path), file, ec ? 0 : size, limit);
+  if (in.bad()) throw InputError(file, "", "cannot read the file");
+}
+
+}  // namespace format_detail
 
 void write_document(const json& doc, const fs::path& path) {
   std::string bytes;
   try {
     switch (encoding_for(path)) {
       case Encoding::json:
-        write_text(doc, 0, bytes);
+        format_detail::write_text(doc, 0, bytes);
         bytes += '\n';
         break;
       case Encoding::cbor: json::to_cbor(doc, nlohmann::detail::output_adapter<char>(bytes)); break;
       case Encoding::msgpack:
         json::to_msgpack(doc, nlohmann::detail::output_adapter<char>(bytes));
         break;
+      case Encoding::binary:
+        throw std::runtime_error(fmt::format(
+            "cannot write {}: the binary container (.fab) holds models only", path.string()));
     }
   } catch (const json::exception& e) {
     throw std::runtime_error(fmt::format("cannot encode {}: {}", path.string(), e.what()));
@@ -312,47 +370,9 @@ void write_file_atomic(const fs::path& path, const std::string& bytes) {
     if (!std::cout) throw std::runtime_error("cannot write to standard output");
     return;
   }
-  if (path.filename().empty()) throw std::runtime_error("cannot write " + path.string() + ": not a file name");
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-
-  // O_EXCL on a fresh name instead of mkstemp: the file gets 0666 & ~umask like any other.
-  static std::atomic<std::uint64_t> counter{0};
-  fs::path temp;
-  int fd = -1;
-  for (int attempt = 0; fd < 0; ++attempt) {
-    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
-    temp = dir / fmt::format(".{}.tmp.{}.{}.{}", path.filename().string(), ::getpid(),
-                             counter.fetch_add(1), stamp & 0xFFFFFF);
-    fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && (errno != EEXIST || attempt > 100)) io_failure("create a temporary file for", path, errno);
-  }
-  auto abandon = [&](const char* what, int err) {
-    ::close(fd);
-    ::unlink(temp.c_str());
-    io_failure(what, path, err);
-  };
-  for (std::size_t done = 0; done < bytes.size();) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) abandon("write", errno);
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) abandon("flush", errno);
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(temp.c_str());
-    io_failure("close", path, err);
-  }
-  if (::rename(temp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(temp.c_str());
-    io_failure("rename the temporary file onto", path, err);
-  }
-  // Make the rename itself durable; a failure here no longer endangers the file's contents.
-  if (const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
+  format_detail::AtomicFile file(path);
+  file.write(bytes.data(), bytes.size());
+  file.commit();
 }
 
 }  // namespace apsolve
