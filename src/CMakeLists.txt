@@ -1,6 +1,7 @@
 add_library(apsolve
   errors.cpp
   limits.cpp
+  output_file.cpp
   schedule.cpp
   model.cpp
   policy.cpp

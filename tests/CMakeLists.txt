@@ -14,6 +14,9 @@ if(APSOLVE_BUILD_TOOLS)
   add_dependencies(apsolve_tests apsolve_tool)
   add_test(NAME cli_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_smoke.sh
            ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  # Output safety and hostile inputs; needs root (mknod) like CI and the development machines.
+  add_test(NAME cli_output_safety COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_output_safety.sh
+           ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 endif()
 
 if(APSOLVE_APAC_ENABLED)

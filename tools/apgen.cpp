@@ -63,9 +63,10 @@ int generate(const std::string& family, const Output& out, const std::function<M
       fmt::format("apgen {} ({} pairs, {} entries, written as fa-mdp/1)", family, z.pairs, z.nnz),
       writing_bytes(z, factors), out.memory_limit ? out.memory_limit : default_memory_limit());
   if (out.dry_run) return cli::kExitSolved;
+  cli::check_paths({}, {{"--output", out.path}}, false);
   const Model model = make();
   model.check_consistency();
-  write_document(model_to_json(model), out.path);
+  write_document(model_to_json(model), out.path, cli::output_options());
   return cli::kExitSolved;
 }
 

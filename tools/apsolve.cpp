@@ -1,5 +1,6 @@
 // apsolve: solve an fa-mdp/1 model with AP-PI or AP-VI, evaluate or simulate a stored policy.
-// Exit status: 0 solved, 1 not converged, 2 bad input or usage, 130/143 interrupted.
+// Exit status: 0 solved, 1 not converged, 2 bad input or usage, 3 I/O failure,
+// 129/130/143 interrupted (docs/cli.md).
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -46,17 +47,27 @@ int run_solve(int argc, char** argv) {
                  "default: the memory limit)");
   app.add_option("-o,--output", output, "write ap-solution/1 to FILE ('-' for stdout)");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
-  app.add_option("--show", show, "how many state values to print (default 10)");
+  bool force = false;
+  app.add_flag("--force", force, "allow an output to overwrite the model file");
+  add_count(app, "--show", show, "how many state values to print (default 10)");
   app.add_flag("--reachable", reachable, "report the states the policy reaches from the initial distribution (Boost.Graph BFS)");
   std::string dot_path;
-  app.add_option("--dot", dot_path, "write the policy's reached chain as Graphviz DOT (and FILE.png when `dot` is installed)");
+  app.add_option("--dot", dot_path, "write the policy's reached chain as Graphviz DOT (and FILE.png when `dot` is installed; '-': DOT on stdout, no PNG)");
   add_common_options(app, common);
   app.set_version_flag("--version", std::string(kVersion));
   CLI11_PARSE_OR_USAGE(app, argc, argv);
+  std::vector<std::pair<std::string, std::string>> outputs;
+  if (app.count("--output")) outputs.emplace_back("--output", output);
+  if (app.count("--dot")) {
+    outputs.emplace_back("--dot", dot_path);
+    if (dot_path != "-") outputs.emplace_back("--dot's PNG", dot_path + ".png");
+  }
+  check_paths({model_path}, outputs, force);
 
-  const Model model = load_model(model_path, {common.memory_limit});
+  const Model model = load_input_model(model_path, common);
+  const bool stdout_taken = output == "-" || dot_path == "-";
   if (compare || (method != "ap-pi" && method != "ap-vi")) {
-    BaselineRun run{model_path, output, quiet, dot_path, show,
+    BaselineRun run{model_path, output, quiet || stdout_taken, dot_path, show,
                     budget ? budget : common.memory_limit};
     return compare ? run_compare(model, common, run) : run_baseline(model, method, common, run);
   }
@@ -75,9 +86,9 @@ int run_solve(int argc, char** argv) {
   sol.extra["sweeps"] = res.sweeps;
   sol.extra["tolerance"] = opts.tolerance;
   sol.extra["statistics"] = history_json(res.history);
-  if (!output.empty()) write_document(solution_to_json(sol, model), output);
-  if (!dot_path.empty()) write_policy_dot(model, res.policy, dot_path, common.memory_limit, quiet || output == "-");
-  if (!quiet && output != "-") {
+  if (!output.empty()) write_solution(sol, model, output, common.memory_limit);
+  if (!dot_path.empty()) write_policy_dot(model, res.policy, dot_path, common.memory_limit, quiet || stdout_taken);
+  if (!quiet && !stdout_taken) {
     print_model_summary(model, model_path);
     fmt::print("method      {}{}, {} thread(s)\n", res.method,
                method == "ap-pi" ? fmt::format(" (evaluation: {})", to_string(opts.evaluation)) : "",
@@ -109,23 +120,27 @@ int run_evaluate(int argc, char** argv) {
   std::string model_path, solution_path, output;
   CommonOptions common;
   std::size_t show = 10;
+  bool quiet = false, force = false;
   app.add_option("model", model_path, "fa-mdp/1 model")->required();
   app.add_option("solution", solution_path, "ap-solution/1 file holding the policy")->required();
   app.add_option("-o,--output", output, "write the evaluated ap-solution/1 to FILE ('-' for stdout)");
-  app.add_option("--show", show, "how many state values to print");
-  add_common_options(app, common);
+  app.add_flag("-q,--quiet", quiet, "print nothing but errors");
+  app.add_flag("--force", force, "allow --output to overwrite the model or the solution file");
+  add_count(app, "--show", show, "how many state values to print (default 10)");
+  add_common_options(app, common, /*with_seed=*/false, /*solving=*/false);
   CLI11_PARSE_OR_USAGE(app, argc, argv);
+  if (app.count("--output")) check_paths({model_path, solution_path}, {{"--output", output}}, force);
 
-  const Model model = load_model(model_path, {common.memory_limit});
-  const Solution stored = load_solution(solution_path, model);
+  const Model model = load_input_model(model_path, common);
+  const Solution stored = load_solution(solution_path, model, {common.memory_limit, stop_flag()});
   const EvaluationResult ev = evaluate_policy(model, stored.policy, make_solve_options(common));
   if (ev.status == Status::interrupted) return interrupted_exit();
   Solution sol = make_solution(model, stored.method, ev.converged, ev.objective, ev.values,
                                std::nullopt, stored.policy, ev.seconds, 0);
   sol.extra["evaluation_error_bound"] = ev.error_bound;
   sol.extra["evaluated_from"] = solution_path;
-  if (!output.empty()) write_document(solution_to_json(sol, model), output);
-  if (output != "-") {
+  if (!output.empty()) write_solution(sol, model, output, common.memory_limit);
+  if (!quiet && output != "-") {
     print_model_summary(model, model_path);
     fmt::print("policy      {} from {} (stored objective {:.10g})\n", stored.method, solution_path,
                stored.objective);
@@ -145,14 +160,14 @@ int run_simulate(int argc, char** argv) {
   SimulationOptions sim;
   app.add_option("model", model_path, "fa-mdp/1 model")->required();
   app.add_option("solution", solution_path, "ap-solution/1 file holding the policy")->required();
-  app.add_option("--episodes", sim.episodes, "number of episodes (default 1000)")->check(CLI::PositiveNumber);
-  app.add_option("--horizon", sim.horizon, "steps per episode (default 1000)")->check(CLI::PositiveNumber);
-  app.add_option("--seed", sim.seed, "random seed (default 1)");
-  add_common_options(app, common, /*with_seed=*/false);
+  add_count(app, "--episodes", sim.episodes, "number of episodes (default 1000)", 1);
+  add_count(app, "--horizon", sim.horizon, "steps per episode (default 1000)", 1);
+  add_count(app, "--seed", sim.seed, "random seed (default 1)");
+  add_common_options(app, common, /*with_seed=*/false, /*solving=*/false);
   CLI11_PARSE_OR_USAGE(app, argc, argv);
 
-  const Model model = load_model(model_path, {common.memory_limit});
-  const Solution stored = load_solution(solution_path, model);
+  const Model model = load_input_model(model_path, common);
+  const Solution stored = load_solution(solution_path, model, {common.memory_limit, stop_flag()});
   const EvaluationResult ev = evaluate_policy(model, stored.policy, make_solve_options(common));
   if (ev.status == Status::interrupted) return interrupted_exit();
   const SimulationResult r = simulate(model, stored.policy, sim);

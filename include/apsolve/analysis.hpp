@@ -2,6 +2,7 @@
 // Nodes are (phase t, state s, fixed part x of the previous action at phase t) — the
 // information App. D's execution rule uses — and edges follow P under a = pi_t(x, s).
 #pragma once
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,8 +29,19 @@ Reachability reachable_states(const Model& model, const PeriodicPolicy& policy,
 std::string policy_graph_dot(const Model& model, const PeriodicPolicy& policy,
                              const Reachability& reach);
 
-// Runs Graphviz `dot -Tpng` on a DOT file without a shell (arguments as a vector). Returns
-// false when `dot` is not installed or fails.
-bool render_png(const std::string& dot_file, const std::string& png_file);
+struct RenderOptions {
+  double timeout_seconds = 60;               // then `dot` is stopped (SIGTERM, then SIGKILL)
+  std::uint64_t max_bytes = 64ull << 20;     // a PNG larger than this is abandoned
+  const std::atomic<bool>* stop = nullptr;   // set: `dot` is stopped, outcome interrupted
+};
+struct RenderResult {
+  enum class Outcome { rendered, not_installed, failed, timed_out, too_large, interrupted };
+  Outcome outcome = Outcome::failed;
+  std::string png;      // the image, when rendered
+  std::string message;  // why not: `dot`'s own error output, the time limit, ...
+};
+// Runs Graphviz `dot -Tpng` without a shell, the DOT text on its stdin and the PNG read
+// from its stdout; every wait is bounded by the time limit and ends when `stop` is set.
+RenderResult render_png(const std::string& dot_text, const RenderOptions& options = {});
 
 }  // namespace apsolve

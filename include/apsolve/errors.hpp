@@ -31,6 +31,13 @@ private:
   std::uint64_t needed_, allowed_;
 };
 
+// A wait or a write abandoned because SIGINT/SIGTERM/SIGHUP set the stop flag; the tools
+// exit 128 + the signal. Whatever was being written has been removed.
+class Interrupted : public std::runtime_error {
+public:
+  Interrupted() : std::runtime_error("interrupted") {}
+};
+
 // Escapes one reference token for a JSON Pointer ("~" -> "~0", "/" -> "~1").
 std::string pointer_token(const std::string& token);
 

@@ -1,6 +1,7 @@
 // The fa-mdp/1 model format and the ap-solution/1 result format
 // (../shared/contracts/fa-mdp-format.md; docs/formats.md for the extensions).
 #pragma once
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apsolve/model.hpp"
+#include "apsolve/output_file.hpp"
 #include "apsolve/policy.hpp"
 
 namespace apsolve {
@@ -21,6 +23,7 @@ Encoding encoding_for(const std::filesystem::path& path);
 
 struct LoadOptions {
   std::uint64_t memory_limit = 0;  // 0: default_memory_limit()
+  const std::atomic<bool>* stop = nullptr;  // set: a wait for input ends with Interrupted
 };
 
 // Loads an fa-mdp/1 model. Every violation throws InputError(file, JSON Pointer, problem);
@@ -54,19 +57,25 @@ struct Solution {
 
 nlohmann::json solution_to_json(const Solution& solution, const Model& model);
 // Reads ap-solution/1 and checks it against the model (persistence, period, policy shape).
-Solution load_solution(const std::filesystem::path& path, const Model& model);
+Solution load_solution(const std::filesystem::path& path, const Model& model,
+                       const LoadOptions& options = {});
 Solution solution_from_json(const nlohmann::json& doc, const std::string& file,
                             const Model& model);
 
-// Writes bytes atomically: a temporary file in the same directory, flushed, then renamed.
-// "-" writes to standard output.
-void write_file_atomic(const std::filesystem::path& path, const std::string& bytes);
-// Serialises by the path's encoding and writes atomically.
-void write_document(const nlohmann::json& doc, const std::filesystem::path& path);
+// Writes bytes through OutputFile (apsolve/output_file.hpp): a regular or missing target is
+// replaced atomically, a FIFO, device or "-" (stdout) written in place.
+void write_file_atomic(const std::filesystem::path& path, const std::string& bytes,
+                       const OutputOptions& options = {});
+// Serialises by the path's encoding and writes through OutputFile.
+void write_document(const nlohmann::json& doc, const std::filesystem::path& path,
+                    const OutputOptions& options = {});
 // Reads and parses by the file's encoding; syntax errors throw InputError. The parsed tree's
 // memory is counted as it grows: past memory_limit (0: default_memory_limit()) the parse
-// stops with ResourceError instead of exhausting memory.
-nlohmann::json read_document(const std::filesystem::path& path, std::uint64_t memory_limit = 0);
+// stops with ResourceError instead of exhausting memory; so do the raw bytes (a regular file
+// is refused from its size before reading). Waits on a FIFO or stdin end with Interrupted
+// once `stop` is set. A NUL byte after a JSON document is refused (data after the document).
+nlohmann::json read_document(const std::filesystem::path& path, std::uint64_t memory_limit = 0,
+                             const std::atomic<bool>* stop = nullptr);
 // Same, from bytes already in memory (the fuzz harnesses); `file` only names them in messages.
 nlohmann::json parse_document(const std::string& bytes, Encoding encoding, const std::string& file,
                               std::uint64_t memory_limit = 0);

@@ -1,5 +1,13 @@
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
 
 #include <map>
 #include <set>
@@ -62,20 +70,130 @@ std::string policy_graph_dot(const Model& model, const PeriodicPolicy& policy,
 }
 
 namespace {
-// A relative name that starts with '-' would be read as an option: "./-x" is the same file.
-std::string not_an_option(const std::string& path) { return path.starts_with('-') ? "./" + path : path; }
+
+void set_nonblocking(int fd) { ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK); }
+
+// Stops the child: SIGTERM, a second to go, then SIGKILL; always reaped.
+void stop_child(pid_t pid) {
+  ::kill(pid, SIGTERM);
+  for (int i = 0; i < 100; ++i) {
+    if (::waitpid(pid, nullptr, WNOHANG) == pid) return;
+    ::usleep(10'000);
+  }
+  ::kill(pid, SIGKILL);
+  while (::waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {}
+}
+
 }  // namespace
 
-bool render_png(const std::string& dot_file, const std::string& png_file) {
-  std::vector<std::string> args{"dot", "-Tpng", "-o" + not_an_option(png_file), not_an_option(dot_file)};
+RenderResult render_png(const std::string& dot_text, const RenderOptions& options) {
+  using Outcome = RenderResult::Outcome;
+  RenderResult res;
+  // The DOT text goes in on stdin and the PNG comes back on stdout: no file names reach
+  // Graphviz, and the caller writes the PNG like every other output.
+  int in[2], out[2], err[2];
+  if (::pipe2(in, O_CLOEXEC) != 0) return {Outcome::failed, {}, std::strerror(errno)};
+  if (::pipe2(out, O_CLOEXEC) != 0) {
+    ::close(in[0]), ::close(in[1]);
+    return {Outcome::failed, {}, std::strerror(errno)};
+  }
+  if (::pipe2(err, O_CLOEXEC) != 0) {
+    for (int fd : {in[0], in[1], out[0], out[1]}) ::close(fd);
+    return {Outcome::failed, {}, std::strerror(errno)};
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, in[0], 0);
+  posix_spawn_file_actions_adddup2(&actions, out[1], 1);
+  posix_spawn_file_actions_adddup2(&actions, err[1], 2);
+  std::vector<std::string> args{"dot", "-Tpng"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
-  pid_t pid;
-  if (posix_spawnp(&pid, "dot", nullptr, nullptr, argv.data(), environ) != 0) return false;
+  // The tools ignore SIGPIPE; Graphviz gets the default back.
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t defaults;
+  sigemptyset(&defaults);
+  sigaddset(&defaults, SIGPIPE);
+  posix_spawnattr_setsigdefault(&attr, &defaults);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF);
+  pid_t pid = -1;
+  const int spawned = posix_spawnp(&pid, "dot", &actions, &attr, argv.data(), environ);
+  posix_spawnattr_destroy(&attr);
+  posix_spawn_file_actions_destroy(&actions);
+  for (int fd : {in[0], out[1], err[1]}) ::close(fd);
+  if (spawned != 0) {
+    for (int fd : {in[1], out[0], err[0]}) ::close(fd);
+    return {spawned == ENOENT ? Outcome::not_installed : Outcome::failed, {},
+            spawned == ENOENT ? "Graphviz `dot` not found" : std::strerror(spawned)};
+  }
+  int to_child = in[1];
+  for (int fd : {in[1], out[0], err[0]}) set_nonblocking(fd);
+  std::size_t sent = 0;
+  std::string diagnostics;
+  bool out_open = true, err_open = true;
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration<double>(options.timeout_seconds);
+  res.outcome = Outcome::rendered;
+  while (out_open || err_open) {
+    if (options.stop && options.stop->load()) { res.outcome = Outcome::interrupted; break; }
+    if (std::chrono::steady_clock::now() > deadline) { res.outcome = Outcome::timed_out; break; }
+    if (res.png.size() > options.max_bytes) { res.outcome = Outcome::too_large; break; }
+    pollfd fds[3] = {{out[0], POLLIN, 0}, {err[0], POLLIN, 0}, {to_child, POLLOUT, 0}};
+    const int n = ::poll(fds, to_child >= 0 ? 3 : 2, 100);
+    if (n < 0 && errno != EINTR) { res.outcome = Outcome::failed; break; }
+    if (n <= 0) continue;
+    char buf[65536];
+    auto drain = [&](pollfd& p, std::string& into, bool& open, std::size_t cap) {
+      if (!(p.revents & (POLLIN | POLLHUP | POLLERR))) return;
+      const ssize_t r = ::read(p.fd, buf, sizeof buf);
+      if (r > 0) into.append(buf, std::min<std::size_t>(static_cast<std::size_t>(r), cap - std::min(cap, into.size())));
+      else if (r == 0 || (errno != EAGAIN && errno != EINTR)) open = false;
+    };
+    if (out_open) drain(fds[0], res.png, out_open, SIZE_MAX);
+    if (err_open) drain(fds[1], diagnostics, err_open, 4096);
+    if (to_child >= 0 && (fds[2].revents & (POLLOUT | POLLERR | POLLHUP))) {
+      const ssize_t w = ::write(to_child, dot_text.data() + sent, dot_text.size() - sent);
+      if (w > 0) sent += static_cast<std::size_t>(w);
+      if ((w < 0 && errno != EAGAIN && errno != EINTR) || sent == dot_text.size()) {
+        ::close(to_child);
+        to_child = -1;
+      }
+    }
+  }
+  if (to_child >= 0) ::close(to_child);
+  ::close(out[0]);
+  ::close(err[0]);
+  if (res.outcome != Outcome::rendered) {
+    stop_child(pid);
+    res.png.clear();
+    res.message = res.outcome == Outcome::timed_out
+                      ? fmt::format("Graphviz `dot` did not finish within {:g} s", options.timeout_seconds)
+                  : res.outcome == Outcome::too_large ? "the PNG outgrew the size limit"
+                  : res.outcome == Outcome::interrupted ? "interrupted"
+                                                        : "waiting for Graphviz `dot` failed";
+    return res;
+  }
   int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return false;
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) { status = -1; break; }
+    if (options.stop && options.stop->load()) {
+      stop_child(pid);
+      return {Outcome::interrupted, {}, "interrupted"};
+    }
+  }
+  while (!diagnostics.empty() && (diagnostics.back() == '\n' || diagnostics.back() == '\r')) diagnostics.pop_back();
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || res.png.empty()) {
+    res.outcome = Outcome::failed;
+    res.png.clear();
+    res.message = fmt::format("Graphviz `dot` {}{}{}",
+                              WIFSIGNALED(status) ? fmt::format("was killed by signal {}", WTERMSIG(status))
+                              : WIFEXITED(status) ? fmt::format("exited with status {}", WEXITSTATUS(status))
+                                                  : std::string("failed"),
+                              diagnostics.empty() ? "" : ": ", diagnostics);
+  }
+  return res;
 }
 
 }  // namespace apsolve

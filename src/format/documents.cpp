@@ -1,19 +1,16 @@
 // Reading and writing whole documents: encoding by file ending, a SAX parse that catches
 // what nlohmann's own DOM parser lets through (duplicate keys, unbounded nesting), and
-// atomic writes.
+// writes through OutputFile.
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
-#include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <iostream>
-#include <iterator>
 #include <stdexcept>
 #include <vector>
 
@@ -156,21 +153,47 @@ std::string display_name(const fs::path& path) {
   return path == "-" ? std::string("<stdin>") : path.string();
 }
 
-std::string read_bytes(const fs::path& path) {
-  if (path == "-") return std::string(std::istreambuf_iterator<char>(std::cin), {});
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError(path.string(), "", "is a directory, not a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "", fmt::format("cannot open the file: {}",
-                                                           std::strerror(errno)));
-  std::string bytes;
-  if (const auto size = fs::file_size(path, ec); !ec) bytes.reserve(size);
-  try {
-    bytes.assign(std::istreambuf_iterator<char>(in), {});
-  } catch (const std::ios_base::failure& e) {
-    throw InputError(path.string(), "", fmt::format("cannot read the file: {}", e.what()));
+// Reads the raw input with read(2): a FIFO, stdin or a device that never ends is read only
+// while the stop flag is clear and the bytes fit the memory limit; a regular file over the
+// limit is refused from its size before anything is read.
+std::string read_bytes(const fs::path& path, std::uint64_t limit, const std::atomic<bool>* stop) {
+  const std::string name = display_name(path);
+  auto interrupted = [&] { return stop && stop->load(); };
+  int fd = STDIN_FILENO;
+  if (path != "-") {
+    // Opening a FIFO waits for a writer; a signal ends the wait (EINTR, no SA_RESTART).
+    while ((fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY)) < 0) {
+      if (errno != EINTR) throw InputError(name, "", fmt::format("cannot open the file: {}", std::strerror(errno)));
+      if (interrupted()) throw Interrupted();
+    }
   }
-  if (in.bad()) throw InputError(path.string(), "", "cannot read the file");
+  struct Closer {
+    int fd;
+    ~Closer() { if (fd != STDIN_FILENO) ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw InputError(name, "", fmt::format("cannot read the file: {}", std::strerror(errno)));
+  if (S_ISDIR(st.st_mode)) throw InputError(name, "", "is a directory, not a file");
+  const bool regular = S_ISREG(st.st_mode);
+  if (regular && static_cast<std::uint64_t>(st.st_size) > limit)
+    throw ResourceError(fmt::format("reading {} ({} on disk)", name, format_bytes(st.st_size)),
+                        static_cast<std::uint64_t>(st.st_size), limit);
+  std::string bytes;
+  if (regular) bytes.reserve(static_cast<std::size_t>(st.st_size) + 1);
+  constexpr std::size_t kChunk = 1 << 20;
+  for (;;) {
+    if (interrupted()) throw Interrupted();
+    const std::size_t used = bytes.size();
+    bytes.resize(used + kChunk);
+    const ssize_t n = ::read(fd, bytes.data() + used, kChunk);
+    bytes.resize(used + static_cast<std::size_t>(std::max<ssize_t>(n, 0)));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw InputError(name, "", fmt::format("cannot read the file: {}", std::strerror(errno)));
+    if (n == 0) break;
+    if (bytes.size() > limit)
+      throw ResourceError(fmt::format("reading {} (stopped after {}; it does not end)", name,
+                                      format_bytes(bytes.size())), bytes.size(), limit);
+  }
   return bytes;
 }
 
@@ -238,10 +261,6 @@ void write_text(const json& j, std::size_t indent, std::string& out) {
   out += "\n" + std::string(indent, ' ') + (j.is_object() ? "}" : "]");
 }
 
-[[noreturn]] void io_failure(const std::string& what, const fs::path& path, int err) {
-  throw std::runtime_error(fmt::format("cannot {} {}: {}", what, path.string(), std::strerror(err)));
-}
-
 const char* encoding_name(Encoding e) {
   switch (e) {
     case Encoding::cbor: return "CBOR";
@@ -260,8 +279,9 @@ Encoding encoding_for(const fs::path& path) {
   return Encoding::json;
 }
 
-json read_document(const fs::path& path, std::uint64_t memory_limit) {
-  return parse_document(read_bytes(path), encoding_for(path), display_name(path), memory_limit);
+json read_document(const fs::path& path, std::uint64_t memory_limit, const std::atomic<bool>* stop) {
+  const std::uint64_t limit = memory_limit ? memory_limit : default_memory_limit();
+  return parse_document(read_bytes(path, limit, stop), encoding_for(path), display_name(path), limit);
 }
 
 json parse_document(const std::string& bytes, Encoding encoding, const std::string& file,
@@ -283,10 +303,13 @@ json parse_document(const std::string& bytes, Encoding encoding, const std::stri
                           builder.bytes(), limit);
     throw InputError(file, builder.pointer(), builder.problem());
   }
+  // nlohmann's lexer takes a NUL byte for the end of the text: what follows it was ignored.
+  if (const auto nul = bytes.find('\0'); encoding == Encoding::json && nul != std::string::npos)
+    throw InputError(file, "", fmt::format("data after the document (a NUL byte at offset {})", nul));
   return std::move(builder.root());
 }
 
-void write_document(const json& doc, const fs::path& path) {
+void write_document(const json& doc, const fs::path& path, const OutputOptions& options) {
   std::string bytes;
   try {
     switch (encoding_for(path)) {
@@ -302,57 +325,13 @@ void write_document(const json& doc, const fs::path& path) {
   } catch (const json::exception& e) {
     throw std::runtime_error(fmt::format("cannot encode {}: {}", path.string(), e.what()));
   }
-  write_file_atomic(path, bytes);
+  write_file_atomic(path, bytes, options);
 }
 
-void write_file_atomic(const fs::path& path, const std::string& bytes) {
-  if (path == "-") {
-    std::cout.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    std::cout.flush();
-    if (!std::cout) throw std::runtime_error("cannot write to standard output");
-    return;
-  }
-  if (path.filename().empty()) throw std::runtime_error("cannot write " + path.string() + ": not a file name");
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-
-  // O_EXCL on a fresh name instead of mkstemp: the file gets 0666 & ~umask like any other.
-  static std::atomic<std::uint64_t> counter{0};
-  fs::path temp;
-  int fd = -1;
-  for (int attempt = 0; fd < 0; ++attempt) {
-    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
-    temp = dir / fmt::format(".{}.tmp.{}.{}.{}", path.filename().string(), ::getpid(),
-                             counter.fetch_add(1), stamp & 0xFFFFFF);
-    fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && (errno != EEXIST || attempt > 100)) io_failure("create a temporary file for", path, errno);
-  }
-  auto abandon = [&](const char* what, int err) {
-    ::close(fd);
-    ::unlink(temp.c_str());
-    io_failure(what, path, err);
-  };
-  for (std::size_t done = 0; done < bytes.size();) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) abandon("write", errno);
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) abandon("flush", errno);
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(temp.c_str());
-    io_failure("close", path, err);
-  }
-  if (::rename(temp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(temp.c_str());
-    io_failure("rename the temporary file onto", path, err);
-  }
-  // Make the rename itself durable; a failure here no longer endangers the file's contents.
-  if (const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
+void write_file_atomic(const fs::path& path, const std::string& bytes, const OutputOptions& options) {
+  OutputFile out(path, options);
+  out.write(bytes);
+  out.commit();
 }
 
 }  // namespace apsolve

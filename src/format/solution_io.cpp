@@ -312,8 +312,9 @@ Solution solution_from_json(const nlohmann::json& doc, const std::string& file,
   return SolutionReader(doc, file, model).read();
 }
 
-Solution load_solution(const std::filesystem::path& path, const Model& model) {
-  return solution_from_json(read_document(path), path == "-" ? "<stdin>" : path.string(), model);
+Solution load_solution(const std::filesystem::path& path, const Model& model,
+                       const LoadOptions& options) {
+  return solution_from_json(read_document(path, options.memory_limit, options.stop), path == "-" ? "<stdin>" : path.string(), model);
 }
 
 }  // namespace apsolve

@@ -270,7 +270,8 @@ double PhaseOperators::optimal_cycle(ValueTables& W) const {
 double PhaseOperators::rounding_allowance(double scale) const {
   const double u = std::numeric_limits<double>::epsilon() / 2;  // unit roundoff
   const double gL = contraction_modulus();
-  return double(max_row_nnz_ + 3) * period() * u * (max_abs_reward_ + scale) / (1.0 - gL);
+  // u * R + u * V rather than u * (R + V): rewards near the largest double must not overflow.
+  return double(max_row_nnz_ + 3) * period() * (u * max_abs_reward_ + u * scale) / (1.0 - gL);
 }
 
 }  // namespace apsolve

@@ -1,13 +1,16 @@
 #include "report.hpp"
 
 #include <spawn.h>
+#include <unistd.h>
 #include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <functional>
+#include <iterator>
 #include <stdexcept>
 #include <tuple>
 
@@ -111,7 +114,9 @@ const char* kPalette =
 // One log-log plot from inline data blocks; the PNG is renamed into place once gnuplot succeeds.
 fs::path plot(const fs::path& dir, const std::string& name, const std::string& title, const std::string& xlabel,
               const std::string& ylabel, const std::vector<Series>& series) {
-  const fs::path png = dir / (name + ".png"), tmp = dir / (name + ".png.tmp"), gp = dir / (name + ".gp");
+  // gnuplot writes a temporary named like OutputFile's; its bytes then go through OutputFile.
+  const fs::path png = dir / (name + ".png"), gp = dir / (name + ".gp"),
+                 tmp = dir / fmt::format(".{}.png{}{}.gnuplot", name, kTempMarker, ::getpid());
   std::string script = fmt::format(
       "set terminal pngcairo size 960,640 noenhanced font ',10'\nset output {}\nset logscale xy\n"
       "set grid\nset key top left box opaque\nset title {}\nset xlabel {}\nset ylabel {}\n{}",
@@ -128,8 +133,15 @@ fs::path plot(const fs::path& dir, const std::string& name, const std::string& t
   }
   if (plots.empty()) throw std::runtime_error(fmt::format("{}: no measured point to plot", name));
   write_file_atomic(gp, script + "plot " + plots + "\nunset output\n");
+  struct Remove {
+    fs::path p;
+    ~Remove() { std::error_code ec; fs::remove(p, ec); }
+  } remove_tmp{tmp};
   run_gnuplot(gp);
-  fs::rename(tmp, png);
+  std::ifstream in(tmp, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  if (!in.good() && !in.eof()) throw std::runtime_error(fmt::format("cannot read gnuplot's output {}", tmp.string()));
+  write_file_atomic(png, bytes);
   return png;
 }
 

@@ -53,7 +53,7 @@ int run_baseline(const Model& model, const std::string& method, const CommonOpti
   sol.extra["policy_exact"] = res.policy_exact;
   sol.extra["solved"] = {{"states", res.solved.states}, {"actions", res.solved.actions},
                          {"entries", res.solved.entries}, {"bytes", res.solved.bytes}};
-  if (!run.output.empty()) write_document(solution_to_json(sol, model), run.output);
+  if (!run.output.empty()) write_solution(sol, model, run.output, run.budget);
   if (!run.dot.empty()) write_policy_dot(model, res.policy, run.dot, run.budget, run.quiet || run.output == "-");
   if (!run.quiet && run.output != "-") {
     print_model_summary(model, run.model_path);
@@ -141,7 +141,7 @@ int run_compare(const Model& model, const CommonOptions& common, const BaselineR
       }
       out["rows"].push_back(j);
     }
-    write_document(out, run.output);
+    write_document(out, run.output, output_options());
     if (!run.quiet && run.output != "-") fmt::print("wrote       {}\n", run.output);
   }
   for (const Row& r : rows)

@@ -6,7 +6,12 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <system_error>
+
+#include <signal.h>
+#include <sys/stat.h>
 
 #include <fmt/format.h>
 
@@ -26,9 +31,36 @@ extern "C" void on_signal(int sig) {
 }  // namespace
 
 void install_signal_handlers() {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  // No SA_RESTART: a blocked open or read of a FIFO or stdin returns EINTR and sees the flag.
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &sa, nullptr);
   std::signal(SIGPIPE, SIG_IGN);  // a closed stdout becomes a write error, handled below
+}
+
+OutputOptions output_options() { return OutputOptions{stop_flag()}; }
+
+void check_paths(const std::vector<std::string>& inputs,
+                 const std::vector<std::pair<std::string, std::string>>& outputs, bool force) {
+  for (const auto& [option, path] : outputs)
+    if (path.empty()) throw UsageError(option + ": the file name is empty");
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const std::string id = output_identity(outputs[i].second);
+    for (std::size_t j = 0; j < i; ++j)
+      if (outputs[j].second == outputs[i].second || (!id.empty() && output_identity(outputs[j].second) == id))
+        throw UsageError(fmt::format("{} {} and {} {} name the same file", outputs[j].first,
+                                     outputs[j].second, outputs[i].first, outputs[i].second));
+    if (force) continue;
+    for (const std::string& in : inputs) {
+      struct stat st {};
+      if (in == "-" || ::stat(in.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) continue;
+      if (output_identity(in) == id)
+        throw UsageError(fmt::format("{} {} would overwrite the input {} (--force allows it)",
+                                     outputs[i].first, outputs[i].second, in));
+    }
+  }
 }
 
 const std::atomic<bool>* stop_flag() { return &g_stop; }
@@ -36,7 +68,7 @@ const std::atomic<bool>* stop_flag() { return &g_stop; }
 int interrupted_exit() {
   const int sig = g_signal ? int(g_signal) : SIGINT;
   fmt::print(stderr, "interrupted by {}: stopped cleanly, nothing written\n",
-             sig == SIGTERM ? "SIGTERM" : "SIGINT");
+             sig == SIGTERM ? "SIGTERM" : sig == SIGHUP ? "SIGHUP" : "SIGINT");
   return 128 + sig;
 }
 
@@ -64,20 +96,51 @@ std::uint64_t parse_bytes(const std::string& text) {
   return static_cast<std::uint64_t>(v * mult);
 }
 
-void add_common_options(CLI::App& app, CommonOptions& o, bool with_seed) {
+std::uint64_t parse_count(const std::string& option, const std::string& text, std::uint64_t min,
+                          std::uint64_t max) {
+  const bool digits = !text.empty() && text.size() <= 20 &&
+                      text.find_first_not_of("0123456789") == std::string::npos;
+  errno = 0;
+  const unsigned long long v = digits ? std::strtoull(text.c_str(), nullptr, 10) : 0;
+  if (!digits || errno == ERANGE)
+    throw CLI::ValidationError(option, fmt::format("expected a whole number from {} to {}, got '{}'", min, max, text));
+  if (v < min || v > max)
+    throw CLI::ValidationError(option, fmt::format("must be from {} to {}, got {}", min, max, v));
+  return v;
+}
+
+double parse_positive(const std::string& option, const std::string& text) {
+  std::size_t used = 0;
+  double v = NAN;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || !std::isfinite(v) || !(v > 0))
+    throw CLI::ValidationError(option, fmt::format("expected a positive finite number, got '{}'", text));
+  return v;
+}
+
+void add_common_options(CLI::App& app, CommonOptions& o, bool with_seed, bool solving) {
   app.add_option("--evaluation", o.evaluation, "AP-PI policy evaluation: sweeps (default), direct (UMFPACK), krylov (BiCGSTAB)")
       ->check(CLI::IsMember({"sweeps", "direct", "krylov"}));
-  app.add_option("--tolerance", o.tolerance, "target certified bound on max_s |V(s) - V*(s)| (default 1e-8)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--max-iterations", o.max_iterations, "cap on AP-PI improvements / AP-VI cycles (default 1000)");
-  app.add_option("--max-sweeps", o.max_sweeps, "cap on evaluation sweeps over the whole solve (default 1e7)");
-  app.add_option("--threads", o.threads, "threads for the backups (default: all cores)");
+  app.add_option_function<std::string>(
+      "--tolerance", [&o](const std::string& t) { o.tolerance = parse_positive("--tolerance", t); },
+      solving ? "target certified bound on max_s |V(s) - V*(s)| (default 1e-8)"
+              : "target certified bound on max_s |V(s) - V^pi(s)| of the evaluation (default 1e-8)");
+  if (solving)
+    add_count(app, "--max-iterations", o.max_iterations, "cap on AP-PI improvements / AP-VI cycles (default 1000)", 1);
+  add_count(app, "--max-sweeps", o.max_sweeps, "cap on evaluation sweeps over the whole solve (default 1e7)", 1);
+  add_count(app, "--threads", o.threads,
+            fmt::format("threads for the backups, 1 to {} (default: all cores)", kMaxThreads), 1, kMaxThreads);
   app.add_option_function<std::string>("--memory-limit", [&o](const std::string& s) { o.memory_limit = parse_bytes(s); },
                                        "refuse work needing more memory (default: 3/4 of RAM), e.g. 8G");
   app.add_flag("--progress", o.progress, "progress line on stderr even when it is not a terminal");
   if (with_seed)
-    app.add_option_function<std::uint64_t>("--seed", [&o](std::uint64_t s) { o.seed = s; },
-                                           "random initial policy with this seed (Algorithm 1)");
+    app.add_option_function<std::string>(
+        "--seed", [&o](const std::string& s) { o.seed = parse_count("--seed", s); },
+        "random initial policy with this seed (Algorithm 1)");
 }
 
 SolveOptions make_solve_options(const CommonOptions& o) {
@@ -108,25 +171,35 @@ int parse(CLI::App& app, int argc, char** argv) {
   }
 }
 
+namespace {
+// Everything printed reaches stdout, or the run fails: a full disk loses no output silently.
+int flush_stdout(int rc) {
+  errno = 0;
+  if (std::fflush(stdout) == 0 && !std::ferror(stdout)) return rc;
+  if (errno == EPIPE) return rc;  // the reader went away: the documented quiet exit
+  if (stop_flag()->load()) return interrupted_exit();
+  fmt::print(stderr, "error: cannot write to standard output: {}\n",
+             errno ? std::strerror(errno) : "write error");
+  return kExitFailure;
+}
+}  // namespace
+
 int guarded_main(const std::function<int()>& body) {
+  int rc = kExitFailure;
   try {
-    const int rc = body();
-    if (std::fflush(stdout) != 0 && errno == EPIPE) return rc;  // reader went away: fine
-    return rc;
-  } catch (const InputError& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return kExitBadInput;
-  } catch (const ResourceError& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return kExitBadInput;
-  } catch (const std::system_error& e) {
-    if (e.code().value() == EPIPE) return kExitSolved;
-    fmt::print(stderr, "error: {}\n", e.what());
-    return kExitFailure;
+    rc = body();
   } catch (const std::exception& e) {
+    // A signal may surface as any failure of the call it interrupted.
+    if (stop_flag()->load() || dynamic_cast<const Interrupted*>(&e)) return interrupted_exit();
+    if (const auto* se = dynamic_cast<const std::system_error*>(&e); se && se->code().value() == EPIPE)
+      return kExitSolved;  // stdout's reader went away: quiet
     fmt::print(stderr, "error: {}\n", e.what());
-    return kExitFailure;
+    const bool bad_input = dynamic_cast<const InputError*>(&e) || dynamic_cast<const ResourceError*>(&e) ||
+                           dynamic_cast<const UsageError*>(&e);
+    std::fflush(stdout);  // one message per failure: a flush error now adds none
+    return bad_input ? kExitBadInput : kExitFailure;
   }
+  return flush_stdout(rc);
 }
 
 void ProgressLine::update(const Progress& p) {
@@ -189,11 +262,63 @@ void print_model_summary(const Model& model, const std::string& path) {
 void write_policy_dot(const Model& model, const PeriodicPolicy& policy, const std::string& path,
                       std::uint64_t memory_limit, bool quiet) {
   const Reachability reach = reachable_states(model, policy, memory_limit);
-  write_file_atomic(path, policy_graph_dot(model, policy, reach));
-  const bool png = render_png(path, path + ".png");
+  const std::string dot = policy_graph_dot(model, policy, reach);
+  OutputFile file(path, output_options());
+  file.write(dot);
+  file.commit();
+  const std::string png = path + ".png";
+  std::string note;
+  if (!file.replaces()) {
+    note = "";  // stdout, a FIFO or a device: no file name to put the PNG beside
+  } else if (dot.size() > kMaxRenderBytes) {
+    note = fmt::format(" (no PNG: {} of DOT is over the {} Graphviz is given; render it with `dot -Tpng`)",
+                       format_bytes(dot.size()), format_bytes(kMaxRenderBytes));
+  } else {
+    const RenderResult r = render_png(dot, RenderOptions{kRenderSeconds, 64ull << 20, stop_flag()});
+    switch (r.outcome) {
+      case RenderResult::Outcome::rendered: write_file_atomic(png, r.png, output_options()); note = ", " + png; break;
+      case RenderResult::Outcome::not_installed: note = " (no PNG: Graphviz `dot` not found)"; break;
+      case RenderResult::Outcome::interrupted: throw Interrupted();
+      case RenderResult::Outcome::timed_out:
+      case RenderResult::Outcome::too_large: note = fmt::format(" (no PNG: {})", r.message); break;
+      case RenderResult::Outcome::failed: throw std::runtime_error(fmt::format("cannot render {}: {}", png, r.message));
+    }
+  }
   if (!quiet)
     fmt::print("graph       {} ({} of {} states reached){}\n", path, reach.states_reached(),
-               model.num_states(), png ? fmt::format(", {}.png", path) : " (no PNG: Graphviz `dot` not found)");
+               model.num_states(), note);
+}
+
+void write_solution(const Solution& solution, const Model& model, const std::string& path,
+                    std::uint64_t memory_limit) {
+  // The JSON tree (16 bytes a value, 40 an array per (phase, state)) and at least two bytes
+  // of text an entry are held together with the solve's own arrays.
+  std::uint64_t entries = 0;
+  for (const auto& table : solution.policy.actions) entries += table.size();
+  const std::uint64_t lists = mul_sat(solution.policy.actions.size(), model.num_states());
+  const std::uint64_t bytes = add_sat(mul_sat(entries, 18), add_sat(mul_sat(lists, 40),
+                                                                    mul_sat(model.num_states(), 64)));
+  check_memory(fmt::format("writing the solution to {}", path), bytes,
+               memory_limit ? memory_limit : default_memory_limit());
+  write_document(solution_to_json(solution, model), path, output_options());
+}
+
+Model load_input_model(const std::string& path, const CommonOptions& options) {
+  Model model = load_model(path, {options.memory_limit, stop_flag()});
+  // Values reach max |R| / (1 - gamma): a model where that overflows is refused here rather
+  // than solved into inf and NaN (at discount 0 the largest rewards still solve).
+  std::uint64_t worst = 0;
+  for (std::uint64_t r = 0; r < model.reward.size(); ++r)
+    if (std::abs(model.reward[r]) > std::abs(model.reward[worst])) worst = r;
+  if (!model.reward.empty() && !std::isfinite(model.reward[worst] / (1.0 - model.discount))) {
+    const std::uint32_t A = model.num_actions();
+    throw InputError(path == "-" ? "<stdin>" : path, "",
+                     fmt::format("reward {:g} (state {}, action {}) at discount {} would make the "
+                                 "values overflow: |R| / (1 - discount) exceeds the largest double",
+                                 model.reward[worst], model.states[worst / A],
+                                 model.action_label(static_cast<std::uint32_t>(worst % A)), model.discount));
+  }
+  return model;
 }
 
 void print_values(const Model& model, const std::vector<double>& values, std::size_t show) {

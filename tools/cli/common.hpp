@@ -5,6 +5,9 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <limits>
+#include <stdexcept>
+#include <utility>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,6 +20,16 @@
 namespace apsolve::cli {
 
 inline constexpr int kExitSolved = 0, kExitNotConverged = 1, kExitBadInput = 2, kExitFailure = 3;
+inline constexpr unsigned kMaxThreads = 1024;  // more fails in libgomp (thread creation, stacks)
+// --dot renders a PNG only for DOT text up to this size, within this time (docs/cli.md).
+inline constexpr std::size_t kMaxRenderBytes = 10 * 1024;  // 9 KiB of random-model DOT: 3.5 s, 21 KiB: over 30 s
+inline constexpr double kRenderSeconds = 30;
+
+// A command line that cannot work (clashing outputs, an empty file name): exit 2.
+class UsageError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
 
 struct CommonOptions {
   std::string evaluation = "sweeps";
@@ -29,12 +42,35 @@ struct CommonOptions {
   std::optional<std::uint64_t> seed;
 };
 
-void add_common_options(CLI::App& app, CommonOptions& options, bool with_seed = true);
+// `solving`: the options of a solve (evaluate has no --max-iterations and its --tolerance
+// bounds V^pi).
+void add_common_options(CLI::App& app, CommonOptions& options, bool with_seed = true,
+                        bool solving = true);
 SolveOptions make_solve_options(const CommonOptions& options);  // wires the stop flag
 unsigned default_threads();
 
 // Parses "123", "512M", "8G", "1.5GiB" into bytes; throws CLI::ValidationError.
 std::uint64_t parse_bytes(const std::string& text);
+// Digits only (no sign), no overflow, within [min, max]; otherwise CLI::ValidationError.
+std::uint64_t parse_count(const std::string& option, const std::string& text, std::uint64_t min = 0,
+                          std::uint64_t max = UINT64_MAX);
+// A finite number > 0 (NaN and infinities refused).
+double parse_positive(const std::string& option, const std::string& text);
+template <class T>
+CLI::Option* add_count(CLI::App& app, const std::string& name, T& into, const std::string& help,
+                       std::uint64_t min = 0, std::uint64_t max = std::numeric_limits<T>::max()) {
+  const std::string option = name.substr(name.rfind(',') + 1);
+  return app.add_option_function<std::string>(
+      name, [&into, option, min, max](const std::string& t) { into = static_cast<T>(parse_count(option, t, min, max)); },
+      help);
+}
+
+// Every tool's writes: OutputFile polling the signal flag.
+OutputOptions output_options();
+// Refuses (UsageError) an empty output name, two outputs naming one node and, unless
+// `force`, an output naming a regular-file input. `outputs`: (option, path) pairs.
+void check_paths(const std::vector<std::string>& inputs,
+                 const std::vector<std::pair<std::string, std::string>>& outputs, bool force);
 
 // Parse or return: help/version -> 0, usage errors -> 2 with one message.
 #define CLI11_PARSE_OR_USAGE(app, argc, argv)                         \
@@ -68,10 +104,18 @@ Solution make_solution(const Model& model, const std::string& method, bool conve
 nlohmann::json history_json(const std::vector<IterationRecord>& history);
 
 void print_model_summary(const Model& model, const std::string& path);
-// --dot: the policy's reached chain as Graphviz DOT, written atomically, plus PATH.png when
-// Graphviz is installed. Prints what it wrote unless quiet.
+// --dot: the policy's reached chain as Graphviz DOT through OutputFile, plus PATH.png when
+// PATH was a regular or new file, the graph is small enough and Graphviz is installed
+// (`dot`'s own error: exit 3). Prints what it wrote unless quiet.
 void write_policy_dot(const Model& model, const PeriodicPolicy& policy, const std::string& path,
                       std::uint64_t memory_limit, bool quiet);
+// --output: ap-solution/1 through OutputFile, refused (ResourceError) when its JSON would not
+// fit the memory limit (0: the default).
+void write_solution(const Solution& solution, const Model& model, const std::string& path,
+                    std::uint64_t memory_limit);
+// load_model with the limit and the stop flag, refusing (InputError, exit 2) rewards whose
+// values would overflow: max |R| / (1 - discount) beyond the largest double.
+Model load_input_model(const std::string& path, const CommonOptions& options);
 void print_values(const Model& model, const std::vector<double>& values, std::size_t show);
 
 }  // namespace apsolve::cli
