@@ -17,6 +17,7 @@ if(APSOLVE_BUILD_TOOLS)
   # Output safety and hostile inputs; needs root (mknod) like CI and the development machines.
   add_test(NAME cli_output_safety COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_output_safety.sh
            ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_output_safety PROPERTIES TIMEOUT 300)
 endif()
 
 if(APSOLVE_APAC_ENABLED)

@@ -182,13 +182,14 @@ check "solution read against the limit" 2 "$bin/apsolve" evaluate "$m" "$d/padde
 contains "the solution is named" "$tmp/err" "padded.json"
 
 # Rewards of +-1e308: at discount 0.95 the values would overflow (refused at load, exit 2);
-# at discount 0 they are the rewards themselves.
+# at discount 0 they are the rewards themselves, certified to 16 digits (a bound of 8.9e292,
+# so the tolerance is set above it; 1e-8 is "below certifiable precision", exit 1).
 for g in 0.95 0; do
   printf '{"format": "fa-mdp/1", "discount": %s, "states": ["a", "b"], "factors": [{"name": "x", "values": ["0", "1"], "persistence": 1}], "initial": {"a": 1.0}, "transitions": [{"state": "a", "action": [0], "next": {"a": 1.0}, "reward": 1e308}, {"state": "a", "action": "*", "next": {"b": 1.0}, "reward": -1e308}, {"state": "b", "action": "*", "next": {"b": 1.0}, "reward": -1e308}]}' "$g" >"$d/huge-$g.json"
 done
 check "rewards 1e308 at 0.95" 2 "$bin/apsolve" "$d/huge-0.95.json"
 contains "overflow named" "$tmp/err" "would make the values overflow"
-check "rewards 1e308 at 0" 0 "$bin/apsolve" "$d/huge-0.json" -q -o "$d/huge-sol.json"
+check "rewards 1e308 at 0" 0 "$bin/apsolve" "$d/huge-0.json" -q --tolerance 1e295 -o "$d/huge-sol.json"
 contains "objective 1e308" "$d/huge-sol.json" '"objective": 1e+308'
 
 # Numeric options: NaN, negatives, overflow and absurd thread counts are exit 2.

@@ -537,7 +537,7 @@ Model model_from_json(const nlohmann::json& doc, const std::string& file,
 }
 
 Model load_model(const std::filesystem::path& path, const LoadOptions& options) {
-  return model_from_json(read_document(path, options.memory_limit),
+  return model_from_json(read_document(path, options.memory_limit, options.stop),
                          path == "-" ? "<stdin>" : path.string(), options);
 }
 
