@@ -17,6 +17,10 @@ if(APSOLVE_BUILD_TOOLS)
   add_test(NAME ladder_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ladder_smoke.sh
            ${PROJECT_BINARY_DIR}/bin)
   set_tests_properties(ladder_smoke PROPERTIES LABELS benchmark TIMEOUT 300)
+  # Output safety and hostile inputs; needs root (mknod) like CI and the development machines.
+  add_test(NAME cli_output_safety COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_output_safety.sh
+           ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_output_safety PROPERTIES TIMEOUT 300)
 endif()
 
 if(APSOLVE_APAC_ENABLED)

@@ -48,5 +48,5 @@ Model model_header_from_json(const nlohmann::json& doc, const std::string& file,
 }  // namespace apsolve::format_detail
 
 namespace apsolve {
-void write_binary_model(const Model& model, const std::filesystem::path& path);
+void write_binary_model(const Model& model, const std::filesystem::path& path, const OutputOptions& options = {});
 }  // namespace apsolve

@@ -1,5 +1,6 @@
 // Writer of the binary container: a placeholder header, the sections in order (each aligned,
 // checksummed as it is written), then the header with the table and its checksums.
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <stdexcept>
@@ -8,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "apsolve/format.hpp"
-#include "atomic_file.hpp"
+#include "apsolve/output_file.hpp"
 #include "binary_container.hpp"
 #include "checksum.hpp"
 
@@ -46,18 +47,21 @@ std::string meta_of(const Model& m) {
   return doc.dump();
 }
 
+// Sinks take the container front to back, so a FIFO or stdout can take it too.
 struct StringSink {
   std::string bytes;
   void write(const void* p, std::size_t n) { bytes.append(static_cast<const char*>(p), n); }
-  void write_at(std::uint64_t off, const void* p, std::size_t n) { std::memcpy(bytes.data() + off, p, n); }
-  std::uint64_t size() const { return bytes.size(); }
 };
 
 struct FileSink {
-  AtomicFile& file;
-  void write(const void* p, std::size_t n) { file.write(p, n); }
-  void write_at(std::uint64_t off, const void* p, std::size_t n) { file.write_at(off, p, n); }
-  std::uint64_t size() const { return file.size(); }
+  OutputFile& file;
+  void write(const void* p, std::size_t n) {
+    // In slices, so that the stop flag is polled during a large section.
+    constexpr std::size_t kSlice = 64u << 20;
+    const char* c = static_cast<const char*>(p);
+    for (std::size_t done = 0; done < n; done += kSlice)
+      file.write(std::string_view(c + done, std::min(kSlice, n - done)));
+  }
 };
 
 template <class T>
@@ -78,22 +82,20 @@ void write_container(const Model& m, Sink& out) {
       {m.reward.data(), m.reward.size()},
       {m.initial.data(), m.initial.size()}};
   static const char zeros[kAlign] = {};
+  // Offsets and checksums first (the arrays are in memory), then one front-to-back write.
   std::vector<char> header(align_up(kHeaderBytes), 0);
-  out.write(header.data(), header.size());  // a placeholder until the checksums are known
-  std::uint64_t pos = 0;
   SectionEntry entries[kSections];
+  std::uint64_t pos = header.size();
   for (std::uint32_t i = 0; i < kSections; ++i) {
-    pos = out.size();
-    if (const std::uint64_t pad = align_up(pos) - pos) out.write(zeros, pad);
+    pos = align_up(pos);
     const std::uint64_t bytes = data[i].second * kSectionSpecs[i].element_bytes;
-    entries[i] = {i + 1, kSectionSpecs[i].element_bytes, out.size(), data[i].second,
-                  xxh64(data[i].first, bytes)};
-    out.write(data[i].first, bytes);
+    entries[i] = {i + 1, kSectionSpecs[i].element_bytes, pos, data[i].second, xxh64(data[i].first, bytes)};
+    pos += bytes;
   }
   std::memcpy(header.data(), kMagic, sizeof kMagic);
   put(header, 8, kByteOrderMark);
   put(header, 12, kVersion);
-  put(header, 16, out.size());
+  put(header, 16, pos);
   put(header, 24, kSections);
   for (std::uint32_t i = 0; i < kSections; ++i) {
     const std::uint64_t at = kTableOffset + i * kEntryBytes;
@@ -104,7 +106,14 @@ void write_container(const Model& m, Sink& out) {
     put(header, at + 24, entries[i].checksum);
   }
   put(header, kHeaderChecksumOffset, xxh64(header.data(), kHeaderChecksumOffset));
-  out.write_at(0, header.data(), header.size());
+  out.write(header.data(), header.size());
+  std::uint64_t written = header.size();
+  for (std::uint32_t i = 0; i < kSections; ++i) {
+    if (const std::uint64_t pad = entries[i].offset - written) out.write(zeros, pad);
+    const std::uint64_t bytes = data[i].second * kSectionSpecs[i].element_bytes;
+    out.write(data[i].first, bytes);
+    written = entries[i].offset + bytes;
+  }
 }
 
 }  // namespace
@@ -115,10 +124,8 @@ std::string binary_model_bytes(const Model& model) {
   return std::move(sink.bytes);
 }
 
-void write_binary_model(const Model& model, const std::filesystem::path& path) {
-  if (path == "-")
-    throw std::runtime_error("cannot write the binary container to standard output; name a .fab file");
-  AtomicFile file(path);
+void write_binary_model(const Model& model, const std::filesystem::path& path, const OutputOptions& options) {
+  OutputFile file(path, options);
   FileSink sink{file};
   write_container(model, sink);
   file.commit();

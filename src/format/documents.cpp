@@ -1,6 +1,9 @@
 // Reading and writing whole documents: encoding by file ending, a SAX parse that catches
-// what nlohmann's own DOM parser lets through (duplicate keys, unbounded nesting), and
-// atomic writes.
+// what nlohmann's own DOM parser lets through (duplicate keys, unbounded nesting), reads that
+// a signal interrupts, and writes through OutputFile.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -10,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -18,7 +22,7 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/limits.hpp"
-#include "atomic_file.hpp"
+#include "apsolve/output_file.hpp"
 #include "json_check.hpp"
 
 namespace apsolve {
@@ -203,22 +207,106 @@ std::string display_name(const fs::path& path) {
   return path == "-" ? std::string("<stdin>") : path.string();
 }
 
-std::string read_bytes(const fs::path& path) {
-  if (path == "-") return std::string(std::istreambuf_iterator<char>(std::cin), {});
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError(path.string(), "", "is a directory, not a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "", fmt::format("cannot open the file: {}",
-                                                           std::strerror(errno)));
-  std::string bytes;
-  if (const auto size = fs::file_size(path, ec); !ec) bytes.reserve(size);
-  try {
-    bytes.assign(std::istreambuf_iterator<char>(in), {});
-  } catch (const std::ios_base::failure& e) {
-    throw InputError(path.string(), "", fmt::format("cannot read the file: {}", e.what()));
+// Opens the input for reading: "-" is stdin; opening a FIFO waits for a writer, and a signal
+// ends that wait (EINTR, no SA_RESTART) when the stop flag is set. Directories are refused.
+int open_input(const fs::path& path, const std::string& name, const std::atomic<bool>* stop, struct stat& st) {
+  int fd = STDIN_FILENO;
+  if (path != "-") {
+    while ((fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY)) < 0) {
+      if (errno != EINTR) throw InputError(name, "", fmt::format("cannot open the file: {}", std::strerror(errno)));
+      if (stop && stop->load()) throw Interrupted();
+    }
   }
-  if (in.bad()) throw InputError(path.string(), "", "cannot read the file");
+  if (::fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
+    const int err = errno;
+    const bool dir = S_ISDIR(st.st_mode);
+    if (fd != STDIN_FILENO) ::close(fd);
+    if (dir) throw InputError(name, "", "is a directory, not a file");
+    throw InputError(name, "", fmt::format("cannot read the file: {}", std::strerror(err)));
+  }
+  return fd;
+}
+
+// read(2) into `buf`, retried on EINTR while the stop flag is clear; 0 at the end.
+std::size_t read_chunk(int fd, char* buf, std::size_t n, const std::string& name, const std::atomic<bool>* stop) {
+  for (;;) {
+    if (stop && stop->load()) throw Interrupted();
+    const ssize_t got = ::read(fd, buf, n);
+    if (got >= 0) return static_cast<std::size_t>(got);
+    if (errno != EINTR) throw InputError(name, "", fmt::format("cannot read the file: {}", std::strerror(errno)));
+  }
+}
+
+// The streaming loader's input: 1 MiB reads through read_chunk (so FIFOs, stdin and endless
+// devices stay interruptible), remembering where the first NUL byte was (nlohmann's lexer
+// takes it for the end of the text, so what follows would be ignored silently).
+class InputBuffer : public std::streambuf {
+public:
+  InputBuffer(const fs::path& path, std::string name, const std::atomic<bool>* stop)
+      : name_(std::move(name)), stop_(stop), buf_(1u << 20) {
+    struct stat st {};
+    fd_ = open_input(path, name_, stop, st);
+    size_ = S_ISREG(st.st_mode) ? static_cast<std::uint64_t>(st.st_size) : 0;
+  }
+  ~InputBuffer() override {
+    if (fd_ != STDIN_FILENO) ::close(fd_);
+  }
+  std::uint64_t size() const { return size_; }
+  std::optional<std::uint64_t> first_nul() const { return nul_; }
+
+protected:
+  int_type underflow() override {
+    const std::size_t n = read_chunk(fd_, buf_.data(), buf_.size(), name_, stop_);
+    if (n == 0) return traits_type::eof();
+    if (!nul_)
+      if (const void* z = std::memchr(buf_.data(), 0, n)) nul_ = offset_ + std::uint64_t(static_cast<const char*>(z) - buf_.data());
+    offset_ += n;
+    setg(buf_.data(), buf_.data(), buf_.data() + n);
+    return traits_type::to_int_type(buf_[0]);
+  }
+
+private:
+  std::string name_;
+  const std::atomic<bool>* stop_;
+  std::vector<char> buf_;
+  int fd_ = -1;
+  std::uint64_t size_ = 0, offset_ = 0;
+  std::optional<std::uint64_t> nul_;
+};
+
+// Reads the whole raw input (documents that are held whole: solutions, headers): a FIFO,
+// stdin or a device that never ends is read only while the stop flag is clear and the bytes
+// fit the memory limit; a regular file over the limit is refused from its size first.
+std::string read_bytes(const fs::path& path, std::uint64_t limit, const std::atomic<bool>* stop) {
+  const std::string name = display_name(path);
+  struct stat st {};
+  const int fd = open_input(path, name, stop, st);
+  struct Closer {
+    int fd;
+    ~Closer() { if (fd != STDIN_FILENO) ::close(fd); }
+  } closer{fd};
+  const bool regular = S_ISREG(st.st_mode);
+  if (regular && static_cast<std::uint64_t>(st.st_size) > limit)
+    throw ResourceError(fmt::format("reading {} ({} on disk)", name, format_bytes(st.st_size)),
+                        static_cast<std::uint64_t>(st.st_size), limit);
+  std::string bytes;
+  if (regular) bytes.reserve(static_cast<std::size_t>(st.st_size) + 1);
+  constexpr std::size_t kChunk = 1 << 20;
+  for (;;) {
+    const std::size_t used = bytes.size();
+    bytes.resize(used + kChunk);
+    const std::size_t n = read_chunk(fd, bytes.data() + used, kChunk, name, stop);
+    bytes.resize(used + n);
+    if (n == 0) break;
+    if (bytes.size() > limit)
+      throw ResourceError(fmt::format("reading {} (stopped after {}; it does not end)", name,
+                                      format_bytes(bytes.size())), bytes.size(), limit);
+  }
   return bytes;
+}
+
+void refuse_data_after_nul(const std::string& file, std::optional<std::uint64_t> nul) {
+  if (nul) throw InputError(file, "", fmt::format("data after the document (a NUL byte at offset {})", *nul));
 }
 
 bool ends_with_nocase(const std::string& s, std::string_view suffix) {
@@ -305,8 +393,9 @@ Encoding encoding_for(const fs::path& path) {
   return Encoding::json;
 }
 
-json read_document(const fs::path& path, std::uint64_t memory_limit) {
-  return parse_document(read_bytes(path), encoding_for(path), display_name(path), memory_limit);
+json read_document(const fs::path& path, std::uint64_t memory_limit, const std::atomic<bool>* stop) {
+  const std::uint64_t limit = memory_limit ? memory_limit : default_memory_limit();
+  return parse_document(read_bytes(path, limit, stop), encoding_for(path), display_name(path), limit);
 }
 
 json parse_document(const std::string& bytes, Encoding encoding, const std::string& file,
@@ -316,32 +405,30 @@ json parse_document(const std::string& bytes, Encoding encoding, const std::stri
   // The bytes read are held while the tree grows.
   DomBuilder builder(root, bytes.size(), limit);
   parse_into(bytes, builder, encoding, file, bytes.size(), limit);
+  if (encoding == Encoding::json) {
+    const auto nul = bytes.find('\0');
+    refuse_data_after_nul(file, nul == std::string::npos ? std::nullopt : std::optional<std::uint64_t>(nul));
+  }
   return root;
 }
 
 namespace format_detail {
 
 void stream_document(const fs::path& path, std::uint64_t memory_limit, json& root,
-                     const ElementHook& rules) {
+                     const ElementHook& rules, const std::atomic<bool>* stop) {
   const std::uint64_t limit = memory_limit ? memory_limit : default_memory_limit();
   const std::string file = display_name(path);
   DomBuilder builder(root, 0, limit, &rules);
-  if (path == "-") return parse_into(std::cin, builder, Encoding::json, file, 0, limit);
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError(file, "", "is a directory, not a file");
-  std::vector<char> buffer(1u << 20);
-  std::ifstream in;
-  in.rdbuf()->pubsetbuf(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-  in.open(path, std::ios::binary);
-  if (!in) throw InputError(file, "", fmt::format("cannot open the file: {}", std::strerror(errno)));
-  const auto size = fs::file_size(path, ec);
-  parse_into(in, builder, encoding_for(path), file, ec ? 0 : size, limit);
-  if (in.bad()) throw InputError(file, "", "cannot read the file");
+  InputBuffer buffer(path, file, stop);
+  std::istream in(&buffer);
+  const Encoding encoding = path == "-" ? Encoding::json : encoding_for(path);
+  parse_into(in, builder, encoding, file, buffer.size(), limit);
+  if (encoding == Encoding::json) refuse_data_after_nul(file, buffer.first_nul());
 }
 
 }  // namespace format_detail
 
-void write_document(const json& doc, const fs::path& path) {
+void write_document(const json& doc, const fs::path& path, const OutputOptions& options) {
   std::string bytes;
   try {
     switch (encoding_for(path)) {
@@ -360,19 +447,13 @@ void write_document(const json& doc, const fs::path& path) {
   } catch (const json::exception& e) {
     throw std::runtime_error(fmt::format("cannot encode {}: {}", path.string(), e.what()));
   }
-  write_file_atomic(path, bytes);
+  write_file_atomic(path, bytes, options);
 }
 
-void write_file_atomic(const fs::path& path, const std::string& bytes) {
-  if (path == "-") {
-    std::cout.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    std::cout.flush();
-    if (!std::cout) throw std::runtime_error("cannot write to standard output");
-    return;
-  }
-  format_detail::AtomicFile file(path);
-  file.write(bytes.data(), bytes.size());
-  file.commit();
+void write_file_atomic(const fs::path& path, const std::string& bytes, const OutputOptions& options) {
+  OutputFile out(path, options);
+  out.write(bytes);
+  out.commit();
 }
 
 }  // namespace apsolve

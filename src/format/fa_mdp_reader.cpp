@@ -673,7 +673,8 @@ Model load_model(const std::filesystem::path& path, const LoadOptions& options) 
   json doc;
   ModelReader reader(doc, path == "-" ? "<stdin>" : path.string(), options);
   stream_document(path, options.memory_limit, doc,
-                  [&](const json&, json& rule, std::uint64_t i) { return reader.stream_rule(rule, i); });
+                  [&](const json&, json& rule, std::uint64_t i) { return reader.stream_rule(rule, i); },
+                  options.stop);
   return reader.finish();
 }
 

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "apsolve/format.hpp"
-#include "atomic_file.hpp"
+#include "apsolve/output_file.hpp"
 #include "binary_container.hpp"
 #include "json_check.hpp"
 
@@ -59,9 +59,10 @@ void for_each_rule(const Model& model, Emit&& emit) {
 
 // write_text of the whole document, member by member: its top level and its rule list are
 // never short enough for one line once there are two rules, and "transitions" sorts last.
-void write_json_streaming(const Model& model, const std::filesystem::path& path) {
+void write_json_streaming(const Model& model, const std::filesystem::path& path,
+                          const OutputOptions& options) {
   constexpr std::size_t kFlush = 1u << 20;
-  format_detail::AtomicFile file(path);
+  OutputFile file(path, options);
   std::string out = "{\n";
   const json head = header_json(model);
   for (const auto& [key, value] : head.get_ref<const json::object_t&>()) {
@@ -76,10 +77,10 @@ void write_json_streaming(const Model& model, const std::filesystem::path& path)
     first = false;
     out += "    ";
     format_detail::write_text(rule, 4, out);
-    if (out.size() >= kFlush) file.write(out.data(), out.size()), out.clear();
+    if (out.size() >= kFlush) file.write(out), out.clear();
   });
   out += "\n  ]\n}\n";
-  file.write(out.data(), out.size());
+  file.write(out);
   file.commit();
 }
 
@@ -94,12 +95,12 @@ json model_to_json(const Model& model) {
   return doc;
 }
 
-void write_model(const Model& model, const std::filesystem::path& path) {
+void write_model(const Model& model, const std::filesystem::path& path, const OutputOptions& options) {
   const Encoding encoding = path == "-" ? Encoding::json : encoding_for(path);
-  if (encoding == Encoding::binary) return write_binary_model(model, path);
-  if (encoding == Encoding::json && path != "-" && model.transitions.num_rows() >= 2)
-    return write_json_streaming(model, path);
-  write_document(model_to_json(model), path);
+  if (encoding == Encoding::binary) return write_binary_model(model, path, options);
+  if (encoding == Encoding::json && model.transitions.num_rows() >= 2)
+    return write_json_streaming(model, path, options);
+  write_document(model_to_json(model), path, options);
 }
 
 }  // namespace apsolve

@@ -1,6 +1,7 @@
 // Internal to src/format: lazily rendered JSON Pointers and typed accessors shared by the
 // fa-mdp/1 and ap-solution/1 readers. Every wrong type or value becomes an InputError.
 #pragma once
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -95,7 +96,8 @@ void write_text(const json& j, std::size_t indent, std::string& out);
 // dropped from the document, false: it and every later one stay in the document.
 using ElementHook = std::function<bool(const json& root, json& element, std::uint64_t index)>;
 // read_document, streaming from the file (or standard input) into `root`, with the hook.
+// A set stop flag ends a wait for input with Interrupted.
 void stream_document(const std::filesystem::path& path, std::uint64_t memory_limit, json& root,
-                     const ElementHook& rules);
+                     const ElementHook& rules, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace apsolve::format_detail
