@@ -11,7 +11,9 @@ foreach(n 1 2 3)
   set_tests_properties(mpi_agreement_${n} PROPERTIES ENVIRONMENT "${APSOLVE_MPI_ENV}" LABELS mpi TIMEOUT 120)
 endforeach()
 if(APSOLVE_BUILD_TOOLS)
-  add_test(NAME mpi_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_cli.sh ${PROJECT_BINARY_DIR}/bin
-                                ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
-  set_tests_properties(mpi_cli PROPERTIES ENVIRONMENT "${APSOLVE_MPI_ENV}" LABELS mpi TIMEOUT 180)
+  foreach(part agreement errors)
+    add_test(NAME mpi_cli_${part} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_cli.sh ${PROJECT_BINARY_DIR}/bin
+                                          ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE} ${part})
+    set_tests_properties(mpi_cli_${part} PROPERTIES ENVIRONMENT "${APSOLVE_MPI_ENV}" LABELS mpi TIMEOUT 180)
+  endforeach()
 endif()

@@ -3,8 +3,9 @@
 # the shipped models and one generated model of every apgen family (objective and values within
 # the sum of both certified bounds, same policy tables, same keys), bad input (exit 2, one
 # message, nothing written) and interruption (exit 130, nothing written).
+# Two parts, so that each ctest stays short: "agreement" and "errors".
 set -u
-bin="$1"; src="$2"; mpirun="$3"
+bin="$1"; src="$2"; mpirun="$3"; part="$4"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail=0; passed=0
 ok() { passed=$((passed+1)); }
@@ -38,21 +39,25 @@ sys.exit(1 if problems else 0)
 PY
 }
 
+if [ "$part" = agreement ]; then
 "$bin/apgen" -q -o "$tmp/random.json" random --states 300 --sizes 2,3 --persistence 1,2 --successors 4 --seed 3 || bad "apgen random"
 "$bin/apgen" -q -o "$tmp/portfolio.json" portfolio --persistence 1,3 || bad "apgen portfolio"
 "$bin/apgen" -q -o "$tmp/traffic.cbor" traffic --rows 1 --cols 2 --persistence 2,3 || bad "apgen traffic"
 "$bin/apgen" -q -o "$tmp/figure1.json" figure1 || bad "apgen figure1"
 models=("$src/models/figure1.json" "$src/models/figure1-slippery.json" "$src/models/open-loop-trap.json"
         "$tmp/random.json" "$tmp/portfolio.json" "$tmp/traffic.cbor" "$tmp/figure1.json")
-# Each mpirun costs about a second here, so every model gets three rank counts and methods in
-# turn; tests/mpi/test_agreement.cpp covers every combination in-process. The distributed rows
-# are summed in the same order as the serial ones, so sweeps and AP-VI give the same policy;
-# BiCGStab (KSP against Eigen's) may settle ties differently, and is compared on values only.
+# Each mpirun costs about a second here, so the models take the rank counts and methods in turn
+# (two each, every one on three or four models); tests/mpi/test_agreement.cpp covers every
+# combination in-process. The distributed rows are summed in the same order as the serial ones,
+# so sweeps and AP-VI give the same policy; BiCGStab (KSP against Eigen's) may settle ties
+# differently, and is compared on values only.
+specs=("2:" "3:--order rcm" "1:--method ap-vi" "3:--evaluation krylov")
+k=0
 for model in "${models[@]}"; do
   name=$(basename "$model")
   run "apsolve $name" 0 "$bin/apsolve" "$model" -q --threads 1 -o "$tmp/serial.json"
   run "apsolve $name ap-vi" 0 "$bin/apsolve" "$model" -q --threads 1 --method ap-vi -o "$tmp/serial-vi.json"
-  for spec in "2:" "3:--order rcm" "1:--method ap-vi" "3:--evaluation krylov"; do
+  for spec in "${specs[$((k % 4))]}" "${specs[$(((k + 1) % 4))]}"; do
     n=${spec%%:*}; opts=${spec#*:}
     # shellcheck disable=SC2086
     run "apsolve-mpi -n $n $name $opts" 0 mpi "$n" "$model" -q $opts -o "$tmp/dist.json"
@@ -60,6 +65,7 @@ for model in "${models[@]}"; do
     policy=policy; [ "$opts" = "--evaluation krylov" ] && policy=nopolicy
     if result=$(compare "$ref" "$tmp/dist.json" "$policy"); then ok; else bad "-n $n $name $opts: $result"; fi
   done
+  k=$((k + 1))
 done
 
 # The summary: the same lines as apsolve's plus the exchange figures.
@@ -68,6 +74,10 @@ grep -q "objective   14.70183781" "$tmp/out" && ok || bad "summary objective"
 grep -q "2 rank(s)" "$tmp/out" && ok || bad "summary ranks"
 grep -q "ghost fraction 0.0625" "$tmp/out" && ok || bad "summary ghost fraction"
 [ "$(grep -c "^objective" "$tmp/out")" -eq 1 ] && ok || bad "only rank 0 prints"
+fi
+
+if [ "$part" = errors ]; then
+"$bin/apgen" -q -o "$tmp/random.json" random --states 300 --sizes 2,3 --persistence 1,2 --successors 4 --seed 3 || bad "apgen random"
 
 # Bad input: exit 2 on every rank, one message with the pointer, nothing written.
 printf '{"format": "fa-mdp/1", "discount": 1.5, "states": 2, "factors": [{"values": 2}], "transitions": []}' > "$tmp/bad.json"
@@ -85,8 +95,9 @@ run "iteration cap" 1 mpi 2 "$src/models/figure1.json" -q --max-iterations 1 -o 
 grep -q '"converged": false' "$tmp/capped.json" && ok || bad "capped run reported"
 
 # SIGINT to one rank stops every rank: exit 130, nothing written.
-"$bin/apgen" -q -o "$tmp/big.cbor" random --states 20000 --sizes 4,4 --persistence 1,2 --successors 8 --seed 1
-"$mpirun" -n 2 --oversubscribe "$bin/apsolve-mpi" "$tmp/big.cbor" -q --tolerance 1e-12 --max-sweeps 100000000 -o "$tmp/never.json" >"$tmp/out" 2>"$tmp/err" &
+# gamma = 0.99999: AP-VI needs about a million cycles, far longer than the test waits.
+"$bin/apgen" -q -o "$tmp/slow.json" random --states 500 --sizes 2,2 --persistence 1,2 --successors 4 --discount 0.99999 --seed 1
+"$mpirun" -n 2 --oversubscribe "$bin/apsolve-mpi" "$tmp/slow.json" -q --method ap-vi --max-iterations 100000000 -o "$tmp/never.json" >"$tmp/out" 2>"$tmp/err" &
 job=$!
 for _ in $(seq 100); do
   pids=$(pgrep -P "$job" -f apsolve-mpi || true)
@@ -97,6 +108,8 @@ kill -INT "$(echo "$pids" | tail -1)" 2>/dev/null
 wait "$job"; got=$?
 [ "$got" -eq 130 ] && ok || { bad "SIGINT: exit $got, expected 130"; cat "$tmp/err"; }
 [ ! -e "$tmp/never.json" ] && ok || bad "output written after SIGINT"
+fi
 
-echo "mpi_cli: $passed passed, $fail failed"
+echo "mpi_cli $part: $passed passed, $fail failed"
+[ "$passed" -gt 0 ] || fail=1
 [ "$fail" -eq 0 ]
