@@ -5,6 +5,12 @@ target_link_libraries(apsolve_mpi_tests PRIVATE apsolve_mpi doctest::doctest aps
 target_compile_definitions(apsolve_mpi_tests PRIVATE APSOLVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Open MPI refuses to run as root without these (CI containers run as root).
 set(APSOLVE_MPI_ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1)
+# Under the sanitizers, leak checking is off for these tests only: Open MPI's plugins keep
+# allocations until exit and are unloaded before LeakSanitizer runs, so their reports name no
+# module and cannot be suppressed. Address and undefined-behaviour checks stay on.
+if(APSOLVE_SANITIZE)
+  list(APPEND APSOLVE_MPI_ENV "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1")
+endif()
 foreach(n 1 2 3)
   add_test(NAME mpi_agreement_${n}
            COMMAND ${MPIEXEC_EXECUTABLE} -n ${n} --oversubscribe $<TARGET_FILE:apsolve_mpi_tests>)
