@@ -181,6 +181,13 @@ contains "sparse tail reported" "$tmp/err" "data after the document"
 check "solution read against the limit" 2 "$bin/apsolve" evaluate "$m" "$d/padded.json" --memory-limit 1M
 contains "the solution is named" "$tmp/err" "padded.json"
 
+# Writing a solution counts against the limit: L = 988,027 (persistences 997, 991) solves in
+# about 135 MB but its ap-solution/1 tree and text need over 1 GB (measured 1.17 GB).
+printf '{"format": "fa-mdp/1", "discount": 0.9, "states": ["s"], "factors": [{"name": "x", "values": ["0", "1"], "persistence": 997}, {"name": "y", "values": ["0", "1"], "persistence": 991}], "transitions": [{"state": "s", "action": "*", "next": {"s": 1.0}, "reward": 1.0}]}' >"$d/bigL.json"
+check "large solution against the limit" 2 "$bin/apsolve" "$d/bigL.json" -q -o "$d/bigL-sol.json" --memory-limit 400M
+contains "writing refused" "$tmp/err" "writing the solution to"
+[ ! -e "$d/bigL-sol.json" ] && ok || bad "a refused solution was written"
+
 # Rewards of +-1e308: at discount 0.95 the values would overflow (refused at load, exit 2);
 # at discount 0 they are the rewards themselves, certified to 16 digits (a bound of 8.9e292,
 # so the tolerance is set above it; 1e-8 is "below certifiable precision", exit 1).

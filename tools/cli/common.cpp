@@ -291,13 +291,16 @@ void write_policy_dot(const Model& model, const PeriodicPolicy& policy, const st
 
 void write_solution(const Solution& solution, const Model& model, const std::string& path,
                     std::uint64_t memory_limit) {
-  // The JSON tree (16 bytes a value, 40 an array per (phase, state)) and at least two bytes
-  // of text an entry are held together with the solve's own arrays.
+  // The JSON tree and its text are held at once: 16 bytes a value and at least two of text
+  // an entry, 40 an array per (phase, state), 1 KiB a phase object (its five keys, factor
+  // lists and text; measured: 1.17 GB for the 988,027 phases of persistences 997 and 991).
   std::uint64_t entries = 0;
   for (const auto& table : solution.policy.actions) entries += table.size();
-  const std::uint64_t lists = mul_sat(solution.policy.actions.size(), model.num_states());
-  const std::uint64_t bytes = add_sat(mul_sat(entries, 18), add_sat(mul_sat(lists, 40),
-                                                                    mul_sat(model.num_states(), 64)));
+  const std::uint64_t phases = solution.policy.actions.size();
+  const std::uint64_t lists = mul_sat(phases, model.num_states());
+  const std::uint64_t bytes =
+      add_sat(add_sat(mul_sat(entries, 18), mul_sat(lists, 40)),
+              add_sat(mul_sat(phases, 1024), mul_sat(model.num_states(), 64)));
   check_memory(fmt::format("writing the solution to {}", path), bytes,
                memory_limit ? memory_limit : default_memory_limit());
   write_document(solution_to_json(solution, model), path, output_options());
