@@ -208,6 +208,9 @@ for bad_option in "--tolerance nan" "--tolerance inf" "--tolerance -1" "--max-it
 done
 check "simulate --episodes -1" 2 "$bin/apsolve" simulate "$m" "$tmp/ref.json" --episodes -1
 check "simulate --seed -1" 2 "$bin/apsolve" simulate "$m" "$tmp/ref.json" --seed -1
+check "apgen --seed -1" 2 "$bin/apgen" random --seed -1 -o "$d/never.json"
+check "apgen -o ''" 2 "$bin/apgen" figure1 -o ""
+[ ! -e "$d/never.json" ] && ok || bad "apgen wrote a model for a bad seed"
 
 # evaluate: -q accepted, help describes evaluate.
 check "evaluate -q" 0 "$bin/apsolve" evaluate "$m" "$tmp/ref.json" -q

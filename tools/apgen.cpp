@@ -112,7 +112,7 @@ int run(int argc, char** argv) {
   rnd->add_option("--reward-min", ro.reward_min, "smallest reward");
   rnd->add_option("--reward-max", ro.reward_max, "largest reward");
   rnd->add_option("--discount", ro.discount, "gamma in [0, 1)");
-  rnd->add_option("--seed", ro.seed, "seed of std::mt19937_64");
+  cli::add_count(*rnd, "--seed", ro.seed, "seed of std::mt19937_64 (digits only)");
   rnd->add_flag("--uniform-initial", ro.uniform_initial,
                 "uniform initial distribution (default: state 0)");
 
