@@ -146,6 +146,13 @@ PATH="$fake:$PATH" check "large graph" 0 "$bin/apsolve" "$tmp/r2k.json" --dot "$
 [ $(( $(date +%s) - start )) -lt 30 ] && ok || bad "large graph took $(( $(date +%s) - start )) s"
 contains "large graph: DOT only" "$tmp/out" "no PNG: .* of DOT is over the"
 [ -s "$d/big.dot" ] && [ ! -e "$d/big.dot.png" ] && ok || bad "large graph: DOT missing or a PNG written"
+if command -v dot >/dev/null; then
+  # The PNG is written like every output: onto a full device (through a link) it is exit 3.
+  ln -s full "$d/onfull.dot.png"
+  check "PNG onto a full device" 3 "$bin/apsolve" "$m" -q --dot "$d/onfull.dot"
+  contains "PNG failure named" "$tmp/err" "onfull.dot.png: No space left on device"
+  type_is "full device behind the PNG kept" "$d/full" "character special file"
+fi
 env PATH=/nonexistent "$bin/apsolve" "$m" --dot "$d/nodot.dot" >"$tmp/out" 2>&1
 contains "dot missing" "$tmp/out" "Graphviz \`dot\` not found"
 
