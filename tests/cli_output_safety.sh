@@ -87,6 +87,18 @@ check "-o 0600 file" 0 "$bin/apsolve" "$m" -q -o "$d/private.json"
 [ "$(stat -c %a "$d/private.json")" = 600 ] && ok || bad "mode 0600 became $(stat -c %a "$d/private.json")"
 no_temps "after the writes" "$d"
 
+# Another user may not replace a file it could not write, nor, in a sticky directory, one it
+# does not own (the binary is copied so that the user can run it).
+if command -v setpriv >/dev/null; then
+  chmod o+x "$tmp"; u="$tmp/users"; mkdir "$u"; chmod 777 "$u"; cp "$bin/apsolve" "$m" "$u/"; chmod 644 "$u/figure1.json"
+  echo keep >"$u/ro.json"; chmod 444 "$u/ro.json"
+  check "another user and a 0444 file" 3 setpriv --reuid=65534 --regid=65534 --clear-groups "$u/apsolve" "$u/figure1.json" -q -o "$u/ro.json"
+  chmod 1777 "$u"; echo keep >"$u/rw.json"; chmod 666 "$u/rw.json"
+  check "another user's file in a sticky directory" 3 setpriv --reuid=65534 --regid=65534 --clear-groups "$u/apsolve" "$u/figure1.json" -q -o "$u/rw.json"
+  [ "$(cat "$u/ro.json" "$u/rw.json")" = "$(printf 'keep\nkeep')" ] && ok || bad "another user replaced a file"
+  [ "$(stat -c %U "$u/ro.json")" = root ] && ok || bad "the 0444 file changed owner"
+fi
+
 # A 255-byte name (the longest a file system allows) works.
 long=$(printf 'x%.0s' $(seq 250)).json
 check "255-byte name" 0 "$bin/apsolve" "$m" -q -o "$d/$long"
