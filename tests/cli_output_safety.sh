@@ -87,6 +87,18 @@ check "-o 0600 file" 0 "$bin/apsolve" "$m" -q -o "$d/private.json"
 [ "$(stat -c %a "$d/private.json")" = 600 ] && ok || bad "mode 0600 became $(stat -c %a "$d/private.json")"
 no_temps "after the writes" "$d"
 
+# Another user may not replace a file it could not write, nor, in a sticky directory, one it
+# does not own (the binary is copied so that the user can run it).
+if command -v setpriv >/dev/null; then
+  chmod o+x "$tmp"; u="$tmp/users"; mkdir "$u"; chmod 777 "$u"; cp "$bin/apsolve" "$m" "$u/"; chmod 644 "$u/figure1.json"
+  echo keep >"$u/ro.json"; chmod 444 "$u/ro.json"
+  check "another user and a 0444 file" 3 setpriv --reuid=65534 --regid=65534 --clear-groups "$u/apsolve" "$u/figure1.json" -q -o "$u/ro.json"
+  chmod 1777 "$u"; echo keep >"$u/rw.json"; chmod 666 "$u/rw.json"
+  check "another user's file in a sticky directory" 3 setpriv --reuid=65534 --regid=65534 --clear-groups "$u/apsolve" "$u/figure1.json" -q -o "$u/rw.json"
+  [ "$(cat "$u/ro.json" "$u/rw.json")" = "$(printf 'keep\nkeep')" ] && ok || bad "another user replaced a file"
+  [ "$(stat -c %U "$u/ro.json")" = root ] && ok || bad "the 0444 file changed owner"
+fi
+
 # A 255-byte name (the longest a file system allows) works.
 long=$(printf 'x%.0s' $(seq 250)).json
 check "255-byte name" 0 "$bin/apsolve" "$m" -q -o "$d/$long"
@@ -146,6 +158,13 @@ PATH="$fake:$PATH" check "large graph" 0 "$bin/apsolve" "$tmp/r2k.json" --dot "$
 [ $(( $(date +%s) - start )) -lt 30 ] && ok || bad "large graph took $(( $(date +%s) - start )) s"
 contains "large graph: DOT only" "$tmp/out" "no PNG: .* of DOT is over the"
 [ -s "$d/big.dot" ] && [ ! -e "$d/big.dot.png" ] && ok || bad "large graph: DOT missing or a PNG written"
+if command -v dot >/dev/null; then
+  # The PNG is written like every output: onto a full device (through a link) it is exit 3.
+  ln -s full "$d/onfull.dot.png"
+  check "PNG onto a full device" 3 "$bin/apsolve" "$m" -q --dot "$d/onfull.dot"
+  contains "PNG failure named" "$tmp/err" "onfull.dot.png: No space left on device"
+  type_is "full device behind the PNG kept" "$d/full" "character special file"
+fi
 env PATH=/nonexistent "$bin/apsolve" "$m" --dot "$d/nodot.dot" >"$tmp/out" 2>&1
 contains "dot missing" "$tmp/out" "Graphviz \`dot\` not found"
 
@@ -181,6 +200,13 @@ contains "sparse tail reported" "$tmp/err" "data after the document"
 check "solution read against the limit" 2 "$bin/apsolve" evaluate "$m" "$d/padded.json" --memory-limit 1M
 contains "the solution is named" "$tmp/err" "padded.json"
 
+# Writing a solution counts against the limit: L = 988,027 (persistences 997, 991) solves in
+# about 135 MB but its ap-solution/1 tree and text need over 1 GB (measured 1.17 GB).
+printf '{"format": "fa-mdp/1", "discount": 0.9, "states": ["s"], "factors": [{"name": "x", "values": ["0", "1"], "persistence": 997}, {"name": "y", "values": ["0", "1"], "persistence": 991}], "transitions": [{"state": "s", "action": "*", "next": {"s": 1.0}, "reward": 1.0}]}' >"$d/bigL.json"
+check "large solution against the limit" 2 "$bin/apsolve" "$d/bigL.json" -q -o "$d/bigL-sol.json" --memory-limit 400M
+contains "writing refused" "$tmp/err" "writing the solution to"
+[ ! -e "$d/bigL-sol.json" ] && ok || bad "a refused solution was written"
+
 # Rewards of +-1e308: at discount 0.95 the values would overflow (refused at load, exit 2);
 # at discount 0 they are the rewards themselves, certified to 16 digits (a bound of 8.9e292,
 # so the tolerance is set above it; 1e-8 is "below certifiable precision", exit 1).
@@ -201,6 +227,9 @@ for bad_option in "--tolerance nan" "--tolerance inf" "--tolerance -1" "--max-it
 done
 check "simulate --episodes -1" 2 "$bin/apsolve" simulate "$m" "$tmp/ref.json" --episodes -1
 check "simulate --seed -1" 2 "$bin/apsolve" simulate "$m" "$tmp/ref.json" --seed -1
+check "apgen --seed -1" 2 "$bin/apgen" random --seed -1 -o "$d/never.json"
+check "apgen -o ''" 2 "$bin/apgen" figure1 -o ""
+[ ! -e "$d/never.json" ] && ok || bad "apgen wrote a model for a bad seed"
 
 # evaluate: -q accepted, help describes evaluate.
 check "evaluate -q" 0 "$bin/apsolve" evaluate "$m" "$tmp/ref.json" -q
