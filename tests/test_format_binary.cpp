@@ -82,7 +82,7 @@ TEST_CASE("binary container: models round-trip exactly through memory, mmap and 
     write_model(m, file);
     CHECK(slurp(file) == bytes);  // deterministic, and the file is the bytes
     check_same(load_model(file), m);
-    check_same(load_model(file, {0, /*map_file=*/false}), m);
+    check_same(load_model(file, {0, nullptr, /*map_file=*/false}), m);
     // Through JSON and back: the same model, so the same bytes.
     write_model(m, dir.path / "m.json");
     CHECK(binary_model_bytes(load_model(dir.path / "m.json")) == bytes);

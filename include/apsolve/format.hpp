@@ -26,8 +26,8 @@ Encoding encoding_for(const std::filesystem::path& path);
 
 struct LoadOptions {
   std::uint64_t memory_limit = 0;  // 0: default_memory_limit()
-  bool map_file = true;            // binary container: mmap it (false: plain reads)
   const std::atomic<bool>* stop = nullptr;  // set: a wait for input ends with Interrupted
+  bool map_file = true;            // binary container: mmap it (false: plain reads)
 };
 
 // Loads an fa-mdp/1 model in any encoding (by the path's ending). Every violation throws InputError(file, JSON Pointer, problem);

@@ -309,7 +309,10 @@ void write_solution(const Solution& solution, const Model& model, const std::str
 }
 
 Model load_input_model(const std::string& path, const CommonOptions& options) {
-  Model model = load_model(path, {options.memory_limit, stop_flag()});
+  LoadOptions load;
+  load.memory_limit = options.memory_limit;
+  load.stop = stop_flag();
+  Model model = load_model(path, load);
   // Values reach max |R| / (1 - gamma): a model where that overflows is refused here rather
   // than solved into inf and NaN (at discount 0 the largest rewards still solve).
   std::uint64_t worst = 0;
