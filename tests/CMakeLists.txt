@@ -45,7 +45,9 @@ if(APSOLVE_BUILD_TOOLS AND APSOLVE_BUILD_PROOFS_CHECK AND APSOLVE_APAC_ENABLED A
            ${PROJECT_SOURCE_DIR}/tools/check-transcripts.py --bin ${PROJECT_BINARY_DIR}/bin
            --source ${PROJECT_SOURCE_DIR} --scratch ${PROJECT_BINARY_DIR}/transcripts
            ${PROJECT_SOURCE_DIR}/README.md ${APSOLVE_DOCS})
-  set_tests_properties(doc_transcripts PROPERTIES TIMEOUT 1200 ENVIRONMENT OMP_NUM_THREADS=1)
+  # mpirun refuses root without these (CI runs as root).
+  set_tests_properties(doc_transcripts PROPERTIES TIMEOUT 1200 ENVIRONMENT
+    "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 else()
   message(STATUS "doc_transcripts: needs every tool, proofs-check and AP-AC; not registered")
 endif()

@@ -180,19 +180,23 @@ exec 7>&-
 [ "$got" -eq 130 ] && ok || bad "SIGINT while waiting on stdin: exit $got"
 [ $(( $(date +%s) - start )) -lt 5 ] && ok || bad "the waits took $(( $(date +%s) - start )) s"
 
-# Hostile inputs: an endless device against the limit, data after the document, a huge
-# sparse file refused from its size.
+# Hostile inputs: an endless device, data after the document, a huge sparse file. The model
+# loader streams (nothing of the text is held), so a NUL byte ends them at once; documents
+# read whole (solutions) are refused from their size or against the limit.
 mknod "$d/zero.json" c 1 5
 check "endless device" 2 "$bin/apsolve" "$d/zero.json" --memory-limit 100M
-contains "endless device refused" "$tmp/err" "it does not end"
+contains "endless device refused" "$tmp/err" "the text ends at a NUL byte at offset 0"
 { cat "$m"; printf '\0xyz'; } >"$d/nul.json"
 check "NUL after the document" 2 "$bin/apsolve" "$d/nul.json"
 contains "NUL reported" "$tmp/err" "data after the document"
 cp "$m" "$d/sparse.json"; truncate -s 2G "$d/sparse.json"
 start=$(date +%s)
 check "2 GiB file over the limit" 2 "$bin/apsolve" "$d/sparse.json" --memory-limit 100M
-contains "refused from its size" "$tmp/err" "2.00 GiB on disk"
+contains "sparse tail refused" "$tmp/err" "data after the document"
 [ $(( $(date +%s) - start )) -lt 3 ] && ok || bad "the 2 GiB file was read"
+cp "$tmp/ref.json" "$d/sparse-sol.json"; truncate -s 2G "$d/sparse-sol.json"
+check "2 GiB solution over the limit" 2 "$bin/apsolve" evaluate "$m" "$d/sparse-sol.json" --memory-limit 100M
+contains "solution refused from its size" "$tmp/err" "2.00 GiB on disk"
 truncate -s 64M "$d/sparse.json"
 check "64 MiB sparse file" 2 "$bin/apsolve" "$d/sparse.json"
 contains "sparse tail reported" "$tmp/err" "data after the document"

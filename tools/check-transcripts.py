@@ -3,9 +3,8 @@
 
 A transcript is a fenced block whose first line starts with "$ ": each "$ " line is a command,
 the lines up to the next one are its expected output (stdout and stderr together). Commands run
-without a shell, from a fresh scratch folder per block in which `models` and `tests` link to the
-source tree, so a block's later commands see the files its earlier ones wrote; `build/bin/X`
-names the build's tool X. A line holding only `...` stands for any number of output lines.
+without a shell (a `build/bin/X` word names the build's tool X, also after `mpirun -n N`), from a fresh scratch folder per block in which `models` and `tests` link to the
+source tree, so a block's later commands see the files its earlier ones wrote. A line holding only `...` stands for any number of output lines.
 The exit status must be 0, or non-zero when the expected output has an `error:` line.
 
 Fields that differ from run to run are masked, on both sides, by the narrow patterns in MASKS
@@ -27,6 +26,10 @@ MASKS = [
     (re.compile(r"\b\d+(\.\d+)? s\b"), "<seconds> s"),  # "0.001 s", "73.4 s"
     (re.compile(r"\b\d+ thread\(s\)"), "<n> thread(s)"),  # the machine's core count
     (re.compile(r"\(\d+ steps/s\)"), "(<rate> steps/s)"),  # apac-train's speed
+    # apac-train's deep-RL returns: libtorch's kernels differ by CPU, so the learning curve
+    # does too; the schedule of evaluations and the line format are still compared.
+    (re.compile(r"^(eval at \d+: return )-?\d+\.\d+ ± \d+\.\d+ \(discounted -?\d+\.\d+\)$"),
+     r"\1<return> ± <s.e.> (discounted <return>)"),
 ]
 # The --compare table: its last two columns are seconds and peak resident memory.
 COMPARE_HEADER = re.compile(r"^method\s+objective\s.*\btime s\s+peak MiB\s*$")
@@ -96,9 +99,8 @@ def run_block(args, doc, line, steps):
         os.symlink(os.path.join(args.source, entry), os.path.join(scratch, entry))
     failures = 0
     for command, expected in steps:
-        argv = shlex.split(command)
-        if argv[0].startswith("build/bin/"):
-            argv[0] = os.path.join(args.bin, argv[0][len("build/bin/"):])
+        argv = [os.path.join(args.bin, a[len("build/bin/"):]) if a.startswith("build/bin/") else a
+                for a in shlex.split(command)]
         try:
             p = subprocess.run(argv, cwd=scratch, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                stdin=subprocess.DEVNULL, timeout=args.timeout)

@@ -422,7 +422,14 @@ void stream_document(const fs::path& path, std::uint64_t memory_limit, json& roo
   InputBuffer buffer(path, file, stop);
   std::istream in(&buffer);
   const Encoding encoding = path == "-" ? Encoding::json : encoding_for(path);
-  parse_into(in, builder, encoding, file, buffer.size(), limit);
+  try {
+    parse_into(in, builder, encoding, file, buffer.size(), limit);
+  } catch (const InputError& e) {
+    // The lexer took a NUL byte for the end of the text (an endless /dev/zero, a sparse tail).
+    if (encoding != Encoding::json || !buffer.first_nul()) throw;
+    throw InputError(file, e.pointer(), fmt::format("{} (the text ends at a NUL byte at offset {})",
+                                                    e.problem(), *buffer.first_nul()));
+  }
   if (encoding == Encoding::json) refuse_data_after_nul(file, buffer.first_nul());
 }
 
