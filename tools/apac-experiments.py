@@ -1,14 +1,19 @@
 #!/usr/bin/env python3
-"""Runs a grid of apac-train runs (task x method x seed) and reports them like Figure 5.
+"""Runs a grid of apac-train runs (task x variant x method x seed) and reports them like Figure 5.
 
   tools/apac-experiments.py --apac-train build/bin/apac-train --out bench/apac \
-      --tasks hopper --methods ap-ac,sac,sac-ap-env,sac-l,sac-l-compact --seeds 1,2,3 \
-      --steps 100000 --eval-every 10000 --jobs 2
+      --tasks hopper,walker2d,halfcheetah,ant,sumo-2x2 --seeds 1,2,3,4,5 \
+      --steps 100000 --eval-every 10000 --eval-episodes 10 --variants fixed,paper --jobs 2
 
 Runs go --jobs at a time with OMP_NUM_THREADS=1. A run whose CSV already ends at --steps is
-skipped, so an interrupted grid resumes where it stopped. Then, per task: a learning-curve PNG
-(mean over seeds with a shaded standard error, one colour per method; gnuplot), a summary CSV
-of those curves, and a Markdown table of final returns (mean +- standard error); plus one
+skipped; an unfinished one resumes from its checkpoint (runs/NAME.ckpt, written after each
+evaluation, removed when the run ends), so an interrupted grid, called again, resumes where
+each run stopped. Variants (VARIANTS below): "fixed" runs every task and method with the
+issue-19 fixes; "paper" adds, on --paper-tasks, the earlier variant (relaxed Concrete actions
+and density, alpha over every factor) for the methods it changes. Then, per task and variant:
+a learning-curve PNG (mean over seeds with a shaded standard error; gnuplot), a summary CSV of
+those curves, and a Markdown table of final returns (mean +- standard error, per seed,
+steps/s) and of AP-AC minus each baseline with a 95 % bootstrap confidence interval; plus one
 REPORT.md of all tables. --report-only redoes the reports from the CSVs present.
 """
 import argparse
@@ -16,6 +21,7 @@ import concurrent.futures
 import csv
 import math
 import os
+import random
 import subprocess
 import sys
 import time
@@ -24,9 +30,31 @@ COLOURS = {"ap-ac": "#1f4fd1", "sac": "#2ca02c", "sac-ap-env": "#17becf",
            "sac-l": "#d62fc9", "sac-l-compact": "#d62728"}
 
 
+# name: (run-name suffix, apac-train options, applies(task, method)). The entropy scope only
+# changes AP-AC; the discrete policy changes every method on a discrete task.
+DISCRETE_TASKS = ("sumo-2x2",)
+VARIANTS = {
+    "fixed": ("", ["--discrete-policy", "straight-through", "--entropy-scope", "free"],
+              lambda task, method: True),
+    "paper": ("-paper", ["--discrete-policy", "relaxed", "--entropy-scope", "all"],
+              lambda task, method: method == "ap-ac" or task in DISCRETE_TASKS),
+}
+
+
 def run_name(task, method, seed, tag):
     base = os.path.splitext(os.path.basename(task))[0]
     return f"{base}{tag}-{method}-s{seed}"
+
+
+def variant_runs(args, tasks, methods, seeds):
+    """(task, method, seed, tag, options) of every run the grid holds."""
+    runs = []
+    for variant in args.variants.split(","):
+        tag, options, applies = VARIANTS[variant]
+        vtasks = tasks if variant == "fixed" else [t for t in tasks if t in args.paper_tasks.split(",")]
+        runs += [(t, m, s, args.tag + tag, options) for s in seeds for t in vtasks for m in methods
+                 if applies(t, m)]
+    return runs
 
 
 def finished(path, steps):
@@ -38,24 +66,52 @@ def finished(path, steps):
         return False
 
 
-def run_one(args, task, method, seed, extra):
-    name = run_name(task, method, seed, args.tag)
+def run_one(args, task, method, seed, tag, options, extra):
+    name = run_name(task, method, seed, tag)
     out_csv = os.path.join(args.out, "runs", name + ".csv")
+    checkpoint = os.path.join(args.out, "runs", name + ".ckpt")
     if finished(out_csv, args.steps):
         return name, "skipped", 0.0
+    resumed = os.path.exists(checkpoint)
     cmd = [args.apac_train, "--task", task, "--algorithm", method, "--seed", str(seed),
            "--steps", str(args.steps), "--eval-every", str(args.eval_every),
-           "--eval-episodes", str(args.eval_episodes), "--csv", out_csv, "--quiet"] + extra
+           "--eval-episodes", str(args.eval_episodes), "--csv", out_csv, "--quiet",
+           "--checkpoint", checkpoint] + options + extra
     env = dict(os.environ, OMP_NUM_THREADS="1")
     start = time.time()
-    with open(os.path.join(args.out, "runs", name + ".log"), "w") as log:
+    with open(os.path.join(args.out, "runs", name + ".log"), "a" if resumed else "w") as log:
         rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT, env=env)
-    return name, "ok" if rc == 0 else f"exit {rc}", time.time() - start
+    if rc == 0 and os.path.exists(checkpoint):
+        os.remove(checkpoint)  # the CSV holds the finished run; the buffer is large
+    status = "ok" if rc == 0 else f"exit {rc}"
+    return name, status + (" (resumed)" if resumed else ""), time.time() - start
 
 
 def load_curve(path, column="return_mean"):
     with open(path) as f:
         return [(int(r["step"]), float(r[column])) for r in csv.DictReader(f)]
+
+
+def bootstrap_difference(a, b, resamples=10000, seed=19):
+    """Mean of a minus mean of b and its 95 % percentile bootstrap interval, resampling the
+    seeds of each method independently (the runs of two methods are not paired)."""
+    rng = random.Random(seed)
+    diffs = sorted(sum(rng.choices(a, k=len(a))) / len(a) - sum(rng.choices(b, k=len(b))) / len(b)
+                   for _ in range(resamples))
+    return (sum(a) / len(a) - sum(b) / len(b), diffs[int(0.025 * resamples)],
+            diffs[int(0.975 * resamples) - 1])
+
+
+def method_paths(args, task, method, seeds, tag):
+    """The run CSVs of a method in a variant; a method the variant does not change is read
+    from the fixed runs."""
+    for t in (tag, args.tag):
+        paths = [os.path.join(args.out, "runs", run_name(task, method, seed, t) + ".csv")
+                 for seed in seeds]
+        paths = [p for p in paths if os.path.exists(p)]
+        if paths:
+            return paths
+    return []
 
 
 def mean_curve(runs):
@@ -73,20 +129,21 @@ def mean_se(values):
     return m, math.sqrt(var / n)
 
 
-def report_task(args, task, methods, seeds):
-    base = os.path.splitext(os.path.basename(task))[0] + args.tag
-    curves, train_curves, table = {}, {}, []
+def report_task(args, task, methods, seeds, tag):
+    base = os.path.splitext(os.path.basename(task))[0] + tag
+    curves, train_curves, table, all_finals = {}, {}, [], {}
     for method in methods:
-        paths = [os.path.join(args.out, "runs", run_name(task, method, seed, args.tag) + ".csv")
-                 for seed in seeds]
-        paths = [p for p in paths if os.path.exists(p)]
+        paths = method_paths(args, task, method, seeds, tag)
         if not paths:
             continue
         runs = [load_curve(p) for p in paths]
+        rates = [r[-1][0] / max(s, 1e-9) for r, (_, s) in
+                 zip(runs, (load_curve(p, "seconds")[-1] for p in paths))]
         train_runs = [load_curve(p, "train_return") for p in paths]
         curves[method] = mean_curve(runs)
         train_curves[method] = mean_curve(train_runs)
         finals = [r[-1][1] for r in runs]
+        all_finals[method] = finals
         m, se = mean_se(finals)
         # The last evaluation alone is noisy (a few episodes); the mean of the last three
         # evaluations of each seed is reported beside it.
@@ -98,7 +155,7 @@ def report_task(args, task, methods, seeds):
             halves.append(sum(late) / len(late))
         train_m, train_se = mean_se(halves)
         table.append((method, len(runs), min(r[-1][0] for r in runs), m, se, tail_m, tail_se,
-                      finals, train_m, train_se))
+                      finals, train_m, train_se, sum(rates) / len(rates)))
     if not curves:
         return ""
     summary = os.path.join(args.out, base + "-curves.csv")
@@ -115,12 +172,19 @@ def report_task(args, task, methods, seeds):
               f"last training episode (stochastic policy), mean ± s.e. over {len(seeds)} seeds")
     lines = [f"### {base}", "",
              "| method | seeds | steps | final return (mean ± s.e.) | per seed "
-             "| mean of the last 3 evaluations (± s.e.) | training episodes, second half (± s.e.) |",
-             "|---|---|---|---|---|---|---|"]
-    for method, n, steps, m, se, tail_m, tail_se, finals, train_m, train_se in sorted(table, key=lambda t: -t[3]):
+             "| mean of the last 3 evaluations (± s.e.) | training episodes, second half (± s.e.) "
+             "| steps/s |",
+             "|---|---|---|---|---|---|---|---|"]
+    for method, n, steps, m, se, tail_m, tail_se, finals, train_m, train_se, rate in sorted(table, key=lambda t: -t[3]):
         per_seed = ", ".join(f"{v:.0f}" for v in finals)
         lines.append(f"| {method} | {n} | {steps} | {m:.1f} ± {se:.1f} | {per_seed} "
-                     f"| {tail_m:.1f} ± {tail_se:.1f} | {train_m:.1f} ± {train_se:.1f} |")
+                     f"| {tail_m:.1f} ± {tail_se:.1f} | {train_m:.1f} ± {train_se:.1f} | {rate:.0f} |")
+    if "ap-ac" in all_finals and len(all_finals) > 1:
+        lines += ["", "| difference | final return, mean over seeds | 95 % bootstrap CI |", "|---|---|---|"]
+        for method, finals in all_finals.items():
+            if method != "ap-ac":
+                d, lo, hi = bootstrap_difference(all_finals["ap-ac"], finals)
+                lines.append(f"| AP-AC − {method} | {d:.2f} | [{lo:.2f}, {hi:.2f}] |")
     text = "\n".join(lines) + "\n"
     with open(os.path.join(args.out, base + "-final.md"), "w") as f:
         f.write(text)
@@ -166,7 +230,10 @@ def main():
     p.add_argument("--seeds", default="1,2,3")
     p.add_argument("--steps", type=int, default=100000)
     p.add_argument("--eval-every", type=int, default=10000)
-    p.add_argument("--eval-episodes", type=int, default=5)
+    p.add_argument("--eval-episodes", type=int, default=10)
+    p.add_argument("--variants", default="fixed", help="fixed and/or paper (see VARIANTS)")
+    p.add_argument("--paper-tasks", default="halfcheetah,sumo-2x2",
+                   help="the tasks the paper variant runs on")
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--tag", default="", help="suffix of the run names (e.g. a persistence study)")
     p.add_argument("--extra", default="", help="more apac-train options, space-separated")
@@ -175,20 +242,26 @@ def main():
     tasks = args.tasks.split(",")
     methods = args.methods.split(",")
     seeds = [int(s) for s in args.seeds.split(",")]
+    for variant in args.variants.split(","):
+        if variant not in VARIANTS:
+            print(f"apac-experiments: unknown variant '{variant}' ({', '.join(VARIANTS)})", file=sys.stderr)
+            return 2
     os.makedirs(os.path.join(args.out, "runs"), exist_ok=True)
     failed = 0
     if not args.report_only:
-        grid = [(t, m, s) for s in seeds for t in tasks for m in methods]
+        grid = variant_runs(args, tasks, methods, seeds)
         extra = args.extra.split()
         start = time.time()
         with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-            futures = [pool.submit(run_one, args, t, m, s, extra) for t, m, s in grid]
+            futures = [pool.submit(run_one, args, *run, extra) for run in grid]
             for i, fut in enumerate(concurrent.futures.as_completed(futures), 1):
                 name, status, secs = fut.result()
-                failed += status not in ("ok", "skipped")
+                failed += not status.startswith(("ok", "skipped"))
                 print(f"[{i}/{len(grid)}] {name}: {status} ({secs:.0f} s, "
                       f"{time.time() - start:.0f} s elapsed)", flush=True)
-    report = [report_task(args, t, methods, seeds) for t in tasks]
+    report = [report_task(args, t, methods, seeds, args.tag + VARIANTS[v][0])
+              for v in args.variants.split(",") for t in tasks
+              if v == "fixed" or t in args.paper_tasks.split(",")]
     with open(os.path.join(args.out, "REPORT" + args.tag + ".md"), "w") as f:
         f.write("\n".join(r for r in report if r))
     print("\n".join(r for r in report if r))

@@ -68,14 +68,19 @@ std::vector<std::int64_t> parse_list(const std::string& option, const std::strin
 
 std::string csv_header() {
   return "step,episodes,return_mean,return_std,discounted_mean,train_return,alpha,critic_loss,"
-         "actor_loss,seconds,exact_objective\n";
+         "actor_loss,seconds,exact_objective,log_prob,updates,switch_rates\n";
 }
 
+// alpha and the losses are means over the interval's gradient steps; switch_rates lists one
+// rate per factor, separated by ';' (discrete tasks).
 std::string csv_row(const Evaluation& e) {
-  return fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{:.2f},{}\n", e.step,
-                     e.episodes, e.return_mean, e.return_std, e.discounted_mean, e.train_return,
-                     e.alpha, e.critic_loss, e.actor_loss, e.seconds,
-                     e.exact_objective ? fmt::format("{:.8f}", *e.exact_objective) : "");
+  std::string rates;
+  for (double r : e.switch_rates) rates += fmt::format("{}{:.4f}", rates.empty() ? "" : ";", r);
+  return fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{:.2f},{},{:.6g},{},{}\n",
+                     e.step, e.episodes, e.return_mean, e.return_std, e.discounted_mean,
+                     e.train_return, e.alpha, e.critic_loss, e.actor_loss, e.seconds,
+                     e.exact_objective ? fmt::format("{:.8f}", *e.exact_objective) : "",
+                     e.log_prob, e.updates, rates);
 }
 
 }  // namespace
@@ -106,6 +111,13 @@ int main(int argc, char** argv) {
     app.add_option("--gamma", gamma, "discount (default: the task's, 0.99 for MuJoCo)")->check(CLI::Range(0.0, 1.0));
     app.add_option("--alpha", alpha, "fixed entropy coefficient (default: tuned to -dim(A) for continuous tasks, 0.01 for discrete)")->check(CLI::NonNegativeNumber);
     app.add_option("--temperature", o.agent.temperature, "relaxed categorical temperature")->capture_default_str()->check(CLI::PositiveNumber);
+    std::string discrete_policy = "straight-through", entropy_scope = "all";
+    app.add_option("--discrete-policy", discrete_policy, "straight-through (one-hot actions, categorical entropy) or relaxed (Concrete samples and density)")->capture_default_str();
+    app.add_option("--entropy-scope", entropy_scope, "AP-AC's entropy term and alpha target: all factors (the paper) or the free ones at t")->capture_default_str();
+    TaskSettings task_settings;
+    app.add_option("--decision-seconds", task_settings.decision_seconds, "sumo-2x2: simulated seconds per decision (default 3)")->check(CLI::Range(1, 3600));
+    app.add_option("--yellow-seconds", task_settings.yellow_seconds, "sumo-2x2: yellow seconds before a red (default 2)")->check(CLI::Range(0, 3600));
+    app.add_option("--checkpoint", o.checkpoint, "checkpoint file: written after each evaluation, resumed from when it exists");
     app.add_option("--hidden", hidden, "hidden layer widths")->capture_default_str();
     app.add_option("--threads", threads, "libtorch intra-op threads")->capture_default_str()->check(CLI::PositiveNumber);
     std::string persistence;
@@ -137,6 +149,8 @@ int main(int argc, char** argv) {
     try {
       o.algorithm = parse_algorithm(algorithm);
       o.agent.hidden = parse_list("--hidden", hidden);
+      o.agent.discrete_policy = parse_discrete_policy(discrete_policy);
+      o.agent.entropy_scope = parse_entropy_scope(entropy_scope);
     } catch (const std::exception& e) {
       fmt::print(stderr, "apac-train: error: {}\n", e.what());
       return cli::kExitBadInput;
@@ -145,7 +159,7 @@ int main(int argc, char** argv) {
     o.gamma = gamma;
     EnvFactory factory;
     try {
-      factory = task_factory(task);
+      factory = task_factory(task, task_settings);
       if (!persistence.empty()) {
         std::vector<std::uint32_t> c;
         for (auto v : parse_list("--persistence", persistence)) c.push_back(static_cast<std::uint32_t>(v));
@@ -185,7 +199,16 @@ int main(int argc, char** argv) {
                    e.exact_objective ? fmt::format(", exact {:.6f}", *e.exact_objective) : "");
       }
     };
-    auto result = train(factory, o, cb);
+    TrainResult result;
+    try {
+      result = train(factory, o, cb);
+    } catch (const std::invalid_argument& e) {  // a checkpoint of another run
+      fmt::print(stderr, "apac-train: error: {}\n", e.what());
+      return cli::kExitBadInput;
+    } catch (const c10::Error& e) {  // writing the checkpoint
+      fmt::print(stderr, "apac-train: error: cannot write {}: {}\n", o.checkpoint, e.what_without_backtrace());
+      return cli::kExitFailure;
+    }
     if (shown) fmt::print(stderr, "\n");
     if (csv.empty()) fmt::print("{}", table);
     if (result.interrupted) return cli::interrupted_exit();

@@ -31,6 +31,24 @@ Algorithm parse_algorithm(const std::string& name) {
       "unknown algorithm '{}' (ap-ac, sac, sac-ap-env, sac-l, sac-l-compact)", name));
 }
 
+std::string to_string(DiscretePolicy policy) {
+  return policy == DiscretePolicy::relaxed ? "relaxed" : "straight-through";
+}
+std::string to_string(EntropyScope scope) { return scope == EntropyScope::free ? "free" : "all"; }
+
+DiscretePolicy parse_discrete_policy(const std::string& name) {
+  for (auto p : {DiscretePolicy::straight_through, DiscretePolicy::relaxed})
+    if (to_string(p) == name) return p;
+  throw std::invalid_argument(
+      fmt::format("unknown discrete policy '{}' (straight-through, relaxed)", name));
+}
+
+EntropyScope parse_entropy_scope(const std::string& name) {
+  for (auto e : {EntropyScope::all, EntropyScope::free})
+    if (to_string(e) == name) return e;
+  throw std::invalid_argument(fmt::format("unknown entropy scope '{}' (all, free)", name));
+}
+
 AgentLayout layout_for(Algorithm algorithm, const ActionSpace& space,
                        std::int64_t observation_size) {
   const std::int64_t L = space.period(), W = space.width();
@@ -102,7 +120,6 @@ Agent::Agent(const ActionSpace& space, AgentLayout layout, AgentOptions options)
   const double alpha0 = options_.alpha ? *options_.alpha
                                        : (space.discrete() ? 0.01 : options_.initial_alpha);
   log_alpha_ = torch::full({1}, std::log(alpha0), torch::requires_grad(tune_alpha_));
-  target_entropy_ = -static_cast<double>(width_);  // -dim(A), App. G
   if (tune_alpha_)
     alpha_opt_ = std::make_unique<torch::optim::Adam>(
         std::vector<torch::Tensor>{log_alpha_}, torch::optim::AdamOptions(options_.learning_rate));
@@ -125,6 +142,70 @@ Agent::Agent(const ActionSpace& space, AgentLayout layout, AgentOptions options)
   next_masks_ = torch::tensor(mn).view({H, width_});
   heads_ = torch::tensor(h);
   next_heads_ = torch::tensor(hn);
+
+  // Factor masks of the entropy term: all ones unless AP-AC counts only the free factors.
+  const std::int64_t K = space.num_factors();
+  const bool scoped = layout_.algorithm == Algorithm::ap_ac &&
+                      options_.entropy_scope == EntropyScope::free;
+  factor_masks_ = torch::ones({H, K});
+  next_factor_masks_ = torch::ones({H, K});
+  target_entropy_ = torch::full({H}, -static_cast<double>(width_), torch::kFloat);  // App. G
+  if (scoped)
+    for (std::int64_t t = 0; t < H; ++t) {
+      double free_width = 0.0;
+      for (std::int64_t k = 0; k < K; ++k) {
+        const auto kk = static_cast<std::uint32_t>(k);
+        const bool now = space.schedule().is_free(kk, static_cast<std::uint32_t>(t));
+        const bool next = space.schedule().is_free(kk, static_cast<std::uint32_t>((t + 1) % H));
+        factor_masks_[t][k] = now ? 1.0f : 0.0f;
+        next_factor_masks_[t][k] = next ? 1.0f : 0.0f;
+        if (now) free_width += space.slice_width(kk);
+      }
+      target_entropy_[t] = -free_width;
+    }
+}
+
+torch::Tensor Agent::entropy_log_prob(const Sample& sample, const torch::Tensor& factor_masks) const {
+  if (options_.entropy_scope == EntropyScope::all || layout_.algorithm != Algorithm::ap_ac)
+    return sample.log_prob;
+  return (sample.factor_log_prob * factor_masks.unsqueeze(0)).sum(-1);
+}
+
+void Agent::save(torch_archive::OutputArchive& archive) const {
+  const auto put = [&](const char* key, const auto& object) {
+    torch_archive::OutputArchive sub;
+    object.save(sub);
+    archive.write(key, sub);
+  };
+  put("actor", *actor_);
+  put("critic0", *critic_[0]);
+  put("critic1", *critic_[1]);
+  put("target0", *target_[0]);
+  put("target1", *target_[1]);
+  put("actor_opt", *actor_opt_);
+  put("critic_opt", *critic_opt_);
+  if (alpha_opt_) put("alpha_opt", *alpha_opt_);
+  archive.write("log_alpha", log_alpha_);
+}
+
+void Agent::load(torch_archive::InputArchive& archive) {
+  const auto get = [&](const char* key, auto& object) {
+    torch_archive::InputArchive sub;
+    archive.read(key, sub);
+    object.load(sub);
+  };
+  get("actor", *actor_);
+  get("critic0", *critic_[0]);
+  get("critic1", *critic_[1]);
+  get("target0", *target_[0]);
+  get("target1", *target_[1]);
+  get("actor_opt", *actor_opt_);
+  get("critic_opt", *critic_opt_);
+  if (alpha_opt_) get("alpha_opt", *alpha_opt_);
+  torch::Tensor log_alpha;
+  archive.read("log_alpha", log_alpha);
+  torch::NoGradGuard guard;
+  log_alpha_.copy_(log_alpha);
 }
 
 double Agent::alpha() const { return std::exp(log_alpha_.item<double>()); }
@@ -136,7 +217,10 @@ torch::Tensor Agent::actor_input(const torch::Tensor& features,
 
 Sample Agent::sample_from(const torch::Tensor& out) {
   if (space_.discrete())
-    return relaxed_categorical(out, gumbel_noise(out.sizes()), slices_, options_.temperature);
+    return options_.discrete_policy == DiscretePolicy::relaxed
+               ? relaxed_categorical(out, gumbel_noise(out.sizes()), slices_, options_.temperature)
+               : straight_through_categorical(out, gumbel_noise(out.sizes()), slices_,
+                                              options_.temperature);
   auto mean = out.narrow(-1, 0, width_);
   auto log_std = out.narrow(-1, width_, width_).clamp(-20.0, 2.0);
   return squashed_gaussian(mean, log_std, torch::randn_like(mean));
@@ -157,8 +241,11 @@ torch::Tensor Agent::tiled_q(MultiHeadMLP& net, const torch::Tensor& features,
 torch::Tensor Agent::critic_targets(const Batch& b, const Sample& next) {
   torch::NoGradGuard guard;
   // Row t bootstraps through head t+1: its sample, its mask (Gamma_{t+1,a}), its Q head.
-  auto a_next = next.action.index_select(1, next_heads_);
-  auto logp_next = next.log_prob.index_select(1, next_heads_);
+  const Sample row_next{next.action.index_select(1, next_heads_),
+                        next.log_prob.index_select(1, next_heads_),
+                        next.factor_log_prob.index_select(1, next_heads_)};
+  const auto& a_next = row_next.action;
+  auto logp_next = entropy_log_prob(row_next, next_factor_masks_);
   auto q = torch::min(
       tiled_q(target_[0], b.next_features, b.action, a_next, next_masks_, next_heads_),
       tiled_q(target_[1], b.next_features, b.action, a_next, next_masks_, next_heads_));
@@ -191,7 +278,8 @@ UpdateStats Agent::update(const Batch& b) {
   auto cur = sample_policy(states, b.action);
   auto q = torch::min(tiled_q(critic_[0], states, b.action, cur.action, masks_, heads_),
                       tiled_q(critic_[1], states, b.action, cur.action, masks_, heads_));
-  auto actor_loss = (alpha_now * cur.log_prob - q).mean();
+  auto log_prob = entropy_log_prob(cur, factor_masks_);
+  auto actor_loss = (alpha_now * log_prob - q).mean();
   actor_opt_->zero_grad();
   actor_loss.backward();
   actor_opt_->step();
@@ -199,7 +287,7 @@ UpdateStats Agent::update(const Batch& b) {
     for (auto& p : net->parameters()) p.requires_grad_(true);
 
   if (tune_alpha_) {
-    auto alpha_loss = -(log_alpha_ * (cur.log_prob.detach() + target_entropy_)).mean();
+    auto alpha_loss = -(log_alpha_ * (log_prob.detach() + target_entropy_)).mean();
     alpha_opt_->zero_grad();
     alpha_loss.backward();
     alpha_opt_->step();
@@ -216,7 +304,7 @@ UpdateStats Agent::update(const Batch& b) {
   stats.critic_loss = critic_loss.item<double>();
   stats.actor_loss = actor_loss.item<double>();
   stats.alpha = alpha_now;
-  stats.log_prob = cur.log_prob.mean().item<double>();
+  stats.log_prob = log_prob.mean().item<double>();
   return stats;
 }
 

@@ -72,7 +72,11 @@ std::vector<std::string> builtin_task_names() {
   return names;
 }
 
-EnvFactory task_factory(const std::string& task) {
+EnvFactory task_factory(const std::string& task, const TaskSettings& settings) {
+  const bool sumo_settings = settings.decision_seconds || settings.yellow_seconds;
+  if (sumo_settings && task != "sumo-2x2")
+    throw std::invalid_argument(fmt::format(
+        "--decision-seconds and --yellow-seconds apply to sumo-2x2 only, not '{}'", task));
   std::string path = task.starts_with("tabular:") ? task.substr(8) : task;
   if (task.starts_with("tabular:") || is_model_path(task)) {
     auto model = std::make_shared<const Model>(load_model(path));
@@ -88,8 +92,11 @@ EnvFactory task_factory(const std::string& task) {
 #endif
 #ifdef APSOLVE_WITH_SUMO_TASK
   if (task == "sumo-2x2") {
-    make_sumo_task();  // a missing or failing SUMO fails here
-    return [] { return make_sumo_task(); };
+    SumoTaskOptions o;
+    o.decision_seconds = settings.decision_seconds.value_or(o.decision_seconds);
+    o.yellow_seconds = settings.yellow_seconds.value_or(o.yellow_seconds);
+    make_sumo_task(o);  // bad options or a missing or failing SUMO fail here
+    return [o] { return make_sumo_task(o); };
   }
 #endif
   throw std::invalid_argument(fmt::format(

@@ -2,9 +2,38 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
+#include "checkpoint.hpp"
+
 namespace apsolve::apac {
+namespace {
+
+// splitmix64 of a and b: the seed of training episode b or evaluation b of run a.
+std::uint64_t derived_seed(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t z = a * 0x9e3779b97f4a7c15ull + b + 0x632be59bd9b4e019ull;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+torch::Tensor stored(const std::vector<float>& v, std::uint64_t rows, std::uint32_t width) {
+  return torch::from_blob(const_cast<float*>(v.data()),
+                          {static_cast<std::int64_t>(rows), static_cast<std::int64_t>(width)})
+      .clone();
+}
+
+void restore(std::vector<float>& v, const torch::Tensor& t) {
+  auto c = t.contiguous();
+  if (static_cast<std::size_t>(c.numel()) > v.size())
+    throw std::invalid_argument("replay buffer checkpoint larger than the buffer");
+  std::copy_n(c.data_ptr<float>(), c.numel(), v.begin());
+}
+
+}  // namespace
 
 FeatureBuilder::FeatureBuilder(const AgentLayout& layout, const ActionSpace& space,
                                std::uint32_t obs_size)
@@ -81,12 +110,52 @@ Batch ReplayBuffer::sample(std::int64_t n, std::mt19937_64& rng) const {
   return b;
 }
 
+void ReplayBuffer::save(torch::serialize::OutputArchive& archive) const {
+  archive.write("shape", torch::tensor({static_cast<std::int64_t>(capacity_),
+                                        static_cast<std::int64_t>(feature_size_),
+                                        static_cast<std::int64_t>(width_),
+                                        static_cast<std::int64_t>(size_),
+                                        static_cast<std::int64_t>(next_)}));
+  archive.write("features", stored(features_, size_, feature_size_));
+  archive.write("next_features", stored(next_features_, size_, feature_size_));
+  archive.write("actions", stored(actions_, size_, width_));
+  archive.write("rewards", stored(rewards_, size_, 1));
+  archive.write("not_terminal", stored(not_terminal_, size_, 1));
+}
+
+void ReplayBuffer::load(torch::serialize::InputArchive& archive) {
+  // A fresh tensor per read: reading into a defined one keeps its dtype.
+  const auto read = [&](const char* name) {
+    torch::Tensor t;
+    archive.read(name, t);
+    return t;
+  };
+  const auto shape = read("shape");
+  if (shape[0].item<std::int64_t>() != static_cast<std::int64_t>(capacity_) ||
+      shape[1].item<std::int64_t>() != feature_size_ || shape[2].item<std::int64_t>() != width_)
+    throw std::invalid_argument(fmt::format(
+        "replay buffer checkpoint of capacity {}, features {}, width {}; expected {}, {}, {}",
+        shape[0].item<std::int64_t>(), shape[1].item<std::int64_t>(),
+        shape[2].item<std::int64_t>(), capacity_, feature_size_, width_));
+  size_ = static_cast<std::uint64_t>(shape[3].item<std::int64_t>());
+  next_ = static_cast<std::uint64_t>(shape[4].item<std::int64_t>());
+  restore(features_, read("features"));
+  restore(next_features_, read("next_features"));
+  restore(actions_, read("actions"));
+  restore(rewards_, read("rewards"));
+  restore(not_terminal_, read("not_terminal"));
+}
+
 Evaluation evaluate(Agent& agent, PersistentEnv& env, std::uint32_t episodes, double gamma) {
   const auto& space = env.action_space();
   FeatureBuilder fb(agent.layout(), space, env.observation_size());
   std::vector<float> obs(env.observation_size()), feat(fb.size()), action(space.width());
   Evaluation e;
   double sum = 0.0, sum_sq = 0.0, disc_sum = 0.0;
+  // Switches per factor, counted from the second step (the first replaces the random abar_0).
+  std::vector<double> switches(space.discrete() ? space.num_factors() : 0, 0.0);
+  std::vector<float> before(space.width());
+  double transitions = 0.0;
   for (std::uint32_t ep = 0; ep < episodes; ++ep) {
     env.reset(obs);
     fb.reset(env.applied_action());
@@ -94,8 +163,17 @@ Evaluation evaluate(Agent& agent, PersistentEnv& env, std::uint32_t episodes, do
     for (std::uint32_t t = 0; t < env.max_episode_steps(); ++t) {
       fb.build(obs, env.phase(), feat);
       agent.act(feat, env.applied_action(), env.phase(), true, action);
+      std::copy(env.applied_action().begin(), env.applied_action().end(), before.begin());
       const auto r = env.step(action, obs);
       fb.push(env.applied_action());
+      if (t > 0 && !switches.empty()) {
+        transitions += 1.0;
+        for (std::uint32_t k = 0; k < space.num_factors(); ++k)
+          if (!std::equal(before.begin() + space.offset(k),
+                          before.begin() + space.offset(k) + space.slice_width(k),
+                          env.applied_action().begin() + space.offset(k)))
+            switches[k] += 1.0;
+      }
       ret += r.reward;
       disc += g * r.reward;
       g *= gamma;
@@ -109,13 +187,19 @@ Evaluation evaluate(Agent& agent, PersistentEnv& env, std::uint32_t episodes, do
   e.return_mean = sum / n;
   e.return_std = n > 1 ? std::sqrt(std::max(0.0, (sum_sq - sum * sum / n) / (n - 1))) : 0.0;
   e.discounted_mean = disc_sum / n;
+  for (auto& s : switches) s = transitions > 0.0 ? s / transitions : 0.0;
+  e.switch_rates = std::move(switches);
   return e;
 }
 
 TrainResult train(const EnvFactory& make_env, const TrainOptions& o, const TrainCallbacks& cb) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
-  auto seconds = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
+  detail::LoopState st;
+  double earlier_seconds = 0.0;  // of the run this one resumes
+  auto seconds = [&] {
+    return earlier_seconds + std::chrono::duration<double>(clock::now() - start).count();
+  };
   torch::manual_seed(o.seed);
   std::mt19937_64 rng(o.seed);
 
@@ -131,9 +215,7 @@ TrainResult train(const EnvFactory& make_env, const TrainOptions& o, const Train
   } else {
     env = std::move(raw);
   }
-  env->seed(o.seed);
   PersistentEnv eval_env(make_env(), o.seed + 7919);
-  eval_env.seed(o.seed + 7919);
 
   AgentOptions agent_options = o.agent;
   agent_options.gamma = o.gamma.value_or(env->discount());
@@ -143,13 +225,28 @@ TrainResult train(const EnvFactory& make_env, const TrainOptions& o, const Train
   FeatureBuilder fb(layout, space, env->observation_size());
   ReplayBuffer buffer(std::min<std::uint64_t>(o.buffer_size, std::max<std::uint64_t>(o.steps, 1)),
                       fb.size(), space.width());
+  const std::string key = fmt::format(
+      "{} seed {} discrete {} entropy {} buffer {}x{}", to_string(o.algorithm), o.seed,
+      to_string(o.agent.discrete_policy), to_string(o.agent.entropy_scope), buffer.capacity(),
+      fb.size());
+  if (!o.checkpoint.empty() && std::filesystem::exists(o.checkpoint)) {
+    detail::load_checkpoint(o.checkpoint, key, agent, buffer, st, rng);
+    earlier_seconds = st.seconds;
+    for (const auto& e : st.evaluations) {
+      result.evaluations.push_back(e);
+      if (cb.on_evaluation) cb.on_evaluation(e);
+    }
+  }
+  const std::uint64_t first_step = st.step;
 
   const std::uint32_t W = space.width(), L = space.period();
   std::vector<float> obs(env->observation_size()), next_obs(obs.size()), feat(fb.size()),
       next_feat(fb.size()), action(W), prev(W);
-  std::uint64_t t = 0, episodes = 0;
-  double ep_return = 0.0, last_return = 0.0;
+  std::uint64_t t = 0;
+  double ep_return = 0.0;
+  // Each episode reseeds the task, so that a resumed run continues exactly.
   auto start_episode = [&] {
+    env->seed(derived_seed(o.seed, st.episodes));
     env->reset(obs);
     t = 0;
     ep_return = 0.0;
@@ -158,13 +255,24 @@ TrainResult train(const EnvFactory& make_env, const TrainOptions& o, const Train
     fb.reset(prev);
     fb.build(obs, 0, feat);
   };
-  start_episode();
-  UpdateStats stats;
+  bool need_reset = true, checkpoint_due = false;
   double last_report = 0.0;
-  for (std::uint64_t step = 0; step < o.steps; ++step) {
+  std::uint64_t step = first_step;
+  for (; step < o.steps; ++step) {
+    st.step = step;
+    if (need_reset && checkpoint_due) {
+      st.seconds = seconds();
+      detail::save_checkpoint(o.checkpoint, key, agent, buffer, st, rng);
+      checkpoint_due = false;
+      if (cb.on_checkpoint) cb.on_checkpoint(step);
+    }
     if (cb.stop && cb.stop->load()) {
       result.interrupted = true;
       break;
+    }
+    if (need_reset) {
+      start_episode();
+      need_reset = false;
     }
     const auto phase = static_cast<std::uint32_t>(t % L);
     if (step < o.start_steps) random_action(space, rng, action);
@@ -181,34 +289,40 @@ TrainResult train(const EnvFactory& make_env, const TrainOptions& o, const Train
     std::swap(obs, next_obs);
     std::swap(feat, next_feat);
     if (r.terminal || t >= env->max_episode_steps()) {
-      last_return = ep_return;
-      ++episodes;
-      start_episode();
+      st.last_return = ep_return;
+      ++st.episodes;
+      need_reset = true;
     }
     if (step + 1 >= o.start_steps && buffer.size() >= static_cast<std::uint64_t>(o.batch_size))
-      for (std::uint32_t g = 0; g < o.gradient_steps; ++g)
-        stats = agent.update(buffer.sample(o.batch_size, rng));
+      for (std::uint32_t g = 0; g < o.gradient_steps; ++g) {
+        const auto stats = agent.update(buffer.sample(o.batch_size, rng));
+        st.interval.add(stats);
+        if (cb.on_update) cb.on_update(stats);
+      }
     if ((step + 1) % o.eval_every == 0 || step + 1 == o.steps) {
+      eval_env.seed(derived_seed(o.seed + 7919, st.evaluations.size()));
       auto e = evaluate(agent, eval_env, o.eval_episodes, agent_options.gamma);
       e.step = step + 1;
-      e.episodes = episodes;
-      e.train_return = last_return;
-      e.alpha = agent.alpha();
-      e.critic_loss = stats.critic_loss;
-      e.actor_loss = stats.actor_loss;
+      e.episodes = st.episodes;
+      e.train_return = st.last_return;
+      st.interval.fill(e);
+      if (st.interval.updates == 0) e.alpha = agent.alpha();
+      st.interval = {};
       if (cb.exact_objective) e.exact_objective = cb.exact_objective(agent);
       e.seconds = seconds();
+      st.evaluations.push_back(e);
       result.evaluations.push_back(e);
       if (cb.on_evaluation) cb.on_evaluation(e);
+      checkpoint_due = !o.checkpoint.empty();
     }
     if (cb.on_progress && seconds() - last_report >= 1.0) {
       last_report = seconds();
-      const double rate = static_cast<double>(step + 1) / last_report;
-      cb.on_progress({step + 1, o.steps, rate, last_return,
+      const double rate = static_cast<double>(step + 1 - first_step) / std::max(last_report - earlier_seconds, 1e-9);
+      cb.on_progress({step + 1, o.steps, rate, st.last_return,
                       static_cast<double>(o.steps - step - 1) / rate});
     }
-    result.steps = step + 1;
   }
+  result.steps = step;
   result.seconds = seconds();
   return result;
 }

@@ -32,6 +32,15 @@ grep -q "^| ap-ac | 2 | 300 | $expected |" "$out/hopper-final.md" ||
   fail "ap-ac final: expected '$expected' in $(grep '^| ap-ac' "$out/hopper-final.md")"
 echo "apac_experiments_smoke: reports ok (ap-ac final $expected)"
 
+# AP-AC minus each baseline: the difference of the means, inside its bootstrap interval.
+diff_expected=$(for m in ap-ac sac-ap-env; do for s in 1 2; do tail -1 "$out/runs/hopper-$m-s$s.csv" | cut -d, -f3; done; done |
+  awk '{x[NR]=$1} END {printf "%.2f", (x[1]+x[2])/2 - (x[3]+x[4])/2}')
+line=$(grep '^| AP-AC − sac-ap-env | ' "$out/hopper-final.md") || fail "no bootstrap row"
+read -r d lo hi <<< "$(echo "$line" | sed 's/[][|,]/ /g' | awk '{print $4, $5, $6}')"
+[ "$d" = "$diff_expected" ] || fail "difference $d, expected $diff_expected"
+awk -v d="$d" -v lo="$lo" -v hi="$hi" 'BEGIN {exit !(lo <= d && d <= hi)}' || fail "CI [$lo, $hi] misses $d"
+echo "apac_experiments_smoke: bootstrap ok (AP-AC - SAC-AP-Env $d in [$lo, $hi])"
+
 # A second call skips the finished runs and leaves their CSVs as they were.
 before=$(md5sum "$out"/runs/*.csv)
 grid --methods ap-ac,sac-ap-env > "$out/second.log" 2>&1 || fail "resumed grid exited $?"
@@ -46,3 +55,35 @@ rc=$?
 set -e
 [ "$rc" = 1 ] || fail "a failed run gave exit status $rc, expected 1"
 echo "apac_experiments_smoke: failure status ok"
+
+# The paper variant runs only the methods it changes (AP-AC on a continuous task) and reports
+# them against the fixed baselines.
+grid --methods ap-ac,sac-ap-env --variants fixed,paper --paper-tasks hopper > "$out/paper.log" 2>&1 ||
+  fail "paper variant exited $?"
+[ "$(grep -c ': skipped' "$out/paper.log")" = 4 ] || fail "the fixed runs were not skipped"
+[ "$(grep -c ': ok' "$out/paper.log")" = 2 ] || fail "expected 2 paper runs"
+[ -e "$out/runs/hopper-paper-ap-ac-s2.csv" ] && [ ! -e "$out/runs/hopper-paper-sac-ap-env-s1.csv" ] ||
+  fail "paper runs"
+grep -q '^| sac-ap-env | 2 | 300 |' "$out/hopper-paper-final.md" || fail "paper report lacks the baseline"
+echo "apac_experiments_smoke: variants ok"
+
+# A run interrupted after a checkpoint is resumed by the grid and ends as the uninterrupted run.
+opts=(--task hopper --algorithm ap-ac --seed 3 --steps 1500 --eval-every 150 --eval-episodes 1
+      --quiet --discrete-policy straight-through --entropy-scope free --start-steps 100)
+"$bin" "${opts[@]}" --csv "$out/whole.csv" --checkpoint "$out/whole.ckpt"
+ckpt="$out/runs/hopper-ap-ac-s3.ckpt"
+"$bin" "${opts[@]}" --csv "$out/runs/hopper-ap-ac-s3.csv" --checkpoint "$ckpt" &
+pid=$!
+for _ in $(seq 600); do [ -e "$ckpt" ] && break; sleep 0.05; done
+kill -INT "$pid" 2> /dev/null || true
+wait "$pid" || true
+[ -e "$ckpt" ] || fail "no checkpoint written"
+[ "$(tail -1 "$out/runs/hopper-ap-ac-s3.csv" | cut -d, -f1)" != 1500 ] || fail "the run ended before the interrupt"
+"$py" "$src/tools/apac-experiments.py" --apac-train "$bin" --out "$out" --tasks hopper --seeds 3 \
+  --steps 1500 --eval-every 150 --eval-episodes 1 --extra "--start-steps 100" --methods ap-ac \
+  > "$out/resume.log" 2>&1 || fail "resumed grid exited $?"
+grep -q 'ok (resumed)' "$out/resume.log" || fail "the run did not resume: $(cat "$out/resume.log")"
+[ ! -e "$ckpt" ] || fail "the finished run's checkpoint was left"
+diff <(cut -d, -f1-9,11- "$out/whole.csv") <(cut -d, -f1-9,11- "$out/runs/hopper-ap-ac-s3.csv") ||
+  fail "the resumed run differs from the uninterrupted one"
+echo "apac_experiments_smoke: checkpoint resume ok ($(($(wc -l < "$out/whole.csv") - 1)) evaluations equal)"

@@ -64,6 +64,16 @@ expect2 "persistence 0" "$bin" --task "$src/models/figure1.json" --persistence 0
 expect2 "unknown task" "$bin" --task no-such-task --quiet
 expect2 "unknown algorithm" "$bin" --task "$first" --algorithm ppo --quiet
 expect2 "bad hidden" "$bin" --task "$first" --hidden 10,x --quiet
+expect2 "unknown discrete policy" "$bin" --task "$first" --discrete-policy hard --quiet
+expect2 "unknown entropy scope" "$bin" --task "$first" --entropy-scope some --quiet
+expect2 "decision seconds off SUMO" "$bin" --task "$first" --decision-seconds 3 --quiet
+printf 'not a checkpoint\n' > "$out/bad.ckpt"
+set +e
+"$bin" --task "$first" --steps 60 --start-steps 20 --eval-every 60 --eval-episodes 1 --quiet \
+  --checkpoint "$out/bad.ckpt" --csv "$out/never.csv" 2> "$out/err.txt"
+rc=$?
+set -e
+[ "$rc" -ne 0 ] && grep -q "bad.ckpt" "$out/err.txt" || fail "an unreadable checkpoint: exit $rc, $(cat "$out/err.txt")"
 printf '{"steps": {"a": 1}}\n' > "$out/bad-config.json"
 expect2 "bad config" "$bin" --config "$out/bad-config.json" --task "$first" --quiet
 printf '{"format": "fa-mdp/1"}\n' > "$out/bad-model.json"

@@ -29,13 +29,15 @@ std::vector<float> row(const torch::Tensor& t) {
   return {c.data_ptr<float>(), c.data_ptr<float>() + c.numel()};
 }
 
-void check_targets(const ActionSpace& space, Algorithm algorithm) {
+void check_targets(const ActionSpace& space, Algorithm algorithm,
+                   EntropyScope scope = EntropyScope::all) {
   torch::manual_seed(17);
   const std::int64_t O = 3, B = 4;
   AgentOptions options;
   options.hidden = {5, 4};
   options.gamma = 0.9;
   options.alpha = 0.2;
+  options.entropy_scope = scope;
   const auto layout = layout_for(algorithm, space, O);
   Agent agent(space, layout, options);
   auto batch = random_batch(B, layout.feature_size, space);
@@ -55,11 +57,18 @@ void check_targets(const ActionSpace& space, Algorithm algorithm) {
       else
         projected = a_next;  // the baselines never project
       auto x = torch::cat({batch.next_features[b], torch::tensor(projected)}).unsqueeze(0);
+      // The entropy term: every factor, or (AP-AC, scope free) those free at phase n, where
+      // factor k is free iff n mod c_k == 0.
+      double logp = 0.0;
+      for (std::uint32_t k = 0; k < space.num_factors(); ++k)
+        if (scope == EntropyScope::all || algorithm != Algorithm::ap_ac ||
+            n % space.factors()[k].persistence == 0)
+          logp += next.factor_log_prob[b][n][k].item<double>();
       const double q1 = agent.target(0)->forward(x)[0][n][0].item<double>();
       const double q2 = agent.target(1)->forward(x)[0][n][0].item<double>();
       const double expected = batch.reward[b][0].item<double>() +
                               0.9 * batch.not_terminal[b][0].item<double>() *
-                                  (std::min(q1, q2) - 0.2 * next.log_prob[b][n].item<double>());
+                                  (std::min(q1, q2) - 0.2 * logp);
       CHECK(y[b][t].item<double>() == doctest::Approx(expected).epsilon(1e-5));
     }
 }
@@ -72,8 +81,11 @@ TEST_SUITE("critic_target") {
     const ActionSpace discrete({{"x", 2, 2}, {"y", 3, 3}});
     for (auto algorithm : all_algorithms()) {
       CAPTURE(to_string(algorithm));
-      check_targets(continuous, algorithm);
-      check_targets(discrete, algorithm);
+      for (auto scope : {EntropyScope::all, EntropyScope::free}) {
+        CAPTURE(to_string(scope));
+        check_targets(continuous, algorithm, scope);
+        check_targets(discrete, algorithm, scope);
+      }
     }
   }
 

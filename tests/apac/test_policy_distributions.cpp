@@ -104,4 +104,72 @@ TEST_SUITE("policy_distributions") {
       CHECK(std::abs(freq[i].item<double>() - p[i].item<double>()) < 0.01);  // 4 sd
     CHECK(torch::equal(categorical_mode(logits, {3, 2}), d({0, 0, 1, 1, 0})));
   }
+
+  TEST_CASE("straight-through categorical: exact one-hots, the relaxed gradient, -H(pi)") {
+    auto logits = d({0.5, -0.5, 1.0, 2.0, 0.0}).requires_grad_(true);  // slices of 3 and 2
+    auto g = d({0.1, 0.2, -0.3, 0.0, 0.4});
+    auto s = straight_through_categorical(logits, g, {3, 2}, 0.1);
+    // The forward value is exactly the one-hot argmax of logits + g per slice.
+    CHECK(torch::equal(s.action.detach(), categorical_mode(logits.detach() + g, {3, 2})));
+    CHECK(torch::equal(s.action.detach(), d({0, 0, 1, 1, 0})));
+    // The entropy term: sum_i p_i log p_i per slice, by hand.
+    const double l[5] = {0.5, -0.5, 1.0, 2.0, 0.0};
+    double neg_h[2] = {0.0, 0.0};
+    for (int k = 0, b = 0; k < 2; b += (k == 0 ? 3 : 2), ++k) {
+      const int n = k == 0 ? 3 : 2;
+      double z = 0.0;
+      for (int i = 0; i < n; ++i) z += std::exp(l[b + i]);
+      for (int i = 0; i < n; ++i) {
+        const double p = std::exp(l[b + i]) / z;
+        neg_h[k] += p * std::log(p);
+      }
+    }
+    REQUIRE(s.factor_log_prob.sizes() == torch::IntArrayRef({2}));
+    CHECK(s.factor_log_prob[0].item<double>() == doctest::Approx(neg_h[0]).epsilon(1e-12));
+    CHECK(s.factor_log_prob[1].item<double>() == doctest::Approx(neg_h[1]).epsilon(1e-12));
+    CHECK(s.log_prob.item<double>() == doctest::Approx(neg_h[0] + neg_h[1]).epsilon(1e-12));
+    CHECK(torch::allclose(categorical_neg_entropy(logits.detach(), {3, 2}), d({neg_h[0], neg_h[1]})));
+    // The action's gradient is the relaxed sample's.
+    auto w = d({0.3, -1.0, 2.0, 0.5, -0.7});
+    auto grad_st = torch::autograd::grad({(s.action * w).sum()}, {logits})[0];
+    auto soft = relaxed_categorical(logits, g, {3, 2}, 0.1).action;
+    auto grad_soft = torch::autograd::grad({(soft * w).sum()}, {logits})[0];
+    CHECK(torch::allclose(grad_st, grad_soft, 1e-12, 1e-12));
+    CHECK(grad_st.abs().sum().item<double>() > 0.0);
+    // Many samples: every one an exact one-hot, argmax frequencies = softmax.
+    torch::manual_seed(5);
+    const int n = 40000;
+    auto many = straight_through_categorical(logits.detach().expand({n, 5}),
+                                             gumbel_noise({n, 5}).to(torch::kDouble), {3, 2}, 0.1);
+    auto a = many.action.detach();
+    CHECK(torch::equal(a * a, a));  // every entry 0 or 1
+    CHECK(torch::equal(a.narrow(1, 0, 3).sum(1), torch::ones({n}, torch::kDouble)));
+    CHECK(torch::equal(a.narrow(1, 3, 2).sum(1), torch::ones({n}, torch::kDouble)));
+    auto freq = a.mean(0);
+    auto p = torch::cat({torch::softmax(logits.detach().narrow(0, 0, 3), 0),
+                         torch::softmax(logits.detach().narrow(0, 3, 2), 0)});
+    for (int i = 0; i < 5; ++i) CHECK(std::abs(freq[i].item<double>() - p[i].item<double>()) < 0.01);
+  }
+
+  TEST_CASE("per-factor log-probabilities add up to the sample's") {
+    auto mean = d({0.2, -1.0, 0.4}), log_std = d({-1.0, 0.5, 0.0}), eps = d({0.7, -0.3, 1.1});
+    auto gs = squashed_gaussian(mean, log_std, eps);
+    REQUIRE(gs.factor_log_prob.sizes() == torch::IntArrayRef({3}));
+    for (int i = 0; i < 3; ++i) {
+      const double u = mean[i].item<double>() + std::exp(log_std[i].item<double>()) * eps[i].item<double>();
+      CHECK(gs.factor_log_prob[i].item<double>() ==
+            doctest::Approx(squashed_gaussian_log_prob(mean.narrow(0, i, 1), log_std.narrow(0, i, 1),
+                                                       d({u})).item<double>()).epsilon(1e-12));
+    }
+    auto logits = d({0.5, -0.5, 1.0, 2.0, 0.0}), g = d({0.1, 0.2, -0.3, 0.0, 0.4});
+    auto rs = relaxed_categorical(logits, g, {3, 2}, 0.5);
+    auto x = torch::log(rs.action);
+    CHECK(rs.factor_log_prob[0].item<double>() ==
+          doctest::Approx(relaxed_categorical_log_prob(logits.narrow(0, 0, 3), x.narrow(0, 0, 3), {3}, 0.5)
+                              .item<double>()).epsilon(1e-9));
+    CHECK(rs.factor_log_prob[1].item<double>() ==
+          doctest::Approx(relaxed_categorical_log_prob(logits.narrow(0, 3, 2), x.narrow(0, 3, 2), {2}, 0.5)
+                              .item<double>()).epsilon(1e-9));
+    CHECK(rs.log_prob.item<double>() == doctest::Approx(rs.factor_log_prob.sum().item<double>()));
+  }
 }

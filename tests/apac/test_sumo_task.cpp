@@ -153,7 +153,7 @@ TEST_CASE("sumo-2x2: observations in [0,1] with one-hot settings, reward = min_i
     lowest = std::min(lowest, res.reward);
   }
   CHECK(lowest < 0.5);  // random lights make someone wait
-  CHECK(task.simulation_time() == 400.0);
+  CHECK(task.simulation_time() == 400.0 * 3);  // 3 s per decision
 }
 
 TEST_CASE("sumo-2x2: the same seed gives the same rollout, another seed another") {
@@ -187,7 +187,9 @@ TEST_CASE("sumo-2x2: two instances interleaved step by step behave as each alone
 }
 
 TEST_CASE("sumo-2x2: the chosen setting is the next one-hot and, after the yellow, the signal") {
-  auto env = make_sumo_task();
+  SumoTaskOptions one_second;  // one decision per second: the yellow spans two decisions
+  one_second.decision_seconds = 1;
+  auto env = make_sumo_task(one_second);
   SumoTask& task = sumo(*env);
   std::vector<float> obs(84);
   env->reset(obs);
@@ -243,8 +245,41 @@ TEST_CASE("sumo-2x2: all red fills the roads, reset restarts time with an empty 
   for (std::uint32_t k = 0; k < 4; ++k)
     for (std::uint32_t i = 4; i < kObs; ++i) CHECK(obs[k * kObs + i] == 0.0f);
   env->step(constant_action(1), obs);
-  CHECK(task.simulation_time() == 1.0);
-  CHECK(task.vehicles_in_network() <= 8);
+  CHECK(task.simulation_time() == 3.0);
+  CHECK(task.vehicles_in_network() <= 24);  // at most one arrival per road end and second
+}
+
+TEST_CASE("sumo-2x2: the decision interval and the yellow time reach SUMO") {
+  // NS green -> EW green at junction 1 (top-right), NS green kept elsewhere.
+  std::vector<float> a = constant_action(1);
+  std::fill_n(a.begin() + 4, 4, 0.0f);
+  a[4 + 2] = 1.0f;
+  const auto count = [](const std::string& s, char c) { return std::count(s.begin(), s.end(), c); };
+  for (std::uint32_t decision : {3u, 5u})
+    for (std::uint32_t yellow : {0u, 2u, 4u}) {
+      CAPTURE(decision);
+      CAPTURE(yellow);
+      SumoTaskOptions o;
+      o.decision_seconds = decision;
+      o.yellow_seconds = yellow;
+      auto env = make_sumo_task(o);
+      SumoTask& task = sumo(*env);
+      std::vector<float> obs(84);
+      env->reset(obs);
+      env->step(a, obs);
+      CHECK(task.simulation_time() == double(decision));
+      CHECK(obs[kObs + 4] == doctest::Approx(decision / 60.0));  // elapsed: seconds, not steps
+      // SUMO shows yellow in seconds 0 .. yellow-1 after the switch, then the new green.
+      std::string shown = task.signal_in_sumo(1);
+      CHECK(shown == task.signal_state(1));
+      CHECK((count(shown, 'y') > 0) == (yellow >= decision));
+      if (yellow < decision) CHECK(count(shown, 'G') + count(shown, 'g') == 8);
+      env->step(a, obs);
+      CHECK(task.simulation_time() == 2.0 * decision);
+      shown = task.signal_in_sumo(1);
+      CHECK(count(shown, 'y') == 0);
+      CHECK(count(shown, 'G') + count(shown, 'g') == 8);
+    }
 }
 
 TEST_CASE("sumo-2x2: a dead SUMO is an error naming its log, not the end of the process") {

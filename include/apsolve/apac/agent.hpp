@@ -26,6 +26,22 @@ std::string to_string(Algorithm algorithm);
 Algorithm parse_algorithm(const std::string& name);  // throws std::invalid_argument
 std::vector<Algorithm> all_algorithms();
 
+// How a discrete policy samples and what its entropy term is (docs/apac.md, "Variants"):
+//   straight_through: executes and stores exact one-hots (Gumbel-max), reparameterised through
+//     the relaxed sample, entropy term the exact categorical -H(pi) per factor;
+//   relaxed: the earlier variant, executing the relaxed (Concrete) sample and using its
+//     log-density at `temperature`, which at 0.1 is ~44 per factor for a uniform policy.
+enum class DiscretePolicy { straight_through, relaxed };
+// Which factors the entropy term and the tuned alpha's target count at phase t:
+//   all: every factor (the paper's -dim(A));
+//   free: only those Gamma lets change at t; the target is -(free dimensions at t), and the
+//     discarded ones, which get no Q gradient, do not drive alpha. Baselines: always all.
+enum class EntropyScope { all, free };
+std::string to_string(DiscretePolicy policy);
+std::string to_string(EntropyScope scope);
+DiscretePolicy parse_discrete_policy(const std::string& name);  // throws std::invalid_argument
+EntropyScope parse_entropy_scope(const std::string& name);      // throws std::invalid_argument
+
 // Table 1's hyperparameters are the defaults.
 struct AgentOptions {
   std::vector<std::int64_t> hidden{100, 100};
@@ -35,6 +51,8 @@ struct AgentOptions {
   double temperature = 0.1;     // of the relaxed categorical
   std::optional<double> alpha;  // fixed entropy coefficient; unset: tuned (continuous), 0.01 (discrete)
   double initial_alpha = 1.0;   // start of the tuned coefficient
+  DiscretePolicy discrete_policy = DiscretePolicy::straight_through;
+  EntropyScope entropy_scope = EntropyScope::all;
 };
 
 // What one algorithm's networks see and how many heads they have.
@@ -68,6 +86,8 @@ struct UpdateStats {
   double critic_loss = 0.0, actor_loss = 0.0, alpha = 0.0, log_prob = 0.0;
 };
 
+namespace torch_archive = torch::serialize;
+
 // Row b*H + t is (features[b], Gamma(previous[b], proposals[b,t]) under masks[t]), where
 // Gamma keeps `previous` where masks[t] is 0: the tiled critic input of Eq. 9-10.
 torch::Tensor tiled_critic_input(const torch::Tensor& features, const torch::Tensor& previous,
@@ -88,6 +108,17 @@ public:
   // y_t of Eq. 9 for every head t, [B,H], from given next-action samples of every head.
   torch::Tensor critic_targets(const Batch& batch, const Sample& next);
   double alpha() const;
+  // The entropy term's log-probability of each row's sample, [B,H]: summed over every factor,
+  // or (EntropyScope::free) over the factors where factor_masks [H,K] is 1 for row t.
+  torch::Tensor entropy_log_prob(const Sample& sample, const torch::Tensor& factor_masks) const;
+  // The tuned alpha's target per head, [H]: -dim(A), or -(free dimensions at t).
+  const torch::Tensor& target_entropy() const { return target_entropy_; }
+  const torch::Tensor& factor_masks() const { return factor_masks_; }  // [H, K]: free at t
+  const torch::Tensor& next_factor_masks() const { return next_factor_masks_; }  // at t+1
+
+  // Networks, optimiser states and alpha, for checkpoints (train.hpp).
+  void save(torch_archive::OutputArchive& archive) const;
+  void load(torch_archive::InputArchive& archive);
 
   MultiHeadMLP& actor() { return actor_; }
   MultiHeadMLP& critic(int i) { return critic_[i]; }
@@ -112,9 +143,10 @@ private:
   MultiHeadMLP target_[2] = {MultiHeadMLP{nullptr}, MultiHeadMLP{nullptr}};
   std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_opt_;
   torch::Tensor log_alpha_;
-  double target_entropy_ = 0.0;
+  torch::Tensor target_entropy_;  // [H]
   bool tune_alpha_ = false;
   torch::Tensor masks_, next_masks_, heads_, next_heads_;  // per phase t: mask_t, mask_{t+1}, t, t+1
+  torch::Tensor factor_masks_, next_factor_masks_;         // [H, K]: factor free at t, t+1
 };
 
 }  // namespace apsolve::apac

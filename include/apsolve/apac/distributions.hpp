@@ -12,8 +12,9 @@
 namespace apsolve::apac {
 
 struct Sample {
-  torch::Tensor action;    // [..., W]
-  torch::Tensor log_prob;  // [...]: log density of `action`, summed over factors
+  torch::Tensor action;           // [..., W]
+  torch::Tensor log_prob;         // [...]: the entropy term's log-probability, summed over factors
+  torch::Tensor factor_log_prob;  // [..., K]: the same per factor (K = W for continuous factors)
 };
 
 // a = tanh(u), u = mean + exp(log_std) * eps. The density of a on (-1,1)^W is
@@ -33,6 +34,17 @@ Sample relaxed_categorical(const torch::Tensor& logits, const torch::Tensor& gum
 torch::Tensor relaxed_categorical_log_prob(const torch::Tensor& logits, const torch::Tensor& log_y,
                                            const std::vector<std::int64_t>& sizes,
                                            double temperature);
+
+// The straight-through categorical: the executed action is the exact one-hot
+// argmax_i (l_i + g_i) per slice (a Gumbel-max sample of the categorical softmax(l)), its
+// gradient that of the relaxed sample at `temperature` (Jang et al. 2017, Sec. 2.2). The
+// entropy term is the exact categorical one: log_prob = sum_i p_i log p_i = -H(softmax(l)) per
+// factor, the expectation of log pi(a), differentiable in the logits.
+Sample straight_through_categorical(const torch::Tensor& logits, const torch::Tensor& gumbel,
+                                    const std::vector<std::int64_t>& sizes, double temperature);
+// -H(softmax(l_k)) per slice k: [..., K].
+torch::Tensor categorical_neg_entropy(const torch::Tensor& logits,
+                                      const std::vector<std::int64_t>& sizes);
 
 // Deterministic evaluation (Section 6.2): tanh(mean), or the one-hot argmax of each slice.
 torch::Tensor squashed_gaussian_mode(const torch::Tensor& mean);

@@ -2,7 +2,9 @@
 // junctions simulated by SUMO. Each junction is one discrete action factor with 4 light
 // settings, (north-south green/red) x (east-west green/red); the persistences are
 // (2, 3, 3, 2) in the order top-left, top-right, bottom-left, bottom-right. One step is one
-// simulated second; the reward is min over junctions of 1 / (waiting time at the junction).
+// decision, held for decision_seconds simulated seconds (3 s, with a 2 s yellow, as in the
+// authors' public code, so factor k's minimum green is 3 c_k s); the reward is min over
+// junctions of 1 / (waiting time at the junction) at the decision.
 // docs/sumo-task.md states every definition, the generated files and the measured speed.
 //
 // Every instance runs its own `sumo` process, driven over TraCI (libtraci), so any number
@@ -21,7 +23,8 @@ struct SumoTaskOptions {
   // c_k in factor order: top-left, top-right, bottom-left, bottom-right junction.
   std::array<std::uint32_t, 4> persistence{2, 3, 3, 2};
   double arrival_probability = 0.1;   // per second and per road end (entry road)
-  std::uint32_t episode_steps = 1000;  // max_episode_steps(); one step = one simulated second
+  std::uint32_t episode_steps = 1000;  // max_episode_steps(): decisions per episode
+  std::uint32_t decision_seconds = 3;  // simulated seconds per step (1 before issue 19)
   std::uint32_t yellow_seconds = 2;    // a green -> red change shows yellow this long (0: none)
   double elapsed_normaliser = 60.0;    // observed elapsed time = min(1, seconds / this)
   std::uint32_t initial_setting = 1;   // light setting at reset (1: north-south green)
@@ -50,6 +53,7 @@ public:
   virtual const std::string& junction_id(std::uint32_t factor) const = 0;  // SUMO's id
   virtual std::uint32_t light_setting(std::uint32_t factor) const = 0;  // chosen setting
   virtual const std::string& signal_state(std::uint32_t factor) const = 0;  // shown now
+  virtual std::string signal_in_sumo(std::uint32_t factor) const = 0;  // asked of SUMO
   virtual double junction_waiting_time(std::uint32_t factor) const = 0;  // seconds
   virtual const std::string& work_dir() const = 0;
   virtual int sumo_pid() const = 0;  // this instance's `sumo` process

@@ -3,6 +3,8 @@
 // and any fa-mdp/1 model file (a path ending in .json, .cbor or .msgpack, optionally written
 // tabular:PATH), run through TabularEnv.
 #pragma once
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,9 +12,16 @@
 
 namespace apsolve::apac {
 
+// Options of one task family; unset keeps the task's default. Given for a task they do not
+// apply to, task_factory refuses them.
+struct TaskSettings {
+  std::optional<std::uint32_t> decision_seconds;  // sumo-2x2: simulated seconds per decision
+  std::optional<std::uint32_t> yellow_seconds;    // sumo-2x2: yellow before a red
+};
+
 // Builds a factory for the task, loading a model file once. Throws apsolve::InputError for a
-// bad model file and std::invalid_argument for an unknown name.
-EnvFactory task_factory(const std::string& task);
+// bad model file and std::invalid_argument for an unknown name or a setting it does not take.
+EnvFactory task_factory(const std::string& task, const TaskSettings& settings = {});
 std::vector<std::string> builtin_task_names();
 
 // The task with its persistence vector replaced (App. F.2's varying-c study): one entry per

@@ -39,7 +39,12 @@ public:
   void add(std::span<const float> features, std::span<const float> action, double reward,
            std::span<const float> next_features, bool terminal);
   std::uint64_t size() const { return size_; }
+  std::uint64_t capacity() const { return capacity_; }
   Batch sample(std::int64_t batch_size, std::mt19937_64& rng) const;
+  // The stored transitions and the write position, for checkpoints; load refuses a buffer of
+  // another shape (std::invalid_argument).
+  void save(torch::serialize::OutputArchive& archive) const;
+  void load(torch::serialize::InputArchive& archive);
 
 private:
   std::uint64_t capacity_, size_ = 0, next_ = 0;
@@ -61,6 +66,12 @@ struct TrainOptions {
   std::uint64_t eval_every = 10000;
   std::uint32_t eval_episodes = 5;
   std::uint64_t seed = 1;
+  // A checkpoint file (empty: none). Written atomically at the first episode boundary after
+  // each evaluation: agent, optimisers, replay buffer, random generators, the evaluations so
+  // far. When the file exists, train() resumes from it and reproduces the uninterrupted run:
+  // each training episode reseeds the task from (seed, episode), each evaluation from
+  // (seed, evaluation).
+  std::string checkpoint;
 };
 
 struct Evaluation {
@@ -68,7 +79,13 @@ struct Evaluation {
   double return_mean = 0.0, return_std = 0.0;  // undiscounted, over the evaluation episodes
   double discounted_mean = 0.0;                // sum gamma^t r_t, the tabular objective
   double train_return = 0.0;                   // last finished training episode
-  double alpha = 0.0, critic_loss = 0.0, actor_loss = 0.0;
+  // Means over the gradient steps since the previous evaluation; log_prob is the entropy
+  // term's (for the straight-through categorical: -H(pi), summed over the counted factors).
+  double alpha = 0.0, critic_loss = 0.0, actor_loss = 0.0, log_prob = 0.0;
+  std::uint64_t updates = 0;                   // gradient steps in that mean
+  // Discrete tasks: per factor, the fraction of evaluation steps whose applied value differs
+  // from the step before's (SUMO: how often each junction switches).
+  std::vector<double> switch_rates;
   double seconds = 0.0;
   std::optional<double> exact_objective;       // TrainCallbacks::exact_objective, when given
 };
@@ -93,8 +110,12 @@ struct TrainCallbacks {
   // The exact objective of the greedy policy at each evaluation (tabular tasks:
   // exact_greedy_objective).
   std::function<double(Agent&)> exact_objective;
+  std::function<void(const UpdateStats&)> on_update;  // after each gradient step
+  // After each checkpoint is written; `step` is the next step the run will take.
+  std::function<void(std::uint64_t step)> on_checkpoint;
 };
 
+// On resume, on_evaluation is first called for each evaluation the checkpoint holds.
 TrainResult train(const EnvFactory& make_env, const TrainOptions& options,
                   const TrainCallbacks& callbacks = {});
 

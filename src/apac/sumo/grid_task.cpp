@@ -75,6 +75,9 @@ void check(const SumoTaskOptions& o) {
   if (!(o.arrival_probability > 0.0 && o.arrival_probability <= 1.0))
     bad("arrival_probability must lie in (0, 1]");
   if (o.episode_steps == 0) bad("episode_steps must be positive");
+  if (o.decision_seconds == 0 || o.decision_seconds > 3600)
+    bad("decision_seconds must be 1..3600");
+  if (o.yellow_seconds > 3600) bad("yellow_seconds must be 0..3600");
   if (!(o.elapsed_normaliser > 0.0)) bad("elapsed_normaliser must be positive");
   if (o.initial_setting >= SumoTask::kSettings) bad("initial_setting must be 0..3");
   if (!(o.grid_length >= 20.0 && o.grid_length <= 10000.0)) bad("grid_length outside [20, 10000]");
@@ -171,24 +174,31 @@ public:
           j.setting = s;
           j.elapsed = 0;
         }
-        std::string next =
-            next_signal(j.shown, j.layout.states[s], j.yellow_left, options_.yellow_seconds);
-        if (next != j.shown) {
-          j.shown = std::move(next);
-          libtraci::TrafficLight::setRedYellowGreenState(j.layout.id, j.shown);
+      }
+      // One decision holds for decision_seconds simulated seconds; the yellow runs per second.
+      for (std::uint32_t second = 0; second < options_.decision_seconds; ++second) {
+        for (auto& j : junctions_) {
+          std::string next = next_signal(j.shown, j.layout.states[j.setting], j.yellow_left,
+                                         options_.yellow_seconds);
+          if (next != j.shown) {
+            j.shown = std::move(next);
+            libtraci::TrafficLight::setRedYellowGreenState(j.layout.id, j.shown);
+          }
+        }
+        libtraci::Simulation::step();
+        for (auto& j : junctions_) {
+          ++j.elapsed;
+          if (j.yellow_left > 0) --j.yellow_left;
         }
       }
-      libtraci::Simulation::step();
       read_lanes();
     } catch (const std::exception& e) {
       server_->fail("step", e);
     }
+    // 1 / W with W the junction's waiting time at the decision; no one waiting is the best, 1.
     StepResult result;
     result.reward = 1.0;
-    for (auto& j : junctions_) {
-      ++j.elapsed;
-      if (j.yellow_left > 0) --j.yellow_left;
-      // 1 / W with W the junction's waiting time; no one waiting is the best case, 1.
+    for (const auto& j : junctions_) {
       const double r = j.waiting > 0.0 ? std::min(1.0, 1.0 / j.waiting) : 1.0;
       result.reward = std::min(result.reward, r);
     }
@@ -207,6 +217,10 @@ public:
   }
   std::uint32_t light_setting(std::uint32_t k) const override { return junctions_.at(k).setting; }
   const std::string& signal_state(std::uint32_t k) const override { return junctions_.at(k).shown; }
+  std::string signal_in_sumo(std::uint32_t k) const override {
+    const auto& id = junctions_.at(k).layout.id;
+    return query([&] { return libtraci::TrafficLight::getRedYellowGreenState(id); });
+  }
   double junction_waiting_time(std::uint32_t k) const override { return junctions_.at(k).waiting; }
   const std::string& work_dir() const override { return dir_.path; }
   int sumo_pid() const override { return static_cast<int>(server_->pid()); }
