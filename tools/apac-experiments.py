@@ -34,7 +34,7 @@ COLOURS = {"ap-ac": "#1f4fd1", "sac": "#2ca02c", "sac-ap-env": "#17becf",
 # changes AP-AC; the discrete policy changes every method on a discrete task.
 DISCRETE_TASKS = ("sumo-2x2",)
 VARIANTS = {
-    "fixed": ("", ["--discrete-policy", "straight-through", "--entropy-scope", "free"],
+    "fixed": ("", ["--discrete-policy", "one-hot", "--entropy-scope", "free"],
               lambda task, method: True),
     "paper": ("-paper", ["--discrete-policy", "relaxed", "--entropy-scope", "all"],
               lambda task, method: method == "ap-ac" or task in DISCRETE_TASKS),

@@ -111,8 +111,8 @@ int main(int argc, char** argv) {
     app.add_option("--gamma", gamma, "discount (default: the task's, 0.99 for MuJoCo)")->check(CLI::Range(0.0, 1.0));
     app.add_option("--alpha", alpha, "fixed entropy coefficient (default: tuned to -dim(A) for continuous tasks, 0.01 for discrete)")->check(CLI::NonNegativeNumber);
     app.add_option("--temperature", o.agent.temperature, "relaxed categorical temperature")->capture_default_str()->check(CLI::PositiveNumber);
-    std::string discrete_policy = "straight-through", entropy_scope = "all";
-    app.add_option("--discrete-policy", discrete_policy, "straight-through (one-hot actions, categorical entropy) or relaxed (Concrete samples and density)")->capture_default_str();
+    std::string discrete_policy = "one-hot", entropy_scope = "all";
+    app.add_option("--discrete-policy", discrete_policy, "one-hot (one-hot actions, categorical entropy, Q of the relaxed sample in the actor loss), straight-through (the same with a straight-through gradient) or relaxed (Concrete samples and density)")->capture_default_str();
     app.add_option("--entropy-scope", entropy_scope, "AP-AC's entropy term and alpha target: all factors (the paper) or the free ones at t")->capture_default_str();
     TaskSettings task_settings;
     app.add_option("--decision-seconds", task_settings.decision_seconds, "sumo-2x2: simulated seconds per decision (default 3)")->check(CLI::Range(1, 3600));

@@ -32,15 +32,20 @@ Algorithm parse_algorithm(const std::string& name) {
 }
 
 std::string to_string(DiscretePolicy policy) {
-  return policy == DiscretePolicy::relaxed ? "relaxed" : "straight-through";
+  switch (policy) {
+    case DiscretePolicy::straight_through: return "straight-through";
+    case DiscretePolicy::one_hot: return "one-hot";
+    case DiscretePolicy::relaxed: return "relaxed";
+  }
+  return "?";
 }
 std::string to_string(EntropyScope scope) { return scope == EntropyScope::free ? "free" : "all"; }
 
 DiscretePolicy parse_discrete_policy(const std::string& name) {
-  for (auto p : {DiscretePolicy::straight_through, DiscretePolicy::relaxed})
+  for (auto p : {DiscretePolicy::straight_through, DiscretePolicy::one_hot, DiscretePolicy::relaxed})
     if (to_string(p) == name) return p;
   throw std::invalid_argument(
-      fmt::format("unknown discrete policy '{}' (straight-through, relaxed)", name));
+      fmt::format("unknown discrete policy '{}' (straight-through, one-hot, relaxed)", name));
 }
 
 EntropyScope parse_entropy_scope(const std::string& name) {
@@ -111,10 +116,12 @@ Agent::Agent(const ActionSpace& space, AgentLayout layout, AgentOptions options)
   }
   actor_opt_ = std::make_unique<torch::optim::Adam>(
       actor_->parameters(), torch::optim::AdamOptions(options_.learning_rate));
-  auto critic_params = critic_[0]->parameters();
-  for (auto& p : critic_[1]->parameters()) critic_params.push_back(p);
+  critic_params_ = critic_[0]->parameters();
+  target_params_ = target_[0]->parameters();
+  for (auto& p : critic_[1]->parameters()) critic_params_.push_back(p);
+  for (auto& p : target_[1]->parameters()) target_params_.push_back(p);
   critic_opt_ = std::make_unique<torch::optim::Adam>(
-      critic_params, torch::optim::AdamOptions(options_.learning_rate));
+      critic_params_, torch::optim::AdamOptions(options_.learning_rate));
 
   tune_alpha_ = !options_.alpha && !space.discrete();
   const double alpha0 = options_.alpha ? *options_.alpha
@@ -216,11 +223,15 @@ torch::Tensor Agent::actor_input(const torch::Tensor& features,
 }
 
 Sample Agent::sample_from(const torch::Tensor& out) {
-  if (space_.discrete())
-    return options_.discrete_policy == DiscretePolicy::relaxed
-               ? relaxed_categorical(out, gumbel_noise(out.sizes()), slices_, options_.temperature)
-               : straight_through_categorical(out, gumbel_noise(out.sizes()), slices_,
-                                              options_.temperature);
+  if (space_.discrete()) {
+    const auto g = gumbel_noise(out.sizes());
+    switch (options_.discrete_policy) {
+      case DiscretePolicy::relaxed: return relaxed_categorical(out, g, slices_, options_.temperature);
+      case DiscretePolicy::one_hot: return one_hot_categorical(out, g, slices_, options_.temperature);
+      case DiscretePolicy::straight_through: break;
+    }
+    return straight_through_categorical(out, g, slices_, options_.temperature);
+  }
   auto mean = out.narrow(-1, 0, width_);
   auto log_std = out.narrow(-1, width_, width_).clamp(-20.0, 2.0);
   return squashed_gaussian(mean, log_std, torch::randn_like(mean));
@@ -230,12 +241,16 @@ Sample Agent::sample_policy(const torch::Tensor& features, const torch::Tensor& 
   return sample_from(actor_->forward(actor_input(features, previous)));
 }
 
-torch::Tensor Agent::tiled_q(MultiHeadMLP& net, const torch::Tensor& features,
-                             const torch::Tensor& previous, const torch::Tensor& proposals,
-                             const torch::Tensor& masks, const torch::Tensor& head_of_row) {
+torch::Tensor Agent::min_tiled_q(MultiHeadMLP (&nets)[2], const torch::Tensor& features,
+                                 const torch::Tensor& previous, const torch::Tensor& proposals,
+                                 const torch::Tensor& masks, const torch::Tensor& head_of_row) {
   const auto B = features.size(0), H = proposals.size(1);
-  auto q = net->forward(tiled_critic_input(features, previous, proposals, masks)).view({B, H, -1});
-  return q.gather(2, head_of_row.view({1, H, 1}).expand({B, H, 1})).squeeze(2);
+  // One tiled input for both critics: building it is a third of the forward cost at L = 6.
+  const auto x = tiled_critic_input(features, previous, proposals, masks);
+  const auto index = head_of_row.view({1, H, 1}).expand({B, H, 1});
+  auto q0 = nets[0]->forward(x).view({B, H, -1}).gather(2, index).squeeze(2);
+  auto q1 = nets[1]->forward(x).view({B, H, -1}).gather(2, index).squeeze(2);
+  return torch::min(q0, q1);
 }
 
 torch::Tensor Agent::critic_targets(const Batch& b, const Sample& next) {
@@ -243,12 +258,10 @@ torch::Tensor Agent::critic_targets(const Batch& b, const Sample& next) {
   // Row t bootstraps through head t+1: its sample, its mask (Gamma_{t+1,a}), its Q head.
   const Sample row_next{next.action.index_select(1, next_heads_),
                         next.log_prob.index_select(1, next_heads_),
-                        next.factor_log_prob.index_select(1, next_heads_)};
+                        next.factor_log_prob.index_select(1, next_heads_), {}};
   const auto& a_next = row_next.action;
   auto logp_next = entropy_log_prob(row_next, next_factor_masks_);
-  auto q = torch::min(
-      tiled_q(target_[0], b.next_features, b.action, a_next, next_masks_, next_heads_),
-      tiled_q(target_[1], b.next_features, b.action, a_next, next_masks_, next_heads_));
+  auto q = min_tiled_q(target_, b.next_features, b.action, a_next, next_masks_, next_heads_);
   return b.reward + options_.gamma * b.not_terminal * (q - alpha() * logp_next);
 }
 
@@ -273,18 +286,16 @@ UpdateStats Agent::update(const Batch& b) {
   const auto& states = ap ? b.next_features : b.features;
   // The critics are constants here: skipping their weight gradients saves a third of the
   // tiled backward pass.
-  for (auto& net : critic_)
-    for (auto& p : net->parameters()) p.requires_grad_(false);
+  for (auto& p : critic_params_) p.requires_grad_(false);
   auto cur = sample_policy(states, b.action);
-  auto q = torch::min(tiled_q(critic_[0], states, b.action, cur.action, masks_, heads_),
-                      tiled_q(critic_[1], states, b.action, cur.action, masks_, heads_));
+  const auto& differentiable = cur.relaxed.defined() ? cur.relaxed : cur.action;
+  auto q = min_tiled_q(critic_, states, b.action, differentiable, masks_, heads_);
   auto log_prob = entropy_log_prob(cur, factor_masks_);
   auto actor_loss = (alpha_now * log_prob - q).mean();
   actor_opt_->zero_grad();
   actor_loss.backward();
   actor_opt_->step();
-  for (auto& net : critic_)
-    for (auto& p : net->parameters()) p.requires_grad_(true);
+  for (auto& p : critic_params_) p.requires_grad_(true);
 
   if (tune_alpha_) {
     auto alpha_loss = -(log_alpha_ * (log_prob.detach() + target_entropy_)).mean();
@@ -293,13 +304,10 @@ UpdateStats Agent::update(const Batch& b) {
     alpha_opt_->step();
   }
   {
+    // Soft target update of all parameters in two fused calls.
     torch::NoGradGuard guard;
-    for (int i = 0; i < 2; ++i) {
-      auto src = critic_[i]->parameters();
-      auto dst = target_[i]->parameters();
-      for (std::size_t j = 0; j < src.size(); ++j)
-        dst[j].mul_(1.0 - options_.tau).add_(src[j], options_.tau);
-    }
+    at::_foreach_mul_(target_params_, 1.0 - options_.tau);
+    at::_foreach_add_(target_params_, critic_params_, options_.tau);
   }
   stats.critic_loss = critic_loss.item<double>();
   stats.actor_loss = actor_loss.item<double>();

@@ -40,7 +40,7 @@ Sample squashed_gaussian(const torch::Tensor& mean, const torch::Tensor& log_std
                          const torch::Tensor& eps) {
   auto u = mean + torch::exp(log_std) * eps;
   auto per_dim = gaussian_log_prob(mean, log_std, u) - log_tanh_jacobian(u);
-  return {torch::tanh(u), per_dim.sum(-1), per_dim};
+  return {torch::tanh(u), per_dim.sum(-1), per_dim, {}};
 }
 
 torch::Tensor squashed_gaussian_log_prob(const torch::Tensor& mean, const torch::Tensor& log_std,
@@ -61,7 +61,7 @@ Sample relaxed_categorical(const torch::Tensor& logits, const torch::Tensor& gum
       }(),
       -1);
   auto per_factor = relaxed_factor_log_prob(logits, log_y, sizes, temperature);
-  return {torch::exp(log_y), per_factor.sum(-1), per_factor};
+  return {torch::exp(log_y), per_factor.sum(-1), per_factor, {}};
 }
 
 torch::Tensor relaxed_categorical_log_prob(const torch::Tensor& logits, const torch::Tensor& log_y,
@@ -76,7 +76,14 @@ Sample straight_through_categorical(const torch::Tensor& logits, const torch::Te
   // hard + (soft - soft) is exactly hard in the forward pass; the gradient is soft's.
   auto hard = categorical_mode(soft.detach(), sizes);
   auto per_factor = categorical_neg_entropy(logits, sizes);
-  return {hard + (soft - soft.detach()), per_factor.sum(-1), per_factor};
+  return {hard + (soft - soft.detach()), per_factor.sum(-1), per_factor, {}};
+}
+
+Sample one_hot_categorical(const torch::Tensor& logits, const torch::Tensor& gumbel,
+                           const std::vector<std::int64_t>& sizes, double temperature) {
+  auto soft = relaxed_categorical(logits, gumbel, sizes, temperature).action;
+  auto per_factor = categorical_neg_entropy(logits, sizes);
+  return {categorical_mode(soft.detach(), sizes), per_factor.sum(-1), per_factor, soft};
 }
 
 torch::Tensor categorical_neg_entropy(const torch::Tensor& logits,

@@ -69,7 +69,7 @@ echo "apac_experiments_smoke: variants ok"
 
 # A run interrupted after a checkpoint is resumed by the grid and ends as the uninterrupted run.
 opts=(--task hopper --algorithm ap-ac --seed 3 --steps 1500 --eval-every 150 --eval-episodes 1
-      --quiet --discrete-policy straight-through --entropy-scope free --start-steps 100)
+      --quiet --discrete-policy one-hot --entropy-scope free --start-steps 100)
 "$bin" "${opts[@]}" --csv "$out/whole.csv" --checkpoint "$out/whole.ckpt"
 ckpt="$out/runs/hopper-ap-ac-s3.ckpt"
 "$bin" "${opts[@]}" --csv "$out/runs/hopper-ap-ac-s3.csv" --checkpoint "$ckpt" &

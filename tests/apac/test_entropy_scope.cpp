@@ -17,7 +17,7 @@ bool free_at(const ActionSpace& space, std::uint32_t k, std::int64_t t) {
 }  // namespace
 
 TEST_SUITE("entropy_scope") {
-  TEST_CASE("alpha's target is -(free dimensions at t); all: -dim(A) at every t") {
+  TEST_CASE("alpha target is -(free dimensions at t), with scope all -dim(A) at every t") {
     const ActionSpace space({{"thigh", 0, 4}, {"leg", 0, 2}, {"foot", 0, 1}});  // L = 4
     AgentOptions options;
     options.hidden = {4};
@@ -49,7 +49,7 @@ TEST_SUITE("entropy_scope") {
     options.entropy_scope = EntropyScope::free;
     Agent agent(space, layout_for(Algorithm::ap_ac, space, 5), options);
     const std::int64_t B = 3, H = 6, K = 3;
-    Sample s{torch::zeros({B, H, 9}), torch::Tensor(), torch::randn({B, H, K})};
+    Sample s{torch::zeros({B, H, 9}), torch::Tensor(), torch::randn({B, H, K}), {}};
     s.log_prob = s.factor_log_prob.sum(-1);
     auto lp = agent.entropy_log_prob(s, agent.factor_masks());
     auto lp_next = agent.entropy_log_prob(s, agent.next_factor_masks());

@@ -172,4 +172,19 @@ TEST_SUITE("policy_distributions") {
                               .item<double>()).epsilon(1e-9));
     CHECK(rs.log_prob.item<double>() == doctest::Approx(rs.factor_log_prob.sum().item<double>()));
   }
+
+  TEST_CASE("one-hot categorical: the straight-through action, the relaxed sample beside it") {
+    auto logits = d({0.5, -0.5, 1.0, 2.0, 0.0}).requires_grad_(true);
+    auto g = d({0.3, -0.2, 0.1, -1.0, 0.4});
+    auto oh = one_hot_categorical(logits, g, {3, 2}, 0.1);
+    auto st = straight_through_categorical(logits, g, {3, 2}, 0.1);
+    auto rel = relaxed_categorical(logits, g, {3, 2}, 0.1);
+    CHECK(torch::equal(oh.action, st.action.detach()));
+    CHECK_FALSE(oh.action.requires_grad());  // the gradient goes through `relaxed` only
+    REQUIRE(oh.relaxed.defined());
+    CHECK(torch::allclose(oh.relaxed, rel.action));
+    CHECK(oh.relaxed.requires_grad());
+    CHECK(torch::allclose(oh.log_prob, st.log_prob));
+    CHECK_FALSE(st.relaxed.defined());
+  }
 }

@@ -137,8 +137,8 @@ void check_resume(const EnvFactory& factory, TrainOptions o, const std::string& 
 }  // namespace
 
 TEST_SUITE("train_bookkeeping") {
-  TEST_CASE("straight-through: every executed action is an exact one-hot; relaxed: not") {
-    for (auto policy : {DiscretePolicy::straight_through, DiscretePolicy::relaxed}) {
+  TEST_CASE("one-hot and straight-through: every executed action is an exact one-hot, relaxed: not") {
+    for (auto policy : {DiscretePolicy::one_hot, DiscretePolicy::straight_through, DiscretePolicy::relaxed}) {
       CAPTURE(to_string(policy));
       auto seen = std::make_shared<std::vector<std::vector<float>>>();
       auto o = small(Algorithm::ap_ac);
@@ -148,7 +148,7 @@ TEST_SUITE("train_bookkeeping") {
       std::size_t one_hots = 0;
       for (const auto& a : *seen) one_hots += exact_one_hot(a, space);
       REQUIRE(seen->size() > o.steps);  // training and evaluation steps
-      if (policy == DiscretePolicy::straight_through) CHECK(one_hots == seen->size());
+      if (policy != DiscretePolicy::relaxed) CHECK(one_hots == seen->size());
       else CHECK(one_hots < seen->size() - o.start_steps);  // the relaxed samples are soft
     }
   }

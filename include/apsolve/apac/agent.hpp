@@ -26,12 +26,15 @@ std::string to_string(Algorithm algorithm);
 Algorithm parse_algorithm(const std::string& name);  // throws std::invalid_argument
 std::vector<Algorithm> all_algorithms();
 
-// How a discrete policy samples and what its entropy term is (docs/apac.md, "Variants"):
+// How a discrete policy samples and what its entropy term is (docs/apac.md, "Variants"); the
+// default is one_hot:
 //   straight_through: executes and stores exact one-hots (Gumbel-max), reparameterised through
 //     the relaxed sample, entropy term the exact categorical -H(pi) per factor;
 //   relaxed: the earlier variant, executing the relaxed (Concrete) sample and using its
 //     log-density at `temperature`, which at 0.1 is ~44 per factor for a uniform policy.
-enum class DiscretePolicy { straight_through, relaxed };
+//   one_hot: executes and stores the same one-hots with the same entropy term, but the actor's
+//     objective evaluates Q at the relaxed sample (the paper's reparameterised gradient).
+enum class DiscretePolicy { straight_through, one_hot, relaxed };
 // Which factors the entropy term and the tuned alpha's target count at phase t:
 //   all: every factor (the paper's -dim(A));
 //   free: only those Gamma lets change at t; the target is -(free dimensions at t), and the
@@ -51,7 +54,7 @@ struct AgentOptions {
   double temperature = 0.1;     // of the relaxed categorical
   std::optional<double> alpha;  // fixed entropy coefficient; unset: tuned (continuous), 0.01 (discrete)
   double initial_alpha = 1.0;   // start of the tuned coefficient
-  DiscretePolicy discrete_policy = DiscretePolicy::straight_through;
+  DiscretePolicy discrete_policy = DiscretePolicy::one_hot;
   EntropyScope entropy_scope = EntropyScope::all;
 };
 
@@ -128,10 +131,11 @@ public:
 private:
   torch::Tensor actor_input(const torch::Tensor& features, const torch::Tensor& previous) const;
   Sample sample_from(const torch::Tensor& out);
-  // Q_i(features, Gamma(previous, proposals) under masks) picked at head t for row t: [B,H].
-  torch::Tensor tiled_q(MultiHeadMLP& net, const torch::Tensor& features,
-                        const torch::Tensor& previous, const torch::Tensor& proposals,
-                        const torch::Tensor& masks, const torch::Tensor& head_of_row);
+  // min_i Q_i(features, Gamma(previous, proposals) under masks), picked at head t for row t:
+  // [B,H].
+  torch::Tensor min_tiled_q(MultiHeadMLP (&nets)[2], const torch::Tensor& features,
+                            const torch::Tensor& previous, const torch::Tensor& proposals,
+                            const torch::Tensor& masks, const torch::Tensor& head_of_row);
 
   ActionSpace space_;
   AgentLayout layout_;
@@ -142,6 +146,7 @@ private:
   MultiHeadMLP critic_[2] = {MultiHeadMLP{nullptr}, MultiHeadMLP{nullptr}};
   MultiHeadMLP target_[2] = {MultiHeadMLP{nullptr}, MultiHeadMLP{nullptr}};
   std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_opt_;
+  std::vector<torch::Tensor> critic_params_, target_params_;  // both nets', in one order
   torch::Tensor log_alpha_;
   torch::Tensor target_entropy_;  // [H]
   bool tune_alpha_ = false;

@@ -15,6 +15,9 @@ struct Sample {
   torch::Tensor action;           // [..., W]
   torch::Tensor log_prob;         // [...]: the entropy term's log-probability, summed over factors
   torch::Tensor factor_log_prob;  // [..., K]: the same per factor (K = W for continuous factors)
+  // one_hot_categorical only: the relaxed sample behind the one-hot `action`, which the
+  // actor's objective differentiates through; undefined otherwise.
+  torch::Tensor relaxed;
 };
 
 // a = tanh(u), u = mean + exp(log_std) * eps. The density of a on (-1,1)^W is
@@ -42,6 +45,11 @@ torch::Tensor relaxed_categorical_log_prob(const torch::Tensor& logits, const to
 // factor, the expectation of log pi(a), differentiable in the logits.
 Sample straight_through_categorical(const torch::Tensor& logits, const torch::Tensor& gumbel,
                                     const std::vector<std::int64_t>& sizes, double temperature);
+// The same one-hot action and entropy term, with the relaxed sample kept beside it (and the
+// action carrying no gradient): the actor evaluates Q at the relaxed sample, as the paper's
+// reparameterisation does, while the executed and stored actions are exact one-hots.
+Sample one_hot_categorical(const torch::Tensor& logits, const torch::Tensor& gumbel,
+                           const std::vector<std::int64_t>& sizes, double temperature);
 // -H(softmax(l_k)) per slice k: [..., K].
 torch::Tensor categorical_neg_entropy(const torch::Tensor& logits,
                                       const std::vector<std::int64_t>& sizes);
