@@ -1,5 +1,7 @@
 // apac-train: trains one (task, algorithm, seed, steps) run of AP-AC or a SAC baseline and
 // writes a CSV of deterministic evaluations on the c-persistent task (docs/apac.md).
+#include <unistd.h>
+
 #include <torch/torch.h>
 
 #include <fstream>
@@ -93,7 +95,7 @@ int main(int argc, char** argv) {
     std::string task, algorithm = "ap-ac", csv, hidden = "100,100", config;
     std::optional<double> alpha, gamma;
     unsigned threads = 1;
-    bool quiet = false;
+    bool quiet = false, force_progress = false;
     bool list_tasks = false;
     app.add_flag("--list-tasks", list_tasks, "print the built-in task names and exit");
     app.add_option("--task", task, "hopper, walker2d, halfcheetah, ant, or an fa-mdp/1 model file");
@@ -124,7 +126,8 @@ int main(int argc, char** argv) {
     app.add_option("--persistence", persistence, "replace the task's persistence vector: c_1,...,c_m, one per action factor (App. F.2)");
     app.add_option("--csv", csv, "evaluation CSV (rewritten atomically after each evaluation)");
     app.add_option("--config", config, "JSON object of option names to values; the command line wins");
-    app.add_flag("--quiet", quiet, "no progress line");
+    app.add_flag("--quiet", quiet, "no progress line and no evaluation lines");
+    app.add_flag("--progress", force_progress, "progress line on stderr even when it is not a terminal");
 
     std::vector<std::string> args;
     for (int i = 1; i < argc; ++i) {
@@ -181,8 +184,10 @@ int main(int argc, char** argv) {
       if (o.algorithm != Algorithm::sac_l)
         cb.exact_objective = [env = *tabular](Agent& agent) { return exact_greedy_objective(agent, env); };
     bool shown = false;
+    // A self-overwriting line is for a terminal; logs and pipes get the evaluation lines only.
+    const bool show_progress = !quiet && (force_progress || isatty(STDERR_FILENO));
     cb.on_progress = [&](const Progress& p) {
-      if (quiet) return;
+      if (!show_progress) return;
       fmt::print(stderr, "\r{} {} seed {}: step {}/{} {:.0f} steps/s last return {:.2f} ETA {:.0f} s\033[K",
                  task, algorithm, o.seed, p.step, p.total, p.steps_per_second, p.last_return,
                  p.eta_seconds);
