@@ -137,38 +137,23 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
       model = mpi::renumber_states(model, inverse);
     }
     try {
-      Solution sol = make_solution(model, res.method, res.converged, res.objective, res.values,
-                                   res.error_bound, res.policy, res.seconds, res.iterations);
-      sol.extra["status"] = to_string(res.status);
-      sol.extra["evaluation"] = method == "ap-pi" ? to_string(res.evaluation.method) : "none";
-      sol.extra["sweeps"] = res.sweeps;
-      sol.extra["tolerance"] = opts.tolerance;
-      sol.extra["statistics"] = history_json(res.history);
+      Solution sol = solve_solution(model, res, opts);
       sol.extra["ranks"] = size;
-      if (!output.empty()) write_document(solution_to_json(sol, model), output);
+      if (!output.empty()) write_solution(sol, model, output, common.memory_limit);
     } catch (const std::exception& e) {
       fmt::print(stderr, "error: {}\n", e.what());
       rc = kExitFailure;
     }
     if (rc != kExitFailure && !quiet && output != "-") {
       print_model_summary(model, model_path);
-      fmt::print("method      {}{}, {} rank(s) x {} thread(s)\n", res.method,
-                 method != "ap-pi" ? std::string()
-                 : opts.evaluation == Evaluation::automatic
-                     ? fmt::format(" (evaluation: {}, auto: {})", to_string(res.evaluation.method), res.evaluation.reason)
-                     : fmt::format(" (evaluation: {})", to_string(res.evaluation.method)),
+      fmt::print("method      {}{}, {} rank(s) x {} thread(s)\n", res.method, evaluation_label(res, opts),
                  size, opts.threads ? opts.threads : default_threads());
       const mpi::ExchangeStats& ex = ops.exchange_stats();
       fmt::print("ranks       order {}, ghost fraction {:.4f}, {} ghost states, {} bytes exchanged per cycle\n",
                  order, ex.ghost_fraction, ex.ghost_states, ex.bytes_per_cycle);
       if (res.sweeps > 0 && method == "ap-pi" && res.evaluation.method == Evaluation::sweeps)
         fmt::print("per sweep   {:.4f} s (evaluation time / sweeps)\n", res.evaluation_seconds / double(res.sweeps));
-      fmt::print("status      {} after {} iteration(s), {} sweep(s), {:.3f} s "
-                 "(evaluation {:.3f} s, improvement {:.3f} s)\n",
-                 to_string(res.status), res.iterations, res.sweeps, res.seconds,
-                 res.evaluation_seconds, res.improvement_seconds);
-      fmt::print("objective   {:.10g}   certified bound max_s |V(s) - V*(s)| <= {:.3g}\n",
-                 res.objective, res.error_bound);
+      print_solve_status(res);
       print_values(model, res.values, show);
       if (!output.empty()) fmt::print("wrote       {}\n", output);
     }

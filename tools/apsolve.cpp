@@ -80,29 +80,14 @@ int run_solve(int argc, char** argv) {
   progress.finish();
   if (res.status == Status::interrupted) return interrupted_exit();
 
-  Solution sol = make_solution(model, res.method, res.converged, res.objective, res.values,
-                               res.error_bound, res.policy, res.seconds, res.iterations);
-  sol.extra["status"] = to_string(res.status);
-  sol.extra["evaluation"] = method == "ap-pi" ? to_string(res.evaluation.method) : "none";
-  sol.extra["sweeps"] = res.sweeps;
-  sol.extra["tolerance"] = opts.tolerance;
-  sol.extra["statistics"] = history_json(res.history);
+  const Solution sol = solve_solution(model, res, opts);
   if (!output.empty()) write_solution(sol, model, output, common.memory_limit);
   if (!dot_path.empty()) write_policy_dot(model, res.policy, dot_path, common.memory_limit, quiet || stdout_taken);
   if (!quiet && !stdout_taken) {
     print_model_summary(model, model_path);
-    fmt::print("method      {}{}, {} thread(s)\n", res.method,
-               method != "ap-pi" ? std::string()
-               : opts.evaluation == Evaluation::automatic
-                   ? fmt::format(" (evaluation: {}, auto: {})", to_string(res.evaluation.method), res.evaluation.reason)
-                   : fmt::format(" (evaluation: {})", to_string(res.evaluation.method)),
+    fmt::print("method      {}{}, {} thread(s)\n", res.method, evaluation_label(res, opts),
                opts.threads ? opts.threads : default_threads());
-    fmt::print("status      {} after {} iteration(s), {} sweep(s), {:.3f} s "
-               "(evaluation {:.3f} s, improvement {:.3f} s)\n",
-               to_string(res.status), res.iterations, res.sweeps, res.seconds,
-               res.evaluation_seconds, res.improvement_seconds);
-    fmt::print("objective   {:.10g}   certified bound max_s |V(s) - V*(s)| <= {:.3g}\n",
-               res.objective, res.error_bound);
+    print_solve_status(res);
     print_values(model, res.values, show);
     if (reachable) {
       const Reachability r = reachable_states(model, res.policy, common.memory_limit);

@@ -238,6 +238,33 @@ Solution make_solution(const Model& model, const std::string& method, bool conve
   return s;
 }
 
+Solution solve_solution(const Model& model, const SolveResult& res, const SolveOptions& options) {
+  Solution sol = make_solution(model, res.method, res.converged, res.objective, res.values,
+                               res.error_bound, res.policy, res.seconds, res.iterations);
+  sol.extra["status"] = to_string(res.status);
+  sol.extra["evaluation"] = res.method == "ap-pi" ? to_string(res.evaluation.method) : "none";
+  sol.extra["sweeps"] = res.sweeps;
+  sol.extra["tolerance"] = options.tolerance;
+  sol.extra["statistics"] = history_json(res.history);
+  return sol;
+}
+
+std::string evaluation_label(const SolveResult& res, const SolveOptions& options) {
+  if (res.method != "ap-pi") return {};
+  if (options.evaluation == Evaluation::automatic)
+    return fmt::format(" (evaluation: {}, auto: {})", to_string(res.evaluation.method), res.evaluation.reason);
+  return fmt::format(" (evaluation: {})", to_string(res.evaluation.method));
+}
+
+void print_solve_status(const SolveResult& res) {
+  fmt::print("status      {} after {} iteration(s), {} sweep(s), {:.3f} s "
+             "(evaluation {:.3f} s, improvement {:.3f} s)\n",
+             to_string(res.status), res.iterations, res.sweeps, res.seconds,
+             res.evaluation_seconds, res.improvement_seconds);
+  fmt::print("objective   {:.10g}   certified bound max_s |V(s) - V*(s)| <= {:.3g}\n",
+             res.objective, res.error_bound);
+}
+
 nlohmann::json history_json(const std::vector<IterationRecord>& history) {
   nlohmann::json out = nlohmann::json::array();
   for (const auto& h : history)

@@ -108,6 +108,13 @@ Solution make_solution(const Model& model, const std::string& method, bool conve
                        std::optional<double> error_bound, const PeriodicPolicy& policy,
                        double seconds, std::uint64_t iterations);
 nlohmann::json history_json(const std::vector<IterationRecord>& history);
+// The ap-solution/1 of an AP-PI or AP-VI solve (status, evaluation, sweeps, tolerance and the
+// history as extras), shared by apsolve and apsolve-mpi.
+Solution solve_solution(const Model& model, const SolveResult& result, const SolveOptions& options);
+// " (evaluation: sweeps, auto: REASON)" for AP-PI, "" for AP-VI: the method line's middle.
+std::string evaluation_label(const SolveResult& result, const SolveOptions& options);
+// The status and objective lines of the summary.
+void print_solve_status(const SolveResult& result);
 
 void print_model_summary(const Model& model, const std::string& path);
 // --dot: the policy's reached chain as Graphviz DOT through OutputFile, plus PATH.png when
