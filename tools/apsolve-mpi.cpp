@@ -54,7 +54,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   common.threads = 1;  // one thread per rank unless asked
   bool quiet = false;
   std::size_t show = 10;
-  app.add_option("model", model_path, "fa-mdp/1 model (.json, .cbor, .msgpack)")->required();
+  app.add_option("model", model_path, "fa-mdp/1 model (.json, .cbor, .msgpack, or .fab: each rank reads its rows)")->required();
   app.add_option("--method", method, "ap-pi (default) or ap-vi")->check(CLI::IsMember({"ap-pi", "ap-vi"}));
   app.add_option("--order", order, "renumber states before distribution: none (default) or rcm "
                  "(reverse Cuthill-McKee, fewer successors on other ranks)")->check(CLI::IsMember({"none", "rcm"}));
@@ -84,25 +84,40 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   SolveOptions opts = make_solve_options(common);
   const std::uint64_t limit = opts.memory_limit ? opts.memory_limit : default_memory_limit();
 
-  // Every rank loads the model and keeps its own rows; with a container that can be read by row
-  // range, this block becomes "read rows [first, first + count)" (docs/mpi.md).
-  Model model;
+  // A .fab container is read by range: every rank reads the header and its own rows, and rank
+  // 0 streams the whole arrays for their checksums. Other encodings and --order rcm (the
+  // ordering needs the whole graph) load the whole model on every rank (docs/mpi.md).
+  const bool by_range = encoding_for(model_path) == Encoding::binary && order == "none";
+  Model loaded;
+  std::optional<BinaryModelFile> file;
   std::vector<std::uint32_t> perm;
   mpi::RowSlice slice;
   std::optional<mpi::Failure> failure;
   try {
-    model = load_model(model_path, {limit});
-    if (order == "rcm") {
-      perm = mpi::cuthill_mckee_order(model);
-      model = mpi::renumber_states(model, perm);
+    if (by_range) {
+      file.emplace(model_path, LoadOptions{limit});
+    } else {
+      loaded = load_model(model_path, {limit});
+      if (order == "rcm") {
+        perm = mpi::cuthill_mckee_order(loaded);
+        loaded = mpi::renumber_states(loaded, perm);
+      }
     }
   } catch (const std::exception& e) {
     failure = classify(e);
   }
   if (auto code = mpi::agree_on_failure(comm, failure)) return *code;
+  // The whole model, or with a range read its header alone (names, factors, schedule).
+  const Model& model = file ? file->header() : loaded;
+  const std::uint64_t entries = file ? file->entries() : model.transitions.nnz();
   const mpi::RowRange range = mpi::row_range(comm, model.num_states());
   try {
-    slice = mpi::slice_rows(model, range.first, range.count);
+    if (file) {
+      if (rank == 0) file->check_whole_arrays();  // before its rows: a damaged file is named so
+      slice = mpi::read_slice(*file, range.first, range.count);
+    } else {
+      slice = mpi::slice_rows(model, range.first, range.count);
+    }
     std::uint64_t bytes = PhaseOperators::workspace_bytes(slice.local, opts.threads);
     for (std::uint32_t t = 0; t < model.period(); ++t)
       bytes = add_sat(bytes, mul_sat(model.schedule.fixed_count(t), 8ull * slice.columns() + 4ull * slice.count));
@@ -134,7 +149,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
       restore_order(perm, model.schedule, res);
       std::vector<std::uint32_t> inverse(perm.size());
       for (std::uint32_t i = 0; i < perm.size(); ++i) inverse[perm[i]] = i;
-      model = mpi::renumber_states(model, inverse);
+      loaded = mpi::renumber_states(loaded, inverse);
     }
     try {
       Solution sol = solve_solution(model, res, opts);
@@ -145,7 +160,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
       rc = kExitFailure;
     }
     if (rc != kExitFailure && !quiet && output != "-") {
-      print_model_summary(model, model_path);
+      print_model_summary(model, model_path, entries);
       fmt::print("method      {}{}, {} rank(s) x {} thread(s)\n", res.method, evaluation_label(res, opts),
                  size, opts.threads ? opts.threads : default_threads());
       const mpi::ExchangeStats& ex = ops.exchange_stats();

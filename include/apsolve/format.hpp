@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -50,6 +51,38 @@ Model load_binary_model(const std::filesystem::path& path, const LoadOptions& op
 Model binary_model_from_bytes(std::string_view bytes, const std::string& file,
                               const LoadOptions& options = {});
 std::string binary_model_bytes(const Model& model);
+
+// The rows of the states first .. first+count-1 of a model: offsets from 0 (group_start,
+// row_start), successors in the model's global state numbering.
+struct ModelRows {
+  std::uint32_t first = 0, count = 0;
+  TransitionMatrix transitions;
+  std::vector<double> reward;   // of those rows
+  std::vector<double> initial;  // of those states
+};
+
+// A binary container read by state range (apsolve-mpi's per-rank slices; docs/formats.md,
+// "Reading a range of states"). Opening reads and checks the header, the table and meta;
+// read_rows() reads only the range's parts of the arrays and checks them as load_binary_model
+// does, with the same pointers and messages. A range cannot verify the whole-array checksums
+// nor the initial distribution's sum: check_whole_arrays() does, streaming the arrays through
+// one chunk without keeping them (apsolve-mpi: rank 0, while the others read their ranges).
+class BinaryModelFile {
+public:
+  explicit BinaryModelFile(const std::filesystem::path& path, const LoadOptions& options = {});
+  ~BinaryModelFile();
+  BinaryModelFile(const BinaryModelFile&) = delete;
+  BinaryModelFile& operator=(const BinaryModelFile&) = delete;
+  // Everything but the arrays: name, discount, factors, schedule, every state's name.
+  const Model& header() const;
+  std::uint64_t entries() const;  // the whole model's transition entries
+  ModelRows read_rows(std::uint32_t first, std::uint32_t count);
+  void check_whole_arrays();
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 // XXH64 with seed 0, the container's checksum.
 std::uint64_t xxh64(const void* data, std::size_t size);
 

@@ -2,7 +2,8 @@
 // file's real size before anything is allocated; the arrays are then read once, in file
 // order, in chunks that are checksummed and checked as they arrive. A content error found in
 // an array is held until the array's checksum is known: a damaged file is reported as
-// damaged, not as whatever its damage happens to look like.
+// damaged, not as whatever its damage happens to look like. A range of states (BinaryModelFile)
+// goes through the same checks on its parts of the arrays, by global index.
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -13,6 +14,8 @@
 #include <cmath>
 #include <cstring>
 #include <optional>
+#include <stdexcept>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -119,6 +122,12 @@ public:
   BinaryReader(Source& src, std::string file, const LoadOptions& options)
       : src_(src), file_(std::move(file)), options_(options) {}
   Model read();
+  // The header, the table and meta: the header model (no arrays) in m_.
+  void open(std::uint64_t arrays);
+  const Model& header() const { return m_; }
+  std::uint64_t entries() const { return nnz_; }
+  ModelRows read_rows(std::uint32_t first, std::uint32_t count);
+  void check_whole_arrays();
 
 private:
   [[noreturn]] void fail(const std::string& pointer, const std::string& problem) const {
@@ -134,14 +143,22 @@ private:
   void check_counts();
   template <class T, class Check>
   void read_array(std::uint32_t i, T* dst, Check&& check);
-  void check_offsets();
+  template <class T, class Check>
+  void read_range(std::uint32_t i, std::uint64_t k0, std::uint64_t k1, T* dst, Check&& check);
+  void check_groups(const std::uint64_t* gs, std::uint64_t s0, std::uint64_t s1);
+  void check_offsets(std::uint64_t r0, std::uint64_t r1);
   void check_columns(std::uint64_t j0, std::uint64_t j1);
   void check_values(std::uint64_t j0, std::uint64_t j1);
+  // reward[r - base] for rows r0..r1-1, initial[s - base] for states s0..s1-1.
+  void check_rewards(const double* reward, std::uint64_t base, std::uint64_t r0, std::uint64_t r1);
+  void check_initial(const double* initial, std::uint64_t base, std::uint64_t s0, std::uint64_t s1, double* sum);
   void close_row();
+  // The arrays the checks read, by global index: rows rs_base_.., entries entry_base_..
+  std::uint64_t rs(std::uint64_t r) const { return rs_[r - rs_base_]; }
+  std::uint32_t col(std::uint64_t j) const { return col_[j - entry_base_]; }
   std::string entry(std::uint64_t j) const {
-    return fmt::format("/rows/{}/entries/{}", row_, j - row_start()[row_]);
+    return fmt::format("/rows/{}/entries/{}", row_, j - rs(row_));
   }
-  const std::vector<std::uint64_t>& row_start() const { return m_.transitions.row_start; }
 
   Source& src_;
   std::string file_;
@@ -150,6 +167,10 @@ private:
   Model m_;
   std::uint64_t S_ = 0, A_ = 0, pairs_ = 0, nnz_ = 0;
   std::optional<std::pair<std::string, std::string>> deferred_;
+  const std::uint64_t* rs_ = nullptr;
+  const std::uint32_t* col_ = nullptr;
+  const double* val_ = nullptr;
+  std::uint64_t rs_base_ = 0, entry_base_ = 0;
   std::uint64_t row_ = 0;  // cursor of the column and value checks
   double sum_ = 0.0;
 };
@@ -248,41 +269,58 @@ void BinaryReader::read_array(std::uint32_t i, T* dst, Check&& check) {
   if (deferred_) fail(deferred_->first, deferred_->second);
 }
 
-void BinaryReader::check_offsets() {
-  const auto& gs = m_.transitions.group_start;
-  for (std::uint64_t s = 0; s <= S_; ++s)
-    if (gs[s] != s * A_)
+// Elements [k0, k1) of array i, checked as they arrive; no checksum (it covers the whole array).
+template <class T, class Check>
+void BinaryReader::read_range(std::uint32_t i, std::uint64_t k0, std::uint64_t k1, T* dst, Check&& check) {
+  const std::uint64_t per = kChunk / sizeof(T);
+  for (std::uint64_t k = k0; k < k1; k += per) {
+    const std::uint64_t n = std::min(per, k1 - k);
+    if (!src_.read(sec_[i].offset + k * sizeof(T), dst + (k - k0), static_cast<std::size_t>(n * sizeof(T))))
+      fail(fmt::format("/sections/{}", kSectionSpecs[i].name), "the file ended early (it shrank while read)");
+    check(k, k + n);
+  }
+  if (deferred_) fail(deferred_->first, deferred_->second);
+}
+
+void BinaryReader::check_groups(const std::uint64_t* gs, std::uint64_t s0, std::uint64_t s1) {
+  for (std::uint64_t s = s0; s <= s1; ++s)
+    if (gs[s - s0] != s * A_)
       fail(fmt::format("/group_start/{}", s),
            fmt::format("offset {}, expected {} x {} = {} (each state has one row per joint action)",
-                       gs[s], s, A_, s * A_));
-  const auto& rs = row_start();
-  if (rs[0] != 0) fail("/row_start/0", fmt::format("the first offset must be 0, got {}", rs[0]));
-  for (std::uint64_t r = 0; r < pairs_; ++r) {
-    if (rs[r + 1] < rs[r])
+                       gs[s - s0], s, A_, s * A_));
+}
+
+// Offsets rs(r0) .. rs(r1); the whole array when r0 = 0 and r1 = pairs_.
+void BinaryReader::check_offsets(std::uint64_t r0, std::uint64_t r1) {
+  if (r0 == 0 && rs(0) != 0) fail("/row_start/0", fmt::format("the first offset must be 0, got {}", rs(0)));
+  for (std::uint64_t r = r0; r < r1; ++r) {
+    if (rs(r + 1) < rs(r))
       fail(fmt::format("/row_start/{}", r + 1),
-           fmt::format("offsets must not decrease: {} after {}", rs[r + 1], rs[r]));
-    if (rs[r + 1] == rs[r]) fail(fmt::format("/rows/{}", r), "the row lists no successor state");
+           fmt::format("offsets must not decrease: {} after {}", rs(r + 1), rs(r)));
+    if (rs(r + 1) == rs(r)) fail(fmt::format("/rows/{}", r), "the row lists no successor state");
   }
-  if (rs[pairs_] != nnz_)
+  if (r1 == pairs_ && rs(pairs_) != nnz_)
     fail(fmt::format("/row_start/{}", pairs_),
-         fmt::format("the last offset {} must equal the number of entries ({})", rs[pairs_], nnz_));
+         fmt::format("the last offset {} must equal the number of entries ({})", rs(pairs_), nnz_));
+  // Only a range can get here with an offset past the end: the whole array ends at nnz.
+  if (rs(r1) > nnz_)
+    fail(fmt::format("/row_start/{}", r1),
+         fmt::format("offset {} is past the last entry (the file has {} entries)", rs(r1), nnz_));
 }
 
 void BinaryReader::check_columns(std::uint64_t j0, std::uint64_t j1) {
-  const auto& col = m_.transitions.column;
-  const auto& rs = row_start();
   for (std::uint64_t j = j0; j < j1 && !deferred_; ++j) {
-    while (j >= rs[row_ + 1]) ++row_;
-    const std::uint32_t c = col[j];
+    while (j >= rs(row_ + 1)) ++row_;
+    const std::uint32_t c = col(j);
     if (c >= S_)
       defer(entry(j), fmt::format("column {} is out of range: the model has {} states (indices 0 "
                                   "to {})", c, S_, S_ - 1));
-    else if (j > rs[row_] && c == col[j - 1])
+    else if (j > rs(row_) && c == col(j - 1))
       defer(entry(j), fmt::format("successor {} appears twice in this row (also entry {})", c,
-                                  j - 1 - rs[row_]));
-    else if (j > rs[row_] && c < col[j - 1])
+                                  j - 1 - rs(row_)));
+    else if (j > rs(row_) && c < col(j - 1))
       defer(entry(j), fmt::format("successors must be in increasing state order: {} after {}", c,
-                                  col[j - 1]));
+                                  col(j - 1)));
   }
 }
 
@@ -294,17 +332,29 @@ void BinaryReader::close_row() {
 }
 
 void BinaryReader::check_values(std::uint64_t j0, std::uint64_t j1) {
-  const auto& val = m_.transitions.value;
-  const auto& rs = row_start();
   for (std::uint64_t j = j0; j < j1 && !deferred_; ++j) {
-    while (j >= rs[row_ + 1]) close_row();
-    const double p = val[j];
+    while (j >= rs(row_ + 1)) close_row();
+    const double p = val_[j - entry_base_];
     if (std::string problem = probability_problem(p); !problem.empty()) defer(entry(j), std::move(problem));
     sum_ += p;
   }
 }
 
-Model BinaryReader::read() {
+void BinaryReader::check_rewards(const double* reward, std::uint64_t base, std::uint64_t r0, std::uint64_t r1) {
+  for (std::uint64_t r = r0; r < r1 && !deferred_; ++r)
+    if (std::string problem = finite_problem(reward[r - base], "a reward"); !problem.empty())
+      defer(fmt::format("/rows/{}/reward", r), std::move(problem));
+}
+
+void BinaryReader::check_initial(const double* initial, std::uint64_t base, std::uint64_t s0, std::uint64_t s1, double* sum) {
+  for (std::uint64_t s = s0; s < s1 && !deferred_; ++s) {
+    const double p = initial[s - base];
+    if (std::string problem = probability_problem(p); !problem.empty()) defer(fmt::format("/initial/{}", s), std::move(problem));
+    if (sum) *sum += p;
+  }
+}
+
+void BinaryReader::open(std::uint64_t arrays) {
   read_header();
   // The meta document: the fa-mdp/1 top level without initial and transitions.
   const std::uint64_t limit = options_.memory_limit ? options_.memory_limit : default_memory_limit();
@@ -313,50 +363,118 @@ Model BinaryReader::read() {
   read_array(0, meta.data(), [](std::uint64_t, std::uint64_t) {});
   const nlohmann::json doc = parse_document(meta, Encoding::json, file_, limit);
   nnz_ = sec_[3].count;
-  {
+  if (arrays == ~std::uint64_t{0}) {
     // Sizes from the table are bounded by the file size already; these are the arrays'.
-    std::uint64_t arrays = 0;
+    arrays = 0;
     for (std::uint32_t i = 1; i < kSections; ++i)
       arrays = add_sat(arrays, mul_sat(sec_[i].count, sec_[i].element_bytes));
-    m_ = model_header_from_json(doc, file_, options_, arrays);
   }
+  m_ = model_header_from_json(doc, file_, options_, arrays);
   S_ = m_.num_states(), A_ = m_.num_actions(), pairs_ = S_ * A_;
   check_counts();
+}
 
+Model BinaryReader::read() {
+  open(~std::uint64_t{0});
   TransitionMatrix& P = m_.transitions;
   auto none = [](std::uint64_t, std::uint64_t) {};
   P.group_start.resize(S_ + 1);
   read_array(1, P.group_start.data(), none);
   P.row_start.resize(pairs_ + 1);
   read_array(2, P.row_start.data(), none);
-  check_offsets();
+  check_groups(P.group_start.data(), 0, S_);
+  rs_ = P.row_start.data(), rs_base_ = 0;
+  check_offsets(0, pairs_);
   P.column.resize(nnz_);
+  col_ = P.column.data(), entry_base_ = 0;
   row_ = 0;
   read_array(3, P.column.data(), [&](std::uint64_t a, std::uint64_t b) { check_columns(a, b); });
   P.value.resize(nnz_);
+  val_ = P.value.data();
   row_ = 0, sum_ = 0.0;
   read_array(4, P.value.data(), [&](std::uint64_t a, std::uint64_t b) {
     check_values(a, b);
     if (b == nnz_ && !deferred_) close_row();  // the last row ends with the array
   });
   m_.reward.resize(pairs_);
-  read_array(5, m_.reward.data(), [&](std::uint64_t a, std::uint64_t b) {
-    for (std::uint64_t r = a; r < b && !deferred_; ++r)
-      if (std::string problem = finite_problem(m_.reward[r], "a reward"); !problem.empty())
-        defer(fmt::format("/rows/{}/reward", r), std::move(problem));
-  });
+  read_array(5, m_.reward.data(), [&](std::uint64_t a, std::uint64_t b) { check_rewards(m_.reward.data(), 0, a, b); });
   m_.initial.resize(S_);
   double sum = 0.0;
-  read_array(6, m_.initial.data(), [&](std::uint64_t a, std::uint64_t b) {
-    for (std::uint64_t s = a; s < b && !deferred_; ++s) {
-      const double p = m_.initial[s];
-      if (std::string problem = probability_problem(p); !problem.empty()) defer(fmt::format("/initial/{}", s), std::move(problem));
-      sum += p;
-    }
-  });
+  read_array(6, m_.initial.data(), [&](std::uint64_t a, std::uint64_t b) { check_initial(m_.initial.data(), 0, a, b, &sum); });
   if (const std::string problem = probability_sum_problem(sum, "the initial probabilities"); !problem.empty())
     fail("/initial", problem);
   return std::move(m_);
+}
+
+ModelRows BinaryReader::read_rows(std::uint32_t first, std::uint32_t count) {
+  if (std::uint64_t{first} + count > S_)
+    throw std::invalid_argument("read_rows: the range exceeds the model's states");
+  const std::uint64_t s0 = first, s1 = s0 + count, r0 = s0 * A_, r1 = s1 * A_;
+  const std::uint64_t limit = options_.memory_limit ? options_.memory_limit : default_memory_limit();
+  const std::string what = fmt::format("reading states {} to {} of {}", s0, s1, file_);
+  // Offsets, rewards and initial probabilities first; the entries once their number is known.
+  const std::uint64_t fixed = add_sat(mul_sat(r1 - r0, 16), mul_sat(count, 16));
+  check_memory(what, fixed, limit);
+  ModelRows out;
+  out.first = first, out.count = count;
+  TransitionMatrix& P = out.transitions;
+  P.group_start.resize(count + 1);
+  read_range(1, s0, s1 + 1, P.group_start.data(), [](std::uint64_t, std::uint64_t) {});
+  check_groups(P.group_start.data(), s0, s1);
+  P.row_start.resize(r1 - r0 + 1);
+  read_range(2, r0, r1 + 1, P.row_start.data(), [](std::uint64_t, std::uint64_t) {});
+  rs_ = P.row_start.data(), rs_base_ = r0;
+  check_offsets(r0, r1);
+  const std::uint64_t j0 = rs(r0), j1 = rs(r1);
+  check_memory(what, add_sat(fixed, mul_sat(j1 - j0, 12)), limit);
+  P.column.resize(j1 - j0);
+  col_ = P.column.data(), entry_base_ = j0;
+  row_ = r0;
+  read_range(3, j0, j1, P.column.data(), [&](std::uint64_t a, std::uint64_t b) { check_columns(a, b); });
+  P.value.resize(j1 - j0);
+  val_ = P.value.data();
+  row_ = r0, sum_ = 0.0;
+  read_range(4, j0, j1, P.value.data(), [&](std::uint64_t a, std::uint64_t b) {
+    check_values(a, b);
+    if (b == j1 && !deferred_) close_row();  // the range's last row ends with it
+  });
+  out.reward.resize(r1 - r0);
+  read_range(5, r0, r1, out.reward.data(),
+             [&](std::uint64_t a, std::uint64_t b) { check_rewards(out.reward.data(), r0, a, b); });
+  out.initial.resize(count);
+  read_range(6, s0, s1, out.initial.data(),
+             [&](std::uint64_t a, std::uint64_t b) { check_initial(out.initial.data(), s0, a, b, nullptr); });
+  rs_ = nullptr, col_ = nullptr, val_ = nullptr;
+  for (auto& g : P.group_start) g -= r0;
+  for (auto& r : P.row_start) r -= j0;
+  return out;
+}
+
+// What no range can check: each array's checksum and the initial distribution's sum. The file
+// passes through a chunk buffer, nothing is kept.
+void BinaryReader::check_whole_arrays() {
+  std::vector<char> buf(kChunk);
+  double sum = 0.0;
+  for (std::uint32_t i = 1; i < kSections; ++i) {
+    const SectionEntry& s = sec_[i];
+    Xxh64 h;
+    const std::uint64_t bytes = s.count * s.element_bytes;
+    for (std::uint64_t off = 0; off < bytes; off += kChunk) {
+      const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(kChunk, bytes - off));
+      if (!src_.read(s.offset + off, buf.data(), n))
+        fail(fmt::format("/sections/{}", kSectionSpecs[i].name), "the file ended early (it shrank while read)");
+      h.update(buf.data(), n);
+      if (i == 6) {
+        check_initial(reinterpret_cast<const double*>(buf.data()), off / 8, off / 8, (off + n) / 8, &sum);
+      }
+    }
+    if (const std::uint64_t computed = h.digest(); computed != s.checksum)
+      fail(at(i, "checksum"), fmt::format("checksum mismatch (stored {:016x}, computed {:016x}): "
+                                          "the array is damaged", s.checksum, computed));
+    if (deferred_) fail(deferred_->first, deferred_->second);
+  }
+  if (const std::string problem = probability_sum_problem(sum, "the initial probabilities"); !problem.empty())
+    fail("/initial", problem);
 }
 
 }  // namespace
@@ -371,5 +489,24 @@ Model load_binary_model(const std::filesystem::path& path, const LoadOptions& op
   FileSource src(path, options.map_file);
   return BinaryReader(src, path.string(), options).read();
 }
+
+struct BinaryModelFile::Impl {
+  Impl(const std::filesystem::path& path, const LoadOptions& options)
+      : src(path, options.map_file), reader(src, path.string(), options) {}
+  FileSource src;
+  BinaryReader reader;
+};
+
+BinaryModelFile::BinaryModelFile(const std::filesystem::path& path, const LoadOptions& options)
+    : impl_(std::make_unique<Impl>(path, options)) {
+  impl_->reader.open(0);  // names only: each range counts its own arrays
+}
+BinaryModelFile::~BinaryModelFile() = default;
+const Model& BinaryModelFile::header() const { return impl_->reader.header(); }
+std::uint64_t BinaryModelFile::entries() const { return impl_->reader.entries(); }
+ModelRows BinaryModelFile::read_rows(std::uint32_t first, std::uint32_t count) {
+  return impl_->reader.read_rows(first, count);
+}
+void BinaryModelFile::check_whole_arrays() { impl_->reader.check_whole_arrays(); }
 
 }  // namespace apsolve

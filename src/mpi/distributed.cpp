@@ -39,8 +39,21 @@ std::optional<int> agree_on_failure(MPI_Comm comm, const std::optional<Failure>&
   if (first == size) return std::nullopt;
   int status = mine ? mine->status : 0;
   MPI_Bcast(&status, 1, MPI_INT, first, comm);
-  if (rank == first) {
-    fmt::print(stderr, "error: {}{}\n", size > 1 ? fmt::format("rank {}: ", rank) : "", mine->message);
+  // Rank 0 prints, so that the one message is where the user looks (mpirun's first rank).
+  std::string message = rank == first ? mine->message : std::string();
+  if (first != 0) {
+    if (rank == first) MPI_Send(message.data(), int(message.size()), MPI_CHAR, 0, 0, comm);
+    if (rank == 0) {
+      MPI_Status st;
+      int length = 0;
+      MPI_Probe(first, 0, comm, &st);
+      MPI_Get_count(&st, MPI_CHAR, &length);
+      message.resize(std::size_t(length));
+      MPI_Recv(message.data(), length, MPI_CHAR, first, 0, comm, MPI_STATUS_IGNORE);
+    }
+  }
+  if (rank == 0) {
+    fmt::print(stderr, "error: {}{}\n", size > 1 ? fmt::format("rank {}: ", first) : "", message);
     std::fflush(stderr);
   }
   return status;

@@ -8,40 +8,56 @@
 
 namespace apsolve::mpi {
 
+namespace {
+// The slice of `rows` (global successor numbering), with the header fields of `model`: the
+// ghosts are the successors outside the range, and columns are renumbered in place.
+RowSlice make_slice(const Model& model, ModelRows rows) {
+  RowSlice sl;
+  const std::uint32_t first = rows.first, count = rows.count;
+  sl.first = first, sl.count = count;
+  Model& m = sl.local;
+  m.name = model.name, m.description = model.description, m.discount = model.discount;
+  m.factors = model.factors, m.schedule = model.schedule;
+  m.states.assign(model.states.begin() + first, model.states.begin() + first + count);
+  m.reward = std::move(rows.reward);
+  m.initial = std::move(rows.initial);
+  m.transitions = std::move(rows.transitions);
+  std::vector<std::uint32_t>& column = m.transitions.column;
+  for (const std::uint32_t c : column)
+    if (c < first || c >= first + count) sl.ghosts.push_back(c);
+  sl.ghost_entries = sl.ghosts.size();
+  std::sort(sl.ghosts.begin(), sl.ghosts.end());
+  sl.ghosts.erase(std::unique(sl.ghosts.begin(), sl.ghosts.end()), sl.ghosts.end());
+  for (std::uint32_t& c : column)
+    c = c >= first && c < first + count
+        ? c - first
+        : count + static_cast<std::uint32_t>(std::lower_bound(sl.ghosts.begin(), sl.ghosts.end(), c) - sl.ghosts.begin());
+  return sl;
+}
+}  // namespace
+
 RowSlice slice_rows(const Model& model, std::uint32_t first, std::uint32_t count) {
   if (std::uint64_t{first} + count > model.num_states())
     throw std::invalid_argument("slice_rows: the range exceeds the model's states");
   const TransitionMatrix& P = model.transitions;
   const std::uint64_t r0 = P.group_start[first], r1 = P.group_start[first + count];
   const std::uint64_t j0 = P.row_start[r0], j1 = P.row_start[r1];
-  RowSlice sl;
-  sl.first = first, sl.count = count;
-  for (std::uint64_t j = j0; j < j1; ++j)
-    if (P.column[j] < first || P.column[j] >= first + count) sl.ghosts.push_back(P.column[j]);
-  sl.ghost_entries = sl.ghosts.size();
-  std::sort(sl.ghosts.begin(), sl.ghosts.end());
-  sl.ghosts.erase(std::unique(sl.ghosts.begin(), sl.ghosts.end()), sl.ghosts.end());
-
-  Model& m = sl.local;
-  m.name = model.name, m.description = model.description, m.discount = model.discount;
-  m.factors = model.factors, m.schedule = model.schedule;
-  m.states.assign(model.states.begin() + first, model.states.begin() + first + count);
-  m.reward.assign(model.reward.begin() + r0, model.reward.begin() + r1);
-  m.initial.assign(model.initial.begin() + first, model.initial.begin() + first + count);
-  TransitionMatrix& L = m.transitions;
+  ModelRows rows;
+  rows.first = first, rows.count = count;
+  TransitionMatrix& L = rows.transitions;
   L.group_start.resize(count + 1);
   for (std::uint32_t s = 0; s <= count; ++s) L.group_start[s] = P.group_start[first + s] - r0;
   L.row_start.resize(r1 - r0 + 1);
   for (std::uint64_t r = r0; r <= r1; ++r) L.row_start[r - r0] = P.row_start[r] - j0;
+  L.column.assign(P.column.begin() + j0, P.column.begin() + j1);
   L.value.assign(P.value.begin() + j0, P.value.begin() + j1);
-  L.column.resize(j1 - j0);
-  for (std::uint64_t j = j0; j < j1; ++j) {
-    const std::uint32_t c = P.column[j];
-    L.column[j - j0] = c >= first && c < first + count
-        ? c - first
-        : count + static_cast<std::uint32_t>(std::lower_bound(sl.ghosts.begin(), sl.ghosts.end(), c) - sl.ghosts.begin());
-  }
-  return sl;
+  rows.reward.assign(model.reward.begin() + r0, model.reward.begin() + r1);
+  rows.initial.assign(model.initial.begin() + first, model.initial.begin() + first + count);
+  return make_slice(model, std::move(rows));
+}
+
+RowSlice read_slice(BinaryModelFile& file, std::uint32_t first, std::uint32_t count) {
+  return make_slice(file.header(), file.read_rows(first, count));
 }
 
 RowRange block_range(std::uint32_t states, std::uint32_t ranks, std::uint32_t rank) {

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # apsolve-mpi end to end under mpirun -n 1, 2, 3: the ap-solution/1 it writes against apsolve's on
 # the shipped models and one generated model of every apgen family (objective and values within
-# the sum of both certified bounds, same policy tables, same keys), bad input (exit 2, one
-# message, nothing written) and interruption (exit 130, nothing written).
+# the sum of both certified bounds, same policy tables, same keys), a .fab read by range on
+# each rank, bad input (exit 2, one message from rank 0, nothing written, a bad .fab row on
+# rank 1 included) and interruption (exit 130, nothing written).
 # Two parts, so that each ctest stays short: "agreement" and "errors".
 set -u
 bin="$1"; src="$2"; mpirun="$3"; part="$4"
@@ -68,6 +69,20 @@ for model in "${models[@]}"; do
   k=$((k + 1))
 done
 
+# A .fab read by range on each rank: the same answer as apsolve on the same file.
+"$bin/apsolve" convert "$tmp/random.json" "$tmp/random.fab" >/dev/null || bad "convert random"
+"$bin/apsolve" convert "$tmp/traffic.cbor" "$tmp/traffic.fab" >/dev/null || bad "convert traffic"
+for model in "$tmp/random.fab" "$tmp/traffic.fab"; do
+  name=$(basename "$model")
+  run "apsolve $name" 0 "$bin/apsolve" "$model" -q --threads 1 -o "$tmp/serial.json"
+  for n in 1 2 3; do
+    run "apsolve-mpi -n $n $name" 0 mpi "$n" "$model" -q -o "$tmp/dist.json"
+    if result=$(compare "$tmp/serial.json" "$tmp/dist.json"); then ok; else bad "-n $n $name: $result"; fi
+  done
+done
+run "summary fab" 0 mpi 2 "$tmp/random.fab"
+grep -q "^sizes       300 states, 6 joint actions, 1800 (s,a) pairs, 7200 transition entries" "$tmp/out" && ok || bad "summary of a range-read .fab"
+
 # The summary: the same lines as apsolve's plus the exchange figures.
 run "summary" 0 mpi 2 "$src/models/figure1.json"
 grep -q "objective   14.70183781" "$tmp/out" && ok || bad "summary objective"
@@ -85,6 +100,19 @@ for n in 1 3; do
   run "bad discount -n $n" 2 mpi "$n" "$tmp/bad.json" -o "$tmp/never.json"
   [ "$(grep -c "at /discount" "$tmp/err")" -eq 1 ] && ok || { bad "one message naming the pointer (-n $n)"; cat "$tmp/err"; }
   [ ! -e "$tmp/never.json" ] && ok || bad "output written on bad input"
+done
+# A bad row in rank 1's range of a .fab (5 states, one a rank: rank 1 owns rows 4-7): every
+# rank exits 2, the one message names the pointer and is printed by rank 0 ([1,0] with
+# --tag-output). A damaged array is named by rank 0's whole-array pass.
+bm="$src/tests/bad-models"
+for spec in "5:binary-duplicate-successor.fab:rank 1: .*at /rows/6/entries/1: successor" \
+            "3:binary-array-checksum.fab:rank 0: .*at /sections/value/checksum: checksum mismatch" \
+            "2:binary-probability-sum.fab:rank 0: .*at /rows/3: the probabilities sum to"; do
+  n=${spec%%:*}; rest=${spec#*:}; file=${rest%%:*}; want=${rest#*:}
+  run "bad $file -n $n" 2 "$mpirun" -n "$n" --oversubscribe --tag-output "$bin/apsolve-mpi" "$bm/$file" -o "$tmp/never.json"
+  [ "$(grep -c "error:" "$tmp/err")" -eq 1 ] && grep -q "^\[1,0\]<stderr>:error: $want" "$tmp/err" && ok ||
+    { bad "$file -n $n: one message from rank 0 naming the pointer"; cat "$tmp/err"; }
+  [ ! -e "$tmp/never.json" ] && ok || bad "output written on a bad slice"
 done
 run "missing model" 2 mpi 2 "$tmp/nope.json"
 run "unknown option" 2 mpi 2 "$src/models/figure1.json" --no-such-option

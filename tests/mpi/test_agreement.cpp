@@ -1,7 +1,8 @@
 // apsolve-mpi's solvers against the serial ones that `apsolve` runs, on the shipped models and
 // generated ones of every family: objective and values within the sum of both certified
 // bounds, and the same policy wherever no action is within a margin of the best one (a tie,
-// where either answer is optimal). Run under mpirun -n 1, 2 and 3.
+// where either answer is optimal); with the slices from the whole model and, for .fab files,
+// read by range. Run under mpirun -n 1, 2 and 3.
 #include <doctest/doctest.h>
 #include <petscsys.h>
 
@@ -9,7 +10,9 @@
 #include <cmath>
 #include <functional>
 #include <string>
+#include <utility>
 
+#include "../test_support.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
 #include "apsolve/mpi/distributed.hpp"
@@ -78,6 +81,7 @@ struct Config {
   const char* method;
   Evaluation evaluation;
   bool rcm;
+  bool fab = false;  // each rank reads its rows from a .fab (read_slice), not from the model
 };
 
 }  // namespace
@@ -87,7 +91,9 @@ TEST_CASE("distributed AP-PI and AP-VI agree with the serial solvers") {
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   MPI_Comm_size(PETSC_COMM_WORLD, &size);
   const Config configs[] = {{"ap-pi", Evaluation::sweeps, false}, {"ap-pi", Evaluation::krylov, false},
-                            {"ap-vi", Evaluation::sweeps, false}, {"ap-pi", Evaluation::sweeps, true}};
+                            {"ap-vi", Evaluation::sweeps, false}, {"ap-pi", Evaluation::sweeps, true},
+                            {"ap-pi", Evaluation::sweeps, false, true}, {"ap-vi", Evaluation::sweeps, false, true}};
+  support::TempDir dir("agreement");  // one per rank: each writes the same bytes and reads its rows
   int compared = 0, policies = 0;
   for (const Case& c : cases()) {
     const Model model = c.make();
@@ -100,6 +106,7 @@ TEST_CASE("distributed AP-PI and AP-VI agree with the serial solvers") {
       CAPTURE(cfg.method);
       CAPTURE(to_string(cfg.evaluation));
       CAPTURE(cfg.rcm);
+      CAPTURE(cfg.fab);
       std::vector<std::uint32_t> order;
       const Model* m = &model;
       Model renumbered;
@@ -111,8 +118,16 @@ TEST_CASE("distributed AP-PI and AP-VI agree with the serial solvers") {
       const mpi::RowRange g = mpi::row_range(PETSC_COMM_WORLD, m->num_states());
       CHECK(g.first == mpi::block_range(m->num_states(), size, rank).first);
       CHECK(g.count == mpi::block_range(m->num_states(), size, rank).count);
-      const mpi::DistributedOperators ops(PETSC_COMM_WORLD, mpi::slice_rows(*m, g.first, g.count),
-                                          m->num_states(), 1);
+      mpi::RowSlice slice;
+      if (cfg.fab) {
+        const std::string path = (dir.path / "model.fab").string();
+        write_model(*m, path);
+        BinaryModelFile file(path);
+        slice = mpi::read_slice(file, g.first, g.count);
+      } else {
+        slice = mpi::slice_rows(*m, g.first, g.count);
+      }
+      const mpi::DistributedOperators ops(PETSC_COMM_WORLD, std::move(slice), m->num_states(), 1);
       CHECK(ops.exchange_stats().ghost_fraction == doctest::Approx(mpi::ghost_fraction(*m, size)));
       SolveOptions d = o;
       d.evaluation = cfg.evaluation;

@@ -275,7 +275,7 @@ nlohmann::json history_json(const std::vector<IterationRecord>& history) {
   return out;
 }
 
-void print_model_summary(const Model& model, const std::string& path) {
+void print_model_summary(const Model& model, const std::string& path, std::optional<std::uint64_t> entries) {
   fmt::print("model       {} ({})\n", model.name, path);
   std::string factors;
   for (const Factor& f : model.factors)
@@ -283,7 +283,7 @@ void print_model_summary(const Model& model, const std::string& path) {
                            f.values.size(), f.persistence);
   fmt::print("sizes       {} states, {} joint actions, {} (s,a) pairs, {} transition entries\n",
              model.num_states(), model.num_actions(),
-             std::uint64_t{model.num_states()} * model.num_actions(), model.transitions.nnz());
+             std::uint64_t{model.num_states()} * model.num_actions(), entries.value_or(model.transitions.nnz()));
   fmt::print("factors     {}\n", factors);
   fmt::print("period      L = {}, discount {}\n", model.period(), model.discount);
 }

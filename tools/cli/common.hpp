@@ -116,7 +116,9 @@ std::string evaluation_label(const SolveResult& result, const SolveOptions& opti
 // The status and objective lines of the summary.
 void print_solve_status(const SolveResult& result);
 
-void print_model_summary(const Model& model, const std::string& path);
+// `entries`: the transition entries when `model` holds the header alone (apsolve-mpi on a .fab).
+void print_model_summary(const Model& model, const std::string& path,
+                         std::optional<std::uint64_t> entries = std::nullopt);
 // --dot: the policy's reached chain as Graphviz DOT through OutputFile, plus PATH.png when
 // PATH was a regular or new file, the graph is small enough and Graphviz is installed
 // (`dot`'s own error: exit 3). Prints what it wrote unless quiet.

@@ -22,7 +22,8 @@ namespace apsolve::mpi {
 
 // A failure on one rank before the collective solve (bad input, a slice over the memory limit):
 // agree_on_failure() is collective; every rank learns whether any failed, the lowest failing
-// rank prints "error: [rank k: ]message" on stderr and its exit status becomes everyone's.
+// rank's message goes to rank 0, which prints "error: [rank k: ]message" on stderr, and that
+// rank's exit status becomes everyone's.
 // Returns nullopt when no rank failed.
 struct Failure {
   int status;

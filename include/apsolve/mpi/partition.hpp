@@ -3,12 +3,13 @@
 // these rows reach, in ascending global order). The value tables of a rank hold exactly those
 // columns, so the library's PhaseOperators run on the slice unchanged (docs/mpi.md).
 //
-// slice_rows() builds the slice from a whole model in memory; a loader that reads only the
-// rows first..first+count-1 of a model container would build the same RowSlice directly.
+// slice_rows() builds the slice from a whole model in memory; read_slice() builds the same
+// RowSlice from a binary container, reading only the rows first..first+count-1.
 #pragma once
 #include <cstdint>
 #include <vector>
 
+#include "apsolve/format.hpp"
 #include "apsolve/model.hpp"
 
 namespace apsolve::mpi {
@@ -22,6 +23,9 @@ struct RowSlice {
 };
 
 RowSlice slice_rows(const Model& model, std::uint32_t first, std::uint32_t count);
+// Equals slice_rows(load_model(path), first, count) for a valid file; a bad row in the range
+// throws InputError with load_model's pointer (whole-array checks: check_whole_arrays()).
+RowSlice read_slice(BinaryModelFile& file, std::uint32_t first, std::uint32_t count);
 
 // The contiguous split PetscLayout makes with PETSC_DECIDE: the first states % ranks ranks get
 // one state more. For planning and reports without a communicator.
