@@ -70,6 +70,8 @@ struct ModelRows {
 class BinaryModelFile {
 public:
   explicit BinaryModelFile(const std::filesystem::path& path, const LoadOptions& options = {});
+  // From bytes in memory, which must outlive it; `file` only names them in messages.
+  BinaryModelFile(std::string_view bytes, const std::string& file, const LoadOptions& options = {});
   ~BinaryModelFile();
   BinaryModelFile(const BinaryModelFile&) = delete;
   BinaryModelFile& operator=(const BinaryModelFile&) = delete;

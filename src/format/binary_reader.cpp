@@ -491,15 +491,19 @@ Model load_binary_model(const std::filesystem::path& path, const LoadOptions& op
 }
 
 struct BinaryModelFile::Impl {
-  Impl(const std::filesystem::path& path, const LoadOptions& options)
-      : src(path, options.map_file), reader(src, path.string(), options) {}
-  FileSource src;
+  Impl(std::unique_ptr<Source> source, const std::string& file, const LoadOptions& options)
+      : src(std::move(source)), reader(*src, file, options) {}
+  std::unique_ptr<Source> src;
   BinaryReader reader;
 };
 
 BinaryModelFile::BinaryModelFile(const std::filesystem::path& path, const LoadOptions& options)
-    : impl_(std::make_unique<Impl>(path, options)) {
+    : impl_(std::make_unique<Impl>(std::make_unique<FileSource>(path, options.map_file), path.string(), options)) {
   impl_->reader.open(0);  // names only: each range counts its own arrays
+}
+BinaryModelFile::BinaryModelFile(std::string_view bytes, const std::string& file, const LoadOptions& options)
+    : impl_(std::make_unique<Impl>(std::make_unique<MemorySource>(bytes), file, options)) {
+  impl_->reader.open(0);
 }
 BinaryModelFile::~BinaryModelFile() = default;
 const Model& BinaryModelFile::header() const { return impl_->reader.header(); }

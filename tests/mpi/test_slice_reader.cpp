@@ -67,10 +67,12 @@ std::vector<std::pair<std::string, Model>> models() {
   return out;
 }
 
-// The first error apsolve-mpi would report with `ranks` ranks; empty when none.
-std::string first_error(const std::string& path, std::uint32_t ranks) {
+// The first error apsolve-mpi would report with `ranks` ranks on the container open() returns;
+// empty when none.
+template <class Open>
+std::string first_error(Open&& open, std::uint32_t ranks) {
   try {
-    BinaryModelFile file(path);
+    BinaryModelFile file = open();
     file.check_whole_arrays();
     for (std::uint32_t k = 0; k < ranks; ++k) {
       const RowRange g = block_range(file.header().num_states(), ranks, k);
@@ -130,7 +132,7 @@ TEST_CASE("a damaged .fab read by ranges reports load_model's error") {
     REQUIRE(whole.find(c.pointer) != std::string::npos);
     for (std::uint32_t ranks : {1u, 2u, 3u, 5u}) {
       CAPTURE(ranks);
-      CHECK(first_error(path, ranks) == whole);
+      CHECK(first_error([&] { return BinaryModelFile(path); }, ranks) == whole);
     }
     ++cases;
   }
@@ -169,4 +171,39 @@ TEST_CASE("a bad probability in one range fails that range alone") {
   write_file_atomic(path, damaged);
   BinaryModelFile stale(path);
   CHECK_THROWS_WITH_AS(stale.check_whole_arrays(), doctest::Contains("at /sections/value/checksum: checksum mismatch"), InputError);
+}
+
+TEST_CASE("a flipped byte: ranges without the whole-array pass never crash, and the pass names it") {
+  // Ranks other than 0 read their rows before rank 0 has verified the checksums: unverified
+  // bytes must give a slice or InputError, never a crash or a huge allocation.
+  const std::string good = binary_model_bytes(corrupt::base_model());
+  int refused = 0, unverified_refused = 0;
+  for (std::size_t i = 0; i < good.size(); ++i)
+    for (const char bit : {'\x01', '\x80'}) {
+      CAPTURE(i);
+      std::string bad = good;
+      bad[i] = static_cast<char>(bad[i] ^ bit);
+      std::string whole;
+      try {
+        binary_model_from_bytes(bad, "f.fab");
+      } catch (const InputError& e) {
+        whole = e.what();
+      }
+      CHECK(first_error([&] { return BinaryModelFile(std::string_view(bad), "f.fab"); }, 3) == whole);
+      refused += !whole.empty();
+      try {
+        BinaryModelFile file(std::string_view(bad), "f.fab");
+        for (std::uint32_t k = 0; k < 3; ++k) {
+          const RowRange g = block_range(file.header().num_states(), 3, k);
+          try {
+            read_slice(file, g.first, g.count);
+          } catch (const InputError&) {
+            ++unverified_refused;
+          }
+        }
+      } catch (const InputError&) {
+      }
+    }
+  CHECK(refused > 1000);
+  CHECK(unverified_refused > 0);
 }
