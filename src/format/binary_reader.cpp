@@ -411,7 +411,7 @@ ModelRows BinaryReader::read_rows(std::uint32_t first, std::uint32_t count) {
     throw std::invalid_argument("read_rows: the range exceeds the model's states");
   const std::uint64_t s0 = first, s1 = s0 + count, r0 = s0 * A_, r1 = s1 * A_;
   const std::uint64_t limit = options_.memory_limit ? options_.memory_limit : default_memory_limit();
-  const std::string what = fmt::format("reading states {} to {} of {}", s0, s1, file_);
+  const std::string what = fmt::format("reading {} states from state {} of {}", count, s0, file_);
   // Offsets, rewards and initial probabilities first; the entries once their number is known.
   const std::uint64_t fixed = add_sat(mul_sat(r1 - r0, 16), mul_sat(count, 16));
   check_memory(what, fixed, limit);

@@ -119,6 +119,11 @@ run "unknown option" 2 mpi 2 "$src/models/figure1.json" --no-such-option
 run "direct refused" 2 mpi 2 "$src/models/figure1.json" --evaluation direct
 run "memory limit per rank" 2 mpi 2 "$tmp/random.json" --memory-limit 4K -o "$tmp/never.json"
 [ ! -e "$tmp/never.json" ] && ok || bad "output written over the memory limit"
+# A .fab range is checked against the limit before it is read (the names fit in 40 KiB).
+"$bin/apsolve" convert "$tmp/random.json" "$tmp/random.fab" >/dev/null || bad "convert random"
+run "memory limit per rank, .fab range" 2 mpi 2 "$tmp/random.fab" --memory-limit 40K -o "$tmp/never.json"
+grep -q "^error: rank 0: reading 150 states from state 0 of .*random.fab would need" "$tmp/err" && ok || { bad "range over the limit"; cat "$tmp/err"; }
+[ ! -e "$tmp/never.json" ] && ok || bad "output written over the memory limit (.fab)"
 run "iteration cap" 1 mpi 2 "$src/models/figure1.json" -q --max-iterations 1 -o "$tmp/capped.json"
 grep -q '"converged": false' "$tmp/capped.json" && ok || bad "capped run reported"
 
