@@ -122,8 +122,9 @@ public:
   BinaryReader(Source& src, std::string file, const LoadOptions& options)
       : src_(src), file_(std::move(file)), options_(options) {}
   Model read();
-  // The header, the table and meta: the header model (no arrays) in m_.
-  void open(std::uint64_t arrays);
+  // The header, the table and meta: the header model (no arrays) in m_. The memory limit
+  // covers the names and, with `whole`, every array (a range counts its own when read).
+  void open(bool whole);
   const Model& header() const { return m_; }
   std::uint64_t entries() const { return nnz_; }
   ModelRows read_rows(std::uint32_t first, std::uint32_t count);
@@ -166,6 +167,7 @@ private:
   SectionEntry sec_[kSections];
   Model m_;
   std::uint64_t S_ = 0, A_ = 0, pairs_ = 0, nnz_ = 0;
+  std::uint64_t names_bytes_ = 0;  // the header's state names, held with every range
   std::optional<std::pair<std::string, std::string>> deferred_;
   const std::uint64_t* rs_ = nullptr;
   const std::uint32_t* col_ = nullptr;
@@ -354,7 +356,7 @@ void BinaryReader::check_initial(const double* initial, std::uint64_t base, std:
   }
 }
 
-void BinaryReader::open(std::uint64_t arrays) {
+void BinaryReader::open(bool whole) {
   read_header();
   // The meta document: the fa-mdp/1 top level without initial and transitions.
   const std::uint64_t limit = options_.memory_limit ? options_.memory_limit : default_memory_limit();
@@ -363,19 +365,21 @@ void BinaryReader::open(std::uint64_t arrays) {
   read_array(0, meta.data(), [](std::uint64_t, std::uint64_t) {});
   const nlohmann::json doc = parse_document(meta, Encoding::json, file_, limit);
   nnz_ = sec_[3].count;
-  if (arrays == ~std::uint64_t{0}) {
+  std::uint64_t arrays = 0;
+  if (whole) {
     // Sizes from the table are bounded by the file size already; these are the arrays'.
-    arrays = 0;
     for (std::uint32_t i = 1; i < kSections; ++i)
       arrays = add_sat(arrays, mul_sat(sec_[i].count, sec_[i].element_bytes));
   }
   m_ = model_header_from_json(doc, file_, options_, arrays);
   S_ = m_.num_states(), A_ = m_.num_actions(), pairs_ = S_ * A_;
   check_counts();
+  for (const std::string& name : m_.states)
+    names_bytes_ += sizeof(std::string) + (name.capacity() > 15 ? name.capacity() + 1 : 0);
 }
 
 Model BinaryReader::read() {
-  open(~std::uint64_t{0});
+  open(true);
   TransitionMatrix& P = m_.transitions;
   auto none = [](std::uint64_t, std::uint64_t) {};
   P.group_start.resize(S_ + 1);
@@ -412,8 +416,9 @@ ModelRows BinaryReader::read_rows(std::uint32_t first, std::uint32_t count) {
   const std::uint64_t s0 = first, s1 = s0 + count, r0 = s0 * A_, r1 = s1 * A_;
   const std::uint64_t limit = options_.memory_limit ? options_.memory_limit : default_memory_limit();
   const std::string what = fmt::format("reading {} states from state {} of {}", count, s0, file_);
-  // Offsets, rewards and initial probabilities first; the entries once their number is known.
-  const std::uint64_t fixed = add_sat(mul_sat(r1 - r0, 16), mul_sat(count, 16));
+  // The names, offsets, rewards and initial probabilities first; the entries once their
+  // number is known.
+  const std::uint64_t fixed = add_sat(names_bytes_, add_sat(mul_sat(r1 - r0, 16), mul_sat(count, 16)));
   check_memory(what, fixed, limit);
   ModelRows out;
   out.first = first, out.count = count;
@@ -499,11 +504,11 @@ struct BinaryModelFile::Impl {
 
 BinaryModelFile::BinaryModelFile(const std::filesystem::path& path, const LoadOptions& options)
     : impl_(std::make_unique<Impl>(std::make_unique<FileSource>(path, options.map_file), path.string(), options)) {
-  impl_->reader.open(0);  // names only: each range counts its own arrays
+  impl_->reader.open(false);
 }
 BinaryModelFile::BinaryModelFile(std::string_view bytes, const std::string& file, const LoadOptions& options)
     : impl_(std::make_unique<Impl>(std::make_unique<MemorySource>(bytes), file, options)) {
-  impl_->reader.open(0);
+  impl_->reader.open(false);
 }
 BinaryModelFile::~BinaryModelFile() = default;
 const Model& BinaryModelFile::header() const { return impl_->reader.header(); }
