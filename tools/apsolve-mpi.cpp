@@ -85,9 +85,10 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   const std::uint64_t limit = opts.memory_limit ? opts.memory_limit : default_memory_limit();
 
   // A .fab container is read by range: every rank reads the header and its own rows, and rank
-  // 0 streams the whole arrays for their checksums. Other encodings and --order rcm (the
-  // ordering needs the whole graph) load the whole model on every rank (docs/mpi.md).
-  const bool by_range = encoding_for(model_path) == Encoding::binary && order == "none";
+  // 0 streams the whole arrays for their checksums. With --order rcm, rank 0 loads the whole
+  // model for the ordering (which needs the whole graph) and broadcasts it. Other encodings
+  // load the whole model on every rank (docs/mpi.md).
+  const bool by_range = encoding_for(model_path) == Encoding::binary;
   Model loaded;
   std::optional<BinaryModelFile> file;
   std::vector<std::uint32_t> perm;
@@ -95,7 +96,12 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   std::optional<mpi::Failure> failure;
   try {
     if (by_range) {
-      file.emplace(model_path, LoadOptions{limit});
+      // The renumbered states are read one by one: plain reads, since the mapped pages that a
+      // small read leaves partly used would stay resident.
+      LoadOptions load{limit};
+      load.map_file = order != "rcm";
+      file.emplace(model_path, load);
+      if (order == "rcm" && rank == 0) perm = mpi::cuthill_mckee_order(load_model(model_path, {limit}));
     } else {
       loaded = load_model(model_path, {limit});
       if (order == "rcm") {
@@ -110,9 +116,15 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   // The whole model, or with a range read its header alone (names, factors, schedule).
   const Model& model = file ? file->header() : loaded;
   const std::uint64_t entries = file ? file->entries() : model.transitions.nnz();
+  if (file && order == "rcm") {
+    perm.resize(model.num_states());
+    MPI_Bcast(perm.data(), int(perm.size()), MPI_UINT32_T, 0, comm);
+  }
   const mpi::RowRange range = mpi::row_range(comm, model.num_states());
   try {
-    if (file) {
+    if (file && order == "rcm") {
+      slice = mpi::read_slice(*file, perm, range.first, range.count);  // rank 0 has checked the file
+    } else if (file) {
       if (rank == 0) file->check_whole_arrays();  // before its rows: a damaged file is named so
       slice = mpi::read_slice(*file, range.first, range.count);
     } else {
@@ -147,9 +159,11 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   if (rank == 0) {
     if (!perm.empty()) {
       restore_order(perm, model.schedule, res);
-      std::vector<std::uint32_t> inverse(perm.size());
-      for (std::uint32_t i = 0; i < perm.size(); ++i) inverse[perm[i]] = i;
-      loaded = mpi::renumber_states(loaded, inverse);
+      if (!file) {  // a .fab's header kept the model's own order
+        std::vector<std::uint32_t> inverse(perm.size());
+        for (std::uint32_t i = 0; i < perm.size(); ++i) inverse[perm[i]] = i;
+        loaded = mpi::renumber_states(loaded, inverse);
+      }
     }
     try {
       Solution sol = solve_solution(model, res, opts);

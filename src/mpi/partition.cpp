@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/cuthill_mckee_ordering.hpp>
@@ -11,14 +12,14 @@ namespace apsolve::mpi {
 namespace {
 // The slice of `rows` (global successor numbering), with the header fields of `model`: the
 // ghosts are the successors outside the range, and columns are renumbered in place.
-RowSlice make_slice(const Model& model, ModelRows rows) {
+RowSlice make_slice(const Model& model, ModelRows rows, std::vector<std::string> names) {
   RowSlice sl;
   const std::uint32_t first = rows.first, count = rows.count;
   sl.first = first, sl.count = count;
   Model& m = sl.local;
   m.name = model.name, m.description = model.description, m.discount = model.discount;
   m.factors = model.factors, m.schedule = model.schedule;
-  m.states.assign(model.states.begin() + first, model.states.begin() + first + count);
+  m.states = std::move(names);
   m.reward = std::move(rows.reward);
   m.initial = std::move(rows.initial);
   m.transitions = std::move(rows.transitions);
@@ -53,11 +54,54 @@ RowSlice slice_rows(const Model& model, std::uint32_t first, std::uint32_t count
   L.value.assign(P.value.begin() + j0, P.value.begin() + j1);
   rows.reward.assign(model.reward.begin() + r0, model.reward.begin() + r1);
   rows.initial.assign(model.initial.begin() + first, model.initial.begin() + first + count);
-  return make_slice(model, std::move(rows));
+  return make_slice(model, std::move(rows), {model.states.begin() + first, model.states.begin() + first + count});
 }
 
 RowSlice read_slice(BinaryModelFile& file, std::uint32_t first, std::uint32_t count) {
-  return make_slice(file.header(), file.read_rows(first, count));
+  const Model& h = file.header();
+  return make_slice(h, file.read_rows(first, count), {h.states.begin() + first, h.states.begin() + first + count});
+}
+
+RowSlice read_slice(BinaryModelFile& file, const std::vector<std::uint32_t>& order, std::uint32_t first,
+                    std::uint32_t count) {
+  const Model& h = file.header();
+  const std::uint32_t S = h.num_states();
+  if (order.size() != S || std::uint64_t{first} + count > S)
+    throw std::invalid_argument("read_slice: the order or the range does not fit the model");
+  std::vector<std::uint32_t> new_of(S, S);
+  for (std::uint32_t i = 0; i < S; ++i) {
+    if (order[i] >= S || new_of[order[i]] != S) throw std::invalid_argument("read_slice: not a permutation");
+    new_of[order[i]] = i;
+  }
+  // New state i is old state order[i]: its rows are one range of one state, renumbered as
+  // renumber_states does (entries keep their order).
+  ModelRows rows;
+  rows.first = first, rows.count = count;
+  TransitionMatrix& T = rows.transitions;
+  std::vector<std::string> names;
+  // Sized for the model's mean row count and 10 % more: growing by doubling would hold up to
+  // three times the entries at a reallocation.
+  const std::uint64_t A = h.num_actions();
+  const auto expect = static_cast<std::size_t>(double(file.entries()) / double(S) * count * 1.1) + 16;
+  T.column.reserve(expect), T.value.reserve(expect);
+  T.row_start.reserve(count * A + 1), T.group_start.reserve(count + 1);
+  rows.reward.reserve(count * A), rows.initial.reserve(count), names.reserve(count);
+  for (std::uint32_t i = first; i < first + count; ++i) {
+    const ModelRows one = file.read_rows(order[i], 1);
+    const TransitionMatrix& P = one.transitions;
+    for (std::uint64_t r = 0; r < P.num_rows(); ++r) {
+      for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j) {
+        T.column.push_back(new_of[P.column[j]]);
+        T.value.push_back(P.value[j]);
+      }
+      T.row_start.push_back(T.column.size());
+    }
+    T.group_start.push_back(T.num_rows());
+    rows.reward.insert(rows.reward.end(), one.reward.begin(), one.reward.end());
+    rows.initial.push_back(one.initial[0]);
+    names.push_back(h.states[order[i]]);
+  }
+  return make_slice(h, std::move(rows), std::move(names));
 }
 
 RowRange block_range(std::uint32_t states, std::uint32_t ranks, std::uint32_t rank) {

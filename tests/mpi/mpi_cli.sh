@@ -79,6 +79,9 @@ for model in "$tmp/random.fab" "$tmp/traffic.fab"; do
     run "apsolve-mpi -n $n $name" 0 mpi "$n" "$model" -q -o "$tmp/dist.json"
     if result=$(compare "$tmp/serial.json" "$tmp/dist.json"); then ok; else bad "-n $n $name: $result"; fi
   done
+  # --order rcm: rank 0 orders the whole model, every rank reads its renumbered states by range.
+  run "apsolve-mpi -n 3 $name --order rcm" 0 mpi 3 "$model" -q --order rcm -o "$tmp/dist.json"
+  if result=$(compare "$tmp/serial.json" "$tmp/dist.json"); then ok; else bad "-n 3 $name --order rcm: $result"; fi
 done
 run "summary fab" 0 mpi 2 "$tmp/random.fab"
 grep -q "^sizes       300 states, 6 joint actions, 1800 (s,a) pairs, 7200 transition entries" "$tmp/out" && ok || bad "summary of a range-read .fab"

@@ -92,7 +92,8 @@ TEST_CASE("distributed AP-PI and AP-VI agree with the serial solvers") {
   MPI_Comm_size(PETSC_COMM_WORLD, &size);
   const Config configs[] = {{"ap-pi", Evaluation::sweeps, false}, {"ap-pi", Evaluation::krylov, false},
                             {"ap-vi", Evaluation::sweeps, false}, {"ap-pi", Evaluation::sweeps, true},
-                            {"ap-pi", Evaluation::sweeps, false, true}, {"ap-vi", Evaluation::sweeps, false, true}};
+                            {"ap-pi", Evaluation::sweeps, false, true}, {"ap-vi", Evaluation::sweeps, false, true},
+                            {"ap-pi", Evaluation::sweeps, true, true}};
   support::TempDir dir("agreement");  // one per rank: each writes the same bytes and reads its rows
   int compared = 0, policies = 0;
   for (const Case& c : cases()) {
@@ -121,9 +122,9 @@ TEST_CASE("distributed AP-PI and AP-VI agree with the serial solvers") {
       mpi::RowSlice slice;
       if (cfg.fab) {
         const std::string path = (dir.path / "model.fab").string();
-        write_model(*m, path);
+        write_model(model, path);
         BinaryModelFile file(path);
-        slice = mpi::read_slice(file, g.first, g.count);
+        slice = cfg.rcm ? mpi::read_slice(file, order, g.first, g.count) : mpi::read_slice(file, g.first, g.count);
       } else {
         slice = mpi::slice_rows(*m, g.first, g.count);
       }

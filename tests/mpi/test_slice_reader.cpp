@@ -1,5 +1,6 @@
 // The binary container read by range (BinaryModelFile, read_slice) against the whole-model
-// path: the same RowSlice as slice_rows(load_model(file)), and on a damaged file the same first
+// path: the same RowSlice as slice_rows(load_model(file)) (and, renumbered, as slice_rows of
+// renumber_states), and on a damaged file the same first
 // error as load_model, taken in apsolve-mpi's order (rank 0's whole-array checks, then the
 // ranges by rank). No communication: every rank runs these on its own files.
 #include <doctest/doctest.h>
@@ -109,6 +110,14 @@ TEST_CASE("a range read from a .fab is the slice of the whole model") {
         ++compared;
       }
       CHECK_THROWS_AS(file.read_rows(whole.num_states(), 1), std::invalid_argument);
+      // --order rcm: the renumbered model's slices, each new state read as a range of one.
+      const std::vector<std::uint32_t> order = cuthill_mckee_order(whole);
+      const Model renumbered = renumber_states(whole, order);
+      for (const auto& [first, count] : ranges(whole.num_states())) {
+        CAPTURE(first);
+        CAPTURE(count);
+        check_same(read_slice(file, order, first, count), slice_rows(renumbered, first, count));
+      }
     }
   }
   CHECK(compared > 200);

@@ -26,6 +26,10 @@ RowSlice slice_rows(const Model& model, std::uint32_t first, std::uint32_t count
 // Equals slice_rows(load_model(path), first, count) for a valid file; a bad row in the range
 // throws InputError with load_model's pointer (whole-array checks: check_whole_arrays()).
 RowSlice read_slice(BinaryModelFile& file, std::uint32_t first, std::uint32_t count);
+// The slice of renumber_states(load_model(path), order): new states first..first+count-1 are
+// the old states order[first..], each read as a range of one state (--order rcm).
+RowSlice read_slice(BinaryModelFile& file, const std::vector<std::uint32_t>& order, std::uint32_t first,
+                    std::uint32_t count);
 
 // The contiguous split PetscLayout makes with PETSC_DECIDE: the first states % ranks ranks get
 // one state more. For planning and reports without a communicator.
