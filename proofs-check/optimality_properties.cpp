@@ -213,71 +213,158 @@ void theorem3(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& t
               [&] { return std::string("no single enumerated policy is optimal in every state"); });
 }
 
+// Lemma 3 from both sides. From below: random stochastic stationary and finite-memory
+// policies, single-entry perturbations of AP-PI's policy and of a locally best stationary
+// one. At the top: AP-PI's policy embedded with memory 2L (it must equal Q* at every node),
+// and policy iteration over deterministic policies with memory 2L (it must reach Q* and no
+// more). Every value is the reference chain's. Each candidate must stay below Q* (the
+// reference) and below AP-PI's V + bound; AP-PI's V must reach each candidate's value within
+// what the tolerance asked for allows (not its own bound), so a slightly suboptimal
+// "optimum" fails against the samples at the top.
 void lemma3(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
   const ref::Digits d(m);
   const ref::Optimum opt = ref::augmented_optimum(m, d);
   const std::uint32_t L = m.period(), S = m.num_states(), A = m.num_actions();
-  const apsolve::SolveResult r = solve_pi(ctx, m, options(1e-10));
+  const double tol = 1e-10, g = m.discount;
+  const apsolve::SolveResult r = solve_pi(ctx, m, options(tol));
   tally.check(solver_finished(r), solver_finished(r) ? -INFINITY : INFINITY,
               [&] { return fmt::format("AP-PI stopped with '{}'", apsolve::to_string(r.status)); });
-  struct Candidate {
-    std::string name;
-    std::uint32_t period;
-    ref::Rule rule;
-  };
-  std::vector<Candidate> candidates;
-  for (int i = 0; i < 2; ++i)
-    candidates.push_back({"stationary stochastic factorized", L, factorized_rule(d, random_factor_probs(m, d, rng))});
-  // Finite memory beyond Pi_L: stochastic in (t mod 2L, s, prev).
-  const std::uint32_t M = 2 * L;
-  auto table = std::make_shared<std::vector<ref::Executed>>(std::uint64_t{M} * S * A);
-  for (auto& e : *table) {
-    const std::uint64_t k = 1 + apsolve::uniform_below(rng, 3);
-    for (std::uint64_t j = 0; j < k; ++j)
-      e.push_back({static_cast<std::uint32_t>(apsolve::uniform_below(rng, A)), uniform(rng, 0.05, 1.0)});
-    double total = 0.0;
-    for (const auto& pr : e) total += pr.second;
-    for (auto& pr : e) pr.second /= total;
-  }
-  candidates.push_back({fmt::format("stochastic finite-memory (period {})", M), M,
-                        [&d, table, S, A](std::uint32_t t, std::uint32_t s, std::uint32_t prev, ref::Executed& out) {
-                          out.clear();
-                          for (const auto& [proposed, p] : (*table)[(std::uint64_t{t} * S + s) * A + prev])
-                            out.push_back({d.project(t, prev, proposed), p});
-                        }});
-  // Near the optimum, where the check is sharpest: AP-PI's policy, and 10% random moves.
-  const ref::Rule greedy = ref::deterministic_rule(r.policy, d);
-  candidates.push_back({"AP-PI's policy", L, greedy});
-  candidates.push_back({"AP-PI's policy with 10% random proposals", L,
-                        [&d, greedy](std::uint32_t t, std::uint32_t s, std::uint32_t prev, ref::Executed& out) {
-                          greedy(t, s, prev, out);
-                          out[0].second = 0.9;
-                          for (std::uint32_t q = 0; q < d.A; ++q) out.push_back({d.project(t, prev, q), 0.1 / d.A});
-                        }});
-  for (const Candidate& c : candidates) {
-    const auto chain = ref::chain_values(m, d, c.period, c.rule);
-    if (!chain) {
-      tally.count("policies skipped (chain too large)");
-      continue;
-    }
-    for (std::uint32_t t = 0; t < c.period; ++t)
-      for (std::uint32_t s = 0; s < S; ++s)
-        for (std::uint32_t prev = 0; prev < A; ++prev) {
-          const double v = chain->at(t, s, prev), vs = opt.at(t % L, s, prev);
-          const double allowed = opt.bound + chain->error + slack(vs);
-          tally.check(v <= vs + allowed, (v - vs) / allowed, [&] {
-            return fmt::format("{}: V(t={}, s={}, prev={}) = {:.17g}, optimum {:.17g} (allowed {:.3g})", c.name, t, s,
-                               prev, v, vs, allowed);
-          });
-        }
+  // AP-PI's tables are within e = 2 tol of its policy's values and its policy is greedy within
+  // e, so the policy loses at most 3e / (1 - gamma) and its reported V at most e more.
+  const double e = 2 * tol, policy_loss = 3 * e / (1 - g), value_loss = policy_loss + e;
+  // Every value a candidate reaches at phase 0 bounds AP-PI's V(s) from below (within
+  // value_loss) and, by Lemma 3, from above (within its bound).
+  auto against_ap_pi = [&](const std::string& name, const ref::ChainValues& c) {
     for (std::uint32_t s = 0; s < S; ++s) {
-      const double v = chain->at(0, s, 0), allowed = r.error_bound + chain->error + slack(v);
-      tally.check(v <= r.values[s] + allowed, (v - r.values[s]) / allowed, [&] {
-        return fmt::format("{}: V({}) = {:.17g}, AP-PI {:.17g} (bound {:.3g})", c.name, s, v, r.values[s],
-                           r.error_bound);
+      const double v = c.at(0, s, 0), ap = r.values[s];
+      const double above = r.error_bound + c.error + slack(v), below = value_loss + c.error + slack(v);
+      tally.check(v <= ap + above, (v - ap) / above, [&] {
+        return fmt::format("{}: V({}) = {:.17g} above AP-PI's {:.17g} (bound {:.3g})", name, s, v, ap, r.error_bound);
+      });
+      tally.check(ap >= v - below, (v - ap) / below, [&] {
+        return fmt::format("{}: V({}) = {:.17g} beats AP-PI's {:.17g} by more than tolerance {:.3g} allows ({:.3g})",
+                           name, s, v, ap, tol, below);
       });
     }
+  };
+  // V^pi(t, s, prev) <= Q*_{t mod L}(s, prev) at every node of the chain; with `exact`, also
+  // >= Q* - exact (a candidate at the top).
+  auto against_optimum = [&](const std::string& name, const ref::ChainValues& c, std::optional<double> exact) {
+    for (std::uint32_t t = 0; t < c.period; ++t)
+      for (std::uint32_t s = 0; s < S; ++s)
+        for (std::uint32_t prev = 0; prev < (t % L == 0 ? 1u : A); ++prev) {
+          const double v = c.at(t, s, prev), vs = opt.at(t % L, s, prev);
+          const double allowed = opt.bound + c.error + slack(vs);
+          tally.check(v <= vs + allowed, (v - vs) / allowed, [&] {
+            return fmt::format("{}: V(t={}, s={}, prev={}) = {:.17g}, optimum {:.17g} (allowed {:.3g})", name, t, s,
+                               prev, v, vs, allowed);
+          });
+          if (!exact) continue;
+          const double below = *exact + allowed;
+          tally.check(v >= vs - below, (vs - v) / below, [&] {
+            return fmt::format("{}: V(t={}, s={}, prev={}) = {:.17g} below the optimum {:.17g} (allowed {:.3g})", name,
+                               t, s, prev, v, vs, below);
+          });
+        }
+  };
+  auto evaluate = [&](const std::string& name, std::uint32_t period, const ref::Rule& rule,
+                      std::optional<double> exact = std::nullopt) -> std::optional<ref::ChainValues> {
+    auto chain = ref::chain_values(m, d, period, rule);
+    if (!chain) {
+      tally.count("policies skipped (chain too large)");
+      return chain;
+    }
+    tally.count("policies evaluated on the chain");
+    against_optimum(name, *chain, exact);
+    against_ap_pi(name, *chain);
+    return chain;
+  };
+
+  // From below: stochastic policies outside Pi_L.
+  for (int i = 0; i < 2; ++i)
+    evaluate("stationary stochastic factorized", L, factorized_rule(d, random_factor_probs(m, d, rng)));
+  const std::uint32_t M = 2 * L;  // memory beyond Pi_L
+  auto table = std::make_shared<std::vector<ref::Executed>>(std::uint64_t{M} * S * A);
+  for (auto& ex : *table) {
+    const std::uint64_t k = 1 + apsolve::uniform_below(rng, 3);
+    for (std::uint64_t j = 0; j < k; ++j)
+      ex.push_back({static_cast<std::uint32_t>(apsolve::uniform_below(rng, A)), uniform(rng, 0.05, 1.0)});
+    double total = 0.0;
+    for (const auto& pr : ex) total += pr.second;
+    for (auto& pr : ex) pr.second /= total;
   }
+  evaluate(fmt::format("stochastic finite-memory (period {})", M), M,
+           [&d, table, S, A](std::uint32_t t, std::uint32_t s, std::uint32_t prev, ref::Executed& out) {
+             out.clear();
+             for (const auto& [proposed, p] : (*table)[(std::uint64_t{t} * S + s) * A + prev])
+               out.push_back({d.project(t, prev, proposed), p});
+           });
+  const ref::Rule greedy = ref::deterministic_rule(r.policy, d);
+  evaluate("AP-PI's policy with 10% random proposals", L,
+           [&d, greedy](std::uint32_t t, std::uint32_t s, std::uint32_t prev, ref::Executed& out) {
+             greedy(t, s, prev, out);
+             out[0].second = 0.9;
+             for (std::uint32_t q = 0; q < d.A; ++q) out.push_back({d.project(t, prev, q), 0.1 / d.A});
+           });
+
+  // At the top: AP-PI's policy, embedded with memory 2L, is optimal at every node.
+  const ref::FiniteMemoryPolicy embedded = ref::embed(r.policy, d, S, M);
+  evaluate(fmt::format("AP-PI's policy with memory {}", M), M, ref::finite_memory_rule(embedded, d), policy_loss);
+  // Just below it: one entry (t, s, x) of AP-PI's policy changed to another free part.
+  for (int i = 0; i < 3; ++i) {
+    const auto t = static_cast<std::uint32_t>(apsolve::uniform_below(rng, L));
+    if (d.free_count(t) < 2) continue;
+    PeriodicPolicy p = r.policy;
+    auto& a = p.actions[t][apsolve::uniform_below(rng, p.actions[t].size())];
+    const std::uint32_t x = d.fixed_index(t, a), f = d.free_index(t, a);
+    const auto f2 = static_cast<std::uint32_t>((f + 1 + apsolve::uniform_below(rng, d.free_count(t) - 1)) % d.free_count(t));
+    a = d.compose(t, x, f2);
+    evaluate(fmt::format("AP-PI's policy with entry {} of phase {} changed", &a - p.actions[t].data(), t), L,
+             ref::deterministic_rule(p, d));
+  }
+  // A locally best stationary policy under persistence: from AP-PI's phase-0 actions (every
+  // factor is free at phase 0), keep each single-state change that raises sum_s V(0, s). Each
+  // change tried is a single-entry perturbation of the incumbent and is checked as well.
+  std::vector<std::uint32_t> stationary(S);
+  for (std::uint32_t s = 0; s < S; ++s) stationary[s] = r.policy.actions[0][s];
+  auto total = [&](const ref::ChainValues& c) {
+    double j = 0.0;
+    for (std::uint32_t s = 0; s < S; ++s) j += c.at(0, s, 0);
+    return j;
+  };
+  PeriodicPolicy incumbent = ref::stationary_policy(m, d, stationary);
+  if (auto best = evaluate("stationary policy of AP-PI's phase-0 actions", L, ref::deterministic_rule(incumbent, d))) {
+    for (int i = 0; i < 8 && A > 1; ++i) {
+      std::vector<std::uint32_t> next = stationary;
+      const auto s = static_cast<std::uint32_t>(apsolve::uniform_below(rng, S));
+      next[s] = static_cast<std::uint32_t>((next[s] + 1 + apsolve::uniform_below(rng, A - 1)) % A);
+      const PeriodicPolicy p = ref::stationary_policy(m, d, next);
+      const auto c = evaluate("locally best stationary policy with one state changed", L, ref::deterministic_rule(p, d));
+      if (c && total(*c) > total(*best)) stationary = next, best = c;
+    }
+  }
+  // Policy iteration over memory-2L policies from a random one: below Q* all the way, and at
+  // its fixed point equal to Q* (memory does not help), so AP-PI's V must reach it.
+  ref::FiniteMemoryPolicy start;
+  start.period = M, start.S = S, start.A = A;
+  start.proposal.resize(std::uint64_t{M} * S * A);
+  for (auto& q : start.proposal) q = static_cast<std::uint32_t>(apsolve::uniform_below(rng, A));
+  const auto it = ref::finite_memory_iteration(m, d, std::move(start));
+  if (!it) {
+    tally.count("finite-memory policy iterations skipped (chain too large)");
+    return;
+  }
+  tally.count("finite-memory policy iterations", 1);
+  tally.count("finite-memory policy iteration steps", it->iterations);
+  double scale = 0.0;
+  for (double x : it->values.v) scale = std::max(scale, std::abs(x));
+  // At a fixed point no node gains more than `tie`, so it is within tie / (1 - gamma) of Q*.
+  const double tie = 2.0 * it->values.error + 1e-12 * (1.0 + scale);
+  const std::string name = fmt::format("policy iteration with memory {} ({} steps)", M, it->iterations);
+  tally.check(it->stable, it->stable ? -INFINITY : INFINITY,
+              [&] { return fmt::format("{}: not stable after its cap", name); });
+  against_optimum(name, it->values, it->stable ? std::optional<double>(tie / (1 - g)) : std::nullopt);
+  against_ap_pi(name, it->values);
 }
 
 bool same_model(const Model& a, const Model& b) {

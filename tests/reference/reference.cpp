@@ -242,6 +242,66 @@ std::optional<ChainValues> chain_values(const apsolve::Model& m, const Digits& d
   return out;
 }
 
+FiniteMemoryPolicy embed(const apsolve::PeriodicPolicy& pi, const Digits& d, std::uint32_t S,
+                         std::uint32_t period) {
+  FiniteMemoryPolicy p;
+  p.period = period, p.S = S, p.A = d.A;
+  p.proposal.resize(std::uint64_t{period} * S * d.A);
+  for (std::uint32_t t = 0; t < period; ++t)
+    for (std::uint32_t s = 0; s < S; ++s)
+      for (std::uint32_t prev = 0; prev < d.A; ++prev) p.at(t, s, prev) = proposal(pi, d, t, s, prev);
+  return p;
+}
+
+Rule finite_memory_rule(const FiniteMemoryPolicy& p, const Digits& d) {
+  return [&p, &d](std::uint32_t t, std::uint32_t s, std::uint32_t prev, Executed& out) {
+    out.assign(1, {d.project(t, prev, p.at(t, s, prev)), 1.0});
+  };
+}
+
+std::optional<FiniteMemoryIteration> finite_memory_iteration(const apsolve::Model& m, const Digits& d,
+                                                             FiniteMemoryPolicy start,
+                                                             std::uint32_t max_iterations) {
+  FiniteMemoryIteration it;
+  it.policy = std::move(start);
+  FiniteMemoryPolicy& p = it.policy;
+  const std::uint32_t M = p.period, S = m.num_states(), A = d.A;
+  const double g = m.discount;
+  while (true) {
+    auto v = chain_values(m, d, M, finite_memory_rule(p, d));
+    if (!v) return std::nullopt;
+    it.values = std::move(*v);
+    if (it.iterations == max_iterations) return it;
+    ++it.iterations;
+    double scale = 0.0;
+    for (double x : it.values.v) scale = std::max(scale, std::abs(x));
+    const double tie = 2.0 * it.values.error + 1e-12 * (1.0 + scale);
+    std::uint64_t changed = 0;
+    for (std::uint32_t t = 0; t < M; ++t)
+      for (std::uint32_t s = 0; s < S; ++s)
+        for (std::uint32_t prev = 0; prev < A; ++prev) {
+          // One-step lookahead on the chain: R(s, a) + gamma sum_j P(s'|s, a) V(t+1, s', a).
+          auto value = [&](std::uint32_t q) {
+            const std::uint32_t a = d.project(t, prev, q);
+            const std::uint64_t r = std::uint64_t{s} * A + a;
+            const std::size_t next = ((t + 1) % M) * std::size_t{S} * A;
+            return m.reward[r] + g * row_dot(m, r, it.values.v, A, next + a);
+          };
+          std::uint32_t& cur = p.at(t, s, prev);
+          double best = value(cur);
+          const double incumbent = best;
+          std::uint32_t arg = cur;
+          for (std::uint32_t q = 0; q < A; ++q)
+            if (const double x = value(q); x > best) best = x, arg = q;
+          if (best > incumbent + tie) cur = arg, ++changed;
+        }
+    if (changed == 0) {
+      it.stable = true;
+      return it;
+    }
+  }
+}
+
 Optimum augmented_optimum(const apsolve::Model& m, const Digits& d) {
   const std::uint32_t L = d.L, S = m.num_states(), A = d.A;
   const auto& P = m.transitions;

@@ -91,6 +91,37 @@ std::optional<ChainValues> chain_values(const apsolve::Model& m, const Digits& d
                                         std::uint32_t period, const Rule& rule,
                                         std::uint64_t max_unknowns = 20000);
 
+// A deterministic finite-memory policy with memory period M (a multiple of L): the proposal
+// at (t mod M, s, prev), executed as Gamma_t(prev, proposal) (Eq. 4, by digits).
+struct FiniteMemoryPolicy {
+  std::uint32_t period = 1, S = 0, A = 0;
+  std::vector<std::uint32_t> proposal;  // [(t * S + s) * A + prev]
+  std::uint32_t& at(std::uint32_t t, std::uint32_t s, std::uint32_t prev) {
+    return proposal[(std::uint64_t{t % period} * S + s) * A + prev];
+  }
+  std::uint32_t at(std::uint32_t t, std::uint32_t s, std::uint32_t prev) const {
+    return proposal[(std::uint64_t{t % period} * S + s) * A + prev];
+  }
+};
+// An L-periodic library policy seen as a finite-memory policy with memory period M.
+FiniteMemoryPolicy embed(const apsolve::PeriodicPolicy& pi, const Digits& d, std::uint32_t S,
+                         std::uint32_t period);
+Rule finite_memory_rule(const FiniteMemoryPolicy& p, const Digits& d);  // p must outlive it
+
+// Policy iteration over deterministic policies with memory period M (the augmented MDP on
+// (t mod M, s, prev)), from `start`: evaluate on the chain, switch every node whose best
+// proposal gains more than twice the chain's error bound, until none does or the cap.
+// By Lemma 3 its fixed point is Q*, whatever M. nullopt when the chain is too large.
+struct FiniteMemoryIteration {
+  FiniteMemoryPolicy policy;
+  ChainValues values;  // of `policy`
+  std::uint32_t iterations = 0;
+  bool stable = false;  // the last improvement changed nothing
+};
+std::optional<FiniteMemoryIteration> finite_memory_iteration(const apsolve::Model& m, const Digits& d,
+                                                             FiniteMemoryPolicy start,
+                                                             std::uint32_t max_iterations = 30);
+
 // V*_t(s, prev) by value iteration on the compact augmented MDP; `bound` holds for every
 // phase, `bound0` for phase 0 (gamma^L delta / (1 - gamma^L) plus a rounding allowance).
 struct Optimum {
