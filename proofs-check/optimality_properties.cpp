@@ -526,15 +526,23 @@ void certified_bound(const Model& m, std::mt19937_64& rng, const Context& ctx, T
   check_eval("evaluate_policy capped at 2 sweeps", apsolve::evaluate_policy(*ctx.operators(m), pi, few));
 }
 
-// Section 3's naive approach: open-loop macro-actions over one period (the exhaustive
-// baseline, solved independently of the operators under test). An open-loop plan is one
+// Section 3's naive approach: open-loop macro-actions over one period, by the reference
+// (ref::open_loop_optimum), which the library's solve_exhaustive must match. An open-loop plan is one
 // history-dependent policy, so by Lemma 3 it never beats Q*; with deterministic transitions
 // nothing is lost by planning open-loop, so it ties; on the shipped stochastic trap it loses.
 void open_loop(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tally) {
-  if (apsolve::macro_action_count(m) > kEnumerationCap) {
+  const ref::Digits d(m);
+  const auto ol = ref::open_loop_optimum(m, d, static_cast<std::uint64_t>(kEnumerationCap));
+  if (!ol) {
     tally.count("models skipped (> 5000 macro-actions)");
     return;
   }
+  // The library's exhaustive baseline (its Schedule, kernel and standard PI) against the
+  // reference's enumeration, two-sided; then the reference against AP-PI.
+  const std::uint64_t count = apsolve::macro_action_count(m);
+  tally.check(count == ol->macro_actions, count == ol->macro_actions ? -INFINITY : INFINITY, [&] {
+    return fmt::format("macro_action_count = {}, the reference enumerates {}", count, ol->macro_actions);
+  });
   apsolve::BaselineOptions bo;
   bo.tolerance = 1e-10;
   const apsolve::BaselineResult ex = apsolve::solve_exhaustive(m, bo);
@@ -544,12 +552,18 @@ void open_loop(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tall
   tally.count(deterministic ? "deterministic models" : "stochastic models");
   const std::uint32_t S = m.num_states();
   for (std::uint32_t s = 0; s <= S; ++s) {  // s == S: the objective
-    const double open = s < S ? ex.values[s] : ex.objective, closed = s < S ? r.values[s] : r.objective;
-    const double allowed = ex.error_bound + r.error_bound + slack(closed);
     const std::string where = s < S ? fmt::format("V({})", s) : std::string("objective");
+    const double lib = s < S ? ex.values[s] : ex.objective, open = s < S ? ol->values[s] : ol->objective;
+    const double same = ex.error_bound + ol->bound + slack(open);
+    tally.check(std::abs(lib - open) <= same, std::abs(lib - open) / same, [&] {
+      return fmt::format("solve_exhaustive's {} = {:.17g}, the reference open-loop optimum {:.17g} (bounds {:.3g}, {:.3g})",
+                         where, lib, open, ex.error_bound, ol->bound);
+    });
+    const double closed = s < S ? r.values[s] : r.objective;
+    const double allowed = ol->bound + r.error_bound + slack(closed);
     tally.check(open <= closed + allowed, (open - closed) / allowed, [&] {
       return fmt::format("open-loop {} = {:.17g} above AP-PI's {:.17g} (bounds {:.3g}, {:.3g})", where, open, closed,
-                         ex.error_bound, r.error_bound);
+                         ol->bound, r.error_bound);
     });
     if (deterministic)
       tally.check(std::abs(open - closed) <= allowed, std::abs(open - closed) / allowed, [&] {
@@ -557,12 +571,12 @@ void open_loop(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tall
       });
   }
   if (m.name == "open-loop-trap") {
-    const double gap_floor = (r.objective - r.error_bound) - (ex.objective + ex.error_bound);
+    const double gap_floor = (r.objective - r.error_bound) - (ol->objective + ol->bound);
     tally.check(gap_floor > 0, gap_floor > 0 ? 0.0 : INFINITY, [&] {
-      return fmt::format("open-loop-trap: open-loop {:.17g} is not strictly below AP-PI's {:.17g}", ex.objective, r.objective);
+      return fmt::format("open-loop-trap: open-loop {:.17g} is not strictly below AP-PI's {:.17g}", ol->objective, r.objective);
     });
     tally.record_max("open-loop-trap: AP-PI objective", r.objective);
-    tally.record_max("open-loop-trap: open-loop objective", ex.objective);
+    tally.record_max("open-loop-trap: open-loop objective", ol->objective);
   }
 }
 
@@ -573,12 +587,16 @@ std::vector<Property> optimality_properties() {
       {"Theorem 3 / Corollary 2",
        "AP-PI reaches the augmented-MDP optimum; on tiny models the best of all pi in Pi_L equals it",
        Scope::family, theorem3},
-      {"Lemma 3", "no stochastic or finite-memory policy beats Q* (AP-PI's values plus bound)", Scope::family, lemma3},
+      {"Lemma 3",
+       "no stochastic or finite-memory policy beats Q*; those at the top (AP-PI's policy with memory 2L, "
+       "policy iteration with memory 2L) reach it",
+       Scope::family, lemma3},
       {"Section 3 (Figure 1)",
        "all 256 stationary deterministic and sampled stochastic policies are strictly below AP-PI",
        Scope::figure1, figure1},
       {"Section 3 (open loop)",
-       "open-loop macro-actions never beat AP-PI, tie on deterministic models, lose on open-loop-trap",
+       "solve_exhaustive equals the reference's open-loop optimum, which never beats AP-PI, ties on "
+       "deterministic models and loses on open-loop-trap",
        Scope::family, open_loop},
       {"Certified bound", "|V - V_ref| <= reported error_bound for every solver, evaluation and cap",
        Scope::family, certified_bound},

@@ -358,6 +358,97 @@ std::vector<double> augmented_optimum(const apsolve::Model& m) {
   return v;
 }
 
+std::optional<OpenLoop> open_loop_optimum(const apsolve::Model& m, const Digits& d,
+                                          std::uint64_t max_macros) {
+  const std::uint32_t S = m.num_states(), A = d.A, L = d.L;
+  const auto& P = m.transitions;
+  const double g = m.discount, gL = std::pow(g, L);
+  // The sequences, depth first: at step t every distinct Gamma_t(a_{t-1}, q) over proposals q.
+  std::vector<std::vector<std::uint32_t>> seqs;
+  std::vector<std::uint32_t> seq(L);
+  std::function<bool(std::uint32_t)> grow = [&](std::uint32_t t) {
+    if (t == L) {
+      seqs.push_back(seq);
+      return seqs.size() <= max_macros;
+    }
+    std::vector<char> seen(A, 0);
+    for (std::uint32_t q = 0; q < A; ++q) {
+      const std::uint32_t a = t == 0 ? q : d.project(t, seq[t - 1], q);
+      if (seen[a]) continue;
+      seen[a] = 1;
+      seq[t] = a;
+      if (!grow(t + 1)) return false;
+    }
+    return true;
+  };
+  if (!grow(0)) return std::nullopt;
+  const std::size_t M = seqs.size();
+  // reward[s * M + k], dist[(s * M + k) * S + s'].
+  std::vector<double> reward(std::size_t{S} * M, 0.0), dist(std::size_t{S} * M * S, 0.0);
+  std::vector<double> p(S), q(S);
+  for (std::uint32_t s = 0; s < S; ++s)
+    for (std::size_t k = 0; k < M; ++k) {
+      std::fill(p.begin(), p.end(), 0.0);
+      p[s] = 1.0;
+      double disc = 1.0, r = 0.0;
+      for (std::uint32_t t = 0; t < L; ++t) {
+        std::fill(q.begin(), q.end(), 0.0);
+        for (std::uint32_t u = 0; u < S; ++u) {
+          if (p[u] == 0.0) continue;
+          const std::uint64_t row = std::uint64_t{u} * A + seqs[k][t];
+          r += disc * p[u] * m.reward[row];
+          for (std::uint64_t j = P.row_start[row]; j < P.row_start[row + 1]; ++j) q[P.column[j]] += p[u] * P.value[j];
+        }
+        std::swap(p, q);
+        disc *= g;
+      }
+      reward[s * M + k] = r;
+      std::copy(p.begin(), p.end(), dist.begin() + static_cast<std::ptrdiff_t>((s * M + k) * S));
+    }
+  auto backup = [&](std::uint32_t s, std::size_t k, const std::vector<double>& v) {
+    double acc = 0.0;
+    for (std::uint32_t u = 0; u < S; ++u) acc += dist[(s * M + k) * S + u] * v[u];
+    return reward[s * M + k] + gL * acc;
+  };
+  OpenLoop out;
+  out.macro_actions = M;
+  std::vector<std::size_t> choice(S, 0);
+  std::vector<double> v(S, 0.0);
+  const auto n = static_cast<Eigen::Index>(S);
+  for (out.iterations = 1; out.iterations <= 1000; ++out.iterations) {
+    Eigen::MatrixXd I_P = Eigen::MatrixXd::Identity(n, n);
+    Eigen::VectorXd rhs(n);
+    for (std::uint32_t s = 0; s < S; ++s) {
+      rhs[s] = reward[s * M + choice[s]];
+      for (std::uint32_t u = 0; u < S; ++u) I_P(s, u) -= gL * dist[(s * M + choice[s]) * S + u];
+    }
+    const Eigen::VectorXd x = I_P.partialPivLu().solve(rhs);
+    v.assign(x.data(), x.data() + S);
+    bool changed = false;
+    for (std::uint32_t s = 0; s < S; ++s) {
+      const double incumbent = backup(s, choice[s], v);
+      double best = incumbent;
+      std::size_t arg = choice[s];
+      for (std::size_t k = 0; k < M; ++k)
+        if (const double y = backup(s, k, v); y > best) best = y, arg = k;
+      if (best > incumbent + 1e-13 * (1.0 + std::abs(best))) choice[s] = arg, changed = true;
+    }
+    if (!changed) break;
+  }
+  double residual = 0.0, max_r = 0.0, scale = 0.0;
+  for (double r : reward) max_r = std::max(max_r, std::abs(r));
+  for (std::uint32_t s = 0; s < S; ++s) {
+    double best = -INFINITY;
+    for (std::size_t k = 0; k < M; ++k) best = std::max(best, backup(s, k, v));
+    residual = std::max(residual, std::abs(best - v[s]));
+    scale = std::max(scale, std::abs(v[s]));
+  }
+  out.values = v;
+  out.bound = (residual + double(S + L + 3) * kUnit * (max_r + scale)) / (1.0 - gL);
+  out.objective = dot_initial(m, v);
+  return out;
+}
+
 double trajectory_expectation(const apsolve::Model& m, const Digits& d,
                               const apsolve::PeriodicPolicy& pi, std::uint32_t t, std::uint32_t s,
                               std::uint32_t a, std::uint32_t k, const std::vector<double>& Q) {

@@ -137,6 +137,21 @@ Optimum augmented_optimum(const apsolve::Model& m, const Digits& d);
 // V*(s) at phase 0 (all factors free there, so the previous action does not matter).
 std::vector<double> augmented_optimum(const apsolve::Model& m);
 
+// The open-loop baseline of Section 3, by brute force: every c-persistent action sequence
+// over one period (a_t = Gamma_t(a_{t-1}, q_t), enumerated by digits, each once) is a
+// macro-action whose L-step reward and distribution come from dense forward propagation
+// through P; the macro MDP (discount gamma^L) is solved by policy iteration with a dense
+// |S| x |S| solve per policy. `bound` is a posteriori: the Bellman residual of the macro MDP
+// / (1 - gamma^L), plus rounding. nullopt beyond max_macros macro-actions.
+struct OpenLoop {
+  std::vector<double> values;  // V(s) at phase 0
+  double objective = 0.0, bound = 0.0;
+  std::uint64_t macro_actions = 0;
+  std::uint32_t iterations = 0;
+};
+std::optional<OpenLoop> open_loop_optimum(const apsolve::Model& m, const Digits& d,
+                                          std::uint64_t max_macros = 5000);
+
 // Lemma 1's right-hand side: the expectation over all successor sequences of
 // sum_{tau<k} gamma^tau R(s_tau, a_tau) + gamma^k Q(s_k, a_k), starting at time t in s with
 // action a, a_{tau+1} = Gamma(pi_{tau+1}(a_tau, s_{tau+1})). Q is indexed [s * |A| + a].
