@@ -396,6 +396,9 @@ void theorem2(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& t
   }
 }
 
+// The complexity remark after Eq. 8, on the work the library counts in its own loops
+// (SweepStats per phase call, WorkCounts per solve): per phase O(|S||A|) candidates and at
+// most nnz entries, and AP-PI's work linear in L (L phases per sweep and per improvement).
 void complexity(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
   const ref::Digits d(m);
   const auto owned = ctx.operators(m);
@@ -407,62 +410,96 @@ void complexity(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally&
   // count == formula (or count <= bound): margin = count / formula.
   auto count = [&](double measured, double formula, bool exact, const std::string& what) {
     const bool ok = exact ? measured == formula : measured <= formula;
-    tally.check(ok, measured / formula, [&] {
-      return fmt::format("{}: counted {}, formula {}", what, measured, formula);
-    });
+    const double margin = formula == 0 ? (measured == 0 ? 1.0 : INFINITY) : measured / formula;
+    tally.check(ok, margin, [&] { return fmt::format("{}: counted {}, formula {}", what, measured, formula); });
   };
+  auto row_nnz = [&](std::uint64_t r) { return double(P.row_start[r + 1] - P.row_start[r]); };
+  double min_row = INFINITY, max_row = 0.0;
+  for (std::uint64_t r = 0; r < P.num_rows(); ++r) min_row = std::min(min_row, row_nnz(r)), max_row = std::max(max_row, row_nnz(r));
   const PeriodicPolicy pi = ref::random_policy(m, d, rng);
   ValueTables evaluated;
   evaluate(ops, pi, evaluated, apsolve::Evaluation::direct, 1e-11, tally);
   ValueTables noise = ops.zero_tables();
   for (auto& table : noise) table = random_vector(table.size(), rng, -1.0, 1.0);
   std::vector<double> Q;
+  double cycle_rows = 0.0;  // sum_t |S| X_t: the rows one evaluation cycle backs up
   for (std::uint32_t t = 0; t < L; ++t) {
     const std::string at = fmt::format("phase {}", t);
-    double optimality = 0.0, entries = 0.0, rows = 0.0;
-    for (std::uint32_t s = 0; s < S; ++s) optimality += double(apsolve::backup_state_count(P, s).entries);
-    count(optimality, nnz, true, at + ": one optimality backup touches every entry once (nnz)");
     const std::uint32_t X = d.fixed_count(t);
+    cycle_rows += double(S) * X;
+    double selected = 0.0;  // the checker's own sum over the rows the policy selects
     for (std::uint32_t s = 0; s < S; ++s)
-      for (std::uint32_t x = 0; x < X; ++x) {
-        const std::uint64_t r = m.row(s, pi.actions[t][s * X + x]);
-        entries += double(P.row_start[r + 1] - P.row_start[r]);
-        rows += 1;
-      }
-    count(rows, double(S) * X, true, at + ": evaluation backs up |S| X_t selected rows");
-    count(entries, nnz, false, at + ": evaluation touches the selected rows' entries, at most nnz");
+      for (std::uint32_t x = 0; x < X; ++x) selected += row_nnz(m.row(s, pi.actions[t][s * X + x]));
+    ValueTables W = noise;
+    const apsolve::SweepStats ev = ops.evaluate_phase(t, pi, W);
+    count(double(ev.entries), selected, true, at + ": an evaluation backup reads the |S| X_t selected rows' entries");
+    count(double(ev.entries), nnz, false, at + ": an evaluation backup reads at most nnz entries");
+    count(double(ev.candidates), 0.0, true, at + ": an evaluation backup compares no candidates");
+    const apsolve::SweepStats op = ops.optimal_phase(t, W);
+    count(double(op.entries), nnz, true, at + ": an optimality backup reads every entry once (nnz)");
+    count(double(op.candidates), SA, true, at + ": an optimality backup compares |S| X_t F_t = |S||A| candidates");
     const auto& tables = ops.phase_tables(t);
     count(double(tables.fixed_count), double(X), true, at + ": X_t (library) vs digit count");
     count(double(tables.free_count), double(d.free_count(t)), true, at + ": F_t (library) vs digit count");
-    count(double(S) * tables.fixed_count * tables.free_count, SA, true,
-          at + ": factored improvement compares |S| X_t F_t = |S||A| candidates");
-    for (const ValueTables* W : {&evaluated, &noise}) {
+    for (const ValueTables* Wp : {&evaluated, &noise}) {
       PeriodicPolicy factored = pi, plain = pi;
-      ops.improve_phase(t, *W, factored, 0.0, false);
-      ops.improve_phase_plain(t, *W, plain);
+      const apsolve::SweepStats fi = ops.improve_phase(t, *Wp, factored, 0.0, false);
+      const apsolve::SweepStats pl = ops.improve_phase_plain(t, *Wp, plain);
+      count(double(fi.entries), nnz, true, at + ": factored improvement reads every entry once (nnz)");
+      count(double(fi.candidates), SA, true, at + ": factored improvement (Eq. 8) compares |S||A| candidates");
+      count(double(pl.candidates), SA * A, true, at + ": plain Eq. 8 compares |S||A|^2 candidates");
       const bool same = factored.actions[t] == plain.actions[t];
       tally.check(same, same ? 1.0 : INFINITY,
                   [&] { return at + ": improve_phase and improve_phase_plain chose different policies"; });
       // Eq. 8 by hand: every previous action against every proposal, first maximum wins.
-      ops.q_table(t, *W, Q);
-      double candidates = 0.0;
+      ops.q_table(t, *Wp, Q);
       std::uint64_t mismatches = 0;
       for (std::uint32_t s = 0; s < S; ++s)
         for (std::uint32_t prev = 0; prev < A; ++prev) {
           std::uint32_t chosen = 0;
           double best = -INFINITY;
-          for (std::uint32_t proposed = 0; proposed < A; ++proposed, ++candidates) {
+          for (std::uint32_t proposed = 0; proposed < A; ++proposed) {
             const std::uint32_t a = d.project(t, prev, proposed);
             if (Q[std::uint64_t{s} * A + a] > best) best = Q[std::uint64_t{s} * A + a], chosen = a;
           }
           mismatches += plain.actions[t][s * X + d.fixed_index(t, prev)] != chosen;
         }
-      count(candidates, SA * A, true, at + ": plain Eq. 8 compares |S||A|^2 candidates");
       tally.check(mismatches == 0, mismatches == 0 ? 1.0 : INFINITY, [&] {
         return fmt::format("{}: {} entries of improve_phase_plain differ from Eq. 8 by hand", at, mismatches);
       });
     }
   }
+  // Whole solves: the work each reports against its own iteration and sweep counts.
+  apsolve::SolveOptions o;
+  o.tolerance = 1e-8;
+  o.evaluation = apsolve::Evaluation::sweeps;
+  o.threads = 1;
+  o.max_iterations = 500;
+  o.max_sweeps = 200000;
+  const apsolve::SolveResult pi_r = apsolve::solve_ap_pi(ops, o);
+  const apsolve::WorkCounts& w = pi_r.work;
+  const double it = double(pi_r.iterations), sw = double(pi_r.sweeps);
+  count(double(w.improvement_phases), it * L, true, "AP-PI: L improvement phases per iteration");
+  count(double(w.evaluation_phases), sw * L, true, "AP-PI: L evaluation phases per sweep");
+  count(double(w.optimal_phases), (it + 1) * L, false, "AP-PI: at most one certifying cycle per iteration, and the last");
+  count(double(L), double(w.optimal_phases), false, "AP-PI: at least one certifying cycle");
+  count(double(w.optimal_phases % L), 0.0, true, "AP-PI: certifying cycles are whole");
+  count(double(w.improvement_entries), double(w.improvement_phases) * nnz, true, "AP-PI: nnz entries per improvement phase");
+  count(double(w.optimal_entries), double(w.optimal_phases) * nnz, true, "AP-PI: nnz entries per optimality phase");
+  count(double(w.candidates), double(w.improvement_phases + w.optimal_phases) * SA, true,
+        "AP-PI: |S||A| candidates per improvement or optimality phase");
+  count(double(w.evaluation_entries), sw * cycle_rows * max_row, false,
+        "AP-PI: evaluation entries at most sweeps x sum_t |S| X_t x longest row");
+  count(sw * cycle_rows * min_row, double(w.evaluation_entries), false,
+        "AP-PI: evaluation entries at least sweeps x sum_t |S| X_t x shortest row");
+  o.max_iterations = 200000;
+  const apsolve::SolveResult vi = apsolve::solve_ap_vi(ops, o);
+  const double vit = double(vi.iterations);
+  count(double(vi.work.optimal_phases), (vit == 0 ? 1 : vit) * L, true, "AP-VI: L optimality phases per iteration");
+  count(double(vi.work.improvement_phases), double(L), true, "AP-VI: one greedy policy extraction (L phases)");
+  count(double(vi.work.evaluation_phases), 0.0, true, "AP-VI: no evaluation");
+  count(double(vi.work.candidates), double(vi.work.optimal_phases + vi.work.improvement_phases) * SA, true,
+        "AP-VI: |S||A| candidates per phase");
 }
 
 }  // namespace
@@ -479,7 +516,7 @@ std::vector<Property> operator_properties() {
        Scope::family, theorem2},
       {"Lemma 2", "H*_t is a gamma^L-contraction: ||H* W1 - H* W2|| / ||W1 - W2|| <= gamma^L",
        Scope::family, lemma2},
-      {"Remark (complexity)", "backup and improvement counts match |S||A|, |S||A|^2, nnz; factored = plain",
+      {"Remark (complexity)", "the work the library counts: nnz entries and |S||A| candidates per phase, L phases per sweep and improvement; factored = plain",
        Scope::family, complexity},
   };
 }

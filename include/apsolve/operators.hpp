@@ -22,6 +22,18 @@ struct SweepStats {
   double max_change = 0.0;  // max |W_t new - old| over the table written
   std::uint64_t changed = 0;  // policy entries changed (improvement only)
   double max_gain = 0.0;      // max over entries of best - incumbent (improvement only)
+  std::uint64_t entries = 0;     // transition entries the phase's backups read
+  std::uint64_t candidates = 0;  // Q values its maxima compared (optimal phase, improvement)
+};
+
+// The work a PhaseOperators did, summed over its phase calls as counted in their loops, so
+// that the complexity remark after Eq. 8 (O(|S||A| nnz-per-row) per phase, AP-PI linear in L)
+// can be checked against what ran, not against a formula.
+struct WorkCounts {
+  std::uint64_t evaluation_phases = 0, optimal_phases = 0, improvement_phases = 0;
+  std::uint64_t evaluation_entries = 0, optimal_entries = 0, improvement_entries = 0;
+  std::uint64_t candidates = 0;  // optimal and improvement phases together
+  WorkCounts since(const WorkCounts& before) const;
 };
 
 // The solvers (AP-PI, AP-VI, evaluation, certification) see the schedule and the operators
@@ -83,6 +95,10 @@ public:
   // Allowance for floating-point rounding in a certified bound on tables of size `scale`.
   double rounding_allowance(double scale) const;
 
+  // Work done by this object's phase calls so far (not thread-safe across concurrent callers,
+  // like the row buffer). A solver reports the difference over its run (SolveResult::work).
+  const WorkCounts& work() const { return work_; }
+
 private:
   template <class RowFn>
   SweepStats for_states(RowFn&& fn) const;
@@ -96,9 +112,10 @@ private:
   double max_abs_reward_ = 0.0;
   const double* snapshot(const std::vector<double>& table) const;
   void check_phase(std::uint32_t t, const ValueTables& W, const PeriodicPolicy* pi) const;
-  void q_row(const PhaseTables& next, std::uint32_t s, const double* Wn, double* q) const;
+  std::uint64_t q_row(const PhaseTables& next, std::uint32_t s, const double* Wn, double* q) const;
   mutable std::vector<double> q_;        // threads * |A| row buffer, allocated once
   mutable std::vector<double> scratch_;  // a copy of W_t when phase t reads its own table (L = 1)
+  mutable WorkCounts work_;
 };
 
 }  // namespace apsolve

@@ -30,6 +30,7 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
   const std::uint64_t limit = options.memory_limit ? options.memory_limit : default_memory_limit();
   const Model& model = ops.model();
   const std::uint32_t L = model.period(), S = model.num_states();
+  const WorkCounts work_before = ops.work();
   SolveResult res;
   res.method = "ap-pi";
   res.policy = options.initial_policy_seed ? ops.random_policy(*options.initial_policy_seed)
@@ -98,6 +99,7 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
   res.values = std::move(cert.values);
   res.error_bound = cert.bound;
   for (std::uint32_t s = 0; s < S; ++s) res.objective += model.initial[s] * res.values[s];
+  res.work = ops.work().since(work_before);
   res.seconds = since(start);
   return res;
 }

@@ -23,6 +23,7 @@ SolveResult solve_ap_vi(const PhaseOperators& ops, const SolveOptions& options) 
   const Model& model = ops.model();
   const std::uint32_t L = model.period(), S = model.num_states();
   const double gL = ops.contraction_modulus();
+  const WorkCounts work_before = ops.work();
   SolveResult res;
   res.method = "ap-vi";
   ValueTables W = ops.zero_tables();
@@ -53,6 +54,7 @@ SolveResult solve_ap_vi(const PhaseOperators& ops, const SolveOptions& options) 
   res.values = W[0];
   res.error_bound = res.iterations == 0 ? certify(ops, W).bound : bound;
   for (std::uint32_t s = 0; s < S; ++s) res.objective += model.initial[s] * res.values[s];
+  res.work = ops.work().since(work_before);
   res.seconds = since(start);
   return res;
 }

@@ -43,9 +43,12 @@ double best_free(const double* q, const PhaseTables& cur, std::uint32_t x) {
 }  // namespace
 
 // Q_t(s, .) for every action from the next phase's table (the kernel over a whole group).
-void PhaseOperators::q_row(const PhaseTables& next, std::uint32_t s, const double* Wn, double* q) const {
+std::uint64_t PhaseOperators::q_row(const PhaseTables& next, std::uint32_t s, const double* Wn, double* q) const {
   backup_state(model_->transitions, model_->reward.data(), model_->discount, s, Wn,
                next.fixed_count, next.fixed_of.data(), q);
+  const auto& rs = model_->transitions.row_start;
+  const std::uint64_t A = model_->num_actions();
+  return rs[(s + 1) * A] - rs[s * A];  // the group's entries, every one read by the kernel
 }
 
 PhaseOperators::PhaseOperators(const Model& model, unsigned threads, std::uint32_t columns)
@@ -144,10 +147,11 @@ SweepStats PhaseOperators::for_states(RowFn&& fn) const {
   const std::int64_t S = model_->num_states();
   const std::uint64_t A = model_->num_actions();
   double max_change = 0.0, max_gain = 0.0;
-  std::uint64_t changed = 0;
+  std::uint64_t changed = 0, entries = 0, candidates = 0;
   // Small phases run on one thread: a parallel region costs more than their whole sweep.
   const bool parallel = threads_ > 1 && model_->transitions.nnz() >= kParallelEntries;
-#pragma omp parallel if (parallel) num_threads(threads_) reduction(max : max_change, max_gain) reduction(+ : changed)
+#pragma omp parallel if (parallel) num_threads(threads_) reduction(max : max_change, max_gain) \
+    reduction(+ : changed, entries, candidates)
   {
     double* q = q_.data() + std::uint64_t(omp_get_thread_num()) * A;
 #pragma omp for schedule(static)
@@ -156,9 +160,18 @@ SweepStats PhaseOperators::for_states(RowFn&& fn) const {
       max_change = std::max(max_change, st.max_change);
       max_gain = std::max(max_gain, st.max_gain);
       changed += st.changed;
+      entries += st.entries;
+      candidates += st.candidates;
     }
   }
-  return {max_change, changed, max_gain};
+  return {max_change, changed, max_gain, entries, candidates};
+}
+
+WorkCounts WorkCounts::since(const WorkCounts& b) const {
+  return {evaluation_phases - b.evaluation_phases, optimal_phases - b.optimal_phases,
+          improvement_phases - b.improvement_phases, evaluation_entries - b.evaluation_entries,
+          optimal_entries - b.optimal_entries, improvement_entries - b.improvement_entries,
+          candidates - b.candidates};
 }
 
 SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi,
@@ -173,7 +186,8 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
   double* Wt = W[t].data();
   const std::uint32_t* act = pi.actions[t].data();
   const std::uint32_t S = m.num_states();
-  return for_states([&](std::uint32_t s, double*) {
+  const auto& rs = m.transitions.row_start;
+  const SweepStats all = for_states([&](std::uint32_t s, double*) {
     // The policy picks one row in every group, so the rows it reads are not contiguous and
     // the hardware prefetcher loses the stream at each: fetch a later state's rows now.
     if (s + kPrefetchAhead < S) prefetch_rows(m.transitions, (s + kPrefetchAhead) * A, act + std::uint64_t{s + kPrefetchAhead} * X, X);
@@ -183,10 +197,13 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
       const double v = backup_row(m.transitions, m.reward.data(), m.discount, s * A + a,
                                   Wn + next.fixed_of[a], next.fixed_count);
       st.max_change = std::max(st.max_change, std::abs(v - Wt[i]));
+      st.entries += rs[s * A + a + 1] - rs[s * A + a];
       Wt[i] = v;
     }
     return st;
   });
+  ++work_.evaluation_phases, work_.evaluation_entries += all.entries;
+  return all;
 }
 
 SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W) const {
@@ -196,17 +213,20 @@ SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W) const 
   const PhaseTables& cur = phase_tables(t);
   const double* Wn = u == t ? snapshot(W[u]) : W[u].data();
   double* Wt = W[t].data();
-  return for_states([&](std::uint32_t s, double* q) {
-    q_row(next, s, Wn, q);
+  const SweepStats all = for_states([&](std::uint32_t s, double* q) {
     SweepStats st;
+    st.entries = q_row(next, s, Wn, q);
     for (std::uint32_t x = 0; x < cur.fixed_count; ++x) {
       const double best = best_free(q, cur, x);
+      st.candidates += cur.free_count;
       double& w = Wt[std::uint64_t{s} * cur.fixed_count + x];
       st.max_change = std::max(st.max_change, std::abs(best - w));
       w = best;
     }
     return st;
   });
+  ++work_.optimal_phases, work_.optimal_entries += all.entries, work_.candidates += all.candidates;
+  return all;
 }
 
 SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
@@ -218,12 +238,13 @@ SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
   const PhaseTables& cur = phase_tables(t);
   const double* Wn = W[u].data();
   std::uint32_t* act = pi.actions[t].data();
-  return for_states([&](std::uint32_t s, double* q) {
-    q_row(next, s, Wn, q);
+  const SweepStats all = for_states([&](std::uint32_t s, double* q) {
     SweepStats st;
+    st.entries = q_row(next, s, Wn, q);
     for (std::uint32_t x = 0; x < cur.fixed_count; ++x) {
       const std::uint32_t base = cur.fixed_base[x];
       const double best = best_free(q, cur, x);
+      st.candidates += cur.free_count;
       std::uint32_t& a = act[std::uint64_t{s} * cur.fixed_count + x];
       st.max_gain = std::max(st.max_gain, best - q[a]);
       if (keep_incumbent && q[a] >= best - tie) continue;
@@ -235,6 +256,8 @@ SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
     }
     return st;
   });
+  ++work_.improvement_phases, work_.improvement_entries += all.entries, work_.candidates += all.candidates;
+  return all;
 }
 
 SweepStats PhaseOperators::improve_phase_plain(std::uint32_t t, const ValueTables& W,
@@ -249,9 +272,10 @@ SweepStats PhaseOperators::improve_phase_plain(std::uint32_t t, const ValueTable
     throw std::invalid_argument("improve_phase_plain: the policy's layout is not the model schedule's");
   const double* Wn = W[u].data();
   std::uint32_t* act = pi.actions[t].data();
-  return for_states([&](std::uint32_t s, double* q) {
-    q_row(next, s, Wn, q);
+  const SweepStats all = for_states([&](std::uint32_t s, double* q) {
     SweepStats st;
+    st.entries = q_row(next, s, Wn, q);
+    st.candidates = std::uint64_t{A} * A;
     for (std::uint32_t prev = 0; prev < A; ++prev) {
       std::uint32_t best_a = 0;
       double best = -std::numeric_limits<double>::infinity();
@@ -265,6 +289,8 @@ SweepStats PhaseOperators::improve_phase_plain(std::uint32_t t, const ValueTable
     }
     return st;
   });
+  ++work_.improvement_phases, work_.improvement_entries += all.entries, work_.candidates += all.candidates;
+  return all;
 }
 
 void PhaseOperators::q_table(std::uint32_t t, const ValueTables& W, std::vector<double>& Q) const {
