@@ -13,34 +13,13 @@
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
 #include "binary_corruptions.hpp"
+#include "reference.hpp"
 #include "test_support.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using namespace apsolve;
-
-void check_same(const Model& a, const Model& b) {
-  CHECK(a.name == b.name);
-  CHECK(a.description == b.description);
-  CHECK(a.discount == b.discount);
-  CHECK(a.states == b.states);
-  REQUIRE(a.factors.size() == b.factors.size());
-  for (std::size_t k = 0; k < a.factors.size(); ++k) {
-    CHECK(a.factors[k].name == b.factors[k].name);
-    CHECK(a.factors[k].values == b.factors[k].values);
-    CHECK(a.factors[k].persistence == b.factors[k].persistence);
-  }
-  CHECK(a.transitions.group_start == b.transitions.group_start);
-  CHECK(a.transitions.row_start == b.transitions.row_start);
-  CHECK(a.transitions.column == b.transitions.column);
-  CHECK(std::memcmp(a.transitions.value.data(), b.transitions.value.data(),
-                    8 * std::min(a.transitions.value.size(), b.transitions.value.size())) == 0);
-  CHECK(a.transitions.value.size() == b.transitions.value.size());
-  CHECK(a.reward == b.reward);
-  CHECK(a.initial == b.initial);
-  CHECK(a.period() == b.period());
-}
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -77,12 +56,12 @@ TEST_CASE("binary container: models round-trip exactly through memory, mmap and 
     INFO("model ", m.name);
     ++n;
     const std::string bytes = binary_model_bytes(m);
-    check_same(binary_model_from_bytes(bytes, "m.fab"), m);
+    CHECK(ref::model_differences(binary_model_from_bytes(bytes, "m.fab"), m) == "");
     const fs::path file = dir.path / (std::to_string(n) + ".fab");
     write_model(m, file);
     CHECK(slurp(file) == bytes);  // deterministic, and the file is the bytes
-    check_same(load_model(file), m);
-    check_same(load_model(file, {0, nullptr, /*map_file=*/false}), m);
+    CHECK(ref::model_differences(load_model(file), m) == "");
+    CHECK(ref::model_differences(load_model(file, {0, nullptr, /*map_file=*/false}), m) == "");
     // Through JSON and back: the same model, so the same bytes.
     write_model(m, dir.path / "m.json");
     CHECK(binary_model_bytes(load_model(dir.path / "m.json")) == bytes);

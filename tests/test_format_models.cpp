@@ -16,6 +16,7 @@
 
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
+#include "reference.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -29,33 +30,6 @@ using TempDir = support::TempDir;
 using support::Row;
 using support::row_of;
 
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() &&
-         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
-}
-
-void check_same_model(const Model& a, const Model& b) {
-  CHECK(a.name == b.name);
-  CHECK(a.description == b.description);
-  CHECK(std::bit_cast<std::uint64_t>(a.discount) == std::bit_cast<std::uint64_t>(b.discount));
-  CHECK(a.states == b.states);
-  REQUIRE(a.factors.size() == b.factors.size());
-  for (std::size_t k = 0; k < a.factors.size(); ++k) {
-    CHECK(a.factors[k].name == b.factors[k].name);
-    CHECK(a.factors[k].values == b.factors[k].values);
-    CHECK(a.factors[k].persistence == b.factors[k].persistence);
-  }
-  CHECK(a.schedule.sizes() == b.schedule.sizes());
-  CHECK(a.schedule.persistence() == b.schedule.persistence());
-  CHECK(a.period() == b.period());
-  CHECK(a.transitions.group_start == b.transitions.group_start);
-  CHECK(a.transitions.row_start == b.transitions.row_start);
-  CHECK(a.transitions.column == b.transitions.column);
-  CHECK(same_bits(a.transitions.value, b.transitions.value));
-  CHECK(same_bits(a.reward, b.reward));
-  CHECK(same_bits(a.initial, b.initial));
-}
 
 // Random model with awkward names and doubles: -0.0, subnormals, extremes, explicit zeros.
 Model random_model(std::uint64_t seed) {
@@ -185,7 +159,7 @@ TEST_CASE("format: JSON, CBOR and MessagePack give identical models") {
   }
   CHECK(apsolve::read_document(dir.path / "m.cbor") == doc);
   CHECK(apsolve::read_document(dir.path / "m.msgpack") == doc);
-  for (const Model& m : loaded) check_same_model(m, original);
+  for (const Model& m : loaded) CHECK(ref::model_differences(m, original) == "");
 }
 
 TEST_CASE("format: write_model then load_model reproduces every array exactly") {
@@ -194,12 +168,12 @@ TEST_CASE("format: write_model then load_model reproduces every array exactly") 
     const Model original = random_model(seed);
     apsolve::write_model(original, dir.path / "round.json");
     const Model back = apsolve::load_model(dir.path / "round.json");
-    check_same_model(back, original);
+    CHECK(ref::model_differences(back, original) == "");
     CHECK(std::signbit(back.reward[0]) == std::signbit(original.reward[0]));
     // A second trip changes nothing either, in every encoding.
     apsolve::write_model(back, dir.path / "round.cbor");
-    check_same_model(apsolve::load_model(dir.path / "round.cbor"), original);
-    check_same_model(apsolve::model_from_json(apsolve::model_to_json(original), "x"), original);
+    CHECK(ref::model_differences(apsolve::load_model(dir.path / "round.cbor"), original) == "");
+    CHECK(ref::model_differences(apsolve::model_from_json(apsolve::model_to_json(original), "x"), original) == "");
   }
   const json doc = apsolve::model_to_json(random_model(5));
   CHECK(doc["format"] == "fa-mdp/1");

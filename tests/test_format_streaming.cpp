@@ -14,6 +14,7 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
+#include "reference.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -30,17 +31,6 @@ void write_ordered(const Model& m, const std::vector<std::string>& order, const 
   std::ofstream(path) << out.dump();
 }
 
-void check_same(const Model& a, const Model& b) {
-  CHECK(a.name == b.name);
-  CHECK(a.description == b.description);
-  CHECK(a.discount == b.discount);
-  CHECK(a.states == b.states);
-  CHECK(a.transitions.row_start == b.transitions.row_start);
-  CHECK(a.transitions.column == b.transitions.column);
-  CHECK(a.transitions.value == b.transitions.value);
-  CHECK(a.reward == b.reward);
-  CHECK(a.initial == b.initial);
-}
 
 }  // namespace
 
@@ -63,7 +53,7 @@ TEST_CASE("streaming load: any order of the top-level keys gives the same model"
     INFO("order ", n);
     const fs::path path = dir.path / ("m" + std::to_string(n++) + ".json");
     write_ordered(m, order, path);
-    check_same(load_model(path), m);
+    CHECK(ref::model_differences(load_model(path), m) == "");
   }
 }
 
@@ -102,7 +92,7 @@ TEST_CASE("streaming load: the rules never count as a document against the memor
   // The whole document would need far more than the model; loading needs about the model.
   const std::uint64_t limit = 3 * m.bytes() + m.states.size() * 64;
   CHECK_THROWS_AS(read_document(path, limit), ResourceError);
-  check_same(load_model(path, {limit}), m);
+  CHECK(ref::model_differences(load_model(path, {limit}), m) == "");
 }
 
 TEST_CASE("streaming write: write_model's JSON is write_document's text of model_to_json") {
@@ -123,7 +113,7 @@ TEST_CASE("streaming write: write_model's JSON is write_document's text of model
     const std::string sa(std::istreambuf_iterator<char>(a), {}), sb(std::istreambuf_iterator<char>(b), {});
     CHECK(sa.size() > 100);
     CHECK(sa == sb);
-    check_same(load_model(dir.path / "streamed.json"), m);
+    CHECK(ref::model_differences(load_model(dir.path / "streamed.json"), m) == "");
   }
   CHECK(dir.entries() == std::vector<std::string>{"document.json", "streamed.json"});
 }
@@ -157,8 +147,12 @@ TEST_CASE("streaming load: agrees with the document reader on every shipped and 
     }
     CHECK(ea == eb);
     REQUIRE(a.has_value() == b.has_value());
-    if (a) check_same(*a, *b), ++loaded;
-    else ++refused;
+    if (a) {
+      CHECK(ref::model_differences(*a, *b) == "");
+      ++loaded;
+    } else {
+      ++refused;
+    }
   }
   CHECK(loaded >= 3);
   CHECK(refused >= 80);

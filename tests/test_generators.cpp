@@ -13,6 +13,7 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
+#include "reference.hpp"
 #include "test_support.hpp"
 
 using namespace apsolve;
@@ -30,25 +31,6 @@ void check_rows_sorted_distinct(const Model& m) {
     for (std::uint64_t j = P.row_start[r] + 1; j < P.row_start[r + 1]; ++j)
       bad += P.column[j - 1] >= P.column[j];
   CHECK(bad == 0);
-}
-
-void check_equal(const Model& a, const Model& b) {
-  CHECK(a.name == b.name);
-  CHECK(a.description == b.description);
-  CHECK(a.discount == b.discount);
-  CHECK(a.states == b.states);
-  REQUIRE(a.factors.size() == b.factors.size());
-  for (std::size_t k = 0; k < a.factors.size(); ++k) {
-    CHECK(a.factors[k].name == b.factors[k].name);
-    CHECK(a.factors[k].values == b.factors[k].values);
-    CHECK(a.factors[k].persistence == b.factors[k].persistence);
-  }
-  CHECK(a.transitions.group_start == b.transitions.group_start);
-  CHECK(a.transitions.row_start == b.transitions.row_start);
-  CHECK(a.transitions.column == b.transitions.column);
-  CHECK(a.transitions.value == b.transitions.value);
-  CHECK(a.reward == b.reward);
-  CHECK(a.initial == b.initial);
 }
 
 // Figure 1 with actions written as (x, y); a = 2x + y.
@@ -193,7 +175,7 @@ TEST_CASE("figure1: without persistence the optimum is gamma^3/(1-gamma)") {
 
 TEST_CASE("figure1: models/figure1.json loads to exactly make_figure1()") {
   const Model loaded = load_model(std::string(APSOLVE_SOURCE_DIR) + "/models/figure1.json");
-  check_equal(loaded, make_figure1());
+  CHECK(ref::model_differences(loaded, make_figure1()) == "");
 }
 
 TEST_CASE("generated models survive the fa-mdp/1 writer and reader") {
@@ -231,7 +213,7 @@ TEST_CASE("random: a seed names the same model, another seed a different one") {
   o.successors = 4;
   o.seed = 7;
   const Model a = make_random(o), b = make_random(o);
-  check_equal(a, b);
+  CHECK(ref::model_differences(a, b) == "");
   o.seed = 8;
   const Model c = make_random(o);
   CHECK(a.transitions.row_start == c.transitions.row_start);  // same shape

@@ -11,6 +11,7 @@
 #include <functional>
 #include <optional>
 #include <random>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -18,6 +19,11 @@
 #include "apsolve/policy.hpp"
 
 namespace ref {
+
+// The fields in which two models differ, comma-separated ("" when they are the same model):
+// name, description, discount, states, factors, the CSR arrays, rewards, initial distribution
+// (every double bit for bit), schedule and period. For round trips: CHECK(model_differences(a, b) == "").
+std::string model_differences(const apsolve::Model& a, const apsolve::Model& b);
 
 // Digits of a joint action, first factor most significant, and back.
 std::vector<std::uint32_t> digits(std::uint32_t a, const std::vector<std::uint32_t>& n);
