@@ -5,18 +5,7 @@
 # only; no test points at /dev.
 set -u
 bin="$1"; src="$2"
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-fail=0; passed=0
-ok() { passed=$((passed+1)); }
-bad() { echo "FAIL $*"; fail=$((fail+1)); }
-check() {  # check NAME EXPECTED_STATUS COMMAND...
-  local name="$1" want="$2"; shift 2
-  "$@" >"$tmp/out" 2>"$tmp/err"; local got=$?
-  if [ "$got" -ne "$want" ]; then bad "$name: exit $got, expected $want"; head -5 "$tmp/out" "$tmp/err"; else ok; fi
-}
-contains() {  # contains NAME FILE TEXT
-  if grep -q -- "$3" "$2"; then ok; else bad "$1: '$3' not in $2"; head -5 "$2"; fi
-}
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 type_is() {  # type_is NAME PATH TYPE (as stat %F prints it)
   local got; got=$(stat -c %F "$2" 2>/dev/null)
   [ "$got" = "$3" ] && ok || bad "$1: $2 is '$got', expected '$3'"
@@ -253,5 +242,4 @@ for sig in HUP INT; do
   [ -z "$(ls -A "$tmp/w$sig")" ] && ok || bad "SIG$sig left $(ls -A "$tmp/w$sig")"
 done
 
-echo "$passed passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

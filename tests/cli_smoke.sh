@@ -2,18 +2,7 @@
 # End-to-end checks of the command-line tools: exit statuses, outputs, nothing written on failure.
 set -u
 bin="$1"; src="$2"
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-fail=0; passed=0
-check() {  # check NAME EXPECTED_STATUS COMMAND...
-  local name="$1" want="$2"; shift 2
-  "$@" >"$tmp/out" 2>"$tmp/err"; local got=$?
-  if [ "$got" -ne "$want" ]; then
-    echo "FAIL $name: exit $got, expected $want"; cat "$tmp/out" "$tmp/err" | head -20; fail=$((fail+1))
-  else passed=$((passed+1)); fi
-}
-contains() {  # contains NAME FILE TEXT
-  if grep -q -- "$3" "$2"; then passed=$((passed+1)); else echo "FAIL $1: '$3' not in $2"; head -20 "$2"; fail=$((fail+1)); fi
-}
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 check "solve figure1" 0 "$bin/apsolve" "$src/models/figure1.json"
 contains "objective printed" "$tmp/out" "objective   14.7018378"
@@ -35,7 +24,7 @@ contains "capped is reported" "$tmp/capped.json" '"converged": false'
 printf '{"format": "fa-mdp/1", "discount": 1.5, "states": 2, "factors": [{"values": 2}], "transitions": []}' > "$tmp/bad.json"
 check "bad discount" 2 "$bin/apsolve" "$tmp/bad.json" -o "$tmp/never.json"
 contains "bad discount names the pointer" "$tmp/err" "at /discount"
-[ ! -e "$tmp/never.json" ] && passed=$((passed+1)) || { echo "FAIL output written on failure"; fail=$((fail+1)); }
+[ ! -e "$tmp/never.json" ] && ok || bad "output written on failure"
 check "unknown option" 2 "$bin/apsolve" "$src/models/figure1.json" --no-such-option
 check "missing model" 2 "$bin/apsolve" "$tmp/nope.json"
 check "help" 0 "$bin/apsolve" --help
@@ -50,7 +39,7 @@ check "evaluate augmented policy" 0 "$bin/apsolve" evaluate "$src/models/figure1
 contains "augmented policy value" "$tmp/out" "objective   14.7018378"
 check "dot of the naive policy" 0 "$bin/apsolve" "$src/models/figure1.json" --method naive --dot "$tmp/naive graph.dot" -q
 contains "naive graph visits s1" "$tmp/naive graph.dot" 's1\\nt=1'
-if grep -q 's3' "$tmp/naive graph.dot"; then echo "FAIL naive graph reaches s3"; fail=$((fail+1)); else passed=$((passed+1)); fi
+if grep -q 's3' "$tmp/naive graph.dot"; then bad "naive graph reaches s3"; else ok; fi
 check "dot of AP-PI" 0 "$bin/apsolve" "$src/models/figure1.json" --dot "$tmp/appi.dot" -q
 contains "AP-PI graph reaches s3" "$tmp/appi.dot" 's3\\nt=0'
 check "apgen random" 0 "$bin/apgen" random --states 30 --sizes 2,3 --persistence 2,3 --successors 3 --seed 4 -o "$tmp/r.cbor"
@@ -69,22 +58,22 @@ check "evaluate from an odd name" 0 "$bin/apsolve" evaluate "$src/models/figure1
 check "dot to an odd name" 0 "$bin/apsolve" "$src/models/figure1.json" -q --dot "$odd.dot"
 contains "odd-named DOT" "$odd.dot" 'digraph'
 if command -v dot >/dev/null; then
-  [ -s "$odd.dot.png" ] && passed=$((passed+1)) || { echo "FAIL no PNG for an odd name"; fail=$((fail+1)); }
+  [ -s "$odd.dot.png" ] && ok || bad "no PNG for an odd name"
 fi
 # A relative name that starts with '-' is a file for Graphviz too, not an option.
 if command -v dot >/dev/null; then
   (cd "$tmp" && "$bin/apsolve" "$src/models/figure1.json" -q --dot -dash.dot) &&
-    [ -s "$tmp/-dash.dot.png" ] && passed=$((passed+1)) || { echo "FAIL no PNG for a name starting with -"; fail=$((fail+1)); }
+    [ -s "$tmp/-dash.dot.png" ] && ok || bad "no PNG for a name starting with -"
 fi
 cp "$src/models/figure1.json" "$odd model.json"
 check "model from an odd name" 0 "$bin/apsolve" "$odd model.json" -q -o "$odd out.cbor"
-[ -s "$odd out.cbor" ] && passed=$((passed+1)) || { echo "FAIL no CBOR for an odd name"; fail=$((fail+1)); }
+[ -s "$odd out.cbor" ] && ok || bad "no CBOR for an odd name"
 
 # A closed standard output ends the run quietly, without a crash or a signal status.
 "$bin/apsolve" "$src/models/figure1.json" --compare | head -1 >/dev/null; got=${PIPESTATUS[0]}
-[ "$got" -eq 0 ] && passed=$((passed+1)) || { echo "FAIL closed stdout (table): exit $got"; fail=$((fail+1)); }
+[ "$got" -eq 0 ] && ok || bad "closed stdout (table): exit $got"
 "$bin/apsolve" "$src/models/figure1.json" -o - | head -c 10 >/dev/null; got=${PIPESTATUS[0]}
-[ "$got" -eq 0 ] && passed=$((passed+1)) || { echo "FAIL closed stdout (JSON): exit $got"; fail=$((fail+1)); }
+[ "$got" -eq 0 ] && ok || bad "closed stdout (JSON): exit $got"
 
 # SIGINT and SIGTERM during a long solve: a clean stop, 130/143, and no output file. A tolerance
 # of 1e-6 at discount 0.9999 keeps AP-VI busy for tens of seconds (some 10^4 cycles, so the
@@ -97,10 +86,9 @@ for sig in INT TERM; do
   sleep 1.5
   kill -"$sig" "$pid"
   wait "$pid"; got=$?
-  [ "$got" -eq "$want" ] && passed=$((passed+1)) || { echo "FAIL SIG$sig: exit $got, expected $want"; cat "$tmp/err"; fail=$((fail+1)); }
+  [ "$got" -eq "$want" ] && ok || { bad "SIG$sig: exit $got, expected $want"; cat "$tmp/err"; }
   contains "SIG$sig message" "$tmp/err" "interrupted by SIG$sig: stopped cleanly, nothing written"
-  if ls "$tmp" | grep -q interrupted; then echo "FAIL SIG$sig left $(ls "$tmp" | grep interrupted)"; fail=$((fail+1)); else passed=$((passed+1)); fi
+  if ls "$tmp" | grep -q interrupted; then bad "SIG$sig left $(ls "$tmp" | grep interrupted)"; else ok; fi
 done
 
-echo "$passed passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

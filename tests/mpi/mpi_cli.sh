@@ -6,15 +6,7 @@
 # Two parts, so that each ctest stays short: "agreement" and "errors".
 set -u
 bin="$1"; src="$2"; mpirun="$3"; part="$4"
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-fail=0; passed=0
-ok() { passed=$((passed+1)); }
-bad() { echo "FAIL $*"; fail=$((fail+1)); }
-run() {  # run NAME EXPECTED_STATUS COMMAND...
-  local name="$1" want="$2"; shift 2
-  "$@" >"$tmp/out" 2>"$tmp/err"; local got=$?
-  if [ "$got" -ne "$want" ]; then bad "$name: exit $got, expected $want"; head -20 "$tmp/out" "$tmp/err"; else ok; fi
-}
+. "$(dirname "${BASH_SOURCE[0]}")/../lib.sh"
 mpi() { local n="$1"; shift; "$mpirun" -n "$n" --oversubscribe "$bin/apsolve-mpi" "$@"; }
 
 # compare SERIAL DISTRIBUTED [policy]: same format and keys, numbers within the sum of the bounds,
@@ -55,12 +47,12 @@ specs=("2:" "3:--order rcm" "1:--method ap-vi" "3:--evaluation krylov")
 k=0
 for model in "${models[@]}"; do
   name=$(basename "$model")
-  run "apsolve $name" 0 "$bin/apsolve" "$model" -q --threads 1 -o "$tmp/serial.json"
-  run "apsolve $name ap-vi" 0 "$bin/apsolve" "$model" -q --threads 1 --method ap-vi -o "$tmp/serial-vi.json"
+  check "apsolve $name" 0 "$bin/apsolve" "$model" -q --threads 1 -o "$tmp/serial.json"
+  check "apsolve $name ap-vi" 0 "$bin/apsolve" "$model" -q --threads 1 --method ap-vi -o "$tmp/serial-vi.json"
   for spec in "${specs[$((k % 4))]}" "${specs[$(((k + 1) % 4))]}"; do
     n=${spec%%:*}; opts=${spec#*:}
     # shellcheck disable=SC2086
-    run "apsolve-mpi -n $n $name $opts" 0 mpi "$n" "$model" -q $opts -o "$tmp/dist.json"
+    check "apsolve-mpi -n $n $name $opts" 0 mpi "$n" "$model" -q $opts -o "$tmp/dist.json"
     ref="$tmp/serial.json"; [ "$opts" = "--method ap-vi" ] && ref="$tmp/serial-vi.json"
     policy=policy; [ "$opts" = "--evaluation krylov" ] && policy=nopolicy
     if result=$(compare "$ref" "$tmp/dist.json" "$policy"); then ok; else bad "-n $n $name $opts: $result"; fi
@@ -69,7 +61,7 @@ for model in "${models[@]}"; do
 done
 
 # The summary: the same lines as apsolve's plus the exchange figures.
-run "summary" 0 mpi 2 "$src/models/figure1.json"
+check "summary" 0 mpi 2 "$src/models/figure1.json"
 grep -q "objective   14.70183781" "$tmp/out" && ok || bad "summary objective"
 grep -q "2 rank(s)" "$tmp/out" && ok || bad "summary ranks"
 grep -q "ghost fraction 0.0625" "$tmp/out" && ok || bad "summary ghost fraction"
@@ -82,16 +74,16 @@ if [ "$part" = errors ]; then
 # Bad input: exit 2 on every rank, one message with the pointer, nothing written.
 printf '{"format": "fa-mdp/1", "discount": 1.5, "states": 2, "factors": [{"values": 2}], "transitions": []}' > "$tmp/bad.json"
 for n in 1 3; do
-  run "bad discount -n $n" 2 mpi "$n" "$tmp/bad.json" -o "$tmp/never.json"
+  check "bad discount -n $n" 2 mpi "$n" "$tmp/bad.json" -o "$tmp/never.json"
   [ "$(grep -c "at /discount" "$tmp/err")" -eq 1 ] && ok || { bad "one message naming the pointer (-n $n)"; cat "$tmp/err"; }
   [ ! -e "$tmp/never.json" ] && ok || bad "output written on bad input"
 done
-run "missing model" 2 mpi 2 "$tmp/nope.json"
-run "unknown option" 2 mpi 2 "$src/models/figure1.json" --no-such-option
-run "direct refused" 2 mpi 2 "$src/models/figure1.json" --evaluation direct
-run "memory limit per rank" 2 mpi 2 "$tmp/random.json" --memory-limit 4K -o "$tmp/never.json"
+check "missing model" 2 mpi 2 "$tmp/nope.json"
+check "unknown option" 2 mpi 2 "$src/models/figure1.json" --no-such-option
+check "direct refused" 2 mpi 2 "$src/models/figure1.json" --evaluation direct
+check "memory limit per rank" 2 mpi 2 "$tmp/random.json" --memory-limit 4K -o "$tmp/never.json"
 [ ! -e "$tmp/never.json" ] && ok || bad "output written over the memory limit"
-run "iteration cap" 1 mpi 2 "$src/models/figure1.json" -q --max-iterations 1 -o "$tmp/capped.json"
+check "iteration cap" 1 mpi 2 "$src/models/figure1.json" -q --max-iterations 1 -o "$tmp/capped.json"
 grep -q '"converged": false' "$tmp/capped.json" && ok || bad "capped run reported"
 
 # SIGINT to one rank stops every rank: exit 130, nothing written.
@@ -110,6 +102,4 @@ wait "$job"; got=$?
 [ ! -e "$tmp/never.json" ] && ok || bad "output written after SIGINT"
 fi
 
-echo "mpi_cli $part: $passed passed, $fail failed"
-[ "$passed" -gt 0 ] || fail=1
-[ "$fail" -eq 0 ]
+finish "mpi_cli $part"
