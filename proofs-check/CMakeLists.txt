@@ -19,7 +19,7 @@ if(APSOLVE_BUILD_TESTS)
   # Every known fault (proofs-check --list-mutants) must be caught by some property.
   add_test(NAME proofs_check_mutants COMMAND proofs_check --all-mutants --models 8 --seed 1)
   set_tests_properties(proofs_check_mutants PROPERTIES TIMEOUT 600)
-  # Source-level mutation testing (mutation/): a bounded subset, label `mutation`: four mutants
+  # Source-level mutation testing (mutation/): a bounded subset, label `mutation`: five mutants
   # that proofs-check catches, so only the library and proofs-check are built in the scratch
   # copy of the tree (fast with ccache, which it uses when found); it runs alone.
   apsolve_debian_packages(proofs-check python3)
@@ -28,7 +28,7 @@ if(APSOLVE_BUILD_TESTS)
     add_test(NAME proofs_check_mutation_subset
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mutation/mutation.py
                      --source ${PROJECT_SOURCE_DIR} --scratch ${PROJECT_BINARY_DIR}/mutation-ctest
-                     --only operators-best-free-skips-first,evaluation-direct-rhs,certify-bound-post-cycle,ap-vi-policy-skip-phase-0
+                     --only operators-best-free-skips-first,evaluation-direct-rhs,certify-bound-post-cycle,ap-vi-policy-skip-phase-0,ap-pi-plain-improvement
                      --models 8 --seed 1 --proofs-check-only)
     set_tests_properties(proofs_check_mutation_subset PROPERTIES LABELS mutation TIMEOUT 1800
                          RUN_SERIAL TRUE)
