@@ -100,7 +100,7 @@ struct SolveResult {
   EvaluationChoice evaluation; // the evaluation AP-PI ran (automatic resolved), and why
   double seconds = 0.0, evaluation_seconds = 0.0, improvement_seconds = 0.0;
   std::vector<IterationRecord> history;
-  WorkCounts work;             // what the phase operators did during this solve
+  WorkCounts work;             // what the phase operators did during this solve (serial solvers only)
 };
 
 struct EvaluationResult {
