@@ -213,71 +213,158 @@ void theorem3(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& t
               [&] { return std::string("no single enumerated policy is optimal in every state"); });
 }
 
+// Lemma 3 from both sides. From below: random stochastic stationary and finite-memory
+// policies, single-entry perturbations of AP-PI's policy and of a locally best stationary
+// one. At the top: AP-PI's policy embedded with memory 2L (it must equal Q* at every node),
+// and policy iteration over deterministic policies with memory 2L (it must reach Q* and no
+// more). Every value is the reference chain's. Each candidate must stay below Q* (the
+// reference) and below AP-PI's V + bound; AP-PI's V must reach each candidate's value within
+// what the tolerance asked for allows (not its own bound), so a slightly suboptimal
+// "optimum" fails against the samples at the top.
 void lemma3(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
   const ref::Digits d(m);
   const ref::Optimum opt = ref::augmented_optimum(m, d);
   const std::uint32_t L = m.period(), S = m.num_states(), A = m.num_actions();
-  const apsolve::SolveResult r = solve_pi(ctx, m, options(1e-10));
+  const double tol = 1e-10, g = m.discount;
+  const apsolve::SolveResult r = solve_pi(ctx, m, options(tol));
   tally.check(solver_finished(r), solver_finished(r) ? -INFINITY : INFINITY,
               [&] { return fmt::format("AP-PI stopped with '{}'", apsolve::to_string(r.status)); });
-  struct Candidate {
-    std::string name;
-    std::uint32_t period;
-    ref::Rule rule;
-  };
-  std::vector<Candidate> candidates;
-  for (int i = 0; i < 2; ++i)
-    candidates.push_back({"stationary stochastic factorized", L, factorized_rule(d, random_factor_probs(m, d, rng))});
-  // Finite memory beyond Pi_L: stochastic in (t mod 2L, s, prev).
-  const std::uint32_t M = 2 * L;
-  auto table = std::make_shared<std::vector<ref::Executed>>(std::uint64_t{M} * S * A);
-  for (auto& e : *table) {
-    const std::uint64_t k = 1 + apsolve::uniform_below(rng, 3);
-    for (std::uint64_t j = 0; j < k; ++j)
-      e.push_back({static_cast<std::uint32_t>(apsolve::uniform_below(rng, A)), uniform(rng, 0.05, 1.0)});
-    double total = 0.0;
-    for (const auto& pr : e) total += pr.second;
-    for (auto& pr : e) pr.second /= total;
-  }
-  candidates.push_back({fmt::format("stochastic finite-memory (period {})", M), M,
-                        [&d, table, S, A](std::uint32_t t, std::uint32_t s, std::uint32_t prev, ref::Executed& out) {
-                          out.clear();
-                          for (const auto& [proposed, p] : (*table)[(std::uint64_t{t} * S + s) * A + prev])
-                            out.push_back({d.project(t, prev, proposed), p});
-                        }});
-  // Near the optimum, where the check is sharpest: AP-PI's policy, and 10% random moves.
-  const ref::Rule greedy = ref::deterministic_rule(r.policy, d);
-  candidates.push_back({"AP-PI's policy", L, greedy});
-  candidates.push_back({"AP-PI's policy with 10% random proposals", L,
-                        [&d, greedy](std::uint32_t t, std::uint32_t s, std::uint32_t prev, ref::Executed& out) {
-                          greedy(t, s, prev, out);
-                          out[0].second = 0.9;
-                          for (std::uint32_t q = 0; q < d.A; ++q) out.push_back({d.project(t, prev, q), 0.1 / d.A});
-                        }});
-  for (const Candidate& c : candidates) {
-    const auto chain = ref::chain_values(m, d, c.period, c.rule);
-    if (!chain) {
-      tally.count("policies skipped (chain too large)");
-      continue;
-    }
-    for (std::uint32_t t = 0; t < c.period; ++t)
-      for (std::uint32_t s = 0; s < S; ++s)
-        for (std::uint32_t prev = 0; prev < A; ++prev) {
-          const double v = chain->at(t, s, prev), vs = opt.at(t % L, s, prev);
-          const double allowed = opt.bound + chain->error + slack(vs);
-          tally.check(v <= vs + allowed, (v - vs) / allowed, [&] {
-            return fmt::format("{}: V(t={}, s={}, prev={}) = {:.17g}, optimum {:.17g} (allowed {:.3g})", c.name, t, s,
-                               prev, v, vs, allowed);
-          });
-        }
+  // AP-PI's tables are within e = 2 tol of its policy's values and its policy is greedy within
+  // e, so the policy loses at most 3e / (1 - gamma) and its reported V at most e more.
+  const double e = 2 * tol, policy_loss = 3 * e / (1 - g), value_loss = policy_loss + e;
+  // Every value a candidate reaches at phase 0 bounds AP-PI's V(s) from below (within
+  // value_loss) and, by Lemma 3, from above (within its bound).
+  auto against_ap_pi = [&](const std::string& name, const ref::ChainValues& c) {
     for (std::uint32_t s = 0; s < S; ++s) {
-      const double v = chain->at(0, s, 0), allowed = r.error_bound + chain->error + slack(v);
-      tally.check(v <= r.values[s] + allowed, (v - r.values[s]) / allowed, [&] {
-        return fmt::format("{}: V({}) = {:.17g}, AP-PI {:.17g} (bound {:.3g})", c.name, s, v, r.values[s],
-                           r.error_bound);
+      const double v = c.at(0, s, 0), ap = r.values[s];
+      const double above = r.error_bound + c.error + slack(v), below = value_loss + c.error + slack(v);
+      tally.check(v <= ap + above, (v - ap) / above, [&] {
+        return fmt::format("{}: V({}) = {:.17g} above AP-PI's {:.17g} (bound {:.3g})", name, s, v, ap, r.error_bound);
+      });
+      tally.check(ap >= v - below, (v - ap) / below, [&] {
+        return fmt::format("{}: V({}) = {:.17g} beats AP-PI's {:.17g} by more than tolerance {:.3g} allows ({:.3g})",
+                           name, s, v, ap, tol, below);
       });
     }
+  };
+  // V^pi(t, s, prev) <= Q*_{t mod L}(s, prev) at every node of the chain; with `exact`, also
+  // >= Q* - exact (a candidate at the top).
+  auto against_optimum = [&](const std::string& name, const ref::ChainValues& c, std::optional<double> exact) {
+    for (std::uint32_t t = 0; t < c.period; ++t)
+      for (std::uint32_t s = 0; s < S; ++s)
+        for (std::uint32_t prev = 0; prev < (t % L == 0 ? 1u : A); ++prev) {
+          const double v = c.at(t, s, prev), vs = opt.at(t % L, s, prev);
+          const double allowed = opt.bound + c.error + slack(vs);
+          tally.check(v <= vs + allowed, (v - vs) / allowed, [&] {
+            return fmt::format("{}: V(t={}, s={}, prev={}) = {:.17g}, optimum {:.17g} (allowed {:.3g})", name, t, s,
+                               prev, v, vs, allowed);
+          });
+          if (!exact) continue;
+          const double below = *exact + allowed;
+          tally.check(v >= vs - below, (vs - v) / below, [&] {
+            return fmt::format("{}: V(t={}, s={}, prev={}) = {:.17g} below the optimum {:.17g} (allowed {:.3g})", name,
+                               t, s, prev, v, vs, below);
+          });
+        }
+  };
+  auto evaluate = [&](const std::string& name, std::uint32_t period, const ref::Rule& rule,
+                      std::optional<double> exact = std::nullopt) -> std::optional<ref::ChainValues> {
+    auto chain = ref::chain_values(m, d, period, rule);
+    if (!chain) {
+      tally.count("policies skipped (chain too large)");
+      return chain;
+    }
+    tally.count("policies evaluated on the chain");
+    against_optimum(name, *chain, exact);
+    against_ap_pi(name, *chain);
+    return chain;
+  };
+
+  // From below: stochastic policies outside Pi_L.
+  for (int i = 0; i < 2; ++i)
+    evaluate("stationary stochastic factorized", L, factorized_rule(d, random_factor_probs(m, d, rng)));
+  const std::uint32_t M = 2 * L;  // memory beyond Pi_L
+  auto table = std::make_shared<std::vector<ref::Executed>>(std::uint64_t{M} * S * A);
+  for (auto& ex : *table) {
+    const std::uint64_t k = 1 + apsolve::uniform_below(rng, 3);
+    for (std::uint64_t j = 0; j < k; ++j)
+      ex.push_back({static_cast<std::uint32_t>(apsolve::uniform_below(rng, A)), uniform(rng, 0.05, 1.0)});
+    double total = 0.0;
+    for (const auto& pr : ex) total += pr.second;
+    for (auto& pr : ex) pr.second /= total;
   }
+  evaluate(fmt::format("stochastic finite-memory (period {})", M), M,
+           [&d, table, S, A](std::uint32_t t, std::uint32_t s, std::uint32_t prev, ref::Executed& out) {
+             out.clear();
+             for (const auto& [proposed, p] : (*table)[(std::uint64_t{t} * S + s) * A + prev])
+               out.push_back({d.project(t, prev, proposed), p});
+           });
+  const ref::Rule greedy = ref::deterministic_rule(r.policy, d);
+  evaluate("AP-PI's policy with 10% random proposals", L,
+           [&d, greedy](std::uint32_t t, std::uint32_t s, std::uint32_t prev, ref::Executed& out) {
+             greedy(t, s, prev, out);
+             out[0].second = 0.9;
+             for (std::uint32_t q = 0; q < d.A; ++q) out.push_back({d.project(t, prev, q), 0.1 / d.A});
+           });
+
+  // At the top: AP-PI's policy, embedded with memory 2L, is optimal at every node.
+  const ref::FiniteMemoryPolicy embedded = ref::embed(r.policy, d, S, M);
+  evaluate(fmt::format("AP-PI's policy with memory {}", M), M, ref::finite_memory_rule(embedded, d), policy_loss);
+  // Just below it: one entry (t, s, x) of AP-PI's policy changed to another free part.
+  for (int i = 0; i < 3; ++i) {
+    const auto t = static_cast<std::uint32_t>(apsolve::uniform_below(rng, L));
+    if (d.free_count(t) < 2) continue;
+    PeriodicPolicy p = r.policy;
+    auto& a = p.actions[t][apsolve::uniform_below(rng, p.actions[t].size())];
+    const std::uint32_t x = d.fixed_index(t, a), f = d.free_index(t, a);
+    const auto f2 = static_cast<std::uint32_t>((f + 1 + apsolve::uniform_below(rng, d.free_count(t) - 1)) % d.free_count(t));
+    a = d.compose(t, x, f2);
+    evaluate(fmt::format("AP-PI's policy with entry {} of phase {} changed", &a - p.actions[t].data(), t), L,
+             ref::deterministic_rule(p, d));
+  }
+  // A locally best stationary policy under persistence: from AP-PI's phase-0 actions (every
+  // factor is free at phase 0), keep each single-state change that raises sum_s V(0, s). Each
+  // change tried is a single-entry perturbation of the incumbent and is checked as well.
+  std::vector<std::uint32_t> stationary(S);
+  for (std::uint32_t s = 0; s < S; ++s) stationary[s] = r.policy.actions[0][s];
+  auto total = [&](const ref::ChainValues& c) {
+    double j = 0.0;
+    for (std::uint32_t s = 0; s < S; ++s) j += c.at(0, s, 0);
+    return j;
+  };
+  PeriodicPolicy incumbent = ref::stationary_policy(m, d, stationary);
+  if (auto best = evaluate("stationary policy of AP-PI's phase-0 actions", L, ref::deterministic_rule(incumbent, d))) {
+    for (int i = 0; i < 8 && A > 1; ++i) {
+      std::vector<std::uint32_t> next = stationary;
+      const auto s = static_cast<std::uint32_t>(apsolve::uniform_below(rng, S));
+      next[s] = static_cast<std::uint32_t>((next[s] + 1 + apsolve::uniform_below(rng, A - 1)) % A);
+      const PeriodicPolicy p = ref::stationary_policy(m, d, next);
+      const auto c = evaluate("locally best stationary policy with one state changed", L, ref::deterministic_rule(p, d));
+      if (c && total(*c) > total(*best)) stationary = next, best = c;
+    }
+  }
+  // Policy iteration over memory-2L policies from a random one: below Q* all the way, and at
+  // its fixed point equal to Q* (memory does not help), so AP-PI's V must reach it.
+  ref::FiniteMemoryPolicy start;
+  start.period = M, start.S = S, start.A = A;
+  start.proposal.resize(std::uint64_t{M} * S * A);
+  for (auto& q : start.proposal) q = static_cast<std::uint32_t>(apsolve::uniform_below(rng, A));
+  const auto it = ref::finite_memory_iteration(m, d, std::move(start));
+  if (!it) {
+    tally.count("finite-memory policy iterations skipped (chain too large)");
+    return;
+  }
+  tally.count("finite-memory policy iterations", 1);
+  tally.count("finite-memory policy iteration steps", it->iterations);
+  double scale = 0.0;
+  for (double x : it->values.v) scale = std::max(scale, std::abs(x));
+  // At a fixed point no node gains more than `tie`, so it is within tie / (1 - gamma) of Q*.
+  const double tie = 2.0 * it->values.error + 1e-12 * (1.0 + scale);
+  const std::string name = fmt::format("policy iteration with memory {} ({} steps)", M, it->iterations);
+  tally.check(it->stable, it->stable ? -INFINITY : INFINITY,
+              [&] { return fmt::format("{}: not stable after its cap", name); });
+  against_optimum(name, it->values, it->stable ? std::optional<double>(tie / (1 - g)) : std::nullopt);
+  against_ap_pi(name, it->values);
 }
 
 bool same_model(const Model& a, const Model& b) {
@@ -439,15 +526,23 @@ void certified_bound(const Model& m, std::mt19937_64& rng, const Context& ctx, T
   check_eval("evaluate_policy capped at 2 sweeps", apsolve::evaluate_policy(*ctx.operators(m), pi, few));
 }
 
-// Section 3's naive approach: open-loop macro-actions over one period (the exhaustive
-// baseline, solved independently of the operators under test). An open-loop plan is one
+// Section 3's naive approach: open-loop macro-actions over one period, by the reference
+// (ref::open_loop_optimum), which the library's solve_exhaustive must match. An open-loop plan is one
 // history-dependent policy, so by Lemma 3 it never beats Q*; with deterministic transitions
 // nothing is lost by planning open-loop, so it ties; on the shipped stochastic trap it loses.
 void open_loop(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tally) {
-  if (apsolve::macro_action_count(m) > kEnumerationCap) {
+  const ref::Digits d(m);
+  const auto ol = ref::open_loop_optimum(m, d, static_cast<std::uint64_t>(kEnumerationCap));
+  if (!ol) {
     tally.count("models skipped (> 5000 macro-actions)");
     return;
   }
+  // The library's exhaustive baseline (its Schedule, kernel and standard PI) against the
+  // reference's enumeration, two-sided; then the reference against AP-PI.
+  const std::uint64_t count = apsolve::macro_action_count(m);
+  tally.check(count == ol->macro_actions, count == ol->macro_actions ? -INFINITY : INFINITY, [&] {
+    return fmt::format("macro_action_count = {}, the reference enumerates {}", count, ol->macro_actions);
+  });
   apsolve::BaselineOptions bo;
   bo.tolerance = 1e-10;
   const apsolve::BaselineResult ex = apsolve::solve_exhaustive(m, bo);
@@ -457,12 +552,18 @@ void open_loop(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tall
   tally.count(deterministic ? "deterministic models" : "stochastic models");
   const std::uint32_t S = m.num_states();
   for (std::uint32_t s = 0; s <= S; ++s) {  // s == S: the objective
-    const double open = s < S ? ex.values[s] : ex.objective, closed = s < S ? r.values[s] : r.objective;
-    const double allowed = ex.error_bound + r.error_bound + slack(closed);
     const std::string where = s < S ? fmt::format("V({})", s) : std::string("objective");
+    const double lib = s < S ? ex.values[s] : ex.objective, open = s < S ? ol->values[s] : ol->objective;
+    const double same = ex.error_bound + ol->bound + slack(open);
+    tally.check(std::abs(lib - open) <= same, std::abs(lib - open) / same, [&] {
+      return fmt::format("solve_exhaustive's {} = {:.17g}, the reference open-loop optimum {:.17g} (bounds {:.3g}, {:.3g})",
+                         where, lib, open, ex.error_bound, ol->bound);
+    });
+    const double closed = s < S ? r.values[s] : r.objective;
+    const double allowed = ol->bound + r.error_bound + slack(closed);
     tally.check(open <= closed + allowed, (open - closed) / allowed, [&] {
       return fmt::format("open-loop {} = {:.17g} above AP-PI's {:.17g} (bounds {:.3g}, {:.3g})", where, open, closed,
-                         ex.error_bound, r.error_bound);
+                         ol->bound, r.error_bound);
     });
     if (deterministic)
       tally.check(std::abs(open - closed) <= allowed, std::abs(open - closed) / allowed, [&] {
@@ -470,12 +571,12 @@ void open_loop(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tall
       });
   }
   if (m.name == "open-loop-trap") {
-    const double gap_floor = (r.objective - r.error_bound) - (ex.objective + ex.error_bound);
+    const double gap_floor = (r.objective - r.error_bound) - (ol->objective + ol->bound);
     tally.check(gap_floor > 0, gap_floor > 0 ? 0.0 : INFINITY, [&] {
-      return fmt::format("open-loop-trap: open-loop {:.17g} is not strictly below AP-PI's {:.17g}", ex.objective, r.objective);
+      return fmt::format("open-loop-trap: open-loop {:.17g} is not strictly below AP-PI's {:.17g}", ol->objective, r.objective);
     });
     tally.record_max("open-loop-trap: AP-PI objective", r.objective);
-    tally.record_max("open-loop-trap: open-loop objective", ex.objective);
+    tally.record_max("open-loop-trap: open-loop objective", ol->objective);
   }
 }
 
@@ -486,12 +587,16 @@ std::vector<Property> optimality_properties() {
       {"Theorem 3 / Corollary 2",
        "AP-PI reaches the augmented-MDP optimum; on tiny models the best of all pi in Pi_L equals it",
        Scope::family, theorem3},
-      {"Lemma 3", "no stochastic or finite-memory policy beats Q* (AP-PI's values plus bound)", Scope::family, lemma3},
+      {"Lemma 3",
+       "no stochastic or finite-memory policy beats Q*; those at the top (AP-PI's policy with memory 2L, "
+       "policy iteration with memory 2L) reach it",
+       Scope::family, lemma3},
       {"Section 3 (Figure 1)",
        "all 256 stationary deterministic and sampled stochastic policies are strictly below AP-PI",
        Scope::figure1, figure1},
       {"Section 3 (open loop)",
-       "open-loop macro-actions never beat AP-PI, tie on deterministic models, lose on open-loop-trap",
+       "solve_exhaustive equals the reference's open-loop optimum, which never beats AP-PI, ties on "
+       "deterministic models and loses on open-loop-trap",
        Scope::family, open_loop},
       {"Certified bound", "|V - V_ref| <= reported error_bound for every solver, evaluation and cap",
        Scope::family, certified_bound},

@@ -7,15 +7,7 @@
 # Two parts, so that each ctest stays short: "agreement" and "errors".
 set -u
 bin="$1"; src="$2"; mpirun="$3"; part="$4"
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-fail=0; passed=0
-ok() { passed=$((passed+1)); }
-bad() { echo "FAIL $*"; fail=$((fail+1)); }
-run() {  # run NAME EXPECTED_STATUS COMMAND...
-  local name="$1" want="$2"; shift 2
-  "$@" >"$tmp/out" 2>"$tmp/err"; local got=$?
-  if [ "$got" -ne "$want" ]; then bad "$name: exit $got, expected $want"; head -20 "$tmp/out" "$tmp/err"; else ok; fi
-}
+. "$(dirname "${BASH_SOURCE[0]}")/../lib.sh"
 mpi() { local n="$1"; shift; "$mpirun" -n "$n" --oversubscribe "$bin/apsolve-mpi" "$@"; }
 
 # compare SERIAL DISTRIBUTED [policy]: same format and keys, numbers within the sum of the bounds,
@@ -56,12 +48,12 @@ specs=("2:" "3:--order rcm" "1:--method ap-vi" "3:--evaluation krylov")
 k=0
 for model in "${models[@]}"; do
   name=$(basename "$model")
-  run "apsolve $name" 0 "$bin/apsolve" "$model" -q --threads 1 -o "$tmp/serial.json"
-  run "apsolve $name ap-vi" 0 "$bin/apsolve" "$model" -q --threads 1 --method ap-vi -o "$tmp/serial-vi.json"
+  check "apsolve $name" 0 "$bin/apsolve" "$model" -q --threads 1 -o "$tmp/serial.json"
+  check "apsolve $name ap-vi" 0 "$bin/apsolve" "$model" -q --threads 1 --method ap-vi -o "$tmp/serial-vi.json"
   for spec in "${specs[$((k % 4))]}" "${specs[$(((k + 1) % 4))]}"; do
     n=${spec%%:*}; opts=${spec#*:}
     # shellcheck disable=SC2086
-    run "apsolve-mpi -n $n $name $opts" 0 mpi "$n" "$model" -q $opts -o "$tmp/dist.json"
+    check "apsolve-mpi -n $n $name $opts" 0 mpi "$n" "$model" -q $opts -o "$tmp/dist.json"
     ref="$tmp/serial.json"; [ "$opts" = "--method ap-vi" ] && ref="$tmp/serial-vi.json"
     policy=policy; [ "$opts" = "--evaluation krylov" ] && policy=nopolicy
     if result=$(compare "$ref" "$tmp/dist.json" "$policy"); then ok; else bad "-n $n $name $opts: $result"; fi
@@ -74,20 +66,20 @@ done
 "$bin/apsolve" convert "$tmp/traffic.cbor" "$tmp/traffic.fab" >/dev/null || bad "convert traffic"
 for model in "$tmp/random.fab" "$tmp/traffic.fab"; do
   name=$(basename "$model")
-  run "apsolve $name" 0 "$bin/apsolve" "$model" -q --threads 1 -o "$tmp/serial.json"
+  check "apsolve $name" 0 "$bin/apsolve" "$model" -q --threads 1 -o "$tmp/serial.json"
   for n in 1 2 3; do
-    run "apsolve-mpi -n $n $name" 0 mpi "$n" "$model" -q -o "$tmp/dist.json"
+    check "apsolve-mpi -n $n $name" 0 mpi "$n" "$model" -q -o "$tmp/dist.json"
     if result=$(compare "$tmp/serial.json" "$tmp/dist.json"); then ok; else bad "-n $n $name: $result"; fi
   done
   # --order rcm: rank 0 orders the whole model, every rank reads its renumbered states by range.
-  run "apsolve-mpi -n 3 $name --order rcm" 0 mpi 3 "$model" -q --order rcm -o "$tmp/dist.json"
+  check "apsolve-mpi -n 3 $name --order rcm" 0 mpi 3 "$model" -q --order rcm -o "$tmp/dist.json"
   if result=$(compare "$tmp/serial.json" "$tmp/dist.json"); then ok; else bad "-n 3 $name --order rcm: $result"; fi
 done
-run "summary fab" 0 mpi 2 "$tmp/random.fab"
+check "summary fab" 0 mpi 2 "$tmp/random.fab"
 grep -q "^sizes       300 states, 6 joint actions, 1800 (s,a) pairs, 7200 transition entries" "$tmp/out" && ok || bad "summary of a range-read .fab"
 
 # The summary: the same lines as apsolve's plus the exchange figures.
-run "summary" 0 mpi 2 "$src/models/figure1.json"
+check "summary" 0 mpi 2 "$src/models/figure1.json"
 grep -q "objective   14.70183781" "$tmp/out" && ok || bad "summary objective"
 grep -q "2 rank(s)" "$tmp/out" && ok || bad "summary ranks"
 grep -q "ghost fraction 0.0625" "$tmp/out" && ok || bad "summary ghost fraction"
@@ -100,7 +92,7 @@ if [ "$part" = errors ]; then
 # Bad input: exit 2 on every rank, one message with the pointer, nothing written.
 printf '{"format": "fa-mdp/1", "discount": 1.5, "states": 2, "factors": [{"values": 2}], "transitions": []}' > "$tmp/bad.json"
 for n in 1 3; do
-  run "bad discount -n $n" 2 mpi "$n" "$tmp/bad.json" -o "$tmp/never.json"
+  check "bad discount -n $n" 2 mpi "$n" "$tmp/bad.json" -o "$tmp/never.json"
   [ "$(grep -c "at /discount" "$tmp/err")" -eq 1 ] && ok || { bad "one message naming the pointer (-n $n)"; cat "$tmp/err"; }
   [ ! -e "$tmp/never.json" ] && ok || bad "output written on bad input"
 done
@@ -112,22 +104,22 @@ for spec in "5:binary-duplicate-successor.fab:rank 1: .*at /rows/6/entries/1: su
             "3:binary-array-checksum.fab:rank 0: .*at /sections/value/checksum: checksum mismatch" \
             "2:binary-probability-sum.fab:rank 0: .*at /rows/3: the probabilities sum to"; do
   n=${spec%%:*}; rest=${spec#*:}; file=${rest%%:*}; want=${rest#*:}
-  run "bad $file -n $n" 2 "$mpirun" -n "$n" --oversubscribe --tag-output "$bin/apsolve-mpi" "$bm/$file" -o "$tmp/never.json"
+  check "bad $file -n $n" 2 "$mpirun" -n "$n" --oversubscribe --tag-output "$bin/apsolve-mpi" "$bm/$file" -o "$tmp/never.json"
   [ "$(grep -c "error:" "$tmp/err")" -eq 1 ] && grep -q "^\[1,0\]<stderr>:error: $want" "$tmp/err" && ok ||
     { bad "$file -n $n: one message from rank 0 naming the pointer"; cat "$tmp/err"; }
   [ ! -e "$tmp/never.json" ] && ok || bad "output written on a bad slice"
 done
-run "missing model" 2 mpi 2 "$tmp/nope.json"
-run "unknown option" 2 mpi 2 "$src/models/figure1.json" --no-such-option
-run "direct refused" 2 mpi 2 "$src/models/figure1.json" --evaluation direct
-run "memory limit per rank" 2 mpi 2 "$tmp/random.json" --memory-limit 4K -o "$tmp/never.json"
+check "missing model" 2 mpi 2 "$tmp/nope.json"
+check "unknown option" 2 mpi 2 "$src/models/figure1.json" --no-such-option
+check "direct refused" 2 mpi 2 "$src/models/figure1.json" --evaluation direct
+check "memory limit per rank" 2 mpi 2 "$tmp/random.json" --memory-limit 4K -o "$tmp/never.json"
 [ ! -e "$tmp/never.json" ] && ok || bad "output written over the memory limit"
 # A .fab range is checked against the limit before it is read (the names fit in 40 KiB).
 "$bin/apsolve" convert "$tmp/random.json" "$tmp/random.fab" >/dev/null || bad "convert random"
-run "memory limit per rank, .fab range" 2 mpi 2 "$tmp/random.fab" --memory-limit 40K -o "$tmp/never.json"
+check "memory limit per rank, .fab range" 2 mpi 2 "$tmp/random.fab" --memory-limit 40K -o "$tmp/never.json"
 grep -q "^error: rank 0: reading 150 states from state 0 of .*random.fab would need" "$tmp/err" && ok || { bad "range over the limit"; cat "$tmp/err"; }
 [ ! -e "$tmp/never.json" ] && ok || bad "output written over the memory limit (.fab)"
-run "iteration cap" 1 mpi 2 "$src/models/figure1.json" -q --max-iterations 1 -o "$tmp/capped.json"
+check "iteration cap" 1 mpi 2 "$src/models/figure1.json" -q --max-iterations 1 -o "$tmp/capped.json"
 grep -q '"converged": false' "$tmp/capped.json" && ok || bad "capped run reported"
 
 # SIGINT to one rank stops every rank: exit 130, nothing written.
@@ -146,6 +138,4 @@ wait "$job"; got=$?
 [ ! -e "$tmp/never.json" ] && ok || bad "output written after SIGINT"
 fi
 
-echo "mpi_cli $part: $passed passed, $fail failed"
-[ "$passed" -gt 0 ] || fail=1
-[ "$fail" -eq 0 ]
+finish "mpi_cli $part"

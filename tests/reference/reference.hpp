@@ -11,6 +11,7 @@
 #include <functional>
 #include <optional>
 #include <random>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -18,6 +19,11 @@
 #include "apsolve/policy.hpp"
 
 namespace ref {
+
+// The fields in which two models differ, comma-separated ("" when they are the same model):
+// name, description, discount, states, factors, the CSR arrays, rewards, initial distribution
+// (every double bit for bit), schedule and period. For round trips: CHECK(model_differences(a, b) == "").
+std::string model_differences(const apsolve::Model& a, const apsolve::Model& b);
 
 // Digits of a joint action, first factor most significant, and back.
 std::vector<std::uint32_t> digits(std::uint32_t a, const std::vector<std::uint32_t>& n);
@@ -91,6 +97,37 @@ std::optional<ChainValues> chain_values(const apsolve::Model& m, const Digits& d
                                         std::uint32_t period, const Rule& rule,
                                         std::uint64_t max_unknowns = 20000);
 
+// A deterministic finite-memory policy with memory period M (a multiple of L): the proposal
+// at (t mod M, s, prev), executed as Gamma_t(prev, proposal) (Eq. 4, by digits).
+struct FiniteMemoryPolicy {
+  std::uint32_t period = 1, S = 0, A = 0;
+  std::vector<std::uint32_t> proposal;  // [(t * S + s) * A + prev]
+  std::uint32_t& at(std::uint32_t t, std::uint32_t s, std::uint32_t prev) {
+    return proposal[(std::uint64_t{t % period} * S + s) * A + prev];
+  }
+  std::uint32_t at(std::uint32_t t, std::uint32_t s, std::uint32_t prev) const {
+    return proposal[(std::uint64_t{t % period} * S + s) * A + prev];
+  }
+};
+// An L-periodic library policy seen as a finite-memory policy with memory period M.
+FiniteMemoryPolicy embed(const apsolve::PeriodicPolicy& pi, const Digits& d, std::uint32_t S,
+                         std::uint32_t period);
+Rule finite_memory_rule(const FiniteMemoryPolicy& p, const Digits& d);  // p must outlive it
+
+// Policy iteration over deterministic policies with memory period M (the augmented MDP on
+// (t mod M, s, prev)), from `start`: evaluate on the chain, switch every node whose best
+// proposal gains more than twice the chain's error bound, until none does or the cap.
+// By Lemma 3 its fixed point is Q*, whatever M. nullopt when the chain is too large.
+struct FiniteMemoryIteration {
+  FiniteMemoryPolicy policy;
+  ChainValues values;  // of `policy`
+  std::uint32_t iterations = 0;
+  bool stable = false;  // the last improvement changed nothing
+};
+std::optional<FiniteMemoryIteration> finite_memory_iteration(const apsolve::Model& m, const Digits& d,
+                                                             FiniteMemoryPolicy start,
+                                                             std::uint32_t max_iterations = 30);
+
 // V*_t(s, prev) by value iteration on the compact augmented MDP; `bound` holds for every
 // phase, `bound0` for phase 0 (gamma^L delta / (1 - gamma^L) plus a rounding allowance).
 struct Optimum {
@@ -105,6 +142,21 @@ struct Optimum {
 Optimum augmented_optimum(const apsolve::Model& m, const Digits& d);
 // V*(s) at phase 0 (all factors free there, so the previous action does not matter).
 std::vector<double> augmented_optimum(const apsolve::Model& m);
+
+// The open-loop baseline of Section 3, by brute force: every c-persistent action sequence
+// over one period (a_t = Gamma_t(a_{t-1}, q_t), enumerated by digits, each once) is a
+// macro-action whose L-step reward and distribution come from dense forward propagation
+// through P; the macro MDP (discount gamma^L) is solved by policy iteration with a dense
+// |S| x |S| solve per policy. `bound` is a posteriori: the Bellman residual of the macro MDP
+// / (1 - gamma^L), plus rounding. nullopt beyond max_macros macro-actions.
+struct OpenLoop {
+  std::vector<double> values;  // V(s) at phase 0
+  double objective = 0.0, bound = 0.0;
+  std::uint64_t macro_actions = 0;
+  std::uint32_t iterations = 0;
+};
+std::optional<OpenLoop> open_loop_optimum(const apsolve::Model& m, const Digits& d,
+                                          std::uint64_t max_macros = 5000);
 
 // Lemma 1's right-hand side: the expectation over all successor sequences of
 // sum_{tau<k} gamma^tau R(s_tau, a_tau) + gamma^k Q(s_k, a_k), starting at time t in s with
