@@ -60,3 +60,63 @@ TEST_CASE("Theorem 2: one improvement step never lowers any value") {
     before = after;
   }
 }
+
+// The sweep over select_rows' contiguous copy is the same backup as over the model's rows:
+// bit for bit (same kernel, same order), and equal to Eq. 5 written out from the CSR.
+TEST_CASE("evaluation over the selected rows equals the sweep over the model and Eq. 5") {
+  for (const auto& [sizes, c] : {std::pair{std::vector<std::uint32_t>{2, 3}, std::vector<std::uint32_t>{1, 1}},
+                                 std::pair{std::vector<std::uint32_t>{2, 3, 2}, std::vector<std::uint32_t>{1, 2, 3}}}) {
+    const Model m = ref::random_model(40, sizes, c, 4, 0.9, 7);
+    for (unsigned threads : {1u, 2u}) {
+      CAPTURE(threads);
+      PhaseOperators ops(m, threads);
+      const PeriodicPolicy pi = ops.random_policy(11);
+      SelectedRows rows;
+      REQUIRE(ops.select_rows(pi, rows, ~std::uint64_t{0}));
+      ValueTables W = ops.zero_tables();
+      for (int i = 0; i < 2; ++i) ops.optimal_cycle(W);  // non-trivial tables
+      ValueTables A = W, B = W;
+      const double ra = ops.evaluation_cycle(pi, A), rb = ops.evaluation_cycle(pi, B, &rows);
+      CHECK(ra == rb);
+      CHECK(A == B);
+      // Eq. 5 by hand, phases L-1 .. 0 (Gauss-Seidel): W_t[s,x] = R(s,a) + gamma sum P W_{t+1}[s', fixed_{t+1}(a)].
+      ValueTables E = W;
+      const TransitionMatrix& P = m.transitions;
+      for (std::uint32_t t = m.period(); t-- > 0;) {
+        const std::uint32_t u = (t + 1) % m.period(), X = m.schedule.fixed_count(t), Xu = m.schedule.fixed_count(u);
+        const std::vector<double> next = E[u];
+        for (std::uint32_t s = 0; s < m.num_states(); ++s)
+          for (std::uint32_t x = 0; x < X; ++x) {
+            const std::uint32_t a = pi.actions[t][s * X + x];
+            const std::uint64_t r = m.row(s, a);
+            double acc = 0;
+            for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
+              acc += P.value[j] * next[std::uint64_t{P.column[j]} * Xu + m.schedule.fixed_part(u, a)];
+            E[t][s * X + x] = m.reward[r] + m.discount * acc;
+          }
+      }
+      for (std::uint32_t t = 0; t < m.period(); ++t)
+        for (std::size_t i = 0; i < E[t].size(); ++i) CHECK(B[t][i] == doctest::Approx(E[t][i]).epsilon(1e-13));
+    }
+  }
+}
+
+TEST_CASE("select_rows refuses a copy over its byte limit, and a copy of another layout is rejected") {
+  const Model m = ref::random_model(30, {2, 2}, {1, 2}, 3, 0.9, 5);
+  PhaseOperators ops(m, 1);
+  const PeriodicPolicy pi = ops.initial_policy();
+  SelectedRows rows;
+  CHECK_FALSE(ops.select_rows(pi, rows, 1000));
+  CHECK(rows.phase.empty());
+  REQUIRE(ops.select_rows(pi, rows, ~std::uint64_t{0}));
+  const Model other = ref::random_model(31, {2, 2}, {1, 2}, 3, 0.9, 5);
+  PhaseOperators ops2(other, 1);
+  ValueTables W = ops2.zero_tables();
+  CHECK_THROWS_AS(ops2.evaluation_cycle(ops2.initial_policy(), W, &rows), std::invalid_argument);
+  // The evaluation still certifies when the copy does not fit beside the model and tables.
+  const std::uint64_t tight = m.bytes() + value_table_bytes(m) + 100;
+  ValueTables V = ops.zero_tables();
+  const EvaluationStep st = evaluate_in_place(ops, pi, V, Evaluation::sweeps, 1e-8, 100000, nullptr, tight, &rows);
+  CHECK(st.status == Status::converged);
+  CHECK(rows.phase.empty());
+}

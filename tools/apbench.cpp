@@ -147,15 +147,26 @@ int main(int argc, char** argv) {
           const std::uint64_t r = model.row(s, pi.actions[t][std::uint64_t{s} * X + x]);
           eval_entries += model.transitions.row_start[r + 1] - model.transitions.row_start[r];
         }
+    // Before: the sweep reads the selected rows where they sit in the model (one of |A| per
+    // group, prefetched ahead). After: from the contiguous copy select_rows builds once per
+    // policy, through the same kernel; the copy's build time is printed beside it.
     for (unsigned th : {1u, threads}) {
       PhaseOperators eops(model, th);
       ValueTables EW = eops.zero_tables();
       for (int i = 0; i < 3; ++i) eops.optimal_cycle(EW);
-      const double eval_cycle = median_seconds(repeat, [&] { eops.evaluation_cycle(pi, EW); });
-      const double rate = double(eval_entries) / eval_cycle;
-      fmt::print("evaluation     {} thread(s): one L-cycle of T^pi_t {:.1f} ms, {:.1f} M entries/s over the {} rows "
-                 "the policy selects ({:.0f}% of the backup's rate per entry)\n",
-                 th, eval_cycle * 1e3, rate / 1e6, table, 100 * rate / backup_rate[th == 1 ? 0 : 1]);
+      SelectedRows rows;
+      const double build = median_seconds(repeat, [&] { eops.select_rows(pi, rows, ~std::uint64_t{0}); });
+      const double in_model = median_seconds(repeat, [&] { eops.evaluation_cycle(pi, EW); });
+      const double copied = median_seconds(repeat, [&] { eops.evaluation_cycle(pi, EW, &rows); });
+      const double backup = backup_rate[th == 1 ? 0 : 1];
+      for (const auto& [what, secs] : {std::pair{"rows in the model", in_model}, std::pair{"selected rows copied", copied}}) {
+        const double rate = double(eval_entries) / secs;
+        fmt::print("evaluation     {} thread(s), {:<20}: one L-cycle of T^pi_t {:.1f} ms, {:.1f} M entries/s over the {} "
+                   "rows the policy selects ({:.0f}% of the backup's rate per entry)\n",
+                   th, what, secs * 1e3, rate / 1e6, table, 100 * rate / backup);
+      }
+      fmt::print("               {} thread(s): building the copy takes {:.1f} ms ({:.2f} cycles from the model)\n", th,
+                 build * 1e3, build / in_model);
     }
     PhaseOperators ops(model, threads);
     ValueTables W = ops.zero_tables();

@@ -155,7 +155,7 @@ int main(int argc, char** argv) {
   RunConfig cfg;
   cfg.cap_seconds = 60;
   std::uint64_t seed = 1;
-  std::vector<std::string> only;
+  std::vector<std::string> only, methods;
   app.add_option("--out", out_dir, "directory for the CSV files, plots and exponent table")->required();
   app.add_flag("--quick", quick, "tiny sizes, one repetition, 5 s cap (seconds in all; for CI)");
   app.add_option("--repeat", cfg.repeat, "runs per measurement, median reported (default 3; --quick 1)")->check(CLI::PositiveNumber);
@@ -166,6 +166,9 @@ int main(int argc, char** argv) {
   app.add_option("--axes", only, "only these axes, comma-separated")
       ->delimiter(',')
       ->check(CLI::IsMember({"states", "factors", "sizes", "period", "successors"}));
+  app.add_option("--methods", methods, "only these methods, comma-separated (the others are listed as skipped)")
+      ->delimiter(',')
+      ->check(CLI::IsMember(method_names()));
   CLI11_PARSE_OR_USAGE(app, argc, argv);
   return cli::guarded_main([&] {
     // One thread everywhere, including the parts that take the OpenMP default (the baselines'
@@ -196,6 +199,7 @@ int main(int argc, char** argv) {
 
     std::vector<Fit> fits;
     std::vector<fs::path> pngs;
+    std::vector<AutoRatio> ratios;
     for (Plan& plan : plans) {
       std::map<std::string, Trend> trend;
       for (std::size_t i = 0; i < plan.models.size(); ++i) {
@@ -215,6 +219,8 @@ int main(int argc, char** argv) {
           Trend& tr = trend[method];
           MethodRow row;
           std::string why = refused_by_budget(method, model, cfg) ? "" : predict_skip(tr, p.x, cfg.cap_seconds);
+          if (!methods.empty() && std::find(methods.begin(), methods.end(), method) == methods.end())
+            why = "not selected (--methods)";
           if (!why.empty()) {
             row.method = method, row.status = "skipped", row.reason = why;
           } else {
@@ -231,6 +237,11 @@ int main(int argc, char** argv) {
                                                            row.peak_mib, row.status == "ok" ? "" : "  NOT CONVERGED"));
           p.rows.push_back(row);
         }
+        if (const auto r = auto_ratio(p, choose_evaluation(model, cfg.budget)); r) {
+          fmt::print("  auto/best          {:.2f} (auto ran {}, best explicit {}: {:.4f} s)\n", r->ratio,
+                     r->choice, r->best, r->best_s);
+          ratios.push_back(*r);
+        }
         std::fflush(stdout);
         write_axis_csv(dir, plan.axis);  // after every point, so a long run leaves partial results
       }
@@ -241,6 +252,10 @@ int main(int argc, char** argv) {
       fmt::print("\n");
     }
     write_fits(dir, fits);
+    if (!ratios.empty()) {
+      write_auto_ratios(dir, ratios);
+      fmt::print("{}\n", auto_ratio_summary(ratios));
+    }
 
     const double triad_end = triad_gbps(triad_n, 5);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

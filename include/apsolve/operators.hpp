@@ -24,6 +24,21 @@ struct SweepStats {
   double max_gain = 0.0;      // max over entries of best - incumbent (improvement only)
 };
 
+// The rows a policy selects, copied phase by phase into row-grouped CSR: group s of phase t
+// holds the X_t rows (s, pi_t(x, s)) in table order, with their rewards and the next phase's
+// column offset of their action. The model's groups hold |A| rows each, so the sweep over the
+// policy's rows skips through memory and the hardware prefetcher loses the stream at every
+// row; over this copy the same backup kernel streams as the optimality backup does. Built
+// once per policy (PhaseOperators::select_rows), reused by all of its sweeps.
+struct SelectedRows {
+  struct Phase {
+    TransitionMatrix rows;
+    std::vector<double> reward;
+    std::vector<std::uint32_t> next_fixed;  // next_phase's fixed_of[a] for the row's action a
+  };
+  std::vector<Phase> phase;  // empty: not built (the sweep reads the model's rows)
+};
+
 // The solvers (AP-PI, AP-VI, evaluation, certification) see the schedule and the operators
 // only through this class. Its extension points are virtual so that a solver can be assembled
 // from other parts; proofs-check/mutants.cpp does so to show that its properties catch known
@@ -59,8 +74,13 @@ public:
   // Throws std::invalid_argument unless every table has |S| X_t entries of actions below |A|.
   void check_shape(const PeriodicPolicy& pi) const;
 
-  // W_t <- select(T_t^pi W_{t+1}): evaluation backup of phase t (Eq. 5).
-  virtual SweepStats evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi, ValueTables& W) const;
+  // W_t <- select(T_t^pi W_{t+1}): evaluation backup of phase t (Eq. 5). `rows`, when given,
+  // must be select_rows(pi): the same backup, read from the contiguous copy.
+  virtual SweepStats evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi, ValueTables& W,
+                                    const SelectedRows* rows = nullptr) const;
+  // Copies the rows pi selects into `rows` (reusing its capacity) unless that copy would take
+  // more than max_bytes; returns whether it did (rows left empty otherwise).
+  bool select_rows(const PeriodicPolicy& pi, SelectedRows& rows, std::uint64_t max_bytes) const;
   // W_t <- max_free(T_t W_{t+1}): optimality backup (Eq. 11).
   virtual SweepStats optimal_phase(std::uint32_t t, ValueTables& W) const;
   // pi_t(x, s) <- argmax_f Q_t(s, compose(t, x, f)) with Q_t = T_t W_{t+1} (Eq. 8, factored:
@@ -77,7 +97,7 @@ public:
 
   // One L-cycle t = L-1, ..., 0 (Gauss-Seidel over phases); returns max |W_0 new - old|,
   // the residual that the gamma^L contraction (Theorem 1 / Lemma 2) turns into a bound.
-  double evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const;
+  double evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W, const SelectedRows* rows = nullptr) const;
   double optimal_cycle(ValueTables& W) const;
 
   // Allowance for floating-point rounding in a certified bound on tables of size `scale`.

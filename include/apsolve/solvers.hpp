@@ -129,7 +129,9 @@ EvaluationResult evaluate_policy(const PhaseOperators& ops, const PeriodicPolicy
                                  const SolveOptions& options = {});
 
 // Lower-level evaluation used by AP-PI: improves `W` in place until its certified bound is at
-// most `tolerance`, spending at most `sweep_budget` cycles.
+// most `tolerance`, spending at most `sweep_budget` cycles. From the second cycle the sweeps
+// read a copy of the policy's rows (select_rows) held in `workspace` (a local one if null),
+// where it fits in memory_limit beside the model and the tables.
 struct EvaluationStep {
   Status status;
   double bound;        // on max |W_0 - W_0^pi|, i.e. on the values
@@ -140,6 +142,6 @@ struct EvaluationStep {
 EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& policy,
                                  ValueTables& W, Evaluation method, double tolerance,
                                  std::uint64_t sweep_budget, const std::atomic<bool>* stop,
-                                 std::uint64_t memory_limit = 0);
+                                 std::uint64_t memory_limit = 0, SelectedRows* workspace = nullptr);
 
 }  // namespace apsolve

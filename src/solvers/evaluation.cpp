@@ -237,7 +237,7 @@ std::uint64_t linear_system_bytes(const Model& model, Evaluation method) {
 EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& pi,
                                  ValueTables& W, Evaluation method, double tolerance,
                                  std::uint64_t sweep_budget, const std::atomic<bool>* stop,
-                                 std::uint64_t memory_limit) {
+                                 std::uint64_t memory_limit, SelectedRows* workspace) {
   const Model& m = ops.model();
   if (memory_limit == 0) memory_limit = default_memory_limit();
   if (method == Evaluation::automatic) method = choose_evaluation(m, memory_limit).method;
@@ -249,9 +249,17 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
   ops.check_shape(pi);
   const double gL = ops.contraction_modulus();
   EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
+  SelectedRows local;
+  SelectedRows& rows = workspace ? *workspace : local;
+  bool selected = false;
+  const std::uint64_t in_use = add_sat(m.bytes(), value_table_bytes(m));
   while (step.sweeps < sweep_budget) {
     if (stop && stop->load(std::memory_order_relaxed)) return step.status = Status::interrupted, step;
-    step.residual = ops.evaluation_cycle(pi, W);
+    // From the second cycle on the sweeps stream a copy of the policy's rows (one pass to
+    // build, about one cycle's time): only once a first cycle has not settled it.
+    if (step.sweeps == 1 && !selected)
+      selected = ops.select_rows(pi, rows, memory_limit > in_use ? memory_limit - in_use : 0);
+    step.residual = ops.evaluation_cycle(pi, W, selected ? &rows : nullptr);
     ++step.sweeps;
     const double round = ops.rounding_allowance(max_abs(W[0]));
     step.bound = gL * step.residual / (1.0 - gL) + round;

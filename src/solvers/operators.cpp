@@ -162,7 +162,7 @@ SweepStats PhaseOperators::for_states(RowFn&& fn) const {
 }
 
 SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi,
-                                          ValueTables& W) const {
+                                          ValueTables& W, const SelectedRows* rows) const {
   check_phase(t, W, &pi);
   const std::uint32_t u = next_phase(t);
   const PhaseTables& next = phase_tables(u);
@@ -173,20 +173,79 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
   double* Wt = W[t].data();
   const std::uint32_t* act = pi.actions[t].data();
   const std::uint32_t S = m.num_states();
-  return for_states([&](std::uint32_t s, double*) {
-    // The policy picks one row in every group, so the rows it reads are not contiguous and
-    // the hardware prefetcher loses the stream at each: fetch a later state's rows now.
-    if (s + kPrefetchAhead < S) prefetch_rows(m.transitions, (s + kPrefetchAhead) * A, act + std::uint64_t{s + kPrefetchAhead} * X, X);
+  const SelectedRows::Phase* sel = rows && !rows->phase.empty() ? &rows->phase.at(t) : nullptr;
+  if (sel && sel->rows.num_rows() != std::uint64_t{S} * X)
+    throw std::invalid_argument(fmt::format("phase {}: the selected rows do not match the policy's layout", t));
+  return for_states([&](std::uint32_t s, double* q) {
+    const std::uint64_t i0 = std::uint64_t{s} * X;
+    if (sel) {
+      backup_state(sel->rows, sel->reward.data(), m.discount, s, Wn, next.fixed_count, sel->next_fixed.data() + i0, q);
+    } else {
+      // The policy picks one row in every group, so the rows it reads are not contiguous and
+      // the hardware prefetcher loses the stream at each: fetch a later state's rows now.
+      if (s + kPrefetchAhead < S) prefetch_rows(m.transitions, (s + kPrefetchAhead) * A, act + std::uint64_t{s + kPrefetchAhead} * X, X);
+      for (std::uint32_t x = 0; x < X; ++x) {
+        const std::uint32_t a = act[i0 + x];
+        q[x] = backup_row(m.transitions, m.reward.data(), m.discount, s * A + a, Wn + next.fixed_of[a], next.fixed_count);
+      }
+    }
     SweepStats st;
-    for (std::uint64_t i = std::uint64_t{s} * X, ie = i + X; i < ie; ++i) {
-      const std::uint32_t a = act[i];
-      const double v = backup_row(m.transitions, m.reward.data(), m.discount, s * A + a,
-                                  Wn + next.fixed_of[a], next.fixed_count);
+    for (std::uint64_t i = i0, ie = i0 + X; i < ie; ++i) {
+      const double v = q[i - i0];
       st.max_change = std::max(st.max_change, std::abs(v - Wt[i]));
       Wt[i] = v;
     }
     return st;
   });
+}
+
+bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, std::uint64_t max_bytes) const {
+  check_shape(pi);
+  const Model& m = *model_;
+  const TransitionMatrix& P = m.transitions;
+  const std::uint64_t A = m.num_actions(), S = m.num_states();
+  std::vector<std::uint64_t> entries(period(), 0);
+  std::uint64_t bytes = 0;
+  for (std::uint32_t t = 0; t < period(); ++t) {
+    const std::uint64_t X = fixed_count(t);
+    for (std::uint64_t k = 0; k < S * X; ++k) {
+      const std::uint64_t r = (k / X) * A + pi.actions[t][k];
+      entries[t] += P.row_start[r + 1] - P.row_start[r];
+    }
+    // columns and probabilities; row offsets, rewards and column offsets; group offsets
+    bytes += entries[t] * 12 + (S * X + 1) * 20 + (S + 1) * 8;
+  }
+  if (bytes > max_bytes) {
+    rows.phase.clear();
+    return false;
+  }
+  rows.phase.resize(period());
+  for (std::uint32_t t = 0; t < period(); ++t) {
+    const std::uint64_t X = fixed_count(t);
+    const PhaseTables& next = phase_tables(next_phase(t));
+    SelectedRows::Phase& ph = rows.phase[t];
+    TransitionMatrix& Q = ph.rows;
+    Q.group_start.resize(S + 1);
+    for (std::uint64_t s = 0; s <= S; ++s) Q.group_start[s] = s * X;
+    Q.row_start.resize(S * X + 1);
+    Q.column.resize(entries[t]);
+    Q.value.resize(entries[t]);
+    ph.reward.resize(S * X);
+    ph.next_fixed.resize(S * X);
+    std::uint64_t j = 0;
+    Q.row_start[0] = 0;
+    for (std::uint64_t k = 0; k < S * X; ++k) {
+      const std::uint32_t a = pi.actions[t][k];
+      const std::uint64_t r = (k / X) * A + a, j0 = P.row_start[r], j1 = P.row_start[r + 1];
+      std::copy(P.column.begin() + j0, P.column.begin() + j1, Q.column.begin() + j);
+      std::copy(P.value.begin() + j0, P.value.begin() + j1, Q.value.begin() + j);
+      j += j1 - j0;
+      Q.row_start[k + 1] = j;
+      ph.reward[k] = m.reward[r];
+      ph.next_fixed[k] = next.fixed_of[a];
+    }
+  }
+  return true;
 }
 
 SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W) const {
@@ -277,9 +336,9 @@ void PhaseOperators::q_table(std::uint32_t t, const ValueTables& W, std::vector<
   for (std::uint32_t s = 0; s < m.num_states(); ++s) q_row(next, s, W[u].data(), Q.data() + s * A);
 }
 
-double PhaseOperators::evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const {
+double PhaseOperators::evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W, const SelectedRows* rows) const {
   double change = 0.0;
-  for (std::uint32_t t = period(); t-- > 0;) change = evaluate_phase(t, pi, W).max_change;
+  for (std::uint32_t t = period(); t-- > 0;) change = evaluate_phase(t, pi, W, rows).max_change;
   return change;
 }
 

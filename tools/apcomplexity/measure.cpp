@@ -123,8 +123,8 @@ MethodRow run_once(const std::string& method, const Model& model, const RunConfi
 }  // namespace
 
 const std::vector<std::string>& method_names() {
-  static const std::vector<std::string> names{"ap-pi/sweeps", "ap-pi/direct", "ap-pi/krylov", "ap-vi",
-                                              "exhaustive",   "augmented",    "augmented-history",
+  static const std::vector<std::string> names{"ap-pi/sweeps", "ap-pi/direct", "ap-pi/krylov", "ap-pi/auto",
+                                              "ap-vi",        "exhaustive",   "augmented",    "augmented-history",
                                               "naive"};
   return names;
 }

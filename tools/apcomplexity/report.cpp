@@ -147,6 +147,41 @@ fs::path plot(const fs::path& dir, const std::string& name, const std::string& t
 
 }  // namespace
 
+std::optional<AutoRatio> auto_ratio(const PointRecord& p, const EvaluationChoice& choice) {
+  AutoRatio a;
+  a.axis = p.axis, a.label = p.label, a.x = p.x;
+  a.choice = to_string(choice.method), a.reason = choice.reason;
+  for (const MethodRow& r : p.rows) {
+    if (r.status != "ok" || r.method.rfind("ap-pi/", 0) != 0) continue;
+    if (r.method == "ap-pi/auto") a.auto_s = r.total_s;
+    else if (!(r.total_s >= a.best_s)) a.best_s = r.total_s, a.best = r.method;
+  }
+  if (!std::isfinite(a.auto_s) || !std::isfinite(a.best_s)) return std::nullopt;
+  a.ratio = a.auto_s / a.best_s;
+  return a;
+}
+
+void write_auto_ratios(const fs::path& dir, const std::vector<AutoRatio>& ratios) {
+  std::string csv = "axis,x,label,auto_choice,auto_s,best_explicit,best_s,ratio,reason\n";
+  for (const AutoRatio& a : ratios)
+    csv += fmt::format("{},{},{},{},{},{},{},{},{}\n", a.axis, num(a.x), quoted(a.label), a.choice, num(a.auto_s),
+                       a.best, num(a.best_s), num(a.ratio), quoted(a.reason));
+  write_file_atomic(dir / "auto.csv", csv);
+}
+
+std::string auto_ratio_summary(const std::vector<AutoRatio>& ratios) {
+  std::string out = fmt::format("{:<11} {:>6} {:>7} {:>10} {:>13} {:>10} {:>6}\n", "axis", "x", "auto", "auto s",
+                                "best", "best s", "ratio");
+  int over = 0;
+  double worst = 0;
+  for (const AutoRatio& a : ratios) {
+    out += fmt::format("{:<11} {:>6g} {:>7} {:>10.4f} {:>13} {:>10.4f} {:>6.2f}{}\n", a.axis, a.x, a.choice,
+                       a.auto_s, a.best.substr(6), a.best_s, a.ratio, a.ratio > 1.5 ? "  over 1.5" : "");
+    over += a.ratio > 1.5, worst = std::max(worst, a.ratio);
+  }
+  return out + fmt::format("auto/best over 1.5 at {} of {} points; worst {:.2f}\n", over, ratios.size(), worst);
+}
+
 void write_axis_csv(const fs::path& dir, const Axis& axis) {
   std::string m = fmt::format("{},method,status,reason,repeats,total_s,per_sweep_s,per_improvement_s,"
                               "per_iteration_s,iterations,sweeps,solved_states,solved_rows,solved_entries,"
@@ -180,8 +215,11 @@ std::vector<Fit> fit_axis(const Axis& axis) {
     std::vector<Sample> s;
     for (const PointRecord& p : axis.points)
       if (p.rows[i].status == "ok") s.push_back({p.x, p.rows[i].total_s, double(p.rows[i].solved_entries)});
-    const bool required = name == "ap-pi/sweeps" ||
-                          (axis.name == "period" && (name == "exhaustive" || name == "augmented-history"));
+    const bool selected = std::any_of(axis.points.begin(), axis.points.end(), [&](const PointRecord& p) {
+      return p.rows[i].reason != "not selected (--methods)";
+    });
+    const bool required = selected && (name == "ap-pi/sweeps" ||
+                                       (axis.name == "period" && (name == "exhaustive" || name == "augmented-history")));
     fits.push_back(fit_samples(axis, name, s, required));
   }
   // "vs entries" for a kernel: the transition entries that one call reads.

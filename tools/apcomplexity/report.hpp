@@ -3,9 +3,11 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "apsolve/solvers.hpp"
 #include "measure.hpp"
 
 namespace apsolve::complexity {
@@ -36,6 +38,19 @@ struct Fit {
   bool failed = false;
   std::string note;
 };
+
+// The default solve against the best explicit --evaluation at one point (issue 15: at most 1.5).
+struct AutoRatio {
+  std::string axis, label;
+  double x = 0;
+  std::string choice, reason;  // what `automatic` ran, and choose_evaluation's reason
+  std::string best;            // the fastest explicit ap-pi/<evaluation>
+  double auto_s = NAN, best_s = NAN, ratio = NAN;
+};
+// nullopt when ap-pi/auto or every explicit AP-PI series was skipped at this point.
+std::optional<AutoRatio> auto_ratio(const PointRecord& p, const EvaluationChoice& choice);
+void write_auto_ratios(const std::filesystem::path& dir, const std::vector<AutoRatio>& ratios);
+std::string auto_ratio_summary(const std::vector<AutoRatio>& ratios);
 
 void write_axis_csv(const std::filesystem::path& dir, const Axis& axis);
 std::vector<Fit> fit_axis(const Axis& axis);
