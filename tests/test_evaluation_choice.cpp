@@ -31,6 +31,23 @@ TEST_CASE("evaluation choice: Krylov where gamma^L is near 1, unless its system 
   CHECK(small.reason.find("would need") != std::string::npos);
 }
 
+TEST_CASE("evaluation choice: Krylov's cost grows with L and with a system out of cache") {
+  // L = 2, gamma = 0.95 (67 cycles per 3 digits), rows of 4: Krylov for a small system, sweeps
+  // once the system (16 bytes per nonzero) is many times the working-set scale.
+  CHECK(choose_evaluation(0.95, 2, 4.0, 2000).method == Evaluation::krylov);
+  CHECK(choose_evaluation(0.95, 2, 4.0, 256000).method == Evaluation::sweeps);
+  // The same contraction per cycle (gamma^L = 0.95^2) reached with L = 1 needs no L factor.
+  CHECK(choose_evaluation(0.9025, 1, 4.0, 16000).method == Evaluation::krylov);
+  CHECK(choose_evaluation(0.95, 2, 4.0, 16000).method == Evaluation::sweeps);
+  // Short rows: the vector work per unknown dominates a Krylov iteration.
+  CHECK(choose_evaluation(0.95, 2, 1.0, 8000).method == Evaluation::sweeps);
+  // The 10^7-entry random model of issue 15 (10^5 states, rows of 20, L = 1): Krylov.
+  CHECK(choose_evaluation(0.95, 1, 20.0, 1e5).method == Evaluation::krylov);
+  // From the model: the unknowns are sum_t |S| X_t (here 60 (1 + 3) for c = (1, 2) on 2 x 3).
+  const Model m = ref::random_model(60, {2, 3}, {1, 2}, 4, 0.95, 5);
+  CHECK(choose_evaluation(m).reason == choose_evaluation(0.95, 2, 4.0, 240).reason);
+}
+
 TEST_CASE("evaluation choice: the automatic solve reports what it ran and agrees with it") {
   for (double gamma : {0.5, 0.95, 0.99}) {
     CAPTURE(gamma);

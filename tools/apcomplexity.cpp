@@ -238,8 +238,8 @@ int main(int argc, char** argv) {
           p.rows.push_back(row);
         }
         if (const auto r = auto_ratio(p, choose_evaluation(model, cfg.budget)); r) {
-          fmt::print("  auto/best          {:.2f} (auto ran {}, best explicit {}: {:.4f} s)\n", r->ratio,
-                     r->choice, r->best, r->best_s);
+          fmt::print("  auto/best          {:.2f} (fastest repeats: {:.2f}; auto ran {}, best explicit {}: {:.4f} s)\n",
+                     r->ratio, r->ratio_fastest, r->choice, r->best, r->best_s);
           ratios.push_back(*r);
         }
         std::fflush(stdout);

@@ -26,16 +26,19 @@ std::optional<Evaluation> parse_evaluation(const std::string& name);  // "auto",
 
 // What `automatic` becomes for this model (docs/algorithms.md, "Choosing the evaluation"):
 // Krylov when a sweep contracts so little (gamma^L near 1) that the sweeps one evaluation needs
-// cost more than a Krylov solve, and its linear system fits the memory limit; sweeps otherwise.
+// cost more than a Krylov solve (which grows with L, shorter rows and a system out of cache),
+// and its linear system fits the memory limit; sweeps otherwise.
 // Direct is never chosen: it fills in. `reason` says why, for the summary line.
 struct EvaluationChoice {
   Evaluation method = Evaluation::sweeps;
   std::string reason;
 };
 EvaluationChoice choose_evaluation(const Model& model, std::uint64_t memory_limit = 0);
-// The contraction rule alone, from the model's figures: for engines whose Krylov evaluation is
-// matrix-free (no system to fit in memory) or that hold only part of the model.
-EvaluationChoice choose_evaluation(double discount, std::uint32_t period, double mean_row_length);
+// The cost rule alone, from the model's figures (unknowns = sum_t |S| X_t; 0 leaves out the
+// working-set term): for engines whose Krylov evaluation is matrix-free (no system to fit in
+// memory) or that hold only part of the model.
+EvaluationChoice choose_evaluation(double discount, std::uint32_t period, double mean_row_length,
+                                   double unknowns = 0);
 // Bytes the direct or Krylov evaluation's linear system takes (checked before building it).
 std::uint64_t linear_system_bytes(const Model& model, Evaluation method);
 

@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -142,6 +143,7 @@ MethodRow run_method(const std::string& method, const Model& model, const RunCon
     return median(v);
   };
   row.total_s = med(&MethodRow::total_s);
+  for (const MethodRow& r : runs) row.fastest_s = std::isnan(row.fastest_s) ? r.total_s : std::min(row.fastest_s, r.total_s);
   row.per_sweep_s = med(&MethodRow::per_sweep_s);
   row.per_improvement_s = med(&MethodRow::per_improvement_s);
   row.per_iteration_s = med(&MethodRow::per_iteration_s);
@@ -173,7 +175,9 @@ KernelRow run_kernels(const Model& model, const RunConfig& cfg, double triad) {
         k.cycle_entries += P.row_start[r + 1] - P.row_start[r];
         ++k.table_rows;
       }
-  k.cycle_s = median_seconds(cfg.repeat, [&] { ops.evaluation_cycle(pi, W); });
+  SelectedRows rows;  // what the solver's sweeps read from their second cycle on
+  const bool copied = ops.select_rows(pi, rows, cfg.budget ? cfg.budget : default_memory_limit());
+  k.cycle_s = median_seconds(cfg.repeat, [&] { ops.evaluation_cycle(pi, W, copied ? &rows : nullptr); });
   k.backup_phase_s = median_seconds(cfg.repeat, [&] { ops.optimal_cycle(W); }) / L;
   k.backup_entries_per_s = double(model.transitions.nnz()) / k.backup_phase_s;
   k.backup_gbps = k.backup_entries_per_s * (4 + 8 + 8) / 1e9;  // column, probability, value

@@ -28,6 +28,7 @@ struct MethodRow {
   std::string method, status, reason;
   int repeats = 0;
   double total_s = NAN;            // median wall time to the tolerance
+  double fastest_s = NAN;          // the fastest of the repeats (least disturbed by other load)
   double per_sweep_s = NAN;        // evaluation time / sweeps (direct, krylov: per linear solve)
   double per_improvement_s = NAN;  // improvement time / improvements (AP-PI only)
   double per_iteration_s = NAN;    // total / iterations

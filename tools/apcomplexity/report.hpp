@@ -45,7 +45,11 @@ struct AutoRatio {
   double x = 0;
   std::string choice, reason;  // what `automatic` ran, and choose_evaluation's reason
   std::string best;            // the fastest explicit ap-pi/<evaluation>
-  double auto_s = NAN, best_s = NAN, ratio = NAN;
+  double auto_s = NAN, best_s = NAN, ratio = NAN;  // medians of the repeats
+  // The same from the fastest repeat of each series: on a shared machine the median still
+  // carries other jobs' time slices, the fastest run far less.
+  std::string best_fastest;
+  double auto_fastest_s = NAN, best_fastest_s = NAN, ratio_fastest = NAN;
 };
 // nullopt when ap-pi/auto or every explicit AP-PI series was skipped at this point.
 std::optional<AutoRatio> auto_ratio(const PointRecord& p, const EvaluationChoice& choice);
