@@ -33,6 +33,7 @@ namespace {
 
 using clock_type = std::chrono::steady_clock;
 
+using cli::median;
 using cli::median_seconds;
 
 double peak_rss_bytes() { return double(cli::peak_rss_bytes()); }
@@ -156,8 +157,13 @@ int main(int argc, char** argv) {
       for (int i = 0; i < 3; ++i) eops.optimal_cycle(EW);
       SelectedRows rows;
       const double build = median_seconds(repeat, [&] { eops.select_rows(pi, rows, ~std::uint64_t{0}); });
-      const double in_model = median_seconds(repeat, [&] { eops.evaluation_cycle(pi, EW); });
-      const double copied = median_seconds(repeat, [&] { eops.evaluation_cycle(pi, EW, &rows); });
+      // Interleaved, so that a shared machine's load shifts both alike; medians of each.
+      std::vector<double> model_s, copy_s;
+      for (int i = 0; i < std::max(repeat, 3); ++i) {
+        model_s.push_back(median_seconds(1, [&] { eops.evaluation_cycle(pi, EW); }));
+        copy_s.push_back(median_seconds(1, [&] { eops.evaluation_cycle(pi, EW, &rows); }));
+      }
+      const double in_model = median(model_s), copied = median(copy_s);
       const double backup = backup_rate[th == 1 ? 0 : 1];
       for (const auto& [what, secs] : {std::pair{"rows in the model", in_model}, std::pair{"selected rows copied", copied}}) {
         const double rate = double(eval_entries) / secs;
