@@ -163,34 +163,40 @@ std::optional<AutoRatio> auto_ratio(const PointRecord& p, const EvaluationChoice
   if (!std::isfinite(a.auto_s) || !std::isfinite(a.best_s)) return std::nullopt;
   a.ratio = a.auto_s / a.best_s;
   a.ratio_fastest = a.auto_fastest_s / a.best_fastest_s;
+  for (const MethodRow& r : p.rows)
+    if (r.status == "ok" && r.method == "ap-pi/" + a.choice) a.ratio_choice = r.fastest_s / a.best_fastest_s;
   return a;
 }
 
 void write_auto_ratios(const fs::path& dir, const std::vector<AutoRatio>& ratios) {
   std::string csv = "axis,x,label,auto_choice,auto_s,best_explicit,best_s,ratio,auto_fastest_s,best_explicit_fastest,"
-                    "best_fastest_s,ratio_fastest,reason\n";
+                    "best_fastest_s,ratio_fastest,ratio_choice,reason\n";
   for (const AutoRatio& a : ratios)
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", a.axis, num(a.x), quoted(a.label), a.choice,
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", a.axis, num(a.x), quoted(a.label), a.choice,
                        num(a.auto_s), a.best, num(a.best_s), num(a.ratio), num(a.auto_fastest_s), a.best_fastest,
-                       num(a.best_fastest_s), num(a.ratio_fastest), quoted(a.reason));
+                       num(a.best_fastest_s), num(a.ratio_fastest), num(a.ratio_choice), quoted(a.reason));
   write_file_atomic(dir / "auto.csv", csv);
 }
 
 std::string auto_ratio_summary(const std::vector<AutoRatio>& ratios) {
-  std::string out = fmt::format("auto against the best explicit --evaluation (medians; fastest repeats)\n"
-                                "{:<11} {:>6} {:>7} {:>10} {:>7} {:>10} {:>6}   {:>10} {:>7} {:>10} {:>6}\n", "axis", "x",
-                                "auto", "auto s", "best", "best s", "ratio", "auto s", "best", "best s", "ratio");
-  int over = 0, over_fastest = 0;
-  double worst = 0, worst_fastest = 0;
+  std::string out = fmt::format("auto against the best explicit --evaluation (medians; fastest repeats; "
+                                "'choice': the explicit series auto resolves to, fastest repeats)\n"
+                                "{:<11} {:>6} {:>7} {:>10} {:>7} {:>10} {:>6}   {:>10} {:>7} {:>10} {:>6}  {:>6}\n", "axis", "x",
+                                "auto", "auto s", "best", "best s", "ratio", "auto s", "best", "best s", "ratio", "choice");
+  int over = 0, over_fastest = 0, over_choice = 0;
+  double worst = 0, worst_fastest = 0, worst_choice = 0;
   for (const AutoRatio& a : ratios) {
-    out += fmt::format("{:<11} {:>6g} {:>7} {:>10.4f} {:>7} {:>10.4f} {:>6.2f}   {:>10.4f} {:>7} {:>10.4f} {:>6.2f}{}\n", a.axis, a.x,
-                       a.choice, a.auto_s, a.best.substr(6), a.best_s, a.ratio, a.auto_fastest_s, a.best_fastest.substr(6),
-                       a.best_fastest_s, a.ratio_fastest, a.ratio > 1.5 || a.ratio_fastest > 1.5 ? "  over 1.5" : "");
+    out += fmt::format("{:<11} {:>6g} {:>7} {:>10.4f} {:>7} {:>10.4f} {:>6.2f}   {:>10.4f} {:>7} {:>10.4f} {:>6.2f}  {:>6.2f}{}\n",
+                       a.axis, a.x, a.choice, a.auto_s, a.best.substr(6), a.best_s, a.ratio, a.auto_fastest_s,
+                       a.best_fastest.substr(6), a.best_fastest_s, a.ratio_fastest, a.ratio_choice,
+                       a.ratio > 1.5 || a.ratio_fastest > 1.5 || a.ratio_choice > 1.5 ? "  over 1.5" : "");
     over += a.ratio > 1.5, worst = std::max(worst, a.ratio);
     over_fastest += a.ratio_fastest > 1.5, worst_fastest = std::max(worst_fastest, a.ratio_fastest);
+    over_choice += a.ratio_choice > 1.5, worst_choice = std::max(worst_choice, a.ratio_choice);
   }
-  return out + fmt::format("auto/best over 1.5 at {} of {} points (medians; worst {:.2f}), at {} (fastest repeats; worst {:.2f})\n",
-                           over, ratios.size(), worst, over_fastest, worst_fastest);
+  return out + fmt::format("auto/best over 1.5 at {} of {} points (medians; worst {:.2f}), at {} (fastest repeats; worst "
+                           "{:.2f}); the choice's series over 1.5 at {} (worst {:.2f})\n",
+                           over, ratios.size(), worst, over_fastest, worst_fastest, over_choice, worst_choice);
 }
 
 void write_axis_csv(const fs::path& dir, const Axis& axis) {

@@ -50,6 +50,9 @@ struct AutoRatio {
   // carries other jobs' time slices, the fastest run far less.
   std::string best_fastest;
   double auto_fastest_s = NAN, best_fastest_s = NAN, ratio_fastest = NAN;
+  // The explicit series auto resolves to (the same code) over the best, fastest repeats: the
+  // choice's cost alone, without the noise between two runs of one method.
+  double ratio_choice = NAN;
 };
 // nullopt when ap-pi/auto or every explicit AP-PI series was skipped at this point.
 std::optional<AutoRatio> auto_ratio(const PointRecord& p, const EvaluationChoice& choice);
