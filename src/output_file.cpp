@@ -191,6 +191,20 @@ void OutputFile::write(std::string_view bytes) {
   }
 }
 
+void OutputFile::write_at(std::uint64_t offset, std::string_view bytes) {
+  if (temp_.empty()) throw std::logic_error("OutputFile::write_at needs a regular temporary");
+  while (!bytes.empty()) {
+    check_stop();
+    const ssize_t n = ::pwrite(fd_, bytes.data(), std::min(bytes.size(), kChunk),
+                               static_cast<off_t>(offset));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) fail("write", errno);
+    if (n == 0) fail("write", EIO);
+    bytes.remove_prefix(static_cast<std::size_t>(n));
+    offset += static_cast<std::uint64_t>(n);
+  }
+}
+
 void OutputFile::commit() {
   check_stop();
   struct stat st {};

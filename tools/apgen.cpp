@@ -6,7 +6,10 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdint>
+#include <filesystem>
+#include <memory>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -28,18 +31,21 @@ struct Output {
   bool dry_run = false, quiet = false;
 };
 
-// Peak memory of writing: the Model, the nlohmann DOM that model_to_json builds (one rule
-// object per (s,a) pair and one object member per entry: measured about 700 + 16 m bytes a
-// rule and 100 bytes an entry, plus long names) and the encoded text (about 200 bytes a
-// rule and 40 an entry pretty-printed, up to twice that while the string grows).
-// The binary container is written from the model's arrays as they are: the model alone. A
-// JSON file is written rule by rule: the model, the header's document (about 100 bytes a
-// state name) and a 1 MiB buffer. Standard output, CBOR and MessagePack go through a document.
+// Peak memory of writing. A generator emits the model state by state (model_writer): the
+// binary container to a regular file holds only the header (state names, the initial
+// distribution) and a 1 MiB buffer per array; JSON to a file or standard output the names,
+// the header's document (about 100 bytes a state name) and a 1 MiB buffer. The container to
+// a FIFO or standard output collects the model first; CBOR and MessagePack go through the
+// model and its nlohmann DOM (one rule object per (s,a) pair and one object member per
+// entry: measured about 700 + 16 m bytes a rule and 100 bytes an entry, plus long names)
+// and the encoded bytes (up to twice them while the buffer grows).
 std::uint64_t writing_bytes(const ModelSize& z, std::uint64_t factors, Encoding encoding,
-                            bool to_file) {
-  if (encoding == Encoding::binary) return z.bytes();
-  if (encoding == Encoding::json && to_file)
-    return add_sat(add_sat(z.bytes(), mul_sat(z.states, 100)), add_sat(mul_sat(z.name_bytes, 2), 2u << 20));
+                            bool seekable) {
+  const std::uint64_t header = add_sat(mul_sat(z.states, 8 + 32), z.name_bytes);
+  if (encoding == Encoding::binary)
+    return seekable ? add_sat(header, 8u << 20) : z.bytes();
+  if (encoding == Encoding::json && z.pairs >= 2)
+    return add_sat(add_sat(header, mul_sat(z.states, 100)), add_sat(mul_sat(z.name_bytes, 2), 2u << 20));
   std::uint64_t dom = mul_sat(z.pairs, 700 + 16 * factors);
   dom = add_sat(dom, mul_sat(z.nnz, 100));
   dom = add_sat(dom, mul_sat(z.name_bytes, 2));  // names are copied into keys and values
@@ -47,19 +53,50 @@ std::uint64_t writing_bytes(const ModelSize& z, std::uint64_t factors, Encoding 
   return add_sat(add_sat(z.bytes(), dom), text);
 }
 
+// The emitted rows checked as Model::check_consistency checks a built model (the generators
+// are trusted less than that): lengths, sorted distinct columns in range, stochastic rows.
+class CheckedSink final : public ModelSink {
+public:
+  explicit CheckedSink(ModelSink& out) : out_(out) {}
+  void begin(const Model& header, const ModelSize& size) override {
+    size_ = size;
+    out_.begin(header, size);
+  }
+  void add_row(std::span<const std::uint32_t> column, std::span<const double> value,
+               double reward) override {
+    double sum = 0.0;
+    bool ok = column.size() == value.size() && !column.empty() && std::isfinite(reward);
+    for (std::size_t j = 0; ok && j < column.size(); ++j) {
+      ok = column[j] < size_.states && (j == 0 || column[j - 1] < column[j]) && value[j] >= 0.0;
+      sum += value[j];
+    }
+    if (!ok || std::abs(sum - 1.0) > 1e-9)
+      throw std::logic_error(fmt::format("generator: row {} is not a distribution over distinct states", rows_));
+    ++rows_;
+    out_.add_row(column, value, reward);
+  }
+  void end_state() override { out_.end_state(); }
+  void finish() override { out_.finish(); }
+
+private:
+  ModelSink& out_;
+  ModelSize size_;
+  std::uint64_t rows_ = 0;
+};
+
 void describe(const std::string& family, const ModelSize& z, std::uint64_t factors,
-              Encoding encoding, bool to_file) {
+              Encoding encoding, bool seekable) {
   fmt::print(stderr,
              "apgen {}: {} states, {} joint actions, {} (s,a) pairs, {} transition entries; "
              "model {}, writing needs about {}\n",
              family, z.states, z.actions, z.pairs, z.nnz, format_bytes(z.bytes()),
-             format_bytes(writing_bytes(z, factors, encoding, to_file)));
+             format_bytes(writing_bytes(z, factors, encoding, seekable)));
 }
 
-// Checks the size guard, then builds and writes. `size` validates the options and computes
-// the exact sizes without allocating; `make` builds the model.
+// Checks the size guard, then generates straight into the writer. `size` validates the
+// options and computes the exact sizes without allocating; `emit` runs the generator.
 int generate(const std::string& family, const Output& out, const std::function<ModelSize()>& size,
-             std::uint64_t factors, const std::function<Model()>& make) {
+             std::uint64_t factors, const std::function<void(ModelSink&)>& emit) {
   const ModelSize z = size();
   // The count limits first, so that no saturated size is ever printed.
   if (z.states > kMaxStates || z.pairs > kMaxPairs)
@@ -68,15 +105,20 @@ int generate(const std::string& family, const Output& out, const std::function<M
                     family, kMaxStates, kMaxPairs));
   const bool to_file = out.path != "-";
   const Encoding encoding = to_file ? encoding_for(out.path) : Encoding::json;
-  if (out.dry_run || !out.quiet) describe(family, z, factors, encoding, to_file);
+  // A missing path or a regular file (through symlinks) is replaced through a temporary.
+  std::error_code ec;
+  const auto type = std::filesystem::status(out.path, ec).type();
+  const bool seekable = to_file && (type == std::filesystem::file_type::not_found ||
+                                    type == std::filesystem::file_type::regular);
+  if (out.dry_run || !out.quiet) describe(family, z, factors, encoding, seekable);
   check_memory(
       fmt::format("apgen {} ({} pairs, {} entries, written as fa-mdp/1)", family, z.pairs, z.nnz),
-      writing_bytes(z, factors, encoding, to_file), out.memory_limit ? out.memory_limit : default_memory_limit());
+      writing_bytes(z, factors, encoding, seekable), out.memory_limit ? out.memory_limit : default_memory_limit());
   if (out.dry_run) return cli::kExitSolved;
   cli::check_paths({}, {{"--output", out.path}}, false);
-  const Model model = make();
-  model.check_consistency();
-  write_model(model, out.path, cli::output_options());
+  const std::unique_ptr<ModelSink> writer = model_writer(out.path, z, cli::output_options());
+  CheckedSink checked(*writer);
+  emit(checked);
   return cli::kExitSolved;
 }
 
@@ -180,21 +222,18 @@ int run(int argc, char** argv) {
   if (family == "figure1")
     return generate(
         family, out,
-        [] {
-          return ModelSize{4, 4, 16, 16, 0};
-        },
-        2, make_figure1);
+        [] { return figure1_size(); }, 2, [](ModelSink& sink) { generate_figure1(sink); });
   if (family == "random")
     return generate(
         family, out, [&] { return random_size(ro); }, ro.sizes.size(),
-        [&] { return make_random(ro); });
+        [&](ModelSink& sink) { generate_random(ro, sink); });
   if (family == "portfolio")
     return generate(
         family, out, [&] { return portfolio_size(po); }, po.persistence.size(),
-        [&] { return make_portfolio(po); });
+        [&](ModelSink& sink) { generate_portfolio(po, sink); });
   return generate(
       family, out, [&] { return traffic_size(to); }, std::uint64_t{to.rows} * to.cols,
-      [&] { return make_traffic(to); });
+      [&](ModelSink& sink) { generate_traffic(to, sink); });
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -13,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apsolve/model.hpp"
+#include "apsolve/model_sink.hpp"
 #include "apsolve/output_file.hpp"
 #include "apsolve/policy.hpp"
 
@@ -42,6 +44,14 @@ Model model_from_json(const nlohmann::json& doc, const std::string& file,
 nlohmann::json model_to_json(const Model& model);
 // By the path's ending, the binary container included.
 void write_model(const Model& model, const std::filesystem::path& path, const OutputOptions& options = {});
+// The same files, written as a generator emits the model (apsolve/model_sink.hpp), for a
+// model of the announced `size`: the binary container streams each array to its place in a
+// regular file (memory: a 1 MiB buffer per array and the header) and JSON streams rule by
+// rule; a FIFO or stdout for the container, a model of one rule, CBOR and MessagePack get
+// the model collected in memory first. The file is committed by finish(); a sink destroyed
+// before that leaves the target as it was. The bytes equal write_model's for the same model.
+std::unique_ptr<ModelSink> model_writer(const std::filesystem::path& path, const ModelSize& size,
+                                        const OutputOptions& options = {});
 
 // The binary container: the CSR arrays as they sit in memory, each with its checksum. The
 // reader validates everything the JSON reader does (errors name the array and index, e.g.

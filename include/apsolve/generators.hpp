@@ -1,27 +1,24 @@
 // Model generators behind `apgen` (docs/generators.md): the paper's Figure-1
 // counterexample, seeded random FA-MDPs and structured families that scale.
 //
-// Every generator validates its options (std::invalid_argument naming the option), computes
-// the exact size of the model it will build and calls check_memory before allocating
-// (ResourceError), then fills the Model directly with a TransitionBuilder.
+// Every generator validates its options (std::invalid_argument naming the option) and
+// computes the exact size of the model it will build; there is one generator per family,
+// `generate_X`, which emits the model state by state into a ModelSink (apsolve/model_sink.hpp)
+// without holding it. `make_X` collects it into a Model after check_memory (ResourceError).
 #pragma once
 #include <cstdint>
 #include <random>
 #include <vector>
 
 #include "apsolve/model.hpp"
+#include "apsolve/model_sink.hpp"
 
 namespace apsolve {
 
 // Figure 1 of the paper, reconstructed from Section 3 (see docs/figure1.md).
 Model make_figure1();
-
-// Exact sizes of a model before it is built, and the memory the Model will hold.
-struct ModelSize {
-  std::uint64_t states = 0, actions = 0, pairs = 0, nnz = 0;
-  std::uint64_t name_bytes = 0;  // heap held by state names beyond the std::string objects
-  std::uint64_t bytes() const;   // transitions + reward + initial + state names (saturating)
-};
+ModelSize figure1_size();
+void generate_figure1(ModelSink& sink);
 
 struct RandomOptions {
   std::uint32_t states = 10;
@@ -36,6 +33,7 @@ struct RandomOptions {
 };
 ModelSize random_size(const RandomOptions& options);
 Model make_random(const RandomOptions& options);
+void generate_random(const RandomOptions& options, ModelSink& sink);  // no memory check: the sink's
 
 // A portfolio of m = persistence.size() assets rebalanced at different frequencies
 // (docs/generators.md, "portfolio"). State = (regime of each asset, drawdown bucket);
@@ -58,6 +56,7 @@ struct PortfolioOptions {
 };
 ModelSize portfolio_size(const PortfolioOptions& options);
 Model make_portfolio(const PortfolioOptions& options);
+void generate_portfolio(const PortfolioOptions& options, ModelSink& sink);  // no memory check: the sink's
 
 // A rows x cols grid of signalised junctions whose controllers switch at different rates
 // (docs/generators.md, "traffic"). State = queue length of each approach (north-south and
@@ -73,6 +72,7 @@ struct TrafficOptions {
 };
 ModelSize traffic_size(const TrafficOptions& options);
 Model make_traffic(const TrafficOptions& options);
+void generate_traffic(const TrafficOptions& options, ModelSink& sink);  // no memory check: the sink's
 
 // Portable uniform draws from std::mt19937_64, whose output sequence the standard fixes
 // (the std::uniform_*_distribution algorithms are implementation-defined).

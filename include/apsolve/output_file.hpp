@@ -9,6 +9,7 @@
 // (exit 3), a reader gone from stdout throws std::system_error(EPIPE) (the quiet exit).
 #pragma once
 #include <atomic>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -28,6 +29,8 @@ public:
   OutputFile& operator=(const OutputFile&) = delete;
 
   void write(std::string_view bytes);
+  // Only where replaces() (a regular temporary): writes at `offset`, the position unmoved.
+  void write_at(std::uint64_t offset, std::string_view bytes);
   void commit();  // flush and close; a replaced target is renamed into place only now
 
   bool replaces() const { return !temp_.empty(); }  // atomic replacement, not in place

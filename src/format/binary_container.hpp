@@ -3,11 +3,13 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "apsolve/format.hpp"
+#include "apsolve/model_sink.hpp"
 
 namespace apsolve::format_detail {
 
@@ -48,5 +50,8 @@ Model model_header_from_json(const nlohmann::json& doc, const std::string& file,
 }  // namespace apsolve::format_detail
 
 namespace apsolve {
+// The streaming container writer behind model_writer (binary_writer.cpp).
+std::unique_ptr<ModelSink> binary_model_writer(const std::filesystem::path& path,
+                                               const OutputOptions& options);
 void write_binary_model(const Model& model, const std::filesystem::path& path, const OutputOptions& options = {});
 }  // namespace apsolve

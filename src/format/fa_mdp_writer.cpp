@@ -2,9 +2,14 @@
 // reproduces every array of the model exactly (nlohmann prints doubles in the shortest form
 // that parses back to the same bits). JSON files are written rule by rule, never as one
 // document: the text is the same as write_document(model_to_json(m)) would give.
+#include <memory>
+#include <optional>
+#include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "apsolve/format.hpp"
+#include "apsolve/model_sink.hpp"
 #include "apsolve/output_file.hpp"
 #include "binary_container.hpp"
 #include "json_check.hpp"
@@ -15,14 +20,14 @@ using nlohmann::json;
 
 namespace {
 
-// Everything but the rules.
-json header_json(const Model& model) {
+// Everything but the rules; `names` are the state names.
+json header_json(const Model& model, const std::vector<std::string>& names) {
   json doc = json::object();
   doc["format"] = "fa-mdp/1";
   if (!model.name.empty()) doc["name"] = model.name;
   if (!model.description.empty()) doc["description"] = model.description;
   doc["discount"] = model.discount;
-  doc["states"] = model.states;
+  doc["states"] = names;
 
   json factors = json::array();
   for (const Factor& f : model.factors)
@@ -30,67 +35,129 @@ json header_json(const Model& model) {
   doc["factors"] = std::move(factors);
 
   json initial = json::object();
-  for (std::uint32_t s = 0; s < model.num_states(); ++s)
-    if (model.initial[s] != 0.0) initial[model.states[s]] = model.initial[s];
+  for (std::size_t s = 0; s < names.size(); ++s)
+    if (model.initial[s] != 0.0) initial[names[s]] = model.initial[s];
   doc["initial"] = std::move(initial);
   return doc;
 }
 
-// Calls emit(rule) for each (state, action) pair in row order.
-template <class Emit>
-void for_each_rule(const Model& model, Emit&& emit) {
-  const TransitionMatrix& P = model.transitions;
-  std::vector<std::uint32_t> digits(model.schedule.num_factors());
-  for (std::uint32_t s = 0; s < model.num_states(); ++s) {
-    for (std::uint32_t a = 0; a < model.num_actions(); ++a) {
-      const std::uint64_t r = model.row(s, a);
-      model.schedule.decode(a, digits);
-      // Zero-probability entries are kept: they are part of the CSR the reader rebuilds.
-      json next = json::object();
-      for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
-        next[model.states[P.column[j]]] = P.value[j];
-      emit(json{{"state", model.states[s]},
-                {"action", digits},
-                {"next", std::move(next)},
-                {"reward", model.reward[r]}});
-    }
+// Rules of one state at a time; digits_ decodes the joint action.
+class RuleMaker {
+public:
+  RuleMaker(const Schedule& schedule, const std::vector<std::string>& names)
+      : schedule_(schedule), names_(names), digits_(schedule.num_factors()) {}
+  // Zero-probability entries are kept: they are part of the CSR the reader rebuilds.
+  json rule(std::uint32_t s, std::uint32_t a, std::span<const std::uint32_t> column,
+            std::span<const double> value, double reward) {
+    schedule_.decode(a, digits_);
+    json next = json::object();
+    for (std::size_t j = 0; j < column.size(); ++j) next[names_[column[j]]] = value[j];
+    return json{{"state", names_[s]}, {"action", digits_}, {"next", std::move(next)}, {"reward", reward}};
   }
-}
+
+private:
+  const Schedule& schedule_;
+  const std::vector<std::string>& names_;
+  std::vector<std::uint32_t> digits_;
+};
 
 // write_text of the whole document, member by member: its top level and its rule list are
 // never short enough for one line once there are two rules, and "transitions" sorts last.
-void write_json_streaming(const Model& model, const std::filesystem::path& path,
-                          const OutputOptions& options) {
-  constexpr std::size_t kFlush = 1u << 20;
-  OutputFile file(path, options);
-  std::string out = "{\n";
-  const json head = header_json(model);
-  for (const auto& [key, value] : head.get_ref<const json::object_t&>()) {
-    out += "  " + json(key).dump() + ": ";
-    format_detail::write_text(value, 2, out);
-    out += ",\n";
+// The header passed to begin() must outlive finish() (its names and schedule are used).
+class JsonWriter final : public ModelSink {
+public:
+  JsonWriter(const std::filesystem::path& path, const OutputOptions& options)
+      : file_(path, options) {}
+
+  void begin(const Model& header, const ModelSize& size) override {
+    if (header.states.empty()) own_names_ = index_names(size.states);
+    const std::vector<std::string>& names = header.states.empty() ? own_names_ : header.states;
+    actions_ = static_cast<std::uint32_t>(size.actions);
+    rules_.emplace(header.schedule, names);
+    out_ = "{\n";
+    const json head = header_json(header, names);
+    for (const auto& [key, value] : head.get_ref<const json::object_t&>()) {
+      out_ += "  " + json(key).dump() + ": ";
+      format_detail::write_text(value, 2, out_);
+      out_ += ",\n";
+    }
+    out_ += "  \"transitions\": [\n";
   }
-  out += "  \"transitions\": [\n";
-  bool first = true;
-  for_each_rule(model, [&](const json& rule) {
-    if (!first) out += ",\n";
-    first = false;
-    out += "    ";
-    format_detail::write_text(rule, 4, out);
-    if (out.size() >= kFlush) file.write(out), out.clear();
-  });
-  out += "\n  ]\n}\n";
-  file.write(out);
-  file.commit();
-}
+
+  void add_row(std::span<const std::uint32_t> column, std::span<const double> value,
+               double reward) override {
+    if (rows_) out_ += ",\n";
+    out_ += "    ";
+    format_detail::write_text(rules_->rule(state_, action_, column, value, reward), 4, out_);
+    ++rows_, ++action_;
+    if (out_.size() >= kFlush) file_.write(out_), out_.clear();
+  }
+
+  void end_state() override {
+    if (action_ != actions_) throw std::logic_error("JSON writer: a state without |A| rows");
+    ++state_, action_ = 0;
+  }
+
+  void finish() override {
+    out_ += "\n  ]\n}\n";
+    file_.write(out_);
+    file_.commit();
+  }
+
+private:
+  static constexpr std::size_t kFlush = 1u << 20;
+  OutputFile file_;
+  std::vector<std::string> own_names_;
+  std::optional<RuleMaker> rules_;
+  std::string out_;
+  std::uint32_t actions_ = 0, state_ = 0, action_ = 0;
+  std::uint64_t rows_ = 0;
+};
+
+// Collects the model and writes it with write_model at finish(): outputs the streaming
+// writers do not serve (a one-rule JSON document, CBOR, MessagePack).
+class CollectingWriter final : public ModelSink {
+public:
+  CollectingWriter(std::filesystem::path path, const OutputOptions& options)
+      : path_(std::move(path)), options_(options) {}
+  void begin(const Model& header, const ModelSize& size) override { model_.begin(header, size); }
+  void add_row(std::span<const std::uint32_t> column, std::span<const double> value,
+               double reward) override {
+    model_.add_row(column, value, reward);
+  }
+  void end_state() override { model_.end_state(); }
+  void finish() override {
+    model_.finish();
+    write_model(model_.take(), path_, options_);
+  }
+
+private:
+  std::filesystem::path path_;
+  OutputOptions options_;
+  ModelBuilder model_;
+};
 
 }  // namespace
 
+std::unique_ptr<ModelSink> model_writer(const std::filesystem::path& path, const ModelSize& size,
+                                        const OutputOptions& options) {
+  const Encoding encoding = path == "-" ? Encoding::json : encoding_for(path);
+  if (encoding == Encoding::binary) return binary_model_writer(path, options);
+  if (encoding == Encoding::json && size.pairs >= 2) return std::make_unique<JsonWriter>(path, options);
+  return std::make_unique<CollectingWriter>(path, options);
+}
+
 json model_to_json(const Model& model) {
-  json doc = header_json(model);
+  json doc = header_json(model, model.states);
   json rules = json::array();
   rules.get_ref<json::array_t&>().reserve(model.transitions.num_rows());
-  for_each_rule(model, [&](json rule) { rules.push_back(std::move(rule)); });
+  RuleMaker maker(model.schedule, model.states);
+  const TransitionMatrix& P = model.transitions;
+  for (std::uint32_t s = 0; s < model.num_states(); ++s)
+    for (std::uint32_t a = 0; a < model.num_actions(); ++a) {
+      const std::uint64_t r = model.row(s, a), b = P.row_start[r], n = P.row_start[r + 1] - b;
+      rules.push_back(maker.rule(s, a, {P.column.data() + b, n}, {P.value.data() + b, n}, model.reward[r]));
+    }
   doc["transitions"] = std::move(rules);
   return doc;
 }
@@ -98,8 +165,10 @@ json model_to_json(const Model& model) {
 void write_model(const Model& model, const std::filesystem::path& path, const OutputOptions& options) {
   const Encoding encoding = path == "-" ? Encoding::json : encoding_for(path);
   if (encoding == Encoding::binary) return write_binary_model(model, path, options);
-  if (encoding == Encoding::json && model.transitions.num_rows() >= 2)
-    return write_json_streaming(model, path, options);
+  if (encoding == Encoding::json && model.transitions.num_rows() >= 2) {
+    JsonWriter writer(path, options);
+    return emit_model(model, writer);
+  }
   write_document(model_to_json(model), path, options);
 }
 

@@ -30,12 +30,17 @@ inline std::uint64_t decimal_digits(std::uint64_t v) {
   return d;
 }
 
-// Refuses sizes over the documented limits, then the memory estimate, before allocating.
-inline void check_size(const std::string& what, const ModelSize& size, std::uint64_t limit) {
+// Refuses sizes over the documented limits (every generator, before emitting).
+inline void check_counts(const std::string& what, const ModelSize& size) {
   require(size.states >= 1 && size.states <= kMaxStates,
           what + ": the number of states exceeds the limit of " + std::to_string(kMaxStates));
   require(size.pairs <= kMaxPairs, what + ": |S|*|A| exceeds the limit of " +
                                        std::to_string(kMaxPairs) + " (state, action) pairs");
+}
+
+// The counts, then the in-memory Model's estimate (make_X, before allocating).
+inline void check_size(const std::string& what, const ModelSize& size, std::uint64_t limit) {
+  check_counts(what, size);
   check_memory(what, size.bytes(), resolve_limit(limit));
 }
 

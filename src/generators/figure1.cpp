@@ -27,7 +27,9 @@ constexpr const char* kFigure1Description =
 
 }  // namespace
 
-Model make_figure1() {
+ModelSize figure1_size() { return ModelSize{4, 4, 16, 16, 0}; }
+
+void generate_figure1(ModelSink& sink) {
   Model m;
   m.name = "figure1";
   m.description = kFigure1Description;
@@ -35,6 +37,8 @@ Model make_figure1() {
   m.states = {"s0", "s1", "s2", "s3"};
   m.factors = {detail::make_factor("x", 2, 2), detail::make_factor("y", 2, 3)};
   m.rebuild_schedule();
+  m.initial = {1.0, 0.0, 0.0, 0.0};
+  sink.begin(m, figure1_size());
 
   // next[s][a] with a = 2x + y (first factor most significant).
   constexpr std::uint32_t kStay = 4;
@@ -44,19 +48,21 @@ Model make_figure1() {
       {kStay, 3, kStay, kStay},  // s2: (0,1) -> s3
       {kStay, kStay, kStay, kStay},
   }};
-  TransitionBuilder b;
-  b.reserve(4, 16, 16);
+  const double one = 1.0;
   for (std::uint32_t s = 0; s < 4; ++s) {
     for (std::uint32_t a = 0; a < 4; ++a) {
-      b.add_entry(next[s][a] == kStay ? s : next[s][a], 1.0);
-      b.end_row();
-      m.reward.push_back(s == 3 ? 1.0 : 0.0);
+      const std::uint32_t to = next[s][a] == kStay ? s : next[s][a];
+      sink.add_row({&to, 1}, {&one, 1}, s == 3 ? 1.0 : 0.0);
     }
-    b.end_state();
+    sink.end_state();
   }
-  m.transitions = b.finish();
-  m.initial = {1.0, 0.0, 0.0, 0.0};
-  return m;
+  sink.finish();
+}
+
+Model make_figure1() {
+  ModelBuilder b;
+  generate_figure1(b);
+  return b.take();
 }
 
 }  // namespace apsolve

@@ -86,9 +86,9 @@ ModelSize portfolio_size(const PortfolioOptions& o) {
   return size;
 }
 
-Model make_portfolio(const PortfolioOptions& o) {
+void generate_portfolio(const PortfolioOptions& o, ModelSink& sink) {
   const ModelSize size = portfolio_size(o);
-  detail::check_size("portfolio model", size, o.memory_limit);
+  detail::check_counts("portfolio model", size);
   const Validated v = validate(o);
   const std::uint32_t m = v.m, R = o.regimes, D = o.drawdown, n = o.levels;
   const auto A = static_cast<std::uint32_t>(size.actions);
@@ -123,11 +123,22 @@ Model make_portfolio(const PortfolioOptions& o) {
   const double sigma_max = *std::max_element(v.volatility.begin(), v.volatility.end());
   const double mu_max = std::max(std::abs(o.return_low), std::abs(o.return_high));
 
-  model.states.reserve(size.states);
-  model.reward.reserve(size.pairs);
-  TransitionBuilder b;
-  b.reserve(size.states, size.pairs, size.nnz);
   std::vector<std::uint32_t> regime(m), level(m);
+  // The names and the initial distribution first: the header holds them.
+  model.states.reserve(size.states);
+  for (std::uint32_t rt = 0; rt < regime_tuples; ++rt) {
+    for (std::uint32_t k = 0; k < m; ++k) regime[k] = rt / stride[k] % R;
+    for (std::uint32_t d = 0; d < D; ++d)
+      model.states.push_back(fmt::format("r{}.d{}", fmt::join(regime, "-"), d));
+  }
+  // Start at the high-water mark, regime unknown: uniform over regime tuples with d = 0.
+  model.initial.assign(size.states, 0.0);
+  for (std::uint32_t rt = 0; rt < regime_tuples; ++rt)
+    model.initial[std::uint64_t{rt} * D] = 1.0 / regime_tuples;
+  sink.begin(model, size);
+
+  std::vector<std::uint32_t> cols;
+  std::vector<double> probs;
   std::vector<std::pair<std::uint32_t, double>> next_regime;  // (regime tuple, prob), sorted
   for (std::uint32_t rt = 0; rt < regime_tuples; ++rt) {
     for (std::uint32_t k = 0; k < m; ++k) regime[k] = rt / stride[k] % R;
@@ -142,7 +153,6 @@ Model make_portfolio(const PortfolioOptions& o) {
     std::sort(next_regime.begin(), next_regime.end());
 
     for (std::uint32_t d = 0; d < D; ++d) {
-      model.states.push_back(fmt::format("r{}.d{}", fmt::join(regime, "-"), d));
       for (std::uint32_t a = 0; a < A; ++a) {
         model.schedule.decode(a, level);
         double mean = 0.0, variance = 0.0, exposure = 0.0, vol_exposure = 0.0;
@@ -153,7 +163,7 @@ Model make_portfolio(const PortfolioOptions& o) {
           exposure += w;
           vol_exposure += w * v.volatility[k];
         }
-        model.reward.push_back(mean - o.risk_aversion * variance - o.drawdown_penalty * d);
+        const double reward = mean - o.risk_aversion * variance - o.drawdown_penalty * d;
         // Drawdown successors (d-1, d, d+1), ends folded into the stay, zeros left out.
         double up = 0.0, down = 0.0;
         if (exposure > 0.0) {
@@ -164,23 +174,30 @@ Model make_portfolio(const PortfolioOptions& o) {
         }
         const double recover = d > 0 ? up : 0.0, deeper = d + 1 < D ? down : 0.0;
         const double hold = 1.0 - recover - deeper;
+        cols.clear(), probs.clear();
+        auto entry = [&](std::uint64_t c, double p) {
+          cols.push_back(static_cast<std::uint32_t>(c)), probs.push_back(p);
+        };
         for (const auto& [r2, pr] : next_regime) {
           const std::uint64_t base = std::uint64_t{r2} * D;
-          if (recover > 0.0) b.add_entry(static_cast<std::uint32_t>(base + d - 1), pr * recover);
-          b.add_entry(static_cast<std::uint32_t>(base + d), pr * hold);
-          if (deeper > 0.0) b.add_entry(static_cast<std::uint32_t>(base + d + 1), pr * deeper);
+          if (recover > 0.0) entry(base + d - 1, pr * recover);
+          entry(base + d, pr * hold);
+          if (deeper > 0.0) entry(base + d + 1, pr * deeper);
         }
-        b.end_row();
+        sink.add_row(cols, probs, reward);
       }
-      b.end_state();
+      sink.end_state();
     }
   }
-  model.transitions = b.finish();
-  // Start at the high-water mark, regime unknown: uniform over regime tuples with d = 0.
-  model.initial.assign(size.states, 0.0);
-  for (std::uint32_t rt = 0; rt < regime_tuples; ++rt)
-    model.initial[std::uint64_t{rt} * D] = 1.0 / regime_tuples;
-  return model;
+  sink.finish();
 }
+
+Model make_portfolio(const PortfolioOptions& o) {
+  detail::check_size("portfolio model", portfolio_size(o), o.memory_limit);
+  ModelBuilder b;
+  generate_portfolio(o, b);
+  return b.take();
+}
+
 
 }  // namespace apsolve

@@ -44,9 +44,9 @@ ModelSize random_size(const RandomOptions& o) {
   return size;
 }
 
-Model make_random(const RandomOptions& o) {
+void generate_random(const RandomOptions& o, ModelSink& sink) {
   const ModelSize size = random_size(o);
-  detail::check_size("random model", size, o.memory_limit);
+  detail::check_counts("random model", size);
 
   Model m;
   m.name = "random";
@@ -62,15 +62,14 @@ Model make_random(const RandomOptions& o) {
     m.factors.push_back(
         detail::make_factor(fmt::format("a{}", f + 1), o.sizes[f], o.persistence[f]));
   m.rebuild_schedule();
-  m.states = index_names(S);
+  m.initial.assign(S, o.uniform_initial ? 1.0 / S : 0.0);
+  if (!o.uniform_initial) m.initial[0] = 1.0;
+  sink.begin(m, size);  // states "0".."n-1", not materialised
 
-  TransitionBuilder b;
-  b.reserve(size.states, size.pairs, size.nnz);
-  m.reward.reserve(size.pairs);
   std::mt19937_64 rng(o.seed);
   std::vector<char> taken(S, 0);
   std::vector<std::uint32_t> cols;
-  std::vector<double> weight(k);
+  std::vector<double> weight(k), prob(k);
   cols.reserve(k);
   const double span = o.reward_max - o.reward_min;
   for (std::uint32_t s = 0; s < S; ++s) {
@@ -87,27 +86,26 @@ Model make_random(const RandomOptions& o) {
       for (std::uint32_t c : cols) taken[c] = 0;
       std::sort(cols.begin(), cols.end());
       if (k == 1) {
-        b.add_entry(cols[0], 1.0);
+        prob[0] = 1.0;
       } else {
         double total = 0.0;
         for (double& w : weight) total += (w = static_cast<double>((rng() >> 11) + 1));
         double used = 0.0;
-        for (std::uint32_t i = 0; i + 1 < k; ++i) {
-          const double p = weight[i] / total;
-          used += p;
-          b.add_entry(cols[i], p);
-        }
-        b.add_entry(cols[k - 1], std::max(0.0, 1.0 - used));
+        for (std::uint32_t i = 0; i + 1 < k; ++i) used += (prob[i] = weight[i] / total);
+        prob[k - 1] = std::max(0.0, 1.0 - used);
       }
-      b.end_row();
-      m.reward.push_back(o.reward_min + span * uniform_unit(rng));
+      sink.add_row(cols, prob, o.reward_min + span * uniform_unit(rng));
     }
-    b.end_state();
+    sink.end_state();
   }
-  m.transitions = b.finish();
-  m.initial.assign(S, o.uniform_initial ? 1.0 / S : 0.0);
-  if (!o.uniform_initial) m.initial[0] = 1.0;
-  return m;
+  sink.finish();
+}
+
+Model make_random(const RandomOptions& o) {
+  detail::check_size("random model", random_size(o), o.memory_limit);
+  ModelBuilder b;
+  generate_random(o, b);
+  return b.take();
 }
 
 }  // namespace apsolve

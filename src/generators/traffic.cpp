@@ -85,9 +85,9 @@ ModelSize traffic_size(const TrafficOptions& o) {
   return size;
 }
 
-Model make_traffic(const TrafficOptions& o) {
+void generate_traffic(const TrafficOptions& o, ModelSink& sink) {
   const ModelSize size = traffic_size(o);
-  detail::check_size("traffic model", size, o.memory_limit);
+  detail::check_counts("traffic model", size);
   const std::vector<std::uint32_t> persistence = validate(o);
   const std::uint32_t J = o.rows * o.cols, Q = 2 * J, C = o.capacity;
   const auto A = static_cast<std::uint32_t>(size.actions);
@@ -114,23 +114,33 @@ Model make_traffic(const TrafficOptions& o) {
   std::vector<std::uint32_t> stride(Q, 1);
   for (std::uint32_t i = Q - 1; i-- > 0;) stride[i] = stride[i + 1] * (C + 1);
 
-  m.states.reserve(S);
-  m.reward.reserve(size.pairs);
-  TransitionBuilder b;
-  b.reserve(size.states, size.pairs, size.nnz);
+  // The names first: the header lists them before any row.
   std::vector<std::uint32_t> queue(Q);
-  std::vector<std::pair<std::uint32_t, double>> row;
+  auto decode = [&](std::uint32_t s) {
+    std::uint32_t total = 0;
+    for (std::uint32_t i = 0; i < Q; ++i) total += (queue[i] = s / stride[i] % (C + 1));
+    return total;
+  };
+  m.states.reserve(S);
   std::string name;
   for (std::uint32_t s = 0; s < S; ++s) {
-    std::uint32_t total = 0;
+    decode(s);
     name.clear();
     for (std::uint32_t i = 0; i < Q; ++i) {
-      queue[i] = s / stride[i] % (C + 1);
-      total += queue[i];
       if (i) name += i % 2 ? '.' : '/';
       name += std::to_string(queue[i]);
     }
     m.states.push_back(name);
+  }
+  m.initial.assign(S, 0.0);
+  m.initial[0] = 1.0;  // every queue empty
+  sink.begin(m, size);
+
+  std::vector<std::pair<std::uint32_t, double>> row;
+  std::vector<std::uint32_t> cols;
+  std::vector<double> probs;
+  for (std::uint32_t s = 0; s < S; ++s) {
+    const std::uint32_t total = decode(s);
     for (std::uint32_t a = 0; a < A; ++a) {
       row.clear();
       double stay = 1.0;
@@ -144,15 +154,20 @@ Model make_traffic(const TrafficOptions& o) {
       }
       row.emplace_back(s, stay);
       std::sort(row.begin(), row.end());
-      b.add_row(row);
-      m.reward.push_back(-double(total));
+      cols.clear(), probs.clear();
+      for (const auto& [c, p] : row) cols.push_back(c), probs.push_back(p);
+      sink.add_row(cols, probs, -double(total));
     }
-    b.end_state();
+    sink.end_state();
   }
-  m.transitions = b.finish();
-  m.initial.assign(S, 0.0);
-  m.initial[0] = 1.0;  // every queue empty
-  return m;
+  sink.finish();
+}
+
+Model make_traffic(const TrafficOptions& o) {
+  detail::check_size("traffic model", traffic_size(o), o.memory_limit);
+  ModelBuilder b;
+  generate_traffic(o, b);
+  return b.take();
 }
 
 }  // namespace apsolve

@@ -1,4 +1,4 @@
-// The scale ladder. Each rung is generated and written to the binary container, loaded back,
+// The scale ladder. Each rung is generated straight into the binary container, loaded back,
 // and solved by AP-PI at tolerance 1e-3, in this process, one stage at a time, with the peak
 // resident memory of each stage (the high-water mark is reset between stages). Entries per
 // second count what the solve touched: every evaluation cycle visits L phases x S rows of the
@@ -32,18 +32,19 @@ double mib(double bytes) { return bytes / 1048576.0; }
 
 struct Rung {
   std::string label;
-  std::function<Model()> make;
+  std::function<ModelSize()> size;
+  std::function<void(ModelSink&)> emit;
 };
 
 void run_rung(const Rung& rung, const LadderOptions& o) {
   const fs::path file = fs::path(o.dir) / "apbench-ladder.fab";
   cli::reset_peak_rss();
   auto t0 = clock_type::now();
-  std::uint64_t S = 0, pairs = 0, nnz = 0;
+  const ModelSize z = rung.size();
+  const std::uint64_t S = z.states, pairs = z.pairs, nnz = z.nnz;
   {
-    const Model m = rung.make();
-    write_model(m, file);
-    S = m.num_states(), pairs = m.transitions.num_rows(), nnz = m.transitions.nnz();
+    const auto writer = model_writer(file, z);  // streamed: the model is never held
+    rung.emit(*writer);
   }
   const double gen_s = since(t0), gen_peak = double(cli::peak_rss_bytes());
   const double file_bytes = double(fs::file_size(file));
@@ -89,15 +90,18 @@ int run_ladder(const LadderOptions& o) {
       ro.persistence = two ? std::vector<std::uint32_t>{1, 2} : std::vector<std::uint32_t>{1};
       ro.successors = 20;
       ro.discount = 0.9;
-      rungs.push_back({fmt::format("random c={}", two ? "(1,2) L=2" : "1"), [ro] { return make_random(ro); }});
+      rungs.push_back({fmt::format("random c={}", two ? "(1,2) L=2" : "1"), [ro] { return random_size(ro); },
+                       [ro](ModelSink& sink) { generate_random(ro, sink); }});
     }
   }
   if (o.families) {
     TrafficOptions to;
     to.capacity = 3;
-    rungs.push_back({"traffic 2x2 capacity 3", [to] { return make_traffic(to); }});
+    rungs.push_back({"traffic 2x2 capacity 3", [to] { return traffic_size(to); },
+                     [to](ModelSink& sink) { generate_traffic(to, sink); }});
     PortfolioOptions po;
-    rungs.push_back({"portfolio (defaults)", [po] { return make_portfolio(po); }});
+    rungs.push_back({"portfolio (defaults)", [po] { return portfolio_size(po); },
+                     [po](ModelSink& sink) { generate_portfolio(po, sink); }});
   }
   fmt::print("scale ladder: AP-PI at tolerance 1e-3 (gamma 0.9 for the random rungs), {} thread(s)\n",
              o.threads);
