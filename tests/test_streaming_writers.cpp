@@ -1,8 +1,8 @@
 // The generators' one code path into every sink: for each family and several seeds, the file
 // a generator streams (model_writer) is byte-identical to write_model of the model make_X
-// builds, for the binary container and JSON, and loads back to that model; a sink that is
-// abandoned leaves nothing, and a generator that emits more or fewer rows than it announced
-// is caught.
+// builds, in every encoding, and for JSON, CBOR and MessagePack also to the whole document
+// (write_document(model_to_json)); each loads back to that model. A sink that is abandoned
+// leaves nothing, and a generator that emits more or fewer than it announced is caught.
 #include <doctest/doctest.h>
 
 #include <fstream>
@@ -56,6 +56,10 @@ std::vector<Family> families() {
     out.push_back({"portfolio drawdown " + std::to_string(drawdown), [po] { return make_portfolio(po); },
                    [po] { return portfolio_size(po); }, [po](ModelSink& s) { generate_portfolio(po, s); }});
   }
+  RandomOptions wide;  // 65,540 rules: the 32-bit array heads of CBOR and MessagePack
+  wide.states = 13108, wide.sizes = {5}, wide.persistence = {1}, wide.successors = 1;
+  out.push_back({"random 65540 rules", [wide] { return make_random(wide); },
+                 [wide] { return random_size(wide); }, [wide](ModelSink& s) { generate_random(wide, s); }});
   TrafficOptions to{.rows = 1, .cols = 2, .persistence = {2, 3}, .capacity = 2};
   out.push_back({"traffic 1x2", [to] { return make_traffic(to); }, [to] { return traffic_size(to); },
                  [to](ModelSink& s) { generate_traffic(to, s); }});
@@ -81,6 +85,11 @@ TEST_CASE("streaming writers: every family streams the bytes write_model writes"
       const std::string a = slurp(whole), b = slurp(streamed);
       CHECK(a.size() > 0);
       CHECK(a == b);
+      if (std::string(ending) != ".fab") {
+        const auto document = dir.path / (std::string("document") + ending);
+        write_document(model_to_json(built), document);
+        CHECK(slurp(document) == b);
+      }
       const Model back = load_model(streamed);
       CHECK(back.transitions.column == built.transitions.column);
       CHECK(back.transitions.value == built.transitions.value);

@@ -1,12 +1,14 @@
 // fa-mdp/1 writer: one rule per (state, action) pair, so that reading the file back
 // reproduces every array of the model exactly (nlohmann prints doubles in the shortest form
-// that parses back to the same bits). JSON files are written rule by rule, never as one
-// document: the text is the same as write_document(model_to_json(m)) would give.
+// that parses back to the same bits). Files are written rule by rule, never as one document:
+// the bytes are the same as write_document(model_to_json(m)) would give, in every encoding.
 #include <memory>
 #include <optional>
 #include <span>
 #include <stdexcept>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "apsolve/format.hpp"
 #include "apsolve/model_sink.hpp"
@@ -61,61 +63,118 @@ private:
   std::vector<std::uint32_t> digits_;
 };
 
-// write_text of the whole document, member by member: its top level and its rule list are
-// never short enough for one line once there are two rules, and "transitions" sorts last.
-// The header passed to begin() must outlive finish() (its names and schedule are used).
-class JsonWriter final : public ModelSink {
+// Appends the head of a CBOR or MessagePack map (`map`) or array of n items, in the shortest
+// form, as nlohmann's to_cbor and to_msgpack write it.
+void container_head(Encoding e, bool map, std::uint64_t n, std::string& out) {
+  auto big_endian = [&](std::uint64_t v, int bytes) {
+    for (int i = bytes - 1; i >= 0; --i) out += static_cast<char>((v >> (8 * i)) & 0xff);
+  };
+  if (e == Encoding::cbor) {
+    const int major = map ? 0xa0 : 0x80;
+    if (n <= 23) return void(out += static_cast<char>(major + n));
+    const int bytes = n <= 0xff ? 1 : n <= 0xffff ? 2 : n <= 0xffffffffu ? 4 : 8;
+    out += static_cast<char>(major + (bytes == 1 ? 24 : bytes == 2 ? 25 : bytes == 4 ? 26 : 27));
+    return big_endian(n, bytes);
+  }
+  if (n <= 15) return void(out += static_cast<char>((map ? 0x80 : 0x90) + n));
+  if (n > 0xffffffffu) throw std::runtime_error("MessagePack holds at most 2^32-1 items in an array");
+  const bool wide = n > 0xffff;
+  out += static_cast<char>(map ? (wide ? 0xdf : 0xde) : (wide ? 0xdd : 0xdc));
+  big_endian(n, wide ? 4 : 2);
+}
+
+void encode(Encoding e, const json& j, std::string& out) {
+  if (e == Encoding::cbor) json::to_cbor(j, nlohmann::detail::output_adapter<char>(out));
+  else json::to_msgpack(j, nlohmann::detail::output_adapter<char>(out));
+}
+
+// The document model_to_json builds, written member by member and rule by rule, never held:
+// JSON as write_text lays it out (the top level and the rule list are never short enough
+// for one line once there are two rules), CBOR and MessagePack with the definite lengths
+// their encoders give the whole document; "transitions" sorts last. The header passed to
+// begin() must outlive finish() (its names and schedule are used).
+class DocumentWriter final : public ModelSink {
 public:
-  JsonWriter(const std::filesystem::path& path, const OutputOptions& options)
-      : file_(path, options) {}
+  DocumentWriter(const std::filesystem::path& path, Encoding encoding, const OutputOptions& options)
+      : file_(path, options), name_(path.string()), encoding_(encoding) {}
 
   void begin(const Model& header, const ModelSize& size) override {
-    if (header.states.empty()) own_names_ = index_names(size.states);
-    const std::vector<std::string>& names = header.states.empty() ? own_names_ : header.states;
-    actions_ = static_cast<std::uint32_t>(size.actions);
-    rules_.emplace(header.schedule, names);
-    out_ = "{\n";
-    const json head = header_json(header, names);
-    for (const auto& [key, value] : head.get_ref<const json::object_t&>()) {
-      out_ += "  " + json(key).dump() + ": ";
-      format_detail::write_text(value, 2, out_);
-      out_ += ",\n";
+    try {
+      start(header, size);
+    } catch (const json::exception& e) {
+      throw std::runtime_error(fmt::format("cannot encode {}: {}", name_, e.what()));
     }
-    out_ += "  \"transitions\": [\n";
   }
 
   void add_row(std::span<const std::uint32_t> column, std::span<const double> value,
                double reward) override {
-    if (rows_) out_ += ",\n";
-    out_ += "    ";
-    format_detail::write_text(rules_->rule(state_, action_, column, value, reward), 4, out_);
+    if (rows_ == pairs_) throw std::logic_error("document writer: more rows than announced");
+    try {
+      const json rule = rules_->rule(state_, action_, column, value, reward);
+      if (encoding_ == Encoding::json) {
+        if (rows_) out_ += ",\n";
+        out_ += "    ";
+        format_detail::write_text(rule, 4, out_);
+      } else {
+        encode(encoding_, rule, out_);
+      }
+    } catch (const json::exception& e) {
+      throw std::runtime_error(fmt::format("cannot encode {}: {}", name_, e.what()));
+    }
     ++rows_, ++action_;
     if (out_.size() >= kFlush) file_.write(out_), out_.clear();
   }
 
   void end_state() override {
-    if (action_ != actions_) throw std::logic_error("JSON writer: a state without |A| rows");
+    if (action_ != actions_) throw std::logic_error("document writer: a state without |A| rows");
     ++state_, action_ = 0;
   }
 
   void finish() override {
-    out_ += "\n  ]\n}\n";
+    if (rows_ != pairs_) throw std::logic_error("document writer: fewer rows than announced");
+    if (encoding_ == Encoding::json) out_ += "\n  ]\n}\n";
     file_.write(out_);
     file_.commit();
   }
 
 private:
+  void start(const Model& header, const ModelSize& size) {
+    if (header.states.empty()) own_names_ = index_names(size.states);
+    const std::vector<std::string>& names = header.states.empty() ? own_names_ : header.states;
+    actions_ = static_cast<std::uint32_t>(size.actions);
+    pairs_ = size.pairs;
+    rules_.emplace(header.schedule, names);
+    const json head = header_json(header, names);
+    const auto& members = head.get_ref<const json::object_t&>();
+    if (encoding_ == Encoding::json) {
+      out_ = "{\n";
+      for (const auto& [key, value] : members) {
+        out_ += "  " + json(key).dump() + ": ";
+        format_detail::write_text(value, 2, out_);
+        out_ += ",\n";
+      }
+      out_ += "  \"transitions\": [\n";
+      return;
+    }
+    container_head(encoding_, true, members.size() + 1, out_);
+    for (const auto& [key, value] : members) encode(encoding_, json(key), out_), encode(encoding_, value, out_);
+    encode(encoding_, json("transitions"), out_);
+    container_head(encoding_, false, pairs_, out_);
+  }
+
   static constexpr std::size_t kFlush = 1u << 20;
   OutputFile file_;
+  std::string name_;
+  Encoding encoding_;
   std::vector<std::string> own_names_;
   std::optional<RuleMaker> rules_;
   std::string out_;
   std::uint32_t actions_ = 0, state_ = 0, action_ = 0;
-  std::uint64_t rows_ = 0;
+  std::uint64_t rows_ = 0, pairs_ = 0;
 };
 
-// Collects the model and writes it with write_model at finish(): outputs the streaming
-// writers do not serve (a one-rule JSON document, CBOR, MessagePack).
+// Collects the model and writes it with write_model at finish(): a one-rule JSON document,
+// which write_text may put on fewer lines.
 class CollectingWriter final : public ModelSink {
 public:
   CollectingWriter(std::filesystem::path path, const OutputOptions& options)
@@ -143,8 +202,8 @@ std::unique_ptr<ModelSink> model_writer(const std::filesystem::path& path, const
                                         const OutputOptions& options) {
   const Encoding encoding = path == "-" ? Encoding::json : encoding_for(path);
   if (encoding == Encoding::binary) return binary_model_writer(path, options);
-  if (encoding == Encoding::json && size.pairs >= 2) return std::make_unique<JsonWriter>(path, options);
-  return std::make_unique<CollectingWriter>(path, options);
+  if (encoding == Encoding::json && size.pairs < 2) return std::make_unique<CollectingWriter>(path, options);
+  return std::make_unique<DocumentWriter>(path, encoding, options);
 }
 
 json model_to_json(const Model& model) {
@@ -165,8 +224,8 @@ json model_to_json(const Model& model) {
 void write_model(const Model& model, const std::filesystem::path& path, const OutputOptions& options) {
   const Encoding encoding = path == "-" ? Encoding::json : encoding_for(path);
   if (encoding == Encoding::binary) return write_binary_model(model, path, options);
-  if (encoding == Encoding::json && model.transitions.num_rows() >= 2) {
-    JsonWriter writer(path, options);
+  if (encoding != Encoding::json || model.transitions.num_rows() >= 2) {
+    DocumentWriter writer(path, encoding, options);
     return emit_model(model, writer);
   }
   write_document(model_to_json(model), path, options);
