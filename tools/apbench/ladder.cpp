@@ -99,8 +99,9 @@ int run_ladder(const LadderOptions& o) {
     to.capacity = 3;
     rungs.push_back({"traffic 2x2 capacity 3", [to] { return traffic_size(to); },
                      [to](ModelSink& sink) { generate_traffic(to, sink); }});
-    PortfolioOptions po;
-    rungs.push_back({"portfolio (defaults)", [po] { return portfolio_size(po); },
+    PortfolioOptions po;  // three assets: about 10^7 entries, like the other rungs
+    po.persistence = {1, 2, 4}, po.levels = 4, po.regimes = 6, po.drawdown = 40;
+    rungs.push_back({"portfolio 3 assets c=(1,2,4)", [po] { return portfolio_size(po); },
                      [po](ModelSink& sink) { generate_portfolio(po, sink); }});
   }
   fmt::print("scale ladder: AP-PI at tolerance 1e-3 (gamma 0.9 for the random rungs), {} thread(s)\n",
