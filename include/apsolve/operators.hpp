@@ -18,6 +18,16 @@ namespace apsolve {
 
 using ValueTables = std::vector<std::vector<double>>;  // W[t][s * X_t + x]
 
+// What one cycle's residual r = max_s |W_0 new - old| certifies under the gamma^L contraction
+// (Theorem 1 for H^pi, Lemma 2 for H*), with `rounding` the operators' rounding allowance.
+// The one place every solver (serial and MPI) turns a residual into a bound.
+struct CycleBound {
+  double bound = 0.0;        // >= ||W_0 new - fixed point||: gamma^L r / (1 - gamma^L) + rounding
+  double table_bound = 0.0;  // >= ||W old - fixed point||: r / (1 - gamma^L) + rounding
+  bool precision_limit = false;  // rounding dominates the bound: more cycles cannot tighten it
+};
+CycleBound certified_bound(double contraction_modulus, double residual, double rounding);
+
 struct SweepStats {
   double max_change = 0.0;  // max |W_t new - old| over the table written
   std::uint64_t changed = 0;  // policy entries changed (improvement only)

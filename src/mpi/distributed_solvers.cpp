@@ -24,17 +24,17 @@ EvaluationStep evaluate(const DistributedOperators& ops, const PeriodicPolicy& p
                         Evaluation method, double tolerance, std::uint64_t budget,
                         const std::atomic<bool>* stop) {
   if (method == Evaluation::krylov) ops.krylov_solve(pi, W, tolerance);
-  const double gL = ops.local().contraction_modulus();
   EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
   while (step.sweeps < budget) {
     if (stopped(ops, stop)) return step.status = Status::interrupted, step;
     step.residual = ops.evaluation_cycle(pi, W);
     ++step.sweeps;
-    const double round = ops.rounding_allowance(ops.max_abs(W[0]));
-    step.bound = gL * step.residual / (1.0 - gL) + round;
-    step.table_bound = step.residual / (1.0 - gL) + round;
+    const CycleBound cb = certified_bound(ops.local().contraction_modulus(), step.residual,
+                                          ops.rounding_allowance(ops.max_abs(W[0])));
+    step.bound = cb.bound;
+    step.table_bound = cb.table_bound;
     if (step.bound <= tolerance) return step.status = Status::converged, step;
-    if (gL * step.residual / (1.0 - gL) <= round) return step.status = Status::precision_limit, step;
+    if (cb.precision_limit) return step.status = Status::precision_limit, step;
   }
   return step;
 }
@@ -64,7 +64,8 @@ Certified certify(const DistributedOperators& ops, ValueTables& W) {
   ops.optimal_cycle(W);
   double residual = 0.0;
   for (std::uint32_t s = 0; s < n; ++s) residual = std::max(residual, std::abs(W[0][s] - c.values[s]));
-  c.bound = ops.max(residual) / (1.0 - ops.local().contraction_modulus()) + ops.rounding_allowance(ops.max_abs(W));
+  c.bound = certified_bound(ops.local().contraction_modulus(), ops.max(residual),
+                            ops.rounding_allowance(ops.max_abs(W))).table_bound;
   return c;
 }
 
@@ -171,13 +172,13 @@ SolveResult solve_ap_vi(const DistributedOperators& ops, const SolveOptions& opt
     if (stopped(ops, options.stop)) { res.status = Status::interrupted; break; }
     const double residual = ops.optimal_cycle(W);
     ++res.iterations, ++res.sweeps;
-    const double round = ops.rounding_allowance(ops.max_abs(W));
-    bound = gL * residual / (1.0 - gL) + round;
+    const CycleBound cb = certified_bound(gL, residual, ops.rounding_allowance(ops.max_abs(W)));
+    bound = cb.bound;
     res.history.push_back({res.iterations, res.sweeps, 0, residual, bound, since(start)});
     if (options.progress && ops.rank() == 0)
       options.progress({"ap-vi", res.iterations, res.sweeps, residual, bound, since(start), 0});
     if (bound <= options.tolerance) { res.status = Status::converged; break; }
-    if (bound <= 2 * round) { res.status = Status::precision_limit; break; }
+    if (cb.precision_limit) { res.status = Status::precision_limit; break; }
   }
   if (res.status == Status::interrupted) return res;
   if (res.status == Status::iteration_limit && res.sweeps >= res.caps.sweeps &&

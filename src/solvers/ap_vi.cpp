@@ -22,7 +22,6 @@ SolveResult solve_ap_vi(const PhaseOperators& ops, const SolveOptions& options) 
   auto since = [](clock::time_point t0) { return std::chrono::duration<double>(clock::now() - t0).count(); };
   const Model& model = ops.model();
   const std::uint32_t L = model.period(), S = model.num_states();
-  const double gL = ops.contraction_modulus();
   SolveResult res;
   res.method = "ap-vi";
   ValueTables W = ops.zero_tables();
@@ -33,12 +32,12 @@ SolveResult solve_ap_vi(const PhaseOperators& ops, const SolveOptions& options) 
     if (options.stop && options.stop->load()) { res.status = Status::interrupted; break; }
     const double residual = ops.optimal_cycle(W);
     ++res.iterations, ++res.sweeps;
-    const double round = ops.rounding_allowance(max_abs_tables(W));
-    bound = gL * residual / (1.0 - gL) + round;
+    const CycleBound cb = certified_bound(ops.contraction_modulus(), residual, ops.rounding_allowance(max_abs_tables(W)));
+    bound = cb.bound;
     res.history.push_back({res.iterations, res.sweeps, 0, residual, bound, since(start)});
     if (options.progress) options.progress({"ap-vi", res.iterations, res.sweeps, residual, bound, since(start), 0});
     if (bound <= options.tolerance) { res.status = Status::converged; break; }
-    if (bound <= 2 * round) { res.status = Status::precision_limit; break; }
+    if (cb.precision_limit) { res.status = Status::precision_limit; break; }
   }
   if (res.status == Status::iteration_limit && res.sweeps >= res.caps.sweeps &&
       res.iterations < res.caps.iterations)

@@ -247,18 +247,16 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
     method == Evaluation::direct ? solve_direct(ops, pi, W, memory_limit) : solve_krylov(ops, pi, W, tolerance);
   }
   ops.check_shape(pi);
-  const double gL = ops.contraction_modulus();
   EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
   while (step.sweeps < sweep_budget) {
     if (stop && stop->load(std::memory_order_relaxed)) return step.status = Status::interrupted, step;
     step.residual = ops.evaluation_cycle(pi, W);
     ++step.sweeps;
-    const double round = ops.rounding_allowance(max_abs(W[0]));
-    step.bound = gL * step.residual / (1.0 - gL) + round;
-    step.table_bound = step.residual / (1.0 - gL) + round;
+    const CycleBound cb = certified_bound(ops.contraction_modulus(), step.residual, ops.rounding_allowance(max_abs(W[0])));
+    step.bound = cb.bound;
+    step.table_bound = cb.table_bound;
     if (step.bound <= tolerance) return step.status = Status::converged, step;
-    // Once rounding dominates the bound, more sweeps cannot certify anything tighter.
-    if (gL * step.residual / (1.0 - gL) <= round) return step.status = Status::precision_limit, step;
+    if (cb.precision_limit) return step.status = Status::precision_limit, step;
   }
   return step;
 }
