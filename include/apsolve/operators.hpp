@@ -74,8 +74,9 @@ public:
   // W_t <- max_free(T_t W_{t+1}): optimality backup (Eq. 11).
   virtual SweepStats optimal_phase(std::uint32_t t, ValueTables& W) const;
   // pi_t(x, s) <- argmax_f Q_t(s, compose(t, x, f)) with Q_t = T_t W_{t+1} (Eq. 8, factored:
-  // one max over the free part per (state, fixed part), O(|S||A|)). The incumbent stays unless
-  // beaten by more than `tie`; otherwise the lowest index wins. W is not modified.
+  // one max over the free part per (state, fixed part), O(|S||A|)). The one tie rule
+  // (src/solvers/reduction.hpp): the incumbent stays unless beaten by more than `tie`;
+  // otherwise the lowest index within `tie` of the max wins. W is not modified.
   virtual SweepStats improve_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi,
                                    double tie, bool keep_incumbent = true) const;
   // Eq. 8 as the paper writes it: for every previous action abar (all |A| of them), the max
@@ -96,6 +97,8 @@ public:
 private:
   template <class RowFn>
   SweepStats for_states(RowFn&& fn) const;
+  template <class EntryFn>
+  SweepStats reduce_phase(std::uint32_t t, const double* Wn, EntryFn&& entry) const;
 
   const Model* model_;
   unsigned threads_;

@@ -7,7 +7,9 @@
 
 #include "apsolve/backup.hpp"
 #include "apsolve/baselines.hpp"
+#include "apsolve/operators.hpp"
 #include "apsolve/solvers.hpp"
+#include "solvers/reduction.hpp"
 
 namespace apsolve {
 
@@ -51,15 +53,15 @@ StandardPiResult solve_standard_pi(const TransitionMatrix& P, const std::vector<
     double residual = 0.0;
     for (std::uint32_t s = 0; s < S; ++s) {
       backup_state(P, reward.data(), g, s, V.data(), 1, nullptr, q.data());
-      const std::uint64_t n = P.group_size(s);
-      std::uint32_t best = res.choice[s];
-      for (std::uint32_t a = 0; a < n; ++a)
-        if (q[a] > q[best] + tie) best = a;
-      residual = std::max(residual, std::abs(q[best] - V[s]));
-      if (best != res.choice[s]) res.choice[s] = best, ++changed;
+      // The reduction and tie rule of AP-PI's improvement, over all of the state's rows.
+      const AllRows rows{static_cast<std::uint32_t>(P.group_size(s))};
+      const double best = best_value(q.data(), rows);
+      const std::uint32_t chosen = choose(q.data(), rows, best, res.choice[s], tie);
+      residual = std::max(residual, std::abs(best - V[s]));  // the Bellman optimality residual
+      if (chosen != res.choice[s]) res.choice[s] = chosen, ++changed;
     }
     if (changed == 0) {
-      res.error_bound = one_minus > 0 ? residual / one_minus : residual;
+      res.error_bound = certified_bound(g, residual, 0.0).table_bound;
       if (res.error_bound <= options.tolerance) { res.converged = true; break; }
       if (eval_change <= floor_change * scale) { res.converged = false; break; }  // precision
       eval_change = std::max(eval_change / 16, floor_change * scale);

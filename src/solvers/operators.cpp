@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "apsolve/backup.hpp"
+#include "solvers/reduction.hpp"
 
 namespace apsolve {
 
@@ -31,14 +32,6 @@ constexpr std::uint32_t kPrefetchAhead = 6;
     for (std::uint64_t j = j0; j < j1; j += 16) __builtin_prefetch(P.column.data() + j);
     for (std::uint64_t j = j0; j < j1; j += 8) __builtin_prefetch(P.value.data() + j);
   }
-}
-
-// max over the free parts f of q[compose(t, x, f)]: the inner step of Eq. 8 and Eq. 11.
-double best_free(const double* q, const PhaseTables& cur, std::uint32_t x) {
-  const double* qx = q + cur.fixed_base[x];
-  double best = -std::numeric_limits<double>::infinity();
-  for (std::uint32_t f = 0; f < cur.free_count; ++f) best = std::max(best, qx[cur.free_offset[f]]);
-  return best;
 }
 }  // namespace
 
@@ -189,23 +182,33 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
   });
 }
 
-SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W) const {
-  check_phase(t, W, nullptr);
-  const std::uint32_t u = next_phase(t);
-  const PhaseTables& next = phase_tables(u);
+// The one per-phase reduction of Eq. 8 and Eq. 11: Q_t(s, .) = T_t W_{t+1} row by row, then for
+// every (state s, fixed part x) entry i = s X_t + x the max over its free parts, handed with
+// the row and the candidates to `entry(i, q, candidates, best, stats)`, the backend.
+template <class EntryFn>
+SweepStats PhaseOperators::reduce_phase(std::uint32_t t, const double* Wn, EntryFn&& entry) const {
+  const PhaseTables& next = phase_tables(next_phase(t));
   const PhaseTables& cur = phase_tables(t);
-  const double* Wn = u == t ? snapshot(W[u]) : W[u].data();
-  double* Wt = W[t].data();
   return for_states([&](std::uint32_t s, double* q) {
     q_row(next, s, Wn, q);
     SweepStats st;
     for (std::uint32_t x = 0; x < cur.fixed_count; ++x) {
-      const double best = best_free(q, cur, x);
-      double& w = Wt[std::uint64_t{s} * cur.fixed_count + x];
-      st.max_change = std::max(st.max_change, std::abs(best - w));
-      w = best;
+      const FreeParts c{cur.free_offset.data(), cur.free_count, cur.fixed_base[x]};
+      entry(std::uint64_t{s} * cur.fixed_count + x, q, c, best_value(q, c), st);
     }
     return st;
+  });
+}
+
+SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W) const {
+  check_phase(t, W, nullptr);
+  const std::uint32_t u = next_phase(t);
+  const double* Wn = u == t ? snapshot(W[u]) : W[u].data();
+  double* Wt = W[t].data();
+  // Value backend: W_t(s, x) <- the max.
+  return reduce_phase(t, Wn, [Wt](std::uint64_t i, const double*, const FreeParts&, double best, SweepStats& st) {
+    st.max_change = std::max(st.max_change, std::abs(best - Wt[i]));
+    Wt[i] = best;
   });
 }
 
@@ -213,27 +216,16 @@ SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
                                          PeriodicPolicy& pi, double tie,
                                          bool keep_incumbent) const {
   check_phase(t, W, &pi);
-  const std::uint32_t u = next_phase(t);
-  const PhaseTables& next = phase_tables(u);
-  const PhaseTables& cur = phase_tables(t);
-  const double* Wn = W[u].data();
   std::uint32_t* act = pi.actions[t].data();
-  return for_states([&](std::uint32_t s, double* q) {
-    q_row(next, s, Wn, q);
-    SweepStats st;
-    for (std::uint32_t x = 0; x < cur.fixed_count; ++x) {
-      const std::uint32_t base = cur.fixed_base[x];
-      const double best = best_free(q, cur, x);
-      std::uint32_t& a = act[std::uint64_t{s} * cur.fixed_count + x];
-      st.max_gain = std::max(st.max_gain, best - q[a]);
-      if (keep_incumbent && q[a] >= best - tie) continue;
-      std::uint32_t f = 0;
-      while (q[base + cur.free_offset[f]] < best - tie) ++f;
-      const std::uint32_t chosen = base + cur.free_offset[f];
-      st.changed += chosen != a;
-      a = chosen;
-    }
-    return st;
+  // Choice backend: pi_t(x, s) <- the choice under the one tie rule.
+  return reduce_phase(t, W[next_phase(t)].data(),
+                      [act, tie, keep_incumbent](std::uint64_t i, const double* q, const FreeParts& c,
+                                                 double best, SweepStats& st) {
+    std::uint32_t& a = act[i];
+    st.max_gain = std::max(st.max_gain, best - q[a]);
+    const std::uint32_t chosen = choose(q, c, best, keep_incumbent ? a : kNoIncumbent, tie);
+    st.changed += chosen != a;
+    a = chosen;
   });
 }
 
