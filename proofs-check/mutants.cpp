@@ -64,7 +64,7 @@ class ImproveAllFactors final : public PhaseOperators {
 public:
   using PhaseOperators::PhaseOperators;
   SweepStats improve_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi, double tie,
-                           bool keep_incumbent) const override {
+                           bool keep_incumbent, Workspace&) const override {
     const std::uint32_t A = model().num_actions();
     return improve_by(*this, t, W, pi, tie, keep_incumbent, [A](const double* q, std::uint32_t) {
       std::uint32_t best = 0;
@@ -80,7 +80,7 @@ class ImproveArgmin final : public PhaseOperators {
 public:
   using PhaseOperators::PhaseOperators;
   SweepStats improve_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi, double,
-                           bool) const override {
+                           bool, Workspace&) const override {
     const PhaseTables& cur = phase_tables(t);
     return improve_by(*this, t, W, pi, 0.0, false, [&cur](const double* q, std::uint32_t x) {
       std::uint32_t worst = cur.fixed_base[x];

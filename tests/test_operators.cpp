@@ -2,6 +2,8 @@
 // improvement equals Eq. 8's plain O(|S||A|^2) maximisation, and Theorem 2 (monotone).
 #include <doctest/doctest.h>
 
+#include <thread>
+
 #include "apsolve/operators.hpp"
 #include "apsolve/solvers.hpp"
 #include "reference.hpp"
@@ -58,5 +60,35 @@ TEST_CASE("Theorem 2: one improvement step never lowers any value") {
       for (std::size_t i = 0; i < after.tables[t].size(); ++i)
         CHECK(after.tables[t][i] >= before.tables[t][i] - 1e-9);
     before = after;
+  }
+}
+
+TEST_CASE("two threads solving with one shared const PhaseOperators get the results of one") {
+  // The sweeps' scratch is a per-solve Workspace, not operator state: solves sharing the
+  // operators must not race. 2,000 states x 6 actions x 3 successors make the sweeps parallel
+  // inside each solve too (nnz above the operators' threshold). L = 1 exercises the snapshot.
+  for (const std::vector<std::uint32_t>& persistence : {std::vector<std::uint32_t>{2, 3}, std::vector<std::uint32_t>{1, 1}}) {
+    const Model m = ref::random_model(2000, {2, 3}, persistence, 3, 0.9, 17);
+    const PhaseOperators ops(m, 2);
+    SolveOptions o;
+    o.tolerance = 1e-9;
+    o.threads = 2;
+    const SolveResult pi_alone = solve_ap_pi(ops, o), vi_alone = solve_ap_vi(ops, o);
+    REQUIRE(pi_alone.converged);
+    REQUIRE(vi_alone.converged);
+    constexpr int kRounds = 3;
+    std::vector<SolveResult> a(kRounds), b(kRounds);
+    std::thread ta([&] { for (auto& r : a) r = solve_ap_pi(ops, o); });
+    std::thread tb([&] { for (auto& r : b) r = solve_ap_vi(ops, o); });
+    ta.join();
+    tb.join();
+    for (int k = 0; k < kRounds; ++k) {
+      CHECK(a[k].values == pi_alone.values);
+      CHECK(a[k].policy.actions == pi_alone.policy.actions);
+      CHECK(a[k].error_bound == pi_alone.error_bound);
+      CHECK(b[k].values == vi_alone.values);
+      CHECK(b[k].policy.actions == vi_alone.policy.actions);
+      CHECK(b[k].iterations == vi_alone.iterations);
+    }
   }
 }

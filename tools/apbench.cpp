@@ -127,8 +127,9 @@ int main(int argc, char** argv) {
     for (unsigned th : {1u, threads}) {
       PhaseOperators ops(model, th);
       ValueTables W = ops.zero_tables();
-      ops.optimal_cycle(W);
-      const double secs = median_seconds(repeat, [&] { ops.optimal_cycle(W); }) / L;
+      PhaseOperators::Workspace ws = ops.workspace();
+      ops.optimal_cycle(W, ws);
+      const double secs = median_seconds(repeat, [&] { ops.optimal_cycle(W, ws); }) / L;
       const double rate = nnz / secs;
       backup_rate[th == 1 ? 0 : 1] = rate;
       const double bound = th == 1 ? g_table_1 : g_table_n;
@@ -150,8 +151,9 @@ int main(int argc, char** argv) {
     for (unsigned th : {1u, threads}) {
       PhaseOperators eops(model, th);
       ValueTables EW = eops.zero_tables();
-      for (int i = 0; i < 3; ++i) eops.optimal_cycle(EW);
-      const double eval_cycle = median_seconds(repeat, [&] { eops.evaluation_cycle(pi, EW); });
+      PhaseOperators::Workspace ews = eops.workspace();
+      for (int i = 0; i < 3; ++i) eops.optimal_cycle(EW, ews);
+      const double eval_cycle = median_seconds(repeat, [&] { eops.evaluation_cycle(pi, EW, ews); });
       const double rate = double(eval_entries) / eval_cycle;
       fmt::print("evaluation     {} thread(s): one L-cycle of T^pi_t {:.1f} ms, {:.1f} M entries/s over the {} rows "
                  "the policy selects ({:.0f}% of the backup's rate per entry)\n",
@@ -159,13 +161,14 @@ int main(int argc, char** argv) {
     }
     PhaseOperators ops(model, threads);
     ValueTables W = ops.zero_tables();
-    for (int i = 0; i < 3; ++i) ops.optimal_cycle(W);
+    PhaseOperators::Workspace ws = ops.workspace();
+    for (int i = 0; i < 3; ++i) ops.optimal_cycle(W, ws);
 
     // Improvement per phase (factored), and Eq. 8 written plainly on one phase.
     std::string per_phase;
     double total_imp = 0;
     for (std::uint32_t t = 0; t < L; ++t) {
-      const double s = median_seconds(repeat, [&] { ops.improve_phase(t, W, pi, 0.0); });
+      const double s = median_seconds(repeat, [&] { ops.improve_phase(t, W, pi, 0.0, true, ws); });
       total_imp += s;
       per_phase += fmt::format("{}{:.1f}", t ? " " : "", s * 1e3);
     }
@@ -173,8 +176,8 @@ int main(int argc, char** argv) {
     {
       const std::uint32_t t = L > 1 ? 1 : 0;
       PeriodicPolicy plain = pi;
-      const double s = median_seconds(1, [&] { ops.improve_phase_plain(t, W, plain); });
-      const double f = median_seconds(repeat, [&] { ops.improve_phase(t, W, pi, 0.0, false); });
+      const double s = median_seconds(1, [&] { ops.improve_phase_plain(t, W, plain, ws); });
+      const double f = median_seconds(repeat, [&] { ops.improve_phase(t, W, pi, 0.0, false, ws); });
       fmt::print("               plain O(|S||A|^2) Eq. 8 on phase {}: {:.1f} ms ({:.1f}x the factored {:.1f} ms)\n",
                  t, s * 1e3, s / f, f * 1e3);
     }

@@ -48,6 +48,16 @@ public:
   PhaseOperators(const PhaseOperators&) = delete;
   PhaseOperators& operator=(const PhaseOperators&) = delete;
 
+  // The sweeps' scratch, passed explicitly so that one const PhaseOperators can serve several
+  // solves at once (each with its own): a |A| row buffer per thread, and the copy of W_t that a
+  // phase sweeps from when it reads its own table (L = 1). Made once per solve by workspace();
+  // the sweeps allocate nothing and throw std::invalid_argument on a workspace too small.
+  struct Workspace {
+    std::vector<double> rows;     // threads * |A|
+    std::vector<double> scratch;  // columns doubles when L = 1
+  };
+  Workspace workspace() const;
+
   const Model& model() const { return *model_; }
   std::uint32_t period() const { return model_->period(); }
   std::uint32_t columns() const { return columns_; }
@@ -63,42 +73,70 @@ public:
   std::uint32_t fixed_count(std::uint32_t t) const { return phase_tables(t).fixed_count; }
 
   ValueTables zero_tables() const;
-  // pi_t(x, s) = compose(t, x, 0), and a random free part per entry, in this layout.
+  // apsolve::initial_policy (pi_t(x, s) = compose(t, x, 0)), and a random free part per entry.
   PeriodicPolicy initial_policy() const;
   PeriodicPolicy random_policy(std::uint64_t seed) const;
-  // Throws std::invalid_argument unless every table has |S| X_t entries of actions below |A|.
-  void check_shape(const PeriodicPolicy& pi) const;
 
   // W_t <- select(T_t^pi W_{t+1}): evaluation backup of phase t (Eq. 5).
-  virtual SweepStats evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi, ValueTables& W) const;
+  virtual SweepStats evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi, ValueTables& W,
+                                    Workspace& ws) const;
   // W_t <- max_free(T_t W_{t+1}): optimality backup (Eq. 11).
-  virtual SweepStats optimal_phase(std::uint32_t t, ValueTables& W) const;
+  virtual SweepStats optimal_phase(std::uint32_t t, ValueTables& W, Workspace& ws) const;
   // pi_t(x, s) <- argmax_f Q_t(s, compose(t, x, f)) with Q_t = T_t W_{t+1} (Eq. 8, factored:
   // one max over the free part per (state, fixed part), O(|S||A|)). The one tie rule
   // (src/solvers/reduction.hpp): the incumbent stays unless beaten by more than `tie`;
   // otherwise the lowest index within `tie` of the max wins. W is not modified.
   virtual SweepStats improve_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi,
-                                   double tie, bool keep_incumbent = true) const;
+                                   double tie, bool keep_incumbent, Workspace& ws) const;
   // Eq. 8 as the paper writes it: for every previous action abar (all |A| of them), the max
   // over all |A| proposals a' of Q_t(s, Gamma_{t,abar}(a')): O(|S||A|^2). For benchmarks and
   // for checking the factored version; returns the same policy.
-  SweepStats improve_phase_plain(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi) const;
+  SweepStats improve_phase_plain(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi,
+                                 Workspace& ws) const;
   // The full table Q_t = T_t W_{t+1} (|S||A| doubles), for checks and tests.
   virtual void q_table(std::uint32_t t, const ValueTables& W, std::vector<double>& Q) const;
 
   // One L-cycle t = L-1, ..., 0 (Gauss-Seidel over phases); returns max |W_0 new - old|,
   // the residual that the gamma^L contraction (Theorem 1 / Lemma 2) turns into a bound.
-  double evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const;
-  double optimal_cycle(ValueTables& W) const;
+  double evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W, Workspace& ws) const;
+  double optimal_cycle(ValueTables& W, Workspace& ws) const;
+
+  // The same with a workspace of their own, allocated per call: for tests, tools and checks,
+  // not for solver loops.
+  SweepStats evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi, ValueTables& W) const {
+    Workspace ws = workspace();
+    return evaluate_phase(t, pi, W, ws);
+  }
+  SweepStats optimal_phase(std::uint32_t t, ValueTables& W) const {
+    Workspace ws = workspace();
+    return optimal_phase(t, W, ws);
+  }
+  SweepStats improve_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi, double tie,
+                           bool keep_incumbent = true) const {
+    Workspace ws = workspace();
+    return improve_phase(t, W, pi, tie, keep_incumbent, ws);
+  }
+  SweepStats improve_phase_plain(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi) const {
+    Workspace ws = workspace();
+    return improve_phase_plain(t, W, pi, ws);
+  }
+  double evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const {
+    Workspace ws = workspace();
+    return evaluation_cycle(pi, W, ws);
+  }
+  double optimal_cycle(ValueTables& W) const {
+    Workspace ws = workspace();
+    return optimal_cycle(W, ws);
+  }
 
   // Allowance for floating-point rounding in a certified bound on tables of size `scale`.
   double rounding_allowance(double scale) const;
 
 private:
   template <class RowFn>
-  SweepStats for_states(RowFn&& fn) const;
+  SweepStats for_states(Workspace& ws, RowFn&& fn) const;
   template <class EntryFn>
-  SweepStats reduce_phase(std::uint32_t t, const double* Wn, EntryFn&& entry) const;
+  SweepStats reduce_phase(std::uint32_t t, const double* Wn, Workspace& ws, EntryFn&& entry) const;
 
   const Model* model_;
   unsigned threads_;
@@ -107,11 +145,9 @@ private:
   std::vector<PhaseTables> tables_;
   std::uint64_t max_row_nnz_ = 0;
   double max_abs_reward_ = 0.0;
-  const double* snapshot(const std::vector<double>& table) const;
+  const double* snapshot(const std::vector<double>& table, Workspace& ws) const;
   void check_phase(std::uint32_t t, const ValueTables& W, const PeriodicPolicy* pi) const;
   void q_row(const PhaseTables& next, std::uint32_t s, const double* Wn, double* q) const;
-  mutable std::vector<double> q_;        // threads * |A| row buffer, allocated once
-  mutable std::vector<double> scratch_;  // a copy of W_t when phase t reads its own table (L = 1)
 };
 
 }  // namespace apsolve

@@ -141,5 +141,10 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
                                  ValueTables& W, Evaluation method, double tolerance,
                                  std::uint64_t sweep_budget, const std::atomic<bool>* stop,
                                  std::uint64_t memory_limit = 0);
+// The same with the caller's workspace (ops.workspace()), for solver loops.
+EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& policy,
+                                 ValueTables& W, Evaluation method, double tolerance,
+                                 std::uint64_t sweep_budget, const std::atomic<bool>* stop,
+                                 std::uint64_t memory_limit, PhaseOperators::Workspace& ws);
 
 }  // namespace apsolve

@@ -73,7 +73,7 @@ struct DistributedOperators::Petsc {
 DistributedOperators::DistributedOperators(MPI_Comm comm, RowSlice slice, std::uint32_t global_states,
                                            unsigned threads)
     : comm_(comm), slice_(std::move(slice)), global_states_(global_states),
-      ops_(std::make_unique<PhaseOperators>(slice_.local, threads, slice_.columns())),
+      ops_(std::make_unique<PhaseOperators>(slice_.local, threads, slice_.columns())), ws_(ops_->workspace()),
       petsc_(std::make_unique<Petsc>()) {
   MPI_Comm_rank(comm_, &rank_);
   MPI_Comm_size(comm_, &size_);
@@ -159,14 +159,14 @@ double DistributedOperators::rounding_allowance(double scale) const {
 
 SweepStats DistributedOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi, ValueTables& W) const {
   exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
-  SweepStats st = ops_->evaluate_phase(t, pi, W);
+  SweepStats st = ops_->evaluate_phase(t, pi, W, ws_);
   st.max_change = max(st.max_change);
   return st;
 }
 
 SweepStats DistributedOperators::optimal_phase(std::uint32_t t, ValueTables& W) const {
   exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
-  SweepStats st = ops_->optimal_phase(t, W);
+  SweepStats st = ops_->optimal_phase(t, W, ws_);
   st.max_change = max(st.max_change);
   return st;
 }
@@ -174,7 +174,7 @@ SweepStats DistributedOperators::optimal_phase(std::uint32_t t, ValueTables& W) 
 SweepStats DistributedOperators::improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi,
                                                double tie, bool keep_incumbent) const {
   exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
-  SweepStats st = ops_->improve_phase(t, W, pi, tie, keep_incumbent);
+  SweepStats st = ops_->improve_phase(t, W, pi, tie, keep_incumbent, ws_);
   st.changed = sum(st.changed);
   st.max_gain = max(st.max_gain);
   return st;
@@ -184,7 +184,7 @@ double DistributedOperators::evaluation_cycle(const PeriodicPolicy& pi, ValueTab
   double change = 0.0;
   for (std::uint32_t t = ops_->period(); t-- > 0;) {
     exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
-    change = ops_->evaluate_phase(t, pi, W).max_change;
+    change = ops_->evaluate_phase(t, pi, W, ws_).max_change;
   }
   return max(change);  // the cycle's residual is phase 0's change
 }
@@ -193,7 +193,7 @@ double DistributedOperators::optimal_cycle(ValueTables& W) const {
   double change = 0.0;
   for (std::uint32_t t = ops_->period(); t-- > 0;) {
     exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
-    change = ops_->optimal_phase(t, W).max_change;
+    change = ops_->optimal_phase(t, W, ws_).max_change;
   }
   return max(change);
 }

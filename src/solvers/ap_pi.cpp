@@ -35,6 +35,7 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
   res.policy = options.initial_policy_seed ? ops.random_policy(*options.initial_policy_seed)
                                            : ops.initial_policy();
   ValueTables W = ops.zero_tables();
+  PhaseOperators::Workspace ws = ops.workspace();
   Certificate cert;
   bool certified = false;
   // Inexact evaluation (as in modified/inexact PI): while the policy still changes a lot,
@@ -53,7 +54,7 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
     const auto t_eval = clock::now();
     const double eval_tol = std::max(floor_tol, kGainFraction * gain);
     const EvaluationStep ev = evaluate_in_place(ops, res.policy, W, res.evaluation.method, eval_tol,
-                                                res.caps.sweeps - res.sweeps, options.stop, limit);
+                                                res.caps.sweeps - res.sweeps, options.stop, limit, ws);
     res.evaluation_seconds += since(t_eval);
     res.sweeps += ev.sweeps;
     const bool at_floor = ev.status == Status::precision_limit;
@@ -69,7 +70,7 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
     std::uint64_t changed = 0;
     gain = 0.0;
     for (std::uint32_t t = 0; t < L; ++t) {
-      const SweepStats st = ops.improve_phase(t, W, res.policy, tie);
+      const SweepStats st = ops.improve_phase(t, W, res.policy, tie, true, ws);
       changed += st.changed;
       gain = std::max(gain, st.max_gain);
     }
@@ -78,7 +79,7 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
     certified = false;
     double bound = INFINITY;
     if (changed == 0 && precise) {
-      cert = certify(ops, W);
+      cert = certify(ops, W, ws);
       certified = true;
       bound = cert.bound;
     }
@@ -93,7 +94,7 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
       gain = 0.0;
     }
   }
-  if (!certified) cert = certify(ops, W);  // the bound is reported however the loop ended
+  if (!certified) cert = certify(ops, W, ws);  // the bound is reported however the loop ended
   res.converged = res.status == Status::converged;
   res.values = std::move(cert.values);
   res.error_bound = cert.bound;

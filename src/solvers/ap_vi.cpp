@@ -25,12 +25,13 @@ SolveResult solve_ap_vi(const PhaseOperators& ops, const SolveOptions& options) 
   SolveResult res;
   res.method = "ap-vi";
   ValueTables W = ops.zero_tables();
+  PhaseOperators::Workspace ws = ops.workspace();
   res.status = Status::iteration_limit;
   res.caps = solve_caps(model, options);
   double bound = INFINITY;
   while (res.iterations < res.caps.iterations && res.sweeps < res.caps.sweeps) {
     if (options.stop && options.stop->load()) { res.status = Status::interrupted; break; }
-    const double residual = ops.optimal_cycle(W);
+    const double residual = ops.optimal_cycle(W, ws);
     ++res.iterations, ++res.sweeps;
     const CycleBound cb = certified_bound(ops.contraction_modulus(), residual, ops.rounding_allowance(max_abs_tables(W)));
     bound = cb.bound;
@@ -46,11 +47,11 @@ SolveResult solve_ap_vi(const PhaseOperators& ops, const SolveOptions& options) 
   // Greedy policy w.r.t. the final tables (Eq. 8); ties go to the lowest index.
   const auto t_imp = clock::now();
   res.policy = ops.initial_policy();
-  for (std::uint32_t t = 0; t < L; ++t) ops.improve_phase(t, W, res.policy, 0.0, false);
+  for (std::uint32_t t = 0; t < L; ++t) ops.improve_phase(t, W, res.policy, 0.0, false, ws);
   res.improvement_seconds = since(t_imp);
   res.converged = res.status == Status::converged;
   res.values = W[0];
-  res.error_bound = res.iterations == 0 ? certify(ops, W).bound : bound;
+  res.error_bound = res.iterations == 0 ? certify(ops, W, ws).bound : bound;
   for (std::uint32_t s = 0; s < S; ++s) res.objective += model.initial[s] * res.values[s];
   res.seconds = since(start);
   return res;

@@ -21,10 +21,10 @@ double max_abs_tables(const ValueTables& W) {
   return m;
 }
 
-Certificate certify(const PhaseOperators& ops, ValueTables& W) {
+Certificate certify(const PhaseOperators& ops, ValueTables& W, PhaseOperators::Workspace& ws) {
   Certificate c;
   c.values = W[0];
-  ops.optimal_cycle(W);
+  ops.optimal_cycle(W, ws);
   for (std::size_t s = 0; s < c.values.size(); ++s)
     c.residual = std::max(c.residual, std::abs(W[0][s] - c.values[s]));
   // W_0 is the table before the cycle G* W_0.

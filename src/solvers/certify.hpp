@@ -17,6 +17,6 @@ double max_abs_tables(const ValueTables& W);
 
 // ||W_0 - W_0*|| <= ||G* W_0 - W_0|| / (1 - gamma^L) (+ rounding). Leaves G* W in W, a fine
 // warm start for whatever comes next.
-Certificate certify(const PhaseOperators& ops, ValueTables& W);
+Certificate certify(const PhaseOperators& ops, ValueTables& W, PhaseOperators::Workspace& ws);
 
 }  // namespace apsolve

@@ -238,7 +238,17 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
                                  ValueTables& W, Evaluation method, double tolerance,
                                  std::uint64_t sweep_budget, const std::atomic<bool>* stop,
                                  std::uint64_t memory_limit) {
+  PhaseOperators::Workspace ws = ops.workspace();
+  return evaluate_in_place(ops, pi, W, method, tolerance, sweep_budget, stop, memory_limit, ws);
+}
+
+EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& pi,
+                                 ValueTables& W, Evaluation method, double tolerance,
+                                 std::uint64_t sweep_budget, const std::atomic<bool>* stop,
+                                 std::uint64_t memory_limit, PhaseOperators::Workspace& ws) {
   const Model& m = ops.model();
+  // O(entries), once per evaluation: the direct and Krylov systems read pi unchecked.
+  check_policy(m.schedule, m.num_states(), pi);
   if (memory_limit == 0) memory_limit = default_memory_limit();
   if (method == Evaluation::automatic) method = choose_evaluation(m, memory_limit).method;
   if (method != Evaluation::sweeps) {
@@ -246,11 +256,10 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
                  linear_system_bytes(m, method), memory_limit);
     method == Evaluation::direct ? solve_direct(ops, pi, W, memory_limit) : solve_krylov(ops, pi, W, tolerance);
   }
-  ops.check_shape(pi);
   EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
   while (step.sweeps < sweep_budget) {
     if (stop && stop->load(std::memory_order_relaxed)) return step.status = Status::interrupted, step;
-    step.residual = ops.evaluation_cycle(pi, W);
+    step.residual = ops.evaluation_cycle(pi, W, ws);
     ++step.sweeps;
     const CycleBound cb = certified_bound(ops.contraction_modulus(), step.residual, ops.rounding_allowance(max_abs(W[0])));
     step.bound = cb.bound;

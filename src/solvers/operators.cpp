@@ -59,21 +59,19 @@ PhaseOperators::PhaseOperators(const Model& model, unsigned threads, std::uint32
   for (std::uint64_t r = 0; r < P.num_rows(); ++r)
     max_row_nnz_ = std::max(max_row_nnz_, P.row_start[r + 1] - P.row_start[r]);
   for (double r : model.reward) max_abs_reward_ = std::max(max_abs_reward_, std::abs(r));
-  q_.assign(std::uint64_t{threads_} * model.num_actions(), 0.0);
-  if (sc.period() == 1) scratch_.resize(columns_);
+}
+
+PhaseOperators::Workspace PhaseOperators::workspace() const {
+  Workspace ws;
+  ws.rows.assign(std::uint64_t{threads_} * model_->num_actions(), 0.0);
+  if (period() == 1) ws.scratch.resize(columns_);
+  return ws;
 }
 
 double PhaseOperators::contraction_modulus() const { return std::pow(model_->discount, period()); }
 
 PeriodicPolicy PhaseOperators::initial_policy() const {
-  PeriodicPolicy pi;
-  pi.actions.resize(period());
-  for (std::uint32_t t = 0; t < period(); ++t) {
-    const PhaseTables& cur = phase_tables(t);
-    pi.actions[t].resize(std::uint64_t{model_->num_states()} * cur.fixed_count);
-    for (std::uint64_t i = 0; i < pi.actions[t].size(); ++i) pi.actions[t][i] = cur.fixed_base[i % cur.fixed_count];
-  }
-  return pi;
+  return apsolve::initial_policy(model_->schedule, model_->num_states());
 }
 
 PeriodicPolicy PhaseOperators::random_policy(std::uint64_t seed) const {
@@ -86,24 +84,12 @@ PeriodicPolicy PhaseOperators::random_policy(std::uint64_t seed) const {
   return pi;
 }
 
-void PhaseOperators::check_shape(const PeriodicPolicy& pi) const {
-  if (pi.period() != period())
-    throw std::invalid_argument(fmt::format("policy has {} phase tables, the model's period is {}", pi.period(), period()));
-  for (std::uint32_t t = 0; t < period(); ++t) {
-    const std::uint64_t want = std::uint64_t{model_->num_states()} * fixed_count(t);
-    if (pi.actions[t].size() != want)
-      throw std::invalid_argument(fmt::format("policy table of phase {} has {} entries, expected {}", t, pi.actions[t].size(), want));
-    for (std::uint32_t a : pi.actions[t])
-      if (a >= model_->num_actions())
-        throw std::invalid_argument(fmt::format("policy table of phase {} holds action {} >= |A| = {}", t, a, model_->num_actions()));
-  }
-}
-
 // With L = 1 a phase reads the table it writes; a snapshot keeps the sweep race-free.
-const double* PhaseOperators::snapshot(const std::vector<double>& table) const {
-  if (scratch_.size() < table.size()) scratch_.resize(table.size());
-  std::copy(table.begin(), table.end(), scratch_.begin());
-  return scratch_.data();
+const double* PhaseOperators::snapshot(const std::vector<double>& table, Workspace& ws) const {
+  if (ws.scratch.size() < table.size())
+    throw std::invalid_argument("the workspace was not made by these operators' workspace()");
+  std::copy(table.begin(), table.end(), ws.scratch.begin());
+  return ws.scratch.data();
 }
 
 std::uint64_t PhaseOperators::workspace_bytes(const Model& model, unsigned threads) {
@@ -133,16 +119,18 @@ void PhaseOperators::check_phase(std::uint32_t t, const ValueTables& W, const Pe
 
 // Runs fn(s, q) for every state in parallel; fn returns the stats of its state.
 template <class RowFn>
-SweepStats PhaseOperators::for_states(RowFn&& fn) const {
+SweepStats PhaseOperators::for_states(Workspace& ws, RowFn&& fn) const {
   const std::int64_t S = model_->num_states();
   const std::uint64_t A = model_->num_actions();
+  if (ws.rows.size() < threads_ * A)
+    throw std::invalid_argument("the workspace was not made by these operators' workspace()");
   double max_change = 0.0, max_gain = 0.0;
   std::uint64_t changed = 0;
   // Small phases run on one thread: a parallel region costs more than their whole sweep.
   const bool parallel = threads_ > 1 && model_->transitions.nnz() >= kParallelEntries;
 #pragma omp parallel if (parallel) num_threads(threads_) reduction(max : max_change, max_gain) reduction(+ : changed)
   {
-    double* q = q_.data() + std::uint64_t(omp_get_thread_num()) * A;
+    double* q = ws.rows.data() + std::uint64_t(omp_get_thread_num()) * A;
 #pragma omp for schedule(static)
     for (std::int64_t s = 0; s < S; ++s) {
       const SweepStats st = fn(static_cast<std::uint32_t>(s), q);
@@ -155,18 +143,18 @@ SweepStats PhaseOperators::for_states(RowFn&& fn) const {
 }
 
 SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi,
-                                          ValueTables& W) const {
+                                          ValueTables& W, Workspace& ws) const {
   check_phase(t, W, &pi);
   const std::uint32_t u = next_phase(t);
   const PhaseTables& next = phase_tables(u);
   const std::uint32_t X = fixed_count(t);
   const Model& m = *model_;
   const std::uint64_t A = m.num_actions();
-  const double* Wn = u == t ? snapshot(W[u]) : W[u].data();
+  const double* Wn = u == t ? snapshot(W[u], ws) : W[u].data();
   double* Wt = W[t].data();
   const std::uint32_t* act = pi.actions[t].data();
   const std::uint32_t S = m.num_states();
-  return for_states([&](std::uint32_t s, double*) {
+  return for_states(ws, [&](std::uint32_t s, double*) {
     // The policy picks one row in every group, so the rows it reads are not contiguous and
     // the hardware prefetcher loses the stream at each: fetch a later state's rows now.
     if (s + kPrefetchAhead < S) prefetch_rows(m.transitions, (s + kPrefetchAhead) * A, act + std::uint64_t{s + kPrefetchAhead} * X, X);
@@ -186,10 +174,10 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
 // every (state s, fixed part x) entry i = s X_t + x the max over its free parts, handed with
 // the row and the candidates to `entry(i, q, candidates, best, stats)`, the backend.
 template <class EntryFn>
-SweepStats PhaseOperators::reduce_phase(std::uint32_t t, const double* Wn, EntryFn&& entry) const {
+SweepStats PhaseOperators::reduce_phase(std::uint32_t t, const double* Wn, Workspace& ws, EntryFn&& entry) const {
   const PhaseTables& next = phase_tables(next_phase(t));
   const PhaseTables& cur = phase_tables(t);
-  return for_states([&](std::uint32_t s, double* q) {
+  return for_states(ws, [&](std::uint32_t s, double* q) {
     q_row(next, s, Wn, q);
     SweepStats st;
     for (std::uint32_t x = 0; x < cur.fixed_count; ++x) {
@@ -200,13 +188,13 @@ SweepStats PhaseOperators::reduce_phase(std::uint32_t t, const double* Wn, Entry
   });
 }
 
-SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W) const {
+SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W, Workspace& ws) const {
   check_phase(t, W, nullptr);
   const std::uint32_t u = next_phase(t);
-  const double* Wn = u == t ? snapshot(W[u]) : W[u].data();
+  const double* Wn = u == t ? snapshot(W[u], ws) : W[u].data();
   double* Wt = W[t].data();
   // Value backend: W_t(s, x) <- the max.
-  return reduce_phase(t, Wn, [Wt](std::uint64_t i, const double*, const FreeParts&, double best, SweepStats& st) {
+  return reduce_phase(t, Wn, ws, [Wt](std::uint64_t i, const double*, const FreeParts&, double best, SweepStats& st) {
     st.max_change = std::max(st.max_change, std::abs(best - Wt[i]));
     Wt[i] = best;
   });
@@ -214,11 +202,11 @@ SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W) const 
 
 SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
                                          PeriodicPolicy& pi, double tie,
-                                         bool keep_incumbent) const {
+                                         bool keep_incumbent, Workspace& ws) const {
   check_phase(t, W, &pi);
   std::uint32_t* act = pi.actions[t].data();
   // Choice backend: pi_t(x, s) <- the choice under the one tie rule.
-  return reduce_phase(t, W[next_phase(t)].data(),
+  return reduce_phase(t, W[next_phase(t)].data(), ws,
                       [act, tie, keep_incumbent](std::uint64_t i, const double* q, const FreeParts& c,
                                                  double best, SweepStats& st) {
     std::uint32_t& a = act[i];
@@ -230,7 +218,7 @@ SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
 }
 
 SweepStats PhaseOperators::improve_phase_plain(std::uint32_t t, const ValueTables& W,
-                                               PeriodicPolicy& pi) const {
+                                               PeriodicPolicy& pi, Workspace& ws) const {
   check_phase(t, W, &pi);
   const std::uint32_t u = next_phase(t);
   const PhaseTables& next = phase_tables(u);
@@ -241,7 +229,7 @@ SweepStats PhaseOperators::improve_phase_plain(std::uint32_t t, const ValueTable
     throw std::invalid_argument("improve_phase_plain: the policy's layout is not the model schedule's");
   const double* Wn = W[u].data();
   std::uint32_t* act = pi.actions[t].data();
-  return for_states([&](std::uint32_t s, double* q) {
+  return for_states(ws, [&](std::uint32_t s, double* q) {
     q_row(next, s, Wn, q);
     SweepStats st;
     for (std::uint32_t prev = 0; prev < A; ++prev) {
@@ -269,15 +257,15 @@ void PhaseOperators::q_table(std::uint32_t t, const ValueTables& W, std::vector<
   for (std::uint32_t s = 0; s < m.num_states(); ++s) q_row(next, s, W[u].data(), Q.data() + s * A);
 }
 
-double PhaseOperators::evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const {
+double PhaseOperators::evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W, Workspace& ws) const {
   double change = 0.0;
-  for (std::uint32_t t = period(); t-- > 0;) change = evaluate_phase(t, pi, W).max_change;
+  for (std::uint32_t t = period(); t-- > 0;) change = evaluate_phase(t, pi, W, ws).max_change;
   return change;
 }
 
-double PhaseOperators::optimal_cycle(ValueTables& W) const {
+double PhaseOperators::optimal_cycle(ValueTables& W, Workspace& ws) const {
   double change = 0.0;
-  for (std::uint32_t t = period(); t-- > 0;) change = optimal_phase(t, W).max_change;
+  for (std::uint32_t t = period(); t-- > 0;) change = optimal_phase(t, W, ws).max_change;
   return change;
 }
 

@@ -86,6 +86,8 @@ private:
   RowSlice slice_;
   std::uint32_t global_states_;
   std::unique_ptr<PhaseOperators> ops_;
+  // The local sweeps' scratch: every call here is collective, so one solve at a time runs on it.
+  mutable PhaseOperators::Workspace ws_;
   std::unique_ptr<Petsc> petsc_;
   ExchangeStats stats_;
   double allowance_k_ = 0.0, allowance_r_ = 0.0;
