@@ -1,43 +1,39 @@
-// AP-PI and AP-VI on DistributedOperators: the serial solvers' loops (src/solvers/ap_pi.cpp,
-// ap_vi.cpp, evaluate_in_place, certify) with every decision taken on globally reduced numbers,
-// so that all ranks run the same iterations and sweeps.
-#include <chrono>
-#include <cmath>
+// AP-PI and AP-VI on DistributedOperators: the serial solvers' loops (src/solvers/loops.hpp) on
+// an engine whose reductions are global, so that all ranks run the same iterations and sweeps.
 #include <stdexcept>
 
 #include "apsolve/mpi/distributed.hpp"
+#include "solvers/loops.hpp"
 
 namespace apsolve::mpi {
 
 namespace {
 
-using clock = std::chrono::steady_clock;
-double since(clock::time_point t0) { return std::chrono::duration<double>(clock::now() - t0).count(); }
+// The loops' engine: DistributedOperators' collective cycles and reductions. An interrupted
+// solve returns at once (the tool writes nothing then).
+class MpiEngine {
+public:
+  static constexpr bool kFinishInterrupted = false;
+  explicit MpiEngine(const DistributedOperators& ops) : ops_(ops) {}
 
-constexpr double kGainFraction = 0.01;  // as in solve_ap_pi
-
-bool stopped(const DistributedOperators& ops, const std::atomic<bool>* stop) {
-  return ops.any(stop && stop->load(std::memory_order_relaxed));
-}
-
-EvaluationStep evaluate(const DistributedOperators& ops, const PeriodicPolicy& pi, ValueTables& W,
-                        Evaluation method, double tolerance, std::uint64_t budget,
-                        const std::atomic<bool>* stop) {
-  if (method == Evaluation::krylov) ops.krylov_solve(pi, W, tolerance);
-  EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
-  while (step.sweeps < budget) {
-    if (stopped(ops, stop)) return step.status = Status::interrupted, step;
-    step.residual = ops.evaluation_cycle(pi, W);
-    ++step.sweeps;
-    const CycleBound cb = certified_bound(ops.local().contraction_modulus(), step.residual,
-                                          ops.rounding_allowance(ops.max_abs(W[0])));
-    step.bound = cb.bound;
-    step.table_bound = cb.table_bound;
-    if (step.bound <= tolerance) return step.status = Status::converged, step;
-    if (cb.precision_limit) return step.status = Status::precision_limit, step;
+  const PhaseOperators& local() const { return ops_.local(); }
+  std::uint32_t owned_states() const { return ops_.slice().count; }
+  double max(double x) const { return ops_.max(x); }
+  std::uint64_t sum(std::uint64_t x) const { return ops_.sum(x); }
+  bool any(bool x) const { return ops_.any(x); }
+  double max_abs(const std::vector<double>& v) const { return ops_.max_abs(v); }
+  double max_abs(const ValueTables& W) const { return ops_.max_abs(W); }
+  double rounding_allowance(double scale) const { return ops_.rounding_allowance(scale); }
+  double evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const { return ops_.evaluation_cycle(pi, W); }
+  double optimal_cycle(ValueTables& W) const { return ops_.optimal_cycle(W); }
+  SweepStats improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie, bool keep_incumbent) const {
+    return ops_.improve_phase(t, W, pi, tie, keep_incumbent);
   }
-  return step;
-}
+  bool reports() const { return ops_.rank() == 0; }
+
+private:
+  const DistributedOperators& ops_;
+};
 
 // Every rank must run under the same caps and evaluation: both come from global figures.
 SolveCaps global_caps(const DistributedOperators& ops, const SolveOptions& options) {
@@ -51,22 +47,6 @@ double global_row_length(const DistributedOperators& ops) {
   const TransitionMatrix& P = ops.slice().local.transitions;
   const double rows = double(ops.sum(P.num_rows()));
   return rows > 0 ? double(ops.sum(P.nnz())) / rows : 1.0;
-}
-
-struct Certified {
-  std::vector<double> values;  // owned rows of W_0 before the cycle
-  double bound = 0.0;
-};
-
-Certified certify(const DistributedOperators& ops, ValueTables& W) {
-  const std::uint32_t n = ops.slice().count;
-  Certified c{{W[0].begin(), W[0].begin() + n}, 0.0};
-  ops.optimal_cycle(W);
-  double residual = 0.0;
-  for (std::uint32_t s = 0; s < n; ++s) residual = std::max(residual, std::abs(W[0][s] - c.values[s]));
-  c.bound = certified_bound(ops.local().contraction_modulus(), ops.max(residual),
-                            ops.rounding_allowance(ops.max_abs(W))).table_bound;
-  return c;
 }
 
 // values and policy to rank 0, objective from the gathered values in the serial order.
@@ -91,109 +71,41 @@ void finish(const DistributedOperators& ops, const std::vector<double>& owned_va
 SolveResult solve_ap_pi(const DistributedOperators& ops, const SolveOptions& options) {
   if (options.evaluation == Evaluation::direct)
     throw std::invalid_argument("apsolve-mpi has no direct evaluation; use --evaluation sweeps or krylov");
-  const auto start = clock::now();
+  const auto start = loops::clock::now();
   const PhaseOperators& local = ops.local();
-  const std::uint32_t L = local.period();
+  MpiEngine engine(ops);
   SolveResult res;
   res.method = "ap-pi";
   PeriodicPolicy pi = local.initial_policy();  // random pi^0 is refused by the tool
   ValueTables W = local.zero_tables();
-  Certified cert;
-  bool certified = false;
-  double floor_tol = options.tolerance / 4, gain = INFINITY;
-  res.status = Status::iteration_limit;
   res.caps = global_caps(ops, options);
   // The MatShell system is matrix-free: only the contraction rule decides, not memory.
   res.evaluation = options.evaluation == Evaluation::automatic
-                       ? choose_evaluation(local.model().discount, L, global_row_length(ops))
+                       ? choose_evaluation(local.model().discount, local.period(), global_row_length(ops))
                        : EvaluationChoice{options.evaluation, "requested"};
-  while (res.iterations < res.caps.iterations) {
-    if (stopped(ops, options.stop)) { res.status = Status::interrupted; break; }
-    const auto t_eval = clock::now();
-    const double eval_tol = std::max(floor_tol, kGainFraction * gain);
-    const EvaluationStep ev = evaluate(ops, pi, W, res.evaluation.method, eval_tol,
-                                       res.caps.sweeps - res.sweeps, options.stop);
-    res.evaluation_seconds += since(t_eval);
-    res.sweeps += ev.sweeps;
-    const bool at_floor = ev.status == Status::precision_limit;
-    if (ev.status != Status::converged && !at_floor) { res.status = ev.status; break; }
-    ++res.iterations;
-    const bool precise = eval_tol <= floor_tol;
-    const double tie = std::max(options.tie_tolerance * std::max(1.0, ops.max_abs(W)),
-                                precise ? 2.0 * ev.table_bound : 0.0);
-    const auto t_imp = clock::now();
-    std::uint64_t changed = 0;
-    gain = 0.0;
-    for (std::uint32_t t = 0; t < L; ++t) {
-      const SweepStats st = ops.improve_phase(t, W, pi, tie);
-      changed += st.changed;
-      gain = std::max(gain, st.max_gain);
-    }
-    res.improvement_seconds += since(t_imp);
-    certified = false;
-    double bound = INFINITY;
-    if (changed == 0 && precise) {
-      cert = certify(ops, W);
-      certified = true;
-      bound = cert.bound;
-    }
-    res.history.push_back({res.iterations, res.sweeps, changed, ev.residual, bound, since(start)});
-    if (options.progress && ops.rank() == 0)
-      options.progress({"ap-pi", res.iterations, res.sweeps, ev.residual, bound, since(start), changed});
-    if (changed == 0) {
-      if (!precise) { gain = 0.0; continue; }
-      if (cert.bound <= options.tolerance) { res.status = Status::converged; break; }
-      if (at_floor) { res.status = Status::precision_limit; break; }
-      floor_tol = std::max(floor_tol / 16, ops.rounding_allowance(ops.max_abs(W)));
-      gain = 0.0;
-    }
-  }
+  const Certificate cert = loops::ap_pi(engine, options, pi, W, res, start,
+                                        [&](const PeriodicPolicy& p, ValueTables& tables, double target, std::uint64_t budget) {
+    if (res.evaluation.method == Evaluation::krylov) ops.krylov_solve(p, tables, target);  // the linear-solve hook
+    return loops::sweep(engine, p, tables, target, budget, options.stop);
+  });
   if (res.status == Status::interrupted) return res;
-  if (!certified) cert = certify(ops, W);
-  res.converged = res.status == Status::converged;
-  res.error_bound = cert.bound;
   finish(ops, cert.values, pi, res);
-  res.seconds = since(start);
+  res.seconds = loops::since(start);
   return res;
 }
 
 SolveResult solve_ap_vi(const DistributedOperators& ops, const SolveOptions& options) {
-  const auto start = clock::now();
-  const PhaseOperators& local = ops.local();
-  const std::uint32_t L = local.period();
-  const double gL = local.contraction_modulus();
+  const auto start = loops::clock::now();
+  MpiEngine engine(ops);
   SolveResult res;
   res.method = "ap-vi";
-  ValueTables W = local.zero_tables();
-  res.status = Status::iteration_limit;
+  ValueTables W = ops.local().zero_tables();
   res.caps = global_caps(ops, options);
-  double bound = INFINITY;
-  while (res.iterations < res.caps.iterations && res.sweeps < res.caps.sweeps) {
-    if (stopped(ops, options.stop)) { res.status = Status::interrupted; break; }
-    const double residual = ops.optimal_cycle(W);
-    ++res.iterations, ++res.sweeps;
-    const CycleBound cb = certified_bound(gL, residual, ops.rounding_allowance(ops.max_abs(W)));
-    bound = cb.bound;
-    res.history.push_back({res.iterations, res.sweeps, 0, residual, bound, since(start)});
-    if (options.progress && ops.rank() == 0)
-      options.progress({"ap-vi", res.iterations, res.sweeps, residual, bound, since(start), 0});
-    if (bound <= options.tolerance) { res.status = Status::converged; break; }
-    if (cb.precision_limit) { res.status = Status::precision_limit; break; }
-  }
+  PeriodicPolicy pi;
+  const std::vector<double> owned = loops::ap_vi(engine, options, pi, W, res, start);
   if (res.status == Status::interrupted) return res;
-  if (res.status == Status::iteration_limit && res.sweeps >= res.caps.sweeps &&
-      res.iterations < res.caps.iterations)
-    res.status = Status::sweep_limit;
-  res.evaluation_seconds = since(start);
-  const auto t_imp = clock::now();
-  PeriodicPolicy pi = local.initial_policy();
-  for (std::uint32_t t = 0; t < L; ++t) ops.improve_phase(t, W, pi, 0.0, false);
-  res.improvement_seconds = since(t_imp);
-  res.converged = res.status == Status::converged;
-  const std::vector<double> owned(W[0].begin(), W[0].begin() + ops.slice().count);
-  res.error_bound = res.iterations == 0 ? certify(ops, W).bound : bound;
   finish(ops, owned, pi, res);
-  res.seconds = since(start);
+  res.seconds = loops::since(start);
   return res;
 }
 

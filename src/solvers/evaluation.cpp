@@ -15,6 +15,8 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/limits.hpp"
 #include "apsolve/solvers.hpp"
+#include "solvers/loops.hpp"
+#include "solvers/serial_engine.hpp"
 
 namespace apsolve {
 
@@ -222,12 +224,6 @@ void solve_krylov(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTabl
   if (x.allFinite()) scatter(sys, x.data(), W);
 }
 
-double max_abs(const std::vector<double>& v) {
-  double m = 0.0;
-  for (double x : v) m = std::max(m, std::abs(x));
-  return m;
-}
-
 }  // namespace
 
 std::uint64_t linear_system_bytes(const Model& model, Evaluation method) {
@@ -256,18 +252,8 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
                  linear_system_bytes(m, method), memory_limit);
     method == Evaluation::direct ? solve_direct(ops, pi, W, memory_limit) : solve_krylov(ops, pi, W, tolerance);
   }
-  EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
-  while (step.sweeps < sweep_budget) {
-    if (stop && stop->load(std::memory_order_relaxed)) return step.status = Status::interrupted, step;
-    step.residual = ops.evaluation_cycle(pi, W, ws);
-    ++step.sweeps;
-    const CycleBound cb = certified_bound(ops.contraction_modulus(), step.residual, ops.rounding_allowance(max_abs(W[0])));
-    step.bound = cb.bound;
-    step.table_bound = cb.table_bound;
-    if (step.bound <= tolerance) return step.status = Status::converged, step;
-    if (cb.precision_limit) return step.status = Status::precision_limit, step;
-  }
-  return step;
+  SerialEngine engine(ops, ws);
+  return loops::sweep(engine, pi, W, tolerance, sweep_budget, stop);
 }
 
 EvaluationResult evaluate_policy(const Model& model, const PeriodicPolicy& policy,

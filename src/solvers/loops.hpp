@@ -1,0 +1,178 @@
+// The solver loops, written once for every engine: the evaluation sweeps (Corollary 1), the
+// certificate (Lemma 2), AP-PI (Algorithm 1) and AP-VI (Eq. 11-12). An engine supplies the
+// cycles over its tables and the reductions that make every decision on global numbers, so
+// that all ranks of a distributed engine run the same iterations and sweeps:
+//
+//   const PhaseOperators& local() const;        layout, tables and policies of this engine
+//   std::uint32_t owned_states() const;          rows of W_0 this engine reports
+//   double max(double), std::uint64_t sum(std::uint64_t), bool any(bool)   (const; identity serially)
+//   double max_abs(const std::vector<double>&), max_abs(const ValueTables&)  over owned rows
+//   double rounding_allowance(double scale)     for the whole model
+//   double evaluation_cycle(pi, W), optimal_cycle(W)        residual over all rows
+//   SweepStats improve_phase(t, W, pi, tie, keep_incumbent) stats over all rows
+//   bool reports() const                         this engine calls options.progress
+//   static constexpr bool kFinishInterrupted     certify and finish after an interruption
+//
+// SerialEngine (solvers/serial_engine.hpp) and the MPI engine (src/mpi/distributed_solvers.cpp)
+// are the two.
+#pragma once
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+
+#include "apsolve/operators.hpp"
+#include "apsolve/solvers.hpp"
+#include "solvers/certify.hpp"
+
+namespace apsolve::loops {
+
+using clock = std::chrono::steady_clock;
+inline double since(clock::time_point t0) { return std::chrono::duration<double>(clock::now() - t0).count(); }
+
+template <class E>
+bool stopped(const E& e, const std::atomic<bool>* stop) {
+  return e.any(stop && stop->load(std::memory_order_relaxed));
+}
+
+// Evaluation sweeps from W until the certified bound is at most `tolerance`, at most `budget`
+// cycles; stops at the precision limit, where more sweeps cannot certify anything tighter.
+template <class E>
+EvaluationStep sweep(E& e, const PeriodicPolicy& pi, ValueTables& W, double tolerance,
+                     std::uint64_t budget, const std::atomic<bool>* stop) {
+  const double gL = e.local().contraction_modulus();
+  EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
+  while (step.sweeps < budget) {
+    if (stopped(e, stop)) return step.status = Status::interrupted, step;
+    step.residual = e.evaluation_cycle(pi, W);
+    ++step.sweeps;
+    const CycleBound b = certified_bound(gL, step.residual, e.rounding_allowance(e.max_abs(W[0])));
+    step.bound = b.bound;
+    step.table_bound = b.table_bound;
+    if (step.bound <= tolerance) return step.status = Status::converged, step;
+    if (b.precision_limit) return step.status = Status::precision_limit, step;
+  }
+  return step;
+}
+
+// ||W_0 - W_0*|| <= ||G* W_0 - W_0|| / (1 - gamma^L) (+ rounding), values = owned rows of W_0
+// before the cycle. Leaves G* W in W.
+template <class E>
+Certificate certify(E& e, ValueTables& W) {
+  const std::uint32_t n = e.owned_states();
+  Certificate c;
+  c.values.assign(W[0].begin(), W[0].begin() + n);
+  e.optimal_cycle(W);
+  double residual = 0.0;
+  for (std::uint32_t s = 0; s < n; ++s) residual = std::max(residual, std::abs(W[0][s] - c.values[s]));
+  c.residual = e.max(residual);
+  c.bound = certified_bound(e.local().contraction_modulus(), c.residual, e.rounding_allowance(e.max_abs(W))).table_bound;
+  return c;
+}
+
+constexpr double kGainFraction = 0.01;
+
+// AP-PI from pi and W (res.caps and res.evaluation set by the caller); evaluate(pi, W, target,
+// sweep budget) is the engine's evaluation (its linear-solve hook, then sweep()). Returns the
+// certificate of the final tables; values are the owned rows, pi the local policy.
+template <class E, class Evaluate>
+Certificate ap_pi(E& e, const SolveOptions& options, PeriodicPolicy& pi, ValueTables& W,
+                  SolveResult& res, clock::time_point start, Evaluate&& evaluate) {
+  const std::uint32_t L = e.local().period();
+  Certificate cert;
+  bool certified = false;
+  // Inexact evaluation (as in modified/inexact PI): while the policy still changes a lot,
+  // evaluating it to full precision is wasted work, so the target follows the last
+  // improvement's gain; `floor_tol` is the target once the policy is stable, and it shrinks
+  // only when a stable policy fails to certify.
+  double floor_tol = options.tolerance / 4, gain = INFINITY;
+  res.status = Status::iteration_limit;
+  while (res.iterations < res.caps.iterations) {
+    if (stopped(e, options.stop)) { res.status = Status::interrupted; break; }
+    const auto t_eval = clock::now();
+    const double eval_tol = std::max(floor_tol, kGainFraction * gain);
+    const EvaluationStep ev = evaluate(pi, W, eval_tol, res.caps.sweeps - res.sweeps);
+    res.evaluation_seconds += since(t_eval);
+    res.sweeps += ev.sweeps;
+    const bool at_floor = ev.status == Status::precision_limit;
+    if (ev.status != Status::converged && !at_floor) { res.status = ev.status; break; }
+    ++res.iterations;
+
+    // Ties within the evaluation error are not improvements: that keeps PI from cycling once
+    // the evaluation is precise; loose early evaluations only use the user's tie tolerance.
+    const bool precise = eval_tol <= floor_tol;
+    const double tie = std::max(options.tie_tolerance * std::max(1.0, e.max_abs(W)),
+                                precise ? 2.0 * ev.table_bound : 0.0);
+    const auto t_imp = clock::now();
+    std::uint64_t changed = 0;
+    gain = 0.0;
+    for (std::uint32_t t = 0; t < L; ++t) {
+      const SweepStats st = e.improve_phase(t, W, pi, tie, true);
+      changed += st.changed;
+      gain = std::max(gain, st.max_gain);
+    }
+    res.improvement_seconds += since(t_imp);
+
+    certified = false;
+    double bound = INFINITY;
+    if (changed == 0 && precise) {
+      cert = certify(e, W);
+      certified = true;
+      bound = cert.bound;
+    }
+    res.history.push_back({res.iterations, res.sweeps, changed, ev.residual, bound, since(start)});
+    if (options.progress && e.reports())
+      options.progress({"ap-pi", res.iterations, res.sweeps, ev.residual, bound, since(start), changed});
+    if (changed == 0) {
+      if (!precise) { gain = 0.0; continue; }  // stable under a loose evaluation: tighten first
+      if (cert.bound <= options.tolerance) { res.status = Status::converged; break; }
+      if (at_floor) { res.status = Status::precision_limit; break; }
+      floor_tol = std::max(floor_tol / 16, e.rounding_allowance(e.max_abs(W)));
+      gain = 0.0;
+    }
+  }
+  if (res.status == Status::interrupted && !E::kFinishInterrupted) return cert;
+  if (!certified) cert = certify(e, W);  // the bound is reported however the loop ended
+  res.converged = res.status == Status::converged;
+  res.error_bound = cert.bound;
+  return cert;
+}
+
+// AP-VI from W = 0 (res.caps set by the caller): cycles of H*_0 until the bound meets the
+// tolerance, then the greedy policy (Eq. 8, lowest index on ties) into pi. Returns the owned
+// rows of the final W_0.
+template <class E>
+std::vector<double> ap_vi(E& e, const SolveOptions& options, PeriodicPolicy& pi, ValueTables& W,
+                          SolveResult& res, clock::time_point start) {
+  const std::uint32_t L = e.local().period();
+  const double gL = e.local().contraction_modulus();
+  res.status = Status::iteration_limit;
+  double bound = INFINITY;
+  while (res.iterations < res.caps.iterations && res.sweeps < res.caps.sweeps) {
+    if (stopped(e, options.stop)) { res.status = Status::interrupted; break; }
+    const double residual = e.optimal_cycle(W);
+    ++res.iterations, ++res.sweeps;
+    const CycleBound cb = certified_bound(gL, residual, e.rounding_allowance(e.max_abs(W)));
+    bound = cb.bound;
+    res.history.push_back({res.iterations, res.sweeps, 0, residual, bound, since(start)});
+    if (options.progress && e.reports())
+      options.progress({"ap-vi", res.iterations, res.sweeps, residual, bound, since(start), 0});
+    if (bound <= options.tolerance) { res.status = Status::converged; break; }
+    if (cb.precision_limit) { res.status = Status::precision_limit; break; }
+  }
+  if (res.status == Status::interrupted && !E::kFinishInterrupted) return {};
+  if (res.status == Status::iteration_limit && res.sweeps >= res.caps.sweeps &&
+      res.iterations < res.caps.iterations)
+    res.status = Status::sweep_limit;
+  res.evaluation_seconds = since(start);
+  const auto t_imp = clock::now();
+  pi = e.local().initial_policy();
+  for (std::uint32_t t = 0; t < L; ++t) e.improve_phase(t, W, pi, 0.0, false);
+  res.improvement_seconds = since(t_imp);
+  res.converged = res.status == Status::converged;
+  std::vector<double> values(W[0].begin(), W[0].begin() + e.owned_states());
+  res.error_bound = res.iterations == 0 ? certify(e, W).bound : bound;
+  return values;
+}
+
+}  // namespace apsolve::loops

@@ -1,0 +1,34 @@
+// The serial engine of the solver loops (solvers/loops.hpp): the PhaseOperators' cycles on the
+// caller's workspace, and reductions that are the identity (one process holds every row).
+#pragma once
+#include "apsolve/operators.hpp"
+#include "solvers/certify.hpp"
+
+namespace apsolve {
+
+class SerialEngine {
+public:
+  static constexpr bool kFinishInterrupted = true;  // the bound is reported however a solve ends
+  SerialEngine(const PhaseOperators& ops, PhaseOperators::Workspace& ws) : ops_(ops), ws_(ws) {}
+
+  const PhaseOperators& local() const { return ops_; }
+  std::uint32_t owned_states() const { return ops_.model().num_states(); }
+  double max(double x) const { return x; }
+  std::uint64_t sum(std::uint64_t x) const { return x; }
+  bool any(bool x) const { return x; }
+  double max_abs(const std::vector<double>& v) const { return max_abs_table(v); }
+  double max_abs(const ValueTables& W) const { return max_abs_tables(W); }
+  double rounding_allowance(double scale) const { return ops_.rounding_allowance(scale); }
+  double evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) { return ops_.evaluation_cycle(pi, W, ws_); }
+  double optimal_cycle(ValueTables& W) { return ops_.optimal_cycle(W, ws_); }
+  SweepStats improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie, bool keep_incumbent) {
+    return ops_.improve_phase(t, W, pi, tie, keep_incumbent, ws_);
+  }
+  bool reports() const { return true; }
+
+private:
+  const PhaseOperators& ops_;
+  PhaseOperators::Workspace& ws_;
+};
+
+}  // namespace apsolve
