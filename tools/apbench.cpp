@@ -128,8 +128,9 @@ int main(int argc, char** argv) {
     for (unsigned th : {1u, threads}) {
       PhaseOperators ops(model, th);
       ValueTables W = ops.zero_tables();
-      ops.optimal_cycle(W);
-      const double secs = median_seconds(repeat, [&] { ops.optimal_cycle(W); }) / L;
+      PhaseOperators::Workspace ws = ops.workspace();
+      ops.optimal_cycle(W, ws);
+      const double secs = median_seconds(repeat, [&] { ops.optimal_cycle(W, ws); }) / L;
       const double rate = nnz / secs;
       backup_rate[th == 1 ? 0 : 1] = rate;
       const double bound = th == 1 ? g_table_1 : g_table_n;
@@ -154,14 +155,15 @@ int main(int argc, char** argv) {
     for (unsigned th : {1u, threads}) {
       PhaseOperators eops(model, th);
       ValueTables EW = eops.zero_tables();
-      for (int i = 0; i < 3; ++i) eops.optimal_cycle(EW);
+      PhaseOperators::Workspace ews = eops.workspace();
+      for (int i = 0; i < 3; ++i) eops.optimal_cycle(EW, ews);
       SelectedRows rows;
       const double build = median_seconds(repeat, [&] { eops.select_rows(pi, rows, ~std::uint64_t{0}); });
       // Interleaved, so that a shared machine's load shifts both alike; medians of each.
       std::vector<double> model_s, copy_s;
       for (int i = 0; i < std::max(repeat, 3); ++i) {
-        model_s.push_back(median_seconds(1, [&] { eops.evaluation_cycle(pi, EW); }));
-        copy_s.push_back(median_seconds(1, [&] { eops.evaluation_cycle(pi, EW, &rows); }));
+        model_s.push_back(median_seconds(1, [&] { eops.evaluation_cycle(pi, EW, ews); }));
+        copy_s.push_back(median_seconds(1, [&] { eops.evaluation_cycle(pi, EW, ews, &rows); }));
       }
       const double in_model = median(model_s), copied = median(copy_s);
       const double backup = backup_rate[th == 1 ? 0 : 1];
@@ -176,13 +178,14 @@ int main(int argc, char** argv) {
     }
     PhaseOperators ops(model, threads);
     ValueTables W = ops.zero_tables();
-    for (int i = 0; i < 3; ++i) ops.optimal_cycle(W);
+    PhaseOperators::Workspace ws = ops.workspace();
+    for (int i = 0; i < 3; ++i) ops.optimal_cycle(W, ws);
 
     // Improvement per phase (factored), and Eq. 8 written plainly on one phase.
     std::string per_phase;
     double total_imp = 0;
     for (std::uint32_t t = 0; t < L; ++t) {
-      const double s = median_seconds(repeat, [&] { ops.improve_phase(t, W, pi, 0.0); });
+      const double s = median_seconds(repeat, [&] { ops.improve_phase(t, W, pi, 0.0, true, ws); });
       total_imp += s;
       per_phase += fmt::format("{}{:.1f}", t ? " " : "", s * 1e3);
     }
@@ -190,8 +193,8 @@ int main(int argc, char** argv) {
     {
       const std::uint32_t t = L > 1 ? 1 : 0;
       PeriodicPolicy plain = pi;
-      const double s = median_seconds(1, [&] { ops.improve_phase_plain(t, W, plain); });
-      const double f = median_seconds(repeat, [&] { ops.improve_phase(t, W, pi, 0.0, false); });
+      const double s = median_seconds(1, [&] { ops.improve_phase_plain(t, W, plain, ws); });
+      const double f = median_seconds(repeat, [&] { ops.improve_phase(t, W, pi, 0.0, false, ws); });
       fmt::print("               plain O(|S||A|^2) Eq. 8 on phase {}: {:.1f} ms ({:.1f}x the factored {:.1f} ms)\n",
                  t, s * 1e3, s / f, f * 1e3);
     }

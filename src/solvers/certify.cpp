@@ -5,22 +5,25 @@
 
 namespace apsolve {
 
-double max_abs_tables(const ValueTables& W) {
+CycleBound certified_bound(double gL, double residual, double rounding) {
+  CycleBound b;
+  const double tail = gL * residual / (1.0 - gL);
+  b.bound = tail + rounding;
+  b.table_bound = residual / (1.0 - gL) + rounding;
+  b.precision_limit = tail <= rounding;
+  return b;
+}
+
+double max_abs_table(const std::vector<double>& table) {
   double m = 0.0;
-  for (const auto& t : W)
-    for (double v : t) m = std::max(m, std::abs(v));
+  for (double v : table) m = std::max(m, std::abs(v));
   return m;
 }
 
-Certificate certify(const PhaseOperators& ops, ValueTables& W) {
-  Certificate c;
-  c.values = W[0];
-  ops.optimal_cycle(W);
-  for (std::size_t s = 0; s < c.values.size(); ++s)
-    c.residual = std::max(c.residual, std::abs(W[0][s] - c.values[s]));
-  const double gL = ops.contraction_modulus();
-  c.bound = c.residual / (1.0 - gL) + ops.rounding_allowance(max_abs_tables(W));
-  return c;
+double max_abs_tables(const ValueTables& W) {
+  double m = 0.0;
+  for (const auto& t : W) m = std::max(m, max_abs_table(t));
+  return m;
 }
 
 }  // namespace apsolve

@@ -15,6 +15,8 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/limits.hpp"
 #include "apsolve/solvers.hpp"
+#include "solvers/loops.hpp"
+#include "solvers/serial_engine.hpp"
 
 namespace apsolve {
 
@@ -222,12 +224,6 @@ void solve_krylov(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTabl
   if (x.allFinite()) scatter(sys, x.data(), W);
 }
 
-double max_abs(const std::vector<double>& v) {
-  double m = 0.0;
-  for (double x : v) m = std::max(m, std::abs(x));
-  return m;
-}
-
 }  // namespace
 
 std::uint64_t linear_system_bytes(const Model& model, Evaluation method) {
@@ -237,8 +233,18 @@ std::uint64_t linear_system_bytes(const Model& model, Evaluation method) {
 EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& pi,
                                  ValueTables& W, Evaluation method, double tolerance,
                                  std::uint64_t sweep_budget, const std::atomic<bool>* stop,
-                                 std::uint64_t memory_limit, SelectedRows* workspace) {
+                                 std::uint64_t memory_limit) {
+  PhaseOperators::Workspace ws = ops.workspace();
+  return evaluate_in_place(ops, pi, W, method, tolerance, sweep_budget, stop, memory_limit, ws);
+}
+
+EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& pi,
+                                 ValueTables& W, Evaluation method, double tolerance,
+                                 std::uint64_t sweep_budget, const std::atomic<bool>* stop,
+                                 std::uint64_t memory_limit, PhaseOperators::Workspace& ws) {
   const Model& m = ops.model();
+  // O(entries), once per evaluation: the direct and Krylov systems read pi unchecked.
+  check_policy(m.schedule, m.num_states(), pi);
   if (memory_limit == 0) memory_limit = default_memory_limit();
   if (method == Evaluation::automatic) method = choose_evaluation(m, memory_limit).method;
   if (method != Evaluation::sweeps) {
@@ -246,29 +252,11 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
                  linear_system_bytes(m, method), memory_limit);
     method == Evaluation::direct ? solve_direct(ops, pi, W, memory_limit) : solve_krylov(ops, pi, W, tolerance);
   }
-  ops.check_shape(pi);
-  const double gL = ops.contraction_modulus();
-  EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
-  SelectedRows local;
-  SelectedRows& rows = workspace ? *workspace : local;
-  bool selected = false;
+  // From the second cycle on the sweeps stream a copy of the policy's rows (ws.selected),
+  // where it fits in the memory limit beside the model and the tables.
   const std::uint64_t in_use = add_sat(m.bytes(), value_table_bytes(m));
-  while (step.sweeps < sweep_budget) {
-    if (stop && stop->load(std::memory_order_relaxed)) return step.status = Status::interrupted, step;
-    // From the second cycle on the sweeps stream a copy of the policy's rows (one pass to
-    // build, about one cycle's time): only once a first cycle has not settled it.
-    if (step.sweeps == 1 && !selected)
-      selected = ops.select_rows(pi, rows, memory_limit > in_use ? memory_limit - in_use : 0);
-    step.residual = ops.evaluation_cycle(pi, W, selected ? &rows : nullptr);
-    ++step.sweeps;
-    const double round = ops.rounding_allowance(max_abs(W[0]));
-    step.bound = gL * step.residual / (1.0 - gL) + round;
-    step.table_bound = step.residual / (1.0 - gL) + round;
-    if (step.bound <= tolerance) return step.status = Status::converged, step;
-    // Once rounding dominates the bound, more sweeps cannot certify anything tighter.
-    if (gL * step.residual / (1.0 - gL) <= round) return step.status = Status::precision_limit, step;
-  }
-  return step;
+  SerialEngine engine(ops, ws, memory_limit > in_use ? memory_limit - in_use : 0);
+  return loops::sweep(engine, pi, W, tolerance, sweep_budget, stop);
 }
 
 EvaluationResult evaluate_policy(const Model& model, const PeriodicPolicy& policy,

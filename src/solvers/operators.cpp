@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "apsolve/backup.hpp"
+#include "solvers/reduction.hpp"
 
 namespace apsolve {
 
@@ -31,14 +32,6 @@ constexpr std::uint32_t kPrefetchAhead = 6;
     for (std::uint64_t j = j0; j < j1; j += 16) __builtin_prefetch(P.column.data() + j);
     for (std::uint64_t j = j0; j < j1; j += 8) __builtin_prefetch(P.value.data() + j);
   }
-}
-
-// max over the free parts f of q[compose(t, x, f)]: the inner step of Eq. 8 and Eq. 11.
-double best_free(const double* q, const PhaseTables& cur, std::uint32_t x) {
-  const double* qx = q + cur.fixed_base[x];
-  double best = -std::numeric_limits<double>::infinity();
-  for (std::uint32_t f = 0; f < cur.free_count; ++f) best = std::max(best, qx[cur.free_offset[f]]);
-  return best;
 }
 }  // namespace
 
@@ -69,21 +62,19 @@ PhaseOperators::PhaseOperators(const Model& model, unsigned threads, std::uint32
   for (std::uint64_t r = 0; r < P.num_rows(); ++r)
     max_row_nnz_ = std::max(max_row_nnz_, P.row_start[r + 1] - P.row_start[r]);
   for (double r : model.reward) max_abs_reward_ = std::max(max_abs_reward_, std::abs(r));
-  q_.assign(std::uint64_t{threads_} * model.num_actions(), 0.0);
-  if (sc.period() == 1) scratch_.resize(columns_);
+}
+
+PhaseOperators::Workspace PhaseOperators::workspace() const {
+  Workspace ws;
+  ws.rows.assign(std::uint64_t{threads_} * model_->num_actions(), 0.0);
+  if (period() == 1) ws.scratch.resize(columns_);
+  return ws;
 }
 
 double PhaseOperators::contraction_modulus() const { return std::pow(model_->discount, period()); }
 
 PeriodicPolicy PhaseOperators::initial_policy() const {
-  PeriodicPolicy pi;
-  pi.actions.resize(period());
-  for (std::uint32_t t = 0; t < period(); ++t) {
-    const PhaseTables& cur = phase_tables(t);
-    pi.actions[t].resize(std::uint64_t{model_->num_states()} * cur.fixed_count);
-    for (std::uint64_t i = 0; i < pi.actions[t].size(); ++i) pi.actions[t][i] = cur.fixed_base[i % cur.fixed_count];
-  }
-  return pi;
+  return apsolve::initial_policy(model_->schedule, model_->num_states());
 }
 
 PeriodicPolicy PhaseOperators::random_policy(std::uint64_t seed) const {
@@ -96,24 +87,12 @@ PeriodicPolicy PhaseOperators::random_policy(std::uint64_t seed) const {
   return pi;
 }
 
-void PhaseOperators::check_shape(const PeriodicPolicy& pi) const {
-  if (pi.period() != period())
-    throw std::invalid_argument(fmt::format("policy has {} phase tables, the model's period is {}", pi.period(), period()));
-  for (std::uint32_t t = 0; t < period(); ++t) {
-    const std::uint64_t want = std::uint64_t{model_->num_states()} * fixed_count(t);
-    if (pi.actions[t].size() != want)
-      throw std::invalid_argument(fmt::format("policy table of phase {} has {} entries, expected {}", t, pi.actions[t].size(), want));
-    for (std::uint32_t a : pi.actions[t])
-      if (a >= model_->num_actions())
-        throw std::invalid_argument(fmt::format("policy table of phase {} holds action {} >= |A| = {}", t, a, model_->num_actions()));
-  }
-}
-
 // With L = 1 a phase reads the table it writes; a snapshot keeps the sweep race-free.
-const double* PhaseOperators::snapshot(const std::vector<double>& table) const {
-  if (scratch_.size() < table.size()) scratch_.resize(table.size());
-  std::copy(table.begin(), table.end(), scratch_.begin());
-  return scratch_.data();
+const double* PhaseOperators::snapshot(const std::vector<double>& table, Workspace& ws) const {
+  if (ws.scratch.size() < table.size())
+    throw std::invalid_argument("the workspace was not made by these operators' workspace()");
+  std::copy(table.begin(), table.end(), ws.scratch.begin());
+  return ws.scratch.data();
 }
 
 std::uint64_t PhaseOperators::workspace_bytes(const Model& model, unsigned threads) {
@@ -143,9 +122,11 @@ void PhaseOperators::check_phase(std::uint32_t t, const ValueTables& W, const Pe
 
 // Runs fn(s, q) for every state in parallel; fn returns the stats of its state.
 template <class RowFn>
-SweepStats PhaseOperators::for_states(RowFn&& fn) const {
+SweepStats PhaseOperators::for_states(Workspace& ws, RowFn&& fn) const {
   const std::int64_t S = model_->num_states();
   const std::uint64_t A = model_->num_actions();
+  if (ws.rows.size() < threads_ * A)
+    throw std::invalid_argument("the workspace was not made by these operators' workspace()");
   double max_change = 0.0, max_gain = 0.0;
   std::uint64_t changed = 0, entries = 0, candidates = 0;
   // Small phases run on one thread: a parallel region costs more than their whole sweep.
@@ -153,7 +134,7 @@ SweepStats PhaseOperators::for_states(RowFn&& fn) const {
 #pragma omp parallel if (parallel) num_threads(threads_) reduction(max : max_change, max_gain) \
     reduction(+ : changed, entries, candidates)
   {
-    double* q = q_.data() + std::uint64_t(omp_get_thread_num()) * A;
+    double* q = ws.rows.data() + std::uint64_t(omp_get_thread_num()) * A;
 #pragma omp for schedule(static)
     for (std::int64_t s = 0; s < S; ++s) {
       const SweepStats st = fn(static_cast<std::uint32_t>(s), q);
@@ -175,14 +156,14 @@ WorkCounts WorkCounts::since(const WorkCounts& b) const {
 }
 
 SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi,
-                                          ValueTables& W, const SelectedRows* rows) const {
+                                          ValueTables& W, Workspace& ws, const SelectedRows* rows) const {
   check_phase(t, W, &pi);
   const std::uint32_t u = next_phase(t);
   const PhaseTables& next = phase_tables(u);
   const std::uint32_t X = fixed_count(t);
   const Model& m = *model_;
   const std::uint64_t A = m.num_actions();
-  const double* Wn = u == t ? snapshot(W[u]) : W[u].data();
+  const double* Wn = u == t ? snapshot(W[u], ws) : W[u].data();
   double* Wt = W[t].data();
   const std::uint32_t* act = pi.actions[t].data();
   const std::uint32_t S = m.num_states();
@@ -190,7 +171,7 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
   if (sel && sel->rows.num_rows() != std::uint64_t{S} * X)
     throw std::invalid_argument(fmt::format("phase {}: the selected rows do not match the policy's layout", t));
   const auto& rs = m.transitions.row_start;
-  const SweepStats all = for_states([&](std::uint32_t s, double* q) {
+  const SweepStats all = for_states(ws, [&](std::uint32_t s, double* q) {
     const std::uint64_t i0 = std::uint64_t{s} * X;
     SweepStats st;
     if (sel) {
@@ -213,12 +194,12 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
     }
     return st;
   });
-  ++work_.evaluation_phases, work_.evaluation_entries += all.entries;
+  ++ws.work.evaluation_phases, ws.work.evaluation_entries += all.entries;
   return all;
 }
 
 bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, std::uint64_t max_bytes) const {
-  check_shape(pi);
+  check_policy(model_->schedule, model_->num_states(), pi);
   const Model& m = *model_;
   const TransitionMatrix& P = m.transitions;
   const std::uint64_t A = m.num_actions(), S = m.num_states();
@@ -266,62 +247,60 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
   return true;
 }
 
-SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W) const {
-  check_phase(t, W, nullptr);
-  const std::uint32_t u = next_phase(t);
-  const PhaseTables& next = phase_tables(u);
+// The one per-phase reduction of Eq. 8 and Eq. 11: Q_t(s, .) = T_t W_{t+1} row by row, then for
+// every (state s, fixed part x) entry i = s X_t + x the max over its free parts, handed with
+// the row and the candidates to `entry(i, q, candidates, best, stats)`, the backend.
+template <class EntryFn>
+SweepStats PhaseOperators::reduce_phase(std::uint32_t t, const double* Wn, Workspace& ws, EntryFn&& entry) const {
+  const PhaseTables& next = phase_tables(next_phase(t));
   const PhaseTables& cur = phase_tables(t);
-  const double* Wn = u == t ? snapshot(W[u]) : W[u].data();
-  double* Wt = W[t].data();
-  const SweepStats all = for_states([&](std::uint32_t s, double* q) {
+  return for_states(ws, [&](std::uint32_t s, double* q) {
     SweepStats st;
     st.entries = q_row(next, s, Wn, q);
+    st.candidates = std::uint64_t{cur.fixed_count} * cur.free_count;
     for (std::uint32_t x = 0; x < cur.fixed_count; ++x) {
-      const double best = best_free(q, cur, x);
-      st.candidates += cur.free_count;
-      double& w = Wt[std::uint64_t{s} * cur.fixed_count + x];
-      st.max_change = std::max(st.max_change, std::abs(best - w));
-      w = best;
+      const FreeParts c{cur.free_offset.data(), cur.free_count, cur.fixed_base[x]};
+      entry(std::uint64_t{s} * cur.fixed_count + x, q, c, best_value(q, c), st);
     }
     return st;
   });
-  ++work_.optimal_phases, work_.optimal_entries += all.entries, work_.candidates += all.candidates;
+}
+
+SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W, Workspace& ws) const {
+  check_phase(t, W, nullptr);
+  const std::uint32_t u = next_phase(t);
+  const double* Wn = u == t ? snapshot(W[u], ws) : W[u].data();
+  double* Wt = W[t].data();
+  // Value backend: W_t(s, x) <- the max.
+  const SweepStats all = reduce_phase(t, Wn, ws, [Wt](std::uint64_t i, const double*, const FreeParts&, double best, SweepStats& st) {
+    st.max_change = std::max(st.max_change, std::abs(best - Wt[i]));
+    Wt[i] = best;
+  });
+  ++ws.work.optimal_phases, ws.work.optimal_entries += all.entries, ws.work.candidates += all.candidates;
   return all;
 }
 
 SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
                                          PeriodicPolicy& pi, double tie,
-                                         bool keep_incumbent) const {
+                                         bool keep_incumbent, Workspace& ws) const {
   check_phase(t, W, &pi);
-  const std::uint32_t u = next_phase(t);
-  const PhaseTables& next = phase_tables(u);
-  const PhaseTables& cur = phase_tables(t);
-  const double* Wn = W[u].data();
   std::uint32_t* act = pi.actions[t].data();
-  const SweepStats all = for_states([&](std::uint32_t s, double* q) {
-    SweepStats st;
-    st.entries = q_row(next, s, Wn, q);
-    for (std::uint32_t x = 0; x < cur.fixed_count; ++x) {
-      const std::uint32_t base = cur.fixed_base[x];
-      const double best = best_free(q, cur, x);
-      st.candidates += cur.free_count;
-      std::uint32_t& a = act[std::uint64_t{s} * cur.fixed_count + x];
-      st.max_gain = std::max(st.max_gain, best - q[a]);
-      if (keep_incumbent && q[a] >= best - tie) continue;
-      std::uint32_t f = 0;
-      while (q[base + cur.free_offset[f]] < best - tie) ++f;
-      const std::uint32_t chosen = base + cur.free_offset[f];
-      st.changed += chosen != a;
-      a = chosen;
-    }
-    return st;
+  // Choice backend: pi_t(x, s) <- the choice under the one tie rule.
+  const SweepStats all = reduce_phase(t, W[next_phase(t)].data(), ws,
+                      [act, tie, keep_incumbent](std::uint64_t i, const double* q, const FreeParts& c,
+                                                 double best, SweepStats& st) {
+    std::uint32_t& a = act[i];
+    st.max_gain = std::max(st.max_gain, best - q[a]);
+    const std::uint32_t chosen = choose(q, c, best, keep_incumbent ? a : kNoIncumbent, tie);
+    st.changed += chosen != a;
+    a = chosen;
   });
-  ++work_.improvement_phases, work_.improvement_entries += all.entries, work_.candidates += all.candidates;
+  ++ws.work.improvement_phases, ws.work.improvement_entries += all.entries, ws.work.candidates += all.candidates;
   return all;
 }
 
 SweepStats PhaseOperators::improve_phase_plain(std::uint32_t t, const ValueTables& W,
-                                               PeriodicPolicy& pi) const {
+                                               PeriodicPolicy& pi, Workspace& ws) const {
   check_phase(t, W, &pi);
   const std::uint32_t u = next_phase(t);
   const PhaseTables& next = phase_tables(u);
@@ -332,7 +311,7 @@ SweepStats PhaseOperators::improve_phase_plain(std::uint32_t t, const ValueTable
     throw std::invalid_argument("improve_phase_plain: the policy's layout is not the model schedule's");
   const double* Wn = W[u].data();
   std::uint32_t* act = pi.actions[t].data();
-  const SweepStats all = for_states([&](std::uint32_t s, double* q) {
+  const SweepStats all = for_states(ws, [&](std::uint32_t s, double* q) {
     SweepStats st;
     st.entries = q_row(next, s, Wn, q);
     st.candidates = std::uint64_t{A} * A;
@@ -349,7 +328,7 @@ SweepStats PhaseOperators::improve_phase_plain(std::uint32_t t, const ValueTable
     }
     return st;
   });
-  ++work_.improvement_phases, work_.improvement_entries += all.entries, work_.candidates += all.candidates;
+  ++ws.work.improvement_phases, ws.work.improvement_entries += all.entries, ws.work.candidates += all.candidates;
   return all;
 }
 
@@ -363,15 +342,15 @@ void PhaseOperators::q_table(std::uint32_t t, const ValueTables& W, std::vector<
   for (std::uint32_t s = 0; s < m.num_states(); ++s) q_row(next, s, W[u].data(), Q.data() + s * A);
 }
 
-double PhaseOperators::evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W, const SelectedRows* rows) const {
+double PhaseOperators::evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W, Workspace& ws, const SelectedRows* rows) const {
   double change = 0.0;
-  for (std::uint32_t t = period(); t-- > 0;) change = evaluate_phase(t, pi, W, rows).max_change;
+  for (std::uint32_t t = period(); t-- > 0;) change = evaluate_phase(t, pi, W, ws, rows).max_change;
   return change;
 }
 
-double PhaseOperators::optimal_cycle(ValueTables& W) const {
+double PhaseOperators::optimal_cycle(ValueTables& W, Workspace& ws) const {
   double change = 0.0;
-  for (std::uint32_t t = period(); t-- > 0;) change = optimal_phase(t, W).max_change;
+  for (std::uint32_t t = period(); t-- > 0;) change = optimal_phase(t, W, ws).max_change;
   return change;
 }
 
