@@ -1,13 +1,13 @@
 # proofs-check: the paper's claims as properties checked on many models (README.md).
-# It uses the tools' command-line helpers, so it needs APSOLVE_BUILD_TOOLS.
-if(NOT TARGET apsolve_cli)
-  message(STATUS "proofs-check skipped: it needs apsolve_cli (APSOLVE_BUILD_TOOLS=ON)")
+# It parses its options with CLI11, found with the tools (APSOLVE_BUILD_TOOLS).
+if(NOT TARGET CLI11::CLI11)
+  message(STATUS "proofs-check skipped: it needs CLI11 (APSOLVE_BUILD_TOOLS=ON)")
   return()
 endif()
 
 file(GLOB PROOFS_CHECK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(proofs_check ${PROOFS_CHECK_SOURCES})
-target_link_libraries(proofs_check PRIVATE apsolve apsolve_reference apsolve_cli apsolve_warnings)
+target_link_libraries(proofs_check PRIVATE apsolve apsolve_reference CLI11::CLI11 apsolve_warnings)
 # The shipped models (models/figure1.json) are found through the source tree by default.
 target_compile_definitions(proofs_check PRIVATE APSOLVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(proofs_check PROPERTIES OUTPUT_NAME proofs-check

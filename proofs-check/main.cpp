@@ -3,18 +3,21 @@
 // claim does not hold. README.md describes every property and the meaning of the margins.
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <Eigen/Core>
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <optional>
 
 #include <fmt/ranges.h>
 
+#include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
-#include "cli/common.hpp"
 #include "models.hpp"
 #include "mutants.hpp"
 #include "properties.hpp"
@@ -29,6 +32,39 @@ namespace {
 using namespace proofs;
 
 constexpr std::uint64_t kMaxShippedSize = 2000;
+constexpr int kExitBadInput = 2, kExitFailure = 3;  // the tools' statuses (docs/cli.md)
+
+// Help/version -> 0, a usage error -> 2 with one message, success -> -1.
+int parse_arguments(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+    return -1;
+  } catch (const CLI::CallForHelp&) {
+    fmt::print("{}", app.help());
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    fmt::print(stderr, "{}: error: {}\nRun '{} --help' for usage.\n", app.get_name(), e.what(), app.get_name());
+    return kExitBadInput;
+  }
+}
+
+// One line on stderr per failure: bad input or a resource limit -> 2, anything else -> 3; and
+// everything printed reaches stdout, or the run fails.
+int guarded(const std::function<int()>& body) {
+  int rc = kExitFailure;
+  try {
+    rc = body();
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "proofs-check: error: {}\n", e.what());
+    const bool bad_input = dynamic_cast<const apsolve::InputError*>(&e) || dynamic_cast<const apsolve::ResourceError*>(&e);
+    return bad_input ? kExitBadInput : kExitFailure;
+  }
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    fmt::print(stderr, "proofs-check: error: cannot write to standard output\n");
+    return kExitFailure;
+  }
+  return rc;
+}
 
 struct Options {
   std::uint64_t seed = 1;
@@ -212,7 +248,7 @@ int replay(const Options& o) {
     r = read_replay(model.description);
   } catch (const std::invalid_argument& e) {
     fmt::print(stderr, "proofs-check: error: {}: {}\n", o.replay, e.what());
-    return apsolve::cli::kExitBadInput;
+    return kExitBadInput;
   }
   std::vector<Property> all = operator_properties();
   for (Property& p : optimality_properties()) all.push_back(std::move(p));
@@ -222,7 +258,7 @@ int replay(const Options& o) {
   if (p == all.end() || (!r.mutant.empty() && !mutant)) {
     fmt::print(stderr, "proofs-check: error: {}: unknown {} '{}'\n", o.replay, p == all.end() ? "property" : "mutant",
                p == all.end() ? r.property : r.mutant);
-    return apsolve::cli::kExitBadInput;
+    return kExitBadInput;
   }
   model.name = r.model_name;
   Context ctx;
@@ -255,10 +291,10 @@ int run(const Options& o) {
   const Mutant* mutant = nullptr;
   if (!o.mutant.empty() && !(mutant = find_mutant(o.mutant))) {
     fmt::print(stderr, "proofs-check: error: no mutant named '{}' (see --list-mutants)\n", o.mutant);
-    return apsolve::cli::kExitBadInput;
+    return kExitBadInput;
   }
   std::optional<Suite> su = prepare(o);
-  if (!su) return apsolve::cli::kExitBadInput;
+  if (!su) return kExitBadInput;
   if (o.list) {
     for (const Property& p : su->properties) fmt::print("{:<24} {}\n", p.name, p.statement);
     return 0;
@@ -292,7 +328,7 @@ int run(const Options& o) {
 int main(int argc, char** argv) {
   // The reference solves are small: Eigen's OpenMP threads in them only add contention.
   Eigen::setNbThreads(1);
-  return apsolve::cli::guarded_main([&] {
+  return guarded([&] {
     Options o;
     CLI::App app{"Checks every claim of the paper (Theorems 1-3, Lemmas 1-3, Corollaries 1-2, the complexity "
                  "remark, Figure 1 and the solvers' certified bounds) on many models. Exit 0: no violation; "
@@ -319,7 +355,7 @@ int main(int argc, char** argv) {
         ->check(CLI::ExistingFile);
     app.add_flag("--all-mutants", o.all_mutants,
                  "run every mutant (without shrinking) and exit 0 iff each is caught by some property");
-    CLI11_PARSE_OR_USAGE(app, argc, argv);
+    if (const int rc = parse_arguments(app, argc, argv); rc >= 0) return rc;
     return run(o);
   });
 }

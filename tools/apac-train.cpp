@@ -75,7 +75,7 @@ std::string csv_header() {
 
 // alpha and the losses are means over the interval's gradient steps; switch_rates lists one
 // rate per factor, separated by ';' (discrete tasks).
-std::string csv_row(const Evaluation& e) {
+std::string csv_row(const EvaluationRecord& e) {
   std::string rates;
   for (double r : e.switch_rates) rates += fmt::format("{}{:.4f}", rates.empty() ? "" : ";", r);
   return fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6g},{:.6g},{:.6g},{:.2f},{},{:.6g},{},{}\n",
@@ -186,14 +186,14 @@ int main(int argc, char** argv) {
     bool shown = false;
     // A self-overwriting line is for a terminal; logs and pipes get the evaluation lines only.
     const bool show_progress = !quiet && (force_progress || isatty(STDERR_FILENO));
-    cb.on_progress = [&](const Progress& p) {
+    cb.on_progress = [&](const TrainProgress& p) {
       if (!show_progress) return;
       fmt::print(stderr, "\r{} {} seed {}: step {}/{} {:.0f} steps/s last return {:.2f} ETA {:.0f} s\033[K",
                  task, algorithm, o.seed, p.step, p.total, p.steps_per_second, p.last_return,
                  p.eta_seconds);
       shown = true;
     };
-    cb.on_evaluation = [&](const Evaluation& e) {
+    cb.on_evaluation = [&](const EvaluationRecord& e) {
       table += csv_row(e);
       if (!csv.empty()) write_file_atomic(csv, table);
       if (!quiet) {

@@ -18,7 +18,7 @@
 #include "apsolve/simulation.hpp"
 #include "apsolve/solvers.hpp"
 #include "apsolve/version.hpp"
-#include "apsolve/compare.hpp"  // tools/apsolve/: the baselines and --compare
+#include "cli/compare.hpp"  // the baselines and --compare
 #include "cli/common.hpp"
 
 using namespace apsolve;

@@ -35,6 +35,8 @@ public:
   std::uint32_t free_count(std::uint32_t phase) const;   // F_t = prod of n_k over free k
   std::uint32_t fixed_count(std::uint32_t phase) const;  // X_t = |A| / F_t
 
+  // prod_{j>k} n_j: what one step of factor k's digit adds to a joint action.
+  std::uint32_t stride(std::uint32_t factor) const { return stride_[factor]; }
   std::uint32_t digit(std::uint32_t action, std::uint32_t factor) const {
     return (action / stride_[factor]) % sizes_[factor];
   }

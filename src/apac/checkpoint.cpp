@@ -14,7 +14,7 @@ namespace {
 
 constexpr std::int64_t kEvalFields = 13;
 
-torch::Tensor evaluations_tensor(const std::vector<Evaluation>& evs, std::int64_t& factors) {
+torch::Tensor evaluations_tensor(const std::vector<EvaluationRecord>& evs, std::int64_t& factors) {
   factors = evs.empty() ? 0 : static_cast<std::int64_t>(evs.front().switch_rates.size());
   auto t = torch::zeros({static_cast<std::int64_t>(evs.size()), kEvalFields + factors},
                         torch::kDouble);
@@ -32,11 +32,11 @@ torch::Tensor evaluations_tensor(const std::vector<Evaluation>& evs, std::int64_
   return t;
 }
 
-std::vector<Evaluation> evaluations_from(const torch::Tensor& t) {
-  std::vector<Evaluation> evs;
+std::vector<EvaluationRecord> evaluations_from(const torch::Tensor& t) {
+  std::vector<EvaluationRecord> evs;
   auto a = t.accessor<double, 2>();
   for (std::int64_t i = 0; i < t.size(0); ++i) {
-    Evaluation e;
+    EvaluationRecord e;
     e.step = static_cast<std::uint64_t>(a[i][0]);
     e.episodes = static_cast<std::uint64_t>(a[i][1]);
     e.return_mean = a[i][2];
@@ -66,7 +66,7 @@ void IntervalStats::add(const UpdateStats& s) {
   ++updates;
 }
 
-void IntervalStats::fill(Evaluation& e) const {
+void IntervalStats::fill(EvaluationRecord& e) const {
   const double n = updates > 0 ? static_cast<double>(updates) : 1.0;
   e.critic_loss = critic_loss / n;
   e.actor_loss = actor_loss / n;

@@ -15,7 +15,7 @@ struct IntervalStats {
   double critic_loss = 0.0, actor_loss = 0.0, alpha = 0.0, log_prob = 0.0;
   std::uint64_t updates = 0;
   void add(const UpdateStats& s);
-  void fill(Evaluation& e) const;  // the means; a zero count leaves zeros
+  void fill(EvaluationRecord& e) const;  // the means; a zero count leaves zeros
 };
 
 // Where the loop stands at an episode boundary.
@@ -23,7 +23,7 @@ struct LoopState {
   std::uint64_t step = 0, episodes = 0;
   double last_return = 0.0, seconds = 0.0;
   IntervalStats interval;
-  std::vector<Evaluation> evaluations;
+  std::vector<EvaluationRecord> evaluations;
 };
 
 // `key` names the run (algorithm, seed, variants, buffer shape); load refuses a checkpoint

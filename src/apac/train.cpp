@@ -146,11 +146,11 @@ void ReplayBuffer::load(torch::serialize::InputArchive& archive) {
   restore(not_terminal_, read("not_terminal"));
 }
 
-Evaluation evaluate(Agent& agent, PersistentEnv& env, std::uint32_t episodes, double gamma) {
+EvaluationRecord evaluate(Agent& agent, PersistentEnv& env, std::uint32_t episodes, double gamma) {
   const auto& space = env.action_space();
   FeatureBuilder fb(agent.layout(), space, env.observation_size());
   std::vector<float> obs(env.observation_size()), feat(fb.size()), action(space.width());
-  Evaluation e;
+  EvaluationRecord e;
   double sum = 0.0, sum_sq = 0.0, disc_sum = 0.0;
   // Switches per factor, counted from the second step (the first replaces the random abar_0).
   std::vector<double> switches(space.discrete() ? space.num_factors() : 0, 0.0);

@@ -124,7 +124,7 @@ private:
   NameIndex state_index_;
   std::uint64_t state_name_heap_ = 0;
   std::vector<FactorSpec> factors_;
-  std::vector<std::uint64_t> stride_;
+  Schedule schedule_;  // the joint actions' mixed-radix arithmetic
 
   std::vector<std::uint32_t> owner_;  // per pair: the first rule that matches it
   std::vector<std::uint32_t> open_;   // per state: pairs no rule has claimed yet
@@ -255,16 +255,12 @@ void ModelReader::read_factors() {
   }
   std::vector<std::uint32_t> sizes, persistence;
   for (const FactorSpec& f : factors_) sizes.push_back(f.size), persistence.push_back(f.persistence);
-  Schedule schedule;
   try {
-    schedule = Schedule(sizes, persistence);
+    schedule_ = Schedule(sizes, persistence);
   } catch (const std::invalid_argument& e) {
     check_.fail(at, e.what());
   }
-  num_actions_ = schedule.num_actions();
-  stride_.assign(factors_.size(), 1);
-  for (std::size_t k = factors_.size() - 1; k-- > 0;)
-    stride_[k] = stride_[k + 1] * factors_[k + 1].size;
+  num_actions_ = schedule_.num_actions();
   digits_.assign(factors_.size(), 0);
 }
 
@@ -500,8 +496,7 @@ void ModelReader::read_next(const json& next, const Ptr& at, double& reward) {
 
 void ModelReader::claim(std::uint32_t id, bool all_states, std::uint32_t state) {
   const std::uint64_t A = num_actions_, count = rule_begin_[id + 1] - rule_begin_[id];
-  std::uint64_t base = 0;
-  for (std::size_t k = 0; k < factors_.size(); ++k) base += digits_[k] * stride_[k];
+  const std::uint64_t base = schedule_.encode(digits_);
   auto visit = [&](std::uint64_t row, std::uint32_t s) {
     if (owner_[row] != kNoRule) return;
     owner_[row] = id;
@@ -525,9 +520,9 @@ void ModelReader::claim(std::uint32_t id, bool all_states, std::uint32_t state) 
       more = false;
       for (std::size_t w = wild_.size(); w-- > 0;) {
         const std::uint32_t k = wild_[w];
-        a += stride_[k];
+        a += schedule_.stride(k);
         if (++counter_[w] < factors_[k].size) { more = true; break; }
-        a -= stride_[k] * factors_[k].size;
+        a -= std::uint64_t{schedule_.stride(k)} * factors_[k].size;
         counter_[w] = 0;
       }
     }

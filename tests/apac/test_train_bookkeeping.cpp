@@ -77,7 +77,7 @@ bool exact_one_hot(const std::vector<float>& a, const ActionSpace& space) {
   return true;
 }
 
-void check_same(const std::vector<Evaluation>& a, const std::vector<Evaluation>& b) {
+void check_same(const std::vector<EvaluationRecord>& a, const std::vector<EvaluationRecord>& b) {
   REQUIRE(a.size() == b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
     CAPTURE(i);
@@ -120,9 +120,9 @@ void check_resume(const EnvFactory& factory, TrainOptions o, const std::string& 
   CHECK(part.steps == stopped_at);
   REQUIRE(part.evaluations.size() == 1);
 
-  std::vector<Evaluation> seen;
+  std::vector<EvaluationRecord> seen;
   TrainCallbacks second;
-  second.on_evaluation = [&](const Evaluation& e) { seen.push_back(e); };
+  second.on_evaluation = [&](const EvaluationRecord& e) { seen.push_back(e); };
   const auto rest = train(factory, o, second);
   CHECK_FALSE(rest.interrupted);
   check_same(rest.evaluations, whole.evaluations);
@@ -160,7 +160,7 @@ TEST_SUITE("train_bookkeeping") {
     std::vector<std::size_t> at_eval;
     TrainCallbacks cb;
     cb.on_update = [&](const UpdateStats& s) { updates.push_back(s); };
-    cb.on_evaluation = [&](const Evaluation&) { at_eval.push_back(updates.size()); };
+    cb.on_evaluation = [&](const EvaluationRecord&) { at_eval.push_back(updates.size()); };
     const auto r = train([seen] { return std::make_unique<Toy>(seen); }, o, cb);
     REQUIRE(r.evaluations.size() == 4);  // 120, 240, 360, 400
     std::size_t from = 0;

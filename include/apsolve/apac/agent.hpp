@@ -4,7 +4,8 @@
 //     every replay sample trains every head (the batch is tiled by L), targets go through head
 //     (t+1) mod L and Gamma_{t+1,a}, the actor's objective through head t and Gamma_{t,a};
 //   - SAC, SAC in AP-Env, SAC-L, SAC-L-compact: one head, no projection (the environment is a
-//     black box to them), inputs as Section 6 lists them (features.hpp builds them).
+//     black box to them), inputs as Section 6 lists them (FeatureBuilder, train.hpp, builds
+//     them).
 // Everything else is SAC's: clipped double Q, soft target updates, entropy regularisation
 // (tuned to -dim(A) for continuous actions, fixed for discrete ones).
 #pragma once

@@ -74,7 +74,7 @@ struct TrainOptions {
   std::string checkpoint;
 };
 
-struct Evaluation {
+struct EvaluationRecord {
   std::uint64_t step = 0, episodes = 0;  // environment steps and training episodes so far
   double return_mean = 0.0, return_std = 0.0;  // undiscounted, over the evaluation episodes
   double discounted_mean = 0.0;                // sum gamma^t r_t, the tabular objective
@@ -90,13 +90,13 @@ struct Evaluation {
   std::optional<double> exact_objective;       // TrainCallbacks::exact_objective, when given
 };
 
-struct Progress {
+struct TrainProgress {
   std::uint64_t step = 0, total = 0;
   double steps_per_second = 0.0, last_return = 0.0, eta_seconds = 0.0;
 };
 
 struct TrainResult {
-  std::vector<Evaluation> evaluations;
+  std::vector<EvaluationRecord> evaluations;
   std::shared_ptr<Agent> agent;
   std::uint64_t steps = 0;
   double seconds = 0.0;
@@ -104,8 +104,8 @@ struct TrainResult {
 };
 
 struct TrainCallbacks {
-  std::function<void(const Evaluation&)> on_evaluation;
-  std::function<void(const Progress&)> on_progress;  // about once a second
+  std::function<void(const EvaluationRecord&)> on_evaluation;
+  std::function<void(const TrainProgress&)> on_progress;  // about once a second
   const std::atomic<bool>* stop = nullptr;            // checked every step
   // The exact objective of the greedy policy at each evaluation (tabular tasks:
   // exact_greedy_objective).
@@ -121,6 +121,6 @@ TrainResult train(const EnvFactory& make_env, const TrainOptions& options,
 
 // Deterministic returns of `agent` on a fresh c-persistent copy of the task: mean, std,
 // discounted mean over `episodes` episodes.
-Evaluation evaluate(Agent& agent, PersistentEnv& env, std::uint32_t episodes, double gamma);
+EvaluationRecord evaluate(Agent& agent, PersistentEnv& env, std::uint32_t episodes, double gamma);
 
 }  // namespace apsolve::apac

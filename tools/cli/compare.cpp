@@ -1,5 +1,5 @@
 // apsolve --method <baseline> and apsolve --compare (docs/cli.md, "Baselines and --compare").
-#include "compare.hpp"
+#include "cli/compare.hpp"
 
 #include <cstdio>
 
