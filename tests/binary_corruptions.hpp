@@ -11,10 +11,21 @@
 #include <string>
 #include <vector>
 
+#include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
 
 namespace corrupt {
+
+// The whole reader's message for the file at `path` (empty when it loads).
+inline std::string load_error(const std::string& path) {
+  try {
+    apsolve::load_model(path);
+  } catch (const apsolve::InputError& e) {
+    return e.what();
+  }
+  return {};
+}
 
 // The base: 5 states, 4 joint actions, 3 successors a pair, uniform initial distribution.
 inline apsolve::Model base_model() {

@@ -69,12 +69,7 @@ TEST_CASE("a bad probability in rank 1's rows of a .fab stops every rank") {
   support::TempDir dir("failure");  // one per rank, same bytes
   const std::string path = (dir.path / "bad.fab").string();
   write_file_atomic(path, bytes);
-  std::string whole;
-  try {
-    load_model(path);
-  } catch (const InputError& e) {
-    whole = e.what();
-  }
+  const std::string whole = corrupt::load_error(path);
   CHECK(whole.find(fmt::format("at /rows/{}: the probabilities sum to", row)) != std::string::npos);
 
   std::optional<mpi::Failure> mine;

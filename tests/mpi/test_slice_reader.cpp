@@ -132,12 +132,7 @@ TEST_CASE("a damaged .fab read by ranges reports load_model's error") {
     c.apply(bytes);
     const std::string path = (dir.path / c.file).string();
     write_file_atomic(path, bytes);
-    std::string whole;
-    try {
-      load_model(path);
-    } catch (const InputError& e) {
-      whole = e.what();
-    }
+    const std::string whole = corrupt::load_error(path);
     REQUIRE(whole.find(c.pointer) != std::string::npos);
     for (std::uint32_t ranks : {1u, 2u, 3u, 5u}) {
       CAPTURE(ranks);
@@ -156,12 +151,7 @@ TEST_CASE("a bad probability in one range fails that range alone") {
   corrupt::set_value(bytes, 9, 1, 0.5 * p);
   const std::string path = (dir.path / "bad.fab").string();
   write_file_atomic(path, bytes);
-  std::string whole;
-  try {
-    load_model(path);
-  } catch (const InputError& e) {
-    whole = e.what();
-  }
+  const std::string whole = corrupt::load_error(path);
   CHECK(whole.find("at /rows/9: the probabilities sum to") != std::string::npos);
   BinaryModelFile file(path);
   CHECK_NOTHROW(file.check_whole_arrays());  // the checksums were resealed: only row 9 is wrong
