@@ -36,14 +36,13 @@ struct SweepStats {
   std::uint64_t candidates = 0;  // Q values its maxima compared (optimal phase, improvement)
 };
 
-// The work phase calls did, summed in their workspace over the calls as counted in their loops, so
-// that the complexity remark after Eq. 8 (O(|S||A| nnz-per-row) per phase, AP-PI linear in L)
+// The work of the phase calls made with one workspace, as counted in their loops, so that
+// the complexity remark after Eq. 8 (O(|S||A| nnz-per-row) per phase, AP-PI linear in L)
 // can be checked against what ran, not against a formula.
 struct WorkCounts {
   std::uint64_t evaluation_phases = 0, optimal_phases = 0, improvement_phases = 0;
   std::uint64_t evaluation_entries = 0, optimal_entries = 0, improvement_entries = 0;
   std::uint64_t candidates = 0;  // optimal and improvement phases together
-  WorkCounts since(const WorkCounts& before) const;
 };
 
 // The rows a policy selects, copied phase by phase into row-grouped CSR: group s of phase t

@@ -148,13 +148,6 @@ SweepStats PhaseOperators::for_states(Workspace& ws, RowFn&& fn) const {
   return {max_change, changed, max_gain, entries, candidates};
 }
 
-WorkCounts WorkCounts::since(const WorkCounts& b) const {
-  return {evaluation_phases - b.evaluation_phases, optimal_phases - b.optimal_phases,
-          improvement_phases - b.improvement_phases, evaluation_entries - b.evaluation_entries,
-          optimal_entries - b.optimal_entries, improvement_entries - b.improvement_entries,
-          candidates - b.candidates};
-}
-
 SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi,
                                           ValueTables& W, Workspace& ws, const SelectedRows* rows) const {
   check_phase(t, W, &pi);
