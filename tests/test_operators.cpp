@@ -78,8 +78,9 @@ TEST_CASE("evaluation over the selected rows equals the sweep over the model and
       ValueTables W = ops.zero_tables();
       for (int i = 0; i < 2; ++i) ops.optimal_cycle(W);  // non-trivial tables
       ValueTables A = W, B = W;
-      const double ra = ops.evaluation_cycle(pi, A), rb = ops.evaluation_cycle(pi, B, &rows);
-      CHECK(ra == rb);
+      const ChangeRange ra = ops.evaluation_cycle(pi, A), rb = ops.evaluation_cycle(pi, B, &rows);
+      CHECK(ra.low == rb.low);
+      CHECK(ra.high == rb.high);
       CHECK(A == B);
       // Eq. 5 by hand, phases L-1 .. 0 (Gauss-Seidel): W_t[s,x] = R(s,a) + gamma sum P W_{t+1}[s', fixed_{t+1}(a)].
       ValueTables E = W;
@@ -119,7 +120,7 @@ TEST_CASE("select_rows refuses a copy over its byte limit, and a copy of another
   const std::uint64_t tight = m.bytes() + value_table_bytes(m) + 100;
   ValueTables V = ops.zero_tables();
   PhaseOperators::Workspace ws = ops.workspace();
-  const EvaluationStep st = evaluate_in_place(ops, pi, V, Evaluation::sweeps, 1e-8, 100000, nullptr, tight, ws);
+  const EvaluationStep st = evaluate_in_place(ops, pi, V, EvaluationChoice{Evaluation::sweeps, "requested"}, 1e-8, 100000, nullptr, tight, ws);
   CHECK(st.status == Status::converged);
   CHECK(ws.selected.phase.empty());
 }

@@ -6,8 +6,10 @@
 // Q_t = T_t W_{(t+1) mod L} is formed row by row and never stored whole, so memory is the
 // transitions plus sum_t |S| X_t doubles (X_0 = 1: W_0 is V).
 #pragma once
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "apsolve/model.hpp"
@@ -18,18 +20,36 @@ namespace apsolve {
 
 using ValueTables = std::vector<std::vector<double>>;  // W[t][s * X_t + x]
 
-// What one cycle's residual r = max_s |W_0 new - old| certifies under the gamma^L contraction
-// (Theorem 1 for H^pi, Lemma 2 for H*), with `rounding` the operators' rounding allowance.
-// The one place every solver (serial and MPI) turns a residual into a bound.
+// The range [low, high] of new - old over a table that a phase wrote (empty: low > high).
+struct ChangeRange {
+  double low = std::numeric_limits<double>::infinity();
+  double high = -std::numeric_limits<double>::infinity();
+  void add(double d) { low = std::min(low, d), high = std::max(high, d); }
+  bool empty() const { return low > high; }
+  double residual() const { return empty() ? 0.0 : std::max(high, -low); }  // max |new - old|
+};
+
+// What one cycle's change d = W_0 new - old in [low, high] certifies (Theorem 1 for H^pi,
+// Lemma 2 for H*; both are monotone and move constants by gamma^L): the fixed point lies in
+// W_0 new + gamma^L [low, high] / (1 - gamma^L), and every table W_t, computed from W_0 old,
+// within gamma^(L-t) [low, high] / (1 - gamma^L) of its own. Centred on the middle of that
+// range (centre_tables), the error is the half-width: the span of d, not its largest entry,
+// decides the bound, so constant errors cost nothing and well-mixing chains certify in a few
+// cycles. `rounding` is the operators' rounding allowance. The one place every solver (serial
+// and MPI) and the baselines turn a change into a bound.
 struct CycleBound {
-  double bound = 0.0;        // >= ||W_0 new - fixed point||: gamma^L r / (1 - gamma^L) + rounding
-  double table_bound = 0.0;  // >= ||W old - fixed point||: r / (1 - gamma^L) + rounding
+  double bound = 0.0;        // >= ||W_0 new - fixed point|| once centred: gamma^L w / (1 - gamma^L) + rounding
+  double table_bound = 0.0;  // >= ||W_t - fixed point|| for every centred table (and W_0 old): w / (1 - gamma^L) + rounding
+  double centre = 0.0;       // (low + high) / 2 / (1 - gamma^L): W_t moves by gamma^(L-t) of it (W_0 new: gamma^L)
   bool precision_limit = false;  // rounding dominates the bound: more cycles cannot tighten it
 };
-CycleBound certified_bound(double contraction_modulus, double residual, double rounding);
+CycleBound certified_bound(double contraction_modulus, const ChangeRange& change, double rounding);
+// Moves every table to the middle of its certified range: W_t += gamma^(L-t) centre for
+// t = 1..L-1, W_0 += gamma^L centre (W_0 is the cycle's newest table).
+void centre_tables(ValueTables& W, double discount, double centre);
 
 struct SweepStats {
-  double max_change = 0.0;  // max |W_t new - old| over the table written
+  ChangeRange change;        // W_t new - old over the table written
   std::uint64_t changed = 0;  // policy entries changed (improvement only)
   double max_gain = 0.0;      // max over entries of best - incumbent (improvement only)
   std::uint64_t entries = 0;     // transition entries the phase's backups read
@@ -128,11 +148,11 @@ public:
   // The full table Q_t = T_t W_{t+1} (|S||A| doubles), for checks and tests.
   virtual void q_table(std::uint32_t t, const ValueTables& W, std::vector<double>& Q) const;
 
-  // One L-cycle t = L-1, ..., 0 (Gauss-Seidel over phases); returns max |W_0 new - old|,
-  // the residual that the gamma^L contraction (Theorem 1 / Lemma 2) turns into a bound.
-  double evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W, Workspace& ws,
+  // One L-cycle t = L-1, ..., 0 (Gauss-Seidel over phases); returns the range of W_0 new - old,
+  // which the gamma^L contraction (Theorem 1 / Lemma 2) turns into a bound (certified_bound).
+  ChangeRange evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W, Workspace& ws,
                           const SelectedRows* rows = nullptr) const;
-  double optimal_cycle(ValueTables& W, Workspace& ws) const;
+  ChangeRange optimal_cycle(ValueTables& W, Workspace& ws) const;
 
   // The same with a workspace of their own, allocated per call: for tests, tools and checks,
   // not for solver loops.
@@ -153,11 +173,11 @@ public:
     Workspace ws = workspace();
     return improve_phase_plain(t, W, pi, ws);
   }
-  double evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W, const SelectedRows* rows = nullptr) const {
+  ChangeRange evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W, const SelectedRows* rows = nullptr) const {
     Workspace ws = workspace();
     return evaluation_cycle(pi, W, ws, rows);
   }
-  double optimal_cycle(ValueTables& W) const {
+  ChangeRange optimal_cycle(ValueTables& W) const {
     Workspace ws = workspace();
     return optimal_cycle(W, ws);
   }

@@ -29,10 +29,17 @@ std::optional<Evaluation> parse_evaluation(const std::string& name);  // "auto",
 // cost more than a Krylov solve (which grows with L, shorter rows and a system out of cache),
 // and its linear system fits the memory limit; sweeps otherwise.
 // Direct is never chosen: it fills in. `reason` says why, for the summary line.
+// The rule sees only gamma^L, but the sweeps' bound (the span of the change, certified_bound)
+// contracts with the chain's mixing too, so a Krylov choice is provisional (`probe`): each
+// evaluation first runs kProbeCycles sweeps and keeps sweeping when their measured
+// contraction reaches the target within `krylov_passes` more cycles.
 struct EvaluationChoice {
   Evaluation method = Evaluation::sweeps;
   std::string reason;
+  bool probe = false;          // krylov chosen by the rule: sweeps first, Krylov if they are slow
+  double krylov_passes = 0.0;  // the rule's cost of one Krylov solve, in sweep cycles
 };
+inline constexpr std::uint64_t kProbeCycles = 3;
 EvaluationChoice choose_evaluation(const Model& model, std::uint64_t memory_limit = 0);
 // The cost rule alone, from the model's figures (unknowns = sum_t |S| X_t; 0 leaves out the
 // working-set term): for engines whose Krylov evaluation is matrix-free (no system to fit in
@@ -142,14 +149,16 @@ struct EvaluationStep {
   double table_bound;  // on every table W_t
   double residual;     // max |W_0 new - old| of the last cycle
   std::uint64_t sweeps;
+  double contraction = 1.0;  // the last cycle's half-width over the one before (1: unknown)
 };
 EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& policy,
                                  ValueTables& W, Evaluation method, double tolerance,
                                  std::uint64_t sweep_budget, const std::atomic<bool>* stop,
                                  std::uint64_t memory_limit = 0);
-// The same with the caller's workspace (ops.workspace()), for solver loops.
+// The same with the caller's workspace (ops.workspace()) and a resolved choice (probe
+// included), for solver loops.
 EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& policy,
-                                 ValueTables& W, Evaluation method, double tolerance,
+                                 ValueTables& W, const EvaluationChoice& choice, double tolerance,
                                  std::uint64_t sweep_budget, const std::atomic<bool>* stop,
                                  std::uint64_t memory_limit, PhaseOperators::Workspace& ws);
 

@@ -50,18 +50,20 @@ StandardPiResult solve_standard_pi(const TransitionMatrix& P, const std::vector<
     for (double v : V) scale = std::max(scale, std::abs(v));
     const double tie = 1e-12 * scale;
     std::uint64_t changed = 0;
-    double residual = 0.0;
+    ChangeRange residual;  // the Bellman optimality residual T* V - V
     for (std::uint32_t s = 0; s < S; ++s) {
       backup_state(P, reward.data(), g, s, V.data(), 1, nullptr, q.data());
       // The reduction and tie rule of AP-PI's improvement, over all of the state's rows.
       const AllRows rows{static_cast<std::uint32_t>(P.group_size(s))};
       const double best = best_value(q.data(), rows);
       const std::uint32_t chosen = choose(q.data(), rows, best, res.choice[s], tie);
-      residual = std::max(residual, std::abs(best - V[s]));  // the Bellman optimality residual
+      residual.add(best - V[s]);
       if (chosen != res.choice[s]) res.choice[s] = chosen, ++changed;
     }
     if (changed == 0) {
-      res.error_bound = certified_bound(g, residual, 0.0).table_bound;
+      const CycleBound b = certified_bound(g, residual, 0.0);
+      res.error_bound = b.table_bound;
+      for (double& v : V) v += b.centre;  // the middle of V*'s certified range
       if (res.error_bound <= options.tolerance) { res.converged = true; break; }
       if (eval_change <= floor_change * scale) { res.converged = false; break; }  // precision
       eval_change = std::max(eval_change / 16, floor_change * scale);

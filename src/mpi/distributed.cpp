@@ -173,14 +173,14 @@ double DistributedOperators::rounding_allowance(double scale) const {
 SweepStats DistributedOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi, ValueTables& W) const {
   exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
   SweepStats st = ops_->evaluate_phase(t, pi, W, ws_);
-  st.max_change = max(st.max_change);
+  st.change = range(st.change);
   return st;
 }
 
 SweepStats DistributedOperators::optimal_phase(std::uint32_t t, ValueTables& W) const {
   exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
   SweepStats st = ops_->optimal_phase(t, W, ws_);
-  st.max_change = max(st.max_change);
+  st.change = range(st.change);
   return st;
 }
 
@@ -193,22 +193,26 @@ SweepStats DistributedOperators::improve_phase(std::uint32_t t, ValueTables& W, 
   return st;
 }
 
-double DistributedOperators::evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const {
-  double change = 0.0;
-  for (std::uint32_t t = ops_->period(); t-- > 0;) {
-    exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
-    change = ops_->evaluate_phase(t, pi, W, ws_).max_change;
-  }
-  return max(change);  // the cycle's residual is phase 0's change
+ChangeRange DistributedOperators::range(const ChangeRange& local) const {
+  return ChangeRange{-max(-local.low), max(local.high)};
 }
 
-double DistributedOperators::optimal_cycle(ValueTables& W) const {
-  double change = 0.0;
+ChangeRange DistributedOperators::evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const {
+  ChangeRange change;
   for (std::uint32_t t = ops_->period(); t-- > 0;) {
     exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
-    change = ops_->optimal_phase(t, W, ws_).max_change;
+    change = ops_->evaluate_phase(t, pi, W, ws_).change;
   }
-  return max(change);
+  return range(change);  // the cycle's change is phase 0's
+}
+
+ChangeRange DistributedOperators::optimal_cycle(ValueTables& W) const {
+  ChangeRange change;
+  for (std::uint32_t t = ops_->period(); t-- > 0;) {
+    exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
+    change = ops_->optimal_phase(t, W, ws_).change;
+  }
+  return range(change);
 }
 
 namespace {

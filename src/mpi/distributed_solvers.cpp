@@ -25,8 +25,8 @@ public:
   double max_abs(const ValueTables& W) const { return ops_.max_abs(W); }
   double rounding_allowance(double scale) const { return ops_.rounding_allowance(scale); }
   void select_rows(const PeriodicPolicy&) const {}  // the ranks sweep the model's rows
-  double evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const { return ops_.evaluation_cycle(pi, W); }
-  double optimal_cycle(ValueTables& W) const { return ops_.optimal_cycle(W); }
+  ChangeRange evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const { return ops_.evaluation_cycle(pi, W); }
+  ChangeRange optimal_cycle(ValueTables& W) const { return ops_.optimal_cycle(W); }
   SweepStats improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie, bool keep_incumbent) const {
     return ops_.improve_phase(t, W, pi, tie, keep_incumbent);
   }
@@ -86,8 +86,8 @@ SolveResult solve_ap_pi(const DistributedOperators& ops, const SolveOptions& opt
                        : EvaluationChoice{options.evaluation, "requested"};
   const Certificate cert = loops::ap_pi(engine, options, pi, W, res, start,
                                         [&](const PeriodicPolicy& p, ValueTables& tables, double target, std::uint64_t budget) {
-    if (res.evaluation.method == Evaluation::krylov) ops.krylov_solve(p, tables, target);  // the linear-solve hook
-    return loops::sweep(engine, p, tables, target, budget, options.stop);
+    return loops::evaluate(engine, res.evaluation, p, tables, target, budget, options.stop,
+                           [&](const PeriodicPolicy& q, ValueTables& t, double tol) { ops.krylov_solve(q, t, tol); });
   });
   if (res.status == Status::interrupted) return res;
   finish(ops, cert.values, pi, res);

@@ -32,7 +32,7 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
                        : EvaluationChoice{options.evaluation, "requested"};
   Certificate cert = loops::ap_pi(engine, options, res.policy, W, res, start,
                                   [&](const PeriodicPolicy& pi, ValueTables& tables, double target, std::uint64_t budget) {
-    return evaluate_in_place(ops, pi, tables, res.evaluation.method, target, budget, options.stop, limit, ws);
+    return evaluate_in_place(ops, pi, tables, res.evaluation, target, budget, options.stop, limit, ws);
   });
   res.values = std::move(cert.values);
   for (std::uint32_t s = 0; s < model.num_states(); ++s) res.objective += model.initial[s] * res.values[s];

@@ -5,13 +5,33 @@
 
 namespace apsolve {
 
-CycleBound certified_bound(double gL, double residual, double rounding) {
+CycleBound certified_bound(double gL, const ChangeRange& change, double rounding) {
   CycleBound b;
-  const double tail = gL * residual / (1.0 - gL);
+  if (change.empty()) {  // nothing was written: no state, nothing to bound beyond rounding
+    b.bound = b.table_bound = rounding;
+    b.precision_limit = true;
+    return b;
+  }
+  // Halves first: high - low overflows when the change spans more than the largest double.
+  double half_width = change.high / 2 - change.low / 2;
+  b.centre = (change.low / 2 + change.high / 2) / (1.0 - gL);
+  if (!std::isfinite(b.centre)) b.centre = 0.0, half_width = change.residual();  // uncentred: max |d|
+  const double tail = gL * half_width / (1.0 - gL);
   b.bound = tail + rounding;
-  b.table_bound = residual / (1.0 - gL) + rounding;
+  b.table_bound = half_width / (1.0 - gL) + rounding;
   b.precision_limit = tail <= rounding;
   return b;
+}
+
+void centre_tables(ValueTables& W, double discount, double centre) {
+  if (centre == 0.0) return;
+  const std::size_t L = W.size();
+  double shift = centre;  // gamma^(L-t) centre, from t = L-1 down to 0
+  for (std::size_t t = L; t-- > 0;) {
+    shift *= discount;
+    if (shift == 0.0) break;  // gamma = 0 (or underflow): nothing moves
+    for (double& w : W[t]) w += shift;
+  }
 }
 
 double max_abs_table(const std::vector<double>& table) {

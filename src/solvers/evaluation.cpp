@@ -235,28 +235,32 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
                                  std::uint64_t sweep_budget, const std::atomic<bool>* stop,
                                  std::uint64_t memory_limit) {
   PhaseOperators::Workspace ws = ops.workspace();
-  return evaluate_in_place(ops, pi, W, method, tolerance, sweep_budget, stop, memory_limit, ws);
+  if (memory_limit == 0) memory_limit = default_memory_limit();
+  const EvaluationChoice choice = method == Evaluation::automatic ? choose_evaluation(ops.model(), memory_limit)
+                                                                  : EvaluationChoice{method, "requested"};
+  return evaluate_in_place(ops, pi, W, choice, tolerance, sweep_budget, stop, memory_limit, ws);
 }
 
 EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& pi,
-                                 ValueTables& W, Evaluation method, double tolerance,
+                                 ValueTables& W, const EvaluationChoice& choice, double tolerance,
                                  std::uint64_t sweep_budget, const std::atomic<bool>* stop,
                                  std::uint64_t memory_limit, PhaseOperators::Workspace& ws) {
   const Model& m = ops.model();
   // O(entries), once per evaluation: the direct and Krylov systems read pi unchecked.
   check_policy(m.schedule, m.num_states(), pi);
   if (memory_limit == 0) memory_limit = default_memory_limit();
-  if (method == Evaluation::automatic) method = choose_evaluation(m, memory_limit).method;
-  if (method != Evaluation::sweeps) {
-    check_memory("the linear system of the direct/Krylov evaluation",
-                 linear_system_bytes(m, method), memory_limit);
-    method == Evaluation::direct ? solve_direct(ops, pi, W, memory_limit) : solve_krylov(ops, pi, W, tolerance);
-  }
+  if (choice.method == Evaluation::automatic)
+    throw std::invalid_argument("evaluate_in_place: the choice must be resolved (choose_evaluation)");
   // From the second cycle on the sweeps stream a copy of the policy's rows (ws.selected),
   // where it fits in the memory limit beside the model and the tables.
   const std::uint64_t in_use = add_sat(m.bytes(), value_table_bytes(m));
   SerialEngine engine(ops, ws, memory_limit > in_use ? memory_limit - in_use : 0);
-  return loops::sweep(engine, pi, W, tolerance, sweep_budget, stop);
+  return loops::evaluate(engine, choice, pi, W, tolerance, sweep_budget, stop,
+                         [&](const PeriodicPolicy& p, ValueTables& tables, double target) {
+    check_memory("the linear system of the direct/Krylov evaluation",
+                 linear_system_bytes(m, choice.method), memory_limit);
+    choice.method == Evaluation::direct ? solve_direct(ops, p, tables, memory_limit) : solve_krylov(ops, p, tables, target);
+  });
 }
 
 EvaluationResult evaluate_policy(const Model& model, const PeriodicPolicy& policy,

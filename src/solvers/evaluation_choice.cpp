@@ -40,7 +40,10 @@ EvaluationChoice choose_evaluation(double discount, std::uint32_t period, double
                         (1.0 + system / kWorkingSet);
   if (sweeps <= krylov)
     return {Evaluation::sweeps, fmt::format("gamma^L = {:.3g}: {:.0f} cycles per 3 digits < {:.0f} for Krylov", g, sweeps, krylov)};
-  return {Evaluation::krylov, fmt::format("gamma^L = {:.3g}: {:.0f} cycles per 3 digits > {:.0f} for Krylov", g, sweeps, krylov)};
+  return {Evaluation::krylov,
+          fmt::format("gamma^L = {:.3g}: {:.0f} cycles per 3 digits > {:.0f} for Krylov, unless {} probing cycles contract faster",
+                      g, sweeps, krylov, kProbeCycles),
+          true, krylov};
 }
 
 EvaluationChoice choose_evaluation(const Model& model, std::uint64_t memory_limit) {

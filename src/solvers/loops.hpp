@@ -8,7 +8,7 @@
 //   double max(double), std::uint64_t sum(std::uint64_t), bool any(bool)   (const; identity serially)
 //   double max_abs(const std::vector<double>&), max_abs(const ValueTables&)  over owned rows
 //   double rounding_allowance(double scale)     for the whole model
-//   double evaluation_cycle(pi, W), optimal_cycle(W)        residual over all rows
+//   ChangeRange evaluation_cycle(pi, W), optimal_cycle(W)   W_0 new - old over all rows
 //   void select_rows(pi)                        may copy pi's rows for the next cycles of pi
 //   SweepStats improve_phase(t, W, pi, tie, keep_incumbent) stats over all rows
 //   bool reports() const                         this engine calls options.progress
@@ -37,39 +37,77 @@ bool stopped(const E& e, const std::atomic<bool>* stop) {
 }
 
 // Evaluation sweeps from W until the certified bound is at most `tolerance`, at most `budget`
-// cycles; stops at the precision limit, where more sweeps cannot certify anything tighter.
-template <class E>
+// cycles; stops at the precision limit, where more sweeps cannot certify anything tighter, and
+// (status sweep_limit) when keep_going(step) turns false after a cycle.
+struct Always { bool operator()(const EvaluationStep&) const { return true; } };
+template <class E, class KeepGoing = Always>
 EvaluationStep sweep(E& e, const PeriodicPolicy& pi, ValueTables& W, double tolerance,
-                     std::uint64_t budget, const std::atomic<bool>* stop) {
+                     std::uint64_t budget, const std::atomic<bool>* stop, KeepGoing&& keep_going = {}) {
   const double gL = e.local().contraction_modulus();
   EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
+  double last_width = 0.0;
   while (step.sweeps < budget) {
     if (stopped(e, stop)) return step.status = Status::interrupted, step;
     // Copying the policy's rows takes about one cycle: only once a first cycle has not settled it.
     if (step.sweeps == 1) e.select_rows(pi);
-    step.residual = e.evaluation_cycle(pi, W);
+    const ChangeRange change = e.evaluation_cycle(pi, W);
     ++step.sweeps;
-    const CycleBound b = certified_bound(gL, step.residual, e.rounding_allowance(e.max_abs(W[0])));
+    step.residual = change.residual();
+    const CycleBound b = certified_bound(gL, change, e.rounding_allowance(e.max_abs(W[0])));
+    centre_tables(W, e.local().model().discount, b.centre);
+    const double width = change.empty() ? 0.0 : change.high - change.low;
+    step.contraction = step.sweeps > 1 && last_width > 0.0 ? width / last_width : 1.0;
+    last_width = width;
     step.bound = b.bound;
     step.table_bound = b.table_bound;
     if (step.bound <= tolerance) return step.status = Status::converged, step;
     if (b.precision_limit) return step.status = Status::precision_limit, step;
+    if (!keep_going(step)) break;
   }
   return step;
 }
 
-// ||W_0 - W_0*|| <= ||G* W_0 - W_0|| / (1 - gamma^L) (+ rounding), values = owned rows of W_0
-// before the cycle. Leaves G* W in W.
+// One evaluation as `choice` says (solvers.hpp): `solve(pi, W, tolerance)` is the engine's
+// linear solve (direct or Krylov), then sweeps certify. Under a provisional Krylov choice
+// (probe) the sweeps run first and hand over to the solve once, from the kProbeCycles-th cycle
+// on, the contraction they measure (geometric mean of the last two cycles') needs more cycles
+// to reach the tolerance than a Krylov solve costs.
+template <class E, class LinearSolve>
+EvaluationStep evaluate(E& e, const EvaluationChoice& choice, const PeriodicPolicy& pi, ValueTables& W,
+                        double tolerance, std::uint64_t budget, const std::atomic<bool>* stop,
+                        LinearSolve&& solve) {
+  EvaluationStep probe{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
+  if (choice.method != Evaluation::sweeps && choice.probe) {
+    double previous = 1.0;
+    probe = sweep(e, pi, W, tolerance, budget, stop, [&](const EvaluationStep& s) {
+      const double c = std::sqrt(s.contraction * previous);
+      previous = s.contraction;
+      if (s.sweeps < kProbeCycles) return true;
+      const double needed = c < 1.0 ? std::log(tolerance / s.bound) / std::log(std::max(c, 1e-300)) : INFINITY;
+      return needed <= choice.krylov_passes;
+    });
+    if (probe.status != Status::sweep_limit || probe.sweeps >= budget) return probe;
+  }
+  if (choice.method != Evaluation::sweeps) solve(pi, W, tolerance);
+  EvaluationStep step = sweep(e, pi, W, tolerance, budget - probe.sweeps, stop);
+  step.sweeps += probe.sweeps;
+  return step;
+}
+
+// W_0* - W_0 lies in [low, high] / (1 - gamma^L) for d = G* W_0 - W_0 in [low, high] (+ rounding):
+// values = owned rows of W_0 before the cycle, centred, within the half-width. Leaves G* W,
+// centred, in W.
 template <class E>
 Certificate certify(E& e, ValueTables& W) {
   const std::uint32_t n = e.owned_states();
   Certificate c;
   c.values.assign(W[0].begin(), W[0].begin() + n);
-  e.optimal_cycle(W);
-  double residual = 0.0;
-  for (std::uint32_t s = 0; s < n; ++s) residual = std::max(residual, std::abs(W[0][s] - c.values[s]));
-  c.residual = e.max(residual);
-  c.bound = certified_bound(e.local().contraction_modulus(), c.residual, e.rounding_allowance(e.max_abs(W))).table_bound;
+  const ChangeRange change = e.optimal_cycle(W);
+  c.residual = change.residual();
+  const CycleBound b = certified_bound(e.local().contraction_modulus(), change, e.rounding_allowance(e.max_abs(W)));
+  c.bound = b.table_bound;
+  for (double& v : c.values) v += b.centre;
+  centre_tables(W, e.local().model().discount, b.centre);
   return c;
 }
 
@@ -153,9 +191,11 @@ std::vector<double> ap_vi(E& e, const SolveOptions& options, PeriodicPolicy& pi,
   double bound = INFINITY;
   while (res.iterations < res.caps.iterations && res.sweeps < res.caps.sweeps) {
     if (stopped(e, options.stop)) { res.status = Status::interrupted; break; }
-    const double residual = e.optimal_cycle(W);
+    const ChangeRange change = e.optimal_cycle(W);
     ++res.iterations, ++res.sweeps;
-    const CycleBound cb = certified_bound(gL, residual, e.rounding_allowance(e.max_abs(W)));
+    const double residual = change.residual();
+    const CycleBound cb = certified_bound(gL, change, e.rounding_allowance(e.max_abs(W)));
+    centre_tables(W, e.local().model().discount, cb.centre);
     bound = cb.bound;
     res.history.push_back({res.iterations, res.sweeps, 0, residual, bound, since(start)});
     if (options.progress && e.reports())

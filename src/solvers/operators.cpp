@@ -127,25 +127,25 @@ SweepStats PhaseOperators::for_states(Workspace& ws, RowFn&& fn) const {
   const std::uint64_t A = model_->num_actions();
   if (ws.rows.size() < threads_ * A)
     throw std::invalid_argument("the workspace was not made by these operators' workspace()");
-  double max_change = 0.0, max_gain = 0.0;
+  double low = std::numeric_limits<double>::infinity(), high = -low, max_gain = 0.0;
   std::uint64_t changed = 0, entries = 0, candidates = 0;
   // Small phases run on one thread: a parallel region costs more than their whole sweep.
   const bool parallel = threads_ > 1 && model_->transitions.nnz() >= kParallelEntries;
-#pragma omp parallel if (parallel) num_threads(threads_) reduction(max : max_change, max_gain) \
+#pragma omp parallel if (parallel) num_threads(threads_) reduction(min : low) reduction(max : high, max_gain) \
     reduction(+ : changed, entries, candidates)
   {
     double* q = ws.rows.data() + std::uint64_t(omp_get_thread_num()) * A;
 #pragma omp for schedule(static)
     for (std::int64_t s = 0; s < S; ++s) {
       const SweepStats st = fn(static_cast<std::uint32_t>(s), q);
-      max_change = std::max(max_change, st.max_change);
+      low = std::min(low, st.change.low), high = std::max(high, st.change.high);
       max_gain = std::max(max_gain, st.max_gain);
       changed += st.changed;
       entries += st.entries;
       candidates += st.candidates;
     }
   }
-  return {max_change, changed, max_gain, entries, candidates};
+  return {ChangeRange{low, high}, changed, max_gain, entries, candidates};
 }
 
 SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi,
@@ -182,7 +182,7 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
     }
     for (std::uint64_t i = i0, ie = i0 + X; i < ie; ++i) {
       const double v = q[i - i0];
-      st.max_change = std::max(st.max_change, std::abs(v - Wt[i]));
+      st.change.add(v - Wt[i]);
       Wt[i] = v;
     }
     return st;
@@ -266,7 +266,7 @@ SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W, Worksp
   double* Wt = W[t].data();
   // Value backend: W_t(s, x) <- the max.
   const SweepStats all = reduce_phase(t, Wn, ws, [Wt](std::uint64_t i, const double*, const FreeParts&, double best, SweepStats& st) {
-    st.max_change = std::max(st.max_change, std::abs(best - Wt[i]));
+    st.change.add(best - Wt[i]);
     Wt[i] = best;
   });
   ++ws.work.optimal_phases, ws.work.optimal_entries += all.entries, ws.work.candidates += all.candidates;
@@ -335,15 +335,15 @@ void PhaseOperators::q_table(std::uint32_t t, const ValueTables& W, std::vector<
   for (std::uint32_t s = 0; s < m.num_states(); ++s) q_row(next, s, W[u].data(), Q.data() + s * A);
 }
 
-double PhaseOperators::evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W, Workspace& ws, const SelectedRows* rows) const {
-  double change = 0.0;
-  for (std::uint32_t t = period(); t-- > 0;) change = evaluate_phase(t, pi, W, ws, rows).max_change;
+ChangeRange PhaseOperators::evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W, Workspace& ws, const SelectedRows* rows) const {
+  ChangeRange change;
+  for (std::uint32_t t = period(); t-- > 0;) change = evaluate_phase(t, pi, W, ws, rows).change;
   return change;
 }
 
-double PhaseOperators::optimal_cycle(ValueTables& W, Workspace& ws) const {
-  double change = 0.0;
-  for (std::uint32_t t = period(); t-- > 0;) change = optimal_phase(t, W, ws).max_change;
+ChangeRange PhaseOperators::optimal_cycle(ValueTables& W, Workspace& ws) const {
+  ChangeRange change;
+  for (std::uint32_t t = period(); t-- > 0;) change = optimal_phase(t, W, ws).change;
   return change;
 }
 

@@ -23,12 +23,13 @@ public:
   double max_abs(const ValueTables& W) const { return max_abs_tables(W); }
   double rounding_allowance(double scale) const { return ops_.rounding_allowance(scale); }
   void select_rows(const PeriodicPolicy& pi) {
+    if (selected_for_ == &pi) return;  // still the copy of this policy (a probe made it)
     selected_for_ = rows_budget_ && ops_.select_rows(pi, ws_.selected, rows_budget_) ? &pi : nullptr;
   }
-  double evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) {
+  ChangeRange evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) {
     return ops_.evaluation_cycle(pi, W, ws_, selected_for_ == &pi ? &ws_.selected : nullptr);
   }
-  double optimal_cycle(ValueTables& W) { return ops_.optimal_cycle(W, ws_); }
+  ChangeRange optimal_cycle(ValueTables& W) { return ops_.optimal_cycle(W, ws_); }
   SweepStats improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie, bool keep_incumbent) {
     if (selected_for_ == &pi) selected_for_ = nullptr;
     return ops_.improve_phase(t, W, pi, tie, keep_incumbent, ws_);

@@ -123,8 +123,9 @@ check "iteration cap" 1 mpi 2 "$src/models/figure1.json" -q --max-iterations 1 -
 grep -q '"converged": false' "$tmp/capped.json" && ok || bad "capped run reported"
 
 # SIGINT to one rank stops every rank: exit 130, nothing written.
-# gamma = 0.99999: AP-VI needs about a million cycles, far longer than the test waits.
-"$bin/apgen" -q -o "$tmp/slow.json" random --states 500 --sizes 2,2 --persistence 1,2 --successors 4 --discount 0.99999 --seed 1
+# gamma = 0.99999 and one successor per pair (closed cycles, where the span bound gains
+# nothing): AP-VI needs millions of cycles, far longer than the test waits.
+"$bin/apgen" -q -o "$tmp/slow.json" random --states 500 --sizes 2,2 --persistence 1,2 --successors 1 --discount 0.99999 --seed 1
 "$mpirun" -n 2 --oversubscribe "$bin/apsolve-mpi" "$tmp/slow.json" -q --method ap-vi --max-iterations 100000000 -o "$tmp/never.json" >"$tmp/out" 2>"$tmp/err" &
 job=$!
 for _ in $(seq 100); do

@@ -70,8 +70,9 @@ public:
   SweepStats improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie,
                            bool keep_incumbent = true) const;
   // One L-cycle; max |W_0 new - old| over all ranks.
-  double evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const;
-  double optimal_cycle(ValueTables& W) const;
+  ChangeRange evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const;
+  ChangeRange optimal_cycle(ValueTables& W) const;
+  ChangeRange range(const ChangeRange& local) const;  // over all ranks
   // KSP (BiCGStab, no preconditioner) on the MatShell of (I - gamma M_pi), warm-started from W,
   // to a residual tied to `target` as in the serial Krylov evaluation. Returns KSP iterations.
   std::uint64_t krylov_solve(const PeriodicPolicy& pi, ValueTables& W, double target) const;
