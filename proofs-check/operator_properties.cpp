@@ -55,7 +55,7 @@ double tables_max(const ValueTables& W) {
   return m;
 }
 
-double worst_gap(const std::vector<double>& a, const std::vector<double>& b) {
+double worst_gap(std::span<const double> a, std::span<const double> b) {
   double m = 0.0;
   for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i] - b[i]));
   return m;
@@ -98,7 +98,7 @@ template <class Select, class Phase>
 std::vector<double> on_q(const PhaseOperators& ops, std::uint32_t t, const std::vector<double>& Q,
                          Select&& sel, Phase&& phase) {
   const std::uint32_t L = ops.period();
-  ValueTables W = ops.zero_tables();
+  ValueTables W = ops.layout().zero_tables();
   sel(t, Q, W[t]);
   for (std::uint32_t j = 1; j < L; ++j) phase((t + L - j) % L, W);
   std::vector<double> out;
@@ -129,8 +129,8 @@ void check_contraction(const Model& m, const PhaseOperators& ops, const Contract
   };
   for (int kind = 0; kind < kPairKinds; ++kind)
     for (std::uint32_t t = 0; t < L; ++t) {
-      ValueTables W1 = ops.zero_tables();
-      for (auto& table : W1) table = random_vector(table.size(), rng, -5.0, 5.0);
+      ValueTables W1 = ops.layout().zero_tables();
+      for (auto table : W1) std::ranges::copy(random_vector(table.size(), rng, -5.0, 5.0), table.begin());
       const std::vector<double> D = difference(kind, W1[t].size(), pair_scale(m, 5.0), rng);
       ValueTables W2 = W1;  // the other tables are equal (and overwritten by the cycle)
       for (std::size_t i = 0; i < D.size(); ++i) W2[t][i] += D[i];
@@ -164,7 +164,7 @@ void theorem1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& t
         for (std::uint32_t j = 1; j <= L; ++j) ops.evaluate_phase((t + L - j) % L, pi, W);
     };
     H.q = [&](std::uint32_t t, const std::vector<double>& Q) {
-      auto sel = [&](std::uint32_t u, const std::vector<double>& Qu, std::vector<double>& Wu) {
+      auto sel = [&](std::uint32_t u, const std::vector<double>& Qu, std::span<double> Wu) {
         const std::uint32_t X = d.fixed_count(u);
         for (std::size_t i = 0; i < Wu.size(); ++i) Wu[i] = Qu[(i / X) * A + pi.actions[u][i]];
       };
@@ -189,7 +189,7 @@ void lemma2(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tal
   };
   H.q = [&](std::uint32_t t, const std::vector<double>& Q) {
     // max over the free part (Eq. 11), by digits
-    auto sel = [&](std::uint32_t u, const std::vector<double>& Qu, std::vector<double>& Wu) {
+    auto sel = [&](std::uint32_t u, const std::vector<double>& Qu, std::span<double> Wu) {
       const std::uint32_t X = d.fixed_count(u), F = d.free_count(u);
       for (std::size_t i = 0; i < Wu.size(); ++i) {
         double best = -INFINITY;
@@ -216,7 +216,7 @@ apsolve::SolveOptions single_thread(double tolerance, apsolve::Evaluation method
 // Evaluation to a tight target; precision_limit is fine (the bound is still certified).
 apsolve::EvaluationStep evaluate(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W,
                                  apsolve::Evaluation method, double tolerance, Tally& tally) {
-  W = ops.zero_tables();
+  W = ops.layout().zero_tables();
   const auto step = apsolve::evaluate_in_place(ops, pi, W, method, tolerance, 1'000'000, nullptr);
   const bool ok = step.status == apsolve::Status::converged || step.status == apsolve::Status::precision_limit;
   tally.check(ok, ok ? -INFINITY : INFINITY, [&] {  // a status has no margin
@@ -290,7 +290,7 @@ void lemma1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tal
     for (std::uint32_t t = 0; t < L; ++t)
       for (std::uint32_t k = 1; k <= 3; ++k) {
         // T_t ... T_{t+k-1} Q: select Q at phase t+k, k-1 evaluation backups, then q_table.
-        ValueTables W = ops.zero_tables();
+        ValueTables W = ops.layout().zero_tables();
         const std::uint32_t u = (t + k) % L, X = d.fixed_count(u);
         for (std::size_t i = 0; i < W[u].size(); ++i) W[u][i] = Q[(i / X) * A + pi.actions[u][i]];
         for (std::uint32_t j = k - 1; j >= 1; --j) ops.evaluate_phase((t + j) % L, pi, W);
@@ -419,8 +419,8 @@ void complexity(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally&
   const PeriodicPolicy pi = ref::random_policy(m, d, rng);
   ValueTables evaluated;
   evaluate(ops, pi, evaluated, apsolve::Evaluation::direct, 1e-11, tally);
-  ValueTables noise = ops.zero_tables();
-  for (auto& table : noise) table = random_vector(table.size(), rng, -1.0, 1.0);
+  ValueTables noise = ops.layout().zero_tables();
+  for (auto table : noise) std::ranges::copy(random_vector(table.size(), rng, -1.0, 1.0), table.begin());
   std::vector<double> Q;
   double cycle_rows = 0.0;  // sum_t |S| X_t: the rows one evaluation cycle backs up
   for (std::uint32_t t = 0; t < L; ++t) {

@@ -41,7 +41,7 @@ apsolve::SolveResult solve_pi(const Context& ctx, const Model& m, apsolve::Solve
   apsolve::SolveResult r = apsolve::solve_ap_pi(*ctx.operators(m), o);
   // The references read the policy in the schedule's layout: one that is not a c-persistent
   // L-periodic policy of this model (a mutant's) is a violation here, not a wild read later.
-  apsolve::check_policy(m.schedule, m.num_states(), r.policy);
+  apsolve::TableLayout(m.schedule, m.num_states()).check(r.policy);
   return r;
 }
 
@@ -130,7 +130,7 @@ void theorem3(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& t
     tally.check(solver_finished(r), solver_finished(r) ? -INFINITY : INFINITY,
                 [&] { return fmt::format("{} stopped with '{}'", name, apsolve::to_string(r.status)); });
     appi_objective = r.objective, appi_bound = r.error_bound;
-    apsolve::check_policy(m.schedule, S, r.policy);
+    apsolve::TableLayout(m.schedule, S).check(r.policy);
     const Exact ev = exact_value(m, d, r.policy, tally);
     for (std::uint32_t s = 0; s < S; ++s) {
       const double vs = opt.at(0, s, 0);

@@ -10,6 +10,7 @@
 #include <map>
 #include <optional>
 #include <random>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -76,7 +77,7 @@ std::vector<Property> solver_properties();      // solver_properties.cpp: return
 bool follows_schedule(const apsolve::PhaseOperators& ops, const ref::Digits& d, Tally& tally);
 
 // Shared numeric helpers.
-double max_abs(const std::vector<double>& v);
+double max_abs(std::span<const double> v);
 double uniform(std::mt19937_64& rng, double lo, double hi);
 // The slack every comparison allows on top of certified bounds: rounding of the
 // comparison's own arithmetic, relative to the size of the numbers compared.

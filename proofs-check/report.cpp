@@ -26,7 +26,7 @@ void Tally::merge(const Tally& other) {
   for (const auto& [key, value] : other.maxima) record_max(key, value);
 }
 
-double max_abs(const std::vector<double>& v) {
+double max_abs(std::span<const double> v) {
   double m = 0.0;
   for (double x : v) m = std::max(m, std::abs(x));
   return m;

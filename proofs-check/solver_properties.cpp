@@ -45,7 +45,7 @@ void returned_policies(const Model& m, std::mt19937_64&, const Context& ctx, Tal
     tally.check(finished, finished ? -INFINITY : INFINITY,
                 [&] { return fmt::format("{} stopped with '{}'", name, apsolve::to_string(r.status)); });
     try {
-      apsolve::check_policy(m.schedule, m.num_states(), r.policy);
+      apsolve::TableLayout(m.schedule, m.num_states()).check(r.policy);
     } catch (const std::exception& e) {
       tally.check(false, INFINITY, [&] { return fmt::format("{}: its policy is not in Pi_L: {}", name, e.what()); });
       return;
@@ -104,7 +104,7 @@ void evaluation_solves(const Model& m, std::mt19937_64& rng, const Context& ctx,
     double scale = 0.0;
     for (double v : chain->v) scale = std::max(scale, std::abs(v));
     for (Evaluation e : {Evaluation::direct, Evaluation::krylov}) {
-      apsolve::ValueTables W = ops.zero_tables();
+      apsolve::ValueTables W = ops.layout().zero_tables();
       try {
         apsolve::evaluate_in_place(ops, pi, W, e, 1e-10, 0, nullptr);
       } catch (const std::exception& ex) {
@@ -179,10 +179,10 @@ void policy_constructors(const Model& m, std::mt19937_64& rng, const Context& ct
     const bool ok = got.actions == want.actions;
     tally.check(ok, ok ? -INFINITY : INFINITY, [&] { return fmt::format("{} differs from the reference's", what); });
   };
-  same(apsolve::initial_policy(m.schedule, m.num_states()), ref::initial_policy(m, d), "initial_policy");
-  same(owned->initial_policy(), ref::initial_policy(m, d), "PhaseOperators::initial_policy");
+  same(apsolve::TableLayout(m.schedule, m.num_states()).initial_policy(), ref::initial_policy(m, d), "initial_policy");
+  same(owned->layout().initial_policy(), ref::initial_policy(m, d), "PhaseOperators::initial_policy");
   same(apsolve::stationary_policy(m.schedule, actions), ref::stationary_policy(m, d, actions), "stationary_policy");
-  const PeriodicPolicy random = owned->random_policy(rng());
+  const PeriodicPolicy random = owned->layout().random_policy(rng());
   bool shaped = random.actions.size() == d.L;
   for (std::uint32_t t = 0; shaped && t < d.L; ++t) {
     const std::uint32_t X = d.fixed_count(t);

@@ -25,7 +25,7 @@ double ap_pi_objective(const Model& m) {
 
 // The policy a baseline writes, evaluated on its own, has the baseline's objective.
 void check_written_policy(const Model& m, const BaselineResult& r) {
-  check_policy(m.schedule, m.num_states(), r.policy);
+  TableLayout(m.schedule, m.num_states()).check(r.policy);
   if (!r.policy_exact) return;
   SolveOptions o;
   o.tolerance = 1e-10;

@@ -13,7 +13,7 @@ using namespace apsolve;
 TEST_CASE("Corollary 1: the evaluated tables satisfy W_t = select(T_t W_{t+1}) for every phase") {
   const Model m = ref::random_model(7, {2, 3}, {2, 3}, 3, 0.9, 3);
   PhaseOperators ops(m, 2);
-  const PeriodicPolicy pi = initial_policy(m.schedule, m.num_states());
+  const PeriodicPolicy pi = TableLayout(m.schedule, m.num_states()).initial_policy();
   SolveOptions o;
   o.tolerance = 1e-12;
   const EvaluationResult ev = evaluate_policy(m, pi, o);
@@ -34,14 +34,14 @@ TEST_CASE("the factored improvement equals the plain O(|S||A|^2) Eq. 8") {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const Model m = ref::random_model(6, {2, 3, 2}, {1, 2, 3}, 2, 0.9, seed);
     PhaseOperators ops(m, 2);
-    const EvaluationResult ev = evaluate_policy(m, initial_policy(m.schedule, m.num_states()));
-    PeriodicPolicy a = initial_policy(m.schedule, m.num_states()), b = a;
+    const EvaluationResult ev = evaluate_policy(m, TableLayout(m.schedule, m.num_states()).initial_policy());
+    PeriodicPolicy a = TableLayout(m.schedule, m.num_states()).initial_policy(), b = a;
     for (std::uint32_t t = 0; t < m.period(); ++t) {
       ops.improve_phase(t, ev.tables, a, 0.0, false);
       ops.improve_phase_plain(t, ev.tables, b);
       CHECK(a.actions[t] == b.actions[t]);
     }
-    check_policy(m.schedule, m.num_states(), a);
+    TableLayout(m.schedule, m.num_states()).check(a);
   }
 }
 
@@ -51,7 +51,7 @@ TEST_CASE("Theorem 2: one improvement step never lowers any value") {
   SolveOptions o;
   o.tolerance = 1e-12;
   o.evaluation = Evaluation::direct;
-  PeriodicPolicy pi = initial_policy(m.schedule, m.num_states());
+  PeriodicPolicy pi = TableLayout(m.schedule, m.num_states()).initial_policy();
   EvaluationResult before = evaluate_policy(m, pi, o);
   for (int step = 0; step < 5; ++step) {
     for (std::uint32_t t = 0; t < m.period(); ++t) ops.improve_phase(t, before.tables, pi, 1e-12);
@@ -72,10 +72,10 @@ TEST_CASE("evaluation over the selected rows equals the sweep over the model and
     for (unsigned threads : {1u, 2u}) {
       CAPTURE(threads);
       PhaseOperators ops(m, threads);
-      const PeriodicPolicy pi = ops.random_policy(11);
+      const PeriodicPolicy pi = ops.layout().random_policy(11);
       SelectedRows rows;
       REQUIRE(ops.select_rows(pi, rows, ~std::uint64_t{0}));
-      ValueTables W = ops.zero_tables();
+      ValueTables W = ops.layout().zero_tables();
       for (int i = 0; i < 2; ++i) ops.optimal_cycle(W);  // non-trivial tables
       ValueTables A = W, B = W;
       const double ra = ops.evaluation_cycle(pi, A), rb = ops.evaluation_cycle(pi, B, &rows);
@@ -86,7 +86,7 @@ TEST_CASE("evaluation over the selected rows equals the sweep over the model and
       const TransitionMatrix& P = m.transitions;
       for (std::uint32_t t = m.period(); t-- > 0;) {
         const std::uint32_t u = (t + 1) % m.period(), X = m.schedule.fixed_count(t), Xu = m.schedule.fixed_count(u);
-        const std::vector<double> next = E[u];
+        const std::vector<double> next(E[u].begin(), E[u].end());
         for (std::uint32_t s = 0; s < m.num_states(); ++s)
           for (std::uint32_t x = 0; x < X; ++x) {
             const std::uint32_t a = pi.actions[t][s * X + x];
@@ -106,18 +106,18 @@ TEST_CASE("evaluation over the selected rows equals the sweep over the model and
 TEST_CASE("select_rows refuses a copy over its byte limit, and a copy of another layout is rejected") {
   const Model m = ref::random_model(30, {2, 2}, {1, 2}, 3, 0.9, 5);
   PhaseOperators ops(m, 1);
-  const PeriodicPolicy pi = ops.initial_policy();
+  const PeriodicPolicy pi = ops.layout().initial_policy();
   SelectedRows rows;
   CHECK_FALSE(ops.select_rows(pi, rows, 1000));
   CHECK(rows.phase.empty());
   REQUIRE(ops.select_rows(pi, rows, ~std::uint64_t{0}));
   const Model other = ref::random_model(31, {2, 2}, {1, 2}, 3, 0.9, 5);
   PhaseOperators ops2(other, 1);
-  ValueTables W = ops2.zero_tables();
-  CHECK_THROWS_AS(ops2.evaluation_cycle(ops2.initial_policy(), W, &rows), std::invalid_argument);
+  ValueTables W = ops2.layout().zero_tables();
+  CHECK_THROWS_AS(ops2.evaluation_cycle(ops2.layout().initial_policy(), W, &rows), std::invalid_argument);
   // The evaluation still certifies when the copy does not fit beside the model and tables.
   const std::uint64_t tight = m.bytes() + value_table_bytes(m) + 100;
-  ValueTables V = ops.zero_tables();
+  ValueTables V = ops.layout().zero_tables();
   PhaseOperators::Workspace ws = ops.workspace();
   const EvaluationStep st = evaluate_in_place(ops, pi, V, Evaluation::sweeps, 1e-8, 100000, nullptr, tight, ws);
   CHECK(st.status == Status::converged);

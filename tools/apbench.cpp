@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
     double backup_rate[2] = {0, 0};
     for (unsigned th : {1u, threads}) {
       PhaseOperators ops(model, th);
-      ValueTables W = ops.zero_tables();
+      ValueTables W = ops.layout().zero_tables();
       PhaseOperators::Workspace ws = ops.workspace();
       ops.optimal_cycle(W, ws);
       const double secs = median_seconds(repeat, [&] { ops.optimal_cycle(W, ws); }) / L;
@@ -141,7 +141,7 @@ int main(int argc, char** argv) {
     }
     // The evaluation cycle T^pi at the same thread counts: its rate per entry against the
     // backup's is what the default sweeps spend their time in (issue: "the evaluation sweep").
-    PeriodicPolicy pi = initial_policy(model.schedule, S);
+    PeriodicPolicy pi = TableLayout(model.schedule, S).initial_policy();
     std::uint64_t eval_entries = 0;
     for (std::uint32_t t = 0; t < L; ++t)
       for (std::uint32_t s = 0; s < S; ++s)
@@ -154,7 +154,7 @@ int main(int argc, char** argv) {
     // policy, through the same kernel; the copy's build time is printed beside it.
     for (unsigned th : {1u, threads}) {
       PhaseOperators eops(model, th);
-      ValueTables EW = eops.zero_tables();
+      ValueTables EW = eops.layout().zero_tables();
       PhaseOperators::Workspace ews = eops.workspace();
       for (int i = 0; i < 3; ++i) eops.optimal_cycle(EW, ews);
       SelectedRows rows;
@@ -177,7 +177,7 @@ int main(int argc, char** argv) {
                  build * 1e3, build / in_model);
     }
     PhaseOperators ops(model, threads);
-    ValueTables W = ops.zero_tables();
+    ValueTables W = ops.layout().zero_tables();
     PhaseOperators::Workspace ws = ops.workspace();
     for (int i = 0; i < 3; ++i) ops.optimal_cycle(W, ws);
 

@@ -1,8 +1,9 @@
 // The c-persistent operators of Sec. 3 over value tables, built on the one backup kernel.
 //
-// Value tables: W_t[s * X_t + x] = Q_t(s, a) for the action a that phase t takes in state s
-// when the previous action's fixed part at phase t is x: pi_t's choice for evaluation
-// (Eq. 5, Corollary 1) or the best free part for the optimality operator (Eq. 11).
+// Value tables (their layout: apsolve/table_layout.hpp): W_t[s * X_t + x] = Q_t(s, a) for the
+// action a that phase t takes in state s when the previous action's fixed part at phase t is x:
+// pi_t's choice for evaluation (Eq. 5, Corollary 1) or the best free part for the optimality
+// operator (Eq. 11).
 // Q_t = T_t W_{(t+1) mod L} is formed row by row and never stored whole, so memory is the
 // transitions plus sum_t |S| X_t doubles (X_0 = 1: W_0 is V).
 #pragma once
@@ -13,10 +14,9 @@
 #include "apsolve/model.hpp"
 #include "apsolve/policy.hpp"
 #include "apsolve/schedule.hpp"
+#include "apsolve/table_layout.hpp"
 
 namespace apsolve {
-
-using ValueTables = std::vector<std::vector<double>>;  // W[t][s * X_t + x]
 
 // What one cycle's residual r = max_s |W_0 new - old| certifies under the gamma^L contraction
 // (Theorem 1 for H^pi, Lemma 2 for H*), with `rounding` the operators' rounding allowance.
@@ -88,7 +88,8 @@ public:
 
   const Model& model() const { return *model_; }
   std::uint32_t period() const { return model_->period(); }
-  std::uint32_t columns() const { return columns_; }
+  // The shapes of the tables and policies these operators read and write; it makes and checks them.
+  const TableLayout& layout() const { return layout_; }
   unsigned threads() const { return threads_; }
   static std::uint64_t workspace_bytes(const Model& model, unsigned threads);
 
@@ -99,11 +100,6 @@ public:
   virtual const PhaseTables& phase_tables(std::uint32_t t) const { return tables_[class_of_[t]]; }
   virtual double contraction_modulus() const;
   std::uint32_t fixed_count(std::uint32_t t) const { return phase_tables(t).fixed_count; }
-
-  ValueTables zero_tables() const;
-  // apsolve::initial_policy (pi_t(x, s) = compose(t, x, 0)), and a random free part per entry.
-  PeriodicPolicy initial_policy() const;
-  PeriodicPolicy random_policy(std::uint64_t seed) const;
 
   // W_t <- select(T_t^pi W_{t+1}): evaluation backup of phase t (Eq. 5). `rows`, when given,
   // must be select_rows(pi): the same backup, read from the contiguous copy.
@@ -173,12 +169,12 @@ private:
 
   const Model* model_;
   unsigned threads_;
-  std::uint32_t columns_;
+  TableLayout layout_;
   std::vector<std::uint32_t> class_of_;  // phase -> distinct free-mask class
   std::vector<PhaseTables> tables_;
   std::uint64_t max_row_nnz_ = 0;
   double max_abs_reward_ = 0.0;
-  const double* snapshot(const std::vector<double>& table, Workspace& ws) const;
+  const double* snapshot(std::span<const double> table, Workspace& ws) const;
   void check_phase(std::uint32_t t, const ValueTables& W, const PeriodicPolicy* pi) const;
   std::uint64_t q_row(const PhaseTables& next, std::uint32_t s, const double* Wn, double* q) const;
 };

@@ -3,6 +3,7 @@
 // factors), so it is stored per (state, fixed part):
 //   actions[t][s * X_t + x] = the joint action executed, Gamma_{t,abar}(pi_t(abar, s)),
 // i.e. compose(t, x, f) for the chosen free part f. At phase 0 every factor is free, X_0 = 1.
+// TableLayout (apsolve/table_layout.hpp) makes the initial and random policies and checks one.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -25,14 +26,9 @@ struct PeriodicPolicy {
   std::uint64_t bytes() const;
 };
 
-// pi_t(x, s) = compose(t, x, 0): keep the fixed factors, set every free factor to value 0.
-PeriodicPolicy initial_policy(const Schedule& schedule, std::uint32_t states);
 // The c-persistent policy induced by a stationary deterministic policy pi(s) (Sec. 3):
 // every phase proposes pi(s) and Gamma keeps the factors that are not free.
 PeriodicPolicy stationary_policy(const Schedule& schedule,
                                  const std::vector<std::uint32_t>& action_of_state);
-// Throws std::invalid_argument if a table has the wrong size or holds an action that does
-// not keep the fixed part it is stored under.
-void check_policy(const Schedule& schedule, std::uint32_t states, const PeriodicPolicy& policy);
 
 }  // namespace apsolve

@@ -215,7 +215,7 @@ py::dict solve(const ModelPtr& model, const Options& o) {
 py::dict evaluate(const ModelPtr& model, const py::sequence& policy_tables, const Options& o) {
   check_tolerance(o);
   const PeriodicPolicy policy = policy_from_python(policy_tables);
-  check_policy(model->schedule, model->num_states(), policy);  // std::invalid_argument: ValueError
+  TableLayout(model->schedule, model->num_states()).check(policy);  // std::invalid_argument: ValueError
   Interruptible guard;
   const SolveOptions so = solve_options(o, guard.flag());
   EvaluationResult r;
@@ -238,7 +238,7 @@ py::dict evaluate(const ModelPtr& model, const py::sequence& policy_tables, cons
 py::dict simulate_policy(const ModelPtr& model, const py::sequence& policy_tables,
                          std::uint64_t episodes, std::uint64_t horizon, std::uint64_t seed) {
   const PeriodicPolicy policy = policy_from_python(policy_tables);
-  check_policy(model->schedule, model->num_states(), policy);
+  TableLayout(model->schedule, model->num_states()).check(policy);
   if (episodes == 0 || horizon == 0) throw py::value_error("episodes and horizon must be positive");
   SimulationResult r;
   {

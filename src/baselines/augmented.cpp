@@ -71,7 +71,7 @@ void build_and_solve(const Model& model, const BaselineOptions& o, const std::ve
   res.converged = pi.converged;
   res.iterations = pi.iterations;
 
-  res.policy = initial_policy(sc, model.num_states());
+  res.policy = TableLayout(sc, model.num_states()).initial_policy();
   std::vector<std::vector<char>> set(sc.period());
   for (std::uint32_t t = 0; t < sc.period(); ++t) set[t].assign(res.policy.actions[t].size(), 0);
   double own = 0.0;

@@ -130,7 +130,7 @@ BaselineResult solve_exhaustive(const Model& model, const BaselineOptions& optio
   for (std::uint32_t s = 0; s < S; ++s) res.objective += model.initial[s] * pi.values[s];
 
   // Closed-loop projection (see the header comment); conflicts make it inexact.
-  res.policy = initial_policy(sc, S);
+  res.policy = TableLayout(sc, S).initial_policy();
   std::vector<std::vector<char>> set(L);
   for (std::uint32_t t = 0; t < L; ++t) set[t].assign(res.policy.actions[t].size(), 0);
   bool exact = true;

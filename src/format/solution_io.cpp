@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "apsolve/table_layout.hpp"
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "json_check.hpp"
@@ -191,7 +192,7 @@ void SolutionReader::read_policy(Solution& out) {
     read_phase(t, phases[t], at_t, out);
   }
   try {
-    check_policy(model_.schedule, model_.num_states(), out.policy);
+    TableLayout(model_.schedule, model_.num_states()).check(out.policy);
   } catch (const std::invalid_argument& e) {
     check_.fail(at, e.what());
   }
@@ -265,7 +266,7 @@ json solution_to_json(const Solution& solution, const Model& model) {
                                             solution.values.size(), S));
   if (!solution.states.empty() && solution.states != model.states)
     throw std::invalid_argument("the solution's states are not the model's");
-  check_policy(model.schedule, S, solution.policy);
+  TableLayout(model.schedule, S).check(solution.policy);
   // JSON has no NaN or infinity: such a value would come back as null and fail to load.
   for (std::uint32_t s = 0; s < S; ++s)
     if (!std::isfinite(solution.values[s]))

@@ -122,7 +122,7 @@ DistributedOperators::DistributedOperators(MPI_Comm comm, RowSlice slice, std::u
 
 DistributedOperators::~DistributedOperators() = default;
 
-void DistributedOperators::exchange(std::uint32_t t, std::vector<double>& table) const {
+void DistributedOperators::exchange(std::uint32_t t, std::span<double> table) const {
   Vec owned = petsc_->owned[t], ghost = petsc_->ghost[t];
   const std::uint64_t X = ops_->fixed_count(t);
   ok(VecPlaceArray(owned, table.data()), "VecPlaceArray");
@@ -151,7 +151,7 @@ bool DistributedOperators::any(bool local) const {
   return g != 0;
 }
 
-double DistributedOperators::max_abs(const std::vector<double>& table) const {
+double DistributedOperators::max_abs(std::span<const double> table) const {
   const std::uint64_t per_state = slice_.columns() ? table.size() / slice_.columns() : 0;
   double m = 0.0;
   for (std::uint64_t i = 0, n = std::uint64_t{slice_.count} * per_state; i < n; ++i) m = std::max(m, std::abs(table[i]));
@@ -233,14 +233,14 @@ PetscErrorCode shell_mult(Mat A, Vec x, Vec y) {
   const PetscScalar* xa;
   PetscCall(VecGetArrayRead(x, &xa));
   for (std::uint32_t t = 0; t < L; ++t) std::copy(xa + c->offset[t], xa + c->offset[t] + c->length[t], T[t].begin());
-  c->saved0 = T[0];
+  c->saved0.assign(T[0].begin(), T[0].end());
   // Ascending phases read x_{t+1} before it is overwritten; the last one reads the saved x_0.
   for (std::uint32_t t = 0; t < L; ++t) {
     const bool wrap = L > 1 && local.next_phase(t) == 0;
-    if (wrap) std::swap(T[0], c->saved0);
+    if (wrap) std::swap_ranges(T[0].begin(), T[0].end(), c->saved0.begin());
     c->ops->exchange(local.next_phase(t), T[local.next_phase(t)]);
     local.evaluate_phase(t, *c->pi, T);
-    if (wrap) std::swap(T[0], c->saved0);
+    if (wrap) std::swap_ranges(T[0].begin(), T[0].end(), c->saved0.begin());
   }
   PetscScalar* ya;
   PetscCall(VecGetArray(y, &ya));
@@ -258,7 +258,7 @@ PetscErrorCode shell_mult(Mat A, Vec x, Vec y) {
 
 std::uint64_t DistributedOperators::krylov_solve(const PeriodicPolicy& pi, ValueTables& W, double target) const {
   const std::uint32_t L = ops_->period();
-  ValueTables T = ops_->zero_tables();
+  ValueTables T = ops_->layout().zero_tables();
   ShellContext c{this, &pi, &T, {}, {}, {}, {}};
   std::uint64_t n = 0, N = 0;
   for (std::uint32_t t = 0; t < L; ++t) {

@@ -21,7 +21,7 @@ public:
   double max(double x) const { return ops_.max(x); }
   std::uint64_t sum(std::uint64_t x) const { return ops_.sum(x); }
   bool any(bool x) const { return ops_.any(x); }
-  double max_abs(const std::vector<double>& v) const { return ops_.max_abs(v); }
+  double max_abs(std::span<const double> v) const { return ops_.max_abs(v); }
   double max_abs(const ValueTables& W) const { return ops_.max_abs(W); }
   double rounding_allowance(double scale) const { return ops_.rounding_allowance(scale); }
   void select_rows(const PeriodicPolicy&) const {}  // the ranks sweep the model's rows
@@ -77,8 +77,8 @@ SolveResult solve_ap_pi(const DistributedOperators& ops, const SolveOptions& opt
   MpiEngine engine(ops);
   SolveResult res;
   res.method = "ap-pi";
-  PeriodicPolicy pi = local.initial_policy();  // random pi^0 is refused by the tool
-  ValueTables W = local.zero_tables();
+  PeriodicPolicy pi = local.layout().initial_policy();  // random pi^0 is refused by the tool
+  ValueTables W = local.layout().zero_tables();
   res.caps = global_caps(ops, options);
   // The MatShell system is matrix-free: only the contraction rule decides, not memory.
   res.evaluation = options.evaluation == Evaluation::automatic
@@ -100,7 +100,7 @@ SolveResult solve_ap_vi(const DistributedOperators& ops, const SolveOptions& opt
   MpiEngine engine(ops);
   SolveResult res;
   res.method = "ap-vi";
-  ValueTables W = ops.local().zero_tables();
+  ValueTables W = ops.local().layout().zero_tables();
   res.caps = global_caps(ops, options);
   PeriodicPolicy pi;
   const std::vector<double> owned = loops::ap_vi(engine, options, pi, W, res, start);

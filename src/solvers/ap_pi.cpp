@@ -21,9 +21,9 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
   const Model& model = ops.model();
   SolveResult res;
   res.method = "ap-pi";
-  res.policy = options.initial_policy_seed ? ops.random_policy(*options.initial_policy_seed)
-                                           : ops.initial_policy();
-  ValueTables W = ops.zero_tables();
+  res.policy = options.initial_policy_seed ? ops.layout().random_policy(*options.initial_policy_seed)
+                                           : ops.layout().initial_policy();
+  ValueTables W = ops.layout().zero_tables();
   PhaseOperators::Workspace ws = ops.workspace();
   SerialEngine engine(ops, ws);
   res.caps = solve_caps(model, options);

@@ -20,7 +20,7 @@ SolveResult solve_ap_vi(const PhaseOperators& ops, const SolveOptions& options) 
   const Model& model = ops.model();
   SolveResult res;
   res.method = "ap-vi";
-  ValueTables W = ops.zero_tables();
+  ValueTables W = ops.layout().zero_tables();
   PhaseOperators::Workspace ws = ops.workspace();
   SerialEngine engine(ops, ws);
   res.caps = solve_caps(model, options);

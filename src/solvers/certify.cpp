@@ -14,16 +14,12 @@ CycleBound certified_bound(double gL, double residual, double rounding) {
   return b;
 }
 
-double max_abs_table(const std::vector<double>& table) {
+double max_abs_table(std::span<const double> table) {
   double m = 0.0;
   for (double v : table) m = std::max(m, std::abs(v));
   return m;
 }
 
-double max_abs_tables(const ValueTables& W) {
-  double m = 0.0;
-  for (const auto& t : W) m = std::max(m, max_abs_table(t));
-  return m;
-}
+double max_abs_tables(const ValueTables& W) { return max_abs_table(W.flat()); }
 
 }  // namespace apsolve

@@ -1,6 +1,7 @@
 // Helpers of the certified bound (certified_bound itself is declared in apsolve/operators.hpp):
 // the certificate type that solvers/loops.hpp's certify() returns, and max |W| over tables.
 #pragma once
+#include <span>
 #include <vector>
 
 #include "apsolve/operators.hpp"
@@ -13,7 +14,7 @@ struct Certificate {
   double bound = 0.0;          // >= max_s |V(s) - V*(s)|
 };
 
-double max_abs_table(const std::vector<double>& table);
+double max_abs_table(std::span<const double> table);
 double max_abs_tables(const ValueTables& W);
 
 }  // namespace apsolve

@@ -6,7 +6,7 @@
 //   const PhaseOperators& local() const;        layout, tables and policies of this engine
 //   std::uint32_t owned_states() const;          rows of W_0 this engine reports
 //   double max(double), std::uint64_t sum(std::uint64_t), bool any(bool)   (const; identity serially)
-//   double max_abs(const std::vector<double>&), max_abs(const ValueTables&)  over owned rows
+//   double max_abs(std::span<const double>), max_abs(const ValueTables&)  over owned rows
 //   double rounding_allowance(double scale)     for the whole model
 //   double evaluation_cycle(pi, W), optimal_cycle(W)        residual over all rows
 //   void select_rows(pi)                        may copy pi's rows for the next cycles of pi
@@ -169,7 +169,7 @@ std::vector<double> ap_vi(E& e, const SolveOptions& options, PeriodicPolicy& pi,
     res.status = Status::sweep_limit;
   res.evaluation_seconds = since(start);
   const auto t_imp = clock::now();
-  pi = e.local().initial_policy();
+  pi = e.local().layout().initial_policy();
   for (std::uint32_t t = 0; t < L; ++t) e.improve_phase(t, W, pi, 0.0, false);
   res.improvement_seconds = since(t_imp);
   res.converged = res.status == Status::converged;

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <random>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -46,9 +45,7 @@ std::uint64_t PhaseOperators::q_row(const PhaseTables& next, std::uint32_t s, co
 
 PhaseOperators::PhaseOperators(const Model& model, unsigned threads, std::uint32_t columns)
     : model_(&model), threads_(threads == 0 ? std::max(1, omp_get_max_threads()) : threads),
-      columns_(columns == 0 ? model.num_states() : columns) {
-  if (columns_ < model.num_states())
-    throw std::invalid_argument(fmt::format("{} table columns for {} states", columns_, model.num_states()));
+      layout_(model.schedule, model.num_states(), columns) {
   const Schedule& sc = model.schedule;
   std::map<std::uint64_t, std::uint32_t> class_of_mask;
   class_of_.resize(sc.period());
@@ -67,28 +64,14 @@ PhaseOperators::PhaseOperators(const Model& model, unsigned threads, std::uint32
 PhaseOperators::Workspace PhaseOperators::workspace() const {
   Workspace ws;
   ws.rows.assign(std::uint64_t{threads_} * model_->num_actions(), 0.0);
-  if (period() == 1) ws.scratch.resize(columns_);
+  if (period() == 1) ws.scratch.resize(layout_.columns());
   return ws;
 }
 
 double PhaseOperators::contraction_modulus() const { return std::pow(model_->discount, period()); }
 
-PeriodicPolicy PhaseOperators::initial_policy() const {
-  return apsolve::initial_policy(model_->schedule, model_->num_states());
-}
-
-PeriodicPolicy PhaseOperators::random_policy(std::uint64_t seed) const {
-  std::mt19937_64 rng(seed);
-  PeriodicPolicy pi = initial_policy();
-  for (std::uint32_t t = 0; t < period(); ++t) {
-    const PhaseTables& cur = phase_tables(t);
-    for (std::uint32_t& a : pi.actions[t]) a += cur.free_offset[rng() % cur.free_count];
-  }
-  return pi;
-}
-
 // With L = 1 a phase reads the table it writes; a snapshot keeps the sweep race-free.
-const double* PhaseOperators::snapshot(const std::vector<double>& table, Workspace& ws) const {
+const double* PhaseOperators::snapshot(std::span<const double> table, Workspace& ws) const {
   if (ws.scratch.size() < table.size())
     throw std::invalid_argument("the workspace was not made by these operators' workspace()");
   std::copy(table.begin(), table.end(), ws.scratch.begin());
@@ -103,21 +86,19 @@ std::uint64_t PhaseOperators::workspace_bytes(const Model& model, unsigned threa
          std::uint64_t{model.num_states()} * 8;
 }
 
-ValueTables PhaseOperators::zero_tables() const {
-  ValueTables W(period());
-  for (std::uint32_t t = 0; t < period(); ++t)
-    W[t].assign(std::uint64_t{columns_} * fixed_count(t), 0.0);
-  return W;
-}
-
-// O(1) per phase: the tables handed in have this operator's layout (a wrong one would be read
-// out of bounds by the loops below).
+// O(1) per phase call (L may be 10^6): the tables this phase reads and writes have the
+// layout's shapes, and the phase tables the loops below index them by agree with it (either
+// mismatch would be read out of bounds). On a mismatch the layout's check says which; the
+// policy's entries are checked once per evaluation or solve, not per sweep.
 void PhaseOperators::check_phase(std::uint32_t t, const ValueTables& W, const PeriodicPolicy* pi) const {
-  const std::uint64_t S = model_->num_states(), C = columns_;
   const std::uint32_t u = next_phase(t);
-  if (t >= period() || u >= period() || W.size() != period() || W[t].size() != C * fixed_count(t) ||
-      W[u].size() != C * fixed_count(u) || (pi && (pi->period() != period() || pi->actions[t].size() != S * fixed_count(t))))
-    throw std::invalid_argument(fmt::format("phase {}: value or policy table does not match the operators' layout", t));
+  if (t >= period() || u >= period() || fixed_count(t) != layout_.fixed_count(t) || fixed_count(u) != layout_.fixed_count(u))
+    throw std::invalid_argument(fmt::format("phase {}: the operators' phase tables do not follow their table layout", t));
+  const bool shaped = W.size() == period() && W[t].size() == layout_.table_size(t) && W[u].size() == layout_.table_size(u) &&
+                      (!pi || (pi->period() == period() && pi->actions[t].size() == layout_.policy_size(t)));
+  if (shaped) return;
+  layout_.check(W);
+  if (pi) layout_.check(*pi, false);
 }
 
 // Runs fn(s, q) for every state in parallel; fn returns the stats of its state.
@@ -192,7 +173,7 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
 }
 
 bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, std::uint64_t max_bytes) const {
-  check_policy(model_->schedule, model_->num_states(), pi);
+  layout_.check(pi);
   const Model& m = *model_;
   const TransitionMatrix& P = m.transitions;
   const std::uint64_t A = m.num_actions(), S = m.num_states();

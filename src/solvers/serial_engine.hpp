@@ -19,7 +19,7 @@ public:
   double max(double x) const { return x; }
   std::uint64_t sum(std::uint64_t x) const { return x; }
   bool any(bool x) const { return x; }
-  double max_abs(const std::vector<double>& v) const { return max_abs_table(v); }
+  double max_abs(std::span<const double> v) const { return max_abs_table(v); }
   double max_abs(const ValueTables& W) const { return max_abs_tables(W); }
   double rounding_allowance(double scale) const { return ops_.rounding_allowance(scale); }
   void select_rows(const PeriodicPolicy& pi) {

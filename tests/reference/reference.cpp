@@ -49,7 +49,7 @@ std::uint64_t lcm_of(const std::vector<std::uint32_t>& c) {
   return L;
 }
 
-double row_dot(const apsolve::Model& m, std::uint64_t row, const std::vector<double>& v,
+double row_dot(const apsolve::Model& m, std::uint64_t row, std::span<const double> v,
                std::size_t stride, std::size_t offset) {
   const auto& P = m.transitions;
   double acc = 0.0;

@@ -11,6 +11,7 @@
 #include <functional>
 #include <optional>
 #include <random>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -34,7 +35,7 @@ std::uint32_t gamma_proj(std::uint32_t t, std::uint32_t prev, std::uint32_t prop
 std::uint64_t lcm_of(const std::vector<std::uint32_t>& c);
 
 // sum_j P(row, j) v[column_j * stride + offset].
-double row_dot(const apsolve::Model& m, std::uint64_t row, const std::vector<double>& v,
+double row_dot(const apsolve::Model& m, std::uint64_t row, std::span<const double> v,
                std::size_t stride = 1, std::size_t offset = 0);
 double dot_initial(const apsolve::Model& m, const std::vector<double>& v);
 

@@ -164,9 +164,9 @@ KernelRow run_kernels(const Model& model, const RunConfig& cfg, double triad) {
   KernelRow k;
   const std::uint32_t L = model.period(), S = model.num_states(), A = model.num_actions();
   PhaseOperators ops(model, 1);
-  ValueTables W = ops.zero_tables();
+  ValueTables W = ops.layout().zero_tables();
   for (int i = 0; i < 3; ++i) ops.optimal_cycle(W);  // realistic values, warm caches
-  PeriodicPolicy pi = initial_policy(model.schedule, S);
+  PeriodicPolicy pi = TableLayout(model.schedule, S).initial_policy();
   const TransitionMatrix& P = model.transitions;
   for (std::uint32_t t = 0; t < L; ++t)
     for (std::uint32_t s = 0, X = model.schedule.fixed_count(t); s < S; ++s)

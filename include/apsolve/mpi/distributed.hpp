@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -56,11 +57,11 @@ public:
   const ExchangeStats& exchange_stats() const { return stats_; }
 
   // The ghost rows of W_t from their owners (VecScatter of phase t).
-  void exchange(std::uint32_t t, std::vector<double>& table) const;
+  void exchange(std::uint32_t t, std::span<double> table) const;
   double max(double local) const;
   std::uint64_t sum(std::uint64_t local) const;
   bool any(bool local) const;
-  double max_abs(const std::vector<double>& table) const;  // over owned rows of all ranks
+  double max_abs(std::span<const double> table) const;  // over owned rows of all ranks
   double max_abs(const ValueTables& W) const;
   double rounding_allowance(double scale) const;  // PhaseOperators' allowance for the whole model
 

@@ -1,0 +1,65 @@
+// The direct evaluation: the L-cyclic system factorised by UMFPACK and solved into the tables.
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "apsolve/errors.hpp"
+#include "apsolve/limits.hpp"
+#include "solvers/evaluation_paths.hpp"
+#include "solvers/linear_system.hpp"
+#include "solvers/umfpack.hpp"
+
+namespace apsolve {
+
+namespace {
+// About a minute of factorisation on this class of machine; beyond it sweeps win anyway.
+constexpr double kDirectFlopLimit = 2e11;
+}  // namespace
+
+void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W,
+                  std::uint64_t memory_limit) {
+  CyclicSystem sys = assemble_cyclic_system(ops, pi);
+  ops.layout().check(W);
+  // UMFPACK takes CSC: transpose the CSR by a counting pass (factorising A^T instead would
+  // order the columns differently and fill in several times more on these systems).
+  const std::size_t nz = sys.val.size();
+  std::vector<SuiteSparse_long> col_start(sys.n + 1, 0), row_index(nz);
+  std::vector<double> col_value(nz);
+  for (std::size_t k = 0; k < nz; ++k) ++col_start[sys.index[k] + 1];
+  for (std::uint64_t c = 0; c < sys.n; ++c) col_start[c + 1] += col_start[c];
+  {
+    std::vector<SuiteSparse_long> next(col_start.begin(), col_start.end() - 1);
+    for (std::uint64_t r = 0; r < sys.n; ++r)
+      for (SuiteSparse_long k = sys.start[r]; k < sys.start[r + 1]; ++k) {
+        const SuiteSparse_long dst = next[sys.index[k]]++;
+        row_index[dst] = SuiteSparse_long(r), col_value[dst] = sys.val[k];
+      }
+  }
+  sys.index = {}, sys.val = {};
+  UmfpackLu lu(static_cast<SuiteSparse_long>(sys.n), col_start.data(), row_index.data(), col_value.data());
+  SuiteSparse_long st = lu.analyse();
+  // The symbolic analysis predicts the factorisation's peak memory: refuse before fill-in
+  // (cyclic systems of well-mixing chains fill in badly) rather than exhaust the machine.
+  if (st == UMFPACK_OK) {
+    const double peak = lu.info(UMFPACK_PEAK_MEMORY_ESTIMATE) * lu.info(UMFPACK_SIZE_OF_UNIT);
+    const double flops = lu.info(UMFPACK_FLOPS_ESTIMATE);
+    if (flops > kDirectFlopLimit)
+      throw ResourceError(fmt::format(
+          "the direct (UMFPACK) evaluation of {} unknowns would need {:.2g} floating-point "
+          "operations and {} (limit {:.0g} operations); use --evaluation sweeps or krylov",
+          sys.n, flops, format_bytes(static_cast<std::uint64_t>(peak)), kDirectFlopLimit));
+    if (peak > double(memory_limit))
+      throw ResourceError(fmt::format("the direct (UMFPACK) evaluation of {} unknowns", sys.n),
+                          static_cast<std::uint64_t>(peak), memory_limit);
+  }
+  if (st == UMFPACK_OK) st = lu.factorise();
+  // The unknowns are the tables: the solution lands in W's own storage.
+  if (st == UMFPACK_OK) st = lu.solve(W.flat().data(), sys.rhs.data());
+  if (st == UMFPACK_ERROR_out_of_memory)
+    throw ResourceError("the direct (UMFPACK) evaluation",
+                        static_cast<std::uint64_t>(lu.info(UMFPACK_PEAK_MEMORY) * lu.info(UMFPACK_SIZE_OF_UNIT)), memory_limit);
+  if (st != UMFPACK_OK && st != UMFPACK_WARNING_singular_matrix)
+    throw std::runtime_error(fmt::format("UMFPACK failed with status {}", st));
+}
+
+}  // namespace apsolve

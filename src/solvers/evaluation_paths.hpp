@@ -1,0 +1,24 @@
+// The three ways evaluate_in_place (evaluation.cpp) computes a policy's tables W^pi. The policy
+// has passed the layout's check; each throws std::invalid_argument on tables of another layout.
+#pragma once
+#include <atomic>
+#include <cstdint>
+
+#include "apsolve/operators.hpp"
+#include "apsolve/solvers.hpp"
+
+namespace apsolve {
+
+// W <- the exact solution of the L-cyclic system by a sparse LU (UMFPACK, direct_solve.cpp);
+// throws ResourceError when the factorisation's predicted peak exceeds memory_limit.
+void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W, std::uint64_t memory_limit);
+// W <- BiCGSTAB (Eigen, krylov_solve.cpp) from W, to a residual tied to `target`; W is kept
+// where the iteration diverged.
+void solve_krylov(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W, double target);
+// Evaluation sweeps (Corollary 1, sweep_evaluation.cpp) from W until the certified bound is at
+// most `tolerance`: the step every evaluation ends with, since only the sweeps certify.
+EvaluationStep sweep_evaluation(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W,
+                                double tolerance, std::uint64_t sweep_budget, const std::atomic<bool>* stop,
+                                std::uint64_t memory_limit, PhaseOperators::Workspace& ws);
+
+}  // namespace apsolve

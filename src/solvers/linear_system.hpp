@@ -1,0 +1,31 @@
+// The L-cyclic linear system of a policy's evaluation (Corollary 1), (I - gamma M_pi) W = R_pi,
+// that the direct and Krylov evaluations (solvers/evaluation_paths.hpp) solve. Its unknowns are
+// the value tables in their own storage (ValueTables::flat()), so both solves write the tables
+// without a copy between layouts.
+#pragma once
+#include <SuiteSparse_config.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "apsolve/operators.hpp"
+
+namespace apsolve {
+
+// (I - gamma M) in CSR, row i = the unknown W_t[s * X_t + x] at flat() index layout.offset(t) +
+// s * X_t + x: W_t[s,x] - gamma sum_s' P(s'|s,a) W_{t+1}[s', fixed_{t+1}(a)] = R(s,a),
+// a = pi_t(x, s). Rows come out sorted and duplicate-free (UMFPACK needs both).
+struct CyclicSystem {
+  std::uint64_t n = 0;
+  std::vector<SuiteSparse_long> start, index;
+  std::vector<double> val, rhs;
+};
+
+// Throws std::invalid_argument when the operators' tables hold ghost columns (a distributed
+// rank's) or their phase tables disagree with their layout. pi must have passed layout().check.
+CyclicSystem assemble_cyclic_system(const PhaseOperators& ops, const PeriodicPolicy& pi);
+
+// Upper bound on the system's nonzeros: every unknown has one row of P plus the diagonal.
+std::uint64_t cyclic_system_nnz(const Model& model);
+
+}  // namespace apsolve

@@ -1,0 +1,82 @@
+#include "apsolve/table_layout.hpp"
+
+#include <random>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace apsolve {
+
+TableLayout::TableLayout(const Schedule& schedule, std::uint32_t states, std::uint32_t columns)
+    : schedule_(&schedule), states_(states), columns_(columns == 0 ? states : columns) {
+  if (columns_ < states_)
+    throw std::invalid_argument(fmt::format("{} table columns for {} states", columns_, states_));
+  offset_.push_back(0);
+  for (std::uint32_t t = 0; t < schedule.period(); ++t) {
+    fixed_count_.push_back(schedule.fixed_count(t));
+    offset_.push_back(offset_.back() + std::uint64_t{columns_} * fixed_count_.back());
+  }
+}
+
+ValueTables TableLayout::zero_tables() const {
+  ValueTables W;
+  W.data_.assign(entries(), 0.0);
+  W.offset_ = offset_;
+  return W;
+}
+
+PeriodicPolicy TableLayout::initial_policy() const {
+  PeriodicPolicy pi;
+  pi.actions.resize(period());
+  for (std::uint32_t t = 0; t < period(); ++t) {
+    const std::uint32_t X = fixed_count_[t];
+    auto& table = pi.actions[t];
+    table.resize(std::uint64_t{states_} * X);
+    for (std::uint32_t x = 0; x < X; ++x) {
+      const std::uint32_t a = schedule_->compose(t, x, 0);
+      for (std::uint64_t s = 0; s < states_; ++s) table[s * X + x] = a;
+    }
+  }
+  return pi;
+}
+
+PeriodicPolicy TableLayout::random_policy(std::uint64_t seed) const {
+  std::mt19937_64 rng(seed);
+  PeriodicPolicy pi = initial_policy();
+  std::vector<std::uint32_t> fixed_base, free_offset;
+  for (std::uint32_t t = 0; t < period(); ++t) {
+    schedule_->compose_tables(t, fixed_base, free_offset);
+    for (std::uint32_t& a : pi.actions[t]) a += free_offset[rng() % free_offset.size()];
+  }
+  return pi;
+}
+
+void TableLayout::check(const ValueTables& W) const {
+  if (W.size() != period())
+    throw std::invalid_argument(fmt::format("the value tables have {} phases, the period is {}", W.size(), period()));
+  for (std::uint32_t t = 0; t < period(); ++t)
+    if (W[t].size() != offset_[t + 1] - offset_[t])
+      throw std::invalid_argument(fmt::format("value table {} has {} entries, expected {} ({} columns x {} fixed parts)",
+                                              t, W[t].size(), offset_[t + 1] - offset_[t], columns_, fixed_count_[t]));
+}
+
+void TableLayout::check(const PeriodicPolicy& pi, bool entries) const {
+  if (pi.period() != period())
+    throw std::invalid_argument(fmt::format("the policy has {} phases, the period is {}", pi.period(), period()));
+  for (std::uint32_t t = 0; t < period(); ++t) {
+    const std::uint32_t X = fixed_count_[t];
+    const auto& table = pi.actions[t];
+    if (table.size() != std::uint64_t{states_} * X)
+      throw std::invalid_argument(fmt::format("phase {} has {} entries, expected {}", t, table.size(),
+                                              std::uint64_t{states_} * X));
+    for (std::uint64_t i = 0; entries && i < table.size(); ++i) {
+      if (table[i] >= schedule_->num_actions())
+        throw std::invalid_argument(fmt::format("phase {} entry {} is action {}, out of range", t, i, table[i]));
+      if (schedule_->fixed_part(t, table[i]) != i % X)
+        throw std::invalid_argument(fmt::format(
+            "phase {} entry {} changes a factor that is not free at that phase", t, i));
+    }
+  }
+}
+
+}  // namespace apsolve
