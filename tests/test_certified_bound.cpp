@@ -8,6 +8,7 @@
 
 #include "apsolve/operators.hpp"
 #include "apsolve/solvers.hpp"
+#include "apsolve/table_layout.hpp"
 #include "reference.hpp"
 
 using namespace apsolve;
@@ -53,14 +54,26 @@ TEST_CASE("certified bound: never looser than the residual bound, and finite ari
 }
 
 TEST_CASE("centre_tables: W_t moves by gamma^(L-t) of the centre, W_0 by gamma^L") {
-  ValueTables W{{0.0, 1.0}, {0.0}, {5.0, 5.0, 5.0}};
+  // sizes (2, 3) with persistence (1, 3): L = 3, X = {1, 2, 2} fixed parts per state.
+  const Schedule schedule({2, 3}, {1, 3});
+  const TableLayout layout(schedule, 2);
+  ValueTables W = layout.zero_tables();
+  REQUIRE(W.size() == 3);
+  W[0][1] = 1.0;
+  W[2][3] = 5.0;
   centre_tables(W, 0.5, 8.0);
-  CHECK(W[2] == std::vector<double>{9.0, 9.0, 9.0});  // + 0.5 * 8
-  CHECK(W[1] == std::vector<double>{2.0});            // + 0.25 * 8
-  CHECK(W[0] == std::vector<double>{1.0, 2.0});       // + 0.125 * 8
-  ValueTables Z{{1.0}};
+  for (std::uint32_t t = 0; t < 3; ++t)
+    for (std::uint64_t i = 0; i < W[t].size(); ++i) {
+      CAPTURE(t);
+      CAPTURE(i);
+      const double before = t == 0 && i == 1 ? 1.0 : t == 2 && i == 3 ? 5.0 : 0.0;
+      const double shift = t == 2 ? 4.0 : t == 1 ? 2.0 : 1.0;  // 0.5 * 8, 0.25 * 8, 0.125 * 8
+      CHECK(W[t][i] == before + shift);
+    }
+  ValueTables Z = layout.zero_tables();
   centre_tables(Z, 0.0, 1e300);  // gamma = 0: W_0 is exact after one cycle, nothing moves
-  CHECK(Z[0][0] == 1.0);
+  for (std::uint32_t t = 0; t < 3; ++t)
+    for (double v : Z[t]) CHECK(v == 0.0);
 }
 
 // After every cycle of an evaluation from zero, each centred table is within table_bound of
@@ -78,7 +91,7 @@ TEST_CASE("certified bound: sound after every cycle, against the reference's cha
     const auto exact = ref::chain_values(m, d, m.period(), ref::deterministic_rule(pi, d));
     REQUIRE(exact);
     const PhaseOperators ops(m, 1);
-    ValueTables W = ops.zero_tables();
+    ValueTables W = ops.layout().zero_tables();
     for (std::uint64_t cycle = 1; cycle <= 30; ++cycle) {
       CAPTURE(cycle);
       const EvaluationStep st = evaluate_in_place(ops, pi, W, Evaluation::sweeps, 0.0, 1, nullptr);
@@ -98,14 +111,14 @@ TEST_CASE("certified bound: the span certifies a well-mixing chain in a few cycl
   // gamma = 0.99, L = 1: the residual bound needs ln(1e-8 (1 - g) / R) / ln g, some 2,300
   // cycles from zero; the span of a random chain's change contracts with its mixing.
   const Model mixing = ref::random_model(200, {4}, {1}, 6, 0.99, 2);
-  const EvaluationResult fast = evaluate_policy(mixing, PhaseOperators(mixing, 1).initial_policy(),
+  const EvaluationResult fast = evaluate_policy(mixing, TableLayout(mixing.schedule, mixing.num_states()).initial_policy(),
                                                 [] { SolveOptions o; o.evaluation = Evaluation::sweeps; return o; }());
   CHECK(fast.converged);
   CHECK(fast.sweeps < 60);
   // Closed cycles (one successor per pair): the constant mode is not the slow one, so the
   // span shrinks only as gamma and the sweeps take the residual bound's count.
   const Model cycles = ref::random_model(200, {4}, {1}, 1, 0.99, 2);
-  const EvaluationResult slow = evaluate_policy(cycles, PhaseOperators(cycles, 1).initial_policy(),
+  const EvaluationResult slow = evaluate_policy(cycles, TableLayout(cycles.schedule, cycles.num_states()).initial_policy(),
                                                 [] { SolveOptions o; o.evaluation = Evaluation::sweeps; return o; }());
   CHECK(slow.converged);
   CHECK(slow.sweeps > 1000);

@@ -1,0 +1,28 @@
+// The serial engine's evaluation: solver loops' evaluate() (a provisional Krylov choice sweeps
+// first; the linear solve warm-starts; the sweeps certify) with the direct and Krylov solves as
+// its linear-solve hook.
+#include "apsolve/limits.hpp"
+#include "solvers/evaluation_paths.hpp"
+#include "solvers/loops.hpp"
+#include "solvers/serial_engine.hpp"
+
+namespace apsolve {
+
+EvaluationStep serial_evaluation(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W,
+                                 const EvaluationChoice& choice, double tolerance, std::uint64_t sweep_budget,
+                                 const std::atomic<bool>* stop, std::uint64_t memory_limit,
+                                 PhaseOperators::Workspace& ws) {
+  const Model& m = ops.model();
+  // From the second cycle on the sweeps stream a copy of the policy's rows (ws.selected),
+  // where it fits in the memory limit beside the model and the tables.
+  const std::uint64_t in_use = add_sat(m.bytes(), value_table_bytes(m));
+  SerialEngine engine(ops, ws, memory_limit > in_use ? memory_limit - in_use : 0);
+  return loops::evaluate(engine, choice, pi, W, tolerance, sweep_budget, stop,
+                         [&](const PeriodicPolicy& p, ValueTables& tables, double target) {
+    check_memory("the linear system of the direct/Krylov evaluation",
+                 linear_system_bytes(m, choice.method), memory_limit);
+    choice.method == Evaluation::direct ? solve_direct(ops, p, tables, memory_limit) : solve_krylov(ops, p, tables, target);
+  });
+}
+
+}  // namespace apsolve
