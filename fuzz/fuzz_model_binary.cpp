@@ -55,18 +55,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::vector<std::uint32_t> column;
     std::vector<double> value, reward;
     for (const ModelRows& r : ranges) {
-      column.insert(column.end(), r.transitions.column.begin(), r.transitions.column.end());
-      value.insert(value.end(), r.transitions.value.begin(), r.transitions.value.end());
+      column.insert(column.end(), r.transitions.column().begin(), r.transitions.column().end());
+      value.insert(value.end(), r.transitions.value().begin(), r.transitions.value().end());
       reward.insert(reward.end(), r.reward.begin(), r.reward.end());
     }
-    if (column != model.transitions.column || value != model.transitions.value || reward != model.reward)
+    if (column != model.transitions.column() || value != model.transitions.value() || reward != model.reward)
       fuzz::fail(kName, "the ranges' rows differ from the whole model's");
   }
   fuzz::must_not_throw(kName, "writing and reloading", [&] {
     const std::string written = binary_model_bytes(model);
     const Model again = binary_model_from_bytes(written, "written", options);
     if (binary_model_bytes(again) != written || again.reward != model.reward ||
-        again.transitions.column != model.transitions.column)
+        again.transitions.column() != model.transitions.column())
       fuzz::fail(kName, "the written model reads back differently");
   });
   return 0;

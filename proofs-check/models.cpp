@@ -52,7 +52,7 @@ void apply_twist(apsolve::Model& m, std::uint32_t twist) {
       for (std::uint32_t a = 0; a < A; ++a) {
         const std::uint64_t r = std::uint64_t{s} * A + a;
         std::vector<std::pair<std::uint32_t, double>> row;
-        for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j) row.push_back({P.column[j], P.value[j]});
+        for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j) row.push_back({P.column()[j], P.value()[j]});
         fn(s, a, row);
         std::sort(row.begin(), row.end());
         for (const auto& [col, p] : row) b.add_entry(col, p);

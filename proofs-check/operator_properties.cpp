@@ -413,7 +413,7 @@ void complexity(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally&
     const double margin = formula == 0 ? (measured == 0 ? 1.0 : INFINITY) : measured / formula;
     tally.check(ok, margin, [&] { return fmt::format("{}: counted {}, formula {}", what, measured, formula); });
   };
-  auto row_nnz = [&](std::uint64_t r) { return double(P.row_start[r + 1] - P.row_start[r]); };
+  auto row_nnz = [&](std::uint64_t r) { return double(P.row_start()[r + 1] - P.row_start()[r]); };
   double min_row = INFINITY, max_row = 0.0;
   for (std::uint64_t r = 0; r < P.num_rows(); ++r) min_row = std::min(min_row, row_nnz(r)), max_row = std::max(max_row, row_nnz(r));
   const PeriodicPolicy pi = ref::random_policy(m, d, rng);

@@ -375,8 +375,8 @@ bool same_model(const Model& a, const Model& b) {
         a.factors[k].persistence != b.factors[k].persistence)
       return false;
   const auto &p = a.transitions, &q = b.transitions;
-  return p.group_start == q.group_start && p.row_start == q.row_start && p.column == q.column &&
-         p.value == q.value && a.reward == b.reward && a.initial == b.initial;
+  return p.group_start() == q.group_start() && p.row_start() == q.row_start() && p.column() == q.column() &&
+         p.value() == q.value() && a.reward == b.reward && a.initial == b.initial;
 }
 
 void figure1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tally) {
@@ -548,7 +548,7 @@ void open_loop(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tall
   const apsolve::BaselineResult ex = apsolve::solve_exhaustive(m, bo);
   const apsolve::SolveResult r = solve_pi(ctx, m, options(1e-10));
   bool deterministic = true;
-  for (double p : m.transitions.value) deterministic = deterministic && p == 1.0;
+  for (double p : m.transitions.value()) deterministic = deterministic && p == 1.0;
   tally.count(deterministic ? "deterministic models" : "stochastic models");
   const std::uint32_t S = m.num_states();
   for (std::uint32_t s = 0; s <= S; ++s) {  // s == S: the objective

@@ -18,7 +18,7 @@ std::vector<Row> rows_of(const apsolve::Model& m) {
   const auto& P = m.transitions;
   std::vector<Row> rows(P.num_rows());
   for (std::uint64_t r = 0; r < P.num_rows(); ++r)
-    for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j) rows[r].push_back({P.column[j], P.value[j]});
+    for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j) rows[r].push_back({P.column()[j], P.value()[j]});
   return rows;
 }
 

@@ -1,22 +1,107 @@
 #include "apsolve/model.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
+#include "apsolve/errors.hpp"
+#include "apsolve/model_checks.hpp"
+
 namespace apsolve {
 
 std::uint64_t TransitionMatrix::bytes() const {
-  return group_start.capacity() * 8 + row_start.capacity() * 8 + column.capacity() * 4 +
-         value.capacity() * 8;
+  return a_.group_start.capacity() * 8 + a_.row_start.capacity() * 8 + a_.column.capacity() * 4 +
+         a_.value.capacity() * 8;
+}
+
+TransitionMatrix::TransitionMatrix(Arrays arrays) : a_(std::move(arrays)) {
+  for (std::uint64_t r = 0; r < num_rows(); ++r) max_row_length_ = std::max(max_row_length_, row_length(r));
+}
+
+TransitionMatrix TransitionMatrix::from_checked_arrays(Arrays arrays) { return TransitionMatrix(std::move(arrays)); }
+
+TransitionMatrix::Arrays TransitionMatrix::release() && {
+  max_row_length_ = 0;
+  return std::exchange(a_, {});
+}
+
+namespace {
+
+[[noreturn]] void matrix_error(std::string pointer, std::string problem) {
+  throw InputError("transition matrix", std::move(pointer), std::move(problem));
+}
+
+// offsets[0] = 0, never decreasing, offsets.back() = end ("what" names the counted items).
+void check_offsets(const std::vector<std::uint64_t>& offsets, std::string_view name, std::uint64_t end,
+                   std::string_view what) {
+  if (offsets.empty()) matrix_error(fmt::format("/{}", name), "the offsets must hold at least the first offset 0");
+  if (offsets[0] != 0) matrix_error(fmt::format("/{}/0", name), fmt::format("the first offset must be 0, got {}", offsets[0]));
+  for (std::uint64_t i = 1; i < offsets.size(); ++i)
+    if (offsets[i] < offsets[i - 1])
+      matrix_error(fmt::format("/{}/{}", name, i),
+                   fmt::format("offsets must not decrease: {} after {}", offsets[i], offsets[i - 1]));
+  if (offsets.back() != end)
+    matrix_error(fmt::format("/{}/{}", name, offsets.size() - 1),
+                 fmt::format("the last offset {} must equal the number of {} ({})", offsets.back(), what, end));
+}
+
+// The first entry of column[b, e) whose successor an earlier entry already names, as
+// (entry, earlier entry) relative to b; nothing when the successors are distinct.
+std::optional<std::pair<std::uint64_t, std::uint64_t>> repeated_successor(const std::uint32_t* column,
+                                                                        std::uint64_t n) {
+  bool increasing = true;
+  for (std::uint64_t k = 1; k < n && increasing; ++k) increasing = column[k - 1] < column[k];
+  if (increasing) return std::nullopt;  // the generators' and writers' order: no copy needed
+  std::vector<std::pair<std::uint32_t, std::uint64_t>> sorted(n);
+  for (std::uint64_t k = 0; k < n; ++k) sorted[k] = {column[k], k};
+  std::sort(sorted.begin(), sorted.end());
+  std::optional<std::pair<std::uint64_t, std::uint64_t>> first;
+  for (std::uint64_t k = 1; k < n; ++k) {
+    if (sorted[k].first != sorted[k - 1].first) continue;
+    // sorted[k - 1] holds the run's first entry only at the run's second element.
+    if (k >= 2 && sorted[k - 2].first == sorted[k].first) continue;
+    if (!first || sorted[k].second < first->first) first = {{sorted[k].second, sorted[k - 1].second}};
+  }
+  return first;
+}
+
+}  // namespace
+
+TransitionMatrix TransitionMatrix::from_arrays(Arrays a) {
+  if (a.value.size() != a.column.size())
+    matrix_error("/value", fmt::format("{} probabilities for {} columns", a.value.size(), a.column.size()));
+  check_offsets(a.row_start, "row_start", a.column.size(), "entries");
+  check_offsets(a.group_start, "group_start", a.row_start.size() - 1, "rows");
+  const std::uint64_t states = a.group_start.size() - 1;
+  for (std::uint64_t r = 0; r + 1 < a.row_start.size(); ++r) {
+    const std::uint64_t b = a.row_start[r], n = a.row_start[r + 1] - b;
+    double sum = 0.0;
+    for (std::uint64_t k = 0; k < n; ++k) {
+      const std::uint32_t c = a.column[b + k];
+      if (c >= states)
+        matrix_error(fmt::format("/rows/{}/entries/{}", r, k),
+                     fmt::format("column {} is out of range: the matrix has {} states", c, states));
+      if (std::string problem = probability_problem(a.value[b + k]); !problem.empty())
+        matrix_error(fmt::format("/rows/{}/entries/{}", r, k), std::move(problem));
+      sum += a.value[b + k];
+    }
+    if (const auto repeat = repeated_successor(a.column.data() + b, n))
+      matrix_error(fmt::format("/rows/{}/entries/{}", r, repeat->first),
+                   duplicate_successor_problem(std::to_string(a.column[b + repeat->first]), "this row", repeat->second));
+    if (std::string problem = probability_sum_problem(sum, "the probabilities"); !problem.empty())
+      matrix_error(fmt::format("/rows/{}", r), std::move(problem));
+  }
+  return TransitionMatrix(std::move(a));
 }
 
 void TransitionBuilder::reserve(std::uint64_t states, std::uint64_t rows, std::uint64_t nnz) {
-  m_.group_start.reserve(states + 1);
-  m_.row_start.reserve(rows + 1);
-  m_.column.reserve(nnz);
-  m_.value.reserve(nnz);
+  a_.group_start.reserve(states + 1);
+  a_.row_start.reserve(rows + 1);
+  a_.column.reserve(nnz);
+  a_.value.reserve(nnz);
 }
 
 void TransitionBuilder::add_row(std::span<const std::pair<std::uint32_t, double>> successors) {
@@ -25,18 +110,18 @@ void TransitionBuilder::add_row(std::span<const std::pair<std::uint32_t, double>
 }
 
 void TransitionBuilder::add_entry(std::uint32_t column, double probability) {
-  m_.column.push_back(column);
-  m_.value.push_back(probability);
+  a_.column.push_back(column);
+  a_.value.push_back(probability);
 }
 
-void TransitionBuilder::end_row() { m_.row_start.push_back(m_.column.size()); }
+void TransitionBuilder::end_row() { a_.row_start.push_back(a_.column.size()); }
 
-void TransitionBuilder::end_state() { m_.group_start.push_back(m_.row_start.size() - 1); }
+void TransitionBuilder::end_state() { a_.group_start.push_back(a_.row_start.size() - 1); }
 
-TransitionMatrix TransitionBuilder::finish() {
-  TransitionMatrix out = std::move(m_);
-  m_ = TransitionMatrix{};
-  return out;
+TransitionMatrix TransitionBuilder::finish() { return TransitionMatrix::from_arrays(std::exchange(a_, {})); }
+
+TransitionMatrix TransitionBuilder::finish_checked() {
+  return TransitionMatrix::from_checked_arrays(std::exchange(a_, {}));
 }
 
 void Model::rebuild_schedule() {
@@ -57,13 +142,14 @@ void Model::check_consistency(double tolerance) const {
   if (reward.size() != S * A) fail("reward is not one entry per (state, action)");
   if (initial.size() != S) fail("initial distribution is not one entry per state");
   for (std::uint64_t s = 0; s <= S; ++s)
-    if (transitions.group_start[s] != s * A) fail("a state group does not hold |A| rows");
+    if (transitions.group_start()[s] != s * A) fail("a state group does not hold |A| rows");
   for (std::uint64_t r = 0; r < S * A; ++r) {
     double sum = 0.0;
-    for (std::uint64_t j = transitions.row_start[r]; j < transitions.row_start[r + 1]; ++j) {
-      if (transitions.column[j] >= S) fail(fmt::format("row {} names state {}", r, transitions.column[j]));
-      if (!(transitions.value[j] >= 0.0)) fail(fmt::format("row {} has a negative probability", r));
-      sum += transitions.value[j];
+    const TransitionMatrix& P = transitions;
+    for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j) {
+      if (P.column()[j] >= S) fail(fmt::format("row {} names state {}", r, P.column()[j]));
+      if (!(P.value()[j] >= 0.0)) fail(fmt::format("row {} has a negative probability", r));
+      sum += P.value()[j];
     }
     if (std::abs(sum - 1.0) > tolerance) fail(fmt::format("row {} sums to {}", r, sum));
     if (!std::isfinite(reward[r])) fail(fmt::format("row {} has a non-finite reward", r));

@@ -131,8 +131,8 @@ TEST_CASE("augmented equals AP-PI in the objective and every state value on 50 r
       if (t == 0) at_phase0[st] = 1;
       for (std::uint32_t prop = 0; prop < A; ++prop) {
         const std::uint32_t a = ref::gamma_proj(t, p, prop, sh.n, sh.c);
-        for (auto j = m.transitions.row_start[m.row(st, a)]; j < m.transitions.row_start[m.row(st, a) + 1]; ++j) {
-          const std::uint64_t nx = node((t + 1) % L, m.transitions.column[j], a);
+        for (auto j = m.transitions.row_start()[m.row(st, a)]; j < m.transitions.row_start()[m.row(st, a) + 1]; ++j) {
+          const std::uint64_t nx = node((t + 1) % L, m.transitions.column()[j], a);
           if (!seen[nx]) seen[nx] = 1, queue.push_back(nx);
         }
       }

@@ -20,8 +20,8 @@ const std::vector<std::uint32_t> kSizes{2, 2}, kPersistence{2, 3};
 
 std::uint32_t successor(const Model& m, std::uint32_t s, std::uint32_t a) {
   const auto r = m.row(s, a);
-  REQUIRE(m.transitions.row_start[r + 1] - m.transitions.row_start[r] == 1);
-  return m.transitions.column[m.transitions.row_start[r]];
+  REQUIRE(m.transitions.row_start()[r + 1] - m.transitions.row_start()[r] == 1);
+  return m.transitions.column()[m.transitions.row_start()[r]];
 }
 
 // Deterministic rollout of a stationary pi under persistence, with Eq. 4 written out.

@@ -94,8 +94,8 @@ TEST_CASE("binary container: the layout is the documented one") {
   }
   CHECK(end == b.size());
   // The arrays are the model's, byte for byte, where the table says.
-  CHECK(std::memcmp(b.data() + corrupt::offset(b, 3), m.transitions.column.data(), 240) == 0);
-  CHECK(std::memcmp(b.data() + corrupt::offset(b, 4), m.transitions.value.data(), 480) == 0);
+  CHECK(std::memcmp(b.data() + corrupt::offset(b, 3), m.transitions.column().data(), 240) == 0);
+  CHECK(std::memcmp(b.data() + corrupt::offset(b, 4), m.transitions.value().data(), 480) == 0);
   CHECK(std::memcmp(b.data() + corrupt::offset(b, 5), m.reward.data(), 160) == 0);
   // The meta document is fa-mdp/1's top level: counted names are written as counts.
   const nlohmann::json meta = nlohmann::json::parse(b.substr(corrupt::offset(b, 0), corrupt::count(b, 0)));

@@ -28,8 +28,8 @@ void check_rows_sorted_distinct(const Model& m) {
   const auto& P = m.transitions;
   std::uint64_t bad = 0;
   for (std::uint64_t r = 0; r < P.num_rows(); ++r)
-    for (std::uint64_t j = P.row_start[r] + 1; j < P.row_start[r + 1]; ++j)
-      bad += P.column[j - 1] >= P.column[j];
+    for (std::uint64_t j = P.row_start()[r] + 1; j < P.row_start()[r + 1]; ++j)
+      bad += P.column()[j - 1] >= P.column()[j];
   CHECK(bad == 0);
 }
 
@@ -192,7 +192,7 @@ TEST_CASE("generated models survive the fa-mdp/1 writer and reader") {
     CHECK(back.states == m.states);
     CHECK(back.reward == m.reward);
     CHECK(back.initial == m.initial);
-    CHECK(back.transitions.row_start == m.transitions.row_start);
+    CHECK(back.transitions.row_start() == m.transitions.row_start());
     // The writer keys `next` by state name; compare each row as a set of entries.
     std::uint64_t differing = 0;
     for (std::uint32_t s = 0; s < m.num_states(); ++s)
@@ -216,9 +216,9 @@ TEST_CASE("random: a seed names the same model, another seed a different one") {
   CHECK(ref::model_differences(a, b) == "");
   o.seed = 8;
   const Model c = make_random(o);
-  CHECK(a.transitions.row_start == c.transitions.row_start);  // same shape
-  CHECK(a.transitions.column != c.transitions.column);
-  CHECK(a.transitions.value != c.transitions.value);
+  CHECK(a.transitions.row_start() == c.transitions.row_start());  // same shape
+  CHECK(a.transitions.column() != c.transitions.column());
+  CHECK(a.transitions.value() != c.transitions.value());
   CHECK(a.reward != c.reward);
 }
 
@@ -259,7 +259,7 @@ TEST_CASE("random: rows are stochastic, sorted, distinct and of the requested le
   CHECK(m.period() == 6);
   CHECK(m.transitions.nnz() == 30ull * 12 * 5);
   CHECK(m.transitions.nnz() == random_size(o).nnz);
-  CHECK(std::all_of(m.transitions.value.begin(), m.transitions.value.end(),
+  CHECK(std::all_of(m.transitions.value().begin(), m.transitions.value().end(),
                     [](double p) { return p > 0.0; }));
   CHECK(std::all_of(m.reward.begin(), m.reward.end(),
                     [](double r) { return r >= -2.0 && r <= 3.0; }));
@@ -284,10 +284,10 @@ TEST_CASE("random: successors == 1 gives a deterministic model") {
   m.check_consistency();
   CHECK(m.transitions.nnz() == m.transitions.num_rows());
   for (std::uint64_t r = 0; r < m.transitions.num_rows(); ++r)
-    REQUIRE(m.transitions.row_start[r] == r);
-  CHECK(std::all_of(m.transitions.value.begin(), m.transitions.value.end(),
+    REQUIRE(m.transitions.row_start()[r] == r);
+  CHECK(std::all_of(m.transitions.value().begin(), m.transitions.value().end(),
                     [](double p) { return p == 1.0; }));
-  std::set<std::uint32_t> targets(m.transitions.column.begin(), m.transitions.column.end());
+  std::set<std::uint32_t> targets(m.transitions.column().begin(), m.transitions.column().end());
   CHECK(targets.size() > 10);  // not all rows to the same state
 }
 

@@ -43,8 +43,8 @@ std::vector<double> long_double_optimum(const Model& m) {
           const std::uint64_t r = m.row(s, a);
           M[i * N + i] += 1;
           b[i] = m.reward[r];
-          for (std::uint64_t j = m.transitions.row_start[r]; j < m.transitions.row_start[r + 1]; ++j)
-            M[i * N + id((t + 1) % L, m.transitions.column[j], a)] -= g * Real(m.transitions.value[j]);
+          for (std::uint64_t j = m.transitions.row_start()[r]; j < m.transitions.row_start()[r + 1]; ++j)
+            M[i * N + id((t + 1) % L, m.transitions.column()[j], a)] -= g * Real(m.transitions.value()[j]);
         }
     for (std::size_t k = 0; k < N; ++k) {
       std::size_t piv = k;
@@ -76,8 +76,8 @@ std::vector<double> long_double_optimum(const Model& m) {
             const std::uint32_t a = ref::gamma_proj(t, p, q, n, c);
             const std::uint64_t r = m.row(s, a);
             Real acc = m.reward[r];
-            for (std::uint64_t j = m.transitions.row_start[r]; j < m.transitions.row_start[r + 1]; ++j)
-              acc += g * Real(m.transitions.value[j]) * V[id((t + 1) % L, m.transitions.column[j], a)];
+            for (std::uint64_t j = m.transitions.row_start()[r]; j < m.transitions.row_start()[r + 1]; ++j)
+              acc += g * Real(m.transitions.value()[j]) * V[id((t + 1) % L, m.transitions.column()[j], a)];
             return acc;
           };
           const Real current = q_of(choice[i]);

@@ -92,8 +92,8 @@ TEST_CASE("evaluation over the selected rows equals the sweep over the model and
             const std::uint32_t a = pi.actions[t][s * X + x];
             const std::uint64_t r = m.row(s, a);
             double acc = 0;
-            for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
-              acc += P.value[j] * next[std::uint64_t{P.column[j]} * Xu + m.schedule.fixed_part(u, a)];
+            for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
+              acc += P.value()[j] * next[std::uint64_t{P.column()[j]} * Xu + m.schedule.fixed_part(u, a)];
             E[t][s * X + x] = m.reward[r] + m.discount * acc;
           }
       }

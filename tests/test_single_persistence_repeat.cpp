@@ -23,8 +23,8 @@ std::vector<double> repeat_action_optimum(const Model& m, std::uint32_t k) {
     for (std::uint32_t s = 0; s < S; ++s) {
       const auto row = m.row(s, a);
       R[s] = m.reward[row];
-      for (auto j = m.transitions.row_start[row]; j < m.transitions.row_start[row + 1]; ++j)
-        P(s, m.transitions.column[j]) = m.transitions.value[j];
+      for (auto j = m.transitions.row_start()[row]; j < m.transitions.row_start()[row + 1]; ++j)
+        P(s, m.transitions.column()[j]) = m.transitions.value()[j];
     }
     Eigen::MatrixXd Pi = Eigen::MatrixXd::Identity(S, S);
     Rk[a] = Eigen::VectorXd::Zero(S);

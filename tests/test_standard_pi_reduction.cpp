@@ -23,8 +23,8 @@ std::vector<double> dense_policy_iteration(const Model& m) {
     for (std::uint32_t s = 0; s < S; ++s) {
       const auto row = m.row(s, pi[s]);
       r[s] = m.reward[row];
-      for (auto j = m.transitions.row_start[row]; j < m.transitions.row_start[row + 1]; ++j)
-        M(s, m.transitions.column[j]) -= m.discount * m.transitions.value[j];
+      for (auto j = m.transitions.row_start()[row]; j < m.transitions.row_start()[row + 1]; ++j)
+        M(s, m.transitions.column()[j]) -= m.discount * m.transitions.value()[j];
     }
     v = M.partialPivLu().solve(r);
     bool stable = true;

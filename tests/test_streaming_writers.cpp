@@ -91,9 +91,9 @@ TEST_CASE("streaming writers: every family streams the bytes write_model writes"
         CHECK(slurp(document) == b);
       }
       const Model back = load_model(streamed);
-      CHECK(back.transitions.column == built.transitions.column);
-      CHECK(back.transitions.value == built.transitions.value);
-      CHECK(back.transitions.row_start == built.transitions.row_start);
+      CHECK(back.transitions.column() == built.transitions.column());
+      CHECK(back.transitions.value() == built.transitions.value());
+      CHECK(back.transitions.row_start() == built.transitions.row_start());
       CHECK(back.reward == built.reward);
       CHECK(back.initial == built.initial);
       CHECK(back.states == built.states);
@@ -145,9 +145,9 @@ TEST_CASE("streaming writers: the in-memory sink builds exactly the model make_X
   ModelBuilder b;
   emit_model(make_random(ro), b);
   const Model replayed = b.take(), direct = make_random(ro);
-  CHECK(replayed.transitions.column == direct.transitions.column);
-  CHECK(replayed.transitions.value == direct.transitions.value);
-  CHECK(replayed.transitions.group_start == direct.transitions.group_start);
+  CHECK(replayed.transitions.column() == direct.transitions.column());
+  CHECK(replayed.transitions.value() == direct.transitions.value());
+  CHECK(replayed.transitions.group_start() == direct.transitions.group_start());
   CHECK(replayed.reward == direct.reward);
   CHECK(binary_model_bytes(replayed) == binary_model_bytes(direct));
 }

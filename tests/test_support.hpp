@@ -38,8 +38,8 @@ using Row = std::vector<std::pair<std::uint32_t, double>>;
 inline Row row_of(const apsolve::Model& m, std::uint32_t s, std::uint32_t a) {
   Row out;
   const std::uint64_t r = m.row(s, a);
-  for (std::uint64_t j = m.transitions.row_start[r]; j < m.transitions.row_start[r + 1]; ++j)
-    out.emplace_back(m.transitions.column[j], m.transitions.value[j]);
+  for (std::uint64_t j = m.transitions.row_start()[r]; j < m.transitions.row_start()[r + 1]; ++j)
+    out.emplace_back(m.transitions.column()[j], m.transitions.value()[j]);
   return out;
 }
 

@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
       for (std::uint32_t s = 0; s < S; ++s)
         for (std::uint32_t x = 0, X = model.schedule.fixed_count(t); x < X; ++x) {
           const std::uint64_t r = model.row(s, pi.actions[t][std::uint64_t{s} * X + x]);
-          eval_entries += model.transitions.row_start[r + 1] - model.transitions.row_start[r];
+          eval_entries += model.transitions.row_start()[r + 1] - model.transitions.row_start()[r];
         }
     // Before: the sweep reads the selected rows where they sit in the model (one of |A| per
     // group, prefetched ahead). After: from the contiguous copy select_rows builds once per

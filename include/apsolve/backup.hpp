@@ -17,10 +17,10 @@ namespace apsolve {
 // One row r = (s,a); `w` already points at column x = fixed part of a at the next phase.
 inline double backup_row(const TransitionMatrix& P, const double* reward, double gamma,
                          std::uint64_t r, const double* w, std::uint32_t next_stride) {
-  const std::uint32_t* col = P.column.data();
-  const double* val = P.value.data();
+  const std::uint32_t* col = P.column().data();
+  const double* val = P.value().data();
   double acc = 0.0;
-  for (std::uint64_t j = P.row_start[r], je = P.row_start[r + 1]; j < je; ++j)
+  for (std::uint64_t j = P.row_start()[r], je = P.row_start()[r + 1]; j < je; ++j)
     acc += val[j] * w[std::uint64_t{col[j]} * next_stride];
   return reward[r] + gamma * acc;
 }
@@ -29,7 +29,7 @@ inline double backup_row(const TransitionMatrix& P, const double* reward, double
 inline void backup_state(const TransitionMatrix& P, const double* reward, double gamma,
                          std::uint32_t s, const double* W, std::uint32_t next_stride,
                          const std::uint32_t* next_fixed, double* q) {
-  const std::uint64_t r0 = P.group_start[s], r1 = P.group_start[s + 1];
+  const std::uint64_t r0 = P.group_start()[s], r1 = P.group_start()[s + 1];
   for (std::uint64_t r = r0; r < r1; ++r)
     q[r - r0] = backup_row(P, reward, gamma, r, W + (next_fixed ? next_fixed[r - r0] : 0u),
                            next_stride);
@@ -40,8 +40,8 @@ struct BackupCount {
   std::uint64_t rows = 0, entries = 0;
 };
 inline BackupCount backup_state_count(const TransitionMatrix& P, std::uint32_t s) {
-  const std::uint64_t r0 = P.group_start[s], r1 = P.group_start[s + 1];
-  return {r1 - r0, P.row_start[r1] - P.row_start[r0]};
+  const std::uint64_t r0 = P.group_start()[s], r1 = P.group_start()[s + 1];
+  return {r1 - r0, P.row_start()[r1] - P.row_start()[r0]};
 }
 
 }  // namespace apsolve

@@ -15,33 +15,69 @@ namespace apsolve {
 // row r holds the successors column[row_start[r] .. row_start[r+1]) with probabilities in
 // value[]. Column indices are 32-bit, row offsets 64-bit. The same structure carries the
 // FA-MDP (every group has |A| rows, row = s*|A| + a) and the baselines' MDPs.
-struct TransitionMatrix {
-  std::vector<std::uint64_t> group_start{0};
-  std::vector<std::uint64_t> row_start{0};
-  std::vector<std::uint32_t> column;
-  std::vector<double> value;
+//
+// The arrays are private so that every matrix keeps its invariants: offsets start at 0, never
+// decrease and end at the row / entry counts; columns name a group (a state); probabilities
+// are finite and not negative, each row sums to 1 within kProbabilitySumTolerance and lists
+// distinct successors. from_arrays and TransitionBuilder check them; the loaders, which check
+// the same rules as the entries stream in (with their own file locations), and code that edits
+// a checked matrix use from_checked_arrays.
+class TransitionMatrix {
+public:
+  struct Arrays {
+    std::vector<std::uint64_t> group_start{0};
+    std::vector<std::uint64_t> row_start{0};
+    std::vector<std::uint32_t> column;
+    std::vector<double> value;
+  };
 
-  std::uint32_t num_states() const { return static_cast<std::uint32_t>(group_start.size() - 1); }
-  std::uint64_t num_rows() const { return row_start.size() - 1; }
-  std::uint64_t nnz() const { return column.size(); }
-  std::uint64_t group_size(std::uint32_t s) const { return group_start[s + 1] - group_start[s]; }
+  TransitionMatrix() = default;  // no states
+  // Checks every invariant above; throws InputError (file "transition matrix") at the first
+  // violation, at /group_start/s, /row_start/r, /rows/r or /rows/r/entries/k.
+  static TransitionMatrix from_arrays(Arrays arrays);
+  // No O(nnz) check: only for arrays whose invariants the caller has already checked (the
+  // loaders) or kept (copies, slices and renumberings of a checked matrix). The columns of
+  // a row range (ModelRows) and of an MPI slice name states past num_states(): the model's
+  // other states, and the slice's ghosts.
+  static TransitionMatrix from_checked_arrays(Arrays arrays);
+  // Gives the arrays back and leaves the matrix empty, for code that edits a checked matrix.
+  Arrays release() &&;
+
+  const std::vector<std::uint64_t>& group_start() const { return a_.group_start; }
+  const std::vector<std::uint64_t>& row_start() const { return a_.row_start; }
+  const std::vector<std::uint32_t>& column() const { return a_.column; }
+  const std::vector<double>& value() const { return a_.value; }
+
+  std::uint32_t num_states() const { return static_cast<std::uint32_t>(a_.group_start.size() - 1); }
+  std::uint64_t num_rows() const { return a_.row_start.size() - 1; }
+  std::uint64_t nnz() const { return a_.column.size(); }
+  std::uint64_t group_size(std::uint32_t s) const { return a_.group_start[s + 1] - a_.group_start[s]; }
+  std::uint64_t row_length(std::uint64_t r) const { return a_.row_start[r + 1] - a_.row_start[r]; }
+  std::uint64_t max_row_length() const { return max_row_length_; }  // 0 without rows
   std::uint64_t bytes() const;  // memory held by the four arrays
+
+private:
+  explicit TransitionMatrix(Arrays arrays);
+  Arrays a_;
+  std::uint64_t max_row_length_ = 0;
 };
 
-// Appends rows state by state; used by the loader, the generators and the baselines.
+// Appends rows state by state, for code that builds a matrix (generators, tests, the
+// baselines' derived MDPs); finish() checks it as from_arrays does.
 class TransitionBuilder {
 public:
   void reserve(std::uint64_t states, std::uint64_t rows, std::uint64_t nnz);
-  // Adds one row to the current state group. Successors must be distinct.
+  // Adds one row to the current state group.
   void add_row(std::span<const std::pair<std::uint32_t, double>> successors);
   void add_entry(std::uint32_t column, double probability);  // streaming form of add_row
   void end_row();
   void end_state();  // closes the current group
   TransitionMatrix finish();
-  TransitionMatrix& matrix() { return m_; }
+  // No check, as from_checked_arrays: for loaders that checked the entries as they arrived.
+  TransitionMatrix finish_checked();
 
 private:
-  TransitionMatrix m_;
+  TransitionMatrix::Arrays a_;
 };
 
 struct Factor {

@@ -157,7 +157,7 @@ ModelPtr build_model(const py::dict& header, const py::array& indptr_in,
     }
     builder.end_state();
   }
-  m.transitions = builder.finish();
+  m.transitions = builder.finish_checked();  // every entry and row checked above
   m.reward.assign(rew, rew + rows);
   m.check_consistency(kProbabilitySumTolerance);  // guards this builder; never fails on valid input
   return std::make_shared<Model>(std::move(m));

@@ -106,15 +106,15 @@ PYBIND11_MODULE(_apsolve, m) {
       .def_property_readonly("nnz", [](const Model& md) { return md.transitions.nnz(); })
       // Zero-copy read-only views of the model's own arrays.
       .def_property_readonly("indptr", [](py::object self) {
-        const auto& t = self.cast<const Model&>().transitions.row_start;
+        const auto& t = self.cast<const Model&>().transitions.row_start();
         return readonly_view(t.data(), t.size(), self);
       }, "row offsets (S*A + 1, uint64); row s*A + a")
       .def_property_readonly("indices", [](py::object self) {
-        const auto& t = self.cast<const Model&>().transitions.column;
+        const auto& t = self.cast<const Model&>().transitions.column();
         return readonly_view(t.data(), t.size(), self);
       }, "successor states (uint32)")
       .def_property_readonly("data", [](py::object self) {
-        const auto& t = self.cast<const Model&>().transitions.value;
+        const auto& t = self.cast<const Model&>().transitions.value();
         return readonly_view(t.data(), t.size(), self);
       }, "successor probabilities (float64)")
       .def_property_readonly("reward", [](py::object self) {

@@ -51,10 +51,10 @@ std::string policy_graph_dot(const Model& model, const PeriodicPolicy& policy,
       const std::uint32_t a = policy.actions[t][i];
       nodes.insert(id(t, s));
       const std::uint64_t r = model.row(s, a);
-      for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
-        if (P.value[j] > 0)
-          edges[{id(t, s), id(u, P.column[j])}].insert(
-              P.value[j] == 1.0 ? model.action_label(a) : fmt::format("{} p={:.3g}", model.action_label(a), P.value[j]));
+      for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
+        if (P.value()[j] > 0)
+          edges[{id(t, s), id(u, P.column()[j])}].insert(
+              P.value()[j] == 1.0 ? model.action_label(a) : fmt::format("{} p={:.3g}", model.action_label(a), P.value()[j]));
     }
   }
   std::string out = fmt::format("digraph {} {{\n  rankdir=LR;\n  node [shape=circle];\n", quoted(model.name));

@@ -30,7 +30,7 @@ Reachability reachable_states(const Model& model, const PeriodicPolicy& policy,
   for (std::uint32_t t = 0; t < L; ++t)
     for (std::uint64_t i = 0; i < policy.actions[t].size(); ++i) {
       const std::uint64_t r = model.row(static_cast<std::uint32_t>(i / sc.fixed_count(t)), policy.actions[t][i]);
-      edges += P.row_start[r + 1] - P.row_start[r];
+      edges += P.row_start()[r + 1] - P.row_start()[r];
     }
   check_memory("the policy's reachability graph", add_sat(mul_sat(offset[L], 40), mul_sat(edges, 24)),
                memory_limit ? memory_limit : default_memory_limit());
@@ -43,8 +43,8 @@ Reachability reachable_states(const Model& model, const PeriodicPolicy& policy,
     for (std::uint64_t i = 0; i < policy.actions[t].size(); ++i) {
       const std::uint32_t s = static_cast<std::uint32_t>(i / X), a = policy.actions[t][i];
       const std::uint64_t r = model.row(s, a), xn = sc.fixed_part(u, a), Xn = sc.fixed_count(u);
-      for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
-        if (P.value[j] > 0) boost::add_edge(offset[t] + i, offset[u] + P.column[j] * Xn + xn, g);
+      for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
+        if (P.value()[j] > 0) boost::add_edge(offset[t] + i, offset[u] + P.column()[j] * Xn + xn, g);
     }
   }
   for (std::uint32_t s = 0; s < S; ++s)

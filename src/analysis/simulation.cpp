@@ -22,12 +22,12 @@ std::uint32_t sample_state(const std::vector<double>& p, std::mt19937_64& rng) {
 std::uint32_t sample_successor(const TransitionMatrix& P, std::uint64_t r, std::mt19937_64& rng) {
   const double u = uniform01(rng);
   double acc = 0.0;
-  const std::uint64_t j0 = P.row_start[r], j1 = P.row_start[r + 1];
+  const std::uint64_t j0 = P.row_start()[r], j1 = P.row_start()[r + 1];
   for (std::uint64_t j = j0; j < j1; ++j)
-    if ((acc += P.value[j]) > u) return P.column[j];
+    if ((acc += P.value()[j]) > u) return P.column()[j];
   for (std::uint64_t j = j1; j-- > j0;)
-    if (P.value[j] > 0) return P.column[j];
-  return P.column[j0];
+    if (P.value()[j] > 0) return P.column()[j];
+  return P.column()[j0];
 }
 }  // namespace
 

@@ -79,9 +79,9 @@ std::uint32_t TabularEnv::joint_action(std::span<const float> action) const {
 StepResult TabularEnv::step(std::span<const float> action, std::span<float> observation) {
   const std::uint64_t row = model_.row(state_, joint_action(action));
   const auto& P = model_.transitions;
-  const auto b = P.row_start[row], e = P.row_start[row + 1];
+  const auto b = P.row_start()[row], e = P.row_start()[row + 1];
   StepResult result{model_.reward[row], false};
-  state_ = sample(rng_, std::span(P.column).subspan(b, e - b), std::span(P.value).subspan(b, e - b));
+  state_ = sample(rng_, std::span(P.column()).subspan(b, e - b), std::span(P.value()).subspan(b, e - b));
   observe(observation);
   return result;
 }

@@ -51,8 +51,8 @@ double exact_greedy_objective(Agent& agent, const TabularEnv& env, double tolera
           const auto row = m.row(s, a);
           double q = m.reward[row];
           const std::size_t base = std::size_t{(t + 1) % L} * S * A;
-          for (auto e = P.row_start[row]; e < P.row_start[row + 1]; ++e)
-            q += g * P.value[e] * v[base + std::size_t{P.column[e]} * A + a];
+          for (auto e = P.row_start()[row]; e < P.row_start()[row + 1]; ++e)
+            q += g * P.value()[e] * v[base + std::size_t{P.column()[e]} * A + a];
           diff = std::max(diff, std::abs(q - v[i]));
           next[i] = q;
         }

@@ -50,8 +50,8 @@ void build_and_solve(const Model& model, const BaselineOptions& o, const std::ve
     for (std::uint32_t f = 0; f < sc.free_count(n.t); ++f) {
       const std::uint32_t a = sc.compose(n.t, x, f);
       const std::uint64_t r = model.row(n.s, a);
-      for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
-        if (P.value[j] > 0) b.add_entry(successor(i, a, P.column[j]), P.value[j]);
+      for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
+        if (P.value()[j] > 0) b.add_entry(successor(i, a, P.column()[j]), P.value()[j]);
       b.end_row();
       reward.push_back(model.reward[r]);
     }
@@ -131,8 +131,8 @@ BaselineResult solve_augmented(const Model& model, const BaselineOptions& option
         for (std::uint32_t f = 0; f < sc.free_count(t); ++f) {
           const std::uint32_t a = sc.compose(t, x, f);
           const std::uint64_t r = model.row(s, a);
-          for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
-            if (P.value[j] > 0) boost::add_edge(id(t, s, prev), id((t + 1) % L, P.column[j], a), g);
+          for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
+            if (P.value()[j] > 0) boost::add_edge(id(t, s, prev), id((t + 1) % L, P.column()[j], a), g);
         }
       }
   for (std::uint32_t s = 0; s < S; ++s)
@@ -177,10 +177,7 @@ BaselineSize augmented_history_size(const Model& model) {
   std::uint64_t max_free = 0;
   for (std::uint32_t t = 0; t < L; ++t) max_free = std::max<std::uint64_t>(max_free, sc.free_count(t));
   z.actions = mul_sat(z.states, max_free);
-  std::uint64_t widest = 0;
-  const TransitionMatrix& P = model.transitions;
-  for (std::uint64_t r = 0; r < P.num_rows(); ++r) widest = std::max(widest, P.row_start[r + 1] - P.row_start[r]);
-  z.entries = mul_sat(z.actions, widest);
+  z.entries = mul_sat(z.actions, model.transitions.max_row_length());
   // Each key (L + 2 words on the heap behind a 24-byte vector, ~16 bytes of malloc overhead)
   // is held twice, in the hash map (node, hash, bucket: ~40 more) and in the key list, plus a
   // 12-byte node, plus the MDP.
@@ -230,8 +227,8 @@ BaselineResult solve_augmented_history(const Model& model, const BaselineOptions
     for (std::uint32_t f = 0; f < sc.free_count(n.t); ++f) {
       const std::uint32_t a = sc.compose(n.t, x, f);
       const std::uint64_t r = model.row(n.s, a);
-      for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
-        if (P.value[j] > 0) visit(next_key(keys[i], a, P.column[j]));
+      for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
+        if (P.value()[j] > 0) visit(next_key(keys[i], a, P.column()[j]));
     }
   }
   BaselineResult res;

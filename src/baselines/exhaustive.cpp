@@ -50,9 +50,7 @@ std::uint64_t macro_action_count(const Model& model) {
 }
 
 BaselineSize exhaustive_size(const Model& model) {
-  const TransitionMatrix& P = model.transitions;
-  std::uint64_t widest = 1;
-  for (std::uint64_t r = 0; r < P.num_rows(); ++r) widest = std::max(widest, P.row_start[r + 1] - P.row_start[r]);
+  const std::uint64_t widest = std::max<std::uint64_t>(1, model.transitions.max_row_length());
   std::uint64_t reach = 1;  // successors after L steps, at most |S|
   for (std::uint32_t t = 0; t < model.period() && reach < model.num_states(); ++t) reach = mul_sat(reach, widest);
   reach = std::min<std::uint64_t>(reach, model.num_states());
@@ -94,10 +92,10 @@ BaselineResult solve_exhaustive(const Model& model, const BaselineOptions& optio
         for (std::uint32_t u : support) {
           const std::uint64_t row = model.row(u, seqs[m][t]);
           r += disc * dist[u] * model.reward[row];
-          for (std::uint64_t j = P.row_start[row]; j < P.row_start[row + 1]; ++j) {
-            if (P.value[j] <= 0) continue;
-            if (next[P.column[j]] == 0.0) next_support.push_back(P.column[j]);
-            next[P.column[j]] += dist[u] * P.value[j];
+          for (std::uint64_t j = P.row_start()[row]; j < P.row_start()[row + 1]; ++j) {
+            if (P.value()[j] <= 0) continue;
+            if (next[P.column()[j]] == 0.0) next_support.push_back(P.column()[j]);
+            next[P.column()[j]] += dist[u] * P.value()[j];
           }
           dist[u] = 0.0;
         }
@@ -147,8 +145,8 @@ BaselineResult solve_exhaustive(const Model& model, const BaselineOptions& optio
         if (!set[t][e]) set[t][e] = 1, res.policy.actions[t][e] = seq[t];
         else if (res.policy.actions[t][e] != seq[t]) exact = false;
         const std::uint64_t row = model.row(s, seq[t]);
-        for (std::uint64_t j = P.row_start[row]; j < P.row_start[row + 1]; ++j)
-          if (P.value[j] > 0) there.push_back(P.column[j]);
+        for (std::uint64_t j = P.row_start()[row]; j < P.row_start()[row + 1]; ++j)
+          if (P.value()[j] > 0) there.push_back(P.column()[j]);
       }
       std::sort(there.begin(), there.end());
       there.erase(std::unique(there.begin(), there.end()), there.end());

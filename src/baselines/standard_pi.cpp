@@ -38,7 +38,7 @@ StandardPiResult solve_standard_pi(const TransitionMatrix& P, const std::vector<
     for (std::uint64_t sweep = 0; sweep < 100'000'000; ++sweep) {
       double change = 0.0;
       for (std::uint32_t s = 0; s < S; ++s) {
-        const double v = backup_row(P, reward.data(), g, P.group_start[s] + res.choice[s], V.data(), 1);
+        const double v = backup_row(P, reward.data(), g, P.group_start()[s] + res.choice[s], V.data(), 1);
         change = std::max(change, std::abs(v - V[s]));
         V[s] = v;
       }

@@ -380,7 +380,7 @@ void BinaryReader::open(bool whole) {
 
 Model BinaryReader::read() {
   open(true);
-  TransitionMatrix& P = m_.transitions;
+  TransitionMatrix::Arrays P;
   auto none = [](std::uint64_t, std::uint64_t) {};
   P.group_start.resize(S_ + 1);
   read_array(1, P.group_start.data(), none);
@@ -400,6 +400,7 @@ Model BinaryReader::read() {
     check_values(a, b);
     if (b == nnz_ && !deferred_) close_row();  // the last row ends with the array
   });
+  m_.transitions = TransitionMatrix::from_checked_arrays(std::move(P));  // checked above, in chunks
   m_.reward.resize(pairs_);
   read_array(5, m_.reward.data(), [&](std::uint64_t a, std::uint64_t b) { check_rewards(m_.reward.data(), 0, a, b); });
   m_.initial.resize(S_);
@@ -422,7 +423,7 @@ ModelRows BinaryReader::read_rows(std::uint32_t first, std::uint32_t count) {
   check_memory(what, fixed, limit);
   ModelRows out;
   out.first = first, out.count = count;
-  TransitionMatrix& P = out.transitions;
+  TransitionMatrix::Arrays P;
   P.group_start.resize(count + 1);
   read_range(1, s0, s1 + 1, P.group_start.data(), [](std::uint64_t, std::uint64_t) {});
   check_groups(P.group_start.data(), s0, s1);
@@ -452,6 +453,7 @@ ModelRows BinaryReader::read_rows(std::uint32_t first, std::uint32_t count) {
   rs_ = nullptr, col_ = nullptr, val_ = nullptr;
   for (auto& g : P.group_start) g -= r0;
   for (auto& r : P.row_start) r -= j0;
+  out.transitions = TransitionMatrix::from_checked_arrays(std::move(P));
   return out;
 }
 

@@ -111,10 +111,10 @@ void write_container(const Model& m, Sink& out) {
   const TransitionMatrix& P = m.transitions;
   const std::pair<const void*, std::uint64_t> data[kSections] = {
       {meta.data(), meta.size()},
-      {P.group_start.data(), P.group_start.size()},
-      {P.row_start.data(), P.row_start.size()},
-      {P.column.data(), P.column.size()},
-      {P.value.data(), P.value.size()},
+      {P.group_start().data(), P.group_start().size()},
+      {P.row_start().data(), P.row_start().size()},
+      {P.column().data(), P.column().size()},
+      {P.value().data(), P.value().size()},
       {m.reward.data(), m.reward.size()},
       {m.initial.data(), m.initial.size()}};
   static const char zeros[kAlign] = {};

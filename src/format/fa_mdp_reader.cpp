@@ -554,7 +554,7 @@ void ModelReader::build() {
 
   const std::uint64_t A = num_actions_;
   if (in_order) {
-    TransitionMatrix& P = m_.transitions;
+    TransitionMatrix::Arrays P;
     P.group_start.resize(num_states_ + 1);
     for (std::uint64_t s = 0; s <= num_states_; ++s) P.group_start[s] = s * A;
     P.row_start = std::move(rule_begin_);
@@ -564,6 +564,7 @@ void ModelReader::build() {
     rule_prob_.drain_into(P.value);
     m_.reward = std::move(rule_reward_);
     P.row_start.shrink_to_fit();  // grown by doubling while the rules streamed in
+    m_.transitions = TransitionMatrix::from_checked_arrays(std::move(P));  // the rules were checked
     m_.reward.shrink_to_fit();
     return;
   }
@@ -580,7 +581,7 @@ void ModelReader::build() {
     }
     builder.end_state();
   }
-  m_.transitions = builder.finish();
+  m_.transitions = builder.finish_checked();  // the rules were checked as they streamed in
 }
 
 std::uint32_t ModelReader::state_ref(const json& ref, const Ptr& at) const {

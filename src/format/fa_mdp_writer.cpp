@@ -214,8 +214,8 @@ json model_to_json(const Model& model) {
   const TransitionMatrix& P = model.transitions;
   for (std::uint32_t s = 0; s < model.num_states(); ++s)
     for (std::uint32_t a = 0; a < model.num_actions(); ++a) {
-      const std::uint64_t r = model.row(s, a), b = P.row_start[r], n = P.row_start[r + 1] - b;
-      rules.push_back(maker.rule(s, a, {P.column.data() + b, n}, {P.value.data() + b, n}, model.reward[r]));
+      const std::uint64_t r = model.row(s, a), b = P.row_start()[r], n = P.row_start()[r + 1] - b;
+      rules.push_back(maker.rule(s, a, {P.column().data() + b, n}, {P.value().data() + b, n}, model.reward[r]));
     }
   doc["transitions"] = std::move(rules);
   return doc;

@@ -43,9 +43,9 @@ void emit_model(const Model& m, ModelSink& sink) {
   sink.begin(m, model_size(m));  // a sink reads only the header's members
   const TransitionMatrix& P = m.transitions;
   for (std::uint32_t s = 0; s < m.num_states(); ++s) {
-    for (std::uint64_t r = P.group_start[s]; r < P.group_start[s + 1]; ++r) {
-      const std::uint64_t b = P.row_start[r], n = P.row_start[r + 1] - b;
-      sink.add_row({P.column.data() + b, n}, {P.value.data() + b, n}, m.reward[r]);
+    for (std::uint64_t r = P.group_start()[s]; r < P.group_start()[s + 1]; ++r) {
+      const std::uint64_t b = P.row_start()[r], n = P.row_start()[r + 1] - b;
+      sink.add_row({P.column().data() + b, n}, {P.value().data() + b, n}, m.reward[r]);
     }
     sink.end_state();
   }

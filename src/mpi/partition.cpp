@@ -22,8 +22,9 @@ RowSlice make_slice(const Model& model, ModelRows rows, std::vector<std::string>
   m.states = std::move(names);
   m.reward = std::move(rows.reward);
   m.initial = std::move(rows.initial);
-  m.transitions = std::move(rows.transitions);
-  std::vector<std::uint32_t>& column = m.transitions.column;
+  // The columns renumbered in place; the renumbering is one to one, so rows stay valid.
+  TransitionMatrix::Arrays arrays = std::move(rows.transitions).release();
+  std::vector<std::uint32_t>& column = arrays.column;
   for (const std::uint32_t c : column)
     if (c < first || c >= first + count) sl.ghosts.push_back(c);
   sl.ghost_entries = sl.ghosts.size();
@@ -33,6 +34,7 @@ RowSlice make_slice(const Model& model, ModelRows rows, std::vector<std::string>
     c = c >= first && c < first + count
         ? c - first
         : count + static_cast<std::uint32_t>(std::lower_bound(sl.ghosts.begin(), sl.ghosts.end(), c) - sl.ghosts.begin());
+  m.transitions = TransitionMatrix::from_checked_arrays(std::move(arrays));
   return sl;
 }
 }  // namespace
@@ -41,17 +43,18 @@ RowSlice slice_rows(const Model& model, std::uint32_t first, std::uint32_t count
   if (std::uint64_t{first} + count > model.num_states())
     throw std::invalid_argument("slice_rows: the range exceeds the model's states");
   const TransitionMatrix& P = model.transitions;
-  const std::uint64_t r0 = P.group_start[first], r1 = P.group_start[first + count];
-  const std::uint64_t j0 = P.row_start[r0], j1 = P.row_start[r1];
+  const std::uint64_t r0 = P.group_start()[first], r1 = P.group_start()[first + count];
+  const std::uint64_t j0 = P.row_start()[r0], j1 = P.row_start()[r1];
   ModelRows rows;
   rows.first = first, rows.count = count;
-  TransitionMatrix& L = rows.transitions;
+  TransitionMatrix::Arrays L;  // a copy of checked rows
   L.group_start.resize(count + 1);
-  for (std::uint32_t s = 0; s <= count; ++s) L.group_start[s] = P.group_start[first + s] - r0;
+  for (std::uint32_t s = 0; s <= count; ++s) L.group_start[s] = P.group_start()[first + s] - r0;
   L.row_start.resize(r1 - r0 + 1);
-  for (std::uint64_t r = r0; r <= r1; ++r) L.row_start[r - r0] = P.row_start[r] - j0;
-  L.column.assign(P.column.begin() + j0, P.column.begin() + j1);
-  L.value.assign(P.value.begin() + j0, P.value.begin() + j1);
+  for (std::uint64_t r = r0; r <= r1; ++r) L.row_start[r - r0] = P.row_start()[r] - j0;
+  L.column.assign(P.column().begin() + j0, P.column().begin() + j1);
+  L.value.assign(P.value().begin() + j0, P.value().begin() + j1);
+  rows.transitions = TransitionMatrix::from_checked_arrays(std::move(L));
   rows.reward.assign(model.reward.begin() + r0, model.reward.begin() + r1);
   rows.initial.assign(model.initial.begin() + first, model.initial.begin() + first + count);
   return make_slice(model, std::move(rows), {model.states.begin() + first, model.states.begin() + first + count});
@@ -77,7 +80,7 @@ RowSlice read_slice(BinaryModelFile& file, const std::vector<std::uint32_t>& ord
   // renumber_states does (entries keep their order).
   ModelRows rows;
   rows.first = first, rows.count = count;
-  TransitionMatrix& T = rows.transitions;
+  TransitionMatrix::Arrays T;  // checked rows, renumbered one to one
   std::vector<std::string> names;
   // Sized for the model's mean row count and 10 % more: growing by doubling would hold up to
   // three times the entries at a reallocation.
@@ -90,17 +93,18 @@ RowSlice read_slice(BinaryModelFile& file, const std::vector<std::uint32_t>& ord
     const ModelRows one = file.read_rows(order[i], 1);
     const TransitionMatrix& P = one.transitions;
     for (std::uint64_t r = 0; r < P.num_rows(); ++r) {
-      for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j) {
-        T.column.push_back(new_of[P.column[j]]);
-        T.value.push_back(P.value[j]);
+      for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j) {
+        T.column.push_back(new_of[P.column()[j]]);
+        T.value.push_back(P.value()[j]);
       }
       T.row_start.push_back(T.column.size());
     }
-    T.group_start.push_back(T.num_rows());
+    T.group_start.push_back(T.row_start.size() - 1);
     rows.reward.insert(rows.reward.end(), one.reward.begin(), one.reward.end());
     rows.initial.push_back(one.initial[0]);
     names.push_back(h.states[order[i]]);
   }
+  rows.transitions = TransitionMatrix::from_checked_arrays(std::move(T));
   return make_slice(h, std::move(rows), std::move(names));
 }
 
@@ -114,9 +118,9 @@ double ghost_fraction(const Model& model, std::uint32_t ranks) {
   std::uint64_t remote = 0;
   for (std::uint32_t k = 0; k < ranks; ++k) {
     const RowRange g = block_range(model.num_states(), ranks, k);
-    for (std::uint64_t j = P.row_start[P.group_start[g.first]],
-                       je = P.row_start[P.group_start[g.first + g.count]]; j < je; ++j)
-      remote += P.column[j] < g.first || P.column[j] >= g.first + g.count;
+    for (std::uint64_t j = P.row_start()[P.group_start()[g.first]],
+                       je = P.row_start()[P.group_start()[g.first + g.count]]; j < je; ++j)
+      remote += P.column()[j] < g.first || P.column()[j] >= g.first + g.count;
   }
   return P.nnz() ? double(remote) / double(P.nnz()) : 0.0;
 }
@@ -130,8 +134,8 @@ std::vector<std::uint32_t> cuthill_mckee_order(const Model& model) {
   Graph g(S);
   std::vector<std::uint32_t> succ;
   for (std::uint32_t s = 0; s < S; ++s) {
-    succ.assign(P.column.begin() + P.row_start[P.group_start[s]],
-                P.column.begin() + P.row_start[P.group_start[s + 1]]);
+    succ.assign(P.column().begin() + P.row_start()[P.group_start()[s]],
+                P.column().begin() + P.row_start()[P.group_start()[s + 1]]);
     std::sort(succ.begin(), succ.end());
     succ.erase(std::unique(succ.begin(), succ.end()), succ.end());
     for (std::uint32_t c : succ)
@@ -166,7 +170,7 @@ Model renumber_states(const Model& model, const std::vector<std::uint32_t>& orde
       const std::uint64_t r = std::uint64_t{s} * A + a;
       m.reward[std::uint64_t{i} * A + a] = model.reward[r];
       // Entries keep their order, so every row sums in the same order as before.
-      for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j) b.add_entry(new_of[P.column[j]], P.value[j]);
+      for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j) b.add_entry(new_of[P.column()[j]], P.value()[j]);
       b.end_row();
     }
     b.end_state();

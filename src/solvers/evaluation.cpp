@@ -72,11 +72,7 @@ std::uint64_t system_size(const Model& model, std::vector<std::uint64_t>* offset
 
 std::uint64_t system_nnz(const Model& model) {
   // Each unknown (t, s, x) has one row of P plus the diagonal; bounded by the longest row.
-  std::uint64_t longest = 0;
-  const TransitionMatrix& P = model.transitions;
-  for (std::uint64_t r = 0; r < P.num_rows(); ++r)
-    longest = std::max(longest, P.row_start[r + 1] - P.row_start[r]);
-  return mul_sat(system_size(model, nullptr), longest + 1);
+  return mul_sat(system_size(model, nullptr), model.transitions.max_row_length() + 1);
 }
 
 // (I - gamma M) in CSR for the unknowns W_t[s * X_t + x], stacked phase after phase:
@@ -102,7 +98,7 @@ CyclicSystem build_system(const PhaseOperators& ops, const PeriodicPolicy& pi) {
   for (std::uint32_t t = 0; t < m.period(); ++t)
     for (std::uint64_t k = 0, X = ops.fixed_count(t); k < pi.actions[t].size(); ++k) {
       const std::uint64_t r = (k / X) * A + pi.actions[t][k];
-      nnz += 1 + P.row_start[r + 1] - P.row_start[r];
+      nnz += 1 + P.row_start()[r + 1] - P.row_start()[r];
     }
   sys.index.reserve(nnz);
   sys.val.reserve(nnz);
@@ -116,9 +112,9 @@ CyclicSystem build_system(const PhaseOperators& ops, const PeriodicPolicy& pi) {
         const std::uint64_t r = s * A + a;
         sys.rhs[i] = m.reward[r];
         bool diagonal = false;
-        for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j) {
-          const auto c = static_cast<SuiteSparse_long>(sys.offset[u] + std::uint64_t{P.column[j]} * next.fixed_count + next.fixed_of[a]);
-          double v = -m.discount * P.value[j];
+        for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j) {
+          const auto c = static_cast<SuiteSparse_long>(sys.offset[u] + std::uint64_t{P.column()[j]} * next.fixed_count + next.fixed_of[a]);
+          double v = -m.discount * P.value()[j];
           if (!diagonal && c >= SuiteSparse_long(i)) {
             diagonal = true;
             if (c == SuiteSparse_long(i)) v += 1.0;

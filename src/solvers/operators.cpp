@@ -28,9 +28,9 @@ constexpr std::uint32_t kPrefetchAhead = 6;
                    std::uint32_t count) {
   for (std::uint32_t k = 0; k < count; ++k) {
     const std::uint64_t r = first_row + actions[k];
-    const std::uint64_t j0 = P.row_start[r], j1 = P.row_start[r + 1];
-    for (std::uint64_t j = j0; j < j1; j += 16) __builtin_prefetch(P.column.data() + j);
-    for (std::uint64_t j = j0; j < j1; j += 8) __builtin_prefetch(P.value.data() + j);
+    const std::uint64_t j0 = P.row_start()[r], j1 = P.row_start()[r + 1];
+    for (std::uint64_t j = j0; j < j1; j += 16) __builtin_prefetch(P.column().data() + j);
+    for (std::uint64_t j = j0; j < j1; j += 8) __builtin_prefetch(P.value().data() + j);
   }
 }
 }  // namespace
@@ -39,7 +39,7 @@ constexpr std::uint32_t kPrefetchAhead = 6;
 std::uint64_t PhaseOperators::q_row(const PhaseTables& next, std::uint32_t s, const double* Wn, double* q) const {
   backup_state(model_->transitions, model_->reward.data(), model_->discount, s, Wn,
                next.fixed_count, next.fixed_of.data(), q);
-  const auto& rs = model_->transitions.row_start;
+  const auto& rs = model_->transitions.row_start();
   const std::uint64_t A = model_->num_actions();
   return rs[(s + 1) * A] - rs[s * A];  // the group's entries, every one read by the kernel
 }
@@ -58,9 +58,7 @@ PhaseOperators::PhaseOperators(const Model& model, unsigned threads, std::uint32
     if (inserted) tables_.emplace_back().fill(sc, t);
     class_of_[t] = it->second;
   }
-  const TransitionMatrix& P = model.transitions;
-  for (std::uint64_t r = 0; r < P.num_rows(); ++r)
-    max_row_nnz_ = std::max(max_row_nnz_, P.row_start[r + 1] - P.row_start[r]);
+  max_row_nnz_ = model.transitions.max_row_length();
   for (double r : model.reward) max_abs_reward_ = std::max(max_abs_reward_, std::abs(r));
 }
 
@@ -163,13 +161,13 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
   const SelectedRows::Phase* sel = rows && !rows->phase.empty() ? &rows->phase.at(t) : nullptr;
   if (sel && sel->rows.num_rows() != std::uint64_t{S} * X)
     throw std::invalid_argument(fmt::format("phase {}: the selected rows do not match the policy's layout", t));
-  const auto& rs = m.transitions.row_start;
+  const auto& rs = m.transitions.row_start();
   const SweepStats all = for_states(ws, [&](std::uint32_t s, double* q) {
     const std::uint64_t i0 = std::uint64_t{s} * X;
     SweepStats st;
     if (sel) {
       backup_state(sel->rows, sel->reward.data(), m.discount, s, Wn, next.fixed_count, sel->next_fixed.data() + i0, q);
-      st.entries += sel->rows.row_start[i0 + X] - sel->rows.row_start[i0];
+      st.entries += sel->rows.row_start()[i0 + X] - sel->rows.row_start()[i0];
     } else {
       // The policy picks one row in every group, so the rows it reads are not contiguous and
       // the hardware prefetcher loses the stream at each: fetch a later state's rows now.
@@ -202,7 +200,7 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
     const std::uint64_t X = fixed_count(t);
     for (std::uint64_t k = 0; k < S * X; ++k) {
       const std::uint64_t r = (k / X) * A + pi.actions[t][k];
-      entries[t] += P.row_start[r + 1] - P.row_start[r];
+      entries[t] += P.row_start()[r + 1] - P.row_start()[r];
     }
     // columns and probabilities; row offsets, rewards and column offsets; group offsets
     bytes += entries[t] * 12 + (S * X + 1) * 20 + (S + 1) * 8;
@@ -216,7 +214,7 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
     const std::uint64_t X = fixed_count(t);
     const PhaseTables& next = phase_tables(next_phase(t));
     SelectedRows::Phase& ph = rows.phase[t];
-    TransitionMatrix& Q = ph.rows;
+    TransitionMatrix::Arrays Q;  // copies of checked rows
     Q.group_start.resize(S + 1);
     for (std::uint64_t s = 0; s <= S; ++s) Q.group_start[s] = s * X;
     Q.row_start.resize(S * X + 1);
@@ -228,14 +226,15 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
     Q.row_start[0] = 0;
     for (std::uint64_t k = 0; k < S * X; ++k) {
       const std::uint32_t a = pi.actions[t][k];
-      const std::uint64_t r = (k / X) * A + a, j0 = P.row_start[r], j1 = P.row_start[r + 1];
-      std::copy(P.column.begin() + j0, P.column.begin() + j1, Q.column.begin() + j);
-      std::copy(P.value.begin() + j0, P.value.begin() + j1, Q.value.begin() + j);
+      const std::uint64_t r = (k / X) * A + a, j0 = P.row_start()[r], j1 = P.row_start()[r + 1];
+      std::copy(P.column().begin() + j0, P.column().begin() + j1, Q.column.begin() + j);
+      std::copy(P.value().begin() + j0, P.value().begin() + j1, Q.value.begin() + j);
       j += j1 - j0;
       Q.row_start[k + 1] = j;
       ph.reward[k] = m.reward[r];
       ph.next_fixed[k] = next.fixed_of[a];
     }
+    ph.rows = TransitionMatrix::from_checked_arrays(std::move(Q));
   }
   return true;
 }

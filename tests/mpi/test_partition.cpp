@@ -24,9 +24,9 @@ Model small_random(std::uint32_t states, std::uint64_t seed) {
 std::uint32_t bandwidth(const Model& m) {
   std::uint32_t b = 0;
   for (std::uint32_t s = 0; s < m.num_states(); ++s)
-    for (std::uint64_t j = m.transitions.row_start[m.transitions.group_start[s]];
-         j < m.transitions.row_start[m.transitions.group_start[s + 1]]; ++j)
-      b = std::max(b, s > m.transitions.column[j] ? s - m.transitions.column[j] : m.transitions.column[j] - s);
+    for (std::uint64_t j = m.transitions.row_start()[m.transitions.group_start()[s]];
+         j < m.transitions.row_start()[m.transitions.group_start()[s + 1]]; ++j)
+      b = std::max(b, s > m.transitions.column()[j] ? s - m.transitions.column()[j] : m.transitions.column()[j] - s);
   return b;
 }
 }  // namespace
@@ -47,16 +47,16 @@ TEST_CASE("a slice's local columns name the model's successors") {
       const TransitionMatrix& P = m.transitions;
       const TransitionMatrix& Q = sl.local.transitions;
       REQUIRE(Q.num_states() == g.count);
-      const std::uint64_t j0 = P.row_start[P.group_start[g.first]];
-      REQUIRE(Q.nnz() == P.row_start[P.group_start[g.first + g.count]] - j0);
+      const std::uint64_t j0 = P.row_start()[P.group_start()[g.first]];
+      REQUIRE(Q.nnz() == P.row_start()[P.group_start()[g.first + g.count]] - j0);
       for (std::uint64_t j = 0; j < Q.nnz(); ++j) {
-        const std::uint32_t c = Q.column[j];
+        const std::uint32_t c = Q.column()[j];
         const std::uint32_t global = c < g.count ? g.first + c : sl.ghosts.at(c - g.count);
-        CHECK(global == P.column[j0 + j]);
-        CHECK(Q.value[j] == P.value[j0 + j]);
+        CHECK(global == P.column()[j0 + j]);
+        CHECK(Q.value()[j] == P.value()[j0 + j]);
         ghost_entries += c >= g.count;
       }
-      CHECK(sl.ghost_entries == std::uint64_t(std::count_if(Q.column.begin(), Q.column.end(),
+      CHECK(sl.ghost_entries == std::uint64_t(std::count_if(Q.column().begin(), Q.column().end(),
                                                              [&](std::uint32_t c) { return c >= g.count; })));
     }
     CHECK(covered == m.num_states());

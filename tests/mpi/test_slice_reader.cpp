@@ -34,10 +34,10 @@ void check_same(const RowSlice& a, const RowSlice& b) {
   CHECK(x.schedule.persistence() == y.schedule.persistence());
   REQUIRE(x.factors.size() == y.factors.size());
   for (std::size_t k = 0; k < x.factors.size(); ++k) CHECK(x.factors[k].values == y.factors[k].values);
-  CHECK(x.transitions.group_start == y.transitions.group_start);
-  CHECK(x.transitions.row_start == y.transitions.row_start);
-  CHECK(x.transitions.column == y.transitions.column);
-  CHECK(x.transitions.value == y.transitions.value);
+  CHECK(x.transitions.group_start() == y.transitions.group_start());
+  CHECK(x.transitions.row_start() == y.transitions.row_start());
+  CHECK(x.transitions.column() == y.transitions.column());
+  CHECK(x.transitions.value() == y.transitions.value());
   CHECK(x.reward == y.reward);
   CHECK(x.initial == y.initial);
 }

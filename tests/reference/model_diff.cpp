@@ -31,10 +31,10 @@ std::string model_differences(const apsolve::Model& a, const apsolve::Model& b) 
     same(a.factors[k].persistence == b.factors[k].persistence, "factor " + std::to_string(k) + " persistence");
   }
   const auto &p = a.transitions, &q = b.transitions;
-  same(p.group_start == q.group_start, "transitions.group_start");
-  same(p.row_start == q.row_start, "transitions.row_start");
-  same(p.column == q.column, "transitions.column");
-  same(same_bits(p.value, q.value), "transitions.value");
+  same(p.group_start() == q.group_start(), "transitions.group_start()");
+  same(p.row_start() == q.row_start(), "transitions.row_start()");
+  same(p.column() == q.column(), "transitions.column()");
+  same(same_bits(p.value(), q.value()), "transitions.value()");
   same(same_bits(a.reward, b.reward), "reward");
   same(same_bits(a.initial, b.initial), "initial");
   same(a.schedule.sizes() == b.schedule.sizes() && a.schedule.persistence() == b.schedule.persistence(),

@@ -14,12 +14,6 @@ namespace ref {
 namespace {
 constexpr double kUnit = std::numeric_limits<double>::epsilon() / 2;
 
-std::uint64_t longest_row(const apsolve::Model& m) {
-  const auto& P = m.transitions;
-  std::uint64_t n = 0;
-  for (std::uint64_t r = 0; r < P.num_rows(); ++r) n = std::max(n, P.row_start[r + 1] - P.row_start[r]);
-  return n;
-}
 }  // namespace
 
 std::vector<std::uint32_t> digits(std::uint32_t a, const std::vector<std::uint32_t>& n) {
@@ -53,8 +47,8 @@ double row_dot(const apsolve::Model& m, std::uint64_t row, const std::vector<dou
                std::size_t stride, std::size_t offset) {
   const auto& P = m.transitions;
   double acc = 0.0;
-  for (std::uint64_t j = P.row_start[row]; j < P.row_start[row + 1]; ++j)
-    acc += P.value[j] * v[P.column[j] * stride + offset];
+  for (std::uint64_t j = P.row_start()[row]; j < P.row_start()[row + 1]; ++j)
+    acc += P.value()[j] * v[P.column()[j] * stride + offset];
   return acc;
 }
 
@@ -187,10 +181,10 @@ std::optional<ChainValues> chain_values(const apsolve::Model& m, const Digits& d
           if (p == 0.0) continue;
           const std::uint64_t r = std::uint64_t{s} * A + a;
           b[static_cast<Eigen::Index>(i)] += p * m.reward[r];
-          for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j) {
-            const std::uint64_t col = std::uint64_t{P.column[j]} * A + a;
-            B[t](static_cast<Eigen::Index>(local), static_cast<Eigen::Index>(col)) += g * p * P.value[j];
-            rows[i].push_back({next + col, -g * p * P.value[j]});
+          for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j) {
+            const std::uint64_t col = std::uint64_t{P.column()[j]} * A + a;
+            B[t](static_cast<Eigen::Index>(local), static_cast<Eigen::Index>(col)) += g * p * P.value()[j];
+            rows[i].push_back({next + col, -g * p * P.value()[j]});
           }
         }
       }
@@ -315,7 +309,7 @@ Optimum augmented_optimum(const apsolve::Model& m, const Digits& d) {
   o.V.assign(L, std::vector<double>(std::size_t{S} * A, 0.0));
   double max_r = 0.0;
   for (double r : m.reward) max_r = std::max(max_r, std::abs(r));
-  const double rows = double(longest_row(m) + A + 3);
+  const double rows = double(m.transitions.max_row_length() + A + 3);
   std::vector<double> Q(std::size_t{S} * A), old0, next;
   for (o.cycles = 1; o.cycles <= 1'000'000; ++o.cycles) {
     old0 = o.V[0];
@@ -325,8 +319,8 @@ Optimum augmented_optimum(const apsolve::Model& m, const Digits& d) {
         for (std::uint32_t a = 0; a < A; ++a) {
           const std::uint64_t r = std::uint64_t{s} * A + a;
           double acc = 0.0;
-          for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j)
-            acc += P.value[j] * next[std::uint64_t{P.column[j]} * A + a];
+          for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
+            acc += P.value()[j] * next[std::uint64_t{P.column()[j]} * A + a];
           Q[r] = m.reward[r] + g * acc;
         }
       for (std::uint32_t s = 0; s < S; ++s)
@@ -397,7 +391,7 @@ std::optional<OpenLoop> open_loop_optimum(const apsolve::Model& m, const Digits&
           if (p[u] == 0.0) continue;
           const std::uint64_t row = std::uint64_t{u} * A + seqs[k][t];
           r += disc * p[u] * m.reward[row];
-          for (std::uint64_t j = P.row_start[row]; j < P.row_start[row + 1]; ++j) q[P.column[j]] += p[u] * P.value[j];
+          for (std::uint64_t j = P.row_start()[row]; j < P.row_start()[row + 1]; ++j) q[P.column()[j]] += p[u] * P.value()[j];
         }
         std::swap(p, q);
         disc *= g;
@@ -462,11 +456,11 @@ double trajectory_expectation(const apsolve::Model& m, const Digits& d,
           std::uint32_t depth) {
         const std::uint64_t r = std::uint64_t{st} * A + act;
         ret += disc * m.reward[r];
-        for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j) {
-          const std::uint32_t s1 = P.column[j];
+        for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j) {
+          const std::uint32_t s1 = P.column()[j];
           const std::uint32_t a1 = d.project(tau + 1, act, proposal(pi, d, tau + 1, s1, act));
-          if (depth + 1 == k) total += prob * P.value[j] * (ret + disc * g * Q[std::uint64_t{s1} * A + a1]);
-          else walk(tau + 1, s1, a1, prob * P.value[j], ret, disc * g, depth + 1);
+          if (depth + 1 == k) total += prob * P.value()[j] * (ret + disc * g * Q[std::uint64_t{s1} * A + a1]);
+          else walk(tau + 1, s1, a1, prob * P.value()[j], ret, disc * g, depth + 1);
         }
       };
   walk(t, s, a, 1.0, 0.0, 1.0, 0);

@@ -172,7 +172,7 @@ KernelRow run_kernels(const Model& model, const RunConfig& cfg, double triad) {
     for (std::uint32_t s = 0, X = model.schedule.fixed_count(t); s < S; ++s)
       for (std::uint32_t x = 0; x < X; ++x) {
         const std::uint64_t r = model.row(s, pi.actions[t][std::uint64_t{s} * X + x]);
-        k.cycle_entries += P.row_start[r + 1] - P.row_start[r];
+        k.cycle_entries += P.row_start()[r + 1] - P.row_start()[r];
         ++k.table_rows;
       }
   SelectedRows rows;  // what the solver's sweeps read from their second cycle on
