@@ -11,10 +11,7 @@
 namespace apsolve {
 
 std::uint64_t cyclic_system_nnz(const Model& model) {
-  std::uint64_t longest = 0;
-  const TransitionMatrix& P = model.transitions;
-  for (std::uint64_t r = 0; r < P.num_rows(); ++r)
-    longest = std::max(longest, P.row_start[r + 1] - P.row_start[r]);
+  const std::uint64_t longest = model.transitions.max_row_length();
   std::uint64_t unknowns = 0;
   for (std::uint32_t t = 0; t < model.period(); ++t)
     unknowns += std::uint64_t{model.num_states()} * model.schedule.fixed_count(t);
@@ -46,7 +43,7 @@ CyclicSystem assemble_cyclic_system(const PhaseOperators& ops, const PeriodicPol
   for (std::uint32_t t = 0; t < m.period(); ++t)
     for (std::uint64_t k = 0, X = ops.fixed_count(t); k < pi.actions[t].size(); ++k) {
       const std::uint64_t r = (k / X) * A + pi.actions[t][k];
-      nnz += 1 + P.row_start[r + 1] - P.row_start[r];
+      nnz += 1 + P.row_start()[r + 1] - P.row_start()[r];
     }
   sys.index.reserve(nnz);
   sys.val.reserve(nnz);
@@ -60,9 +57,9 @@ CyclicSystem assemble_cyclic_system(const PhaseOperators& ops, const PeriodicPol
         const std::uint64_t r = s * A + a;
         sys.rhs[i] = m.reward[r];
         bool diagonal = false;
-        for (std::uint64_t j = P.row_start[r]; j < P.row_start[r + 1]; ++j) {
-          const auto c = static_cast<SuiteSparse_long>(layout.offset(u) + std::uint64_t{P.column[j]} * next.fixed_count + next.fixed_of[a]);
-          double v = -m.discount * P.value[j];
+        for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j) {
+          const auto c = static_cast<SuiteSparse_long>(layout.offset(u) + std::uint64_t{P.column()[j]} * next.fixed_count + next.fixed_of[a]);
+          double v = -m.discount * P.value()[j];
           if (!diagonal && c >= SuiteSparse_long(i)) {
             diagonal = true;
             if (c == SuiteSparse_long(i)) v += 1.0;
