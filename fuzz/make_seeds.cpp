@@ -76,13 +76,13 @@ int main(int argc, char** argv) {
   s.discount = model.discount;
   s.persistence = model.schedule.persistence();
   s.period = model.period();
-  s.converged = r.converged;
+  s.converged = r.outcome.converged();
   s.objective = r.objective;
   s.states = model.states;
   s.values = r.values;
-  s.error_bound = r.error_bound;
+  s.error_bound = r.outcome.error_bound;
   s.policy = r.policy;
-  s.iterations = r.iterations;
+  s.iterations = r.outcome.iterations;
   put(out / "solution_json" / "figure1-ap-pi.json", apsolve::solution_to_json(s, model).dump(1));
   std::printf("make_seeds: %d model seeds as JSON, %d also as CBOR and MessagePack, %d binary "
               "as they are, 1 solution\n", copied, encoded, binary);

@@ -206,10 +206,10 @@ void lemma2(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tal
 
 apsolve::SolveOptions single_thread(double tolerance, apsolve::Evaluation method) {
   apsolve::SolveOptions o;
-  o.tolerance = tolerance;
+  o.limits.tolerance = tolerance;
   o.evaluation = method;
-  o.threads = 1;
-  o.max_sweeps = 1'000'000;
+  o.limits.threads = 1;
+  o.limits.max_sweeps = 1'000'000;
   return o;
 }
 
@@ -245,7 +245,7 @@ void corollary1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally&
       ValueTables W;
       const auto step = evaluate(ops, pi, W, method, 1e-10, tally);
       // evaluate_policy is this computation from zero tables: its tables are these, bit for bit.
-      const auto ev = apsolve::evaluate_policy(ops, pi, single_thread(1e-10, method));
+      const auto ev = apsolve::evaluate_policy(ops, pi, apsolve::evaluation_options(single_thread(1e-10, method)));
       tally.check(ev.tables == W, ev.tables == W ? -INFINITY : INFINITY, [&] {
         return fmt::format("{}: evaluate_policy's tables differ from evaluate_in_place's", apsolve::to_string(method));
       });
@@ -471,14 +471,14 @@ void complexity(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally&
   }
   // Whole solves: the work each reports against its own iteration and sweep counts.
   apsolve::SolveOptions o;
-  o.tolerance = 1e-8;
+  o.limits.tolerance = 1e-8;
   o.evaluation = apsolve::Evaluation::sweeps;
-  o.threads = 1;
-  o.max_iterations = 500;
-  o.max_sweeps = 200000;
+  o.limits.threads = 1;
+  o.limits.max_iterations = 500;
+  o.limits.max_sweeps = 200000;
   const apsolve::SolveResult pi_r = apsolve::solve_ap_pi(ops, o);
   const apsolve::WorkCounts& w = pi_r.work;
-  const double it = double(pi_r.iterations), sw = double(pi_r.sweeps);
+  const double it = double(pi_r.outcome.iterations), sw = double(pi_r.outcome.sweeps);
   count(double(w.improvement_phases), it * L, true, "AP-PI: L improvement phases per iteration");
   count(double(w.evaluation_phases), sw * L, true, "AP-PI: L evaluation phases per sweep");
   count(double(w.optimal_phases), (it + 1) * L, false, "AP-PI: at most one certifying cycle per iteration, and the last");
@@ -492,9 +492,10 @@ void complexity(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally&
         "AP-PI: evaluation entries at most sweeps x sum_t |S| X_t x longest row");
   count(sw * cycle_rows * min_row, double(w.evaluation_entries), false,
         "AP-PI: evaluation entries at least sweeps x sum_t |S| X_t x shortest row");
-  o.max_iterations = 200000;
+  o.limits.max_iterations = 200000;
+  o.evaluation = apsolve::Evaluation::automatic;  // AP-VI has no evaluation to choose
   const apsolve::SolveResult vi = apsolve::solve_ap_vi(ops, o);
-  const double vit = double(vi.iterations);
+  const double vit = double(vi.outcome.iterations);
   count(double(vi.work.optimal_phases), (vit == 0 ? 1 : vit) * L, true, "AP-VI: L optimality phases per iteration");
   count(double(vi.work.improvement_phases), double(L), true, "AP-VI: one greedy policy extraction (L phases)");
   count(double(vi.work.evaluation_phases), 0.0, true, "AP-VI: no evaluation");

@@ -25,11 +25,11 @@ constexpr double kEnumerationCap = 5000;  // policies; beyond it the enumeration
 
 apsolve::SolveOptions options(double tolerance, Evaluation method = Evaluation::sweeps) {
   apsolve::SolveOptions o;
-  o.tolerance = tolerance;
+  o.limits.tolerance = tolerance;
   o.evaluation = method;
-  o.threads = 1;
-  o.max_iterations = 100000;
-  o.max_sweeps = 200000;  // a faulty solver (--mutant) that never settles ends here, as a violation
+  o.limits.threads = 1;
+  o.limits.max_iterations = 100000;
+  o.limits.max_sweeps = 200000;  // a faulty solver (--mutant) that never settles ends here, as a violation
   return o;
 }
 
@@ -37,7 +37,7 @@ apsolve::SolveOptions options(double tolerance, Evaluation method = Evaluation::
 // at most; a faulty improvement (--mutant) that cycles is stopped by the cap and then fails
 // solver_finished instead of running for minutes.
 apsolve::SolveResult solve_pi(const Context& ctx, const Model& m, apsolve::SolveOptions o) {
-  o.max_iterations = std::min<std::uint64_t>(o.max_iterations.value_or(500), 500);
+  o.limits.max_iterations = std::min<std::uint64_t>(o.limits.max_iterations.value_or(500), 500);
   apsolve::SolveResult r = apsolve::solve_ap_pi(*ctx.operators(m), o);
   // The references read the policy in the schedule's layout: one that is not a c-persistent
   // L-periodic policy of this model (a mutant's) is a violation here, not a wild read later.
@@ -47,7 +47,7 @@ apsolve::SolveResult solve_pi(const Context& ctx, const Model& m, apsolve::Solve
 
 // The library's own evaluation: Figure 1 checks it against the chain.
 apsolve::EvaluationResult library_value(const Model& m, const PeriodicPolicy& pi) {
-  return apsolve::evaluate_policy(m, pi, options(1e-11, Evaluation::direct));
+  return apsolve::evaluate_policy(m, pi, apsolve::evaluation_options(options(1e-11, Evaluation::direct)));
 }
 
 // A policy's exact value from the reference chain (phase 0, where prev does not matter). Only
@@ -64,7 +64,7 @@ Exact exact_value(const Model& m, const ref::Digits& d, const PeriodicPolicy& pi
   } else {
     tally.count("policy values from the library (chain too large for the reference)");
     const apsolve::EvaluationResult ev = library_value(m, pi);
-    e.values = ev.values, e.error_bound = ev.error_bound;
+    e.values = ev.values, e.error_bound = ev.outcome.error_bound;
   }
   for (std::uint32_t s = 0; s < m.num_states(); ++s) e.objective += m.initial[s] * e.values[s];
   return e;
@@ -84,7 +84,7 @@ double chain_objective(const Model& m, const ref::ChainValues& c) {
 }
 
 bool solver_finished(const apsolve::SolveResult& r) {
-  return r.converged || r.status == apsolve::Status::precision_limit;
+  return r.outcome.converged() || r.outcome.status == apsolve::Status::precision_limit;
 }
 
 // Stationary stochastic factorized policy executed under persistence: in state s every free
@@ -128,19 +128,19 @@ void theorem3(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& t
     const std::string name = variant ? "AP-PI (random pi^0)" : "AP-PI";
     const apsolve::SolveResult r = solve_pi(ctx, m, o);
     tally.check(solver_finished(r), solver_finished(r) ? -INFINITY : INFINITY,
-                [&] { return fmt::format("{} stopped with '{}'", name, apsolve::to_string(r.status)); });
-    appi_objective = r.objective, appi_bound = r.error_bound;
+                [&] { return fmt::format("{} stopped with '{}'", name, apsolve::to_string(r.outcome.status)); });
+    appi_objective = r.objective, appi_bound = r.outcome.error_bound;
     apsolve::check_policy(m.schedule, S, r.policy);
     const Exact ev = exact_value(m, d, r.policy, tally);
     for (std::uint32_t s = 0; s < S; ++s) {
       const double vs = opt.at(0, s, 0);
-      const double allowed = r.error_bound + opt.bound0 + slack(vs);
+      const double allowed = r.outcome.error_bound + opt.bound0 + slack(vs);
       tally.check(std::abs(r.values[s] - vs) <= allowed, std::abs(r.values[s] - vs) / allowed, [&] {
         return fmt::format("{}: V({}) = {:.17g}, augmented-MDP optimum {:.17g} (bound {:.3g})", name, s,
-                           r.values[s], vs, r.error_bound);
+                           r.values[s], vs, r.outcome.error_bound);
       });
       // The returned policy itself is optimal within the solve's tolerance.
-      const double allowed_pi = r.error_bound + o.tolerance + ev.error_bound + opt.bound0 + slack(vs);
+      const double allowed_pi = r.outcome.error_bound + o.limits.tolerance + ev.error_bound + opt.bound0 + slack(vs);
       tally.check(std::abs(ev.values[s] - vs) <= allowed_pi, std::abs(ev.values[s] - vs) / allowed_pi, [&] {
         return fmt::format("{}: its policy's exact value at {} is {:.17g}, the optimum {:.17g}", name, s,
                            ev.values[s], vs);
@@ -228,7 +228,7 @@ void lemma3(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tal
   const double tol = 1e-10, g = m.discount;
   const apsolve::SolveResult r = solve_pi(ctx, m, options(tol));
   tally.check(solver_finished(r), solver_finished(r) ? -INFINITY : INFINITY,
-              [&] { return fmt::format("AP-PI stopped with '{}'", apsolve::to_string(r.status)); });
+              [&] { return fmt::format("AP-PI stopped with '{}'", apsolve::to_string(r.outcome.status)); });
   // AP-PI's tables are within e = 2 tol of its policy's values and its policy is greedy within
   // e, so the policy loses at most 3e / (1 - gamma) and its reported V at most e more.
   const double e = 2 * tol, policy_loss = 3 * e / (1 - g), value_loss = policy_loss + e;
@@ -237,9 +237,9 @@ void lemma3(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tal
   auto against_ap_pi = [&](const std::string& name, const ref::ChainValues& c) {
     for (std::uint32_t s = 0; s < S; ++s) {
       const double v = c.at(0, s, 0), ap = r.values[s];
-      const double above = r.error_bound + c.error + slack(v), below = value_loss + c.error + slack(v);
+      const double above = r.outcome.error_bound + c.error + slack(v), below = value_loss + c.error + slack(v);
       tally.check(v <= ap + above, (v - ap) / above, [&] {
-        return fmt::format("{}: V({}) = {:.17g} above AP-PI's {:.17g} (bound {:.3g})", name, s, v, ap, r.error_bound);
+        return fmt::format("{}: V({}) = {:.17g} above AP-PI's {:.17g} (bound {:.3g})", name, s, v, ap, r.outcome.error_bound);
       });
       tally.check(ap >= v - below, (v - ap) / below, [&] {
         return fmt::format("{}: V({}) = {:.17g} beats AP-PI's {:.17g} by more than tolerance {:.3g} allows ({:.3g})",
@@ -388,11 +388,11 @@ void figure1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& ta
   const std::uint32_t S = m.num_states(), A = m.num_actions();
   const apsolve::SolveResult r = solve_pi(ctx, m, options(1e-10));
   const double analytic = std::pow(m.discount, 6) / (1 - m.discount);
-  const double ok = r.error_bound + slack(analytic);
+  const double ok = r.outcome.error_bound + slack(analytic);
   tally.check(std::abs(r.objective - analytic) <= ok, std::abs(r.objective - analytic) / ok, [&] {
     return fmt::format("AP-PI's objective {:.17g} is not gamma^6/(1-gamma) = {:.17g}", r.objective, analytic);
   });
-  const double optimum_floor = r.objective - r.error_bound;  // what the non-stationary optimum surely reaches
+  const double optimum_floor = r.objective - r.outcome.error_bound;  // what the non-stationary optimum surely reaches
   tally.record_max("AP-PI objective", r.objective);
   // margin = (value + its bound) / (optimum - its bound); strict claim: violated at >= 1.
   auto strictly_below = [&](double upper, const std::string& what) {
@@ -407,7 +407,7 @@ void figure1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& ta
     std::vector<std::uint32_t> pi(S);
     for (std::uint32_t s = 0, c = static_cast<std::uint32_t>(code); s < S; ++s, c /= A) pi[s] = c % A;
     const auto ev = library_value(m, apsolve::stationary_policy(m.schedule, pi));
-    strictly_below(ev.objective + ev.error_bound, fmt::format("stationary policy #{} (evaluate_policy)", code));
+    strictly_below(ev.objective + ev.outcome.error_bound, fmt::format("stationary policy #{} (evaluate_policy)", code));
     const auto chain = ref::chain_values(m, d, d.L, [&](std::uint32_t t, std::uint32_t s, std::uint32_t prev,
                                                         ref::Executed& out) {
       out.assign(1, {d.project(t, prev, pi[s]), 1.0});
@@ -455,31 +455,32 @@ void certified_bound(const Model& m, std::mt19937_64& rng, const Context& ctx, T
   auto check_solve = [&](const std::string& name, const apsolve::SolveResult& r, double tolerance) {
     for (std::uint32_t s = 0; s <= S; ++s) {  // s == S: the objective
       const double v = s < S ? r.values[s] : r.objective, ref_v = s < S ? vstar[s] : jstar;
-      const double allowed = r.error_bound + opt.bound0 + slack(ref_v);
+      const double allowed = r.outcome.error_bound + opt.bound0 + slack(ref_v);
       tally.check(std::abs(v - ref_v) <= allowed, std::abs(v - ref_v) / allowed, [&] {
         return fmt::format("{}: {} = {:.17g}, reference {:.17g}, |error| {:.3g}, bound {:.3g}", name,
                            s < S ? fmt::format("V({})", s) : std::string("objective"), v, ref_v,
-                           std::abs(v - ref_v), r.error_bound);
+                           std::abs(v - ref_v), r.outcome.error_bound);
       });
     }
-    if (r.converged)  // "converged" promises that the bound meets the tolerance
-      tally.check(r.error_bound <= tolerance, r.error_bound / tolerance, [&] {
-        return fmt::format("{}: converged with bound {:.3g} above the tolerance {:.3g}", name, r.error_bound, tolerance);
+    if (r.outcome.converged())  // "converged" promises that the bound meets the tolerance
+      tally.check(r.outcome.error_bound <= tolerance, r.outcome.error_bound / tolerance, [&] {
+        return fmt::format("{}: converged with bound {:.3g} above the tolerance {:.3g}", name, r.outcome.error_bound, tolerance);
       });
   };
   for (Evaluation e : {Evaluation::sweeps, Evaluation::direct, Evaluation::krylov})
     for (double tol : {1e-8, 1e-4})
       check_solve(fmt::format("ap-pi/{} tol {}", apsolve::to_string(e), tol), solve_pi(ctx, m, options(tol, e)), tol);
   for (double tol : {1e-8, 1e-4})
-    check_solve(fmt::format("ap-vi tol {}", tol), apsolve::solve_ap_vi(*ctx.operators(m), options(tol)), tol);
+    check_solve(fmt::format("ap-vi tol {}", tol), apsolve::solve_ap_vi(*ctx.operators(m), options(tol, Evaluation::automatic)), tol);
   // Near the rounding floor the first certificate of a stable policy usually misses the
   // tolerance, so a solver that calls a looser bound "converged" shows here.
   check_solve("ap-pi/sweeps tol 1e-12", solve_pi(ctx, m, options(1e-12)), 1e-12);
   // A cap ends the solve early; the reported bound must still hold.
   auto capped = options(1e-8);
-  capped.max_iterations = 1;
+  capped.limits.max_iterations = 1;
   check_solve("ap-pi capped at 1 iteration", solve_pi(ctx, m, capped), 1e-8);
-  capped.max_iterations = 3;
+  capped.limits.max_iterations = 3;
+  capped.evaluation = Evaluation::automatic;  // AP-VI has no evaluation to choose
   check_solve("ap-vi capped at 3 iterations", apsolve::solve_ap_vi(*ctx.operators(m), capped), 1e-8);
 
   // With R == 1 every value is 1/(1 - gamma), and from zero tables each solver's error equals
@@ -489,15 +490,15 @@ void certified_bound(const Model& m, std::mt19937_64& rng, const Context& ctx, T
     std::fill(flat.reward.begin(), flat.reward.end(), 1.0);
     const double exact = 1.0 / (1.0 - m.discount);
     auto check_flat = [&](const std::string& name, const apsolve::SolveResult& r) {
-      const double allowed = r.error_bound + slack(exact);
+      const double allowed = r.outcome.error_bound + slack(exact);
       double err = 0.0;
       for (double v : r.values) err = std::max(err, std::abs(v - exact));
       tally.check(err <= allowed, err / allowed, [&] {
-        return fmt::format("{} on R = 1: max |V - 1/(1-gamma)| = {:.3g} > bound {:.3g}", name, err, r.error_bound);
+        return fmt::format("{} on R = 1: max |V - 1/(1-gamma)| = {:.3g} > bound {:.3g}", name, err, r.outcome.error_bound);
       });
     };
-    auto few_cycles = options(1e-8);
-    few_cycles.max_iterations = 2;
+    auto few_cycles = options(1e-8, Evaluation::automatic);
+    few_cycles.limits.max_iterations = 2;
     check_flat("ap-vi capped at 2 iterations", apsolve::solve_ap_vi(*ctx.operators(flat), few_cycles));
     check_flat("ap-pi tol 1e-6", solve_pi(ctx, flat, options(1e-6)));
   }
@@ -511,19 +512,19 @@ void certified_bound(const Model& m, std::mt19937_64& rng, const Context& ctx, T
   }
   auto check_eval = [&](const std::string& name, const apsolve::EvaluationResult& ev) {
     for (std::uint32_t s = 0; s < S; ++s) {
-      const double v = chain->at(0, s, 0), allowed = ev.error_bound + chain->error + slack(v);
+      const double v = chain->at(0, s, 0), allowed = ev.outcome.error_bound + chain->error + slack(v);
       tally.check(std::abs(ev.values[s] - v) <= allowed, std::abs(ev.values[s] - v) / allowed, [&] {
-        return fmt::format("{}: V({}) = {:.17g}, exact {:.17g}, bound {:.3g}", name, s, ev.values[s], v, ev.error_bound);
+        return fmt::format("{}: V({}) = {:.17g}, exact {:.17g}, bound {:.3g}", name, s, ev.values[s], v, ev.outcome.error_bound);
       });
     }
   };
   for (Evaluation e : {Evaluation::sweeps, Evaluation::direct, Evaluation::krylov})
     for (double tol : {1e-9, 1e-5})
       check_eval(fmt::format("evaluate_policy/{} tol {}", apsolve::to_string(e), tol),
-                 apsolve::evaluate_policy(*ctx.operators(m), pi, options(tol, e)));
+                 apsolve::evaluate_policy(*ctx.operators(m), pi, apsolve::evaluation_options(options(tol, e))));
   auto few = options(1e-9);
-  few.max_sweeps = 2;
-  check_eval("evaluate_policy capped at 2 sweeps", apsolve::evaluate_policy(*ctx.operators(m), pi, few));
+  few.limits.max_sweeps = 2;
+  check_eval("evaluate_policy capped at 2 sweeps", apsolve::evaluate_policy(*ctx.operators(m), pi, apsolve::evaluation_options(few)));
 }
 
 // Section 3's naive approach: open-loop macro-actions over one period, by the reference
@@ -544,7 +545,7 @@ void open_loop(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tall
     return fmt::format("macro_action_count = {}, the reference enumerates {}", count, ol->macro_actions);
   });
   apsolve::BaselineOptions bo;
-  bo.tolerance = 1e-10;
+  bo.limits.tolerance = 1e-10;
   const apsolve::BaselineResult ex = apsolve::solve_exhaustive(m, bo);
   const apsolve::SolveResult r = solve_pi(ctx, m, options(1e-10));
   bool deterministic = true;
@@ -554,16 +555,16 @@ void open_loop(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tall
   for (std::uint32_t s = 0; s <= S; ++s) {  // s == S: the objective
     const std::string where = s < S ? fmt::format("V({})", s) : std::string("objective");
     const double lib = s < S ? ex.values[s] : ex.objective, open = s < S ? ol->values[s] : ol->objective;
-    const double same = ex.error_bound + ol->bound + slack(open);
+    const double same = ex.outcome.error_bound + ol->bound + slack(open);
     tally.check(std::abs(lib - open) <= same, std::abs(lib - open) / same, [&] {
       return fmt::format("solve_exhaustive's {} = {:.17g}, the reference open-loop optimum {:.17g} (bounds {:.3g}, {:.3g})",
-                         where, lib, open, ex.error_bound, ol->bound);
+                         where, lib, open, ex.outcome.error_bound, ol->bound);
     });
     const double closed = s < S ? r.values[s] : r.objective;
-    const double allowed = ol->bound + r.error_bound + slack(closed);
+    const double allowed = ol->bound + r.outcome.error_bound + slack(closed);
     tally.check(open <= closed + allowed, (open - closed) / allowed, [&] {
       return fmt::format("open-loop {} = {:.17g} above AP-PI's {:.17g} (bounds {:.3g}, {:.3g})", where, open, closed,
-                         ol->bound, r.error_bound);
+                         ol->bound, r.outcome.error_bound);
     });
     if (deterministic)
       tally.check(std::abs(open - closed) <= allowed, std::abs(open - closed) / allowed, [&] {
@@ -571,7 +572,7 @@ void open_loop(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tall
       });
   }
   if (m.name == "open-loop-trap") {
-    const double gap_floor = (r.objective - r.error_bound) - (ol->objective + ol->bound);
+    const double gap_floor = (r.objective - r.outcome.error_bound) - (ol->objective + ol->bound);
     tally.check(gap_floor > 0, gap_floor > 0 ? 0.0 : INFINITY, [&] {
       return fmt::format("open-loop-trap: open-loop {:.17g} is not strictly below AP-PI's {:.17g}", ol->objective, r.objective);
     });

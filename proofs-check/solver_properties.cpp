@@ -22,11 +22,11 @@ namespace {
 
 apsolve::SolveOptions options(double tolerance, Evaluation method) {
   apsolve::SolveOptions o;
-  o.tolerance = tolerance;
+  o.limits.tolerance = tolerance;
   o.evaluation = method;
-  o.threads = 1;
-  o.max_iterations = 500;  // a faulty solver that never settles ends here, as a violation
-  o.max_sweeps = 200000;
+  o.limits.threads = 1;
+  o.limits.max_iterations = 500;  // a faulty solver that never settles ends here, as a violation
+  o.limits.max_sweeps = 200000;
   return o;
 }
 
@@ -41,9 +41,9 @@ void returned_policies(const Model& m, std::mt19937_64&, const Context& ctx, Tal
   const std::uint32_t L = d.L, S = m.num_states(), A = d.A;
   const double g = m.discount, gL = std::pow(g, L);
   auto judge = [&](const std::string& name, const apsolve::SolveResult& r, double table_error) {
-    const bool finished = r.converged || r.status == apsolve::Status::precision_limit;
+    const bool finished = r.outcome.converged() || r.outcome.status == apsolve::Status::precision_limit;
     tally.check(finished, finished ? -INFINITY : INFINITY,
-                [&] { return fmt::format("{} stopped with '{}'", name, apsolve::to_string(r.status)); });
+                [&] { return fmt::format("{} stopped with '{}'", name, apsolve::to_string(r.outcome.status)); });
     try {
       apsolve::check_policy(m.schedule, m.num_states(), r.policy);
     } catch (const std::exception& e) {
@@ -75,12 +75,12 @@ void returned_policies(const Model& m, std::mt19937_64&, const Context& ctx, Tal
     // bound (a solver that stops at 'precision limit' far from the optimum) must not pass.
     judge(fmt::format("AP-PI/{}", apsolve::to_string(e)), r, 2 * tol);
   }
-  auto vo = options(tol, Evaluation::sweeps);
-  vo.max_iterations = 200000;  // AP-VI's cycles are cheap, and at gamma = 0.99 it needs thousands
+  auto vo = options(tol, Evaluation::automatic);  // AP-VI has no evaluation to choose
+  vo.limits.max_iterations = 200000;  // AP-VI's cycles are cheap, and at gamma = 0.99 it needs thousands
   const apsolve::SolveResult vi = apsolve::solve_ap_vi(*ctx.operators(m), vo);
   // gamma^L below 1e-3: the tables after one cycle are within round-off of exact; use the
   // tolerance as their error rather than dividing by a tiny modulus.
-  judge("AP-VI", vi, gL > 1e-3 ? vi.error_bound / gL : vi.error_bound + tol);
+  judge("AP-VI", vi, gL > 1e-3 ? vi.outcome.error_bound / gL : vi.outcome.error_bound + tol);
 }
 
 // The direct (UMFPACK) and Krylov (BiCGSTAB) solves of the cyclic system, with a sweep budget
@@ -136,33 +136,33 @@ void evaluation_solves(const Model& m, std::mt19937_64& rng, const Context& ctx,
 void parallel_sweeps(const Model& m, std::mt19937_64& rng, const Context&, Tally& tally) {
   const ref::Digits d(m);
   const PeriodicPolicy pi = ref::random_policy(m, d, rng);
-  auto with = [](unsigned threads, double tol) {
-    apsolve::SolveOptions o = options(tol, Evaluation::sweeps);
-    o.threads = threads, o.max_iterations = 1000;  // AP-VI needs ~40 cycles here; a faulty AP-PI ends early
+  auto with = [](unsigned threads, double tol, Evaluation e = Evaluation::sweeps) {
+    apsolve::SolveOptions o = options(tol, e);
+    o.limits.threads = threads, o.limits.max_iterations = 1000;  // AP-VI needs ~40 cycles here; a faulty AP-PI ends early
     return o;
   };
-  const auto ev1 = apsolve::evaluate_policy(m, pi, with(1, 1e-8));
+  const auto ev1 = apsolve::evaluate_policy(m, pi, apsolve::evaluation_options(with(1, 1e-8)));
   const auto pi1 = apsolve::solve_ap_pi(m, with(1, 1e-6));
-  const auto vi1 = apsolve::solve_ap_vi(m, with(1, 1e-6));
+  const auto vi1 = apsolve::solve_ap_vi(m, with(1, 1e-6, Evaluation::automatic));
   for (unsigned threads : {2u, 3u}) {
-    const auto ev = apsolve::evaluate_policy(m, pi, with(threads, 1e-8));
+    const auto ev = apsolve::evaluate_policy(m, pi, apsolve::evaluation_options(with(threads, 1e-8)));
     const auto r = apsolve::solve_ap_pi(m, with(threads, 1e-6));
-    const auto vi = apsolve::solve_ap_vi(m, with(threads, 1e-6));
+    const auto vi = apsolve::solve_ap_vi(m, with(threads, 1e-6, Evaluation::automatic));
     auto same = [&](bool ok, const char* what) {
       tally.check(ok, ok ? -INFINITY : INFINITY,
                   [&] { return fmt::format("{} threads: {} differs from one thread's", threads, what); });
     };
-    same(ev.tables == ev1.tables && ev.sweeps == ev1.sweeps, "evaluate_policy's tables");
+    same(ev.tables == ev1.tables && ev.outcome.sweeps == ev1.outcome.sweeps, "evaluate_policy's tables");
     same(r.values == pi1.values && r.policy.actions == pi1.policy.actions, "AP-PI's values or policy");
     same(vi.values == vi1.values && vi.policy.actions == vi1.policy.actions, "AP-VI's values or policy");
   }
   const ref::Optimum opt = ref::augmented_optimum(m, d);
   for (const auto* r : {&pi1, &vi1})
     for (std::uint32_t s = 0; s < m.num_states(); ++s) {
-      const double vs = opt.at(0, s, 0), allowed = r->error_bound + opt.bound0 + slack(vs);
+      const double vs = opt.at(0, s, 0), allowed = r->outcome.error_bound + opt.bound0 + slack(vs);
       tally.check(std::abs(r->values[s] - vs) <= allowed, std::abs(r->values[s] - vs) / allowed, [&] {
         return fmt::format("{}: V({}) = {:.17g}, optimum {:.17g} (bound {:.3g})", r->method, s, r->values[s], vs,
-                           r->error_bound);
+                           r->outcome.error_bound);
       });
     }
 }

@@ -27,6 +27,11 @@ contains "bad discount names the pointer" "$tmp/err" "at /discount"
 [ ! -e "$tmp/never.json" ] && ok || bad "output written on failure"
 check "unknown option" 2 "$bin/apsolve" "$src/models/figure1.json" --no-such-option
 check "missing model" 2 "$bin/apsolve" "$tmp/nope.json"
+# AP-VI has no evaluation and no initial policy: asking for either is a usage error, not ignored.
+check "ap-vi with --evaluation" 2 "$bin/apsolve" "$src/models/figure1.json" --method ap-vi --evaluation sweeps
+contains "ap-vi names the evaluation" "$tmp/err" "error: AP-VI .* an evaluation method (sweeps)"
+check "ap-vi with --seed" 2 "$bin/apsolve" "$src/models/figure1.json" --method ap-vi --seed 3
+contains "ap-vi names the seed" "$tmp/err" "an initial-policy seed (3)"
 check "help" 0 "$bin/apsolve" --help
 check "evaluate help" 0 "$bin/apsolve" evaluate --help
 

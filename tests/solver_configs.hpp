@@ -18,15 +18,15 @@ inline const std::vector<SolverConfig>& all_configs() {
       {"ap-pi/sweeps", false, apsolve::Evaluation::sweeps},
       {"ap-pi/direct", false, apsolve::Evaluation::direct},
       {"ap-pi/krylov", false, apsolve::Evaluation::krylov},
-      {"ap-vi", true, apsolve::Evaluation::sweeps}};
+      {"ap-vi", true, apsolve::Evaluation::automatic}};  // AP-VI takes no evaluation
   return configs;
 }
 
 inline apsolve::SolveResult run(const SolverConfig& c, const apsolve::Model& m, double tol = 1e-9) {
   apsolve::SolveOptions o;
-  o.tolerance = tol;
+  o.limits.tolerance = tol;
   o.evaluation = c.evaluation;
-  o.max_iterations = 100000;
+  o.limits.max_iterations = 100000;
   return c.value_iteration ? apsolve::solve_ap_vi(m, o) : apsolve::solve_ap_pi(m, o);
 }
 

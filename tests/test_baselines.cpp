@@ -19,7 +19,7 @@ namespace {
 
 double ap_pi_objective(const Model& m) {
   SolveOptions o;
-  o.tolerance = 1e-10;
+  o.limits.tolerance = 1e-10;
   return solve_ap_pi(m, o).objective;
 }
 
@@ -28,8 +28,8 @@ void check_written_policy(const Model& m, const BaselineResult& r) {
   check_policy(m.schedule, m.num_states(), r.policy);
   if (!r.policy_exact) return;
   SolveOptions o;
-  o.tolerance = 1e-10;
-  CHECK(evaluate_policy(m, r.policy, o).objective == doctest::Approx(r.objective).epsilon(1e-8));
+  o.limits.tolerance = 1e-10;
+  CHECK(evaluate_policy(m, r.policy, evaluation_options(o)).objective == doctest::Approx(r.objective).epsilon(1e-8));
 }
 
 // Two binary factors: a (c = 1) decides the reward at t = 1, b (c = 2) is inert, so L = 2.
@@ -68,12 +68,12 @@ Model open_loop_trap() {
 TEST_CASE("standard PI equals value iteration on the model without persistence") {
   const Model m = ref::random_model(12, {2, 3}, {1, 1}, 3, 0.9, 5);
   StandardPiOptions o;
-  o.tolerance = 1e-11;
+  o.limits.tolerance = 1e-11;
   const StandardPiResult r = solve_standard_pi(m.transitions, m.reward, m.discount, o);
-  CHECK(r.converged);
+  CHECK(r.outcome.converged());
   const auto v = ref::augmented_optimum(m);  // L = 1: plain value iteration
   for (std::uint32_t s = 0; s < m.num_states(); ++s) CHECK(r.values[s] == doctest::Approx(v[s]).epsilon(1e-9));
-  CHECK(r.error_bound <= 1e-11);
+  CHECK(r.outcome.error_bound <= 1e-11);
 }
 
 TEST_CASE("augmented (Theorem 3) equals AP-PI and the dense reference on random models") {
@@ -81,7 +81,7 @@ TEST_CASE("augmented (Theorem 3) equals AP-PI and the dense reference on random 
     CAPTURE(seed);
     const Model m = ref::random_model(9, {2, 3}, {2, 3}, 3, 0.9, seed);
     const BaselineResult r = solve_augmented(m);
-    CHECK(r.converged);
+    CHECK(r.outcome.converged());
     const double opt = ref::dot_initial(m, ref::augmented_optimum(m));
     CHECK(r.objective == doctest::Approx(ap_pi_objective(m)).epsilon(1e-8));
     CHECK(r.objective == doctest::Approx(opt).epsilon(1e-8));
@@ -104,16 +104,16 @@ TEST_CASE("augmented equals AP-PI in the objective and every state value on 50 r
                                   {3, {2, 2, 2}, {2, 2, 3}, 2, 0.5}, {7, {3, 3}, {3, 1}, 4, 0.3},
                                   {8, {2}, {1}, 3, 0.9},          {5, {4, 2}, {2, 2}, 2, 0.95}};
   SolveOptions tight;
-  tight.tolerance = 1e-10;
+  tight.limits.tolerance = 1e-10;
   for (std::uint64_t k = 0; k < 50; ++k) {
     const Shape& sh = shapes[k % shapes.size()];
     CAPTURE(k);
     const Model m = ref::random_model(sh.S, sh.n, sh.c, sh.succ, sh.g, 1000 + k);
     const SolveResult pi = solve_ap_pi(m, tight);
     BaselineOptions o;
-    o.tolerance = 1e-10;
+    o.limits.tolerance = 1e-10;
     const BaselineResult r = solve_augmented(m, o);
-    REQUIRE(r.converged);
+    REQUIRE(r.outcome.converged());
     CHECK(std::abs(r.objective - pi.objective) <= 1e-8 * (1 + std::abs(pi.objective)));
     REQUIRE(r.values.size() == m.num_states());
     // The augmented MDP solves only the nodes (phase, state, previous action) reachable from
@@ -153,7 +153,7 @@ TEST_CASE("the shipped open-loop-trap model: exhaustive gamma/2, AP-PI gamma") {
 TEST_CASE("augmented-history equals AP-PI (and is larger than augmented)") {
   const Model m = ref::random_model(5, {2, 2}, {1, 2}, 2, 0.9, 3);
   const BaselineResult h = solve_augmented_history(m), a = solve_augmented(m);
-  CHECK(h.converged);
+  CHECK(h.outcome.converged());
   CHECK(h.objective == doctest::Approx(ap_pi_objective(m)).epsilon(1e-8));
   CHECK(h.solved.states >= a.solved.states);
   check_written_policy(m, h);
@@ -164,7 +164,7 @@ TEST_CASE("exhaustive equals AP-PI on deterministic models") {
     CAPTURE(seed);
     const Model m = ref::random_model(7, {2, 2}, {2, 3}, 1, 0.9, seed);
     const BaselineResult r = solve_exhaustive(m);
-    CHECK(r.converged);
+    CHECK(r.outcome.converged());
     CHECK(r.extra["macro_actions"].get<std::uint64_t>() == 8 * 4);  // 2^(6/2) * 2^(6/3)
     CHECK(r.solved.actions == 7 * 32);
     CHECK(r.policy_exact);
@@ -219,7 +219,7 @@ TEST_CASE("stationary: local search between naive and AP-PI, never above enumera
 TEST_CASE("budget refusals name the size and allocate nothing") {
   const Model m = make_figure1();
   BaselineOptions tiny;
-  tiny.budget = 1000;
+  tiny.limits.memory_limit = 1000;
   for (const char* name : {"exhaustive", "augmented", "augmented-history"}) {
     CAPTURE(name);
     try {

@@ -15,7 +15,7 @@ namespace {
 
 SolveResult solve_default(const ref::SolverConfig& cfg, const Model& m, double tolerance) {
   SolveOptions o;  // every cap at its default
-  o.tolerance = tolerance;
+  o.limits.tolerance = tolerance;
   o.evaluation = cfg.evaluation;
   return cfg.value_iteration ? solve_ap_vi(m, o) : solve_ap_pi(m, o);
 }
@@ -24,7 +24,7 @@ void check_against_reference(const Model& m, const SolveResult& r) {
   const std::vector<double> expect = ref::augmented_optimum(m);
   for (std::uint32_t s = 0; s < m.num_states(); ++s) {
     CAPTURE(s);
-    CHECK(std::abs(r.values[s] - expect[s]) <= r.error_bound + 1e-11 * (1 + std::abs(expect[s])));
+    CHECK(std::abs(r.values[s] - expect[s]) <= r.outcome.error_bound + 1e-11 * (1 + std::abs(expect[s])));
   }
 }
 
@@ -37,12 +37,12 @@ TEST_CASE("default caps: every solver converges at discounts 0.99 and 0.999 with
       CAPTURE(gamma);
       CAPTURE(cfg.name);
       const SolveResult r = solve_default(cfg, m, 1e-8);
-      CHECK(r.status == Status::converged);
-      CHECK(r.converged);
-      CHECK(r.error_bound <= 1e-8);
+      CHECK(r.outcome.status == Status::converged);
+      CHECK(r.outcome.converged());
+      CHECK(r.outcome.error_bound <= 1e-8);
       // The caps were not what ended the solve, and they are the documented defaults.
       CHECK(r.caps.iterations == default_caps(m, 1e-8).iterations);
-      CHECK(r.iterations < r.caps.iterations);
+      CHECK(r.outcome.iterations < r.caps.iterations);
       check_against_reference(m, r);
     }
   }
@@ -55,12 +55,12 @@ TEST_CASE("default caps: discount 0.9999 converges where double precision can ce
     // Values near 1e4: 1e-6 is certifiable, and 1e-8 is below the rounding allowance, which
     // must end at precision_limit (never at a cap) with the bound still honest.
     const SolveResult r = solve_default(cfg, m, 1e-6);
-    CHECK(r.status == Status::converged);
-    CHECK(r.error_bound <= 1e-6);
+    CHECK(r.outcome.status == Status::converged);
+    CHECK(r.outcome.error_bound <= 1e-6);
     check_against_reference(m, r);
     const SolveResult fine = solve_default(cfg, m, 1e-8);
-    CHECK((fine.status == Status::converged || fine.status == Status::precision_limit));
-    CHECK(fine.iterations < fine.caps.iterations);
+    CHECK((fine.outcome.status == Status::converged || fine.outcome.status == Status::precision_limit));
+    CHECK(fine.outcome.iterations < fine.caps.iterations);
     check_against_reference(m, fine);
   }
 }
@@ -71,11 +71,11 @@ TEST_CASE("default caps: an explicit cap is never overridden") {
     CAPTURE(cfg.name);
     SolveOptions o;
     o.evaluation = cfg.evaluation;
-    o.max_iterations = 2;
+    o.limits.max_iterations = 2;
     const SolveResult r = cfg.value_iteration ? solve_ap_vi(m, o) : solve_ap_pi(m, o);
-    CHECK(r.status == Status::iteration_limit);
-    CHECK_FALSE(r.converged);
-    CHECK(r.iterations == 2);
+    CHECK(r.outcome.status == Status::iteration_limit);
+    CHECK_FALSE(r.outcome.converged());
+    CHECK(r.outcome.iterations == 2);
     CHECK(r.caps.iterations == 2);
   }
 }

@@ -54,7 +54,7 @@ TEST_CASE("evaluation choice: the automatic solve reports what it ran and agrees
     const Model m = ref::random_model(60, {2, 3}, {1, 1}, 4, gamma, 4);
     SolveOptions o;
     const SolveResult a = solve_ap_pi(m, o);
-    CHECK(a.converged);
+    CHECK(a.outcome.converged());
     CHECK(a.evaluation.method == choose_evaluation(m).method);
     o.evaluation = a.evaluation.method == Evaluation::sweeps ? Evaluation::krylov : Evaluation::sweeps;
     const SolveResult b = solve_ap_pi(m, o);
@@ -62,8 +62,8 @@ TEST_CASE("evaluation choice: the automatic solve reports what it ran and agrees
     CHECK(b.evaluation.reason == "requested");
     const std::vector<double> expect = ref::augmented_optimum(m);
     for (std::uint32_t s = 0; s < m.num_states(); ++s) {
-      CHECK(std::abs(a.values[s] - expect[s]) <= a.error_bound + 1e-11);
-      CHECK(std::abs(b.values[s] - expect[s]) <= b.error_bound + 1e-11);
+      CHECK(std::abs(a.values[s] - expect[s]) <= a.outcome.error_bound + 1e-11);
+      CHECK(std::abs(b.values[s] - expect[s]) <= b.outcome.error_bound + 1e-11);
     }
   }
 }

@@ -48,9 +48,9 @@ TEST_CASE("Figure 1 (i): AP-PI's non-stationary policy reaches s3 with value gam
   for (const auto& cfg : ref::all_configs()) {
     CAPTURE(cfg.name);
     const SolveResult r = ref::run(cfg, m, 1e-10);
-    CHECK(r.converged);
+    CHECK(r.outcome.converged());
     CHECK(r.objective == doctest::Approx(optimum).epsilon(1e-10));
-    CHECK(std::abs(r.objective - optimum) <= r.error_bound + 1e-12);
+    CHECK(std::abs(r.objective - optimum) <= r.outcome.error_bound + 1e-12);
     // Execute it (App. D): it reaches s3 at t = 6 exactly, from any initial abar.
     for (std::uint32_t abar0 = 0; abar0 < 4; ++abar0) {
       std::uint32_t s = 0, abar = abar0, reached = 0;
@@ -74,7 +74,7 @@ TEST_CASE("Figure 1 (ii): every stationary deterministic policy under persistenc
     CHECK(v == 0.0);
     // The library's evaluation of the induced L-periodic policy agrees with the rollout.
     const EvaluationResult ev = evaluate_policy(m, stationary_policy(m.schedule, pi));
-    CHECK(std::abs(ev.objective - v) <= ev.error_bound + 1e-12);
+    CHECK(std::abs(ev.objective - v) <= ev.outcome.error_bound + 1e-12);
     best = std::max(best, v);
   }
   CHECK(best < optimum - 14.0);
@@ -85,11 +85,11 @@ TEST_CASE("Figure 1: the naive policy (optimal without persistence) loops betwee
   for (auto& f : flat.factors) f.persistence = 1;
   flat.rebuild_schedule();
   SolveOptions o;
-  o.tolerance = 1e-11;
+  o.limits.tolerance = 1e-11;
   const SolveResult r = solve_ap_pi(flat, o);
-  CHECK(r.converged);
-  CHECK(std::abs(r.objective - std::pow(0.95, 3) / 0.05) <= r.error_bound);
-  CHECK(r.error_bound <= 1e-11);
+  CHECK(r.outcome.converged());
+  CHECK(std::abs(r.objective - std::pow(0.95, 3) / 0.05) <= r.outcome.error_bound);
+  CHECK(r.outcome.error_bound <= 1e-11);
   std::vector<std::uint32_t> naive(4);
   for (std::uint32_t s = 0; s < 4; ++s) naive[s] = r.policy.actions[0][s];
   CHECK(naive[0] == 3);  // (1,1)

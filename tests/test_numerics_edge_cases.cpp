@@ -135,10 +135,10 @@ Model random_with_rewards(double discount, int sign, std::uint64_t seed) {
 SolveResult solve(const ref::SolverConfig& cfg, const Model& m, double tolerance,
                   std::uint64_t max_iterations = 2'000'000) {
   SolveOptions o;
-  o.tolerance = tolerance;
+  o.limits.tolerance = tolerance;
   o.evaluation = cfg.evaluation;
-  o.max_iterations = max_iterations;
-  o.max_sweeps = 100'000'000;
+  o.limits.max_iterations = max_iterations;
+  o.limits.max_sweeps = 100'000'000;
   return cfg.value_iteration ? solve_ap_vi(m, o) : solve_ap_pi(m, o);
 }
 
@@ -149,12 +149,12 @@ void check_certified(const Model& m, double tolerance, const char* what) {
     CAPTURE(what);
     CAPTURE(cfg.name);
     const SolveResult r = solve(cfg, m, tolerance);
-    REQUIRE(r.converged);
-    CHECK(r.status == Status::converged);
-    CHECK(r.error_bound <= tolerance);
+    REQUIRE(r.outcome.converged());
+    CHECK(r.outcome.status == Status::converged);
+    CHECK(r.outcome.error_bound <= tolerance);
     for (std::uint32_t s = 0; s < m.num_states(); ++s) {
       CAPTURE(s);
-      CHECK(std::abs(r.values[s] - expect[s]) <= r.error_bound + 1e-12 * (1 + std::abs(expect[s])));
+      CHECK(std::abs(r.values[s] - expect[s]) <= r.outcome.error_bound + 1e-12 * (1 + std::abs(expect[s])));
     }
   }
 }
@@ -175,11 +175,11 @@ TEST_CASE("numerics: discount 0 gives V(s) = max_a R(s, a) exactly") {
   for (const auto& cfg : ref::all_configs()) {
     CAPTURE(cfg.name);
     const SolveResult r = solve(cfg, m, 1e-10);
-    REQUIRE(r.converged);
+    REQUIRE(r.outcome.converged());
     for (std::uint32_t s = 0; s < m.num_states(); ++s) {
       double best = -INFINITY;
       for (std::uint32_t a = 0; a < m.num_actions(); ++a) best = std::max(best, m.reward[m.row(s, a)]);
-      CHECK(std::abs(r.values[s] - best) <= r.error_bound + 1e-15);
+      CHECK(std::abs(r.values[s] - best) <= r.outcome.error_bound + 1e-15);
     }
   }
   check_certified(m, 1e-10, "discount 0");
@@ -217,9 +217,9 @@ TEST_CASE("numerics: all-zero rewards give zero values and a zero objective") {
   for (const auto& cfg : ref::all_configs()) {
     CAPTURE(cfg.name);
     const SolveResult r = solve(cfg, m, 1e-10);
-    REQUIRE(r.converged);
-    for (double v : r.values) CHECK(std::abs(v) <= r.error_bound);
-    CHECK(std::abs(r.objective) <= r.error_bound);
+    REQUIRE(r.outcome.converged());
+    for (double v : r.values) CHECK(std::abs(v) <= r.outcome.error_bound);
+    CHECK(std::abs(r.objective) <= r.outcome.error_bound);
   }
   check_certified(m, 1e-10, "zero rewards");
 }
@@ -251,21 +251,21 @@ TEST_CASE("numerics: a cap reached before convergence is reported, and the bound
   for (const auto& cfg : ref::all_configs()) {
     CAPTURE(cfg.name);
     const SolveResult r = solve(cfg, m, 1e-9, 2);
-    CHECK_FALSE(r.converged);
-    CHECK(r.status == Status::iteration_limit);
-    CHECK(r.iterations == 2);
-    CHECK(r.error_bound > 1e-9);  // the bound says it is not done
+    CHECK_FALSE(r.outcome.converged());
+    CHECK(r.outcome.status == Status::iteration_limit);
+    CHECK(r.outcome.iterations == 2);
+    CHECK(r.outcome.error_bound > 1e-9);  // the bound says it is not done
     for (std::uint32_t s = 0; s < m.num_states(); ++s)
-      CHECK(std::abs(r.values[s] - expect[s]) <= r.error_bound + 1e-9);
+      CHECK(std::abs(r.values[s] - expect[s]) <= r.outcome.error_bound + 1e-9);
   }
   // The sweep budget of AP-PI's evaluations is a cap too.
   SolveOptions o;
-  o.tolerance = 1e-9;
+  o.limits.tolerance = 1e-9;
   o.evaluation = Evaluation::sweeps;
-  o.max_sweeps = 10;
+  o.limits.max_sweeps = 10;
   const SolveResult r = solve_ap_pi(m, o);
-  CHECK_FALSE(r.converged);
-  CHECK(r.status == Status::sweep_limit);
+  CHECK_FALSE(r.outcome.converged());
+  CHECK(r.outcome.status == Status::sweep_limit);
   for (std::uint32_t s = 0; s < m.num_states(); ++s)
-    CHECK(std::abs(r.values[s] - expect[s]) <= r.error_bound + 1e-9);
+    CHECK(std::abs(r.values[s] - expect[s]) <= r.outcome.error_bound + 1e-9);
 }

@@ -15,9 +15,9 @@ TEST_CASE("Corollary 1: the evaluated tables satisfy W_t = select(T_t W_{t+1}) f
   PhaseOperators ops(m, 2);
   const PeriodicPolicy pi = initial_policy(m.schedule, m.num_states());
   SolveOptions o;
-  o.tolerance = 1e-12;
-  const EvaluationResult ev = evaluate_policy(m, pi, o);
-  REQUIRE(ev.converged);
+  o.limits.tolerance = 1e-12;
+  const EvaluationResult ev = evaluate_policy(m, pi, evaluation_options(o));
+  REQUIRE(ev.outcome.converged());
   std::vector<double> Q;
   for (std::uint32_t t = 0; t < m.period(); ++t) {
     ops.q_table(t, ev.tables, Q);
@@ -49,13 +49,13 @@ TEST_CASE("Theorem 2: one improvement step never lowers any value") {
   const Model m = ref::random_model(8, {2, 2}, {2, 3}, 3, 0.95, 9);
   PhaseOperators ops(m, 2);
   SolveOptions o;
-  o.tolerance = 1e-12;
+  o.limits.tolerance = 1e-12;
   o.evaluation = Evaluation::direct;
   PeriodicPolicy pi = initial_policy(m.schedule, m.num_states());
-  EvaluationResult before = evaluate_policy(m, pi, o);
+  EvaluationResult before = evaluate_policy(m, pi, evaluation_options(o));
   for (int step = 0; step < 5; ++step) {
     for (std::uint32_t t = 0; t < m.period(); ++t) ops.improve_phase(t, before.tables, pi, 1e-12);
-    const EvaluationResult after = evaluate_policy(m, pi, o);
+    const EvaluationResult after = evaluate_policy(m, pi, evaluation_options(o));
     for (std::uint32_t t = 0; t < m.period(); ++t)
       for (std::size_t i = 0; i < after.tables[t].size(); ++i)
         CHECK(after.tables[t][i] >= before.tables[t][i] - 1e-9);
@@ -132,11 +132,11 @@ TEST_CASE("two threads solving with one shared const PhaseOperators get the resu
     const Model m = ref::random_model(2000, {2, 3}, persistence, 3, 0.9, 17);
     const PhaseOperators ops(m, 2);
     SolveOptions o;
-    o.tolerance = 1e-9;
-    o.threads = 2;
+    o.limits.tolerance = 1e-9;
+    o.limits.threads = 2;
     const SolveResult pi_alone = solve_ap_pi(ops, o), vi_alone = solve_ap_vi(ops, o);
-    REQUIRE(pi_alone.converged);
-    REQUIRE(vi_alone.converged);
+    REQUIRE(pi_alone.outcome.converged());
+    REQUIRE(vi_alone.outcome.converged());
     constexpr int kRounds = 3;
     std::vector<SolveResult> a(kRounds), b(kRounds);
     std::thread ta([&] { for (auto& r : a) r = solve_ap_pi(ops, o); });
@@ -146,10 +146,10 @@ TEST_CASE("two threads solving with one shared const PhaseOperators get the resu
     for (int k = 0; k < kRounds; ++k) {
       CHECK(a[k].values == pi_alone.values);
       CHECK(a[k].policy.actions == pi_alone.policy.actions);
-      CHECK(a[k].error_bound == pi_alone.error_bound);
+      CHECK(a[k].error_bound == pi_alone.outcome.error_bound);
       CHECK(b[k].values == vi_alone.values);
       CHECK(b[k].policy.actions == vi_alone.policy.actions);
-      CHECK(b[k].iterations == vi_alone.iterations);
+      CHECK(b[k].iterations == vi_alone.outcome.iterations);
     }
   }
 }

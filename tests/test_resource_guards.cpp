@@ -68,7 +68,7 @@ TEST_CASE("guards: the tree's count is a lower bound of the heap it takes, withi
 TEST_CASE("guards: naive and stationary check their tables against the budget first") {
   const Model m = make_figure1();
   BaselineOptions tiny;
-  tiny.budget = 64;
+  tiny.limits.memory_limit = 64;
   for (const char* name : {"naive", "stationary"}) {
     CAPTURE(name);
     try {
@@ -80,7 +80,7 @@ TEST_CASE("guards: naive and stationary check their tables against the budget fi
       CHECK(msg.find("the budget is 64 B") != std::string::npos);
     }
     BaselineOptions enough;
-    enough.budget = 1 << 20;
+    enough.limits.memory_limit = 1 << 20;
     CHECK_NOTHROW(solve_baseline(name, m, enough));
   }
 }

@@ -58,10 +58,10 @@ TEST_CASE("single-factor persistence k equals the k-step repeat-action MDP") {
         CAPTURE(cfg.name);
         CAPTURE(k);
         const SolveResult r = ref::run(cfg, m);
-        CHECK(r.converged);
+        CHECK(r.outcome.converged());
         for (std::uint32_t s = 0; s < m.num_states(); ++s) {
           CHECK(r.values[s] == doctest::Approx(expect[s]).epsilon(1e-8));
-          CHECK(std::abs(r.values[s] - expect[s]) <= r.error_bound + 1e-10);
+          CHECK(std::abs(r.values[s] - expect[s]) <= r.outcome.error_bound + 1e-10);
         }
         // Between decision points nothing is free: the policy must keep the action.
         for (std::uint32_t t = 1; t < k; ++t) CHECK(m.schedule.free_count(t) == 1);

@@ -34,15 +34,15 @@ TEST_CASE("all solver configurations agree with the augmented-MDP optimum within
       CAPTURE(cfg.name);
       CAPTURE(seed);
       const SolveResult r = ref::run(cfg, m, 1e-9);
-      REQUIRE(r.converged);
-      CHECK(r.error_bound <= 1e-9);
+      REQUIRE(r.outcome.converged());
+      CHECK(r.outcome.error_bound <= 1e-9);
       for (std::uint32_t s = 0; s < m.num_states(); ++s)
-        CHECK(std::abs(r.values[s] - expect[s]) <= r.error_bound + 1e-11 * (1 + std::abs(expect[s])));
+        CHECK(std::abs(r.values[s] - expect[s]) <= r.outcome.error_bound + 1e-11 * (1 + std::abs(expect[s])));
       CHECK(r.objective == doctest::Approx(ref::dot_initial(m, expect)).epsilon(1e-8));
       // The policy's own exact value matches too: the policy is optimal, not just the values.
       SolveOptions o;
       o.evaluation = Evaluation::direct;
-      const EvaluationResult ev = evaluate_policy(m, r.policy, o);
+      const EvaluationResult ev = evaluate_policy(m, r.policy, evaluation_options(o));
       CHECK(ev.objective == doctest::Approx(ref::dot_initial(m, expect)).epsilon(1e-7));
     }
   }
@@ -54,17 +54,17 @@ TEST_CASE("an iteration cap is honoured and reported as not converged") {
     CAPTURE(cfg.name);
     SolveOptions o;
     o.evaluation = cfg.evaluation;
-    o.tolerance = 1e-10;
-    o.max_iterations = 1;
+    o.limits.tolerance = 1e-10;
+    o.limits.max_iterations = 1;
     const SolveResult r = cfg.value_iteration ? solve_ap_vi(m, o) : solve_ap_pi(m, o);
-    CHECK(r.iterations == 1);
-    CHECK_FALSE(r.converged);
-    CHECK(r.status == Status::iteration_limit);
+    CHECK(r.outcome.iterations == 1);
+    CHECK_FALSE(r.outcome.converged());
+    CHECK(r.outcome.status == Status::iteration_limit);
     // The bound is still reported and still holds.
     const std::vector<double> expect = ref::augmented_optimum(m);
-    CHECK(std::isfinite(r.error_bound));
+    CHECK(std::isfinite(r.outcome.error_bound));
     for (std::uint32_t s = 0; s < m.num_states(); ++s)
-      CHECK(std::abs(r.values[s] - expect[s]) <= r.error_bound + 1e-10);
+      CHECK(std::abs(r.values[s] - expect[s]) <= r.outcome.error_bound + 1e-10);
   }
 }
 
@@ -73,11 +73,11 @@ TEST_CASE("a random initial policy (Algorithm 1) reaches the same optimum") {
   const std::vector<double> expect = ref::augmented_optimum(m);
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     SolveOptions o;
-    o.tolerance = 1e-10;
+    o.limits.tolerance = 1e-10;
     o.initial_policy_seed = seed;
     const SolveResult r = solve_ap_pi(m, o);
-    CHECK(r.converged);
-    for (std::uint32_t s = 0; s < m.num_states(); ++s) CHECK(std::abs(r.values[s] - expect[s]) <= r.error_bound + 1e-11);
+    CHECK(r.outcome.converged());
+    for (std::uint32_t s = 0; s < m.num_states(); ++s) CHECK(std::abs(r.values[s] - expect[s]) <= r.outcome.error_bound + 1e-11);
   }
 }
 
@@ -87,11 +87,11 @@ TEST_CASE("a tolerance below double precision ends with precision_limit, not a h
     CAPTURE(cfg.name);
     SolveOptions o;
     o.evaluation = cfg.evaluation;
-    o.tolerance = 1e-15;
+    o.limits.tolerance = 1e-15;
     const SolveResult r = cfg.value_iteration ? solve_ap_vi(m, o) : solve_ap_pi(m, o);
-    CHECK_FALSE(r.converged);
-    CHECK(r.status == Status::precision_limit);
-    CHECK(r.error_bound < 1e-9);
-    CHECK(r.sweeps < 10000);
+    CHECK_FALSE(r.outcome.converged());
+    CHECK(r.outcome.status == Status::precision_limit);
+    CHECK(r.outcome.error_bound < 1e-9);
+    CHECK(r.outcome.sweeps < 10000);
   }
 }

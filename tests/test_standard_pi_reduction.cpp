@@ -74,10 +74,10 @@ TEST_CASE("c = (1,...,1): AP-PI reproduces the textbook optimum of Puterman's ex
   for (const auto& cfg : ref::all_configs()) {
     CAPTURE(cfg.name);
     const SolveResult r = ref::run(cfg, m);
-    CHECK(r.converged);
+    CHECK(r.outcome.converged());
     CHECK(r.values[0] == doctest::Approx(-60.0 / 7.0).epsilon(1e-9));
     CHECK(r.values[1] == doctest::Approx(-20.0).epsilon(1e-9));
-    CHECK(std::abs(r.values[0] + 60.0 / 7.0) <= r.error_bound + 1e-12);
+    CHECK(std::abs(r.values[0] + 60.0 / 7.0) <= r.outcome.error_bound + 1e-12);
     CHECK(r.policy.actions[0][0] == 0);  // a11 beats a12
   }
 }
@@ -95,10 +95,10 @@ TEST_CASE("c = (1,...,1): AP-PI equals dense policy iteration on random models")
       CAPTURE(cfg.name);
       CAPTURE(sh.S);
       const SolveResult r = ref::run(cfg, m);
-      CHECK(r.converged);
+      CHECK(r.outcome.converged());
       for (std::uint32_t s = 0; s < m.num_states(); ++s) {
         CHECK(r.values[s] == doctest::Approx(expect[s]).epsilon(1e-8));
-        CHECK(std::abs(r.values[s] - expect[s]) <= r.error_bound + 1e-12);
+        CHECK(std::abs(r.values[s] - expect[s]) <= r.outcome.error_bound + 1e-12);
       }
     }
   }

@@ -30,11 +30,11 @@ TEST_CASE("standard PI: the lowest index within the tie tolerance of the max, no
   // chained rule (q[a] > q[best] + tie from the incumbent 0) went 0 -> 1 -> 3.
   const std::vector<double> r = {0.0, 0.4, 0.4 + 0.8e-12, 0.4 + 1.6e-12};
   const StandardPiResult res = solve_standard_pi(one_state(r.size()), r, 0.5, {});
-  REQUIRE(res.converged);
+  REQUIRE(res.outcome.converged());
   CHECK(res.choice[0] == 2);
   // V = r(2) / (1 - gamma), within the certified bound of V* = r(3) / (1 - gamma).
-  CHECK(std::abs(res.values[0] - r[3] / 0.5) <= res.error_bound + 1e-15);
-  CHECK(res.error_bound < 1e-10);
+  CHECK(std::abs(res.values[0] - r[3] / 0.5) <= res.outcome.error_bound + 1e-15);
+  CHECK(res.outcome.error_bound < 1e-10);
 }
 
 TEST_CASE("standard PI: an exact tie keeps the lowest index, a clear winner is taken") {

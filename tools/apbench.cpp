@@ -100,8 +100,8 @@ int main(int argc, char** argv) {
     {
       const double before = peak_rss_bytes();
       SolveOptions o;
-      o.tolerance = 1e-6;
-      o.threads = threads;
+      o.limits.tolerance = 1e-6;
+      o.limits.threads = threads;
       (void)solve_ap_pi(model, o);
       const double peak = peak_rss_bytes();
       const double base = double(model.bytes()), tables = double(value_table_bytes(model));
@@ -204,11 +204,11 @@ int main(int argc, char** argv) {
     fmt::print("  {:<16} {:>10} {:>7} {:>8} {:>14} {:>11}  {}\n", "method", "seconds", "iters", "sweeps", "objective", "bound", "status");
     struct M { const char* name; bool vi; Evaluation ev; };
     for (const M m : {M{"ap-pi/sweeps", false, Evaluation::sweeps}, M{"ap-pi/krylov", false, Evaluation::krylov},
-                      M{"ap-pi/direct", false, Evaluation::direct}, M{"ap-vi", true, Evaluation::sweeps}}) {
+                      M{"ap-pi/direct", false, Evaluation::direct}, M{"ap-vi", true, Evaluation::automatic}}) {
       SolveOptions o;
-      o.tolerance = 1e-6;
-      o.evaluation = m.ev;
-      o.threads = threads;
+      o.limits.tolerance = 1e-6;
+      o.evaluation = m.ev;  // AP-VI has none: automatic, which it accepts
+      o.limits.threads = threads;
       SolveResult r;
       try {
         r = m.vi ? solve_ap_vi(model, o) : solve_ap_pi(model, o);
@@ -216,8 +216,9 @@ int main(int argc, char** argv) {
         fmt::print("  {:<16} skipped: {}\n", m.name, e.what());
         continue;
       }
-      fmt::print("  {:<16} {:>10.3f} {:>7} {:>8} {:>14.8f} {:>11.2e}  {}\n", m.name, r.seconds, r.iterations,
-                 r.sweeps, r.objective, r.error_bound, to_string(r.status));
+      const Outcome& out = r.outcome;
+      fmt::print("  {:<16} {:>10.3f} {:>7} {:>8} {:>14.8f} {:>11.2e}  {}\n", m.name, out.seconds, out.iterations,
+                 out.sweeps, r.objective, out.error_bound, to_string(out.status));
     }
     return 0;
   });

@@ -51,7 +51,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
                "distributed over MPI ranks with PETSc: mpirun -n N apsolve-mpi MODEL.", "apsolve-mpi"};
   std::string model_path, output, method = "ap-pi", order = "none";
   CommonOptions common;
-  common.threads = 1;  // one thread per rank unless asked
+  common.solve.limits.threads = 1;  // one thread per rank unless asked
   bool quiet = false;
   std::size_t show = 10;
   app.add_option("model", model_path, "fa-mdp/1 model (.json, .cbor, .msgpack, or .fab: each rank reads its rows)")->required();
@@ -77,12 +77,12 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     if (rank == 0) fmt::print(stderr, "apsolve-mpi: error: {}\nRun 'apsolve-mpi --help' for usage.\n", e.what());
     return kExitBadInput;
   }
-  if (common.evaluation == "direct") {
+  if (common.solve.evaluation == Evaluation::direct) {
     if (rank == 0) fmt::print(stderr, "apsolve-mpi: error: --evaluation direct is serial only; use sweeps or krylov\n");
     return kExitBadInput;
   }
   SolveOptions opts = make_solve_options(common);
-  const std::uint64_t limit = opts.memory_limit ? opts.memory_limit : default_memory_limit();
+  const std::uint64_t limit = opts.limits.memory_bytes();
 
   // A .fab container is read by range: every rank reads the header and its own rows, and rank
   // 0 streams the whole arrays for their checksums. With --order rcm, rank 0 loads the whole
@@ -130,7 +130,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     } else {
       slice = mpi::slice_rows(model, range.first, range.count);
     }
-    std::uint64_t bytes = PhaseOperators::workspace_bytes(slice.local, opts.threads);
+    std::uint64_t bytes = PhaseOperators::workspace_bytes(slice.local, opts.limits.threads);
     for (std::uint32_t t = 0; t < model.period(); ++t)
       bytes = add_sat(bytes, mul_sat(model.schedule.fixed_count(t), 8ull * slice.columns() + 4ull * slice.count));
     check_memory(fmt::format("rank {}'s value and policy tables", rank), bytes, limit);
@@ -146,16 +146,16 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   }
   if (auto code = mpi::agree_on_failure(comm, failure)) return *code;
 
-  const mpi::DistributedOperators ops(comm, std::move(slice), model.num_states(), opts.threads);
+  const mpi::DistributedOperators ops(comm, std::move(slice), model.num_states(), opts.limits.threads);
   ProgressLine progress(rank == 0 && !quiet && (common.progress || isatty(STDERR_FILENO)));
-  opts.progress = [&](const Progress& p) { progress.update(p); };
+  opts.limits.progress = [&](const Progress& p) { progress.update(p); };
   SolveResult res = method == "ap-pi" ? mpi::solve_ap_pi(ops, opts) : mpi::solve_ap_vi(ops, opts);
   progress.finish();
-  if (res.status == Status::interrupted) {
+  if (res.outcome.status == Status::interrupted) {
     if (rank == 0) return interrupted_exit();
     return 128 + 2;
   }
-  int rc = res.converged ? kExitSolved : kExitNotConverged;
+  int rc = res.outcome.converged() ? kExitSolved : kExitNotConverged;
   if (rank == 0) {
     if (!perm.empty()) {
       restore_order(perm, model.schedule, res);
@@ -168,7 +168,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     try {
       Solution sol = solve_solution(model, res, opts);
       sol.extra["ranks"] = size;
-      if (!output.empty()) write_solution(sol, model, output, common.memory_limit);
+      if (!output.empty()) write_solution(sol, model, output, opts.limits.memory_limit);
     } catch (const std::exception& e) {
       fmt::print(stderr, "error: {}\n", e.what());
       rc = kExitFailure;
@@ -176,12 +176,12 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     if (rc != kExitFailure && !quiet && output != "-") {
       print_model_summary(model, model_path, entries);
       fmt::print("method      {}{}, {} rank(s) x {} thread(s)\n", res.method, evaluation_label(res, opts),
-                 size, opts.threads ? opts.threads : default_threads());
+                 size, opts.limits.threads ? opts.limits.threads : default_threads());
       const mpi::ExchangeStats& ex = ops.exchange_stats();
       fmt::print("ranks       order {}, ghost fraction {:.4f}, {} ghost states, {} bytes exchanged per cycle\n",
                  order, ex.ghost_fraction, ex.ghost_states, ex.bytes_per_cycle);
-      if (res.sweeps > 0 && method == "ap-pi" && res.evaluation.method == Evaluation::sweeps)
-        fmt::print("per sweep   {:.4f} s (evaluation time / sweeps)\n", res.evaluation_seconds / double(res.sweeps));
+      if (res.outcome.sweeps > 0 && method == "ap-pi" && res.evaluation.method == Evaluation::sweeps)
+        fmt::print("per sweep   {:.4f} s (evaluation time / sweeps)\n", res.evaluation_seconds / double(res.outcome.sweeps));
       print_solve_status(res);
       print_values(model, res.values, show);
       if (!output.empty()) fmt::print("wrote       {}\n", output);

@@ -65,32 +65,40 @@ int run_solve(int argc, char** argv) {
   }
   check_paths({model_path}, outputs, force);
 
+  SolveOptions opts = make_solve_options(common);
+  if (common.seed) opts.initial_policy_seed = common.seed;
+  if (method == "ap-vi" && !compare) {
+    try {
+      check_ap_vi_options(opts);  // before the model is loaded
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+  }
+  const std::uint64_t memory_limit = opts.limits.memory_limit;
   const Model model = load_input_model(model_path, common);
   const bool stdout_taken = output == "-" || dot_path == "-";
   if (compare || (method != "ap-pi" && method != "ap-vi")) {
     BaselineRun run{model_path, output, quiet || stdout_taken, dot_path, show,
-                    budget ? budget : common.memory_limit};
+                    budget ? budget : memory_limit};
     return compare ? run_compare(model, common, run) : run_baseline(model, method, common, run);
   }
-  SolveOptions opts = make_solve_options(common);
-  if (common.seed) opts.initial_policy_seed = common.seed;
   ProgressLine progress(common.progress || isatty(STDERR_FILENO));
-  opts.progress = [&](const Progress& p) { progress.update(p); };
+  opts.limits.progress = [&](const Progress& p) { progress.update(p); };
   const SolveResult res = method == "ap-pi" ? solve_ap_pi(model, opts) : solve_ap_vi(model, opts);
   progress.finish();
-  if (res.status == Status::interrupted) return interrupted_exit();
+  if (res.outcome.status == Status::interrupted) return interrupted_exit();
 
   const Solution sol = solve_solution(model, res, opts);
-  if (!output.empty()) write_solution(sol, model, output, common.memory_limit);
-  if (!dot_path.empty()) write_policy_dot(model, res.policy, dot_path, common.memory_limit, quiet || stdout_taken);
+  if (!output.empty()) write_solution(sol, model, output, memory_limit);
+  if (!dot_path.empty()) write_policy_dot(model, res.policy, dot_path, memory_limit, quiet || stdout_taken);
   if (!quiet && !stdout_taken) {
     print_model_summary(model, model_path);
     fmt::print("method      {}{}, {} thread(s)\n", res.method, evaluation_label(res, opts),
-               opts.threads ? opts.threads : default_threads());
+               opts.limits.threads ? opts.limits.threads : default_threads());
     print_solve_status(res);
     print_values(model, res.values, show);
     if (reachable) {
-      const Reachability r = reachable_states(model, res.policy, common.memory_limit);
+      const Reachability r = reachable_states(model, res.policy, memory_limit);
       std::string names;
       for (std::uint32_t s = 0, n = 0; s < model.num_states() && n < show; ++s)
         if (r.state_reached[s]) names += (n++ ? " " : "") + model.states[s];
@@ -100,7 +108,12 @@ int run_solve(int argc, char** argv) {
     }
     if (!output.empty()) fmt::print("wrote       {}\n", output);
   }
-  return res.converged ? 0 : 1;
+  return res.outcome.converged() ? 0 : 1;
+}
+
+// evaluate and simulate: the stored policy's exact value under the common options.
+EvaluationResult evaluate_stored(const Model& model, const Solution& stored, const CommonOptions& common) {
+  return evaluate_policy(model, stored.policy, evaluation_options(make_solve_options(common)));
 }
 
 int run_evaluate(int argc, char** argv) {
@@ -120,25 +133,27 @@ int run_evaluate(int argc, char** argv) {
   CLI11_PARSE_OR_USAGE(app, argc, argv);
   if (app.count("--output")) check_paths({model_path, solution_path}, {{"--output", output}}, force);
 
+  const std::uint64_t memory_limit = common.solve.limits.memory_limit;
   const Model model = load_input_model(model_path, common);
-  const Solution stored = load_solution(solution_path, model, {common.memory_limit, stop_flag()});
-  const EvaluationResult ev = evaluate_policy(model, stored.policy, make_solve_options(common));
-  if (ev.status == Status::interrupted) return interrupted_exit();
-  Solution sol = make_solution(model, stored.method, ev.converged, ev.objective, ev.values,
-                               std::nullopt, stored.policy, ev.seconds, 0);
-  sol.extra["evaluation_error_bound"] = ev.error_bound;
+  const Solution stored = load_solution(solution_path, model, {memory_limit, stop_flag()});
+  const EvaluationResult ev = evaluate_stored(model, stored, common);
+  const Outcome& o = ev.outcome;
+  if (o.status == Status::interrupted) return interrupted_exit();
+  Solution sol = make_solution(model, {.method = stored.method, .outcome = o, .bounds_optimum = false, .objective = ev.objective,
+                                       .values = ev.values, .policy = stored.policy});
+  sol.extra["evaluation_error_bound"] = o.error_bound;
   sol.extra["evaluated_from"] = solution_path;
-  if (!output.empty()) write_solution(sol, model, output, common.memory_limit);
+  if (!output.empty()) write_solution(sol, model, output, memory_limit);
   if (!quiet && output != "-") {
     print_model_summary(model, model_path);
     fmt::print("policy      {} from {} (stored objective {:.10g})\n", stored.method, solution_path,
                stored.objective);
-    fmt::print("status      {} after {} sweep(s), {:.3f} s\n", to_string(ev.status), ev.sweeps, ev.seconds);
+    fmt::print("status      {} after {} sweep(s), {:.3f} s\n", to_string(o.status), o.sweeps, o.seconds);
     fmt::print("objective   {:.10g}   certified bound max_s |V(s) - V^pi(s)| <= {:.3g}\n",
-               ev.objective, ev.error_bound);
+               ev.objective, o.error_bound);
     print_values(model, ev.values, show);
   }
-  return ev.converged ? 0 : 1;
+  return o.converged() ? 0 : 1;
 }
 
 int run_simulate(int argc, char** argv) {
@@ -156,18 +171,19 @@ int run_simulate(int argc, char** argv) {
   CLI11_PARSE_OR_USAGE(app, argc, argv);
 
   const Model model = load_input_model(model_path, common);
-  const Solution stored = load_solution(solution_path, model, {common.memory_limit, stop_flag()});
-  const EvaluationResult ev = evaluate_policy(model, stored.policy, make_solve_options(common));
-  if (ev.status == Status::interrupted) return interrupted_exit();
+  const Solution stored = load_solution(solution_path, model, {common.solve.limits.memory_limit, stop_flag()});
+  const EvaluationResult ev = evaluate_stored(model, stored, common);
+  if (ev.outcome.status == Status::interrupted) return interrupted_exit();
   const SimulationResult r = simulate(model, stored.policy, sim);
   fmt::print("episodes    {} x {} steps, seed {}\n", r.episodes, r.horizon, sim.seed);
   fmt::print("simulated   {:.6f} +- {:.6f} (95% CI [{:.6f}, {:.6f}]; horizon bias <= {:.2g})\n",
              r.mean, 1.96 * r.std_error, r.ci_low, r.ci_high, r.truncation_bound);
-  fmt::print("exact       {:.6f} (certified bound {:.2g})\n", ev.objective, ev.error_bound);
-  const bool inside = ev.objective >= r.ci_low - r.truncation_bound - ev.error_bound &&
-                      ev.objective <= r.ci_high + r.truncation_bound + ev.error_bound;
+  const double bound = ev.outcome.error_bound;
+  fmt::print("exact       {:.6f} (certified bound {:.2g})\n", ev.objective, bound);
+  const bool inside = ev.objective >= r.ci_low - r.truncation_bound - bound &&
+                      ev.objective <= r.ci_high + r.truncation_bound + bound;
   fmt::print("agreement   exact objective {} the 95% interval\n", inside ? "inside" : "OUTSIDE");
-  return ev.converged ? 0 : 1;
+  return ev.outcome.converged() ? 0 : 1;
 }
 
 int run_convert(int argc, char** argv) {

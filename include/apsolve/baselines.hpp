@@ -11,9 +11,7 @@
 // produces. Methods that can explode compute their size first and throw ResourceError
 // (naming states, actions and bytes) before allocating anything large.
 #pragma once
-#include <atomic>
 #include <cstdint>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,23 +19,24 @@
 
 #include "apsolve/model.hpp"
 #include "apsolve/policy.hpp"
+#include "apsolve/solvers.hpp"
 
 namespace apsolve {
 
 // ---- Standard policy iteration over a general row-grouped MDP (on backup_row) -------------
 
+// limits: tolerance bounds max_s |V - V*|; max_iterations caps the improvements (unset:
+// cycles_to_certify), max_sweeps the Gauss-Seidel sweeps; progress is called once per
+// improvement. The solver is serial and its problem is built: threads and memory_limit do not
+// apply (they are there for the baselines, which pass their limits on whole).
 struct StandardPiOptions {
-  double tolerance = 1e-10;              // certified bound on max_s |V - V*|
-  std::optional<std::uint64_t> max_iterations;  // improvements; unset: cycles_to_certify
-  const std::atomic<bool>* stop = nullptr;
+  Limits limits = limits_with_tolerance(1e-10);
 };
 
 struct StandardPiResult {
-  bool converged = false, interrupted = false;
+  Outcome outcome;                     // error_bound: max_s |V - V*| <= ||T V - V|| / (1 - gamma)
   std::vector<double> values;          // V(s), one per group
   std::vector<std::uint32_t> choice;   // chosen row of each group, relative to group_start[s]
-  double error_bound = 0.0;            // max_s |V - V*| <= ||T V - V|| / (1 - gamma)
-  std::uint64_t iterations = 0, sweeps = 0;
 };
 
 // Groups of P are states, rows of a group are that state's actions; reward has one entry per
@@ -47,16 +46,14 @@ StandardPiResult solve_standard_pi(const TransitionMatrix& P, const std::vector<
 
 // ---- Baselines ------------------------------------------------------------------------------
 
+// limits: handed on whole to standard PI and to the exact evaluation; memory_limit also bounds
+// the problem a method builds (the CLI's --budget), threads the evaluations.
 struct BaselineOptions {
-  double tolerance = 1e-9;
-  std::optional<std::uint64_t> max_iterations;  // unset: each solver's default (default_caps)
-  std::uint64_t budget = 0;  // bytes the built problem may hold; 0: default_memory_limit()
+  Limits limits = limits_with_tolerance(1e-9);
   // stationary: enumerate all |A|^|S| policies up to this many, else local search.
   std::uint64_t enumeration_limit = 4096;
   std::uint32_t restarts = 4;   // stationary local search: random restarts besides `naive`
   std::uint64_t seed = 1;
-  unsigned threads = 0;  // for the exact evaluations in the persistent model; 0: OpenMP default
-  const std::atomic<bool>* stop = nullptr;
 };
 
 // The size of the problem a method builds and solves (or would build).
@@ -67,15 +64,14 @@ struct BaselineSize {
 
 struct BaselineResult {
   std::string method;
-  bool converged = false;
+  // status: the solve's, then the exact evaluation's; error_bound: the evaluation's bound on
+  // the objective; iterations: the solver's (stationary: evaluations); sweeps: both.
+  Outcome outcome;
   double objective = 0.0;       // exact value of the produced policy in the persistent model
   std::vector<double> values;   // V(s) at phase 0 in the persistent model
-  double error_bound = 0.0;     // on the objective's computation (evaluation bound)
   PeriodicPolicy policy;        // closed-loop form (see policy_exact)
   bool policy_exact = true;     // false: `policy` only approximates the open-loop macro policy
   BaselineSize solved;
-  std::uint64_t iterations = 0;
-  double seconds = 0.0;
   nlohmann::json extra = nlohmann::json::object();  // method-specific, written to the solution
 };
 

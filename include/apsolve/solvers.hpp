@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "apsolve/limits.hpp"
 #include "apsolve/model.hpp"
 #include "apsolve/operators.hpp"
 #include "apsolve/policy.hpp"
@@ -54,19 +55,59 @@ struct Progress {
   std::uint64_t changed;  // policy entries changed in the last improvement (AP-PI)
 };
 
-struct SolveOptions {
-  double tolerance = 1e-8;             // target for the certified bound on max_s |V - V*|
+// What bounds a solve: one struct inside every options struct (SolveOptions,
+// EvaluationOptions, StandardPiOptions, BaselineOptions), handed on whole to the solvers a
+// solver calls. Each solver's header says which fields do not apply to it.
+struct Limits {
+  double tolerance = 1e-8;  // target for the certified bound
   // Caps, never overridden; unset: derived from the tolerance and gamma^L (default_caps).
-  std::optional<std::uint64_t> max_iterations;  // AP-PI improvements or AP-VI cycles
+  std::optional<std::uint64_t> max_iterations;  // improvements or value-iteration cycles
   std::optional<std::uint64_t> max_sweeps;      // evaluation cycles over the whole solve
-  Evaluation evaluation = Evaluation::automatic;
-  double tie_tolerance = 1e-12;        // relative; improvement keeps ties (no cycling)
-  unsigned threads = 0;                // 0: OpenMP default
-  std::uint64_t memory_limit = 0;      // 0: default_memory_limit()
-  std::optional<std::uint64_t> initial_policy_seed;  // random pi^0 (Algorithm 1); default lowest index
-  std::function<void(const Progress&)> progress;     // called once per outer iteration
-  const std::atomic<bool>* stop = nullptr;            // set asynchronously to interrupt
+  unsigned threads = 0;            // 0: OpenMP default
+  std::uint64_t memory_limit = 0;  // bytes; 0: default_memory_limit()
+  const std::atomic<bool>* stop = nullptr;        // set asynchronously to interrupt
+  std::function<void(const Progress&)> progress;  // once per outer iteration (evaluation: per cycle)
+
+  std::uint64_t memory_bytes() const { return memory_limit ? memory_limit : default_memory_limit(); }
 };
+// Limits{} with another tolerance: the default of an options struct whose solver targets it.
+inline Limits limits_with_tolerance(double tolerance) {
+  Limits l;
+  l.tolerance = tolerance;
+  return l;
+}
+
+// How a solve ended, inside every result. `converged()` is the status, not a second field.
+struct Outcome {
+  Status status = Status::iteration_limit;
+  double error_bound = 0.0;  // the result's certified bound (each result says on what)
+  std::uint64_t iterations = 0, sweeps = 0;
+  double seconds = 0.0;
+  bool converged() const { return status == Status::converged; }
+};
+
+struct SolveOptions {
+  Limits limits;
+  Evaluation evaluation = Evaluation::automatic;  // AP-PI only
+  double tie_tolerance = 1e-12;        // relative; improvement keeps ties (no cycling); AP-PI only
+  std::optional<std::uint64_t> initial_policy_seed;  // random pi^0 (Algorithm 1); AP-PI only
+};
+
+// The options of evaluate_policy: it has no improvement step, hence no ties and no pi^0.
+struct EvaluationOptions {
+  Limits limits;
+  Evaluation evaluation = Evaluation::automatic;
+};
+
+// The evaluation an AP-PI solve under `options` runs: its limits and its method.
+inline EvaluationOptions evaluation_options(const SolveOptions& options) {
+  return {options.limits, options.evaluation};
+}
+
+// Throws std::invalid_argument naming each option that AP-VI does not use (a non-automatic
+// evaluation, a tie tolerance other than the default, an initial-policy seed): it would
+// otherwise be ignored without a word. Every AP-VI entry point calls it.
+void check_ap_vi_options(const SolveOptions& options);
 
 // The caps a solve runs under. default_caps: the L-cycles that value iteration from zero needs
 // to certify the tolerance at contraction gamma^L (worst case, with a margin), for iterations;
@@ -78,12 +119,12 @@ SolveCaps default_caps(const Model& model, double tolerance);
 // The same from the figures it depends on (an engine that holds only part of the model passes
 // the global ones, so that every part runs under the same caps).
 SolveCaps default_caps(double discount, std::uint32_t period, double max_abs_reward, double tolerance);
-SolveCaps solve_caps(SolveCaps defaults, const SolveOptions& options);
+SolveCaps solve_caps(SolveCaps defaults, const Limits& limits);
 // L-cycles (steps when period = 1) that value iteration from zero needs, in the worst case and
 // with a margin, to certify `target`; the one formula behind every default cap.
 std::uint64_t cycles_to_certify(double discount, std::uint32_t period, double max_abs_reward,
                                 double target);
-SolveCaps solve_caps(const Model& model, const SolveOptions& options);  // explicit caps win
+SolveCaps solve_caps(const Model& model, const Limits& limits);  // explicit caps win
 
 struct IterationRecord {
   std::uint64_t iteration, sweeps, changed;
@@ -92,50 +133,44 @@ struct IterationRecord {
 
 struct SolveResult {
   std::string method;
-  Status status = Status::converged;
-  bool converged = false;
+  Outcome outcome;             // error_bound: certified bound on max_s |V(s) - V*(s)|
   std::vector<double> values;  // V(s) at phase 0
   double objective = 0.0;      // sum_s initial(s) V(s)
-  double error_bound = 0.0;    // certified bound on max_s |V(s) - V*(s)|
   PeriodicPolicy policy;
-  std::uint64_t iterations = 0, sweeps = 0;
   SolveCaps caps;              // the caps this solve ran under
   EvaluationChoice evaluation; // the evaluation AP-PI ran (automatic resolved), and why
-  double seconds = 0.0, evaluation_seconds = 0.0, improvement_seconds = 0.0;
+  double evaluation_seconds = 0.0, improvement_seconds = 0.0;  // parts of outcome.seconds
   std::vector<IterationRecord> history;
   WorkCounts work;             // what the phase operators did during this solve (serial solvers only)
 };
 
 struct EvaluationResult {
-  Status status = Status::converged;
-  bool converged = false;
+  Outcome outcome;             // error_bound: certified bound on max_s |V(s) - V^pi(s)|
   std::vector<double> values;  // V^pi(s) at phase 0
   double objective = 0.0;
-  double error_bound = 0.0;    // certified bound on max_s |V(s) - V^pi(s)|
   ValueTables tables;
-  std::uint64_t sweeps = 0;
-  double seconds = 0.0;
 };
 
 // Memory the solvers need besides the model; checked against the limit before allocating.
 std::uint64_t value_table_bytes(const Model& model);
-std::uint64_t solver_bytes(const Model& model, const SolveOptions& options);
+std::uint64_t solver_bytes(const Model& model, const Limits& limits);
 
 SolveResult solve_ap_pi(const Model& model, const SolveOptions& options = {});
 SolveResult solve_ap_vi(const Model& model, const SolveOptions& options = {});
 EvaluationResult evaluate_policy(const Model& model, const PeriodicPolicy& policy,
-                                 const SolveOptions& options = {});
-// The same solvers on operators built by the caller (their thread count is used, options.threads
+                                 const EvaluationOptions& options = {});
+// The same solvers on operators built by the caller (their thread count is used, limits.threads
 // ignored), for instance a PhaseOperators subclass; the memory check is the caller's.
 SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options = {});
 SolveResult solve_ap_vi(const PhaseOperators& ops, const SolveOptions& options = {});
 EvaluationResult evaluate_policy(const PhaseOperators& ops, const PeriodicPolicy& policy,
-                                 const SolveOptions& options = {});
+                                 const EvaluationOptions& options = {});
 
 // Lower-level evaluation used by AP-PI: improves `W` in place until its certified bound is at
 // most `tolerance`, spending at most `sweep_budget` cycles. From the second cycle the sweeps
 // read a copy of the policy's rows (select_rows) held in `workspace` (a local one if null),
-// where it fits in memory_limit beside the model and the tables.
+// where it fits in memory_limit beside the model and the tables. `on_cycle`, when set, sees the
+// step after every cycle (evaluate_policy's progress).
 struct EvaluationStep {
   Status status;
   double bound;        // on max |W_0 - W_0^pi|, i.e. on the values
@@ -151,6 +186,7 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
 EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& policy,
                                  ValueTables& W, Evaluation method, double tolerance,
                                  std::uint64_t sweep_budget, const std::atomic<bool>* stop,
-                                 std::uint64_t memory_limit, PhaseOperators::Workspace& ws);
+                                 std::uint64_t memory_limit, PhaseOperators::Workspace& ws,
+                                 const std::function<void(const EvaluationStep&)>& on_cycle = {});
 
 }  // namespace apsolve

@@ -74,11 +74,13 @@ class Simulation:
     horizon: int
 
 
-def solve(model, method="ap-pi", evaluation="sweeps", tolerance=1e-8, threads=0,
+def solve(model, method="ap-pi", evaluation=None, tolerance=1e-8, threads=0,
           max_iterations=1000, max_sweeps=10_000_000, seed=None, memory_limit=0, budget=0):
     """Solve `model` for the optimal L-periodic policy (ap-pi, ap-vi) or run a baseline.
 
-    method: one of METHODS. evaluation (AP-PI): sweeps, direct or krylov. tolerance: target for
+    method: one of METHODS. evaluation (AP-PI): sweeps (None: the default), direct or krylov;
+    AP-VI has no evaluation and no initial policy, and raises ValueError when given an
+    evaluation or a seed. tolerance: target for
     the certified bound. max_iterations is never overridden: hitting it returns status
     "iteration limit reached" and converged False (status is the library's text). threads 0:
     OpenMP's default. The GIL is released;

@@ -77,38 +77,48 @@ private:
   bool installed_ = false;
 };
 
+// The Python API's keywords. evaluation unset: AP-PI's Python default ("sweeps"), and nothing
+// for AP-VI, which refuses an evaluation (check_ap_vi_options).
 struct Options {
-  std::string method = "ap-pi", evaluation = "sweeps";
+  std::string method = "ap-pi";
+  std::optional<std::string> evaluation;
   double tolerance = 1e-8;
   std::uint64_t max_iterations = 1000, max_sweeps = 10'000'000, memory_limit = 0, budget = 0;
   unsigned threads = 0;
   std::optional<std::uint64_t> seed;
 };
 
+std::string evaluation_name(const Options& o) { return o.evaluation.value_or("sweeps"); }
+
+Limits limits(const Options& o, const std::atomic<bool>* stop) {
+  Limits l;
+  l.tolerance = o.tolerance;
+  l.max_iterations = o.max_iterations;
+  l.max_sweeps = o.max_sweeps;
+  l.threads = o.threads;
+  l.memory_limit = o.memory_limit;
+  l.stop = stop;
+  return l;
+}
+
 SolveOptions solve_options(const Options& o, const std::atomic<bool>* stop) {
   SolveOptions so;
-  so.tolerance = o.tolerance;
-  so.max_iterations = o.max_iterations;
-  so.max_sweeps = o.max_sweeps;
-  const auto ev = parse_evaluation(o.evaluation);
-  if (!ev) throw py::value_error("evaluation must be \"sweeps\", \"direct\" or \"krylov\", got \"" +
-                                 o.evaluation + "\"");
-  so.evaluation = *ev;
-  so.threads = o.threads;
-  so.memory_limit = o.memory_limit;
+  so.limits = limits(o, stop);
+  if (o.method != "ap-vi" || o.evaluation) {
+    const auto ev = parse_evaluation(evaluation_name(o));
+    if (!ev) throw py::value_error("evaluation must be \"sweeps\", \"direct\" or \"krylov\", got \"" +
+                                   evaluation_name(o) + "\"");
+    so.evaluation = *ev;
+  }
   so.initial_policy_seed = o.seed;
-  so.stop = stop;
   return so;
 }
 
 BaselineOptions baseline_options(const Options& o, const std::atomic<bool>* stop) {
   BaselineOptions bo;
-  bo.tolerance = o.tolerance;
-  bo.max_iterations = o.max_iterations;
-  bo.budget = o.budget ? o.budget : o.memory_limit;
-  bo.threads = o.threads;
+  bo.limits = limits(o, stop);
+  if (o.budget) bo.limits.memory_limit = o.budget;
   if (o.seed) bo.seed = *o.seed;
-  bo.stop = stop;
   return bo;
 }
 
@@ -150,38 +160,36 @@ py::array_t<double> history_array(const std::vector<IterationRecord>& h) {
 py::dict solve_result(const Model& model, const SolveResult& r, const Options& o) {
   py::dict d;
   d["method"] = r.method;
-  d["evaluation"] = r.method == "ap-pi" ? o.evaluation : std::string("none");
-  d["status"] = std::string(to_string(r.status));
-  d["converged"] = r.converged;
+  d["evaluation"] = r.method == "ap-pi" ? evaluation_name(o) : std::string("none");
+  d["status"] = std::string(to_string(r.outcome.status));
+  d["converged"] = r.outcome.converged();
   d["values"] = numpy(r.values);
   d["objective"] = r.objective;
-  d["error_bound"] = r.error_bound;
+  d["error_bound"] = r.outcome.error_bound;
   d["policy"] = policy_to_python(model, r.policy);
-  d["iterations"] = r.iterations;
-  d["sweeps"] = r.sweeps;
-  d["seconds"] = r.seconds;
+  d["iterations"] = r.outcome.iterations;
+  d["sweeps"] = r.outcome.sweeps;
+  d["seconds"] = r.outcome.seconds;
   d["evaluation_seconds"] = r.evaluation_seconds;
   d["improvement_seconds"] = r.improvement_seconds;
   d["history"] = history_array(r.history);
   return d;
 }
 
-py::dict baseline_result(const Model& model, const BaselineResult& r, bool interrupted) {
+py::dict baseline_result(const Model& model, const BaselineResult& r) {
   py::dict d;
   d["method"] = r.method;
   d["evaluation"] = std::string("none");
-  d["status"] = std::string(to_string(interrupted     ? Status::interrupted
-                                       : r.converged ? Status::converged
-                                                     : Status::iteration_limit));
-  d["converged"] = r.converged;
+  d["status"] = std::string(to_string(r.outcome.status));
+  d["converged"] = r.outcome.converged();
   d["values"] = numpy(r.values);
   d["objective"] = r.objective;
   d["error_bound"] = py::none();  // a baseline certifies no distance to the optimum
-  d["evaluation_error_bound"] = r.error_bound;
+  d["evaluation_error_bound"] = r.outcome.error_bound;
   d["policy"] = policy_to_python(model, r.policy);
   d["policy_exact"] = r.policy_exact;
-  d["iterations"] = r.iterations;
-  d["seconds"] = r.seconds;
+  d["iterations"] = r.outcome.iterations;
+  d["seconds"] = r.outcome.seconds;
   d["solved"] = py::dict(py::arg("states") = r.solved.states, py::arg("actions") = r.solved.actions,
                          py::arg("entries") = r.solved.entries, py::arg("bytes") = r.solved.bytes);
   d["extra"] = r.extra.dump();
@@ -200,7 +208,7 @@ py::dict solve(const ModelPtr& model, const Options& o) {
       r = solve_baseline(o.method, *model, bo);
     }
     guard.raise_if_interrupted();
-    return baseline_result(*model, r, guard.flag()->load());
+    return baseline_result(*model, r);
   }
   const SolveOptions so = solve_options(o, guard.flag());
   SolveResult r;
@@ -221,17 +229,17 @@ py::dict evaluate(const ModelPtr& model, const py::sequence& policy_tables, cons
   EvaluationResult r;
   {
     py::gil_scoped_release release;
-    r = evaluate_policy(*model, policy, so);
+    r = evaluate_policy(*model, policy, evaluation_options(so));
   }
   guard.raise_if_interrupted();
   py::dict d;
-  d["status"] = std::string(to_string(r.status));
-  d["converged"] = r.converged;
+  d["status"] = std::string(to_string(r.outcome.status));
+  d["converged"] = r.outcome.converged();
   d["values"] = numpy(r.values);
   d["objective"] = r.objective;
-  d["error_bound"] = r.error_bound;
-  d["sweeps"] = r.sweeps;
-  d["seconds"] = r.seconds;
+  d["error_bound"] = r.outcome.error_bound;
+  d["sweeps"] = r.outcome.sweeps;
+  d["seconds"] = r.outcome.seconds;
   return d;
 }
 
@@ -260,7 +268,7 @@ py::list compare(const ModelPtr& model, const Options& o) {
   Interruptible guard;
   const SolveOptions so = [&] {
     SolveOptions s = solve_options(o, guard.flag());
-    if (o.budget) s.memory_limit = o.budget;
+    if (o.budget) s.limits.memory_limit = o.budget;
     return s;
   }();
   const BaselineOptions bo = baseline_options(o, guard.flag());
@@ -278,7 +286,7 @@ py::list compare(const ModelPtr& model, const Options& o) {
     const SolveResult r = solve_ap_pi(*model, so);
     rows.push_back({"ap-pi", "", r.objective,
                     std::chrono::duration<double>(clock::now() - t0).count(), model->num_states(),
-                    model->transitions.num_rows(), model->transitions.nnz(), r.converged});
+                    model->transitions.num_rows(), model->transitions.nnz(), r.outcome.converged()});
     for (const std::string& name : baseline_names()) {
       if (guard.flag()->load()) break;
       Row row;
@@ -290,7 +298,7 @@ py::list compare(const ModelPtr& model, const Options& o) {
         row.objective = b.objective;
         row.states = b.solved.states, row.actions = b.solved.actions;
         row.entries = b.solved.entries;
-        row.converged = b.converged;
+        row.converged = b.outcome.converged();
       } catch (const ResourceError& e) {
         row.skipped = e.what();
       }
@@ -332,11 +340,11 @@ double cpp_solve_loop(const std::vector<ModelPtr>& models, const Options& o) {
 }
 
 #define APSOLVE_OPTION_ARGS                                                                     \
-  py::arg("method") = "ap-pi", py::arg("evaluation") = "sweeps", py::arg("tolerance") = 1e-8,  \
+  py::arg("method") = "ap-pi", py::arg("evaluation") = py::none(), py::arg("tolerance") = 1e-8, \
   py::arg("max_iterations") = 1000, py::arg("max_sweeps") = 10'000'000, py::arg("threads") = 0, \
   py::arg("seed") = py::none(), py::arg("memory_limit") = 0, py::arg("budget") = 0
 
-Options make_options(std::string method, std::string evaluation, double tolerance,
+Options make_options(std::string method, std::optional<std::string> evaluation, double tolerance,
                      std::uint64_t max_iterations, std::uint64_t max_sweeps, unsigned threads,
                      std::optional<std::uint64_t> seed, std::uint64_t memory_limit,
                      std::uint64_t budget) {
@@ -349,7 +357,7 @@ Options make_options(std::string method, std::string evaluation, double toleranc
 void register_solve(py::module_& m) {
   g_main_thread =
       py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
-  m.def("solve", [](const ModelPtr& model, std::string method, std::string evaluation,
+  m.def("solve", [](const ModelPtr& model, std::string method, std::optional<std::string> evaluation,
                     double tolerance, std::uint64_t max_iterations, std::uint64_t max_sweeps,
                     unsigned threads, std::optional<std::uint64_t> seed, std::uint64_t memory_limit,
                     std::uint64_t budget) {
@@ -374,7 +382,7 @@ void register_solve(py::module_& m) {
   m.def("baseline_names", &baseline_names);
   m.def("cpp_solve_loop", [](const std::vector<ModelPtr>& models, std::string method,
                              double tolerance, unsigned threads) {
-    return cpp_solve_loop(models, make_options(std::move(method), "sweeps", tolerance, 1000,
+    return cpp_solve_loop(models, make_options(std::move(method), std::nullopt, tolerance, 1000,
                                                10'000'000, threads, std::nullopt, 0, 0));
   }, py::arg("models"), py::arg("method") = "ap-pi", py::arg("tolerance") = 1e-8,
      py::arg("threads") = 0, "Seconds to solve every model through the C++ API (the benchmark)");

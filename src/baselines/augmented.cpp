@@ -63,13 +63,7 @@ void build_and_solve(const Model& model, const BaselineOptions& o, const std::ve
   res.solved.entries = M.nnz();
   res.solved.bytes = M.bytes() + reward.size() * 8;
 
-  StandardPiOptions po;
-  po.tolerance = o.tolerance;
-  po.max_iterations = o.max_iterations;
-  po.stop = o.stop;
-  const StandardPiResult pi = solve_standard_pi(M, reward, model.discount, po);
-  res.converged = pi.converged;
-  res.iterations = pi.iterations;
+  const StandardPiResult pi = solve_standard_pi(M, reward, model.discount, {o.limits});
 
   res.policy = initial_policy(sc, model.num_states());
   std::vector<std::vector<char>> set(sc.period());
@@ -84,7 +78,7 @@ void build_and_solve(const Model& model, const BaselineOptions& o, const std::ve
   }
   res.extra["augmented_states"] = nodes.size();
   res.extra["augmented_objective"] = own;  // the augmented MDP's own optimum
-  evaluate_into(model, o, res);
+  evaluate_into(model, o, pi.outcome, res);
 }
 
 std::uint64_t initial_count(const Model& model) {
@@ -163,7 +157,7 @@ BaselineResult solve_augmented(const Model& model, const BaselineOptions& option
                   [&](std::uint64_t i, std::uint32_t a, std::uint32_t s2) {
                     return index[id((nodes[i].t + 1) % L, s2, a)];
                   }, res);
-  res.seconds = since(t0);
+  res.outcome.seconds = since(t0);
   return res;
 }
 
@@ -241,7 +235,7 @@ BaselineResult solve_augmented_history(const Model& model, const BaselineOptions
                     const auto it = index.find(next_key(keys[i], a, s2));
                     return it->second;  // every positive entry was visited
                   }, res);
-  res.seconds = since(t0);
+  res.outcome.seconds = since(t0);
   return res;
 }
 

@@ -12,14 +12,10 @@
 
 namespace apsolve::baseline_detail {
 
-inline std::uint64_t budget_of(const BaselineOptions& o) {
-  return o.budget ? o.budget : default_memory_limit();
-}
-
 // Refuses before allocating: names the method, the size and the bytes.
 inline void check_budget(const std::string& method, const BaselineSize& size,
                          const BaselineOptions& o, const std::string& what = "states") {
-  const std::uint64_t budget = budget_of(o);
+  const std::uint64_t budget = o.limits.memory_bytes();
   if (size.bytes > budget)
     throw ResourceError(fmt::format(
         "{}: the problem would have {} {}, {} (state, action) rows and up to {} transition "
@@ -33,18 +29,24 @@ inline std::uint64_t mdp_bytes(std::uint64_t states, std::uint64_t rows, std::ui
   return add_sat(add_sat(mul_sat(states, 8 + 8 + 4), mul_sat(rows, 8 + 8)), mul_sat(entries, 4 + 8));
 }
 
-// Evaluates `policy` exactly in the persistent model and stores objective, values, bound.
-inline void evaluate_into(const Model& model, const BaselineOptions& o, BaselineResult& res) {
-  SolveOptions so;
-  so.tolerance = o.tolerance;
-  so.stop = o.stop;
-  so.memory_limit = o.budget;
-  so.threads = o.threads;
-  const EvaluationResult ev = evaluate_policy(model, res.policy, so);
+// The outcome of a method that ran `solver` and then `evaluation`: the first that did not
+// converge names the status (an interruption of either wins); the bound is the evaluation's.
+inline Outcome combined(const Outcome& solver, const Outcome& evaluation) {
+  Outcome o = evaluation;
+  if (evaluation.status != Status::interrupted && !solver.converged()) o.status = solver.status;
+  o.iterations = solver.iterations;
+  o.sweeps = add_sat(solver.sweeps, evaluation.sweeps);
+  return o;
+}
+
+// Evaluates `policy` exactly in the persistent model and stores objective, values and the
+// outcome of `solver` followed by this evaluation (seconds are the caller's).
+inline void evaluate_into(const Model& model, const BaselineOptions& o, const Outcome& solver,
+                          BaselineResult& res) {
+  const EvaluationResult ev = evaluate_policy(model, res.policy, {o.limits});
   res.objective = ev.objective;
   res.values = ev.values;
-  res.error_bound = ev.error_bound;
-  res.converged = res.converged && ev.converged;
+  res.outcome = combined(solver, ev.outcome);
 }
 
 }  // namespace apsolve::baseline_detail

@@ -114,19 +114,13 @@ BaselineResult solve_exhaustive(const Model& model, const BaselineOptions& optio
   }
   const TransitionMatrix macro = b.finish();
 
-  StandardPiOptions po;
-  po.tolerance = options.tolerance;
-  po.max_iterations = options.max_iterations;
-  po.stop = options.stop;
-  const StandardPiResult pi = solve_standard_pi(macro, reward, std::pow(g, L), po);
+  const StandardPiResult pi = solve_standard_pi(macro, reward, std::pow(g, L), {options.limits});
 
   BaselineResult res;
   res.method = "exhaustive";
-  res.converged = pi.converged;
-  res.iterations = pi.iterations;
+  res.outcome = pi.outcome;  // the macro MDP's values are exact open-loop values: no evaluation
   res.solved = {S, macro.num_rows(), macro.nnz(), macro.bytes() + reward.size() * 8};
   res.values = pi.values;
-  res.error_bound = pi.error_bound;
   for (std::uint32_t s = 0; s < S; ++s) res.objective += model.initial[s] * pi.values[s];
 
   // Closed-loop projection (see the header comment); conflicts make it inexact.
@@ -162,11 +156,13 @@ BaselineResult solve_exhaustive(const Model& model, const BaselineOptions& optio
   if (!exact) {
     BaselineResult closed;
     closed.policy = res.policy;
-    closed.converged = true;
-    evaluate_into(model, options, closed);
+    Outcome projection;  // nothing was solved for it: the evaluation's outcome is all there is
+    projection.status = Status::converged;
+    evaluate_into(model, options, projection, closed);
     res.extra["policy_objective"] = closed.objective;
+    if (closed.outcome.status == Status::interrupted) res.outcome.status = Status::interrupted;
   }
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }
 

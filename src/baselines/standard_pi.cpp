@@ -2,6 +2,7 @@
 // rows = actions), the solver every baseline shares. It uses the one backup kernel with
 // next_stride = 1 and next_fixed = nullptr, i.e. the plain Bellman backup.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -15,8 +16,11 @@ namespace apsolve {
 
 StandardPiResult solve_standard_pi(const TransitionMatrix& P, const std::vector<double>& reward,
                                    double discount, const StandardPiOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const Limits& limits = options.limits;
   const std::uint32_t S = P.num_states();
   StandardPiResult res;
+  Outcome& out = res.outcome;
   res.values.assign(S, 0.0);
   res.choice.assign(S, 0);
   std::uint64_t widest = 0;
@@ -26,26 +30,29 @@ StandardPiResult solve_standard_pi(const TransitionMatrix& P, const std::vector<
   const double g = discount, one_minus = 1.0 - g;
   // Evaluation stops when the Gauss-Seidel change implies about tolerance/4 of error; the
   // final bound does not rely on this: it is the optimality residual, valid for any V.
-  double eval_change = options.tolerance * one_minus / 4;
+  double eval_change = limits.tolerance * one_minus / 4;
   const double floor_change = 1e-15;
 
   double reward_scale = 0.0;
   for (double r : reward) reward_scale = std::max(reward_scale, std::abs(r));
-  const std::uint64_t max_iterations = options.max_iterations.value_or(
-      cycles_to_certify(discount, 1, reward_scale, options.tolerance) + 64);
-  while (res.iterations < max_iterations) {
-    if (options.stop && options.stop->load()) { res.interrupted = true; break; }
-    for (std::uint64_t sweep = 0; sweep < 100'000'000; ++sweep) {
+  const std::uint64_t max_iterations = limits.max_iterations.value_or(
+      cycles_to_certify(discount, 1, reward_scale, limits.tolerance) + 64);
+  const std::uint64_t max_sweeps = limits.max_sweeps.value_or(UINT64_MAX);
+  out.status = Status::iteration_limit;
+  while (out.iterations < max_iterations) {
+    if (limits.stop && limits.stop->load()) { out.status = Status::interrupted; break; }
+    if (out.sweeps >= max_sweeps) { out.status = Status::sweep_limit; break; }
+    for (std::uint64_t sweep = 0; sweep < 100'000'000 && out.sweeps < max_sweeps; ++sweep) {
       double change = 0.0;
       for (std::uint32_t s = 0; s < S; ++s) {
         const double v = backup_row(P, reward.data(), g, P.group_start[s] + res.choice[s], V.data(), 1);
         change = std::max(change, std::abs(v - V[s]));
         V[s] = v;
       }
-      ++res.sweeps;
+      ++out.sweeps;
       if (change <= eval_change) break;
     }
-    ++res.iterations;
+    ++out.iterations;
     double scale = 1.0;
     for (double v : V) scale = std::max(scale, std::abs(v));
     const double tie = 1e-12 * scale;
@@ -60,14 +67,19 @@ StandardPiResult solve_standard_pi(const TransitionMatrix& P, const std::vector<
       residual = std::max(residual, std::abs(best - V[s]));  // the Bellman optimality residual
       if (chosen != res.choice[s]) res.choice[s] = chosen, ++changed;
     }
+    const double bound = changed == 0 ? certified_bound(g, residual, 0.0).table_bound : INFINITY;
+    if (limits.progress)
+      limits.progress({"standard-pi", out.iterations, out.sweeps, residual, bound,
+                       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), changed});
     if (changed == 0) {
-      res.error_bound = certified_bound(g, residual, 0.0).table_bound;
-      if (res.error_bound <= options.tolerance) { res.converged = true; break; }
-      if (eval_change <= floor_change * scale) { res.converged = false; break; }  // precision
+      out.error_bound = bound;
+      if (out.error_bound <= limits.tolerance) { out.status = Status::converged; break; }
+      if (eval_change <= floor_change * scale) { out.status = Status::precision_limit; break; }
       eval_change = std::max(eval_change / 16, floor_change * scale);
     }
   }
-  if (!res.converged && res.error_bound == 0.0) res.error_bound = std::numeric_limits<double>::infinity();
+  if (!out.converged() && out.error_bound == 0.0) out.error_bound = std::numeric_limits<double>::infinity();
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return res;
 }
 

@@ -23,11 +23,7 @@ double since(std::chrono::steady_clock::time_point t0) {
 
 std::vector<std::uint32_t> naive_actions(const Model& model, const BaselineOptions& o,
                                          StandardPiResult* out = nullptr) {
-  StandardPiOptions po;
-  po.tolerance = o.tolerance;
-  po.max_iterations = o.max_iterations;
-  po.stop = o.stop;
-  StandardPiResult r = solve_standard_pi(model.transitions, model.reward, model.discount, po);
+  StandardPiResult r = solve_standard_pi(model.transitions, model.reward, model.discount, {o.limits});
   std::vector<std::uint32_t> a = r.choice;  // every group has |A| rows: the choice is the action
   if (out) *out = std::move(r);
   return a;
@@ -39,21 +35,14 @@ BaselineSize model_size(const Model& m) {
 
 // Exact objective of the persistent execution of a stationary policy.
 double score(const Model& model, const std::vector<std::uint32_t>& a, const BaselineOptions& o) {
-  SolveOptions so;
-  so.tolerance = o.tolerance;
-  so.stop = o.stop;
-  so.memory_limit = o.budget;
-  so.threads = o.threads;
-  return evaluate_policy(model, stationary_policy(model.schedule, a), so).objective;
+  return evaluate_policy(model, stationary_policy(model.schedule, a), {o.limits}).objective;
 }
 
 // What naive and stationary hold besides the model: the induced periodic policy, the
 // evaluation's tables and workspace, and a few per-state vectors (choices, standard PI values).
 BaselineSize stationary_size(const Model& m, const BaselineOptions& o) {
-  SolveOptions so;
-  so.memory_limit = o.budget;
   BaselineSize z = model_size(m);
-  z.bytes = add_sat(add_sat(value_table_bytes(m), solver_bytes(m, so)), mul_sat(m.num_states(), 4 * 3 + 8 + 4));
+  z.bytes = add_sat(add_sat(value_table_bytes(m), solver_bytes(m, o.limits)), mul_sat(m.num_states(), 4 * 3 + 8 + 4));
   return z;
 }
 
@@ -66,15 +55,13 @@ BaselineResult solve_naive(const Model& model, const BaselineOptions& options) {
   res.method = "naive";
   StandardPiResult pi;
   const auto actions = naive_actions(model, options, &pi);
-  res.converged = pi.converged;
-  res.iterations = pi.iterations;
   res.solved = model_size(model);
   res.policy = stationary_policy(model.schedule, actions);
   double unconstrained = 0;
   for (std::uint32_t s = 0; s < model.num_states(); ++s) unconstrained += model.initial[s] * pi.values[s];
   res.extra["unconstrained_objective"] = unconstrained;  // what it promises without persistence
-  evaluate_into(model, options, res);
-  res.seconds = since(t0);
+  evaluate_into(model, options, pi.outcome, res);
+  res.outcome.seconds = since(t0);
   return res;
 }
 
@@ -84,7 +71,6 @@ BaselineResult solve_stationary(const Model& model, const BaselineOptions& optio
   const std::uint32_t S = model.num_states(), A = model.num_actions();
   BaselineResult res;
   res.method = "stationary";
-  res.converged = true;
   res.solved = model_size(model);
   std::vector<std::uint32_t> best;
   double best_value = -INFINITY;
@@ -117,7 +103,7 @@ BaselineResult solve_stationary(const Model& model, const BaselineOptions& optio
       for (bool improved = true; improved;) {
         improved = false;
         for (std::uint32_t s = 0; s < S; ++s) {
-          if (options.stop && options.stop->load()) break;
+          if (options.limits.stop && options.limits.stop->load()) break;
           for (std::uint32_t b = 0; b < A; ++b) {
             if (b == a[s]) continue;
             const std::uint32_t keep = a[s];
@@ -132,13 +118,16 @@ BaselineResult solve_stationary(const Model& model, const BaselineOptions& optio
       if (best.empty() || v > best_value) best_value = v, best = a;
     }
   }
-  res.iterations = evaluations;
   res.extra["search"] = enumerate ? "enumeration" : "coordinate ascent";
   res.extra["evaluations"] = evaluations;
   res.extra["stationary_policy"] = best;
   res.policy = stationary_policy(model.schedule, best);
-  evaluate_into(model, options, res);
-  res.seconds = since(t0);
+  // The search itself always ends (at the best policy it found); the evaluations report the rest.
+  Outcome search;
+  search.status = Status::converged;
+  search.iterations = evaluations;
+  evaluate_into(model, options, search, res);
+  res.outcome.seconds = since(t0);
   return res;
 }
 

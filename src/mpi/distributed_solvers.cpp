@@ -41,7 +41,7 @@ SolveCaps global_caps(const DistributedOperators& ops, const SolveOptions& optio
   const Model& m = ops.slice().local;
   double reward = 0.0;
   for (double r : m.reward) reward = std::max(reward, std::abs(r));
-  return solve_caps(default_caps(m.discount, m.period(), ops.max(reward), options.tolerance), options);
+  return solve_caps(default_caps(m.discount, m.period(), ops.max(reward), options.limits.tolerance), options.limits);
 }
 
 double global_row_length(const DistributedOperators& ops) {
@@ -72,12 +72,14 @@ void finish(const DistributedOperators& ops, const std::vector<double>& owned_va
 SolveResult solve_ap_pi(const DistributedOperators& ops, const SolveOptions& options) {
   if (options.evaluation == Evaluation::direct)
     throw std::invalid_argument("apsolve-mpi has no direct evaluation; use --evaluation sweeps or krylov");
+  if (options.initial_policy_seed)
+    throw std::invalid_argument("apsolve-mpi's AP-PI starts from the lowest-index policy; it takes no initial-policy seed");
   const auto start = loops::clock::now();
   const PhaseOperators& local = ops.local();
   MpiEngine engine(ops);
   SolveResult res;
   res.method = "ap-pi";
-  PeriodicPolicy pi = local.initial_policy();  // random pi^0 is refused by the tool
+  PeriodicPolicy pi = local.initial_policy();
   ValueTables W = local.zero_tables();
   res.caps = global_caps(ops, options);
   // The MatShell system is matrix-free: only the contraction rule decides, not memory.
@@ -87,15 +89,16 @@ SolveResult solve_ap_pi(const DistributedOperators& ops, const SolveOptions& opt
   const Certificate cert = loops::ap_pi(engine, options, pi, W, res, start,
                                         [&](const PeriodicPolicy& p, ValueTables& tables, double target, std::uint64_t budget) {
     if (res.evaluation.method == Evaluation::krylov) ops.krylov_solve(p, tables, target);  // the linear-solve hook
-    return loops::sweep(engine, p, tables, target, budget, options.stop);
+    return loops::sweep(engine, p, tables, target, budget, options.limits.stop);
   });
-  if (res.status == Status::interrupted) return res;
+  if (res.outcome.status == Status::interrupted) return res;
   finish(ops, cert.values, pi, res);
-  res.seconds = loops::since(start);
+  res.outcome.seconds = loops::since(start);
   return res;
 }
 
 SolveResult solve_ap_vi(const DistributedOperators& ops, const SolveOptions& options) {
+  check_ap_vi_options(options);
   const auto start = loops::clock::now();
   MpiEngine engine(ops);
   SolveResult res;
@@ -104,9 +107,9 @@ SolveResult solve_ap_vi(const DistributedOperators& ops, const SolveOptions& opt
   res.caps = global_caps(ops, options);
   PeriodicPolicy pi;
   const std::vector<double> owned = loops::ap_vi(engine, options, pi, W, res, start);
-  if (res.status == Status::interrupted) return res;
+  if (res.outcome.status == Status::interrupted) return res;
   finish(ops, owned, pi, res);
-  res.seconds = loops::since(start);
+  res.outcome.seconds = loops::since(start);
   return res;
 }
 

@@ -9,15 +9,15 @@
 namespace apsolve {
 
 SolveResult solve_ap_pi(const Model& model, const SolveOptions& options) {
-  const std::uint64_t limit = options.memory_limit ? options.memory_limit : default_memory_limit();
-  check_memory("AP-PI's value and policy tables", solver_bytes(model, options), limit);
-  const PhaseOperators ops(model, options.threads);
+  check_memory("AP-PI's value and policy tables", solver_bytes(model, options.limits),
+               options.limits.memory_bytes());
+  const PhaseOperators ops(model, options.limits.threads);
   return solve_ap_pi(ops, options);
 }
 
 SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) {
   const auto start = loops::clock::now();
-  const std::uint64_t limit = options.memory_limit ? options.memory_limit : default_memory_limit();
+  const std::uint64_t limit = options.limits.memory_bytes();
   const Model& model = ops.model();
   SolveResult res;
   res.method = "ap-pi";
@@ -26,18 +26,18 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
   ValueTables W = ops.zero_tables();
   PhaseOperators::Workspace ws = ops.workspace();
   SerialEngine engine(ops, ws);
-  res.caps = solve_caps(model, options);
+  res.caps = solve_caps(model, options.limits);
   res.evaluation = options.evaluation == Evaluation::automatic
                        ? choose_evaluation(model, limit)
                        : EvaluationChoice{options.evaluation, "requested"};
   Certificate cert = loops::ap_pi(engine, options, res.policy, W, res, start,
                                   [&](const PeriodicPolicy& pi, ValueTables& tables, double target, std::uint64_t budget) {
-    return evaluate_in_place(ops, pi, tables, res.evaluation.method, target, budget, options.stop, limit, ws);
+    return evaluate_in_place(ops, pi, tables, res.evaluation.method, target, budget, options.limits.stop, limit, ws);
   });
   res.values = std::move(cert.values);
   for (std::uint32_t s = 0; s < model.num_states(); ++s) res.objective += model.initial[s] * res.values[s];
   res.work = ws.work;
-  res.seconds = loops::since(start);
+  res.outcome.seconds = loops::since(start);
   return res;
 }
 

@@ -55,13 +55,13 @@ SolveCaps default_caps(double gamma, std::uint32_t L, double R, double tolerance
   return caps;
 }
 
-SolveCaps solve_caps(const Model& model, const SolveOptions& options) {
-  return solve_caps(default_caps(model, options.tolerance), options);
+SolveCaps solve_caps(const Model& model, const Limits& limits) {
+  return solve_caps(default_caps(model, limits.tolerance), limits);
 }
 
-SolveCaps solve_caps(SolveCaps caps, const SolveOptions& options) {
-  if (options.max_iterations) caps.iterations = *options.max_iterations;
-  if (options.max_sweeps) caps.sweeps = *options.max_sweeps;
+SolveCaps solve_caps(SolveCaps caps, const Limits& limits) {
+  if (limits.max_iterations) caps.iterations = *limits.max_iterations;
+  if (limits.max_sweeps) caps.sweeps = *limits.max_sweeps;
   return caps;
 }
 

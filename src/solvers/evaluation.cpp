@@ -241,7 +241,8 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
 EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& pi,
                                  ValueTables& W, Evaluation method, double tolerance,
                                  std::uint64_t sweep_budget, const std::atomic<bool>* stop,
-                                 std::uint64_t memory_limit, PhaseOperators::Workspace& ws) {
+                                 std::uint64_t memory_limit, PhaseOperators::Workspace& ws,
+                                 const std::function<void(const EvaluationStep&)>& on_cycle) {
   const Model& m = ops.model();
   // O(entries), once per evaluation: the direct and Krylov systems read pi unchecked.
   check_policy(m.schedule, m.num_states(), pi);
@@ -256,40 +257,45 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
   // where it fits in the memory limit beside the model and the tables.
   const std::uint64_t in_use = add_sat(m.bytes(), value_table_bytes(m));
   SerialEngine engine(ops, ws, memory_limit > in_use ? memory_limit - in_use : 0);
-  return loops::sweep(engine, pi, W, tolerance, sweep_budget, stop);
+  return loops::sweep(engine, pi, W, tolerance, sweep_budget, stop, on_cycle);
 }
 
 EvaluationResult evaluate_policy(const Model& model, const PeriodicPolicy& policy,
-                                 const SolveOptions& options) {
+                                 const EvaluationOptions& options) {
   check_policy(model.schedule, model.num_states(), policy);
-  check_memory("evaluating the policy", solver_bytes(model, options),
-               options.memory_limit ? options.memory_limit : default_memory_limit());
-  const PhaseOperators ops(model, options.threads);
+  check_memory("evaluating the policy", solver_bytes(model, options.limits), options.limits.memory_bytes());
+  const PhaseOperators ops(model, options.limits.threads);
   return evaluate_policy(ops, policy, options);
 }
 
 EvaluationResult evaluate_policy(const PhaseOperators& ops, const PeriodicPolicy& policy,
-                                 const SolveOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+                                 const EvaluationOptions& options) {
+  const auto start = loops::clock::now();
   const Model& model = ops.model();
-  const std::uint64_t limit = options.memory_limit ? options.memory_limit : default_memory_limit();
+  const Limits& limits = options.limits;
   EvaluationResult res;
   res.tables = ops.zero_tables();
-  const EvaluationStep step = evaluate_in_place(ops, policy, res.tables, options.evaluation,
-                                                options.tolerance, solve_caps(model, options).sweeps, options.stop, limit);
-  res.status = step.status;
-  res.converged = step.status == Status::converged;
-  res.error_bound = step.bound;
-  res.sweeps = step.sweeps;
+  // Each cycle is the evaluation's outer iteration: the progress callback sees every one.
+  const auto report = [&](const EvaluationStep& s) {
+    limits.progress({"evaluation", 0, s.sweeps, s.residual, s.bound, loops::since(start), 0});
+  };
+  PhaseOperators::Workspace ws = ops.workspace();
+  const EvaluationStep step = evaluate_in_place(
+      ops, policy, res.tables, options.evaluation, limits.tolerance, solve_caps(model, limits).sweeps,
+      limits.stop, limits.memory_bytes(), ws,
+      limits.progress ? std::function<void(const EvaluationStep&)>(report) : nullptr);
+  res.outcome.status = step.status;
+  res.outcome.error_bound = step.bound;
+  res.outcome.sweeps = step.sweeps;
   res.values = res.tables[0];
   for (std::uint32_t s = 0; s < model.num_states(); ++s) res.objective += model.initial[s] * res.values[s];
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  res.outcome.seconds = loops::since(start);
   return res;
 }
 
-std::uint64_t solver_bytes(const Model& model, const SolveOptions& options) {
+std::uint64_t solver_bytes(const Model& model, const Limits& limits) {
   return add_sat(value_table_bytes(model),
-                 PhaseOperators::workspace_bytes(model, options.threads ? options.threads : 2));
+                 PhaseOperators::workspace_bytes(model, limits.threads ? limits.threads : 2));
 }
 
 }  // namespace apsolve

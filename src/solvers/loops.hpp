@@ -21,6 +21,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 #include "apsolve/operators.hpp"
 #include "apsolve/solvers.hpp"
@@ -40,7 +41,8 @@ bool stopped(const E& e, const std::atomic<bool>* stop) {
 // cycles; stops at the precision limit, where more sweeps cannot certify anything tighter.
 template <class E>
 EvaluationStep sweep(E& e, const PeriodicPolicy& pi, ValueTables& W, double tolerance,
-                     std::uint64_t budget, const std::atomic<bool>* stop) {
+                     std::uint64_t budget, const std::atomic<bool>* stop,
+                     const std::function<void(const EvaluationStep&)>& on_cycle = {}) {
   const double gL = e.local().contraction_modulus();
   EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
   while (step.sweeps < budget) {
@@ -52,6 +54,7 @@ EvaluationStep sweep(E& e, const PeriodicPolicy& pi, ValueTables& W, double tole
     const CycleBound b = certified_bound(gL, step.residual, e.rounding_allowance(e.max_abs(W[0])));
     step.bound = b.bound;
     step.table_bound = b.table_bound;
+    if (on_cycle && e.reports()) on_cycle(step);
     if (step.bound <= tolerance) return step.status = Status::converged, step;
     if (b.precision_limit) return step.status = Status::precision_limit, step;
   }
@@ -88,18 +91,18 @@ Certificate ap_pi(E& e, const SolveOptions& options, PeriodicPolicy& pi, ValueTa
   // evaluating it to full precision is wasted work, so the target follows the last
   // improvement's gain; `floor_tol` is the target once the policy is stable, and it shrinks
   // only when a stable policy fails to certify.
-  double floor_tol = options.tolerance / 4, gain = INFINITY;
-  res.status = Status::iteration_limit;
-  while (res.iterations < res.caps.iterations) {
-    if (stopped(e, options.stop)) { res.status = Status::interrupted; break; }
+  double floor_tol = options.limits.tolerance / 4, gain = INFINITY;
+  res.outcome.status = Status::iteration_limit;
+  while (res.outcome.iterations < res.caps.iterations) {
+    if (stopped(e, options.limits.stop)) { res.outcome.status = Status::interrupted; break; }
     const auto t_eval = clock::now();
     const double eval_tol = std::max(floor_tol, kGainFraction * gain);
-    const EvaluationStep ev = evaluate(pi, W, eval_tol, res.caps.sweeps - res.sweeps);
+    const EvaluationStep ev = evaluate(pi, W, eval_tol, res.caps.sweeps - res.outcome.sweeps);
     res.evaluation_seconds += since(t_eval);
-    res.sweeps += ev.sweeps;
+    res.outcome.sweeps += ev.sweeps;
     const bool at_floor = ev.status == Status::precision_limit;
-    if (ev.status != Status::converged && !at_floor) { res.status = ev.status; break; }
-    ++res.iterations;
+    if (ev.status != Status::converged && !at_floor) { res.outcome.status = ev.status; break; }
+    ++res.outcome.iterations;
 
     // Ties within the evaluation error are not improvements: that keeps PI from cycling once
     // the evaluation is precise; loose early evaluations only use the user's tie tolerance.
@@ -123,21 +126,20 @@ Certificate ap_pi(E& e, const SolveOptions& options, PeriodicPolicy& pi, ValueTa
       certified = true;
       bound = cert.bound;
     }
-    res.history.push_back({res.iterations, res.sweeps, changed, ev.residual, bound, since(start)});
-    if (options.progress && e.reports())
-      options.progress({"ap-pi", res.iterations, res.sweeps, ev.residual, bound, since(start), changed});
+    res.history.push_back({res.outcome.iterations, res.outcome.sweeps, changed, ev.residual, bound, since(start)});
+    if (options.limits.progress && e.reports())
+      options.limits.progress({"ap-pi", res.outcome.iterations, res.outcome.sweeps, ev.residual, bound, since(start), changed});
     if (changed == 0) {
       if (!precise) { gain = 0.0; continue; }  // stable under a loose evaluation: tighten first
-      if (cert.bound <= options.tolerance) { res.status = Status::converged; break; }
-      if (at_floor) { res.status = Status::precision_limit; break; }
+      if (cert.bound <= options.limits.tolerance) { res.outcome.status = Status::converged; break; }
+      if (at_floor) { res.outcome.status = Status::precision_limit; break; }
       floor_tol = std::max(floor_tol / 16, e.rounding_allowance(e.max_abs(W)));
       gain = 0.0;
     }
   }
-  if (res.status == Status::interrupted && !E::kFinishInterrupted) return cert;
+  if (res.outcome.status == Status::interrupted && !E::kFinishInterrupted) return cert;
   if (!certified) cert = certify(e, W);  // the bound is reported however the loop ended
-  res.converged = res.status == Status::converged;
-  res.error_bound = cert.bound;
+  res.outcome.error_bound = cert.bound;
   return cert;
 }
 
@@ -149,32 +151,31 @@ std::vector<double> ap_vi(E& e, const SolveOptions& options, PeriodicPolicy& pi,
                           SolveResult& res, clock::time_point start) {
   const std::uint32_t L = e.local().period();
   const double gL = e.local().contraction_modulus();
-  res.status = Status::iteration_limit;
+  res.outcome.status = Status::iteration_limit;
   double bound = INFINITY;
-  while (res.iterations < res.caps.iterations && res.sweeps < res.caps.sweeps) {
-    if (stopped(e, options.stop)) { res.status = Status::interrupted; break; }
+  while (res.outcome.iterations < res.caps.iterations && res.outcome.sweeps < res.caps.sweeps) {
+    if (stopped(e, options.limits.stop)) { res.outcome.status = Status::interrupted; break; }
     const double residual = e.optimal_cycle(W);
-    ++res.iterations, ++res.sweeps;
+    ++res.outcome.iterations, ++res.outcome.sweeps;
     const CycleBound cb = certified_bound(gL, residual, e.rounding_allowance(e.max_abs(W)));
     bound = cb.bound;
-    res.history.push_back({res.iterations, res.sweeps, 0, residual, bound, since(start)});
-    if (options.progress && e.reports())
-      options.progress({"ap-vi", res.iterations, res.sweeps, residual, bound, since(start), 0});
-    if (bound <= options.tolerance) { res.status = Status::converged; break; }
-    if (cb.precision_limit) { res.status = Status::precision_limit; break; }
+    res.history.push_back({res.outcome.iterations, res.outcome.sweeps, 0, residual, bound, since(start)});
+    if (options.limits.progress && e.reports())
+      options.limits.progress({"ap-vi", res.outcome.iterations, res.outcome.sweeps, residual, bound, since(start), 0});
+    if (bound <= options.limits.tolerance) { res.outcome.status = Status::converged; break; }
+    if (cb.precision_limit) { res.outcome.status = Status::precision_limit; break; }
   }
-  if (res.status == Status::interrupted && !E::kFinishInterrupted) return {};
-  if (res.status == Status::iteration_limit && res.sweeps >= res.caps.sweeps &&
-      res.iterations < res.caps.iterations)
-    res.status = Status::sweep_limit;
+  if (res.outcome.status == Status::interrupted && !E::kFinishInterrupted) return {};
+  if (res.outcome.status == Status::iteration_limit && res.outcome.sweeps >= res.caps.sweeps &&
+      res.outcome.iterations < res.caps.iterations)
+    res.outcome.status = Status::sweep_limit;
   res.evaluation_seconds = since(start);
   const auto t_imp = clock::now();
   pi = e.local().initial_policy();
   for (std::uint32_t t = 0; t < L; ++t) e.improve_phase(t, W, pi, 0.0, false);
   res.improvement_seconds = since(t_imp);
-  res.converged = res.status == Status::converged;
   std::vector<double> values(W[0].begin(), W[0].begin() + e.owned_states());
-  res.error_bound = res.iterations == 0 ? certify(e, W).bound : bound;
+  res.outcome.error_bound = res.outcome.iterations == 0 ? certify(e, W).bound : bound;
   return values;
 }
 

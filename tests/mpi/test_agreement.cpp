@@ -59,8 +59,8 @@ std::vector<Case> cases() {
 bool has_ties(const Model& m, const PeriodicPolicy& pi, double margin) {
   const PhaseOperators ops(m, 1);
   SolveOptions o;
-  o.tolerance = 1e-12;
-  const EvaluationResult ev = evaluate_policy(ops, pi, o);
+  o.limits.tolerance = 1e-12;
+  const EvaluationResult ev = evaluate_policy(ops, pi, evaluation_options(o));
   std::vector<double> Q, q;
   for (std::uint32_t t = 0; t < m.period(); ++t) {
     ops.q_table(t, ev.tables, Q);
@@ -91,15 +91,15 @@ TEST_CASE("distributed AP-PI and AP-VI agree with the serial solvers") {
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   MPI_Comm_size(PETSC_COMM_WORLD, &size);
   const Config configs[] = {{"ap-pi", Evaluation::sweeps, false}, {"ap-pi", Evaluation::krylov, false},
-                            {"ap-vi", Evaluation::sweeps, false}, {"ap-pi", Evaluation::sweeps, true},
-                            {"ap-pi", Evaluation::sweeps, false, true}, {"ap-vi", Evaluation::sweeps, false, true},
+                            {"ap-vi", Evaluation::automatic, false}, {"ap-pi", Evaluation::sweeps, true},
+                            {"ap-pi", Evaluation::sweeps, false, true}, {"ap-vi", Evaluation::automatic, false, true},
                             {"ap-pi", Evaluation::sweeps, true, true}};
   support::TempDir dir("agreement");  // one per rank: each writes the same bytes and reads its rows
   int compared = 0, policies = 0;
   for (const Case& c : cases()) {
     const Model model = c.make();
     SolveOptions o;
-    o.threads = 1;
+    o.limits.threads = 1;
     const SolveResult serial = solve_ap_pi(model, o);
     const bool ties = has_ties(model, serial.policy, 1e-6);
     for (const Config& cfg : configs) {
@@ -133,9 +133,9 @@ TEST_CASE("distributed AP-PI and AP-VI agree with the serial solvers") {
       SolveOptions d = o;
       d.evaluation = cfg.evaluation;
       const SolveResult dist = std::string(cfg.method) == "ap-pi" ? mpi::solve_ap_pi(ops, d) : mpi::solve_ap_vi(ops, d);
-      CHECK(dist.converged);
+      CHECK(dist.outcome.converged());
       if (rank != 0) continue;
-      const double margin = serial.error_bound + dist.error_bound;
+      const double margin = serial.outcome.error_bound + dist.outcome.error_bound;
       CHECK(std::abs(dist.objective - serial.objective) <= margin + 1e-12 * std::abs(serial.objective));
       REQUIRE(dist.values.size() == model.num_states());
       for (std::uint32_t i = 0; i < m->num_states(); ++i) {

@@ -76,11 +76,11 @@ TEST_CASE("renumbered states keep the model: same values, permuted") {
   const Model r = renumber_states(m, order);
   CHECK_NOTHROW(r.check_consistency());
   SolveOptions o;
-  o.threads = 1;
+  o.limits.threads = 1;
   const SolveResult a = solve_ap_pi(m, o), b = solve_ap_pi(r, o);
-  CHECK(std::abs(a.objective - b.objective) <= a.error_bound + b.error_bound);
+  CHECK(std::abs(a.objective - b.objective) <= a.outcome.error_bound + b.outcome.error_bound);
   for (std::uint32_t i = 0; i < m.num_states(); ++i)
-    CHECK(std::abs(b.values[i] - a.values[order[i]]) <= a.error_bound + b.error_bound);
+    CHECK(std::abs(b.values[i] - a.values[order[i]]) <= a.outcome.error_bound + b.outcome.error_bound);
 }
 
 TEST_CASE("Cuthill-McKee undoes a random shuffle of the traffic grid") {

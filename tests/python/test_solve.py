@@ -23,7 +23,7 @@ CASES = [  # (S, sizes, persistence, discount)
 
 @pytest.mark.parametrize("S, sizes, persistence, discount", CASES)
 @pytest.mark.parametrize("method, evaluation", [("ap-pi", "sweeps"), ("ap-pi", "direct"),
-                                                ("ap-pi", "krylov"), ("ap-vi", "sweeps")])
+                                                ("ap-pi", "krylov"), ("ap-vi", None)])
 def test_optimum_matches_dense_reference(S, sizes, persistence, discount, method, evaluation):
     rng = np.random.default_rng(S * 31 + len(sizes))
     A = int(np.prod(sizes))
@@ -130,6 +130,11 @@ def test_bad_policy_and_options():
         apsolve.solve(m, method="qlearning")
     with pytest.raises(ValueError, match="evaluation must be"):
         apsolve.solve(m, evaluation="exact")
+    # AP-VI refuses what it would otherwise ignore: an evaluation method and an initial policy.
+    with pytest.raises(ValueError, match=r"AP-VI .* an evaluation method \(sweeps\)"):
+        apsolve.solve(m, method="ap-vi", evaluation="sweeps")
+    with pytest.raises(ValueError, match=r"AP-VI .* an initial-policy seed \(3\)"):
+        apsolve.solve(m, method="ap-vi", seed=3)
 
 
 def large_model():

@@ -59,20 +59,21 @@ void run_rung(const Rung& rung, const LadderOptions& o) {
 
   cli::reset_peak_rss();
   SolveOptions so;
-  so.tolerance = 1e-3;
-  so.threads = o.threads;
+  so.limits.tolerance = 1e-3;
+  so.limits.threads = o.threads;
   const SolveResult r = solve_ap_pi(m, so);
+  const Outcome& out = r.outcome;
   const double solve_peak = double(cli::peak_rss_bytes());
   const double L = m.period(), k = double(nnz) / double(pairs);
-  const double entries = double(r.sweeps) * L * double(S) * k + double(r.iterations) * L * double(nnz);
-  const double per_core = entries / r.seconds / o.threads;
+  const double entries = double(out.sweeps) * L * double(S) * k + double(out.iterations) * L * double(nnz);
+  const double per_core = entries / out.seconds / o.threads;
   const double g1 = gather_rate(S, 1, 3), gn = gather_rate(S, o.threads, 3);
   fmt::print("{:<28} {:>9} {:>10} {:>11} | {:>6.1f} {:>8.1f} {:>6.0f} | {:>6.2f} {:>8.1f} {:>8.1f} {:>5.2f} | "
              "{:>7.2f} {:>5} {:>6} {:>8.0f} {:>8.1f} | {:>6.0f} {:>6.0f} {:>4.0f}%  {}\n",
              rung.label, S, pairs, nnz, gen_s, mib(gen_peak), mib(file_bytes), load_s,
-             mib(model_bytes), mib(load_peak), load_peak / model_bytes, r.seconds, r.iterations,
-             r.sweeps, per_core / 1e6, mib(solve_peak), g1 / 1e6, gn / 1e6,
-             100.0 * per_core * o.threads / gn, r.converged ? "converged" : "NOT CONVERGED");
+             mib(model_bytes), mib(load_peak), load_peak / model_bytes, out.seconds, out.iterations,
+             out.sweeps, per_core / 1e6, mib(solve_peak), g1 / 1e6, gn / 1e6,
+             100.0 * per_core * o.threads / gn, out.converged() ? "converged" : "NOT CONVERGED");
   std::fflush(stdout);
 }
 

@@ -75,35 +75,36 @@ MethodRow run_once(const std::string& method, const Model& model, const RunConfi
   try {
     if (method.rfind("ap-", 0) == 0) {
       SolveOptions o;
-      o.tolerance = cfg.tolerance;
-      o.threads = 1;  // every method single-threaded, so the numbers compare
-      o.memory_limit = cfg.budget;
-      o.stop = deadline.flag();
+      o.limits.tolerance = cfg.tolerance;
+      o.limits.threads = 1;  // every method single-threaded, so the numbers compare
+      o.limits.memory_limit = cfg.budget;
+      o.limits.stop = deadline.flag();
       const bool vi = method == "ap-vi";
       if (!vi) o.evaluation = *parse_evaluation(method.substr(std::string("ap-pi/").size()));
       const SolveResult r = vi ? solve_ap_vi(model, o) : solve_ap_pi(model, o);
       row.total_s = since(t0);
-      converged = r.converged;
-      row.iterations = r.iterations, row.sweeps = r.sweeps;
-      if (r.sweeps) row.per_sweep_s = (vi ? r.seconds : r.evaluation_seconds) / double(r.sweeps);
-      if (!vi && r.iterations) row.per_improvement_s = r.improvement_seconds / double(r.iterations);
+      const Outcome& out = r.outcome;
+      converged = out.converged();
+      row.iterations = out.iterations, row.sweeps = out.sweeps;
+      if (out.sweeps) row.per_sweep_s = (vi ? out.seconds : r.evaluation_seconds) / double(out.sweeps);
+      if (!vi && out.iterations) row.per_improvement_s = r.improvement_seconds / double(out.iterations);
       row.solved_states = model.num_states(), row.solved_rows = model.transitions.num_rows();
       row.solved_entries = model.transitions.nnz();
-      row.objective = r.objective, row.bound = r.error_bound;
+      row.objective = r.objective, row.bound = r.outcome.error_bound;
     } else {
       BaselineOptions o;
-      o.tolerance = cfg.tolerance;
-      o.budget = cfg.budget;
-      o.threads = 1;
-      o.stop = deadline.flag();
+      o.limits.tolerance = cfg.tolerance;
+      o.limits.memory_limit = cfg.budget;
+      o.limits.threads = 1;
+      o.limits.stop = deadline.flag();
       const BaselineResult r = solve_baseline(method, model, o);
       row.total_s = since(t0);
-      converged = r.converged;
-      row.iterations = r.iterations;
+      converged = r.outcome.converged();
+      row.iterations = r.outcome.iterations;
       row.solved_states = r.solved.states, row.solved_rows = r.solved.actions;
       row.solved_entries = r.solved.entries;
       if (r.extra.contains("macro_actions")) row.macro_actions = r.extra["macro_actions"].get<std::uint64_t>();
-      row.objective = r.objective, row.bound = r.error_bound;
+      row.objective = r.objective, row.bound = r.outcome.error_bound;
     }
   } catch (const ResourceError& e) {  // refused before allocating: over the budget
     row.status = "skipped";

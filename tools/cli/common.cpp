@@ -123,20 +123,24 @@ double parse_positive(const std::string& option, const std::string& text) {
 }
 
 void add_common_options(CLI::App& app, CommonOptions& o, bool with_seed, bool solving) {
-  app.add_option("--evaluation", o.evaluation, "AP-PI policy evaluation: auto (default: sweeps or krylov, from gamma^L and the rows), sweeps, direct (UMFPACK), krylov (BiCGSTAB)")
+  Limits& limits = o.solve.limits;
+  app.add_option_function<std::string>(
+         "--evaluation", [&o](const std::string& e) { o.solve.evaluation = *parse_evaluation(e); },
+         fmt::format("AP-PI policy evaluation: auto (sweeps or krylov, from gamma^L and the rows), sweeps, "
+                     "direct (UMFPACK), krylov (BiCGSTAB) (default {})", to_string(o.solve.evaluation)))
       ->check(CLI::IsMember({"auto", "sweeps", "direct", "krylov"}));
   app.add_option_function<std::string>(
-      "--tolerance", [&o](const std::string& t) { o.tolerance = parse_positive("--tolerance", t); },
-      solving ? "target certified bound on max_s |V(s) - V*(s)| (default 1e-8)"
-              : "target certified bound on max_s |V(s) - V^pi(s)| of the evaluation (default 1e-8)");
+      "--tolerance", [&limits](const std::string& t) { limits.tolerance = parse_positive("--tolerance", t); },
+      fmt::format("target certified bound on max_s |V(s) - {}(s)|{} (default {:g})", solving ? "V*" : "V^pi",
+                  solving ? "" : " of the evaluation", limits.tolerance));
   if (solving)
-    add_count(app, "--max-iterations", o.max_iterations,
+    add_count(app, "--max-iterations", limits.max_iterations,
               "cap on AP-PI improvements / AP-VI cycles (default: what the tolerance needs at contraction gamma^L)", 1);
-  add_count(app, "--max-sweeps", o.max_sweeps,
+  add_count(app, "--max-sweeps", limits.max_sweeps,
             "cap on evaluation sweeps over the whole solve (default: derived like --max-iterations)", 1);
-  add_count(app, "--threads", o.threads,
+  add_count(app, "--threads", limits.threads,
             fmt::format("threads for the backups, 1 to {} (default: all cores)", kMaxThreads), 1, kMaxThreads);
-  app.add_option_function<std::string>("--memory-limit", [&o](const std::string& s) { o.memory_limit = parse_bytes(s); },
+  app.add_option_function<std::string>("--memory-limit", [&limits](const std::string& s) { limits.memory_limit = parse_bytes(s); },
                                        "refuse work needing more memory (default: 3/4 of RAM), e.g. 8G");
   app.add_flag("--progress", o.progress, "progress line on stderr even when it is not a terminal");
   if (with_seed)
@@ -146,14 +150,8 @@ void add_common_options(CLI::App& app, CommonOptions& o, bool with_seed, bool so
 }
 
 SolveOptions make_solve_options(const CommonOptions& o) {
-  SolveOptions s;
-  s.evaluation = *parse_evaluation(o.evaluation);
-  s.tolerance = o.tolerance;
-  s.max_iterations = o.max_iterations;
-  s.max_sweeps = o.max_sweeps;
-  s.threads = o.threads;
-  s.memory_limit = o.memory_limit;
-  s.stop = stop_flag();
+  SolveOptions s = o.solve;
+  s.limits.stop = stop_flag();
   return s;
 }
 
@@ -217,34 +215,31 @@ void ProgressLine::finish() {
   shown_ = false;
 }
 
-Solution make_solution(const Model& model, const std::string& method, bool converged,
-                       double objective, const std::vector<double>& values,
-                       std::optional<double> error_bound, const PeriodicPolicy& policy,
-                       double seconds, std::uint64_t iterations) {
+Solution make_solution(const Model& model, const SolutionParts& parts) {
   Solution s;
   s.model = model.name;
-  s.method = method;
+  s.method = parts.method;
   s.discount = model.discount;
   s.persistence = model.schedule.persistence();
   s.period = model.period();
-  s.converged = converged;
-  s.objective = objective;
+  s.converged = parts.outcome.converged();
+  s.objective = parts.objective;
   s.states = model.states;
-  s.values = values;
-  s.error_bound = error_bound;
-  s.policy = policy;
-  s.seconds = seconds;
-  s.iterations = iterations;
+  s.values = parts.values;
+  if (parts.bounds_optimum) s.error_bound = parts.outcome.error_bound;
+  s.policy = parts.policy;
+  s.seconds = parts.outcome.seconds;
+  s.iterations = parts.outcome.iterations;
   return s;
 }
 
 Solution solve_solution(const Model& model, const SolveResult& res, const SolveOptions& options) {
-  Solution sol = make_solution(model, res.method, res.converged, res.objective, res.values,
-                               res.error_bound, res.policy, res.seconds, res.iterations);
-  sol.extra["status"] = to_string(res.status);
+  Solution sol = make_solution(model, {.method = res.method, .outcome = res.outcome, .bounds_optimum = true,
+                                       .objective = res.objective, .values = res.values, .policy = res.policy});
+  sol.extra["status"] = to_string(res.outcome.status);
   sol.extra["evaluation"] = res.method == "ap-pi" ? to_string(res.evaluation.method) : "none";
-  sol.extra["sweeps"] = res.sweeps;
-  sol.extra["tolerance"] = options.tolerance;
+  sol.extra["sweeps"] = res.outcome.sweeps;
+  sol.extra["tolerance"] = options.limits.tolerance;
   sol.extra["statistics"] = history_json(res.history);
   return sol;
 }
@@ -257,12 +252,13 @@ std::string evaluation_label(const SolveResult& res, const SolveOptions& options
 }
 
 void print_solve_status(const SolveResult& res) {
+  const Outcome& o = res.outcome;
   fmt::print("status      {} after {} iteration(s), {} sweep(s), {:.3f} s "
              "(evaluation {:.3f} s, improvement {:.3f} s)\n",
-             to_string(res.status), res.iterations, res.sweeps, res.seconds,
+             to_string(o.status), o.iterations, o.sweeps, o.seconds,
              res.evaluation_seconds, res.improvement_seconds);
   fmt::print("objective   {:.10g}   certified bound max_s |V(s) - V*(s)| <= {:.3g}\n",
-             res.objective, res.error_bound);
+             res.objective, o.error_bound);
 }
 
 nlohmann::json history_json(const std::vector<IterationRecord>& history) {
@@ -337,7 +333,7 @@ void write_solution(const Solution& solution, const Model& model, const std::str
 
 Model load_input_model(const std::string& path, const CommonOptions& options) {
   LoadOptions load;
-  load.memory_limit = options.memory_limit;
+  load.memory_limit = options.solve.limits.memory_limit;
   load.stop = stop_flag();
   Model model = load_model(path, load);
   // Values reach max |R| / (1 - gamma): a model where that overflows is refused here rather

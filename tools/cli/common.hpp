@@ -31,13 +31,10 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+// The options every tool shares. `solve` starts as the library's SolveOptions{}, so every
+// default is the library's; --seed stays apart: AP-PI's pi^0, the stationary baseline's search.
 struct CommonOptions {
-  std::string evaluation = "auto";
-  double tolerance = 1e-8;
-  std::optional<std::uint64_t> max_iterations;  // unset: the library's default_caps
-  std::optional<std::uint64_t> max_sweeps;
-  unsigned threads = 0;
-  std::uint64_t memory_limit = 0;
+  SolveOptions solve;
   bool progress = false;
   std::optional<std::uint64_t> seed;
 };
@@ -46,7 +43,7 @@ struct CommonOptions {
 // bounds V^pi).
 void add_common_options(CLI::App& app, CommonOptions& options, bool with_seed = true,
                         bool solving = true);
-SolveOptions make_solve_options(const CommonOptions& options);  // wires the stop flag
+SolveOptions make_solve_options(const CommonOptions& options);  // wires the stop flag, no seed
 unsigned default_threads();
 
 // Parses "123", "512M", "8G", "1.5GiB" into bytes; throws CLI::ValidationError.
@@ -103,10 +100,18 @@ private:
   bool enabled_, shown_ = false;
 };
 
-Solution make_solution(const Model& model, const std::string& method, bool converged,
-                       double objective, const std::vector<double>& values,
-                       std::optional<double> error_bound, const PeriodicPolicy& policy,
-                       double seconds, std::uint64_t iterations);
+// What a method produced, for its ap-solution/1 (the model's own fields come from the model).
+struct SolutionParts {
+  const std::string& method;
+  const Outcome& outcome;  // converged, seconds, iterations
+  // The outcome's bound is on |V - V*| and goes to error_bound; otherwise it is an evaluation's
+  // bound, which the caller writes as the extra evaluation_error_bound.
+  bool bounds_optimum = false;
+  double objective = 0.0;
+  const std::vector<double>& values;
+  const PeriodicPolicy& policy;
+};
+Solution make_solution(const Model& model, const SolutionParts& parts);
 nlohmann::json history_json(const std::vector<IterationRecord>& history);
 // The ap-solution/1 of an AP-PI or AP-VI solve (status, evaluation, sweeps, tolerance and the
 // history as extras), shared by apsolve and apsolve-mpi.

@@ -31,25 +31,25 @@ struct Row {
 
 }  // namespace
 
+// The solve's limits (the same --tolerance, caps, threads and stop flag as AP-PI), with the
+// budget as the memory limit.
 BaselineOptions make_baseline_options(const CommonOptions& common, const BaselineRun& run) {
   BaselineOptions o;
-  o.tolerance = common.tolerance;
-  o.max_iterations = common.max_iterations;
-  o.budget = run.budget;
-  o.threads = common.threads;
+  o.limits = make_solve_options(common).limits;
+  o.limits.memory_limit = run.budget;
   if (common.seed) o.seed = *common.seed;
-  o.stop = stop_flag();
   return o;
 }
 
 int run_baseline(const Model& model, const std::string& method, const CommonOptions& common,
                  const BaselineRun& run) {
   const BaselineResult res = solve_baseline(method, model, make_baseline_options(common, run));
-  if (stop_flag()->load()) return interrupted_exit();
-  Solution sol = make_solution(model, res.method, res.converged, res.objective, res.values,
-                               std::nullopt, res.policy, res.seconds, res.iterations);
+  const Outcome& o = res.outcome;
+  if (o.status == Status::interrupted) return interrupted_exit();
+  Solution sol = make_solution(model, {.method = res.method, .outcome = o, .bounds_optimum = false, .objective = res.objective,
+                                       .values = res.values, .policy = res.policy});
   sol.extra = res.extra;
-  sol.extra["evaluation_error_bound"] = res.error_bound;
+  sol.extra["evaluation_error_bound"] = o.error_bound;
   sol.extra["policy_exact"] = res.policy_exact;
   sol.extra["solved"] = {{"states", res.solved.states}, {"actions", res.solved.actions},
                          {"entries", res.solved.entries}, {"bytes", res.solved.bytes}};
@@ -65,32 +65,32 @@ int run_baseline(const Model& model, const std::string& method, const CommonOpti
     fmt::print("solved      {} states, {} (state, action) rows, {} transition entries ({})\n",
                res.solved.states, res.solved.actions, res.solved.entries, format_bytes(res.solved.bytes));
     fmt::print("status      {} after {} iteration(s), {:.3f} s\n",
-               res.converged ? "converged" : "not converged", res.iterations, res.seconds);
+               o.converged() ? "converged" : "not converged", o.iterations, o.seconds);
     fmt::print("objective   {:.10g}   exact value of the produced policy under persistence "
-               "(evaluation bound {:.3g})\n", res.objective, res.error_bound);
+               "(evaluation bound {:.3g})\n", res.objective, o.error_bound);
     print_values(model, res.values, run.show);
     if (!run.output.empty()) fmt::print("wrote       {}\n", run.output);
   }
-  return res.converged ? 0 : 1;
+  return o.converged() ? 0 : 1;
 }
 
 int run_compare(const Model& model, const CommonOptions& common, const BaselineRun& run) {
   using clock = std::chrono::steady_clock;
   std::vector<Row> rows;
   SolveOptions so = make_solve_options(common);
-  so.memory_limit = run.budget ? run.budget : common.memory_limit;
+  so.limits.memory_limit = run.budget;  // the caller's --budget, else --memory-limit
   {
     reset_peak_rss();
     const auto t0 = clock::now();
     const SolveResult r = solve_ap_pi(model, so);
+    if (r.outcome.status == Status::interrupted) return interrupted_exit();
     Row row{"ap-pi", "", r.objective, std::chrono::duration<double>(clock::now() - t0).count(),
             model.num_states(), model.transitions.num_rows(), model.transitions.nnz(),
-            peak_rss_bytes(), r.converged};
+            peak_rss_bytes(), r.outcome.converged()};
     rows.push_back(row);
   }
   const BaselineOptions bo = make_baseline_options(common, run);
   for (const std::string& name : baseline_names()) {
-    if (stop_flag()->load()) return interrupted_exit();
     Row row;
     row.method = name;
     try {
@@ -100,14 +100,14 @@ int run_compare(const Model& model, const CommonOptions& common, const BaselineR
       row.seconds = std::chrono::duration<double>(clock::now() - t0).count();
       row.objective = r.objective;
       row.states = r.solved.states, row.actions = r.solved.actions, row.entries = r.solved.entries;
-      row.converged = r.converged;
+      row.converged = r.outcome.converged();
       row.peak = peak_rss_bytes();
+      if (r.outcome.status == Status::interrupted) return interrupted_exit();
     } catch (const ResourceError& e) {
       row.skipped = e.what();
     }
     rows.push_back(row);
   }
-  if (stop_flag()->load()) return interrupted_exit();
 
   const double ref = rows[0].objective;
   auto rel = [&](double gap) { return ref != 0 ? gap / std::abs(ref) : NAN; };

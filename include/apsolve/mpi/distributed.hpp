@@ -95,7 +95,8 @@ private:
 };
 
 // AP-PI (Algorithm 1, the serial solver's inexact evaluation schedule) and AP-VI on the
-// distributed operators. Evaluation::direct is refused. values and policy are gathered on
+// distributed operators. AP-PI refuses Evaluation::direct and an initial-policy seed, AP-VI
+// what check_ap_vi_options names (std::invalid_argument). values and policy are gathered on
 // rank 0 (in the slices' global numbering) and empty elsewhere; the scalars agree on every rank.
 SolveResult solve_ap_pi(const DistributedOperators& ops, const SolveOptions& options);
 SolveResult solve_ap_vi(const DistributedOperators& ops, const SolveOptions& options);
