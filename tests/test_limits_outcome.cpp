@@ -18,7 +18,7 @@ TEST_CASE("AP-VI rejects each option it does not use, by name") {
   const Model m = make_figure1();
   const PhaseOperators ops(m, 1);
   auto rejects = [&](const SolveOptions& o, const std::string& names) {
-    CHECK_THROWS_WITH_AS(solve_ap_vi(m, o), doctest::Contains(names), std::invalid_argument);
+    CHECK_THROWS_WITH_AS(solve_ap_vi(m, o), doctest::Contains(names.c_str()), std::invalid_argument);
     CHECK_THROWS_AS(solve_ap_vi(ops, o), std::invalid_argument);
   };
   for (Evaluation e : {Evaluation::sweeps, Evaluation::direct, Evaluation::krylov}) {

@@ -146,10 +146,10 @@ TEST_CASE("two threads solving with one shared const PhaseOperators get the resu
     for (int k = 0; k < kRounds; ++k) {
       CHECK(a[k].values == pi_alone.values);
       CHECK(a[k].policy.actions == pi_alone.policy.actions);
-      CHECK(a[k].error_bound == pi_alone.outcome.error_bound);
+      CHECK(a[k].outcome.error_bound == pi_alone.outcome.error_bound);
       CHECK(b[k].values == vi_alone.values);
       CHECK(b[k].policy.actions == vi_alone.policy.actions);
-      CHECK(b[k].iterations == vi_alone.outcome.iterations);
+      CHECK(b[k].outcome.iterations == vi_alone.outcome.iterations);
     }
   }
 }
