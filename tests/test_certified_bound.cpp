@@ -112,16 +112,16 @@ TEST_CASE("certified bound: the span certifies a well-mixing chain in a few cycl
   // cycles from zero; the span of a random chain's change contracts with its mixing.
   const Model mixing = ref::random_model(200, {4}, {1}, 6, 0.99, 2);
   const EvaluationResult fast = evaluate_policy(mixing, TableLayout(mixing.schedule, mixing.num_states()).initial_policy(),
-                                                [] { SolveOptions o; o.evaluation = Evaluation::sweeps; return o; }());
-  CHECK(fast.converged);
-  CHECK(fast.sweeps < 60);
+                                                [] { EvaluationOptions o; o.evaluation = Evaluation::sweeps; return o; }());
+  CHECK(fast.outcome.converged());
+  CHECK(fast.outcome.sweeps < 60);
   // Closed cycles (one successor per pair): the constant mode is not the slow one, so the
   // span shrinks only as gamma and the sweeps take the residual bound's count.
   const Model cycles = ref::random_model(200, {4}, {1}, 1, 0.99, 2);
   const EvaluationResult slow = evaluate_policy(cycles, TableLayout(cycles.schedule, cycles.num_states()).initial_policy(),
-                                                [] { SolveOptions o; o.evaluation = Evaluation::sweeps; return o; }());
-  CHECK(slow.converged);
-  CHECK(slow.sweeps > 1000);
+                                                [] { EvaluationOptions o; o.evaluation = Evaluation::sweeps; return o; }());
+  CHECK(slow.outcome.converged());
+  CHECK(slow.outcome.sweeps > 1000);
 }
 
 TEST_CASE("evaluation choice: a provisional Krylov choice keeps the sweeps where they contract fast") {
@@ -135,7 +135,7 @@ TEST_CASE("evaluation choice: a provisional Krylov choice keeps the sweeps where
   const SolveResult a = solve_ap_pi(m, o);
   o.evaluation = Evaluation::sweeps;
   const SolveResult s = solve_ap_pi(m, o);
-  CHECK(a.sweeps == s.sweeps);
+  CHECK(a.outcome.sweeps == s.outcome.sweeps);
   CHECK(a.values == s.values);
   // Closed cycles: the sweeps measure gamma^L once the transient has passed, and hand over to
   // Krylov: far fewer cycles than the sweeps alone.
@@ -147,9 +147,9 @@ TEST_CASE("evaluation choice: a provisional Krylov choice keeps the sweeps where
   const SolveResult sc = solve_ap_pi(cyc, p);
   p.evaluation = Evaluation::krylov;
   const SolveResult kc = solve_ap_pi(cyc, p);
-  CHECK(ac.converged);
-  CHECK(ac.sweeps < sc.sweeps / 2);
-  CHECK(kc.converged);
+  CHECK(ac.outcome.converged());
+  CHECK(ac.outcome.sweeps < sc.outcome.sweeps / 2);
+  CHECK(kc.outcome.converged());
   for (std::uint32_t s = 0; s < cyc.num_states(); ++s)
-    CHECK(std::abs(ac.values[s] - sc.values[s]) <= ac.error_bound + sc.error_bound);
+    CHECK(std::abs(ac.values[s] - sc.values[s]) <= ac.outcome.error_bound + sc.outcome.error_bound);
 }

@@ -125,7 +125,7 @@ TEST_CASE("direct and Krylov evaluations solve into the tables' own storage") {
   // Figure 1's optimal policy: V(s0) = gamma^6 / (1 - gamma) (docs/figure1.md).
   const Model f = make_figure1();
   SolveOptions o;
-  o.tolerance = 1e-10;
+  o.limits.tolerance = 1e-10;
   const SolveResult best = solve_ap_pi(f, o);
   const PhaseOperators fops(f, 1);
   ValueTables V = fops.layout().zero_tables();
@@ -138,11 +138,11 @@ TEST_CASE("direct and Krylov evaluations solve into the tables' own storage") {
   const Model m = three_masks();
   const PhaseOperators ops(m, 1);
   const PeriodicPolicy pi = ops.layout().random_policy(3);
-  SolveOptions tight;
-  tight.tolerance = 1e-12;
+  EvaluationOptions tight;
+  tight.limits.tolerance = 1e-12;
   tight.evaluation = Evaluation::sweeps;
   const EvaluationResult exact = evaluate_policy(ops, pi, tight);
-  REQUIRE(exact.converged);
+  REQUIRE(exact.outcome.converged());
   for (Evaluation e : {Evaluation::direct, Evaluation::krylov}) {
     ValueTables W = ops.layout().zero_tables();
     const double* storage = W.flat().data();

@@ -7,6 +7,7 @@
 #include "apsolve/limits.hpp"
 #include "apsolve/solvers.hpp"
 #include "solvers/evaluation_paths.hpp"
+#include "solvers/loops.hpp"
 
 namespace apsolve {
 
@@ -24,40 +25,49 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
 EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& pi,
                                  ValueTables& W, const EvaluationChoice& choice, double tolerance,
                                  std::uint64_t sweep_budget, const std::atomic<bool>* stop,
-                                 std::uint64_t memory_limit, PhaseOperators::Workspace& ws) {
+                                 std::uint64_t memory_limit, PhaseOperators::Workspace& ws,
+                                 const std::function<void(const EvaluationStep&)>& on_cycle) {
   // O(entries), once per evaluation: the direct and Krylov systems read pi unchecked.
   ops.layout().check(pi);
   if (memory_limit == 0) memory_limit = default_memory_limit();
   if (choice.method == Evaluation::automatic)
     throw std::invalid_argument("evaluate_in_place: the choice must be resolved (choose_evaluation)");
-  return serial_evaluation(ops, pi, W, choice, tolerance, sweep_budget, stop, memory_limit, ws);
+  return serial_evaluation(ops, pi, W, choice, tolerance, sweep_budget, stop, memory_limit, ws, on_cycle);
 }
 
 EvaluationResult evaluate_policy(const Model& model, const PeriodicPolicy& policy,
-                                 const SolveOptions& options) {
+                                 const EvaluationOptions& options) {
   TableLayout(model.schedule, model.num_states()).check(policy);
-  check_memory("evaluating the policy", solver_bytes(model, options),
-               options.memory_limit ? options.memory_limit : default_memory_limit());
-  const PhaseOperators ops(model, options.threads);
+  check_memory("evaluating the policy", solver_bytes(model, options.limits), options.limits.memory_bytes());
+  const PhaseOperators ops(model, options.limits.threads);
   return evaluate_policy(ops, policy, options);
 }
 
 EvaluationResult evaluate_policy(const PhaseOperators& ops, const PeriodicPolicy& policy,
-                                 const SolveOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+                                 const EvaluationOptions& options) {
+  const auto start = loops::clock::now();
   const Model& model = ops.model();
-  const std::uint64_t limit = options.memory_limit ? options.memory_limit : default_memory_limit();
+  const Limits& limits = options.limits;
   EvaluationResult res;
   res.tables = ops.layout().zero_tables();
-  const EvaluationStep step = evaluate_in_place(ops, policy, res.tables, options.evaluation,
-                                                options.tolerance, solve_caps(model, options).sweeps, options.stop, limit);
-  res.status = step.status;
-  res.converged = step.status == Status::converged;
-  res.error_bound = step.bound;
-  res.sweeps = step.sweeps;
+  // Each cycle is the evaluation's outer iteration: the progress callback sees every one.
+  const auto report = [&](const EvaluationStep& s) {
+    limits.progress({"evaluation", 0, s.sweeps, s.residual, s.bound, loops::since(start), 0});
+  };
+  PhaseOperators::Workspace ws = ops.workspace();
+  const EvaluationChoice choice = options.evaluation == Evaluation::automatic
+                                      ? choose_evaluation(model, limits.memory_bytes())
+                                      : EvaluationChoice{options.evaluation, "requested"};
+  const EvaluationStep step = evaluate_in_place(
+      ops, policy, res.tables, choice, limits.tolerance, solve_caps(model, limits).sweeps,
+      limits.stop, limits.memory_bytes(), ws,
+      limits.progress ? std::function<void(const EvaluationStep&)>(report) : nullptr);
+  res.outcome.status = step.status;
+  res.outcome.error_bound = step.bound;
+  res.outcome.sweeps = step.sweeps;
   res.values.assign(res.tables[0].begin(), res.tables[0].end());
   for (std::uint32_t s = 0; s < model.num_states(); ++s) res.objective += model.initial[s] * res.values[s];
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  res.outcome.seconds = loops::since(start);
   return res;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <functional>
 
 #include "apsolve/operators.hpp"
 #include "apsolve/solvers.hpp"
@@ -21,6 +22,7 @@ void solve_krylov(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTabl
 EvaluationStep serial_evaluation(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W,
                                  const EvaluationChoice& choice, double tolerance, std::uint64_t sweep_budget,
                                  const std::atomic<bool>* stop, std::uint64_t memory_limit,
-                                 PhaseOperators::Workspace& ws);
+                                 PhaseOperators::Workspace& ws,
+                                 const std::function<void(const EvaluationStep&)>& on_cycle);
 
 }  // namespace apsolve

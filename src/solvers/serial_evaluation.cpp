@@ -11,7 +11,8 @@ namespace apsolve {
 EvaluationStep serial_evaluation(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W,
                                  const EvaluationChoice& choice, double tolerance, std::uint64_t sweep_budget,
                                  const std::atomic<bool>* stop, std::uint64_t memory_limit,
-                                 PhaseOperators::Workspace& ws) {
+                                 PhaseOperators::Workspace& ws,
+                                 const std::function<void(const EvaluationStep&)>& on_cycle) {
   const Model& m = ops.model();
   // From the second cycle on the sweeps stream a copy of the policy's rows (ws.selected),
   // where it fits in the memory limit beside the model and the tables.
@@ -22,7 +23,7 @@ EvaluationStep serial_evaluation(const PhaseOperators& ops, const PeriodicPolicy
     check_memory("the linear system of the direct/Krylov evaluation",
                  linear_system_bytes(m, choice.method), memory_limit);
     choice.method == Evaluation::direct ? solve_direct(ops, p, tables, memory_limit) : solve_krylov(ops, p, tables, target);
-  });
+  }, on_cycle);
 }
 
 }  // namespace apsolve
