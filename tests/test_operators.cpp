@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <thread>
+#include <tuple>
 
 #include "apsolve/operators.hpp"
 #include "apsolve/solvers.hpp"
@@ -64,16 +65,23 @@ TEST_CASE("Theorem 2: one improvement step never lowers any value") {
 }
 
 // The sweep over select_rows' contiguous copy is the same backup as over the model's rows:
-// bit for bit (same kernel, same order), and equal to Eq. 5 written out from the CSR.
+// bit for bit (same kernel, same order), and equal to Eq. 5 written out from the CSR. The copy
+// is made twice into the same rows, for two policies: the second reuses the first's arrays. The
+// 700-state models are large enough for the copy and the sweeps to run on both threads.
 TEST_CASE("evaluation over the selected rows equals the sweep over the model and Eq. 5") {
-  for (const auto& [sizes, c] : {std::pair{std::vector<std::uint32_t>{2, 3}, std::vector<std::uint32_t>{1, 1}},
-                                 std::pair{std::vector<std::uint32_t>{2, 3, 2}, std::vector<std::uint32_t>{1, 2, 3}}}) {
-    const Model m = ref::random_model(40, sizes, c, 4, 0.9, 7);
-    for (unsigned threads : {1u, 2u}) {
+  for (const auto& [states, sizes, c] :
+       {std::tuple{40u, std::vector<std::uint32_t>{2, 3}, std::vector<std::uint32_t>{1, 1}},
+        std::tuple{40u, std::vector<std::uint32_t>{2, 3, 2}, std::vector<std::uint32_t>{1, 2, 3}},
+        std::tuple{700u, std::vector<std::uint32_t>{2, 3, 2}, std::vector<std::uint32_t>{1, 2, 3}}}) {
+    const Model m = ref::random_model(states, sizes, c, 4, 0.9, 7);
+    CAPTURE(states);
+    for (auto [threads, seed] : {std::pair{1u, 11u}, std::pair{2u, 11u}, std::pair{2u, 12u}}) {
       CAPTURE(threads);
+      CAPTURE(seed);
       PhaseOperators ops(m, threads);
-      const PeriodicPolicy pi = ops.layout().random_policy(11);
+      const PeriodicPolicy pi = ops.layout().random_policy(seed);
       SelectedRows rows;
+      REQUIRE(ops.select_rows(ops.layout().random_policy(seed + 100), rows, ~std::uint64_t{0}));
       REQUIRE(ops.select_rows(pi, rows, ~std::uint64_t{0}));
       ValueTables W = ops.layout().zero_tables();
       for (int i = 0; i < 2; ++i) ops.optimal_cycle(W);  // non-trivial tables

@@ -173,18 +173,26 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
 bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, std::uint64_t max_bytes) const {
   layout_.check(pi);
   const Model& m = *model_;
-  const TransitionMatrix& P = m.transitions;
+  const auto& rs = m.transitions.row_start();
   const std::uint64_t A = m.num_actions(), S = m.num_states();
+  // At 10^9 entries the copy is gigabytes: it runs on the sweeps' threads, into the arrays of
+  // the previous copy (fresh ones would page-fault through all of it again, every iteration).
+  const bool parallel = threads_ > 1 && m.transitions.nnz() >= kParallelEntries;
   std::vector<std::uint64_t> entries(period(), 0);
   std::uint64_t bytes = 0;
   for (std::uint32_t t = 0; t < period(); ++t) {
     const std::uint64_t X = fixed_count(t);
-    for (std::uint64_t k = 0; k < S * X; ++k) {
-      const std::uint64_t r = (k / X) * A + pi.actions[t][k];
-      entries[t] += P.row_start()[r + 1] - P.row_start()[r];
+    const std::int64_t n = std::int64_t(S * X);
+    const std::uint32_t* act = pi.actions[t].data();
+    std::uint64_t e = 0;
+#pragma omp parallel for if (parallel) num_threads(threads_) schedule(static) reduction(+ : e)
+    for (std::int64_t k = 0; k < n; ++k) {
+      const std::uint64_t r = (std::uint64_t(k) / X) * A + act[k];
+      e += rs[r + 1] - rs[r];
     }
+    entries[t] = e;
     // columns and probabilities; row offsets, rewards and column offsets; group offsets
-    bytes += entries[t] * 12 + (S * X + 1) * 20 + (S + 1) * 8;
+    bytes += e * 12 + (S * X + 1) * 20 + (S + 1) * 8;
   }
   if (bytes > max_bytes) {
     rows.phase.clear();
@@ -193,9 +201,11 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
   rows.phase.resize(period());
   for (std::uint32_t t = 0; t < period(); ++t) {
     const std::uint64_t X = fixed_count(t);
+    const std::int64_t n = std::int64_t(S * X);
+    const std::uint32_t* act = pi.actions[t].data();
     const PhaseTables& next = phase_tables(next_phase(t));
     SelectedRows::Phase& ph = rows.phase[t];
-    TransitionMatrix::Arrays Q;  // copies of checked rows
+    TransitionMatrix::Arrays Q = std::move(ph.rows).release();  // copies of checked rows
     Q.group_start.resize(S + 1);
     for (std::uint64_t s = 0; s <= S; ++s) Q.group_start[s] = s * X;
     Q.row_start.resize(S * X + 1);
@@ -203,15 +213,19 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
     Q.value.resize(entries[t]);
     ph.reward.resize(S * X);
     ph.next_fixed.resize(S * X);
-    std::uint64_t j = 0;
     Q.row_start[0] = 0;
-    for (std::uint64_t k = 0; k < S * X; ++k) {
-      const std::uint32_t a = pi.actions[t][k];
-      const std::uint64_t r = (k / X) * A + a, j0 = P.row_start()[r], j1 = P.row_start()[r + 1];
-      std::copy(P.column().begin() + j0, P.column().begin() + j1, Q.column.begin() + j);
-      std::copy(P.value().begin() + j0, P.value().begin() + j1, Q.value.begin() + j);
-      j += j1 - j0;
-      Q.row_start[k + 1] = j;
+    for (std::int64_t k = 0; k < n; ++k) {
+      const std::uint64_t r = (std::uint64_t(k) / X) * A + act[k];
+      Q.row_start[k + 1] = Q.row_start[k] + (rs[r + 1] - rs[r]);
+    }
+    const auto& col = m.transitions.column();
+    const auto& val = m.transitions.value();
+#pragma omp parallel for if (parallel) num_threads(threads_) schedule(static)
+    for (std::int64_t k = 0; k < n; ++k) {
+      const std::uint32_t a = act[k];
+      const std::uint64_t r = (std::uint64_t(k) / X) * A + a, j0 = rs[r], j1 = rs[r + 1], j = Q.row_start[k];
+      std::copy(col.begin() + j0, col.begin() + j1, Q.column.begin() + j);
+      std::copy(val.begin() + j0, val.begin() + j1, Q.value.begin() + j);
       ph.reward[k] = m.reward[r];
       ph.next_fixed[k] = next.fixed_of[a];
     }
