@@ -1,5 +1,5 @@
 set terminal pngcairo size 960,640 noenhanced font ',10'
-set output '/tmp/s6/15b-cx3/.factors-memory.png.apsolve-tmp.26368.gnuplot'
+set output '/tmp/s8/cx/.factors-memory.png.apsolve-tmp.14394.gnuplot'
 set logscale xy
 set grid
 set key top left box opaque
@@ -15,44 +15,44 @@ set linetype 6 lc rgb '#8c564b' lw 2 pt 6
 set linetype 7 lc rgb '#e377c2' lw 2 pt 4
 set linetype 8 lc rgb '#000000' lw 2 pt 8
 $d0 << EOD
-2 10.0976562
-4 10.2265625
-8 10.625
-16 11.1210938
-32 12.4140625
-64 14.3671875
-128 18.8867188
-256 26.703125
+2 10.2460938
+4 10.3789062
+8 10.78125
+16 11.2695312
+32 12.5546875
+64 14.5195312
+128 19.0546875
+256 26.8710938
 EOD
 $d1 << EOD
-2 33.03125
-4 33.7617188
-8 42.3125
-16 32.890625
-32 37.8984375
-64 40.5390625
-128 49.4453125
-256 57.0546875
+2 33.15625
+4 33.8867188
+8 42.4335938
+16 33.0078125
+32 37.9492188
+64 40.5664062
+128 49.3828125
+256 56.9882812
 EOD
 $d2 << EOD
-2 10.7617188
-4 10.8867188
-8 11.7109375
-16 12.21875
-32 14.3789062
-64 16.3320312
-128 22.5898438
-256 30.40625
+2 10.8867188
+4 11.015625
+8 11.8710938
+16 12.359375
+32 14.515625
+64 16.4726562
+128 22.7460938
+256 30.5625
 EOD
 $d3 << EOD
-2 10.7617188
-4 10.8867188
-8 11.7109375
-16 12.21875
-32 14.3789062
-64 16.3320312
-128 18.8867188
-256 26.703125
+2 10.2460938
+4 10.3789062
+8 10.78125
+16 11.2734375
+32 12.5585938
+64 14.5234375
+128 19.0546875
+256 26.8710938
 EOD
 plot $d0 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/sweeps', $d1 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/direct', $d2 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/krylov', $d3 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/auto'
 unset output

@@ -1,5 +1,5 @@
 set terminal pngcairo size 960,640 noenhanced font ',10'
-set output '/tmp/s6/15b-cx3/.period-memory.png.apsolve-tmp.26368.gnuplot'
+set output '/tmp/s8/cx/.period-memory.png.apsolve-tmp.14394.gnuplot'
 set logscale xy
 set grid
 set key top left box opaque
@@ -15,32 +15,33 @@ set linetype 6 lc rgb '#8c564b' lw 2 pt 6
 set linetype 7 lc rgb '#e377c2' lw 2 pt 4
 set linetype 8 lc rgb '#000000' lw 2 pt 8
 $d0 << EOD
-1 10.421875
-2 10.5742188
-4 11.203125
-6 11.5273438
-30 20.875
-60 39.421875
+1 10.578125
+2 10.7304688
+4 11.3554688
+6 11.6875
+30 21.0273438
+60 39.5859375
 EOD
 $d1 << EOD
-1 15.71875
-2 35.8359375
-4 82.9921875
+1 15.9921875
+2 35.9765625
+4 83.0703125
 EOD
 $d2 << EOD
-1 10.6484375
-2 11.2304688
-4 13.578125
-6 14.7539062
-30 51.03125
+1 10.7890625
+2 11.3710938
+4 13.7382812
+6 14.9179688
+30 50.15625
+60 120.46875
 EOD
 $d3 << EOD
-1 10.6484375
-2 11.2304688
-4 11.203125
-6 11.5273438
-30 20.875
-60 39.4257812
+1 10.578125
+2 10.7304688
+4 11.3554688
+6 11.6875
+30 21.0273438
+60 39.5859375
 EOD
 plot $d0 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/sweeps', $d1 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/direct', $d2 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/krylov', $d3 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/auto'
 unset output

@@ -1,5 +1,5 @@
 set terminal pngcairo size 960,640 noenhanced font ',10'
-set output '/tmp/s6/15b-cx3/.period-time.png.apsolve-tmp.26368.gnuplot'
+set output '/tmp/s8/cx/.period-time.png.apsolve-tmp.14394.gnuplot'
 set logscale xy
 set grid
 set key top left box opaque
@@ -15,32 +15,33 @@ set linetype 6 lc rgb '#8c564b' lw 2 pt 6
 set linetype 7 lc rgb '#e377c2' lw 2 pt 4
 set linetype 8 lc rgb '#000000' lw 2 pt 8
 $d0 << EOD
-1 0.041221083
-2 0.046177996
-4 0.017550066
-6 0.058648214
-30 0.168909701
-60 0.199656918
+1 0.0014763
+2 0.003022884
+4 0.011122255
+6 0.012245906
+30 0.097780677
+60 0.195907712
 EOD
 $d1 << EOD
-1 0.217660096
-2 1.38954953
-4 8.08165155
+1 0.076121837
+2 0.410265987
+4 3.50734689
 EOD
 $d2 << EOD
-1 0.002838105
-2 0.010936971
-4 0.079499589
-6 0.087609826
-30 2.01245857
+1 0.002556508
+2 0.008854744
+4 0.032871005
+6 0.036762155
+30 0.632153675
+60 4.10198149
 EOD
 $d3 << EOD
-1 0.002467053
-2 0.004009921
-4 0.037176227
-6 0.046666232
-30 0.12934355
-60 0.222817826
+1 0.001889733
+2 0.003997162
+4 0.011371468
+6 0.011479884
+30 0.098775554
+60 0.196840111
 EOD
 plot $d0 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/sweeps', $d1 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/direct', $d2 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/krylov', $d3 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/auto'
 unset output

@@ -1,5 +1,5 @@
 set terminal pngcairo size 960,640 noenhanced font ',10'
-set output '/tmp/s6/15b-cx3/.sizes-kernels.png.apsolve-tmp.26368.gnuplot'
+set output '/tmp/s8/cx/.sizes-kernels.png.apsolve-tmp.14394.gnuplot'
 set logscale xy
 set grid
 set key top left box opaque
@@ -15,48 +15,48 @@ set linetype 6 lc rgb '#8c564b' lw 2 pt 6
 set linetype 7 lc rgb '#e377c2' lw 2 pt 4
 set linetype 8 lc rgb '#000000' lw 2 pt 8
 $d0 << EOD
-4 2.8139e-05
-9 1.9036e-05
-16 3.4284e-05
-36 2.7026e-05
-64 4.0029e-05
-144 5.3436e-05
-256 8.9556e-05
-576 9.3911e-05
-1024 0.00012693
+4 2.8825e-05
+9 3.3965e-05
+16 3.6429e-05
+36 3.147e-05
+64 5.7258e-05
+144 6.9792e-05
+256 8.5562e-05
+576 0.000127782
+1024 0.000189288
 EOD
 $d1 << EOD
-4 2.95325e-05
-9 3.0534e-05
-16 8.42735e-05
-36 0.0001257345
-64 0.0012962425
-144 0.0007251595
-256 0.007950261
-576 0.014459467
-1024 0.020726333
+4 2.81935e-05
+9 5.1107e-05
+16 8.23365e-05
+36 0.0001203585
+64 0.0003304515
+144 0.000542384
+256 0.0015036665
+576 0.003012128
+1024 0.0069556175
 EOD
 $d2 << EOD
-4 8.9942e-05
-9 0.000120224
-16 0.000250225
-36 0.000451273
-64 0.003289568
-144 0.00183852
-256 0.012012493
-576 0.052978649
-1024 0.060066207
+4 8.7827e-05
+9 0.000151347
+16 0.000223494
+36 0.000346146
+64 0.000810357
+144 0.001880056
+256 0.003285722
+576 0.008301434
+1024 0.015447379
 EOD
 $d3 << EOD
-4 0.001154339
-9 0.015672154
-16 0.01242918
-36 0.163337117
-64 0.615356
-144 2.78368801
-256 9.4475884
-576 38.8268179
-1024 131.608589
+4 0.000839372
+9 0.003968748
+16 0.012367907
+36 0.059006405
+64 0.183235347
+144 0.93088579
+256 2.9450492
+576 15.2867983
+1024 47.4422491
 EOD
 plot $d0 using 1:2 with linespoints pointsize 1.2 title 'evaluation L-cycle', $d1 using 1:2 with linespoints pointsize 1.2 title 'optimality backup, one phase', $d2 using 1:2 with linespoints pointsize 1.2 title 'improvement, factored (all phases)', $d3 using 1:2 with linespoints pointsize 1.2 title 'improvement, plain (all phases)'
 unset output

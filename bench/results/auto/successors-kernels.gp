@@ -1,5 +1,5 @@
 set terminal pngcairo size 960,640 noenhanced font ',10'
-set output '/tmp/s6/15b-cx3/.successors-kernels.png.apsolve-tmp.26368.gnuplot'
+set output '/tmp/s8/cx/.successors-kernels.png.apsolve-tmp.14394.gnuplot'
 set logscale xy
 set grid
 set key top left box opaque
@@ -15,44 +15,44 @@ set linetype 6 lc rgb '#8c564b' lw 2 pt 6
 set linetype 7 lc rgb '#e377c2' lw 2 pt 4
 set linetype 8 lc rgb '#000000' lw 2 pt 8
 $d0 << EOD
-1 2.64e-05
-2 2.997e-05
-4 3.7583e-05
-8 6.7339e-05
-16 0.000100616
-32 0.000215485
-64 0.000479737
-128 0.001631426
+1 3.3132e-05
+2 3.4566e-05
+4 4.195e-05
+8 6.7688e-05
+16 0.000138764
+32 0.000151808
+64 0.000361295
+128 0.000674459
 EOD
 $d1 << EOD
-1 2.89945e-05
-2 3.4922e-05
-4 4.53075e-05
-8 8.9638e-05
-16 0.00013518
-32 0.000241388
-64 0.00477535
-128 0.0056471755
+1 3.88335e-05
+2 4.0146e-05
+4 5.1773e-05
+8 9.4664e-05
+16 0.000167192
+32 0.000258084
+64 0.000505088
+128 0.001198829
 EOD
 $d2 << EOD
-1 0.000143774
-2 0.000153717
-4 0.000189089
-8 0.000246398
-16 0.000387496
-32 0.00061737
-64 0.002026937
-128 0.009354796
+1 0.000148602
+2 0.000144113
+4 0.000183077
+8 0.000255575
+16 0.000388266
+32 0.000563318
+64 0.001049001
+128 0.002584352
 EOD
 $d3 << EOD
-1 0.006563692
-2 0.003205161
-4 0.003275022
-8 0.007380474
-16 0.011516107
-32 0.012617244
-64 0.017262662
-128 0.026484455
+1 0.003567948
+2 0.003306522
+4 0.003312643
+8 0.003667305
+16 0.003895079
+32 0.003957586
+64 0.005164927
+128 0.006283618
 EOD
 plot $d0 using 1:2 with linespoints pointsize 1.2 title 'evaluation L-cycle', $d1 using 1:2 with linespoints pointsize 1.2 title 'optimality backup, one phase', $d2 using 1:2 with linespoints pointsize 1.2 title 'improvement, factored (all phases)', $d3 using 1:2 with linespoints pointsize 1.2 title 'improvement, plain (all phases)'
 unset output

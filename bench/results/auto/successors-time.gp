@@ -1,5 +1,5 @@
 set terminal pngcairo size 960,640 noenhanced font ',10'
-set output '/tmp/s6/15b-cx3/.successors-time.png.apsolve-tmp.26368.gnuplot'
+set output '/tmp/s8/cx/.successors-time.png.apsolve-tmp.14394.gnuplot'
 set logscale xy
 set grid
 set key top left box opaque
@@ -15,38 +15,39 @@ set linetype 6 lc rgb '#8c564b' lw 2 pt 6
 set linetype 7 lc rgb '#e377c2' lw 2 pt 4
 set linetype 8 lc rgb '#000000' lw 2 pt 8
 $d0 << EOD
-1 0.019588279
-2 0.022585703
-4 0.048510527
-8 0.043291151
-16 0.088296733
-32 0.177548884
-64 0.423241345
-128 0.828988632
+1 0.011756948
+2 0.007950339
+4 0.006350986
+8 0.008420371
+16 0.011232554
+32 0.01928137
+64 0.034632877
+128 0.073009836
 EOD
 $d1 << EOD
-1 0.068241569
-2 0.83513404
+1 0.027124125
+2 0.300416209
+4 3.09385762
 EOD
 $d2 << EOD
-1 0.071266708
-2 0.05872482
-4 0.035958725
-8 0.047884747
-16 0.084795802
-32 0.098290986
-64 0.314394747
-128 1.08436486
+1 0.033930344
+2 0.019762744
+4 0.017260188
+8 0.02754802
+16 0.043962663
+32 0.080084383
+64 0.153060595
+128 1.03115928
 EOD
 $d3 << EOD
-1 0.020379873
-2 0.047510271
-4 0.034645313
-8 0.033123566
-16 0.081498619
-32 0.19832668
-64 0.470088259
-128 0.840201651
+1 0.015970731
+2 0.007661411
+4 0.006489579
+8 0.008209721
+16 0.013522568
+32 0.018978897
+64 0.034505125
+128 0.069787073
 EOD
 plot $d0 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/sweeps', $d1 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/direct', $d2 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/krylov', $d3 using 1:2 with linespoints pointsize 1.2 title 'ap-pi/auto'
 unset output
