@@ -12,6 +12,7 @@
 #include "apsolve/generators.hpp"
 #include "apsolve/solvers.hpp"
 #include "apsolve/table_layout.hpp"
+#include "reference.hpp"
 
 using namespace apsolve;
 
@@ -73,22 +74,38 @@ TEST_CASE("every solver reports `interrupted` in its result when stop is set bef
   }
 }
 
+// Sweeps only (Figure 1), and the automatic choice on a deterministic random chain at
+// gamma = 0.99: the rule names Krylov, the probe measures c near gamma and hands over after 3
+// cycles, and the certifying sweeps must go on counting from the probe's.
 TEST_CASE("evaluate_policy calls progress once per cycle, ending at the reported bound") {
-  const Model m = make_figure1();
-  std::vector<Progress> seen;
-  EvaluationOptions o;
-  o.evaluation = Evaluation::sweeps;
-  o.limits.tolerance = 1e-10;
-  o.limits.progress = [&](const Progress& p) { seen.push_back(p); };
-  const EvaluationResult ev = evaluate_policy(m, TableLayout(m.schedule, m.num_states()).initial_policy(), o);
-  REQUIRE(ev.outcome.converged());
-  REQUIRE(seen.size() == ev.outcome.sweeps);
-  for (std::size_t k = 0; k < seen.size(); ++k) {
-    CHECK(std::string(seen[k].method) == "evaluation");
-    CHECK(seen[k].sweeps == k + 1);
+  const Model fig = make_figure1();
+  const Model chain = ref::random_model(60, {3}, {1}, 1, 0.99, 3);
+  for (const auto& [m, evaluation] : {std::pair{&fig, Evaluation::sweeps}, std::pair{&chain, Evaluation::automatic}}) {
+    CAPTURE(to_string(evaluation));
+    std::vector<Progress> seen;
+    EvaluationOptions o;
+    o.evaluation = evaluation;
+    o.limits.tolerance = 1e-10;
+    o.limits.progress = [&](const Progress& p) { seen.push_back(p); };
+    const PeriodicPolicy pi = TableLayout(m->schedule, m->num_states()).initial_policy();
+    const EvaluationResult ev = evaluate_policy(*m, pi, o);
+    REQUIRE(ev.outcome.converged());
+    REQUIRE(seen.size() == ev.outcome.sweeps);
+    for (std::size_t k = 0; k < seen.size(); ++k) {
+      CHECK(std::string(seen[k].method) == "evaluation");
+      CHECK(seen[k].sweeps == k + 1);
+    }
+    CHECK(seen.back().bound == ev.outcome.error_bound);
+    CHECK(seen.back().bound <= 1e-10);
+    if (evaluation == Evaluation::automatic) {
+      // The hand-over happened: sweeps alone need thousands of cycles here.
+      o.evaluation = Evaluation::sweeps;
+      o.limits.progress = nullptr;
+      const EvaluationResult swept = evaluate_policy(*m, pi, o);
+      CHECK(seen.size() > kProbeCycles);
+      CHECK(seen.size() * 10 < swept.outcome.sweeps);
+    }
   }
-  CHECK(seen.back().bound == ev.outcome.error_bound);
-  CHECK(seen.back().bound <= 1e-10);
 }
 
 TEST_CASE("a baseline's limits reach its standard PI whole: progress and the sweep cap") {

@@ -92,8 +92,16 @@ EvaluationStep evaluate(E& e, const EvaluationChoice& choice, const PeriodicPoli
     if (probe.status != Status::sweep_limit || probe.sweeps >= budget) return probe;
   }
   if (choice.method != Evaluation::sweeps) solve(pi, W, tolerance);
-  EvaluationStep step = sweep(e, pi, W, tolerance, budget - probe.sweeps, stop, Always{}, on_cycle);
-  step.sweeps += probe.sweeps;
+  // The certifying sweeps go on counting from the probe's, in what they report too.
+  const std::uint64_t before = probe.sweeps;
+  const auto counted = [&](const EvaluationStep& s) {
+    EvaluationStep total = s;
+    total.sweeps += before;
+    on_cycle(total);
+  };
+  EvaluationStep step = sweep(e, pi, W, tolerance, budget - before, stop, Always{},
+                              on_cycle && before > 0 ? std::function<void(const EvaluationStep&)>(counted) : on_cycle);
+  step.sweeps += before;
   return step;
 }
 
