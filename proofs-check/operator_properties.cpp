@@ -204,12 +204,25 @@ void lemma2(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& tal
     check_contraction(m, ops, H, std::pow(m.discount, L), "gamma^L", rng, tally);
 }
 
-apsolve::SolveOptions single_thread(double tolerance, apsolve::Evaluation method) {
+// Twice the cycles Theorem 1's rate needs from zero tables to a certified bound of `tolerance`:
+// the error starts below B0 = max|R| / (1 - gamma) + 1 and shrinks by gamma^L per cycle, and the
+// bound is at most 2 gamma^L / (1 - gamma^L) times the error before the cycle. A correct
+// evaluation stops within it (at the tolerance or at the precision limit); a faulty operator
+// that does not contract stops at it, with status sweep_limit, instead of running a million.
+std::uint64_t theorem1_sweeps(const Model& m, double tolerance) {
+  const double gL = std::pow(m.discount, m.period());
+  if (!(gL > 0.0)) return 10;
+  const double b0 = max_abs(m.reward) / (1.0 - m.discount) + 1.0;
+  const double k = std::log(tolerance * (1.0 - gL) / (2.0 * b0)) / std::log(gL) + 1.0;
+  return static_cast<std::uint64_t>(std::min(2.0 * std::max(k, 1.0) + 10.0, 1e6));
+}
+
+apsolve::SolveOptions single_thread(const Model& m, double tolerance, apsolve::Evaluation method) {
   apsolve::SolveOptions o;
   o.limits.tolerance = tolerance;
   o.evaluation = method;
   o.limits.threads = 1;
-  o.limits.max_sweeps = 1'000'000;
+  o.limits.max_sweeps = theorem1_sweeps(m, tolerance);
   return o;
 }
 
@@ -217,7 +230,7 @@ apsolve::SolveOptions single_thread(double tolerance, apsolve::Evaluation method
 apsolve::EvaluationStep evaluate(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W,
                                  apsolve::Evaluation method, double tolerance, Tally& tally) {
   W = ops.layout().zero_tables();
-  const auto step = apsolve::evaluate_in_place(ops, pi, W, method, tolerance, 1'000'000, nullptr);
+  const auto step = apsolve::evaluate_in_place(ops, pi, W, method, tolerance, theorem1_sweeps(ops.model(), tolerance), nullptr);
   const bool ok = step.status == apsolve::Status::converged || step.status == apsolve::Status::precision_limit;
   tally.check(ok, ok ? -INFINITY : INFINITY, [&] {  // a status has no margin
     return fmt::format("evaluate_in_place ({}) stopped with '{}'", apsolve::to_string(method),
@@ -245,7 +258,7 @@ void corollary1(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally&
       ValueTables W;
       const auto step = evaluate(ops, pi, W, method, 1e-10, tally);
       // evaluate_policy is this computation from zero tables: its tables are these, bit for bit.
-      const auto ev = apsolve::evaluate_policy(ops, pi, apsolve::evaluation_options(single_thread(1e-10, method)));
+      const auto ev = apsolve::evaluate_policy(ops, pi, apsolve::evaluation_options(single_thread(m, 1e-10, method)));
       tally.check(ev.tables == W, ev.tables == W ? -INFINITY : INFINITY, [&] {
         return fmt::format("{}: evaluate_policy's tables differ from evaluate_in_place's", apsolve::to_string(method));
       });
