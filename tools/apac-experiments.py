@@ -14,17 +14,20 @@ and density, alpha over every factor) for the methods it changes. Then, per task
 a learning-curve PNG (mean over seeds with a shaded standard error; gnuplot), a summary CSV of
 those curves, and a Markdown table of final returns (mean +- standard error, per seed,
 steps/s) and of AP-AC minus each baseline with a 95 % bootstrap confidence interval; plus one
-REPORT.md of all tables. --report-only redoes the reports from the CSVs present.
+REPORT.md of all tables, ending with the paper's Figure-5 claims decided from the finished runs
+(tools/apac_claims.py). --report-only redoes the reports from the CSVs present.
 """
 import argparse
 import concurrent.futures
 import csv
 import math
 import os
-import random
 import subprocess
 import sys
 import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from apac_claims import bootstrap_difference, claims_report  # noqa: E402
 
 COLOURS = {"ap-ac": "#1f4fd1", "sac": "#2ca02c", "sac-ap-env": "#17becf",
            "sac-l": "#d62fc9", "sac-l-compact": "#d62728"}
@@ -92,20 +95,12 @@ def load_curve(path, column="return_mean"):
         return [(int(r["step"]), float(r[column])) for r in csv.DictReader(f)]
 
 
-def bootstrap_difference(a, b, resamples=10000, seed=19):
-    """Mean of a minus mean of b and its 95 % percentile bootstrap interval, resampling the
-    seeds of each method independently (the runs of two methods are not paired)."""
-    rng = random.Random(seed)
-    diffs = sorted(sum(rng.choices(a, k=len(a))) / len(a) - sum(rng.choices(b, k=len(b))) / len(b)
-                   for _ in range(resamples))
-    return (sum(a) / len(a) - sum(b) / len(b), diffs[int(0.025 * resamples)],
-            diffs[int(0.975 * resamples) - 1])
-
-
-def method_paths(args, task, method, seeds, tag):
+def method_paths(args, task, method, seeds, variant):
     """The run CSVs of a method in a variant; a method the variant does not change is read
-    from the fixed runs."""
-    for t in (tag, args.tag):
+    from the fixed runs (never a method it changes: those wait for their own runs)."""
+    tag, _, applies = VARIANTS[variant]
+    tags = (args.tag + tag,) if applies(task, method) else (args.tag + tag, args.tag)
+    for t in tags:
         paths = [os.path.join(args.out, "runs", run_name(task, method, seed, t) + ".csv")
                  for seed in seeds]
         paths = [p for p in paths if os.path.exists(p)]
@@ -129,11 +124,11 @@ def mean_se(values):
     return m, math.sqrt(var / n)
 
 
-def report_task(args, task, methods, seeds, tag):
-    base = os.path.splitext(os.path.basename(task))[0] + tag
-    curves, train_curves, table, all_finals = {}, {}, [], {}
+def report_task(args, task, methods, seeds, variant):
+    base = os.path.splitext(os.path.basename(task))[0] + args.tag + VARIANTS[variant][0]
+    curves, train_curves, table, all_finals, done_finals = {}, {}, [], {}, {}
     for method in methods:
-        paths = method_paths(args, task, method, seeds, tag)
+        paths = method_paths(args, task, method, seeds, variant)
         if not paths:
             continue
         runs = [load_curve(p) for p in paths]
@@ -144,6 +139,7 @@ def report_task(args, task, methods, seeds, tag):
         train_curves[method] = mean_curve(train_runs)
         finals = [r[-1][1] for r in runs]
         all_finals[method] = finals
+        done_finals[method] = [r[-1][1] for r, p in zip(runs, paths) if finished(p, args.steps)]
         m, se = mean_se(finals)
         # The last evaluation alone is noisy (a few episodes); the mean of the last three
         # evaluations of each seed is reported beside it.
@@ -157,7 +153,7 @@ def report_task(args, task, methods, seeds, tag):
         table.append((method, len(runs), min(r[-1][0] for r in runs), m, se, tail_m, tail_se,
                       finals, train_m, train_se, sum(rates) / len(rates)))
     if not curves:
-        return ""
+        return "", {}
     summary = os.path.join(args.out, base + "-curves.csv")
     with open(summary + ".tmp", "w") as f:
         f.write("method,step,return_mean,return_se\n")
@@ -188,7 +184,7 @@ def report_task(args, task, methods, seeds, tag):
     text = "\n".join(lines) + "\n"
     with open(os.path.join(args.out, base + "-final.md"), "w") as f:
         f.write(text)
-    return text
+    return text, done_finals
 
 
 def plot_task(args, base, suffix, curves, title):
@@ -259,9 +255,19 @@ def main():
                 failed += not status.startswith(("ok", "skipped"))
                 print(f"[{i}/{len(grid)}] {name}: {status} ({secs:.0f} s, "
                       f"{time.time() - start:.0f} s elapsed)", flush=True)
-    report = [report_task(args, t, methods, seeds, args.tag + VARIANTS[v][0])
-              for v in args.variants.split(",") for t in tasks
-              if v == "fixed" or t in args.paper_tasks.split(",")]
+    report = []
+    for v in args.variants.split(","):
+        tag = args.tag + VARIANTS[v][0]
+        vtasks = [t for t in tasks if v == "fixed" or t in args.paper_tasks.split(",")]
+        finals = {}
+        for t in vtasks:
+            text, done = report_task(args, t, methods, seeds, v)
+            if text:
+                report.append(text)
+                finals[os.path.splitext(os.path.basename(t))[0]] = done
+        if finals:
+            report.append(claims_report(finals, len(seeds), f"{v} variant" + (f" ({tag})" if tag else ""),
+                                        trend=v == "fixed"))
     with open(os.path.join(args.out, "REPORT" + args.tag + ".md"), "w") as f:
         f.write("\n".join(r for r in report if r))
     print("\n".join(r for r in report if r))

@@ -20,6 +20,10 @@ if(APSOLVE_BUILD_TOOLS)
     add_test(NAME apac_experiments_smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apac_experiments_smoke.sh
              $<TARGET_FILE:apac_train_tool> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/apac-experiments-smoke ${Python3_EXECUTABLE})
     set_tests_properties(apac_experiments_smoke PROPERTIES TIMEOUT 600 ENVIRONMENT OMP_NUM_THREADS=1)
+    # The report's Figure-5 claims on synthetic runs whose verdicts follow from the data.
+    add_test(NAME apac_claims COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/apac_claims_test.py
+             ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/apac-claims)
+    set_tests_properties(apac_claims PROPERTIES TIMEOUT 300)
   else()
     apsolve_module_missing("AP-AC test apac_experiments_smoke" "python3 and gnuplot" "python3 gnuplot-nox")
   endif()

@@ -1,0 +1,126 @@
+#!/usr/bin/env python3
+"""The Figure-5 claims section of tools/apac-experiments.py's report, on synthetic run CSVs
+built so that each verdict follows from the data by an argument that needs no bootstrap:
+every value of one method above every value of the other makes every resampled difference
+positive; two methods with the same values give an interval symmetric around zero.
+
+  apac_claims_test.py SOURCE_DIR OUT_DIR
+"""
+import os
+import shutil
+import subprocess
+import sys
+
+src, out = sys.argv[1], sys.argv[2]
+sys.path.insert(0, os.path.join(src, "tools"))
+import apac_claims  # noqa: E402
+
+failures = []
+
+
+def check(cond, what):
+    if not cond:
+        failures.append(what)
+
+
+# The helpers, on hand-computed cases.
+check(apac_claims.ranks([6, 3, 6, 8]) == [2.5, 1.0, 2.5, 4.0], "ranks with ties")
+check(abs(apac_claims.spearman([3, 6, 6, 8, 16], [5, 4, 4, 2, 1]) + 1.0) < 1e-12, "spearman -1")
+check(abs(apac_claims.spearman([1, 2, 3], [1, 3, 2]) - 0.5) < 1e-12, "spearman 0.5")
+check(apac_claims.sign_verdict(1, 2, +1) == "holds", "holds")
+check(apac_claims.sign_verdict(-2, -1, +1) == "does not hold", "does not hold")
+check(apac_claims.sign_verdict(-1, 1, +1) == "cannot be decided", "undecided")
+check(apac_claims.sign_verdict(-2, -1, -1) == "holds", "negative side")
+
+SPREAD = [-4.0, -2.0, 0.0, 2.0, 4.0]  # five seeds around a level
+
+
+def level(x):
+    return [x + d for d in SPREAD]
+
+
+# Final returns per task and method. AP-AC's level is 1000 on every task; SAC-L's relative gap
+# (SAC-L - AP-AC) / AP-AC falls with the action dimension (0, -0.2, -0.2, -0.4, -0.8).
+finals = {
+    "hopper": {"ap-ac": level(1000), "sac": level(1000), "sac-ap-env": level(1000),
+               "sac-l": level(1000), "sac-l-compact": level(500)},
+    "walker2d": {"ap-ac": level(1000), "sac": level(100), "sac-ap-env": level(600),
+                 "sac-l": level(800), "sac-l-compact": level(700)},
+    "halfcheetah": {"ap-ac": level(1000), "sac": level(1000), "sac-ap-env": level(300),
+                    "sac-l": level(800), "sac-l-compact": level(1500)},
+    "ant": {"ap-ac": level(1000), "sac": level(200), "sac-ap-env": level(500),
+            "sac-l": level(600), "sac-l-compact": level(900)},
+    "sumo-2x2": {"ap-ac": level(1000), "sac": level(100), "sac-ap-env": level(50),
+                 "sac-l": level(200), "sac-l-compact": level(150)},
+}
+expected = {  # (claim, task) -> verdict
+    ("AP-AC on par with sac", "hopper"): "not contradicted",
+    ("AP-AC on par with sac-l-compact", "hopper"): "does not hold",
+    ("AP-AC outperforms sac", "walker2d"): "holds",
+    ("AP-AC outperforms sac", "halfcheetah"): "cannot be decided",
+    ("AP-AC outperforms sac-l-compact", "halfcheetah"): "does not hold",
+    ("AP-AC outperforms sac-l-compact", "sumo-2x2"): "holds",
+    ("SAC's naive projection below SAC in AP-Env", "walker2d"): "holds",
+    ("SAC's naive projection below SAC in AP-Env", "halfcheetah"): "does not hold",
+    ("SAC's naive projection below SAC in AP-Env", "sumo-2x2"): "does not hold",
+    ("SAC-L-compact better than SAC-L (high-dimensional actions)", "ant"): "holds",
+    ("SAC-L-compact better than SAC-L (high-dimensional actions)", "sumo-2x2"): "does not hold",
+}
+
+
+def write_runs(root, steps=1000, unfinished=()):
+    shutil.rmtree(root, ignore_errors=True)
+    os.makedirs(os.path.join(root, "runs"))
+    for task, methods in finals.items():
+        for method, values in methods.items():
+            for seed, v in enumerate(values, 1):
+                name = f"{task}-{method}-s{seed}"
+                last = steps // 2 if name in unfinished else steps
+                with open(os.path.join(root, "runs", name + ".csv"), "w") as f:
+                    f.write("step,return_mean,train_return,seconds\n")
+                    f.write(f"{steps // 2},{v / 2},{v / 2},1.0\n")
+                    if last == steps:
+                        f.write(f"{steps},{v},{v},2.0\n")
+
+
+def report(root):
+    cmd = [sys.executable, os.path.join(src, "tools", "apac-experiments.py"), "--out", root,
+           "--tasks", ",".join(finals), "--seeds", "1,2,3,4,5", "--steps", "1000", "--report-only"]
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    with open(os.path.join(root, "REPORT.md")) as f:
+        text = f.read()
+    rows = {}
+    for line in text[text.index("## Figure-5 claims"):].splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) == 5 and cells[0] not in ("claim", "---"):
+            rows[(cells[0], cells[1])] = cells[2:]
+    return rows
+
+
+root = os.path.join(out, "complete")
+write_runs(root)
+rows = report(root)
+check(len(rows) == 5 * 4 + 5 + 2 + 1, f"{len(rows)} claim rows")
+for key, verdict in expected.items():
+    check(key in rows and rows[key][2].startswith(verdict), f"{key}: {rows.get(key)}, expected {verdict}")
+# The difference column is the difference of the means.
+d = sum(finals["walker2d"]["ap-ac"]) / 5 - sum(finals["walker2d"]["sac"]) / 5
+check(rows[("AP-AC outperforms sac", "walker2d")][0] == f"{d:.1f}", "difference of means")
+trend = [v for k, v in rows.items() if k[0].startswith("SAC-L relatively worse")]
+check(len(trend) == 1 and trend[0][0] == "-1.00" and trend[0][2] == "holds",
+      f"trend row {trend}: ranks of (0, -0.2, -0.2, -0.4, -0.8) against (3, 6, 6, 8, 16)")
+
+# An unfinished seed holds back its comparisons and the trend; a finished subset of the other
+# tasks is still decided.
+root = os.path.join(out, "unfinished")
+write_runs(root, unfinished={"ant-sac-l-s4"})
+rows = report(root)
+check(rows[("AP-AC outperforms sac-l", "ant")][2] == "pending (4 of 5 seeds)", "pending row")
+check(rows[("AP-AC outperforms sac", "ant")][2] == "holds", "other ant rows decided")
+trend = [v for k, v in rows.items() if k[0].startswith("SAC-L relatively worse")]
+check(trend and trend[0][2] == "pending (4 of 5 tasks complete)", f"trend pending: {trend}")
+
+if failures:
+    print("apac_claims_test: FAIL:\n  " + "\n  ".join(failures), file=sys.stderr)
+    sys.exit(1)
+print(f"apac_claims_test: ok ({len(expected)} verdicts, trend, pending)")

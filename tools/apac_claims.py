@@ -1,0 +1,145 @@
+"""The paper's Figure-5 claims (Section 5), decided from the final returns of finished runs.
+
+Each claim is a sign: a 95 % percentile bootstrap interval of a difference of means over seeds
+(seeds resampled independently per method: runs of two methods are not paired). The claim
+holds when the interval lies on its side of zero, does not hold when it lies on the other
+side, and cannot be decided when it contains zero. A comparison waits ("pending") until every
+requested seed of both methods has finished, and fewer than MIN_SEEDS seeds decide nothing.
+No correction for the number of comparisons is made, and a percentile interval from 5 seeds is,
+if anything, too narrow: a "holds" from 5 seeds is weak evidence, a "does not hold" strong
+evidence against the claim at this budget.
+"""
+import random
+
+# Action dimensions as the paper lists them for the trend claim (Section 5).
+ACTION_DIMS = {"hopper": 3, "walker2d": 6, "halfcheetah": 6, "ant": 8, "sumo-2x2": 16}
+BASELINES = ("sac", "sac-ap-env", "sac-l", "sac-l-compact")
+# "better than SAC-L in high-dimensional action tasks": the two with the most action dimensions.
+HIGH_DIMENSIONAL = ("ant", "sumo-2x2")
+ON_PAR_TASKS = ("hopper",)  # "except for Hopper where AP-AC and baselines are on par"
+# Fewer seeds than this decide nothing: the interval of one or two seeds is degenerate.
+MIN_SEEDS = 3
+
+
+def mean(xs):
+    return sum(xs) / len(xs)
+
+
+def bootstrap_difference(a, b, resamples=10000, seed=19):
+    """Mean of a minus mean of b and its 95 % percentile bootstrap interval."""
+    rng = random.Random(seed)
+    diffs = sorted(mean(rng.choices(a, k=len(a))) - mean(rng.choices(b, k=len(b)))
+                   for _ in range(resamples))
+    return mean(a) - mean(b), diffs[int(0.025 * resamples)], diffs[int(0.975 * resamples) - 1]
+
+
+def sign_verdict(lo, hi, side):
+    """side +1: the claim says the difference is positive; -1: negative."""
+    if side * lo > 0 and side * hi > 0:
+        return "holds"
+    if side * lo < 0 and side * hi < 0:
+        return "does not hold"
+    return "cannot be decided"
+
+
+def ranks(xs):
+    """Ranks from 1, ties sharing their average rank."""
+    order = sorted(range(len(xs)), key=lambda i: xs[i])
+    r = [0.0] * len(xs)
+    i = 0
+    while i < len(order):
+        j = i
+        while j + 1 < len(order) and xs[order[j + 1]] == xs[order[i]]:
+            j += 1
+        for k in range(i, j + 1):
+            r[order[k]] = (i + j) / 2 + 1
+        i = j + 1
+    return r
+
+
+def spearman(xs, ys):
+    rx, ry = ranks(xs), ranks(ys)
+    mx, my = mean(rx), mean(ry)
+    sxy = sum((a - mx) * (b - my) for a, b in zip(rx, ry))
+    sxx = sum((a - mx) ** 2 for a in rx)
+    syy = sum((b - my) ** 2 for b in ry)
+    return sxy / (sxx * syy) ** 0.5 if sxx > 0 and syy > 0 else 0.0
+
+
+def relative_gap(sac_l, ap_ac):
+    return (mean(sac_l) - mean(ap_ac)) / abs(mean(ap_ac))
+
+
+def trend_interval(tasks, finals, resamples=10000, seed=23):
+    """Spearman correlation of action dimension with SAC-L's gap to AP-AC relative to AP-AC's
+    mean, and its bootstrap interval (seeds resampled within each task and method)."""
+    dims = [ACTION_DIMS[t] for t in tasks]
+    point = spearman(dims, [relative_gap(finals[t]["sac-l"], finals[t]["ap-ac"]) for t in tasks])
+    rng = random.Random(seed)
+    rs = []
+    for _ in range(resamples):
+        gaps = []
+        for t in tasks:
+            a, b = finals[t]["sac-l"], finals[t]["ap-ac"]
+            gaps.append(relative_gap(rng.choices(a, k=len(a)), rng.choices(b, k=len(b))))
+        rs.append(spearman(dims, gaps))
+    rs.sort()
+    return point, rs[int(0.025 * resamples)], rs[int(0.975 * resamples) - 1]
+
+
+def complete(finals, task, methods, seeds):
+    return all(len(finals.get(task, {}).get(m, [])) == seeds for m in methods)
+
+
+def claims_report(finals, seeds, title, trend=True):
+    """finals: {task: {method: [final return of each finished seed]}}; seeds: how many each
+    (task, method) must have; trend: whether to decide the claim across all five tasks.
+    Returns Markdown."""
+    tasks = [t for t in ACTION_DIMS if t in finals]
+    if not tasks:
+        return ""
+    lines = [f"## Figure-5 claims: {title}", "",
+             f"Final returns, {seeds} seeds per method; 95 % bootstrap intervals. "
+             "See tools/apac_claims.py for the rules.", "",
+             "| claim | task | difference | 95 % CI | verdict |", "|---|---|---|---|---|"]
+
+    def compare(claim, task, a, b, rule):
+        if not complete(finals, task, (a, b), seeds):
+            have = min(len(finals.get(task, {}).get(m, [])) for m in (a, b))
+            lines.append(f"| {claim} | {task} | | | pending ({have} of {seeds} seeds) |")
+            return
+        d, lo, hi = bootstrap_difference(finals[task][a], finals[task][b])
+        if seeds < MIN_SEEDS:
+            v = f"cannot be decided ({seeds} seeds, fewer than {MIN_SEEDS})"
+        elif rule == "on par":
+            # An equivalence claim: an interval containing zero does not contradict it.
+            v = ("not contradicted (no difference detected; equivalence not tested)"
+                 if lo <= 0 <= hi else "does not hold")
+        else:
+            v = sign_verdict(lo, hi, +1)
+        lines.append(f"| {claim} | {task} | {d:.1f} | [{lo:.1f}, {hi:.1f}] | {v} |")
+
+    for t in tasks:
+        for b in BASELINES:
+            if t in ON_PAR_TASKS:
+                compare(f"AP-AC on par with {b}", t, "ap-ac", b, "on par")
+            else:
+                compare(f"AP-AC outperforms {b}", t, "ap-ac", b, "greater")
+    for t in tasks:
+        compare("SAC's naive projection below SAC in AP-Env", t, "sac-ap-env", "sac", "greater")
+    for t in tasks:
+        if t in HIGH_DIMENSIONAL:
+            compare("SAC-L-compact better than SAC-L (high-dimensional actions)", t,
+                    "sac-l-compact", "sac-l", "greater")
+    if not trend:
+        return "\n".join(lines) + "\n"
+    name = "SAC-L relatively worse as the action dimension grows"
+    ready = [t for t in tasks if complete(finals, t, ("sac-l", "ap-ac"), seeds)]
+    if len(ready) == len(ACTION_DIMS):
+        r, lo, hi = trend_interval(ready, finals)
+        v = sign_verdict(lo, hi, -1) if seeds >= MIN_SEEDS else f"cannot be decided ({seeds} seeds)"
+        lines.append(f"| {name} (Spearman, dimension vs (SAC-L − AP-AC)/abs(AP-AC)) | all five "
+                     f"| {r:.2f} | [{lo:.2f}, {hi:.2f}] | {v} |")
+    else:
+        lines.append(f"| {name} | all five | | | pending ({len(ready)} of {len(ACTION_DIMS)} tasks complete) |")
+    return "\n".join(lines) + "\n"
