@@ -37,35 +37,34 @@ bool stopped(const E& e, const std::atomic<bool>* stop) {
   return e.any(stop && stop->load(std::memory_order_relaxed));
 }
 
-// Evaluation sweeps from W until the certified bound is at most `tolerance`, at most `budget`
-// cycles; stops at the precision limit, where more sweeps cannot certify anything tighter, and
-// (status sweep_limit) when keep_going(step) turns false after a cycle.
-struct Always { bool operator()(const EvaluationStep&) const { return true; } };
-template <class E, class KeepGoing = Always>
-EvaluationStep sweep(E& e, const PeriodicPolicy& pi, ValueTables& W, double tolerance,
-                     std::uint64_t budget, const std::atomic<bool>* stop, KeepGoing&& keep_going = {},
-                     const std::function<void(const EvaluationStep&)>& on_cycle = {}) {
+// Evaluation sweeps from W until the certified bound is at most `tolerance`, until `budget`
+// cycles in all (`done` of them before this call); stops at the precision limit, where more
+// sweeps cannot certify anything tighter, and (status sweep_limit) when observe(step), which
+// sees every cycle, returns false.
+template <class E, class Observe>
+EvaluationStep sweep(E& e, const PeriodicPolicy& pi, ValueTables& W, double tolerance, std::uint64_t budget,
+                     std::uint64_t done, const std::atomic<bool>* stop, Observe&& observe) {
   const double gL = e.local().contraction_modulus();
-  EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
+  EvaluationStep step{Status::sweep_limit, INFINITY, INFINITY, INFINITY, done};
   double last_width = 0.0;
   while (step.sweeps < budget) {
     if (stopped(e, stop)) return step.status = Status::interrupted, step;
     // Copying the policy's rows takes about one cycle: only once a first cycle has not settled it.
-    if (step.sweeps == 1) e.select_rows(pi);
+    if (step.sweeps == done + 1) e.select_rows(pi);
     const ChangeRange change = e.evaluation_cycle(pi, W);
     ++step.sweeps;
     step.residual = change.residual();
     const CycleBound b = certified_bound(gL, change, e.rounding_allowance(e.max_abs(W[0])));
     centre_tables(W, e.local().model().discount, b.centre);
     const double width = change.empty() ? 0.0 : change.high - change.low;
-    step.contraction = step.sweeps > 1 && last_width > 0.0 ? width / last_width : 1.0;
+    step.contraction = step.sweeps > done + 1 && last_width > 0.0 ? width / last_width : 1.0;
     last_width = width;
     step.bound = b.bound;
     step.table_bound = b.table_bound;
-    if (on_cycle && e.reports()) on_cycle(step);
+    const bool more = observe(step);
     if (step.bound <= tolerance) return step.status = Status::converged, step;
     if (b.precision_limit) return step.status = Status::precision_limit, step;
-    if (!keep_going(step)) break;
+    if (!more) break;
   }
   return step;
 }
@@ -74,35 +73,34 @@ EvaluationStep sweep(E& e, const PeriodicPolicy& pi, ValueTables& W, double tole
 // linear solve (direct or Krylov), then sweeps certify. Under a provisional Krylov choice
 // (probe) the sweeps run first and hand over to the solve once, from the kProbeCycles-th cycle
 // on, the contraction they measure (geometric mean of the last two cycles') needs more cycles
-// to reach the tolerance than a Krylov solve costs.
+// to reach the tolerance than a Krylov solve costs. `on_cycle` sees every cycle, numbered
+// from the evaluation's first.
 template <class E, class LinearSolve>
 EvaluationStep evaluate(E& e, const EvaluationChoice& choice, const PeriodicPolicy& pi, ValueTables& W,
                         double tolerance, std::uint64_t budget, const std::atomic<bool>* stop,
                         LinearSolve&& solve, const std::function<void(const EvaluationStep&)>& on_cycle = {}) {
+  const auto report = [&](const EvaluationStep& s) {
+    if (on_cycle && e.reports()) on_cycle(s);
+  };
   EvaluationStep probe{Status::sweep_limit, INFINITY, INFINITY, INFINITY, 0};
   if (choice.method != Evaluation::sweeps && choice.probe) {
     double previous = 1.0;
-    probe = sweep(e, pi, W, tolerance, budget, stop, [&](const EvaluationStep& s) {
+    probe = sweep(e, pi, W, tolerance, budget, 0, stop, [&](const EvaluationStep& s) {
+      report(s);
       const double c = std::sqrt(s.contraction * previous);
       previous = s.contraction;
       if (s.sweeps < kProbeCycles) return true;
       const double needed = c < 1.0 ? std::log(tolerance / s.bound) / std::log(std::max(c, 1e-300)) : INFINITY;
       return needed <= choice.krylov_passes;
-    }, on_cycle);
+    });
     if (probe.status != Status::sweep_limit || probe.sweeps >= budget) return probe;
   }
   if (choice.method != Evaluation::sweeps) solve(pi, W, tolerance);
-  // The certifying sweeps go on counting from the probe's, in what they report too.
-  const std::uint64_t before = probe.sweeps;
-  const auto counted = [&](const EvaluationStep& s) {
-    EvaluationStep total = s;
-    total.sweeps += before;
-    on_cycle(total);
-  };
-  EvaluationStep step = sweep(e, pi, W, tolerance, budget - before, stop, Always{},
-                              on_cycle && before > 0 ? std::function<void(const EvaluationStep&)>(counted) : on_cycle);
-  step.sweeps += before;
-  return step;
+  // The certifying sweeps go on counting from the probe's.
+  return sweep(e, pi, W, tolerance, budget, probe.sweeps, stop, [&](const EvaluationStep& s) {
+    report(s);
+    return true;
+  });
 }
 
 // W_0* - W_0 lies in [low, high] / (1 - gamma^L) for d = G* W_0 - W_0 in [low, high] (+ rounding):
