@@ -5,14 +5,15 @@
       --tasks hopper,walker2d,halfcheetah,ant,sumo-2x2 --seeds 1,2,3,4,5 \
       --steps 100000 --eval-every 10000 --eval-episodes 10 --variants fixed,paper --jobs 2
 
-Runs go --jobs at a time with OMP_NUM_THREADS=1. A run whose CSV already ends at --steps is
-skipped; an unfinished one resumes from its checkpoint (runs/NAME.ckpt, written after each
-evaluation, removed when the run ends), so an interrupted grid, called again, resumes where
-each run stopped. Variants (VARIANTS below): "fixed" runs every task and method with the
-issue-19 fixes; "paper" adds, on --paper-tasks, the earlier variant (relaxed Concrete actions
-and density, alpha over every factor) for the methods it changes. Then, per task and variant:
-a learning-curve PNG (mean over seeds with a shaded standard error; gnuplot), a summary CSV of
-those curves, and a Markdown table of final returns (mean +- standard error, per seed,
+Runs go --jobs at a time with OMP_NUM_THREADS=1 and, unless set, OPENBLAS_CORETYPE=Haswell and
+ATEN_CPU_CAPABILITY=avx2 (the same kernels on every machine with AVX2). A run whose CSV already
+ends at --steps is skipped; an unfinished one resumes from its checkpoint (runs/NAME.ckpt,
+written after each evaluation, removed when the run ends), so an interrupted grid, called again,
+resumes where each run stopped. Variants (VARIANTS below): "fixed" runs every task and method
+with the issue-19 fixes; "paper" adds, on --paper-tasks, the earlier variant (relaxed Concrete
+actions and density, alpha over every factor) for the methods it changes. Then, per task and
+variant: a learning-curve PNG (mean over seeds with a shaded standard error; gnuplot), a summary
+CSV of those curves, and a Markdown table of final returns (mean +- standard error, per seed,
 steps/s) and of AP-AC minus each baseline with a 95 % bootstrap confidence interval; plus one
 REPORT.md of all tables, ending with the paper's Figure-5 claims decided from the finished runs
 (tools/apac_claims.py). --report-only redoes the reports from the CSVs present.
@@ -80,7 +81,12 @@ def run_one(args, task, method, seed, tag, options, extra):
            "--steps", str(args.steps), "--eval-every", str(args.eval_every),
            "--eval-episodes", str(args.eval_episodes), "--csv", out_csv, "--quiet",
            "--checkpoint", checkpoint] + options + extra
+    # One thread, and the same BLAS and ATen kernels on every x86-64 machine with AVX2: a run is
+    # then reproducible from its seed across machines (OpenBLAS otherwise picks its kernels by
+    # CPU model, and a different kernel's rounding sends the run down another trajectory).
     env = dict(os.environ, OMP_NUM_THREADS="1")
+    env.setdefault("OPENBLAS_CORETYPE", "Haswell")
+    env.setdefault("ATEN_CPU_CAPABILITY", "avx2")
     start = time.time()
     with open(os.path.join(args.out, "runs", name + ".log"), "a" if resumed else "w") as log:
         rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT, env=env)
