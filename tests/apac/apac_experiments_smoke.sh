@@ -4,6 +4,8 @@
 # mean ± s.e. is recomputed here from the run CSVs.
 set -euo pipefail
 bin=$1 src=$2 out=$3 py=${4:-python3}
+# The kernels the grid pins for its runs, so that the direct runs below compare with them.
+export OPENBLAS_CORETYPE=Haswell ATEN_CPU_CAPABILITY=avx2
 rm -rf "$out" && mkdir -p "$out"
 fail() { echo "apac_experiments_smoke: FAIL: $*" >&2; exit 1; }
 grid() {
