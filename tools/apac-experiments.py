@@ -14,9 +14,10 @@ with the issue-19 fixes; "paper" adds, on --paper-tasks, the earlier variant (re
 actions and density, alpha over every factor) for the methods it changes. Then, per task and
 variant: a learning-curve PNG (mean over seeds with a shaded standard error; gnuplot), a summary
 CSV of those curves, and a Markdown table of final returns (mean +- standard error, per seed,
-steps/s) and of AP-AC minus each baseline with a 95 % bootstrap confidence interval; plus one
-REPORT.md of all tables, ending with the paper's Figure-5 claims decided from the finished runs
-(tools/apac_claims.py). --report-only redoes the reports from the CSVs present.
+steps per second of wall time and of CPU time, runs/NAME.cpu) and of AP-AC minus each baseline
+with a 95 % bootstrap confidence interval; plus one REPORT.md of all tables, ending with the
+paper's Figure-5 claims decided from the finished runs (tools/apac_claims.py). --report-only
+redoes the reports from the CSVs present.
 """
 import argparse
 import concurrent.futures
@@ -87,13 +88,41 @@ def run_one(args, task, method, seed, tag, options, extra):
     env = dict(os.environ, OMP_NUM_THREADS="1")
     env.setdefault("OPENBLAS_CORETYPE", "Haswell")
     env.setdefault("ATEN_CPU_CAPABILITY", "avx2")
+    # NAME.cpu: the CPU seconds of the run (its SUMO servers included), summed over its
+    # invocations: its cost, where wall time also counts what other processes took. It is taken
+    # away while an invocation runs, so a run whose invocation was killed with this script has
+    # none (its cost is unknown) instead of a short one.
+    cpu_path = os.path.join(args.out, "runs", name + ".cpu")
+    before = read_cpu(cpu_path) if resumed else 0.0
+    if os.path.exists(cpu_path):
+        os.remove(cpu_path)
     start = time.time()
     with open(os.path.join(args.out, "runs", name + ".log"), "a" if resumed else "w") as log:
-        rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT, env=env)
+        rc, cpu = run_child(cmd, log, env)
+    if before is not None:
+        with open(cpu_path + ".tmp", "w") as f:
+            f.write(f"{before + cpu:.2f}\n")
+        os.replace(cpu_path + ".tmp", cpu_path)
     if rc == 0 and os.path.exists(checkpoint):
         os.remove(checkpoint)  # the CSV holds the finished run; the buffer is large
     status = "ok" if rc == 0 else f"exit {rc}"
     return name, status + (" (resumed)" if resumed else ""), time.time() - start
+
+
+def run_child(cmd, log, env):
+    """Runs cmd to its end; its exit status and the CPU seconds of it and the children it reaped."""
+    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env)
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    return proc.returncode, usage.ru_utime + usage.ru_stime
+
+
+def read_cpu(path):
+    try:
+        with open(path) as f:
+            return float(f.read())
+    except (OSError, ValueError):
+        return None
 
 
 def load_curve(path, column="return_mean"):
@@ -140,6 +169,9 @@ def report_task(args, task, methods, seeds, variant):
         runs = [load_curve(p) for p in paths]
         rates = [r[-1][0] / max(s, 1e-9) for r, (_, s) in
                  zip(runs, (load_curve(p, "seconds")[-1] for p in paths))]
+        cpu = [(r[-1][0], read_cpu(os.path.splitext(p)[0] + ".cpu")) for r, p in zip(runs, paths)
+               if finished(p, args.steps)]
+        cpu_rates = [steps / c for steps, c in cpu if c]
         train_runs = [load_curve(p, "train_return") for p in paths]
         curves[method] = mean_curve(runs)
         train_curves[method] = mean_curve(train_runs)
@@ -157,7 +189,7 @@ def report_task(args, task, methods, seeds, variant):
             halves.append(sum(late) / len(late))
         train_m, train_se = mean_se(halves)
         table.append((method, len(runs), min(r[-1][0] for r in runs), m, se, tail_m, tail_se,
-                      finals, train_m, train_se, sum(rates) / len(rates)))
+                      finals, train_m, train_se, sum(rates) / len(rates), cpu_rates))
     if not curves:
         return "", {}
     summary = os.path.join(args.out, base + "-curves.csv")
@@ -175,12 +207,15 @@ def report_task(args, task, methods, seeds, variant):
     lines = [f"### {base}", "",
              "| method | seeds | steps | final return (mean ± s.e.) | per seed "
              "| mean of the last 3 evaluations (± s.e.) | training episodes, second half (± s.e.) "
-             "| steps/s |",
-             "|---|---|---|---|---|---|---|---|"]
-    for method, n, steps, m, se, tail_m, tail_se, finals, train_m, train_se, rate in sorted(table, key=lambda t: -t[3]):
+             "| steps/s (wall) | steps per CPU second (finished runs whose CPU time is known) |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for (method, n, steps, m, se, tail_m, tail_se, finals, train_m, train_se, rate,
+         cpu_rates) in sorted(table, key=lambda t: -t[3]):
         per_seed = ", ".join(f"{v:.0f}" for v in finals)
+        per_cpu = f"{sum(cpu_rates) / len(cpu_rates):.0f} ({len(cpu_rates)} runs)" if cpu_rates else "—"
         lines.append(f"| {method} | {n} | {steps} | {m:.1f} ± {se:.1f} | {per_seed} "
-                     f"| {tail_m:.1f} ± {tail_se:.1f} | {train_m:.1f} ± {train_se:.1f} | {rate:.0f} |")
+                     f"| {tail_m:.1f} ± {tail_se:.1f} | {train_m:.1f} ± {train_se:.1f} | {rate:.0f} "
+                     f"| {per_cpu} |")
     if "ap-ac" in all_finals and len(all_finals) > 1:
         lines += ["", "| difference | final return, mean over seeds | 95 % bootstrap CI |", "|---|---|---|"]
         for method, finals in all_finals.items():

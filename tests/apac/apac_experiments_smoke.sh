@@ -14,7 +14,9 @@ grid() {
     --eval-episodes 1 --extra "--start-steps 100" --jobs 2 "$@"
 }
 
+t0=$(date +%s.%N)
 grid --methods ap-ac,sac-ap-env > "$out/first.log" 2>&1 || { cat "$out/first.log"; fail "grid exited $?"; }
+elapsed=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN {print b - a}')
 for m in ap-ac sac-ap-env; do
   for s in 1 2; do
     csv="$out/runs/hopper-$m-s$s.csv"
@@ -33,6 +35,19 @@ expected=$(for s in 1 2; do tail -1 "$out/runs/hopper-ap-ac-s$s.csv" | cut -d, -
 grep -q "^| ap-ac | 2 | 300 | $expected |" "$out/hopper-final.md" ||
   fail "ap-ac final: expected '$expected' in $(grep '^| ap-ac' "$out/hopper-final.md")"
 echo "apac_experiments_smoke: reports ok (ap-ac final $expected)"
+
+# Each run's CPU seconds: positive, at most the grid's wall time (one thread each), and the
+# table's steps per CPU second their mean rate.
+for m in ap-ac sac-ap-env; do
+  for s in 1 2; do
+    cpu=$(cat "$out/runs/hopper-$m-s$s.cpu") || fail "no CPU time for hopper-$m-s$s"
+    awk -v c="$cpu" -v e="$elapsed" 'BEGIN {exit !(c > 0 && c <= e)}' || fail "CPU time $cpu s outside (0, $elapsed]"
+  done
+done
+rate=$(cat "$out"/runs/hopper-ap-ac-s{1,2}.cpu | awk '{t += 300 / $1} END {printf "%.0f", t / 2}')
+grep -q "^| ap-ac | 2 | 300 | .* | $rate (2 runs) |$" "$out/hopper-final.md" ||
+  fail "steps per CPU second: expected $rate in $(grep '^| ap-ac' "$out/hopper-final.md")"
+echo "apac_experiments_smoke: CPU time ok (ap-ac $rate steps per CPU second)"
 
 # AP-AC minus each baseline: the difference of the means, inside its bootstrap interval.
 diff_expected=$(for m in ap-ac sac-ap-env; do for s in 1 2; do tail -1 "$out/runs/hopper-$m-s$s.csv" | cut -d, -f3; done; done |
@@ -85,6 +100,7 @@ wait "$pid" || true
   --steps 1500 --eval-every 150 --eval-episodes 1 --extra "--start-steps 100" --methods ap-ac \
   > "$out/resume.log" 2>&1 || fail "resumed grid exited $?"
 grep -q 'ok (resumed)' "$out/resume.log" || fail "the run did not resume: $(cat "$out/resume.log")"
+[ ! -e "$out/runs/hopper-ap-ac-s3.cpu" ] || fail "a run begun outside the grid has a CPU time"
 [ ! -e "$ckpt" ] || fail "the finished run's checkpoint was left"
 diff <(cut -d, -f1-9,11- "$out/whole.csv") <(cut -d, -f1-9,11- "$out/runs/hopper-ap-ac-s3.csv") ||
   fail "the resumed run differs from the uninterrupted one"
