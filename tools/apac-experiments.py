@@ -169,15 +169,15 @@ def report_task(args, task, methods, seeds, variant):
         runs = [load_curve(p) for p in paths]
         rates = [r[-1][0] / max(s, 1e-9) for r, (_, s) in
                  zip(runs, (load_curve(p, "seconds")[-1] for p in paths))]
-        cpu = [(r[-1][0], read_cpu(os.path.splitext(p)[0] + ".cpu")) for r, p in zip(runs, paths)
-               if finished(p, args.steps)]
-        cpu_rates = [steps / c for steps, c in cpu if c]
+        done = [(r, p) for r, p in zip(runs, paths) if r[-1][0] == args.steps]
+        cpu = [read_cpu(os.path.splitext(p)[0] + ".cpu") for _, p in done]
+        cpu_rates = [args.steps / c for c in cpu if c]
         train_runs = [load_curve(p, "train_return") for p in paths]
         curves[method] = mean_curve(runs)
         train_curves[method] = mean_curve(train_runs)
         finals = [r[-1][1] for r in runs]
         all_finals[method] = finals
-        done_finals[method] = [r[-1][1] for r, p in zip(runs, paths) if finished(p, args.steps)]
+        done_finals[method] = [r[-1][1] for r, _ in done]
         m, se = mean_se(finals)
         # The last evaluation alone is noisy (a few episodes); the mean of the last three
         # evaluations of each seed is reported beside it.
