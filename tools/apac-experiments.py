@@ -161,7 +161,8 @@ def mean_se(values):
 
 def report_task(args, task, methods, seeds, variant):
     base = os.path.splitext(os.path.basename(task))[0] + args.tag + VARIANTS[variant][0]
-    curves, train_curves, table, all_finals, done_finals = {}, {}, [], {}, {}
+    curves, train_curves, table, all_finals = {}, {}, [], {}
+    done_finals, done_tails = {}, {}
     for method in methods:
         paths = method_paths(args, task, method, seeds, variant)
         if not paths:
@@ -178,10 +179,9 @@ def report_task(args, task, methods, seeds, variant):
         finals = [r[-1][1] for r in runs]
         all_finals[method] = finals
         done_finals[method] = [r[-1][1] for r, _ in done]
+        done_tails[method] = [tail_mean(r) for r, _ in done]
         m, se = mean_se(finals)
-        # The last evaluation alone is noisy (a few episodes); the mean of the last three
-        # evaluations of each seed is reported beside it.
-        tail_m, tail_se = mean_se([sum(v for _, v in r[-3:]) / len(r[-3:]) for r in runs])
+        tail_m, tail_se = mean_se([tail_mean(r) for r in runs])
         # The stochastic policy's training episodes, averaged per seed over the second half.
         halves = []
         for c in train_runs:
@@ -191,7 +191,7 @@ def report_task(args, task, methods, seeds, variant):
         table.append((method, len(runs), min(r[-1][0] for r in runs), m, se, tail_m, tail_se,
                       finals, train_m, train_se, sum(rates) / len(rates), cpu_rates))
     if not curves:
-        return "", {}
+        return "", {}, {}
     summary = os.path.join(args.out, base + "-curves.csv")
     with open(summary + ".tmp", "w") as f:
         f.write("method,step,return_mean,return_se\n")
@@ -211,7 +211,7 @@ def report_task(args, task, methods, seeds, variant):
              "|---|---|---|---|---|---|---|---|---|"]
     for (method, n, steps, m, se, tail_m, tail_se, finals, train_m, train_se, rate,
          cpu_rates) in sorted(table, key=lambda t: -t[3]):
-        per_seed = ", ".join(f"{v:.0f}" for v in finals)
+        per_seed = ", ".join(str(round(v)) for v in finals)  # an int: never "-0"
         per_cpu = f"{sum(cpu_rates) / len(cpu_rates):.0f} ({len(cpu_rates)} runs)" if cpu_rates else "—"
         lines.append(f"| {method} | {n} | {steps} | {m:.1f} ± {se:.1f} | {per_seed} "
                      f"| {tail_m:.1f} ± {tail_se:.1f} | {train_m:.1f} ± {train_se:.1f} | {rate:.0f} "
@@ -225,7 +225,12 @@ def report_task(args, task, methods, seeds, variant):
     text = "\n".join(lines) + "\n"
     with open(os.path.join(args.out, base + "-final.md"), "w") as f:
         f.write(text)
-    return text, done_finals
+    return text, done_finals, done_tails
+
+
+def tail_mean(curve):
+    """The mean of a run's last 3 evaluations: the last one alone is noisy (10 episodes)."""
+    return sum(v for _, v in curve[-3:]) / len(curve[-3:])
 
 
 def plot_task(args, base, suffix, curves, title):
@@ -300,15 +305,17 @@ def main():
     for v in args.variants.split(","):
         tag = args.tag + VARIANTS[v][0]
         vtasks = [t for t in tasks if v == "fixed" or t in args.paper_tasks.split(",")]
-        finals = {}
+        finals, tails = {}, {}
         for t in vtasks:
-            text, done = report_task(args, t, methods, seeds, v)
+            text, done, done_tails = report_task(args, t, methods, seeds, v)
             if text:
                 report.append(text)
                 finals[os.path.splitext(os.path.basename(t))[0]] = done
+                tails[os.path.splitext(os.path.basename(t))[0]] = done_tails
         if finals:
-            report.append(claims_report(finals, len(seeds), f"{v} variant" + (f" ({tag})" if tag else ""),
-                                        trend=v == "fixed"))
+            measures = [("final evaluation", finals), ("mean of the last 3 evaluations", tails)]
+            report.append(claims_report(measures, len(seeds),
+                                        f"{v} variant" + (f" ({tag})" if tag else ""), trend=v == "fixed"))
     with open(os.path.join(args.out, "REPORT" + args.tag + ".md"), "w") as f:
         f.write("\n".join(r for r in report if r))
     print("\n".join(r for r in report if r))

@@ -1,4 +1,9 @@
-"""The paper's Figure-5 claims (Section 5), decided from the final returns of finished runs.
+"""The paper's Figure-5 claims (Section 5), decided from the returns of finished runs.
+
+Each claim is decided twice, on two measures of a seed's return: its final evaluation, and the
+mean of its last three evaluations (one evaluation of 10 episodes is noisy: a seed's return can
+fall by an order of magnitude between two evaluations). A claim the two measures decide
+differently is one this budget does not settle.
 
 Each claim is a sign: a 95 % percentile bootstrap interval of a difference of means over seeds
 (seeds resampled independently per method: runs of two methods are not paired). The claim
@@ -91,33 +96,41 @@ def complete(finals, task, methods, seeds):
     return all(len(finals.get(task, {}).get(m, [])) == seeds for m in methods)
 
 
-def claims_report(finals, seeds, title, trend=True):
-    """finals: {task: {method: [final return of each finished seed]}}; seeds: how many each
-    (task, method) must have; trend: whether to decide the claim across all five tasks.
-    Returns Markdown."""
-    tasks = [t for t in ACTION_DIMS if t in finals]
+def claims_report(measures, seeds, title, trend=True):
+    """measures: [(label, {task: {method: [that measure of each finished seed]}})], every
+    measure over the same finished runs; seeds: how many each (task, method) must have; trend:
+    whether to decide the claim across all five tasks. Returns Markdown."""
+    first = measures[0][1]
+    tasks = [t for t in ACTION_DIMS if t in first]
     if not tasks:
         return ""
+    head = "".join(f" {m}: difference | 95 % CI | verdict |" for m, _ in measures)
     lines = [f"## Figure-5 claims: {title}", "",
-             f"Final returns, {seeds} seeds per method; 95 % bootstrap intervals. "
+             f"{seeds} seeds per method; 95 % bootstrap intervals of the difference of means. "
              "See tools/apac_claims.py for the rules.", "",
-             "| claim | task | difference | 95 % CI | verdict |", "|---|---|---|---|---|"]
+             "| claim | task |" + head, "|---|---|" + "---|---|---|" * len(measures)]
+
+    def pending(claim, task, why):
+        lines.append(f"| {claim} | {task} |" + f" | | pending ({why}) |" * len(measures))
 
     def compare(claim, task, a, b, rule):
-        if not complete(finals, task, (a, b), seeds):
-            have = min(len(finals.get(task, {}).get(m, [])) for m in (a, b))
-            lines.append(f"| {claim} | {task} | | | pending ({have} of {seeds} seeds) |")
+        if not complete(first, task, (a, b), seeds):
+            have = min(len(first.get(task, {}).get(m, [])) for m in (a, b))
+            pending(claim, task, f"{have} of {seeds} seeds")
             return
-        d, lo, hi = bootstrap_difference(finals[task][a], finals[task][b])
-        if seeds < MIN_SEEDS:
-            v = f"cannot be decided ({seeds} seeds, fewer than {MIN_SEEDS})"
-        elif rule == "on par":
-            # An equivalence claim: an interval containing zero does not contradict it.
-            v = ("not contradicted (no difference detected; equivalence not tested)"
-                 if lo <= 0 <= hi else "does not hold")
-        else:
-            v = sign_verdict(lo, hi, +1)
-        lines.append(f"| {claim} | {task} | {d:.1f} | [{lo:.1f}, {hi:.1f}] | {v} |")
+        cells = []
+        for _, finals in measures:
+            d, lo, hi = bootstrap_difference(finals[task][a], finals[task][b])
+            if seeds < MIN_SEEDS:
+                v = f"cannot be decided ({seeds} seeds, fewer than {MIN_SEEDS})"
+            elif rule == "on par":
+                # An equivalence claim: an interval containing zero does not contradict it.
+                v = ("not contradicted (no difference detected; equivalence not tested)"
+                     if lo <= 0 <= hi else "does not hold")
+            else:
+                v = sign_verdict(lo, hi, +1)
+            cells.append(f" {d:.1f} | [{lo:.1f}, {hi:.1f}] | {v} |")
+        lines.append(f"| {claim} | {task} |" + "".join(cells))
 
     for t in tasks:
         for b in BASELINES:
@@ -134,12 +147,15 @@ def claims_report(finals, seeds, title, trend=True):
     if not trend:
         return "\n".join(lines) + "\n"
     name = "SAC-L relatively worse as the action dimension grows"
-    ready = [t for t in tasks if complete(finals, t, ("sac-l", "ap-ac"), seeds)]
-    if len(ready) == len(ACTION_DIMS):
+    ready = [t for t in tasks if complete(first, t, ("sac-l", "ap-ac"), seeds)]
+    if len(ready) < len(ACTION_DIMS):
+        pending(name, "all five", f"{len(ready)} of {len(ACTION_DIMS)} tasks complete")
+        return "\n".join(lines) + "\n"
+    cells = []
+    for _, finals in measures:
         r, lo, hi = trend_interval(ready, finals)
         v = sign_verdict(lo, hi, -1) if seeds >= MIN_SEEDS else f"cannot be decided ({seeds} seeds)"
-        lines.append(f"| {name} (Spearman, dimension vs (SAC-L − AP-AC)/abs(AP-AC)) | all five "
-                     f"| {r:.2f} | [{lo:.2f}, {hi:.2f}] | {v} |")
-    else:
-        lines.append(f"| {name} | all five | | | pending ({len(ready)} of {len(ACTION_DIMS)} tasks complete) |")
+        cells.append(f" {r:.2f} | [{lo:.2f}, {hi:.2f}] | {v} |")
+    lines.append(f"| {name} (Spearman, dimension vs (SAC-L − AP-AC)/abs(AP-AC)) | all five |"
+                 + "".join(cells))
     return "\n".join(lines) + "\n"

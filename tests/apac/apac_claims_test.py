@@ -68,32 +68,38 @@ expected = {  # (claim, task) -> verdict
 }
 
 
-def write_runs(root, steps=1000, unfinished=()):
+# The two evaluations before the last, where they differ from the last: the mean of the last 3
+# evaluations of walker2d's SAC is (2 * (2000 + d) + (100 + d)) / 3, above AP-AC's 1000 + d.
+EARLIER = {("walker2d", "sac"): 2000.0}
+
+
+def write_runs(root, steps=900, unfinished=()):
     shutil.rmtree(root, ignore_errors=True)
     os.makedirs(os.path.join(root, "runs"))
     for task, methods in finals.items():
         for method, values in methods.items():
             for seed, v in enumerate(values, 1):
                 name = f"{task}-{method}-s{seed}"
-                last = steps // 2 if name in unfinished else steps
+                e = EARLIER.get((task, method), v - SPREAD[seed - 1]) + SPREAD[seed - 1]
                 with open(os.path.join(root, "runs", name + ".csv"), "w") as f:
                     f.write("step,return_mean,train_return,seconds\n")
-                    f.write(f"{steps // 2},{v / 2},{v / 2},1.0\n")
-                    if last == steps:
-                        f.write(f"{steps},{v},{v},2.0\n")
+                    f.write(f"{steps // 3},{e},{e},1.0\n")
+                    f.write(f"{2 * steps // 3},{e},{e},2.0\n")
+                    if name not in unfinished:
+                        f.write(f"{steps},{v},{v},3.0\n")
 
 
 def report(root):
     cmd = [sys.executable, os.path.join(src, "tools", "apac-experiments.py"), "--out", root,
-           "--tasks", ",".join(finals), "--seeds", "1,2,3,4,5", "--steps", "1000", "--report-only"]
+           "--tasks", ",".join(finals), "--seeds", "1,2,3,4,5", "--steps", "900", "--report-only"]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     with open(os.path.join(root, "REPORT.md")) as f:
         text = f.read()
     rows = {}
     for line in text[text.index("## Figure-5 claims"):].splitlines():
         cells = [c.strip() for c in line.strip("|").split("|")]
-        if len(cells) == 5 and cells[0] not in ("claim", "---"):
-            rows[(cells[0], cells[1])] = cells[2:]
+        if len(cells) == 8 and cells[0] not in ("claim", "---"):
+            rows[(cells[0], cells[1])] = cells[2:]  # final: 0-2, last 3: 3-5
     return rows
 
 
@@ -101,13 +107,23 @@ root = os.path.join(out, "complete")
 write_runs(root)
 rows = report(root)
 check(len(rows) == 5 * 4 + 5 + 2 + 1, f"{len(rows)} claim rows")
+tail_expected = dict(expected)
+tail_expected[("AP-AC outperforms sac", "walker2d")] = "does not hold"
+tail_expected[("SAC's naive projection below SAC in AP-Env", "walker2d")] = "does not hold"
 for key, verdict in expected.items():
     check(key in rows and rows[key][2].startswith(verdict), f"{key}: {rows.get(key)}, expected {verdict}")
-# The difference column is the difference of the means.
+    check(key in rows and rows[key][5].startswith(tail_expected[key]),
+          f"{key} (last 3): {rows.get(key)}, expected {tail_expected[key]}")
+# The difference columns are the differences of the means; only EARLIER's rows differ.
 d = sum(finals["walker2d"]["ap-ac"]) / 5 - sum(finals["walker2d"]["sac"]) / 5
-check(rows[("AP-AC outperforms sac", "walker2d")][0] == f"{d:.1f}", "difference of means")
+walker_sac = rows[("AP-AC outperforms sac", "walker2d")]
+check(walker_sac[0] == f"{d:.1f}", "difference of means")
+check(walker_sac[3] == f"{1000 - (2 * 2000 + 100) / 3:.1f}", f"last-3 difference {walker_sac[3]}")
+differ = {k for k, v in rows.items() if v[0] != v[3] or v[1] != v[4]}
+check(differ == {("AP-AC outperforms sac", "walker2d"),
+                 ("SAC's naive projection below SAC in AP-Env", "walker2d")}, f"rows that differ: {differ}")
 trend = [v for k, v in rows.items() if k[0].startswith("SAC-L relatively worse")]
-check(len(trend) == 1 and trend[0][0] == "-1.00" and trend[0][2] == "holds",
+check(len(trend) == 1 and trend[0][0] == "-1.00" and trend[0][2] == "holds" and trend[0][5] == "holds",
       f"trend row {trend}: ranks of (0, -0.2, -0.2, -0.4, -0.8) against (3, 6, 6, 8, 16)")
 
 # An unfinished seed holds back its comparisons and the trend; a finished subset of the other
@@ -115,7 +131,8 @@ check(len(trend) == 1 and trend[0][0] == "-1.00" and trend[0][2] == "holds",
 root = os.path.join(out, "unfinished")
 write_runs(root, unfinished={"ant-sac-l-s4"})
 rows = report(root)
-check(rows[("AP-AC outperforms sac-l", "ant")][2] == "pending (4 of 5 seeds)", "pending row")
+check(rows[("AP-AC outperforms sac-l", "ant")][2] == "pending (4 of 5 seeds)"
+      and rows[("AP-AC outperforms sac-l", "ant")][5] == "pending (4 of 5 seeds)", "pending row")
 check(rows[("AP-AC outperforms sac", "ant")][2] == "holds", "other ant rows decided")
 trend = [v for k, v in rows.items() if k[0].startswith("SAC-L relatively worse")]
 check(trend and trend[0][2] == "pending (4 of 5 tasks complete)", f"trend pending: {trend}")
