@@ -310,8 +310,8 @@ def main():
             text, done, done_tails = report_task(args, t, methods, seeds, v)
             if text:
                 report.append(text)
-                finals[os.path.splitext(os.path.basename(t))[0]] = done
-                tails[os.path.splitext(os.path.basename(t))[0]] = done_tails
+                name = os.path.splitext(os.path.basename(t))[0]
+                finals[name], tails[name] = done, done_tails
         if finals:
             measures = [("final evaluation", finals), ("mean of the last 3 evaluations", tails)]
             report.append(claims_report(measures, len(seeds),
