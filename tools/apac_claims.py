@@ -10,10 +10,12 @@ Each claim is a sign: a 95 % percentile bootstrap interval of a difference of me
 holds when the interval lies on its side of zero, does not hold when it lies on the other
 side, and cannot be decided when it contains zero. A comparison waits ("pending") until every
 requested seed of both methods has finished, and fewer than MIN_SEEDS seeds decide nothing.
-No correction for the number of comparisons is made, and a percentile interval from 5 seeds is,
-if anything, too narrow: a "holds" from 5 seeds is weak evidence, a "does not hold" strong
-evidence against the claim at this budget.
+No correction for the number of comparisons is made. A percentile interval from 5 seeds is
+too narrow (it resamples the plug-in variance, without Student's heavier tails), so every
+decided verdict also carries the two-sided p-value of Welch's t-test on the same values, and
+one whose p is 0.05 or more is marked marginal: the bootstrap decides it, the t-test does not.
 """
+import math
 import random
 
 # Action dimensions as the paper lists them for the trend claim (Section 5).
@@ -36,6 +38,54 @@ def bootstrap_difference(a, b, resamples=10000, seed=19):
     diffs = sorted(mean(rng.choices(a, k=len(a))) - mean(rng.choices(b, k=len(b)))
                    for _ in range(resamples))
     return mean(a) - mean(b), diffs[int(0.025 * resamples)], diffs[int(0.975 * resamples) - 1]
+
+
+def incomplete_beta(x, a, b):
+    """Regularised incomplete beta I_x(a, b), by its continued fraction (modified Lentz)."""
+    if x <= 0.0 or x >= 1.0:
+        return 0.0 if x <= 0.0 else 1.0
+    if x > (a + 1.0) / (a + b + 2.0):  # the fraction converges fast only below this point
+        return 1.0 - incomplete_beta(1.0 - x, b, a)
+    front = math.exp(math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b)
+                     + a * math.log(x) + b * math.log1p(-x)) / a
+    tiny = 1e-300
+    c, d = 1.0, 1.0 - (a + b) * x / (a + 1.0)
+    d = 1.0 / (d if abs(d) > tiny else tiny)
+    f = d
+    for m in range(1, 500):
+        for num in (m * (b - m) * x / ((a + 2 * m - 1) * (a + 2 * m)),
+                    -(a + m) * (a + b + m) * x / ((a + 2 * m) * (a + 2 * m + 1))):
+            d = 1.0 + num * d
+            d = 1.0 / (d if abs(d) > tiny else tiny)
+            c = 1.0 + num / c
+            c = c if abs(c) > tiny else tiny
+            f *= c * d
+        if abs(c * d - 1.0) < 1e-15:
+            break
+    return front * f
+
+
+def welch_p(a, b):
+    """Two-sided p-value of Welch's t-test of mean(a) = mean(b)."""
+    def var(xs):
+        m = mean(xs)
+        return sum((x - m) ** 2 for x in xs) / (len(xs) - 1)
+    va, vb = var(a) / len(a), var(b) / len(b)
+    d = mean(a) - mean(b)
+    if va + vb == 0.0:
+        return 1.0 if d == 0.0 else 0.0
+    t = d / math.sqrt(va + vb)
+    df = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
+    return incomplete_beta(df / (df + t * t), df / 2.0, 0.5)
+
+
+def with_welch(verdict, a, b):
+    """A decided verdict with its Welch p-value; marginal where the t-test does not decide."""
+    if verdict not in ("holds", "does not hold"):
+        return verdict
+    p = welch_p(a, b)
+    shown = "< 0.001" if p < 0.001 else f"{p:.3f}"
+    return f"{verdict}, marginal (Welch p {shown})" if p >= 0.05 else f"{verdict} (Welch p {shown})"
 
 
 def sign_verdict(lo, hi, side):
@@ -126,9 +176,10 @@ def claims_report(measures, seeds, title, trend=True):
             elif rule == "on par":
                 # An equivalence claim: an interval containing zero does not contradict it.
                 v = ("not contradicted (no difference detected; equivalence not tested)"
-                     if lo <= 0 <= hi else "does not hold")
+                     if lo <= 0 <= hi else with_welch("does not hold", finals[task][a],
+                                                      finals[task][b]))
             else:
-                v = sign_verdict(lo, hi, +1)
+                v = with_welch(sign_verdict(lo, hi, +1), finals[task][a], finals[task][b])
             cells.append(f" {d:.1f} | [{lo:.1f}, {hi:.1f}] | {v} |")
         lines.append(f"| {claim} | {task} |" + "".join(cells))
 

@@ -6,6 +6,8 @@ positive; two methods with the same values give an interval symmetric around zer
 
   apac_claims_test.py SOURCE_DIR OUT_DIR
 """
+import copy
+import math
 import os
 import shutil
 import subprocess
@@ -31,6 +33,44 @@ check(apac_claims.sign_verdict(1, 2, +1) == "holds", "holds")
 check(apac_claims.sign_verdict(-2, -1, +1) == "does not hold", "does not hold")
 check(apac_claims.sign_verdict(-1, 1, +1) == "cannot be decided", "undecided")
 check(apac_claims.sign_verdict(-2, -1, -1) == "holds", "negative side")
+
+
+
+def t_two_sided(t, df, n=20000):
+    """P(|T| > t) for Student's t by Simpson's rule over [0, t]: independent of the tool's
+    continued fraction."""
+    c = math.exp(math.lgamma((df + 1) / 2) - math.lgamma(df / 2)) / math.sqrt(df * math.pi)
+    f = [c * (1 + (t * k / n) ** 2 / df) ** (-(df + 1) / 2) for k in range(n + 1)]
+    area = (t / n / 3) * (f[0] + f[-1] + 4 * sum(f[1:-1:2]) + 2 * sum(f[2:-1:2]))
+    return 1 - 2 * area
+
+
+def welch_by_hand(a, b):
+    ma, mb = sum(a) / len(a), sum(b) / len(b)
+    va = sum((x - ma) ** 2 for x in a) / (len(a) - 1) / len(a)
+    vb = sum((x - mb) ** 2 for x in b) / (len(b) - 1) / len(b)
+    df = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
+    return t_two_sided(abs(ma - mb) / math.sqrt(va + vb), df)
+
+
+# Welch's p-value: Student's tables (t = 2.776445 is the 0.975 quantile at 4 degrees of
+# freedom, 1 the Cauchy quartile) and, at fractional degrees of freedom, the integral.
+check(abs(apac_claims.welch_p([1, 3], [1, 3]) - 1.0) < 1e-12, "welch equal samples")
+check(apac_claims.welch_p([2, 2, 2], [1, 1, 1]) == 0.0, "welch zero variance")
+# a = d ± 1 against b = ±1: each squared standard error is 1, so t = d/sqrt(2) and df = 2, where
+# P(|T_2| > t) = 1 - t/sqrt(2 + t^2) = 1 - d/sqrt(4 + d^2).
+for d in (0.5, 2.0, 4.3027):
+    p = apac_claims.welch_p([d + 1, d - 1], [1.0, -1.0])
+    check(abs(p - (1 - d / math.sqrt(4 + d * d))) < 1e-10, f"welch df 2 at t {d}: {p}")
+check(abs(apac_claims.incomplete_beta(4 / (4 + 2.776445 ** 2), 2.0, 0.5) - 0.05) < 1e-6, "t table, df 4")
+check(abs(apac_claims.incomplete_beta(0.5, 0.5, 0.5) - 0.5) < 1e-12, "Cauchy quartile")
+SUMO_AP_AC = [309.07, 379.17, 299.02, 288.81, 292.43]  # a spread seed: bootstrap decides, t does not
+SUMO_AP_ENV = [355.51, 353.19, 358.64, 354.87, 347.60]
+for a, b in ((SUMO_AP_AC, SUMO_AP_ENV), ([1, 2, 3, 4, 9], [0, 0.5, 1]), ([5, 7, 6, 30], [1, 2, 3, 2, 1])):
+    p, q = apac_claims.welch_p(a, b), welch_by_hand(a, b)
+    check(abs(p - q) < 1e-7, f"welch p {p} against the integral {q}")
+check(apac_claims.with_welch("cannot be decided", [1, 2], [3, 4]) == "cannot be decided", "undecided unmarked")
+check(apac_claims.with_welch("holds", [10, 11, 12], [1, 2, 3]) == "holds (Welch p < 0.001)", "decided marked")
 
 SPREAD = [-4.0, -2.0, 0.0, 2.0, 4.0]  # five seeds around a level
 
@@ -73,10 +113,10 @@ expected = {  # (claim, task) -> verdict
 EARLIER = {("walker2d", "sac"): 2000.0}
 
 
-def write_runs(root, steps=900, unfinished=()):
+def write_runs(root, steps=900, unfinished=(), table=finals):
     shutil.rmtree(root, ignore_errors=True)
     os.makedirs(os.path.join(root, "runs"))
-    for task, methods in finals.items():
+    for task, methods in table.items():
         for method, values in methods.items():
             for seed, v in enumerate(values, 1):
                 name = f"{task}-{method}-s{seed}"
@@ -126,6 +166,21 @@ trend = [v for k, v in rows.items() if k[0].startswith("SAC-L relatively worse")
 check(len(trend) == 1 and trend[0][0] == "-1.00" and trend[0][2] == "holds" and trend[0][5] == "holds",
       f"trend row {trend}: ranks of (0, -0.2, -0.2, -0.4, -0.8) against (3, 6, 6, 8, 16)")
 
+check(rows[("AP-AC outperforms sac", "walker2d")][2] == "holds (Welch p < 0.001)", "Welch p shown")
+check(rows[("AP-AC outperforms sac", "halfcheetah")][2] == "cannot be decided", "undecided unmarked")
+
+# A verdict the bootstrap decides and Welch's t-test does not is marked marginal, with its p.
+root = os.path.join(out, "marginal")
+spread = copy.deepcopy(finals)
+spread["sumo-2x2"]["ap-ac"], spread["sumo-2x2"]["sac-ap-env"] = SUMO_AP_AC, SUMO_AP_ENV
+write_runs(root, table=spread)
+rows = report(root)
+p = welch_by_hand(SUMO_AP_AC, SUMO_AP_ENV)
+marginal = rows[("AP-AC outperforms sac-ap-env", "sumo-2x2")]
+check(0.05 < p < 0.1 and marginal[1].startswith("[-") and marginal[1].endswith("]")
+      and float(marginal[1][1:-1].split(",")[1]) < 0
+      and marginal[2] == f"does not hold, marginal (Welch p {p:.3f})", f"marginal row {marginal}, p {p}")
+
 # An unfinished seed holds back its comparisons and the trend; a finished subset of the other
 # tasks is still decided.
 root = os.path.join(out, "unfinished")
@@ -133,11 +188,11 @@ write_runs(root, unfinished={"ant-sac-l-s4"})
 rows = report(root)
 check(rows[("AP-AC outperforms sac-l", "ant")][2] == "pending (4 of 5 seeds)"
       and rows[("AP-AC outperforms sac-l", "ant")][5] == "pending (4 of 5 seeds)", "pending row")
-check(rows[("AP-AC outperforms sac", "ant")][2] == "holds", "other ant rows decided")
+check(rows[("AP-AC outperforms sac", "ant")][2].startswith("holds"), "other ant rows decided")
 trend = [v for k, v in rows.items() if k[0].startswith("SAC-L relatively worse")]
 check(trend and trend[0][2] == "pending (4 of 5 tasks complete)", f"trend pending: {trend}")
 
 if failures:
     print("apac_claims_test: FAIL:\n  " + "\n  ".join(failures), file=sys.stderr)
     sys.exit(1)
-print(f"apac_claims_test: ok ({len(expected)} verdicts, trend, pending)")
+print(f"apac_claims_test: ok ({len(expected)} verdicts, Welch p, marginal, trend, pending)")
