@@ -16,7 +16,8 @@ variant: a learning-curve PNG (mean over seeds with a shaded standard error; gnu
 CSV of those curves, and a Markdown table of final returns (mean +- standard error, per seed,
 steps per second of wall time and of CPU time, runs/NAME.cpu) and of AP-AC minus each baseline
 with a 95 % bootstrap confidence interval; plus one REPORT.md of all tables, ending with the
-paper's Figure-5 claims decided from the finished runs (tools/apac_claims.py). --report-only
+paper's Figure-5 claims decided from the finished runs (tools/apac_claims.py) and, with both
+variants, each changed method's fixed minus paper return. --report-only
 redoes the reports from the CSVs present.
 """
 import argparse
@@ -29,7 +30,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from apac_claims import bootstrap_difference, claims_report  # noqa: E402
+from apac_claims import bootstrap_difference, claims_report, variant_report  # noqa: E402
 
 COLOURS = {"ap-ac": "#1f4fd1", "sac": "#2ca02c", "sac-ap-env": "#17becf",
            "sac-l": "#d62fc9", "sac-l-compact": "#d62728"}
@@ -301,7 +302,7 @@ def main():
                 failed += not status.startswith(("ok", "skipped"))
                 print(f"[{i}/{len(grid)}] {name}: {status} ({secs:.0f} s, "
                       f"{time.time() - start:.0f} s elapsed)", flush=True)
-    report = []
+    report, by_variant = [], {}
     for v in args.variants.split(","):
         tag = args.tag + VARIANTS[v][0]
         vtasks = [t for t in tasks if v == "fixed" or t in args.paper_tasks.split(",")]
@@ -314,8 +315,10 @@ def main():
                 finals[name], tails[name] = done, done_tails
         if finals:
             measures = [("final evaluation", finals), ("mean of the last 3 evaluations", tails)]
+            by_variant[v] = measures
             report.append(claims_report(measures, len(seeds),
                                         f"{v} variant" + (f" ({tag})" if tag else ""), trend=v == "fixed"))
+    report.append(variant_report(by_variant, len(seeds), VARIANTS["paper"][2]))
     with open(os.path.join(args.out, "REPORT" + args.tag + ".md"), "w") as f:
         f.write("\n".join(r for r in report if r))
     print("\n".join(r for r in report if r))

@@ -146,6 +146,45 @@ def complete(finals, task, methods, seeds):
     return all(len(finals.get(task, {}).get(m, [])) == seeds for m in methods)
 
 
+def decided_cell(a, b, seeds, rule="greater"):
+    """One measure's cells of a comparison of a with b: difference, interval, verdict."""
+    d, lo, hi = bootstrap_difference(a, b)
+    if seeds < MIN_SEEDS:
+        v = f"cannot be decided ({seeds} seeds, fewer than {MIN_SEEDS})"
+    elif rule == "on par":
+        # An equivalence claim: an interval containing zero does not contradict it.
+        v = ("not contradicted (no difference detected; equivalence not tested)"
+             if lo <= 0 <= hi else with_welch("does not hold", a, b))
+    else:
+        v = with_welch(sign_verdict(lo, hi, +1), a, b)
+    return f" {d:.1f} | [{lo:.1f}, {hi:.1f}] | {v} |"
+
+
+def variant_report(by_variant, seeds, changes):
+    """The fixed variant against the paper variant, per task and per method the paper variant
+    changes (changes(task, method)); by_variant: {variant: measures} as for claims_report.
+    Returns Markdown, empty unless both variants have runs."""
+    if "fixed" not in by_variant or "paper" not in by_variant:
+        return ""
+    fixed, paper = by_variant["fixed"], by_variant["paper"]
+    head = "".join(f" {m}: fixed − paper | 95 % CI | fixed above paper |" for m, _ in fixed)
+    lines = ["## The issue-19 fixes: fixed variant minus paper variant", "",
+             f"{seeds} seeds per method; the same rules as the claims above "
+             "(bootstrap interval, Welch p, marginal).", "",
+             "| task | method |" + head, "|---|---|" + "---|---|---|" * len(fixed)]
+    for task in (t for t in ACTION_DIMS if t in paper[0][1]):
+        for method in (m for m in paper[0][1][task] if changes(task, m)):
+            have = min(len(v[0][1].get(task, {}).get(method, [])) for v in (fixed, paper))
+            if have < seeds:
+                lines.append(f"| {task} | {method} |"
+                             + f" | | pending ({have} of {seeds} seeds) |" * len(fixed))
+                continue
+            lines.append(f"| {task} | {method} |" + "".join(
+                decided_cell(f[1][task][method], p[1][task][method], seeds)
+                for f, p in zip(fixed, paper)))
+    return "\n".join(lines) + "\n"
+
+
 def claims_report(measures, seeds, title, trend=True):
     """measures: [(label, {task: {method: [that measure of each finished seed]}})], every
     measure over the same finished runs; seeds: how many each (task, method) must have; trend:
@@ -168,20 +207,8 @@ def claims_report(measures, seeds, title, trend=True):
             have = min(len(first.get(task, {}).get(m, [])) for m in (a, b))
             pending(claim, task, f"{have} of {seeds} seeds")
             return
-        cells = []
-        for _, finals in measures:
-            d, lo, hi = bootstrap_difference(finals[task][a], finals[task][b])
-            if seeds < MIN_SEEDS:
-                v = f"cannot be decided ({seeds} seeds, fewer than {MIN_SEEDS})"
-            elif rule == "on par":
-                # An equivalence claim: an interval containing zero does not contradict it.
-                v = ("not contradicted (no difference detected; equivalence not tested)"
-                     if lo <= 0 <= hi else with_welch("does not hold", finals[task][a],
-                                                      finals[task][b]))
-            else:
-                v = with_welch(sign_verdict(lo, hi, +1), finals[task][a], finals[task][b])
-            cells.append(f" {d:.1f} | [{lo:.1f}, {hi:.1f}] | {v} |")
-        lines.append(f"| {claim} | {task} |" + "".join(cells))
+        lines.append(f"| {claim} | {task} |" + "".join(
+            decided_cell(finals[task][a], finals[task][b], seeds, rule) for _, finals in measures))
 
     for t in tasks:
         for b in BASELINES:

@@ -113,13 +113,14 @@ expected = {  # (claim, task) -> verdict
 EARLIER = {("walker2d", "sac"): 2000.0}
 
 
-def write_runs(root, steps=900, unfinished=(), table=finals):
-    shutil.rmtree(root, ignore_errors=True)
-    os.makedirs(os.path.join(root, "runs"))
+def write_runs(root, steps=900, unfinished=(), table=finals, tag=""):
+    if not tag:
+        shutil.rmtree(root, ignore_errors=True)
+        os.makedirs(os.path.join(root, "runs"))
     for task, methods in table.items():
         for method, values in methods.items():
             for seed, v in enumerate(values, 1):
-                name = f"{task}-{method}-s{seed}"
+                name = f"{task}{tag}-{method}-s{seed}"
                 e = EARLIER.get((task, method), v - SPREAD[seed - 1]) + SPREAD[seed - 1]
                 with open(os.path.join(root, "runs", name + ".csv"), "w") as f:
                     f.write("step,return_mean,train_return,seconds\n")
@@ -129,16 +130,17 @@ def write_runs(root, steps=900, unfinished=(), table=finals):
                         f.write(f"{steps},{v},{v},3.0\n")
 
 
-def report(root):
+def report(root, variants="fixed", section="## Figure-5 claims"):
     cmd = [sys.executable, os.path.join(src, "tools", "apac-experiments.py"), "--out", root,
-           "--tasks", ",".join(finals), "--seeds", "1,2,3,4,5", "--steps", "900", "--report-only"]
+           "--tasks", ",".join(finals), "--seeds", "1,2,3,4,5", "--steps", "900", "--report-only",
+           "--variants", variants]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     with open(os.path.join(root, "REPORT.md")) as f:
         text = f.read()
     rows = {}
-    for line in text[text.index("## Figure-5 claims"):].splitlines():
+    for line in text[text.index(section):].splitlines():
         cells = [c.strip() for c in line.strip("|").split("|")]
-        if len(cells) == 8 and cells[0] not in ("claim", "---"):
+        if len(cells) == 8 and cells[0] not in ("claim", "task", "---"):
             rows[(cells[0], cells[1])] = cells[2:]  # final: 0-2, last 3: 3-5
     return rows
 
@@ -192,7 +194,25 @@ check(rows[("AP-AC outperforms sac", "ant")][2].startswith("holds"), "other ant 
 trend = [v for k, v in rows.items() if k[0].startswith("SAC-L relatively worse")]
 check(trend and trend[0][2] == "pending (4 of 5 tasks complete)", f"trend pending: {trend}")
 
+# Fixed minus paper variant, per changed method: AP-AC on HalfCheetah (every paper value below
+# every fixed one: holds), every method on SUMO (the same values: an interval symmetric around
+# zero), and a SUMO method with an unfinished seed (pending). The unchanged HalfCheetah
+# baselines, read from the fixed runs in both variants, get no row.
+root = os.path.join(out, "variants")
+write_runs(root)
+paper = {"halfcheetah": {"ap-ac": level(700)}, "sumo-2x2": copy.deepcopy(finals["sumo-2x2"])}
+write_runs(root, table=paper, tag="-paper", unfinished={"sumo-2x2-paper-sac-l-s2"})
+rows = report(root, "fixed,paper", "## The issue-19 fixes")
+check(set(rows) == {("halfcheetah", "ap-ac")} | {("sumo-2x2", m) for m in finals["sumo-2x2"]},
+      f"variant rows {sorted(rows)}")
+check(rows[("halfcheetah", "ap-ac")][:3] == ["300.0", rows[("halfcheetah", "ap-ac")][1],
+                                             "holds (Welch p < 0.001)"], f"{rows[('halfcheetah', 'ap-ac')]}")
+same = rows[("sumo-2x2", "ap-ac")]
+lo, hi = (float(x) for x in same[1][1:-1].split(","))
+check(same[0] in ("0.0", "-0.0") and lo < 0 < hi and same[2] == "cannot be decided", f"equal variants {same}")
+check(rows[("sumo-2x2", "sac-l")][2] == "pending (4 of 5 seeds)", f"{rows[('sumo-2x2', 'sac-l')]}")
+
 if failures:
     print("apac_claims_test: FAIL:\n  " + "\n  ".join(failures), file=sys.stderr)
     sys.exit(1)
-print(f"apac_claims_test: ok ({len(expected)} verdicts, Welch p, marginal, trend, pending)")
+print(f"apac_claims_test: ok ({len(expected)} verdicts, Welch p, marginal, trend, pending, variants)")

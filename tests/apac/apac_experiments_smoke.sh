@@ -82,6 +82,9 @@ grid --methods ap-ac,sac-ap-env --variants fixed,paper --paper-tasks hopper > "$
 [ -e "$out/runs/hopper-paper-ap-ac-s2.csv" ] && [ ! -e "$out/runs/hopper-paper-sac-ap-env-s1.csv" ] ||
   fail "paper runs"
 grep -q '^| sac-ap-env | 2 | 300 |' "$out/hopper-paper-final.md" || fail "paper report lacks the baseline"
+# The table of the fixes: a row for AP-AC, which the variant changes, none for the shared baseline.
+grep -q '^| hopper | ap-ac | .* | cannot be decided (2 seeds, fewer than 3) |$' "$out/REPORT.md" &&
+  ! grep -q '^| hopper | sac-ap-env |' "$out/REPORT.md" || fail "fixed-minus-paper rows"
 echo "apac_experiments_smoke: variants ok"
 
 # A run interrupted after a checkpoint is resumed by the grid and ends as the uninterrupted run.
