@@ -142,8 +142,13 @@ def trend_interval(tasks, finals, resamples=10000, seed=23):
     return point, rs[int(0.025 * resamples)], rs[int(0.975 * resamples) - 1]
 
 
+def finished_seeds(finals, task, methods):
+    """How many seeds every one of methods has finished on task."""
+    return min(len(finals.get(task, {}).get(m, [])) for m in methods)
+
+
 def complete(finals, task, methods, seeds):
-    return all(len(finals.get(task, {}).get(m, [])) == seeds for m in methods)
+    return finished_seeds(finals, task, methods) == seeds
 
 
 def decided_cell(a, b, seeds, rule="greater"):
@@ -174,7 +179,7 @@ def variant_report(by_variant, seeds, changes):
              "| task | method |" + head, "|---|---|" + "---|---|---|" * len(fixed)]
     for task in (t for t in ACTION_DIMS if t in paper[0][1]):
         for method in (m for m in paper[0][1][task] if changes(task, m)):
-            have = min(len(v[0][1].get(task, {}).get(method, [])) for v in (fixed, paper))
+            have = min(finished_seeds(v[0][1], task, (method,)) for v in (fixed, paper))
             if have < seeds:
                 lines.append(f"| {task} | {method} |"
                              + f" | | pending ({have} of {seeds} seeds) |" * len(fixed))
@@ -204,8 +209,7 @@ def claims_report(measures, seeds, title, trend=True):
 
     def compare(claim, task, a, b, rule):
         if not complete(first, task, (a, b), seeds):
-            have = min(len(first.get(task, {}).get(m, [])) for m in (a, b))
-            pending(claim, task, f"{have} of {seeds} seeds")
+            pending(claim, task, f"{finished_seeds(first, task, (a, b))} of {seeds} seeds")
             return
         lines.append(f"| {claim} | {task} |" + "".join(
             decided_cell(finals[task][a], finals[task][b], seeds, rule) for _, finals in measures))

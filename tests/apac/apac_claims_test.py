@@ -195,7 +195,7 @@ trend = [v for k, v in rows.items() if k[0].startswith("SAC-L relatively worse")
 check(trend and trend[0][2] == "pending (4 of 5 tasks complete)", f"trend pending: {trend}")
 
 # Fixed minus paper variant, per changed method: AP-AC on HalfCheetah (every paper value below
-# every fixed one: holds), every method on SUMO (the same values: an interval symmetric around
+# every fixed one: holds), every method on SUMO (the same values: an interval containing
 # zero), and a SUMO method with an unfinished seed (pending). The unchanged HalfCheetah
 # baselines, read from the fixed runs in both variants, get no row.
 root = os.path.join(out, "variants")
