@@ -28,7 +28,8 @@ exact=$(tail -1 "$out/figure1-ap-ac.csv" | awk -F, '{print $11}')
 echo "apac_smoke: exact objective column ok ($exact)"
 
 # Same seed, same numbers (the seconds column aside).
-first=$(echo "$tasks" | head -1)
+# Not `echo | head -1`: under pipefail, echo writing its second line after head exits is SIGPIPE.
+first=${tasks%%$'\n'*}
 for i in 1 2; do
   "$bin" --task "$first" --algorithm ap-ac --steps 250 --start-steps 50 --eval-every 125 \
     --eval-episodes 1 --seed 5 --quiet --csv "$out/det$i.csv"
