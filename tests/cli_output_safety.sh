@@ -66,7 +66,7 @@ contains "descriptor link wrote stdout" "$tmp/out" '"format": "ap-solution/1"'
 type_is "descriptor link kept" "$d/stdout-link" "symbolic link"
 # bash's process substitution hands over /dev/fd/63.
 "$bin/apsolve" "$m" -q -o >(cat >"$tmp/subst.json") 2>"$tmp/err"; got=$?
-sleep 0.5
+wait $!  # the substitution's cat, which may still be writing
 [ "$got" -eq 0 ] && ok || { bad "-o >(...): exit $got"; cat "$tmp/err"; }
 contains "process substitution received" "$tmp/subst.json" '"format": "ap-solution/1"'
 
@@ -142,9 +142,10 @@ if [ -s "$tmp/dot.pid" ] && kill -0 "$(cat "$tmp/dot.pid")" 2>/dev/null; then ba
 [ ! -e "$d/hang.dot.png" ] && ok || bad "interrupted render wrote a PNG"
 no_temps "after the interrupted render" "$d"
 "$bin/apgen" random --states 2000 --sizes 2,3,4 --persistence 1,2,3 --successors 4 --seed 7 -q -o "$tmp/r2k.json"
-start=$(date +%s)
+# The stand-in `dot` still hangs: it must not be started (it would leave its pid).
+rm -f "$tmp/dot.pid"
 PATH="$fake:$PATH" check "large graph" 0 "$bin/apsolve" "$tmp/r2k.json" --dot "$d/big.dot"
-[ $(( $(date +%s) - start )) -lt 30 ] && ok || bad "large graph took $(( $(date +%s) - start )) s"
+[ ! -e "$tmp/dot.pid" ] && ok || bad "large graph: dot was started"
 contains "large graph: DOT only" "$tmp/out" "no PNG: .* of DOT is over the"
 [ -s "$d/big.dot" ] && [ ! -e "$d/big.dot.png" ] && ok || bad "large graph: DOT missing or a PNG written"
 if command -v dot >/dev/null; then
