@@ -52,6 +52,17 @@ else()
   message(STATUS "doc_transcripts: needs every tool, proofs-check and AP-AC; not registered")
 endif()
 
+# pip install from a clean clone into fresh venvs, and the wheel (tests/python_pip_install.sh);
+# it builds the library and the module again, hence the label.
+if(APSOLVE_PYTHON_ENABLED)
+  apsolve_debian_packages(pip-install git python3-venv python3-pip python3-build python3-wheel
+                          python3-setuptools)
+  add_test(NAME python_pip_install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_pip_install.sh
+           ${PROJECT_SOURCE_DIR} ${Python3_EXECUTABLE})
+  set_tests_properties(python_pip_install PROPERTIES LABELS builds TIMEOUT 1800
+                       SKIP_RETURN_CODE 77)
+endif()
+
 if(APSOLVE_PETSC_ENABLED)
   add_subdirectory(mpi)
 endif()

@@ -166,14 +166,31 @@ def _sparse_rows(P):
     return A, S, rows.indptr, rows.indices, rows.data
 
 
+def per_action(x):
+    """P or R as a list of per-action items when given as a list, tuple, dict (keys 0..A-1)
+    or one-dimensional object array (pymdptoolbox's containers); None for a plain array."""
+    if isinstance(x, dict):
+        missing = [a for a in range(len(x)) if a not in x]
+        if missing:
+            raise ValueError(f"a dict of per-action matrices needs the keys 0 to {len(x) - 1}; "
+                             f"{missing[0]} is missing")
+        return [x[a] for a in range(len(x))]
+    if isinstance(x, (list, tuple)):
+        return list(x)
+    if isinstance(x, np.ndarray) and x.dtype == object and x.ndim == 1:
+        return list(x)
+    return None
+
+
 def _transition_rows(P):
     """(A, S, indptr, indices, data) with row s*A + a = P[a][s, :]."""
-    if isinstance(P, (list, tuple)):
-        if len(P) == 0:
+    items = per_action(P)
+    if items is not None:
+        if len(items) == 0:
             raise ValueError("P lists no action")
-        if any(_is_sparse(m) for m in P):
-            return _sparse_rows(P)
-        mats = [_real(f"P[{a}]", m) for a, m in enumerate(P)]
+        if any(_is_sparse(m) for m in items):
+            return _sparse_rows(items)
+        mats = [_real(f"P[{a}]", m) for a, m in enumerate(items)]
         for a, m in enumerate(mats):
             if m.shape != mats[0].shape or m.ndim != 2:
                 raise ValueError(f"P[{a}] has shape {m.shape}; every P[a] must be (S, S)")
@@ -190,12 +207,22 @@ def _transition_rows(P):
 
 
 def _reward_rows(R, P, A, S):
-    """(reward per row s*A + a, namer of a reward location (s, a) -> str)."""
-    if isinstance(R, (list, tuple)) and not any(_is_sparse(m) for m in R):
-        R = _real("R", R)
-    if isinstance(R, (list, tuple)) or np.ndim(R) == 3:
-        return _expected_reward(R, P, A, S), lambda s, a: f"R[{a}][{s}, :]"
+    """(reward per row s*A + a, namer of a reward location (s, a) -> str).
+
+    pymdptoolbox's layouts: (S, A) (dense or scipy.sparse); (S,) the same for every action;
+    (A, S, S) per successor; A per-action items, each (S, S) per successor, (S,) or (1, S)
+    per successor state, or (S, 1) per state (numpy broadcasting against P[a], as there).
+    """
+    items = per_action(R)
+    if items is not None and len(items) == A and any(np.ndim(r) or _is_sparse(r) for r in items):
+        return _expected_reward(items, P, A, S), lambda s, a: f"R[{a}][{s}, :]"
+    if items is not None:
+        R = _real("R", items)
+    elif _is_sparse(R):
+        R = R.toarray()
     R = _real("R", R)
+    if R.ndim == 3:
+        return _expected_reward(list(R), P, A, S), lambda s, a: f"R[{a}][{s}, :]"
     if R.shape == (S, A):
         return R.reshape(S * A), lambda s, a: f"R[{s}, {a}]"
     if R.shape == (S,):
@@ -205,33 +232,41 @@ def _reward_rows(R, P, A, S):
 
 
 def _expected_reward(R, P, A, S):
-    """pymdptoolbox's R[a][s, s']: the expected reward sum_s' P[a][s, s'] R[a][s, s']."""
+    """sum_s' P[a][s, s'] R[a][s, s'], with R[a] broadcast to (S, S) as numpy does."""
     if len(R) != A:
         raise ValueError(f"R lists {len(R)} actions but P has {A}")
     out = np.empty((S, A))
     for a in range(A):
         Ra, Pa = R[a], P[a]
         if _is_sparse(Ra):
-            Ra = Ra.tocoo()
-            rows, cols, vals = Ra.row, Ra.col, Ra.data
-        else:
-            Ra = _real(f"R[{a}]", Ra)
-            bad = np.argwhere(~np.isfinite(Ra))
-            rows, cols = (bad[:, 0], bad[:, 1]) if Ra.ndim == 2 else (None, None)
-            vals = Ra[~np.isfinite(Ra)] if Ra.ndim == 2 else None
-        if Ra.shape != (S, S):
-            raise ValueError(f"R[{a}] has shape {Ra.shape}; expected (S, S) = ({S}, {S})")
-        bad = np.flatnonzero(~np.isfinite(vals))
+            if Ra.shape != (S, S):
+                Ra = Ra.toarray()
+            else:
+                Ra = Ra.tocoo()
+                bad = np.flatnonzero(~np.isfinite(Ra.data))
+                if len(bad):
+                    j = bad[0]
+                    raise ValueError(f"R[{a}][{Ra.row[j]}, {Ra.col[j]}]: " +
+                                     _apsolve.finite_problem(float(Ra.data[j]), "reward"))
+                from scipy import sparse
+                prod = sparse.csr_matrix(Ra).multiply(sparse.csr_matrix(Pa))
+                out[:, a] = np.asarray(prod.sum(axis=1)).ravel()
+                continue
+        Ra = _real(f"R[{a}]", Ra)
+        if Ra.shape not in ((S, S), (S,), (1, S), (S, 1)):
+            raise ValueError(f"R[{a}] has shape {Ra.shape}; expected (S, S) = ({S}, {S}) per "
+                             f"successor, (S,) or (1, S) per successor state, (S, 1) per state")
+        full = np.broadcast_to(np.asarray(Ra, dtype=_REAL), (S, S))
+        bad = np.argwhere(~np.isfinite(full))
         if len(bad):
-            j = bad[0]
-            raise ValueError(f"R[{a}][{rows[j]}, {cols[j]}]: " +
-                             _apsolve.finite_problem(float(vals[j]), "reward"))
-        if _is_sparse(Pa) or _is_sparse(Ra):
-            from scipy import sparse
-            prod = sparse.csr_matrix(Pa).multiply(sparse.csr_matrix(Ra))
-            out[:, a] = np.asarray(prod.sum(axis=1)).ravel()
+            i, j = bad[0]
+            at = {(S, S): f"[{i}, {j}]", (S,): f"[{j}]", (1, S): f"[0, {j}]", (S, 1): f"[{i}, 0]"}
+            raise ValueError(f"R[{a}]{at[Ra.shape]}: " +
+                             _apsolve.finite_problem(float(full[i, j]), "reward"))
+        if _is_sparse(Pa):
+            out[:, a] = np.asarray(Pa.multiply(full).sum(axis=1)).ravel()
         else:
-            out[:, a] = (np.asarray(Pa, dtype=_REAL) * Ra).sum(axis=1)
+            out[:, a] = (np.asarray(Pa, dtype=_REAL) * full).sum(axis=1)
     return out.reshape(S * A)
 
 
@@ -239,9 +274,11 @@ def model(P, R, discount, factors=None, persistence=None, initial=None, states=N
           name="arrays", description=""):
     """A model from pymdptoolbox's layouts.
 
-    P: an (A, S, S) array or a list of A (S, S) matrices (numpy or scipy.sparse), P[a][s, s'].
-    R: (S, A), (S,), or (A, S, S) / a list of A (S, S) matrices (reward per successor; the model
-    keeps the expected reward over successors). persistence: one integer for a single action
+    P: an (A, S, S) array, or A (S, S) matrices (numpy, numpy.matrix or scipy.sparse) in a
+    list, tuple, dict or object array; P[a][s, s'].
+    R: (S, A) (dense or sparse), (S,), (A, S, S), or A per-action items: (S, S) per successor,
+    (S,) or (1, S) per successor state, (S, 1) per state (the model keeps the expected reward
+    sum_s' P[a][s, s'] R[a][s, s']). persistence: one integer for a single action
     factor; or factors=[(name, values, persistence), ...] whose joint actions, first factor
     most significant, are P's A actions. initial: (S,) probabilities (default: state 0).
     """
@@ -251,7 +288,8 @@ def model(P, R, discount, factors=None, persistence=None, initial=None, states=N
         _header_error(_header(discount, factors, S, None, name, description))
     if _joint_actions(factors) != A:
         raise ValueError(f"the factors give {_joint_actions(factors)} joint actions but P has {A}")
-    Pm = list(P) if isinstance(P, (list, tuple)) else _real("P", P)
+    items = per_action(P)
+    Pm = items if items is not None else _real("P", P)
     reward, reward_at = _reward_rows(R, Pm, A, S)
     if states is not None and len(states) != S:
         raise ValueError(f"{len(states)} state names for {S} states")

@@ -6,6 +6,7 @@
 
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
+#include "apsolve/model_checks.hpp"
 #include "apsolve/version.hpp"
 #include "bindings.hpp"
 
@@ -67,6 +68,8 @@ py::list policy_to_python(const Model& model, const PeriodicPolicy& policy) {
 PYBIND11_MODULE(_apsolve, m) {
   m.doc() = "apsolve's C++ library (include/apsolve) for the Python package apsolve";
   m.attr("__version__") = std::string(kVersion);
+  // The row-sum rule of every builder and loader, for mdptoolbox.util's checks.
+  m.attr("probability_sum_tolerance") = kProbabilitySumTolerance;
 
   // Loader errors keep the loader's message: "file: at /pointer: problem".
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
@@ -126,6 +129,15 @@ PYBIND11_MODULE(_apsolve, m) {
         return readonly_view(r.data(), r.size(), self);
       })
       .def("action_label", &Model::action_label, py::arg("action"))
+      .def("fixed_parts", [](const Model& md, std::uint32_t phase) {
+        std::vector<std::uint32_t> table;
+        md.schedule.fixed_part_table(phase % md.period(), table);
+        py::array_t<std::uint32_t> out(table.size());
+        std::copy(table.begin(), table.end(), out.mutable_data());
+        return out;
+      }, py::arg("phase"),
+      "fixed_parts(t)[a]: the fixed factors' values of joint action a at phase t (mixed-radix, "
+      "factor order; 0 where every factor is free), the index x of the policy's tables")
       .def("save", [](const Model& md, const std::string& path) {
         py::gil_scoped_release release;
         write_model(md, path);

@@ -61,3 +61,48 @@ def random_model(rng, S, A, successors=3):
             P[a, s, cols] = w / w.sum()
     R = rng.random((S, A))
     return P, R
+
+
+def finite_horizon(P, R, discount, N, sizes, persistence, h=None):
+    """Backward induction on (state, previous joint action): V[n] (S, A) for n = 0..N, where
+    V[n][s, prev] is the best value of the remaining N - n steps at phase n mod L."""
+    A, S, _ = P.shape
+    exe = executed_actions(sizes, persistence)
+    L = exe.shape[0]
+    V = [None] * (N + 1)
+    V[N] = np.zeros((S, A)) + (0.0 if h is None else np.asarray(h, dtype=float)[:, None])
+    for n in reversed(range(N)):
+        q = R + discount * np.einsum("bsu,ub->sb", P, V[n + 1])
+        V[n] = np.max(q[:, exe[n % L]], axis=2)
+    return V
+
+
+def stationary_gain(P, R, policy):
+    """Average reward of a stationary policy on a unichain model: pi P_pi = pi, g = pi R_pi."""
+    S = P.shape[1]
+    Ppi = P[policy, np.arange(S), :]
+    Rpi = R[np.arange(S), policy]
+    M = np.vstack([Ppi.T - np.eye(S), np.ones(S)])
+    pi = np.linalg.lstsq(M, np.r_[np.zeros(S), 1.0], rcond=None)[0]
+    return float(pi @ Rpi)
+
+
+def persistent_gain(P, R, sizes, persistence, tol=1e-12, max_cycles=200000):
+    """Optimal average reward per step under persistence: relative value iteration on
+    (phase, state, previous action) with the aperiodicity transform (half a self-loop per
+    cycle), written without the library; exact to within tol."""
+    A, S, _ = P.shape
+    exe = executed_actions(sizes, persistence)
+    L = exe.shape[0]
+    U = np.zeros(S)
+    for _ in range(max_cycles):
+        W = np.repeat(U[:, None], A, axis=1)
+        for t in reversed(range(L)):
+            q = R + np.einsum("bsu,ub->sb", P, W)
+            W = np.max(q[:, exe[t]], axis=2)
+        W = 0.5 * W[:, 0] + 0.5 * U  # T_tau = tau T + (1 - tau) I, gain scaled by tau
+        d = W - U
+        if d.max() - d.min() < tol:
+            return float((d.max() + d.min()) / (2 * 0.5 * L))
+        U = W - W[0]
+    raise AssertionError("reference relative value iteration did not converge")

@@ -107,11 +107,7 @@ def test_agrees_with_cli(tmp_path, cli):
         np.testing.assert_array_equal(np.array(phase["actions"]), pi.result.policy[t])
 
 
-def test_bad_arrays_raise_value_error():
-    P, R = mdptoolbox.example.forest()
-    P[0, 1, 2] = 0.5
-    with pytest.raises(ValueError, match=r"^P\[0\]\[1, :\]: the probabilities sum to 0.6"):
-        mdptoolbox.mdp.ValueIteration(P, R, 0.9)
+def test_bad_persistence_raises_value_error():
     P, R = mdptoolbox.example.forest()
     with pytest.raises(ValueError, match=r"persistence must be an integer from 1"):
         mdptoolbox.mdp.PolicyIteration(P, R, 0.9, persistence=0)

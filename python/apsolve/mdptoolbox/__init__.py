@@ -1,7 +1,8 @@
 """pymdptoolbox's interface on apsolve: ``from apsolve import mdptoolbox`` instead of
-``import mdptoolbox``, and ``mdptoolbox.mdp.ValueIteration(P, R, discount).run()`` and
-``mdptoolbox.example.forest()`` work as before, with an optional ``persistence=``.
+``import mdptoolbox``. ``mdp`` has its eight solver classes, each with an optional
+``persistence=``; ``example`` its forest, rand and small problems; ``util`` its checks,
+raising the exceptions of ``error``. Differences: docs/python.md, "pymdptoolbox scripts".
 """
-from . import example, mdp
+from . import error, example, mdp, util
 
-__all__ = ["example", "mdp"]
+__all__ = ["error", "example", "mdp", "util"]

@@ -1,0 +1,238 @@
+"""The mdptoolbox classes beyond value and policy iteration (ValueIterationGS, LP, QLearning,
+FiniteHorizon, RelativeValueIteration), PolicyIteration's exact V, undiscounted inputs and
+persistence= on every class, against independent numpy computations (reference.py)."""
+import itertools
+
+import numpy as np
+import pytest
+
+from apsolve import mdptoolbox
+from reference import (expected_reward, finite_horizon, persistent_gain, persistent_optimum,
+                       stationary_gain, stationary_value)
+
+mdp = mdptoolbox.mdp
+pytestmark = pytest.mark.filterwarnings("ignore::PendingDeprecationWarning")  # np.matrix
+
+
+def problems():
+    P, R = mdptoolbox.example.forest(S=4, p=0.2)
+    yield "forest", P, R.astype(float)
+    P, R = mdptoolbox.example.small()
+    yield "small", P, R.astype(float)
+    np.random.seed(7)
+    P, R3 = mdptoolbox.example.rand(6, 3)
+    yield "rand", P, expected_reward(P, R3)
+
+
+def best_stationary(P, R, discount):
+    S, A = R.shape
+    values = [stationary_value(P, R, discount, np.array(pi))
+              for pi in itertools.product(range(A), repeat=S)]
+    return max(values, key=lambda v: v.sum())
+
+
+@pytest.mark.parametrize("name,P,R", list(problems()))
+def test_policy_iteration_and_lp_values_are_exact(name, P, R):
+    v_star = best_stationary(P, R, 0.95)
+    for solver in (mdp.PolicyIteration(P, R, 0.95), mdp.LP(P, R, 0.95)):
+        solver.run()
+        # V is the value of the returned policy by a dense linear solve, to rounding.
+        v_pi = stationary_value(P, R, 0.95, np.array(solver.policy))
+        scale = np.max(np.abs(v_pi))
+        assert np.max(np.abs(np.array(solver.V) - v_pi)) <= 1e-13 * scale, name
+        assert np.max(np.abs(np.array(solver.V) - v_star)) <= 1e-12 * scale, name
+    iterative = mdp.PolicyIteration(P, R, 0.95, eval_type="iterative")
+    iterative.run()
+    assert np.max(np.abs(np.array(iterative.V) - v_star)) <= 1e-8
+
+
+def test_policy_iteration_arguments_are_checked():
+    P, R = mdptoolbox.example.forest()
+    with pytest.raises(ValueError, match="eval_type"):
+        mdp.PolicyIteration(P, R, 0.9, eval_type=2)
+    with pytest.raises(ValueError, match="policy0"):
+        mdp.PolicyIteration(P, R, 0.9, policy0=[0, 2, 0])
+    pi = mdp.PolicyIteration(P, R, 0.9, policy0=[1, 1, 1])
+    pi.run()
+    assert pi.policy == (0, 0, 0)
+
+
+@pytest.mark.parametrize("name,P,R", list(problems()))
+def test_value_iteration_gs_is_within_epsilon(name, P, R):
+    v_star = best_stationary(P, R, 0.9)
+    for eps in (0.01, 1e-6):
+        vi = mdp.ValueIterationGS(P, R, 0.9, epsilon=eps)
+        vi.run()
+        assert vi.converged and np.max(np.abs(np.array(vi.V) - v_star)) <= eps, name
+    capped = mdp.ValueIterationGS(P, R, 0.9, epsilon=1e-12, max_iter=3)
+    capped.run()
+    assert capped.iter == 3 and not capped.converged
+
+
+@pytest.mark.parametrize("N", [1, 3, 10])
+@pytest.mark.parametrize("name,P,R", list(problems()))
+def test_finite_horizon_is_backward_induction(name, P, R, N):
+    h = np.linspace(-1, 1, P.shape[1])
+    for discount in (0.9, None, 1):
+        fh = mdp.FiniteHorizon(P, R, discount, N, h=h)
+        fh.run()
+        ref = finite_horizon(P, R, 1.0 if discount is None else discount, N, [P.shape[0]], [1], h)
+        assert fh.V.shape == (P.shape[1], N + 1) and fh.policy.shape == (P.shape[1], N)
+        for n in range(N + 1):
+            np.testing.assert_allclose(fh.V[:, n], ref[n][:, 0], rtol=1e-13, atol=1e-13)
+        # The policy attains the values: one backup with it gives V[:, n].
+        for n in range(N):
+            a = fh.policy[:, n]
+            q = R[np.arange(len(a)), a] + (fh.discount * P[a, np.arange(len(a))] @ fh.V[:, n + 1])
+            np.testing.assert_allclose(q, fh.V[:, n], rtol=1e-13, atol=1e-13)
+
+
+def test_finite_horizon_with_persistence():
+    np.random.seed(11)
+    P, R3 = mdptoolbox.example.rand(5, 4)
+    R = expected_reward(P, R3)
+    N = 7
+    fh = mdp.FiniteHorizon(P, R3, 0.95, N, persistence=[("x", 2, 2), ("y", 2, 3)])
+    fh.run()
+    ref = finite_horizon(P, R, 0.95, N, [2, 2], [2, 3])
+    for n in range(N + 1):
+        fixed = fh.model.fixed_parts(n)
+        for prev in range(4):
+            np.testing.assert_allclose(fh.V_tables[n][:, fixed[prev]], ref[n][:, prev],
+                                       rtol=1e-13, atol=1e-13)
+        if fh.V_tables[n].shape[1] > 1 and n < N:
+            assert np.all(np.isnan(fh.V[:, n])) and np.all(fh.policy[:, n] == -1)
+        else:
+            np.testing.assert_allclose(fh.V[:, n], ref[n][:, 0], rtol=1e-13, atol=1e-13)
+    # The long horizon approaches the discounted optimum under the same persistence.
+    long = mdp.FiniteHorizon(P, R3, 0.5, 60, persistence=[("x", 2, 2), ("y", 2, 3)])
+    long.run()
+    v_star = persistent_optimum(P, R, 0.5, [2, 2], [2, 3])
+    assert np.max(np.abs(long.V[:, 0] - v_star)) <= 0.5 ** 60 * np.abs(R).max() / 0.5
+
+
+@pytest.mark.parametrize("name,P,R", list(problems()))
+def test_relative_value_iteration_average_reward(name, P, R):
+    S, A = R.shape
+    gains = {pi: stationary_gain(P, R, np.array(pi))
+             for pi in itertools.product(range(A), repeat=S)}
+    g_star = max(gains.values())
+    for eps in (0.01, 1e-8):
+        rvi = mdp.RelativeValueIteration(P, R, epsilon=eps)
+        rvi.run()
+        assert rvi.converged and rvi.error_bound <= eps / 2
+        assert abs(rvi.average_reward - g_star) <= rvi.error_bound + 1e-12, name
+        assert g_star - gains[rvi.policy] <= eps + 1e-12
+        assert rvi.V[-1] == 0.0 and len(rvi.V) == S
+
+
+def test_relative_value_iteration_with_persistence():
+    np.random.seed(5)
+    P, R3 = mdptoolbox.example.rand(5, 2, mask=np.ones((5, 5)))
+    R = expected_reward(P, R3)
+    for c in (2, 3):
+        rvi = mdp.RelativeValueIteration(P, R3, epsilon=1e-9, persistence=c)
+        rvi.run()
+        g = persistent_gain(P, R, [2], [c])
+        assert rvi.converged and abs(rvi.average_reward - g) <= rvi.error_bound + 1e-10
+        assert len(rvi.policy_tables) == c
+    free = mdp.RelativeValueIteration(P, R3, epsilon=1e-9)
+    free.run()
+    assert free.average_reward >= rvi.average_reward - 2e-9  # persistence cannot help
+
+
+def test_relative_value_iteration_reports_the_cap():
+    # A periodic chain: plain relative value iteration oscillates and must say so.
+    P = np.array([[[0.0, 1.0], [1.0, 0.0]]])
+    R = np.array([[1.0], [0.0]])
+    rvi = mdp.RelativeValueIteration(P, R, epsilon=0.01, max_iter=50)
+    rvi.run()
+    assert not rvi.converged and rvi.iter == 50
+    assert rvi.average_reward - rvi.error_bound <= 0.5 <= rvi.average_reward + rvi.error_bound
+
+
+def test_q_learning_is_seeded_and_model_free():
+    P, R = mdptoolbox.example.small()
+    runs = []
+    for seed in (3, 3, 4):
+        ql = mdp.QLearning(P, R, 0.9, n_iter=20000, seed=seed)
+        ql.run()
+        runs.append(ql.Q.copy())
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert not np.array_equal(runs[0], runs[2])
+    np.random.seed(1)
+    a = mdp.QLearning(P, R, 0.9)
+    a.run()
+    np.random.seed(1)
+    b = mdp.QLearning(P, R, 0.9)
+    b.run()
+    np.testing.assert_array_equal(a.Q, b.Q)
+    assert len(a.mean_discrepancy) == 100 and a.Q.shape == (2, 2)
+
+
+def test_q_learning_learns_a_deterministic_chain():
+    # Deterministic transitions and rewards: the learned Q approaches Q* = R + g P V*.
+    S = 4
+    P = np.zeros((2, S, S))
+    P[0, np.arange(S), (np.arange(S) + 1) % S] = 1   # advance
+    P[1, np.arange(S), 0] = 1                        # reset
+    R = np.zeros((S, 2))
+    R[S - 1, 0] = 1.0
+    R[:, 1] = 0.1
+    ql = mdp.QLearning(P, R, 0.5, n_iter=200000, seed=2)
+    ql.run()
+    pi = mdp.PolicyIteration(P, R, 0.5)
+    pi.run()
+    q_star = R + 0.5 * np.einsum("ast,t->sa", P, np.array(pi.V))
+    assert np.max(np.abs(ql.Q - q_star)) < 0.05 * np.abs(q_star).max()
+    assert ql.policy == pi.policy
+
+
+def test_q_learning_rewards_per_transition():
+    # Two identical states, each successor equally likely; the reward is +2 on reaching state
+    # 0 and -2 on reaching state 1, so every expected reward and Q* are 0. The learner sees
+    # the sampled rewards R[a][s, s'] (a learner reading R[a][s, s] would see +2 in state 0).
+    P = np.full((1, 2, 2), 0.5)
+    R3 = np.array([[[2.0, -2.0], [2.0, -2.0]]])
+    ql = mdp.QLearning(P, R3, 0.5, n_iter=100000, seed=0)
+    ql.run()
+    assert np.max(np.abs(ql.Q)) < 0.5  # the misread rewards would give Q near +2 and -2
+
+
+def test_q_learning_with_persistence_keeps_the_held_factor():
+    P, R = mdptoolbox.example.forest()
+    ql = mdp.QLearning(P, R, 0.9, n_iter=3000, seed=1, persistence=2)
+    ql.run()
+    assert [q.shape for q in ql.Q_tables] == [(3, 1, 2), (3, 2, 2)]
+    held = ql.Q_tables[1]
+    for x in range(2):  # at phase 1 only the held action x is allowed
+        assert np.all(np.isneginf(held[:, x, 1 - x])) and np.all(np.isfinite(held[:, x, x]))
+
+
+def test_undiscounted_inputs():
+    P, R = mdptoolbox.example.forest()
+    for cls in (mdp.ValueIteration, mdp.PolicyIteration, mdp.ValueIterationGS, mdp.LP,
+                mdp.PolicyIterationModified):
+        for discount in (None, 1, 1.0):
+            with pytest.raises(ValueError, match="discounted problems"):
+                cls(P, R, discount)
+    fh = mdp.FiniteHorizon(P, R, None, 2)
+    fh.run()
+    assert fh.discount == 1.0
+    ql = mdp.QLearning(P, R, 1, n_iter=100, seed=0)
+    ql.run()
+
+
+@pytest.mark.parametrize("cls,args", [
+    (mdp.PolicyIteration, (0.9,)), (mdp.PolicyIterationModified, (0.9,)),
+    (mdp.ValueIteration, (0.9,)), (mdp.ValueIterationGS, (0.9,)), (mdp.LP, (0.9,)),
+    (mdp.QLearning, (0.9,)), (mdp.FiniteHorizon, (0.9, 4)), (mdp.RelativeValueIteration, ())])
+def test_every_class_takes_persistence(cls, args):
+    P, R = mdptoolbox.example.forest(S=4)
+    solver = cls(P, R, *args, persistence=3)
+    assert solver.model.period == 3
+    solver.run()
+    assert len(solver.policy) == 4
+    if cls in (mdp.PolicyIteration, mdp.LP):
+        np.testing.assert_allclose(solver.V, persistent_optimum(P, R, 0.9, [2], [3]),
+                                   rtol=1e-12, atol=0)
