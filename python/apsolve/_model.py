@@ -76,9 +76,22 @@ def _header_error(header):
                          np.zeros(0, dtype=_INDEX), np.zeros(0), np.zeros(1), None)
 
 
-def _header(discount, factors, states, initial, name, description):
+def _labels(labels):
+    """{name: states} for fa-mdp/1's `labels` (the loader checks names and references)."""
+    if not isinstance(labels, dict):
+        raise ValueError(f"labels must be a dict label name -> list of states, got {labels!r}")
+    out = {}
+    for key, states in labels.items():
+        states = states.tolist() if isinstance(states, np.ndarray) else list(states)
+        out[key] = [int(v) if isinstance(v, (int, np.integer)) else v for v in states]
+    return out
+
+
+def _header(discount, factors, states, initial, name, description, labels=None):
     header = {"name": name, "description": description, "discount": discount,
               "factors": factors}
+    if labels is not None:
+        header["labels"] = _labels(labels)
     if isinstance(states, (list, tuple)):
         header["states"] = list(states)
         names = list(states)
@@ -100,7 +113,7 @@ def _header(discount, factors, states, initial, name, description):
 
 
 def from_csr(indptr, indices, data, reward, discount, factors, initial=None, states=None,
-             name="arrays", description="", where=None):
+             name="arrays", description="", where=None, labels=None):
     """A model from apsolve's row-grouped CSR: row s*A + a holds the successors of (s, a).
 
     indptr (S*A + 1), indices and data (one entry per successor) and reward (S*A, the expected
@@ -108,7 +121,7 @@ def from_csr(indptr, indices, data, reward, discount, factors, initial=None, sta
     joint action a follows fa-mdp/1's order (first factor most significant). int64 index arrays
     and float64 value arrays are read in place; other integer or float dtypes are converted
     first. The Model owns its arrays, so they are copied once into it (model.indptr etc. are
-    read-only views of the model's copy).
+    read-only views of the model's copy). labels: {name: states}, fa-mdp/1's `labels`.
     """
     factors = _factor_list(factors, None, None)
     A = _joint_actions(factors)
@@ -129,7 +142,7 @@ def from_csr(indptr, indices, data, reward, discount, factors, initial=None, sta
     if states is not None and isinstance(states, (list, tuple)) and len(states) != S:
         raise ValueError(f"{len(states)} state names for {S} states")
     header = _header(discount, factors, states if states is not None else S, initial, name,
-                     description)
+                     description, labels)
     if where is None:
         def where(kind, row, entry, column):
             s, a = divmod(row, A)
@@ -271,7 +284,7 @@ def _expected_reward(R, P, A, S):
 
 
 def model(P, R, discount, factors=None, persistence=None, initial=None, states=None,
-          name="arrays", description=""):
+          name="arrays", description="", labels=None):
     """A model from pymdptoolbox's layouts.
 
     P: an (A, S, S) array, or A (S, S) matrices (numpy, numpy.matrix or scipy.sparse) in a
@@ -281,6 +294,7 @@ def model(P, R, discount, factors=None, persistence=None, initial=None, states=N
     sum_s' P[a][s, s'] R[a][s, s']). persistence: one integer for a single action
     factor; or factors=[(name, values, persistence), ...] whose joint actions, first factor
     most significant, are P's A actions. initial: (S,) probabilities (default: state 0).
+    labels: {name: states} (indices or state names), fa-mdp/1's `labels`.
     """
     A, S, indptr, indices, data = _transition_rows(P)
     factors = _factor_list(factors, persistence, A)
@@ -303,7 +317,7 @@ def model(P, R, discount, factors=None, persistence=None, initial=None, states=N
         return f"P[{a}][{s}, {column}]"
 
     header = _header(discount, factors, states if states is not None else S, initial, name,
-                     description)
+                     description, labels)
     return _apsolve.build_model(header, np.ascontiguousarray(indptr, dtype=_INDEX),
                                 np.ascontiguousarray(indices, dtype=_INDEX),
                                 np.ascontiguousarray(data, dtype=_REAL),
