@@ -101,7 +101,7 @@ def test_agrees_with_cli(tmp_path, cli):
     pi.run()
     path = tmp_path / "rand.json"
     pi.model.save(str(path))
-    sol = cli(path, tmp_path / "sol.json")
+    sol = cli(path, tmp_path / "sol.json", "--evaluation", "direct")  # PolicyIteration's
     assert abs(sol["objective"] - pi.result.objective) <= 1e-12 * max(1, abs(sol["objective"]))
     for t, phase in enumerate(sol["policy"]["phases"]):
         np.testing.assert_array_equal(np.array(phase["actions"]), pi.result.policy[t])
