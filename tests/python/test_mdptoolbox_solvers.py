@@ -53,6 +53,9 @@ def test_policy_iteration_arguments_are_checked():
     with pytest.raises(ValueError, match="policy0"):
         mdp.PolicyIteration(P, R, 0.9, policy0=[0, 2, 0])
     pi = mdp.PolicyIteration(P, R, 0.9, policy0=[1, 1, 1])
+    assert list(pi.policy) == [1, 1, 1]  # before run(), the starting policy
+    greedy = mdp.PolicyIteration(P, R, 0.9)
+    assert list(greedy.policy) == list(np.argmax(R, axis=1)) and not np.any(greedy.V)
     pi.run()
     assert pi.policy == (0, 0, 0)
 

@@ -134,6 +134,10 @@ class PolicyIteration(MDP):
                  skip_check=False, persistence=None):
         super().__init__(transitions, reward, discount, None, max_iter, skip_check, persistence)
         self.policy0 = None if policy0 is None else _check_policy0(policy0, self.S, self.A)
+        # Before run(), as in pymdptoolbox: policy0, or the best immediate reward; V zero.
+        self.policy = (self.policy0 if self.policy0 is not None
+                       else _np.argmax(_np.stack(self.R, axis=1), axis=1))
+        self.V = _np.zeros(self.S)
         if eval_type in (0, "matrix"):
             self.eval_type = "matrix"
         elif eval_type in (1, "iterative"):
@@ -172,6 +176,7 @@ class ValueIteration(MDP):
                  initial_value=0, skip_check=False, persistence=None):
         super().__init__(transitions, reward, discount, epsilon, max_iter, skip_check, persistence)
         self.initial_value = initial_value
+        self.V = _np.zeros(self.S)  # before run(), as in pymdptoolbox
 
     def run(self):
         self._run("ap-vi", self.epsilon, self.max_iter)
