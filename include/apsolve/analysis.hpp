@@ -24,6 +24,22 @@ struct Reachability {
 Reachability reachable_states(const Model& model, const PeriodicPolicy& policy,
                               std::uint64_t memory_limit = 0);
 
+// The reached part of the chain by (phase, state), what --dot draws and the HTML report lays
+// out: nodes ordered by (phase, state), edges by (from, to), each edge with the sorted labels
+// "ACTION" (probability 1) or "ACTION p=0.25" of the executed actions that take it.
+struct PolicyGraph {
+  struct Node {
+    std::uint32_t phase = 0, state = 0;
+  };
+  struct Edge {
+    std::size_t from = 0, to = 0;  // indices into nodes
+    std::vector<std::string> labels;
+  };
+  std::vector<Node> nodes;
+  std::vector<Edge> edges;
+};
+PolicyGraph policy_graph(const Model& model, const PeriodicPolicy& policy, const Reachability& reach);
+
 // The reached part of the chain as Graphviz DOT: one node per reached (phase, state), edges
 // labelled with the executed action and probability (App. D's execution, phase by phase).
 std::string policy_graph_dot(const Model& model, const PeriodicPolicy& policy,

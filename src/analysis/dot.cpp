@@ -34,8 +34,7 @@ std::string quoted(const std::string& s) {
 }
 }  // namespace
 
-std::string policy_graph_dot(const Model& model, const PeriodicPolicy& policy,
-                             const Reachability& reach) {
+PolicyGraph policy_graph(const Model& model, const PeriodicPolicy& policy, const Reachability& reach) {
   const Schedule& sc = model.schedule;
   const std::uint32_t L = sc.period();
   const TransitionMatrix& P = model.transitions;
@@ -57,14 +56,30 @@ std::string policy_graph_dot(const Model& model, const PeriodicPolicy& policy,
               P.value()[j] == 1.0 ? model.action_label(a) : fmt::format("{} p={:.3g}", model.action_label(a), P.value()[j]));
     }
   }
+  PolicyGraph g;
+  std::map<std::uint64_t, std::size_t> index;
+  for (std::uint64_t n : nodes) {
+    index[n] = g.nodes.size();
+    g.nodes.push_back({static_cast<std::uint32_t>(n / model.num_states()),
+                       static_cast<std::uint32_t>(n % model.num_states())});
+  }
+  for (auto& [e, labels] : edges)  // a target was reached, so it is a node
+    g.edges.push_back({index.at(e.first), index.at(e.second), {labels.begin(), labels.end()}});
+  return g;
+}
+
+std::string policy_graph_dot(const Model& model, const PeriodicPolicy& policy,
+                             const Reachability& reach) {
+  const PolicyGraph g = policy_graph(model, policy, reach);
+  auto id = [&](std::size_t n) { return std::uint64_t{g.nodes[n].phase} * model.num_states() + g.nodes[n].state; };
   std::string out = fmt::format("digraph {} {{\n  rankdir=LR;\n  node [shape=circle];\n", quoted(model.name));
-  for (std::uint64_t n : nodes)
-    out += fmt::format("  n{} [label={}];\n", n,
-                       quoted(fmt::format("{}\nt={}", model.states[n % model.num_states()], n / model.num_states())));
-  for (const auto& [e, labels] : edges) {
+  for (std::size_t n = 0; n < g.nodes.size(); ++n)
+    out += fmt::format("  n{} [label={}];\n", id(n),
+                       quoted(fmt::format("{}\nt={}", model.states[g.nodes[n].state], g.nodes[n].phase)));
+  for (const PolicyGraph::Edge& e : g.edges) {
     std::string label;
-    for (const auto& l : labels) label += (label.empty() ? "" : "\n") + l;
-    out += fmt::format("  n{} -> n{} [label={}];\n", e.first, e.second, quoted(label));
+    for (const auto& l : e.labels) label += (label.empty() ? "" : "\n") + l;
+    out += fmt::format("  n{} -> n{} [label={}];\n", id(e.from), id(e.to), quoted(label));
   }
   return out + "}\n";
 }
