@@ -37,6 +37,14 @@ else()
   apsolve_module_missing("test setup_packages" "python3" "python3")
 endif()
 
+# The HTML report's pages in headless Chromium through Selenium (tools/setup.sh installs both);
+# fails, never skips, where they are missing.
+if(APSOLVE_BUILD_TOOLS AND Python3_Interpreter_FOUND)
+  add_test(NAME report_browser COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/report_browser.py
+           --bin ${PROJECT_BINARY_DIR}/bin --source ${PROJECT_SOURCE_DIR} --scratch ${PROJECT_BINARY_DIR}/report-browser)
+  set_tests_properties(report_browser PROPERTIES TIMEOUT 300)
+endif()
+
 # The transcripts of README.md and docs/*.md, re-run and compared (tools/check-transcripts.py).
 # They show every tool, so they run where every tool is built (not in the sanitizer build).
 file(GLOB APSOLVE_DOCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)

@@ -1,5 +1,5 @@
 # Shared command-line plumbing (options, exit statuses, signals, progress) for every tool.
-add_library(apsolve_cli STATIC cli/common.cpp cli/measure.cpp cli/compare.cpp)
+add_library(apsolve_cli STATIC cli/common.cpp cli/measure.cpp cli/compare.cpp cli/report.cpp)
 target_include_directories(apsolve_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(apsolve_cli PUBLIC apsolve CLI11::CLI11 fmt::fmt PRIVATE apsolve_warnings)
 

@@ -20,6 +20,7 @@
 #include "apsolve/version.hpp"
 #include "cli/compare.hpp"  // the baselines and --compare
 #include "cli/common.hpp"
+#include "cli/report.hpp"  // apsolve report
 
 using namespace apsolve;
 using namespace apsolve::cli;
@@ -221,6 +222,7 @@ int main(int argc, char** argv) {
     if (sub == "evaluate") return run_evaluate(argc - 1, argv + 1);
     if (sub == "simulate") return run_simulate(argc - 1, argv + 1);
     if (sub == "convert") return run_convert(argc - 1, argv + 1);
+    if (sub == "report") return run_report(argc - 1, argv + 1);
     return run_solve(argc, argv);
   });
 }
