@@ -14,6 +14,7 @@ file(GLOB APSOLVE_MODULE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/generators/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/baselines/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/analysis/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/properties/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/report/*.cpp)
 target_sources(apsolve PRIVATE ${APSOLVE_MODULE_SOURCES})
 target_compile_features(apsolve PUBLIC cxx_std_20)

@@ -136,7 +136,12 @@ void Model::rebuild_schedule() {
 void Model::check_consistency(double tolerance) const {
   const std::uint64_t S = num_states(), A = num_actions();
   auto fail = [](const std::string& what) { throw std::logic_error("inconsistent model: " + what); };
-  if (!(discount >= 0.0 && discount < 1.0)) fail("discount outside [0, 1)");
+  if (has_discount ? !(discount >= 0.0 && discount < 1.0) : discount != 1.0)
+    fail(has_discount ? "discount outside [0, 1)" : "a model without discount keeps discount = 1");
+  for (const Label& l : labels)
+    for (std::size_t i = 0; i < l.states.size(); ++i)
+      if (l.states[i] >= S || (i > 0 && l.states[i] <= l.states[i - 1]))
+        fail("label " + l.name + " does not list ascending distinct states");
   if (transitions.num_states() != S) fail("transition groups do not match the states");
   if (transitions.num_rows() != S * A) fail("transition rows are not |S|*|A|");
   if (reward.size() != S * A) fail("reward is not one entry per (state, action)");

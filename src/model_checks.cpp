@@ -23,6 +23,14 @@ std::string discount_problem(double g) {
   return fmt::format("discount must satisfy 0 <= discount < 1, got {}", g);
 }
 
+std::string label_name_problem(std::string_view name) {
+  auto letter = [](char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; };
+  bool ok = !name.empty() && letter(name[0]);
+  for (char c : name) ok = ok && (letter(c) || (c >= '0' && c <= '9'));
+  if (ok) return {};
+  return fmt::format("a label name must match [A-Za-z_][A-Za-z0-9_]*, got \"{}\"", name);
+}
+
 std::string probability_problem(double p) {
   if (auto problem = finite_problem(p, "a probability"); !problem.empty()) return problem;
   if (p < 0.0) return fmt::format("a probability must not be negative, got {}", p);

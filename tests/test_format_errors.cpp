@@ -79,11 +79,11 @@ TEST_CASE("format: the base model of the error tests is valid") {
 
 TEST_CASE("format: message form is FILE: at POINTER: PROBLEM") {
   json doc = base_model();
-  doc["discount"] = 1.0;
+  doc["discount"] = 1.5;  // (exactly 1, or none, is a model for undiscounted properties)
   const auto e = error_of(doc);
   REQUIRE(e);
-  CHECK(std::string(e->what()) == "m.json: at /discount: discount must satisfy 0 <= discount < 1, got 1");
-  CHECK(e->problem() == "discount must satisfy 0 <= discount < 1, got 1");
+  CHECK(std::string(e->what()) == "m.json: at /discount: discount must satisfy 0 <= discount < 1, got 1.5");
+  CHECK(e->problem() == "discount must satisfy 0 <= discount < 1, got 1.5");
 }
 
 TEST_CASE("format: bad syntax names the location") {
@@ -335,8 +335,8 @@ TEST_CASE("format: wrong types in the other places") {
   doc["factors"][1] = 2;
   expect_error(doc, "/factors/1", "a factor must be an object, got the integer 2");
   doc = base_model();
-  doc.erase("discount");
-  expect_error(doc, "/discount", "required key is missing");
+  doc["discount"] = json::array();
+  expect_error(doc, "/discount", "discount must be a finite number");
 }
 
 TEST_CASE("format: a bad initial distribution") {

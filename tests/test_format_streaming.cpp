@@ -72,7 +72,7 @@ TEST_CASE("streaming load: rule errors keep their pointers, and header errors co
     CHECK(e.pointer() == "/transitions/4/next/1");
     CHECK(e.problem() == "a probability must not be negative, got -0.5");
   }
-  doc["discount"] = 1.0;  // before the rules in the file: reported although a rule is bad too
+  doc["discount"] = 1.5;  // before the rules in the file: reported although a rule is bad too
   std::ofstream(path) << doc.dump();
   try {
     load_model(path);

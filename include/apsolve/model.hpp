@@ -86,9 +86,19 @@ struct Factor {
   std::uint32_t persistence = 1;
 };
 
+// A named set of states (fa-mdp/1 `labels`), the atoms of a property's state formulas.
+struct Label {
+  std::string name;
+  std::vector<std::uint32_t> states;  // ascending, distinct
+};
+
 struct Model {
   std::string name, description;
   double discount = 0.0;
+  // false: the model has no discount (no `discount` key, or exactly 1): it answers undiscounted
+  // properties only, and the discounted objective is refused (contract, "Labels and properties").
+  bool has_discount = true;
+  std::vector<Label> labels;  // the model's own; "init" and "deadlock" are predefined elsewhere
   std::vector<std::string> states;
   std::vector<Factor> factors;
   Schedule schedule;             // derived from factors

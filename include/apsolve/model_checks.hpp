@@ -16,6 +16,7 @@ std::string number_description(double value);
 // `what` must be a finite number.
 std::string finite_problem(double value, std::string_view what);
 std::string discount_problem(double discount);      // finite, 0 <= discount < 1
+std::string label_name_problem(std::string_view name);  // [A-Za-z_][A-Za-z0-9_]*
 std::string probability_problem(double p);          // finite, not negative
 // `what` names the list: "the probabilities", "the initial probabilities".
 std::string probability_sum_problem(double sum, std::string_view what);

@@ -32,7 +32,12 @@ std::string meta_of(const Model& m, std::uint64_t states) {
   doc["format"] = "fa-mdp/1";
   if (!m.name.empty()) doc["name"] = m.name;
   if (!m.description.empty()) doc["description"] = m.description;
-  doc["discount"] = m.discount;
+  if (m.has_discount) doc["discount"] = m.discount;
+  if (!m.labels.empty()) {  // state indices: meta stays small beside long state names
+    json labels = json::object();
+    for (const Label& l : m.labels) labels[l.name] = l.states;
+    doc["labels"] = std::move(labels);
+  }
   auto is_counted = [](const std::vector<std::string>& names) {
     for (std::size_t i = 0; i < names.size(); ++i)
       if (names[i] != std::to_string(i)) return false;

@@ -76,7 +76,7 @@ class ModelReader {
 public:
   ModelReader(const json& doc, const std::string& file, const LoadOptions& options)
       : doc_(doc), check_(file),
-        limit_(options.memory_limit ? options.memory_limit : default_memory_limit()) {}
+        limit_(memory_limit_or_default(options.memory_limit)) {}
   Model read();
   // Streaming: each rule as the parser completes it (false: not yet possible, because a
   // required key comes after the rules; the rules then stay in the document), then finish().
@@ -95,6 +95,7 @@ private:
   void read_top();
   void name_all();
   void read_initial();
+  void read_labels();
   void read_rules();
   void begin_rules(std::uint64_t expected);
   void read_rule(std::uint32_t id, const json& rule, const Ptr& at);
@@ -145,6 +146,7 @@ Model ModelReader::read() {
   check_sizes();
   name_all();
   read_initial();
+  read_labels();
   read_rules();
   build();
   m_.check_consistency(kSumTolerance);  // guards the reader itself; never fails on valid input
@@ -157,6 +159,7 @@ Model ModelReader::header(std::uint64_t arrays) {
   for (const FactorSpec& f : factors_) b = add_sat(b, mul_sat(f.size, kStringBytes));
   check_memory(what(), add_sat(b, arrays), limit_);
   name_all();
+  read_labels();
   return std::move(m_);
 }
 
@@ -200,9 +203,13 @@ void ModelReader::read_header() {
     m_.name = std::filesystem::path(check_.file()).stem().string();
   if (const json* text = check_.find(doc_, "description"))
     m_.description = check_.string(*text, Ptr(root_, "description"), "description");
+  // No discount, or exactly 1: a model for undiscounted properties (discount stays 1).
   const Ptr at(root_, "discount");
-  const double g = check_.finite(check_.need(doc_, "discount", root_), at, "discount");
-  if (const std::string problem = discount_problem(g); !problem.empty()) check_.fail(at, problem);
+  const json* discount = check_.find(doc_, "discount");
+  const double g = discount ? check_.finite(*discount, at, "discount") : 1.0;
+  m_.has_discount = g != 1.0;
+  if (const std::string problem = discount_problem(g); m_.has_discount && !problem.empty())
+    check_.fail(at, problem);
   m_.discount = g;
 }
 
@@ -347,6 +354,30 @@ void ModelReader::read_initial() {
     check_.fail(at, problem);
 }
 
+// labels: name -> list of state references; each list is kept ascending and distinct.
+void ModelReader::read_labels() {
+  m_.labels.clear();
+  const json* labels = check_.find(doc_, "labels");
+  if (!labels) return;
+  const Ptr at(root_, "labels");
+  check_.object(*labels, at, "labels (an object label name -> list of states)");
+  for (const auto& [name, states] : labels->get_ref<const json::object_t&>()) {
+    const Ptr an(at, name);
+    if (const std::string problem = label_name_problem(name); !problem.empty()) check_.fail(an, problem);
+    const auto& list = check_.list(states, an, "a label's states");
+    Label label{name, {}};
+    label.states.reserve(list.size());
+    for (std::uint64_t i = 0; i < list.size(); ++i) {
+      const Ptr ai(an, i);
+      if (is_wildcard(list[i])) check_.fail(ai, "a label lists states, not \"*\"");
+      label.states.push_back(state_ref(list[i], ai));
+    }
+    std::sort(label.states.begin(), label.states.end());
+    label.states.erase(std::unique(label.states.begin(), label.states.end()), label.states.end());
+    m_.labels.push_back(std::move(label));
+  }
+}
+
 void ModelReader::begin_rules(std::uint64_t expected) {
   owner_.assign(pairs_, kNoRule);
   open_.assign(num_states_, static_cast<std::uint32_t>(num_actions_));
@@ -358,7 +389,7 @@ void ModelReader::begin_rules(std::uint64_t expected) {
 bool ModelReader::stream_rule(const json& rule, std::uint64_t index) {
   if (!streaming_) {
     if (declined_ || index != 0 || !doc_.is_object()) return false;
-    for (const char* key : {"format", "discount", "states", "factors"})
+    for (const char* key : {"format", "states", "factors"})
       if (!doc_.contains(key)) {
         declined_ = true;
         return false;
@@ -380,8 +411,9 @@ bool ModelReader::stream_rule(const json& rule, std::uint64_t index) {
 
 Model ModelReader::finish() {
   if (!streaming_) return read();
-  read_header();  // again: name and description may follow the rules
+  read_header();  // again: name, description and discount may follow the rules
   if (!initial_done_) read_initial();
+  read_labels();
   build();
   m_.check_consistency(kSumTolerance);
   return std::move(m_);

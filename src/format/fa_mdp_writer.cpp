@@ -28,8 +28,16 @@ json header_json(const Model& model, const std::vector<std::string>& names) {
   doc["format"] = "fa-mdp/1";
   if (!model.name.empty()) doc["name"] = model.name;
   if (!model.description.empty()) doc["description"] = model.description;
-  doc["discount"] = model.discount;
+  if (model.has_discount) doc["discount"] = model.discount;  // none: undiscounted properties only
   doc["states"] = names;
+  if (!model.labels.empty()) {
+    json labels = json::object();
+    for (const Label& l : model.labels) {
+      json& list = labels[l.name] = json::array();
+      for (std::uint32_t s : l.states) list.push_back(names[s]);
+    }
+    doc["labels"] = std::move(labels);
+  }
 
   json factors = json::array();
   for (const Factor& f : model.factors)

@@ -20,6 +20,9 @@ using namespace format_detail;
 constexpr const char* kLayout = "phase-state-fixed";
 constexpr double kDiscountTolerance = 1e-12;
 
+// Property results (docs/formats.md): an infinite value or objective is the string "inf".
+json number_or_inf(double v) { return std::isinf(v) && v > 0 ? json("inf") : json(v); }
+
 std::vector<std::string> factor_names(const Model& model, std::uint32_t phase, bool free) {
   std::vector<std::string> names;
   for (std::uint32_t k = 0; k < model.schedule.num_factors(); ++k)
@@ -57,6 +60,10 @@ private:
   void read_values(Solution& out);
   void read_policy(Solution& out);
   void read_phase(std::uint32_t t, const json& phase, const Ptr& at, Solution& out);
+  double read_number_or_inf(const json& v, const Ptr& at, std::string_view what) const {
+    if (v.is_string() && v.get_ref<const std::string&>() == "inf") return HUGE_VAL;
+    return check_.finite(v, at, what);
+  }
   void names_match(const json& v, const Ptr& at, const std::vector<std::string>& expected,
                    std::string_view what) const;
 
@@ -107,8 +114,7 @@ Solution SolutionReader::read() {
 
   out.converged =
       check_.boolean(check_.need(doc_, "converged", root_), Ptr(root_, "converged"), "converged");
-  out.objective =
-      check_.finite(check_.need(doc_, "objective", root_), Ptr(root_, "objective"), "objective");
+  out.objective = read_number_or_inf(check_.need(doc_, "objective", root_), Ptr(root_, "objective"), "objective");
   read_values(out);
 
   const Ptr at_bound(root_, "error_bound");
@@ -164,7 +170,7 @@ void SolutionReader::read_values(Solution& out) {
     const Ptr ak(at, key);
     const auto s = index.find(key);
     if (!s) check_.fail(ak, "unknown state name " + quote(key));
-    out.values[*s] = check_.finite(value, ak, "a value");
+    out.values[*s] = read_number_or_inf(value, ak, "a value");
     seen[*s] = true;
   }
   for (std::uint32_t s = 0; s < S; ++s)
@@ -267,11 +273,13 @@ json solution_to_json(const Solution& solution, const Model& model) {
   if (!solution.states.empty() && solution.states != model.states)
     throw std::invalid_argument("the solution's states are not the model's");
   TableLayout(model.schedule, S).check(solution.policy);
-  // JSON has no NaN or infinity: such a value would come back as null and fail to load.
+  // JSON has no NaN or infinity: NaN would come back as null and fail to load; +infinity (a
+  // property's infinite expected reward) is written as the string "inf".
+  auto writable = [](double v) { return std::isfinite(v) || (std::isinf(v) && v > 0); };
   for (std::uint32_t s = 0; s < S; ++s)
-    if (!std::isfinite(solution.values[s]))
+    if (!writable(solution.values[s]))
       throw std::invalid_argument(fmt::format("the value of state {} is not finite", s));
-  if (!std::isfinite(solution.objective) || !std::isfinite(solution.seconds))
+  if (!writable(solution.objective) || !std::isfinite(solution.seconds))
     throw std::invalid_argument("the objective and the seconds must be finite");
 
   json doc = json::object();
@@ -283,9 +291,9 @@ json solution_to_json(const Solution& solution, const Model& model) {
   doc["persistence"] = model.schedule.persistence();
   doc["period"] = model.period();
   doc["converged"] = solution.converged;
-  doc["objective"] = solution.objective;
+  doc["objective"] = number_or_inf(solution.objective);
   json values = json::object();
-  for (std::uint32_t s = 0; s < S; ++s) values[model.states[s]] = solution.values[s];
+  for (std::uint32_t s = 0; s < S; ++s) values[model.states[s]] = number_or_inf(solution.values[s]);
   doc["values"] = std::move(values);
   doc["state_order"] = model.states;
   // A bound that is not finite certifies nothing: written as null, like a missing one.

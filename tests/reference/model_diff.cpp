@@ -23,6 +23,11 @@ std::string model_differences(const apsolve::Model& a, const apsolve::Model& b) 
   same(a.name == b.name, "name");
   same(a.description == b.description, "description");
   same(same_bits(&a.discount, &b.discount, 1), "discount");
+  same(a.has_discount == b.has_discount, "has_discount");
+  bool labels = a.labels.size() == b.labels.size();
+  for (std::size_t i = 0; labels && i < a.labels.size(); ++i)
+    labels = a.labels[i].name == b.labels[i].name && a.labels[i].states == b.labels[i].states;
+  same(labels, "labels");
   same(a.states == b.states, "states");
   same(a.factors.size() == b.factors.size(), "number of factors");
   for (std::size_t k = 0; k < std::min(a.factors.size(), b.factors.size()); ++k) {

@@ -22,7 +22,7 @@
 namespace ref {
 
 // The fields in which two models differ, comma-separated ("" when they are the same model):
-// name, description, discount, states, factors, the CSR arrays, rewards, initial distribution
+// name, description, discount (and has_discount), labels, states, factors, the CSR arrays, rewards, initial distribution
 // (every double bit for bit), schedule and period. For round trips: CHECK(model_differences(a, b) == "").
 std::string model_differences(const apsolve::Model& a, const apsolve::Model& b);
 

@@ -1,0 +1,115 @@
+// Properties in PRISM/Storm syntax (contract, "Labels and properties"), optimised over
+// c-persistent policies: phase 0 at step 0, the fixed factors keep the previous action's values.
+// Solved on the explicit product MDP over nodes (phase t, state s, fixed part x of the previous
+// action at t) — the phase tables' own layout (apsolve/table_layout.hpp), so a node's choice is a
+// policy table entry (docs/algorithms.md, "Properties").
+//
+// Unbounded properties are certified: graph precomputation (probability 0 and 1), end
+// components collapsed, then interval iteration (probabilities, long-run averages) or optimistic
+// value iteration (expected rewards); `lower` <= value <= `upper` for the optimum. Bounded ones
+// (F<=k, U<=k, C<=k) are backward induction, exact up to rounding, one decision rule per step.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apsolve/errors.hpp"
+#include "apsolve/format.hpp"
+#include "apsolve/model.hpp"
+#include "apsolve/policy.hpp"
+#include "apsolve/solvers.hpp"
+
+namespace apsolve {
+
+// The discounted objective's guard: InputError(file, "/discount", "... a discount is needed ...")
+// for a model without discount (no `discount` key, or exactly 1). Every discounted entry point
+// (the front door) calls it before solving.
+void require_discount(const Model& model, const std::string& file);
+
+// A bad property: an InputError with file "property" and pointer "column N" (1-based, the
+// position in the property text), so the message reads "property: at column N: problem".
+class PropertyError : public InputError {
+public:
+  PropertyError(std::size_t column, const std::string& problem);
+  std::size_t column() const noexcept { return column_; }
+
+private:
+  std::size_t column_;
+};
+
+struct StateFormula {
+  enum class Kind { constant, label, negation, conjunction, disjunction };
+  Kind kind = Kind::constant;
+  bool value = true;         // constant
+  std::string label;         // label: the name without quotes
+  std::size_t column = 1;    // where it starts in the text
+  std::vector<StateFormula> operands;  // negation: 1, conjunction/disjunction: 2
+};
+
+enum class Measure { probability, reward };      // P, R
+enum class Direction { max, min, unique };       // Pmax/Rmax, Pmin/Rmin, P/R (one choice per state)
+enum class PathOperator { eventually, until, cumulative, long_run };  // F, U, C, LRA (also S)
+
+struct Property {
+  std::string text;
+  Measure measure = Measure::probability;
+  Direction direction = Direction::max;
+  PathOperator path = PathOperator::eventually;
+  std::optional<std::uint64_t> step_bound;  // F<=k, U<=k, C<=k (C always has one)
+  StateFormula hold;  // U's left operand; `true` for F
+  StateFormula goal;  // F's and U's target
+  std::size_t direction_column = 1;  // where "P"/"R" starts (for "asks for min or max")
+  bool bounded() const { return step_bound.has_value(); }
+};
+
+// Syntax (spacing free):  ("P" | "Pmax" | "Pmin") "=?" "[" path "]"  with path
+//   F [<=k] phi  |  phi U [<=k] phi ;  ("R" | "Rmax" | "Rmin") "=?" "[" (F phi | C<=k | LRA | S) "]".
+// phi: "label" | true | false | !phi | phi & phi | phi | phi | ( phi ); ! binds tightest, then &,
+// then |. k: a non-negative decimal integer. Throws PropertyError at the offending column.
+Property parse_property(const std::string& text);
+
+// One byte per state: 1 where s satisfies f. Labels are the model's, plus "init" (positive
+// initial probability) and "deadlock" (absorbing: every joint action returns to s with
+// probability 1) unless the model defines them. PropertyError at the label for an unknown one.
+std::vector<char> satisfying_states(const Model& model, const StateFormula& f);
+
+struct PropertyOptions {
+  // tolerance: the width the enclosure [lower, upper] of every phase-0 value must reach;
+  // max_iterations caps the sweeps of each iterative phase (unset: 10^7); memory_limit bounds
+  // the product; stop interrupts. threads and progress do not apply (the solver is serial).
+  Limits limits = limits_with_tolerance(1e-6);
+};
+
+// One decision rule per step: actions[i][s * X_t + x] with t = i mod L, the joint action
+// executed at step i (the layout of PeriodicPolicy's table of phase t).
+struct StepPolicy {
+  std::vector<std::vector<std::uint32_t>> actions;
+  std::uint32_t steps() const { return static_cast<std::uint32_t>(actions.size()); }
+};
+
+struct PropertyResult {
+  Property property;
+  double result = 0.0;                 // sum_s initial(s) V(s); +infinity when infinite
+  double lower = 0.0, upper = 0.0;     // certified enclosure of result
+  std::vector<double> values;          // V(s) at phase 0, the middle of its enclosure
+  std::vector<double> lower_values, upper_values;  // per state, at phase 0
+  PeriodicPolicy policy;  // unbounded: the optimising L-periodic policy (greedy on the bounds)
+  StepPolicy steps;       // bounded: one rule per step 0 .. k-1 (policy then holds steps 0 .. L-1)
+  // status: converged when every width <= tolerance; error_bound: max width over phase-0
+  // values (0 for exact ones); iterations: sweeps; seconds: the whole check.
+  Outcome outcome;
+  std::uint64_t product_nodes = 0, product_rows = 0;
+};
+
+PropertyResult check_property(const Model& model, const Property& property,
+                              const PropertyOptions& options = {});
+PropertyResult check_property(const Model& model, const std::string& text,
+                              const PropertyOptions& options = {});
+
+// The ap-solution/1 of a property run: method "property", objective = result, values; extra
+// holds "property", "result", "bounds" ([lo, hi], "inf" strings when infinite) and, for bounded
+// properties, "step_policy" (docs/formats.md).
+Solution property_solution(const Model& model, const PropertyResult& result);
+
+}  // namespace apsolve

@@ -1,0 +1,436 @@
+// check_property: one solver per property kind over the product (detail.hpp), and the
+// ap-solution/1 of the result. docs/algorithms.md, "Properties", says which is which.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+
+#include <fmt/format.h>
+
+#include "apsolve/properties.hpp"
+#include "apsolve/table_layout.hpp"
+#include "detail.hpp"
+
+namespace apsolve {
+
+using namespace property_detail;
+
+namespace {
+
+constexpr double kInf = HUGE_VAL;
+
+// The per-node outcome of an unbounded solve: enclosure and the chosen product row.
+struct NodeValues {
+  std::vector<double> lo, hi;
+  std::vector<std::uint64_t> choice;  // product row per node (kNoRow: the node's first row)
+  Status status = Status::converged;
+  std::uint64_t sweeps = 0;
+};
+
+NodeValues fixed_values(const Product& p) {
+  NodeValues nv;
+  nv.lo.assign(p.nodes(), 0.0);
+  nv.hi.assign(p.nodes(), 0.0);
+  nv.choice.assign(p.nodes(), kNoRow);
+  return nv;
+}
+
+// Copies a solved system into the node values and the classes' choices into their nodes.
+// A class that collapsed an end component exits through the chosen row's node; the other
+// members walk to it on rows that stay in the class (a backward search from the exit).
+void take(const Product& p, const System& sys, const Iteration& it, NodeValues& nv,
+          const std::vector<std::uint64_t>* stay_choice = nullptr) {
+  const std::uint64_t N = p.nodes();
+  const auto& rs = p.M.row_start();
+  const auto& col = p.M.column();
+  std::deque<std::uint64_t> queue;
+  Mask placed(N, 0);
+  for (std::uint64_t v = 0; v < N; ++v) {
+    const std::uint32_t c = sys.class_of[v];
+    if (c == kNone) {
+      nv.lo[v] = nv.hi[v] = sys.fixed[v];
+      continue;
+    }
+    nv.lo[v] = it.lo[c], nv.hi[v] = it.hi[c];
+    if (sys.class_start[c] == sys.class_start[c + 1]) continue;
+    const std::uint64_t r = sys.source_row[it.best[c]];
+    if (r == kNoRow) {  // remain in the component: its own optimal rows
+      if (stay_choice) nv.choice[v] = (*stay_choice)[v];
+      placed[v] = 1;
+    } else if (p.row_node[r] == v) {
+      nv.choice[v] = r, placed[v] = 1, queue.push_back(v);
+    }
+  }
+  while (!queue.empty()) {
+    const std::uint64_t v = queue.front();
+    queue.pop_front();
+    const std::uint32_t c = sys.class_of[v];
+    for (std::uint64_t k = p.pred_start[v]; k < p.pred_start[v + 1]; ++k) {
+      const std::uint64_t r = p.pred_row[k], u = p.row_node[r];
+      if (placed[u] || sys.class_of[u] != c) continue;
+      bool stays = true;
+      for (std::uint64_t j = rs[r]; j < rs[r + 1] && stays; ++j) stays = sys.class_of[col[j]] == c;
+      if (!stays) continue;
+      nv.choice[u] = r, placed[u] = 1, queue.push_back(u);
+    }
+  }
+  nv.status = it.status;
+  nv.sweeps += it.sweeps;
+}
+
+// Classes: end component id where `ec` names one, else a class of its own for `unknown`
+// nodes; kNone for the rest.
+std::uint32_t classes_of(const Mask& unknown, const std::vector<std::uint32_t>& ec, std::uint32_t ec_count,
+                         std::vector<std::uint32_t>& cls) {
+  std::uint32_t C = ec_count;
+  cls.assign(unknown.size(), kNone);
+  for (std::uint64_t v = 0; v < unknown.size(); ++v)
+    if (unknown[v]) cls[v] = !ec.empty() && ec[v] != kNone ? ec[v] : C++;
+  return C;
+}
+
+// A row of node v none of whose successors is in `set` (exists where forall_reach left v out).
+std::uint64_t row_avoiding(const Product& p, std::uint64_t v, const Mask& set) {
+  const auto& gs = p.M.group_start();
+  const auto& rs = p.M.row_start();
+  for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
+    bool avoids = true;
+    for (std::uint64_t j = rs[r]; j < rs[r + 1] && avoids; ++j) avoids = !set[p.M.column()[j]];
+    if (avoids) return r;
+  }
+  return kNoRow;
+}
+
+// P[hold U goal], unbounded.
+NodeValues reach(const Product& p, const Mask& goal, Mask hold, bool maximise, const Limits& limits) {
+  const std::uint64_t N = p.nodes();
+  for (std::uint64_t v = 0; v < N; ++v) hold[v] = hold[v] && !goal[v];
+  NodeValues nv = fixed_values(p);
+  std::vector<double> fixed(N, 0.0);
+  Mask unknown(N, 0);
+  std::vector<std::uint32_t> ec, cls;
+  std::uint32_t ec_count = 0;
+  if (maximise) {
+    const Mask can = exists_reach(p, goal, hold);
+    std::vector<std::uint64_t> via(N, kNoRow);
+    const Mask one = prob1_exists(p, goal, hold, via);
+    for (std::uint64_t v = 0; v < N; ++v) {
+      fixed[v] = one[v] ? 1.0 : 0.0;
+      unknown[v] = can[v] && !one[v];
+      if (one[v] && !goal[v]) nv.choice[v] = via[v];
+    }
+    ec = end_components(p, unknown, {}, ec_count);  // Pmax is constant on each: collapse
+  } else {
+    const Mask positive = forall_reach(p, goal, hold);
+    Mask zero(N);
+    for (std::uint64_t v = 0; v < N; ++v) zero[v] = !positive[v];
+    std::vector<std::uint64_t> via(N, kNoRow);
+    const Mask fails = exists_reach(p, zero, hold, {}, &via);
+    for (std::uint64_t v = 0; v < N; ++v) {
+      fixed[v] = fails[v] ? 0.0 : 1.0;
+      unknown[v] = positive[v] && fails[v];
+      if (zero[v] && hold[v]) nv.choice[v] = row_avoiding(p, v, positive);
+    }
+  }
+  const std::uint32_t C = classes_of(unknown, ec, ec_count, cls);
+  const System sys = make_system(p, cls, C, fixed, {}, false);
+  take(p, sys, iterate(sys, maximise, 0.0, 1.0, true, limits), nv);
+  return nv;
+}
+
+Mask complement(const Mask& m) {
+  Mask out(m.size());
+  for (std::size_t i = 0; i < m.size(); ++i) out[i] = !m[i];
+  return out;
+}
+
+// R[F goal]: infinite where the goal is not reached almost surely (Rmin: by no policy, Rmax: by
+// some policy), otherwise optimistic value iteration on the rest.
+NodeValues reach_reward(const Product& p, const Mask& goal, bool maximise, const Limits& limits) {
+  const std::uint64_t N = p.nodes();
+  const Mask hold = complement(goal);
+  NodeValues nv = fixed_values(p);
+  std::vector<double> fixed(N, 0.0);
+  Mask finite(N), unknown(N), row_ok;
+  std::vector<std::uint32_t> ec, cls;
+  std::uint32_t ec_count = 0;
+  if (maximise) {  // finite iff Pmin(F goal) = 1; no end component outside the goal there
+    const Mask positive = forall_reach(p, goal, hold);
+    const Mask zero = complement(positive);
+    std::vector<std::uint64_t> via(N, kNoRow);
+    const Mask fails = exists_reach(p, zero, hold, {}, &via);
+    for (std::uint64_t v = 0; v < N; ++v) {
+      finite[v] = !fails[v];
+      if (zero[v] && hold[v]) nv.choice[v] = row_avoiding(p, v, positive);
+      else if (fails[v] && hold[v]) nv.choice[v] = via[v];  // towards the avoiding nodes
+    }
+  } else {  // finite iff Pmax(F goal) = 1; only rows that keep it so; zero-reward cycles collapse
+    std::vector<std::uint64_t> via(N, kNoRow);
+    finite = prob1_exists(p, goal, hold, via);
+    const auto& rs = p.M.row_start();
+    row_ok.assign(p.rows(), 0);
+    Mask zero_row(p.rows(), 0), inside(N);
+    for (std::uint64_t r = 0; r < p.rows(); ++r) {
+      bool ok = true;
+      for (std::uint64_t j = rs[r]; j < rs[r + 1] && ok; ++j) ok = finite[p.M.column()[j]];
+      row_ok[r] = ok;
+      zero_row[r] = ok && p.reward[r] == 0.0;
+    }
+    for (std::uint64_t v = 0; v < N; ++v) inside[v] = finite[v] && !goal[v];
+    ec = end_components(p, inside, zero_row, ec_count);
+  }
+  for (std::uint64_t v = 0; v < N; ++v) {
+    fixed[v] = finite[v] ? 0.0 : kInf;
+    unknown[v] = finite[v] && !goal[v];
+  }
+  const std::uint32_t C = classes_of(unknown, ec, ec_count, cls);
+  const System sys = make_system(p, cls, C, fixed, row_ok, true);
+  take(p, sys, iterate(sys, maximise, 0.0, 0.0, false, limits), nv);
+  return nv;
+}
+
+// R[LRA]: the best gain of each maximal end component (relative value iteration on it, made
+// aperiodic by tau = 1/2, bracketed by min/max of T h - h), then the best reachability-weighted
+// gain on the quotient where each component may "stay" for its gain.
+NodeValues long_run(const Product& p, bool maximise, const Limits& limits) {
+  const std::uint64_t N = p.nodes();
+  const auto& gs = p.M.group_start();
+  const auto& rs = p.M.row_start();
+  const auto& col = p.M.column();
+  const auto& val = p.M.value();
+  NodeValues nv = fixed_values(p);
+  std::uint32_t M = 0;
+  const std::vector<std::uint32_t> ec = end_components(p, Mask(N, 1), {}, M);
+  std::vector<std::vector<std::uint64_t>> members(M);
+  for (std::uint64_t v = 0; v < N; ++v)
+    if (ec[v] != kNone) members[ec[v]].push_back(v);
+  std::vector<double> glo(M), ghi(M), h(N, 0.0), hn(N, 0.0);
+  std::vector<std::uint64_t> stay_choice(N, kNoRow);
+  const double tau = 0.5;
+  const std::uint64_t cap = limits.max_iterations.value_or(10'000'000);
+  Status status = Status::converged;
+  std::uint64_t sweeps = 0;
+  for (std::uint32_t m = 0; m < M; ++m) {
+    for (std::uint64_t it = 0;; ++it) {
+      if (limits.stop && limits.stop->load()) { status = Status::interrupted; break; }
+      if (it >= cap) { status = Status::iteration_limit; break; }
+      ++sweeps;
+      double lo = kInf, hi = -kInf;
+      for (std::uint64_t v : members[m]) {
+        double opt = maximise ? -kInf : kInf;
+        for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
+          bool stays = true;
+          double q = p.reward[r] + (1 - tau) * h[v];
+          for (std::uint64_t j = rs[r]; j < rs[r + 1] && stays; ++j)
+            stays = ec[col[j]] == m, q += tau * val[j] * h[col[j]];
+          if (!stays) continue;
+          if (maximise ? q > opt : q < opt) opt = q, stay_choice[v] = r;
+        }
+        hn[v] = opt;
+        lo = std::min(lo, opt - h[v]), hi = std::max(hi, opt - h[v]);
+      }
+      glo[m] = lo, ghi[m] = hi;
+      const double ref = hn[members[m][0]];
+      for (std::uint64_t v : members[m]) h[v] = hn[v] - ref;
+      if (hi - lo <= 0.5 * limits.tolerance) break;
+    }
+  }
+  std::vector<std::uint32_t> cls;
+  const std::uint32_t C = classes_of(Mask(N, 1), ec, M, cls);
+  std::vector<double> slo(C, std::nan("")), shi(C, std::nan(""));
+  double lo0 = kInf, hi0 = -kInf;
+  for (std::uint32_t m = 0; m < M; ++m) {
+    slo[m] = glo[m], shi[m] = ghi[m];
+    lo0 = std::min(lo0, glo[m]), hi0 = std::max(hi0, ghi[m]);
+  }
+  const System sys = make_system(p, cls, C, std::vector<double>(N, 0.0), {}, false, slo, shi);
+  Iteration it = iterate(sys, maximise, lo0, hi0, true, limits);
+  take(p, sys, it, nv, &stay_choice);
+  if (status != Status::converged) nv.status = status;
+  nv.sweeps += sweeps;
+  return nv;
+}
+
+// Bounded properties: backward induction over the steps k-1 .. 0, phase i mod L at step i.
+struct Induction {
+  std::vector<double> values;  // per node, at step 0 (phase-0 nodes meaningful)
+  StepPolicy steps;
+};
+
+Induction induction(const Model& model, const Product& p, const Property& prop, const Mask& goal,
+                    const Mask& hold, bool maximise, const Limits& limits) {
+  const Schedule& sc = model.schedule;
+  const std::uint64_t k = *prop.step_bound, N = p.nodes();
+  std::uint64_t rule_entries = 0;
+  for (std::uint64_t i = 0; i < k && rule_entries <= (1ull << 40); ++i)
+    rule_entries += p.offset[i % p.period + 1] - p.offset[i % p.period];
+  check_memory("the property's decision rules (one per step)", mul_sat(rule_entries, 4), limits.memory_bytes());
+  const bool reward = prop.measure == Measure::reward;
+  const auto& gs = p.M.group_start();
+  const auto& rs = p.M.row_start();
+  const auto& col = p.M.column();
+  const auto& val = p.M.value();
+  std::vector<double> next(N), cur(N);
+  for (std::uint64_t v = 0; v < N; ++v) next[v] = reward ? 0.0 : (goal[v] ? 1.0 : 0.0);
+  Induction out;
+  out.steps.actions.resize(k);
+  for (std::uint64_t i = k; i-- > 0;) {
+    if (limits.stop && limits.stop->load()) throw Interrupted();
+    const std::uint32_t t = static_cast<std::uint32_t>(i % p.period), X = sc.fixed_count(t);
+    auto& rule = out.steps.actions[i];
+    rule.resize(p.offset[t + 1] - p.offset[t]);
+    for (std::uint64_t v = p.offset[t]; v < p.offset[t + 1]; ++v) {
+      const std::uint64_t e = v - p.offset[t];
+      const std::uint32_t x = static_cast<std::uint32_t>(e % X);
+      rule[e] = sc.compose(t, x, 0);
+      if (!reward && (goal[v] || !hold[v])) { cur[v] = goal[v] ? 1.0 : 0.0; continue; }
+      double opt = maximise ? -kInf : kInf;
+      for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
+        double q = reward ? p.reward[r] : 0.0;
+        for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) q += val[j] * next[col[j]];
+        if (maximise ? q > opt : q < opt)
+          opt = q, rule[e] = sc.compose(t, x, static_cast<std::uint32_t>(r - gs[v]));
+      }
+      cur[v] = opt;
+    }
+    std::swap(cur, next);
+  }
+  out.values = std::move(next);
+  return out;
+}
+
+PeriodicPolicy policy_of(const Model& model, const Product& p, const NodeValues& nv) {
+  const Schedule& sc = model.schedule;
+  PeriodicPolicy pi = TableLayout(sc, model.num_states()).initial_policy();
+  for (std::uint32_t t = 0; t < p.period; ++t) {
+    const std::uint32_t X = sc.fixed_count(t);
+    for (std::uint64_t v = p.offset[t]; v < p.offset[t + 1]; ++v) {
+      const std::uint64_t e = v - p.offset[t], r = nv.choice[v];
+      if (r == kNoRow) continue;
+      pi.actions[t][e] = sc.compose(t, static_cast<std::uint32_t>(e % X),
+                                    static_cast<std::uint32_t>(r - p.M.group_start()[v]));
+    }
+  }
+  return pi;
+}
+
+void check_rewards(const Model& model, const Property& prop) {
+  for (std::uint64_t r = 0; r < model.reward.size(); ++r)
+    if (model.reward[r] < 0.0) {
+      const auto s = static_cast<std::uint32_t>(r / model.num_actions());
+      const auto a = static_cast<std::uint32_t>(r % model.num_actions());
+      throw PropertyError(prop.direction_column,
+                          fmt::format("R[F] needs rewards that are not negative: state \"{}\" with "
+                                      "action {} has reward {}", model.states[s], model.action_label(a),
+                                      model.reward[r]));
+    }
+}
+
+}  // namespace
+
+PropertyResult check_property(const Model& model, const Property& prop, const PropertyOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Limits& limits = options.limits;
+  // Everything about the input first, before anything large is built.
+  const std::vector<char> goal_states = satisfying_states(model, prop.goal);
+  const std::vector<char> hold_states = satisfying_states(model, prop.hold);
+  if (prop.direction == Direction::unique && model.num_actions() > 1)
+    throw PropertyError(prop.direction_column,
+                        fmt::format("{}=? needs a Markov chain (one action per state); this model has {} "
+                                    "joint actions: ask for {}min or {}max",
+                                    prop.measure == Measure::probability ? "P" : "R", model.num_actions(),
+                                    prop.measure == Measure::probability ? "P" : "R",
+                                    prop.measure == Measure::probability ? "P" : "R"));
+  if (prop.measure == Measure::reward && prop.path == PathOperator::eventually) check_rewards(model, prop);
+  const bool maximise = prop.direction != Direction::min;
+
+  const Product p = build_product(model, limits);
+  const Mask goal = lift(p, goal_states), hold = lift(p, hold_states);
+  PropertyResult res;
+  res.property = prop;
+  res.product_nodes = p.nodes();
+  res.product_rows = p.rows();
+  NodeValues nv;
+  if (prop.bounded()) {
+    Induction ind = induction(model, p, prop, goal, hold, maximise, limits);
+    nv.lo = ind.values;
+    nv.hi = std::move(ind.values);
+    res.steps = std::move(ind.steps);
+    res.policy = TableLayout(model.schedule, model.num_states()).initial_policy();
+    for (std::uint32_t t = 0; t < p.period && t < res.steps.steps(); ++t) res.policy.actions[t] = res.steps.actions[t];
+    nv.status = Status::converged;
+    nv.sweeps = *prop.step_bound;
+  } else {
+    if (prop.path == PathOperator::long_run) nv = long_run(p, maximise, limits);
+    else if (prop.measure == Measure::reward) nv = reach_reward(p, goal, maximise, limits);
+    else nv = reach(p, goal, hold, maximise, limits);
+    res.policy = policy_of(model, p, nv);
+  }
+
+  const std::uint32_t S = model.num_states();
+  res.values.resize(S), res.lower_values.resize(S), res.upper_values.resize(S);
+  double width = 0.0;
+  bool infinite = false;
+  for (std::uint32_t s = 0; s < S; ++s) {
+    const double lo = nv.lo[p.offset[0] + s], hi = nv.hi[p.offset[0] + s];  // X_0 = 1
+    res.lower_values[s] = lo, res.upper_values[s] = hi;
+    res.values[s] = std::isinf(lo) ? kInf : lo + 0.5 * (hi - lo);
+    if (!std::isinf(lo)) width = std::max(width, hi - lo);
+    if (model.initial[s] > 0) {
+      infinite = infinite || std::isinf(lo);
+      res.result += model.initial[s] * res.values[s];
+      res.lower += model.initial[s] * lo;
+      res.upper += model.initial[s] * hi;
+    }
+  }
+  if (infinite) res.result = res.lower = res.upper = kInf;
+  res.outcome.status = nv.status;
+  if (nv.status == Status::converged && width > limits.tolerance) res.outcome.status = Status::iteration_limit;
+  res.outcome.error_bound = width;
+  res.outcome.iterations = nv.sweeps;
+  res.outcome.sweeps = nv.sweeps;
+  res.outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+PropertyResult check_property(const Model& model, const std::string& text, const PropertyOptions& options) {
+  return check_property(model, parse_property(text), options);
+}
+
+Solution property_solution(const Model& model, const PropertyResult& r) {
+  auto number = [](double v) { return std::isinf(v) ? nlohmann::json("inf") : nlohmann::json(v); };
+  Solution sol;
+  sol.model = model.name;
+  sol.method = "property";
+  sol.discount = model.discount;
+  sol.persistence = model.schedule.persistence();
+  sol.period = model.period();
+  sol.converged = r.outcome.converged();
+  sol.objective = r.result;
+  sol.states = model.states;
+  sol.values = r.values;
+  sol.error_bound = r.outcome.error_bound;
+  sol.policy = r.policy;
+  sol.seconds = r.outcome.seconds;
+  sol.iterations = r.outcome.iterations;
+  sol.extra["property"] = r.property.text;
+  sol.extra["result"] = number(r.result);
+  sol.extra["bounds"] = nlohmann::json::array({number(r.lower), number(r.upper)});
+  if (r.property.bounded()) {
+    const Schedule& sc = model.schedule;
+    nlohmann::json steps = nlohmann::json::array();
+    for (std::uint32_t i = 0; i < r.steps.steps(); ++i) {
+      const std::uint32_t t = i % sc.period(), X = sc.fixed_count(t);
+      nlohmann::json actions = nlohmann::json::array();
+      for (std::uint32_t s = 0; s < model.num_states(); ++s) {
+        const auto first = r.steps.actions[i].begin() + static_cast<std::ptrdiff_t>(std::uint64_t{s} * X);
+        actions.push_back(std::vector<std::uint32_t>(first, first + X));
+      }
+      steps.push_back({{"step", i}, {"phase", t}, {"fixed_count", X}, {"actions", std::move(actions)}});
+    }
+    sol.extra["step_policy"] = {{"layout", "step-state-fixed"}, {"steps", std::move(steps)}};
+  }
+  return sol;
+}
+
+}  // namespace apsolve

@@ -1,0 +1,93 @@
+// Internal to src/properties: the explicit product MDP, its graph algorithms and the iteration
+// over a quotient system. docs/algorithms.md, "Properties", maps each to its source.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include "apsolve/model.hpp"
+#include "apsolve/solvers.hpp"
+
+namespace apsolve::property_detail {
+
+inline constexpr std::uint32_t kNone = UINT32_MAX;
+using Mask = std::vector<char>;  // one byte per node (or row)
+
+// Nodes (t, s, x) numbered offset[t] + s * X_t + x (the phase tables' layout); node group g of
+// M holds F_t rows, row f taking the joint action compose(t, x, f) to the successor nodes
+// (t + 1 mod L, s', fixed_part(t + 1 mod L, a)). Zero-probability entries are dropped.
+struct Product {
+  std::uint32_t period = 1, states = 0;
+  std::vector<std::uint64_t> offset;   // L + 1
+  std::vector<std::uint32_t> state;    // per node
+  std::vector<std::uint32_t> row_node; // per row: its node
+  TransitionMatrix M;
+  std::vector<double> reward;          // per row: R(s, a)
+  // Rows into each node, for the backward searches: pred_row[pred_start[v] ..).
+  std::vector<std::uint64_t> pred_start;
+  std::vector<std::uint64_t> pred_row;
+
+  std::uint64_t nodes() const { return M.num_states(); }
+  std::uint64_t rows() const { return M.num_rows(); }
+  std::uint32_t phase_of(std::uint64_t node) const;
+};
+std::uint64_t product_bytes(const Model& model);
+Product build_product(const Model& model, const Limits& limits);
+
+// Node masks lifted from state masks.
+Mask lift(const Product& p, const std::vector<char>& state_mask);
+
+// Backward searches from `target` through `allowed` nodes. exists: some row reaches the set
+// with positive probability; forall: every row does. `row_ok` (empty: all) restricts the rows
+// (exists only). `via` (if given) receives for each node added the row that added it.
+Mask exists_reach(const Product& p, const Mask& target, const Mask& allowed,
+                  const Mask& row_ok = {}, std::vector<std::uint64_t>* via = nullptr);
+Mask forall_reach(const Product& p, const Mask& target, const Mask& allowed);
+// Pmax(allowed U target) = 1: the nested fixed point nu U. mu R (Prob1E); `via` gets, for each
+// node in the result outside target, a row that keeps in U and moves towards target.
+Mask prob1_exists(const Product& p, const Mask& target, const Mask& allowed,
+                  std::vector<std::uint64_t>& via);
+
+// Maximal end components inside `inside` using the rows in `row_ok` (empty: all): per node
+// its component id or kNone. Iterated SCC decomposition (Boost.Graph strong_components).
+std::vector<std::uint32_t> end_components(const Product& p, const Mask& inside, const Mask& row_ok,
+                                          std::uint32_t& count);
+
+// A quotient system: unknown classes, each with candidate rows; a row's value is
+// constant + sum_j p_j x[class_j]. Nodes outside it have fixed values.
+struct System {
+  std::vector<std::uint32_t> class_of;     // per node: class or kNone (fixed)
+  std::vector<double> fixed;               // per node: its value when fixed
+  std::vector<std::uint64_t> class_start{0};  // candidate rows of class c
+  std::vector<std::uint64_t> source_row;   // per candidate: the product row (kNoRow: a stay row)
+  std::vector<double> constant_lo, constant_hi;
+  std::vector<std::uint64_t> entry_start{0};
+  std::vector<std::uint32_t> entry_class;
+  std::vector<double> entry_p;
+  std::uint32_t classes() const { return static_cast<std::uint32_t>(class_start.size() - 1); }
+};
+inline constexpr std::uint64_t kNoRow = UINT64_MAX;
+
+// Builds a system: `cls` per node (kNone: fixed at fixed[node]); a node's candidate rows are
+// its rows with row_ok (empty: all) that do not stay in its class (all successors in it): such
+// a row is an end component's, which the quotient replaces by the class itself. with_reward: the row's reward adds to its
+// constant. `stay` (empty: none) gives class c a row without successors whose constant is
+// [stay_lo[c], stay_hi[c]] (NaN: none), the long-run average's "remain in this component".
+System make_system(const Product& p, const std::vector<std::uint32_t>& cls, std::uint32_t classes,
+                   const std::vector<double>& fixed, const Mask& row_ok, bool with_reward,
+                   const std::vector<double>& stay_lo = {}, const std::vector<double>& stay_hi = {});
+
+struct Iteration {
+  std::vector<double> lo, hi;     // per class
+  std::vector<std::uint64_t> best;  // per class: the chosen candidate (index into source_row)
+  Status status = Status::iteration_limit;
+  std::uint64_t sweeps = 0;
+};
+// Interval iteration (Gauss-Seidel) of x = opt_rows(constant + P x), lo from lo0. hi from hi0
+// when `hi0_sound` (an a-priori upper bound), else (expected rewards) from the sound bound of
+// k-step reward and stay probability once the lower iterates settle (iteration.cpp). Stops when
+// every hi - lo <= tolerance.
+Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool hi0_sound,
+                  const Limits& limits);
+
+}  // namespace apsolve::property_detail

@@ -1,0 +1,182 @@
+// The quotient system and its certified iteration: interval iteration (Baier, Klein, Leuschner,
+// Parker, Wunderlich, CAV 2017) where an a-priori upper bound exists (probabilities, long-run
+// averages), a sound upper bound from k-step reward and stay probability (Quatmann & Katoen,
+// CAV 2018) where it does not (expected rewards). Both need the least fixed point to be the only one, which the callers
+// arrange (probability-0 sets removed, end components collapsed into classes).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "detail.hpp"
+
+namespace apsolve::property_detail {
+
+System make_system(const Product& p, const std::vector<std::uint32_t>& cls, std::uint32_t classes,
+                   const std::vector<double>& fixed, const Mask& row_ok, bool with_reward,
+                   const std::vector<double>& stay_lo, const std::vector<double>& stay_hi) {
+  const auto& gs = p.M.group_start();
+  const auto& rs = p.M.row_start();
+  const auto& col = p.M.column();
+  const auto& val = p.M.value();
+  System sys;
+  sys.class_of = cls;
+  sys.fixed = fixed;
+  // Members of each class, in node order.
+  std::vector<std::uint64_t> member_start(classes + 1, 0), members;
+  std::vector<std::uint32_t> size(classes, 0);
+  for (std::uint64_t v = 0; v < p.nodes(); ++v)
+    if (cls[v] != kNone) ++member_start[cls[v] + 1], ++size[cls[v]];
+  for (std::uint32_t c = 0; c < classes; ++c) member_start[c + 1] += member_start[c];
+  members.resize(member_start[classes]);
+  std::vector<std::uint64_t> fill(member_start.begin(), member_start.end() - 1);
+  for (std::uint64_t v = 0; v < p.nodes(); ++v)
+    if (cls[v] != kNone) members[fill[cls[v]]++] = v;
+
+  for (std::uint32_t c = 0; c < classes; ++c) {
+    for (std::uint64_t m = member_start[c]; m < member_start[c + 1]; ++m) {
+      const std::uint64_t v = members[m];
+      for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
+        if (!row_ok.empty() && !row_ok[r]) continue;
+        bool internal = true;  // a row that stays in its class: a cycle the quotient drops
+        for (std::uint64_t j = rs[r]; j < rs[r + 1] && internal; ++j) internal = cls[col[j]] == c;
+        if (internal) continue;
+        double k = with_reward ? p.reward[r] : 0.0;
+        for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) {
+          const std::uint32_t d = cls[col[j]];
+          if (d == kNone) k += val[j] * fixed[col[j]];
+          else sys.entry_class.push_back(d), sys.entry_p.push_back(val[j]);
+        }
+        sys.entry_start.push_back(sys.entry_class.size());
+        sys.constant_lo.push_back(k);
+        sys.constant_hi.push_back(k);
+        sys.source_row.push_back(r);
+      }
+    }
+    if (!stay_lo.empty() && !std::isnan(stay_lo[c])) {
+      sys.entry_start.push_back(sys.entry_class.size());
+      sys.constant_lo.push_back(stay_lo[c]);
+      sys.constant_hi.push_back(stay_hi[c]);
+      sys.source_row.push_back(kNoRow);
+    }
+    sys.class_start.push_back(sys.source_row.size());
+  }
+  return sys;
+}
+
+namespace {
+
+// One Gauss-Seidel sweep of x over the system with the given constants; returns max |change|.
+// best (if not null) receives each class's optimal candidate.
+double sweep(const System& sys, const std::vector<double>& constant, bool maximise,
+             std::vector<double>& x, std::vector<std::uint64_t>* best) {
+  double change = 0.0;
+  for (std::uint32_t c = 0; c < sys.classes(); ++c) {
+    double opt = maximise ? -HUGE_VAL : HUGE_VAL;
+    std::uint64_t arg = sys.class_start[c];
+    for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1]; ++r) {
+      double q = constant[r];
+      for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j)
+        q += sys.entry_p[j] * x[sys.entry_class[j]];
+      if (maximise ? q > opt : q < opt) opt = q, arg = r;
+    }
+    if (sys.class_start[c] == sys.class_start[c + 1]) opt = 0.0;  // no candidate: nothing to gain
+    change = std::max(change, std::abs(opt - x[c]));
+    x[c] = opt;
+    if (best) (*best)[c] = arg;
+  }
+  return change;
+}
+
+// A sound upper bound for expected rewards (the quotient's classes all leave it almost surely:
+// every policy for max, the given proper policy `best` for min). After k Jacobi steps from 0,
+// x_k bounds the reward of the first k steps and y_k the probability of still being inside;
+// for every class V <= x_k + y_k sup V, so with ymax = max y_k < 1, sup V <= max x_k / (1 - ymax)
+// and V <= x_k + y_k max x_k / (1 - ymax) (Quatmann & Katoen's sound value iteration, in its
+// simplest form). For min, V* <= V^best, bounded the same way along `best`. Empty when the
+// probability to remain does not fall below 1/2 within `budget` steps (best not proper).
+std::vector<double> reward_upper_bound(const System& sys, bool maximise, const std::vector<std::uint64_t>& best,
+                                       std::uint64_t budget) {
+  const std::uint32_t C = sys.classes();
+  std::vector<double> x(C, 0.0), y(C, 1.0), xn(C), yn(C);
+  for (std::uint64_t k = 0; k < budget; ++k) {
+    double ymax = 0.0, xmax = 0.0;
+    for (std::uint32_t c = 0; c < C; ++c) {
+      double bx = 0.0, by = 0.0;
+      bool first = true;
+      auto row = [&](std::uint64_t r) {
+        double qx = sys.constant_hi[r], qy = 0.0;
+        for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j)
+          qx += sys.entry_p[j] * x[sys.entry_class[j]], qy += sys.entry_p[j] * y[sys.entry_class[j]];
+        bx = first ? qx : std::max(bx, qx), by = first ? qy : std::max(by, qy);
+        first = false;
+      };
+      if (sys.class_start[c] == sys.class_start[c + 1]) {
+        by = 0.0;
+      } else if (maximise) {
+        for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1]; ++r) row(r);
+      } else {
+        row(best[c]);
+      }
+      xn[c] = bx, yn[c] = std::min(1.0, by);
+      ymax = std::max(ymax, yn[c]), xmax = std::max(xmax, bx);
+    }
+    x.swap(xn), y.swap(yn);
+    if (ymax <= 0.5) {
+      // Rounding: every product and sum above is within a relative 1e-12 of exact (rows are
+      // short and non-negative); the margin covers it many times over.
+      const double B = xmax / (1.0 - ymax) * (1.0 + 1e-9) + 1e-300;
+      std::vector<double> hi(C);
+      for (std::uint32_t c = 0; c < C; ++c) hi[c] = (x[c] + y[c] * B) * (1.0 + 1e-9) + 1e-300;
+      return hi;
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool hi0_sound,
+                  const Limits& limits) {
+  const std::uint32_t C = sys.classes();
+  const double tol = limits.tolerance;
+  const std::uint64_t cap = limits.max_iterations.value_or(10'000'000);
+  Iteration it;
+  it.lo.assign(C, lo0);
+  it.best.assign(C, 0);
+  bool have_hi = hi0_sound;
+  if (have_hi) it.hi.assign(C, hi0);
+  double settle_at = tol;  // rewards: bound from above once the lower iterates change by less
+  auto width = [&] {
+    double w = 0.0;
+    for (std::uint32_t c = 0; c < C; ++c) w = std::max(w, it.hi[c] - it.lo[c]);
+    return w;
+  };
+  if (have_hi && width() <= tol) return it.status = Status::converged, it;
+  while (it.sweeps < cap) {
+    if (limits.stop && limits.stop->load()) return it.status = Status::interrupted, it;
+    ++it.sweeps;
+    const double dlo = sweep(sys, sys.constant_lo, maximise, it.lo, &it.best);
+    if (have_hi) {
+      sweep(sys, sys.constant_hi, maximise, it.hi, nullptr);
+      // Both stay sound; rounding may cross them by an ulp where they meet.
+      for (std::uint32_t c = 0; c < C; ++c) it.hi[c] = std::max(it.hi[c], it.lo[c]);
+      if (width() <= tol) return it.status = Status::converged, it;
+    } else if (dlo <= settle_at) {
+      // The lower iterates have settled: bound from above (for min along their greedy policy).
+      std::vector<double> bound = reward_upper_bound(sys, maximise, it.best, std::min<std::uint64_t>(cap, 100000));
+      if (!bound.empty()) {
+        it.hi = std::move(bound);
+        have_hi = true;
+        for (std::uint32_t c = 0; c < C; ++c) it.hi[c] = std::max(it.hi[c], it.lo[c]);
+        if (width() <= tol) return it.status = Status::converged, it;
+      } else {
+        settle_at *= 0.5;  // not yet a proper policy: iterate closer first
+      }
+    }
+    if (C == 0) return it.status = Status::converged, it;
+  }
+  if (!have_hi) it.hi.assign(C, HUGE_VAL);
+  return it;
+}
+
+}  // namespace apsolve::property_detail

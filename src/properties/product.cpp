@@ -1,0 +1,196 @@
+// The explicit product MDP over (phase, state, held fixed part) and its graph algorithms:
+// the backward searches behind the probability-0/1 sets (Baier & Katoen, Alg. 45-47 in their
+// product form) and the maximal end components (iterated strongly connected components).
+#include <algorithm>
+#include <deque>
+
+#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/strong_components.hpp>
+
+#include "apsolve/limits.hpp"
+#include "detail.hpp"
+
+namespace apsolve::property_detail {
+
+std::uint32_t Product::phase_of(std::uint64_t node) const {
+  return static_cast<std::uint32_t>(std::upper_bound(offset.begin(), offset.end(), node) - offset.begin() - 1);
+}
+
+std::uint64_t product_bytes(const Model& model) {
+  const Schedule& sc = model.schedule;
+  std::uint64_t nodes = 0;
+  for (std::uint32_t t = 0; t < sc.period(); ++t)
+    nodes = add_sat(nodes, mul_sat(model.num_states(), sc.fixed_count(t)));
+  const std::uint64_t rows = mul_sat(mul_sat(sc.period(), model.num_states()), sc.num_actions());
+  const std::uint64_t entries = mul_sat(sc.period(), model.transitions.nnz());
+  // CSR and node arrays, predecessor lists, and the working vectors of a solve (about four
+  // doubles per node and two per row, plus a quotient copy of the rows).
+  return add_sat(add_sat(mul_sat(nodes, 8 + 4 + 8 + 48), mul_sat(rows, 8 + 4 + 8 + 40)),
+                 mul_sat(entries, 4 + 8 + 8 + 12));
+}
+
+Product build_product(const Model& model, const Limits& limits) {
+  check_memory("the property's product MDP (phase, state, held values)", product_bytes(model),
+               limits.memory_bytes());
+  const Schedule& sc = model.schedule;
+  const TransitionMatrix& P = model.transitions;
+  Product p;
+  p.period = sc.period();
+  p.states = model.num_states();
+  const std::uint32_t L = p.period, S = p.states;
+  p.offset.assign(L + 1, 0);
+  for (std::uint32_t t = 0; t < L; ++t) p.offset[t + 1] = p.offset[t] + std::uint64_t{S} * sc.fixed_count(t);
+  const std::uint64_t N = p.offset[L];
+  if (N >= kNone) throw ResourceError("the property's product has more than 2^32 - 1 nodes");
+  p.state.resize(N);
+  TransitionBuilder b;
+  b.reserve(N, std::uint64_t{L} * S * sc.num_actions(), std::uint64_t{L} * P.nnz());
+  for (std::uint32_t t = 0; t < L; ++t) {
+    const std::uint32_t u = (t + 1) % L, X = sc.fixed_count(t), F = sc.free_count(t), Xn = sc.fixed_count(u);
+    for (std::uint32_t s = 0; s < S; ++s)
+      for (std::uint32_t x = 0; x < X; ++x) {
+        const std::uint64_t node = p.offset[t] + std::uint64_t{s} * X + x;
+        p.state[node] = s;
+        for (std::uint32_t f = 0; f < F; ++f) {
+          const std::uint32_t a = sc.compose(t, x, f);
+          const std::uint64_t r = model.row(s, a), xn = sc.fixed_part(u, a);
+          for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
+            if (P.value()[j] > 0)
+              b.add_entry(static_cast<std::uint32_t>(p.offset[u] + std::uint64_t{P.column()[j]} * Xn + xn), P.value()[j]);
+          b.end_row();
+          p.reward.push_back(model.reward[r]);
+          p.row_node.push_back(static_cast<std::uint32_t>(node));
+        }
+        b.end_state();
+      }
+  }
+  // Dropping zeros keeps each row stochastic; the successors stay distinct and in range.
+  p.M = b.finish_checked();
+  const auto& rs = p.M.row_start();
+  const auto& col = p.M.column();
+  p.pred_start.assign(N + 1, 0);
+  for (std::uint32_t c : col) ++p.pred_start[c + 1];
+  for (std::uint64_t v = 0; v < N; ++v) p.pred_start[v + 1] += p.pred_start[v];
+  p.pred_row.resize(col.size());
+  std::vector<std::uint64_t> fill(p.pred_start.begin(), p.pred_start.end() - 1);
+  for (std::uint64_t r = 0; r < p.rows(); ++r)
+    for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) p.pred_row[fill[col[j]]++] = r;
+  return p;
+}
+
+Mask lift(const Product& p, const std::vector<char>& state_mask) {
+  Mask m(p.nodes());
+  for (std::uint64_t v = 0; v < p.nodes(); ++v) m[v] = state_mask[p.state[v]];
+  return m;
+}
+
+Mask exists_reach(const Product& p, const Mask& target, const Mask& allowed, const Mask& row_ok,
+                  std::vector<std::uint64_t>* via) {
+  Mask in = target;
+  std::deque<std::uint64_t> queue;
+  for (std::uint64_t v = 0; v < p.nodes(); ++v)
+    if (in[v]) queue.push_back(v);
+  while (!queue.empty()) {
+    const std::uint64_t v = queue.front();
+    queue.pop_front();
+    for (std::uint64_t k = p.pred_start[v]; k < p.pred_start[v + 1]; ++k) {
+      const std::uint64_t r = p.pred_row[k], u = p.row_node[r];
+      if (in[u] || !allowed[u] || (!row_ok.empty() && !row_ok[r])) continue;
+      in[u] = 1;
+      if (via) (*via)[u] = r;
+      queue.push_back(u);
+    }
+  }
+  return in;
+}
+
+Mask forall_reach(const Product& p, const Mask& target, const Mask& allowed) {
+  Mask in = target, row_hit(p.rows(), 0);
+  std::vector<std::uint32_t> hits(p.nodes(), 0);
+  std::deque<std::uint64_t> queue;
+  for (std::uint64_t v = 0; v < p.nodes(); ++v)
+    if (in[v]) queue.push_back(v);
+  const auto& gs = p.M.group_start();
+  while (!queue.empty()) {
+    const std::uint64_t v = queue.front();
+    queue.pop_front();
+    for (std::uint64_t k = p.pred_start[v]; k < p.pred_start[v + 1]; ++k) {
+      const std::uint64_t r = p.pred_row[k], u = p.row_node[r];
+      if (row_hit[r]) continue;
+      row_hit[r] = 1;
+      if (++hits[u] == gs[u + 1] - gs[u] && !in[u] && allowed[u]) in[u] = 1, queue.push_back(u);
+    }
+  }
+  return in;
+}
+
+Mask prob1_exists(const Product& p, const Mask& target, const Mask& allowed,
+                  std::vector<std::uint64_t>& via) {
+  const auto& rs = p.M.row_start();
+  const auto& col = p.M.column();
+  Mask U = exists_reach(p, target, allowed);
+  Mask row_ok(p.rows());
+  for (;;) {
+    for (std::uint64_t r = 0; r < p.rows(); ++r) {
+      bool ok = true;
+      for (std::uint64_t j = rs[r]; j < rs[r + 1] && ok; ++j) ok = U[col[j]];
+      row_ok[r] = ok;
+    }
+    Mask allowed_u(p.nodes());
+    for (std::uint64_t v = 0; v < p.nodes(); ++v) allowed_u[v] = allowed[v] && U[v];
+    Mask R = exists_reach(p, target, allowed_u, row_ok, &via);
+    if (R == U) return U;
+    U = std::move(R);
+  }
+}
+
+std::vector<std::uint32_t> end_components(const Product& p, const Mask& inside, const Mask& row_ok,
+                                          std::uint32_t& count) {
+  const std::uint64_t N = p.nodes();
+  const auto& gs = p.M.group_start();
+  const auto& rs = p.M.row_start();
+  const auto& col = p.M.column();
+  Mask node_in = inside, row_in(p.rows(), 0);
+  for (std::uint64_t r = 0; r < p.rows(); ++r) {
+    bool ok = node_in[p.row_node[r]] && (row_ok.empty() || row_ok[r]);
+    for (std::uint64_t j = rs[r]; j < rs[r + 1] && ok; ++j) ok = node_in[col[j]];
+    row_in[r] = ok;
+  }
+  std::vector<std::uint32_t> scc(N, kNone);
+  using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::uint64_t v = 0; v < N; ++v) {  // a node without rows is in no end component
+      if (!node_in[v]) continue;
+      bool any = false;
+      for (std::uint64_t r = gs[v]; r < gs[v + 1] && !any; ++r) any = row_in[r];
+      if (!any) node_in[v] = 0, changed = true;
+    }
+    Graph g(N);
+    for (std::uint64_t r = 0; r < p.rows(); ++r) {
+      if (!row_in[r] || !node_in[p.row_node[r]]) continue;
+      for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) boost::add_edge(p.row_node[r], col[j], g);
+    }
+    std::vector<std::uint32_t> comp(N);
+    boost::strong_components(g, boost::make_iterator_property_map(comp.begin(), boost::get(boost::vertex_index, g)));
+    for (std::uint64_t v = 0; v < N; ++v) scc[v] = node_in[v] ? comp[v] : kNone;
+    for (std::uint64_t r = 0; r < p.rows(); ++r) {  // rows that leave their component go
+      if (!row_in[r]) continue;
+      const std::uint32_t c = scc[p.row_node[r]];
+      bool stays = c != kNone;
+      for (std::uint64_t j = rs[r]; j < rs[r + 1] && stays; ++j) stays = scc[col[j]] == c;
+      if (!stays) row_in[r] = 0, changed = true;
+    }
+  }
+  // Renumber the surviving components 0 .. count - 1.
+  std::vector<std::uint32_t> id(N, kNone), out(N, kNone);
+  count = 0;
+  for (std::uint64_t v = 0; v < N; ++v) {
+    if (!node_in[v]) continue;
+    if (id[scc[v]] == kNone) id[scc[v]] = count++;
+    out[v] = id[scc[v]];
+  }
+  return out;
+}
+
+}  // namespace apsolve::property_detail

@@ -1,0 +1,30 @@
+// The properties' reference (tests/test_properties.cpp): written without apsolve's schedule,
+// product, graph algorithms or iteration. It works on the full augmented MDP over
+// (phase t, state s, previous joint action prev) with Eq. 4 by digits (ref::Digits), finds
+// its probability-0/1 sets by its own fixed points and solves the rest by policy iteration
+// with exact dense evaluation (Eigen LU): the values it returns are the linear systems'
+// solutions, up to rounding, not iterates.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "apsolve/model.hpp"
+#include "reference.hpp"
+
+namespace ref {
+
+struct PropertyValues {
+  std::vector<double> values;  // per state at phase 0 (+infinity where infinite)
+  std::uint32_t iterations = 0;
+};
+
+// max/min probability of (hold U goal); hold, goal: one byte per state.
+PropertyValues reach_probability(const apsolve::Model& m, const std::vector<char>& hold,
+                                 const std::vector<char>& goal, bool maximise);
+// max/min expected reward until goal (the PRISM/Storm infinity conventions); rewards >= 0.
+PropertyValues reach_reward(const apsolve::Model& m, const std::vector<char>& goal, bool maximise);
+// Step-bounded: (hold U<=k goal) probability, or (reward) the expected reward of steps 0..k-1.
+PropertyValues bounded(const apsolve::Model& m, const std::vector<char>& hold,
+                       const std::vector<char>& goal, std::uint32_t k, bool reward, bool maximise);
+
+}  // namespace ref

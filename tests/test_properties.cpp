@@ -1,0 +1,504 @@
+// Properties under persistence (include/apsolve/properties.hpp): the syntax and its errors,
+// labels and undiscounted models in the formats, hand-derived values (Figure 1, end
+// components), the certified bounds against the independent reference (tests/reference,
+// policy iteration on the full augmented MDP), and the relations between properties.
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <doctest/doctest.h>
+
+#include "apsolve/format.hpp"
+#include "apsolve/generators.hpp"
+#include "apsolve/properties.hpp"
+#include "apsolve/solvers.hpp"
+#include "property_reference.hpp"
+#include "reference.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using apsolve::Model;
+using apsolve::PropertyError;
+using apsolve::PropertyResult;
+using nlohmann::json;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+apsolve::PropertyOptions options(double tol = 1e-9) {
+  apsolve::PropertyOptions o;
+  o.limits.tolerance = tol;
+  return o;
+}
+
+PropertyResult check(const Model& m, const std::string& text, double tol = 1e-9) {
+  return apsolve::check_property(m, text, options(tol));
+}
+
+std::size_t error_column(const Model& m, const std::string& text) {
+  try {
+    apsolve::check_property(m, text);
+  } catch (const PropertyError& e) {
+    CHECK(e.file() == "property");
+    CHECK(e.pointer() == "column " + std::to_string(e.column()));
+    return e.column();
+  }
+  return 0;
+}
+
+Model figure1(std::uint32_t cx = 2, std::uint32_t cy = 3) {
+  Model m = apsolve::make_figure1();
+  m.factors[0].persistence = cx, m.factors[1].persistence = cy;
+  m.rebuild_schedule();
+  m.labels = {{"goal", {3}}, {"start", {0}}};
+  return m;
+}
+
+// A hand model: one factor with `actions` values, rows from `row(s, a)` (successor, probability)
+// and rewards from `reward(s, a)`.
+Model hand_model(std::uint32_t S, std::uint32_t actions,
+                 const std::function<support::Row(std::uint32_t, std::uint32_t)>& row,
+                 const std::function<double(std::uint32_t, std::uint32_t)>& reward) {
+  Model m;
+  m.name = "hand";
+  m.discount = 1.0, m.has_discount = false;
+  m.states = apsolve::index_names(S);
+  m.factors = {{"a", apsolve::index_names(actions), 1}};
+  m.rebuild_schedule();
+  apsolve::TransitionBuilder b;
+  for (std::uint32_t s = 0; s < S; ++s) {
+    for (std::uint32_t a = 0; a < actions; ++a) {
+      b.add_row(row(s, a));
+      m.reward.push_back(reward(s, a));
+    }
+    b.end_state();
+  }
+  m.transitions = b.finish();
+  m.initial.assign(S, 0.0);
+  m.initial[0] = 1.0;
+  return m;
+}
+
+// A reference random model with state 0 an absorbing goal, state 1 an absorbing trap,
+// rewards made non-negative, and labels goal = {0}, safe = the states of even index and 1.
+Model property_model(std::uint32_t S, std::vector<std::uint32_t> sizes, std::vector<std::uint32_t> c,
+                     std::uint32_t succ, std::uint64_t seed) {
+  const Model r = ref::random_model(S, sizes, c, succ, 0.9, seed);
+  Model m = r;
+  apsolve::TransitionBuilder b;
+  const auto& P = r.transitions;
+  for (std::uint32_t s = 0; s < S; ++s) {
+    for (std::uint32_t a = 0; a < r.num_actions(); ++a) {
+      const std::uint64_t row = r.row(s, a);
+      if (s <= 1) {
+        b.add_entry(s, 1.0);
+      } else {
+        for (std::uint64_t j = P.row_start()[row]; j < P.row_start()[row + 1]; ++j)
+          b.add_entry(P.column()[j], P.value()[j]);
+      }
+      b.end_row();
+      m.reward[row] = std::abs(r.reward[row]) * (a % 3 == 0 ? 0.0 : 1.0);  // some zero-reward choices
+    }
+    b.end_state();
+  }
+  m.transitions = b.finish();
+  m.discount = 1.0, m.has_discount = false;
+  apsolve::Label safe{"safe", {}};
+  for (std::uint32_t s = 0; s < S; ++s)
+    if (s % 2 == 0 || s == 1) safe.states.push_back(s);
+  m.labels = {{"goal", {0}}, safe};
+  return m;
+}
+
+// Every state's reference value lies in the result's enclosure, whose width meets the tolerance.
+void check_contains(const PropertyResult& r, const std::vector<double>& reference, double tol) {
+  REQUIRE(reference.size() == r.values.size());
+  CHECK(r.outcome.converged());
+  for (std::size_t s = 0; s < reference.size(); ++s) {
+    INFO("state ", s, ": reference ", reference[s], ", bounds [", r.lower_values[s], ", ", r.upper_values[s], "]");
+    if (std::isinf(reference[s])) {
+      CHECK(std::isinf(r.values[s]));
+      continue;
+    }
+    const double slack = 1e-9 * (1.0 + std::abs(reference[s]));  // the reference's own rounding
+    CHECK(r.lower_values[s] <= reference[s] + slack);
+    CHECK(reference[s] <= r.upper_values[s] + slack);
+    CHECK(r.upper_values[s] - r.lower_values[s] <= tol);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("properties: the syntax of the contract parses into its parts") {
+  using namespace apsolve;
+  Property p = parse_property("Pmax=? [ F \"goal\" ]");
+  CHECK(p.measure == Measure::probability);
+  CHECK(p.direction == Direction::max);
+  CHECK(p.path == PathOperator::eventually);
+  CHECK(!p.bounded());
+  CHECK(p.goal.kind == StateFormula::Kind::label);
+  CHECK(p.goal.label == "goal");
+  CHECK(p.hold.kind == StateFormula::Kind::constant);
+
+  p = parse_property("Pmin=?[\"a\"&!\"b\" U<=12 (\"c\"|false)]");
+  CHECK(p.direction == Direction::min);
+  CHECK(p.path == PathOperator::until);
+  CHECK(*p.step_bound == 12);
+  CHECK(p.hold.kind == StateFormula::Kind::conjunction);
+  CHECK(p.hold.operands[1].kind == StateFormula::Kind::negation);
+  CHECK(p.goal.kind == StateFormula::Kind::disjunction);
+
+  p = parse_property("  Rmin=? [ C<=7 ]  ");
+  CHECK(p.measure == Measure::reward);
+  CHECK(p.path == PathOperator::cumulative);
+  CHECK(*p.step_bound == 7);
+  CHECK(parse_property("R=? [ S ]").path == PathOperator::long_run);
+  CHECK(parse_property("Rmax=? [LRA]").direction == Direction::max);
+  CHECK(parse_property("P=? [ true U \"x\" | \"y\" & \"z\" ]").goal.kind == StateFormula::Kind::disjunction);
+}
+
+TEST_CASE("properties: a malformed property names its column") {
+  const Model m = figure1();
+  CHECK(error_column(m, "Qmax=? [ F \"goal\" ]") == 1);
+  CHECK(error_column(m, "Pmax=? [ F \"goal\" ") == 19);  // the end: "]" missing
+  CHECK(error_column(m, "Pmax=? [ F<=x \"goal\" ]") == 13);
+  CHECK(error_column(m, "Pmax=? [ F<=-1 \"goal\" ]") == 13);
+  CHECK(error_column(m, "Pmax=? [ F<=2.5 \"goal\" ]") == 13);
+  CHECK(error_column(m, "Pmax=? [ \"goal\" ]") == 17);  // no U
+  CHECK(error_column(m, "Pmax=? [ F \"goal\" & ]") == 21);
+  CHECK(error_column(m, "Pmax=? [ F \"goal ]") == 12);
+  CHECK(error_column(m, "Pmax=? [ F \"hazard\" ]") == 12);  // undefined label
+  CHECK(error_column(m, "Pmax=? [ F \"goal\" ] x") == 21);
+  CHECK(error_column(m, "P=? [ F \"goal\" ]") == 1);  // a model with choices
+  CHECK(error_column(m, "Rmax=? [ C ]") == 12);
+  try {
+    apsolve::check_property(m, "Pmax=? [ F \"hazard\" ]");
+  } catch (const PropertyError& e) {
+    CHECK(std::string(e.what()).find("property: at column 12: the model defines no label \"hazard\"") == 0);
+  }
+}
+
+TEST_CASE("properties: init and deadlock are predefined, model labels win") {
+  Model m = figure1();
+  CHECK(apsolve::satisfying_states(m, apsolve::parse_property("P=? [ F \"deadlock\" ]").goal) ==
+        std::vector<char>{0, 0, 0, 1});  // s3 is absorbing
+  CHECK(apsolve::satisfying_states(m, apsolve::parse_property("P=? [ F \"init\" ]").goal) ==
+        std::vector<char>{1, 0, 0, 0});
+  m.labels.push_back({"init", {2}});
+  CHECK(apsolve::satisfying_states(m, apsolve::parse_property("P=? [ F !\"init\" & true ]").goal) ==
+        std::vector<char>{1, 1, 0, 1});
+}
+
+TEST_CASE("properties: labels and a missing discount survive every encoding") {
+  Model m = figure1();
+  m.discount = 1.0, m.has_discount = false;
+  const json doc = apsolve::model_to_json(m);
+  CHECK(!doc.contains("discount"));
+  CHECK(doc.at("labels") == json{{"goal", {"s3"}}, {"start", {"s0"}}});
+  support::TempDir dir("properties");
+  for (const char* name : {"m.json", "m.cbor", "m.msgpack", "m.fab"}) {
+    apsolve::write_model(m, dir.path / name);
+    const Model back = apsolve::load_model(dir.path / name);
+    INFO(name);
+    CHECK(ref::model_differences(m, back) == "");
+  }
+  json one = doc;
+  one["discount"] = 1.0;
+  const Model from_one = apsolve::model_from_json(one, "one.json");
+  CHECK(!from_one.has_discount);
+  one["discount"] = 0.5;
+  CHECK(apsolve::model_from_json(one, "half.json").has_discount);
+  // A discounted model with labels keeps both.
+  Model d = figure1();
+  apsolve::write_model(d, dir.path / "d.fab");
+  CHECK(ref::model_differences(d, apsolve::load_model(dir.path / "d.fab")) == "");
+}
+
+TEST_CASE("properties: bad labels are refused with their JSON pointer") {
+  const json base = apsolve::model_to_json(figure1());
+  auto pointer_of = [&](const json& labels) {
+    json doc = base;
+    doc["labels"] = labels;
+    try {
+      apsolve::model_from_json(doc, "bad.json");
+    } catch (const apsolve::InputError& e) {
+      return e.pointer() + " | " + e.problem();
+    }
+    return std::string("accepted");
+  };
+  CHECK(pointer_of(json::array()).starts_with("/labels | "));
+  CHECK(pointer_of(json{{"goal", "s3"}}).starts_with("/labels/goal | "));
+  CHECK(pointer_of(json{{"9lives", {"s3"}}}).starts_with("/labels/9lives | a label name must match"));
+  CHECK(pointer_of(json{{"goal", {"s3", "s9"}}}).starts_with("/labels/goal/1 | unknown state name"));
+  CHECK(pointer_of(json{{"goal", {"s3", 4}}}).starts_with("/labels/goal/1 | "));
+  CHECK(pointer_of(json{{"goal", {3, "s3", 1}}}) == "accepted");  // duplicates merge
+  json doc = base;
+  doc["labels"] = json{{"goal", {3, "s3", 1}}};
+  CHECK(apsolve::model_from_json(doc, "ok.json").labels[0].states == std::vector<std::uint32_t>{1, 3});
+}
+
+TEST_CASE("properties: the discounted objective needs a discount") {
+  Model m = figure1();
+  CHECK_NOTHROW(apsolve::require_discount(m, "f.json"));
+  m.has_discount = false, m.discount = 1.0;
+  try {
+    apsolve::require_discount(m, "f.json");
+    FAIL("accepted");
+  } catch (const apsolve::InputError& e) {
+    CHECK(e.file() == "f.json");
+    CHECK(e.pointer() == "/discount");
+    CHECK(e.problem().find("a discount is needed") != std::string::npos);
+  }
+}
+
+TEST_CASE("properties: Figure 1, the goal is reached surely, but not before step 6 under (2, 3)") {
+  // By hand (docs/figure1.md): s3 needs (1,1) in s0, then (0,1) in s1 and s2; x changes only at
+  // even steps, so s1 must be entered at an even step, s0 left at an odd one: first at t = 3
+  // (y free), s3 at step 6. Without persistence s0 -> s1 -> s2 -> s3 takes 3 steps.
+  for (std::uint32_t k = 0; k <= 9; ++k) {
+    INFO("k = ", k);
+    const PropertyResult r = check(figure1(), "Pmax=? [ F<=" + std::to_string(k) + " \"goal\" ]");
+    CHECK(r.result == (k >= 6 ? 1.0 : 0.0));
+    CHECK(r.lower == r.upper);
+    CHECK(r.steps.steps() == k);
+    CHECK(check(figure1(1, 1), "Pmax=? [ F<=" + std::to_string(k) + " \"goal\" ]").result == (k >= 3 ? 1.0 : 0.0));
+    // Rewards 1 per step in s3 only: steps 6 .. k-1.
+    CHECK(check(figure1(), "Rmax=? [ C<=" + std::to_string(k) + " ]").result == (k > 6 ? k - 6.0 : 0.0));
+    CHECK(check(figure1(), "Rmin=? [ C<=" + std::to_string(k) + " ]").result == 0.0);  // stay in s0
+  }
+  // The step rules of F<=6 drive s0 to s3 in exactly 6 steps.
+  const Model m = figure1();
+  const PropertyResult r6 = check(m, "Pmax=? [ F<=6 \"goal\" ]");
+  std::uint32_t s = 0, prev = 0;
+  for (std::uint32_t i = 0; i < 6; ++i) {
+    const std::uint32_t t = i % m.period();
+    const std::uint32_t a = r6.steps.actions[i][s * m.schedule.fixed_count(t) + m.schedule.fixed_part(t, prev)];
+    CHECK(m.schedule.fixed_part(t, a) == m.schedule.fixed_part(t, prev));  // persistence kept
+    s = m.transitions.column()[m.transitions.row_start()[m.row(s, a)]];
+    prev = a;
+  }
+  CHECK(s == 3);
+
+  const PropertyResult pmax = check(m, "Pmax=? [ F \"goal\" ]");
+  CHECK(pmax.lower == 1.0);
+  CHECK(pmax.upper == 1.0);
+  CHECK(check(m, "Pmin=? [ F \"goal\" ]").upper == 0.0);  // stay in s0
+  CHECK(check(m, "Pmax=? [ !\"start\" U \"goal\" ]").result == 0.0);  // the start state is not allowed
+  // Expected reward until the goal: 0 (every step before s3 has reward 0, and the policy that
+  // reaches s3 exists), although s0, s1, s2 have zero-reward cycles; infinite for Rmax.
+  const PropertyResult rmin = check(m, "Rmin=? [ F \"goal\" ]");
+  CHECK(rmin.lower == 0.0);
+  CHECK(rmin.upper <= 1e-9);
+  CHECK(std::isinf(check(m, "Rmax=? [ F \"goal\" ]").result));
+  const PropertyResult lra = check(m, "Rmax=? [ LRA ]");
+  CHECK(lra.lower <= 1.0);
+  CHECK(lra.upper >= 1.0);
+  CHECK(lra.upper - lra.lower <= 1e-9);
+  CHECK(check(m, "Rmin=? [ S ]").upper <= 1e-9);
+}
+
+TEST_CASE("properties: end components where plain value iteration has the wrong fixed point") {
+  // Pmax: states 0 <-> 1 form an end component (action 0 moves between them); action 1 in
+  // state 0 reaches the goal 2 with 0.5 (else the trap 3), in state 1 with 0.25. Iteration
+  // from 1 without collapsing the component stays at 1 there; the value is 0.5.
+  const Model m = hand_model(4, 2, [](std::uint32_t s, std::uint32_t a) -> support::Row {
+    if (s >= 2) return {{s, 1.0}};
+    if (a == 0) return {{1 - s, 1.0}};
+    return s == 0 ? support::Row{{2, 0.5}, {3, 0.5}} : support::Row{{2, 0.25}, {3, 0.75}};
+  }, [](std::uint32_t s, std::uint32_t a) { return s == 0 && a == 1 ? 3.0 : s == 1 && a == 1 ? 1.0 : 0.0; });
+  Model lm = m;
+  lm.labels = {{"goal", {2}}, {"done", {2, 3}}};
+  const PropertyResult p = check(lm, "Pmax=? [ F \"goal\" ]");
+  CHECK(p.lower <= 0.5);
+  CHECK(p.upper >= 0.5);
+  CHECK(p.upper - p.lower <= 1e-9);
+  CHECK(p.values[1] == doctest::Approx(0.5));
+  CHECK(p.policy.actions[0][1] == 0);  // state 1 walks to state 0, which exits
+  CHECK(p.policy.actions[0][0] == 1);
+  // Rmin until done: the zero-reward cycle 0 <-> 1 has value 0 for value iteration from 0
+  // (its least fixed point), but staying never reaches "done": the value is 1, leaving from 1.
+  const PropertyResult r = check(lm, "Rmin=? [ F \"done\" ]");
+  CHECK(r.lower <= 1.0);
+  CHECK(r.upper >= 1.0);
+  CHECK(r.upper - r.lower <= 1e-9);
+  CHECK(r.policy.actions[0][0] == 0);  // to state 1 for free
+  CHECK(r.policy.actions[0][1] == 1);
+  CHECK(check(lm, "Rmax=? [ F \"done\" ]").result == kInf);  // a policy cycles forever
+  const PropertyResult rmax_goal = check(lm, "Rmin=? [ F \"goal\" ]");
+  CHECK(std::isinf(rmax_goal.result));  // the trap: no policy reaches the goal surely
+}
+
+TEST_CASE("properties: long-run average on a multichain model") {
+  // Two absorbing components: state 1 earns 2 per step, state 2 earns 1; from 0 action 0 goes
+  // to 1 with 0.5 (else 2), action 1 to 2 surely; state 3 alternates with 4 (rewards 4, 0:
+  // gain 2) or jumps to 2. Max gain from 0: 1.5, from 3: 2; min gain from 0: 1.
+  const Model m = hand_model(5, 2, [](std::uint32_t s, std::uint32_t a) -> support::Row {
+    switch (s) {
+      case 0: return a == 0 ? support::Row{{1, 0.5}, {2, 0.5}} : support::Row{{2, 1.0}};
+      case 3: return a == 0 ? support::Row{{4, 1.0}} : support::Row{{2, 1.0}};
+      case 4: return {{3, 1.0}};
+      default: return {{s, 1.0}};
+    }
+  }, [](std::uint32_t s, std::uint32_t) { return s == 1 ? 2.0 : s == 2 ? 1.0 : s == 3 ? 4.0 : 0.0; });
+  const PropertyResult mx = check(m, "Rmax=? [ LRA ]");
+  CHECK(mx.lower_values[0] <= 1.5);
+  CHECK(mx.upper_values[0] >= 1.5);
+  CHECK(mx.values[3] == doctest::Approx(2.0).epsilon(1e-8));
+  CHECK(mx.upper - mx.lower <= 1e-9);
+  const PropertyResult mn = check(m, "Rmin=? [ LRA ]");
+  CHECK(mn.values[0] == doctest::Approx(1.0).epsilon(1e-8));
+  CHECK(mn.values[3] == doctest::Approx(1.0).epsilon(1e-8));
+  CHECK(mn.values[1] == doctest::Approx(2.0).epsilon(1e-8));
+}
+
+TEST_CASE("properties: the long-run average is the limit of (1 - gamma) V_gamma on a unichain model") {
+  Model m = ref::random_model(6, {2, 2}, {1, 2}, 6, 0.9999, 7);  // every successor: unichain
+  const PropertyResult g = check(m, "Rmax=? [ LRA ]", 1e-10);
+  CHECK(g.outcome.converged());
+  apsolve::SolveOptions o;
+  o.limits.tolerance = 1e-9;
+  const apsolve::SolveResult v = apsolve::solve_ap_pi(m, o);
+  for (std::uint32_t s = 0; s < m.num_states(); ++s) {
+    INFO("state ", s);
+    CHECK(std::abs((1 - m.discount) * v.values[s] - g.values[s]) <= 1e-3);
+  }
+}
+
+TEST_CASE("properties: the bounds contain the reference's value on random models") {
+  int checked = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    const std::vector<std::uint32_t> c = seed % 3 == 0 ? std::vector<std::uint32_t>{1, 1}
+                                         : seed % 3 == 1 ? std::vector<std::uint32_t>{2, 3}
+                                                         : std::vector<std::uint32_t>{2, 1};
+    const Model m = property_model(6, {2, 2}, c, 2 + seed % 2, seed);
+    INFO("seed ", seed);
+    std::vector<char> goal(m.num_states(), 0), safe(m.num_states(), 0), all(m.num_states(), 1);
+    goal[0] = 1;
+    for (std::uint32_t s : m.labels[1].states) safe[s] = 1;
+    const double tol = 1e-8;
+    for (bool mx : {true, false}) {
+      const std::string dir = mx ? "max" : "min";
+      check_contains(check(m, "P" + dir + "=? [ F \"goal\" ]", tol), ref::reach_probability(m, all, goal, mx).values, tol);
+      check_contains(check(m, "P" + dir + "=? [ \"safe\" U \"goal\" ]", tol),
+                     ref::reach_probability(m, safe, goal, mx).values, tol);
+      check_contains(check(m, "R" + dir + "=? [ F \"goal\" ]", tol), ref::reach_reward(m, goal, mx).values, tol);
+      check_contains(check(m, "R" + dir + "=? [ F \"goal\" | \"safe\" ]", tol),
+                     ref::reach_reward(m, [&] { auto g = goal; for (std::size_t s = 0; s < g.size(); ++s) g[s] |= safe[s]; return g; }(), mx).values, tol);
+      for (std::uint32_t k : {0u, 1u, 4u, 9u}) {
+        const std::string ks = std::to_string(k);
+        check_contains(check(m, "P" + dir + "=? [ \"safe\" U<=" + ks + " \"goal\" ]"),
+                       ref::bounded(m, safe, goal, k, false, mx).values, 1e-12);
+        check_contains(check(m, "R" + dir + "=? [ C<=" + ks + " ]"), ref::bounded(m, all, goal, k, true, mx).values, 1e-12);
+      }
+      ++checked;
+    }
+  }
+  CHECK(checked == 24);
+}
+
+TEST_CASE("properties: Pmin <= Pmax, bounded values rise in k to the unbounded one") {
+  for (std::uint64_t seed = 20; seed < 26; ++seed) {
+    const Model m = property_model(7, {2, 3}, {2, 3}, 3, seed);
+    INFO("seed ", seed);
+    const PropertyResult mx = check(m, "Pmax=? [ F \"goal\" ]", 1e-10), mn = check(m, "Pmin=? [ F \"goal\" ]", 1e-10);
+    for (std::uint32_t s = 0; s < m.num_states(); ++s) CHECK(mn.lower_values[s] <= mx.upper_values[s]);
+    for (const char* dir : {"max", "min"}) {
+      const PropertyResult unbounded = std::string(dir) == "max" ? mx : mn;
+      double last = 0.0;
+      for (std::uint32_t k = 0; k <= 300; k += 20) {
+        const PropertyResult b = check(m, std::string("P") + dir + "=? [ F<=" + std::to_string(k) + " \"goal\" ]");
+        CHECK(b.result >= last);
+        CHECK(b.result <= unbounded.upper + 1e-12);
+        last = b.result;
+      }
+      CHECK(last >= unbounded.lower - 1e-5);  // 300 steps on these models: within 1e-5
+    }
+  }
+}
+
+TEST_CASE("properties: coarser persistence never helps the maximising side") {
+  for (std::uint64_t seed = 40; seed < 46; ++seed) {
+    INFO("seed ", seed);
+    const Model fine = property_model(6, {2, 2}, {1, 2}, 2, seed);
+    Model coarse = fine;  // every c'_k a multiple of c_k
+    coarse.factors[0].persistence = 2, coarse.factors[1].persistence = 4;
+    coarse.rebuild_schedule();
+    for (const char* p : {"Pmax=? [ F \"goal\" ]", "Pmax=? [ \"safe\" U<=6 \"goal\" ]", "Rmax=? [ C<=8 ]",
+                          "Rmax=? [ LRA ]"}) {
+      INFO(p);
+      CHECK(check(coarse, p).lower <= check(fine, p).upper + 1e-12);
+    }
+    CHECK(check(coarse, "Pmin=? [ F \"goal\" ]").upper >= check(fine, "Pmin=? [ F \"goal\" ]").lower - 1e-12);
+  }
+}
+
+TEST_CASE("properties: negative rewards are refused for R[F], P=? needs a chain") {
+  Model m = figure1();
+  m.reward[m.row(1, 2)] = -0.5;
+  CHECK(error_column(m, "  Rmin=? [ F \"goal\" ]") == 3);
+  CHECK_NOTHROW(check(m, "Rmin=? [ C<=3 ]"));
+  // A chain (one joint action) answers P=? and R=?.
+  const Model chain = hand_model(3, 1, [](std::uint32_t s, std::uint32_t) -> support::Row {
+    return s == 0 ? support::Row{{1, 0.25}, {2, 0.75}} : support::Row{{s, 1.0}};
+  }, [](std::uint32_t s, std::uint32_t) { return s == 0 ? 1.0 : 0.0; });
+  Model lc = chain;
+  lc.labels = {{"b", {1}}};
+  CHECK(check(lc, "P=? [ F \"b\" ]").values[0] == doctest::Approx(0.25));
+  CHECK(check(lc, "R=? [ C<=5 ]").result == 1.0);
+}
+
+TEST_CASE("properties: the solution carries property, result, bounds and inf strings") {
+  const Model m = figure1();
+  const PropertyResult r = check(m, "Rmax=? [ F \"goal\" ]");
+  const apsolve::Solution sol = apsolve::property_solution(m, r);
+  const json doc = apsolve::solution_to_json(sol, m);
+  CHECK(doc.at("property") == "Rmax=? [ F \"goal\" ]");
+  CHECK(doc.at("result") == "inf");
+  CHECK(doc.at("bounds") == json{"inf", "inf"});
+  CHECK(doc.at("values").at("s0") == "inf");
+  CHECK(doc.at("values").at("s3") == 0.0);
+  const apsolve::Solution back = apsolve::solution_from_json(doc, "sol.json", m);
+  CHECK(std::isinf(back.values[0]));
+  CHECK(std::isinf(back.objective));
+  const PropertyResult b = check(m, "Pmax=? [ F<=7 \"goal\" ]");
+  const json bdoc = apsolve::solution_to_json(apsolve::property_solution(m, b), m);
+  CHECK(bdoc.at("bounds") == json{1.0, 1.0});
+  CHECK(bdoc.at("step_policy").at("steps").size() == 7);
+  CHECK(bdoc.at("step_policy").at("steps").at(4).at("phase") == 4);
+}
+
+TEST_CASE("properties: the corpus's label and discount models, through the library") {
+  const std::filesystem::path corpus = std::filesystem::path(APSOLVE_SOURCE_DIR) / "tests" / "bad-models";
+  const json manifest = apsolve::read_document(corpus / "expected.json");
+  int checked = 0;
+  for (const json& c : manifest.at("cases")) {
+    const std::string file = c.at("file").get<std::string>();
+    const std::filesystem::path path = corpus / file;
+    INFO(file);
+    if (file.starts_with("label")) {
+      try {
+        apsolve::load_model(path);
+        FAIL("accepted");
+      } catch (const apsolve::InputError& e) {
+        CHECK(e.pointer() == c.at("pointer").get<std::string>());
+        CHECK(e.problem().find(c.at("message").get<std::string>()) != std::string::npos);
+      }
+      ++checked;
+    } else if (file == "discount-missing.json" || file == "discount-one.json") {
+      const Model m = apsolve::load_model(path);  // valid for properties
+      CHECK(!m.has_discount);
+      try {
+        apsolve::require_discount(m, path.string());
+        FAIL("accepted");
+      } catch (const apsolve::InputError& e) {
+        CHECK(e.pointer() == c.at("pointer").get<std::string>());
+        CHECK(e.problem().find(c.at("message").get<std::string>()) != std::string::npos);
+      }
+      ++checked;
+    }
+  }
+  CHECK(checked == 6);
+}
