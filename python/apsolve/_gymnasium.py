@@ -35,6 +35,31 @@ def _entries(P, s, a):
     return out
 
 
+def _check_terminal_entries(rows, is_terminal, start):
+    """Refuses a table in which an episode can enter a terminal state without terminating
+    (making that state absorbing would change the episode). Only states an episode reaches
+    from the initial states count: Taxi's table has such rows in states no episode visits."""
+    S = len(rows)
+    seen = np.zeros(S, dtype=bool)
+    stack = [int(s) for s in start if 0 <= s < S]
+    seen[stack] = True
+    while stack:
+        s = stack.pop()
+        if is_terminal[s]:
+            continue
+        for a, row in enumerate(rows[s]):
+            for _, nxt, _, done in row:
+                if not 0 <= nxt < S:
+                    continue  # the library reports the index
+                if is_terminal[nxt] and not done:
+                    raise ValueError(
+                        f"P[{s}][{a}] enters state {nxt} without terminating, but other "
+                        "transitions end the episode there: a state cannot be both")
+                if not done and not seen[nxt]:
+                    seen[nxt] = True
+                    stack.append(nxt)
+
+
 def from_gymnasium(env_or_P, discount=0.99, persistence=None, factors=None, initial=None,
                    name="gymnasium"):
     """A model from a Gymnasium environment (its ``unwrapped.P``) or from the table itself.
@@ -42,7 +67,8 @@ def from_gymnasium(env_or_P, discount=0.99, persistence=None, factors=None, init
     States 0..S-1 and actions 0..A-1 as the table numbers them; the expected reward of (s, a)
     is sum prob * reward over its entries (entries with the same next state merge). Terminal
     states (entered by a ``terminated`` transition) are absorbing with reward 0 and labelled
-    "terminal". initial: (S,) probabilities; default the environment's
+    "terminal"; a table in which an episode (from the initial states) can enter a terminal
+    state without terminating is refused. initial: (S,) probabilities; default the environment's
     ``initial_state_distrib`` when it has one, else state 0. discount: 0.99, a common
     choice for these environments; give the one the agent is trained with. persistence and
     factors as for apsolve.model. Probabilities and rewards are checked by the library.
@@ -60,15 +86,10 @@ def from_gymnasium(env_or_P, discount=0.99, persistence=None, factors=None, init
                        if done and 0 <= nxt < S})
     is_terminal = np.zeros(S, dtype=bool)
     is_terminal[terminal] = True
-    for s in range(S):
-        if is_terminal[s]:
-            continue
-        for a in range(A):
-            for _, nxt, _, done in rows[s][a]:
-                if 0 <= nxt < S and is_terminal[nxt] and not done:
-                    raise ValueError(
-                        f"P[{s}][{a}] enters state {nxt} without terminating, but other "
-                        f"transitions end the episode there: a state cannot be both")
+    if initial is None and env is not None and hasattr(env, "initial_state_distrib"):
+        initial = env.initial_state_distrib
+    start = [0] if initial is None else np.flatnonzero(np.asarray(initial, dtype=float) > 0)
+    _check_terminal_entries(rows, is_terminal, start)
     indptr, indices, data, reward = [0], [], [], []
     for s in range(S):
         for a in range(A):
@@ -84,8 +105,8 @@ def from_gymnasium(env_or_P, discount=0.99, persistence=None, factors=None, init
                 data.append(successors[nxt])
             indptr.append(len(indices))
             reward.append(r)
-    if initial is None and env is not None and hasattr(env, "initial_state_distrib"):
-        initial = np.asarray(env.initial_state_distrib, dtype=float)
+    if initial is not None:
+        initial = np.asarray(initial, dtype=float)
     factor_list = factors if factors is not None else [
         ("a", A, 1 if persistence is None else persistence)]
     if factors is not None and persistence is not None:

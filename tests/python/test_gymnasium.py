@@ -59,6 +59,58 @@ def taxi_like():
             3: {0: [(1.0, 0, 0.0, False)], 1: [(1.0, 0, 0.0, False)]}}
 
 
+TAXI_MAP = ["+---------+", "|R: | : :G|", "| : | : : |", "| : : : : |", "| | : | : |",
+            "|Y| : |B: |", "+---------+"]
+TAXI_LOCS = [(0, 0), (0, 4), (4, 0), (4, 3)]
+
+
+def taxi():
+    """Gymnasium's Taxi-v3 table as its documentation describes it: 500 states
+    ((row * 5 + col) * 5 + passenger) * 4 + destination, passenger 4 = in the taxi; actions
+    south, north, east, west, pickup, dropoff; -1 a step, -10 an illegal pickup or dropoff,
+    +20 and the end of the episode for the dropoff at the destination."""
+    P = {}
+    for row in range(5):
+        for col in range(5):
+            for passenger in range(5):
+                for dest in range(4):
+                    s = ((row * 5 + col) * 5 + passenger) * 4 + dest
+                    P[s] = {}
+                    for a in range(6):
+                        r2, c2, p2, reward, done = row, col, passenger, -1.0, False
+                        if a == 0:
+                            r2 = min(row + 1, 4)
+                        elif a == 1:
+                            r2 = max(row - 1, 0)
+                        elif a == 2 and TAXI_MAP[1 + row][2 * col + 2] == ":":
+                            c2 = col + 1
+                        elif a == 3 and TAXI_MAP[1 + row][2 * col] == ":":
+                            c2 = col - 1
+                        elif a == 4:
+                            if passenger < 4 and (row, col) == TAXI_LOCS[passenger]:
+                                p2 = 4
+                            else:
+                                reward = -10.0
+                        elif a == 5:
+                            if (row, col) == TAXI_LOCS[dest] and passenger == 4:
+                                p2, reward, done = dest, 20.0, True
+                            elif (row, col) in TAXI_LOCS and passenger == 4:
+                                p2 = TAXI_LOCS.index((row, col))
+                            else:
+                                reward = -10.0
+                        n = ((r2 * 5 + c2) * 5 + p2) * 4 + dest
+                        P[s][a] = [(1.0, n, reward, done)]
+    return P
+
+
+def taxi_initial():
+    d = np.zeros(500)
+    for s in range(500):
+        passenger, dest = (s // 4) % 5, s % 4
+        d[s] = passenger < 4 and passenger != dest
+    return d / d.sum()
+
+
 TABLES = {"frozen_lake": frozen_lake(), "frozen_lake_8x8_deterministic": frozen_lake(
     ("SFFFFFFF", "FFFFFFFF", "FFFHFFFF", "FFFFFHFF", "FFFHFFFF", "FHHFFFHF", "FHFFHFHF",
      "FFFHFFFG"), slippery=False), "cliff_walking": cliff_walking(), "taxi_like": taxi_like()}
@@ -72,11 +124,12 @@ def table_value_iteration(P, gamma, tol=1e-13):
     """V* on the table itself: V(s) = max_a sum p (r + gamma (1 - done) V(next)), with
     V = 0 at terminal states (the episode is over there)."""
     S, A = len(P), len(P[0])
+    e = np.array([(s * A + a, p, n, r, d) for s in P for a in P[s] for p, n, r, d in P[s][a]])
+    row, prob, nxt, rew, done = e[:, 0].astype(int), e[:, 1], e[:, 2].astype(int), e[:, 3], e[:, 4]
     term = terminal_states(P)
     V = np.zeros(S)
     while True:
-        Q = np.array([[sum(p * (r + gamma * (not d) * V[n]) for p, n, r, d in P[s][a])
-                       for a in range(A)] for s in range(S)])
+        Q = np.bincount(row, prob * (rew + gamma * (1 - done) * V[nxt]), S * A).reshape(S, A)
         Q[term] = 0.0
         new = Q.max(axis=1)
         if np.max(np.abs(new - V)) * gamma / (1 - gamma) < tol:
@@ -211,9 +264,39 @@ def test_bad_tables_are_refused():
     P[1][0] = [(1.0, 3, 0.0, False)]  # enters the terminal state without terminating
     with pytest.raises(ValueError, match="without terminating"):
         apsolve.from_gymnasium(P)
+    # As in Taxi's table: a state no episode reaches may enter a terminal state freely.
+    P = taxi_like()
+    P[4] = {0: [(1.0, 3, 0.0, False)], 1: [(1.0, 4, 0.0, False)]}
+    m = apsolve.from_gymnasium(P)
+    assert m.num_states == 5
+    with pytest.raises(ValueError, match=r"P\[4\]\[0\] enters state 3 without terminating"):
+        apsolve.from_gymnasium(P, initial=[0.5, 0, 0, 0, 0.5])
     P = taxi_like()
     del P[2][1]
     with pytest.raises(ValueError, match=r"P\[2\] has 1 actions"):
         apsolve.from_gymnasium(P)
     with pytest.raises(ValueError, match=r"\(S,\) = \(4,\)"):
         apsolve.evaluate_stationary(apsolve.from_gymnasium(taxi_like()), np.zeros((3,), int)[None])
+
+
+def test_taxi_from_its_environment():
+    class Env:
+        class unwrapped:  # noqa: N801 (Gymnasium's attribute)
+            P = taxi()
+            initial_state_distrib = taxi_initial()
+
+    m = apsolve.from_gymnasium(Env(), discount=0.9)
+    assert m.num_states == 500 and m.num_actions == 6
+    term = terminal_states(Env.unwrapped.P)
+    # The dropoff's states: taxi and passenger at the destination, one per destination.
+    assert term == [((r * 5 + c) * 5 + d) * 4 + d for d, (r, c) in enumerate(TAXI_LOCS)]
+    r = apsolve.solve(m, tolerance=1e-11)
+    v = table_value_iteration(Env.unwrapped.P, 0.9)
+    assert np.max(np.abs(r.values - v)) <= 1e-9
+    assert r.objective == pytest.approx(taxi_initial() @ v, abs=1e-9)
+    # The table alone starts in state 0, itself terminal (its passenger is at its destination).
+    alone = apsolve.solve(apsolve.from_gymnasium(Env.unwrapped.P))
+    assert abs(alone.objective) <= alone.error_bound
+    slow = apsolve.solve(apsolve.from_gymnasium(Env(), discount=0.9, persistence=2),
+                         tolerance=1e-11)
+    assert slow.objective < r.objective  # holding each action two steps costs the taxi
