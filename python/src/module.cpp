@@ -100,6 +100,11 @@ PYBIND11_MODULE(_apsolve, m) {
         for (const Factor& f : md.factors) out.append(factor_tuple(f));
         return out;
       }, "(name, value names, persistence) per factor, first factor most significant")
+      .def_property_readonly("labels", [](const Model& md) {
+        py::dict out;
+        for (const Label& l : md.labels) out[py::str(l.name)] = l.states;
+        return out;
+      }, "the model's labels: name -> ascending state indices")
       .def_property_readonly("num_states", &Model::num_states)
       .def_property_readonly("num_actions", &Model::num_actions)
       .def_property_readonly("period", &Model::period, "L = lcm of the persistences")

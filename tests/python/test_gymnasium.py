@@ -174,6 +174,7 @@ def test_optimum_matches_the_table(name):
     P = TABLES[name]
     m = apsolve.from_gymnasium(P, discount=0.95)
     assert m.num_states == len(P) and m.num_actions == len(P[0])
+    assert m.labels == {"terminal": terminal_states(P)}
     r = apsolve.solve(m, tolerance=1e-11)
     v = table_value_iteration(P, 0.95)
     assert r.converged and np.max(np.abs(r.values - v)) <= 1e-10 * max(1, np.abs(v).max())
@@ -277,6 +278,14 @@ def test_bad_tables_are_refused():
         apsolve.from_gymnasium(P)
     with pytest.raises(ValueError, match=r"\(S,\) = \(4,\)"):
         apsolve.evaluate_stationary(apsolve.from_gymnasium(taxi_like()), np.zeros((3,), int)[None])
+
+
+def test_labels_of_array_models():
+    P, R = dense(taxi_like())
+    m = apsolve.model(P, R, 0.9, labels={"goal": [3], "start": np.array([1, 0])})
+    assert m.labels == {"goal": [3], "start": [0, 1]}
+    with pytest.raises(ValueError, match="labels"):
+        apsolve.model(P, R, 0.9, labels={"goal": [7]})
 
 
 def test_taxi_from_its_environment():
