@@ -25,9 +25,9 @@ def check(cond, what):
         print("FAIL:", what)
 
 
-def run(*cmd):
-    p = subprocess.run([str(c) for c in cmd], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    if p.returncode not in (0, 1):
+def run(*cmd, cwd=None, expect=(0, 1)):
+    p = subprocess.run([str(c) for c in cmd], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=cwd)
+    if p.returncode not in expect:
         sys.exit(f"report_browser: {' '.join(map(str, cmd))} exited {p.returncode}:\n{p.stdout}")
     return p
 
@@ -125,31 +125,44 @@ def main():
     ap.add_argument("--screenshot", type=Path, help="also write the Figure-1 page's screenshot here")
     args = ap.parse_args()
     selenium = import_selenium()  # first: it may re-run this script under the system python3
-    apsolve, apgen = args.bin / "apsolve", args.bin / "apgen"
-    d = args.scratch
+    apsolve, apgen = (args.bin / "apsolve").resolve(), (args.bin / "apgen").resolve()
+    d = args.scratch.resolve()
     shutil.rmtree(d, ignore_errors=True)
     d.mkdir(parents=True)
+    (d / "models").symlink_to((args.source / "models").resolve())  # the pages name files as given
 
     # Figure 1: the paper's counterexample, solved by AP-PI.
-    fig = args.source / "models" / "figure1.json"
-    run(apsolve, fig, "-q", "-o", d / "figure1-solution.json")
-    run(apsolve, "report", d / "figure1-solution.json", fig, "-o", d / "figure1.html", "-q")
+    fig = "models/figure1.json"
+    run(apsolve, fig, "-q", "-o", "figure1-solution.json", cwd=d)
+    run(apsolve, "report", "figure1-solution.json", fig, "-o", "figure1.html", "-q", cwd=d)
     fig_sol = json.loads((d / "figure1-solution.json").read_text())
 
     # Traffic: --compare's table and a simulation beside the AP-PI solution.
-    traffic = d / "traffic.json"
-    run(apgen, "traffic", "--rows", "1", "--cols", "2", "--persistence", "2,3", "-o", traffic)
-    run(apsolve, traffic, "-q", "-o", d / "traffic-solution.json")
-    run(apsolve, traffic, "--compare", "-q", "-o", d / "traffic-compare.json")
-    run(apsolve, "report", d / "traffic-solution.json", traffic, "--compare", d / "traffic-compare.json",
-        "--simulate", "--episodes", "200", "--horizon", "200", "-o", d / "traffic.html", "-q")
+    run(apgen, "traffic", "--rows", "1", "--cols", "2", "--persistence", "2,3", "-o", "traffic.json", cwd=d)
+    run(apsolve, "traffic.json", "-q", "-o", "traffic-solution.json", cwd=d)
+    run(apsolve, "traffic.json", "--compare", "-q", "-o", "traffic-compare.json", cwd=d)
+    run(apsolve, "report", "traffic-solution.json", "traffic.json", "--compare", "traffic-compare.json",
+        "--simulate", "--episodes", "200", "--horizon", "200", "-o", "traffic.html", "-q", cwd=d)
     traffic_sol = json.loads((d / "traffic-solution.json").read_text())
     compare = json.loads((d / "traffic-compare.json").read_text())
 
     # A property's result (the keys a property run adds to its solution).
     prop_sol = dict(fig_sol, property='Pmax=? [ F "goal" ]', result=0.8125, bounds=[0.8125, 0.8125000001])
     (d / "property-solution.json").write_text(json.dumps(prop_sol))
-    run(apsolve, "report", d / "property-solution.json", fig, "-o", d / "property.html", "-q")
+    run(apsolve, "report", "property-solution.json", fig, "-o", "property.html", "-q", cwd=d)
+
+    # Bad input: exit 2, one message naming the file, nothing written.
+    broken = dict(compare, rows=[{k: v for k, v in compare["rows"][0].items() if k != "gap"}])
+    (d / "broken-compare.json").write_text(json.dumps(broken))
+    for what, cmd, names in [
+            ("a solution of another model", ["traffic-solution.json", fig], "traffic-solution.json"),
+            ("a broken --compare file", ["traffic-solution.json", "traffic.json", "--compare", "broken-compare.json"],
+             "broken-compare.json: at /rows/0/gap")]:
+        p = run(apsolve, "report", *cmd, "-o", "refused.html", cwd=d, expect=(2,))
+        check(names in p.stdout and p.stdout.count("\n") == 1, f"{what}: message {p.stdout!r}")
+        check(not (d / "refused.html").exists(), f"{what}: a page was written")
+    p = run(apsolve, "report", "figure1-solution.json", fig, "-o", "figure1-solution.json", cwd=d, expect=(2,))
+    check("--force" in p.stdout, f"overwriting an input: message {p.stdout!r}")
 
     driver = open_browser(*selenium)
     try:
