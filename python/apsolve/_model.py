@@ -88,8 +88,9 @@ def _labels(labels):
 
 
 def _header(discount, factors, states, initial, name, description, labels=None):
-    header = {"name": name, "description": description, "discount": discount,
-              "factors": factors}
+    header = {"name": name, "description": description, "factors": factors}
+    if discount is not None:  # None: an undiscounted model (fa-mdp/1 without `discount`)
+        header["discount"] = discount
     if labels is not None:
         header["labels"] = _labels(labels)
     if isinstance(states, (list, tuple)):

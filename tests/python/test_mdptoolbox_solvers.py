@@ -6,6 +6,7 @@ import itertools
 import numpy as np
 import pytest
 
+import apsolve
 from apsolve import mdptoolbox
 from reference import (expected_reward, finite_horizon, persistent_gain, persistent_optimum,
                        stationary_gain, stationary_value)
@@ -222,6 +223,8 @@ def test_undiscounted_inputs():
     fh = mdp.FiniteHorizon(P, R, None, 2)
     fh.run()
     assert fh.discount == 1.0
+    with pytest.raises(ValueError, match="needs a discount"):  # the model is undiscounted
+        apsolve.solve(fh.model)
     ql = mdp.QLearning(P, R, 1, n_iter=100, seed=0)
     ql.run()
 

@@ -58,9 +58,7 @@ class MDP:
             factors, single = persistence, None
         else:
             factors, single = None, persistence
-        # The undiscounted classes keep their discount here; the model's is a placeholder 0
-        # (fa-mdp/1 needs 0 <= discount < 1 for the discounted objective they do not use).
-        model_discount = 0.0 if _undiscounted(discount) else discount
+        model_discount = None if _undiscounted(discount) else discount  # None: undiscounted
         self.model = _model.model(transitions, reward, model_discount, factors=factors,
                                   persistence=single)
         self.discount = 1.0 if _undiscounted(discount) else float(discount)
