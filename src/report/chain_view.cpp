@@ -97,15 +97,16 @@ std::string chain_section(const Model& model, const Solution& solution, const Re
                              "{} the report searches; <code>apsolve MODEL --reachable</code> counts them.</p>\n</section>\n",
                              nodes, options.chain_search_nodes);
   Reachability reach;
-  try {
+  PolicyGraph g;
+  try {  // a memory limit refuses the search or the graph: the page says so, and goes on
     reach = reachable_states(model, solution.policy, options.memory_limit);
+    g = policy_graph(model, solution.policy, reach);
   } catch (const ResourceError& e) {
     return out + fmt::format("<p class=\"note\">Not drawn: {}</p>\n</section>\n", esc(e.what()));
   }
   out += fmt::format("<p>From the initial distribution the policy reaches {} of {} states ({} of {} "
                      "(phase, state, fixed part) nodes).</p>\n",
                      reach.states_reached(), model.num_states(), reach.nodes_reached, reach.nodes);
-  const PolicyGraph g = policy_graph(model, solution.policy, reach);
   if (g.nodes.size() > options.chain_nodes || g.edges.size() > options.chain_edges)
     return out + fmt::format("<p class=\"note\">Not drawn: {} (phase, state) nodes and {} edges are more than "
                              "the {} and {} a readable drawing holds; <code>--dot</code> writes the graph.</p>\n</section>\n",
