@@ -145,6 +145,7 @@ Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool
   it.best.assign(C, 0);
   bool have_hi = hi0_sound;
   if (have_hi) it.hi.assign(C, hi0);
+  std::uint64_t bound_budget = 1000;  // steps of the upper bound's attempt, doubled on failure
   double settle_at = tol;  // rewards: bound from above once the lower iterates change by less
   auto width = [&] {
     double w = 0.0;
@@ -163,14 +164,15 @@ Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool
       if (width() <= tol) return it.status = Status::converged, it;
     } else if (dlo <= settle_at) {
       // The lower iterates have settled: bound from above (for min along their greedy policy).
-      std::vector<double> bound = reward_upper_bound(sys, maximise, it.best, std::min<std::uint64_t>(cap, 100000));
+      std::vector<double> bound = reward_upper_bound(sys, maximise, it.best, std::min(cap, bound_budget));
       if (!bound.empty()) {
         it.hi = std::move(bound);
         have_hi = true;
         for (std::uint32_t c = 0; c < C; ++c) it.hi[c] = std::max(it.hi[c], it.lo[c]);
         if (width() <= tol) return it.status = Status::converged, it;
       } else {
-        settle_at *= 0.5;  // not yet a proper policy: iterate closer first
+        settle_at *= 0.5;  // not yet a proper policy (or a slow one): iterate closer first
+        bound_budget *= 2;
       }
     }
     if (C == 0) return it.status = Status::converged, it;

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <deque>
 
-#include <boost/graph/adjacency_list.hpp>
+#include <boost/graph/compressed_sparse_row_graph.hpp>
 #include <boost/graph/strong_components.hpp>
 
 #include "apsolve/limits.hpp"
@@ -44,7 +44,10 @@ Product build_product(const Model& model, const Limits& limits) {
   if (N >= kNone) throw ResourceError("the property's product has more than 2^32 - 1 nodes");
   p.state.resize(N);
   TransitionBuilder b;
-  b.reserve(N, std::uint64_t{L} * S * sc.num_actions(), std::uint64_t{L} * P.nnz());
+  const std::uint64_t rows = std::uint64_t{L} * S * sc.num_actions();
+  b.reserve(N, rows, std::uint64_t{L} * P.nnz());
+  p.reward.reserve(rows);
+  p.row_node.reserve(rows);
   for (std::uint32_t t = 0; t < L; ++t) {
     const std::uint32_t u = (t + 1) % L, X = sc.fixed_count(t), F = sc.free_count(t), Xn = sc.fixed_count(u);
     for (std::uint32_t s = 0; s < S; ++s)
@@ -157,7 +160,8 @@ std::vector<std::uint32_t> end_components(const Product& p, const Mask& inside, 
     row_in[r] = ok;
   }
   std::vector<std::uint32_t> scc(N, kNone);
-  using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
+  using Graph = boost::compressed_sparse_row_graph<boost::directedS>;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
   for (bool changed = true; changed;) {
     changed = false;
     for (std::uint64_t v = 0; v < N; ++v) {  // a node without rows is in no end component
@@ -166,11 +170,12 @@ std::vector<std::uint32_t> end_components(const Product& p, const Mask& inside, 
       for (std::uint64_t r = gs[v]; r < gs[v + 1] && !any; ++r) any = row_in[r];
       if (!any) node_in[v] = 0, changed = true;
     }
-    Graph g(N);
+    edges.clear();  // rows are in node order: the edges come sorted by source
     for (std::uint64_t r = 0; r < p.rows(); ++r) {
       if (!row_in[r] || !node_in[p.row_node[r]]) continue;
-      for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) boost::add_edge(p.row_node[r], col[j], g);
+      for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) edges.emplace_back(p.row_node[r], col[j]);
     }
+    const Graph g(boost::edges_are_sorted, edges.begin(), edges.end(), N);
     std::vector<std::uint32_t> comp(N);
     boost::strong_components(g, boost::make_iterator_property_map(comp.begin(), boost::get(boost::vertex_index, g)));
     for (std::uint64_t v = 0; v < N; ++v) scc[v] = node_in[v] ? comp[v] : kNone;
