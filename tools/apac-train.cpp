@@ -1,5 +1,6 @@
 // apac-train: trains one (task, algorithm, seed, steps) run of AP-AC or a SAC baseline and
-// writes a CSV of deterministic evaluations on the c-persistent task (docs/apac.md).
+// writes a CSV of deterministic evaluations on the c-persistent task and the final actor
+// beside it; --evaluate replays a saved actor (docs/apac.md).
 #include <unistd.h>
 
 #include <torch/torch.h>
@@ -10,6 +11,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <fmt/ranges.h>
+
+#include "apsolve/apac/policy.hpp"
 #include "apsolve/apac/tabular_env.hpp"
 #include "apsolve/apac/tasks.hpp"
 #include "apsolve/errors.hpp"
@@ -85,6 +89,56 @@ std::string csv_row(const EvaluationRecord& e) {
                      e.log_prob, e.updates, rates);
 }
 
+std::string algorithm_names() {
+  std::vector<std::string> names;
+  for (auto a : all_algorithms()) names.push_back(to_string(a));
+  return fmt::format("{}", fmt::join(names, ", "));
+}
+
+// --evaluate: the saved actor's deterministic episodes on the task, one CSV row each, and with
+// `trajectory` the first episode's steps.
+int replay(const std::string& path, const EnvFactory& factory, std::uint32_t episodes,
+           std::optional<std::uint64_t> seed, std::optional<double> gamma, const std::string& csv,
+           const std::string& trajectory, bool quiet) {
+  PersistentEnv env(factory(), 0);
+  LoadedPolicy policy;
+  try {
+    policy = load_policy(path, env.action_space(), env.observation_size());
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "apac-train: error: {}\n", e.what());
+    return cli::kExitBadInput;
+  }
+  // By default the very episodes of the evaluation that scored the actor.
+  env.seed(seed ? evaluation_seed(*seed, 0) : evaluation_seed(policy.info.seed, policy.info.evaluation));
+  const std::uint32_t obs_size = env.observation_size(), width = env.action_space().width();
+  std::string steps = "t,phase";
+  for (std::uint32_t i = 0; i < obs_size; ++i) steps += fmt::format(",obs_{}", i);
+  for (std::uint32_t i = 0; i < width; ++i) steps += fmt::format(",action_{}", i);
+  steps += ",reward,terminal\n";
+  const std::uint32_t period = env.action_space().period();
+  StepObserver observer;
+  if (!trajectory.empty())
+    observer = [&](std::uint32_t ep, std::uint32_t t, std::span<const float> obs,
+                   std::span<const float> applied, double reward, bool terminal) {
+      if (ep != 0) return;
+      steps += fmt::format("{},{},{:.9g},{:.9g},{:.9g},{}\n", t, t % period, fmt::join(obs, ","),
+                           fmt::join(applied, ","), reward, terminal ? 1 : 0);
+    };
+  const auto e = evaluate(*policy.agent, env, episodes, gamma.value_or(env.discount()), observer);
+  std::string table = "episode,return,discounted_return,steps\n";
+  for (std::size_t i = 0; i < e.episode_returns.size(); ++i)
+    table += fmt::format("{},{:.6f},{:.6f},{}\n", i, e.episode_returns[i], e.episode_discounted[i],
+                         e.episode_steps[i]);
+  if (!trajectory.empty()) write_file_atomic(trajectory, steps);
+  if (csv.empty()) fmt::print("{}", table);
+  else write_file_atomic(csv, table);
+  if (!quiet)
+    fmt::print(stderr, "{} ({}, step {}): {} episodes, return {:.2f} ± {:.2f} (discounted {:.4f})\n",
+               path, policy.info.task, policy.info.step, episodes, e.return_mean, e.return_std,
+               e.discounted_mean);
+  return cli::kExitSolved;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -98,13 +152,15 @@ int main(int argc, char** argv) {
     bool quiet = false, force_progress = false;
     bool list_tasks = false;
     app.add_flag("--list-tasks", list_tasks, "print the built-in task names and exit");
-    app.add_option("--task", task, "hopper, walker2d, halfcheetah, ant, or an fa-mdp/1 model file");
-    app.add_option("--algorithm", algorithm, "ap-ac, sac, sac-ap-env, sac-l, sac-l-compact")->capture_default_str();
+    app.add_option("--task", task, fmt::format("{}, or an fa-mdp/1 model file (.json, .cbor, .msgpack)",
+                                               fmt::join(builtin_task_names(), ", ")));
+    app.add_option("--algorithm", algorithm, algorithm_names())->capture_default_str();
     app.add_option("--seed", o.seed, "seed of everything random (networks, noise, task)")->capture_default_str();
     app.add_option("--steps", o.steps, "environment steps")->capture_default_str()->check(CLI::PositiveNumber);
     app.add_option("--eval-every", o.eval_every, "steps between deterministic evaluations")->capture_default_str()->check(CLI::PositiveNumber);
     app.add_option("--eval-episodes", o.eval_episodes, "episodes per evaluation")->capture_default_str()->check(CLI::PositiveNumber);
-    app.add_option("--start-steps", o.start_steps, "uniformly random actions before the first update")->capture_default_str();
+    app.add_option("--start-steps", o.start_steps, "uniformly random actions before the policy acts")->capture_default_str();
+    app.add_option("--update-after", o.update_after, "the first gradient step follows this step")->capture_default_str();
     app.add_option("--buffer-size", o.buffer_size, "replay buffer capacity")->capture_default_str()->check(CLI::PositiveNumber);
     app.add_option("--batch-size", o.batch_size, "samples per minibatch")->capture_default_str()->check(CLI::PositiveNumber);
     app.add_option("--gradient-steps", o.gradient_steps, "gradient steps per environment step")->capture_default_str();
@@ -112,14 +168,29 @@ int main(int argc, char** argv) {
     app.add_option("--tau", o.agent.tau, "target smoothing coefficient")->capture_default_str()->check(CLI::Range(0.0, 1.0));
     app.add_option("--gamma", gamma, "discount (default: the task's, 0.99 for MuJoCo)")->check(CLI::Range(0.0, 1.0));
     app.add_option("--alpha", alpha, "fixed entropy coefficient (default: tuned to -dim(A) for continuous tasks, 0.01 for discrete)")->check(CLI::NonNegativeNumber);
+    app.add_option("--initial-log-alpha", o.agent.initial_log_alpha, "log of the tuned entropy coefficient at the start")->capture_default_str();
     app.add_option("--temperature", o.agent.temperature, "relaxed categorical temperature")->capture_default_str()->check(CLI::PositiveNumber);
-    std::string discrete_policy = "one-hot", entropy_scope = "all";
+    std::string discrete_policy = "one-hot", entropy_scope = "all", std_param = "exp-clamp",
+                critic = "twin-q", time_limit = "bootstrap";
+    app.add_option("--std", std_param, "the Gaussian's standard deviation: exp-clamp (exp of log sigma clamped to [-20, 2]) or softplus")->capture_default_str();
+    app.add_option("--critic", critic, "twin-q (SAC v2) or sac-v1 (twin Q and a state-value network; not ap-ac)")->capture_default_str();
+    app.add_option("--time-limit", time_limit, "an episode's end by the time limit: bootstrap (not terminal) or terminal")->capture_default_str();
     app.add_option("--discrete-policy", discrete_policy, "one-hot (one-hot actions, categorical entropy, Q of the relaxed sample in the actor loss), straight-through (the same with a straight-through gradient) or relaxed (Concrete samples and density)")->capture_default_str();
     app.add_option("--entropy-scope", entropy_scope, "AP-AC's entropy term and alpha target: all factors (the paper) or the free ones at t")->capture_default_str();
     TaskSettings task_settings;
     app.add_option("--decision-seconds", task_settings.decision_seconds, "sumo-2x2: simulated seconds per decision (default 3)")->check(CLI::Range(1, 3600));
     app.add_option("--yellow-seconds", task_settings.yellow_seconds, "sumo-2x2: yellow seconds before a red (default 2)")->check(CLI::Range(0, 3600));
-    app.add_option("--checkpoint", o.checkpoint, "checkpoint file: written after each evaluation, resumed from when it exists");
+    app.add_option("--checkpoint", o.checkpoint, "checkpoint file: written every --checkpoint-every steps, resumed from when it exists");
+    app.add_option("--checkpoint-every", o.checkpoint_every, "steps between checkpoints (0: after each evaluation)")->capture_default_str();
+    bool no_buffer = false;
+    app.add_flag("--checkpoint-without-buffer", no_buffer, "leave the replay buffer out of checkpoints (a resumed run refills it)");
+    std::string policy_file, evaluate_policy, trajectory;
+    app.add_option("--policy", policy_file, "the final actor's file (default: the CSV's name with .policy)");
+    app.add_flag("--policy-each-evaluation", o.policy_each_evaluation, "also write each evaluation's actor, as NAME-stepN.policy");
+    app.add_option("--evaluate", evaluate_policy, "replay a saved actor on --task instead of training");
+    std::uint32_t episodes = 30;
+    app.add_option("--episodes", episodes, "--evaluate: episodes")->capture_default_str()->check(CLI::PositiveNumber);
+    app.add_option("--trajectory", trajectory, "--evaluate: the first episode's observations, applied actions and rewards as CSV");
     app.add_option("--hidden", hidden, "hidden layer widths")->capture_default_str();
     app.add_option("--threads", threads, "libtorch intra-op threads")->capture_default_str()->check(CLI::PositiveNumber);
     std::string persistence;
@@ -154,6 +225,13 @@ int main(int argc, char** argv) {
       o.agent.hidden = parse_list("--hidden", hidden);
       o.agent.discrete_policy = parse_discrete_policy(discrete_policy);
       o.agent.entropy_scope = parse_entropy_scope(entropy_scope);
+      o.agent.std = parse_std(std_param);
+      o.agent.critic = parse_critic(critic);
+      if (time_limit != "bootstrap" && time_limit != "terminal")
+        throw std::invalid_argument(fmt::format("unknown --time-limit '{}' (bootstrap, terminal)", time_limit));
+      o.time_limit_terminal = time_limit == "terminal";
+      if (o.agent.critic == CriticKind::sac_v1 && o.algorithm == Algorithm::ap_ac)
+        throw std::invalid_argument("--critic sac-v1 is for the baselines; ap-ac has L heads and twin Q");
     } catch (const std::exception& e) {
       fmt::print(stderr, "apac-train: error: {}\n", e.what());
       return cli::kExitBadInput;
@@ -174,6 +252,15 @@ int main(int argc, char** argv) {
       return cli::kExitBadInput;
     }
     torch::set_num_threads(static_cast<int>(threads));
+    if (!evaluate_policy.empty()) {
+      std::optional<std::uint64_t> seed;
+      if (app.count("--seed") > 0) seed = o.seed;
+      return replay(evaluate_policy, factory, episodes, seed, gamma, csv, trajectory, quiet);
+    }
+    o.checkpoint_buffer = !no_buffer;
+    o.policy = policy_file;
+    if (o.policy.empty() && !csv.empty())
+      o.policy = (csv.ends_with(".csv") ? csv.substr(0, csv.size() - 4) : csv) + ".policy";
     cli::install_signal_handlers();
 
     std::string table = csv_header();
@@ -210,8 +297,9 @@ int main(int argc, char** argv) {
     } catch (const std::invalid_argument& e) {  // a checkpoint of another run
       fmt::print(stderr, "apac-train: error: {}\n", e.what());
       return cli::kExitBadInput;
-    } catch (const c10::Error& e) {  // writing the checkpoint
-      fmt::print(stderr, "apac-train: error: cannot write {}: {}\n", o.checkpoint, e.what_without_backtrace());
+    } catch (const c10::Error& e) {  // writing the checkpoint or the policy
+      fmt::print(stderr, "apac-train: error: cannot write {} or {}: {}\n", o.checkpoint, o.policy,
+                 e.what_without_backtrace());
       return cli::kExitFailure;
     }
     if (shown) fmt::print(stderr, "\n");

@@ -40,6 +40,10 @@ std::string to_string(DiscretePolicy policy) {
   return "?";
 }
 std::string to_string(EntropyScope scope) { return scope == EntropyScope::free ? "free" : "all"; }
+std::string to_string(StdParameterisation std) {
+  return std == StdParameterisation::softplus ? "softplus" : "exp-clamp";
+}
+std::string to_string(CriticKind critic) { return critic == CriticKind::sac_v1 ? "sac-v1" : "twin-q"; }
 
 DiscretePolicy parse_discrete_policy(const std::string& name) {
   for (auto p : {DiscretePolicy::straight_through, DiscretePolicy::one_hot, DiscretePolicy::relaxed})
@@ -52,6 +56,18 @@ EntropyScope parse_entropy_scope(const std::string& name) {
   for (auto e : {EntropyScope::all, EntropyScope::free})
     if (to_string(e) == name) return e;
   throw std::invalid_argument(fmt::format("unknown entropy scope '{}' (all, free)", name));
+}
+
+StdParameterisation parse_std(const std::string& name) {
+  for (auto p : {StdParameterisation::exp_clamp, StdParameterisation::softplus})
+    if (to_string(p) == name) return p;
+  throw std::invalid_argument(fmt::format("unknown standard deviation '{}' (exp-clamp, softplus)", name));
+}
+
+CriticKind parse_critic(const std::string& name) {
+  for (auto c : {CriticKind::twin_q, CriticKind::sac_v1})
+    if (to_string(c) == name) return c;
+  throw std::invalid_argument(fmt::format("unknown critic '{}' (twin-q, sac-v1)", name));
 }
 
 AgentLayout layout_for(Algorithm algorithm, const ActionSpace& space,
@@ -122,11 +138,24 @@ Agent::Agent(const ActionSpace& space, AgentLayout layout, AgentOptions options)
   for (auto& p : target_[1]->parameters()) target_params_.push_back(p);
   critic_opt_ = std::make_unique<torch::optim::Adam>(
       critic_params_, torch::optim::AdamOptions(options_.learning_rate));
+  source_params_ = critic_params_;
+  if (options_.critic == CriticKind::sac_v1) {
+    if (layout_.algorithm == Algorithm::ap_ac)
+      throw std::invalid_argument("the sac-v1 critic is for the single-head baselines, not ap-ac");
+    value_ = MultiHeadMLP(layout_.feature_size, options_.hidden, 1, 1);
+    value_target_ = MultiHeadMLP(layout_.feature_size, options_.hidden, 1, 1);
+    source_params_ = value_->parameters();
+    target_params_ = value_target_->parameters();
+    torch::NoGradGuard guard;
+    for (std::size_t j = 0; j < source_params_.size(); ++j) target_params_[j].copy_(source_params_[j]);
+    value_opt_ = std::make_unique<torch::optim::Adam>(
+        value_->parameters(), torch::optim::AdamOptions(options_.learning_rate));
+  }
 
   tune_alpha_ = !options_.alpha && !space.discrete();
-  const double alpha0 = options_.alpha ? *options_.alpha
-                                       : (space.discrete() ? 0.01 : options_.initial_alpha);
-  log_alpha_ = torch::full({1}, std::log(alpha0), torch::requires_grad(tune_alpha_));
+  const double log_alpha0 = options_.alpha ? std::log(*options_.alpha)
+                                           : (space.discrete() ? std::log(0.01) : options_.initial_log_alpha);
+  log_alpha_ = torch::full({1}, log_alpha0, torch::requires_grad(tune_alpha_));
   if (tune_alpha_)
     alpha_opt_ = std::make_unique<torch::optim::Adam>(
         std::vector<torch::Tensor>{log_alpha_}, torch::optim::AdamOptions(options_.learning_rate));
@@ -192,6 +221,11 @@ void Agent::save(torch_archive::OutputArchive& archive) const {
   put("actor_opt", *actor_opt_);
   put("critic_opt", *critic_opt_);
   if (alpha_opt_) put("alpha_opt", *alpha_opt_);
+  if (value_) {
+    put("value", *value_);
+    put("value_target", *value_target_);
+    put("value_opt", *value_opt_);
+  }
   archive.write("log_alpha", log_alpha_);
 }
 
@@ -209,6 +243,11 @@ void Agent::load(torch_archive::InputArchive& archive) {
   get("actor_opt", *actor_opt_);
   get("critic_opt", *critic_opt_);
   if (alpha_opt_) get("alpha_opt", *alpha_opt_);
+  if (value_) {
+    get("value", *value_);
+    get("value_target", *value_target_);
+    get("value_opt", *value_opt_);
+  }
   torch::Tensor log_alpha;
   archive.read("log_alpha", log_alpha);
   torch::NoGradGuard guard;
@@ -233,7 +272,11 @@ Sample Agent::sample_from(const torch::Tensor& out) {
     return straight_through_categorical(out, g, slices_, options_.temperature);
   }
   auto mean = out.narrow(-1, 0, width_);
-  auto log_std = out.narrow(-1, width_, width_).clamp(-20.0, 2.0);
+  auto raw = out.narrow(-1, width_, width_);
+  // log softplus(x) is x to within exp(x)/2 below -20, where softplus would underflow.
+  auto log_std = options_.std == StdParameterisation::softplus
+                     ? torch::where(raw < -20.0, raw, torch::log(torch::softplus(raw)))
+                     : raw.clamp(-20.0, 2.0);
   return squashed_gaussian(mean, log_std, torch::randn_like(mean));
 }
 
@@ -255,6 +298,8 @@ torch::Tensor Agent::min_tiled_q(MultiHeadMLP (&nets)[2], const torch::Tensor& f
 
 torch::Tensor Agent::critic_targets(const Batch& b, const Sample& next) {
   torch::NoGradGuard guard;
+  if (value_)  // SAC v1: through the target value network, no next action
+    return b.reward + options_.gamma * b.not_terminal * value_target_->forward(b.next_features).squeeze(2);
   // Row t bootstraps through head t+1: its sample, its mask (Gamma_{t+1,a}), its Q head.
   const Sample row_next{next.action.index_select(1, next_heads_),
                         next.log_prob.index_select(1, next_heads_),
@@ -272,7 +317,7 @@ UpdateStats Agent::update(const Batch& b) {
   torch::Tensor y;
   {
     torch::NoGradGuard guard;
-    y = critic_targets(b, sample_policy(b.next_features, b.action));
+    y = critic_targets(b, value_ ? Sample{} : sample_policy(b.next_features, b.action));
   }
   auto sa = torch::cat({b.features, b.action}, -1);
   auto q1 = critic_[0]->forward(sa).squeeze(2), q2 = critic_[1]->forward(sa).squeeze(2);
@@ -297,6 +342,15 @@ UpdateStats Agent::update(const Batch& b) {
   actor_opt_->step();
   for (auto& p : critic_params_) p.requires_grad_(true);
 
+  if (value_) {
+    // SAC v1's V(s) against min_i Q_i(s, a~) - alpha log pi(a~|s) at the actor step's sample.
+    auto v = value_->forward(states).squeeze(2);
+    auto value_loss = (v - (q - alpha_now * log_prob).detach()).pow(2).mean();
+    value_opt_->zero_grad();
+    value_loss.backward();
+    value_opt_->step();
+  }
+
   if (tune_alpha_) {
     auto alpha_loss = -(log_alpha_ * (log_prob.detach() + target_entropy_)).mean();
     alpha_opt_->zero_grad();
@@ -307,7 +361,7 @@ UpdateStats Agent::update(const Batch& b) {
     // Soft target update of all parameters in two fused calls.
     torch::NoGradGuard guard;
     at::_foreach_mul_(target_params_, 1.0 - options_.tau);
-    at::_foreach_add_(target_params_, critic_params_, options_.tau);
+    at::_foreach_add_(target_params_, source_params_, options_.tau);
   }
   stats.critic_loss = critic_loss.item<double>();
   stats.actor_loss = actor_loss.item<double>();

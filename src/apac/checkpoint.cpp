@@ -76,7 +76,7 @@ void IntervalStats::fill(EvaluationRecord& e) const {
 }
 
 void save_checkpoint(const std::string& path, const std::string& key, const Agent& agent,
-                     const ReplayBuffer& buffer, const LoopState& state,
+                     const ReplayBuffer* buffer, const LoopState& state,
                      const std::mt19937_64& rng) {
   torch::serialize::OutputArchive archive;
   archive.write("key", c10::IValue(key));
@@ -85,9 +85,9 @@ void save_checkpoint(const std::string& path, const std::string& key, const Agen
     agent.save(sub);
     archive.write("agent", sub);
   }
-  {
+  if (buffer) {
     torch::serialize::OutputArchive sub;
-    buffer.save(sub);
+    buffer->save(sub);
     archive.write("buffer", sub);
   }
   std::ostringstream rng_text;
@@ -130,11 +130,7 @@ void load_checkpoint(const std::string& path, const std::string& key, Agent& age
     archive.read("agent", sub);
     agent.load(sub);
   }
-  {
-    torch::serialize::InputArchive sub;
-    archive.read("buffer", sub);
-    buffer.load(sub);
-  }
+  if (torch::serialize::InputArchive sub; archive.try_read("buffer", sub)) buffer.load(sub);
   archive.read("rng", value);
   std::istringstream rng_text(value.toStringRef());
   rng_text >> rng;

@@ -28,9 +28,10 @@ struct LoopState {
 
 // `key` names the run (algorithm, seed, variants, buffer shape); load refuses a checkpoint
 // with another key (std::invalid_argument naming the file) and throws std::runtime_error for
-// an unreadable one.
+// an unreadable one. A null buffer is left out (TrainOptions::checkpoint_buffer); loading such
+// a checkpoint leaves the buffer as it is.
 void save_checkpoint(const std::string& path, const std::string& key, const Agent& agent,
-                     const ReplayBuffer& buffer, const LoopState& state,
+                     const ReplayBuffer* buffer, const LoopState& state,
                      const std::mt19937_64& rng);
 void load_checkpoint(const std::string& path, const std::string& key, Agent& agent,
                      ReplayBuffer& buffer, LoopState& state, std::mt19937_64& rng);

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "apsolve/apac/policy.hpp"
 #include "checkpoint.hpp"
 
 namespace apsolve::apac {
@@ -33,7 +34,19 @@ void restore(std::vector<float>& v, const torch::Tensor& t) {
   std::copy_n(c.data_ptr<float>(), c.numel(), v.begin());
 }
 
+// STEM.policy -> STEM-stepN.policy (any other name: NAME-stepN).
+std::string step_policy_path(const std::string& path, std::uint64_t step) {
+  const std::string ext = ".policy";
+  const bool has = path.size() > ext.size() && path.ends_with(ext);
+  return fmt::format("{}-step{}{}", has ? path.substr(0, path.size() - ext.size()) : path, step,
+                     has ? ext : "");
+}
+
 }  // namespace
+
+std::uint64_t evaluation_seed(std::uint64_t run_seed, std::uint64_t index) {
+  return derived_seed(run_seed + 7919, index);
+}
 
 FeatureBuilder::FeatureBuilder(const AgentLayout& layout, const ActionSpace& space,
                                std::uint32_t obs_size)
@@ -146,7 +159,8 @@ void ReplayBuffer::load(torch::serialize::InputArchive& archive) {
   restore(not_terminal_, read("not_terminal"));
 }
 
-EvaluationRecord evaluate(Agent& agent, PersistentEnv& env, std::uint32_t episodes, double gamma) {
+EvaluationRecord evaluate(Agent& agent, PersistentEnv& env, std::uint32_t episodes, double gamma,
+                          const StepObserver& observer) {
   const auto& space = env.action_space();
   FeatureBuilder fb(agent.layout(), space, env.observation_size());
   std::vector<float> obs(env.observation_size()), feat(fb.size()), action(space.width());
@@ -154,17 +168,20 @@ EvaluationRecord evaluate(Agent& agent, PersistentEnv& env, std::uint32_t episod
   double sum = 0.0, sum_sq = 0.0, disc_sum = 0.0;
   // Switches per factor, counted from the second step (the first replaces the random abar_0).
   std::vector<double> switches(space.discrete() ? space.num_factors() : 0, 0.0);
-  std::vector<float> before(space.width());
+  std::vector<float> before(space.width()), seen;
   double transitions = 0.0;
   for (std::uint32_t ep = 0; ep < episodes; ++ep) {
     env.reset(obs);
     fb.reset(env.applied_action());
     double ret = 0.0, disc = 0.0, g = 1.0;
-    for (std::uint32_t t = 0; t < env.max_episode_steps(); ++t) {
+    std::uint32_t t = 0;
+    for (; t < env.max_episode_steps(); ++t) {
       fb.build(obs, env.phase(), feat);
       agent.act(feat, env.applied_action(), env.phase(), true, action);
       std::copy(env.applied_action().begin(), env.applied_action().end(), before.begin());
+      if (observer) seen.assign(obs.begin(), obs.end());
       const auto r = env.step(action, obs);
+      if (observer) observer(ep, t, seen, env.applied_action(), r.reward, r.terminal);
       fb.push(env.applied_action());
       if (t > 0 && !switches.empty()) {
         transitions += 1.0;
@@ -177,8 +194,14 @@ EvaluationRecord evaluate(Agent& agent, PersistentEnv& env, std::uint32_t episod
       ret += r.reward;
       disc += g * r.reward;
       g *= gamma;
-      if (r.terminal) break;
+      if (r.terminal) {
+        ++t;
+        break;
+      }
     }
+    e.episode_returns.push_back(ret);
+    e.episode_discounted.push_back(disc);
+    e.episode_steps.push_back(t);
     sum += ret;
     sum_sq += ret * ret;
     disc_sum += disc;
@@ -228,7 +251,11 @@ TrainResult train(const EnvFactory& make_env, const TrainOptions& o, const Train
   const std::string key = fmt::format(
       "{} seed {} discrete {} entropy {} buffer {}x{}", to_string(o.algorithm), o.seed,
       to_string(o.agent.discrete_policy), to_string(o.agent.entropy_scope), buffer.capacity(),
-      fb.size());
+      fb.size()) +
+      // Only where they differ from the defaults, so that earlier checkpoints still resume.
+      (o.agent.std != StdParameterisation::exp_clamp ? " std " + to_string(o.agent.std) : "") +
+      (o.agent.critic != CriticKind::twin_q ? " critic " + to_string(o.agent.critic) : "") +
+      (o.time_limit_terminal ? " time-limit terminal" : "");
   if (!o.checkpoint.empty() && std::filesystem::exists(o.checkpoint)) {
     detail::load_checkpoint(o.checkpoint, key, agent, buffer, st, rng);
     earlier_seconds = st.seconds;
@@ -262,7 +289,7 @@ TrainResult train(const EnvFactory& make_env, const TrainOptions& o, const Train
     st.step = step;
     if (need_reset && checkpoint_due) {
       st.seconds = seconds();
-      detail::save_checkpoint(o.checkpoint, key, agent, buffer, st, rng);
+      detail::save_checkpoint(o.checkpoint, key, agent, o.checkpoint_buffer ? &buffer : nullptr, st, rng);
       checkpoint_due = false;
       if (cb.on_checkpoint) cb.on_checkpoint(step);
     }
@@ -282,25 +309,27 @@ TrainResult train(const EnvFactory& make_env, const TrainOptions& o, const Train
     std::span<const float> applied = persistent ? persistent->applied_action() : std::span<const float>(action);
     fb.push(applied);
     fb.build(next_obs, static_cast<std::uint32_t>(t % L), next_feat);
+    const bool time_limit = t >= env->max_episode_steps();
     buffer.add(feat, layout.stores_applied_action ? applied : std::span<const float>(action),
-               r.reward, next_feat, r.terminal);
+               r.reward, next_feat, r.terminal || (o.time_limit_terminal && time_limit));
     ep_return += r.reward;
     std::copy(applied.begin(), applied.end(), prev.begin());
     std::swap(obs, next_obs);
     std::swap(feat, next_feat);
-    if (r.terminal || t >= env->max_episode_steps()) {
+    if (r.terminal || time_limit) {
       st.last_return = ep_return;
       ++st.episodes;
       need_reset = true;
     }
-    if (step + 1 >= o.start_steps && buffer.size() >= static_cast<std::uint64_t>(o.batch_size))
+    if (step + 1 >= o.update_after && buffer.size() >= static_cast<std::uint64_t>(o.batch_size))
       for (std::uint32_t g = 0; g < o.gradient_steps; ++g) {
         const auto stats = agent.update(buffer.sample(o.batch_size, rng));
         st.interval.add(stats);
         if (cb.on_update) cb.on_update(stats);
       }
     if ((step + 1) % o.eval_every == 0 || step + 1 == o.steps) {
-      eval_env.seed(derived_seed(o.seed + 7919, st.evaluations.size()));
+      const std::uint64_t index = st.evaluations.size();
+      eval_env.seed(evaluation_seed(o.seed, index));
       auto e = evaluate(agent, eval_env, o.eval_episodes, agent_options.gamma);
       e.step = step + 1;
       e.episodes = st.episodes;
@@ -313,8 +342,15 @@ TrainResult train(const EnvFactory& make_env, const TrainOptions& o, const Train
       st.evaluations.push_back(e);
       result.evaluations.push_back(e);
       if (cb.on_evaluation) cb.on_evaluation(e);
-      checkpoint_due = !o.checkpoint.empty();
+      const PolicyInfo info{eval_env.name(), o.seed, index, step + 1};
+      if (!o.policy.empty() && o.policy_each_evaluation)
+        save_policy(step_policy_path(o.policy, step + 1), agent, env->observation_size(), info);
+      if (!o.policy.empty() && step + 1 == o.steps)
+        save_policy(o.policy, agent, env->observation_size(), info);
+      if (o.checkpoint_every == 0) checkpoint_due = !o.checkpoint.empty();
     }
+    if (o.checkpoint_every > 0 && (step + 1) % o.checkpoint_every == 0 && step + 1 < o.steps)
+      checkpoint_due = !o.checkpoint.empty();
     if (cb.on_progress && seconds() - last_report >= 1.0) {
       last_report = seconds();
       const double rate = static_cast<double>(step + 1 - first_step) / std::max(last_report - earlier_seconds, 1e-9);

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Smoke test of apac-train: every algorithm on every built-in task and on a tabular model for
 # a few hundred steps (CSV shape and finite numbers), determinism given the seed, the JSON
-# config, and exit status 2 with one message for bad input.
+# config, --help naming every task, the saved policy and its replay (--evaluate), the authors'
+# settings as options, and exit status 2 with one message for bad input.
 set -euo pipefail
 bin=$1 src=$2 out=$3
 rm -rf "$out" && mkdir -p "$out"
@@ -12,7 +13,7 @@ for task in $tasks "$src/models/figure1.json"; do
   for alg in ap-ac sac sac-ap-env sac-l sac-l-compact; do
     name=$(basename "$task" .json)-$alg
     start=$SECONDS
-    "$bin" --task "$task" --algorithm "$alg" --steps 300 --start-steps 100 --eval-every 150 \
+    "$bin" --task "$task" --algorithm "$alg" --steps 300 --start-steps 100 --update-after 100 --eval-every 150 \
       --eval-episodes 1 --seed 2 --quiet --csv "$out/$name.csv" || fail "$name exited $?"
     rows=$(($(wc -l < "$out/$name.csv") - 1))
     [ "$rows" -eq 2 ] || fail "$name: $rows evaluation rows, expected 2"
@@ -31,15 +32,55 @@ echo "apac_smoke: exact objective column ok ($exact)"
 # Not `echo | head -1`: under pipefail, echo writing its second line after head exits is SIGPIPE.
 first=${tasks%%$'\n'*}
 for i in 1 2; do
-  "$bin" --task "$first" --algorithm ap-ac --steps 250 --start-steps 50 --eval-every 125 \
-    --eval-episodes 1 --seed 5 --quiet --csv "$out/det$i.csv"
+  "$bin" --task "$first" --algorithm ap-ac --steps 250 --start-steps 50 --update-after 50 --eval-every 125 \
+    --eval-episodes 2 --seed 5 --quiet --csv "$out/det$i.csv"
 done
 diff <(cut -d, -f1-9 "$out/det1.csv") <(cut -d, -f1-9 "$out/det2.csv") > /dev/null ||
   fail "two runs with seed 5 differ"
 echo "apac_smoke: deterministic given the seed"
 
+# --help names every task (sumo-2x2 included when it is built).
+help=$("$bin" --help)
+for task in $tasks; do
+  grep -q -- "$task" <<< "$help" || fail "--help does not name $task"
+done
+echo "apac_smoke: --help names $(echo $tasks | wc -w) tasks"
+
+# The final actor is saved beside the CSV; replayed on its evaluation's seeds it gives that
+# evaluation's returns, and twice the same; --trajectory holds one episode's steps.
+[ -e "$out/det1.policy" ] || fail "no det1.policy beside det1.csv"
+"$bin" --evaluate "$out/det1.policy" --task "$first" --episodes 2 --quiet --csv "$out/replay1.csv" \
+  --trajectory "$out/trajectory.csv"
+"$bin" --evaluate "$out/det1.policy" --task "$first" --episodes 2 --quiet > "$out/replay2.csv"
+cmp -s "$out/replay1.csv" "$out/replay2.csv" || fail "two replays differ"
+[ "$(($(wc -l < "$out/replay1.csv") - 1))" = 2 ] || fail "replay rows: $(cat "$out/replay1.csv")"
+replayed=$(awk -F, 'NR > 1 {s += $2} END {printf "%.6f", s / (NR - 1)}' "$out/replay1.csv")
+logged=$(tail -1 "$out/det1.csv" | cut -d, -f3)
+awk -v a="$replayed" -v b="$logged" 'BEGIN {d = a - b; exit !(d < 2e-6 && d > -2e-6)}' ||
+  fail "replayed mean $replayed, the run's last evaluation $logged"
+steps=$(awk -F, 'NR == 2 {print $4}' "$out/replay1.csv")
+[ "$(($(wc -l < "$out/trajectory.csv") - 1))" = "$steps" ] || fail "trajectory rows, expected $steps"
+reward=$(awk -F, 'NR == 1 {for (i = 1; i <= NF; ++i) if ($i == "reward") c = i} NR > 1 {s += $c} END {printf "%.9g", s}' "$out/trajectory.csv")
+first_return=$(awk -F, 'NR == 2 {print $2}' "$out/replay1.csv")
+awk -v a="$reward" -v b="$first_return" 'BEGIN {d = a - b; exit !(d < 1e-4 && d > -1e-4)}' ||
+  fail "trajectory rewards add up to $reward, the episode's return is $first_return"
+"$bin" --evaluate "$out/det1.policy" --task "$first" --episodes 2 --seed 9 --quiet > "$out/replay9.csv"
+[ "$(($(wc -l < "$out/replay9.csv") - 1))" = 2 ] || fail "replay with --seed"
+echo "apac_smoke: policy replay ok (mean $replayed over 2 episodes, $steps steps in the trajectory)"
+
+# The authors' settings as options: softplus std, time-limit ends stored as terminal, SAC v1;
+# checkpoints at their own interval without the buffer.
+for alg in sac sac-l; do
+  "$bin" --task "$first" --algorithm "$alg" --steps 200 --start-steps 50 --update-after 50 --eval-every 100 \
+    --eval-episodes 1 --std softplus --time-limit terminal --critic sac-v1 --initial-log-alpha 1 \
+    --checkpoint "$out/authors-$alg.ckpt" --checkpoint-every 60 --checkpoint-without-buffer \
+    --quiet --csv "$out/authors-$alg.csv" || fail "authors' settings, $alg"
+  [ "$(($(wc -l < "$out/authors-$alg.csv") - 1))" -eq 2 ] || fail "authors' settings rows, $alg"
+done
+echo "apac_smoke: the authors' settings ok"
+
 # A JSON config sets options; the command line wins.
-printf '{"steps": 120, "eval-every": 60, "start-steps": 20, "eval-episodes": 1, "hidden": [16, 16]}\n' > "$out/config.json"
+printf '{"steps": 120, "eval-every": 60, "start-steps": 20, "update-after": 20, "eval-episodes": 1, "hidden": [16, 16]}\n' > "$out/config.json"
 "$bin" --config "$out/config.json" --task "$src/models/figure1.json" --steps 180 --quiet --csv "$out/config.csv"
 [ "$(tail -1 "$out/config.csv" | cut -d, -f1)" = 180 ] || fail "--steps on the command line did not win"
 [ "$(($(wc -l < "$out/config.csv") - 1))" -eq 3 ] || fail "eval-every from the config not applied"
@@ -57,7 +98,7 @@ expect2() {
 }
 # --persistence replaces the task's vector (App. F.2): c = (1,1) frees every factor at every step.
 "$bin" --task "$src/models/figure1.json" --persistence 1,1 --steps 120 --eval-every 120 \
-  --start-steps 20 --eval-episodes 1 --quiet --csv "$out/c11.csv"
+  --start-steps 20 --update-after 20 --eval-episodes 1 --quiet --csv "$out/c11.csv"
 [ "$(($(wc -l < "$out/c11.csv") - 1))" -eq 1 ] || fail "--persistence 1,1 run"
 echo "apac_smoke: --persistence ok"
 expect2 "persistence of the wrong length" "$bin" --task "$src/models/figure1.json" --persistence 2,3,1 --quiet
@@ -68,6 +109,11 @@ expect2 "bad hidden" "$bin" --task "$first" --hidden 10,x --quiet
 expect2 "unknown discrete policy" "$bin" --task "$first" --discrete-policy hard --quiet
 expect2 "unknown entropy scope" "$bin" --task "$first" --entropy-scope some --quiet
 expect2 "decision seconds off SUMO" "$bin" --task "$first" --decision-seconds 3 --quiet
+expect2 "unknown std" "$bin" --task "$first" --std wide --quiet
+expect2 "unknown time limit" "$bin" --task "$first" --time-limit sometimes --quiet
+expect2 "sac-v1 for ap-ac" "$bin" --task "$first" --critic sac-v1 --quiet
+expect2 "evaluate a non-policy" "$bin" --evaluate "$out/det1.csv" --task "$first" --quiet
+expect2 "evaluate on another task" "$bin" --evaluate "$out/det1.policy" --task "$src/models/figure1.json" --quiet
 printf 'not a checkpoint\n' > "$out/bad.ckpt"
 set +e
 "$bin" --task "$first" --steps 60 --start-steps 20 --eval-every 60 --eval-episodes 1 --quiet \

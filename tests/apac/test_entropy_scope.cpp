@@ -86,7 +86,7 @@ TEST_SUITE("entropy_scope") {
     AgentOptions options;
     options.hidden = {6};
     options.entropy_scope = EntropyScope::free;
-    options.initial_alpha = 0.5;
+    options.initial_log_alpha = std::log(0.5);
     Agent agent(space, layout_for(Algorithm::ap_ac, space, 2), options);
     Batch b;
     b.features = torch::randn({8, 2});

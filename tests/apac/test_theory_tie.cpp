@@ -30,6 +30,8 @@ Outcome learn(const Model& model, Algorithm algorithm, std::uint64_t steps, int 
     options.steps = steps;
     options.eval_every = steps;
     options.eval_episodes = 1;
+    options.start_steps = 1000;  // the measured table's setting: 10,000 would leave 4000 steps random
+    options.update_after = 1000;
     options.seed = static_cast<std::uint64_t>(seed);
     // The paper's relaxed variant: with the one-hot variant's exact entropy at alpha = 0.01,
     // AP-AC's best seed on figure1-slippery reached 13.67, short of 13.99 (docs/apac.md).

@@ -56,6 +56,7 @@ TrainOptions small(Algorithm algorithm) {
   o.algorithm = algorithm;
   o.steps = 400;
   o.start_steps = 40;
+  o.update_after = 40;
   o.batch_size = 16;
   o.eval_every = 120;
   o.eval_episodes = 2;
@@ -185,7 +186,7 @@ TEST_SUITE("train_bookkeeping") {
       for (double s : r.evaluations[i].switch_rates) CHECK((s >= 0.0 && s <= 1.0));
       from = at_eval[i];
     }
-    CHECK(r.evaluations[0].updates == 120 - o.start_steps + 1);
+    CHECK(r.evaluations[0].updates == 120 - o.update_after + 1);
   }
 
   TEST_CASE("a resumed run reproduces the uninterrupted run exactly") {

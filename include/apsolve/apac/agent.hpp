@@ -41,10 +41,21 @@ enum class DiscretePolicy { straight_through, one_hot, relaxed };
 //   free: only those Gamma lets change at t; the target is -(free dimensions at t), and the
 //     discarded ones, which get no Q gradient, do not drive alpha. Baselines: always all.
 enum class EntropyScope { all, free };
+// The Gaussian's standard deviation from the actor's second output x: exp(clamp(x, -20, 2))
+// (SAC's reference code, the default) or softplus(x) (the authors' code, APAC.py:93).
+enum class StdParameterisation { exp_clamp, softplus };
+// The critics: twin Q with the minimum in the target (SAC v2, the default), or SAC v1 (the
+// authors' SAC.py): a state-value network V and its soft-updated target, the Q target
+// r + gamma V'(s'), V's target min_i Q_i(s, a~) - alpha log pi(a~|s). Single-head baselines only.
+enum class CriticKind { twin_q, sac_v1 };
 std::string to_string(DiscretePolicy policy);
 std::string to_string(EntropyScope scope);
+std::string to_string(StdParameterisation std);
+std::string to_string(CriticKind critic);
 DiscretePolicy parse_discrete_policy(const std::string& name);  // throws std::invalid_argument
 EntropyScope parse_entropy_scope(const std::string& name);      // throws std::invalid_argument
+StdParameterisation parse_std(const std::string& name);        // throws std::invalid_argument
+CriticKind parse_critic(const std::string& name);              // throws std::invalid_argument
 
 // Table 1's hyperparameters are the defaults.
 struct AgentOptions {
@@ -54,9 +65,11 @@ struct AgentOptions {
   double tau = 0.005;
   double temperature = 0.1;     // of the relaxed categorical
   std::optional<double> alpha;  // fixed entropy coefficient; unset: tuned (continuous), 0.01 (discrete)
-  double initial_alpha = 1.0;   // start of the tuned coefficient
+  double initial_log_alpha = 1.0;  // start of the tuned coefficient's log (the authors': APAC.py:193)
   DiscretePolicy discrete_policy = DiscretePolicy::one_hot;
   EntropyScope entropy_scope = EntropyScope::all;
+  StdParameterisation std = StdParameterisation::exp_clamp;
+  CriticKind critic = CriticKind::twin_q;
 };
 
 // What one algorithm's networks see and how many heads they have.
@@ -102,6 +115,8 @@ public:
   Agent(const ActionSpace& space, AgentLayout layout, AgentOptions options);
 
   const AgentLayout& layout() const { return layout_; }
+  const AgentOptions& options() const { return options_; }
+  const ActionSpace& space() const { return space_; }
   // Samples (or, deterministic, takes the mode of) head `phase mod heads`; `previous` is abar.
   void act(std::span<const float> features, std::span<const float> previous,
            std::uint32_t phase, bool deterministic, std::span<float> out);
@@ -125,6 +140,8 @@ public:
   void load(torch_archive::InputArchive& archive);
 
   MultiHeadMLP& actor() { return actor_; }
+  const MultiHeadMLP& actor() const { return actor_; }
+  MultiHeadMLP& value() { return value_; }  // SAC v1's V; null for twin Q
   MultiHeadMLP& critic(int i) { return critic_[i]; }
   MultiHeadMLP& target(int i) { return target_[i]; }
   const torch::Tensor& masks() const { return masks_; }  // [H, W]: mask of each phase
@@ -146,8 +163,11 @@ private:
   MultiHeadMLP actor_{nullptr};
   MultiHeadMLP critic_[2] = {MultiHeadMLP{nullptr}, MultiHeadMLP{nullptr}};
   MultiHeadMLP target_[2] = {MultiHeadMLP{nullptr}, MultiHeadMLP{nullptr}};
-  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_opt_;
-  std::vector<torch::Tensor> critic_params_, target_params_;  // both nets', in one order
+  MultiHeadMLP value_{nullptr}, value_target_{nullptr};  // SAC v1 only
+  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_opt_, value_opt_;
+  std::vector<torch::Tensor> critic_params_;  // both critics', in one order
+  // The soft update's source and target: the critics' (twin Q) or V's (SAC v1).
+  std::vector<torch::Tensor> source_params_, target_params_;
   torch::Tensor log_alpha_;
   torch::Tensor target_entropy_;  // [H]
   bool tune_alpha_ = false;

@@ -54,24 +54,37 @@ private:
 
 using EnvFactory = std::function<std::unique_ptr<Env>()>;
 
+// Defaults are the paper's Table 1 and, where it is silent, the authors' code (docs/apac.md,
+// "Settings": each with its file and line there).
 struct TrainOptions {
   Algorithm algorithm = Algorithm::ap_ac;
   AgentOptions agent;               // agent.gamma is replaced by `gamma` or the env's discount
   std::optional<double> gamma;      // unset: the environment's discount()
   std::uint64_t steps = 100000;
-  std::uint64_t start_steps = 1000;  // uniformly random actions before the first update
+  std::uint64_t start_steps = 10000;  // uniformly random actions before the policy acts
+  std::uint64_t update_after = 1000;  // the first gradient step follows step update_after
   std::uint64_t buffer_size = 1000000;
   std::int64_t batch_size = 100;
   std::uint32_t gradient_steps = 1;
   std::uint64_t eval_every = 10000;
-  std::uint32_t eval_episodes = 5;
+  std::uint32_t eval_episodes = 30;
   std::uint64_t seed = 1;
+  // A time-limit end stored as terminal (no bootstrap past it), as the authors' code does;
+  // false: only absorbing ends (falls) are terminal.
+  bool time_limit_terminal = false;
   // A checkpoint file (empty: none). Written atomically at the first episode boundary after
-  // each evaluation: agent, optimisers, replay buffer, random generators, the evaluations so
-  // far. When the file exists, train() resumes from it and reproduces the uninterrupted run:
-  // each training episode reseeds the task from (seed, episode), each evaluation from
-  // (seed, evaluation).
+  // every `checkpoint_every` steps (0: after each evaluation): agent, optimisers, replay buffer
+  // (unless checkpoint_buffer is false), random generators, the evaluations so far. When the
+  // file exists, train() resumes from it; with the buffer it reproduces the uninterrupted run
+  // (each training episode reseeds the task from (seed, episode), each evaluation from
+  // (seed, evaluation)); without it the resumed run refills an empty buffer.
   std::string checkpoint;
+  std::uint64_t checkpoint_every = 0;
+  bool checkpoint_buffer = true;
+  // The final actor (policy.hpp), written after the last evaluation (empty: none); with
+  // policy_each_evaluation also each evaluation's, as STEM-stepN.policy beside it.
+  std::string policy;
+  bool policy_each_evaluation = false;
 };
 
 struct EvaluationRecord {
@@ -88,6 +101,9 @@ struct EvaluationRecord {
   std::vector<double> switch_rates;
   double seconds = 0.0;
   std::optional<double> exact_objective;       // TrainCallbacks::exact_objective, when given
+  // Per evaluation episode (not kept in checkpoints): return, discounted return, steps.
+  std::vector<double> episode_returns, episode_discounted;
+  std::vector<std::uint32_t> episode_steps;
 };
 
 struct TrainProgress {
@@ -119,8 +135,17 @@ struct TrainCallbacks {
 TrainResult train(const EnvFactory& make_env, const TrainOptions& options,
                   const TrainCallbacks& callbacks = {});
 
-// Deterministic returns of `agent` on a fresh c-persistent copy of the task: mean, std,
-// discounted mean over `episodes` episodes.
-EvaluationRecord evaluate(Agent& agent, PersistentEnv& env, std::uint32_t episodes, double gamma);
+// Called at each step of an evaluation: the observation the action was chosen from, the
+// applied action, the reward, whether the step was terminal.
+using StepObserver = std::function<void(std::uint32_t episode, std::uint32_t t,
+                                        std::span<const float> observation,
+                                        std::span<const float> applied, double reward, bool terminal)>;
+
+// Deterministic returns of `agent` on a c-persistent copy of the task: mean, std, discounted
+// mean and each episode's numbers over `episodes` episodes.
+EvaluationRecord evaluate(Agent& agent, PersistentEnv& env, std::uint32_t episodes, double gamma,
+                          const StepObserver& observer = {});
+// The task's seed for evaluation `index` of the run with seed `run_seed`.
+std::uint64_t evaluation_seed(std::uint64_t run_seed, std::uint64_t index);
 
 }  // namespace apsolve::apac
