@@ -11,7 +11,11 @@ ends at --steps is skipped; an unfinished one resumes from its checkpoint (runs/
 written after each evaluation, removed when the run ends), so an interrupted grid, called again,
 resumes where each run stopped. Variants (VARIANTS below): "fixed" runs every task and method
 with the issue-19 fixes; "paper" adds, on --paper-tasks, the earlier variant (relaxed Concrete
-actions and density, alpha over every factor) for the methods it changes. Then, per task and
+actions and density, alpha over every factor) for the methods it changes; "authors" adds, on
+--authors-tasks, every method under the authors' settings (docs/apac.md, "Settings"). The
+settings can also be set one by one for the whole grid (--start-steps ... --critic). With
+--commit, each run that finishes is committed (its CSV, policy and CPU time), and only then;
+--nice runs apac-train at that niceness. Then, per task and
 variant: a learning-curve PNG (mean over seeds with a shaded standard error; gnuplot), a summary
 CSV of those curves, and a Markdown table of final returns (mean +- standard error, per seed,
 steps per second of wall time and of CPU time, runs/NAME.cpu) and of AP-AC minus each baseline
@@ -27,10 +31,11 @@ import math
 import os
 import subprocess
 import sys
+import threading
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from apac_claims import bootstrap_difference, claims_report, variant_report  # noqa: E402
+from apac_claims import K_LAST, bootstrap_difference, claims_report, variant_report  # noqa: E402
 
 COLOURS = {"ap-ac": "#1f4fd1", "sac": "#2ca02c", "sac-ap-env": "#17becf",
            "sac-l": "#d62fc9", "sac-l-compact": "#d62728"}
@@ -39,12 +44,35 @@ COLOURS = {"ap-ac": "#1f4fd1", "sac": "#2ca02c", "sac-ap-env": "#17becf",
 # name: (run-name suffix, apac-train options, applies(task, method)). The entropy scope only
 # changes AP-AC; the discrete policy changes every method on a discrete task.
 DISCRETE_TASKS = ("sumo-2x2",)
+# The authors' settings where they differ from the project's (docs/apac.md, "Settings"; their
+# file and line there): the start steps, initial log alpha and evaluation episodes, which are
+# apac-train's defaults now, are given anyway so that the variant does not move with them.
+AUTHORS = ["--entropy-scope", "all", "--start-steps", "10000", "--update-after", "1000",
+           "--initial-log-alpha", "1", "--std", "softplus", "--time-limit", "terminal",
+           "--eval-episodes", "30"]
 VARIANTS = {
     "fixed": ("", ["--discrete-policy", "one-hot", "--entropy-scope", "free"],
               lambda task, method: True),
     "paper": ("-paper", ["--discrete-policy", "relaxed", "--entropy-scope", "all"],
               lambda task, method: method == "ap-ac" or task in DISCRETE_TASKS),
+    # SAC v1's value network for the baselines (SAC.py, LSAC.py); AP-AC is twin-Q there too.
+    "authors": ("-authors", lambda task, method: AUTHORS + ([] if method == "ap-ac" else ["--critic", "sac-v1"]),
+                lambda task, method: True),
 }
+# The grid's settings, passed to every run when given: (option, what it sets).
+SETTINGS = [("--start-steps", "uniformly random actions before the policy acts"),
+            ("--update-after", "the first gradient step follows this step"),
+            ("--initial-log-alpha", "log of the tuned entropy coefficient at the start"),
+            ("--std", "exp-clamp or softplus"),
+            ("--time-limit", "bootstrap or terminal"),
+            ("--critic", "twin-q or sac-v1 (the baselines; AP-AC keeps twin Q)")]
+
+
+def variant_tasks(args, variant, tasks):
+    if variant == "fixed":
+        return tasks
+    chosen = (args.paper_tasks if variant == "paper" else args.authors_tasks).split(",")
+    return [t for t in tasks if t in chosen]
 
 
 def run_name(task, method, seed, tag):
@@ -57,10 +85,20 @@ def variant_runs(args, tasks, methods, seeds):
     runs = []
     for variant in args.variants.split(","):
         tag, options, applies = VARIANTS[variant]
-        vtasks = tasks if variant == "fixed" else [t for t in tasks if t in args.paper_tasks.split(",")]
-        runs += [(t, m, s, args.tag + tag, options) for s in seeds for t in vtasks for m in methods
+        runs += [(t, m, s, args.tag + tag, options(t, m) if callable(options) else options)
+                 for s in seeds for t in variant_tasks(args, variant, tasks) for m in methods
                  if applies(t, m)]
     return runs
+
+
+def setting_options(args, method):
+    """The grid-wide settings that were given (--critic only for the baselines)."""
+    out = []
+    for option, _ in SETTINGS:
+        value = getattr(args, option[2:].replace("-", "_"))
+        if value is not None and not (option == "--critic" and method == "ap-ac"):
+            out += [option, str(value)]
+    return out
 
 
 def finished(path, steps):
@@ -82,7 +120,7 @@ def run_one(args, task, method, seed, tag, options, extra):
     cmd = [args.apac_train, "--task", task, "--algorithm", method, "--seed", str(seed),
            "--steps", str(args.steps), "--eval-every", str(args.eval_every),
            "--eval-episodes", str(args.eval_episodes), "--csv", out_csv, "--quiet",
-           "--checkpoint", checkpoint] + options + extra
+           "--checkpoint", checkpoint] + setting_options(args, method) + options + extra
     # One thread, and the same BLAS and ATen kernels on every x86-64 machine with AVX2: a run is
     # then reproducible from its seed across machines (OpenBLAS otherwise picks its kernels by
     # CPU model, and a different kernel's rounding sends the run down another trajectory).
@@ -99,7 +137,7 @@ def run_one(args, task, method, seed, tag, options, extra):
         os.remove(cpu_path)
     start = time.time()
     with open(os.path.join(args.out, "runs", name + ".log"), "a" if resumed else "w") as log:
-        rc, cpu = run_child(cmd, log, env)
+        rc, cpu = run_child(cmd, log, env, args.nice)
     if before is not None:
         with open(cpu_path + ".tmp", "w") as f:
             f.write(f"{before + cpu:.2f}\n")
@@ -107,12 +145,33 @@ def run_one(args, task, method, seed, tag, options, extra):
     if rc == 0 and os.path.exists(checkpoint):
         os.remove(checkpoint)  # the CSV holds the finished run; the buffer is large
     status = "ok" if rc == 0 else f"exit {rc}"
+    if rc == 0 and args.commit and finished(out_csv, args.steps):
+        status += commit_run(args, name, [out_csv, os.path.splitext(out_csv)[0] + ".policy", cpu_path])
     return name, status + (" (resumed)" if resumed else ""), time.time() - start
 
 
-def run_child(cmd, log, env):
+GIT_LOCK = threading.Lock()
+
+
+def commit_run(args, name, paths):
+    """Commits a finished run's files, and only those (git add FILES; git commit -- FILES)."""
+    paths = [os.path.abspath(p) for p in paths if os.path.exists(p)]
+    with GIT_LOCK:
+        for attempt in range(10):  # another agent may hold the index lock
+            add = subprocess.run(["git", "add", "--"] + paths, cwd=args.out, capture_output=True, text=True)
+            done = add.returncode == 0 and subprocess.run(
+                ["git", "commit", "-q", "-m", f"{os.path.normpath(args.out)}: run {name} finished", "--"] + paths,
+                cwd=args.out, capture_output=True, text=True).returncode == 0
+            if done:
+                return ", committed"
+            time.sleep(2 + attempt)
+    return ", NOT committed (git failed)"
+
+
+def run_child(cmd, log, env, niceness=0):
     """Runs cmd to its end; its exit status and the CPU seconds of it and the children it reaped."""
-    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env)
+    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env,
+                            preexec_fn=(lambda: os.nice(niceness)) if niceness else None)
     _, status, usage = os.wait4(proc.pid, 0)
     proc.returncode = os.waitstatus_to_exitcode(status)
     return proc.returncode, usage.ru_utime + usage.ru_stime
@@ -230,8 +289,9 @@ def report_task(args, task, methods, seeds, variant):
 
 
 def tail_mean(curve):
-    """The mean of a run's last 3 evaluations: the last one alone is noisy (10 episodes)."""
-    return sum(v for _, v in curve[-3:]) / len(curve[-3:])
+    """The claims' primary measure: the mean of a run's last K_LAST evaluations (the last one
+    alone is noisy)."""
+    return sum(v for _, v in curve[-K_LAST:]) / len(curve[-K_LAST:])
 
 
 def plot_task(args, base, suffix, curves, title):
@@ -273,10 +333,17 @@ def main():
     p.add_argument("--seeds", default="1,2,3")
     p.add_argument("--steps", type=int, default=100000)
     p.add_argument("--eval-every", type=int, default=10000)
-    p.add_argument("--eval-episodes", type=int, default=10)
-    p.add_argument("--variants", default="fixed", help="fixed and/or paper (see VARIANTS)")
+    p.add_argument("--eval-episodes", type=int, default=30)
+    p.add_argument("--variants", default="fixed", help="fixed, paper and/or authors (see VARIANTS)")
     p.add_argument("--paper-tasks", default="halfcheetah,sumo-2x2",
                    help="the tasks the paper variant runs on")
+    p.add_argument("--authors-tasks", default="hopper,halfcheetah",
+                   help="the tasks the authors variant runs on")
+    for option, what in SETTINGS:
+        p.add_argument(option, default=None, help=what + " (default: apac-train's)")
+    p.add_argument("--nice", type=int, default=0, help="niceness of the apac-train runs")
+    p.add_argument("--commit", action="store_true",
+                   help="git-commit each run's CSV, policy and CPU time when it finishes")
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--tag", default="", help="suffix of the run names (e.g. a persistence study)")
     p.add_argument("--extra", default="", help="more apac-train options, space-separated")
@@ -305,20 +372,19 @@ def main():
     report, by_variant = [], {}
     for v in args.variants.split(","):
         tag = args.tag + VARIANTS[v][0]
-        vtasks = [t for t in tasks if v == "fixed" or t in args.paper_tasks.split(",")]
         finals, tails = {}, {}
-        for t in vtasks:
+        for t in variant_tasks(args, v, tasks):
             text, done, done_tails = report_task(args, t, methods, seeds, v)
             if text:
                 report.append(text)
                 name = os.path.splitext(os.path.basename(t))[0]
                 finals[name], tails[name] = done, done_tails
         if finals:
-            measures = [("final evaluation", finals), ("mean of the last 3 evaluations", tails)]
-            by_variant[v] = measures
-            report.append(claims_report(measures, len(seeds),
-                                        f"{v} variant" + (f" ({tag})" if tag else ""), trend=v == "fixed"))
+            by_variant[v] = (tails, finals)
+            report.append(claims_report(tails, len(seeds), f"{v} variant" + (f" ({tag})" if tag else ""),
+                                        trend=v == "fixed", final=finals))
     report.append(variant_report(by_variant, len(seeds), VARIANTS["paper"][2]))
+    report.append(variant_report(by_variant, len(seeds), VARIANTS["authors"][2], other="authors"))
     with open(os.path.join(args.out, "REPORT" + args.tag + ".md"), "w") as f:
         f.write("\n".join(r for r in report if r))
     print("\n".join(r for r in report if r))

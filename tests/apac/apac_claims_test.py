@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """The Figure-5 claims section of tools/apac-experiments.py's report, on synthetic run CSVs
-built so that each verdict follows from the data by an argument that needs no bootstrap:
-every value of one method above every value of the other makes every resampled difference
-positive; two methods with the same values give an interval symmetric around zero.
+whose verdicts are known: every row's Welch p-value and Holm-adjusted p are recomputed here,
+independently (Student's t by Simpson's rule, Holm by its definition over all subsets' orders),
+and the verdicts follow from them; a difference that is significant alone (p about 0.01) but
+not after the correction for the table's 28 comparisons is undecided; the interquartile mean
+and the probability of improvement against hand counts.
 
   apac_claims_test.py SOURCE_DIR OUT_DIR
 """
@@ -69,8 +71,27 @@ SUMO_AP_ENV = [355.51, 353.19, 358.64, 354.87, 347.60]
 for a, b in ((SUMO_AP_AC, SUMO_AP_ENV), ([1, 2, 3, 4, 9], [0, 0.5, 1]), ([5, 7, 6, 30], [1, 2, 3, 2, 1])):
     p, q = apac_claims.welch_p(a, b), welch_by_hand(a, b)
     check(abs(p - q) < 1e-7, f"welch p {p} against the integral {q}")
-check(apac_claims.with_welch("cannot be decided", [1, 2], [3, 4]) == "cannot be decided", "undecided unmarked")
-check(apac_claims.with_welch("holds", [10, 11, 12], [1, 2, 3]) == "holds (Welch p < 0.001)", "decided marked")
+# Holm by hand: p = (0.01, 0.04, 0.03, 0.005) sorted is 0.005, 0.01, 0.03, 0.04, times 4, 3, 2, 1:
+# 0.02, 0.03, 0.06, 0.04 -> running maximum 0.02, 0.03, 0.06, 0.06.
+check(apac_claims.holm([0.01, 0.04, 0.03, 0.005]) == [0.03, 0.06, 0.06, 0.02], "holm by hand")
+check(apac_claims.holm([0.5, 0.9]) == [1.0, 1.0], "holm caps at 1")
+check(apac_claims.iqm([5, 1, 4, 2, 3, 100, -50, 7]) == 3.5, "iqm of 8: the middle 4")
+check(apac_claims.iqm([1, 2, 3, 4, 90]) == 3.0, "iqm of 5: the middle 3")
+# P(X > Y) + P(X = Y)/2: 1 beats one of (2, 2, 0), 2 ties two and beats one, 3 beats all: 6/9.
+check(abs(apac_claims.prob_improvement([1, 2, 3], [2, 2, 0]) - 6 / 9) < 1e-12, "probability of improvement")
+
+
+def holm_by_hand(ps, alpha=0.05):
+    """Which hypotheses Holm rejects, by its definition: walk the p-values in increasing order,
+    rejecting while p_(i) < alpha / (m - i)."""
+    order = sorted(range(len(ps)), key=lambda i: ps[i])
+    rejected = set()
+    for rank, i in enumerate(order):
+        if ps[i] >= alpha / (len(ps) - rank):
+            break
+        rejected.add(i)
+    return rejected
+
 
 SPREAD = [-4.0, -2.0, 0.0, 2.0, 4.0]  # five seeds around a level
 
@@ -93,24 +114,47 @@ finals = {
     "sumo-2x2": {"ap-ac": level(1000), "sac": level(100), "sac-ap-env": level(50),
                  "sac-l": level(200), "sac-l-compact": level(150)},
 }
-expected = {  # (claim, task) -> verdict
+# walker2d's SAC-L-compact sits 6 below AP-AC with the same spread: t = 6 / 2 at 8 degrees of
+# freedom, p about 0.017, significant alone, not among 28 comparisons (Holm rejects the i-th
+# smallest only below 0.05 / (28 - i); 22 rows have p near 0, which leaves it 0.05 / 6 at best).
+finals["walker2d"]["sac-l-compact"] = level(994)
+expected = {  # (claim, task) -> verdict on the primary measure
     ("AP-AC on par with sac", "hopper"): "not contradicted",
     ("AP-AC on par with sac-l-compact", "hopper"): "does not hold",
-    ("AP-AC outperforms sac", "walker2d"): "holds",
+    ("AP-AC outperforms sac", "walker2d"): "does not hold",  # EARLIER: 2000 in the last 3
+    ("AP-AC outperforms sac-ap-env", "walker2d"): "holds",
+    ("AP-AC outperforms sac-l-compact", "walker2d"): "cannot be decided",
     ("AP-AC outperforms sac", "halfcheetah"): "cannot be decided",
     ("AP-AC outperforms sac-l-compact", "halfcheetah"): "does not hold",
     ("AP-AC outperforms sac-l-compact", "sumo-2x2"): "holds",
-    ("SAC's naive projection below SAC in AP-Env", "walker2d"): "holds",
+    ("SAC's naive projection below SAC in AP-Env", "walker2d"): "does not hold",
     ("SAC's naive projection below SAC in AP-Env", "halfcheetah"): "does not hold",
     ("SAC's naive projection below SAC in AP-Env", "sumo-2x2"): "does not hold",
     ("SAC-L-compact better than SAC-L (high-dimensional actions)", "ant"): "holds",
     ("SAC-L-compact better than SAC-L (high-dimensional actions)", "sumo-2x2"): "does not hold",
 }
+PAIRS = {"AP-AC on par with ": "ap-ac", "AP-AC outperforms ": "ap-ac"}
+
+
+def pair(claim):
+    """The two methods of a claim row, first minus second."""
+    for prefix, first in PAIRS.items():
+        if claim.startswith(prefix):
+            return first, claim[len(prefix):]
+    if claim.startswith("SAC's naive"):
+        return "sac-ap-env", "sac"
+    return "sac-l-compact", "sac-l"
 
 
 # The two evaluations before the last, where they differ from the last: the mean of the last 3
 # evaluations of walker2d's SAC is (2 * (2000 + d) + (100 + d)) / 3, above AP-AC's 1000 + d.
 EARLIER = {("walker2d", "sac"): 2000.0}
+
+
+def primary(task, method, table=None):
+    table = table or finals
+    return [(2 * (EARLIER.get((task, method), v - d) + d) + v) / 3
+            for v, d in zip(table[task][method], SPREAD)]
 
 
 def write_runs(root, steps=900, unfinished=(), table=finals, tag=""):
@@ -130,6 +174,9 @@ def write_runs(root, steps=900, unfinished=(), table=finals, tag=""):
                         f.write(f"{steps},{v},{v},3.0\n")
 
 
+COLUMNS = 10  # claim, task, difference, CI, Welch p, Holm p, verdict, final, IQM, P(improvement)
+
+
 def report(root, variants="fixed", section="## Figure-5 claims"):
     cmd = [sys.executable, os.path.join(src, "tools", "apac-experiments.py"), "--out", root,
            "--tasks", ",".join(finals), "--seeds", "1,2,3,4,5", "--steps", "900", "--report-only",
@@ -140,79 +187,90 @@ def report(root, variants="fixed", section="## Figure-5 claims"):
     rows = {}
     for line in text[text.index(section):].splitlines():
         cells = [c.strip() for c in line.strip("|").split("|")]
-        if len(cells) == 8 and cells[0] not in ("claim", "task", "---"):
-            rows[(cells[0], cells[1])] = cells[2:]  # final: 0-2, last 3: 3-5
-    return rows
+        if len(cells) == COLUMNS and cells[0] not in ("claim", "task") and not cells[0].startswith("---"):
+            rows[(cells[0], cells[1])] = cells[2:]  # difference 0, CI 1, p 2, Holm 3, verdict 4, ...
+    return rows, text
+
+
+def shown_p(cell):
+    return 0.0 if cell == "< 0.001" else float(cell)
 
 
 root = os.path.join(out, "complete")
 write_runs(root)
-rows = report(root)
+rows, text = report(root)
 check(len(rows) == 5 * 4 + 5 + 2 + 1, f"{len(rows)} claim rows")
-tail_expected = dict(expected)
-tail_expected[("AP-AC outperforms sac", "walker2d")] = "does not hold"
-tail_expected[("SAC's naive projection below SAC in AP-Env", "walker2d")] = "does not hold"
+check("Family: this table's 28 rows" in text, "the family is stated")
 for key, verdict in expected.items():
-    check(key in rows and rows[key][2].startswith(verdict), f"{key}: {rows.get(key)}, expected {verdict}")
-    check(key in rows and rows[key][5].startswith(tail_expected[key]),
-          f"{key} (last 3): {rows.get(key)}, expected {tail_expected[key]}")
-# The difference columns are the differences of the means; only EARLIER's rows differ.
-d = sum(finals["walker2d"]["ap-ac"]) / 5 - sum(finals["walker2d"]["sac"]) / 5
-walker_sac = rows[("AP-AC outperforms sac", "walker2d")]
-check(walker_sac[0] == f"{d:.1f}", "difference of means")
-check(walker_sac[3] == f"{1000 - (2 * 2000 + 100) / 3:.1f}", f"last-3 difference {walker_sac[3]}")
-differ = {k for k, v in rows.items() if v[0] != v[3] or v[1] != v[4]}
-check(differ == {("AP-AC outperforms sac", "walker2d"),
-                 ("SAC's naive projection below SAC in AP-Env", "walker2d")}, f"rows that differ: {differ}")
-trend = [v for k, v in rows.items() if k[0].startswith("SAC-L relatively worse")]
-check(len(trend) == 1 and trend[0][0] == "-1.00" and trend[0][2] == "holds" and trend[0][5] == "holds",
+    check(key in rows and rows[key][4].startswith(verdict), f"{key}: {rows.get(key)}, expected {verdict}")
+# Every comparison's p by the independent integral, Holm by its definition, and the verdicts
+# that follow: rejected rows are decided by the sign of the difference, the others are not.
+keys = [k for k in rows if not k[0].startswith("SAC-L relatively worse")]
+ps = []
+for claim, task in keys:
+    a, b = pair(claim)
+    ps.append(welch_by_hand(primary(task, a), primary(task, b)))
+trend_key = next(k for k in rows if k[0].startswith("SAC-L relatively worse"))
+trend_p = shown_p(rows[trend_key][2])
+rejected = holm_by_hand(ps + [trend_p])
+for i, (claim, task) in enumerate(keys):
+    cells = rows[(claim, task)]
+    check(abs(shown_p(cells[2]) - (ps[i] if ps[i] >= 0.001 else 0.0)) < 6e-4,
+          f"{claim} {task}: Welch p {cells[2]}, by hand {ps[i]}")
+    a, b = pair(claim)
+    d = sum(primary(task, a)) / 5 - sum(primary(task, b)) / 5
+    check(cells[0] == f"{d:.1f}", f"{claim} {task}: difference {cells[0]}, expected {d:.1f}")
+    if claim.startswith("AP-AC on par"):
+        want = "does not hold" if i in rejected else "not contradicted"
+    else:
+        want = ("holds" if d > 0 else "does not hold") if i in rejected else "cannot be decided"
+    check(cells[4].startswith(want), f"{claim} {task}: {cells[4]}, Holm by hand: {want}")
+moderate = rows[("AP-AC outperforms sac-l-compact", "walker2d")]
+check(0.01 < shown_p(moderate[2]) < 0.05 and float(moderate[1][1:-1].split(",")[0]) > 0
+      and shown_p(moderate[3]) >= 0.05, f"significant alone, not after Holm: {moderate}")
+# The second view: levels 1000 and 100 with the same spread give IQM difference 900 and
+# probability of improvement 1 with a degenerate interval; equal samples give 0.5.
+walker_sac_ap = rows[("AP-AC outperforms sac-ap-env", "walker2d")]
+check(walker_sac_ap[6] == "400.0" and walker_sac_ap[7] == "1.00 [1.00, 1.00]", f"second view {walker_sac_ap}")
+halfcheetah_sac = rows[("AP-AC outperforms sac", "halfcheetah")]
+check(halfcheetah_sac[7].startswith("0.50 ["), f"equal samples: {halfcheetah_sac}")
+# The final evaluation is shown, undecided: walker2d's SAC is 900 below AP-AC there.
+check(rows[("AP-AC outperforms sac", "walker2d")][5].startswith("900.0 (Welch p"), "final column")
+trend = rows[trend_key]
+check(trend[0] == "-1.00" and trend[4] == "holds",
       f"trend row {trend}: ranks of (0, -0.2, -0.2, -0.4, -0.8) against (3, 6, 6, 8, 16)")
 
-check(rows[("AP-AC outperforms sac", "walker2d")][2] == "holds (Welch p < 0.001)", "Welch p shown")
-check(rows[("AP-AC outperforms sac", "halfcheetah")][2] == "cannot be decided", "undecided unmarked")
-
-# A verdict the bootstrap decides and Welch's t-test does not is marked marginal, with its p.
-root = os.path.join(out, "marginal")
-spread = copy.deepcopy(finals)
-spread["sumo-2x2"]["ap-ac"], spread["sumo-2x2"]["sac-ap-env"] = SUMO_AP_AC, SUMO_AP_ENV
-write_runs(root, table=spread)
-rows = report(root)
-p = welch_by_hand(SUMO_AP_AC, SUMO_AP_ENV)
-marginal = rows[("AP-AC outperforms sac-ap-env", "sumo-2x2")]
-check(0.05 < p < 0.1 and marginal[1].startswith("[-") and marginal[1].endswith("]")
-      and float(marginal[1][1:-1].split(",")[1]) < 0
-      and marginal[2] == f"does not hold, marginal (Welch p {p:.3f})", f"marginal row {marginal}, p {p}")
-
-# An unfinished seed holds back its comparisons and the trend; a finished subset of the other
-# tasks is still decided.
+# An unfinished seed holds back its comparisons and the trend, which stay in the family with
+# p = 1; a finished subset of the other tasks is still decided.
 root = os.path.join(out, "unfinished")
 write_runs(root, unfinished={"ant-sac-l-s4"})
-rows = report(root)
-check(rows[("AP-AC outperforms sac-l", "ant")][2] == "pending (4 of 5 seeds)"
-      and rows[("AP-AC outperforms sac-l", "ant")][5] == "pending (4 of 5 seeds)", "pending row")
-check(rows[("AP-AC outperforms sac", "ant")][2].startswith("holds"), "other ant rows decided")
+rows, text = report(root)
+check(rows[("AP-AC outperforms sac-l", "ant")][4] == "pending (4 of 5 seeds)", "pending row")
+check(rows[("AP-AC outperforms sac", "ant")][4].startswith("holds"), "other ant rows decided")
+check("Family: this table's 28 rows" in text, "pending rows stay in the family")
 trend = [v for k, v in rows.items() if k[0].startswith("SAC-L relatively worse")]
-check(trend and trend[0][2] == "pending (4 of 5 tasks complete)", f"trend pending: {trend}")
+check(trend and trend[0][4] == "pending (4 of 5 tasks complete)", f"trend pending: {trend}")
 
-# Fixed minus paper variant, per changed method: AP-AC on HalfCheetah (every paper value below
-# every fixed one: holds), every method on SUMO (the same values: an interval containing
-# zero), and a SUMO method with an unfinished seed (pending). The unchanged HalfCheetah
-# baselines, read from the fixed runs in both variants, get no row.
+# Fixed minus paper variant, per changed method, its own family: AP-AC on HalfCheetah (every
+# paper value 300 below: holds), every method on SUMO (the same values: undecided), and a SUMO
+# method with an unfinished seed (pending). The unchanged HalfCheetah baselines, read from the
+# fixed runs in both variants, get no row.
 root = os.path.join(out, "variants")
 write_runs(root)
 paper = {"halfcheetah": {"ap-ac": level(700)}, "sumo-2x2": copy.deepcopy(finals["sumo-2x2"])}
 write_runs(root, table=paper, tag="-paper", unfinished={"sumo-2x2-paper-sac-l-s2"})
-rows = report(root, "fixed,paper", "## The issue-19 fixes")
+rows, text = report(root, "fixed,paper", "## The issue-19 fixes")
 check(set(rows) == {("halfcheetah", "ap-ac")} | {("sumo-2x2", m) for m in finals["sumo-2x2"]},
       f"variant rows {sorted(rows)}")
-check(rows[("halfcheetah", "ap-ac")][:3] == ["300.0", rows[("halfcheetah", "ap-ac")][1],
-                                             "holds (Welch p < 0.001)"], f"{rows[('halfcheetah', 'ap-ac')]}")
+check("this table's 6 rows" in text, "the variant table's family")
+check(rows[("halfcheetah", "ap-ac")][0] == "300.0" and rows[("halfcheetah", "ap-ac")][4] == "holds",
+      f"{rows[('halfcheetah', 'ap-ac')]}")
 same = rows[("sumo-2x2", "ap-ac")]
 lo, hi = (float(x) for x in same[1][1:-1].split(","))
-check(same[0] in ("0.0", "-0.0") and lo < 0 < hi and same[2] == "cannot be decided", f"equal variants {same}")
-check(rows[("sumo-2x2", "sac-l")][2] == "pending (4 of 5 seeds)", f"{rows[('sumo-2x2', 'sac-l')]}")
+check(same[0] in ("0.0", "-0.0") and lo < 0 < hi and same[4] == "cannot be decided", f"equal variants {same}")
+check(rows[("sumo-2x2", "sac-l")][4] == "pending (4 of 5 seeds)", f"{rows[('sumo-2x2', 'sac-l')]}")
 
 if failures:
     print("apac_claims_test: FAIL:\n  " + "\n  ".join(failures), file=sys.stderr)
     sys.exit(1)
-print(f"apac_claims_test: ok ({len(expected)} verdicts, Welch p, marginal, trend, pending, variants)")
+print(f"apac_claims_test: ok ({len(expected)} verdicts, Welch p, Holm, second view, trend, pending, variants)")

@@ -11,7 +11,7 @@ fail() { echo "apac_experiments_smoke: FAIL: $*" >&2; exit 1; }
 grid() {
   "$py" "$src/tools/apac-experiments.py" --apac-train "$bin" --out "$out" \
     --tasks hopper --seeds 1,2 --steps 300 --eval-every 150 \
-    --eval-episodes 1 --extra "--start-steps 100" --jobs 2 "$@"
+    --eval-episodes 1 --start-steps 100 --update-after 100 --jobs 2 "$@"
 }
 
 t0=$(date +%s.%N)
@@ -83,13 +83,44 @@ grid --methods ap-ac,sac-ap-env --variants fixed,paper --paper-tasks hopper > "$
   fail "paper runs"
 grep -q '^| sac-ap-env | 2 | 300 |' "$out/hopper-paper-final.md" || fail "paper report lacks the baseline"
 # The table of the fixes: a row for AP-AC, which the variant changes, none for the shared baseline.
-grep -q '^| hopper | ap-ac | .* | cannot be decided (2 seeds, fewer than 3) |$' "$out/REPORT.md" &&
+grep -q '^| hopper | ap-ac | .* | cannot be decided (2 seeds, fewer than 3) | ' "$out/REPORT.md" &&
   ! grep -q '^| hopper | sac-ap-env |' "$out/REPORT.md" || fail "fixed-minus-paper rows"
 echo "apac_experiments_smoke: variants ok"
 
+# The authors variant runs every method with the authors' settings (SAC v1 for the baselines),
+# here with short start and evaluation settings after them (--extra comes last and wins).
+grid --methods ap-ac,sac-ap-env --variants fixed,authors --authors-tasks hopper \
+  --extra "--start-steps 100 --update-after 100 --eval-episodes 1" > "$out/authors.log" 2>&1 ||
+  fail "authors variant exited $?: $(cat "$out/authors.log")"
+[ "$(grep -c ': ok' "$out/authors.log")" = 4 ] || fail "expected 4 authors runs"
+authors=$(sed -n "/^## The authors' settings: fixed variant minus authors variant/,\$p" "$out/REPORT.md")
+echo "$authors" | grep -q '^| hopper | ap-ac | ' && echo "$authors" | grep -q '^| hopper | sac-ap-env | ' ||
+  fail "no fixed-minus-authors rows: $authors"
+[ -e "$out/runs/hopper-authors-ap-ac-s1.policy" ] || fail "no policy beside the run's CSV"
+echo "apac_experiments_smoke: authors variant ok"
+
+# --commit: each finished run's CSV, policy and CPU time in a commit of its own, in a scratch
+# repository.
+repo="$out/repo"
+git init -q "$repo" && git -C "$repo" config user.email smoke@example.org &&
+  git -C "$repo" config user.name smoke
+"$py" "$src/tools/apac-experiments.py" --apac-train "$bin" --out "$repo/grid" --tasks hopper \
+  --seeds 1,2 --steps 300 --eval-every 150 --eval-episodes 1 --start-steps 100 --update-after 100 \
+  --methods sac --commit --nice 5 > "$out/commit.log" 2>&1 || fail "commit grid: $(cat "$out/commit.log")"
+[ "$(git -C "$repo" rev-list --count HEAD)" = 2 ] || fail "expected 2 commits: $(git -C "$repo" log --stat)"
+for c in HEAD HEAD~1; do
+  files=$(git -C "$repo" show --name-only --format= "$c")
+  s=$(echo "$files" | sed -n 's/.*hopper-sac-s\([12]\)\.csv$/\1/p')
+  [ -n "$s" ] && [ "$(echo "$files" | sort | tr '\n' ' ')" = \
+    "grid/runs/hopper-sac-s$s.cpu grid/runs/hopper-sac-s$s.csv grid/runs/hopper-sac-s$s.policy " ] ||
+    fail "commit $c holds $files"
+done
+[ -z "$(git -C "$repo" ls-files | grep -v -E '\.(csv|policy|cpu)$')" ] || fail "more than the runs committed"
+echo "apac_experiments_smoke: commit ok"
+
 # A run interrupted after a checkpoint is resumed by the grid and ends as the uninterrupted run.
 opts=(--task hopper --algorithm ap-ac --seed 3 --steps 1500 --eval-every 150 --eval-episodes 1
-      --quiet --discrete-policy one-hot --entropy-scope free --start-steps 100)
+      --quiet --discrete-policy one-hot --entropy-scope free --start-steps 100 --update-after 100)
 "$bin" "${opts[@]}" --csv "$out/whole.csv" --checkpoint "$out/whole.ckpt"
 ckpt="$out/runs/hopper-ap-ac-s3.ckpt"
 "$bin" "${opts[@]}" --csv "$out/runs/hopper-ap-ac-s3.csv" --checkpoint "$ckpt" &
@@ -100,7 +131,7 @@ wait "$pid" || true
 [ -e "$ckpt" ] || fail "no checkpoint written"
 [ "$(tail -1 "$out/runs/hopper-ap-ac-s3.csv" | cut -d, -f1)" != 1500 ] || fail "the run ended before the interrupt"
 "$py" "$src/tools/apac-experiments.py" --apac-train "$bin" --out "$out" --tasks hopper --seeds 3 \
-  --steps 1500 --eval-every 150 --eval-episodes 1 --extra "--start-steps 100" --methods ap-ac \
+  --steps 1500 --eval-every 150 --eval-episodes 1 --start-steps 100 --update-after 100 --methods ap-ac \
   > "$out/resume.log" 2>&1 || fail "resumed grid exited $?"
 grep -q 'ok (resumed)' "$out/resume.log" || fail "the run did not resume: $(cat "$out/resume.log")"
 [ ! -e "$out/runs/hopper-ap-ac-s3.cpu" ] || fail "a run begun outside the grid has a CPU time"
