@@ -7,6 +7,7 @@
 #include <boost/graph/compressed_sparse_row_graph.hpp>
 #include <boost/graph/strong_components.hpp>
 
+#include "apsolve/errors.hpp"
 #include "apsolve/limits.hpp"
 #include "detail.hpp"
 
