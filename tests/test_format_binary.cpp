@@ -1,6 +1,7 @@
 // The binary container (docs/formats.md, "Binary container"): the checksum against libxxhash's
 // values, exact round trips through memory, mmap and plain reads, the documented layout read
 // without the library, and every damage class refused with its pointer and message.
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -8,6 +9,7 @@
 #include <string>
 
 #include <doctest/doctest.h>
+#include <fmt/format.h>
 
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
@@ -164,4 +166,78 @@ TEST_CASE("binary container: documents are refused in it, and the ending selects
   support::TempDir dir("binary-doc");
   CHECK_THROWS_AS(write_document(nlohmann::json::object(), dir.path / "s.fab"), std::runtime_error);
   CHECK(dir.entries().empty());
+}
+
+// A file cut short after it was opened: the mapped pages past the new end raise SIGBUS, which
+// the reader turns into "changed while it was read" (docs/formats.md, "Concurrent writers").
+// Deterministic: BinaryModelFile reads the header when opened and the arrays only later.
+TEST_CASE("binary container: a file truncated while mapped is an InputError, not SIGBUS") {
+  RandomOptions ro;
+  ro.states = 3000, ro.sizes = {2, 3}, ro.successors = 8, ro.seed = 11;
+  const Model m = make_random(ro);
+  support::TempDir dir("binary-truncated");
+  for (const bool map : {true, false}) {
+    INFO("map_file ", map);
+    const fs::path file = dir.path / "m.fab";
+    write_model(m, file);
+    const auto size = fs::file_size(file);
+    LoadOptions lo;
+    lo.map_file = map;
+    BinaryModelFile f(file, lo);
+    for (const std::uintmax_t keep : {size / 2, std::uintmax_t{4096}}) {
+      fs::resize_file(file, keep);
+      try {
+        (void)f.read_rows(0, m.num_states());
+        FAIL("read_rows after the truncation did not throw");
+      } catch (const InputError& e) {
+        CHECK(e.problem().find("changed while it was read") != std::string::npos);
+        CHECK(e.problem().find(std::to_string(size) + " bytes, now " + std::to_string(keep)) != std::string::npos);
+      }
+      CHECK_THROWS_AS(f.check_whole_arrays(), InputError);
+    }
+  }
+  // Rewritten in place at the same size: the arrays no longer match what was opened.
+  const fs::path file = dir.path / "m.fab";
+  write_model(m, file);
+  BinaryModelFile f(file, {});
+  {
+    std::fstream io(file, std::ios::in | std::ios::out | std::ios::binary);
+    io.seekp(static_cast<std::streamoff>(fs::file_size(file) - 64));
+    io.write("XXXXXXXX", 8);
+  }
+  fs::last_write_time(file, fs::last_write_time(file) + std::chrono::seconds(2));
+  CHECK_THROWS_WITH_AS(f.check_whole_arrays(), doctest::Contains("changed while it was read"), InputError);
+}
+
+// meta follows the text formats' top level: other keys are ignored; `initial` and
+// `transitions`, which the container holds as arrays, are refused rather than ignored.
+TEST_CASE("binary container: meta's unknown keys are ignored, initial and transitions refused") {
+  Model m = corrupt::base_model();
+  m.description = std::string(40, 'x');
+  const std::string good = binary_model_bytes(m);
+  const std::string desc = "\"description\":\"" + std::string(40, 'x') + "\"";
+  const auto with = [&](const std::string& members) {  // same length, so no offset moves
+    std::string b = good;
+    const std::size_t at = b.find(desc);
+    REQUIRE(at != std::string::npos);
+    std::string text = members + ",\"description\":\"";
+    REQUIRE(text.size() < desc.size());
+    text += std::string(desc.size() - text.size() - 1, 'x') + "\"";
+    b.replace(at, desc.size(), text);
+    corrupt::reseal(b, 0);
+    return b;
+  };
+  Model back = binary_model_from_bytes(with("\"generator\":\"apgen\""), "m.fab");
+  back.description = m.description;  // shortened to make room for the key
+  CHECK(ref::model_differences(back, m) == "");
+  for (const char* key : {"initial", "transitions"}) {
+    INFO(key);
+    try {
+      (void)binary_model_from_bytes(with(fmt::format("\"{}\":[]", key)), "m.fab");
+      FAIL("loaded");
+    } catch (const InputError& e) {
+      CHECK(e.pointer() == fmt::format("/sections/meta/{}", key));
+      CHECK(e.problem().find("does not belong in meta") != std::string::npos);
+    }
+  }
 }

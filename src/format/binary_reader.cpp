@@ -5,14 +5,18 @@
 // damaged, not as whatever its damage happens to look like. A range of states (BinaryModelFile)
 // goes through the same checks on its parts of the arrays, by global index.
 #include <fcntl.h>
+#include <setjmp.h>
+#include <signal.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <vector>
@@ -34,6 +38,61 @@ using namespace format_detail;
 
 constexpr std::size_t kChunk = 1u << 20;  // what the mapping holds resident at a time
 
+// A mapped file cut short under the reader makes the next touch of a page past its new end
+// raise SIGBUS. Every read of the mapping is one copy out of it under this guard: the fault
+// jumps back to the copy, which reports failure. The handler is installed once, on the first
+// mapped read, and passes a fault outside a guarded copy to the previous disposition (the
+// default's core dump, Python's faulthandler, MPI's reporter).
+namespace mapped {
+// Set only around a copy out of a mapping. volatile, and fenced below: memcpy is known not to
+// read it, so the compiler would otherwise drop the store before the copy.
+thread_local sigjmp_buf* volatile t_guard = nullptr;
+struct sigaction g_previous {};
+
+void on_sigbus(int sig, siginfo_t* info, void* context) {
+  if (sigjmp_buf* jump = t_guard) siglongjmp(*jump, 1);
+  if (g_previous.sa_flags & SA_SIGINFO) {
+    if (g_previous.sa_sigaction) g_previous.sa_sigaction(sig, info, context);
+    return;
+  }
+  if (g_previous.sa_handler != SIG_DFL && g_previous.sa_handler != SIG_IGN) {
+    g_previous.sa_handler(sig);
+    return;
+  }
+  // The default: restored, the faulting access runs again and ends the process as before.
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  sigemptyset(&dfl.sa_mask);
+  ::sigaction(SIGBUS, &dfl, nullptr);
+}
+
+void install() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    struct sigaction sa {};
+    sa.sa_sigaction = on_sigbus;
+    sa.sa_flags = SA_SIGINFO;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGBUS, &sa, &g_previous);
+  });
+}
+
+// memcpy from a mapping; false when a page of it is gone (SIGBUS).
+bool copy(void* dst, const void* src, std::size_t n) {
+  sigjmp_buf jump;
+  if (sigsetjmp(jump, 1) != 0) {  // 1: the signal mask is restored on the jump back
+    t_guard = nullptr;
+    return false;
+  }
+  t_guard = &jump;
+  std::atomic_signal_fence(std::memory_order_seq_cst);
+  std::memcpy(dst, src, n);
+  std::atomic_signal_fence(std::memory_order_seq_cst);
+  t_guard = nullptr;
+  return true;
+}
+}  // namespace mapped
+
 // Where the bytes come from: memory, a mapping, or plain reads.
 class Source {
 public:
@@ -41,6 +100,9 @@ public:
   virtual std::uint64_t size() const = 0;
   // Copies [offset, offset + n); false when the bytes are not there (the file shrank).
   virtual bool read(std::uint64_t offset, void* dst, std::size_t n) = 0;
+  // Whether the file is no longer what was opened (size or modification time): any failure
+  // is then reported as that, not as whatever the half-changed bytes look like.
+  virtual std::string changed() const { return {}; }
 };
 
 class MemorySource final : public Source {
@@ -69,7 +131,9 @@ public:
                                                       : "a binary container must be a regular file");
     }
     size_ = static_cast<std::uint64_t>(st.st_size);
+    mtime_ = st.st_mtim;
     if (map && size_ > 0) {
+      mapped::install();
       void* p = ::mmap(nullptr, size_, PROT_READ, MAP_SHARED, fd_, 0);
       if (p != MAP_FAILED) {  // refused (some file systems): plain reads below
         map_ = static_cast<const char*>(p);
@@ -85,7 +149,7 @@ public:
   bool read(std::uint64_t offset, void* dst, std::size_t n) override {
     if (offset + n > size_) return false;
     if (map_) {
-      std::memcpy(dst, map_ + offset, n);
+      if (!mapped::copy(dst, map_ + offset, n)) return false;
       // The copy is what stays: drop the mapped pages so resident memory is the model alone.
       static const std::uint64_t page = static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
       const std::uint64_t lo = offset / page * page, hi = (offset + n) / page * page;
@@ -102,11 +166,21 @@ public:
     }
     return true;
   }
+  std::string changed() const override {
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0) return {};
+    const auto now = static_cast<std::uint64_t>(st.st_size);
+    if (now != size_) return fmt::format("the file changed while it was read (it had {} bytes, now {})", size_, now);
+    if (st.st_mtim.tv_sec != mtime_.tv_sec || st.st_mtim.tv_nsec != mtime_.tv_nsec)
+      return "the file changed while it was read (it was modified)";
+    return {};
+  }
 
 private:
   std::string name_;
   int fd_ = -1;
   std::uint64_t size_ = 0;
+  struct timespec mtime_ {};
   const char* map_ = nullptr;
 };
 
@@ -132,6 +206,7 @@ public:
 
 private:
   [[noreturn]] void fail(const std::string& pointer, const std::string& problem) const {
+    if (std::string changed = src_.changed(); !changed.empty()) throw InputError(file_, "", changed);
     throw InputError(file_, pointer, problem);
   }
   void defer(std::string pointer, std::string problem) {
@@ -364,6 +439,12 @@ void BinaryReader::open(bool whole) {
   std::string meta(sec_[0].count, '\0');
   read_array(0, meta.data(), [](std::uint64_t, std::uint64_t) {});
   const nlohmann::json doc = parse_document(meta, Encoding::json, file_, limit);
+  // Other keys are allowed and ignored, as at the text formats' top level; these two would
+  // be ignored while the arrays say otherwise.
+  for (const char* key : {"initial", "transitions"})
+    if (doc.is_object() && doc.contains(key))
+      fail(fmt::format("/sections/meta/{}", key),
+           fmt::format("\"{}\" does not belong in meta: the container holds it as arrays", key));
   nnz_ = sec_[3].count;
   std::uint64_t arrays = 0;
   if (whole) {
