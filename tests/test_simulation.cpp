@@ -1,5 +1,10 @@
 // apsolve simulate's estimator: the 95% interval of the simulated discounted return covers
 // the exact objective of the same policy.
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <stdexcept>
+
 #include <doctest/doctest.h>
 
 #include "apsolve/simulation.hpp"
@@ -27,4 +32,45 @@ TEST_CASE("the simulated return's 95% interval covers the exact objective") {
   // Each interval covers with probability 0.95; all six miss together with tiny probability,
   // and at least five should cover (probability of two or more misses is about 3%).
   CHECK(covered >= 5);
+}
+
+// A short horizon leaves the discounted tail out: the verdict compares the exact objective
+// with the interval shifted by the tail's range [gamma^H min R, gamma^H max R] / (1 - gamma).
+TEST_CASE("simulation verdict: a short horizon is inconclusive, a wrong objective disagrees") {
+  const Model m = ref::random_model(10, {2, 3}, {2, 3}, 3, 0.9, 41);
+  const SolveResult r = solve_ap_pi(m);
+  double min_r = m.reward[0], max_r = m.reward[0];
+  for (double x : m.reward) min_r = std::min(min_r, x), max_r = std::max(max_r, x);
+  SimulationOptions so;
+  so.episodes = 4000, so.horizon = 10, so.seed = 3;
+  const SimulationResult sim = simulate(m, r.policy, so);
+  const double tail = std::pow(0.9, 10) / (1 - 0.9);
+  CHECK(sim.bias_low == doctest::Approx(tail * min_r));
+  CHECK(sim.bias_high == doctest::Approx(tail * max_r));
+  // The truncated mean misses the tail, gamma^10 E[V(s_10)]: the objective is outside the
+  // plain interval (the values are positive here), inside it only with the tail's range.
+  CHECK(sim.ci_high < r.objective);
+  CHECK(simulation_verdict(sim, r.objective, 0.0) == SimulationVerdict::inconclusive);
+  CHECK(simulation_verdict(sim, sim.ci_high + sim.bias_high + 1.0, 0.0) == SimulationVerdict::disagrees);
+  CHECK(simulation_verdict(sim, sim.ci_low + sim.bias_low - 1.0, 0.0) == SimulationVerdict::disagrees);
+  so.horizon = 400;
+  const SimulationResult full = simulate(m, r.policy, so);
+  CHECK(simulation_verdict(full, full.mean, 0.0) == SimulationVerdict::agrees);
+  CHECK(simulation_verdict(full, full.ci_high + 1.0, 0.0) == SimulationVerdict::disagrees);
+}
+
+TEST_CASE("simulation: the stop flag ends it, and episodes x horizon is bounded") {
+  const Model m = ref::random_model(10, {2, 3}, {2, 3}, 3, 0.9, 42);
+  const SolveResult r = solve_ap_pi(m);
+  std::atomic<bool> stop{true};  // set before it starts: no episode runs
+  SimulationOptions so;
+  so.episodes = 1000, so.horizon = 1000, so.stop = &stop;
+  const SimulationResult sim = simulate(m, r.policy, so);
+  CHECK(sim.interrupted);
+  CHECK(sim.episodes == 0);
+  so.stop = nullptr;
+  so.episodes = kMaxSimulationSteps / 1000 + 1;
+  CHECK_THROWS_AS(simulate(m, r.policy, so), std::invalid_argument);
+  so.episodes = 1, so.horizon = UINT64_MAX;
+  CHECK_THROWS_AS(simulate(m, r.policy, so), std::invalid_argument);
 }

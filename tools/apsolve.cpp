@@ -163,27 +163,46 @@ int run_simulate(int argc, char** argv) {
   std::string model_path, solution_path;
   CommonOptions common;
   SimulationOptions sim;
+  bool quiet = false;
   app.add_option("model", model_path, "fa-mdp/1 model")->required();
   app.add_option("solution", solution_path, "ap-solution/1 file holding the policy")->required();
   add_count(app, "--episodes", sim.episodes, "number of episodes (default 1000)", 1);
-  add_count(app, "--horizon", sim.horizon, "steps per episode (default 1000)", 1);
+  add_count(app, "--horizon", sim.horizon,
+            fmt::format("steps per episode (default 1000; episodes x horizon at most {})", kMaxSimulationSteps), 1);
   add_count(app, "--seed", sim.seed, "random seed (default 1)");
+  app.add_flag("-q,--quiet", quiet, "print nothing but errors (the exit status still tells)");
   add_common_options(app, common, /*with_seed=*/false, /*solving=*/false);
   CLI11_PARSE_OR_USAGE(app, argc, argv);
+  if (sim.horizon > kMaxSimulationSteps / sim.episodes)
+    throw UsageError(fmt::format("--episodes {} x --horizon {} is more than the {} steps a simulation may take",
+                                 sim.episodes, sim.horizon, kMaxSimulationSteps));
+  sim.stop = stop_flag();
 
   const Model model = load_input_model(model_path, common);
   const Solution stored = load_solution(solution_path, model, {common.solve.limits.memory_limit, stop_flag()});
   const EvaluationResult ev = evaluate_stored(model, stored, common);
   if (ev.outcome.status == Status::interrupted) return interrupted_exit();
   const SimulationResult r = simulate(model, stored.policy, sim);
-  fmt::print("episodes    {} x {} steps, seed {}\n", r.episodes, r.horizon, sim.seed);
-  fmt::print("simulated   {:.6f} +- {:.6f} (95% CI [{:.6f}, {:.6f}]; horizon bias <= {:.2g})\n",
-             r.mean, 1.96 * r.std_error, r.ci_low, r.ci_high, r.truncation_bound);
+  if (r.interrupted) return interrupted_exit();
   const double bound = ev.outcome.error_bound;
-  fmt::print("exact       {:.6f} (certified bound {:.2g})\n", ev.objective, bound);
-  const bool inside = ev.objective >= r.ci_low - r.truncation_bound - bound &&
-                      ev.objective <= r.ci_high + r.truncation_bound + bound;
-  fmt::print("agreement   exact objective {} the 95% interval\n", inside ? "inside" : "OUTSIDE");
+  const SimulationVerdict verdict = simulation_verdict(r, ev.objective, bound);
+  if (!quiet) {
+    fmt::print("episodes    {} x {} steps, seed {}\n", r.episodes, r.horizon, sim.seed);
+    fmt::print("simulated   {:.6f} +- {:.6f} (95% CI [{:.6f}, {:.6f}]; horizon bias <= {:.2g})\n",
+               r.mean, 1.96 * r.std_error, r.ci_low, r.ci_high, r.truncation_bound);
+    fmt::print("exact       {:.6f} (certified bound {:.2g})\n", ev.objective, bound);
+    // The horizon's bias is the discounted tail, in [bias_low, bias_high]: the exact objective
+    // is compared with the interval shifted by it, never with the truncated mean alone.
+    if (verdict == SimulationVerdict::agrees)
+      fmt::print("agreement   exact objective inside the 95% interval\n");
+    else
+      fmt::print("agreement   {}: the exact objective is {} [{:.6f}, {:.6f}] (the 95% interval plus the "
+                 "horizon's bias [{:.3g}, {:.3g}] and the certified bound){}\n",
+                 verdict == SimulationVerdict::disagrees ? "disagrees" : "inconclusive",
+                 verdict == SimulationVerdict::disagrees ? "outside" : "inside", r.ci_low + r.bias_low - bound,
+                 r.ci_high + r.bias_high + bound, r.bias_low, r.bias_high,
+                 verdict == SimulationVerdict::disagrees ? "" : " only because of the bias; a longer --horizon shrinks it");
+  }
   return ev.outcome.converged() ? 0 : 1;
 }
 

@@ -1,6 +1,7 @@
 // Monte Carlo execution of an L-periodic policy exactly as App. D describes: abar starts
 // uniformly at random, a_t = Gamma_{t,abar}(pi_{t mod L}(abar, s_t)), then abar <- a_t.
 #pragma once
+#include <atomic>
 #include <cstdint>
 
 #include "apsolve/model.hpp"
@@ -8,18 +9,35 @@
 
 namespace apsolve {
 
+// At most this many steps (episodes x horizon) in one simulation: about a few minutes of one
+// core at tens of nanoseconds a step. simulate() refuses more (std::invalid_argument).
+inline constexpr std::uint64_t kMaxSimulationSteps = 10'000'000'000ull;
+
 struct SimulationOptions {
   std::uint64_t episodes = 1000;
   std::uint64_t horizon = 1000;
   std::uint64_t seed = 1;
+  const std::atomic<bool>* stop = nullptr;  // checked before each episode and every 4096 steps
 };
 
 struct SimulationResult {
   double mean = 0.0, std_error = 0.0;  // of the discounted return over the horizon
   double ci_low = 0.0, ci_high = 0.0;  // 95% normal interval
-  double truncation_bound = 0.0;       // gamma^H max|R| / (1 - gamma): the horizon's bias
-  std::uint64_t episodes = 0, horizon = 0;
+  double truncation_bound = 0.0;       // gamma^H max|R| / (1 - gamma): the horizon's bias, in size
+  // The exact objective minus the expected truncated return is the discounted tail
+  // gamma^H E[V_tail], between these (gamma^H min R / (1 - gamma) and the same with max R).
+  double bias_low = 0.0, bias_high = 0.0;
+  std::uint64_t episodes = 0, horizon = 0;  // episodes: those completed
+  bool interrupted = false;                 // the stop flag ended it early
 };
+
+// The verdict of comparing an exact objective (certified to within `bound`) with a simulation.
+enum class SimulationVerdict {
+  agrees,        // inside the interval, and the horizon's bias is narrower than the interval
+  inconclusive,  // inside only because the horizon's possible bias is wider than the interval
+  disagrees,     // outside [ci_low + bias_low - bound, ci_high + bias_high + bound]
+};
+SimulationVerdict simulation_verdict(const SimulationResult& r, double exact, double bound);
 
 // Rewards are the expected R(s,a) (fa-mdp/1 folds per-successor rewards into it).
 SimulationResult simulate(const Model& model, const PeriodicPolicy& policy,

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace apsolve {
 
@@ -31,18 +34,46 @@ std::uint32_t sample_successor(const TransitionMatrix& P, std::uint64_t r, std::
 }
 }  // namespace
 
+SimulationVerdict simulation_verdict(const SimulationResult& r, double exact, double bound) {
+  // Rounding: a deterministic chain that earns max R from step H on sits on the upper edge.
+  bound += 1e-12 * std::max(1.0, std::abs(exact));
+  if (!(exact >= r.ci_low + r.bias_low - bound && exact <= r.ci_high + r.bias_high + bound))
+    return SimulationVerdict::disagrees;
+  // Inside the interval without the bias, or the bias too small to matter: the simulation
+  // confirms the objective; otherwise the horizon cannot tell.
+  const bool plain = exact >= r.ci_low - bound && exact <= r.ci_high + bound;
+  return plain || r.bias_high - r.bias_low <= r.ci_high - r.ci_low ? SimulationVerdict::agrees
+                                                                   : SimulationVerdict::inconclusive;
+}
+
 SimulationResult simulate(const Model& model, const PeriodicPolicy& policy,
                           const SimulationOptions& options) {
+  if (options.episodes > 0 && options.horizon > kMaxSimulationSteps / options.episodes)
+    throw std::invalid_argument(fmt::format(
+        "{} episodes x {} steps is more than the {} steps a simulation may take", options.episodes,
+        options.horizon, kMaxSimulationSteps));
   std::mt19937_64 rng(options.seed);
   const Schedule& sc = model.schedule;
   const double gamma = model.discount;
-  double sum = 0.0, sum_sq = 0.0, max_r = 0.0;
-  for (double r : model.reward) max_r = std::max(max_r, std::abs(r));
-  for (std::uint64_t e = 0; e < options.episodes; ++e) {
+  double sum = 0.0, sum_sq = 0.0, min_r = INFINITY, max_r = -INFINITY;
+  for (double r : model.reward) min_r = std::min(min_r, r), max_r = std::max(max_r, r);
+  if (model.reward.empty()) min_r = max_r = 0.0;
+  auto stopped = [&] { return options.stop && options.stop->load(std::memory_order_relaxed); };
+  SimulationResult res;
+  std::uint64_t done = 0;
+  for (std::uint64_t e = 0; e < options.episodes && !res.interrupted; ++e) {
+    if (stopped()) {
+      res.interrupted = true;
+      break;
+    }
     std::uint32_t s = sample_state(model.initial, rng);
     std::uint32_t abar = static_cast<std::uint32_t>(rng() % sc.num_actions());
     double ret = 0.0, disc = 1.0;
     for (std::uint64_t t = 0; t < options.horizon; ++t) {
+      if ((t & 4095) == 4095 && stopped()) {
+        res.interrupted = true;
+        break;
+      }
       const std::uint32_t a = policy.act(sc, static_cast<std::uint32_t>(t % sc.period()), abar, s);
       const std::uint64_t r = model.row(s, a);
       ret += disc * model.reward[r];
@@ -50,15 +81,18 @@ SimulationResult simulate(const Model& model, const PeriodicPolicy& policy,
       s = sample_successor(model.transitions, r, rng);
       abar = a;
     }
+    if (res.interrupted) break;  // a cut episode is no sample of the return
     sum += ret, sum_sq += ret * ret;
+    ++done;
   }
-  SimulationResult res;
-  res.episodes = options.episodes, res.horizon = options.horizon;
-  const double n = double(options.episodes);
+  res.episodes = done, res.horizon = options.horizon;
+  const double n = double(done);
   res.mean = n > 0 ? sum / n : 0.0;
   const double var = n > 1 ? std::max(0.0, (sum_sq - n * res.mean * res.mean) / (n - 1)) : 0.0;
   res.std_error = n > 0 ? std::sqrt(var / n) : 0.0;
-  res.truncation_bound = std::pow(gamma, double(options.horizon)) * max_r / (1.0 - gamma);
+  const double tail = std::pow(gamma, double(options.horizon)) / (1.0 - gamma);
+  res.truncation_bound = tail * std::max(std::abs(min_r), std::abs(max_r));
+  res.bias_low = tail * min_r, res.bias_high = tail * max_r;
   res.ci_low = res.mean - 1.96 * res.std_error;
   res.ci_high = res.mean + 1.96 * res.std_error;
   return res;
