@@ -103,3 +103,45 @@ TEST_CASE("format: read_document errors name the file") {
   apsolve::write_document(doc, dir.path / "doc.msgpack");
   CHECK(apsolve::read_document(dir.path / "doc.msgpack") == doc);
 }
+
+// JSON's lexer refuses invalid UTF-8 itself; CBOR and MessagePack strings are checked by the
+// loader's SAX builder, so the model is refused at the string's pointer before anything runs.
+TEST_CASE("format: invalid UTF-8 in CBOR and MessagePack strings is refused at its pointer") {
+  TempDir dir;
+  json doc = json::parse(slurp(fs::path(APSOLVE_SOURCE_DIR) / "models" / "figure1.json"));
+  REQUIRE(doc["states"].size() >= 2);
+  const struct {
+    std::string bytes, what;
+  } bad[] = {{"s\xff", "0xFF"},          // never in UTF-8
+             {"s\xc0\xaf", "0xC0"},      // overlong '/'
+             {"s\xed\xa0\x80", "0xED"},  // a UTF-16 surrogate
+             {"s\xe2\x82", "0xE2"}};     // cut short
+  for (const auto& b : bad) {
+    for (const char* ending : {".cbor", ".msgpack"}) {
+      INFO(b.what, ending);
+      json d = doc;
+      d["states"][1] = b.bytes;
+      std::string bytes;
+      if (std::string(ending) == ".cbor") json::to_cbor(d, nlohmann::detail::output_adapter<char>(bytes));
+      else json::to_msgpack(d, nlohmann::detail::output_adapter<char>(bytes));
+      const fs::path file = dir.path / (std::string("m") + ending);
+      std::ofstream(file, std::ios::binary) << bytes;
+      try {
+        (void)apsolve::load_model(file);
+        FAIL("loaded");
+      } catch (const apsolve::InputError& e) {
+        CHECK(e.pointer() == "/states/1");
+        CHECK(e.problem().find("not valid UTF-8 (byte " + b.what) != std::string::npos);
+      }
+      CHECK_THROWS_WITH_AS(apsolve::parse_document(bytes, apsolve::encoding_for(file), "m"),
+                           doctest::Contains("not valid UTF-8"), apsolve::InputError);
+    }
+  }
+  // Valid multi-byte text (2, 3 and 4 bytes) loads.
+  json d = doc;
+  d["description"] = "\xc3\xa9\xe2\x82\xac\xf0\x9f\x98\x80";
+  std::string bytes;
+  json::to_cbor(d, nlohmann::detail::output_adapter<char>(bytes));
+  std::ofstream(dir.path / "ok.cbor", std::ios::binary) << bytes;
+  CHECK(apsolve::load_model(dir.path / "ok.cbor").description == "\xc3\xa9\xe2\x82\xac\xf0\x9f\x98\x80");
+}

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdio>
 #include <limits>
 #include <optional>
@@ -152,8 +153,12 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   SolveResult res = method == "ap-pi" ? mpi::solve_ap_pi(ops, opts) : mpi::solve_ap_vi(ops, opts);
   progress.finish();
   if (res.outcome.status == Status::interrupted) {
-    if (rank == 0) return interrupted_exit();
-    return 128 + 2;
+    // The ranks stop together; the one that got the signal names it (0 on the others).
+    int sig = received_signal();
+    MPI_Allreduce(MPI_IN_PLACE, &sig, 1, MPI_INT, MPI_MAX, comm);
+    if (sig == 0) sig = SIGINT;
+    if (rank == 0) return interrupted_exit(sig);
+    return 128 + sig;
   }
   int rc = res.outcome.converged() ? kExitSolved : kExitNotConverged;
   if (rank == 0) {

@@ -38,12 +38,16 @@ struct PolicyGraph {
   std::vector<Node> nodes;
   std::vector<Edge> edges;
 };
-PolicyGraph policy_graph(const Model& model, const PeriodicPolicy& policy, const Reachability& reach);
+// Both refuse (ResourceError) a graph, and its DOT text, over `memory_limit` (0: the default)
+// before building it (policy_graph_bytes: the estimate, from the reached rows' entries).
+PolicyGraph policy_graph(const Model& model, const PeriodicPolicy& policy, const Reachability& reach,
+                         std::uint64_t memory_limit = 0);
+std::uint64_t policy_graph_bytes(const Model& model, const PeriodicPolicy& policy, const Reachability& reach);
 
 // The reached part of the chain as Graphviz DOT: one node per reached (phase, state), edges
 // labelled with the executed action and probability (App. D's execution, phase by phase).
 std::string policy_graph_dot(const Model& model, const PeriodicPolicy& policy,
-                             const Reachability& reach);
+                             const Reachability& reach, std::uint64_t memory_limit = 0);
 
 struct RenderOptions {
   double timeout_seconds = 60;               // then `dot` is stopped (SIGTERM, then SIGKILL)

@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 
 #include "apsolve/analysis.hpp"
+#include "apsolve/limits.hpp"
 
 extern char** environ;
 
@@ -34,7 +35,30 @@ std::string quoted(const std::string& s) {
 }
 }  // namespace
 
-PolicyGraph policy_graph(const Model& model, const PeriodicPolicy& policy, const Reachability& reach) {
+// Per transition entry of a reached row: the edge map's node and label set (about 200 bytes
+// with a short label), the graph's edge (about 100) and its DOT line (about 50); per reached
+// node: the node set, the index map, the graph's node and its DOT line (about 150). Entries
+// that share an edge share its map node; labels longer than 15 characters add their text.
+std::uint64_t policy_graph_bytes(const Model& model, const PeriodicPolicy& policy, const Reachability& reach) {
+  const Schedule& sc = model.schedule;
+  const TransitionMatrix& P = model.transitions;
+  std::uint64_t entries = 0, nodes = 0;
+  for (std::uint32_t t = 0; t < sc.period(); ++t) {
+    const std::uint32_t X = sc.fixed_count(t);
+    for (std::uint64_t i = 0; i < reach.node_reached[t].size(); ++i) {
+      if (!reach.node_reached[t][i]) continue;
+      const std::uint64_t r = model.row(static_cast<std::uint32_t>(i / X), policy.actions[t][i]);
+      entries += P.row_start()[r + 1] - P.row_start()[r];
+      ++nodes;
+    }
+  }
+  return add_sat(mul_sat(entries, 350), mul_sat(nodes, 150));
+}
+
+PolicyGraph policy_graph(const Model& model, const PeriodicPolicy& policy, const Reachability& reach,
+                         std::uint64_t memory_limit) {
+  check_memory("the policy's graph (--dot) beside the model", add_sat(model.bytes(), policy_graph_bytes(model, policy, reach)),
+               memory_limit ? memory_limit : default_memory_limit());
   const Schedule& sc = model.schedule;
   const std::uint32_t L = sc.period();
   const TransitionMatrix& P = model.transitions;
@@ -69,8 +93,8 @@ PolicyGraph policy_graph(const Model& model, const PeriodicPolicy& policy, const
 }
 
 std::string policy_graph_dot(const Model& model, const PeriodicPolicy& policy,
-                             const Reachability& reach) {
-  const PolicyGraph g = policy_graph(model, policy, reach);
+                             const Reachability& reach, std::uint64_t memory_limit) {
+  const PolicyGraph g = policy_graph(model, policy, reach, memory_limit);
   auto id = [&](std::size_t n) { return std::uint64_t{g.nodes[n].phase} * model.num_states() + g.nodes[n].state; };
   std::string out = fmt::format("digraph {} {{\n  rankdir=LR;\n  node [shape=circle];\n", quoted(model.name));
   for (std::size_t n = 0; n < g.nodes.size(); ++n)

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <iterator>
 #include <optional>
@@ -33,6 +34,36 @@ using nlohmann::json;
 namespace {
 
 constexpr std::size_t kMaxDepth = 256;  // fa-mdp/1 needs 5; bounds the CBOR reader's recursion
+
+// Where `s` stops being UTF-8 (RFC 3629: no overlong forms, surrogates or code points past
+// U+10FFFF), or npos. JSON's lexer checks this itself; CBOR's and MessagePack's readers pass
+// any bytes on, which would fail only when a solution is written, or be copied on.
+std::size_t invalid_utf8(const std::string& s) {
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
+  const std::size_t n = s.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned c = p[i];
+    if (c < 0x80) { ++i; continue; }
+    std::size_t len = 0;
+    unsigned lo = 0x80, hi = 0xBF;  // the range of the second byte
+    if (c >= 0xC2 && c <= 0xDF) len = 2;
+    else if (c >= 0xE0 && c <= 0xEF) len = 3, lo = c == 0xE0 ? 0xA0 : 0x80, hi = c == 0xED ? 0x9F : 0xBF;
+    else if (c >= 0xF0 && c <= 0xF4) len = 4, lo = c == 0xF0 ? 0x90 : 0x80, hi = c == 0xF4 ? 0x8F : 0xBF;
+    else return i;
+    if (i + len > n || p[i + 1] < lo || p[i + 1] > hi) return i;
+    for (std::size_t k = 2; k < len; ++k)
+      if (p[i + k] < 0x80 || p[i + k] > 0xBF) return i;
+    i += len;
+  }
+  return std::string::npos;
+}
+
+std::string utf8_problem(const std::string& s, const char* what) {
+  const std::size_t at = invalid_utf8(s);
+  if (at == std::string::npos) return {};
+  return fmt::format("{} is not valid UTF-8 (byte 0x{:02X} at byte {} of it)", what,
+                     static_cast<unsigned char>(s[at]), at);
+}
 
 // Builds the DOM like nlohmann's json_sax_dom_parser, but refuses duplicate object keys
 // (the default keeps the last one silently, so {"s1": 0.5, "s1": 0.5} would lose mass) and
@@ -58,7 +89,10 @@ public:
   bool number_integer(number_integer_t v) { return put(json(v)); }
   bool number_unsigned(number_unsigned_t v) { return put(json(v)); }
   bool number_float(number_float_t v, const string_t&) { return put(json(v)); }
-  bool string(string_t& v) { return count(heap_string(v.size())) && put(json(std::move(v))); }
+  bool string(string_t& v) {
+    if (std::string problem = utf8_problem(v, "the string"); !problem.empty()) return stop(std::move(problem));
+    return count(heap_string(v.size())) && put(json(std::move(v)));
+  }
   bool binary(binary_t& v) { return count(32 + v.size()) && put(json::binary(std::move(v))); }
   bool start_object(std::size_t) { return count(48) && open(json::object()); }  // the std::map
   bool start_array(std::size_t) { return count(24) && open(json::array()); }    // the std::vector
@@ -67,6 +101,8 @@ public:
 
   bool key(string_t& k) {
     // A map node: links and colour (32), the key string (32, more when long), the value (16).
+    seen();
+    if (std::string problem = utf8_problem(k, "a key"); !problem.empty()) return stop(std::move(problem));
     if (!count(80 + heap_string(k.size()))) return false;
     Frame& f = frames_.back();
     f.key = std::move(k);
@@ -87,6 +123,12 @@ public:
 
   bool over_limit() const { return over_limit_; }
   std::uint64_t bytes() const { return bytes_; }
+  // JSON's lexer keeps the text of the token it is in (whitespace before it included) in two
+  // buffers that grow by doubling: up to 4 bytes for each byte read since the last token
+  // (CBOR's and MessagePack's readers: one, up to 2). `read` is the reader's count of bytes
+  // read; it is noted at each event.
+  void watch_input(const std::uint64_t* read) { input_read_ = read; }
+  std::uint64_t bytes_since_last_token(std::uint64_t read) const { return read - token_read_; }
   const std::string& pointer() const { return pointer_; }
   const std::string& problem() const { return problem_; }
 
@@ -122,13 +164,18 @@ private:
   void advance() {
     if (!frames_.empty() && frames_.back().node->is_array()) ++frames_.back().index;
   }
+  void seen() {
+    if (input_read_) token_read_ = *input_read_;
+  }
   bool put(json v) {
+    seen();
     *slot() = std::move(v);
     hand_over();
     advance();
     return !over_limit_;
   }
   bool open(json container) {
+    seen();
     if (frames_.size() >= kMaxDepth)
       return stop(fmt::format("nesting deeper than {} levels", kMaxDepth));
     json* node = slot();
@@ -137,6 +184,7 @@ private:
     return !over_limit_;
   }
   bool close() {
+    seen();
     frames_.pop_back();
     hand_over();
     advance();
@@ -174,6 +222,8 @@ private:
   bool over_limit_ = false;
   const format_detail::ElementHook* hook_;
   std::uint64_t element_start_ = 0;
+  const std::uint64_t* input_read_ = nullptr;
+  std::uint64_t token_read_ = 0;
 };
 
 json::input_format_t input_format(Encoding encoding, const std::string& file) {
@@ -190,13 +240,13 @@ json::input_format_t input_format(Encoding encoding, const std::string& file) {
 const char* encoding_name(Encoding e);
 
 // Parses `input` (bytes or a stream) into `root` through `builder`; errors as documented.
+// `input_size`: "2.00 MiB of JSON", "a stream of CBOR" (a FIFO or stdin has no size).
 template <class Input>
 void parse_into(Input&& input, DomBuilder& builder, Encoding encoding, const std::string& file,
-                std::uint64_t input_bytes, std::uint64_t limit) {
+                const std::string& input_size, std::uint64_t limit) {
   if (!json::sax_parse(std::forward<Input>(input), &builder, input_format(encoding, file), true)) {
     if (builder.over_limit())
-      throw ResourceError(fmt::format("parsing {} ({} of {}; stopped at {})", file,
-                                      format_bytes(input_bytes), encoding_name(encoding),
+      throw ResourceError(fmt::format("parsing {} ({}; stopped at {})", file, input_size,
                                       builder.pointer().empty() ? "/" : builder.pointer()),
                           builder.bytes(), limit);
     throw InputError(file, builder.pointer(), builder.problem());
@@ -246,16 +296,23 @@ public:
       : name_(std::move(name)), stop_(stop), buf_(1u << 20) {
     struct stat st {};
     fd_ = open_input(path, name_, stop, st);
-    size_ = S_ISREG(st.st_mode) ? static_cast<std::uint64_t>(st.st_size) : 0;
+    regular_ = S_ISREG(st.st_mode);
+    size_ = regular_ ? static_cast<std::uint64_t>(st.st_size) : 0;
   }
   ~InputBuffer() override {
     if (fd_ != STDIN_FILENO) ::close(fd_);
   }
   std::uint64_t size() const { return size_; }
+  bool regular() const { return regular_; }
+  const std::uint64_t* bytes_read() const { return &offset_; }
   std::optional<std::uint64_t> first_nul() const { return nul_; }
+  // Called before each read with the bytes the parser has consumed so far, all of the
+  // previous reads (may throw: the parse stops there).
+  std::function<void(std::uint64_t)> on_read;
 
 protected:
   int_type underflow() override {
+    if (on_read) on_read(offset_);
     const std::size_t n = read_chunk(fd_, buf_.data(), buf_.size(), name_, stop_);
     if (n == 0) return traits_type::eof();
     if (!nul_)
@@ -270,6 +327,7 @@ private:
   const std::atomic<bool>* stop_;
   std::vector<char> buf_;
   int fd_ = -1;
+  bool regular_ = false;
   std::uint64_t size_ = 0, offset_ = 0;
   std::optional<std::uint64_t> nul_;
 };
@@ -404,7 +462,8 @@ json parse_document(const std::string& bytes, Encoding encoding, const std::stri
   json root;
   // The bytes read are held while the tree grows.
   DomBuilder builder(root, bytes.size(), limit);
-  parse_into(bytes, builder, encoding, file, bytes.size(), limit);
+  parse_into(bytes, builder, encoding, file,
+             fmt::format("{} of {}", format_bytes(bytes.size()), encoding_name(encoding)), limit);
   if (encoding == Encoding::json) {
     const auto nul = bytes.find('\0');
     refuse_data_after_nul(file, nul == std::string::npos ? std::nullopt : std::optional<std::uint64_t>(nul));
@@ -420,10 +479,26 @@ void stream_document(const fs::path& path, std::uint64_t memory_limit, json& roo
   const std::string file = display_name(path);
   DomBuilder builder(root, 0, limit, &rules);
   InputBuffer buffer(path, file, stop);
-  std::istream in(&buffer);
   const Encoding encoding = path == "-" ? Encoding::json : encoding_for(path);
+  // No refusal from the file's size: the rules are handed over and dropped as they arrive,
+  // so a model's text may be larger than the limit its arrays fit in.
+  const std::string input_size = buffer.regular()
+      ? fmt::format("{} of {}", format_bytes(buffer.size()), encoding_name(encoding))
+      : fmt::format("a stream of {}", encoding_name(encoding));
+  // Whitespace or one endless string grows only the lexer's token buffers: counted here.
+  builder.watch_input(buffer.bytes_read());
+  const std::uint64_t per_byte = encoding == Encoding::json ? 4 : 2;
+  buffer.on_read = [&](std::uint64_t read) {
+    const std::uint64_t pending = builder.bytes_since_last_token(read);
+    if (add_sat(builder.bytes(), mul_sat(pending, per_byte)) > limit)
+      throw ResourceError(fmt::format("parsing {} ({}; stopped after {} read, {} of them in one token "
+                                      "or between two)", file, input_size, format_bytes(read),
+                                      format_bytes(pending)),
+                          add_sat(builder.bytes(), mul_sat(pending, per_byte)), limit);
+  };
+  std::istream in(&buffer);
   try {
-    parse_into(in, builder, encoding, file, buffer.size(), limit);
+    parse_into(in, builder, encoding, file, input_size, limit);
   } catch (const InputError& e) {
     // The lexer took a NUL byte for the end of the text (an endless /dev/zero, a sparse tail).
     if (encoding != Encoding::json || !buffer.first_nul()) throw;

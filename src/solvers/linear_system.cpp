@@ -18,8 +18,16 @@ std::uint64_t cyclic_system_nnz(const Model& model) {
   return mul_sat(unknowns, longest + 1);
 }
 
+// Per entry: the assembled CSR (index, value) and its copy (Krylov: Eigen's matrix, 32 bytes
+// at the peak, plus slack; direct: UMFPACK's, whose fill-in is checked on its own). Per
+// unknown (Krylov): BiCGSTAB's ten vectors, the right-hand side, the two offset arrays and the
+// guess, 112 bytes (measured: 123.6 MB peak RSS for 1.44 million entries, 160,000 unknowns).
 std::uint64_t linear_system_bytes(const Model& model, Evaluation method) {
-  return mul_sat(cyclic_system_nnz(model), method == Evaluation::direct ? 64 : 48);
+  if (method == Evaluation::direct) return mul_sat(cyclic_system_nnz(model), 64);
+  std::uint64_t unknowns = 0;
+  for (std::uint32_t t = 0; t < model.period(); ++t)
+    unknowns += std::uint64_t{model.num_states()} * model.schedule.fixed_count(t);
+  return add_sat(mul_sat(cyclic_system_nnz(model), 48), mul_sat(unknowns, 112));
 }
 
 // Successor columns map monotonically, and the diagonal is merged in place (a self-loop when

@@ -16,12 +16,18 @@ EvaluationStep serial_evaluation(const PhaseOperators& ops, const PeriodicPolicy
   const Model& m = ops.model();
   // From the second cycle on the sweeps stream a copy of the policy's rows (ws.selected),
   // where it fits in the memory limit beside the model and the tables.
+  // The linear system a direct or Krylov choice may build is kept out of that budget, so
+  // the copy and the system never both outgrow it.
   const std::uint64_t in_use = add_sat(m.bytes(), value_table_bytes(m));
-  SerialEngine engine(ops, ws, memory_limit > in_use ? memory_limit - in_use : 0);
+  const std::uint64_t system = choice.method == Evaluation::sweeps ? 0 : linear_system_bytes(m, choice.method);
+  const std::uint64_t reserved = add_sat(in_use, system);
+  SerialEngine engine(ops, ws, memory_limit > reserved ? memory_limit - reserved : 0);
   return loops::evaluate(engine, choice, pi, W, tolerance, sweep_budget, stop,
                          [&](const PeriodicPolicy& p, ValueTables& tables, double target) {
-    check_memory("the linear system of the direct/Krylov evaluation",
-                 linear_system_bytes(m, choice.method), memory_limit);
+    // Beside the model and the tables, as choose_evaluation counts it for `auto`.
+    check_memory(choice.method == Evaluation::direct ? "the direct evaluation (its linear system, the model and the value tables)"
+                                                     : "the Krylov evaluation (its linear system, the model and the value tables)",
+                 add_sat(in_use, linear_system_bytes(m, choice.method)), memory_limit);
     choice.method == Evaluation::direct ? solve_direct(ops, p, tables, memory_limit) : solve_krylov(ops, p, tables, target);
   }, on_cycle);
 }

@@ -65,8 +65,11 @@ void check_paths(const std::vector<std::string>& inputs,
 
 const std::atomic<bool>* stop_flag() { return &g_stop; }
 
-int interrupted_exit() {
-  const int sig = g_signal ? int(g_signal) : SIGINT;
+int received_signal() { return int(g_signal); }
+
+int interrupted_exit() { return interrupted_exit(g_signal ? int(g_signal) : SIGINT); }
+
+int interrupted_exit(int sig) {
   fmt::print(stderr, "interrupted by {}: stopped cleanly, nothing written\n",
              sig == SIGTERM ? "SIGTERM" : sig == SIGHUP ? "SIGHUP" : "SIGINT");
   return 128 + sig;
@@ -74,14 +77,24 @@ int interrupted_exit() {
 
 unsigned default_threads() { return static_cast<unsigned>(std::max(1, omp_get_max_threads())); }
 
-std::uint64_t parse_bytes(const std::string& text) {
+// strtod without its ERANGE on underflow: a subnormal is a number (1e-320 is positive and
+// finite); overflow gives inf, which the callers refuse as too large.
+namespace {
+double parse_double(const std::string& text, std::size_t* used) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  const double v = std::strtod(begin, &end);
+  *used = static_cast<std::size_t>(end - begin);
+  return v;
+}
+}  // namespace
+
+std::uint64_t parse_bytes(const std::string& text, const std::string& option) {
   std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    throw CLI::ValidationError("--memory-limit", "expected a size such as 512M or 8G");
-  }
+  const double v = parse_double(text, &used);
+  // strtod also reads "nan", "inf" and hex floats: a size is digits, a point and an exponent.
+  if (used == 0 || text.find_first_not_of("0123456789.eE+-") < used)
+    throw CLI::ValidationError(option, fmt::format("expected a size such as 512M or 8G, got '{}'", text));
   std::string unit = text.substr(used);
   if (!unit.empty() && (unit.back() == 'B' || unit.back() == 'b')) unit.pop_back();
   if (unit.size() == 2 && (unit[1] == 'i' || unit[1] == 'I')) unit.pop_back();
@@ -90,10 +103,13 @@ std::uint64_t parse_bytes(const std::string& text) {
   else if (unit == "M" || unit == "m") mult = 1024.0 * 1024;
   else if (unit == "G" || unit == "g") mult = 1024.0 * 1024 * 1024;
   else if (unit == "T" || unit == "t") mult = 1024.0 * 1024 * 1024 * 1024;
-  else if (!unit.empty()) throw CLI::ValidationError("--memory-limit", "unknown unit '" + unit + "'");
-  if (!(v > 0) || !std::isfinite(v * mult) || v * mult > 1.8e19)
-    throw CLI::ValidationError("--memory-limit", "must be a positive size");
-  return static_cast<std::uint64_t>(v * mult);
+  else if (!unit.empty()) throw CLI::ValidationError(option, "unknown unit '" + unit + "'");
+  const double bytes = v * mult;
+  if (!(bytes >= 1))
+    throw CLI::ValidationError(option, fmt::format("must be a positive size (at least 1 byte), got '{}'", text));
+  if (!(bytes < 18446744073709551616.0))  // 2^64, the last double below it fits
+    throw CLI::ValidationError(option, fmt::format("'{}' is too large: at most 16 EiB (2^64 - 1 bytes)", text));
+  return static_cast<std::uint64_t>(bytes);
 }
 
 std::uint64_t parse_count(const std::string& option, const std::string& text, std::uint64_t min,
@@ -111,12 +127,7 @@ std::uint64_t parse_count(const std::string& option, const std::string& text, st
 
 double parse_positive(const std::string& option, const std::string& text) {
   std::size_t used = 0;
-  double v = NAN;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
+  const double v = text.empty() ? NAN : parse_double(text, &used);
   if (used != text.size() || !std::isfinite(v) || !(v > 0))
     throw CLI::ValidationError(option, fmt::format("expected a positive finite number, got '{}'", text));
   return v;
@@ -287,7 +298,7 @@ void print_model_summary(const Model& model, const std::string& path, std::optio
 void write_policy_dot(const Model& model, const PeriodicPolicy& policy, const std::string& path,
                       std::uint64_t memory_limit, bool quiet) {
   const Reachability reach = reachable_states(model, policy, memory_limit);
-  const std::string dot = policy_graph_dot(model, policy, reach);
+  const std::string dot = policy_graph_dot(model, policy, reach, memory_limit);
   OutputFile file(path, output_options());
   file.write(dot);
   file.commit();

@@ -47,7 +47,7 @@ SolveOptions make_solve_options(const CommonOptions& options);  // wires the sto
 unsigned default_threads();
 
 // Parses "123", "512M", "8G", "1.5GiB" into bytes; throws CLI::ValidationError.
-std::uint64_t parse_bytes(const std::string& text);
+std::uint64_t parse_bytes(const std::string& text, const std::string& option = "--memory-limit");
 // Digits only (no sign), no overflow, within [min, max]; otherwise CLI::ValidationError.
 std::uint64_t parse_count(const std::string& option, const std::string& text, std::uint64_t min = 0,
                           std::uint64_t max = UINT64_MAX);
@@ -88,6 +88,8 @@ int guarded_main(const std::function<int()>& body);
 void install_signal_handlers();
 const std::atomic<bool>* stop_flag();
 int interrupted_exit();  // prints the message, returns 130 (SIGINT) or 143 (SIGTERM)
+int interrupted_exit(int signal);  // the same for a signal another process received (apsolve-mpi's ranks)
+int received_signal();             // the SIGINT/SIGTERM/SIGHUP this process received, 0 if none
 
 // One self-overwriting stderr line, shown only after the solve has run for a second.
 class ProgressLine {
