@@ -1,6 +1,7 @@
 // Shared by the baseline sources: budget checks and the exact evaluation that turns a
 // produced policy into an honest objective.
 #pragma once
+#include <algorithm>
 #include <string>
 
 #include <fmt/format.h>
@@ -41,9 +42,13 @@ inline Outcome combined(const Outcome& solver, const Outcome& evaluation) {
 
 // Evaluates `policy` exactly in the persistent model and stores objective, values and the
 // outcome of `solver` followed by this evaluation (seconds are the caller's).
+// The evaluation gets what the solver left of --max-sweeps (at least one sweep: an objective
+// is always reported, with the cap's status).
 inline void evaluate_into(const Model& model, const BaselineOptions& o, const Outcome& solver,
                           BaselineResult& res) {
-  const EvaluationResult ev = evaluate_policy(model, res.policy, {o.limits});
+  Limits limits = o.limits;
+  if (limits.max_sweeps) limits.max_sweeps = std::max<std::uint64_t>(1, *limits.max_sweeps - std::min(*limits.max_sweeps, solver.sweeps));
+  const EvaluationResult ev = evaluate_policy(model, res.policy, {limits});
   res.objective = ev.objective;
   res.values = ev.values;
   res.outcome = combined(solver, ev.outcome);

@@ -7,6 +7,7 @@
 //               (one state's action at a time, first improvement, until no single change
 //               helps) from the naive policy and from `restarts` seeded random policies.
 #include <chrono>
+#include <cmath>
 #include <random>
 
 #include "baselines/common.hpp"
@@ -33,10 +34,57 @@ BaselineSize model_size(const Model& m) {
   return {m.num_states(), m.transitions.num_rows(), m.transitions.nnz(), m.transitions.bytes()};
 }
 
-// Exact objective of the persistent execution of a stationary policy.
-double score(const Model& model, const std::vector<std::uint32_t>& a, const BaselineOptions& o) {
-  return evaluate_policy(model, stationary_policy(model.schedule, a), {o.limits}).objective;
-}
+// The search's caps (--max-iterations: evaluations, --max-sweeps: their sweeps together), its
+// stop flag and its progress line (at most ten a second; the evaluations report none).
+class Search {
+public:
+  Search(const Model& model, const BaselineOptions& o)
+      : model_(model), o_(o), t0_(std::chrono::steady_clock::now()) {
+    limits_ = o.limits;
+    limits_.progress = nullptr;
+  }
+  // Whether another evaluation may run; when not, status() says why.
+  bool may_evaluate() {
+    if (o_.limits.stop && o_.limits.stop->load()) status_ = Status::interrupted;
+    else if (o_.limits.max_iterations && evaluations_ >= *o_.limits.max_iterations) status_ = Status::iteration_limit;
+    else if (o_.limits.max_sweeps && sweeps_ >= *o_.limits.max_sweeps) status_ = Status::sweep_limit;
+    return status_ == Status::converged;
+  }
+  // Exact objective of the persistent execution of a stationary policy; false (status() set)
+  // when the evaluation could not certify it within what is left of the caps.
+  bool score(const std::vector<std::uint32_t>& a, double* value) {
+    if (o_.limits.max_sweeps) limits_.max_sweeps = *o_.limits.max_sweeps - sweeps_;
+    const EvaluationResult ev = evaluate_policy(model_, stationary_policy(model_.schedule, a), {limits_});
+    ++evaluations_;
+    sweeps_ = add_sat(sweeps_, ev.outcome.sweeps);
+    report();
+    if (!ev.outcome.converged()) {
+      status_ = ev.outcome.status;
+      return false;
+    }
+    *value = ev.objective;
+    return true;
+  }
+  Status status() const { return status_; }
+  std::uint64_t evaluations() const { return evaluations_; }
+  std::uint64_t sweeps() const { return sweeps_; }
+
+private:
+  void report() {
+    if (!o_.limits.progress) return;
+    const double now = since(t0_);
+    if (now < last_ + 0.1) return;
+    last_ = now;
+    o_.limits.progress({"stationary", evaluations_, sweeps_, NAN, INFINITY, now, 0});
+  }
+  const Model& model_;
+  const BaselineOptions& o_;
+  Limits limits_;
+  std::chrono::steady_clock::time_point t0_;
+  std::uint64_t evaluations_ = 0, sweeps_ = 0;
+  Status status_ = Status::converged;
+  double last_ = -1.0;
+};
 
 // What naive and stationary hold besides the model: the induced periodic policy, the
 // evaluation's tables and workspace, and a few per-state vectors (choices, standard PI values).
@@ -74,23 +122,23 @@ BaselineResult solve_stationary(const Model& model, const BaselineOptions& optio
   res.solved = model_size(model);
   std::vector<std::uint32_t> best;
   double best_value = -INFINITY;
-  std::uint64_t evaluations = 0;
+  Search search(model, options);
   // |A|^|S| <= limit, computed without overflow.
   std::uint64_t count = 1;
   for (std::uint32_t s = 0; s < S && count <= options.enumeration_limit; ++s) count = mul_sat(count, A);
   const bool enumerate = count <= options.enumeration_limit;
   if (enumerate) {
     std::vector<std::uint32_t> a(S, 0);
-    for (std::uint64_t code = 0; code < count; ++code) {
+    double v = 0;
+    for (std::uint64_t code = 0; code < count && search.may_evaluate(); ++code) {
       std::uint64_t c = code;
       for (std::uint32_t s = 0; s < S; ++s) a[s] = static_cast<std::uint32_t>(c % A), c /= A;
-      const double v = score(model, a, options);
-      ++evaluations;
+      if (!search.score(a, &v)) break;
       if (best.empty() || v > best_value + 1e-12 * std::max(1.0, std::abs(best_value))) best_value = v, best = a;
     }
   } else {
     std::mt19937_64 rng(options.seed);
-    for (std::uint32_t start = 0; start <= options.restarts; ++start) {
+    for (std::uint32_t start = 0; start <= options.restarts && search.may_evaluate(); ++start) {
       std::vector<std::uint32_t> a;
       if (start == 0) {
         a = naive_actions(model, options);
@@ -98,35 +146,38 @@ BaselineResult solve_stationary(const Model& model, const BaselineOptions& optio
         a.resize(S);
         for (auto& x : a) x = static_cast<std::uint32_t>(rng() % A);
       }
-      double v = score(model, a, options);
-      ++evaluations;
+      double v = 0;
+      if (!search.score(a, &v)) break;
+      // A cap or a signal ends the ascent where it is: the best policy so far is kept.
       for (bool improved = true; improved;) {
         improved = false;
-        for (std::uint32_t s = 0; s < S; ++s) {
-          if (options.limits.stop && options.limits.stop->load()) break;
-          for (std::uint32_t b = 0; b < A; ++b) {
+        for (std::uint32_t s = 0; s < S && search.status() == Status::converged; ++s) {
+          for (std::uint32_t b = 0; b < A && search.may_evaluate(); ++b) {
             if (b == a[s]) continue;
             const std::uint32_t keep = a[s];
             a[s] = b;
-            const double w = score(model, a, options);
-            ++evaluations;
-            if (w > v + 1e-12 * std::max(1.0, std::abs(v))) { v = w, improved = true; }
+            double w = 0;
+            if (search.score(a, &w) && w > v + 1e-12 * std::max(1.0, std::abs(v))) { v = w, improved = true; }
             else a[s] = keep;
           }
         }
+        if (search.status() != Status::converged) improved = false;
       }
       if (best.empty() || v > best_value) best_value = v, best = a;
     }
   }
+  if (best.empty()) best.assign(S, 0);  // stopped before the first evaluation finished
   res.extra["search"] = enumerate ? "enumeration" : "coordinate ascent";
-  res.extra["evaluations"] = evaluations;
+  res.extra["evaluations"] = search.evaluations();
   res.extra["stationary_policy"] = best;
   res.policy = stationary_policy(model.schedule, best);
-  // The search itself always ends (at the best policy it found); the evaluations report the rest.
-  Outcome search;
-  search.status = Status::converged;
-  search.iterations = evaluations;
-  evaluate_into(model, options, search, res);
+  // The search ends at the best policy it found (converged), or where a cap or a signal
+  // stopped it; the final evaluation reports the rest.
+  Outcome searched;
+  searched.status = search.status();
+  searched.iterations = search.evaluations();
+  searched.sweeps = search.sweeps();
+  evaluate_into(model, options, searched, res);
   res.outcome.seconds = since(t0);
   return res;
 }

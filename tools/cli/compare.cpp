@@ -1,6 +1,8 @@
 // apsolve --method <baseline> and apsolve --compare (docs/cli.md, "Baselines and --compare").
 #include "cli/compare.hpp"
 
+#include <unistd.h>
+
 #include <cstdio>
 
 #include <chrono>
@@ -43,7 +45,11 @@ BaselineOptions make_baseline_options(const CommonOptions& common, const Baselin
 
 int run_baseline(const Model& model, const std::string& method, const CommonOptions& common,
                  const BaselineRun& run) {
-  const BaselineResult res = solve_baseline(method, model, make_baseline_options(common, run));
+  BaselineOptions bo = make_baseline_options(common, run);
+  ProgressLine progress(common.progress || isatty(STDERR_FILENO));
+  bo.limits.progress = [&](const Progress& p) { progress.update(p); };
+  const BaselineResult res = solve_baseline(method, model, bo);
+  progress.finish();
   const Outcome& o = res.outcome;
   if (o.status == Status::interrupted) return interrupted_exit();
   Solution sol = make_solution(model, {.method = res.method, .outcome = o, .bounds_optimum = false, .objective = res.objective,
@@ -65,7 +71,7 @@ int run_baseline(const Model& model, const std::string& method, const CommonOpti
     fmt::print("solved      {} states, {} (state, action) rows, {} transition entries ({})\n",
                res.solved.states, res.solved.actions, res.solved.entries, format_bytes(res.solved.bytes));
     fmt::print("status      {} after {} iteration(s), {:.3f} s\n",
-               o.converged() ? "converged" : "not converged", o.iterations, o.seconds);
+               to_string(o.status), o.iterations, o.seconds);
     fmt::print("objective   {:.10g}   exact value of the produced policy under persistence "
                "(evaluation bound {:.3g})\n", res.objective, o.error_bound);
     print_values(model, res.values, run.show);
@@ -79,17 +85,22 @@ int run_compare(const Model& model, const CommonOptions& common, const BaselineR
   std::vector<Row> rows;
   SolveOptions so = make_solve_options(common);
   so.limits.memory_limit = run.budget;  // the caller's --budget, else --memory-limit
+  // One progress line per method (its name leads the line), on a terminal or with --progress.
+  ProgressLine progress(common.progress || isatty(STDERR_FILENO));
+  so.limits.progress = [&](const Progress& p) { progress.update(p); };
   {
     reset_peak_rss();
     const auto t0 = clock::now();
     const SolveResult r = solve_ap_pi(model, so);
+    progress.finish();
     if (r.outcome.status == Status::interrupted) return interrupted_exit();
     Row row{"ap-pi", "", r.objective, std::chrono::duration<double>(clock::now() - t0).count(),
             model.num_states(), model.transitions.num_rows(), model.transitions.nnz(),
             peak_rss_bytes(), r.outcome.converged()};
     rows.push_back(row);
   }
-  const BaselineOptions bo = make_baseline_options(common, run);
+  BaselineOptions bo = make_baseline_options(common, run);
+  bo.limits.progress = so.limits.progress;
   for (const std::string& name : baseline_names()) {
     Row row;
     row.method = name;
@@ -97,6 +108,7 @@ int run_compare(const Model& model, const CommonOptions& common, const BaselineR
       reset_peak_rss();
       const auto t0 = clock::now();
       const BaselineResult r = solve_baseline(name, model, bo);
+      progress.finish();
       row.seconds = std::chrono::duration<double>(clock::now() - t0).count();
       row.objective = r.objective;
       row.states = r.solved.states, row.actions = r.solved.actions, row.entries = r.solved.entries;
@@ -104,6 +116,7 @@ int run_compare(const Model& model, const CommonOptions& common, const BaselineR
       row.peak = peak_rss_bytes();
       if (r.outcome.status == Status::interrupted) return interrupted_exit();
     } catch (const ResourceError& e) {
+      progress.finish();
       row.skipped = e.what();
     }
     rows.push_back(row);
