@@ -21,6 +21,11 @@ if(APSOLVE_BUILD_TOOLS)
   add_test(NAME cli_output_safety COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_output_safety.sh
            ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli_output_safety PROPERTIES TIMEOUT 300)
+  # Files that change while read, simulations under signals, memory limits on endless input,
+  # the baselines' caps and progress, invalid UTF-8, option messages (issue 36).
+  add_test(NAME robustness COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness.sh
+           ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(robustness PROPERTIES TIMEOUT 300)
 endif()
 
 if(APSOLVE_APAC_ENABLED)
