@@ -20,26 +20,49 @@ namespace {
 
 using nlohmann::json;
 
-json to_json(py::handle v) {
+// `at` names the value in the caller's terms (factors[1].persistence, states[3]) for the
+// ValueErrors of what JSON cannot hold: integers past 64 bits, text with lone surrogates.
+json to_json(py::handle v, const std::string& at) {
   if (v.is_none()) return nullptr;
   if (PyBool_Check(v.ptr())) return v.cast<bool>();
   if (PyFloat_Check(v.ptr())) return v.cast<double>();
   if (PyLong_Check(v.ptr()) || (PyIndex_Check(v.ptr()) && !PyUnicode_Check(v.ptr()))) {
     const py::int_ i = py::reinterpret_steal<py::int_>(PyNumber_Index(v.ptr()));
     if (!i) throw py::error_already_set();
-    if (py::int_(0) > i) return i.cast<std::int64_t>();
-    return i.cast<std::uint64_t>();
+    int overflow = 0;
+    const long long s = PyLong_AsLongLongAndOverflow(i.ptr(), &overflow);
+    if (overflow == 0) return s < 0 ? json(static_cast<std::int64_t>(s)) : json(static_cast<std::uint64_t>(s));
+    const unsigned long long u = overflow > 0 ? PyLong_AsUnsignedLongLong(i.ptr()) : 0;
+    if (overflow < 0 || PyErr_Occurred()) {
+      PyErr_Clear();
+      throw py::value_error(fmt::format("{}: {} is out of range (integers from -2^63 to 2^64 - 1)", at,
+                                        py::repr(i).cast<std::string>()));
+    }
+    return static_cast<std::uint64_t>(u);
   }
-  if (PyUnicode_Check(v.ptr())) return v.cast<std::string>();
+  if (PyUnicode_Check(v.ptr())) {
+    Py_ssize_t n = 0;
+    const char* text = PyUnicode_AsUTF8AndSize(v.ptr(), &n);
+    if (!text) {  // a lone surrogate ("\udc80") has no UTF-8 form
+      PyErr_Clear();
+      throw py::value_error(fmt::format("{}: {} is not valid text (it holds a lone surrogate, which "
+                                        "has no UTF-8 form)", at, py::repr(v).cast<std::string>()));
+    }
+    return std::string(text, static_cast<std::size_t>(n));
+  }
   if (py::isinstance<py::dict>(v)) {
     json out = json::object();
-    for (auto [key, value] : v.cast<py::dict>())
-      out[py::str(key).cast<std::string>()] = to_json(value);
+    for (auto [key, value] : v.cast<py::dict>()) {
+      const json k = to_json(py::str(key), at + " key");
+      const std::string name = k.get<std::string>();
+      out[name] = to_json(value, at.empty() ? name : at + "." + name);
+    }
     return out;
   }
   if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
     json out = json::array();
-    for (py::handle item : v.cast<py::sequence>()) out.push_back(to_json(item));
+    std::size_t k = 0;
+    for (py::handle item : v.cast<py::sequence>()) out.push_back(to_json(item, fmt::format("{}[{}]", at, k++)));
     return out;
   }
   if (PyNumber_Check(v.ptr())) return v.cast<double>();  // numpy floating scalars
@@ -86,7 +109,7 @@ py::array_t<T> exact(const py::array& a, const char* name) {
 ModelPtr build_model(const py::dict& header, const py::array& indptr_in,
                      const py::array& indices_in, const py::array& data_in,
                      const py::array& reward_in, const py::object& where) {
-  json doc = to_json(header);
+  json doc = to_json(header, "");
   doc["format"] = "fa-mdp/1";
   // One placeholder rule: the loader checks the header; the rows come from the arrays below.
   doc["transitions"] = json::array({{{"state", "*"}, {"action", "*"},

@@ -248,12 +248,17 @@ py::dict simulate_policy(const ModelPtr& model, const py::sequence& policy_table
   const PeriodicPolicy policy = policy_from_python(policy_tables);
   TableLayout(model->schedule, model->num_states()).check(policy);
   if (episodes == 0 || horizon == 0) throw py::value_error("episodes and horizon must be positive");
+  Interruptible guard;  // Ctrl-C stops the simulation through its stop flag
   SimulationResult r;
   {
     py::gil_scoped_release release;
-    r = simulate(*model, policy, {episodes, horizon, seed});
+    r = simulate(*model, policy, {episodes, horizon, seed, guard.flag()});
   }
-  if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+  guard.raise_if_interrupted();
+  if (r.interrupted) {  // stopped, and the script's own SIGINT handler raised nothing
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    throw py::error_already_set();
+  }
   py::dict d;
   d["mean"] = r.mean, d["std_error"] = r.std_error;
   d["ci_low"] = r.ci_low, d["ci_high"] = r.ci_high;
