@@ -285,6 +285,8 @@ TEST_CASE("properties: Figure 1, the goal is reached surely, but not before step
   const PropertyResult pmax = check(m, "Pmax=? [ F \"goal\" ]");
   CHECK(pmax.lower == 1.0);
   CHECK(pmax.upper == 1.0);
+  // Its policy reaches s3 from s0 surely, which no stationary policy does (docs/figure1.md).
+  CHECK(ref::policy_reach_probability(m, pmax.policy, {1, 1, 1, 1}, {0, 0, 0, 1})[0] == doctest::Approx(1.0).epsilon(1e-12));
   CHECK(check(m, "Pmin=? [ F \"goal\" ]").upper == 0.0);  // stay in s0
   CHECK(check(m, "Pmax=? [ !\"start\" U \"goal\" ]").result == 0.0);  // the start state is not allowed
   // Expected reward until the goal: 0 (every step before s3 has reward 0, and the policy that
@@ -382,8 +384,15 @@ TEST_CASE("properties: the bounds contain the reference's value on random models
     for (bool mx : {true, false}) {
       const std::string dir = mx ? "max" : "min";
       check_contains(check(m, "P" + dir + "=? [ F \"goal\" ]", tol), ref::reach_probability(m, all, goal, mx).values, tol);
-      check_contains(check(m, "P" + dir + "=? [ \"safe\" U \"goal\" ]", tol),
-                     ref::reach_probability(m, safe, goal, mx).values, tol);
+      const PropertyResult until = check(m, "P" + dir + "=? [ \"safe\" U \"goal\" ]", tol);
+      check_contains(until, ref::reach_probability(m, safe, goal, mx).values, tol);
+      // The returned policy attains the value (up to the tolerance), executed as Eq. 4 says.
+      const std::vector<double> attained = ref::policy_reach_probability(m, until.policy, safe, goal);
+      for (std::uint32_t s = 0; s < m.num_states(); ++s) {
+        INFO("policy value of state ", s, ": ", attained[s], " in [", until.lower_values[s], ", ", until.upper_values[s], "]");
+        CHECK(attained[s] >= until.lower_values[s] - 1e-7);
+        CHECK(attained[s] <= until.upper_values[s] + 1e-7);
+      }
       check_contains(check(m, "R" + dir + "=? [ F \"goal\" ]", tol), ref::reach_reward(m, goal, mx).values, tol);
       check_contains(check(m, "R" + dir + "=? [ F \"goal\" | \"safe\" ]", tol),
                      ref::reach_reward(m, [&] { auto g = goal; for (std::size_t s = 0; s < g.size(); ++s) g[s] |= safe[s]; return g; }(), mx).values, tol);

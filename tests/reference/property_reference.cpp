@@ -237,4 +237,23 @@ PropertyValues bounded(const apsolve::Model& m, const std::vector<char>& hold_st
   return out;
 }
 
+std::vector<double> policy_reach_probability(const apsolve::Model& m, const apsolve::PeriodicPolicy& pi,
+                                             const std::vector<char>& hold_states,
+                                             const std::vector<char>& goal_states) {
+  const Augmented g(m);
+  std::vector<std::uint32_t> chosen(g.nodes());
+  std::vector<char> unknown(g.nodes());
+  std::vector<double> fixed(g.nodes(), 0.0);
+  for (std::uint64_t v = 0; v < g.nodes(); ++v) {
+    const std::uint32_t t = g.phase(v), s = g.state(v);
+    chosen[v] = pi.actions[t][std::uint64_t{s} * g.d.fixed_count(t) + g.d.fixed_index(t, g.prev(v))];
+    unknown[v] = hold_states[s] && !goal_states[s];
+    fixed[v] = goal_states[s] ? 1.0 : 0.0;
+  }
+  const std::vector<double> x = evaluate(g, chosen, unknown, fixed, false);
+  std::vector<double> out;
+  for (std::uint32_t s = 0; s < g.S; ++s) out.push_back(x[g.node0(s)]);
+  return out;
+}
+
 }  // namespace ref

@@ -27,4 +27,9 @@ PropertyValues reach_reward(const apsolve::Model& m, const std::vector<char>& go
 PropertyValues bounded(const apsolve::Model& m, const std::vector<char>& hold,
                        const std::vector<char>& goal, std::uint32_t k, bool reward, bool maximise);
 
+// The probability of (hold U goal) under a library policy (executed by Eq. 4 with digits), per
+// state at phase 0: the exact value of the chain it induces on the augmented MDP.
+std::vector<double> policy_reach_probability(const apsolve::Model& m, const apsolve::PeriodicPolicy& policy,
+                                             const std::vector<char>& hold, const std::vector<char>& goal);
+
 }  // namespace ref
