@@ -310,8 +310,10 @@ TrainResult train(const EnvFactory& make_env, const TrainOptions& o, const Train
     fb.push(applied);
     fb.build(next_obs, static_cast<std::uint32_t>(t % L), next_feat);
     const bool time_limit = t >= env->max_episode_steps();
+    const bool stored_terminal = r.terminal || (o.time_limit_terminal && time_limit);
     buffer.add(feat, layout.stores_applied_action ? applied : std::span<const float>(action),
-               r.reward, next_feat, r.terminal || (o.time_limit_terminal && time_limit));
+               r.reward, next_feat, stored_terminal);
+    if (cb.on_store) cb.on_store(stored_terminal, time_limit);
     ep_return += r.reward;
     std::copy(applied.begin(), applied.end(), prev.begin());
     std::swap(obs, next_obs);

@@ -115,6 +115,30 @@ TEST_SUITE("apac: authors_settings") {
     CHECK_THROWS_AS(Agent(space, layout_for(Algorithm::ap_ac, space, 3), options), std::invalid_argument);
   }
 
+  TEST_CASE("time-limit ends are stored as terminal only with time_limit_terminal") {
+    // figure1-slippery never ends by itself: every episode ends at its limit of H steps.
+    const auto factory = task_factory(std::string(APSOLVE_SOURCE_DIR) + "/models/figure1-slippery.json");
+    const auto limit = factory()->max_episode_steps();
+    for (bool terminal : {false, true}) {
+      CAPTURE(terminal);
+      auto o = short_run(2 * limit + 7);
+      o.time_limit_terminal = terminal;
+      std::uint64_t stored = 0, ends = 0, marked = 0;
+      TrainCallbacks cb;
+      cb.on_store = [&](bool stored_terminal, bool time_limit) {
+        ++stored;
+        ends += time_limit;
+        marked += stored_terminal;
+        CHECK(time_limit == (stored % limit == 0));
+        CHECK(stored_terminal == (terminal && time_limit));
+      };
+      train(factory, o, cb);
+      CHECK(stored == 2 * limit + 7);
+      CHECK(ends == 2);
+      CHECK(marked == (terminal ? 2u : 0u));
+    }
+  }
+
   TEST_CASE("a saved actor replays its evaluation's returns") {
     const std::string figure1 = std::string(APSOLVE_SOURCE_DIR) + "/models/figure1-slippery.json";
     for (const auto& [task, steps] : {std::pair{std::string("hopper"), 300}, std::pair{figure1, 400}}) {

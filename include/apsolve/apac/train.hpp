@@ -129,6 +129,9 @@ struct TrainCallbacks {
   std::function<void(const UpdateStats&)> on_update;  // after each gradient step
   // After each checkpoint is written; `step` is the next step the run will take.
   std::function<void(std::uint64_t step)> on_checkpoint;
+  // After each transition is stored: whether it was stored as terminal, and whether it ended
+  // its episode by the time limit.
+  std::function<void(bool stored_terminal, bool time_limit)> on_store;
 };
 
 // On resume, on_evaluation is first called for each evaluation the checkpoint holds.
