@@ -8,7 +8,16 @@ endif()
 option(APSOLVE_BUILD_TESTS "Build the doctest suites" ON)
 option(APSOLVE_BUILD_TOOLS "Build apsolve, apgen and the benchmarks" ON)
 option(APSOLVE_BUILD_PROOFS_CHECK "Build the proofs-check program" ON)
-option(APSOLVE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+# ON by default with the toolchain the project is built and tested with (Debian 12's GCC 12), so
+# that the README's build command and the checks (tools/check.sh, which asks for ON) configure
+# build/ alike and the checks rebuild nothing the first command built.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
+   AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  set(APSOLVE_WARNINGS_DEFAULT ON)
+else()
+  set(APSOLVE_WARNINGS_DEFAULT OFF)
+endif()
+option(APSOLVE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (default ON with GCC 12)" ${APSOLVE_WARNINGS_DEFAULT})
 option(APSOLVE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(APSOLVE_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only; implies ASan+UBSan)" OFF)
 option(APSOLVE_WITH_APAC "Build the AP-AC module (libtorch + MuJoCo) when both are found" ON)
@@ -128,5 +137,6 @@ message(STATUS "  AP-AC module      : ${APSOLVE_APAC_ENABLED} (requested: ${APSO
 message(STATUS "  Python package    : ${APSOLVE_PYTHON_ENABLED} (requested: ${APSOLVE_WITH_PYTHON}${APSOLVE_PYTHON_SUMMARY})")
 message(STATUS "  PETSc/MPI engine  : ${APSOLVE_PETSC_ENABLED} (requested: ${APSOLVE_WITH_PETSC}; PETSc ${PETSC_VERSION}, ${MPIEXEC_EXECUTABLE})")
 message(STATUS "  every module      : ${APSOLVE_REQUIRE_ALL} (APSOLVE_REQUIRE_ALL)")
+message(STATUS "  warnings = errors : ${APSOLVE_WARNINGS_AS_ERRORS} (APSOLVE_WARNINGS_AS_ERRORS)")
 message(STATUS "")
 apsolve_write_package_list()

@@ -16,7 +16,7 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
-#include "apsolve/solvers.hpp"
+#include "apsolve/request.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -69,20 +69,7 @@ int main(int argc, char** argv) {
     }
   }
   const apsolve::Model model = apsolve::make_figure1();
-  const apsolve::SolveResult r = apsolve::solve_ap_pi(model);
-  apsolve::Solution s;
-  s.model = model.name;
-  s.method = r.method;
-  s.discount = model.discount;
-  s.persistence = model.schedule.persistence();
-  s.period = model.period();
-  s.converged = r.outcome.converged();
-  s.objective = r.objective;
-  s.states = model.states;
-  s.values = r.values;
-  s.error_bound = r.outcome.error_bound;
-  s.policy = r.policy;
-  s.iterations = r.outcome.iterations;
+  const apsolve::Solution s = apsolve::solve(model, apsolve::Request{}).solution;  // the front door
   put(out / "solution_json" / "figure1-ap-pi.json", apsolve::solution_to_json(s, model).dump(1));
   std::printf("make_seeds: %d model seeds as JSON, %d also as CBOR and MessagePack, %d binary "
               "as they are, 1 solution\n", copied, encoded, binary);

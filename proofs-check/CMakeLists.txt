@@ -7,7 +7,7 @@ endif()
 
 file(GLOB PROOFS_CHECK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(proofs_check ${PROOFS_CHECK_SOURCES})
-target_link_libraries(proofs_check PRIVATE apsolve apsolve_reference CLI11::CLI11 apsolve_warnings)
+target_link_libraries(proofs_check PRIVATE apsolve apsolve_reference CLI11::CLI11 fmt::fmt Eigen3::Eigen apsolve_warnings)
 # The shipped models (models/figure1.json) are found through the source tree by default.
 target_compile_definitions(proofs_check PRIVATE APSOLVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(proofs_check PROPERTIES OUTPUT_NAME proofs-check

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "apsolve/operators.hpp"
+#include "apsolve/request.hpp"
 #include "apsolve/solvers.hpp"
 #include "properties.hpp"
 #include "reference.hpp"
@@ -194,6 +195,35 @@ void policy_constructors(const Model& m, std::mt19937_64& rng, const Context& ct
               [&] { return std::string("PhaseOperators::random_policy changes a factor that is not free"); });
 }
 
+// The front door (apsolve/request.hpp) is the path every face takes: its answers must be the
+// solvers' own, bit for bit, and AP-PI's and AP-VI's bounds must contain the reference optimum.
+void front_door(const Model& m, std::mt19937_64&, const Context&, Tally& tally) {
+  const ref::Digits d(m);
+  const ref::Optimum opt = ref::augmented_optimum(m, d);
+  for (const char* method : {"ap-pi", "ap-vi"}) {
+    apsolve::Request request;
+    request.method = method;
+    request.limits.threads = 1;
+    request.limits.tolerance = 1e-9;
+    const apsolve::Answer a = apsolve::solve(m, request);
+    const apsolve::SolveResult direct = request.method == "ap-pi" ? apsolve::solve_ap_pi(m, apsolve::solve_options(request))
+                                                                  : apsolve::solve_ap_vi(m, apsolve::solve_options(request));
+    const bool same = a.solution.values == direct.values && a.solution.policy.actions == direct.policy.actions &&
+                      a.outcome.error_bound == direct.outcome.error_bound && a.outcome.sweeps == direct.outcome.sweeps &&
+                      a.solution.error_bound == direct.outcome.error_bound;
+    tally.check(same, same ? -INFINITY : INFINITY,
+                [&] { return fmt::format("{}: the front door's answer differs from the solver's", method); });
+    for (std::uint32_t s = 0; s < m.num_states(); ++s) {
+      const double vs = opt.at(0, s, 0), allowed = a.outcome.error_bound + opt.bound0 + slack(vs);
+      const double err = std::abs(a.solution.values[s] - vs);
+      tally.check(err <= allowed, err / allowed, [&] {
+        return fmt::format("{} via the front door: V({}) = {:.17g}, optimum {:.17g} (bound {:.3g})", method, s,
+                           a.solution.values[s], vs, a.outcome.error_bound);
+      });
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<Property> solver_properties() {
@@ -206,6 +236,8 @@ std::vector<Property> solver_properties() {
        evaluation_solves},
       {"Policy constructors", "initial, stationary and random policies equal (or are shaped as) the reference's",
        Scope::family, policy_constructors},
+      {"Front door", "apsolve::solve gives the solvers' own answers, and its bounds contain the reference optimum",
+       Scope::family, front_door},
       {"Parallel sweeps", "with 2 and 3 threads on models with nnz >= 2^15, the same values and policies as 1 thread",
        Scope::parallel, parallel_sweeps},
   };

@@ -39,7 +39,7 @@ endif()
 
 pybind11_add_module(apsolve_python MODULE NO_EXTRAS
   src/module.cpp src/arrays.cpp src/solve.cpp)
-target_link_libraries(apsolve_python PRIVATE apsolve apsolve_warnings)
+target_link_libraries(apsolve_python PRIVATE apsolve fmt::fmt apsolve_warnings)
 set_target_properties(apsolve_python PROPERTIES OUTPUT_NAME _apsolve
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/apsolve)
 # The static library goes into a shared object.

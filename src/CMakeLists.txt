@@ -4,6 +4,7 @@ add_library(apsolve
   output_file.cpp
   schedule.cpp
   model.cpp
+  model_sink.cpp
   policy.cpp
   model_checks.cpp
 )
@@ -11,16 +12,19 @@ add_library(apsolve
 file(GLOB APSOLVE_MODULE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/format/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/solvers/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/solvers/evaluation/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/generators/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/baselines/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/analysis/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/properties/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/report/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/report/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/front_door/*.cpp)
 target_sources(apsolve PRIVATE ${APSOLVE_MODULE_SOURCES})
 target_compile_features(apsolve PUBLIC cxx_std_20)
 target_include_directories(apsolve PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_include_directories(apsolve PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Only what the public headers use is PUBLIC: nlohmann::json (format.hpp) and OpenMP.
 target_link_libraries(apsolve
-  PUBLIC nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE SuiteSparse::UMFPACK Boost::graph apsolve_warnings)
+  PUBLIC nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
+  PRIVATE fmt::fmt Eigen3::Eigen SuiteSparse::UMFPACK Boost::graph apsolve_warnings)

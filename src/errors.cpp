@@ -1,10 +1,19 @@
 #include "apsolve/errors.hpp"
 
+#include <cstdint>
+
 #include <fmt/format.h>
 
-#include "apsolve/limits.hpp"
-
 namespace apsolve {
+
+std::string format_bytes(std::uint64_t bytes) {
+  if (bytes == UINT64_MAX) return "more than 16 EiB";
+  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+  double v = static_cast<double>(bytes);
+  int u = 0;
+  while (v >= 1024.0 && u < 6) v /= 1024.0, ++u;
+  return u == 0 ? fmt::format("{} B", bytes) : fmt::format("{:.2f} {}", v, units[u]);
+}
 
 InputError::InputError(std::string file, std::string pointer, std::string problem)
     : std::runtime_error(fmt::format("{}: at {}: {}", file, pointer.empty() ? "/" : pointer,

@@ -2,8 +2,6 @@
 
 #include <unistd.h>
 
-#include <fmt/format.h>
-
 #include "apsolve/errors.hpp"
 
 namespace apsolve {
@@ -25,15 +23,6 @@ std::uint64_t mul_sat(std::uint64_t a, std::uint64_t b) {
 std::uint64_t add_sat(std::uint64_t a, std::uint64_t b) {
   std::uint64_t r;
   return __builtin_add_overflow(a, b, &r) ? UINT64_MAX : r;
-}
-
-std::string format_bytes(std::uint64_t bytes) {
-  if (bytes == UINT64_MAX) return "more than 16 EiB";
-  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
-  double v = static_cast<double>(bytes);
-  int u = 0;
-  while (v >= 1024.0 && u < 6) v /= 1024.0, ++u;
-  return u == 0 ? fmt::format("{} B", bytes) : fmt::format("{:.2f} {}", v, units[u]);
 }
 
 }  // namespace apsolve

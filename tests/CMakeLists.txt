@@ -1,7 +1,7 @@
 # One doctest executable; every tests/test_*.cpp is a suite named after what it proves.
 file(GLOB APSOLVE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(apsolve_tests main.cpp ${APSOLVE_TEST_SOURCES})
-target_link_libraries(apsolve_tests PRIVATE apsolve apsolve_reference doctest::doctest apsolve_warnings)
+target_link_libraries(apsolve_tests PRIVATE apsolve apsolve_reference doctest::doctest fmt::fmt Eigen3::Eigen apsolve_warnings)
 target_compile_definitions(apsolve_tests PRIVATE
   APSOLVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   APSOLVE_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -136,6 +136,8 @@ def main():
     run(apsolve, fig, "-q", "-o", "figure1-solution.json", cwd=d)
     run(apsolve, "report", "figure1-solution.json", fig, "-o", "figure1.html", "-q", cwd=d)
     fig_sol = json.loads((d / "figure1-solution.json").read_text())
+    # The same page straight from a solve (--report), and from --compare.
+    run(apsolve, fig, "-q", "--report", "figure1-direct.html", cwd=d)
 
     # Traffic: --compare's table and a simulation beside the AP-PI solution.
     run(apgen, "traffic", "--rows", "1", "--cols", "2", "--persistence", "2,3", "-o", "traffic.json", cwd=d)
@@ -145,6 +147,7 @@ def main():
         "--simulate", "--episodes", "200", "--horizon", "200", "-o", "traffic.html", "-q", cwd=d)
     traffic_sol = json.loads((d / "traffic-solution.json").read_text())
     compare = json.loads((d / "traffic-compare.json").read_text())
+    run(apsolve, "traffic.json", "--compare", "-q", "--report", "traffic-direct.html", cwd=d)
 
     # A property's result (the keys a property run adds to its solution).
     prop_sol = dict(fig_sol, property='Pmax=? [ F "goal" ]', result=0.8125, bounds=[0.8125, 0.8125000001])
@@ -185,6 +188,13 @@ def main():
             driver.set_window_size(1200, 1900)
             driver.execute_script("window.scrollTo(0, 0)")
             driver.save_screenshot(str(args.screenshot))
+
+        load(driver, d / "figure1-direct.html")
+        check_common(driver, "figure1 (--report)", fig_sol)
+        load(driver, d / "traffic-direct.html")
+        check_common(driver, "traffic (--compare --report)", traffic_sol)
+        check(count(driver, "#compare table.compare tbody tr") == len(compare["rows"]),
+              "traffic (--compare --report): one compare row per method")
 
         load(driver, d / "traffic.html")
         check_common(driver, "traffic", traffic_sol)

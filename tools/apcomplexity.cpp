@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"states", "factors", "sizes", "period", "successors"}));
   app.add_option("--methods", methods, "only these methods, comma-separated (the others are listed as skipped)")
       ->delimiter(',')
-      ->check(CLI::IsMember(method_names()));
+      ->check(CLI::IsMember(complexity::method_names()));
   CLI11_PARSE_OR_USAGE(app, argc, argv);
   return cli::guarded_main([&] {
     // One thread everywhere, including the parts that take the OpenMP default (the baselines'
@@ -181,7 +181,7 @@ int main(int argc, char** argv) {
       cfg.plain_max_ops = 1e8;
     }
     cfg.repeat_below = cfg.cap_seconds / 10;
-    cfg.budget = budget_text.empty() ? (quick ? 256ull << 20 : 4ull << 30) : cli::parse_bytes(budget_text);
+    cfg.budget = budget_text.empty() ? (quick ? 256ull << 20 : 4ull << 30) : cli::parse_bytes(budget_text, "--budget");
     std::vector<Plan> plans = make_plans(quick, seed);
     if (!only.empty())
       std::erase_if(plans, [&](const Plan& p) { return std::find(only.begin(), only.end(), p.axis.name) == only.end(); });
@@ -215,7 +215,7 @@ int main(int argc, char** argv) {
                    plan.axis.name, p.x, p.label, p.kernel.cycle_s, 100 * p.kernel.triad_fraction, p.kernel.improve_s,
                    std::isfinite(p.kernel.improve_plain_s) ? fmt::format("{:.3g} s", p.kernel.improve_plain_s)
                                                            : "skipped (" + p.kernel.plain_reason + ")");
-        for (const std::string& method : method_names()) {
+        for (const std::string& method : complexity::method_names()) {
           Trend& tr = trend[method];
           MethodRow row;
           std::string why = refused_by_budget(method, model, cfg) ? "" : predict_skip(tr, p.x, cfg.cap_seconds);

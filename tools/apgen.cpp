@@ -113,7 +113,7 @@ int generate(const std::string& family, const Output& out, const std::function<M
   if (out.dry_run || !out.quiet) describe(family, z, factors, encoding, seekable);
   check_memory(
       fmt::format("apgen {} ({} pairs, {} entries, written as fa-mdp/1)", family, z.pairs, z.nnz),
-      writing_bytes(z, factors, encoding, seekable), out.memory_limit ? out.memory_limit : default_memory_limit());
+      writing_bytes(z, factors, encoding, seekable), memory_limit_or_default(out.memory_limit));
   if (out.dry_run) return cli::kExitSolved;
   cli::check_paths({}, {{"--output", out.path}}, false);
   const std::unique_ptr<ModelSink> writer = model_writer(out.path, z, cli::output_options());

@@ -52,7 +52,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
                "distributed over MPI ranks with PETSc: mpirun -n N apsolve-mpi MODEL.", "apsolve-mpi"};
   std::string model_path, output, method = "ap-pi", order = "none";
   CommonOptions common;
-  common.solve.limits.threads = 1;  // one thread per rank unless asked
+  common.request.limits.threads = 1;  // one thread per rank unless asked
   bool quiet = false;
   std::size_t show = 10;
   app.add_option("model", model_path, "fa-mdp/1 model (.json, .cbor, .msgpack, or .fab: each rank reads its rows)")->required();
@@ -78,11 +78,19 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     if (rank == 0) fmt::print(stderr, "apsolve-mpi: error: {}\nRun 'apsolve-mpi --help' for usage.\n", e.what());
     return kExitBadInput;
   }
-  if (common.solve.evaluation == Evaluation::direct) {
+  if (common.request.evaluation == Evaluation::direct) {
     if (rank == 0) fmt::print(stderr, "apsolve-mpi: error: --evaluation direct is serial only; use sweeps or krylov\n");
     return kExitBadInput;
   }
-  SolveOptions opts = make_solve_options(common);
+  Request request = make_request(common);
+  request.method = method;
+  try {
+    admit_request(request);  // the front door's refusals, before the model is read
+  } catch (const RequestError& e) {
+    if (rank == 0) fmt::print(stderr, "error: {}\n", e.what());
+    return kExitBadInput;
+  }
+  SolveOptions opts = solve_options(request);
   const std::uint64_t limit = opts.limits.memory_bytes();
 
   // A .fab container is read by range: every rank reads the header and its own rows, and rank
@@ -105,6 +113,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
       if (order == "rcm" && rank == 0) perm = mpi::cuthill_mckee_order(load_model(model_path, {limit}));
     } else {
       loaded = load_model(model_path, {limit});
+      admit_model(loaded, model_path);  // the message apsolve gives
       if (order == "rcm") {
         perm = mpi::cuthill_mckee_order(loaded);
         loaded = mpi::renumber_states(loaded, perm);
@@ -131,6 +140,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     } else {
       slice = mpi::slice_rows(model, range.first, range.count);
     }
+    if (file) admit_model(slice.local, model_path);  // each rank its own rows
     std::uint64_t bytes = PhaseOperators::workspace_bytes(slice.local, opts.limits.threads);
     for (std::uint32_t t = 0; t < model.period(); ++t)
       bytes = add_sat(bytes, mul_sat(model.schedule.fixed_count(t), 8ull * slice.columns() + 4ull * slice.count));
@@ -161,6 +171,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     return 128 + sig;
   }
   int rc = res.outcome.converged() ? kExitSolved : kExitNotConverged;
+  Answer answer;
   if (rank == 0) {
     if (!perm.empty()) {
       restore_order(perm, model.schedule, res);
@@ -171,7 +182,8 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
       }
     }
     try {
-      Solution sol = solve_solution(model, res, opts);
+      answer = answer_from(model, std::move(res), request);
+      Solution& sol = answer.solution;
       sol.extra["ranks"] = size;
       if (!output.empty()) write_solution(sol, model, output, opts.limits.memory_limit);
     } catch (const std::exception& e) {
@@ -180,15 +192,15 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     }
     if (rc != kExitFailure && !quiet && output != "-") {
       print_model_summary(model, model_path, entries);
-      fmt::print("method      {}{}, {} rank(s) x {} thread(s)\n", res.method, evaluation_label(res, opts),
+      fmt::print("method      {}{}, {} rank(s) x {} thread(s)\n", method, evaluation_label(answer, request),
                  size, opts.limits.threads ? opts.limits.threads : default_threads());
       const mpi::ExchangeStats& ex = ops.exchange_stats();
       fmt::print("ranks       order {}, ghost fraction {:.4f}, {} ghost states, {} bytes exchanged per cycle\n",
                  order, ex.ghost_fraction, ex.ghost_states, ex.bytes_per_cycle);
-      if (res.outcome.sweeps > 0 && method == "ap-pi" && res.evaluation.method == Evaluation::sweeps)
-        fmt::print("per sweep   {:.4f} s (evaluation time / sweeps)\n", res.evaluation_seconds / double(res.outcome.sweeps));
-      print_solve_status(res);
-      print_values(model, res.values, show);
+      if (answer.outcome.sweeps > 0 && answer.evaluates && answer.evaluation.method == Evaluation::sweeps)
+        fmt::print("per sweep   {:.4f} s (evaluation time / sweeps)\n", answer.evaluation_seconds / double(answer.outcome.sweeps));
+      print_solve_status(answer);
+      print_values(model, answer.solution.values, show);
       if (!output.empty()) fmt::print("wrote       {}\n", output);
     }
   }

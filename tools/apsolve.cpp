@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -15,6 +16,8 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/limits.hpp"
+#include "apsolve/properties.hpp"
+#include "apsolve/report.hpp"
 #include "apsolve/simulation.hpp"
 #include "apsolve/solvers.hpp"
 #include "apsolve/version.hpp"
@@ -27,24 +30,54 @@ using namespace apsolve::cli;
 
 namespace {
 
+// A property run's outputs and summary (docs/cli.md, "Properties").
+int report_property(const Model& model, const std::string& model_path, const Answer& a, const std::string& output,
+                    const std::string& dot_path, const std::string& report_path, std::size_t show, bool quiet,
+                    std::uint64_t memory_limit) {
+  const Solution& sol = a.solution;
+  const PropertyResult& r = *a.property;
+  if (!output.empty()) write_solution(sol, model, output, memory_limit);
+  if (!dot_path.empty()) write_policy_dot(model, sol.policy, dot_path, memory_limit, quiet);
+  if (!report_path.empty()) {
+    ReportExtras extras;
+    extras.model_path = model_path;
+    write_report(model, sol, extras, report_path, output_options());
+  }
+  if (!quiet) {
+    auto number = [](double v) { return std::isinf(v) ? std::string("inf") : fmt::format("{:.10g}", v); };
+    print_model_summary(model, model_path);
+    fmt::print("property    {}\n", r.property.text);
+    fmt::print("status      {} after {} sweep(s), {:.3f} s (product: {} nodes, {} rows)\n",
+               to_string(r.outcome.status), r.outcome.iterations, r.outcome.seconds, r.product_nodes, r.product_rows);
+    fmt::print("result      {}   certified enclosure [{}, {}]\n", number(r.result), number(r.lower), number(r.upper));
+    print_values(model, sol.values, show);
+    if (r.property.bounded())
+      fmt::print("policy      one decision rule per step, {} step(s)\n", r.steps.steps());
+    if (!output.empty()) fmt::print("wrote       {}\n", output);
+    if (!report_path.empty()) fmt::print("report      {}\n", report_path);
+  }
+  return a.outcome.converged() ? 0 : 1;
+}
+
 int run_solve(int argc, char** argv) {
   CLI::App app{"Solve an FA-MDP with multiple action persistences for the optimal L-periodic "
                "policy (AP-PI, Algorithm 1; or AP-VI, Eq. 11).\n"
                "Subcommands: apsolve evaluate MODEL SOLUTION, apsolve simulate MODEL SOLUTION, "
-               "apsolve convert IN OUT.",
+               "apsolve convert IN OUT, apsolve report SOLUTION MODEL -o FILE.html.",
                "apsolve"};
   std::string model_path, output, method = "ap-pi";
   CommonOptions common;
   bool quiet = false, reachable = false, compare = false;
   std::size_t show = 10;
   std::uint64_t budget = 0;
-  std::vector<std::string> methods{"ap-pi", "ap-vi"};
-  for (const auto& b : baseline_names()) methods.push_back(b);
   app.add_option("model", model_path, "fa-mdp/1 model (.json, .cbor, .msgpack, .fab)")->required();
   app.add_option("--method", method, "ap-pi, ap-vi, or a baseline of Sec. 3: exhaustive, "
-                 "augmented, augmented-history, naive, stationary")->check(CLI::IsMember(methods));
+                 "augmented, augmented-history, naive, stationary")->check(CLI::IsMember(method_names()));
+  std::string property;
+  app.add_option("--property", property, "check a property over the c-persistent policies instead of the "
+                 "discounted objective, in PRISM/Storm syntax, e.g. 'Pmax=? [ F \"goal\" ]' (docs/cli.md)");
   app.add_flag("--compare", compare, "run AP-PI and every baseline that fits the budget; print one table");
-  app.add_option_function<std::string>("--budget", [&](const std::string& b) { budget = parse_bytes(b); },
+  app.add_option_function<std::string>("--budget", [&](const std::string& b) { budget = parse_bytes(b, "--budget"); },
                                        "memory a baseline's built problem may take (e.g. 512M, 4G; "
                  "default: the memory limit)");
   app.add_option("-o,--output", output, "write ap-solution/1 to FILE ('-' for stdout)");
@@ -53,7 +86,9 @@ int run_solve(int argc, char** argv) {
   app.add_flag("--force", force, "allow an output to overwrite the model file");
   add_count(app, "--show", show, "how many state values to print (default 10)");
   app.add_flag("--reachable", reachable, "report the states the policy reaches from the initial distribution (Boost.Graph BFS)");
-  std::string dot_path;
+  std::string dot_path, report_path;
+  app.add_option("--report", report_path, "write a self-contained HTML report of the solve (or of --compare) to FILE.html "
+                 "('-': stdout; docs/cli.md)");
   app.add_option("--dot", dot_path, "write the policy's reached chain as Graphviz DOT (and FILE.png when `dot` is installed; '-': DOT on stdout, no PNG)");
   add_common_options(app, common);
   app.set_version_flag("--version", std::string(kVersion));
@@ -64,42 +99,57 @@ int run_solve(int argc, char** argv) {
     outputs.emplace_back("--dot", dot_path);
     if (dot_path != "-") outputs.emplace_back("--dot's PNG", dot_path + ".png");
   }
+  if (app.count("--report")) outputs.emplace_back("--report", report_path);
   check_paths({model_path}, outputs, force);
 
-  SolveOptions opts = make_solve_options(common);
-  if (common.seed) opts.initial_policy_seed = common.seed;
-  if (method == "ap-vi" && !compare) {
-    try {
-      check_ap_vi_options(opts);  // before the model is loaded
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
+  Request request = make_request(common);
+  if (compare) request.method = "ap-pi";  // --compare runs AP-PI and every baseline
+  else request.method = method;
+  if (app.count("--property")) {
+    if (compare) throw UsageError("--compare answers the discounted objective; --property is checked alone");
+    request.property = property;
   }
-  const std::uint64_t memory_limit = opts.limits.memory_limit;
+  if (budget) {
+    if (compare || is_baseline(method)) request.budget = budget;
+    else throw UsageError(fmt::format("--budget bounds what a baseline builds; --method {} builds nothing "
+                                      "(--memory-limit bounds it)", method));
+  }
+  try {
+    admit_request(request);  // before the model is loaded
+  } catch (const RequestError& e) {
+    throw UsageError(e.what());
+  }
+  const std::uint64_t memory_limit = request.limits.memory_limit;
   const Model model = load_input_model(model_path, common);
-  const bool stdout_taken = output == "-" || dot_path == "-";
-  if (compare || (method != "ap-pi" && method != "ap-vi")) {
-    BaselineRun run{model_path, output, quiet || stdout_taken, dot_path, show,
-                    budget ? budget : memory_limit};
-    return compare ? run_compare(model, common, run) : run_baseline(model, method, common, run);
+  const bool stdout_taken = output == "-" || dot_path == "-" || report_path == "-";
+  if (compare || is_baseline(method)) {
+    BaselineRun run{model_path, output, quiet || stdout_taken, dot_path, report_path, show, common.progress};
+    return compare ? run_compare(model, request, run) : run_baseline(model, request, run);
   }
   ProgressLine progress(common.progress || isatty(STDERR_FILENO));
-  opts.limits.progress = [&](const Progress& p) { progress.update(p); };
-  const SolveResult res = method == "ap-pi" ? solve_ap_pi(model, opts) : solve_ap_vi(model, opts);
+  request.limits.progress = [&](const Progress& p) { progress.update(p); };
+  const Answer answer = solve(model, request, source_name(model_path));
   progress.finish();
-  if (res.outcome.status == Status::interrupted) return interrupted_exit();
+  if (answer.outcome.status == Status::interrupted) return interrupted_exit();
 
-  const Solution sol = solve_solution(model, res, opts);
+  const Solution& sol = answer.solution;
+  if (answer.property) return report_property(model, model_path, answer, output, dot_path, report_path, show,
+                                              quiet || stdout_taken, memory_limit);
   if (!output.empty()) write_solution(sol, model, output, memory_limit);
-  if (!dot_path.empty()) write_policy_dot(model, res.policy, dot_path, memory_limit, quiet || stdout_taken);
+  if (!dot_path.empty()) write_policy_dot(model, sol.policy, dot_path, memory_limit, quiet || stdout_taken);
+  if (!report_path.empty()) {
+    ReportExtras extras;
+    extras.model_path = model_path;
+    write_report(model, sol, extras, report_path, output_options());
+  }
   if (!quiet && !stdout_taken) {
     print_model_summary(model, model_path);
-    fmt::print("method      {}{}, {} thread(s)\n", res.method, evaluation_label(res, opts),
-               opts.limits.threads ? opts.limits.threads : default_threads());
-    print_solve_status(res);
-    print_values(model, res.values, show);
+    fmt::print("method      {}{}, {} thread(s)\n", sol.method, evaluation_label(answer, request),
+               request.limits.threads ? request.limits.threads : default_threads());
+    print_solve_status(answer);
+    print_values(model, sol.values, show);
     if (reachable) {
-      const Reachability r = reachable_states(model, res.policy, memory_limit);
+      const Reachability r = reachable_states(model, sol.policy, memory_limit);
       std::string names;
       for (std::uint32_t s = 0, n = 0; s < model.num_states() && n < show; ++s)
         if (r.state_reached[s]) names += (n++ ? " " : "") + model.states[s];
@@ -108,13 +158,16 @@ int run_solve(int argc, char** argv) {
                  r.states_reached() > show ? " ..." : "", r.nodes_reached, r.nodes);
     }
     if (!output.empty()) fmt::print("wrote       {}\n", output);
+    if (!report_path.empty()) fmt::print("report      {}\n", report_path);
   }
-  return res.outcome.converged() ? 0 : 1;
+  return answer.outcome.converged() ? 0 : 1;
 }
 
-// evaluate and simulate: the stored policy's exact value under the common options.
-EvaluationResult evaluate_stored(const Model& model, const Solution& stored, const CommonOptions& common) {
-  return evaluate_policy(model, stored.policy, evaluation_options(make_solve_options(common)));
+// evaluate and simulate: the stored policy's exact value under the common options (the front
+// door's evaluate, which admits the model as a solve does).
+Answer evaluate_stored(const Model& model, const Solution& stored, const CommonOptions& common,
+                       const std::string& model_path) {
+  return evaluate(model, stored.policy, make_request(common), stored.method, source_name(model_path));
 }
 
 int run_evaluate(int argc, char** argv) {
@@ -134,15 +187,13 @@ int run_evaluate(int argc, char** argv) {
   CLI11_PARSE_OR_USAGE(app, argc, argv);
   if (app.count("--output")) check_paths({model_path, solution_path}, {{"--output", output}}, force);
 
-  const std::uint64_t memory_limit = common.solve.limits.memory_limit;
+  const std::uint64_t memory_limit = common.request.limits.memory_limit;
   const Model model = load_input_model(model_path, common);
   const Solution stored = load_solution(solution_path, model, {memory_limit, stop_flag()});
-  const EvaluationResult ev = evaluate_stored(model, stored, common);
+  Answer ev = evaluate_stored(model, stored, common, model_path);
   const Outcome& o = ev.outcome;
   if (o.status == Status::interrupted) return interrupted_exit();
-  Solution sol = make_solution(model, {.method = stored.method, .outcome = o, .bounds_optimum = false, .objective = ev.objective,
-                                       .values = ev.values, .policy = stored.policy});
-  sol.extra["evaluation_error_bound"] = o.error_bound;
+  Solution& sol = ev.solution;
   sol.extra["evaluated_from"] = solution_path;
   if (!output.empty()) write_solution(sol, model, output, memory_limit);
   if (!quiet && output != "-") {
@@ -151,8 +202,8 @@ int run_evaluate(int argc, char** argv) {
                stored.objective);
     fmt::print("status      {} after {} sweep(s), {:.3f} s\n", to_string(o.status), o.sweeps, o.seconds);
     fmt::print("objective   {:.10g}   certified bound max_s |V(s) - V^pi(s)| <= {:.3g}\n",
-               ev.objective, o.error_bound);
-    print_values(model, ev.values, show);
+               sol.objective, o.error_bound);
+    print_values(model, sol.values, show);
   }
   return o.converged() ? 0 : 1;
 }
@@ -179,18 +230,18 @@ int run_simulate(int argc, char** argv) {
   sim.stop = stop_flag();
 
   const Model model = load_input_model(model_path, common);
-  const Solution stored = load_solution(solution_path, model, {common.solve.limits.memory_limit, stop_flag()});
-  const EvaluationResult ev = evaluate_stored(model, stored, common);
+  const Solution stored = load_solution(solution_path, model, {common.request.limits.memory_limit, stop_flag()});
+  const Answer ev = evaluate_stored(model, stored, common, model_path);
   if (ev.outcome.status == Status::interrupted) return interrupted_exit();
   const SimulationResult r = simulate(model, stored.policy, sim);
   if (r.interrupted) return interrupted_exit();
   const double bound = ev.outcome.error_bound;
-  const SimulationVerdict verdict = simulation_verdict(r, ev.objective, bound);
+  const SimulationVerdict verdict = simulation_verdict(r, ev.solution.objective, bound);
   if (!quiet) {
     fmt::print("episodes    {} x {} steps, seed {}\n", r.episodes, r.horizon, sim.seed);
     fmt::print("simulated   {:.6f} +- {:.6f} (95% CI [{:.6f}, {:.6f}]; horizon bias <= {:.2g})\n",
                r.mean, 1.96 * r.std_error, r.ci_low, r.ci_high, r.truncation_bound);
-    fmt::print("exact       {:.6f} (certified bound {:.2g})\n", ev.objective, bound);
+    fmt::print("exact       {:.6f} (certified bound {:.2g})\n", ev.solution.objective, bound);
     // The horizon's bias is the discounted tail, in [bias_low, bias_high]: the exact objective
     // is compared with the interval shifted by it, never with the truncated mean alone.
     if (verdict == SimulationVerdict::agrees)

@@ -12,8 +12,8 @@ packages=(
   sumo sumo-tools
   petsc-dev libopenmpi-dev openmpi-bin pkg-config
   python3 pybind11-dev python3-dev python3-numpy python3-scipy python3-pytest python3-matplotlib
-  chromium chromium-driver python3-selenium  # tests/report_browser.py
   git python3-venv python3-pip python3-build python3-wheel python3-setuptools  # pip install .
+  chromium chromium-driver python3-selenium  # tests/report_browser.py
 )
 missing=()
 for p in "${packages[@]}"; do

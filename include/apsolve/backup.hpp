@@ -35,13 +35,4 @@ inline void backup_state(const TransitionMatrix& P, const double* reward, double
                            next_stride);
 }
 
-// Counts of the work one call does, for the complexity checks (Remarks of Sec. 3).
-struct BackupCount {
-  std::uint64_t rows = 0, entries = 0;
-};
-inline BackupCount backup_state_count(const TransitionMatrix& P, std::uint32_t s) {
-  const std::uint64_t r0 = P.group_start()[s], r1 = P.group_start()[s + 1];
-  return {r1 - r0, P.row_start()[r1] - P.row_start()[r0]};
-}
-
 }  // namespace apsolve

@@ -38,6 +38,9 @@ public:
   Interrupted() : std::runtime_error("interrupted") {}
 };
 
+// "1.50 GiB"-style rendering of a size, for messages.
+std::string format_bytes(std::uint64_t bytes);
+
 // Escapes one reference token for a JSON Pointer ("~" -> "~0", "/" -> "~1").
 std::string pointer_token(const std::string& token);
 

@@ -75,7 +75,7 @@ struct Limits {
   const std::atomic<bool>* stop = nullptr;        // set asynchronously to interrupt
   std::function<void(const Progress&)> progress;  // once per outer iteration (evaluation: per cycle)
 
-  std::uint64_t memory_bytes() const { return memory_limit ? memory_limit : default_memory_limit(); }
+  std::uint64_t memory_bytes() const { return memory_limit_or_default(memory_limit); }
 };
 // Limits{} with another tolerance: the default of an options struct whose solver targets it.
 inline Limits limits_with_tolerance(double tolerance) {
@@ -93,10 +93,12 @@ struct Outcome {
   bool converged() const { return status == Status::converged; }
 };
 
+inline constexpr double kDefaultTieTolerance = 1e-12;  // relative; improvement keeps ties (no cycling)
+
 struct SolveOptions {
   Limits limits;
   Evaluation evaluation = Evaluation::automatic;  // AP-PI only
-  double tie_tolerance = 1e-12;        // relative; improvement keeps ties (no cycling); AP-PI only
+  double tie_tolerance = kDefaultTieTolerance;    // AP-PI only
   std::optional<std::uint64_t> initial_policy_seed;  // random pi^0 (Algorithm 1); AP-PI only
 };
 

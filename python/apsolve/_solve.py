@@ -74,17 +74,25 @@ class Simulation:
     horizon: int
 
 
-def solve(model, method="ap-pi", evaluation=None, tolerance=1e-8, threads=0,
-          max_iterations=1000, max_sweeps=10_000_000, seed=None, memory_limit=0, budget=0):
+_DEFAULTS = _apsolve.defaults()
+
+
+def solve(model, method="ap-pi", evaluation=None, tolerance=None, threads=None,
+          max_iterations=None, max_sweeps=None, seed=None, memory_limit=None, budget=None):
     """Solve `model` for the optimal L-periodic policy (ap-pi, ap-vi) or run a baseline.
 
-    method: one of METHODS. evaluation (AP-PI): sweeps (None: the default), direct or krylov;
-    AP-VI has no evaluation and no initial policy, and raises ValueError when given an
-    evaluation or a seed. tolerance: target for
-    the certified bound. max_iterations is never overridden: hitting it returns status
-    "iteration limit reached" and converged False (status is the library's text). threads 0:
-    OpenMP's default. The GIL is released;
-    Ctrl-C stops the solve and raises KeyboardInterrupt.
+    Every keyword left None takes the library's default, exactly as the CLI does:
+    method: one of METHODS ({method}). evaluation (AP-PI): auto, sweeps, direct or krylov
+    (default {evaluation}: sweeps or krylov, chosen from gamma^L and the rows). tolerance:
+    target for the certified bound (default {tolerance:g}). max_iterations, max_sweeps: caps,
+    never overridden (default: what the tolerance needs at contraction gamma^L); hitting one
+    returns status "iteration limit reached" and converged False. threads: 1 to {max_threads}
+    (default: all cores). memory_limit: bytes (default 3/4 of RAM, here {memory_limit}).
+    seed: AP-PI's random initial policy; the stationary baseline's search. budget (baselines):
+    bytes the built problem may take (default: the memory limit). AP-VI has no evaluation and
+    no initial policy, and raises ValueError when given either; every refusal of the CLI
+    (a model whose values would overflow, options a method does not use) is a ValueError.
+    The GIL is released; Ctrl-C stops the solve and raises KeyboardInterrupt.
     """
     d = _apsolve.solve(model, method, evaluation, tolerance, max_iterations, max_sweeps, threads,
                        seed, memory_limit, budget)
@@ -96,14 +104,63 @@ def solve(model, method="ap-pi", evaluation=None, tolerance=1e-8, threads=0,
     return Result(**d)
 
 
+solve.__doc__ = solve.__doc__.format(**_DEFAULTS)
+
+
+@dataclass
+class PropertyCheck:
+    """A property's answer (apsolve --property): the result at the initial distribution and its
+    certified enclosure `bounds`; per state (phase 0) the value and its enclosure; the
+    optimising L-periodic policy (Result.policy's layout) and, for step-bounded properties
+    (F<=k, U<=k, C<=k), `step_policy`: one table per step i, shape (S, X_{i mod L}). An infinite
+    value is inf."""
+    property: str
+    result: float
+    bounds: tuple
+    values: np.ndarray
+    lower_values: np.ndarray
+    upper_values: np.ndarray
+    policy: List[np.ndarray]
+    step_policy: List[np.ndarray]
+    status: str
+    converged: bool
+    iterations: int
+    seconds: float
+    product_nodes: int
+
+
+def check(model, property, tolerance=None, max_iterations=None, threads=None, memory_limit=None):
+    """Check a property over the c-persistent policies, in PRISM/Storm syntax, e.g.
+    check(m, 'Pmax=? [ F "goal" ]'): reachability (F, U, F<=k, U<=k), expected reward until a goal
+    (R [F]), cumulative reward (C<=k) and long-run average (LRA, S); docs/cli.md lists the syntax.
+
+    tolerance bounds the enclosure's width (default {tolerance:g}); a malformed property or an
+    undefined label is an apsolve.InputError (a ValueError) naming the column. The model's labels
+    come from the file or from model(..., labels=...); "init" and "deadlock" are predefined.
+    """
+    return PropertyCheck(**_apsolve.check(model, property, tolerance, max_iterations, threads,
+                                          memory_limit))
+
+
+check.__doc__ = check.__doc__.format(**_DEFAULTS)
+
+
 def _policy_tables(policy):
     return policy.policy if isinstance(policy, Result) else policy
 
 
-def evaluate(model, policy, tolerance=1e-8, threads=0, max_sweeps=10_000_000, memory_limit=0):
-    """The exact value V^pi of an L-periodic policy (a Result or one array per phase)."""
-    return Evaluation(**_apsolve.evaluate(model, _policy_tables(policy), tolerance, max_sweeps,
-                                          threads, memory_limit))
+def evaluate(model, policy, tolerance=None, threads=None, max_sweeps=None, memory_limit=None,
+             evaluation=None):
+    """The exact value V^pi of an L-periodic policy (a Result or one array per phase).
+
+    The keywords are solve()'s, with the library's defaults (tolerance {tolerance:g},
+    evaluation {evaluation}); tolerance bounds max_s |V(s) - V^pi(s)|.
+    """
+    return Evaluation(**_apsolve.evaluate(model, _policy_tables(policy), evaluation, tolerance,
+                                          max_sweeps, threads, memory_limit))
+
+
+evaluate.__doc__ = evaluate.__doc__.format(**_DEFAULTS)
 
 
 def simulate(model, policy, episodes=1000, horizon=1000, seed=1):
@@ -111,9 +168,10 @@ def simulate(model, policy, episodes=1000, horizon=1000, seed=1):
     return Simulation(**_apsolve.simulate(model, _policy_tables(policy), episodes, horizon, seed))
 
 
-def compare(model, tolerance=1e-8, max_iterations=1000, threads=0, seed=None, budget=0):
+def compare(model, tolerance=None, max_iterations=None, threads=None, seed=None, budget=None):
     """AP-PI and every baseline, one dict per method (the rows of apsolve --compare).
 
+    The keywords are solve()'s, with the library's defaults; budget bounds every method.
     Keys: method, objective, gap (AP-PI's objective minus this one), relative_gap, states,
     actions, entries (the size of what the method solved), seconds, converged; or method and
     skipped (why it did not fit the budget). pandas.DataFrame(rows) makes a table of them.

@@ -18,6 +18,8 @@
 
 #include "apsolve/baselines.hpp"
 #include "apsolve/errors.hpp"
+#include "apsolve/limits.hpp"
+#include "apsolve/request.hpp"
 #include "apsolve/simulation.hpp"
 #include "apsolve/solvers.hpp"
 #include "bindings.hpp"
@@ -77,68 +79,41 @@ private:
   bool installed_ = false;
 };
 
-// The Python API's keywords. evaluation unset: AP-PI's Python default ("sweeps"), and nothing
-// for AP-VI, which refuses an evaluation (check_ap_vi_options).
+// The Python API's keywords; None (unset) takes the library's default, as the CLI does.
 struct Options {
   std::string method = "ap-pi";
   std::optional<std::string> evaluation;
-  double tolerance = 1e-8;
-  std::uint64_t max_iterations = 1000, max_sweeps = 10'000'000, memory_limit = 0, budget = 0;
-  unsigned threads = 0;
-  std::optional<std::uint64_t> seed;
+  std::optional<double> tolerance;
+  std::optional<std::uint64_t> max_iterations, max_sweeps, memory_limit, budget, threads, seed;
 };
 
-std::string evaluation_name(const Options& o) { return o.evaluation.value_or("sweeps"); }
-
-Limits limits(const Options& o, const std::atomic<bool>* stop) {
-  Limits l;
-  l.tolerance = o.tolerance;
-  l.max_iterations = o.max_iterations;
-  l.max_sweeps = o.max_sweeps;
-  l.threads = o.threads;
-  l.memory_limit = o.memory_limit;
-  l.stop = stop;
-  return l;
-}
-
-SolveOptions solve_options(const Options& o, const std::atomic<bool>* stop) {
-  SolveOptions so;
-  so.limits = limits(o, stop);
-  if (o.method != "ap-vi" || o.evaluation) {
-    const auto ev = parse_evaluation(evaluation_name(o));
-    if (!ev) throw py::value_error("evaluation must be \"sweeps\", \"direct\" or \"krylov\", got \"" +
-                                   evaluation_name(o) + "\"");
-    so.evaluation = *ev;
+// The front door's request for these keywords. Values the library would read as "unset" (0
+// threads, a 0 memory limit) are refused here, since Python's unset is None.
+Request make_request(const Options& o, const std::atomic<bool>* stop) {
+  Request r;
+  r.method = o.method;
+  if (o.evaluation) {
+    const auto ev = parse_evaluation(*o.evaluation);
+    if (!ev) throw py::value_error("evaluation must be \"auto\", \"sweeps\", \"direct\" or \"krylov\", got \"" +
+                                   *o.evaluation + "\"");
+    r.evaluation = *ev;
   }
-  so.initial_policy_seed = o.seed;
-  return so;
-}
-
-BaselineOptions baseline_options(const Options& o, const std::atomic<bool>* stop) {
-  BaselineOptions bo;
-  bo.limits = limits(o, stop);
-  if (o.budget) bo.limits.memory_limit = o.budget;
-  if (o.seed) bo.seed = *o.seed;
-  return bo;
-}
-
-void check_tolerance(const Options& o) {
-  if (!(o.tolerance > 0.0) || !std::isfinite(o.tolerance))
-    throw py::value_error(
-        fmt::format("tolerance must be a positive finite number, got {}", o.tolerance));
-}
-
-bool is_baseline(const std::string& method) {
-  for (const auto& b : baseline_names())
-    if (b == method) return true;
-  return false;
-}
-
-void check_method(const std::string& method) {
-  if (method == "ap-pi" || method == "ap-vi" || is_baseline(method)) return;
-  std::string names = "ap-pi, ap-vi";
-  for (const auto& b : baseline_names()) names += ", " + b;
-  throw py::value_error("method must be one of " + names + ", got \"" + method + "\"");
+  if (o.tolerance) r.limits.tolerance = *o.tolerance;
+  r.limits.max_iterations = o.max_iterations;
+  r.limits.max_sweeps = o.max_sweeps;
+  if (o.threads) {
+    if (*o.threads == 0 || *o.threads > kMaxThreads)
+      throw py::value_error(fmt::format("threads must be from 1 to {} (None: all cores), got {}", kMaxThreads, *o.threads));
+    r.limits.threads = static_cast<unsigned>(*o.threads);
+  }
+  if (o.memory_limit) {
+    if (*o.memory_limit == 0) throw py::value_error("memory_limit must be a positive number of bytes (None: the default), got 0");
+    r.limits.memory_limit = *o.memory_limit;
+  }
+  r.budget = o.budget;
+  r.seed = o.seed;
+  r.limits.stop = stop;
+  return r;
 }
 
 py::array_t<double> numpy(const std::vector<double>& v) {
@@ -157,89 +132,69 @@ py::array_t<double> history_array(const std::vector<IterationRecord>& h) {
   return a;
 }
 
-py::dict solve_result(const Model& model, const SolveResult& r, const Options& o) {
+// The Result fields of an Answer (python/apsolve/_solve.py's Result).
+py::dict answer_dict(const Model& model, const Answer& a) {
+  const Solution& s = a.solution;
   py::dict d;
-  d["method"] = r.method;
-  d["evaluation"] = r.method == "ap-pi" ? evaluation_name(o) : std::string("none");
-  d["status"] = std::string(to_string(r.outcome.status));
-  d["converged"] = r.outcome.converged();
-  d["values"] = numpy(r.values);
-  d["objective"] = r.objective;
-  d["error_bound"] = r.outcome.error_bound;
-  d["policy"] = policy_to_python(model, r.policy);
-  d["iterations"] = r.outcome.iterations;
-  d["sweeps"] = r.outcome.sweeps;
-  d["seconds"] = r.outcome.seconds;
-  d["evaluation_seconds"] = r.evaluation_seconds;
-  d["improvement_seconds"] = r.improvement_seconds;
-  d["history"] = history_array(r.history);
-  return d;
-}
-
-py::dict baseline_result(const Model& model, const BaselineResult& r) {
-  py::dict d;
-  d["method"] = r.method;
-  d["evaluation"] = std::string("none");
-  d["status"] = std::string(to_string(r.outcome.status));
-  d["converged"] = r.outcome.converged();
-  d["values"] = numpy(r.values);
-  d["objective"] = r.objective;
-  d["error_bound"] = py::none();  // a baseline certifies no distance to the optimum
-  d["evaluation_error_bound"] = r.outcome.error_bound;
-  d["policy"] = policy_to_python(model, r.policy);
-  d["policy_exact"] = r.policy_exact;
-  d["iterations"] = r.outcome.iterations;
-  d["seconds"] = r.outcome.seconds;
-  d["solved"] = py::dict(py::arg("states") = r.solved.states, py::arg("actions") = r.solved.actions,
-                         py::arg("entries") = r.solved.entries, py::arg("bytes") = r.solved.bytes);
-  d["extra"] = r.extra.dump();
+  d["method"] = s.method;
+  d["evaluation"] = a.evaluates ? std::string(to_string(a.evaluation.method)) : std::string("none");
+  d["status"] = std::string(to_string(a.outcome.status));
+  d["converged"] = a.outcome.converged();
+  d["values"] = numpy(s.values);
+  d["objective"] = s.objective;
+  d["policy"] = policy_to_python(model, s.policy);
+  d["iterations"] = a.outcome.iterations;
+  d["sweeps"] = a.outcome.sweeps;
+  d["seconds"] = a.outcome.seconds;
+  if (is_baseline(s.method)) {
+    d["error_bound"] = py::none();  // a baseline certifies no distance to the optimum
+    d["evaluation_error_bound"] = a.outcome.error_bound;
+    d["policy_exact"] = a.policy_exact;
+    d["solved"] = py::dict(py::arg("states") = a.solved.states, py::arg("actions") = a.solved.actions,
+                           py::arg("entries") = a.solved.entries, py::arg("bytes") = a.solved.bytes);
+    nlohmann::json extra = s.extra;  // the method's own keys: the rest have fields of their own
+    for (const char* key : {"evaluation_error_bound", "policy_exact", "solved"}) extra.erase(key);
+    d["extra"] = extra.dump();
+  } else {
+    d["error_bound"] = a.outcome.error_bound;
+    d["evaluation_seconds"] = a.evaluation_seconds;
+    d["improvement_seconds"] = a.improvement_seconds;
+    d["history"] = history_array(a.history);
+  }
   return d;
 }
 
 py::dict solve(const ModelPtr& model, const Options& o) {
-  check_method(o.method);
-  check_tolerance(o);
   Interruptible guard;
-  if (is_baseline(o.method)) {
-    const BaselineOptions bo = baseline_options(o, guard.flag());
-    BaselineResult r;
-    {
-      py::gil_scoped_release release;
-      r = solve_baseline(o.method, *model, bo);
-    }
-    guard.raise_if_interrupted();
-    return baseline_result(*model, r);
-  }
-  const SolveOptions so = solve_options(o, guard.flag());
-  SolveResult r;
+  const Request request = make_request(o, guard.flag());
+  Answer a;
   {
     py::gil_scoped_release release;
-    r = o.method == "ap-pi" ? solve_ap_pi(*model, so) : solve_ap_vi(*model, so);
+    a = apsolve::solve(*model, request, model->name);
   }
   guard.raise_if_interrupted();
-  return solve_result(*model, r, o);
+  return answer_dict(*model, a);
 }
 
 py::dict evaluate(const ModelPtr& model, const py::sequence& policy_tables, const Options& o) {
-  check_tolerance(o);
   const PeriodicPolicy policy = policy_from_python(policy_tables);
   TableLayout(model->schedule, model->num_states()).check(policy);  // std::invalid_argument: ValueError
   Interruptible guard;
-  const SolveOptions so = solve_options(o, guard.flag());
-  EvaluationResult r;
+  const Request request = make_request(o, guard.flag());
+  Answer a;
   {
     py::gil_scoped_release release;
-    r = evaluate_policy(*model, policy, evaluation_options(so));
+    a = apsolve::evaluate(*model, policy, request, "policy", model->name);
   }
   guard.raise_if_interrupted();
   py::dict d;
-  d["status"] = std::string(to_string(r.outcome.status));
-  d["converged"] = r.outcome.converged();
-  d["values"] = numpy(r.values);
-  d["objective"] = r.objective;
-  d["error_bound"] = r.outcome.error_bound;
-  d["sweeps"] = r.outcome.sweeps;
-  d["seconds"] = r.outcome.seconds;
+  d["status"] = std::string(to_string(a.outcome.status));
+  d["converged"] = a.outcome.converged();
+  d["values"] = numpy(a.solution.values);
+  d["objective"] = a.solution.objective;
+  d["error_bound"] = a.outcome.error_bound;
+  d["sweeps"] = a.outcome.sweeps;
+  d["seconds"] = a.outcome.seconds;
   return d;
 }
 
@@ -266,54 +221,21 @@ py::dict simulate_policy(const ModelPtr& model, const py::sequence& policy_table
   return d;
 }
 
-// AP-PI, then every baseline; one row each, a baseline over the budget is skipped with the
-// library's reason (the rows of apsolve --compare, without the CLI's peak-memory column).
+// AP-PI, then every baseline: the front door's compare, one dict per row (the rows of apsolve
+// --compare, without the CLI's peak-memory column).
 py::list compare(const ModelPtr& model, const Options& o) {
-  check_tolerance(o);
   Interruptible guard;
-  const SolveOptions so = [&] {
-    SolveOptions s = solve_options(o, guard.flag());
-    if (o.budget) s.limits.memory_limit = o.budget;
-    return s;
-  }();
-  const BaselineOptions bo = baseline_options(o, guard.flag());
-  struct Row {
-    std::string method, skipped;
-    double objective = NAN, seconds = 0;
-    std::uint64_t states = 0, actions = 0, entries = 0;
-    bool converged = false;
-  };
-  std::vector<Row> rows;
+  const Request request = make_request(o, guard.flag());
+  admit_request(request);
+  Comparison c;
   {
     py::gil_scoped_release release;
-    using clock = std::chrono::steady_clock;
-    auto t0 = clock::now();
-    const SolveResult r = solve_ap_pi(*model, so);
-    rows.push_back({"ap-pi", "", r.objective,
-                    std::chrono::duration<double>(clock::now() - t0).count(), model->num_states(),
-                    model->transitions.num_rows(), model->transitions.nnz(), r.outcome.converged()});
-    for (const std::string& name : baseline_names()) {
-      if (guard.flag()->load()) break;
-      Row row;
-      row.method = name;
-      try {
-        t0 = clock::now();
-        const BaselineResult b = solve_baseline(name, *model, bo);
-        row.seconds = std::chrono::duration<double>(clock::now() - t0).count();
-        row.objective = b.objective;
-        row.states = b.solved.states, row.actions = b.solved.actions;
-        row.entries = b.solved.entries;
-        row.converged = b.outcome.converged();
-      } catch (const ResourceError& e) {
-        row.skipped = e.what();
-      }
-      rows.push_back(row);
-    }
+    c = apsolve::compare(*model, request, model->name);
   }
   guard.raise_if_interrupted();
   py::list out;
-  const double ref = rows[0].objective;
-  for (const Row& r : rows) {
+  const double ref = c.rows.empty() ? 0.0 : c.rows[0].objective;
+  for (const CompareRow& r : c.rows) {
     py::dict d;
     d["method"] = r.method;
     if (!r.skipped.empty()) {
@@ -330,67 +252,114 @@ py::list compare(const ModelPtr& model, const Options& o) {
   return out;
 }
 
-// The overhead benchmark's reference: the same solve `repeat` times through the C++ API.
+// A property through the front door (apsolve.check): the enclosure, per-state bounds, the
+// periodic policy and, for step-bounded properties, one decision rule per step.
+py::dict check(const ModelPtr& model, const std::string& property, const Options& o) {
+  Interruptible guard;
+  Request request = make_request(o, guard.flag());
+  request.property = property;
+  Answer a;
+  {
+    py::gil_scoped_release release;
+    a = apsolve::solve(*model, request, model->name);
+  }
+  guard.raise_if_interrupted();
+  const PropertyResult& r = *a.property;
+  py::dict d;
+  d["property"] = r.property.text;
+  d["result"] = r.result;
+  d["bounds"] = py::make_tuple(r.lower, r.upper);
+  d["values"] = numpy(r.values);
+  d["lower_values"] = numpy(r.lower_values);
+  d["upper_values"] = numpy(r.upper_values);
+  d["policy"] = policy_to_python(*model, r.policy);
+  py::list step_tables;
+  const Schedule& sc = model->schedule;
+  for (std::uint32_t i = 0; i < r.steps.steps(); ++i) {
+    const std::uint32_t X = sc.fixed_count(i % sc.period());
+    py::array_t<std::uint32_t> table({std::size_t{model->num_states()}, std::size_t{X}});
+    std::copy(r.steps.actions[i].begin(), r.steps.actions[i].end(), table.mutable_data());
+    step_tables.append(std::move(table));
+  }
+  d["step_policy"] = step_tables;
+  d["status"] = std::string(to_string(r.outcome.status));
+  d["converged"] = r.outcome.converged();
+  d["iterations"] = r.outcome.iterations;
+  d["seconds"] = r.outcome.seconds;
+  d["product_nodes"] = r.product_nodes;
+  return d;
+}
+
+// The overhead benchmark's reference: the same solves through the C++ front door.
 double cpp_solve_loop(const std::vector<ModelPtr>& models, const Options& o) {
-  const SolveOptions so = solve_options(o, nullptr);
+  const Request request = make_request(o, nullptr);
   py::gil_scoped_release release;
   const auto t0 = std::chrono::steady_clock::now();
   double checksum = 0;
-  for (const ModelPtr& m : models)
-    checksum += (o.method == "ap-vi" ? solve_ap_vi(*m, so) : solve_ap_pi(*m, so)).objective;
+  for (const ModelPtr& m : models) checksum += apsolve::solve(*m, request, m->name).solution.objective;
   const auto elapsed = std::chrono::steady_clock::now() - t0;
   const double seconds = std::chrono::duration<double>(elapsed).count();
   if (!std::isfinite(checksum)) throw std::runtime_error("non-finite objective");
   return seconds;
 }
 
-#define APSOLVE_OPTION_ARGS                                                                     \
-  py::arg("method") = "ap-pi", py::arg("evaluation") = py::none(), py::arg("tolerance") = 1e-8, \
-  py::arg("max_iterations") = 1000, py::arg("max_sweeps") = 10'000'000, py::arg("threads") = 0, \
-  py::arg("seed") = py::none(), py::arg("memory_limit") = 0, py::arg("budget") = 0
-
-Options make_options(std::string method, std::optional<std::string> evaluation, double tolerance,
-                     std::uint64_t max_iterations, std::uint64_t max_sweeps, unsigned threads,
-                     std::optional<std::uint64_t> seed, std::uint64_t memory_limit,
-                     std::uint64_t budget) {
-  return {std::move(method), std::move(evaluation), tolerance, max_iterations, max_sweeps,
-          memory_limit, budget, threads, seed};
+// The library's defaults, for the docstrings (help(apsolve.solve) prints them).
+py::dict defaults() {
+  const Request r;
+  py::dict d;
+  d["method"] = r.method;
+  d["evaluation"] = std::string(to_string(r.evaluation));
+  d["tolerance"] = r.limits.tolerance;
+  d["tie_tolerance"] = r.tie_tolerance;
+  d["memory_limit"] = default_memory_limit();
+  d["max_threads"] = kMaxThreads;
+  return d;
 }
 
 }  // namespace
+
+using OptU = std::optional<std::uint64_t>;
 
 void register_solve(py::module_& m) {
   g_main_thread =
       py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
   m.def("solve", [](const ModelPtr& model, std::string method, std::optional<std::string> evaluation,
-                    double tolerance, std::uint64_t max_iterations, std::uint64_t max_sweeps,
-                    unsigned threads, std::optional<std::uint64_t> seed, std::uint64_t memory_limit,
-                    std::uint64_t budget) {
-    return solve(model, make_options(std::move(method), std::move(evaluation), tolerance,
-                                     max_iterations, max_sweeps, threads, seed, memory_limit,
-                                     budget));
-  }, py::arg("model"), APSOLVE_OPTION_ARGS);
-  m.def("evaluate", [](const ModelPtr& model, const py::sequence& policy, double tolerance,
-                       std::uint64_t max_sweeps, unsigned threads, std::uint64_t memory_limit) {
-    return evaluate(model, policy, make_options("ap-pi", "sweeps", tolerance, 1000, max_sweeps,
-                                                threads, std::nullopt, memory_limit, 0));
-  }, py::arg("model"), py::arg("policy"), py::arg("tolerance") = 1e-8,
-     py::arg("max_sweeps") = 10'000'000, py::arg("threads") = 0, py::arg("memory_limit") = 0);
+                    std::optional<double> tolerance, OptU max_iterations, OptU max_sweeps, OptU threads,
+                    OptU seed, OptU memory_limit, OptU budget) {
+    return solve(model, {std::move(method), std::move(evaluation), tolerance, max_iterations, max_sweeps,
+                         memory_limit, budget, threads, seed});
+  }, py::arg("model"), py::arg("method") = "ap-pi", py::arg("evaluation") = py::none(),
+     py::arg("tolerance") = py::none(), py::arg("max_iterations") = py::none(),
+     py::arg("max_sweeps") = py::none(), py::arg("threads") = py::none(), py::arg("seed") = py::none(),
+     py::arg("memory_limit") = py::none(), py::arg("budget") = py::none());
+  m.def("evaluate", [](const ModelPtr& model, const py::sequence& policy, std::optional<std::string> evaluation,
+                       std::optional<double> tolerance, OptU max_sweeps, OptU threads, OptU memory_limit) {
+    return evaluate(model, policy, {"ap-pi", std::move(evaluation), tolerance, std::nullopt, max_sweeps,
+                                    memory_limit, std::nullopt, threads, std::nullopt});
+  }, py::arg("model"), py::arg("policy"), py::arg("evaluation") = py::none(), py::arg("tolerance") = py::none(),
+     py::arg("max_sweeps") = py::none(), py::arg("threads") = py::none(), py::arg("memory_limit") = py::none());
   m.def("simulate", &simulate_policy, py::arg("model"), py::arg("policy"),
         py::arg("episodes") = 1000, py::arg("horizon") = 1000, py::arg("seed") = 1);
-  m.def("compare", [](const ModelPtr& model, double tolerance, std::uint64_t max_iterations,
-                      unsigned threads, std::optional<std::uint64_t> seed, std::uint64_t budget) {
-    return compare(model, make_options("ap-pi", "sweeps", tolerance, max_iterations, 10'000'000,
-                                       threads, seed, 0, budget));
-  }, py::arg("model"), py::arg("tolerance") = 1e-8, py::arg("max_iterations") = 1000,
-     py::arg("threads") = 0, py::arg("seed") = py::none(), py::arg("budget") = 0);
+  m.def("compare", [](const ModelPtr& model, std::optional<double> tolerance, OptU max_iterations,
+                      OptU threads, OptU seed, OptU budget) {
+    return compare(model, {"ap-pi", std::nullopt, tolerance, max_iterations, std::nullopt, std::nullopt,
+                           budget, threads, seed});
+  }, py::arg("model"), py::arg("tolerance") = py::none(), py::arg("max_iterations") = py::none(),
+     py::arg("threads") = py::none(), py::arg("seed") = py::none(), py::arg("budget") = py::none());
+  m.def("check", [](const ModelPtr& model, const std::string& property, std::optional<double> tolerance,
+                    OptU max_iterations, OptU threads, OptU memory_limit) {
+    return check(model, property, {"ap-pi", std::nullopt, tolerance, max_iterations, std::nullopt, memory_limit,
+                                   std::nullopt, threads, std::nullopt});
+  }, py::arg("model"), py::arg("property"), py::arg("tolerance") = py::none(), py::arg("max_iterations") = py::none(),
+     py::arg("threads") = py::none(), py::arg("memory_limit") = py::none());
   m.def("baseline_names", &baseline_names);
+  m.def("defaults", &defaults, "The library's defaults (tolerance, evaluation, memory limit, ...)");
   m.def("cpp_solve_loop", [](const std::vector<ModelPtr>& models, std::string method,
-                             double tolerance, unsigned threads) {
-    return cpp_solve_loop(models, make_options(std::move(method), std::nullopt, tolerance, 1000,
-                                               10'000'000, threads, std::nullopt, 0, 0));
-  }, py::arg("models"), py::arg("method") = "ap-pi", py::arg("tolerance") = 1e-8,
-     py::arg("threads") = 0, "Seconds to solve every model through the C++ API (the benchmark)");
+                             std::optional<double> tolerance, OptU threads) {
+    return cpp_solve_loop(models, {std::move(method), std::nullopt, tolerance, std::nullopt, std::nullopt,
+                                   std::nullopt, std::nullopt, threads, std::nullopt});
+  }, py::arg("models"), py::arg("method") = "ap-pi", py::arg("tolerance") = py::none(),
+     py::arg("threads") = py::none(), "Seconds to solve every model through the C++ API (the benchmark)");
 }
 
 }  // namespace apsolve::python

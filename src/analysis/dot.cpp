@@ -58,7 +58,7 @@ std::uint64_t policy_graph_bytes(const Model& model, const PeriodicPolicy& polic
 PolicyGraph policy_graph(const Model& model, const PeriodicPolicy& policy, const Reachability& reach,
                          std::uint64_t memory_limit) {
   check_memory("the policy's graph (--dot) beside the model", add_sat(model.bytes(), policy_graph_bytes(model, policy, reach)),
-               memory_limit ? memory_limit : default_memory_limit());
+               memory_limit_or_default(memory_limit));
   const Schedule& sc = model.schedule;
   const std::uint32_t L = sc.period();
   const TransitionMatrix& P = model.transitions;

@@ -33,7 +33,7 @@ Reachability reachable_states(const Model& model, const PeriodicPolicy& policy,
       edges += P.row_start()[r + 1] - P.row_start()[r];
     }
   check_memory("the policy's reachability graph", add_sat(mul_sat(offset[L], 40), mul_sat(edges, 24)),
-               memory_limit ? memory_limit : default_memory_limit());
+               memory_limit_or_default(memory_limit));
 
   using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
   Graph g(offset[L] + 1);  // the last vertex is a source joined to the initial states

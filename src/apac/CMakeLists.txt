@@ -4,7 +4,7 @@ file(GLOB APSOLVE_APAC_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/mujoco/*.cpp)
 add_library(apsolve_apac ${APSOLVE_APAC_SOURCES})
 target_compile_features(apsolve_apac PUBLIC cxx_std_20)
-target_link_libraries(apsolve_apac PUBLIC apsolve ${TORCH_LIBRARIES} PRIVATE mujoco::mujoco apsolve_warnings)
+target_link_libraries(apsolve_apac PUBLIC apsolve ${TORCH_LIBRARIES} PRIVATE mujoco::mujoco fmt::fmt apsolve_warnings)
 target_include_directories(apsolve_apac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The MJCF files of models/mujoco; APSOLVE_MUJOCO_MODELS overrides at run time.
 target_compile_definitions(apsolve_apac PRIVATE

@@ -434,7 +434,7 @@ void BinaryReader::check_initial(const double* initial, std::uint64_t base, std:
 void BinaryReader::open(bool whole) {
   read_header();
   // The meta document: the fa-mdp/1 top level without initial and transitions.
-  const std::uint64_t limit = options_.memory_limit ? options_.memory_limit : default_memory_limit();
+  const std::uint64_t limit = memory_limit_or_default(options_.memory_limit);
   check_memory(fmt::format("reading the header document of {}", file_), sec_[0].count, limit);
   std::string meta(sec_[0].count, '\0');
   read_array(0, meta.data(), [](std::uint64_t, std::uint64_t) {});
@@ -496,7 +496,7 @@ ModelRows BinaryReader::read_rows(std::uint32_t first, std::uint32_t count) {
   if (std::uint64_t{first} + count > S_)
     throw std::invalid_argument("read_rows: the range exceeds the model's states");
   const std::uint64_t s0 = first, s1 = s0 + count, r0 = s0 * A_, r1 = s1 * A_;
-  const std::uint64_t limit = options_.memory_limit ? options_.memory_limit : default_memory_limit();
+  const std::uint64_t limit = memory_limit_or_default(options_.memory_limit);
   const std::string what = fmt::format("reading {} states from state {} of {}", count, s0, file_);
   // The names, offsets, rewards and initial probabilities first; the entries once their
   // number is known.

@@ -452,13 +452,13 @@ Encoding encoding_for(const fs::path& path) {
 }
 
 json read_document(const fs::path& path, std::uint64_t memory_limit, const std::atomic<bool>* stop) {
-  const std::uint64_t limit = memory_limit ? memory_limit : default_memory_limit();
+  const std::uint64_t limit = memory_limit_or_default(memory_limit);
   return parse_document(read_bytes(path, limit, stop), encoding_for(path), display_name(path), limit);
 }
 
 json parse_document(const std::string& bytes, Encoding encoding, const std::string& file,
                     std::uint64_t memory_limit) {
-  const std::uint64_t limit = memory_limit ? memory_limit : default_memory_limit();
+  const std::uint64_t limit = memory_limit_or_default(memory_limit);
   json root;
   // The bytes read are held while the tree grows.
   DomBuilder builder(root, bytes.size(), limit);
@@ -475,7 +475,7 @@ namespace format_detail {
 
 void stream_document(const fs::path& path, std::uint64_t memory_limit, json& root,
                      const ElementHook& rules, const std::atomic<bool>* stop) {
-  const std::uint64_t limit = memory_limit ? memory_limit : default_memory_limit();
+  const std::uint64_t limit = memory_limit_or_default(memory_limit);
   const std::string file = display_name(path);
   DomBuilder builder(root, 0, limit, &rules);
   InputBuffer buffer(path, file, stop);

@@ -76,7 +76,7 @@ class ModelReader {
 public:
   ModelReader(const json& doc, const std::string& file, const LoadOptions& options)
       : doc_(doc), check_(file),
-        limit_(options.memory_limit ? options.memory_limit : default_memory_limit()) {}
+        limit_(memory_limit_or_default(options.memory_limit)) {}
   Model read();
   // Streaming: each rule as the parser completes it (false: not yet possible, because a
   // required key comes after the rules; the rules then stay in the document), then finish().

@@ -15,7 +15,7 @@ inline void require(bool ok, const std::string& message) {
 }
 
 inline std::uint64_t resolve_limit(std::uint64_t limit) {
-  return limit ? limit : default_memory_limit();
+  return memory_limit_or_default(limit);
 }
 
 // Heap bytes libstdc++ holds for a string of `length` characters: nothing up to the 15

@@ -4,4 +4,4 @@ target_include_directories(apsolve_mpi PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE
 # The solver loops (src/solvers/loops.hpp) are shared with the serial solvers.
 target_include_directories(apsolve_mpi PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(apsolve_mpi PUBLIC apsolve PkgConfig::PETSC MPI::MPI_CXX
-                      PRIVATE Boost::graph apsolve_warnings)
+                      PRIVATE Boost::graph fmt::fmt Eigen3::Eigen apsolve_warnings)

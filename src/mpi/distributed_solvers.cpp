@@ -35,6 +35,7 @@ public:
 private:
   const DistributedOperators& ops_;
 };
+static_assert(loops::Engine<MpiEngine>);
 
 // Every rank must run under the same caps and evaluation: both come from global figures.
 SolveCaps global_caps(const DistributedOperators& ops, const SolveOptions& options) {

@@ -6,6 +6,8 @@
 #include "solvers/loops.hpp"
 #include "solvers/serial_engine.hpp"
 
+static_assert(apsolve::loops::Engine<apsolve::SerialEngine>);  // the loops' contract, checked
+
 namespace apsolve {
 
 SolveResult solve_ap_pi(const Model& model, const SolveOptions& options) {

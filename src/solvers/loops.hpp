@@ -1,27 +1,18 @@
 // The solver loops, written once for every engine: the evaluation sweeps (Corollary 1), the
-// certificate (Lemma 2), AP-PI (Algorithm 1) and AP-VI (Eq. 11-12). An engine supplies the
-// cycles over its tables and the reductions that make every decision on global numbers, so
-// that all ranks of a distributed engine run the same iterations and sweeps:
-//
-//   const PhaseOperators& local() const;        layout, tables and policies of this engine
-//   std::uint32_t owned_states() const;          rows of W_0 this engine reports
-//   double max(double), std::uint64_t sum(std::uint64_t), bool any(bool)   (const; identity serially)
-//   double max_abs(std::span<const double>), max_abs(const ValueTables&)  over owned rows
-//   double rounding_allowance(double scale)     for the whole model
-//   ChangeRange evaluation_cycle(pi, W), optimal_cycle(W)   W_0 new - old over all rows
-//   void select_rows(pi)                        may copy pi's rows for the next cycles of pi
-//   SweepStats improve_phase(t, W, pi, tie, keep_incumbent) stats over all rows
-//   bool reports() const                         this engine calls options.progress
-//   static constexpr bool kFinishInterrupted     certify and finish after an interruption
-//
-// SerialEngine (solvers/serial_engine.hpp) and the MPI engine (src/mpi/distributed_solvers.cpp)
-// are the two.
+// certificate (Lemma 2), AP-PI (Algorithm 1) and AP-VI (Eq. 11-12). An engine (the concept
+// `Engine` below says what it supplies) provides the cycles over its tables and the reductions
+// that make every decision on global numbers, so that all ranks of a distributed engine run the
+// same iterations and sweeps. SerialEngine (solvers/serial_engine.hpp) and the MPI engine
+// (src/mpi/distributed_solvers.cpp) are the two.
 #pragma once
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <concepts>
+#include <cstdint>
 #include <functional>
+#include <span>
 
 #include "apsolve/operators.hpp"
 #include "apsolve/solvers.hpp"
@@ -29,10 +20,41 @@
 
 namespace apsolve::loops {
 
+// What the loops need of an engine; the reductions are identities serially:
+//   local()                   layout, tables and policies of this engine
+//   owned_states()            rows of W_0 this engine reports
+//   max, sum, any             reductions over all engines
+//   max_abs(v), max_abs(W)    over owned rows
+//   rounding_allowance(scale) for the whole model
+//   evaluation_cycle(pi, W), optimal_cycle(W)   W_0 new - old over all rows
+//   select_rows(pi)           may copy pi's rows for the next cycles of pi
+//   improve_phase(t, W, pi, tie, keep_incumbent)   stats over all rows
+//   reports()                 this engine calls options.progress
+//   kFinishInterrupted        certify and finish after an interruption
+template <class E>
+concept Engine = requires(E& e, const E& c, const PeriodicPolicy& pi, PeriodicPolicy& policy, ValueTables& W,
+                          const ValueTables& cW, std::span<const double> v, double x, std::uint64_t n, bool b,
+                          std::uint32_t t) {
+  { c.local() } -> std::same_as<const PhaseOperators&>;
+  { c.owned_states() } -> std::convertible_to<std::uint32_t>;
+  { c.max(x) } -> std::convertible_to<double>;
+  { c.sum(n) } -> std::convertible_to<std::uint64_t>;
+  { c.any(b) } -> std::convertible_to<bool>;
+  { c.max_abs(v) } -> std::convertible_to<double>;
+  { c.max_abs(cW) } -> std::convertible_to<double>;
+  { c.rounding_allowance(x) } -> std::convertible_to<double>;
+  { e.evaluation_cycle(pi, W) } -> std::same_as<ChangeRange>;
+  { e.optimal_cycle(W) } -> std::same_as<ChangeRange>;
+  e.select_rows(pi);
+  { e.improve_phase(t, W, policy, x, b) } -> std::same_as<SweepStats>;
+  { c.reports() } -> std::convertible_to<bool>;
+  { E::kFinishInterrupted } -> std::convertible_to<bool>;
+};
+
 using clock = std::chrono::steady_clock;
 inline double since(clock::time_point t0) { return std::chrono::duration<double>(clock::now() - t0).count(); }
 
-template <class E>
+template <Engine E>
 bool stopped(const E& e, const std::atomic<bool>* stop) {
   return e.any(stop && stop->load(std::memory_order_relaxed));
 }
@@ -41,7 +63,7 @@ bool stopped(const E& e, const std::atomic<bool>* stop) {
 // cycles in all (`done` of them before this call); stops at the precision limit, where more
 // sweeps cannot certify anything tighter, and (status sweep_limit) when observe(step), which
 // sees every cycle, returns false.
-template <class E, class Observe>
+template <Engine E, class Observe>
 EvaluationStep sweep(E& e, const PeriodicPolicy& pi, ValueTables& W, double tolerance, std::uint64_t budget,
                      std::uint64_t done, const std::atomic<bool>* stop, Observe&& observe) {
   const double gL = e.local().contraction_modulus();
@@ -75,7 +97,7 @@ EvaluationStep sweep(E& e, const PeriodicPolicy& pi, ValueTables& W, double tole
 // on, the contraction they measure (geometric mean of the last two cycles') needs more cycles
 // to reach the tolerance than a Krylov solve costs. `on_cycle` sees every cycle, numbered
 // from the evaluation's first.
-template <class E, class LinearSolve>
+template <Engine E, class LinearSolve>
 EvaluationStep evaluate(E& e, const EvaluationChoice& choice, const PeriodicPolicy& pi, ValueTables& W,
                         double tolerance, std::uint64_t budget, const std::atomic<bool>* stop,
                         LinearSolve&& solve, const std::function<void(const EvaluationStep&)>& on_cycle = {}) {
@@ -106,7 +128,7 @@ EvaluationStep evaluate(E& e, const EvaluationChoice& choice, const PeriodicPoli
 // W_0* - W_0 lies in [low, high] / (1 - gamma^L) for d = G* W_0 - W_0 in [low, high] (+ rounding):
 // values = owned rows of W_0 before the cycle, centred, within the half-width. Leaves G* W,
 // centred, in W.
-template <class E>
+template <Engine E>
 Certificate certify(E& e, ValueTables& W) {
   const std::uint32_t n = e.owned_states();
   Certificate c;
@@ -125,7 +147,7 @@ constexpr double kGainFraction = 0.01;
 // AP-PI from pi and W (res.caps and res.evaluation set by the caller); evaluate(pi, W, target,
 // sweep budget) is the engine's evaluation (its linear-solve hook, then sweep()). Returns the
 // certificate of the final tables; values are the owned rows, pi the local policy.
-template <class E, class Evaluate>
+template <Engine E, class Evaluate>
 Certificate ap_pi(E& e, const SolveOptions& options, PeriodicPolicy& pi, ValueTables& W,
                   SolveResult& res, clock::time_point start, Evaluate&& evaluate) {
   const std::uint32_t L = e.local().period();
@@ -190,7 +212,7 @@ Certificate ap_pi(E& e, const SolveOptions& options, PeriodicPolicy& pi, ValueTa
 // AP-VI from W = 0 (res.caps set by the caller): cycles of H*_0 until the bound meets the
 // tolerance, then the greedy policy (Eq. 8, lowest index on ties) into pi. Returns the owned
 // rows of the final W_0.
-template <class E>
+template <Engine E>
 std::vector<double> ap_vi(E& e, const SolveOptions& options, PeriodicPolicy& pi, ValueTables& W,
                           SolveResult& res, clock::time_point start) {
   const std::uint32_t L = e.local().period();

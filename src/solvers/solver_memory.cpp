@@ -6,9 +6,7 @@
 namespace apsolve {
 
 std::uint64_t value_table_bytes(const Model& model) {
-  std::uint64_t entries = 0;
-  for (std::uint32_t t = 0; t < model.period(); ++t)
-    entries = add_sat(entries, mul_sat(model.num_states(), model.schedule.fixed_count(t)));
+  const std::uint64_t entries = TableLayout(model.schedule, model.num_states()).entries();
   return mul_sat(entries, 8 + 4);  // one double value and one policy entry each
 }
 

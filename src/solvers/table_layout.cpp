@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "apsolve/limits.hpp"
+
 namespace apsolve {
 
 TableLayout::TableLayout(const Schedule& schedule, std::uint32_t states, std::uint32_t columns)
@@ -14,7 +16,8 @@ TableLayout::TableLayout(const Schedule& schedule, std::uint32_t states, std::ui
   offset_.push_back(0);
   for (std::uint32_t t = 0; t < schedule.period(); ++t) {
     fixed_count_.push_back(schedule.fixed_count(t));
-    offset_.push_back(offset_.back() + std::uint64_t{columns_} * fixed_count_.back());
+    // Saturating: a layout too large to allocate still reports its size to the memory checks.
+    offset_.push_back(add_sat(offset_.back(), mul_sat(columns_, fixed_count_.back())));
   }
 }
 

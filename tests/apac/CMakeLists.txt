@@ -1,7 +1,7 @@
 # The AP-AC suites: one doctest executable; every tests/apac/test_*.cpp proves one thing.
 file(GLOB APSOLVE_APAC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(apac_tests ${PROJECT_SOURCE_DIR}/tests/main.cpp ${APSOLVE_APAC_TEST_SOURCES})
-target_link_libraries(apac_tests PRIVATE apsolve_apac mujoco::mujoco doctest::doctest apsolve_warnings)
+target_link_libraries(apac_tests PRIVATE apsolve_apac mujoco::mujoco doctest::doctest fmt::fmt apsolve_warnings)
 target_include_directories(apac_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/apac)
 target_compile_definitions(apac_tests PRIVATE APSOLVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doctest_discover_tests(apac_tests TEST_PREFIX "apac: " PROPERTIES ENVIRONMENT OMP_NUM_THREADS=1)

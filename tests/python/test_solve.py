@@ -137,27 +137,26 @@ def test_bad_policy_and_options():
         apsolve.solve(m, method="ap-vi", seed=3)
 
 
-def large_model():
+def endless_model():
+    """A solve that cannot finish on any machine: one successor per pair closes cycles on which
+    the certified bound shrinks only as gamma per step, and gamma = 1 - 1e-9 needs some 10^10
+    AP-VI cycles of 240,000 rows to reach 1e-6. An interrupt test that waits for a wall-clock
+    time therefore always finds the solve still running."""
     rng = np.random.default_rng(17)
-    S, A, k = 60000, 4, 4
-    rows = np.sort(rng.integers(0, S, size=(S * A, k)), axis=1)
-    keep = np.ones_like(rows, dtype=bool)
-    keep[:, 1:] = rows[:, 1:] != rows[:, :-1]
-    counts = keep.sum(axis=1)  # a repeated successor is kept once
-    indptr = np.concatenate([[0], np.cumsum(counts)])
-    indices = rows[keep]
-    data = np.repeat(1.0 / counts, counts)
-    return apsolve.from_csr(indptr, indices, data, rng.random(S * A), 0.9999,
+    S, A = 60000, 4
+    indptr = np.arange(S * A + 1)
+    indices = rng.integers(0, S, size=S * A)
+    return apsolve.from_csr(indptr, indices, np.ones(S * A), rng.random(S * A), 1 - 1e-9,
                             factors=[("x", 2, 2), ("y", 2, 3)])
 
 
 def test_gil_is_released_during_a_solve():
-    m = large_model()
+    m = endless_model()
     done = threading.Event()
     ticks = 0
 
-    def work():
-        apsolve.solve(m, method="ap-vi", max_iterations=20, threads=1)
+    def work():  # 2,000 cycles of 6 sweeps over 240,000 rows: seconds, on any machine
+        apsolve.solve(m, method="ap-vi", max_iterations=2000, threads=1)
         done.set()
 
     thread = threading.Thread(target=work)
@@ -174,12 +173,12 @@ def test_ctrl_c_raises_keyboard_interrupt_and_the_interpreter_goes_on():
         import os, signal, sys, threading, time
         sys.path[:0] = [{str(BUILD / 'python')!r}, {str(SOURCE / 'tests' / 'python')!r}]
         import apsolve
-        from test_solve import large_model
-        m = large_model()
+        from test_solve import endless_model
+        m = endless_model()
         threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT)).start()
         t0 = time.time()
         try:
-            apsolve.solve(m, tolerance=1e-14, max_iterations=100000)
+            apsolve.solve(m, method="ap-vi", tolerance=1e-6, max_iterations=10**15, max_sweeps=10**15)
             print("not interrupted")
         except KeyboardInterrupt:
             print(f"KeyboardInterrupt after {{time.time() - t0:.1f}} s")

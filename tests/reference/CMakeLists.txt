@@ -4,4 +4,4 @@
 add_library(apsolve_reference STATIC reference.cpp random_model.cpp model_diff.cpp
             property_reference.cpp)
 target_include_directories(apsolve_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(apsolve_reference PUBLIC apsolve PRIVATE apsolve_warnings)
+target_link_libraries(apsolve_reference PUBLIC apsolve PRIVATE fmt::fmt Eigen3::Eigen apsolve_warnings)

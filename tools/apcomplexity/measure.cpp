@@ -153,7 +153,7 @@ MethodRow run_method(const std::string& method, const Model& model, const RunCon
 }
 
 bool refused_by_budget(const std::string& method, const Model& model, const RunConfig& cfg) {
-  const std::uint64_t budget = cfg.budget ? cfg.budget : default_memory_limit();
+  const std::uint64_t budget = memory_limit_or_default(cfg.budget);
   if (method == "exhaustive")
     return macro_action_count(model) > kMaxActions || exhaustive_size(model).bytes > budget;
   if (method == "augmented") return augmented_size(model).bytes > budget;
@@ -177,7 +177,7 @@ KernelRow run_kernels(const Model& model, const RunConfig& cfg, double triad) {
         ++k.table_rows;
       }
   SelectedRows rows;  // what the solver's sweeps read from their second cycle on
-  const bool copied = ops.select_rows(pi, rows, cfg.budget ? cfg.budget : default_memory_limit());
+  const bool copied = ops.select_rows(pi, rows, memory_limit_or_default(cfg.budget));
   k.cycle_s = median_seconds(cfg.repeat, [&] { ops.evaluation_cycle(pi, W, copied ? &rows : nullptr); });
   k.backup_phase_s = median_seconds(cfg.repeat, [&] { ops.optimal_cycle(W); }) / L;
   k.backup_entries_per_s = double(model.transitions.nnz()) / k.backup_phase_s;

@@ -134,11 +134,12 @@ double parse_positive(const std::string& option, const std::string& text) {
 }
 
 void add_common_options(CLI::App& app, CommonOptions& o, bool with_seed, bool solving) {
-  Limits& limits = o.solve.limits;
+  Request& r = o.request;
+  Limits& limits = r.limits;
   app.add_option_function<std::string>(
-         "--evaluation", [&o](const std::string& e) { o.solve.evaluation = *parse_evaluation(e); },
+         "--evaluation", [&r](const std::string& e) { r.evaluation = *parse_evaluation(e); },
          fmt::format("AP-PI policy evaluation: auto (sweeps or krylov, from gamma^L and the rows), sweeps, "
-                     "direct (UMFPACK), krylov (BiCGSTAB) (default {})", to_string(o.solve.evaluation)))
+                     "direct (UMFPACK), krylov (BiCGSTAB) (default {})", to_string(r.evaluation)))
       ->check(CLI::IsMember({"auto", "sweeps", "direct", "krylov"}));
   app.add_option_function<std::string>(
       "--tolerance", [&limits](const std::string& t) { limits.tolerance = parse_positive("--tolerance", t); },
@@ -152,18 +153,19 @@ void add_common_options(CLI::App& app, CommonOptions& o, bool with_seed, bool so
   add_count(app, "--threads", limits.threads,
             fmt::format("threads for the backups, 1 to {} (default: all cores)", kMaxThreads), 1, kMaxThreads);
   app.add_option_function<std::string>("--memory-limit", [&limits](const std::string& s) { limits.memory_limit = parse_bytes(s); },
-                                       "refuse work needing more memory (default: 3/4 of RAM), e.g. 8G");
+                                       fmt::format("refuse work needing more memory (default: 3/4 of RAM, here {}), e.g. 8G",
+                                                   format_bytes(default_memory_limit())));
   app.add_flag("--progress", o.progress, "progress line on stderr even when it is not a terminal");
   if (with_seed)
     app.add_option_function<std::string>(
-        "--seed", [&o](const std::string& s) { o.seed = parse_count("--seed", s); },
-        "random initial policy with this seed (Algorithm 1)");
+        "--seed", [&r](const std::string& s) { r.seed = parse_count("--seed", s); },
+        "random initial policy with this seed (Algorithm 1); the stationary baseline's search");
 }
 
-SolveOptions make_solve_options(const CommonOptions& o) {
-  SolveOptions s = o.solve;
-  s.limits.stop = stop_flag();
-  return s;
+Request make_request(const CommonOptions& o) {
+  Request r = o.request;
+  r.limits.stop = stop_flag();
+  return r;
 }
 
 int parse(CLI::App& app, int argc, char** argv) {
@@ -226,60 +228,21 @@ void ProgressLine::finish() {
   shown_ = false;
 }
 
-Solution make_solution(const Model& model, const SolutionParts& parts) {
-  Solution s;
-  s.model = model.name;
-  s.method = parts.method;
-  s.discount = model.discount;
-  s.persistence = model.schedule.persistence();
-  s.period = model.period();
-  s.converged = parts.outcome.converged();
-  s.objective = parts.objective;
-  s.states = model.states;
-  s.values = parts.values;
-  if (parts.bounds_optimum) s.error_bound = parts.outcome.error_bound;
-  s.policy = parts.policy;
-  s.seconds = parts.outcome.seconds;
-  s.iterations = parts.outcome.iterations;
-  return s;
+std::string evaluation_label(const Answer& a, const Request& request) {
+  if (!a.evaluates) return {};
+  if (request.evaluation == Evaluation::automatic)
+    return fmt::format(" (evaluation: {}, auto: {})", to_string(a.evaluation.method), a.evaluation.reason);
+  return fmt::format(" (evaluation: {})", to_string(a.evaluation.method));
 }
 
-Solution solve_solution(const Model& model, const SolveResult& res, const SolveOptions& options) {
-  Solution sol = make_solution(model, {.method = res.method, .outcome = res.outcome, .bounds_optimum = true,
-                                       .objective = res.objective, .values = res.values, .policy = res.policy});
-  sol.extra["status"] = to_string(res.outcome.status);
-  sol.extra["evaluation"] = res.method == "ap-pi" ? to_string(res.evaluation.method) : "none";
-  sol.extra["sweeps"] = res.outcome.sweeps;
-  sol.extra["tolerance"] = options.limits.tolerance;
-  sol.extra["statistics"] = history_json(res.history);
-  return sol;
-}
-
-std::string evaluation_label(const SolveResult& res, const SolveOptions& options) {
-  if (res.method != "ap-pi") return {};
-  if (options.evaluation == Evaluation::automatic)
-    return fmt::format(" (evaluation: {}, auto: {})", to_string(res.evaluation.method), res.evaluation.reason);
-  return fmt::format(" (evaluation: {})", to_string(res.evaluation.method));
-}
-
-void print_solve_status(const SolveResult& res) {
-  const Outcome& o = res.outcome;
+void print_solve_status(const Answer& a) {
+  const Outcome& o = a.outcome;
   fmt::print("status      {} after {} iteration(s), {} sweep(s), {:.3f} s "
              "(evaluation {:.3f} s, improvement {:.3f} s)\n",
              to_string(o.status), o.iterations, o.sweeps, o.seconds,
-             res.evaluation_seconds, res.improvement_seconds);
+             a.evaluation_seconds, a.improvement_seconds);
   fmt::print("objective   {:.10g}   certified bound max_s |V(s) - V*(s)| <= {:.3g}\n",
-             res.objective, o.error_bound);
-}
-
-nlohmann::json history_json(const std::vector<IterationRecord>& history) {
-  nlohmann::json out = nlohmann::json::array();
-  for (const auto& h : history)
-    out.push_back({{"iteration", h.iteration}, {"sweeps", h.sweeps}, {"changed", h.changed},
-                   {"residual", h.residual},
-                   {"bound", std::isfinite(h.bound) ? nlohmann::json(h.bound) : nlohmann::json()},
-                   {"seconds", h.seconds}});
-  return out;
+             a.solution.objective, o.error_bound);
 }
 
 void print_model_summary(const Model& model, const std::string& path, std::optional<std::uint64_t> entries) {
@@ -292,7 +255,8 @@ void print_model_summary(const Model& model, const std::string& path, std::optio
              model.num_states(), model.num_actions(),
              std::uint64_t{model.num_states()} * model.num_actions(), entries.value_or(model.transitions.nnz()));
   fmt::print("factors     {}\n", factors);
-  fmt::print("period      L = {}, discount {}\n", model.period(), model.discount);
+  if (model.has_discount) fmt::print("period      L = {}, discount {}\n", model.period(), model.discount);
+  else fmt::print("period      L = {}, no discount (undiscounted properties only)\n", model.period());
 }
 
 void write_policy_dot(const Model& model, const PeriodicPolicy& policy, const std::string& path,
@@ -338,30 +302,18 @@ void write_solution(const Solution& solution, const Model& model, const std::str
       add_sat(add_sat(mul_sat(entries, 18), mul_sat(lists, 40)),
               add_sat(mul_sat(phases, 1024), mul_sat(model.num_states(), 64)));
   check_memory(fmt::format("writing the solution to {}", path), bytes,
-               memory_limit ? memory_limit : default_memory_limit());
+               memory_limit_or_default(memory_limit));
   write_document(solution_to_json(solution, model), path, output_options());
 }
 
 Model load_input_model(const std::string& path, const CommonOptions& options) {
   LoadOptions load;
-  load.memory_limit = options.solve.limits.memory_limit;
+  load.memory_limit = options.request.limits.memory_limit;
   load.stop = stop_flag();
-  Model model = load_model(path, load);
-  // Values reach max |R| / (1 - gamma): a model where that overflows is refused here rather
-  // than solved into inf and NaN (at discount 0 the largest rewards still solve).
-  std::uint64_t worst = 0;
-  for (std::uint64_t r = 0; r < model.reward.size(); ++r)
-    if (std::abs(model.reward[r]) > std::abs(model.reward[worst])) worst = r;
-  if (!model.reward.empty() && !std::isfinite(model.reward[worst] / (1.0 - model.discount))) {
-    const std::uint32_t A = model.num_actions();
-    throw InputError(path == "-" ? "<stdin>" : path, "",
-                     fmt::format("reward {:g} (state {}, action {}) at discount {} would make the "
-                                 "values overflow: |R| / (1 - discount) exceeds the largest double",
-                                 model.reward[worst], model.states[worst / A],
-                                 model.action_label(static_cast<std::uint32_t>(worst % A)), model.discount));
-  }
-  return model;
+  return load_model(path, load);
 }
+
+std::string source_name(const std::string& path) { return path == "-" ? "<stdin>" : path; }
 
 void print_values(const Model& model, const std::vector<double>& values, std::size_t show) {
   const std::size_t n = std::min(show, values.size());

@@ -15,12 +15,12 @@
 #include <nlohmann/json.hpp>
 
 #include "apsolve/format.hpp"
+#include "apsolve/request.hpp"
 #include "apsolve/solvers.hpp"
 
 namespace apsolve::cli {
 
 inline constexpr int kExitSolved = 0, kExitNotConverged = 1, kExitBadInput = 2, kExitFailure = 3;
-inline constexpr unsigned kMaxThreads = 1024;  // more fails in libgomp (thread creation, stacks)
 // --dot renders a PNG only for DOT text up to this size, within this time (docs/cli.md).
 inline constexpr std::size_t kMaxRenderBytes = 10 * 1024;  // 9 KiB of random-model DOT: 3.5 s, 21 KiB: over 30 s
 inline constexpr double kRenderSeconds = 30;
@@ -31,19 +31,18 @@ public:
   using std::runtime_error::runtime_error;
 };
 
-// The options every tool shares. `solve` starts as the library's SolveOptions{}, so every
-// default is the library's; --seed stays apart: AP-PI's pi^0, the stationary baseline's search.
+// The options every tool shares: a front-door Request (apsolve/request.hpp) as the flags set
+// it, so every default is the library's.
 struct CommonOptions {
-  SolveOptions solve;
+  Request request;
   bool progress = false;
-  std::optional<std::uint64_t> seed;
 };
 
 // `solving`: the options of a solve (evaluate has no --max-iterations and its --tolerance
 // bounds V^pi).
 void add_common_options(CLI::App& app, CommonOptions& options, bool with_seed = true,
                         bool solving = true);
-SolveOptions make_solve_options(const CommonOptions& options);  // wires the stop flag, no seed
+Request make_request(const CommonOptions& options);  // the request with the stop flag wired
 unsigned default_threads();
 
 // Parses "123", "512M", "8G", "1.5GiB" into bytes; throws CLI::ValidationError.
@@ -102,26 +101,10 @@ private:
   bool enabled_, shown_ = false;
 };
 
-// What a method produced, for its ap-solution/1 (the model's own fields come from the model).
-struct SolutionParts {
-  const std::string& method;
-  const Outcome& outcome;  // converged, seconds, iterations
-  // The outcome's bound is on |V - V*| and goes to error_bound; otherwise it is an evaluation's
-  // bound, which the caller writes as the extra evaluation_error_bound.
-  bool bounds_optimum = false;
-  double objective = 0.0;
-  const std::vector<double>& values;
-  const PeriodicPolicy& policy;
-};
-Solution make_solution(const Model& model, const SolutionParts& parts);
-nlohmann::json history_json(const std::vector<IterationRecord>& history);
-// The ap-solution/1 of an AP-PI or AP-VI solve (status, evaluation, sweeps, tolerance and the
-// history as extras), shared by apsolve and apsolve-mpi.
-Solution solve_solution(const Model& model, const SolveResult& result, const SolveOptions& options);
-// " (evaluation: sweeps, auto: REASON)" for AP-PI, "" for AP-VI: the method line's middle.
-std::string evaluation_label(const SolveResult& result, const SolveOptions& options);
-// The status and objective lines of the summary.
-void print_solve_status(const SolveResult& result);
+// " (evaluation: sweeps, auto: REASON)" for AP-PI, "" otherwise: the method line's middle.
+std::string evaluation_label(const Answer& answer, const Request& request);
+// The status and objective lines of an AP-PI or AP-VI summary.
+void print_solve_status(const Answer& answer);
 
 // `entries`: the transition entries when `model` holds the header alone (apsolve-mpi on a .fab).
 void print_model_summary(const Model& model, const std::string& path,
@@ -135,9 +118,10 @@ void write_policy_dot(const Model& model, const PeriodicPolicy& policy, const st
 // fit the memory limit (0: the default).
 void write_solution(const Solution& solution, const Model& model, const std::string& path,
                     std::uint64_t memory_limit);
-// load_model with the limit and the stop flag, refusing (InputError, exit 2) rewards whose
-// values would overflow: max |R| / (1 - discount) beyond the largest double.
+// load_model with the limit and the stop flag (the front door admits the model before a solve).
 Model load_input_model(const std::string& path, const CommonOptions& options);
+// How messages name an input path ("-" is standard input).
+std::string source_name(const std::string& path);
 void print_values(const Model& model, const std::vector<double>& values, std::size_t show);
 
 }  // namespace apsolve::cli

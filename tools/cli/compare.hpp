@@ -13,16 +13,16 @@ namespace apsolve::cli {
 struct BaselineRun {
   std::string model_path, output;
   bool quiet = false;
-  std::string dot;  // --dot FILE, empty: none
+  std::string dot;     // --dot FILE, empty: none
+  std::string report;  // --report FILE.html, empty: none
   std::size_t show = 10;
-  std::uint64_t budget = 0;  // bytes; 0: default
+  bool progress = false;  // --progress: the progress line even when stderr is no terminal
 };
 
-BaselineOptions make_baseline_options(const CommonOptions& common, const BaselineRun& run);
-// One baseline: prints a summary, writes ap-solution/1 with the method's extras.
-int run_baseline(const Model& model, const std::string& method, const CommonOptions& common,
-                 const BaselineRun& run);
-// AP-PI and every baseline; `run.output` gets the rows as JSON.
-int run_compare(const Model& model, const CommonOptions& common, const BaselineRun& run);
+// One baseline (request.method): prints a summary, writes ap-solution/1 with the method's extras.
+int run_baseline(const Model& model, const Request& request, const BaselineRun& run);
+// AP-PI and every baseline under the same request (its budget bounds them all); `run.output`
+// gets the rows as JSON.
+int run_compare(const Model& model, const Request& request, const BaselineRun& run);
 
 }  // namespace apsolve::cli

@@ -5,9 +5,9 @@
 
 #include "apsolve/errors.hpp"
 #include "apsolve/limits.hpp"
-#include "solvers/evaluation_paths.hpp"
-#include "solvers/linear_system.hpp"
-#include "solvers/umfpack.hpp"
+#include "solvers/evaluation/evaluation_paths.hpp"
+#include "solvers/evaluation/linear_system.hpp"
+#include "solvers/evaluation/umfpack.hpp"
 
 namespace apsolve {
 

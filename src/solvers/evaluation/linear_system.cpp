@@ -1,4 +1,4 @@
-#include "solvers/linear_system.hpp"
+#include "solvers/evaluation/linear_system.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -12,9 +12,7 @@ namespace apsolve {
 
 std::uint64_t cyclic_system_nnz(const Model& model) {
   const std::uint64_t longest = model.transitions.max_row_length();
-  std::uint64_t unknowns = 0;
-  for (std::uint32_t t = 0; t < model.period(); ++t)
-    unknowns += std::uint64_t{model.num_states()} * model.schedule.fixed_count(t);
+  const std::uint64_t unknowns = TableLayout(model.schedule, model.num_states()).entries();
   return mul_sat(unknowns, longest + 1);
 }
 

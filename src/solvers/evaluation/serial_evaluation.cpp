@@ -2,7 +2,7 @@
 // first; the linear solve warm-starts; the sweeps certify) with the direct and Krylov solves as
 // its linear-solve hook.
 #include "apsolve/limits.hpp"
-#include "solvers/evaluation_paths.hpp"
+#include "solvers/evaluation/evaluation_paths.hpp"
 #include "solvers/loops.hpp"
 #include "solvers/serial_engine.hpp"
 

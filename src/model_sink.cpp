@@ -10,6 +10,8 @@ void ModelBuilder::begin(const Model& header, const ModelSize& size) {
   model_.name = header.name;
   model_.description = header.description;
   model_.discount = header.discount;
+  model_.has_discount = header.has_discount;
+  model_.labels = header.labels;
   model_.states = header.states.empty() ? index_names(size.states) : header.states;
   model_.factors = header.factors;
   model_.schedule = header.schedule;

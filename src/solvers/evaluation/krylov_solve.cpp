@@ -3,8 +3,8 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 
-#include "solvers/evaluation_paths.hpp"
-#include "solvers/linear_system.hpp"
+#include "solvers/evaluation/evaluation_paths.hpp"
+#include "solvers/evaluation/linear_system.hpp"
 
 namespace apsolve {
 

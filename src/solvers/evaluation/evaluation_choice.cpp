@@ -47,11 +47,10 @@ EvaluationChoice choose_evaluation(double discount, std::uint32_t period, double
 }
 
 EvaluationChoice choose_evaluation(const Model& model, std::uint64_t memory_limit) {
-  if (memory_limit == 0) memory_limit = default_memory_limit();
+  memory_limit = memory_limit_or_default(memory_limit);
   const double rows = double(model.transitions.num_rows());
-  double unknowns = 0;  // sum_t |S| X_t: the system's size, the sweeps' rows per cycle
-  for (std::uint32_t t = 0; t < model.period(); ++t)
-    unknowns += double(model.num_states()) * model.schedule.fixed_count(t);
+  // sum_t |S| X_t: the system's size, the sweeps' rows per cycle
+  const double unknowns = double(TableLayout(model.schedule, model.num_states()).entries());
   EvaluationChoice c = choose_evaluation(model.discount, model.period(),
                                          rows > 0 ? double(model.transitions.nnz()) / rows : 1.0, unknowns);
   if (c.method != Evaluation::krylov) return c;

@@ -1,12 +1,12 @@
 // Policy evaluation for an L-periodic policy: the dispatch between the direct and Krylov solves
-// of the L-cyclic system (solvers/evaluation_paths.hpp), which only warm-start, and the cyclic
+// of the L-cyclic system (solvers/evaluation/evaluation_paths.hpp), which only warm-start, and the cyclic
 // sweeps (Corollary 1) that every evaluation ends with, since they certify its bound.
 #include <chrono>
 #include <stdexcept>
 
 #include "apsolve/limits.hpp"
 #include "apsolve/solvers.hpp"
-#include "solvers/evaluation_paths.hpp"
+#include "solvers/evaluation/evaluation_paths.hpp"
 #include "solvers/loops.hpp"
 
 namespace apsolve {
@@ -16,7 +16,7 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
                                  std::uint64_t sweep_budget, const std::atomic<bool>* stop,
                                  std::uint64_t memory_limit) {
   PhaseOperators::Workspace ws = ops.workspace();
-  if (memory_limit == 0) memory_limit = default_memory_limit();
+  memory_limit = memory_limit_or_default(memory_limit);
   const EvaluationChoice choice = method == Evaluation::automatic ? choose_evaluation(ops.model(), memory_limit)
                                                                   : EvaluationChoice{method, "requested"};
   return evaluate_in_place(ops, pi, W, choice, tolerance, sweep_budget, stop, memory_limit, ws);
@@ -29,7 +29,7 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
                                  const std::function<void(const EvaluationStep&)>& on_cycle) {
   // O(entries), once per evaluation: the direct and Krylov systems read pi unchecked.
   ops.layout().check(pi);
-  if (memory_limit == 0) memory_limit = default_memory_limit();
+  memory_limit = memory_limit_or_default(memory_limit);
   if (choice.method == Evaluation::automatic)
     throw std::invalid_argument("evaluate_in_place: the choice must be resolved (choose_evaluation)");
   return serial_evaluation(ops, pi, W, choice, tolerance, sweep_budget, stop, memory_limit, ws, on_cycle);

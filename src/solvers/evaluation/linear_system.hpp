@@ -1,5 +1,5 @@
 // The L-cyclic linear system of a policy's evaluation (Corollary 1), (I - gamma M_pi) W = R_pi,
-// that the direct and Krylov evaluations (solvers/evaluation_paths.hpp) solve. Its unknowns are
+// that the direct and Krylov evaluations (solvers/evaluation/evaluation_paths.hpp) solve. Its unknowns are
 // the value tables in their own storage (ValueTables::flat()), so both solves write the tables
 // without a copy between layouts.
 #pragma once
