@@ -132,11 +132,7 @@ def test_apsolve_mpi_refuses_with_the_clis_message(tmp_path):
 
 
 def figure1_with_goal(tmp_path):
-    doc = json.loads((SOURCE / "models" / "figure1.json").read_text())
-    doc["labels"] = {"goal": ["s3"]}
-    path = tmp_path / "figure1-goal.json"
-    path.write_text(json.dumps(doc))
-    return path
+    return SOURCE / "models" / "figure1.json"  # it labels s3 "goal"
 
 
 @pytest.mark.parametrize("text", ['Pmax=? [ F "goal" ]', 'Pmax=? [ F<=5 "goal" ]', 'Pmax=? [ F<=6 "goal" ]',

@@ -223,7 +223,7 @@ def test_undiscounted_inputs():
     fh = mdp.FiniteHorizon(P, R, None, 2)
     fh.run()
     assert fh.discount == 1.0
-    with pytest.raises(ValueError, match="needs a discount"):  # the model is undiscounted
+    with pytest.raises(ValueError, match="a discount is needed"):  # the model is undiscounted
         apsolve.solve(fh.model)
     ql = mdp.QLearning(P, R, 1, n_iter=100, seed=0)
     ql.run()
