@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include "apsolve/table_layout.hpp"
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/limits.hpp"
@@ -145,8 +146,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     for (std::uint32_t t = 0; t < model.period(); ++t)
       bytes = add_sat(bytes, mul_sat(model.schedule.fixed_count(t), 8ull * slice.columns() + 4ull * slice.count));
     check_memory(fmt::format("rank {}'s value and policy tables", rank), bytes, limit);
-    std::uint64_t unknowns = 0;
-    for (std::uint32_t t = 0; t < model.period(); ++t) unknowns += std::uint64_t{model.num_states()} * model.schedule.fixed_count(t);
+    const std::uint64_t unknowns = TableLayout(model.schedule, model.num_states()).entries();
     const bool over_index = unknowns > std::uint64_t(std::numeric_limits<PetscInt>::max());
     if (opts.evaluation == Evaluation::automatic && over_index) opts.evaluation = Evaluation::sweeps;
     if (opts.evaluation == Evaluation::krylov && over_index)

@@ -2,6 +2,7 @@
 #include <boost/graph/breadth_first_search.hpp>
 #include <algorithm>
 
+#include "apsolve/table_layout.hpp"
 #include "apsolve/analysis.hpp"
 #include "apsolve/limits.hpp"
 
@@ -24,8 +25,9 @@ Reachability reachable_states(const Model& model, const PeriodicPolicy& policy,
   const Schedule& sc = model.schedule;
   const std::uint32_t L = sc.period(), S = model.num_states();
   const TransitionMatrix& P = model.transitions;
-  std::vector<std::uint64_t> offset(L + 1, 0);
-  for (std::uint32_t t = 0; t < L; ++t) offset[t + 1] = offset[t] + std::uint64_t{S} * sc.fixed_count(t);
+  const TableLayout layout(sc, S);  // node (t, s, x) is layout.offset(t) + s X_t + x
+  std::vector<std::uint64_t> offset(L + 1, layout.entries());
+  for (std::uint32_t t = 0; t < L; ++t) offset[t] = layout.offset(t);
   std::uint64_t edges = 0;
   for (std::uint32_t t = 0; t < L; ++t)
     for (std::uint64_t i = 0; i < policy.actions[t].size(); ++i) {

@@ -7,6 +7,7 @@
 #include <boost/graph/compressed_sparse_row_graph.hpp>
 #include <boost/graph/strong_components.hpp>
 
+#include "apsolve/table_layout.hpp"
 #include "apsolve/errors.hpp"
 #include "apsolve/limits.hpp"
 #include "detail.hpp"
@@ -19,9 +20,7 @@ std::uint32_t Product::phase_of(std::uint64_t node) const {
 
 std::uint64_t product_bytes(const Model& model) {
   const Schedule& sc = model.schedule;
-  std::uint64_t nodes = 0;
-  for (std::uint32_t t = 0; t < sc.period(); ++t)
-    nodes = add_sat(nodes, mul_sat(model.num_states(), sc.fixed_count(t)));
+  const std::uint64_t nodes = TableLayout(sc, model.num_states()).entries();  // saturating
   const std::uint64_t rows = mul_sat(mul_sat(sc.period(), model.num_states()), sc.num_actions());
   const std::uint64_t entries = mul_sat(sc.period(), model.transitions.nnz());
   // CSR and node arrays, predecessor lists, and the working vectors of a solve (about four
@@ -39,8 +38,9 @@ Product build_product(const Model& model, const Limits& limits) {
   p.period = sc.period();
   p.states = model.num_states();
   const std::uint32_t L = p.period, S = p.states;
-  p.offset.assign(L + 1, 0);
-  for (std::uint32_t t = 0; t < L; ++t) p.offset[t + 1] = p.offset[t] + std::uint64_t{S} * sc.fixed_count(t);
+  const TableLayout layout(sc, S);  // the product's nodes are the phase tables' entries
+  p.offset.assign(L + 1, layout.entries());
+  for (std::uint32_t t = 0; t < L; ++t) p.offset[t] = layout.offset(t);
   const std::uint64_t N = p.offset[L];
   if (N >= kNone) throw ResourceError("the property's product has more than 2^32 - 1 nodes");
   p.state.resize(N);

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "apsolve/table_layout.hpp"
 #include "apsolve/analysis.hpp"
 #include "apsolve/errors.hpp"
 #include "report/sections.hpp"
@@ -89,8 +90,7 @@ std::string chain_svg(const Model& model, const PolicyGraph& g) {
 
 std::string chain_section(const Model& model, const Solution& solution, const ReportOptions& options) {
   const Schedule& sc = model.schedule;
-  std::uint64_t nodes = 0;
-  for (std::uint32_t t = 0; t < sc.period(); ++t) nodes += std::uint64_t{model.num_states()} * sc.fixed_count(t);
+  const std::uint64_t nodes = TableLayout(sc, model.num_states()).entries();  // (phase, state, fixed part)
   std::string out = "<section id=\"chain\">\n<h2>The chain the policy induces</h2>\n";
   if (nodes > options.chain_search_nodes)
     return out + fmt::format("<p class=\"note\">Not drawn: {} (phase, state, fixed part) nodes is more than the "
