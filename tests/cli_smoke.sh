@@ -97,4 +97,25 @@ for sig in INT TERM; do
   if ls "$tmp" | grep -q interrupted; then bad "SIG$sig left $(ls "$tmp" | grep interrupted)"; else ok; fi
 done
 
+# PRISM's explicit files (tests/explicit/choose.*, values derived in tests/test_explicit_reader.cpp):
+# Pmax 0.9, and 0.225 when the choice is held for 3 steps; convert to fa-mdp/1 and back.
+ex="$src/tests/explicit"
+check "explicit Pmax" 0 "$bin/apsolve" "$ex/choose.tra" --labels "$ex/choose.lab" --property 'Pmax=? [ F "goal" ]'
+contains "explicit Pmax value" "$tmp/out" "result      0.9 "
+check "explicit Pmax, persistence 3" 0 "$bin/apsolve" "$ex/choose.tra" --labels "$ex/choose.lab" --persistence 3 \
+  --property 'Pmax=? [ F "goal" ]'
+contains "persistence 3 value" "$tmp/out" "result      0.225 "
+contains "persistence 3 period" "$tmp/out" "L = 3"
+check "explicit Rmax, Storm dialect" 0 "$bin/apsolve" "$ex/storm/choose.tra" --labels "$ex/storm/choose.lab" \
+  --state-rewards "$ex/storm/choose.state.rew" --transition-rewards "$ex/storm/choose.trans.rew" --property 'Rmax=? [ F "done" ]'
+contains "explicit Rmax value" "$tmp/out" "result      12.5 "
+check "convert explicit" 0 "$bin/apsolve" convert "$ex/choose.tra" --labels "$ex/choose.lab" --state-rewards "$ex/choose.srew" \
+  --transition-rewards "$ex/choose.trew" --states "$ex/choose.sta" "$tmp/choose.json"
+check "converted Rmax" 0 "$bin/apsolve" "$tmp/choose.json" --persistence 3 --property 'Rmax=? [ F "done" ]'
+contains "converted Rmax value, persistence 3" "$tmp/out" "result      7.25 "
+check "explicit discounted objective refused" 2 "$bin/apsolve" "$ex/choose.tra"
+check "persistence count refused" 2 "$bin/apsolve" "$ex/choose.tra" --persistence 2,3 --property 'Pmax=? [ F "init" ]'
+contains "persistence count message" "$tmp/err" "the model has 1 action factor"
+check "companion without .tra refused" 2 "$bin/apsolve" "$src/models/figure1.json" --labels "$ex/choose.lab"
+
 finish

@@ -65,12 +65,19 @@ Run run(const std::vector<std::string>& args, const fs::path& scratch) {
 }
 
 // One file through apsolve: status 2, one line naming file and pointer, nothing written.
+// An explicit model's companion file (a case with "model" and "option") is given with its
+// option beside the case's "model", and the message names the companion.
 void check_refused(const fs::path& model, const json& expected) {
   support::TempDir scratch("bad-model");
   const fs::path outdir = scratch.path / "out dir";
   fs::create_directories(outdir);
-  const Run r = run({APSOLVE_CLI, model.string(), "-q", "--output", (outdir / "result.json").string()},
-                    scratch.path);
+  std::vector<std::string> args{APSOLVE_CLI, model.string()};
+  if (expected.contains("model"))
+    args = {APSOLVE_CLI, (kCorpus / expected.at("model").get<std::string>()).string(),
+            expected.at("option").get<std::string>(), model.string()};
+  for (const char* a : {"-q", "--output"}) args.emplace_back(a);
+  args.push_back((outdir / "result.json").string());
+  const Run r = run(args, scratch.path);
   INFO("file: ", model.string());
   INFO("stderr: ", r.err);
   CHECK(r.status == expected.at("status").get<int>());
@@ -103,6 +110,11 @@ TEST_CASE("bad models: the corpus covers at least 40 failure classes, each file 
   std::sort(listed.begin(), listed.end());
   std::sort(present.begin(), present.end());
   CHECK(std::adjacent_find(listed.begin(), listed.end()) == listed.end());
+  for (const json& c : m.at("cases"))  // explicit models that companions are checked with
+    if (c.contains("model") && !std::binary_search(listed.begin(), listed.end(), c.at("model").get<std::string>())) {
+      listed.push_back(c.at("model").get<std::string>());
+      std::sort(listed.begin(), listed.end());
+    }
   CHECK(listed == present);
 }
 

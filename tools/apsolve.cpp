@@ -70,7 +70,7 @@ int run_solve(int argc, char** argv) {
   bool quiet = false, reachable = false, compare = false;
   std::size_t show = 10;
   std::uint64_t budget = 0;
-  app.add_option("model", model_path, "fa-mdp/1 model (.json, .cbor, .msgpack, .fab)")->required();
+  app.add_option("model", model_path, "fa-mdp/1 model (.json, .cbor, .msgpack, .fab) or explicit PRISM/Storm .tra")->required();
   app.add_option("--method", method, "ap-pi, ap-vi, or a baseline of Sec. 3: exhaustive, "
                  "augmented, augmented-history, naive, stationary")->check(CLI::IsMember(method_names()));
   std::string property;
@@ -90,6 +90,8 @@ int run_solve(int argc, char** argv) {
   app.add_option("--report", report_path, "write a self-contained HTML report of the solve (or of --compare) to FILE.html "
                  "('-': stdout; docs/cli.md)");
   app.add_option("--dot", dot_path, "write the policy's reached chain as Graphviz DOT (and FILE.png when `dot` is installed; '-': DOT on stdout, no PNG)");
+  ModelInputOptions input;
+  add_model_input_options(app, input);
   add_common_options(app, common);
   app.set_version_flag("--version", std::string(kVersion));
   CLI11_PARSE_OR_USAGE(app, argc, argv);
@@ -100,7 +102,7 @@ int run_solve(int argc, char** argv) {
     if (dot_path != "-") outputs.emplace_back("--dot's PNG", dot_path + ".png");
   }
   if (app.count("--report")) outputs.emplace_back("--report", report_path);
-  check_paths({model_path}, outputs, force);
+  check_paths(model_input_files(model_path, input), outputs, force);
 
   Request request = make_request(common);
   if (compare) request.method = "ap-pi";  // --compare runs AP-PI and every baseline
@@ -120,7 +122,7 @@ int run_solve(int argc, char** argv) {
     throw UsageError(e.what());
   }
   const std::uint64_t memory_limit = request.limits.memory_limit;
-  const Model model = load_input_model(model_path, common);
+  const Model model = load_input_model(model_path, common, input);
   const bool stdout_taken = output == "-" || dot_path == "-" || report_path == "-";
   if (compare || is_baseline(method)) {
     BaselineRun run{model_path, output, quiet || stdout_taken, dot_path, report_path, show, common.progress};
@@ -259,7 +261,8 @@ int run_simulate(int argc, char** argv) {
 
 int run_convert(int argc, char** argv) {
   CLI::App app{"Convert an fa-mdp/1 model between encodings (by the files' endings: .json, .cbor, "
-               ".msgpack, .fab); the model is checked on the way and written atomically.",
+               ".msgpack, .fab; a PRISM or Storm .tra reads as an explicit model); the model is checked on "
+               "the way and written atomically.",
                "apsolve convert"};
   std::string in, out;
   std::uint64_t memory_limit = 0;
@@ -270,12 +273,11 @@ int run_convert(int argc, char** argv) {
   app.add_option_function<std::string>(
       "--memory-limit", [&](const std::string& s) { memory_limit = parse_bytes(s); },
       "refuse models that would need more (default: 3/4 of RAM), e.g. 8G");
+  ModelInputOptions input;
+  add_model_input_options(app, input);
   CLI11_PARSE_OR_USAGE(app, argc, argv);
-  check_paths({in}, {{"output", out}}, force);
-  LoadOptions load;
-  load.memory_limit = memory_limit;
-  load.stop = stop_flag();
-  const Model model = load_model(in, load);  // read completely before the output is opened
+  check_paths(model_input_files(in, input), {{"output", out}}, force);
+  const Model model = load_input_model(in, memory_limit, input);  // read completely before the output is opened
   write_model(model, out, output_options());
   if (out != "-")
     fmt::print("converted   {} -> {}: {} states, {} (s,a) pairs, {} transition entries\n", in, out,

@@ -17,6 +17,7 @@
 
 #include "apsolve/analysis.hpp"
 #include "apsolve/errors.hpp"
+#include "apsolve/explicit.hpp"
 #include "apsolve/limits.hpp"
 
 namespace apsolve::cli {
@@ -306,11 +307,60 @@ void write_solution(const Solution& solution, const Model& model, const std::str
   write_document(solution_to_json(solution, model), path, output_options());
 }
 
-Model load_input_model(const std::string& path, const CommonOptions& options) {
+void add_model_input_options(CLI::App& app, ModelInputOptions& options) {
+  app.add_option("--labels", options.labels, "labels of an explicit model (.lab, PRISM or Storm)");
+  app.add_option("--state-rewards", options.state_rewards, "state rewards of an explicit model (.srew, Storm's state rewards)");
+  app.add_option("--transition-rewards", options.transition_rewards,
+                 "transition rewards of an explicit model (.trew, Storm's transition rewards)");
+  app.add_option("--states", options.states, "state names of an explicit model (PRISM's .sta)");
+  app.add_option_function<std::string>(
+      "--persistence",
+      [&options](const std::string& text) {
+        options.persistence.clear();
+        std::size_t start = 0;
+        for (;;) {
+          const std::size_t comma = text.find(',', start);
+          options.persistence.push_back(static_cast<std::uint32_t>(
+              parse_count("--persistence", text.substr(start, comma - start), 1, UINT32_MAX)));
+          if (comma == std::string::npos) break;
+          start = comma + 1;
+        }
+      },
+      "c1,c2,...: set the action factors' persistences (one positive integer per factor)");
+}
+
+std::vector<std::string> model_input_files(const std::string& path, const ModelInputOptions& options) {
+  std::vector<std::string> files{path};
+  for (const std::string* f : {&options.labels, &options.state_rewards, &options.transition_rewards, &options.states})
+    if (!f->empty()) files.push_back(*f);
+  return files;
+}
+
+Model load_input_model(const std::string& path, std::uint64_t memory_limit, const ModelInputOptions& input) {
   LoadOptions load;
-  load.memory_limit = options.request.limits.memory_limit;
+  load.memory_limit = memory_limit;
   load.stop = stop_flag();
-  return load_model(path, load);
+  Model model;
+  if (is_explicit_transitions(path)) {
+    model = load_explicit_model({path, input.labels, input.state_rewards, input.transition_rewards, input.states}, load);
+  } else {
+    if (model_input_files(path, input).size() > 1)
+      throw UsageError("--labels, --state-rewards, --transition-rewards and --states belong to an explicit model "
+                       "(a .tra file)");
+    model = load_model(path, load);
+  }
+  if (!input.persistence.empty()) {
+    try {
+      set_persistence(model, input.persistence);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+  }
+  return model;
+}
+
+Model load_input_model(const std::string& path, const CommonOptions& options, const ModelInputOptions& input) {
+  return load_input_model(path, options.request.limits.memory_limit, input);
 }
 
 std::string source_name(const std::string& path) { return path == "-" ? "<stdin>" : path; }

@@ -118,8 +118,20 @@ void write_policy_dot(const Model& model, const PeriodicPolicy& policy, const st
 // fit the memory limit (0: the default).
 void write_solution(const Solution& solution, const Model& model, const std::string& path,
                     std::uint64_t memory_limit);
-// load_model with the limit and the stop flag (the front door admits the model before a solve).
-Model load_input_model(const std::string& path, const CommonOptions& options);
+// Where a model comes from beyond its path: PRISM's and Storm's companion files (for a .tra)
+// and --persistence, which sets the factors' persistences of any model.
+struct ModelInputOptions {
+  std::string labels, state_rewards, transition_rewards, states;
+  std::vector<std::uint32_t> persistence;  // empty: the model's own
+};
+void add_model_input_options(CLI::App& app, ModelInputOptions& options);
+// The companion files given, for check_paths.
+std::vector<std::string> model_input_files(const std::string& path, const ModelInputOptions& options);
+// load_model, or load_explicit_model for a .tra, with the limit and the stop flag (the front
+// door admits the model before a solve); companion files for another model are a UsageError.
+Model load_input_model(const std::string& path, const CommonOptions& options,
+                       const ModelInputOptions& input = {});
+Model load_input_model(const std::string& path, std::uint64_t memory_limit, const ModelInputOptions& input);
 // How messages name an input path ("-" is standard input).
 std::string source_name(const std::string& path);
 void print_values(const Model& model, const std::vector<double>& values, std::size_t show);
