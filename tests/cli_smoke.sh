@@ -18,6 +18,15 @@ check "evaluate stored policy" 0 "$bin/apsolve" evaluate "$src/models/figure1.js
 contains "evaluate value" "$tmp/out" "objective   14.7018378"
 check "simulate stored policy" 0 "$bin/apsolve" simulate "$src/models/figure1.json" "$tmp/sol one.json" --episodes 50 --horizon 600
 contains "simulate agrees" "$tmp/out" "inside the 95% interval"
+# A property's solution: simulate runs its step rules (F<=6: exactly 6 steps) and agrees.
+check "property solution" 0 "$bin/apsolve" "$src/models/figure1.json" --property 'Pmax=? [ F<=6 "goal" ]' -q -o "$tmp/prop6.json"
+check "simulate property" 0 "$bin/apsolve" simulate "$src/models/figure1.json" "$tmp/prop6.json" --episodes 50
+contains "simulate property steps" "$tmp/out" "episodes    50 x 6 steps (the step bound)"
+contains "simulate property estimate" "$tmp/out" "simulated   1.000000 +- 0.000000"
+contains "simulate property agrees" "$tmp/out" "agreement   exact value inside the 95% interval"
+sed 's/"layout": "step-state-fixed"/"layout": "state-step"/' "$tmp/prop6.json" > "$tmp/prop6-bad.json"
+check "simulate property: a broken step policy" 2 "$bin/apsolve" simulate "$src/models/figure1.json" "$tmp/prop6-bad.json"
+contains "broken step policy names the pointer" "$tmp/err" "at /step_policy: expected"
 check "iteration cap" 1 "$bin/apsolve" "$src/models/figure1.json" --max-iterations 1 -o "$tmp/capped.json"
 contains "capped is reported" "$tmp/capped.json" '"converged": false'
 

@@ -511,3 +511,79 @@ TEST_CASE("properties: the corpus's label and discount models, through the libra
   }
   CHECK(checked == 6);
 }
+
+// apsolve simulate on a property: the returned policy (one rule per step where bounded), run
+// from phase 0, estimates the property; the exact value lies in the 95% interval (fixed seeds).
+TEST_CASE("properties: simulating the returned policy agrees with the exact value") {
+  using apsolve::SimulationVerdict;
+  auto simulate = [](const Model& m, const PropertyResult& r, std::uint64_t horizon, std::uint64_t seed) {
+    apsolve::SimulationOptions so;
+    so.episodes = 4000, so.horizon = horizon, so.seed = seed;
+    // The stored form: the step rules read back from the solution's JSON, as simulate does.
+    const apsolve::Solution sol = apsolve::property_solution(m, r);
+    apsolve::StepPolicy steps;
+    if (r.property.bounded()) steps = apsolve::step_policy_from_json(sol.extra.at("step_policy"), m, "solution");
+    if (r.property.bounded()) CHECK(steps.actions == r.steps.actions);
+    return apsolve::simulate_property(m, r.property, r.policy, steps, so);
+  };
+  auto verdict = [](const apsolve::SimulationResult& s, const PropertyResult& r) {
+    return apsolve::property_simulation_verdict(s, r.lower, r.upper);
+  };
+  // Figure 1 under (2, 3): deterministic, so every estimate is exact.
+  const Model f = figure1();
+  for (const char* p : {"Pmax=? [ F<=6 \"goal\" ]", "Pmax=? [ F<=5 \"goal\" ]", "Rmax=? [ C<=10 ]",
+                        "Pmax=? [ F \"goal\" ]", "Rmin=? [ F \"goal\" ]", "Rmax=? [ F \"goal\" ]"}) {
+    INFO(p);
+    const PropertyResult r = check(f, p);
+    const apsolve::SimulationResult s = simulate(f, r, 100, 1);
+    CHECK(s.episodes == 4000);
+    CHECK(verdict(s, r) == SimulationVerdict::agrees);
+    if (!std::isinf(r.result)) CHECK(s.mean == doctest::Approx(r.result).epsilon(1e-12));
+  }
+  CHECK(simulate(f, check(f, "Rmax=? [ C<=10 ]"), 100, 1).mean == 4.0);  // s3 from step 6 on
+  // The long-run average over H steps: reward 1 once in s3 (from step 6 at the earliest), so the
+  // mean of 100 steps is below the gain 1, outside the plain interval of a deterministic run,
+  // and the horizon's bias is not bounded a priori: inconclusive.
+  const PropertyResult lra = check(f, "Rmax=? [ LRA ]");
+  const apsolve::SimulationResult slra = simulate(f, lra, 100, 1);
+  CHECK(slra.mean > 0.85);
+  CHECK(slra.mean <= 0.94);
+  CHECK(slra.std_error == 0.0);
+  CHECK(verdict(slra, lra) == SimulationVerdict::inconclusive);
+  // A step policy's rules are its own: F<=6's rules cut at 5 steps do not reach the goal.
+  {
+    PropertyResult r6 = check(f, "Pmax=? [ F<=6 \"goal\" ]");
+    const PropertyResult r5 = check(f, "Pmax=? [ F<=5 \"goal\" ]");
+    r6.property = r5.property;
+    CHECK(simulate(f, r6, 100, 1).mean == 0.0);
+  }
+
+  // Random models: stochastic estimates, each exact value inside its interval.
+  int agreed = 0, checked = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const Model m = property_model(6, {2, 2}, seed % 2 ? std::vector<std::uint32_t>{2, 3} : std::vector<std::uint32_t>{1, 2},
+                                   2 + seed % 2, seed);
+    for (const char* dir : {"max", "min"}) {
+      for (const std::string body : {"P@=? [ F \"goal\" ]", "P@=? [ \"safe\" U \"goal\" ]", "P@=? [ \"safe\" U<=9 \"goal\" ]",
+                                     "R@=? [ F \"goal\" ]", "R@=? [ C<=9 ]"}) {
+        std::string p = body;
+        p.replace(p.find('@'), 1, dir);
+        INFO("seed ", seed, ": ", p);
+        const PropertyResult r = check(m, p);
+        const apsolve::SimulationResult s = simulate(m, r, 400, 100 + seed);
+        const SimulationVerdict v = verdict(s, r);
+        agreed += v == SimulationVerdict::agrees;
+        ++checked;
+        if (!std::isinf(r.result) && !std::isinf(s.bias_high) && s.std_error > 0) {  // a wrong value is caught
+          CHECK(apsolve::property_simulation_verdict(s, s.ci_high + s.bias_high + 0.05, s.ci_high + s.bias_high + 0.05) ==
+                SimulationVerdict::disagrees);
+          CHECK(apsolve::property_simulation_verdict(s, s.ci_low - 0.05, s.ci_low - 0.05) == SimulationVerdict::disagrees);
+        }
+      }
+    }
+  }
+  // Each interval covers with probability 0.95 (the unbounded ones' horizon bias is below 1e-9
+  // here: 400 steps); allow two misses in 40.
+  CHECK(checked == 40);
+  CHECK(agreed >= 38);
+}

@@ -210,6 +210,68 @@ int run_evaluate(int argc, char** argv) {
   return o.converged() ? 0 : 1;
 }
 
+// simulate on a property's solution: the stored policy (one rule per step where bounded) run
+// on the property, against the exact value the front door checks again with its enclosure.
+int simulate_property_solution(const Model& model, const std::string& model_path, const Solution& stored,
+                               const std::string& solution_path, const CommonOptions& common,
+                               const SimulationOptions& sim, bool quiet) {
+  if (!stored.extra.contains("property") || !stored.extra["property"].is_string())
+    throw InputError(solution_path, "/property", "a solution of method \"property\" needs the property's text");
+  const std::string text = stored.extra["property"].get<std::string>();
+  Property prop;
+  try {
+    prop = parse_property(text);
+  } catch (const PropertyError& e) {
+    throw InputError(solution_path, "/property", e.what());
+  }
+  StepPolicy steps;
+  if (prop.bounded()) {
+    if (!stored.extra.contains("step_policy"))
+      throw InputError(solution_path, "/step_policy", "a step-bounded property's solution needs its step_policy");
+    steps = step_policy_from_json(stored.extra["step_policy"], model, solution_path);
+    if (steps.steps() != *prop.step_bound)
+      throw InputError(solution_path, "/step_policy/steps",
+                       fmt::format("{} has {} steps but {} decision rules", text, *prop.step_bound, steps.steps()));
+  }
+  Request request = make_request(common);
+  request.method = "ap-pi";
+  request.property = text;
+  const Answer exact = solve(model, request, source_name(model_path));
+  if (exact.outcome.status == Status::interrupted) return interrupted_exit();
+  const PropertyResult& x = *exact.property;
+  const SimulationResult r = simulate_property(model, prop, stored.policy, steps, sim);
+  if (r.interrupted) return interrupted_exit();
+  const SimulationVerdict verdict = property_simulation_verdict(r, x.lower, x.upper);
+  if (!quiet) {
+    auto number = [](double v) { return std::isinf(v) ? std::string(v > 0 ? "inf" : "-inf") : fmt::format("{:.6f}", v); };
+    fmt::print("property    {}\n", text);
+    fmt::print("episodes    {} x {} steps{}, seed {}\n", r.episodes, r.horizon,
+               prop.bounded() ? " (the step bound)" : "", sim.seed);
+    fmt::print("simulated   {:.6f} +- {:.6f} (95% CI [{:.6f}, {:.6f}]; horizon bias in [{}, {}], {} episode(s) "
+               "undecided)\n", r.mean, 1.96 * r.std_error, r.ci_low, r.ci_high, number(r.bias_low),
+               number(r.bias_high), static_cast<std::uint64_t>(std::llround(r.undecided * double(r.episodes))));
+    fmt::print("exact       {} (certified enclosure [{}, {}])\n", number(x.result), number(x.lower), number(x.upper));
+    if (std::isinf(x.lower))
+      fmt::print("agreement   {}\n", verdict == SimulationVerdict::agrees
+                                          ? "infinite, and some episodes never reach the goal"
+                                          : "inconclusive: every episode reached the goal; a longer --horizon or more "
+                                            "--episodes may show the ones that do not");
+    else if (verdict == SimulationVerdict::agrees)
+      fmt::print("agreement   exact value inside the 95% interval\n");
+    else if (std::isinf(r.bias_low))
+      fmt::print("agreement   inconclusive: the exact value is outside the 95% interval, and the average of {} "
+                 "steps may differ from the long-run average by more; a longer --horizon shrinks it\n", r.horizon);
+    else
+      fmt::print("agreement   {}: the exact value is {} [{}, {}] (the 95% interval plus the horizon's bias and "
+                 "the enclosure){}\n",
+                 verdict == SimulationVerdict::disagrees ? "disagrees" : "inconclusive",
+                 verdict == SimulationVerdict::disagrees ? "outside" : "inside", number(r.ci_low + r.bias_low),
+                 number(r.ci_high + r.bias_high),
+                 verdict == SimulationVerdict::disagrees ? "" : " only because of the bias; a longer --horizon shrinks it");
+  }
+  return exact.outcome.converged() ? 0 : 1;
+}
+
 int run_simulate(int argc, char** argv) {
   CLI::App app{"Execute a stored policy as App. D describes and compare the mean discounted "
                "return with the exact objective.", "apsolve simulate"};
@@ -233,6 +295,7 @@ int run_simulate(int argc, char** argv) {
 
   const Model model = load_input_model(model_path, common);
   const Solution stored = load_solution(solution_path, model, {common.request.limits.memory_limit, stop_flag()});
+  if (stored.method == "property") return simulate_property_solution(model, model_path, stored, solution_path, common, sim, quiet);
   const Answer ev = evaluate_stored(model, stored, common, model_path);
   if (ev.outcome.status == Status::interrupted) return interrupted_exit();
   const SimulationResult r = simulate(model, stored.policy, sim);

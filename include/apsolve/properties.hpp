@@ -18,6 +18,7 @@
 #include "apsolve/format.hpp"
 #include "apsolve/model.hpp"
 #include "apsolve/policy.hpp"
+#include "apsolve/simulation.hpp"
 #include "apsolve/solvers.hpp"
 
 namespace apsolve {
@@ -111,5 +112,26 @@ PropertyResult check_property(const Model& model, const std::string& text,
 // holds "property", "result", "bounds" ([lo, hi], "inf" strings when infinite) and, for bounded
 // properties, "step_policy" (docs/formats.md).
 Solution property_solution(const Model& model, const PropertyResult& result);
+
+// The decision rules of a solution's extra "step_policy" (property_solution's layout), checked
+// against the model: InputError(file, "/step_policy/...", ...) for a missing or malformed rule.
+StepPolicy step_policy_from_json(const nlohmann::json& step_policy, const Model& model,
+                                 const std::string& file);
+
+// Monte Carlo estimate of `property` under a c-persistent policy, executed from phase 0 (App. D's
+// execution; the held values need no random start since X_0 = 1). Bounded properties run their
+// k steps with steps.actions[i] and the estimate is unbiased (bias 0). Unbounded ones run the
+// periodic policy for options.horizon steps; an episode ends at the goal, or where the goal (P:
+// through hold states) is out of reach under every action (value 0 there). The horizon's bias
+// is one-sided and honest: P[F]: [0, fraction undecided]; R[F]: [0, inf) while some episode is
+// undecided (or out of the goal's reach: its reward is infinite); LRA, the H-step average:
+// unbounded (agreement needs the plain interval). `undecided` counts those episodes.
+SimulationResult simulate_property(const Model& model, const Property& property, const PeriodicPolicy& policy,
+                                   const StepPolicy& steps, const SimulationOptions& options);
+
+// The verdict for an exact enclosure [lower, upper] (simulation_verdict on its middle and
+// half-width). An infinite value agrees when some episode never reached the goal, and is
+// inconclusive when every one did.
+SimulationVerdict property_simulation_verdict(const SimulationResult& r, double lower, double upper);
 
 }  // namespace apsolve

@@ -28,6 +28,8 @@ struct SimulationResult {
   // gamma^H E[V_tail], between these (gamma^H min R / (1 - gamma) and the same with max R).
   double bias_low = 0.0, bias_high = 0.0;
   std::uint64_t episodes = 0, horizon = 0;  // episodes: those completed
+  // Properties (simulate_property): the fraction of episodes the horizon left undecided.
+  double undecided = 0.0;
   bool interrupted = false;                 // the stop flag ended it early
 };
 

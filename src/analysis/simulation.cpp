@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "apsolve/properties.hpp"
+
 namespace apsolve {
 
 namespace {
@@ -96,6 +98,103 @@ SimulationResult simulate(const Model& model, const PeriodicPolicy& policy,
   res.ci_low = res.mean - 1.96 * res.std_error;
   res.ci_high = res.mean + 1.96 * res.std_error;
   return res;
+}
+
+namespace {
+// States from which the goal can be reached through `hold` states under some joint action: a
+// superset of what any c-persistent policy reaches, so outside it the goal is never reached.
+std::vector<char> goal_reachable(const Model& model, const std::vector<char>& goal, const std::vector<char>& hold) {
+  const std::uint32_t S = model.num_states(), A = model.num_actions();
+  const TransitionMatrix& P = model.transitions;
+  std::vector<char> can(goal);
+  for (bool grew = true; grew;) {  // a fixed point over the rows; the models simulated are small enough
+    grew = false;
+    for (std::uint32_t s = 0; s < S; ++s) {
+      if (can[s] || !hold[s]) continue;
+      for (std::uint32_t a = 0; a < A && !can[s]; ++a) {
+        const std::uint64_t r = model.row(s, a);
+        for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
+          if (P.value()[j] > 0 && can[P.column()[j]]) { can[s] = 1, grew = true; break; }
+      }
+    }
+  }
+  return can;
+}
+}  // namespace
+
+SimulationResult simulate_property(const Model& model, const Property& prop, const PeriodicPolicy& policy,
+                                   const StepPolicy& steps, const SimulationOptions& options) {
+  const bool bounded = prop.bounded();
+  const std::uint64_t H = bounded ? *prop.step_bound : options.horizon;
+  if (bounded && steps.steps() < H)
+    throw std::invalid_argument(fmt::format("the property has {} steps but the policy {} decision rules", H,
+                                            steps.steps()));
+  if (options.episodes > 0 && H > kMaxSimulationSteps / options.episodes)
+    throw std::invalid_argument(fmt::format(
+        "{} episodes x {} steps is more than the {} steps a simulation may take", options.episodes, H,
+        kMaxSimulationSteps));
+  const Schedule& sc = model.schedule;
+  const bool reward = prop.measure == Measure::reward;
+  const std::vector<char> goal = satisfying_states(model, prop.goal), hold = satisfying_states(model, prop.hold);
+  const bool reaching = prop.path == PathOperator::eventually || prop.path == PathOperator::until;
+  const std::vector<char> can = reaching ? goal_reachable(model, goal, hold) : std::vector<char>{};
+  std::mt19937_64 rng(options.seed);
+  auto stopped = [&] { return options.stop && options.stop->load(std::memory_order_relaxed); };
+  SimulationResult res;
+  double sum = 0.0, sum_sq = 0.0;
+  std::uint64_t done = 0, undecided = 0;
+  for (std::uint64_t e = 0; e < options.episodes; ++e) {
+    if (stopped()) { res.interrupted = true; break; }
+    std::uint32_t s = sample_state(model.initial, rng), abar = 0;  // X_0 = 1: abar is not read at phase 0
+    double ret = 0.0;
+    bool decided = !reaching;  // C<=k and LRA: every episode is a full sample
+    std::uint64_t i = 0;
+    for (; i < H; ++i) {
+      if ((i & 4095) == 4095 && stopped()) { res.interrupted = true; break; }
+      if (reaching) {
+        if (goal[s]) { ret += reward ? 0.0 : 1.0, decided = true; break; }
+        if (!hold[s] || !can[s]) {  // P: 0; R: the goal is never reached, the reward is infinite
+          decided = true, undecided += reward;
+          break;
+        }
+      }
+      const auto t = static_cast<std::uint32_t>(i % sc.period());
+      const std::uint32_t a = bounded ? steps.actions[i][std::uint64_t{s} * sc.fixed_count(t) + sc.fixed_part(t, abar)]
+                                      : policy.act(sc, t, abar, s);
+      const std::uint64_t r = model.row(s, a);
+      if (reward) ret += model.reward[r];
+      s = sample_successor(model.transitions, r, rng);
+      abar = a;
+    }
+    if (res.interrupted) break;
+    if (reaching && i == H && !decided) {  // the horizon (or the bound k) is reached
+      if (goal[s]) ret += reward ? 0.0 : 1.0;
+      else if (!bounded) ++undecided;
+    }
+    if (prop.path == PathOperator::long_run) ret /= double(H);
+    sum += ret, sum_sq += ret * ret;
+    ++done;
+  }
+  res.episodes = done, res.horizon = H;
+  const double n = double(done);
+  res.mean = n > 0 ? sum / n : 0.0;
+  const double var = n > 1 ? std::max(0.0, (sum_sq - n * res.mean * res.mean) / (n - 1)) : 0.0;
+  res.std_error = n > 0 ? std::sqrt(var / n) : 0.0;
+  res.ci_low = res.mean - 1.96 * res.std_error;
+  res.ci_high = res.mean + 1.96 * res.std_error;
+  res.undecided = n > 0 ? double(undecided) / n : 0.0;
+  if (!bounded) {
+    if (prop.path == PathOperator::long_run) res.bias_low = -INFINITY, res.bias_high = INFINITY;
+    else if (reward) res.bias_high = undecided > 0 ? INFINITY : 0.0;  // the reward still to come
+    else res.bias_high = res.undecided;                               // the undecided ones may reach it
+  }
+  res.truncation_bound = std::max(std::abs(res.bias_low), std::abs(res.bias_high));
+  return res;
+}
+
+SimulationVerdict property_simulation_verdict(const SimulationResult& r, double lower, double upper) {
+  if (std::isinf(lower)) return r.undecided > 0 ? SimulationVerdict::agrees : SimulationVerdict::inconclusive;
+  return simulation_verdict(r, lower + 0.5 * (upper - lower), 0.5 * (upper - lower));
 }
 
 }  // namespace apsolve
