@@ -233,7 +233,7 @@ grep -q -- "--seed" "$tmp/out" && bad "evaluate's help lists --seed" || ok
 contains "evaluate's tolerance bounds V^pi" "$tmp/out" "V^pi"
 
 # SIGHUP and SIGINT during a solve that writes: 129/130, nothing written, no temporary.
-"$bin/apgen" random --states 3000 --sizes 2,3 --persistence 2,3 --successors 1 --discount 0.9999999 --seed 5 -q -o "$tmp/long.json"
+python3 "$src/tests/endless_model.py" "$tmp/long.json"
 for sig in HUP INT; do
   want=129; [ "$sig" = INT ] && want=130
   mkdir "$tmp/w$sig"

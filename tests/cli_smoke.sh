@@ -89,11 +89,10 @@ check "model from an odd name" 0 "$bin/apsolve" "$odd model.json" -q -o "$odd ou
 "$bin/apsolve" "$src/models/figure1.json" -o - | head -c 10 >/dev/null; got=${PIPESTATUS[0]}
 [ "$got" -eq 0 ] && ok || bad "closed stdout (JSON): exit $got"
 
-# SIGINT and SIGTERM during a long solve: a clean stop, 130/143, and no output file. A tolerance
-# of 1e-6 at discount 0.9999999 keeps AP-VI busy for hours on any machine (some 10^8 cycles, so the
-# default cap is lifted), far longer than the signal takes to come. One successor per pair
-# makes closed cycles, on which the span of the change shrinks only as gamma (certified_bound).
-"$bin/apgen" random --states 3000 --sizes 2,3 --persistence 2,3 --successors 1 --discount 0.9999999 --seed 5 -o "$tmp/long.json" >/dev/null
+# SIGINT and SIGTERM during a long solve: a clean stop, 130/143, and no output file. The model
+# (tests/endless_model.py) cannot be solved to 1e-6 in hours on any machine, and the cap is
+# lifted, so the solve is running whenever the signal comes.
+python3 "$src/tests/endless_model.py" "$tmp/long.json"
 for sig in INT TERM; do
   want=130; [ "$sig" = TERM ] && want=143
   "$bin/apsolve" "$tmp/long.json" --method ap-vi --tolerance 1e-6 --max-iterations 100000000 -o "$tmp/interrupted.json" >"$tmp/out" 2>"$tmp/err" &

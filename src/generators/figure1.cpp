@@ -38,6 +38,7 @@ void generate_figure1(ModelSink& sink) {
   m.factors = {detail::make_factor("x", 2, 2), detail::make_factor("y", 2, 3)};
   m.rebuild_schedule();
   m.initial = {1.0, 0.0, 0.0, 0.0};
+  m.labels = {{"goal", {3}}};  // s3, for properties (docs/cli.md, "Properties")
   sink.begin(m, figure1_size());
 
   // next[s][a] with a = 2x + y (first factor most significant).

@@ -138,14 +138,15 @@ def test_bad_policy_and_options():
 
 
 def endless_model():
-    """A solve that cannot finish on any machine: one successor per pair closes cycles on which
-    the certified bound shrinks only as gamma per step, and gamma = 1 - 1e-9 needs some 10^10
-    AP-VI cycles of 240,000 rows to reach 1e-6. An interrupt test that waits for a wall-clock
-    time therefore always finds the solve still running."""
+    """A solve that cannot finish on any machine (tests/endless_model.py): every state is
+    absorbing with its own reward, so nothing mixes and the certified bound shrinks only as
+    gamma^L per cycle; at gamma = 1 - 1e-9, 1e-6 takes some 10^9 AP-VI cycles of 240,000 rows,
+    and the rounding allowance stays far below the bound, so the precision limit never ends it.
+    An interrupt test that waits for a wall-clock time therefore always finds it running."""
     rng = np.random.default_rng(17)
     S, A = 60000, 4
     indptr = np.arange(S * A + 1)
-    indices = rng.integers(0, S, size=S * A)
+    indices = np.repeat(np.arange(S), A)
     return apsolve.from_csr(indptr, indices, np.ones(S * A), rng.random(S * A), 1 - 1e-9,
                             factors=[("x", 2, 2), ("y", 2, 3)])
 
