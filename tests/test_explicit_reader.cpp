@@ -130,6 +130,26 @@ TEST_CASE("explicit: Markov chains in both dialects") {
   }
 }
 
+TEST_CASE("explicit: gzip-compressed files read as the plain ones (where the build has zlib)") {
+  if (!apsolve::explicit_gzip_supported()) {
+    CHECK(refusal({kDir / "walk.tra.gz", {}, {}, {}, {}}).find("configured without zlib") != std::string::npos);
+    return;
+  }
+  const Model plain = apsolve::load_explicit_model({kDir / "walk.tra", kDir / "walk.lab", {}, {}, {}});
+  const Model gz = apsolve::load_explicit_model({kDir / "walk.tra.gz", kDir / "walk.lab.gz", {}, {}, {}});
+  CHECK(gz.name == "walk");
+  CHECK(gz.transitions.column() == plain.transitions.column());
+  CHECK(gz.transitions.value() == plain.transitions.value());
+  REQUIRE(gz.labels.size() == plain.labels.size());
+  CHECK(gz.labels[0].states == plain.labels[0].states);
+  CHECK(apsolve::is_explicit_transitions("m.tra.gz"));
+  CHECK_FALSE(apsolve::is_explicit_transitions("m.json.gz"));
+  // Cut after 30 bytes: the stream ends inside the deflate data.
+  const std::string cut = refusal({kDir / "truncated.tra.gz", {}, {}, {}, {}});
+  INFO(cut);
+  CHECK(cut.find("truncated.tra.gz: at line") != std::string::npos);
+}
+
 TEST_CASE("explicit: fa-mdp/1 and back gives the identical model") {
   const Model m = apsolve::load_explicit_model(prism_choose());
   support::TempDir dir("explicit-roundtrip");

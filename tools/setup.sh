@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake
-  libeigen3-dev libsuitesparse-dev libboost-graph-dev nlohmann-json3-dev libfmt-dev
+  libeigen3-dev libsuitesparse-dev libboost-graph-dev nlohmann-json3-dev libfmt-dev zlib1g-dev
   doctest-dev libcli11-dev libbenchmark-dev gnuplot-nox
   clang-14 libclang-rt-14-dev libomp-14-dev graphviz
   libtorch-dev libopenblas0-openmp libmujoco-dev

@@ -1,7 +1,8 @@
 // Explicit models of PRISM and Storm (contract, "Explicit models of PRISM and Storm";
 // docs/formats.md): a transition file (.tra) and optional labels, state rewards, transition
-// rewards and state names, each dialect detected from the content. The files are read line by
-// line into the row-grouped CSR; no document is held.
+// rewards and state names, each dialect detected from the content, each optionally gzip-compressed
+// (a name ending in .gz). The files are read line by line into the row-grouped CSR; no document
+// is held.
 #pragma once
 #include <cstdint>
 #include <filesystem>
@@ -26,8 +27,10 @@ struct ExplicitFiles {
 // InputError(file, "line N", problem).
 Model load_explicit_model(const ExplicitFiles& files, const LoadOptions& options = {});
 
-// True for a path ending in .tra (the CLI's test for an explicit model).
+// True for a path ending in .tra or .tra.gz (the CLI's test for an explicit model).
 bool is_explicit_transitions(const std::filesystem::path& path);
+// Whether this build reads gzip-compressed files (any of the files ending in .gz; zlib).
+bool explicit_gzip_supported();
 
 // Sets factor k's persistence to persistence[k] (one value per factor, each >= 1) and
 // rebuilds the schedule; throws std::invalid_argument naming the problem otherwise.

@@ -11,6 +11,9 @@
 #include <vector>
 
 #include <fmt/format.h>
+#ifdef APSOLVE_HAVE_ZLIB
+#include <zlib.h>
+#endif
 
 #include "apsolve/errors.hpp"
 #include "apsolve/explicit.hpp"
@@ -21,14 +24,35 @@ namespace {
 
 namespace fs = std::filesystem;
 
+bool is_gzip(const fs::path& path) { return path.extension() == ".gz"; }
+
 // One file's lines, split at blanks; `#` lines are comments except where the caller keeps them.
+// A name ending in .gz is read through zlib, as PRISM allows.
 class Lines {
 public:
-  explicit Lines(const fs::path& path) : file_(path.string()), in_(path, std::ios::binary) {
+  explicit Lines(const fs::path& path) : file_(path.string()) {
+    if (is_gzip(path)) {
+#ifdef APSOLVE_HAVE_ZLIB
+      gz_ = gzopen(file_.c_str(), "rb");
+      if (!gz_) throw InputError(file_, "", "cannot be opened");
+      gzbuffer(gz_, 1 << 18);
+      return;
+#else
+      throw InputError(file_, "", "this build reads no gzip-compressed files (configured without zlib)");
+#endif
+    }
+    in_.open(path, std::ios::binary);
     if (!in_) throw InputError(file_, "", "cannot be opened");
   }
+  ~Lines() {
+#ifdef APSOLVE_HAVE_ZLIB
+    if (gz_) gzclose(gz_);
+#endif
+  }
+  Lines(const Lines&) = delete;
+  Lines& operator=(const Lines&) = delete;
   bool next(bool keep_hash = false) {
-    while (std::getline(in_, text_)) {
+    while (read_line()) {
       ++line_;
       if (!text_.empty() && text_.back() == '\r') text_.pop_back();
       tok.clear();
@@ -44,6 +68,29 @@ public:
     }
     if (in_.bad()) fail("the file could not be read to its end");
     return false;
+  }
+  bool read_line() {
+#ifdef APSOLVE_HAVE_ZLIB
+    if (gz_) {
+      text_.clear();
+      char chunk[4096];
+      for (;;) {
+        if (!gzgets(gz_, chunk, sizeof chunk)) {
+          int code = Z_OK;
+          std::string_view message = gzerror(gz_, &code);  // zlib prefixes the file's name
+          if (message.starts_with(file_ + ": ")) message.remove_prefix(file_.size() + 2);
+          if (code != Z_OK) fail(fmt::format("the gzip stream is broken after this line: {}", message));
+          return !text_.empty();
+        }
+        text_ += chunk;
+        if (text_.back() == '\n') {
+          text_.pop_back();
+          return true;
+        }
+      }
+    }
+#endif
+    return static_cast<bool>(std::getline(in_, text_));
   }
   [[noreturn]] void fail(const std::string& problem) const {
     throw InputError(file_, fmt::format("line {}", line_), problem);
@@ -76,6 +123,9 @@ public:
 private:
   std::string file_;
   std::ifstream in_;
+#ifdef APSOLVE_HAVE_ZLIB
+  gzFile gz_ = nullptr;
+#endif
   std::string text_;
   std::uint64_t line_ = 0;
 };
@@ -386,13 +436,23 @@ void read_state_names(const fs::path& path, Model& m) {
 
 }  // namespace
 
-bool is_explicit_transitions(const fs::path& path) { return path.extension() == ".tra"; }
+bool is_explicit_transitions(const fs::path& path) {
+  return path.extension() == ".tra" || (is_gzip(path) && path.stem().extension() == ".tra");
+}
+
+bool explicit_gzip_supported() {
+#ifdef APSOLVE_HAVE_ZLIB
+  return true;
+#else
+  return false;
+#endif
+}
 
 Model load_explicit_model(const ExplicitFiles& files, const LoadOptions&) {
   Model m;
   TraReader tra(files.transitions);
   tra.read(m);
-  m.name = files.transitions.stem().string();
+  m.name = (is_gzip(files.transitions) ? files.transitions.stem().stem() : files.transitions.stem()).string();
   m.description = fmt::format("{} explicit {} {}", tra.storm ? "Storm" : "PRISM", tra.mdp ? "MDP" : "Markov chain",
                               files.transitions.filename().string());
   m.discount = 1.0;
