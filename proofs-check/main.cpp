@@ -124,6 +124,7 @@ std::optional<Suite> prepare(const Options& o) {
   su.properties = operator_properties();
   for (Property& p : optimality_properties()) su.properties.push_back(std::move(p));
   for (Property& p : solver_properties()) su.properties.push_back(std::move(p));
+  for (Property& p : temporal_properties()) su.properties.push_back(std::move(p));
   if (!o.only.empty()) {
     std::erase_if(su.properties, [&](const Property& p) { return lower(p.name).find(lower(o.only)) == std::string::npos; });
     if (su.properties.empty()) {

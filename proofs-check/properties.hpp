@@ -70,6 +70,7 @@ struct Property {
 std::vector<Property> operator_properties();    // operator_properties.cpp: Thm 1, Cor 1, Lem 1, Thm 2, Lem 2, Remark
 std::vector<Property> optimality_properties();  // optimality_properties.cpp: Thm 3/Cor 2, Lem 3, Fig. 1, bounds
 std::vector<Property> solver_properties();      // solver_properties.cpp: returned policies, direct/Krylov solves
+std::vector<Property> temporal_properties();    // temporal_properties.cpp: PRISM/Storm properties under persistence
 
 // Definition 1 by digits: the operators' layout (X_t), successor phase and modulus are the
 // schedule's; a check (a violation when not). The other checks index tables by the

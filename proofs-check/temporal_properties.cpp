@@ -1,0 +1,240 @@
+// Properties of the PRISM/Storm properties under persistence (include/apsolve/properties.hpp),
+// on the random family with labels drawn at random: the certified bounds contain the
+// independent reference (tests/reference/property_reference.*), Pmin <= Pmax, the step-bounded
+// values rise in k below the unbounded one, coarser persistence never helps the maximiser, and
+// (1 - gamma) V_gamma tends to the long-run average on unichain models.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "apsolve/properties.hpp"
+#include "apsolve/solvers.hpp"
+#include "properties.hpp"
+#include "property_reference.hpp"
+
+namespace proofs {
+
+using apsolve::Model;
+using apsolve::PropertyResult;
+
+namespace {
+
+constexpr double kTolerance = 1e-9;
+// The reference solves dense systems over (t, s, prev): models past this many nodes are skipped.
+constexpr std::uint64_t kReferenceNodes = 1500;
+
+PropertyResult check(const Model& m, const std::string& text) {
+  apsolve::PropertyOptions o;
+  o.limits.tolerance = kTolerance;
+  o.limits.max_iterations = 2'000'000;
+  return apsolve::check_property(m, text, o);
+}
+
+// The model with rewards |R| (R[F] needs them non-negative) and labels "goal" (non-empty) and
+// "safe" drawn at random; the masks per state come back too.
+struct Labelled {
+  Model m;
+  std::vector<char> goal, safe, all;
+};
+Labelled labelled(const Model& base, std::mt19937_64& rng) {
+  Labelled l{base, {}, {}, {}};
+  const std::uint32_t S = base.num_states();
+  for (double& r : l.m.reward) r = std::abs(r);
+  l.goal.assign(S, 0), l.safe.assign(S, 0), l.all.assign(S, 1);
+  apsolve::Label goal{"goal", {}}, safe{"safe", {}};
+  for (std::uint32_t s = 0; s < S; ++s) {
+    if (uniform(rng, 0, 1) < 0.3) l.goal[s] = 1, goal.states.push_back(s);
+    if (uniform(rng, 0, 1) < 0.6) l.safe[s] = 1, safe.states.push_back(s);
+  }
+  if (goal.states.empty()) {
+    const auto s = static_cast<std::uint32_t>(rng() % S);
+    l.goal[s] = 1, goal.states.push_back(s);
+  }
+  l.m.labels = {goal, safe};
+  return l;
+}
+
+bool reference_fits(const Model& m, Tally& tally) {
+  const std::uint64_t nodes = std::uint64_t{m.period()} * m.num_states() * m.num_actions();
+  if (nodes <= kReferenceNodes) return true;
+  tally.count("models skipped (augmented MDP too large for the dense reference)");
+  return false;
+}
+
+// Every state's reference value lies in the enclosure, whose width meets the tolerance.
+void contains(const std::string& what, const PropertyResult& r, const std::vector<double>& reference, Tally& tally) {
+  tally.check(r.outcome.converged(), r.outcome.converged() ? -INFINITY : INFINITY,
+              [&] { return fmt::format("{}: stopped with '{}'", what, apsolve::to_string(r.outcome.status)); });
+  for (std::size_t s = 0; s < reference.size(); ++s) {
+    const double lo = r.lower_values[s], hi = r.upper_values[s], x = reference[s];
+    if (std::isinf(x) || std::isinf(lo)) {
+      const bool same = std::isinf(x) == std::isinf(lo);
+      tally.check(same, same ? -INFINITY : INFINITY, [&] {
+        return fmt::format("{}: state {} has reference {} but bounds [{}, {}]", what, s, x, lo, hi);
+      });
+      continue;
+    }
+    // Inside [lo, hi] up to the reference's rounding (its LU solves: 1e-9 relative).
+    const double allowed = 0.5 * (hi - lo) + 1e-9 * (1.0 + std::abs(x));
+    const double err = std::abs(x - 0.5 * (lo + hi));
+    tally.check(err <= allowed && hi - lo <= kTolerance + slack(x), err / allowed, [&] {
+      return fmt::format("{}: state {}: reference {:.17g}, bounds [{:.17g}, {:.17g}]", what, s, x, lo, hi);
+    });
+  }
+}
+
+void reference_bounds(const Model& base, std::mt19937_64& rng, const Context&, Tally& tally) {
+  if (!reference_fits(base, tally)) return;
+  const Labelled l = labelled(base, rng);
+  const auto k = static_cast<std::uint32_t>(rng() % 9);
+  const std::string ks = std::to_string(k);
+  for (bool mx : {true, false}) {
+    const std::string d = mx ? "max" : "min";
+    contains("P" + d + " [F goal]", check(l.m, "P" + d + "=? [ F \"goal\" ]"),
+             ref::reach_probability(l.m, l.all, l.goal, mx).values, tally);
+    contains("P" + d + " [safe U goal]", check(l.m, "P" + d + "=? [ \"safe\" U \"goal\" ]"),
+             ref::reach_probability(l.m, l.safe, l.goal, mx).values, tally);
+    contains("R" + d + " [F goal]", check(l.m, "R" + d + "=? [ F \"goal\" ]"),
+             ref::reach_reward(l.m, l.goal, mx).values, tally);
+    contains("P" + d + " [safe U<=" + ks + " goal]", check(l.m, "P" + d + "=? [ \"safe\" U<=" + ks + " \"goal\" ]"),
+             ref::bounded(l.m, l.safe, l.goal, k, false, mx).values, tally);
+    contains("R" + d + " [C<=" + ks + "]", check(l.m, "R" + d + "=? [ C<=" + ks + " ]"),
+             ref::bounded(l.m, l.all, l.goal, k, true, mx).values, tally);
+  }
+  tally.count("models checked against the reference");
+}
+
+// Pmin <= Pmax per state; the step-bounded values never fall as k grows and stay below the
+// unbounded enclosure's upper end (F<=k is a sub-event of F).
+void bounded_rise(const Model& base, std::mt19937_64& rng, const Context&, Tally& tally) {
+  const Labelled l = labelled(base, rng);
+  const std::uint32_t S = l.m.num_states();
+  const PropertyResult mx = check(l.m, "Pmax=? [ \"safe\" U \"goal\" ]"), mn = check(l.m, "Pmin=? [ \"safe\" U \"goal\" ]");
+  for (std::uint32_t s = 0; s < S; ++s) {
+    const double gap = mn.lower_values[s] - mx.upper_values[s];
+    tally.check(gap <= slack(1.0), gap / slack(1.0), [&] {
+      return fmt::format("state {}: Pmin >= {:.17g} > Pmax <= {:.17g}", s, mn.lower_values[s], mx.upper_values[s]);
+    });
+  }
+  for (const PropertyResult* unbounded : {&mx, &mn}) {
+    const std::string d = unbounded == &mx ? "max" : "min";
+    std::vector<double> last(S, 0.0);
+    for (std::uint32_t k = 0; k <= 48; k += 1 + static_cast<std::uint32_t>(rng() % 8)) {
+      const PropertyResult b = check(l.m, "P" + d + "=? [ \"safe\" U<=" + std::to_string(k) + " \"goal\" ]");
+      for (std::uint32_t s = 0; s < S; ++s) {
+        const double fall = last[s] - b.values[s], over = b.values[s] - unbounded->upper_values[s];
+        tally.check(fall <= slack(1.0) && over <= slack(1.0), std::max(fall, over) / slack(1.0), [&] {
+          return fmt::format("P{} [safe U<={} goal] at state {} is {:.17g}: the previous bound gave {:.17g}, the "
+                             "unbounded value is at most {:.17g}", d, k, s, b.values[s], last[s],
+                             unbounded->upper_values[s]);
+        });
+        last[s] = b.values[s];
+      }
+    }
+    double gap = 0.0;
+    for (std::uint32_t s = 0; s < S; ++s) gap = std::max(gap, unbounded->lower_values[s] - last[s]);
+    tally.record_max("P" + d + ": largest gap below the unbounded value at the last k", gap);
+  }
+}
+
+// Every c'_k a multiple of c_k: the coarse policies are fine ones, so the maximiser cannot gain
+// and the minimiser cannot lose (Rmin [F]: cannot get cheaper).
+void coarser_persistence(const Model& base, std::mt19937_64& rng, const Context&, Tally& tally) {
+  const Labelled l = labelled(base, rng);
+  Model coarse = l.m;
+  for (auto& f : coarse.factors) f.persistence *= 1 + static_cast<std::uint32_t>(rng() % 2);
+  coarse.factors[0].persistence *= coarse.factors[0].persistence == l.m.factors[0].persistence ? 2 : 1;
+  coarse.rebuild_schedule();
+  if (std::uint64_t{coarse.period()} * coarse.num_states() * coarse.num_actions() > 20000) {
+    tally.count("models skipped (coarse product too large)");
+    return;
+  }
+  const auto k = std::to_string(rng() % 10);
+  for (const std::string& p : std::vector<std::string>{"Pmax=? [ F \"goal\" ]", "Pmax=? [ \"safe\" U<=" + k + " \"goal\" ]",
+                                                      "Rmax=? [ C<=" + k + " ]", "Rmax=? [ LRA ]"}) {
+    const PropertyResult c = check(coarse, p), f = check(l.m, p);
+    const double gain = c.lower - f.upper, allowed = slack(f.upper);
+    tally.check(gain <= allowed, gain / allowed, [&] {
+      return fmt::format("{}: coarser persistence gives at least {:.17g}, the finer at most {:.17g}", p, c.lower, f.upper);
+    });
+  }
+  for (const std::string p : {"Pmin=? [ \"safe\" U \"goal\" ]", "Rmin=? [ F \"goal\" ]"}) {
+    const PropertyResult c = check(coarse, p), f = check(l.m, p);
+    if (std::isinf(f.lower) || std::isinf(c.lower)) {
+      const bool ok = !std::isinf(f.lower) || std::isinf(c.lower);
+      tally.check(ok, ok ? -INFINITY : INFINITY, [&] { return p + ": infinite for the finer persistence only"; });
+      continue;
+    }
+    const double gain = f.lower - c.upper, allowed = slack(f.lower);
+    tally.check(gain <= allowed, gain / allowed, [&] {
+      return fmt::format("{}: coarser persistence gives at most {:.17g}, the finer at least {:.17g}", p, c.upper, f.lower);
+    });
+  }
+}
+
+// On a unichain model, |(1 - gamma) V_gamma - g| <= (1 - gamma) span(h). The model is made
+// unichain (indeed ergodic in the state) by mixing every row with the uniform distribution at
+// weight w = 1/2; over one period the state chain contracts by (1 - w)^L at most, so
+// span(h) <= 2 L span(R) / (1 - (1 - w)^L) <= 4 L span(R), the allowance used.
+void lra_limit(const Model& base, std::mt19937_64&, const Context&, Tally& tally) {
+  Model m = base;
+  const std::uint32_t S = m.num_states(), A = m.num_actions();
+  const auto& P = base.transitions;
+  apsolve::TransitionBuilder b;
+  for (std::uint32_t s = 0; s < S; ++s) {
+    for (std::uint32_t a = 0; a < A; ++a) {
+      std::vector<double> row(S, 0.5 / S);
+      const std::uint64_t r = base.row(s, a);
+      for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j) row[P.column()[j]] += 0.5 * P.value()[j];
+      for (std::uint32_t t = 0; t < S; ++t) b.add_entry(t, row[t]);
+      b.end_row();
+    }
+    b.end_state();
+  }
+  m.transitions = b.finish();
+  double rmin = INFINITY, rmax = -INFINITY;
+  for (double r : m.reward) rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+  for (bool mx : {true, false}) {
+    const PropertyResult g = check(m, mx ? "Rmax=? [ LRA ]" : "Rmin=? [ LRA ]");
+    Model neg = m;  // Rmin: the maximiser of -R
+    if (!mx)
+      for (double& r : neg.reward) r = -r;
+    for (double gamma : {0.99, 0.9999}) {
+      neg.discount = gamma, neg.has_discount = true;
+      apsolve::SolveOptions o;
+      o.limits.tolerance = 1e-10;
+      o.limits.threads = 1;
+      const apsolve::SolveResult v = apsolve::solve_ap_pi(neg, o);
+      for (std::uint32_t s = 0; s < S; ++s) {
+        const double limit = (mx ? 1.0 : -1.0) * (1 - gamma) * v.values[s];
+        const double allowed = (1 - gamma) * (4.0 * m.period() * (rmax - rmin) + v.outcome.error_bound) +
+                               0.5 * (g.upper_values[s] - g.lower_values[s]) + slack(limit);
+        const double err = std::abs(limit - g.values[s]);
+        tally.check(err <= allowed, err / allowed, [&] {
+          return fmt::format("R{} [LRA] at state {} is {:.17g}, (1 - gamma) V_gamma at gamma = {} is {:.17g} "
+                             "(allowed {:.3g})", mx ? "max" : "min", s, g.values[s], gamma, limit, allowed);
+        });
+      }
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<Property> temporal_properties() {
+  return {
+      {"Properties (reference)",
+       "P/R max/min of F, U, U<=k, C<=k with random labels: the bounds contain the reference's values",
+       Scope::family, reference_bounds},
+      {"Properties (bounded rise)", "Pmin <= Pmax; P[safe U<=k goal] rises in k, below the unbounded value",
+       Scope::family, bounded_rise},
+      {"Properties (coarser c_k)",
+       "c'_k multiples of c_k: Pmax, Rmax [C<=k], Rmax [LRA] no higher; Pmin, Rmin [F] no lower",
+       Scope::family, coarser_persistence},
+      {"Properties (LRA limit)", "on unichain models (1 - gamma) V_gamma tends to R[LRA] as gamma -> 1",
+       Scope::family, lra_limit},
+  };
+}
+
+}  // namespace proofs
