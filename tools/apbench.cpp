@@ -22,6 +22,7 @@
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
 #include "apsolve/operators.hpp"
+#include "apsolve/properties.hpp"
 #include "apsolve/solvers.hpp"
 #include "cli/common.hpp"
 #include "cli/measure.hpp"
@@ -58,6 +59,39 @@ double bench::gather_rate(std::uint64_t elements, unsigned threads, int repeat) 
 }
 
 using bench::gather_rate;
+
+namespace {
+// Property solves (issue 30's speed target: Pmax [F] and Rmin [F] within 3x the default
+// discounted AP-PI solve to the same tolerance), on the same model in the same run. The goal
+// is the model's "goal" label, else its last state; R[F] takes |R| where rewards are negative.
+void print_property_solves(const Model& model, unsigned threads) {
+  Model m = model;
+  const bool labelled = std::any_of(m.labels.begin(), m.labels.end(), [](const Label& l) { return l.name == "goal"; });
+  if (!labelled) m.labels.push_back({"goal", {m.num_states() - 1}});
+  bool negative = false;
+  for (double& r : m.reward) negative = negative || r < 0, r = std::abs(r);
+  SolveOptions o;
+  o.limits.tolerance = 1e-6;
+  o.limits.threads = threads;
+  const SolveResult d = solve_ap_pi(model, o);
+  fmt::print("\nproperties to 1e-6 (goal: {}{}), against the default AP-PI solve ({:.3f} s, {})\n",
+             labelled ? "the label \"goal\"" : "state " + m.states.back(), negative ? "; R[F] with |R|" : "",
+             d.outcome.seconds, to_string(d.outcome.status));
+  fmt::print("  {:<22} {:>10} {:>8} {:>8} {:>28}  {}\n", "property", "seconds", "x AP-PI", "sweeps", "enclosure", "status");
+  for (const char* text : {"Pmax=? [ F \"goal\" ]", "Rmin=? [ F \"goal\" ]"}) {
+    PropertyOptions po;
+    po.limits = o.limits;
+    try {
+      const PropertyResult r = check_property(m, text, po);
+      fmt::print("  {:<22} {:>10.3f} {:>8.2f} {:>8} {:>28}  {}\n", text, r.outcome.seconds,
+                 r.outcome.seconds / std::max(d.outcome.seconds, 1e-9), r.outcome.sweeps,
+                 fmt::format("[{:.8g}, {:.8g}]", r.lower, r.upper), to_string(r.outcome.status));
+    } catch (const ResourceError& e) {
+      fmt::print("  {:<22} skipped: {}\n", text, e.what());
+    }
+  }
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"apsolve core benchmark: gather bound, backup throughput, improvement, solve times", "apbench"};
@@ -220,6 +254,7 @@ int main(int argc, char** argv) {
       fmt::print("  {:<16} {:>10.3f} {:>7} {:>8} {:>14.8f} {:>11.2e}  {}\n", m.name, out.seconds, out.iterations,
                  out.sweeps, r.objective, out.error_bound, to_string(out.status));
     }
+    print_property_solves(model, threads);
     return 0;
   });
 }
