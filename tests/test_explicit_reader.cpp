@@ -188,6 +188,15 @@ TEST_CASE("explicit: each malformed line is refused with the file, the line and 
   has(tra("2 2 3\n0 0 1 -0.5\n0 0 0 1.5\n1 0 1 1\n"), "at line 2:");
   has(tra("dtmc\n0 1 1\n2 2 1\n"), "at line 3: state 1 has no choices");
   has(tra("dtmc\n0 1 1\n0 1 0.5\n1 1 1\n"), "lists the transition to state 1 twice");
+  {  // 2^20 entries past a 1 MiB memory limit: ResourceError while reading, not exhausted memory
+    std::ofstream big(dir.path / "big.tra");
+    big << "dtmc\n";
+    for (int s = 0; s < (1 << 20) + 1; ++s) big << s << ' ' << s + 1 << " 1\n";
+    big.close();
+    apsolve::LoadOptions small;
+    small.memory_limit = 1 << 20;
+    CHECK_THROWS_AS(apsolve::load_explicit_model({dir.path / "big.tra", {}, {}, {}, {}}, small), apsolve::ResourceError);
+  }
   CHECK(tra("dtmc\n0 1 1\n1 0 1\n") == "(loaded)");
   const fs::path good = write(dir.path, "g.tra", "dtmc\n0 1 1\n1 0 1\n");
   has(refusal({good, write(dir.path, "g.lab", "0=\"init\" 1=\"goal\"\n0: 0\n1: 2\n"), {}, {}, {}}),

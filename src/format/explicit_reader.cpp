@@ -17,6 +17,7 @@
 
 #include "apsolve/errors.hpp"
 #include "apsolve/explicit.hpp"
+#include "apsolve/limits.hpp"
 #include "apsolve/model_checks.hpp"
 
 namespace apsolve {
@@ -141,7 +142,7 @@ struct Entry {
 // The transition file into the CSR, one choice's entries buffered at a time.
 class TraReader {
 public:
-  explicit TraReader(const fs::path& path) : in_(path) {}
+  TraReader(const fs::path& path, std::uint64_t memory_limit) : in_(path), limit_(memory_limit) {}
   void read(Model& m);
   bool storm = false, mdp = true;
 
@@ -149,6 +150,7 @@ private:
   void close_row();
   void close_state(std::uint64_t next);
   Lines in_;
+  std::uint64_t limit_;  // the model's arrays, checked as they grow
   TransitionBuilder builder_;
   std::vector<Entry> row_;
   std::uint64_t state_ = 0, choice_ = 0, choices_ = 0, rows_ = 0, nnz_ = 0, max_target_ = 0;
@@ -176,6 +178,9 @@ void TraReader::close_row() {
       !p.empty())
     in_.fail_at(last, p);
   builder_.end_row();
+  if ((nnz_ >> 20) != ((nnz_ + row_.size()) >> 20))  // every 2^20 entries: what the arrays hold so far
+    check_memory(fmt::format("reading {} (line {})", in_.file(), in_.line()),
+                 (nnz_ + row_.size()) * 12 + rows_ * 24 + state_ * 48, limit_);
   nnz_ += row_.size();
   ++rows_;
   row_.clear();
@@ -448,9 +453,9 @@ bool explicit_gzip_supported() {
 #endif
 }
 
-Model load_explicit_model(const ExplicitFiles& files, const LoadOptions&) {
+Model load_explicit_model(const ExplicitFiles& files, const LoadOptions& options) {
   Model m;
-  TraReader tra(files.transitions);
+  TraReader tra(files.transitions, memory_limit_or_default(options.memory_limit));
   tra.read(m);
   m.name = (is_gzip(files.transitions) ? files.transitions.stem().stem() : files.transitions.stem()).string();
   m.description = fmt::format("{} explicit {} {}", tra.storm ? "Storm" : "PRISM", tra.mdp ? "MDP" : "Markov chain",
