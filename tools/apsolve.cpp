@@ -38,11 +38,7 @@ int report_property(const Model& model, const std::string& model_path, const Ans
   const PropertyResult& r = *a.property;
   if (!output.empty()) write_solution(sol, model, output, memory_limit);
   if (!dot_path.empty()) write_policy_dot(model, sol.policy, dot_path, memory_limit, quiet);
-  if (!report_path.empty()) {
-    ReportExtras extras;
-    extras.model_path = model_path;
-    write_report(model, sol, extras, report_path, output_options());
-  }
+  if (!report_path.empty()) write_solution_report(model, sol, model_path, report_path);
   if (!quiet) {
     auto number = [](double v) { return std::isinf(v) ? std::string("inf") : fmt::format("{:.10g}", v); };
     print_model_summary(model, model_path);
@@ -139,11 +135,7 @@ int run_solve(int argc, char** argv) {
                                               quiet || stdout_taken, memory_limit);
   if (!output.empty()) write_solution(sol, model, output, memory_limit);
   if (!dot_path.empty()) write_policy_dot(model, sol.policy, dot_path, memory_limit, quiet || stdout_taken);
-  if (!report_path.empty()) {
-    ReportExtras extras;
-    extras.model_path = model_path;
-    write_report(model, sol, extras, report_path, output_options());
-  }
+  if (!report_path.empty()) write_solution_report(model, sol, model_path, report_path);
   if (!quiet && !stdout_taken) {
     print_model_summary(model, model_path);
     fmt::print("method      {}{}, {} thread(s)\n", sol.method, evaluation_label(answer, request),

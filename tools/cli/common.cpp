@@ -19,6 +19,7 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/explicit.hpp"
 #include "apsolve/limits.hpp"
+#include "apsolve/report.hpp"
 
 namespace apsolve::cli {
 
@@ -361,6 +362,14 @@ Model load_input_model(const std::string& path, std::uint64_t memory_limit, cons
 
 Model load_input_model(const std::string& path, const CommonOptions& options, const ModelInputOptions& input) {
   return load_input_model(path, options.request.limits.memory_limit, input);
+}
+
+void write_solution_report(const Model& model, const Solution& solution, const std::string& model_path,
+                           const std::string& path, nlohmann::json compare) {
+  ReportExtras extras;
+  extras.model_path = model_path;
+  extras.compare = std::move(compare);
+  write_report(model, solution, extras, path, output_options());
 }
 
 std::string source_name(const std::string& path) { return path == "-" ? "<stdin>" : path; }

@@ -106,6 +106,9 @@ std::string evaluation_label(const Answer& answer, const Request& request);
 // The status and objective lines of an AP-PI or AP-VI summary.
 void print_solve_status(const Answer& answer);
 
+// --report FILE.html: the solution's page, naming the model file (compare rows: `compare`).
+void write_solution_report(const Model& model, const Solution& solution, const std::string& model_path,
+                           const std::string& path, nlohmann::json compare = nullptr);
 // `entries`: the transition entries when `model` holds the header alone (apsolve-mpi on a .fab).
 void print_model_summary(const Model& model, const std::string& path,
                          std::optional<std::uint64_t> entries = std::nullopt);

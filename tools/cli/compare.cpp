@@ -29,11 +29,7 @@ int run_baseline(const Model& model, const Request& request, const BaselineRun& 
   const std::uint64_t memory = request.budget.value_or(request.limits.memory_limit);
   if (!run.output.empty()) write_solution(sol, model, run.output, memory);
   if (!run.dot.empty()) write_policy_dot(model, sol.policy, run.dot, memory, run.quiet || run.output == "-");
-  if (!run.report.empty()) {
-    ReportExtras extras;
-    extras.model_path = run.model_path;
-    write_report(model, sol, extras, run.report, output_options());
-  }
+  if (!run.report.empty()) write_solution_report(model, sol, run.model_path, run.report);
   if (!run.quiet && run.output != "-") {
     print_model_summary(model, run.model_path);
     fmt::print("method      {} (baseline, Sec. 3)\n", sol.method);
@@ -101,12 +97,7 @@ int run_compare(const Model& model, const Request& request, const BaselineRun& r
       out["rows"].push_back(j);
     }
     if (!run.output.empty()) write_document(out, run.output, output_options());
-    if (!run.report.empty()) {
-      ReportExtras extras;
-      extras.model_path = run.model_path;
-      extras.compare = std::move(out);
-      write_report(model, c.reference, extras, run.report, output_options());
-    }
+    if (!run.report.empty()) write_solution_report(model, c.reference, run.model_path, run.report, std::move(out));
     if (!run.quiet && run.output != "-" && !run.output.empty()) fmt::print("wrote       {}\n", run.output);
     if (!run.quiet && run.output != "-" && !run.report.empty()) fmt::print("report      {}\n", run.report);
   }
