@@ -25,10 +25,7 @@ if(APSOLVE_BUILD_TOOLS)
   # the baselines' caps and progress, invalid UTF-8, option messages (issue 36).
   add_test(NAME robustness COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness.sh
            ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
-  # release-only: under the sanitizers (stage 2 of tools/check.sh) its scratch folder vanished
-  # mid-run once (session 14, a ctest -j2 beside cli_output_safety; cause not found yet), so the
-  # guarantees it checks are checked in the Release stage.
-  set_tests_properties(robustness PROPERTIES TIMEOUT 300 LABELS release-only)
+  set_tests_properties(robustness PROPERTIES TIMEOUT 300)
 endif()
 
 if(APSOLVE_APAC_ENABLED)

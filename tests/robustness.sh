@@ -120,9 +120,12 @@ done
 "$bin/apgen" random --states 3000 --sizes 2,3 --persistence 1,2 --successors 3 --seed 5 \
   -o "$tmp/st3k.fab" >/dev/null 2>&1 || bad "apgen st3k.fab"
 for run in "--method stationary" "--compare"; do
+  # Emptied here, not only by the child's redirection: a wait that read the previous run's
+  # text would signal the new process before its handler exists.
+  : >"$tmp/err"
   # shellcheck disable=SC2086
   "$bin/apsolve" "$tmp/st3k.fab" $run --progress >/dev/null 2>"$tmp/err" & pid=$!
-  wait_text "$pid" "$tmp/err" ": iteration "; kill -TERM "$pid"; wait "$pid"; got=$?
+  wait_text "$pid" "$tmp/err" ": iteration "; wait_caught "$pid" 15; kill -TERM "$pid"; wait "$pid"; got=$?
   [ "$got" -eq 143 ] && ok || bad "$run --progress: exit $got"
   contains "$run shows progress" "$tmp/err" ": iteration [0-9]* sweeps"
 done

@@ -6,7 +6,7 @@
 #      documentation transcripts included;
 #   2. the sanitizer build (ASan + UBSan, preset "sanitize") and its ctest, the small
 #      proofs-check included; tests labelled `benchmark` are left out (timings mean nothing
-#      under the sanitizers), `release-only` ones (tests/CMakeLists.txt says why) and the `mutation` subset (it rebuilds the library for each
+#      under the sanitizers) and so is the `mutation` subset (it rebuilds the library for each
 #      fault, which stage 1 already did); the modules around third-party runtimes that are not built with
 #      the sanitizers (AP-AC on libtorch, the Python module, the MPI engine) are checked in
 #      stage 1 only;
@@ -35,7 +35,7 @@ cmake --build "$sanitize" -j2
 stage "sanitizer build"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir "$sanitize" --output-on-failure -j2 -LE "benchmark|mutation|release-only"
+  ctest --test-dir "$sanitize" --output-on-failure -j2 -LE "benchmark|mutation"
 stage "sanitizer tests"
 
 bash tools/fuzz.sh "${FUZZ_SECONDS:-60}"
