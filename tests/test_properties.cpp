@@ -2,6 +2,7 @@
 // labels and undiscounted models in the formats, hand-derived values (Figure 1, end
 // components), the certified bounds against the independent reference (tests/reference,
 // policy iteration on the full augmented MDP), and the relations between properties.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -406,6 +407,51 @@ TEST_CASE("properties: the bounds contain the reference's value on random models
     }
   }
   CHECK(checked == 24);
+}
+
+TEST_CASE("properties: C<=k with a discount and terminal reward is the discounted optimum's backward induction") {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    for (const std::vector<std::uint32_t>& c : {std::vector<std::uint32_t>{1, 1}, std::vector<std::uint32_t>{2, 3}}) {
+      const Model m = ref::random_model(6, {2, 2}, c, 3, 0.9, seed);
+      const std::vector<double> vstar = ref::augmented_optimum(m);  // phase 0, independent
+      double rmax = 0.0;
+      for (double r : m.reward) rmax = std::max(rmax, std::abs(r));
+      const std::uint32_t L = m.period();
+      apsolve::PropertyOptions o = options(1e-9);
+      o.horizon.discount = 0.9;
+      o.horizon.keep_values = true;
+      // L = 1: V* is the fixed point, so with terminal V* every step's value is V*. L > 1: from
+      // terminal 0, k steps come within 0.9^k max|R| / (1 - 0.9) of V* at phase 0.
+      if (L == 1) o.horizon.terminal = vstar;
+      const std::uint32_t k = L == 1 ? 7 : 300;
+      const PropertyResult r = apsolve::check_property(m, "Rmax=? [ C<=" + std::to_string(k) + " ]", o);
+      INFO("seed ", seed, " L ", L);
+      REQUIRE(r.step_values.size() == k + 1);
+      for (std::uint32_t i = 0; i <= k; ++i)
+        CHECK(r.step_values[i].size() == std::uint64_t{m.num_states()} * m.schedule.fixed_count(i % L));
+      const double slack = L == 1 ? 1e-12 * rmax / 0.1 : std::pow(0.9, k) * rmax / 0.1 + 1e-12;
+      for (std::uint32_t s = 0; s < m.num_states(); ++s) {
+        CHECK(std::abs(r.step_values[0][s] - vstar[s]) <= slack);
+        CHECK(r.values[s] == r.step_values[0][s]);
+        if (L == 1)
+          for (std::uint32_t i = 1; i <= k; ++i) CHECK(std::abs(r.step_values[i][s] - vstar[s]) <= slack);
+      }
+      if (L > 1) CHECK(std::all_of(r.step_values[k].begin(), r.step_values[k].end(), [](double v) { return v == 0.0; }));
+    }
+  }
+  // PRISM's C<=k is the default; the options apply to C<=k only and are checked.
+  const Model m = ref::random_model(4, {2}, {1}, 2, 0.9, 1);
+  apsolve::PropertyOptions o;
+  CHECK(apsolve::check_property(m, "Rmax=? [ C<=3 ]", o).step_values.empty());
+  o.horizon.discount = 0.5;
+  CHECK_THROWS_WITH_AS(apsolve::check_property(m, "Rmax=? [ LRA ]", o),
+                       doctest::Contains("apply to R[C<=k] only"), std::invalid_argument);
+  o.horizon.discount = 0.0;
+  CHECK_THROWS_WITH_AS(apsolve::check_property(m, "Rmax=? [ C<=3 ]", o), doctest::Contains("(0, 1]"),
+                       std::invalid_argument);
+  o.horizon.discount = 1.0, o.horizon.terminal = {1.0, 2.0};
+  CHECK_THROWS_WITH_AS(apsolve::check_property(m, "Rmax=? [ C<=3 ]", o), doctest::Contains("one value per state (4)"),
+                       std::invalid_argument);
 }
 
 TEST_CASE("properties: Pmin <= Pmax, bounded values rise in k to the unbounded one") {

@@ -75,11 +75,23 @@ Property parse_property(const std::string& text);
 // probability 1) unless the model defines them. PropertyError at the label for an unknown one.
 std::vector<char> satisfying_states(const Model& model, const StateFormula& f);
 
+// R[C<=k] as pymdptoolbox's FiniteHorizon poses it (backward induction, docs/algorithms.md):
+// the reward of step i weighted by discount^i, terminal(s) collected after step k (weight
+// discount^k; empty: 0), and with keep_values the value table of every step. The defaults are
+// PRISM's C<=k. Only a C<=k property takes other values (std::invalid_argument otherwise).
+struct HorizonOptions {
+  double discount = 1.0;          // in (0, 1]
+  std::vector<double> terminal;   // empty or one finite value per state
+  bool keep_values = false;
+  bool is_default() const { return discount == 1.0 && terminal.empty() && !keep_values; }
+};
+
 struct PropertyOptions {
   // tolerance: the width the enclosure [lower, upper] of every phase-0 value must reach;
   // max_iterations caps the sweeps of each iterative phase (unset: 10^7); memory_limit bounds
   // the product; stop interrupts. threads and progress do not apply (the solver is serial).
   Limits limits = limits_with_tolerance(1e-6);
+  HorizonOptions horizon;
 };
 
 // One decision rule per step: actions[i][s * X_t + x] with t = i mod L, the joint action
@@ -97,6 +109,9 @@ struct PropertyResult {
   std::vector<double> lower_values, upper_values;  // per state, at phase 0
   PeriodicPolicy policy;  // unbounded: the optimising L-periodic policy (greedy on the bounds)
   StepPolicy steps;       // bounded: one rule per step 0 .. k-1 (policy then holds steps 0 .. L-1)
+  // horizon.keep_values: k + 1 tables, step_values[i][s * X_t + x] the value at step i (t = i mod
+  // L, x the held values), step k's the terminal reward.
+  std::vector<std::vector<double>> step_values;
   // status: converged when every width <= tolerance; error_bound: max width over phase-0
   // values (0 for exact ones); iterations: sweeps; seconds: the whole check.
   Outcome outcome;

@@ -40,6 +40,9 @@ struct Request {
   // Set: this property (PRISM/Storm syntax, apsolve/properties.hpp) instead of the discounted
   // objective, over the same c-persistent policies; the limits apply, the AP-PI options do not.
   std::optional<std::string> property;
+  // With an R[C<=k] property only: its discount, terminal reward and per-step values
+  // (pymdptoolbox's FiniteHorizon; apsolve/properties.hpp).
+  HorizonOptions horizon;
 };
 
 const std::vector<std::string>& method_names();  // ap-pi, ap-vi, then the baselines

@@ -254,10 +254,11 @@ py::list compare(const ModelPtr& model, const Options& o) {
 
 // A property through the front door (apsolve.check): the enclosure, per-state bounds, the
 // periodic policy and, for step-bounded properties, one decision rule per step.
-py::dict check(const ModelPtr& model, const std::string& property, const Options& o) {
+py::dict check(const ModelPtr& model, const std::string& property, const Options& o, const HorizonOptions& horizon) {
   Interruptible guard;
   Request request = make_request(o, guard.flag());
   request.property = property;
+  request.horizon = horizon;
   Answer a;
   {
     py::gil_scoped_release release;
@@ -282,6 +283,16 @@ py::dict check(const ModelPtr& model, const std::string& property, const Options
     step_tables.append(std::move(table));
   }
   d["step_policy"] = step_tables;
+  if (horizon.keep_values) {  // k + 1 tables (S, X_{i mod L}), the last the terminal reward
+    py::list value_tables;
+    for (std::size_t i = 0; i < r.step_values.size(); ++i) {
+      const std::uint32_t X = sc.fixed_count(static_cast<std::uint32_t>(i % sc.period()));
+      py::array_t<double> table({std::size_t{model->num_states()}, std::size_t{X}});
+      std::copy(r.step_values[i].begin(), r.step_values[i].end(), table.mutable_data());
+      value_tables.append(std::move(table));
+    }
+    d["step_values"] = value_tables;
+  }
   d["status"] = std::string(to_string(r.outcome.status));
   d["converged"] = r.outcome.converged();
   d["iterations"] = r.outcome.iterations;
@@ -347,11 +358,17 @@ void register_solve(py::module_& m) {
   }, py::arg("model"), py::arg("tolerance") = py::none(), py::arg("max_iterations") = py::none(),
      py::arg("threads") = py::none(), py::arg("seed") = py::none(), py::arg("budget") = py::none());
   m.def("check", [](const ModelPtr& model, const std::string& property, std::optional<double> tolerance,
-                    OptU max_iterations, OptU threads, OptU memory_limit) {
+                    OptU max_iterations, OptU threads, OptU memory_limit, std::optional<double> discount,
+                    std::optional<std::vector<double>> terminal, bool step_values) {
+    HorizonOptions horizon;  // R[C<=k] only (FiniteHorizon): None keeps PRISM's C<=k
+    if (discount) horizon.discount = *discount;
+    if (terminal) horizon.terminal = std::move(*terminal);
+    horizon.keep_values = step_values;
     return check(model, property, {"ap-pi", std::nullopt, tolerance, max_iterations, std::nullopt, memory_limit,
-                                   std::nullopt, threads, std::nullopt});
+                                   std::nullopt, threads, std::nullopt}, horizon);
   }, py::arg("model"), py::arg("property"), py::arg("tolerance") = py::none(), py::arg("max_iterations") = py::none(),
-     py::arg("threads") = py::none(), py::arg("memory_limit") = py::none());
+     py::arg("threads") = py::none(), py::arg("memory_limit") = py::none(), py::arg("discount") = py::none(),
+     py::arg("terminal") = py::none(), py::arg("step_values") = false);
   m.def("baseline_names", &baseline_names);
   m.def("defaults", &defaults, "The library's defaults (tolerance, evaluation, memory limit, ...)");
   m.def("cpp_solve_loop", [](const std::vector<ModelPtr>& models, std::string method,

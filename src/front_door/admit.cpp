@@ -72,9 +72,14 @@ void admit_request(const Request& r) {
     if (!unused.empty())
       throw RequestError("a property is solved on the (phase, state, held values) product by its own sound "
                          "iteration, so it takes no " + unused + " (these are the discounted solvers' options)");
-    (void)parse_property(*r.property);  // a malformed property is refused before the model is read
+    const Property parsed = parse_property(*r.property);  // refused before the model is read
+    if (!r.horizon.is_default() && parsed.path != PathOperator::cumulative)
+      throw RequestError("a discount, terminal reward or per-step values apply to R[C<=k] only, not to " +
+                         parsed.text);
     return;
   }
+  if (!r.horizon.is_default())
+    throw RequestError("a discount, terminal reward or per-step values are options of an R[C<=k] property");
   if (r.method == "ap-vi") {
     SolveOptions o = solve_options(r);
     o.initial_policy_seed = r.seed;  // AP-VI has none: refused, not ignored

@@ -83,6 +83,7 @@ Answer solve(const Model& model, const Request& request, const std::string& sour
   if (request.property) {  // undiscounted: the discount and its overflow rule do not apply
     PropertyOptions options;
     options.limits = request.limits;
+    options.horizon = request.horizon;
     PropertyResult r = check_property(model, parse_property(*request.property), options);
     Answer a;
     a.outcome = r.outcome;

@@ -255,25 +255,38 @@ NodeValues long_run(const Product& p, bool maximise, const Limits& limits) {
 struct Induction {
   std::vector<double> values;  // per node, at step 0 (phase-0 nodes meaningful)
   StepPolicy steps;
+  std::vector<std::vector<double>> step_values;  // horizon.keep_values: steps 0 .. k
 };
 
 Induction induction(const Model& model, const Product& p, const Property& prop, const Mask& goal,
-                    const Mask& hold, bool maximise, const Limits& limits) {
+                    const Mask& hold, bool maximise, const Limits& limits, const HorizonOptions& horizon) {
   const Schedule& sc = model.schedule;
   const std::uint64_t k = *prop.step_bound, N = p.nodes();
+  auto phase_nodes = [&](std::uint64_t i) { return p.offset[i % p.period + 1] - p.offset[i % p.period]; };
   std::uint64_t rule_entries = 0;
-  for (std::uint64_t i = 0; i < k && rule_entries <= (1ull << 40); ++i)
-    rule_entries += p.offset[i % p.period + 1] - p.offset[i % p.period];
-  check_memory("the property's decision rules (one per step)", mul_sat(rule_entries, 4), limits.memory_bytes());
+  for (std::uint64_t i = 0; i < k && rule_entries <= (1ull << 40); ++i) rule_entries += phase_nodes(i);
+  const std::uint64_t value_entries = horizon.keep_values ? rule_entries + phase_nodes(k) : 0;
+  check_memory(horizon.keep_values ? "the property's decision rules and values (one per step)"
+                                   : "the property's decision rules (one per step)",
+               add_sat(mul_sat(rule_entries, 4), mul_sat(value_entries, 8)), limits.memory_bytes());
   const bool reward = prop.measure == Measure::reward;
   const auto& gs = p.M.group_start();
   const auto& rs = p.M.row_start();
   const auto& col = p.M.column();
   const auto& val = p.M.value();
   std::vector<double> next(N), cur(N);
-  for (std::uint64_t v = 0; v < N; ++v) next[v] = reward ? 0.0 : (goal[v] ? 1.0 : 0.0);
+  for (std::uint64_t v = 0; v < N; ++v)
+    next[v] = reward ? (horizon.terminal.empty() ? 0.0 : horizon.terminal[p.state[v]]) : (goal[v] ? 1.0 : 0.0);
   Induction out;
   out.steps.actions.resize(k);
+  auto keep = [&](std::uint64_t i, const std::vector<double>& at) {
+    if (!horizon.keep_values) return;
+    const std::uint32_t t = static_cast<std::uint32_t>(i % p.period);
+    out.step_values[i].assign(at.begin() + static_cast<std::ptrdiff_t>(p.offset[t]),
+                              at.begin() + static_cast<std::ptrdiff_t>(p.offset[t + 1]));
+  };
+  if (horizon.keep_values) out.step_values.resize(k + 1);
+  keep(k, next);
   for (std::uint64_t i = k; i-- > 0;) {
     if (limits.stop && limits.stop->load()) throw Interrupted();
     const std::uint32_t t = static_cast<std::uint32_t>(i % p.period), X = sc.fixed_count(t);
@@ -287,12 +300,19 @@ Induction induction(const Model& model, const Product& p, const Property& prop, 
       double opt = maximise ? -kInf : kInf;
       for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
         double q = reward ? p.reward[r] : 0.0;
-        for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) q += val[j] * next[col[j]];
+        if (horizon.discount == 1.0) {  // PRISM's C<=k, summed in this order since it existed
+          for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) q += val[j] * next[col[j]];
+        } else {
+          double expect = 0.0;
+          for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) expect += val[j] * next[col[j]];
+          q += horizon.discount * expect;
+        }
         if (maximise ? q > opt : q < opt)
           opt = q, rule[e] = sc.compose(t, x, static_cast<std::uint32_t>(r - gs[v]));
       }
       cur[v] = opt;
     }
+    keep(i, cur);
     std::swap(cur, next);
   }
   out.values = std::move(next);
@@ -326,6 +346,23 @@ void check_rewards(const Model& model, const Property& prop) {
     }
 }
 
+// HorizonOptions other than PRISM's C<=k apply to C<=k only.
+void check_horizon(const Model& model, const Property& prop, const HorizonOptions& h) {
+  if (h.is_default()) return;
+  if (prop.path != PathOperator::cumulative)
+    throw std::invalid_argument("a discount, terminal reward or per-step values apply to R[C<=k] only, not to " +
+                                prop.text);
+  if (!(h.discount > 0.0 && h.discount <= 1.0))
+    throw std::invalid_argument(fmt::format("the horizon's discount must be in (0, 1], got {}", h.discount));
+  if (!h.terminal.empty() && h.terminal.size() != model.num_states())
+    throw std::invalid_argument(fmt::format("the terminal reward needs one value per state ({}), got {}",
+                                            model.num_states(), h.terminal.size()));
+  for (std::size_t s = 0; s < h.terminal.size(); ++s)
+    if (!std::isfinite(h.terminal[s]))
+      throw std::invalid_argument(fmt::format("the terminal reward of state \"{}\" is {}, not a finite number",
+                                              model.states[s], h.terminal[s]));
+}
+
 }  // namespace
 
 PropertyResult check_property(const Model& model, const Property& prop, const PropertyOptions& options) {
@@ -343,6 +380,7 @@ PropertyResult check_property(const Model& model, const Property& prop, const Pr
                                     prop.measure == Measure::probability ? "P" : "R"));
   if (prop.measure == Measure::reward && prop.path == PathOperator::eventually) check_rewards(model, prop);
   const bool maximise = prop.direction != Direction::min;
+  check_horizon(model, prop, options.horizon);
 
   const Product p = build_product(model, limits);
   const Mask goal = lift(p, goal_states), hold = lift(p, hold_states);
@@ -352,10 +390,11 @@ PropertyResult check_property(const Model& model, const Property& prop, const Pr
   res.product_rows = p.rows();
   NodeValues nv;
   if (prop.bounded()) {
-    Induction ind = induction(model, p, prop, goal, hold, maximise, limits);
+    Induction ind = induction(model, p, prop, goal, hold, maximise, limits, options.horizon);
     nv.lo = ind.values;
     nv.hi = std::move(ind.values);
     res.steps = std::move(ind.steps);
+    res.step_values = std::move(ind.step_values);
     res.policy = TableLayout(model.schedule, model.num_states()).initial_policy();
     for (std::uint32_t t = 0; t < p.period && t < res.steps.steps(); ++t) res.policy.actions[t] = res.steps.actions[t];
     nv.status = Status::converged;

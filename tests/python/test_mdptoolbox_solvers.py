@@ -127,7 +127,8 @@ def test_relative_value_iteration_average_reward(name, P, R):
         assert rvi.converged and rvi.error_bound <= eps / 2
         assert abs(rvi.average_reward - g_star) <= rvi.error_bound + 1e-12, name
         assert g_star - gains[rvi.policy] <= eps + 1e-12
-        assert rvi.V[-1] == 0.0 and len(rvi.V) == S
+        # Unichain: every state's optimal average is g*, each within its own half-width.
+        assert len(rvi.V) == S and np.max(np.abs(np.array(rvi.V) - g_star)) <= eps / 2 + 1e-12
 
 
 def test_relative_value_iteration_with_persistence():
@@ -145,14 +146,37 @@ def test_relative_value_iteration_with_persistence():
     assert free.average_reward >= rvi.average_reward - 2e-9  # persistence cannot help
 
 
-def test_relative_value_iteration_reports_the_cap():
-    # A periodic chain: plain relative value iteration oscillates and must say so.
+def test_relative_value_iteration_periodic_and_multichain():
+    # A periodic chain, where plain relative value iteration oscillates: average 1/2.
     P = np.array([[[0.0, 1.0], [1.0, 0.0]]])
     R = np.array([[1.0], [0.0]])
-    rvi = mdp.RelativeValueIteration(P, R, epsilon=0.01, max_iter=50)
+    rvi = mdp.RelativeValueIteration(P, R, epsilon=1e-9)
     rvi.run()
-    assert not rvi.converged and rvi.iter == 50
-    assert rvi.average_reward - rvi.error_bound <= 0.5 <= rvi.average_reward + rvi.error_bound
+    assert rvi.converged and abs(rvi.average_reward - 0.5) <= rvi.error_bound + 1e-15
+    assert np.allclose(rvi.V, 0.5, atol=1e-9)
+    # Multichain: from state 0 action 1 enters absorbing state 1 (reward 3 per step), action 0
+    # absorbing state 2 (reward 2); state 0 itself pays 10 once. Gains (3, 3, 2), by hand.
+    P = np.zeros((2, 3, 3))
+    P[0, 0, 2] = P[1, 0, 1] = 1.0
+    P[:, 1, 1] = P[:, 2, 2] = 1.0
+    R = np.array([[10.0, 10.0], [3.0, 3.0], [2.0, 2.0]])
+    rvi = mdp.RelativeValueIteration(P, R, epsilon=1e-10)
+    rvi.run()
+    assert rvi.converged and rvi.policy[0] == 1
+    np.testing.assert_allclose(rvi.V, [3.0, 3.0, 2.0], atol=1e-10)
+    assert abs(rvi.average_reward - 3.0) <= rvi.error_bound + 1e-15
+
+
+def test_relative_value_iteration_reports_the_cap():
+    np.random.seed(3)
+    P, R3 = mdptoolbox.example.rand(6, 2)
+    rvi = mdp.RelativeValueIteration(P, R3, epsilon=1e-14, max_iter=1)
+    rvi.run()
+    assert not rvi.converged
+    g = max(stationary_gain(P, expected_reward(P, R3), np.array(pi))
+            for pi in itertools.product(range(2), repeat=6))
+    # Not converged, yet the enclosure it reports still holds the optimum.
+    assert rvi.average_reward - rvi.error_bound - 1e-12 <= g <= rvi.average_reward + rvi.error_bound + 1e-12
 
 
 def test_q_learning_is_seeded_and_model_free():
@@ -242,3 +266,15 @@ def test_every_class_takes_persistence(cls, args):
     if cls in (mdp.PolicyIteration, mdp.LP):
         np.testing.assert_allclose(solver.V, persistent_optimum(P, R, 0.9, [2], [3]),
                                    rtol=1e-12, atol=0)
+
+
+def test_horizon_options_are_for_cumulative_reward_only():
+    P, R = mdptoolbox.example.forest()
+    m = mdp.FiniteHorizon(P, R, 0.9, 3).model
+    for prop in ('Rmax=? [ LRA ]', 'Pmax=? [ F<=3 "init" ]'):
+        with pytest.raises(ValueError, match=r"apply to R\[C<=k\] only"):
+            apsolve._apsolve.check(m, prop, discount=0.5)
+    with pytest.raises(ValueError, match=r"one value per state \(3\)"):
+        apsolve._apsolve.check(m, 'Rmax=? [ C<=3 ]', terminal=[1.0])
+    plain = apsolve._apsolve.check(m, 'Rmax=? [ C<=3 ]')
+    assert "step_values" not in plain

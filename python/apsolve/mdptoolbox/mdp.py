@@ -29,8 +29,8 @@ import time as _time
 
 import numpy as _np
 
-from .. import _model, _solve
-from . import _interim, _qlearning, util
+from .. import _apsolve, _model, _solve
+from . import _qlearning, util
 
 __all__ = ["MDP", "FiniteHorizon", "LP", "PolicyIteration", "PolicyIterationModified",
            "QLearning", "RelativeValueIteration", "ValueIteration", "ValueIterationGS"]
@@ -260,8 +260,9 @@ def _transition_reward(reward, model):
 
 
 class FiniteHorizon(MDP):
-    """Backward induction over N stages (INTERIM numpy solver, _interim.py, until the
-    library's finite-horizon property solver). Exact, no iteration.
+    """Backward induction over N stages: the library's R[C<=N] solver (apsolve.check's
+    backward induction) with pymdptoolbox's per-stage discount and terminal reward h. Exact
+    up to rounding, no iteration.
 
     discount: in (0, 1], or None for 1. h: terminal reward (S,), default 0. V is (S, N+1)
     and policy (S, N) as pymdptoolbox lays them out (V[:, n], policy[:, n]: stage n). With
@@ -288,8 +289,11 @@ class FiniteHorizon(MDP):
 
     def run(self):
         start = _time.time()
-        self.V_tables, self.policy_tables = _interim.finite_horizon(
-            self.model, self.N, self.discount, self.h)
+        d = _apsolve.check(self.model, f"Rmax=? [ C<={self.N} ]", discount=self.discount,
+                           terminal=None if self.h is None else self.h.reshape(-1).tolist(),
+                           step_values=True)
+        self.V_tables = d["step_values"]
+        self.policy_tables = [table.astype(_np.int64) for table in d["step_policy"]]
         for n, table in enumerate(self.V_tables):
             self.V[:, n] = table[:, 0] if table.shape[1] == 1 else _np.nan
         self.V[:, self.N] = self.V_tables[self.N][:, 0]  # h, whatever is held
@@ -302,14 +306,16 @@ class FiniteHorizon(MDP):
 
 
 class RelativeValueIteration(MDP):
-    """Average reward by relative value iteration (INTERIM numpy solver, _interim.py, until
-    the library's long-run average property solver).
+    """Average reward: the library's long-run average solver (apsolve.check's R[LRA]:
+    relative value iteration on each end component, made aperiodic, then interval iteration
+    to reach them), certified for every model, multichain and periodic ones included.
 
-    Stops when the span of (T U - U) / L is below epsilon, which certifies average_reward
-    within epsilon / 2 (``error_bound``) for every model; reaching max_iter leaves
-    ``converged`` False. V: the relative values U, with U[S-1] = 0 (pymdptoolbox normalises
-    differently). With persistence an iteration is one cycle of L backups and
-    average_reward is per step; policy_tables holds the L-periodic policy.
+    average_reward is the optimum at the model's initial distribution (state 0), the middle
+    of a certified enclosure of half-width ``error_bound`` <= epsilon / 2; max_iter caps the
+    sweeps of each iterative phase, and reaching it leaves ``converged`` False. V holds each
+    state's optimal average reward (pymdptoolbox: relative values, normalised its own way;
+    for a unichain model every entry equals average_reward). With persistence the average is
+    per step and policy_tables holds the L-periodic policy; iter counts sweeps.
     """
 
     def __init__(self, transitions, reward, epsilon=0.01, max_iter=1000, skip_check=False,
@@ -324,13 +330,17 @@ class RelativeValueIteration(MDP):
 
     def run(self):
         start = _time.time()
-        (self.average_reward, self.error_bound, U, self.policy_tables, self.iter,
-         self.converged) = _interim.relative_value_iteration(self.model, self.epsilon,
-                                                             int(self.max_iter))
-        self.average_reward = float(self.average_reward)
-        self.V = tuple(U.tolist())
+        d = _apsolve.check(self.model, "Rmax=? [ LRA ]", tolerance=float(self.epsilon),
+                           max_iterations=int(self.max_iter))
+        low, high = d["bounds"]
+        self.average_reward = float(d["result"])
+        self.error_bound = (high - low) / 2
+        self.V = tuple(d["values"].tolist())
+        self.policy_tables = [table.astype(_np.int64) for table in d["policy"]]
         self.policy = tuple(int(a) for a in self.policy_tables[0][:, 0])
+        self.iter = d["iterations"]
+        self.converged = d["converged"]
         self.time = _time.time() - start
         if self.verbose:
             print(f"  average reward {self.average_reward} +- {self.error_bound:.3g} after "
-                  f"{self.iter} iteration(s)")
+                  f"{self.iter} sweep(s)")
