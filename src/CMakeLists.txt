@@ -28,8 +28,9 @@ target_include_directories(apsolve PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(apsolve
   PUBLIC nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
   PRIVATE fmt::fmt Eigen3::Eigen SuiteSparse::UMFPACK Boost::graph apsolve_warnings)
-# gzip-compressed explicit models (src/format/explicit_reader.cpp).
+# gzip-compressed explicit models (src/format/explicit_lines.hpp and its readers).
 if(APSOLVE_ZLIB_ENABLED)
   target_link_libraries(apsolve PRIVATE ZLIB::ZLIB)
-  set_property(SOURCE format/explicit_reader.cpp APPEND PROPERTY COMPILE_DEFINITIONS APSOLVE_HAVE_ZLIB=1)
+  set_property(SOURCE format/explicit_reader.cpp format/drn_reader.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+               APSOLVE_HAVE_ZLIB=1)
 endif()

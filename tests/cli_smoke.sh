@@ -124,6 +124,22 @@ contains "converted Rmax value, persistence 3" "$tmp/out" "result      7.25 "
 check "explicit discounted objective refused" 2 "$bin/apsolve" "$ex/choose.tra"
 check "persistence count refused" 2 "$bin/apsolve" "$ex/choose.tra" --persistence 2,3 --property 'Pmax=? [ F "init" ]'
 contains "persistence count message" "$tmp/err" "the model has 1 action factor"
+# Storm's DRN (tests/explicit/choose.drn, the same model) and the writers: DRN and back.
+check "DRN Rmax, reward model chosen" 0 "$bin/apsolve" "$ex/choose.drn" --reward-model cost --property 'Rmax=? [ F "done" ]'
+contains "DRN Rmax value" "$tmp/out" "result      12.5 "
+check "DRN with two reward models and none chosen refused" 2 "$bin/apsolve" "$ex/choose.drn" --property 'Pmax=? [ F "goal" ]'
+check "convert to DRN" 0 "$bin/apsolve" convert "$ex/choose.tra" --labels "$ex/choose.lab" --state-rewards "$ex/choose.srew" \
+  --transition-rewards "$ex/choose.trew" "$tmp/choose.drn"
+check "the written DRN's Rmax" 0 "$bin/apsolve" "$tmp/choose.drn" --property 'Rmax=? [ F "done" ]'
+contains "written DRN Rmax value" "$tmp/out" "result      12.5 "
+check "convert to Storm's dialect" 0 "$bin/apsolve" convert "$tmp/choose.drn" --dialect storm "$tmp/storm.tra"
+check "the written Storm files' Rmax" 0 "$bin/apsolve" "$tmp/storm.tra" --labels "$tmp/storm.lab" \
+  --transition-rewards "$tmp/storm.trans.rew" --property 'Rmax=? [ F "done" ]'
+contains "written Storm Rmax value" "$tmp/out" "result      12.5 "
+printf '{"format": "fa-mdp/1", "discount": 0.5, "states": 1, "factors": [{"values": 1}], "transitions": [{"state": 0, "action": "*", "next": {"0": 1}, "reward": -1}]}' > "$tmp/negative.json"
+check "a negative reward refused by the explicit writer" 2 "$bin/apsolve" convert "$tmp/negative.json" "$tmp/negative.drn"
+contains "negative reward message" "$tmp/err" "explicit reward structures are not negative"
+[ ! -e "$tmp/negative.drn" ] && ok || bad "negative.drn written"
 check "companion without .tra refused" 2 "$bin/apsolve" "$src/models/figure1.json" --labels "$ex/choose.lab"
 
 finish

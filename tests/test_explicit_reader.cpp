@@ -12,6 +12,7 @@
 #include "apsolve/explicit.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/request.hpp"
+#include "explicit_support.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -19,6 +20,8 @@ namespace {
 namespace fs = std::filesystem;
 using apsolve::ExplicitFiles;
 using apsolve::Model;
+using support::property;
+using support::refusal;
 
 const fs::path kDir = fs::path(APSOLVE_SOURCE_DIR) / "tests" / "explicit";
 
@@ -28,17 +31,6 @@ ExplicitFiles prism_choose() {
 ExplicitFiles storm_choose() {
   const fs::path d = kDir / "storm";
   return {d / "choose.tra", d / "choose.lab", d / "choose.state.rew", d / "choose.trans.rew", {}};
-}
-
-double property(const Model& m, const std::string& text) {
-  apsolve::Request r;
-  r.property = text;
-  r.limits.tolerance = 1e-10;
-  const apsolve::Answer a = apsolve::solve(m, r);
-  REQUIRE(a.property);
-  CHECK(a.outcome.converged());
-  CHECK(a.property->lower <= a.property->upper);
-  return a.property->result;
 }
 
 std::vector<std::string> names(const Model& m) {
@@ -53,15 +45,6 @@ fs::path write(const fs::path& dir, const std::string& name, const std::string& 
   return dir / name;
 }
 
-// The InputError's message for loading `files`.
-std::string refusal(const ExplicitFiles& files) {
-  try {
-    apsolve::load_explicit_model(files);
-  } catch (const apsolve::InputError& e) {
-    return e.what();
-  }
-  return "(loaded)";
-}
 
 }  // namespace
 

@@ -8,12 +8,14 @@
 #include <csignal>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include <fmt/format.h>
 
 #include "apsolve/analysis.hpp"
 #include "apsolve/errors.hpp"
+#include "apsolve/explicit.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/limits.hpp"
 #include "apsolve/properties.hpp"
@@ -27,6 +29,7 @@
 
 using namespace apsolve;
 using namespace apsolve::cli;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -315,28 +318,44 @@ int run_simulate(int argc, char** argv) {
 }
 
 int run_convert(int argc, char** argv) {
-  CLI::App app{"Convert an fa-mdp/1 model between encodings (by the files' endings: .json, .cbor, "
-               ".msgpack, .fab; a PRISM or Storm .tra reads as an explicit model); the model is checked on "
-               "the way and written atomically.",
+  CLI::App app{"Convert a model between encodings (by the files' endings: .json, .cbor, .msgpack, .fab; "
+               ".tra or .drn: PRISM's or Storm's explicit files, read in the dialect their content shows and "
+               "written in PRISM's, Storm's (--dialect storm) or DRN); the model is checked on the way and "
+               "written atomically.",
                "apsolve convert"};
-  std::string in, out;
+  std::string in, out, dialect = "prism";
   std::uint64_t memory_limit = 0;
   bool force = false;
-  app.add_option("input", in, "fa-mdp/1 model")->required();
+  app.add_option("input", in, "the model")->required();
   app.add_option("output", out, "the converted model")->required();
   app.add_flag("--force", force, "allow the output to name the input file");
+  app.add_option("--dialect", dialect, "an output ending in .tra: PRISM's explicit files or Storm's")
+      ->check(CLI::IsMember({"prism", "storm"}));
   app.add_option_function<std::string>(
       "--memory-limit", [&](const std::string& s) { memory_limit = parse_bytes(s); },
       "refuse models that would need more (default: 3/4 of RAM), e.g. 8G");
   ModelInputOptions input;
   add_model_input_options(app, input);
   CLI11_PARSE_OR_USAGE(app, argc, argv);
-  check_paths(model_input_files(in, input), {{"output", out}}, force);
+  const bool to_explicit = is_explicit_transitions(out);
+  if (to_explicit && fs::path(out).extension() == ".gz")
+    throw UsageError("apsolve convert writes explicit models uncompressed (a name ending in .tra or .drn)");
+  std::vector<std::pair<std::string, std::string>> outputs{{"output", out}};
+  if (!to_explicit) check_paths(model_input_files(in, input), outputs, force);
   const Model model = load_input_model(in, memory_limit, input);  // read completely before the output is opened
-  write_model(model, out, output_options());
+  if (to_explicit) {  // the companions written depend on the model (rewards or none)
+    const ExplicitDialect d = explicit_dialect_for(out, dialect == "storm");
+    outputs.clear();
+    for (const fs::path& f : explicit_output_files(model, out, d)) outputs.emplace_back("output", f.string());
+    check_paths(model_input_files(in, input), outputs, force);
+    write_explicit_model(model, out, d, false, output_options());
+  } else {
+    write_model(model, out, output_options());
+  }
   if (out != "-")
     fmt::print("converted   {} -> {}: {} states, {} (s,a) pairs, {} transition entries\n", in, out,
                model.num_states(), model.transitions.num_rows(), model.transitions.nnz());
+  for (std::size_t k = 1; k < outputs.size(); ++k) fmt::print("            and {}\n", outputs[k].second);
   return kExitSolved;
 }
 

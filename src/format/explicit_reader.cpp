@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -11,181 +10,44 @@
 #include <vector>
 
 #include <fmt/format.h>
-#ifdef APSOLVE_HAVE_ZLIB
-#include <zlib.h>
-#endif
 
 #include "apsolve/errors.hpp"
 #include "apsolve/explicit.hpp"
 #include "apsolve/limits.hpp"
 #include "apsolve/model_checks.hpp"
+#include "explicit_lines.hpp"
 
 namespace apsolve {
 namespace {
 
 namespace fs = std::filesystem;
-
-bool is_gzip(const fs::path& path) { return path.extension() == ".gz"; }
-
-// One file's lines, split at blanks; `#` lines are comments except where the caller keeps them.
-// A name ending in .gz is read through zlib, as PRISM allows.
-class Lines {
-public:
-  explicit Lines(const fs::path& path) : file_(path.string()) {
-    if (is_gzip(path)) {
-#ifdef APSOLVE_HAVE_ZLIB
-      gz_ = gzopen(file_.c_str(), "rb");
-      if (!gz_) throw InputError(file_, "", "cannot be opened");
-      gzbuffer(gz_, 1 << 18);
-      return;
-#else
-      throw InputError(file_, "", "this build reads no gzip-compressed files (configured without zlib)");
-#endif
-    }
-    in_.open(path, std::ios::binary);
-    if (!in_) throw InputError(file_, "", "cannot be opened");
-  }
-  ~Lines() {
-#ifdef APSOLVE_HAVE_ZLIB
-    if (gz_) gzclose(gz_);
-#endif
-  }
-  Lines(const Lines&) = delete;
-  Lines& operator=(const Lines&) = delete;
-  bool next(bool keep_hash = false) {
-    while (read_line()) {
-      ++line_;
-      if (!text_.empty() && text_.back() == '\r') text_.pop_back();
-      tok.clear();
-      std::size_t i = 0;
-      while (i < text_.size()) {
-        while (i < text_.size() && (text_[i] == ' ' || text_[i] == '\t')) ++i;
-        const std::size_t j = i;
-        while (i < text_.size() && text_[i] != ' ' && text_[i] != '\t') ++i;
-        if (i > j) tok.emplace_back(text_.data() + j, i - j);
-      }
-      if (tok.empty() || (!keep_hash && tok[0].starts_with('#'))) continue;
-      return true;
-    }
-    if (in_.bad()) fail("the file could not be read to its end");
-    return false;
-  }
-  bool read_line() {
-#ifdef APSOLVE_HAVE_ZLIB
-    if (gz_) {
-      text_.clear();
-      char chunk[4096];
-      for (;;) {
-        if (!gzgets(gz_, chunk, sizeof chunk)) {
-          int code = Z_OK;
-          std::string_view message = gzerror(gz_, &code);  // zlib prefixes the file's name
-          if (message.starts_with(file_ + ": ")) message.remove_prefix(file_.size() + 2);
-          if (code != Z_OK) fail(fmt::format("the gzip stream is broken after this line: {}", message));
-          return !text_.empty();
-        }
-        text_ += chunk;
-        if (text_.back() == '\n') {
-          text_.pop_back();
-          return true;
-        }
-      }
-    }
-#endif
-    return static_cast<bool>(std::getline(in_, text_));
-  }
-  [[noreturn]] void fail(const std::string& problem) const {
-    throw InputError(file_, fmt::format("line {}", line_), problem);
-  }
-  [[noreturn]] void fail_at(std::uint64_t line, const std::string& problem) const {
-    throw InputError(file_, fmt::format("line {}", line), problem);
-  }
-  std::uint64_t index(std::string_view t, std::string_view what) const {
-    std::uint64_t v = 0;
-    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (ec != std::errc{} || end != t.data() + t.size())
-      fail(fmt::format("{} must be a non-negative integer, not \"{}\"", what, t));
-    return v;
-  }
-  double number(std::string_view t, std::string_view what) const {
-    double v = 0;
-    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (ec == std::errc::result_out_of_range) fail(fmt::format("{} \"{}\" is out of range", what, t));
-    if (ec != std::errc{} || end != t.data() + t.size()) fail(fmt::format("{} must be a number, not \"{}\"", what, t));
-    return v;
-  }
-  void columns(std::size_t min, std::size_t max, std::string_view form) const {
-    if (tok.size() < min || tok.size() > max)
-      fail(fmt::format("expected `{}`, found {} field(s)", form, tok.size()));
-  }
-  const std::string& file() const { return file_; }
-  std::uint64_t line() const { return line_; }
-  std::vector<std::string_view> tok;
-
-private:
-  std::string file_;
-  std::ifstream in_;
-#ifdef APSOLVE_HAVE_ZLIB
-  gzFile gz_ = nullptr;
-#endif
-  std::string text_;
-  std::uint64_t line_ = 0;
-};
-
-constexpr std::uint64_t kMaxStates = 0xFFFFFFFEull;  // 32-bit columns
-
-struct Entry {
-  std::uint32_t column;
-  double value;
-  std::uint64_t line;
-};
+using explicit_detail::Lines;
+using explicit_detail::is_gzip;
+using explicit_detail::kMaxStates;
+using explicit_detail::ChoiceRows;
+using explicit_detail::ChoiceNames;
+using explicit_detail::check_reward;
 
 // The transition file into the CSR, one choice's entries buffered at a time.
 class TraReader {
 public:
-  TraReader(const fs::path& path, std::uint64_t memory_limit) : in_(path), limit_(memory_limit) {}
+  TraReader(const fs::path& path, std::uint64_t memory_limit) : in_(path), rows_(memory_limit) {}
   void read(Model& m);
   bool storm = false, mdp = true;
 
 private:
-  void close_row();
+  void close_row() {
+    rows_.close_row(in_, state_, choice_);
+    open_ = false;
+  }
   void close_state(std::uint64_t next);
   Lines in_;
-  std::uint64_t limit_;  // the model's arrays, checked as they grow
-  TransitionBuilder builder_;
-  std::vector<Entry> row_;
-  std::uint64_t state_ = 0, choice_ = 0, choices_ = 0, rows_ = 0, nnz_ = 0, max_target_ = 0;
+  ChoiceRows rows_;
+  ChoiceNames names_;
+  std::uint64_t state_ = 0, choice_ = 0, choices_ = 0, max_target_ = 0;
   std::uint64_t first_choices_ = 0;  // of state 0
   bool open_ = false;                 // a row is being read
-  std::vector<std::string> names_;   // state 0's action labels
-  bool all_labelled_ = true, labels_agree_ = true;
 };
-
-void TraReader::close_row() {
-  std::sort(row_.begin(), row_.end(), [](const Entry& a, const Entry& b) {
-    return a.column != b.column ? a.column < b.column : a.line < b.line;
-  });
-  double sum = 0;
-  std::uint64_t last = 0;
-  for (std::size_t k = 0; k < row_.size(); ++k) {
-    if (k && row_[k].column == row_[k - 1].column)
-      in_.fail_at(row_[k].line, fmt::format("state {} choice {} lists the transition to state {} twice (also line {})",
-                                            state_, choice_, row_[k].column, row_[k - 1].line));
-    sum += row_[k].value;
-    last = std::max(last, row_[k].line);
-    builder_.add_entry(row_[k].column, row_[k].value);
-  }
-  if (const std::string p = probability_sum_problem(sum, fmt::format("the probabilities of state {} choice {}", state_, choice_));
-      !p.empty())
-    in_.fail_at(last, p);
-  builder_.end_row();
-  if ((nnz_ >> 20) != ((nnz_ + row_.size()) >> 20))  // every 2^20 entries: what the arrays hold so far
-    check_memory(fmt::format("reading {} (line {})", in_.file(), in_.line()),
-                 (nnz_ + row_.size()) * 12 + rows_ * 24 + state_ * 48, limit_);
-  nnz_ += row_.size();
-  ++rows_;
-  row_.clear();
-  open_ = false;
-}
 
 // Ends state_ (its choices_ rows read) and refuses states with another number of choices.
 void TraReader::close_state(std::uint64_t next) {
@@ -195,7 +57,7 @@ void TraReader::close_state(std::uint64_t next) {
   else if (choices_ != first_choices_)
     in_.fail(fmt::format("state {} has {} choice{} where state 0 has {}: state-dependent choices are not "
                          "supported yet", state_, choices_, choices_ == 1 ? "" : "s", first_choices_));
-  builder_.end_state();
+  rows_.builder.end_state();
   if (state_ + 1 < next) in_.fail(fmt::format("state {} has no choices (no line starts with it)", state_ + 1));
   state_ = next;
   choices_ = 0;
@@ -219,7 +81,7 @@ void TraReader::read(Model& m) {
     if (declared_states == 0 || declared_states > kMaxStates)
       in_.fail(fmt::format("the number of states must be in [1, {}]", kMaxStates));
     const std::uint64_t cap = 1u << 24;  // a lying header must not reserve memory
-    builder_.reserve(std::min(declared_states, cap), std::min(declared_choices, cap), std::min(declared_nnz, cap));
+    rows_.builder.reserve(std::min(declared_states, cap), std::min(declared_choices, cap), std::min(declared_nnz, cap));
   }
   const std::size_t fields = mdp ? 4 : 3;
   const std::string_view form = mdp ? "state choice target probability [action]" : "state target probability [action]";
@@ -246,39 +108,19 @@ void TraReader::read(Model& m) {
       close_row();
       open_ = true, choice_ = c, choices_ = c + 1;
     }
-    if (in_.tok.size() == fields + 1) {
-      const std::string_view label = in_.tok[fields];
-      if (s == 0) {
-        if (names_.size() <= c) names_.resize(c + 1);
-        names_[c] = label;
-      } else if (c >= names_.size() || names_[c] != label) {
-        labels_agree_ = false;
-      }
-    } else {
-      all_labelled_ = false;
-    }
+    if (in_.tok.size() == fields + 1) names_.see(s, c, in_.tok[fields]);
+    else names_.unnamed();
     max_target_ = std::max(max_target_, t);
-    row_.push_back({static_cast<std::uint32_t>(t), p, in_.line()});
+    rows_.add(static_cast<std::uint32_t>(t), p, in_.line());
   }
   const std::uint64_t states = header ? declared_states : std::max(state_, max_target_) + 1;
   close_state(states);
-  if (header && (rows_ != declared_choices || nnz_ != declared_nnz))
+  if (header && (rows_.rows != declared_choices || rows_.nnz != declared_nnz))
     in_.fail_at(1, fmt::format("the header declares {} choices and {} transitions but the file lists {} and {} "
-                               "(last line {})", declared_choices, declared_nnz, rows_, nnz_, last_line));
-  m.transitions = builder_.finish_checked();
-  std::vector<std::string> values = index_names(first_choices_);
-  if (all_labelled_ && labels_agree_ && names_.size() == first_choices_) {
-    std::vector<std::string> sorted = names_;
-    std::sort(sorted.begin(), sorted.end());
-    if (std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end()) values = names_;
-  }
-  m.factors = {Factor{"action", std::move(values), 1}};
+                               "(last line {})", declared_choices, declared_nnz, rows_.rows, rows_.nnz, last_line));
+  m.transitions = rows_.builder.finish_checked();
+  m.factors = {Factor{"action", names_.values(first_choices_), 1}};
   m.states = index_names(states);
-}
-
-void check_reward(const Lines& in, double v) {
-  if (const std::string p = finite_problem(v, "a reward"); !p.empty()) in.fail(p);
-  if (v < 0) in.fail(fmt::format("the reward {} is negative (explicit reward structures are not negative)", v));
 }
 
 // PRISM: `states nonzeros` then `state value`; Storm: `state value`.
@@ -310,13 +152,19 @@ void read_state_rewards(const fs::path& path, bool storm, Model& m) {
 }
 
 // PRISM: `states choices nonzeros` (chains: `states nonzeros`) then `state choice target value`
-// (chains: `state target value`); Storm: the lines alone. Adds P(s,a,t) * value to R(s,a).
+// (chains: `state target value`); Storm: the lines alone. Adds the expected reward to R(s,a).
 void read_transition_rewards(const fs::path& path, bool storm, bool mdp, Model& m) {
   Lines in(path);
   const TransitionMatrix& P = m.transitions;
   const std::uint64_t S = m.num_states(), A = m.num_actions();
   std::uint64_t declared = 0, seen = 0;
   std::vector<bool> done(P.nnz(), false);
+  // Per choice: how many of its transitions carry a reward, the first of them, whether all are
+  // equal. A choice whose every transition carries reward v earns exactly v (its probabilities
+  // sum to 1), so a written model reads back bit for bit; otherwise sum_t P(s,a,t) * v(t).
+  std::vector<std::uint32_t> listed(P.num_rows(), 0);
+  std::vector<double> first(P.num_rows(), 0.0), sum(P.num_rows(), 0.0);
+  std::vector<bool> equal(P.num_rows(), true);
   if (!storm) {
     if (!in.next()) in.fail("the file is empty (expected a header)");
     in.columns(mdp ? 3 : 2, mdp ? 3 : 2, mdp ? "states choices nonzeros" : "states nonzeros");
@@ -344,9 +192,13 @@ void read_transition_rewards(const fs::path& path, bool storm, bool mdp, Model& 
     const auto k = static_cast<std::size_t>(it - P.column().begin());
     if (done[k]) in.fail(fmt::format("state {} choice {} -> state {} has a second reward", s, c, t));
     done[k] = true;
-    m.reward[row] += P.value()[k] * v;
+    sum[row] += P.value()[k] * v;
+    if (listed[row]++ == 0) first[row] = v;
+    else if (v != first[row]) equal[row] = false;
     ++seen;
   }
+  for (std::uint64_t r = 0; r < P.num_rows(); ++r)
+    if (listed[r]) m.reward[r] += listed[r] == P.row_length(r) && equal[r] ? first[r] : sum[r];
   if (!storm && seen != declared)
     in.fail_at(1, fmt::format("the header declares {} rewards but the file lists {}", declared, seen));
 }
@@ -442,7 +294,8 @@ void read_state_names(const fs::path& path, Model& m) {
 }  // namespace
 
 bool is_explicit_transitions(const fs::path& path) {
-  return path.extension() == ".tra" || (is_gzip(path) && path.stem().extension() == ".tra");
+  const fs::path inner = is_gzip(path) ? path.stem() : path;
+  return inner.extension() == ".tra" || inner.extension() == ".drn";
 }
 
 bool explicit_gzip_supported() {
@@ -455,19 +308,33 @@ bool explicit_gzip_supported() {
 
 Model load_explicit_model(const ExplicitFiles& files, const LoadOptions& options) {
   Model m;
-  TraReader tra(files.transitions, memory_limit_or_default(options.memory_limit));
-  tra.read(m);
-  m.name = (is_gzip(files.transitions) ? files.transitions.stem().stem() : files.transitions.stem()).string();
-  m.description = fmt::format("{} explicit {} {}", tra.storm ? "Storm" : "PRISM", tra.mdp ? "MDP" : "Markov chain",
-                              files.transitions.filename().string());
+  std::string dialect;
+  const std::uint64_t limit = memory_limit_or_default(options.memory_limit);
+  if (explicit_detail::looks_like_drn(files.transitions)) {
+    for (const fs::path* f : {&files.labels, &files.state_rewards, &files.transition_rewards, &files.states})
+      if (!f->empty())
+        throw InputError(f->string(), "", "a DRN file carries its own labels and rewards; give no companion files");
+    m = explicit_detail::load_drn(files.transitions, files.reward_model, limit);
+    dialect = "DRN";
+  } else {
+    if (!files.reward_model.empty())
+      throw InputError(files.transitions.string(), "", "a reward model is chosen in a DRN file only; give the rewards' files");
+    TraReader tra(files.transitions, limit);
+    tra.read(m);
+    dialect = fmt::format("{} explicit {}", tra.storm ? "Storm" : "PRISM", tra.mdp ? "MDP" : "Markov chain");
+    m.reward.assign(m.transitions.num_rows(), 0.0);
+    m.rebuild_schedule();
+    if (!files.state_rewards.empty()) read_state_rewards(files.state_rewards, tra.storm, m);
+    if (!files.transition_rewards.empty()) read_transition_rewards(files.transition_rewards, tra.storm, tra.mdp, m);
+    if (!files.labels.empty()) read_labels(files.labels, m);
+    if (!files.states.empty()) read_state_names(files.states, m);
+  }
+  fs::path stem = is_gzip(files.transitions) ? files.transitions.stem() : files.transitions;
+  m.name = stem.stem().string();
+  m.description = fmt::format("{} {}", dialect, files.transitions.filename().string());
   m.discount = 1.0;
   m.has_discount = false;
   m.rebuild_schedule();
-  m.reward.assign(m.transitions.num_rows(), 0.0);
-  if (!files.state_rewards.empty()) read_state_rewards(files.state_rewards, tra.storm, m);
-  if (!files.transition_rewards.empty()) read_transition_rewards(files.transition_rewards, tra.storm, tra.mdp, m);
-  if (!files.labels.empty()) read_labels(files.labels, m);
-  if (!files.states.empty()) read_state_names(files.states, m);
   m.initial.assign(m.num_states(), 0.0);
   const auto init = std::find_if(m.labels.begin(), m.labels.end(), [](const Label& l) { return l.name == "init"; });
   if (init != m.labels.end() && !init->states.empty()) {

@@ -314,6 +314,7 @@ void add_model_input_options(CLI::App& app, ModelInputOptions& options) {
   app.add_option("--transition-rewards", options.transition_rewards,
                  "transition rewards of an explicit model (.trew, Storm's transition rewards)");
   app.add_option("--states", options.states, "state names of an explicit model (PRISM's .sta)");
+  app.add_option("--reward-model", options.reward_model, "the reward model of a DRN file that gives R (default: its only one)");
   app.add_option_function<std::string>(
       "--persistence",
       [&options](const std::string& text) {
@@ -343,11 +344,12 @@ Model load_input_model(const std::string& path, std::uint64_t memory_limit, cons
   load.stop = stop_flag();
   Model model;
   if (is_explicit_transitions(path)) {
-    model = load_explicit_model({path, input.labels, input.state_rewards, input.transition_rewards, input.states}, load);
+    model = load_explicit_model(
+        {path, input.labels, input.state_rewards, input.transition_rewards, input.states, input.reward_model}, load);
   } else {
-    if (model_input_files(path, input).size() > 1)
-      throw UsageError("--labels, --state-rewards, --transition-rewards and --states belong to an explicit model "
-                       "(a .tra file)");
+    if (model_input_files(path, input).size() > 1 || !input.reward_model.empty())
+      throw UsageError("--labels, --state-rewards, --transition-rewards, --states and --reward-model belong to an "
+                       "explicit model (a .tra or .drn file)");
     model = load_model(path, load);
   }
   if (!input.persistence.empty()) {

@@ -125,12 +125,13 @@ void write_solution(const Solution& solution, const Model& model, const std::str
 // and --persistence, which sets the factors' persistences of any model.
 struct ModelInputOptions {
   std::string labels, state_rewards, transition_rewards, states;
+  std::string reward_model;                // DRN: which of its reward models gives R
   std::vector<std::uint32_t> persistence;  // empty: the model's own
 };
 void add_model_input_options(CLI::App& app, ModelInputOptions& options);
 // The companion files given, for check_paths.
 std::vector<std::string> model_input_files(const std::string& path, const ModelInputOptions& options);
-// load_model, or load_explicit_model for a .tra, with the limit and the stop flag (the front
+// load_model, or load_explicit_model for a .tra or .drn, with the limit and the stop flag (the front
 // door admits the model before a solve); companion files for another model are a UsageError.
 Model load_input_model(const std::string& path, const CommonOptions& options,
                        const ModelInputOptions& input = {});
