@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """apsolve report's pages opened in a real browser (headless Chromium through Selenium and
-chromedriver): the Figure-1 report, a traffic --compare report with a simulation, and a
+chromedriver): the Figure-1 report, a traffic --compare report with a simulation (the returns' histogram
+around the exact objective), a step-bounded property's report (one rule per step) and a
 solution carrying a property's result. Asserts on the rendered DOM (the objective's digits, SVG
-plots with marks, one policy column per phase, the search box), that the console has no error
+plots with marks, the convergence per iteration and per evaluation cycle, one policy column per
+phase, the search box), that the console has no error
 and that the page made no network request. Fails (never skips) when Chromium, chromedriver or
 Selenium is missing: tools/setup.sh installs them.
 
@@ -109,8 +111,22 @@ def check_common(driver, name, solution):
     check(text(driver, "#objective") == digits, f"{name}: objective {text(driver, '#objective')!r} != {digits}")
     check(count(driver, "#policy-table thead th.phase") == solution["period"],
           f"{name}: {count(driver, '#policy-table thead th.phase')} policy columns, L = {solution['period']}")
-    check(count(driver, "#convergence svg.plot circle.mark") > 0, f"{name}: no marks in the convergence plot")
-    check(count(driver, "#convergence svg.plot line.hline") == 1, f"{name}: no tolerance line")
+    check(count(driver, "#convergence > svg.plot circle.mark") > 0, f"{name}: no marks in the convergence plot")
+    check(count(driver, "#convergence > svg.plot line.hline") == 1, f"{name}: no tolerance line")
+    # The second plot: the same records at the evaluation cycles so far, where they differ.
+    history = solution.get("statistics", [])
+    cycles = [r for r in history if r.get("sweeps", 0) > 0]
+    expect_cycles = any(r["sweeps"] != r["iteration"] for r in cycles)
+    drawn = count(driver, "#convergence-cycles svg.plot circle.mark")
+    marks = sum((r.get(k) or 0) > 0 for r in cycles for k in ("bound", "residual"))
+    check(drawn == (marks if expect_cycles else 0),
+          f"{name}: {drawn} marks per evaluation cycle, expected {marks if expect_cycles else 0}")
+    if expect_cycles:  # its x axis reaches the last record's cycle count
+        right = driver.execute_script(
+            "var m=[...document.querySelectorAll('#convergence-cycles svg.plot circle.mark title')]"
+            ".map(t => parseFloat(t.textContent.split('(')[1])); return Math.max(...m)")
+        check(right == cycles[-1]["sweeps"], f"{name}: the last mark is at cycle {right}, not {cycles[-1]['sweeps']}")
+    return expect_cycles
     check(count(driver, "#values svg .mark") > 0, f"{name}: no marks in the values chart")
     # The plots are laid out (a real box on the page), not just present in the markup.
     height = driver.execute_script("return document.querySelector('#convergence svg').getBoundingClientRect().height")
@@ -148,6 +164,12 @@ def main():
     traffic_sol = json.loads((d / "traffic-solution.json").read_text())
     compare = json.loads((d / "traffic-compare.json").read_text())
     run(apsolve, "traffic.json", "--compare", "-q", "--report", "traffic-direct.html", cwd=d)
+
+    # A step-bounded property solved for real: one decision rule per step.
+    run(apsolve, fig, "--property", "Rmax=? [ C<=8 ]", "-q", "-o", "bounded-solution.json", cwd=d)
+    run(apsolve, "report", "bounded-solution.json", fig, "-o", "bounded.html", "-q", cwd=d)
+    bounded_sol = json.loads((d / "bounded-solution.json").read_text())
+    run(apsolve, fig, "--property", "Rmax=? [ C<=8 ]", "-q", "--report", "bounded-direct.html", cwd=d)
 
     # A property's result (the keys a property run adds to its solution).
     prop_sol = dict(fig_sol, property='Pmax=? [ F "goal" ]', result=0.8125, bounds=[0.8125, 0.8125000001])
@@ -192,7 +214,8 @@ def main():
         load(driver, d / "figure1-direct.html")
         check_common(driver, "figure1 (--report)", fig_sol)
         load(driver, d / "traffic-direct.html")
-        check_common(driver, "traffic (--compare --report)", traffic_sol)
+        traffic_cycles = check_common(driver, "traffic (--compare --report)", traffic_sol)
+        check(traffic_cycles, "traffic: AP-PI's sweeps give no plot per evaluation cycle")
         check(count(driver, "#compare table.compare tbody tr") == len(compare["rows"]),
               "traffic (--compare --report): one compare row per method")
 
@@ -206,7 +229,50 @@ def main():
         for r in ran:
             check(format(r["objective"], ".10g") in cells, f"traffic: {r['method']}'s objective is not in the table")
         check(count(driver, "#simulation svg.plot circle.mark") > 0, "traffic: no simulation plot")
+        # The distribution of the 200 episodes' returns, with the exact objective among them.
+        bars = driver.execute_script(
+            "return [...document.querySelectorAll('#simulation-returns rect.bar title')].map(t => t.textContent)")
+        counted = sum(float(b.rsplit(": ", 1)[1]) for b in bars)
+        check(len(bars) > 1 and counted == 200, f"traffic: the returns' histogram counts {counted} episodes in {len(bars)} bars")
+        lines = driver.execute_script(
+            "return [...document.querySelectorAll('#simulation-returns line.vline')].map(l => "
+            "[l.getAttribute('class'), l.getBoundingClientRect().left, l.textContent])")
+        exact = [x for c, x, t in lines if "s1" in c and t.startswith("exact")]
+        interval = sorted(x for c, x, t in lines if "s0" in c)
+        check(len(exact) == 1 and len(interval) == 2, f"traffic: exact and interval lines {lines}")
+        verdict = text(driver, "#simulation table.kv") or ""
+        if len(exact) == 1 and len(interval) == 2:
+            # Drawn where the table says: between the interval's lines exactly when "inside".
+            between = interval[0] <= exact[0] <= interval[1]
+            check(between == ("inside the interval" in verdict),
+                  f"traffic: the exact line at {exact[0]} px, interval {interval}, table says {verdict!r}")
+            label = format(traffic_sol["objective"], ".6g")
+            check(any(t == "exact " + label for c, x, t in lines), f"traffic: no exact line labelled {label}")
         check(count(driver, "#policy .charts svg") == traffic_sol["period"], "traffic: one distribution chart per phase")
+
+        for page in ("bounded.html", "bounded-direct.html"):
+            load(driver, d / page)
+            steps = bounded_sol["step_policy"]["steps"]
+            check(count(driver, "#step-policy-table thead th.step") == len(steps) == 8,
+                  f"{page}: {count(driver, '#step-policy-table thead th.step')} step columns, expected 8")
+            check(count(driver, "#step-policy-table tbody tr") == len(bounded_sol["values"]),
+                  f"{page}: one step row per state")
+            # A cell shows the same choice as the policy table wherever the rules agree, and a
+            # different one where step 6 leaves the periodic policy's phase 0.
+            cells = driver.execute_script(
+                "return [...document.querySelectorAll('#step-policy-table tbody tr')].map(r => "
+                "[...r.cells].slice(1).map(c => c.textContent))")
+            phase = driver.execute_script(
+                "return [...document.querySelectorAll('#policy-table tbody tr')].map(r => "
+                "[...r.cells].slice(2).map(c => c.textContent))")
+            L = bounded_sol["period"]
+            for s, row in enumerate(cells):
+                for i, cell in enumerate(row):
+                    if i < L:
+                        check(cell == phase[s][i], f"{page}: step {i} of state {s} is {cell!r}, phase {i}: {phase[s][i]!r}")
+                    elif steps[i]["actions"][s] != steps[i - L]["actions"][s]:
+                        check(cell != row[i - L], f"{page}: steps {i - L} and {i} of state {s} differ but show {cell!r}")
+            check(text(driver, "#property-result") is not None, f"{page}: the result is not shown")
 
         load(driver, d / "property.html")
         check(text(driver, "#property-result") == "0.8125", "property: the result is not shown")

@@ -6,12 +6,14 @@
 #include <cmath>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "apsolve/analysis.hpp"
 #include "apsolve/errors.hpp"
 #include "apsolve/generators.hpp"
+#include "apsolve/properties.hpp"
 #include "apsolve/report.hpp"
 #include "apsolve/solvers.hpp"
 #include "test_support.hpp"
@@ -188,4 +190,63 @@ TEST_CASE("the comparison comes from ap-compare/1; a broken row names its place"
   extras.compare = doc;
   extras.compare["rows"][0]["states"] = -4;
   CHECK_THROWS_AS(render_report(m, solution_of(m, r), extras), InputError);
+}
+
+TEST_CASE("a step-bounded property's report has a state x step table; a broken one names its place") {
+  const Model m = make_figure1();
+  const PropertyResult r = check_property(m, "Rmax=? [ C<=8 ]");
+  Solution sol = property_solution(m, r);
+  const std::string page = render_report(m, sol);
+  const std::string table = between(page, "<table id=\"step-policy-table\"", "</table>");
+  CHECK(count(table, "<th class=\"step\"") == 8);
+  CHECK(count(table, "<td class=\"state\">") == m.num_states());
+  // Steps 0 and 6 share phase 0 but not their rule in state s1 (the reward is collected early).
+  REQUIRE(r.steps.actions[0][1] != r.steps.actions[6][1]);
+  const std::string s1 = between(table, "<td class=\"state\">s1</td>", "</tr>");
+  std::vector<std::string> cells;
+  for (std::size_t at = s1.find("<td>"); at != std::string::npos; at = s1.find("<td>", at + 4))
+    cells.push_back(s1.substr(at, s1.find("</td>", at) - at));
+  REQUIRE(cells.size() == 8);
+  CHECK(cells[0] != cells[6]);
+  // A discounted solution has no such section; a malformed rule names the solution file.
+  CHECK(render_report(m, solution_of(m, solve_ap_pi(m))).find("step-policy") == std::string::npos);
+  sol.extra["step_policy"]["steps"][2]["actions"][0] = {9};
+  ReportExtras extras;
+  extras.solution_path = "stored.json";
+  CHECK_THROWS_WITH_AS(render_report(m, sol, extras), doctest::Contains("stored.json: at /step_policy/steps/2/actions/0"),
+                       InputError);
+}
+
+TEST_CASE("the simulation's returns are drawn as their histogram with the exact objective") {
+  const Model m = make_figure1();
+  const SolveResult r = solve_ap_pi(m);
+  ReportExtras extras;
+  extras.simulation = simulate(m, r.policy, {300, 200, 7, nullptr});
+  const std::string page = render_report(m, solution_of(m, r), extras);
+  const std::string part = between(page, "<div id=\"simulation-returns\"", "</div>");
+  CHECK(count(part, "<rect class=\"mark bar") == extras.simulation->returns.bins().size());
+  CHECK(part.find(fmt::format("exact {}", fmt::format("{:.6g}", r.objective))) != std::string::npos);
+  CHECK(count(part, "<line class=\"vline") == 3);
+}
+
+TEST_CASE("the convergence is drawn per evaluation cycle too, where cycles and iterations differ") {
+  const Model m = make_figure1();
+  SolveOptions o;
+  o.evaluation = Evaluation::sweeps;
+  const SolveResult r = solve_ap_pi(m, o);
+  Solution sol = solution_of(m, r);
+  std::size_t drawable = 0;
+  bool differs = false;
+  for (std::size_t i = 0; i < r.history.size(); ++i) {
+    const IterationRecord& h = r.history[i];
+    sol.extra["statistics"][i]["sweeps"] = h.sweeps;
+    if (h.sweeps == 0) continue;
+    differs = differs || h.sweeps != h.iteration;
+    drawable += (std::isfinite(h.bound) && h.bound > 0) + (std::isfinite(h.residual) && h.residual > 0);
+  }
+  REQUIRE(differs);
+  const std::string page = render_report(m, sol);
+  CHECK(count(between(page, "<div id=\"convergence-cycles\"", "</div>"), "<circle class=\"mark") == drawable);
+  // Without the cycle counts (or with one cycle per iteration) the second plot is left out.
+  CHECK(render_report(m, solution_of(m, r)).find("convergence-cycles") == std::string::npos);
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <random>
+#include <vector>
 #include <stdexcept>
 
 #include <doctest/doctest.h>
@@ -73,4 +75,50 @@ TEST_CASE("simulation: the stop flag ends it, and episodes x horizon is bounded"
   CHECK_THROWS_AS(simulate(m, r.policy, so), std::invalid_argument);
   so.episodes = 1, so.horizon = UINT64_MAX;
   CHECK_THROWS_AS(simulate(m, r.policy, so), std::invalid_argument);
+}
+
+// The returns' histogram: every count exact (a recount of the values kept here), fixed memory,
+// growth to both sides; and a simulation counts each completed episode once.
+TEST_CASE("simulation: the returns' histogram counts every episode exactly in fixed memory") {
+  std::mt19937_64 rng(5);
+  std::vector<double> xs;
+  ReturnHistogram h;
+  for (int i = 0; i < 5000; ++i) {
+    // Narrow at first, then wider on both sides (forces merges to the left and the right).
+    const double u = double(rng() >> 11) * 0x1.0p-53;
+    const double x = i < 300 ? 10 + u : i < 2000 ? 5 + 20 * u : -100 + 400 * u;
+    xs.push_back(x), h.add(x);
+  }
+  const auto bins = h.bins();
+  REQUIRE(!bins.empty());
+  CHECK(bins.size() <= ReturnHistogram::kBins);
+  CHECK(h.count() == xs.size());
+  CHECK(h.min() == *std::min_element(xs.begin(), xs.end()));
+  CHECK(h.max() == *std::max_element(xs.begin(), xs.end()));
+  std::uint64_t total = 0;
+  for (const auto& b : bins) {
+    const auto in = std::count_if(xs.begin(), xs.end(), [&](double x) { return x >= b.low && x < b.high; });
+    CHECK(b.count == static_cast<std::uint64_t>(in));
+    total += b.count;
+  }
+  CHECK(total == xs.size());
+  // Before the buffer fills, and with every return equal: one bin holds them all.
+  ReturnHistogram same;
+  for (int i = 0; i < 10; ++i) same.add(2.5);
+  REQUIRE(same.bins().size() == 1);
+  CHECK(same.bins()[0].count == 10);
+  CHECK((same.bins()[0].low <= 2.5 && 2.5 < same.bins()[0].high));
+  CHECK(ReturnHistogram().bins().empty());
+
+  const Model m = ref::random_model(8, {2, 2}, {1, 2}, 3, 0.9, 3);
+  SimulationOptions so;
+  so.episodes = 700, so.horizon = 50;
+  const SimulationResult sim = simulate(m, solve_ap_pi(m).policy, so);
+  std::uint64_t counted = 0;
+  double sum = 0.0;
+  for (const auto& b : sim.returns.bins()) counted += b.count, sum += b.count * 0.5 * (b.low + b.high);
+  CHECK(counted == sim.episodes);
+  // The bins' midpoints give the mean to within half the widest bin.
+  const auto b = sim.returns.bins();
+  CHECK(std::abs(sum / double(counted) - sim.mean) <= 0.5 * (b[0].high - b[0].low) + 1e-12);
 }

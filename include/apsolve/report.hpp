@@ -1,6 +1,7 @@
 // The HTML report (docs/cli.md, "apsolve report"): one self-contained page from a model and an
-// ap-solution/1 — summary, convergence, the periodic policy per phase, the induced chain,
-// the values, and optionally a --compare table and a simulation. Every plot is inline SVG
+// ap-solution/1 — summary, convergence (per iteration and per evaluation cycle), the periodic
+// policy per phase (and per step for a step-bounded property), the induced chain, the values,
+// and optionally a --compare table and a simulation with the distribution of its returns. Every plot is inline SVG
 // written here (deterministic, no script needed to see it, no network); the only script is a
 // few lines that filter the policy table. Large models are sampled, never dumped, so the page
 // stays within a few MB whatever the model's size (ReportOptions bounds each part).
@@ -34,7 +35,7 @@ struct ReportExtras {
 // The bounds that keep a page small (a 10^6-state model: well under 3 MB).
 struct ReportOptions {
   std::uint32_t table_states = 200;   // policy table rows: all states up to this, else a sample
-  std::uint32_t table_phases = 64;    // policy columns and distribution charts (L larger: the first ones)
+  std::uint32_t table_phases = 64;    // policy and step columns, distribution charts (more: the first ones)
   std::uint32_t cell_entries = 6;     // per cell, (fixed part -> free choice) pairs shown
   std::uint32_t chain_nodes = 60;     // reached (phase, state) nodes drawn as a graph at most
   std::uint32_t chain_edges = 240;

@@ -3,6 +3,7 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <vector>
 
 #include "apsolve/model.hpp"
 #include "apsolve/policy.hpp"
@@ -20,6 +21,35 @@ struct SimulationOptions {
   const std::atomic<bool>* stop = nullptr;  // checked before each episode and every 4096 steps
 };
 
+// The distribution of the episodes' returns in fixed memory, whatever their number: the first
+// kBuffered returns are kept, then counted in kBins equal bins over their range; a later return
+// outside it merges the bins pairwise (the width doubles, the range grows to the left or the
+// right) until it fits, so every count stays exact.
+class ReturnHistogram {
+public:
+  static constexpr std::uint32_t kBins = 64, kBuffered = 256;
+  struct Bin {
+    double low, high;  // [low, high)
+    std::uint64_t count;
+  };
+  void add(double x);  // a non-finite return is not counted (count() says how many were)
+  // From the first to the last non-empty bin; before kBuffered returns, kBins bins over the
+  // range of those seen. Empty when nothing was counted.
+  std::vector<Bin> bins() const;
+  std::uint64_t count() const { return count_; }
+  double min() const { return min_; }
+  double max() const { return max_; }
+
+private:
+  void freeze();
+  void place(double x);
+  std::vector<double> buffer_;
+  std::vector<std::uint64_t> counts_;  // kBins once frozen
+  double origin_ = 0.0, width_ = 0.0;
+  std::uint64_t count_ = 0;
+  double min_ = 0.0, max_ = 0.0;
+};
+
 struct SimulationResult {
   double mean = 0.0, std_error = 0.0;  // of the discounted return over the horizon
   double ci_low = 0.0, ci_high = 0.0;  // 95% normal interval
@@ -31,6 +61,7 @@ struct SimulationResult {
   // Properties (simulate_property): the fraction of episodes the horizon left undecided.
   double undecided = 0.0;
   bool interrupted = false;                 // the stop flag ended it early
+  ReturnHistogram returns;                  // the completed episodes' returns
 };
 
 // The verdict of comparing an exact objective (certified to within `bound`) with a simulation.

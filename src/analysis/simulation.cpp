@@ -36,6 +36,61 @@ std::uint32_t sample_successor(const TransitionMatrix& P, std::uint64_t r, std::
 }
 }  // namespace
 
+void ReturnHistogram::add(double x) {
+  if (!std::isfinite(x)) return;
+  min_ = count_ == 0 ? x : std::min(min_, x), max_ = count_ == 0 ? x : std::max(max_, x);
+  ++count_;
+  if (counts_.empty()) {
+    buffer_.push_back(x);
+    if (buffer_.size() == kBuffered) freeze();
+    return;
+  }
+  place(x);
+}
+
+void ReturnHistogram::freeze() {
+  const double lo = *std::min_element(buffer_.begin(), buffer_.end());
+  const double hi = *std::max_element(buffer_.begin(), buffer_.end());
+  origin_ = lo;
+  // All equal: a width that still separates what comes later; else a hair over the range so
+  // that the largest return falls inside the last bin.
+  width_ = hi > lo ? (hi - lo) / kBins * (1 + 1e-9) : std::max(std::abs(lo), 1.0) * 1e-9;
+  counts_.assign(kBins, 0);
+  for (double x : buffer_) place(x);
+  buffer_.clear();
+  buffer_.shrink_to_fit();
+}
+
+void ReturnHistogram::place(double x) {
+  while (x < origin_) {  // merge pairs into the upper half: the range doubles to the left
+    for (std::uint32_t i = kBins; i-- > kBins / 2;)  // downwards: each pair is read before it is written
+      counts_[i] = counts_[2 * (i - kBins / 2)] + counts_[2 * (i - kBins / 2) + 1];
+    std::fill(counts_.begin(), counts_.begin() + kBins / 2, 0);
+    origin_ -= kBins * width_, width_ *= 2;
+  }
+  while (x >= origin_ + kBins * width_) {  // merge pairs into the lower half: to the right
+    for (std::uint32_t i = 0; i < kBins / 2; ++i) counts_[i] = counts_[2 * i] + counts_[2 * i + 1];
+    std::fill(counts_.begin() + kBins / 2, counts_.end(), 0);
+    width_ *= 2;
+  }
+  ++counts_[std::min<std::uint64_t>(kBins - 1, static_cast<std::uint64_t>((x - origin_) / width_))];
+}
+
+std::vector<ReturnHistogram::Bin> ReturnHistogram::bins() const {
+  if (counts_.empty() && !buffer_.empty()) {  // not frozen yet: bin a copy of what was seen
+    ReturnHistogram h = *this;
+    h.freeze();
+    return h.bins();
+  }
+  std::vector<Bin> out;
+  std::uint32_t first = kBins, last = 0;
+  for (std::uint32_t i = 0; i < counts_.size(); ++i)
+    if (counts_[i]) first = std::min(first, i), last = i;
+  for (std::uint32_t i = first; i <= last && first < kBins; ++i)
+    out.push_back({origin_ + width_ * i, origin_ + width_ * (i + 1), counts_[i]});
+  return out;
+}
+
 SimulationVerdict simulation_verdict(const SimulationResult& r, double exact, double bound) {
   // Rounding: a deterministic chain that earns max R from step H on sits on the upper edge.
   bound += 1e-12 * std::max(1.0, std::abs(exact));
@@ -85,6 +140,7 @@ SimulationResult simulate(const Model& model, const PeriodicPolicy& policy,
     }
     if (res.interrupted) break;  // a cut episode is no sample of the return
     sum += ret, sum_sq += ret * ret;
+    res.returns.add(ret);
     ++done;
   }
   res.episodes = done, res.horizon = options.horizon;
@@ -173,6 +229,7 @@ SimulationResult simulate_property(const Model& model, const Property& prop, con
     }
     if (prop.path == PathOperator::long_run) ret /= double(H);
     sum += ret, sum_sq += ret * ret;
+    res.returns.add(ret);
     ++done;
   }
   res.episodes = done, res.horizon = H;

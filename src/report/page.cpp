@@ -46,7 +46,7 @@ thead th{background:#f6f8fa}table.kv th{background:#f6f8fa;font-weight:600;white
 .charts{display:flex;flex-wrap:wrap;gap:8px}svg{max-width:100%;height:auto;font-size:11px}
 svg .title{font-size:13px;font-weight:600}svg .frame{fill:none;stroke:#8c959f}svg .grid{stroke:#eaeef2}
 svg .tick,svg .axis,svg .legend,svg .plabel,svg .note{fill:#424a53}svg .axis{font-size:12px}svg .hline{stroke:#cf222e;stroke-dasharray:5 4}
-svg .hlabel{fill:#cf222e}svg .line{fill:none;stroke-width:1.8}svg .axisline{stroke:#57606a}
+svg .hlabel{fill:#cf222e}svg .vline{stroke-width:1.6;stroke-dasharray:4 3}svg text.vlabel{stroke:none}svg .line{fill:none;stroke-width:1.8}svg .axisline{stroke:#57606a}
 .s0{stroke:#0969da;fill:#0969da}.s1{stroke:#bc4c00;fill:#bc4c00}.s2{stroke:#1a7f37;fill:#1a7f37}.s3{stroke:#8250df;fill:#8250df}
 .s4{stroke:#bf3989;fill:#bf3989}.s5{stroke:#4d2d00;fill:#4d2d00}path.line{fill:none}rect.bar{stroke:none}
 svg.chain .node circle{fill:#ddf4ff;stroke:#0969da;stroke-width:1.5}svg.chain .edge{fill:none;stroke:#57606a;stroke-width:1.2}
@@ -183,12 +183,31 @@ std::string convergence(const Solution& sol, const ReportOptions& options) {
     if (const auto b = number(r, "bound")) bound.points.emplace_back(it, *b);
     if (const auto res = number(r, "residual")) residual.points.emplace_back(it, *res);
   }
-  PlotSpec spec{"certified bound and residual per iteration", "iteration", "log scale", false, true, {}};
+  PlotSpec spec{"certified bound and residual per iteration", "iteration", "log scale", false, true, {}, {}};
   if (const auto tol = number(x, "tolerance")) spec.hlines.push_back({*tol, "tolerance " + num(*tol)});
   out += fmt::format("<p>{} iteration(s){}; each point is one improvement (AP-PI) or one cycle (AP-VI), "
                      "after its evaluation sweeps.</p>\n",
                      h.size(), h.size() > options.plot_points ? fmt::format(" ({} drawn, evenly spaced)", options.plot_points) : "");
   out += plot({bound, residual}, spec);
+  // The same history against the evaluation cycles (sweeps of H_t) done so far: where the work
+  // went. Only when it differs from the first plot (AP-VI counts one cycle per iteration; a
+  // direct or Krylov evaluation runs none).
+  Series cycle_bound{"certified bound", "s0", {}}, cycle_residual{"residual ‖W − T W‖", "s1", {}};
+  bool differs = false;
+  for (std::uint64_t i : thin(h.size(), options.plot_points)) {
+    const auto sweeps = number(h[i], "sweeps");
+    if (!sweeps || *sweeps <= 0) continue;
+    differs = differs || *sweeps != number(h[i], "iteration").value_or(-1.0);
+    if (const auto b = number(h[i], "bound")) cycle_bound.points.emplace_back(*sweeps, *b);
+    if (const auto res = number(h[i], "residual")) cycle_residual.points.emplace_back(*sweeps, *res);
+  }
+  if (differs && !cycle_bound.points.empty()) {
+    spec.title = "certified bound and residual per evaluation cycle";
+    spec.x_label = "evaluation cycles so far";
+    out += "<div id=\"convergence-cycles\"><p>The same iterations placed at the evaluation cycles run so far "
+           "(one cycle: L one-step backups H<sub>t</sub>); the solver records the bound after each improvement.</p>\n" +
+           plot({cycle_bound, cycle_residual}, spec) + "</div>\n";
+  }
   const json& last = h.back();
   out += "<table><thead><tr><th>last iteration</th><th>sweeps</th><th>changed</th><th>residual</th><th>bound</th><th>s</th></tr></thead><tbody><tr>";
   for (const char* k : {"iteration", "sweeps", "changed", "residual", "bound", "seconds"})
@@ -209,7 +228,7 @@ std::string values(const Model& model, const Solution& sol, const ReportOptions&
   Series profile{"V sorted", "s0", {}};
   for (std::uint64_t i : thin(S, options.plot_points))
     profile.points.emplace_back(static_cast<double>(i + 1), sorted[i]);
-  out += plot({profile}, {"sorted profile of V(s) at phase 0", "rank", "V(s)", false, false, {}});
+  out += plot({profile}, {"sorted profile of V(s) at phase 0", "rank", "V(s)", false, false, {}, {}});
   constexpr int kBins = 30;
   const double lo = sorted.front(), hi = sorted.back(), w = hi > lo ? (hi - lo) / kBins : 1;
   std::vector<std::uint64_t> count(kBins, 0);
@@ -246,7 +265,7 @@ std::string comparison(const std::vector<CompareRow>& rows) {
                       fmt::format("{:.1f} MiB", static_cast<double>(r.peak_rss_bytes) / 1048576.0)});
   }
   out += "</tbody></table>\n<div class=\"charts\">\n";
-  out += plot({pts}, {"objective against the states each method solved", "states built (log scale)", "objective", true, false, {}});
+  out += plot({pts}, {"objective against the states each method solved", "states built (log scale)", "objective", true, false, {}, {}});
   out += bar_chart(gap, "value lost: AP-PI's objective minus the method's", "s4") +
          bar_chart(built, "states of the problem solved", "s2") + bar_chart(time, "wall time", "s1") +
          bar_chart(memory, "peak resident memory", "s3");
@@ -269,7 +288,18 @@ std::string simulation(const Solution& sol, const SimulationResult& r, std::uint
   Series ex{"exact", "s1", {{exact, 0.5}}, false, {"exact objective"}};
   Series wide{"+ horizon bias and bound", "s2",
               {{r.ci_low - r.truncation_bound - bound, 1.5}, {r.ci_high + r.truncation_bound + bound, 1.5}}};
-  out += plot({ci, mean, ex, wide}, {"exact objective against the simulated interval", "discounted return", "", false, false, {}});
+  out += plot({ci, mean, ex, wide}, {"exact objective against the simulated interval", "discounted return", "", false, false, {}, {}});
+  std::vector<Column> columns;
+  for (const ReturnHistogram::Bin& b : r.returns.bins()) columns.push_back({b.low, b.high, static_cast<double>(b.count)});
+  if (!columns.empty()) {
+    PlotSpec spec{fmt::format("distribution of the {} episodes' returns", r.returns.count()), "discounted return",
+                  "episodes", false, false, {},
+                  {{exact, "exact " + num(exact), "s1"}, {r.ci_low, "95% interval", "s0"}, {r.ci_high, "", "s0"}}};
+    out += fmt::format("<div id=\"simulation-returns\"><p>Each episode's return, counted as the simulation ran in "
+                       "equal bins (at most {}: fixed memory), with the exact objective and the 95% interval of the mean.</p>\n",
+                       ReturnHistogram::kBins) +
+           histogram(columns, spec, "s2") + "</div>\n";
+  }
   return out + "</section>\n";
 }
 
@@ -292,6 +322,7 @@ std::string render_report(const Model& model, const Solution& solution, const Re
   out += summary(model, extras);
   out += convergence(solution, options);
   out += policy_section(model, solution, options);
+  out += step_policy_section(model, solution, extras.solution_path.empty() ? "solution" : extras.solution_path, options);
   out += chain_section(model, solution, options);
   out += values(model, solution, options);
   if (!extras.compare.is_null()) out += comparison(compare_rows(extras.compare, extras.compare_source));

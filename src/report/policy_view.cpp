@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "apsolve/properties.hpp"
 #include "report/sections.hpp"
 #include "report/svg.hpp"
 
@@ -31,12 +32,13 @@ std::string free_names(const Model& model, std::uint32_t t) {
 
 // One cell: the free factors' choice; when it depends on the fixed part x (the previous
 // action's fixed factors), the first few "fixed -> free" pairs.
-std::string cell(const Model& model, const PeriodicPolicy& policy, std::uint32_t t, std::uint32_t s,
+// `rule`: a decision rule of phase t (PeriodicPolicy's table, or one step's of a StepPolicy).
+std::string cell(const Model& model, const std::vector<std::uint32_t>& rule, std::uint32_t t, std::uint32_t s,
                  const ReportOptions& options) {
   const Schedule& sc = model.schedule;
   const std::uint32_t X = sc.fixed_count(t);
   const std::uint64_t free = sc.free_mask(t), fixed = ~free & ((std::uint64_t{1} << sc.num_factors()) - 1);
-  const std::uint32_t* a = policy.actions[t].data() + std::uint64_t{s} * X;
+  const std::uint32_t* a = rule.data() + std::uint64_t{s} * X;
   bool same = true;
   for (std::uint32_t x = 1; x < X && same; ++x) same = sc.free_part(t, a[x]) == sc.free_part(t, a[0]);
   if (same) return esc(shorten(factor_values(model, a[0], free), 80));
@@ -118,13 +120,41 @@ std::string policy_section(const Model& model, const Solution& solution, const R
     const auto s = static_cast<std::uint32_t>(r);
     out += fmt::format("<tr><td class=\"state\">{}</td><td class=\"num\">{}</td>", esc(shorten(model.states[s], 60)),
                        num(solution.values[s]));
-    for (std::uint32_t t = 0; t < phases; ++t) out += "<td>" + cell(model, policy, t, s, options) + "</td>";
+    for (std::uint32_t t = 0; t < phases; ++t) out += "<td>" + cell(model, policy.actions[t], t, s, options) + "</td>";
     out += "</tr>\n";
   }
   out += "</tbody></table></div>\n<h3>Distribution of the choices per phase</h3>\n"
          "<p>Over every (state, fixed part) entry of π<sub>t</sub>.</p>\n<div class=\"charts\">\n";
   for (std::uint32_t t = 0; t < phases; ++t) out += distribution(model, policy, t, options);
   return out + "</div>\n</section>\n";
+}
+
+std::string step_policy_section(const Model& model, const Solution& solution, const std::string& source,
+                                const ReportOptions& options) {
+  if (!solution.extra.contains("step_policy")) return "";
+  const StepPolicy steps = step_policy_from_json(solution.extra["step_policy"], model, source);
+  const Schedule& sc = model.schedule;
+  const std::uint32_t S = model.num_states(), k = steps.steps();
+  const std::uint32_t shown = std::min(k, std::max(1u, options.table_phases));
+  std::string out = "<section id=\"step-policy\">\n<h2>The policy per step</h2>\n";
+  if (k == 0) return out + "<p class=\"note\">k = 0: no step is taken, no rule is needed.</p>\n</section>\n";
+  out += fmt::format("<p>A step-bounded property is optimised by one decision rule per step i = 0 … {} (phase i mod L "
+                     "= i mod {}), which need not repeat with the period. A cell is as in the table above.</p>\n",
+                     k - 1, sc.period());
+  if (shown < k) out += fmt::format("<p class=\"note\">{} steps: the table shows steps 0 … {}.</p>\n", k, shown - 1);
+  const std::vector<std::uint64_t> rows = thin(S, std::max(1u, options.table_states));
+  if (rows.size() < S) out += fmt::format("<p class=\"note\">{} states: {} of them, as above.</p>\n", S, rows.size());
+  out += "<div class=\"scroll\"><table id=\"step-policy-table\" class=\"policy\"><thead><tr><th>state</th>";
+  for (std::uint32_t i = 0; i < shown; ++i)
+    out += fmt::format("<th class=\"step\" data-step=\"{}\">i={}<br><span class=\"fx\">t={}</span></th>", i, i, i % sc.period());
+  out += "</tr></thead><tbody>\n";
+  for (std::uint64_t r : rows) {
+    const auto s = static_cast<std::uint32_t>(r);
+    out += fmt::format("<tr><td class=\"state\">{}</td>", esc(shorten(model.states[s], 60)));
+    for (std::uint32_t i = 0; i < shown; ++i) out += "<td>" + cell(model, steps.actions[i], i % sc.period(), s, options) + "</td>";
+    out += "</tr>\n";
+  }
+  return out + "</tbody></table></div>\n</section>\n";
 }
 
 }  // namespace apsolve::report_detail

@@ -114,19 +114,8 @@ std::string tick_label(double v, bool log) {
   return num(v);
 }
 
-}  // namespace
-
-std::string plot(const std::vector<Series>& series, const PlotSpec& spec) {
-  std::vector<double> xs, ys;
-  std::uint64_t hidden = 0;
-  for (const Series& s : series)
-    for (const auto& [x, y] : s.points) {
-      if (shown(x, spec.log_x) && shown(y, spec.log_y)) xs.push_back(x), ys.push_back(y);
-      else ++hidden;
-    }
-  for (const HLine& h : spec.hlines) ys.push_back(h.y);
-  const Axis ax = make_axis(xs, spec.log_x, kLeft, kW - kRight);
-  const Axis ay = make_axis(ys, spec.log_y, kH - kBottom, kTop);
+// The frame, grid, ticks, axis labels, horizontal and vertical lines of a plot.
+std::string frame(const Axis& ax, const Axis& ay, const PlotSpec& spec) {
   std::string out = fmt::format(
       "<svg class=\"plot\" viewBox=\"0 0 {} {}\" width=\"{}\" height=\"{}\" role=\"img\" "
       "aria-label=\"{}\" xmlns=\"http://www.w3.org/2000/svg\">\n",
@@ -159,6 +148,37 @@ std::string plot(const std::vector<Series>& series, const PlotSpec& spec) {
                        coord(kLeft), coord(py), coord(kW - kRight), coord(kW - kRight - 4), coord(py - 4),
                        esc(h.label));
   }
+  for (const VLine& v : spec.vlines) {
+    if (!shown(v.x, spec.log_x) || v.x < ax.lo || v.x > ax.hi) continue;
+    const double px = ax.map(v.x);
+    out += fmt::format("<line class=\"vline {0}\" x1=\"{1}\" y1=\"{2}\" x2=\"{1}\" y2=\"{3}\"><title>{4}</title></line>"
+                       "<text class=\"vlabel {0}\" x=\"{5}\" y=\"{6}\">{4}</text>\n",
+                       v.css, coord(px), coord(kTop), coord(kH - kBottom), esc(v.label), coord(px + 3),
+                       coord(kTop + 12 + 12.0 * static_cast<double>(&v - spec.vlines.data())));
+  }
+  return out;
+}
+
+std::vector<double> vline_xs(const PlotSpec& spec) {
+  std::vector<double> xs;
+  for (const VLine& v : spec.vlines) xs.push_back(v.x);
+  return xs;
+}
+
+}  // namespace
+
+std::string plot(const std::vector<Series>& series, const PlotSpec& spec) {
+  std::vector<double> xs = vline_xs(spec), ys;
+  std::uint64_t hidden = 0;
+  for (const Series& s : series)
+    for (const auto& [x, y] : s.points) {
+      if (shown(x, spec.log_x) && shown(y, spec.log_y)) xs.push_back(x), ys.push_back(y);
+      else ++hidden;
+    }
+  for (const HLine& h : spec.hlines) ys.push_back(h.y);
+  const Axis ax = make_axis(xs, spec.log_x, kLeft, kW - kRight);
+  const Axis ay = make_axis(ys, spec.log_y, kH - kBottom, kTop);
+  std::string out = frame(ax, ay, spec);
   // The legend sits above the frame, right-aligned, where it covers no data.
   auto key_width = [](const Series& s) { return 28.0 + 6.2 * static_cast<double>(shorten(s.name, 26).size()); };
   double legend_x = kW - kRight;
@@ -195,6 +215,22 @@ std::string plot(const std::vector<Series>& series, const PlotSpec& spec) {
   if (hidden)
     out += fmt::format("<text class=\"note\" x=\"{}\" y=\"{}\">{} point(s) not shown (zero or negative on a log axis)</text>\n",
                        coord(kLeft + 4), coord(kTop + 14), hidden);
+  return out + "</svg>\n";
+}
+
+std::string histogram(const std::vector<Column>& columns, const PlotSpec& spec, const std::string& css) {
+  std::vector<double> xs = vline_xs(spec), ys{0.0};
+  for (const Column& c : columns) xs.push_back(c.low), xs.push_back(c.high), ys.push_back(c.height);
+  const Axis ax = make_axis(xs, false, kLeft, kW - kRight);
+  const Axis ay = make_axis(ys, false, kH - kBottom, kTop);
+  std::string out = frame(ax, ay, spec);
+  for (const Column& c : columns) {
+    const double x0 = ax.map(c.low), x1 = ax.map(c.high), y = ay.map(c.height), y0 = ay.map(0.0);
+    out += fmt::format("<rect class=\"mark bar {}\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\">"
+                       "<title>[{}, {}): {}</title></rect>\n",
+                       css, coord(x0), coord(y), coord(std::max(1.0, x1 - x0 - 0.5)), coord(std::max(0.0, y0 - y)),
+                       num(c.low), num(c.high), num(c.height));
+  }
   return out + "</svg>\n";
 }
 

@@ -28,14 +28,25 @@ struct HLine {
   double y;
   std::string label;
 };
+struct VLine {
+  double x;
+  std::string label, css;  // css: its colour class (s0, s1, ...)
+};
 struct PlotSpec {
   std::string title, x_label, y_label;  // y_label "": a strip chart, no y scale drawn
   bool log_x = false, log_y = false;
   std::vector<HLine> hlines;
+  std::vector<VLine> vlines;  // labelled; the x axis widens to show them
 };
 // A line/scatter plot; points that a log axis cannot show (<= 0, not finite) are left out
 // and counted in a note. Each point is a <circle class="mark"> with a <title> tooltip.
 std::string plot(const std::vector<Series>& series, const PlotSpec& spec);
+
+// Columns [low, high) of the given heights from 0, on linear axes (a histogram).
+struct Column {
+  double low, high, height;
+};
+std::string histogram(const std::vector<Column>& columns, const PlotSpec& spec, const std::string& css = "s0");
 
 struct Bar {
   std::string label;
