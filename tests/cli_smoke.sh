@@ -121,6 +121,22 @@ check "convert explicit" 0 "$bin/apsolve" convert "$ex/choose.tra" --labels "$ex
   --transition-rewards "$ex/choose.trew" --states "$ex/choose.sta" "$tmp/choose.json"
 check "converted Rmax" 0 "$bin/apsolve" "$tmp/choose.json" --persistence 3 --property 'Rmax=? [ F "done" ]'
 contains "converted Rmax value, persistence 3" "$tmp/out" "result      7.25 "
+# --compare on a property: the AP route (product over (t, s, x)) and the product route (the
+# augmented baseline, (t, s, previous action)) both give 0.225, the other baselines are skipped.
+check "compare property" 0 "$bin/apsolve" "$ex/choose.tra" --labels "$ex/choose.lab" --persistence 3 \
+  --property 'Pmax=? [ F "goal" ]' --compare -o "$tmp/compare-property.json"
+contains "compare property: ap-pi row" "$tmp/out" "ap-pi                       0.225            0              \[0.225, 0.225\]        20"
+contains "compare property: augmented row" "$tmp/out" "augmented                   0.225            0              \[0.225, 0.225\]        16"
+contains "compare property: skipped" "$tmp/out" "naive              skipped: answers the discounted objective only"
+contains "compare property JSON" "$tmp/compare-property.json" '"property": "Pmax=? \[ F \\"goal\\" \]"'
+check "property by the augmented baseline" 0 "$bin/apsolve" "$src/models/figure1.json" --method augmented \
+  --property 'Pmax=? [ F<=6 "goal" ]' -o "$tmp/prop6-augmented.json"
+contains "augmented property result" "$tmp/out" "result      1   certified enclosure \[1, 1\]"
+contains "augmented property route" "$tmp/prop6-augmented.json" '"route": "augmented"'
+check "simulate the augmented route's policy" 0 "$bin/apsolve" simulate "$src/models/figure1.json" "$tmp/prop6-augmented.json" --episodes 50
+contains "augmented route's policy agrees" "$tmp/out" "agreement   exact value inside the 95% interval"
+check "property by another baseline refused" 2 "$bin/apsolve" "$src/models/figure1.json" --method naive --property 'Pmax=? [ F "goal" ]'
+contains "property baseline message" "$tmp/err" "the naive method answers the discounted objective only"
 check "explicit discounted objective refused" 2 "$bin/apsolve" "$ex/choose.tra"
 check "persistence count refused" 2 "$bin/apsolve" "$ex/choose.tra" --persistence 2,3 --property 'Pmax=? [ F "init" ]'
 contains "persistence count message" "$tmp/err" "the model has 1 action factor"

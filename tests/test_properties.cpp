@@ -19,6 +19,7 @@
 #include "apsolve/solvers.hpp"
 #include "property_reference.hpp"
 #include "reference.hpp"
+#include "property_support.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -28,16 +29,7 @@ using apsolve::PropertyError;
 using apsolve::PropertyResult;
 using nlohmann::json;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-apsolve::PropertyOptions options(double tol = 1e-9) {
-  apsolve::PropertyOptions o;
-  o.limits.tolerance = tol;
-  return o;
-}
-
-PropertyResult check(const Model& m, const std::string& text, double tol = 1e-9) {
-  return apsolve::check_property(m, text, options(tol));
-}
+using namespace property_support;
 
 std::size_t error_column(const Model& m, const std::string& text) {
   try {
@@ -48,87 +40,6 @@ std::size_t error_column(const Model& m, const std::string& text) {
     return e.column();
   }
   return 0;
-}
-
-Model figure1(std::uint32_t cx = 2, std::uint32_t cy = 3) {
-  Model m = apsolve::make_figure1();
-  m.factors[0].persistence = cx, m.factors[1].persistence = cy;
-  m.rebuild_schedule();
-  m.labels = {{"goal", {3}}, {"start", {0}}};
-  return m;
-}
-
-// A hand model: one factor with `actions` values, rows from `row(s, a)` (successor, probability)
-// and rewards from `reward(s, a)`.
-Model hand_model(std::uint32_t S, std::uint32_t actions,
-                 const std::function<support::Row(std::uint32_t, std::uint32_t)>& row,
-                 const std::function<double(std::uint32_t, std::uint32_t)>& reward) {
-  Model m;
-  m.name = "hand";
-  m.discount = 1.0, m.has_discount = false;
-  m.states = apsolve::index_names(S);
-  m.factors = {{"a", apsolve::index_names(actions), 1}};
-  m.rebuild_schedule();
-  apsolve::TransitionBuilder b;
-  for (std::uint32_t s = 0; s < S; ++s) {
-    for (std::uint32_t a = 0; a < actions; ++a) {
-      b.add_row(row(s, a));
-      m.reward.push_back(reward(s, a));
-    }
-    b.end_state();
-  }
-  m.transitions = b.finish();
-  m.initial.assign(S, 0.0);
-  m.initial[0] = 1.0;
-  return m;
-}
-
-// A reference random model with state 0 an absorbing goal, state 1 an absorbing trap,
-// rewards made non-negative, and labels goal = {0}, safe = the states of even index and 1.
-Model property_model(std::uint32_t S, std::vector<std::uint32_t> sizes, std::vector<std::uint32_t> c,
-                     std::uint32_t succ, std::uint64_t seed) {
-  const Model r = ref::random_model(S, sizes, c, succ, 0.9, seed);
-  Model m = r;
-  apsolve::TransitionBuilder b;
-  const auto& P = r.transitions;
-  for (std::uint32_t s = 0; s < S; ++s) {
-    for (std::uint32_t a = 0; a < r.num_actions(); ++a) {
-      const std::uint64_t row = r.row(s, a);
-      if (s <= 1) {
-        b.add_entry(s, 1.0);
-      } else {
-        for (std::uint64_t j = P.row_start()[row]; j < P.row_start()[row + 1]; ++j)
-          b.add_entry(P.column()[j], P.value()[j]);
-      }
-      b.end_row();
-      m.reward[row] = std::abs(r.reward[row]) * (a % 3 == 0 ? 0.0 : 1.0);  // some zero-reward choices
-    }
-    b.end_state();
-  }
-  m.transitions = b.finish();
-  m.discount = 1.0, m.has_discount = false;
-  apsolve::Label safe{"safe", {}};
-  for (std::uint32_t s = 0; s < S; ++s)
-    if (s % 2 == 0 || s == 1) safe.states.push_back(s);
-  m.labels = {{"goal", {0}}, safe};
-  return m;
-}
-
-// Every state's reference value lies in the result's enclosure, whose width meets the tolerance.
-void check_contains(const PropertyResult& r, const std::vector<double>& reference, double tol) {
-  REQUIRE(reference.size() == r.values.size());
-  CHECK(r.outcome.converged());
-  for (std::size_t s = 0; s < reference.size(); ++s) {
-    INFO("state ", s, ": reference ", reference[s], ", bounds [", r.lower_values[s], ", ", r.upper_values[s], "]");
-    if (std::isinf(reference[s])) {
-      CHECK(std::isinf(r.values[s]));
-      continue;
-    }
-    const double slack = 1e-9 * (1.0 + std::abs(reference[s]));  // the reference's own rounding
-    CHECK(r.lower_values[s] <= reference[s] + slack);
-    CHECK(reference[s] <= r.upper_values[s] + slack);
-    CHECK(r.upper_values[s] - r.lower_values[s] <= tol);
-  }
 }
 
 }  // namespace
@@ -334,6 +245,48 @@ TEST_CASE("properties: end components where plain value iteration has the wrong 
   CHECK(std::isinf(rmax_goal.result));  // the trap: no policy reaches the goal surely
 }
 
+TEST_CASE("properties: a long R[F] horizon, where the sound upper bound needs its geometric sum") {
+  // State 0 earns 1 per step and leaves for the goal 1 with 0.001: R[F "goal"] = 1000. The
+  // lower iterates settle within 1e-9 of 1000 from below; the upper bound from the first k
+  // steps, x_k + y_k max x / (1 - max y), is 1000 only with the factor 1 / (1 - y) (y ~ 1/2
+  // when it is taken): without it the enclosure ends below the value.
+  Model m = hand_model(2, 1, [](std::uint32_t s, std::uint32_t) -> support::Row {
+    return s == 0 ? support::Row{{0, 0.999}, {1, 0.001}} : support::Row{{1, 1.0}};
+  }, [](std::uint32_t s, std::uint32_t) { return s == 0 ? 1.0 : 0.0; });
+  m.labels = {{"goal", {1}}};
+  for (const char* p : {"Rmin=? [ F \"goal\" ]", "Rmax=? [ F \"goal\" ]", "R=? [ F \"goal\" ]"}) {
+    INFO(p);
+    const PropertyResult r = check(m, p, 1e-6);
+    CHECK(r.outcome.converged());
+    CHECK(r.lower <= 1000.0);
+    CHECK(r.upper >= 1000.0);
+    CHECK(r.upper - r.lower <= 1e-6);
+  }
+}
+
+TEST_CASE("properties: Pmax collapses the end components among the undecided states") {
+  // States 0 <-> 1 are an end component (action 0) beside state 2, undecided too; action 1
+  // reaches the goal 3 with 0.5 from 0, 0.25 from 1, 0.125 from 2 (else the trap 4), and
+  // action 0 of state 2 joins the component. Pmax: 0.5 from 0, 1 and 2.
+  Model m = hand_model(5, 2, [](std::uint32_t s, std::uint32_t a) -> support::Row {
+    if (s >= 3) return {{s, 1.0}};
+    if (a == 0) return {{s == 2 ? 0u : 1 - s, 1.0}};
+    const double p = s == 0 ? 0.5 : s == 1 ? 0.25 : 0.125;
+    return {{3, p}, {4, 1 - p}};
+  }, [](std::uint32_t, std::uint32_t) { return 0.0; });
+  m.labels = {{"goal", {3}}};
+  const PropertyResult r = check(m, "Pmax=? [ F \"goal\" ]");
+  CHECK(r.outcome.converged());
+  for (std::uint32_t s = 0; s < 3; ++s) {
+    INFO("state ", s);
+    CHECK(r.lower_values[s] <= 0.5);
+    CHECK(r.upper_values[s] >= 0.5);
+    CHECK(r.upper_values[s] - r.lower_values[s] <= 1e-9);
+  }
+  CHECK(r.policy.actions[0][2] == 0);  // into the component, which exits from 0
+  CHECK(r.policy.actions[0][0] == 1);
+}
+
 TEST_CASE("properties: long-run average on a multichain model") {
   // Two absorbing components: state 1 earns 2 per step, state 2 earns 1; from 0 action 0 goes
   // to 1 with 0.5 (else 2), action 1 to 2 surely; state 3 alternates with 4 (rewards 4, 0:
@@ -373,14 +326,8 @@ TEST_CASE("properties: the long-run average is the limit of (1 - gamma) V_gamma 
 TEST_CASE("properties: the bounds contain the reference's value on random models") {
   int checked = 0;
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
-    const std::vector<std::uint32_t> c = seed % 3 == 0 ? std::vector<std::uint32_t>{1, 1}
-                                         : seed % 3 == 1 ? std::vector<std::uint32_t>{2, 3}
-                                                         : std::vector<std::uint32_t>{2, 1};
-    const Model m = property_model(6, {2, 2}, c, 2 + seed % 2, seed);
+    const auto [m, goal, safe, all] = random_case(seed);
     INFO("seed ", seed);
-    std::vector<char> goal(m.num_states(), 0), safe(m.num_states(), 0), all(m.num_states(), 1);
-    goal[0] = 1;
-    for (std::uint32_t s : m.labels[1].states) safe[s] = 1;
     const double tol = 1e-8;
     for (bool mx : {true, false}) {
       const std::string dir = mx ? "max" : "min";

@@ -63,6 +63,8 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   app.add_option("-o,--output", output, "write ap-solution/1 to FILE ('-' for stdout), from rank 0");
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
   app.add_option("--show", show, "how many state values to print (default 10)");
+  std::string property;
+  app.add_option("--property", property, "not distributed: refused with exit 2 (use apsolve MODEL --property; docs/mpi.md)");
   add_common_options(app, common, false);
   app.get_option("--evaluation")->description("AP-PI policy evaluation: auto (default: sweeps or krylov from gamma^L and the row length), sweeps, or krylov (PETSc KSP BiCGStab)");
   app.get_option("--threads")->description("OpenMP threads per rank (default 1)");
@@ -77,6 +79,15 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     return 0;
   } catch (const CLI::ParseError& e) {
     if (rank == 0) fmt::print(stderr, "apsolve-mpi: error: {}\nRun 'apsolve-mpi --help' for usage.\n", e.what());
+    return kExitBadInput;
+  }
+  if (app.count("--property")) {  // refused, not ignored: the property solvers are serial
+    if (rank == 0)
+      fmt::print(stderr, "apsolve-mpi: error: properties are not distributed: their solvers build the explicit "
+                 "product over (phase, state, held values) whole on one process and run serial graph searches "
+                 "on it (the probability-0/1 sets and the end components need every node's predecessors); "
+                 "the MPI engine distributes the discounted backup only. Run apsolve MODEL --property '...' "
+                 "on one machine (docs/mpi.md)\n");
     return kExitBadInput;
   }
   if (common.request.evaluation == Evaluation::direct) {

@@ -46,6 +46,9 @@ int report_property(const Model& model, const std::string& model_path, const Ans
     auto number = [](double v) { return std::isinf(v) ? std::string("inf") : fmt::format("{:.10g}", v); };
     print_model_summary(model, model_path);
     fmt::print("property    {}\n", r.property.text);
+    if (sol.extra.contains("route"))
+      fmt::print("method      {} (baseline): the reached product over (phase, state, previous action)\n",
+                 sol.extra["route"].get<std::string>());
     fmt::print("status      {} after {} sweep(s), {:.3f} s (product: {} nodes, {} rows)\n",
                to_string(r.outcome.status), r.outcome.iterations, r.outcome.seconds, r.product_nodes, r.product_rows);
     fmt::print("result      {}   certified enclosure [{}, {}]\n", number(r.result), number(r.lower), number(r.upper));
@@ -106,24 +109,23 @@ int run_solve(int argc, char** argv) {
   Request request = make_request(common);
   if (compare) request.method = "ap-pi";  // --compare runs AP-PI and every baseline
   else request.method = method;
-  if (app.count("--property")) {
-    if (compare) throw UsageError("--compare answers the discounted objective; --property is checked alone");
-    request.property = property;
-  }
+  if (app.count("--property")) request.property = property;  // --compare: the AP and the product route
   if (budget) {
     if (compare || is_baseline(method)) request.budget = budget;
     else throw UsageError(fmt::format("--budget bounds what a baseline builds; --method {} builds nothing "
                                       "(--memory-limit bounds it)", method));
   }
   try {
-    admit_request(request);  // before the model is loaded
+    Request admitted = request;  // --compare: the budget is the baselines' (compare() hands it on)
+    if (compare) admitted.budget.reset();
+    admit_request(admitted);  // before the model is loaded
   } catch (const RequestError& e) {
     throw UsageError(e.what());
   }
   const std::uint64_t memory_limit = request.limits.memory_limit;
   const Model model = load_input_model(model_path, common, input);
   const bool stdout_taken = output == "-" || dot_path == "-" || report_path == "-";
-  if (compare || is_baseline(method)) {
+  if (compare || (is_baseline(method) && !request.property)) {
     BaselineRun run{model_path, output, quiet || stdout_taken, dot_path, report_path, show, common.progress};
     return compare ? run_compare(model, request, run) : run_baseline(model, request, run);
   }

@@ -31,8 +31,8 @@ MASKS = [
     (re.compile(r"^(eval at \d+: return )-?\d+\.\d+ ± \d+\.\d+ \(discounted -?\d+\.\d+\)$"),
      r"\1<return> ± <s.e.> (discounted <return>)"),
 ]
-# The --compare table: its last two columns are seconds and peak resident memory.
-COMPARE_HEADER = re.compile(r"^method\s+objective\s.*\btime s\s+peak MiB\s*$")
+# The --compare table (discounted or a property's): its last two columns are seconds and peak memory.
+COMPARE_HEADER = re.compile(r"^method\s+(objective|result)\s.*\btime s\s+peak MiB\s*$")
 
 
 def mask(lines):

@@ -19,6 +19,7 @@
 
 #include "apsolve/model.hpp"
 #include "apsolve/policy.hpp"
+#include "apsolve/properties.hpp"
 #include "apsolve/solvers.hpp"
 
 namespace apsolve {
@@ -86,6 +87,18 @@ BaselineResult solve_augmented(const Model& model, const BaselineOptions& option
 BaselineResult solve_augmented_history(const Model& model, const BaselineOptions& options = {});
 BaselineResult solve_naive(const Model& model, const BaselineOptions& options = {});
 BaselineResult solve_stationary(const Model& model, const BaselineOptions& options = {});
+
+// The product route of a property (--compare, --method augmented with --property): the
+// augmented state (phase, s, previous action), reached from (0, s, 0) for every state s,
+// solved by the property solvers as a standard MDP (check_property_on). Theorem 3 makes its
+// optimum check_property's; `result.policy` maps each (t, s, x) from its first node.
+struct AugmentedPropertyResult {
+  PropertyResult result;
+  BaselineSize solved;
+};
+BaselineSize augmented_property_size(const Model& model);
+AugmentedPropertyResult solve_augmented_property(const Model& model, const Property& property,
+                                                 const BaselineOptions& options = {});
 
 // Names accepted by --method besides ap-pi/ap-vi, in the order --compare runs them.
 const std::vector<std::string>& baseline_names();

@@ -115,13 +115,30 @@ struct PropertyResult {
   // status: converged when every width <= tolerance; error_bound: max width over phase-0
   // values (0 for exact ones); iterations: sweeps; seconds: the whole check.
   Outcome outcome;
-  std::uint64_t product_nodes = 0, product_rows = 0;
+  std::uint64_t product_nodes = 0, product_rows = 0, product_entries = 0;  // what was solved
 };
 
 PropertyResult check_property(const Model& model, const Property& property,
                               const PropertyOptions& options = {});
 PropertyResult check_property(const Model& model, const std::string& text,
                               const PropertyOptions& options = {});
+
+// A standard MDP whose nodes stand for (phase, state, fixed part): check_property builds the
+// product (one node per triple); the augmented baseline builds (phase, state, previous action),
+// several nodes per triple, reached ones only (the product route of --compare). Nodes come in
+// phase order; node v's rows are its free parts f = 0 .. F_t - 1 (joint action
+// compose(t, fixed[v], f)); start[s] is state s's node at phase 0 (X_0 = 1).
+struct PropertyMdp {
+  TransitionMatrix transitions;
+  std::vector<double> reward;                       // per row
+  std::vector<std::uint32_t> phase, state, fixed;   // per node
+  std::vector<std::uint64_t> start;                 // per model state
+};
+// check_property on `mdp` instead of the product it would build (same solvers, same result
+// fields; a triple's decision rule is taken from its first node). std::invalid_argument for an
+// mdp that breaks the layout above.
+PropertyResult check_property_on(const Model& model, const Property& property, PropertyMdp mdp,
+                                 const PropertyOptions& options = {});
 
 // The ap-solution/1 of a property run: method "property", objective = result, values; extra
 // holds "property", "result", "bounds" ([lo, hi], "inf" strings when infinite) and, for bounded

@@ -39,6 +39,7 @@ struct Request {
   std::optional<std::uint64_t> budget;
   // Set: this property (PRISM/Storm syntax, apsolve/properties.hpp) instead of the discounted
   // objective, over the same c-persistent policies; the limits apply, the AP-PI options do not.
+  // method: ap-pi (check_property) or kPropertyBaseline (its product route, with the budget).
   std::optional<std::string> property;
   // With an R[C<=k] property only: its discount, terminal reward and per-step values
   // (pymdptoolbox's FiniteHorizon; apsolve/properties.hpp).
@@ -46,6 +47,9 @@ struct Request {
 };
 
 const std::vector<std::string>& method_names();  // ap-pi, ap-vi, then the baselines
+// The one baseline that answers a property (solve_augmented_property): a property request
+// runs ap-pi (the AP route) or this (the product route); --compare runs both.
+inline constexpr const char* kPropertyBaseline = "augmented";
 bool is_baseline(const std::string& method);
 
 // The solver options and baseline options a request runs with.
@@ -93,9 +97,13 @@ Answer evaluate(const Model& model, const PeriodicPolicy& policy, const Request&
 // limit) bounds them all; a baseline that would not fit is a row with `skipped` (the
 // library's reason). `measure`, when set, is called before each method (true) and after it
 // (false), returning the figure stored in peak_bytes (the CLI: peak resident memory).
+// With a property, the rows are ap-pi and kPropertyBaseline (the AP and the product route);
+// objective is the result, [lower, upper] its certified enclosure; every other baseline is a
+// row with `skipped` (it answers the discounted objective only).
 struct CompareRow {
   std::string method, skipped;
   double objective = 0.0, seconds = 0.0;
+  double lower = 0.0, upper = 0.0;  // a property's enclosure (else the objective)
   std::uint64_t states = 0, actions = 0, entries = 0;  // the size of what the method solved
   std::uint64_t peak_bytes = 0;
   bool converged = false;

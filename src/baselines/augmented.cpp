@@ -10,6 +10,8 @@
 // solution maps to pi_t(x, s) directly: pi_t[s * X_t + fixed_t(prev)] = the node's choice.
 // Entries of pi that no reached node decides keep initial_policy()'s default; the objective
 // is the exact evaluation of the written policy, so it only counts reached nodes' choices.
+// A property (solve_augmented_property) is answered on the same reached nodes, from every
+// state, by the property solvers: the product route that --compare checks the AP route against.
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/breadth_first_search.hpp>
 #include <chrono>
@@ -106,18 +108,27 @@ BaselineSize augmented_size(const Model& model) {
   return z;
 }
 
-BaselineResult solve_augmented(const Model& model, const BaselineOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
-  check_budget("augmented", augmented_size(model), options);
+namespace {
+
+// The nodes (t, s, prev) reached from (0, s, 0) for the states with seed[s], by a Boost.Graph
+// BFS over the full L|S||A| node space, in discovery order (the seeds' nodes first);
+// index[id(t, s, prev)] is a node's number, UINT32_MAX where not reached.
+struct Reached {
+  std::vector<Node> nodes;
+  std::vector<std::uint32_t> index;
+};
+
+std::uint64_t node_id(const Model& model, std::uint32_t t, std::uint32_t s, std::uint32_t prev) {
+  return (std::uint64_t{t} * model.num_states() + s) * model.schedule.num_actions() + prev;
+}
+
+Reached reach_augmented(const Model& model, const std::vector<char>& seed) {
   const Schedule& sc = model.schedule;
   const std::uint32_t L = sc.period(), S = model.num_states(), A = sc.num_actions();
   const TransitionMatrix& P = model.transitions;
-  auto id = [&](std::uint32_t t, std::uint32_t s, std::uint32_t prev) {
-    return (std::uint64_t{t} * S + s) * A + prev;
-  };
   const std::uint64_t N = std::uint64_t{L} * S * A;
   using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
-  Graph g(N + 1);  // vertex N: a source joined to the initial nodes
+  Graph g(N + 1);  // vertex N: a source joined to the seeded nodes
   for (std::uint32_t t = 0; t < L; ++t)
     for (std::uint32_t s = 0; s < S; ++s)
       for (std::uint32_t prev = 0; prev < A; ++prev) {
@@ -126,38 +137,101 @@ BaselineResult solve_augmented(const Model& model, const BaselineOptions& option
           const std::uint32_t a = sc.compose(t, x, f);
           const std::uint64_t r = model.row(s, a);
           for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
-            if (P.value()[j] > 0) boost::add_edge(id(t, s, prev), id((t + 1) % L, P.column()[j], a), g);
+            if (P.value()[j] > 0)
+              boost::add_edge(node_id(model, t, s, prev), node_id(model, (t + 1) % L, P.column()[j], a), g);
         }
       }
   for (std::uint32_t s = 0; s < S; ++s)
-    if (model.initial[s] > 0) boost::add_edge(N, id(0, s, 0), g);
+    if (seed[s]) boost::add_edge(N, node_id(model, 0, s, 0), g);
   std::vector<boost::default_color_type> color(N + 1);
-  std::vector<std::uint32_t> index(N, UINT32_MAX);
-  std::vector<Node> nodes;
+  Reached out;
+  out.index.assign(N, UINT32_MAX);
   struct Visitor : boost::default_bfs_visitor {
-    std::vector<std::uint32_t>* index;
-    std::vector<Node>* nodes;
+    Reached* out;
     std::uint64_t N;
     std::uint32_t S, A;
     void discover_vertex(std::uint64_t v, const Graph&) const {
       if (v == N) return;
-      (*index)[v] = static_cast<std::uint32_t>(nodes->size());
-      nodes->push_back({static_cast<std::uint32_t>(v / A / S), static_cast<std::uint32_t>(v / A % S),
-                        static_cast<std::uint32_t>(v % A)});
+      out->index[v] = static_cast<std::uint32_t>(out->nodes.size());
+      out->nodes.push_back({static_cast<std::uint32_t>(v / A / S), static_cast<std::uint32_t>(v / A % S),
+                            static_cast<std::uint32_t>(v % A)});
     }
   } vis;
-  vis.index = &index, vis.nodes = &nodes, vis.N = N, vis.S = S, vis.A = A;
+  vis.out = &out, vis.N = N, vis.S = S, vis.A = A;
   boost::breadth_first_search(g, boost::vertex(N, g), boost::visitor(vis).color_map(
       boost::make_iterator_property_map(color.begin(), boost::get(boost::vertex_index, g))));
-  g.clear();
+  return out;
+}
 
+}  // namespace
+
+BaselineResult solve_augmented(const Model& model, const BaselineOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  check_budget("augmented", augmented_size(model), options);
+  const std::uint32_t L = model.schedule.period();
+  std::vector<char> seed(model.num_states());
+  for (std::uint32_t s = 0; s < model.num_states(); ++s) seed[s] = model.initial[s] > 0;
+  const Reached reached = reach_augmented(model, seed);
+  const std::vector<Node>& nodes = reached.nodes;
   BaselineResult res;
   res.method = "augmented";
   build_and_solve(model, options, nodes, initial_count(model),
                   [&](std::uint64_t i, std::uint32_t a, std::uint32_t s2) {
-                    return index[id((nodes[i].t + 1) % L, s2, a)];
+                    return reached.index[node_id(model, (nodes[i].t + 1) % L, s2, a)];
                   }, res);
   res.outcome.seconds = since(t0);
+  return res;
+}
+
+BaselineSize augmented_property_size(const Model& model) {
+  BaselineSize z = augmented_size(model);
+  // The property solver's additions: node arrays, predecessor lists and its working vectors
+  // (as the product's estimate, properties/product.cpp).
+  z.bytes = add_sat(z.bytes, add_sat(mul_sat(z.states, 8 + 4 + 4 + 48), add_sat(mul_sat(z.actions, 4 + 40),
+                                                                              mul_sat(z.entries, 8 + 12))));
+  return z;
+}
+
+AugmentedPropertyResult solve_augmented_property(const Model& model, const Property& property,
+                                                 const BaselineOptions& options) {
+  check_budget("augmented", augmented_property_size(model), options);
+  const Schedule& sc = model.schedule;
+  const TransitionMatrix& P = model.transitions;
+  const std::uint32_t L = sc.period(), S = model.num_states();
+  // From every state (a property has values per state), renumbered in id order: phase order.
+  const Reached reached = reach_augmented(model, std::vector<char>(S, 1));
+  std::vector<std::uint32_t> number(reached.index.size(), UINT32_MAX);
+  std::vector<Node> nodes;
+  for (std::uint64_t id = 0; id < reached.index.size(); ++id)
+    if (reached.index[id] != UINT32_MAX) {
+      number[id] = static_cast<std::uint32_t>(nodes.size());
+      nodes.push_back(reached.nodes[reached.index[id]]);
+    }
+  PropertyMdp mdp;
+  TransitionBuilder b;
+  for (const Node& n : nodes) {
+    const std::uint32_t x = sc.fixed_part(n.t, n.prev);
+    mdp.phase.push_back(n.t), mdp.state.push_back(n.s), mdp.fixed.push_back(x);
+    for (std::uint32_t f = 0; f < sc.free_count(n.t); ++f) {
+      const std::uint32_t a = sc.compose(n.t, x, f);
+      const std::uint64_t r = model.row(n.s, a);
+      for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
+        if (P.value()[j] > 0) b.add_entry(number[node_id(model, (n.t + 1) % L, P.column()[j], a)], P.value()[j]);
+      b.end_row();
+      mdp.reward.push_back(model.reward[r]);
+    }
+    b.end_state();
+  }
+  mdp.transitions = b.finish();
+  for (std::uint32_t s = 0; s < S; ++s) mdp.start.push_back(number[node_id(model, 0, s, 0)]);
+  AugmentedPropertyResult res;
+  res.solved.states = nodes.size();
+  res.solved.actions = mdp.transitions.num_rows();
+  res.solved.entries = mdp.transitions.nnz();
+  res.solved.bytes = mdp.transitions.bytes() + mdp.reward.size() * 8;
+  PropertyOptions po;
+  po.limits = options.limits;
+  res.result = check_property_on(model, property, std::move(mdp), po);
   return res;
 }
 

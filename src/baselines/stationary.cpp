@@ -30,7 +30,7 @@ std::vector<std::uint32_t> naive_actions(const Model& model, const BaselineOptio
   return a;
 }
 
-BaselineSize model_size(const Model& m) {
+BaselineSize solved_size(const Model& m) {
   return {m.num_states(), m.transitions.num_rows(), m.transitions.nnz(), m.transitions.bytes()};
 }
 
@@ -89,7 +89,7 @@ private:
 // What naive and stationary hold besides the model: the induced periodic policy, the
 // evaluation's tables and workspace, and a few per-state vectors (choices, standard PI values).
 BaselineSize stationary_size(const Model& m, const BaselineOptions& o) {
-  BaselineSize z = model_size(m);
+  BaselineSize z = solved_size(m);
   z.bytes = add_sat(add_sat(value_table_bytes(m), solver_bytes(m, o.limits)), mul_sat(m.num_states(), 4 * 3 + 8 + 4));
   return z;
 }
@@ -103,7 +103,7 @@ BaselineResult solve_naive(const Model& model, const BaselineOptions& options) {
   res.method = "naive";
   StandardPiResult pi;
   const auto actions = naive_actions(model, options, &pi);
-  res.solved = model_size(model);
+  res.solved = solved_size(model);
   res.policy = stationary_policy(model.schedule, actions);
   double unconstrained = 0;
   for (std::uint32_t s = 0; s < model.num_states(); ++s) unconstrained += model.initial[s] * pi.values[s];
@@ -119,7 +119,7 @@ BaselineResult solve_stationary(const Model& model, const BaselineOptions& optio
   const std::uint32_t S = model.num_states(), A = model.num_actions();
   BaselineResult res;
   res.method = "stationary";
-  res.solved = model_size(model);
+  res.solved = solved_size(model);
   std::vector<std::uint32_t> best;
   double best_value = -INFINITY;
   Search search(model, options);

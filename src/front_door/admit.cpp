@@ -64,15 +64,21 @@ void admit_request(const Request& r) {
   if (r.property) {
     std::string unused;
     auto add = [&](const std::string& what) { unused += (unused.empty() ? "" : ", ") + what; };
-    if (r.method != "ap-pi") add(fmt::format("a method ({})", r.method));
+    if (r.method != "ap-pi" && r.method != kPropertyBaseline)
+      throw RequestError(fmt::format("the {} method answers the discounted objective only; a property is "
+                                     "checked by ap-pi (the default) or by the {} baseline (its product route)",
+                                     r.method, kPropertyBaseline));
     if (r.evaluation != Evaluation::automatic) add(fmt::format("an evaluation method ({})", to_string(r.evaluation)));
     if (r.tie_tolerance != kDefaultTieTolerance) add(fmt::format("a tie tolerance ({:g})", r.tie_tolerance));
     if (r.seed) add(fmt::format("a seed ({})", *r.seed));
-    if (r.budget) add("a budget");
+    if (r.budget && r.method != kPropertyBaseline) add("a budget (it bounds the augmented baseline)");
     if (!unused.empty())
       throw RequestError("a property is solved on the (phase, state, held values) product by its own sound "
                          "iteration, so it takes no " + unused + " (these are the discounted solvers' options)");
     const Property parsed = parse_property(*r.property);  // refused before the model is read
+    if (!r.horizon.is_default() && r.method == kPropertyBaseline)
+      throw RequestError("a discount, terminal reward or per-step values are options of ap-pi's R[C<=k]; the " +
+                         std::string(kPropertyBaseline) + " baseline answers PRISM's C<=k only");
     if (!r.horizon.is_default() && parsed.path != PathOperator::cumulative)
       throw RequestError("a discount, terminal reward or per-step values apply to R[C<=k] only, not to " +
                          parsed.text);

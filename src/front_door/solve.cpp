@@ -81,13 +81,26 @@ Answer answer_from(const Model& model, SolveResult r, const Request& request) {
 Answer solve(const Model& model, const Request& request, const std::string& source) {
   admit_request(request);
   if (request.property) {  // undiscounted: the discount and its overflow rule do not apply
-    PropertyOptions options;
-    options.limits = request.limits;
-    options.horizon = request.horizon;
-    PropertyResult r = check_property(model, parse_property(*request.property), options);
+    const Property prop = parse_property(*request.property);
     Answer a;
+    PropertyResult r;
+    if (request.method == kPropertyBaseline) {
+      AugmentedPropertyResult ar = solve_augmented_property(model, prop, baseline_options(request));
+      r = std::move(ar.result);
+      a.solved = ar.solved;
+    } else {
+      PropertyOptions options;
+      options.limits = request.limits;
+      options.horizon = request.horizon;
+      r = check_property(model, prop, options);
+    }
     a.outcome = r.outcome;
     a.solution = property_solution(model, r);
+    if (request.method == kPropertyBaseline) {
+      a.solution.extra["route"] = kPropertyBaseline;  // solved on the augmented product
+      a.solution.extra["solved"] = {{"states", a.solved.states}, {"actions", a.solved.actions},
+                                    {"entries", a.solved.entries}, {"bytes", a.solved.bytes}};
+    }
     a.property = std::move(r);
     return a;
   }
@@ -133,6 +146,16 @@ Comparison compare(const Model& model, const Request& request, const std::string
     }
     CompareRow row;
     row.method = name;
+    if (request.property && name != kPropertyBaseline && name != "ap-pi") {
+      row.skipped = "answers the discounted objective only";
+      out.rows.push_back(std::move(row));
+      continue;
+    }
+    if (request.property && name == kPropertyBaseline && !request.horizon.is_default()) {
+      row.skipped = "answers PRISM's C<=k only (no discount, terminal reward or per-step values)";
+      out.rows.push_back(std::move(row));
+      continue;
+    }
     try {
       if (measure) measure(true);
       const auto t0 = clock::now();
@@ -144,9 +167,14 @@ Comparison compare(const Model& model, const Request& request, const std::string
         return out;
       }
       row.objective = a.solution.objective;
+      row.lower = a.property ? a.property->lower : row.objective;
+      row.upper = a.property ? a.property->upper : row.objective;
       row.converged = a.outcome.converged();
       if (name == "ap-pi") out.reference = a.solution;
-      if (name == "ap-pi") {
+      if (name == "ap-pi" && a.property) {  // the AP route of a property solves its product
+        row.states = a.property->product_nodes, row.actions = a.property->product_rows;
+        row.entries = a.property->product_entries;
+      } else if (name == "ap-pi") {
         row.states = model.num_states(), row.actions = model.transitions.num_rows();
         row.entries = model.transitions.nnz();
       } else {

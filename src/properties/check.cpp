@@ -264,8 +264,11 @@ Induction induction(const Model& model, const Product& p, const Property& prop, 
   const std::uint64_t k = *prop.step_bound, N = p.nodes();
   auto phase_nodes = [&](std::uint64_t i) { return p.offset[i % p.period + 1] - p.offset[i % p.period]; };
   std::uint64_t rule_entries = 0;
-  for (std::uint64_t i = 0; i < k && rule_entries <= (1ull << 40); ++i) rule_entries += phase_nodes(i);
-  const std::uint64_t value_entries = horizon.keep_values ? rule_entries + phase_nodes(k) : 0;
+  for (std::uint64_t i = 0; i < k && rule_entries <= (1ull << 40); ++i)
+    rule_entries += std::uint64_t{p.states} * sc.fixed_count(static_cast<std::uint32_t>(i % p.period));
+  std::uint64_t value_entries = 0;
+  for (std::uint64_t i = 0; horizon.keep_values && i <= k && value_entries <= (1ull << 40); ++i)
+    value_entries += phase_nodes(i);
   check_memory(horizon.keep_values ? "the property's decision rules and values (one per step)"
                                    : "the property's decision rules (one per step)",
                add_sat(mul_sat(rule_entries, 4), mul_sat(value_entries, 8)), limits.memory_bytes());
@@ -275,6 +278,7 @@ Induction induction(const Model& model, const Product& p, const Property& prop, 
   const auto& col = p.M.column();
   const auto& val = p.M.value();
   std::vector<double> next(N), cur(N);
+  Mask decided;
   for (std::uint64_t v = 0; v < N; ++v)
     next[v] = reward ? (horizon.terminal.empty() ? 0.0 : horizon.terminal[p.state[v]]) : (goal[v] ? 1.0 : 0.0);
   Induction out;
@@ -291,13 +295,15 @@ Induction induction(const Model& model, const Product& p, const Property& prop, 
     if (limits.stop && limits.stop->load()) throw Interrupted();
     const std::uint32_t t = static_cast<std::uint32_t>(i % p.period), X = sc.fixed_count(t);
     auto& rule = out.steps.actions[i];
-    rule.resize(p.offset[t + 1] - p.offset[t]);
+    rule.resize(std::uint64_t{p.states} * X);
+    for (std::uint64_t e = 0; e < rule.size(); ++e) rule[e] = sc.compose(t, static_cast<std::uint32_t>(e % X), 0);
+    decided.assign(rule.size(), 0);
     for (std::uint64_t v = p.offset[t]; v < p.offset[t + 1]; ++v) {
-      const std::uint64_t e = v - p.offset[t];
-      const std::uint32_t x = static_cast<std::uint32_t>(e % X);
-      rule[e] = sc.compose(t, x, 0);
+      const std::uint64_t e = std::uint64_t{p.state[v]} * X + p.fixed[v];
+      const std::uint32_t x = p.fixed[v];
       if (!reward && (goal[v] || !hold[v])) { cur[v] = goal[v] ? 1.0 : 0.0; continue; }
       double opt = maximise ? -kInf : kInf;
+      std::uint32_t arg = 0;
       for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
         double q = reward ? p.reward[r] : 0.0;
         if (horizon.discount == 1.0) {  // PRISM's C<=k, summed in this order since it existed
@@ -307,10 +313,10 @@ Induction induction(const Model& model, const Product& p, const Property& prop, 
           for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) expect += val[j] * next[col[j]];
           q += horizon.discount * expect;
         }
-        if (maximise ? q > opt : q < opt)
-          opt = q, rule[e] = sc.compose(t, x, static_cast<std::uint32_t>(r - gs[v]));
+        if (maximise ? q > opt : q < opt) opt = q, arg = static_cast<std::uint32_t>(r - gs[v]);
       }
       cur[v] = opt;
+      if (!decided[e]) rule[e] = sc.compose(t, x, arg), decided[e] = 1;  // a triple's first node decides
     }
     keep(i, cur);
     std::swap(cur, next);
@@ -324,11 +330,12 @@ PeriodicPolicy policy_of(const Model& model, const Product& p, const NodeValues&
   PeriodicPolicy pi = TableLayout(sc, model.num_states()).initial_policy();
   for (std::uint32_t t = 0; t < p.period; ++t) {
     const std::uint32_t X = sc.fixed_count(t);
+    Mask decided(pi.actions[t].size(), 0);
     for (std::uint64_t v = p.offset[t]; v < p.offset[t + 1]; ++v) {
-      const std::uint64_t e = v - p.offset[t], r = nv.choice[v];
-      if (r == kNoRow) continue;
-      pi.actions[t][e] = sc.compose(t, static_cast<std::uint32_t>(e % X),
-                                    static_cast<std::uint32_t>(r - p.M.group_start()[v]));
+      const std::uint64_t e = std::uint64_t{p.state[v]} * X + p.fixed[v], r = nv.choice[v];
+      if (r == kNoRow || decided[e]) continue;  // a triple's first node decides
+      decided[e] = 1;
+      pi.actions[t][e] = sc.compose(t, p.fixed[v], static_cast<std::uint32_t>(r - p.M.group_start()[v]));
     }
   }
   return pi;
@@ -363,14 +370,10 @@ void check_horizon(const Model& model, const Property& prop, const HorizonOption
                                               model.states[s], h.terminal[s]));
 }
 
-}  // namespace
-
-PropertyResult check_property(const Model& model, const Property& prop, const PropertyOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const Limits& limits = options.limits;
-  // Everything about the input first, before anything large is built.
-  const std::vector<char> goal_states = satisfying_states(model, prop.goal);
-  const std::vector<char> hold_states = satisfying_states(model, prop.hold);
+// Everything about the input, before anything large is built.
+void admit_property(const Model& model, const Property& prop, const HorizonOptions& horizon) {
+  (void)satisfying_states(model, prop.goal);  // an unknown label is refused here
+  (void)satisfying_states(model, prop.hold);
   if (prop.direction == Direction::unique && model.num_actions() > 1)
     throw PropertyError(prop.direction_column,
                         fmt::format("{}=? needs a Markov chain (one action per state); this model has {} "
@@ -379,15 +382,21 @@ PropertyResult check_property(const Model& model, const Property& prop, const Pr
                                     prop.measure == Measure::probability ? "P" : "R",
                                     prop.measure == Measure::probability ? "P" : "R"));
   if (prop.measure == Measure::reward && prop.path == PathOperator::eventually) check_rewards(model, prop);
-  const bool maximise = prop.direction != Direction::min;
-  check_horizon(model, prop, options.horizon);
+  check_horizon(model, prop, horizon);
+}
 
-  const Product p = build_product(model, limits);
+PropertyResult solve_on(const Model& model, const Property& prop, const Product& p, const PropertyOptions& options,
+                        std::chrono::steady_clock::time_point t0) {
+  const Limits& limits = options.limits;
+  const std::vector<char> goal_states = satisfying_states(model, prop.goal);
+  const std::vector<char> hold_states = satisfying_states(model, prop.hold);
+  const bool maximise = prop.direction != Direction::min;
   const Mask goal = lift(p, goal_states), hold = lift(p, hold_states);
   PropertyResult res;
   res.property = prop;
   res.product_nodes = p.nodes();
   res.product_rows = p.rows();
+  res.product_entries = p.M.nnz();
   NodeValues nv;
   if (prop.bounded()) {
     Induction ind = induction(model, p, prop, goal, hold, maximise, limits, options.horizon);
@@ -411,7 +420,7 @@ PropertyResult check_property(const Model& model, const Property& prop, const Pr
   double width = 0.0;
   bool infinite = false;
   for (std::uint32_t s = 0; s < S; ++s) {
-    const double lo = nv.lo[p.offset[0] + s], hi = nv.hi[p.offset[0] + s];  // X_0 = 1
+    const double lo = nv.lo[p.start[s]], hi = nv.hi[p.start[s]];
     res.lower_values[s] = lo, res.upper_values[s] = hi;
     res.values[s] = std::isinf(lo) ? kInf : lo + 0.5 * (hi - lo);
     if (!std::isinf(lo)) width = std::max(width, hi - lo);
@@ -430,6 +439,21 @@ PropertyResult check_property(const Model& model, const Property& prop, const Pr
   res.outcome.sweeps = nv.sweeps;
   res.outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
+}
+
+}  // namespace
+
+PropertyResult check_property(const Model& model, const Property& prop, const PropertyOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  admit_property(model, prop, options.horizon);
+  return solve_on(model, prop, build_product(model, options.limits), options, t0);
+}
+
+PropertyResult check_property_on(const Model& model, const Property& prop, PropertyMdp mdp,
+                                 const PropertyOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  admit_property(model, prop, options.horizon);
+  return solve_on(model, prop, finish_product(model, std::move(mdp)), options, t0);
 }
 
 PropertyResult check_property(const Model& model, const std::string& text, const PropertyOptions& options) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "apsolve/model.hpp"
+#include "apsolve/properties.hpp"
 #include "apsolve/solvers.hpp"
 
 namespace apsolve::property_detail {
@@ -16,10 +17,14 @@ using Mask = std::vector<char>;  // one byte per node (or row)
 // Nodes (t, s, x) numbered offset[t] + s * X_t + x (the phase tables' layout); node group g of
 // M holds F_t rows, row f taking the joint action compose(t, x, f) to the successor nodes
 // (t + 1 mod L, s', fixed_part(t + 1 mod L, a)). Zero-probability entries are dropped.
+// Any PropertyMdp becomes one (finish_product): nodes in phase order, offset[t] the first of
+// phase t; the augmented baseline's nodes (t, s, prev) share (t, s, x) with each other.
 struct Product {
   std::uint32_t period = 1, states = 0;
   std::vector<std::uint64_t> offset;   // L + 1
   std::vector<std::uint32_t> state;    // per node
+  std::vector<std::uint32_t> fixed;    // per node: its fixed part x at its phase
+  std::vector<std::uint64_t> start;    // per state: its node at phase 0
   std::vector<std::uint32_t> row_node; // per row: its node
   TransitionMatrix M;
   std::vector<double> reward;          // per row: R(s, a)
@@ -33,6 +38,8 @@ struct Product {
 };
 std::uint64_t product_bytes(const Model& model);
 Product build_product(const Model& model, const Limits& limits);
+// Checks the layout of `mdp` (properties.hpp) and adds the offsets and predecessor lists.
+Product finish_product(const Model& model, PropertyMdp mdp);
 
 // Node masks lifted from state masks.
 Mask lift(const Product& p, const std::vector<char>& state_mask);

@@ -3,6 +3,8 @@
 // product form) and the maximal end components (iterated strongly connected components).
 #include <algorithm>
 #include <deque>
+#include <stdexcept>
+#include <string>
 
 #include <boost/graph/compressed_sparse_row_graph.hpp>
 #include <boost/graph/strong_components.hpp>
@@ -34,42 +36,73 @@ Product build_product(const Model& model, const Limits& limits) {
                limits.memory_bytes());
   const Schedule& sc = model.schedule;
   const TransitionMatrix& P = model.transitions;
-  Product p;
-  p.period = sc.period();
-  p.states = model.num_states();
-  const std::uint32_t L = p.period, S = p.states;
+  const std::uint32_t L = sc.period(), S = model.num_states();
   const TableLayout layout(sc, S);  // the product's nodes are the phase tables' entries
-  p.offset.assign(L + 1, layout.entries());
-  for (std::uint32_t t = 0; t < L; ++t) p.offset[t] = layout.offset(t);
-  const std::uint64_t N = p.offset[L];
+  const std::uint64_t N = layout.entries();
   if (N >= kNone) throw ResourceError("the property's product has more than 2^32 - 1 nodes");
-  p.state.resize(N);
+  PropertyMdp mdp;
+  mdp.phase.resize(N), mdp.state.resize(N), mdp.fixed.resize(N), mdp.start.resize(S);
+  for (std::uint32_t s = 0; s < S; ++s) mdp.start[s] = layout.offset(0) + s;
   TransitionBuilder b;
   const std::uint64_t rows = std::uint64_t{L} * S * sc.num_actions();
   b.reserve(N, rows, std::uint64_t{L} * P.nnz());
-  p.reward.reserve(rows);
-  p.row_node.reserve(rows);
+  mdp.reward.reserve(rows);
   for (std::uint32_t t = 0; t < L; ++t) {
     const std::uint32_t u = (t + 1) % L, X = sc.fixed_count(t), F = sc.free_count(t), Xn = sc.fixed_count(u);
     for (std::uint32_t s = 0; s < S; ++s)
       for (std::uint32_t x = 0; x < X; ++x) {
-        const std::uint64_t node = p.offset[t] + std::uint64_t{s} * X + x;
-        p.state[node] = s;
+        const std::uint64_t node = layout.offset(t) + std::uint64_t{s} * X + x;
+        mdp.phase[node] = t, mdp.state[node] = s, mdp.fixed[node] = x;
         for (std::uint32_t f = 0; f < F; ++f) {
           const std::uint32_t a = sc.compose(t, x, f);
           const std::uint64_t r = model.row(s, a), xn = sc.fixed_part(u, a);
           for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
             if (P.value()[j] > 0)
-              b.add_entry(static_cast<std::uint32_t>(p.offset[u] + std::uint64_t{P.column()[j]} * Xn + xn), P.value()[j]);
+              b.add_entry(static_cast<std::uint32_t>(layout.offset(u) + std::uint64_t{P.column()[j]} * Xn + xn),
+                          P.value()[j]);
           b.end_row();
-          p.reward.push_back(model.reward[r]);
-          p.row_node.push_back(static_cast<std::uint32_t>(node));
+          mdp.reward.push_back(model.reward[r]);
         }
         b.end_state();
       }
   }
   // Dropping zeros keeps each row stochastic; the successors stay distinct and in range.
-  p.M = b.finish_checked();
+  mdp.transitions = b.finish_checked();
+  return finish_product(model, std::move(mdp));
+}
+
+Product finish_product(const Model& model, PropertyMdp mdp) {
+  const Schedule& sc = model.schedule;
+  Product p;
+  p.period = sc.period();
+  p.states = model.num_states();
+  p.M = std::move(mdp.transitions);
+  p.reward = std::move(mdp.reward);
+  p.state = std::move(mdp.phase);  // checked below, then replaced by the states
+  const std::uint64_t N = p.M.num_states();
+  const auto& gs = p.M.group_start();
+  auto bad = [](const std::string& what) { throw std::invalid_argument("property MDP: " + what); };
+  if (N >= kNone) throw ResourceError("the property's MDP has more than 2^32 - 1 nodes");
+  if (p.state.size() != N || mdp.state.size() != N || mdp.fixed.size() != N || p.reward.size() != p.M.num_rows() ||
+      mdp.start.size() != p.states)
+    bad("the per-node, per-row and per-state arrays do not match the matrix");
+  p.offset.assign(p.period + 1, 0);
+  for (std::uint64_t v = 0; v < N; ++v) {
+    const std::uint32_t t = p.state[v];
+    if (t >= p.period || (v > 0 && t < p.state[v - 1])) bad("nodes are not in phase order");
+    if (mdp.state[v] >= p.states || mdp.fixed[v] >= sc.fixed_count(t) || gs[v + 1] - gs[v] != sc.free_count(t))
+      bad("a node's state, fixed part or number of rows does not fit its phase");
+    ++p.offset[t + 1];
+  }
+  for (std::uint32_t t = 0; t < p.period; ++t) p.offset[t + 1] += p.offset[t];
+  for (std::uint32_t s = 0; s < p.states; ++s)
+    if (mdp.start[s] >= p.offset[1] || mdp.state[mdp.start[s]] != s) bad("a start node is not its state's at phase 0");
+  p.state = std::move(mdp.state);
+  p.fixed = std::move(mdp.fixed);
+  p.start = std::move(mdp.start);
+  p.row_node.resize(p.rows());
+  for (std::uint64_t v = 0; v < N; ++v)
+    for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) p.row_node[r] = static_cast<std::uint32_t>(v);
   const auto& rs = p.M.row_start();
   const auto& col = p.M.column();
   p.pred_start.assign(N + 1, 0);

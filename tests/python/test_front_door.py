@@ -167,4 +167,4 @@ def test_a_bad_property_is_refused_alike(tmp_path):
     message = cli_error(path, "--property", 'Pmax=? [ F "goal" ]', "--method", "ap-vi")
     with pytest.raises(ValueError):
         apsolve.solve(apsolve.load(str(path)), method="ap-vi", evaluation="sweeps")
-    assert "takes no a method (ap-vi)" in message
+    assert "the ap-vi method answers the discounted objective only" in message

@@ -17,6 +17,10 @@
 
 namespace apsolve::cli {
 
+namespace {
+nlohmann::json number_json(double v) { return std::isinf(v) ? nlohmann::json("inf") : nlohmann::json(v); }
+}  // namespace
+
 int run_baseline(const Model& model, const Request& request, const BaselineRun& run) {
   Request r = request;  // a progress line on a terminal or with --progress (run.progress)
   ProgressLine progress(run.progress || isatty(STDERR_FILENO));
@@ -65,8 +69,27 @@ int run_compare(const Model& model, const Request& request, const BaselineRun& r
   const std::vector<CompareRow>& rows = c.rows;
 
   const double ref = rows[0].objective;
-  auto rel = [&](double gap) { return ref != 0 ? gap / std::abs(ref) : NAN; };
-  if (!run.quiet && run.output != "-") {
+  auto rel = [&](double gap) { return ref != 0 && std::isfinite(ref) ? gap / std::abs(ref) : NAN; };
+  auto gap_of = [&](const CompareRow& r) { return ref == r.objective ? 0.0 : ref - r.objective; };  // inf - inf
+  const bool property = request.property.has_value();
+  if (!run.quiet && run.output != "-" && property) {
+    auto number = [](double v) { return std::isinf(v) ? std::string("inf") : fmt::format("{:.10g}", v); };
+    print_model_summary(model, run.model_path);
+    fmt::print("property    {}\n", *request.property);
+    fmt::print("{:<18} {:>14} {:>12} {:>27} {:>9} {:>10} {:>11} {:>9} {:>10}\n", "method", "result", "gap",
+               "certified enclosure", "states", "actions", "entries", "time s", "peak MiB");
+    for (const CompareRow& r : rows) {
+      if (!r.skipped.empty()) {
+        fmt::print("{:<18} skipped: {}\n", r.method, r.skipped);
+        continue;
+      }
+      fmt::print("{:<18} {:>14} {:>12.4g} {:>27} {:>9} {:>10} {:>11} {:>9.3f} {:>10.1f}{}\n", r.method,
+                 number(r.objective), gap_of(r), fmt::format("[{}, {}]", number(r.lower), number(r.upper)),
+                 r.states, r.actions, r.entries, r.seconds, r.peak_bytes / 1048576.0,
+                 r.converged ? "" : "  (not converged)");
+    }
+  }
+  if (!run.quiet && run.output != "-" && !property) {
     print_model_summary(model, run.model_path);
     fmt::print("{:<18} {:>14} {:>12} {:>9} {:>9} {:>10} {:>11} {:>9} {:>10}\n", "method", "objective",
                "gap", "gap %", "states", "actions", "entries", "time s", "peak MiB");
@@ -75,7 +98,7 @@ int run_compare(const Model& model, const Request& request, const BaselineRun& r
         fmt::print("{:<18} skipped: {}\n", r.method, r.skipped);
         continue;
       }
-      const double gap = ref - r.objective;
+      const double gap = gap_of(r);
       fmt::print("{:<18} {:>14.8g} {:>12.4g} {:>9.3f} {:>9} {:>10} {:>11} {:>9.3f} {:>10.1f}{}\n",
                  r.method, r.objective, gap, 100 * rel(gap), r.states, r.actions, r.entries,
                  r.seconds, r.peak_bytes / 1048576.0, r.converged ? "" : "  (not converged)");
@@ -83,17 +106,19 @@ int run_compare(const Model& model, const Request& request, const BaselineRun& r
   }
   if (!run.output.empty() || !run.report.empty()) {
     nlohmann::json out = {{"format", "ap-compare/1"}, {"model", model.name}, {"rows", nlohmann::json::array()}};
+    if (property) out["property"] = *request.property;
     for (const CompareRow& r : rows) {
       nlohmann::json j = {{"method", r.method}};
       if (!r.skipped.empty()) {
         j["skipped"] = r.skipped;
       } else {
-        const double gap = ref - r.objective, rg = rel(gap);
-        j.update({{"objective", r.objective}, {"gap", gap},
+        const double gap = gap_of(r), rg = rel(gap);
+        j.update({{"objective", number_json(r.objective)}, {"gap", std::isfinite(gap) ? nlohmann::json(gap) : nlohmann::json()},
                   {"relative_gap", std::isfinite(rg) ? nlohmann::json(rg) : nlohmann::json()},
                   {"states", r.states}, {"actions", r.actions}, {"entries", r.entries},
                   {"seconds", r.seconds}, {"peak_rss_bytes", r.peak_bytes}, {"converged", r.converged}});
       }
+      if (property && r.skipped.empty()) j["bounds"] = nlohmann::json::array({number_json(r.lower), number_json(r.upper)});
       out["rows"].push_back(j);
     }
     if (!run.output.empty()) write_document(out, run.output, output_options());
