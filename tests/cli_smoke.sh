@@ -156,6 +156,14 @@ printf '{"format": "fa-mdp/1", "discount": 0.5, "states": 1, "factors": [{"value
 check "a negative reward refused by the explicit writer" 2 "$bin/apsolve" convert "$tmp/negative.json" "$tmp/negative.drn"
 contains "negative reward message" "$tmp/err" "explicit reward structures are not negative"
 [ ! -e "$tmp/negative.drn" ] && ok || bad "negative.drn written"
+check "export chain" 0 "$bin/apsolve" "$ex/choose.tra" --labels "$ex/choose.lab" --persistence 3 \
+  --property 'Pmax=? [ F "goal" ]' --export-chain "$tmp/chain.tra"
+check "the exported chain's P" 0 "$bin/apsolve" "$tmp/chain.tra" --labels "$tmp/chain.lab" --states "$tmp/chain.sta" \
+  --property 'P=? [ F "goal" ]'
+contains "exported chain value" "$tmp/out" "result      0.225 "
+check "export chain of a bounded property refused" 2 "$bin/apsolve" "$ex/choose.tra" --labels "$ex/choose.lab" \
+  --property 'Pmax=? [ F<=3 "goal" ]' --export-chain "$tmp/bounded.drn"
+[ ! -e "$tmp/bounded.drn" ] && ok || bad "bounded.drn written"
 check "companion without .tra refused" 2 "$bin/apsolve" "$src/models/figure1.json" --labels "$ex/choose.lab"
 
 finish

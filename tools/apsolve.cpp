@@ -61,6 +61,20 @@ int report_property(const Model& model, const std::string& model_path, const Ans
   return a.outcome.converged() ? 0 : 1;
 }
 
+// --export-chain: the chain of the returned policy, for PRISM or Storm to check without apsolve.
+void export_chain(const Model& model, const Answer& answer, const std::string& path, std::uint64_t memory_limit,
+                  bool quiet) {
+  if (answer.property && !answer.property->steps.actions.empty())
+    throw UsageError("--export-chain: a step-bounded property's policy depends on the step, which the chain's nodes "
+                     "do not carry yet");
+  const PeriodicPolicy& policy = answer.property ? answer.property->policy : answer.solution.policy;
+  const Model chain = induced_chain(model, policy, memory_limit);
+  write_explicit_model(chain, path, explicit_dialect_for(path, false), true, output_options(), "phase,state,held");
+  if (!quiet)
+    fmt::print("chain       {}: {} nodes (phase, state, held), {} transitions\n", path, chain.num_states(),
+               chain.transitions.nnz());
+}
+
 int run_solve(int argc, char** argv) {
   CLI::App app{"Solve an FA-MDP with multiple action persistences for the optimal L-periodic "
                "policy (AP-PI, Algorithm 1; or AP-VI, Eq. 11).\n"
@@ -92,6 +106,9 @@ int run_solve(int argc, char** argv) {
   app.add_option("--report", report_path, "write a self-contained HTML report of the solve (or of --compare) to FILE.html "
                  "('-': stdout; docs/cli.md)");
   app.add_option("--dot", dot_path, "write the policy's reached chain as Graphviz DOT (and FILE.png when `dot` is installed; '-': DOT on stdout, no PNG)");
+  std::string chain_path;
+  app.add_option("--export-chain", chain_path, "write the Markov chain the returned policy induces on (phase, state, "
+                 "held values) for PRISM (FILE.tra and beside it .lab, .srew, .sta) or Storm (FILE.drn)");
   ModelInputOptions input;
   add_model_input_options(app, input);
   add_common_options(app, common);
@@ -104,6 +121,15 @@ int run_solve(int argc, char** argv) {
     if (dot_path != "-") outputs.emplace_back("--dot's PNG", dot_path + ".png");
   }
   if (app.count("--report")) outputs.emplace_back("--report", report_path);
+  if (!chain_path.empty()) {
+    if (!is_explicit_transitions(chain_path) || fs::path(chain_path).extension() == ".gz")
+      throw UsageError("--export-chain writes FILE.tra (PRISM's files) or FILE.drn");
+    if (compare || is_baseline(method)) throw UsageError("--export-chain exports the policy of an AP-PI or AP-VI solve or a property");
+    if (fs::path(chain_path).extension() == ".drn") outputs.emplace_back("--export-chain", chain_path);
+    else
+      for (const char* ext : {".tra", ".lab", ".srew", ".sta"})
+        outputs.emplace_back("--export-chain", fs::path(chain_path).replace_extension(ext).string());
+  }
   check_paths(model_input_files(model_path, input), outputs, force);
 
   Request request = make_request(common);
@@ -136,6 +162,7 @@ int run_solve(int argc, char** argv) {
   if (answer.outcome.status == Status::interrupted) return interrupted_exit();
 
   const Solution& sol = answer.solution;
+  if (!chain_path.empty()) export_chain(model, answer, chain_path, memory_limit, quiet || stdout_taken);
   if (answer.property) return report_property(model, model_path, answer, output, dot_path, report_path, show,
                                               quiet || stdout_taken, memory_limit);
   if (!output.empty()) write_solution(sol, model, output, memory_limit);

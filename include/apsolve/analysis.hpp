@@ -24,6 +24,13 @@ struct Reachability {
 Reachability reachable_states(const Model& model, const PeriodicPolicy& policy,
                               std::uint64_t memory_limit = 0);
 
+// The chain the policy induces on the nodes (phase t, state s, fixed part x) reached from the
+// initial distribution (--export-chain): one joint action, node names "(t,s,x)" in (t, s, x)
+// order, R(node) = R(s, a) of the action taken there, the model's labels carried to the nodes,
+// the initial distribution on the phase-0 nodes (X_0 = 1), the model's discount. Refuses
+// (ResourceError) a chain over `memory_limit` (0: the default).
+Model induced_chain(const Model& model, const PeriodicPolicy& policy, std::uint64_t memory_limit = 0);
+
 // The reached part of the chain by (phase, state), what --dot draws and the HTML report lays
 // out: nodes ordered by (phase, state), edges by (from, to), each edge with the sorted labels
 // "ACTION" (probability 1) or "ACTION p=0.25" of the executed actions that take it.

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "apsolve/format.hpp"
@@ -55,8 +56,9 @@ ExplicitDialect explicit_dialect_for(const std::filesystem::path& path, bool sto
 // rewards' file where some reward is not 0 (.trew/.srew, .trans.rew/.state.rew) and PRISM's .sta.
 std::vector<std::filesystem::path> explicit_output_files(const Model& model, const std::filesystem::path& path,
                                                          ExplicitDialect dialect, bool chain = false);
+// `variables`: the .sta's first line between its parentheses (the names' tuple, e.g. "phase,state,held").
 void write_explicit_model(const Model& model, const std::filesystem::path& path, ExplicitDialect dialect,
-                          bool chain = false, const OutputOptions& options = {});
+                          bool chain = false, const OutputOptions& options = {}, std::string_view variables = "state");
 
 // Sets factor k's persistence to persistence[k] (one value per factor, each >= 1) and
 // rebuilds the schedule; throws std::invalid_argument naming the problem otherwise.

@@ -96,7 +96,7 @@ std::vector<fs::path> explicit_output_files(const Model& model, const fs::path& 
 }
 
 void write_explicit_model(const Model& m, const fs::path& path, ExplicitDialect dialect, bool chain,
-                          const OutputOptions& options) {
+                          const OutputOptions& options, std::string_view variables) {
   const std::string where = path.string();
   const std::uint32_t S = m.num_states(), A = m.num_actions();
   if (chain && A != 1) throw std::invalid_argument("a Markov chain has one action");
@@ -203,7 +203,7 @@ void write_explicit_model(const Model& m, const fs::path& path, ExplicitDialect 
     if (files.size() > next) {  // .sta: the names as they are where none has a blank, else the indices
       Out& sta = *outs[next];
       const bool names = std::none_of(m.states.begin(), m.states.end(), [](const std::string& n) { return has_blank(n); });
-      sta.print("(state)\n");
+      sta.print("({})\n", variables);
       for (std::uint32_t s = 0; s < S; ++s)
         if (names) sta.print("{}:{}\n", s, m.states[s]);
         else sta.print("{}:({})\n", s, s);
