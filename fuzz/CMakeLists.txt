@@ -1,5 +1,5 @@
 # libFuzzer harnesses (APSOLVE_FUZZ, clang only): fa-mdp/1 in JSON, CBOR and MessagePack, the
-# binary container, and ap-solution/1. tools/fuzz.sh builds them, writes the seeds and runs each for a bounded time.
+# binary container, ap-solution/1, and the explicit models of PRISM and Storm (.tra and companions, DRN). tools/fuzz.sh builds them, writes the seeds and runs each for a bounded time.
 foreach(encoding json cbor msgpack)
   add_executable(fuzz_model_${encoding} fuzz_model.cpp)
   target_compile_definitions(fuzz_model_${encoding} PRIVATE APSOLVE_FUZZ_ENCODING=apsolve::Encoding::${encoding})
@@ -10,6 +10,11 @@ list(APPEND APSOLVE_FUZZERS fuzz_model_binary)
 add_executable(fuzz_solution_json fuzz_solution.cpp)
 target_compile_definitions(fuzz_solution_json PRIVATE APSOLVE_FUZZ_ENCODING=apsolve::Encoding::json)
 list(APPEND APSOLVE_FUZZERS fuzz_solution_json)
+# The explicit readers: PRISM's and Storm's files (split at "%%" lines), and DRN.
+add_executable(fuzz_explicit_tra fuzz_explicit.cpp)
+add_executable(fuzz_explicit_drn fuzz_explicit.cpp)
+target_compile_definitions(fuzz_explicit_drn PRIVATE APSOLVE_FUZZ_DRN=1)
+list(APPEND APSOLVE_FUZZERS fuzz_explicit_tra fuzz_explicit_drn)
 
 foreach(fuzzer ${APSOLVE_FUZZERS})
   target_link_libraries(${fuzzer} PRIVATE apsolve apsolve_warnings)

@@ -181,6 +181,11 @@ TEST_CASE("explicit: each malformed line is refused with the file, the line and 
     CHECK_THROWS_AS(apsolve::load_explicit_model({dir.path / "big.tra", {}, {}, {}, {}}, small), apsolve::ResourceError);
   }
   CHECK(tra("dtmc\n0 1 1\n1 0 1\n") == "(loaded)");
+  {  // finite rewards whose sum is not: the state's reward plus its transition's
+    const fs::path t = write(dir.path, "o.tra", "dtmc\n0 0 1\n");
+    const std::string why = refusal({t, {}, write(dir.path, "o.srew", "0 1e308\n"), write(dir.path, "o.trew", "0 0 1e308\n"), {}});
+    CHECK(why.find("o.tra: at /: the reward of state 0 choice 0 sums to inf") != std::string::npos);
+  }
   const fs::path good = write(dir.path, "g.tra", "dtmc\n0 1 1\n1 0 1\n");
   has(refusal({good, write(dir.path, "g.lab", "0=\"init\" 1=\"goal\"\n0: 0\n1: 2\n"), {}, {}, {}}),
       "g.lab: at line 3: the label id 2 was never declared");

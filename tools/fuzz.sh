@@ -3,14 +3,15 @@
 # the seeds (models/, tests/bad-models/, their CBOR/MessagePack forms, Figure 1's solution)
 # plus the corpus earlier runs grew. Then replays fuzz/regressions/ (inputs that once crashed).
 # Exits non-zero when a harness crashes; the crashing input is left in $FUZZ_BUILD/crashes/.
-#   usage: tools/fuzz.sh SECONDS [HARNESS...]     (default: all five)
+#   usage: tools/fuzz.sh SECONDS [HARNESS...]     (default: all seven)
 #   FUZZ_BUILD (default build-fuzz), FUZZ_JOBS (build parallelism, default 2)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:?usage: tools/fuzz.sh SECONDS [HARNESS...]}
 shift
 harnesses=("$@")
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_model_json fuzz_model_cbor fuzz_model_msgpack fuzz_model_binary fuzz_solution_json)
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_model_json fuzz_model_cbor fuzz_model_msgpack fuzz_model_binary fuzz_solution_json \
+  fuzz_explicit_tra fuzz_explicit_drn)
 build=${FUZZ_BUILD:-build-fuzz}
 
 if [ ! -f "$build/CMakeCache.txt" ]; then
@@ -23,6 +24,20 @@ seeds="$build/seeds"
 rm -rf "$seeds"
 shopt -s nullglob
 "$build/fuzz/make_seeds" "$seeds" models/*.json tests/bad-models/*.{json,cbor,msgpack,fab}
+# The explicit readers' seeds: each fixture's .tra with its companions joined by "%%" lines
+# (fuzz/fuzz_explicit.cpp), each bad explicit file alone; the DRN files as they are.
+mkdir -p "$seeds/explicit_tra" "$seeds/explicit_drn"
+for tra in tests/explicit/*.tra tests/explicit/storm/*.tra models/prism/*.tra tests/bad-models/explicit-*.tra; do
+  stem=${tra%.tra}
+  out="$seeds/explicit_tra/$(echo "$stem" | tr / _)"
+  cat "$tra" >"$out"
+  for ext in lab srew trew sta; do
+    [ -f "$stem.$ext" ] || break
+    printf '\n%%%%\n' >>"$out"
+    cat "$stem.$ext" >>"$out"
+  done
+done
+for drn in tests/explicit/*.drn tests/bad-models/explicit-drn-*.drn; do cp "$drn" "$seeds/explicit_drn/"; done
 shopt -u nullglob
 mkdir -p "$build/crashes" "$build/logs"
 

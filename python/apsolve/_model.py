@@ -13,9 +13,35 @@ _INDEX = np.int64
 _REAL = np.float64
 
 
+def _is_explicit(path):
+    name = str(path)[:-3] if str(path).endswith(".gz") else str(path)
+    return name.endswith((".tra", ".drn"))
+
+
 def load(path, memory_limit=0):
-    """Load an fa-mdp/1 model (JSON, CBOR or MessagePack by the file ending), like the CLI."""
+    """Load a model like the CLI: fa-mdp/1 (JSON, CBOR or MessagePack by the file ending), or an
+    explicit model (a name ending in .tra or .drn, optionally .gz: ``load_explicit`` without
+    companion files)."""
+    if _is_explicit(path):
+        return load_explicit(path, memory_limit=memory_limit)
     return _apsolve.load(str(path), memory_limit)
+
+
+def load_explicit(transitions, labels=None, state_rewards=None, transition_rewards=None, states=None,
+                  reward_model=None, persistence=None, memory_limit=0):
+    """Load PRISM's or Storm's explicit files (``transitions``: the .tra, with the companions
+    ``labels`` .lab, ``state_rewards`` .srew, ``transition_rewards`` .trew and ``states`` .sta) or
+    a Storm DRN file (``transitions``: the .drn; ``reward_model``: which of its reward models
+    gives R), each dialect told by the content, through the CLI's reader (docs/formats.md);
+    ``persistence``: one positive integer per action factor, as ``--persistence``."""
+    def text(p):
+        return "" if p is None else str(p)
+    if persistence is None:
+        c = []
+    else:
+        c = [int(x) for x in (persistence if hasattr(persistence, "__iter__") else [persistence])]
+    return _apsolve.load_explicit(str(transitions), text(labels), text(state_rewards), text(transition_rewards),
+                                  text(states), text(reward_model), c, memory_limit)
 
 
 def _array(name, value, kinds):

@@ -335,6 +335,11 @@ Model load_explicit_model(const ExplicitFiles& files, const LoadOptions& options
   m.discount = 1.0;
   m.has_discount = false;
   m.rebuild_schedule();
+  for (std::uint64_t r = 0; r < m.reward.size(); ++r)  // finite parts may sum past the largest double
+    if (!std::isfinite(m.reward[r]))
+      throw InputError(files.transitions.string(), "",
+                       fmt::format("the reward of state {} choice {} sums to {}", r / m.num_actions(),
+                                   r % m.num_actions(), m.reward[r]));
   m.initial.assign(m.num_states(), 0.0);
   const auto init = std::find_if(m.labels.begin(), m.labels.end(), [](const Label& l) { return l.name == "init"; });
   if (init != m.labels.end() && !init->states.empty()) {
