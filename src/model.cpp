@@ -70,7 +70,7 @@ std::optional<std::pair<std::uint64_t, std::uint64_t>> repeated_successor(const 
 
 }  // namespace
 
-TransitionMatrix TransitionMatrix::from_arrays(Arrays a) {
+TransitionMatrix TransitionMatrix::from_arrays(Arrays a, const std::vector<bool>& available) {
   if (a.value.size() != a.column.size())
     matrix_error("/value", fmt::format("{} probabilities for {} columns", a.value.size(), a.column.size()));
   check_offsets(a.row_start, "row_start", a.column.size(), "entries");
@@ -78,6 +78,10 @@ TransitionMatrix TransitionMatrix::from_arrays(Arrays a) {
   const std::uint64_t states = a.group_start.size() - 1;
   for (std::uint64_t r = 0; r + 1 < a.row_start.size(); ++r) {
     const std::uint64_t b = a.row_start[r], n = a.row_start[r + 1] - b;
+    if (!available.empty() && r < available.size() && !available[r]) {
+      if (n != 0) matrix_error(fmt::format("/rows/{}", r), "an unavailable row must have no entries");
+      continue;
+    }
     double sum = 0.0;
     for (std::uint64_t k = 0; k < n; ++k) {
       const std::uint32_t c = a.column[b + k];
@@ -118,7 +122,9 @@ void TransitionBuilder::end_row() { a_.row_start.push_back(a_.column.size()); }
 
 void TransitionBuilder::end_state() { a_.group_start.push_back(a_.row_start.size() - 1); }
 
-TransitionMatrix TransitionBuilder::finish() { return TransitionMatrix::from_arrays(std::exchange(a_, {})); }
+TransitionMatrix TransitionBuilder::finish(const std::vector<bool>& available) {
+  return TransitionMatrix::from_arrays(std::exchange(a_, {}), available);
+}
 
 TransitionMatrix TransitionBuilder::finish_checked() {
   return TransitionMatrix::from_checked_arrays(std::exchange(a_, {}));
@@ -148,9 +154,19 @@ void Model::check_consistency(double tolerance) const {
   if (initial.size() != S) fail("initial distribution is not one entry per state");
   for (std::uint64_t s = 0; s <= S; ++s)
     if (transitions.group_start()[s] != s * A) fail("a state group does not hold |A| rows");
+  if (has_mask() && available.size() != S * A) fail("the availability mask is not one bit per (state, action)");
+  for (std::uint64_t s = 0; s < S && has_mask(); ++s) {
+    bool any = false;
+    for (std::uint64_t a = 0; a < A && !any; ++a) any = available[s * A + a];
+    if (!any) fail(fmt::format("state {} has no available action", s));
+  }
   for (std::uint64_t r = 0; r < S * A; ++r) {
-    double sum = 0.0;
     const TransitionMatrix& P = transitions;
+    if (!is_available(r)) {
+      if (P.row_length(r) != 0 || reward[r] != 0.0) fail(fmt::format("unavailable row {} is not empty with reward 0", r));
+      continue;
+    }
+    double sum = 0.0;
     for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j) {
       if (P.column()[j] >= S) fail(fmt::format("row {} names state {}", r, P.column()[j]));
       if (!(P.value()[j] >= 0.0)) fail(fmt::format("row {} has a negative probability", r));
@@ -171,7 +187,20 @@ std::string Model::action_label(std::uint32_t action) const {
 }
 
 std::uint64_t Model::bytes() const {
-  return transitions.bytes() + reward.capacity() * 8 + initial.capacity() * 8;
+  return transitions.bytes() + reward.capacity() * 8 + initial.capacity() * 8 + available.capacity() / 8;
+}
+
+bool hold_released(const Model& model, std::uint32_t t, std::uint32_t s, std::uint32_t x) {
+  if (!model.has_mask()) return false;
+  const Schedule& sc = model.schedule;
+  for (std::uint32_t f = 0, F = sc.free_count(t); f < F; ++f)
+    if (model.is_available(model.row(s, sc.compose(t, x, f)))) return false;
+  return true;
+}
+
+bool is_candidate(const Model& model, std::uint32_t t, std::uint32_t s, std::uint32_t x, std::uint32_t a) {
+  if (!model.is_available(model.row(s, a))) return false;
+  return model.schedule.fixed_part(t, a) == x || hold_released(model, t, s, x);
 }
 
 std::vector<std::string> index_names(std::uint64_t n) {

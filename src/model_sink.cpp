@@ -17,12 +17,18 @@ void ModelBuilder::begin(const Model& header, const ModelSize& size) {
   model_.schedule = header.schedule;
   model_.initial = header.initial;
   model_.reward.reserve(size.pairs);
+  pairs_ = size.pairs;
   builder_ = {};
   builder_.reserve(size.states, size.pairs, size.nnz);
 }
 
 void ModelBuilder::add_row(std::span<const std::uint32_t> column, std::span<const double> value,
                            double reward) {
+  if (column.empty()) {  // an unavailable pair: the mask is made at the first one
+    if (!model_.has_mask()) model_.available.assign(pairs_, true);
+    if (model_.reward.size() >= model_.available.size()) throw std::logic_error("model builder: more rows than announced");
+    model_.available[model_.reward.size()] = false;
+  }
   for (std::size_t i = 0; i < column.size(); ++i) builder_.add_entry(column[i], value[i]);
   builder_.end_row();
   model_.reward.push_back(reward);
@@ -30,7 +36,7 @@ void ModelBuilder::add_row(std::span<const std::uint32_t> column, std::span<cons
 
 void ModelBuilder::end_state() { builder_.end_state(); }
 
-void ModelBuilder::finish() { model_.transitions = builder_.finish(); }
+void ModelBuilder::finish() { model_.transitions = builder_.finish(model_.available); }
 
 ModelSize model_size(const Model& m) {
   ModelSize z;
@@ -38,6 +44,7 @@ ModelSize model_size(const Model& m) {
   z.actions = m.num_actions();
   z.pairs = m.transitions.num_rows();
   z.nnz = m.transitions.nnz();
+  z.masked = m.has_mask();
   return z;
 }
 

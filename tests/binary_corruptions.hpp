@@ -81,6 +81,28 @@ inline void set_row_start(std::string& b, std::uint64_t r, std::uint64_t v) {
   reseal(b, 2);
 }
 
+// Version 2 (state-dependent choices): the base with row 1 (state 0, action 1) unavailable,
+// written as the container of a masked model; its header checksum covers bytes 0-287, and the
+// `available` section is section 7.
+inline std::string masked_base_bytes() {
+  apsolve::Model m = base_model();
+  m.available.assign(m.transitions.num_rows(), true);
+  m.available[1] = false;
+  m.reward[1] = 0.0;
+  apsolve::TransitionMatrix::Arrays P = std::move(m.transitions).release();
+  const std::uint64_t n = P.row_start[2] - P.row_start[1];
+  P.column.erase(P.column.begin() + static_cast<std::ptrdiff_t>(P.row_start[1]), P.column.begin() + static_cast<std::ptrdiff_t>(P.row_start[2]));
+  P.value.erase(P.value.begin() + static_cast<std::ptrdiff_t>(P.row_start[1]), P.value.begin() + static_cast<std::ptrdiff_t>(P.row_start[2]));
+  for (std::size_t r = 2; r < P.row_start.size(); ++r) P.row_start[r] -= n;
+  m.transitions = apsolve::TransitionMatrix::from_arrays(std::move(P), m.available);
+  return apsolve::binary_model_bytes(m);
+}
+inline void set_mask_word(std::string& b, std::uint64_t word) {
+  set(b, offset(b, 7), word);
+  set(b, entry(7) + 24, apsolve::xxh64(b.data() + offset(b, 7), count(b, 7) * element(b, 7)));
+  set(b, 288, apsolve::xxh64(b.data(), 288));
+}
+
 struct Corruption {
   std::string file, pointer, message;
   std::function<void(std::string&)> apply;
@@ -89,6 +111,10 @@ struct Corruption {
 inline std::vector<Corruption> all() {
   using B = std::string&;
   return {
+      {"binary-no-available-action.fab", "/available/1", "state 1 has no available joint action",
+       [](B b) { b = masked_base_bytes(); set_mask_word(b, ((std::uint64_t{1} << 20) - 1) & ~std::uint64_t{0xF2}); }},  // rows 1, 4-7 off
+      {"binary-unavailable-row-listed.fab", "/rows/2", "an unavailable pair's row must list no successor",
+       [](B b) { b = masked_base_bytes(); set_mask_word(b, (std::uint64_t{1} << 20) - 1 - 0b110); }},
       {"binary-truncated-header.fab", "/header",
        "the file is truncated: 100 bytes, shorter than the 264-byte header", [](B b) { b.resize(100); }},
       {"binary-truncated.fab", "/header/file_size", "the file is truncated: the header declares",
@@ -97,8 +123,8 @@ inline std::vector<Corruption> all() {
        [](B b) { b[1] = 'G'; }},
       {"binary-big-endian.fab", "/header/byte_order", "the file is big-endian",
        [](B b) { set<std::uint32_t>(b, 8, 0x04030201); reseal_header(b); }},
-      {"binary-version-2.fab", "/header/version", "version 2 is not supported",
-       [](B b) { set<std::uint32_t>(b, 12, 2); reseal_header(b); }},
+      {"binary-version-3.fab", "/header/version", "version 3 is not supported (this apsolve reads versions 1 and 2)",
+       [](B b) { set<std::uint32_t>(b, 12, 3); reseal_header(b); }},
       {"binary-header-checksum.fab", "/header/checksum", "the header is damaged",
        [](B b) { set<std::uint64_t>(b, entry(3) + 16, count(b, 3) - 1); }},
       {"binary-trailing-bytes.fab", "/header/file_size", "64 more than the header declares",

@@ -111,8 +111,14 @@ TEST_CASE("DRN: each malformed line is refused with the file, the line and the p
   has(load(kHead + "state 0 [-1]\n\taction a [0]\n\t\t1 : 1\n" + s1), "at line 11: the reward -1 is negative");
   has(load(kHead + "state 0 [1, 2]\n\taction a [0]\n\t\t1 : 1\n" + s1), "at line 11: 2 reward(s) where @reward_models declares 1");
   has(load(kHead + "state 0 [1]\n\t\t1 : 1\n" + s1), "at line 12: a transition before its state's first `action` line");
-  has(load(kHead + "state 0 [1]\n\taction a [0]\n\t\t1 : 1\n\taction b [0]\n\t\t1 : 1\n" + s1),
-      "at line 16: state 1 has 1 choice where state 0 has 2: state-dependent choices are not supported yet");
+  // State 1 with fewer choices than state 0: its second action is not available (masks).
+  CHECK(load(std::string(kHead).replace(kHead.find("2\n@model"), 1, "3") +
+             "state 0 [1]\n\taction a [0]\n\t\t1 : 1\n\taction b [0]\n\t\t1 : 1\n" + s1) == "(loaded)");
+  {
+    const apsolve::Model m = apsolve::load_explicit_model(drn(dir.path / "m.drn"));
+    CHECK(m.available == std::vector<bool>{true, true, true, false});
+    CHECK(m.reward == std::vector<double>{1, 1, 0, 0});
+  }
   has(load(kHead + "state 0 [1] 9lives\n\taction a [0]\n\t\t1 : 1\n" + s1), "at line 11: a label name must match");
   has(load(std::string(kHead).replace(kHead.find("2\n@model"), 1, "3") + s0 + s1),
       "at line 9: @nr_choices declares 3 choices but the file lists 2");

@@ -159,8 +159,8 @@ TEST_CASE("explicit: each malformed line is refused with the file, the line and 
     INFO(what);
     CHECK(what.find(piece) != std::string::npos);
   };
-  has(tra("2 3 3\n0 0 1 1\n0 1 0 1\n0 2 1 1\n1 0 1 1\n1 1 1 1\n"),
-      "m.tra: at line 6: state 1 has 2 choices where state 0 has 3: state-dependent choices are not supported yet");
+  // A state with fewer choices is not an error (tests/test_state_dependent_choices.cpp).
+  CHECK(tra("2 5 5\n0 0 1 1\n0 1 0 1\n0 2 1 1\n1 0 1 1\n1 1 1 1\n") == "(loaded)");
   has(tra("2 4 5\n0 0 1 1\n0 1 0 1\n1 0 1 1\n1 1 1 1\n"), "at line 1: the header declares 4 choices and 5 transitions but the file lists 4 and 4");
   CHECK(tra("2 4 4\n0 0 1 1\n0 1 0 1\n1 0 1 1\n1 1 1 1\n") == "(loaded)");
   has(tra("2 2 3\n0 0 1 1\n1 0 1 1\n"), "at line 1: the header declares 2 choices and 3 transitions but the file lists 2 and 2");

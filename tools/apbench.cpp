@@ -39,6 +39,32 @@ using cli::median_seconds;
 
 double peak_rss_bytes() { return double(cli::peak_rss_bytes()); }
 
+// The model with each pair unavailable with probability `fraction` (its row emptied, reward
+// 0), every state keeping its action 0: state-dependent choices for the mask figure.
+Model with_unavailable(const Model& m, double fraction, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  Model out = m;
+  const std::uint64_t A = m.num_actions(), rows = m.transitions.num_rows();
+  out.available.assign(rows, true);
+  for (std::uint64_t r = 0; r < rows; ++r)
+    if (r % A != 0 && double(rng() >> 11) * 0x1.0p-53 < fraction) out.available[r] = false;
+  const TransitionMatrix& P = m.transitions;
+  TransitionMatrix::Arrays Q;
+  Q.group_start = P.group_start();
+  Q.row_start.reserve(rows + 1);
+  for (std::uint64_t r = 0; r < rows; ++r) {
+    if (out.available[r]) {
+      Q.column.insert(Q.column.end(), P.column().begin() + P.row_start()[r], P.column().begin() + P.row_start()[r + 1]);
+      Q.value.insert(Q.value.end(), P.value().begin() + P.row_start()[r], P.value().begin() + P.row_start()[r + 1]);
+    } else {
+      out.reward[r] = 0.0;
+    }
+    Q.row_start.push_back(Q.column.size());
+  }
+  out.transitions = TransitionMatrix::from_checked_arrays(std::move(Q));  // rows of a checked matrix
+  return out;
+}
+
 }  // namespace
 
 // Sum of data[idx[i]] with random idx: the cost model of a sparse backup's gathers.
@@ -231,6 +257,34 @@ int main(int argc, char** argv) {
       const double f = median_seconds(repeat, [&] { ops.improve_phase(t, W, pi, 0.0, false, ws); });
       fmt::print("               plain O(|S||A|^2) Eq. 8 on phase {}: {:.1f} ms ({:.1f}x the factored {:.1f} ms)\n",
                  t, s * 1e3, s / f, f * 1e3);
+    }
+    {
+      // State-dependent choices: the same model with a quarter of its pairs unavailable, in the
+      // same run, interleaved. The mask costs one pass over each state's Q row and a released
+      // hold one max over it (once per state), so a phase stays O(|S||A|): the figures per pair
+      // should be close (the masked model also skips the empty rows' backups).
+      const Model masked = with_unavailable(model, 0.25, 7);
+      const PhaseOperators mops(masked, threads);
+      ValueTables MW = mops.layout().zero_tables();
+      PhaseOperators::Workspace mws = mops.workspace();
+      for (int i = 0; i < 3; ++i) mops.optimal_cycle(MW, mws);
+      PeriodicPolicy mpi = mops.layout().initial_policy();
+      mops.layout().make_available(masked, mpi);
+      std::uint64_t released = 0;
+      for (std::uint32_t t = 0; t < L; ++t)
+        for (std::uint32_t s = 0; s < S; ++s)
+          for (std::uint32_t x = 0, X = masked.schedule.fixed_count(t); x < X; ++x) released += hold_released(masked, t, s, x);
+      std::vector<double> plain_s, masked_s;
+      for (int i = 0; i < std::max(repeat, 3); ++i) {
+        plain_s.push_back(median_seconds(1, [&] { for (std::uint32_t t = 0; t < L; ++t) ops.improve_phase(t, W, pi, 0.0, true, ws); }));
+        masked_s.push_back(median_seconds(1, [&] { for (std::uint32_t t = 0; t < L; ++t) mops.improve_phase(t, MW, mpi, 0.0, true, mws); }));
+      }
+      const double pairs = double(masked.transitions.num_rows()) * L;
+      fmt::print("masks          factored Eq. 8, all {} phases: {:.1f} ms without a mask, {:.1f} ms with 25% of the pairs "
+                 "unavailable ({:.1f} vs {:.1f} ns per (phase, s, a); {} of {} held (t, s, x) released; {} vs {} entries)\n",
+                 L, median(plain_s) * 1e3, median(masked_s) * 1e3, median(plain_s) / pairs * 1e9,
+                 median(masked_s) / pairs * 1e9, released, mops.layout().entries(), model.transitions.nnz(),
+                 masked.transitions.nnz());
     }
 
     // Total solve times.

@@ -68,6 +68,7 @@ struct ModelRows {
   TransitionMatrix transitions;
   std::vector<double> reward;   // of those rows
   std::vector<double> initial;  // of those states
+  std::vector<bool> available;  // of those rows (Model::available; empty: every row)
 };
 
 // A binary container read by state range (apsolve-mpi's per-rank slices; docs/formats.md,

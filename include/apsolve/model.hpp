@@ -34,7 +34,8 @@ public:
   TransitionMatrix() = default;  // no states
   // Checks every invariant above; throws InputError (file "transition matrix") at the first
   // violation, at /group_start/s, /row_start/r, /rows/r or /rows/r/entries/k.
-  static TransitionMatrix from_arrays(Arrays arrays);
+  // `available` (Model::available, empty: every row) names the rows that must be empty instead.
+  static TransitionMatrix from_arrays(Arrays arrays, const std::vector<bool>& available = {});
   // No O(nnz) check: only for arrays whose invariants the caller has already checked (the
   // loaders) or kept (copies, slices and renumberings of a checked matrix). The columns of
   // a row range (ModelRows) and of an MPI slice name states past num_states(): the model's
@@ -72,7 +73,7 @@ public:
   void add_entry(std::uint32_t column, double probability);  // streaming form of add_row
   void end_row();
   void end_state();  // closes the current group
-  TransitionMatrix finish();
+  TransitionMatrix finish(const std::vector<bool>& available = {});
   // No check, as from_checked_arrays: for loaders that checked the entries as they arrived.
   TransitionMatrix finish_checked();
 
@@ -105,6 +106,11 @@ struct Model {
   TransitionMatrix transitions;  // row s*|A| + a
   std::vector<double> reward;    // R(s,a), one entry per row
   std::vector<double> initial;   // one probability per state
+  // Availability of the (state, joint action) pairs (contract: a rule with "next": null).
+  // Empty: every pair is available, and a model without a mask pays nothing; else one bit
+  // per row. An unavailable row keeps its place in the CSR, empty, with reward 0, so row
+  // s*|A| + a stays the index everywhere; every state keeps at least one available row.
+  std::vector<bool> available;
 
   std::uint32_t num_states() const { return static_cast<std::uint32_t>(states.size()); }
   std::uint32_t num_actions() const { return schedule.num_actions(); }
@@ -112,6 +118,8 @@ struct Model {
   std::uint64_t row(std::uint32_t s, std::uint32_t a) const {
     return std::uint64_t{s} * num_actions() + a;
   }
+  bool has_mask() const { return !available.empty(); }
+  bool is_available(std::uint64_t row) const { return available.empty() || available[row]; }
   // Rebuilds `schedule` from `factors`.
   void rebuild_schedule();
   // Throws std::logic_error when the arrays are inconsistent (sizes, stochastic rows).
@@ -120,6 +128,13 @@ struct Model {
   std::string action_label(std::uint32_t action) const;
   std::uint64_t bytes() const;
 };
+
+// The persistence rule under a mask (contract, "next": null; docs/algorithms.md, "State-
+// dependent choices"): at phase t in state s with held fixed part x, the candidates are the
+// available actions whose fixed part is x; where there is none, the hold is released and every
+// available action of s is a candidate. O(F_t) per call, for code outside the hot loops.
+bool hold_released(const Model& model, std::uint32_t t, std::uint32_t s, std::uint32_t x);
+bool is_candidate(const Model& model, std::uint32_t t, std::uint32_t s, std::uint32_t x, std::uint32_t a);
 
 // Default names "0".."n-1".
 std::vector<std::string> index_names(std::uint64_t n);

@@ -13,6 +13,7 @@ namespace apsolve {
 // Exact sizes of a model before it is built, and the memory the Model will hold.
 struct ModelSize {
   std::uint64_t states = 0, actions = 0, pairs = 0, nnz = 0;
+  bool masked = false;           // some row will be unavailable (an empty row, Model::available)
   std::uint64_t name_bytes = 0;  // heap held by state names beyond the std::string objects
   std::uint64_t bytes() const;   // transitions + reward + initial + state names (saturating)
 };
@@ -24,7 +25,8 @@ public:
   // read (its transitions and rewards are not). Empty `states` means the names "0".."n-1" for size.states
   // states (not materialised). `size` holds the exact counts that follow.
   virtual void begin(const Model& header, const ModelSize& size) = 0;
-  // One (s,a) row, actions in index order: distinct successors sorted by column.
+  // One (s,a) row, actions in index order: distinct successors sorted by column. A row without
+  // successors (reward 0) is an unavailable pair (Model::available, fa-mdp/1's "next": null).
   virtual void add_row(std::span<const std::uint32_t> column, std::span<const double> value,
                        double reward) = 0;
   virtual void end_state() = 0;
@@ -44,6 +46,7 @@ public:
 private:
   Model model_;
   TransitionBuilder builder_;
+  std::uint64_t pairs_ = 0;
 };
 
 // Emits an in-memory model into `sink` (the writers' path for a Model).

@@ -131,7 +131,9 @@ public:
   // W_t <- max_free(T_t W_{t+1}): optimality backup (Eq. 11).
   virtual SweepStats optimal_phase(std::uint32_t t, ValueTables& W, Workspace& ws) const;
   // pi_t(x, s) <- argmax_f Q_t(s, compose(t, x, f)) with Q_t = T_t W_{t+1} (Eq. 8, factored:
-  // one max over the free part per (state, fixed part), O(|S||A|)). The one tie rule
+  // one max over the free part per (state, fixed part), O(|S||A|)). Under a mask, Q_t is -inf
+  // at unavailable pairs, and an (s, x) without an available free part takes the max over the
+  // state's row (the hold released, once per state: still O(|S||A|)). The one tie rule
   // (src/solvers/reduction.hpp): the incumbent stays unless beaten by more than `tie`;
   // otherwise the lowest index within `tie` of the max wins. W is not modified.
   virtual SweepStats improve_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi,
@@ -194,6 +196,8 @@ private:
   std::vector<PhaseTables> tables_;
   std::uint64_t max_row_nnz_ = 0;
   double max_abs_reward_ = 0.0;
+  // 0, 1, ..., |A| - 1 with a mask (else empty): the candidates where a hold is released.
+  std::vector<std::uint32_t> every_action_;
   const double* snapshot(std::span<const double> table, Workspace& ws) const;
   void check_phase(std::uint32_t t, const ValueTables& W, const PeriodicPolicy* pi) const;
   std::uint64_t q_row(const PhaseTables& next, std::uint32_t s, const double* Wn, double* q) const;

@@ -11,6 +11,7 @@
 #include <span>
 #include <vector>
 
+#include "apsolve/model.hpp"
 #include "apsolve/policy.hpp"
 #include "apsolve/schedule.hpp"
 
@@ -75,11 +76,18 @@ public:
   // The fixed parts kept, a uniformly random free part per entry (a random pi^0).
   PeriodicPolicy random_policy(std::uint64_t seed) const;
 
+  // Under a model's availability mask (Model::available; nothing without one): every entry
+  // that is not a candidate of the persistence rule (hold_released, model.hpp) becomes the
+  // lowest-index candidate, so that initial_policy() and random_policy() are executable.
+  void make_available(const Model& model, PeriodicPolicy& pi) const;
+
   // Throw std::invalid_argument naming the first mismatch: the phase count, a table's size, or
   // (policies, `entries` = true) an action out of range or not keeping the fixed part it is
-  // stored under. The sizes alone cost O(L); the entries O(sum_t |S| X_t).
+  // stored under; with a masked `model`, an unavailable action, or one that changes the held
+  // values where an available action keeps them. The sizes alone cost O(L); the entries
+  // O(sum_t |S| X_t), and O(F_t) more per entry whose hold is released.
   void check(const ValueTables& W) const;
-  void check(const PeriodicPolicy& pi, bool entries = true) const;
+  void check(const PeriodicPolicy& pi, bool entries = true, const Model* model = nullptr) const;
 
 private:
   const Schedule* schedule_;

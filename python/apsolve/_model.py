@@ -139,8 +139,18 @@ def _header(discount, factors, states, initial, name, description, labels=None):
     return header
 
 
+def _available(available, S, A):
+    """The availability mask as S*A booleans (None: every pair available)."""
+    if available is None:
+        return None
+    mask = np.asarray(available, dtype=bool)
+    if mask.shape not in ((S, A), (S * A,)):
+        raise ValueError(f"available must have shape ({S}, {A}) or ({S * A},), got {mask.shape}")
+    return np.ascontiguousarray(mask.reshape(S * A))
+
+
 def from_csr(indptr, indices, data, reward, discount, factors, initial=None, states=None,
-             name="arrays", description="", where=None, labels=None):
+             name="arrays", description="", where=None, labels=None, available=None):
     """A model from apsolve's row-grouped CSR: row s*A + a holds the successors of (s, a).
 
     indptr (S*A + 1), indices and data (one entry per successor) and reward (S*A, the expected
@@ -149,6 +159,8 @@ def from_csr(indptr, indices, data, reward, discount, factors, initial=None, sta
     and float64 value arrays are read in place; other integer or float dtypes are converted
     first. The Model owns its arrays, so they are copied once into it (model.indptr etc. are
     read-only views of the model's copy). labels: {name: states}, fa-mdp/1's `labels`.
+    available: (S, A) or (S*A,) booleans, False where a pair is not available (fa-mdp/1's
+    "next": null); those rows' entries and rewards are dropped. Default: every pair.
     """
     factors = _factor_list(factors, None, None)
     A = _joint_actions(factors)
@@ -182,7 +194,8 @@ def from_csr(indptr, indices, data, reward, discount, factors, initial=None, sta
     return _apsolve.build_model(header, np.ascontiguousarray(indptr, dtype=_INDEX),
                                 np.ascontiguousarray(indices, dtype=_INDEX),
                                 np.ascontiguousarray(data, dtype=_REAL),
-                                np.ascontiguousarray(reward, dtype=_REAL), where)
+                                np.ascontiguousarray(reward, dtype=_REAL), where,
+                                _available(available, S, A))
 
 
 def _is_sparse(x):
@@ -311,7 +324,7 @@ def _expected_reward(R, P, A, S):
 
 
 def model(P, R, discount, factors=None, persistence=None, initial=None, states=None,
-          name="arrays", description="", labels=None):
+          name="arrays", description="", labels=None, available=None):
     """A model from pymdptoolbox's layouts.
 
     P: an (A, S, S) array, or A (S, S) matrices (numpy, numpy.matrix or scipy.sparse) in a
@@ -322,6 +335,8 @@ def model(P, R, discount, factors=None, persistence=None, initial=None, states=N
     factor; or factors=[(name, values, persistence), ...] whose joint actions, first factor
     most significant, are P's A actions. initial: (S,) probabilities (default: state 0).
     labels: {name: states} (indices or state names), fa-mdp/1's `labels`.
+    available: (S, A) booleans, False where state s does not offer action a (fa-mdp/1's
+    "next": null); P's and R's entries there are ignored. Default: every pair.
     """
     A, S, indptr, indices, data = _transition_rows(P)
     factors = _factor_list(factors, persistence, A)
@@ -348,4 +363,5 @@ def model(P, R, discount, factors=None, persistence=None, initial=None, states=N
     return _apsolve.build_model(header, np.ascontiguousarray(indptr, dtype=_INDEX),
                                 np.ascontiguousarray(indices, dtype=_INDEX),
                                 np.ascontiguousarray(data, dtype=_REAL),
-                                np.ascontiguousarray(reward, dtype=_REAL), where)
+                                np.ascontiguousarray(reward, dtype=_REAL), where,
+                                _available(available, S, A))

@@ -108,7 +108,7 @@ py::array_t<T> exact(const py::array& a, const char* name) {
 
 ModelPtr build_model(const py::dict& header, const py::array& indptr_in,
                      const py::array& indices_in, const py::array& data_in,
-                     const py::array& reward_in, const py::object& where) {
+                     const py::array& reward_in, const py::object& where, const py::object& available_in) {
   json doc = to_json(header, "");
   doc["format"] = "fa-mdp/1";
   // One placeholder rule: the loader checks the header; the rows come from the arrays below.
@@ -146,6 +146,19 @@ ModelPtr build_model(const py::dict& header, const py::array& indptr_in,
     throw py::value_error(fmt::format("indptr[{}] = {} but indices and data have {} entries", rows,
                                       ip[rows], nnz));
 
+  // The availability mask (contract, "next": null): S*A booleans; an unavailable row's entries
+  // and reward are dropped (pymdptoolbox's P often holds zeros there).
+  if (!available_in.is_none()) {
+    const auto mask = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(available_in);
+    if (!mask || mask.ndim() != 1 || static_cast<std::uint64_t>(mask.size()) != rows)
+      throw py::value_error(fmt::format("available must hold one boolean per (state, joint action): {} x {} = {}",
+                                        S, A, rows));
+    m.available.assign(mask.data(), mask.data() + rows);
+    for (std::uint64_t s = 0; s < S; ++s)
+      if (std::none_of(m.available.begin() + s * A, m.available.begin() + (s + 1) * A, [](bool b) { return b; }))
+        throw py::value_error(fmt::format("available: state {} has no available joint action", s));
+    if (std::all_of(m.available.begin(), m.available.end(), [](bool b) { return b; })) m.available.clear();
+  }
   const std::int64_t* col = indices.data();
   const double* val = data.data();
   const double* rew = reward.data();
@@ -155,6 +168,10 @@ ModelPtr build_model(const py::dict& header, const py::array& indptr_in,
   for (std::uint64_t s = 0, r = 0; s < S; ++s) {
     for (std::uint64_t a = 0; a < A; ++a, ++r) {
       row.clear();
+      if (!m.is_available(r)) {
+        builder.end_row();
+        continue;
+      }
       for (std::int64_t j = ip[r]; j < ip[r + 1]; ++j) {
         if (col[j] < 0 || static_cast<std::uint64_t>(col[j]) >= S)
           fail(where, "column", r, j, col[j], state_index_problem(std::to_string(col[j]), S));
@@ -182,6 +199,8 @@ ModelPtr build_model(const py::dict& header, const py::array& indptr_in,
   }
   m.transitions = builder.finish_checked();  // every entry and row checked above
   m.reward.assign(rew, rew + rows);
+  for (std::uint64_t r = 0; r < rows && m.has_mask(); ++r)
+    if (!m.is_available(r)) m.reward[r] = 0.0;
   m.check_consistency(kProbabilitySumTolerance);  // guards this builder; never fails on valid input
   return std::make_shared<Model>(std::move(m));
 }
@@ -190,7 +209,7 @@ ModelPtr build_model(const py::dict& header, const py::array& indptr_in,
 
 void register_arrays(py::module_& m) {
   m.def("build_model", &build_model, py::arg("header"), py::arg("indptr"), py::arg("indices"),
-        py::arg("data"), py::arg("reward"), py::arg("where"),
+        py::arg("data"), py::arg("reward"), py::arg("where"), py::arg("available") = py::none(),
         "A Model from an fa-mdp/1 header (dict) and row-grouped CSR arrays; see apsolve.from_csr");
   m.def("finite_problem", [](double v, const std::string& what) { return finite_problem(v, what); },
         "The loader's message for a value that must be finite ('' when it is)");

@@ -1,4 +1,5 @@
 #include "apsolve/simulation.hpp"
+#include "apsolve/table_layout.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -109,6 +110,8 @@ SimulationResult simulate(const Model& model, const PeriodicPolicy& policy,
     throw std::invalid_argument(fmt::format(
         "{} episodes x {} steps is more than the {} steps a simulation may take", options.episodes,
         options.horizon, kMaxSimulationSteps));
+  // Under a mask the stored actions must be executable (an unavailable row has no successor).
+  if (model.has_mask()) TableLayout(model.schedule, model.num_states()).check(policy, true, &model);
   std::mt19937_64 rng(options.seed);
   const Schedule& sc = model.schedule;
   const double gamma = model.discount;
@@ -180,6 +183,8 @@ std::vector<char> goal_reachable(const Model& model, const std::vector<char>& go
 
 SimulationResult simulate_property(const Model& model, const Property& prop, const PeriodicPolicy& policy,
                                    const StepPolicy& steps, const SimulationOptions& options) {
+  if (model.has_mask())  // as the property solvers (docs/algorithms.md, "State-dependent choices")
+    throw std::invalid_argument("simulating a property does not honour state-dependent choices (\"next\": null) yet");
   const bool bounded = prop.bounded();
   const std::uint64_t H = bounded ? *prop.step_bound : options.horizon;
   if (bounded && steps.steps() < H)

@@ -229,6 +229,9 @@ private:
   void check_rewards(const double* reward, std::uint64_t base, std::uint64_t r0, std::uint64_t r1);
   void check_initial(const double* initial, std::uint64_t base, std::uint64_t s0, std::uint64_t s1, double* sum);
   void close_row();
+  // The mask (section `available`) of rows r0..r1-1 into avail_, and each state's one available row.
+  void read_mask(std::uint64_t r0, std::uint64_t r1, bool whole);
+  bool available(std::uint64_t r) const { return avail_.empty() || avail_[r - avail_base_]; }
   // The arrays the checks read, by global index: rows rs_base_.., entries entry_base_..
   std::uint64_t rs(std::uint64_t r) const { return rs_[r - rs_base_]; }
   std::uint32_t col(std::uint64_t j) const { return col_[j - entry_base_]; }
@@ -240,6 +243,9 @@ private:
   std::string file_;
   LoadOptions options_;
   SectionEntry sec_[kSections];
+  std::uint32_t sections_ = kSections;  // of the file's version
+  std::vector<bool> avail_;             // rows avail_base_.. ; empty: no mask
+  std::uint64_t avail_base_ = 0;
   Model m_;
   std::uint64_t S_ = 0, A_ = 0, pairs_ = 0, nnz_ = 0;
   std::uint64_t names_bytes_ = 0;  // the header's state names, held with every range
@@ -262,20 +268,26 @@ void BinaryReader::read_header() {
       fail("/header/magic", "not an fa-mdp binary container (wrong magic number; models in JSON, "
                             "CBOR or MessagePack need the ending .json, .cbor or .msgpack)");
   }
-  if (got < kHeaderBytes)
+  if (got < header_bytes(sections_of(1)))
     fail("/header", fmt::format("the file is truncated: {} bytes, shorter than the {}-byte header",
-                                size, kHeaderBytes));
+                                size, header_bytes(sections_of(1))));
   const auto bom = get<std::uint32_t>(h + 8);
   if (bom == __builtin_bswap32(kByteOrderMark))
     fail("/header/byte_order", "the file is big-endian; the container is little-endian");
   if (bom != kByteOrderMark)
     fail("/header/byte_order", fmt::format("byte-order mark 0x{:08x} instead of 0x{:08x}", bom,
                                            kByteOrderMark));
-  if (const auto v = get<std::uint32_t>(h + 12); v != kVersion)
-    fail("/header/version", fmt::format("version {} is not supported (this apsolve reads version {})",
-                                        v, kVersion));
-  const auto stored = get<std::uint64_t>(h + kHeaderChecksumOffset);
-  if (const auto computed = xxh64(h, kHeaderChecksumOffset); stored != computed)
+  const auto version = get<std::uint32_t>(h + 12);
+  if (version != 1 && version != kVersion)
+    fail("/header/version", fmt::format("version {} is not supported (this apsolve reads versions 1 and {})",
+                                        version, kVersion));
+  sections_ = sections_of(version);
+  const std::uint64_t head = header_bytes(sections_), checked = header_checksum_offset(sections_);
+  if (got < head)
+    fail("/header", fmt::format("the file is truncated: {} bytes, shorter than the {}-byte header of version {}",
+                                size, head, version));
+  const auto stored = get<std::uint64_t>(h + checked);
+  if (const auto computed = xxh64(h, checked); stored != computed)
     fail("/header/checksum", fmt::format("checksum mismatch (stored {:016x}, computed {:016x}): "
                                          "the header is damaged", stored, computed));
   const auto declared = get<std::uint64_t>(h + 16);
@@ -285,11 +297,11 @@ void BinaryReader::read_header() {
   if (declared < size)
     fail("/header/file_size", fmt::format("the file has {} bytes, {} more than the header declares",
                                           size, size - declared));
-  if (const auto n = get<std::uint32_t>(h + 24); n != kSections)
-    fail("/header/section_count", fmt::format("{} sections instead of {}", n, kSections));
-  std::uint64_t end = kHeaderBytes;
+  if (const auto n = get<std::uint32_t>(h + 24); n != sections_)
+    fail("/header/section_count", fmt::format("{} sections instead of {}", n, sections_));
+  std::uint64_t end = head;
   const char* end_name = "the header";
-  for (std::uint32_t i = 0; i < kSections; ++i) {
+  for (std::uint32_t i = 0; i < sections_; ++i) {
     const char* e = h + kTableOffset + i * kEntryBytes;
     SectionEntry& s = sec_[i];
     s = {get<std::uint32_t>(e), get<std::uint32_t>(e + 4), get<std::uint64_t>(e + 8),
@@ -325,6 +337,24 @@ void BinaryReader::check_counts() {
   need(4, sec_[3].count, fmt::format("the {} columns", sec_[3].count));
   need(5, pairs_, fmt::format("its {} (state, action) pairs", pairs_));
   need(6, S_, fmt::format("the model's {} states", S_));
+  if (sections_ > kAvailable) need(kAvailable, mask_words(pairs_), fmt::format("one bit for each of its {} pairs", pairs_));
+}
+
+void BinaryReader::read_mask(std::uint64_t r0, std::uint64_t r1, bool whole) {
+  avail_.clear(), avail_base_ = r0;
+  if (sections_ <= kAvailable) return;
+  const std::uint64_t w0 = r0 / 64, w1 = mask_words(r1);
+  std::vector<std::uint64_t> words(w1 - w0);
+  auto none = [](std::uint64_t, std::uint64_t) {};
+  if (whole) read_array(kAvailable, words.data(), none);
+  else read_range(kAvailable, w0, w1, words.data(), none);
+  avail_.resize(r1 - r0);
+  for (std::uint64_t r = r0; r < r1; ++r) avail_[r - r0] = (words[r / 64 - w0] >> (r % 64)) & 1;
+  for (std::uint64_t s = r0 / A_; s < r1 / A_; ++s) {
+    bool any = false;
+    for (std::uint64_t r = s * A_; r < (s + 1) * A_ && !any; ++r) any = available(r);
+    if (!any) fail(fmt::format("/available/{}", s), fmt::format("state {} has no available joint action", s));
+  }
 }
 
 template <class T, class Check>
@@ -374,6 +404,10 @@ void BinaryReader::check_offsets(std::uint64_t r0, std::uint64_t r1) {
     if (rs(r + 1) < rs(r))
       fail(fmt::format("/row_start/{}", r + 1),
            fmt::format("offsets must not decrease: {} after {}", rs(r + 1), rs(r)));
+    if (!available(r)) {
+      if (rs(r + 1) != rs(r)) fail(fmt::format("/rows/{}", r), "an unavailable pair's row must list no successor");
+      continue;
+    }
     if (rs(r + 1) == rs(r)) fail(fmt::format("/rows/{}", r), "the row lists no successor state");
   }
   if (r1 == pairs_ && rs(pairs_) != nnz_)
@@ -402,6 +436,7 @@ void BinaryReader::check_columns(std::uint64_t j0, std::uint64_t j1) {
 }
 
 void BinaryReader::close_row() {
+  if (!available(row_)) return ++row_, void();  // empty: nothing to sum
   if (std::string problem = probability_sum_problem(sum_, "the probabilities"); !problem.empty())
     defer(fmt::format("/rows/{}", row_), std::move(problem));
   sum_ = 0.0;
@@ -421,6 +456,8 @@ void BinaryReader::check_rewards(const double* reward, std::uint64_t base, std::
   for (std::uint64_t r = r0; r < r1 && !deferred_; ++r)
     if (std::string problem = finite_problem(reward[r - base], "a reward"); !problem.empty())
       defer(fmt::format("/rows/{}/reward", r), std::move(problem));
+    else if (!available(r) && reward[r - base] != 0.0)
+      defer(fmt::format("/rows/{}/reward", r), "an unavailable pair has reward 0");
 }
 
 void BinaryReader::check_initial(const double* initial, std::uint64_t base, std::uint64_t s0, std::uint64_t s1, double* sum) {
@@ -449,7 +486,7 @@ void BinaryReader::open(bool whole) {
   std::uint64_t arrays = 0;
   if (whole) {
     // Sizes from the table are bounded by the file size already; these are the arrays'.
-    for (std::uint32_t i = 1; i < kSections; ++i)
+    for (std::uint32_t i = 1; i < sections_; ++i)
       arrays = add_sat(arrays, mul_sat(sec_[i].count, sec_[i].element_bytes));
   }
   m_ = model_header_from_json(doc, file_, options_, arrays);
@@ -468,6 +505,7 @@ Model BinaryReader::read() {
   P.row_start.resize(pairs_ + 1);
   read_array(2, P.row_start.data(), none);
   check_groups(P.group_start.data(), 0, S_);
+  read_mask(0, pairs_, true);
   rs_ = P.row_start.data(), rs_base_ = 0;
   check_offsets(0, pairs_);
   P.column.resize(nnz_);
@@ -489,6 +527,7 @@ Model BinaryReader::read() {
   read_array(6, m_.initial.data(), [&](std::uint64_t a, std::uint64_t b) { check_initial(m_.initial.data(), 0, a, b, &sum); });
   if (const std::string problem = probability_sum_problem(sum, "the initial probabilities"); !problem.empty())
     fail("/initial", problem);
+  m_.available = std::move(avail_);
   return std::move(m_);
 }
 
@@ -510,6 +549,7 @@ ModelRows BinaryReader::read_rows(std::uint32_t first, std::uint32_t count) {
   check_groups(P.group_start.data(), s0, s1);
   P.row_start.resize(r1 - r0 + 1);
   read_range(2, r0, r1 + 1, P.row_start.data(), [](std::uint64_t, std::uint64_t) {});
+  read_mask(r0, r1, false);
   rs_ = P.row_start.data(), rs_base_ = r0;
   check_offsets(r0, r1);
   const std::uint64_t j0 = rs(r0), j1 = rs(r1);
@@ -535,6 +575,8 @@ ModelRows BinaryReader::read_rows(std::uint32_t first, std::uint32_t count) {
   for (auto& g : P.group_start) g -= r0;
   for (auto& r : P.row_start) r -= j0;
   out.transitions = TransitionMatrix::from_checked_arrays(std::move(P));
+  out.available = std::move(avail_);
+  avail_.clear();
   return out;
 }
 
@@ -543,7 +585,7 @@ ModelRows BinaryReader::read_rows(std::uint32_t first, std::uint32_t count) {
 void BinaryReader::check_whole_arrays() {
   std::vector<char> buf(kChunk);
   double sum = 0.0;
-  for (std::uint32_t i = 1; i < kSections; ++i) {
+  for (std::uint32_t i = 1; i < sections_; ++i) {
     const SectionEntry& s = sec_[i];
     Xxh64 h;
     const std::uint64_t bytes = s.count * s.element_bytes;

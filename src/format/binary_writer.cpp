@@ -56,11 +56,11 @@ std::string meta_of(const Model& m, std::uint64_t states) {
 
 using Table = std::array<SectionEntry, kSections>;
 
-// Offsets from the element counts (meta's in bytes), each section aligned; checksums unset.
-// Returns the file's length.
-std::uint64_t lay_out(const std::array<std::uint64_t, kSections>& counts, Table& table) {
-  std::uint64_t pos = align_up(kHeaderBytes);
-  for (std::uint32_t i = 0; i < kSections; ++i) {
+// Offsets from the element counts (meta's in bytes) of the first `n` sections (sections_of
+// the version), each section aligned; checksums unset. Returns the file's length.
+std::uint64_t lay_out(const std::array<std::uint64_t, kSections>& counts, std::uint32_t n, Table& table) {
+  std::uint64_t pos = align_up(header_bytes(n));
+  for (std::uint32_t i = 0; i < n; ++i) {
     pos = align_up(pos);
     table[i] = {i + 1, kSectionSpecs[i].element_bytes, pos, counts[i], 0};
     pos += counts[i] * kSectionSpecs[i].element_bytes;
@@ -74,14 +74,14 @@ void put(std::vector<char>& header, std::uint64_t offset, T v) {
 }
 
 // The header block (padded to the first section's alignment) with the table and its checksum.
-std::vector<char> header_block(const Table& table, std::uint64_t file_bytes) {
-  std::vector<char> header(align_up(kHeaderBytes), 0);
+std::vector<char> header_block(const Table& table, std::uint32_t n, std::uint64_t file_bytes) {
+  std::vector<char> header(align_up(header_bytes(n)), 0);
   std::memcpy(header.data(), kMagic, sizeof kMagic);
   put(header, 8, kByteOrderMark);
-  put(header, 12, kVersion);
+  put(header, 12, n == sections_of(1) ? 1u : kVersion);
   put(header, 16, file_bytes);
-  put(header, 24, kSections);
-  for (std::uint32_t i = 0; i < kSections; ++i) {
+  put(header, 24, n);
+  for (std::uint32_t i = 0; i < n; ++i) {
     const std::uint64_t at = kTableOffset + i * kEntryBytes;
     put(header, at, table[i].id);
     put(header, at + 4, table[i].element_bytes);
@@ -89,7 +89,7 @@ std::vector<char> header_block(const Table& table, std::uint64_t file_bytes) {
     put(header, at + 16, table[i].count);
     put(header, at + 24, table[i].checksum);
   }
-  put(header, kHeaderChecksumOffset, xxh64(header.data(), kHeaderChecksumOffset));
+  put(header, header_checksum_offset(n), xxh64(header.data(), header_checksum_offset(n)));
   return header;
 }
 
@@ -110,8 +110,18 @@ struct FileSink {
   }
 };
 
+// The mask as the `available` section stores it.
+std::vector<std::uint64_t> mask_section(const std::vector<bool>& available) {
+  std::vector<std::uint64_t> words(mask_words(available.size()), 0);
+  for (std::uint64_t r = 0; r < available.size(); ++r)
+    if (available[r]) words[r / 64] |= std::uint64_t{1} << (r % 64);
+  return words;
+}
+
 template <class Sink>
 void write_container(const Model& m, Sink& out) {
+  const std::uint32_t n = sections_of(version_of(m.has_mask()));
+  const std::vector<std::uint64_t> mask = mask_section(m.available);
   const std::string meta = meta_of(m, m.num_states());
   const TransitionMatrix& P = m.transitions;
   const std::pair<const void*, std::uint64_t> data[kSections] = {
@@ -121,19 +131,20 @@ void write_container(const Model& m, Sink& out) {
       {P.column().data(), P.column().size()},
       {P.value().data(), P.value().size()},
       {m.reward.data(), m.reward.size()},
-      {m.initial.data(), m.initial.size()}};
+      {m.initial.data(), m.initial.size()},
+      {mask.data(), mask.size()}};
   static const char zeros[kAlign] = {};
   // Offsets and checksums first (the arrays are in memory), then one front-to-back write.
   std::array<std::uint64_t, kSections> counts{};
-  for (std::uint32_t i = 0; i < kSections; ++i) counts[i] = data[i].second;
+  for (std::uint32_t i = 0; i < n; ++i) counts[i] = data[i].second;
   Table table;
-  const std::uint64_t file_bytes = lay_out(counts, table);
-  for (std::uint32_t i = 0; i < kSections; ++i)
+  const std::uint64_t file_bytes = lay_out(counts, n, table);
+  for (std::uint32_t i = 0; i < n; ++i)
     table[i].checksum = xxh64(data[i].first, data[i].second * kSectionSpecs[i].element_bytes);
-  const std::vector<char> header = header_block(table, file_bytes);
+  const std::vector<char> header = header_block(table, n, file_bytes);
   out.write(header.data(), header.size());
   std::uint64_t written = header.size();
-  for (std::uint32_t i = 0; i < kSections; ++i) {
+  for (std::uint32_t i = 0; i < n; ++i) {
     if (const std::uint64_t pad = table[i].offset - written) out.write(zeros, pad);
     const std::uint64_t bytes = data[i].second * kSectionSpecs[i].element_bytes;
     out.write(data[i].first, bytes);
@@ -182,17 +193,20 @@ public:
     size_ = size;
     if (!file_.replaces()) return buffered_.begin(header, size);
     const std::string meta = meta_of(header, size.states);
+    sections_ = sections_of(version_of(size.masked));
     const std::array<std::uint64_t, kSections> counts{
-        meta.size(), size.states + 1, size.pairs + 1, size.nnz, size.nnz, size.pairs, size.states};
+        meta.size(), size.states + 1, size.pairs + 1, size.nnz, size.nnz, size.pairs, size.states,
+        size.masked ? mask_words(size.pairs) : 0};
     if (header.initial.size() != size.states)
       throw std::logic_error("binary writer: the header's initial distribution has the wrong length");
-    file_bytes_ = lay_out(counts, table_);
+    file_bytes_ = lay_out(counts, sections_, table_);
     table_[0].checksum = xxh64(meta.data(), meta.size());
     file_.write_at(table_[0].offset, meta);
     table_[6].checksum = xxh64(header.initial.data(), header.initial.size() * 8);
     file_.write_at(table_[6].offset, {reinterpret_cast<const char*>(header.initial.data()),
                                       header.initial.size() * 8});
     for (std::uint32_t i = 1; i < 6; ++i) streams_[i - 1].start(file_, table_[i].offset);
+    if (size.masked) streams_[5].start(file_, table_[kAvailable].offset);
     const std::uint64_t zero = 0;
     group_start().put(&zero, 1);
     row_start().put(&zero, 1);
@@ -204,6 +218,12 @@ public:
     if (column.size() != value.size() || rows_ == size_.pairs ||
         column.size() > size_.nnz - entries_)
       throw std::logic_error("binary writer: more rows or entries than announced");
+    if (column.empty() && !size_.masked)
+      throw std::logic_error("binary writer: an unavailable pair in a model announced without a mask");
+    if (size_.masked) {  // the row's bit, a word every 64 rows
+      if (!column.empty()) word_ |= std::uint64_t{1} << (rows_ % 64);
+      if (rows_ % 64 == 63) streams_[5].put(&word_, 1), word_ = 0;
+    }
     this->column().put(column.data(), column.size());
     this->value().put(value.data(), value.size());
     entries_ += column.size();
@@ -227,11 +247,14 @@ public:
     }
     if (states_ != size_.states || rows_ != size_.pairs || entries_ != size_.nnz)
       throw std::logic_error("binary writer: fewer states, rows or entries than announced");
-    for (std::uint32_t i = 1; i < 6; ++i) {
-      streams_[i - 1].flush();
-      table_[i].checksum = streams_[i - 1].digest();
+    if (size_.masked && rows_ % 64 != 0) streams_[5].put(&word_, 1);
+    for (std::uint32_t i = 1; i < sections_; ++i) {
+      if (i == 6) continue;  // initial: written at begin()
+      SectionStream& stream = streams_[i == kAvailable ? 5 : i - 1];
+      stream.flush();
+      table_[i].checksum = stream.digest();
     }
-    const std::vector<char> header = header_block(table_, file_bytes_);
+    const std::vector<char> header = header_block(table_, sections_, file_bytes_);
     file_.write_at(0, {header.data(), header.size()});
     file_.commit();
   }
@@ -246,8 +269,9 @@ private:
   ModelBuilder buffered_;
   ModelSize size_;
   Table table_{};
-  std::uint64_t file_bytes_ = 0, states_ = 0, rows_ = 0, entries_ = 0;
-  SectionStream streams_[5];  // group_start, row_start, column, value, reward
+  std::uint64_t file_bytes_ = 0, states_ = 0, rows_ = 0, entries_ = 0, word_ = 0;
+  std::uint32_t sections_ = kSections;
+  SectionStream streams_[6];  // group_start, row_start, column, value, reward, available
 };
 
 }  // namespace

@@ -54,7 +54,7 @@ private:
   std::vector<std::string> reward_names_;
   std::size_t reward_ = 0;  // index of the chosen reward model; reward_names_.size(): none
   // The state being read: its index, its reward, its choices so far, the open choice's reward.
-  std::uint64_t state_ = 0, state_line_ = 0, choices_ = 0, first_choices_ = 0;
+  std::uint64_t state_ = 0, state_line_ = 0, choices_ = 0;
   bool in_state_ = false, open_ = false;
   double state_reward_ = 0, action_reward_ = 0;
   std::vector<double> rewards_;  // R, one per choice
@@ -149,12 +149,8 @@ void DrnReader::close_row() {
 void DrnReader::close_state() {
   close_row();
   if (choices_ == 0) in_.fail_at(state_line_, fmt::format("state {} has no choices (no `action` line follows it)", state_));
-  if (state_ == 0) first_choices_ = choices_;
-  else if (choices_ != first_choices_)
-    in_.fail_at(state_line_, fmt::format("state {} has {} choice{} where state 0 has {}: state-dependent choices are not "
-                         "supported yet", state_, choices_, choices_ == 1 ? "" : "s", first_choices_));
   if (!mdp_ && choices_ != 1) in_.fail_at(state_line_, fmt::format("state {} of a DTMC has {} choices", state_, choices_));
-  rows_.builder.end_state();
+  rows_.end_state(in_, state_, choices_);  // a state may have fewer choices than others
 }
 
 void DrnReader::state_line() {
@@ -236,8 +232,7 @@ Model DrnReader::read() {
     in_.fail_at(choices_line_, fmt::format("@nr_choices declares {} choices but the file lists {}", choices_declared_,
                                            rows_.rows));
   Model m;
-  m.transitions = rows_.builder.finish_checked();
-  m.factors = {Factor{"action", names_.values(first_choices_), 1}};
+  m.factors = {Factor{"action", names_.values(rows_.finish(m, &rewards_)), 1}};
   m.states = index_names(states_);
   m.reward = std::move(rewards_);
   std::sort(labels_.begin(), labels_.end(), [](const Label& a, const Label& b) { return a.name < b.name; });

@@ -167,10 +167,50 @@ public:
     ++rows;
     row_.clear();
   }
+  // Ends a state of `choices` rows: a state may have fewer choices than others.
+  void end_state(const Lines& in, std::uint64_t state, std::uint64_t choices) {
+    if (choices > kMaxActions) in.fail(fmt::format("state {} has {} choices, over the limit of {}", state, choices, kMaxActions));
+    builder.end_state();
+    choices_of_.push_back(static_cast<std::uint32_t>(choices));
+  }
+  // The CSR into m.transitions; returns A, the most choices of a state. A state with fewer has
+  // the others not available (contract, "Explicit models"): empty rows after its own, marked in
+  // m.available, with reward 0 in `reward` (one entry per read row, padded alike) when given.
+  // The entries do not move; only the row offsets grow to |S| A + 1.
+  std::uint32_t finish(Model& m, std::vector<double>* reward = nullptr) {
+    TransitionMatrix::Arrays P = builder.finish_checked().release();
+    const std::uint64_t S = choices_of_.size();
+    const std::uint32_t A = S ? *std::max_element(choices_of_.begin(), choices_of_.end()) : 0;
+    if (std::all_of(choices_of_.begin(), choices_of_.end(), [A](std::uint32_t c) { return c == A; })) {
+      m.transitions = TransitionMatrix::from_checked_arrays(std::move(P));
+      return A;
+    }
+    check_memory("the rows of a model with state-dependent choices", nnz * 12 + S * A * 25, limit_);
+    std::vector<std::uint64_t> row_start(S * A + 1);
+    std::vector<double> padded(reward ? S * A : 0, 0.0);
+    m.available.assign(S * A, true);
+    for (std::uint64_t s = 0, compact = 0; s < S; ++s)
+      for (std::uint64_t a = 0; a < A; ++a) {
+        row_start[s * A + a] = P.row_start[compact];
+        if (a >= choices_of_[s]) {
+          m.available[s * A + a] = false;
+          continue;
+        }
+        if (reward) padded[s * A + a] = (*reward)[compact];
+        ++compact;
+      }
+    row_start[S * A] = P.row_start.back();
+    P.row_start = std::move(row_start);
+    for (std::uint64_t s = 0; s <= S; ++s) P.group_start[s] = s * A;
+    m.transitions = TransitionMatrix::from_checked_arrays(std::move(P));
+    if (reward) *reward = std::move(padded);
+    return A;
+  }
   TransitionBuilder builder;
   std::uint64_t rows = 0, nnz = 0;
 
 private:
+  std::vector<std::uint32_t> choices_of_;  // per state
   struct Entry {
     std::uint32_t column;
     double value;

@@ -45,19 +45,14 @@ private:
   ChoiceRows rows_;
   ChoiceNames names_;
   std::uint64_t state_ = 0, choice_ = 0, choices_ = 0, max_target_ = 0;
-  std::uint64_t first_choices_ = 0;  // of state 0
   bool open_ = false;                 // a row is being read
 };
 
-// Ends state_ (its choices_ rows read) and refuses states with another number of choices.
+// Ends state_ (its choices_ rows read); a state may have fewer choices than others.
 void TraReader::close_state(std::uint64_t next) {
   if (open_) close_row();
   if (choices_ == 0) in_.fail(fmt::format("state {} has no choices (no line starts with it)", state_));
-  if (state_ == 0) first_choices_ = choices_;
-  else if (choices_ != first_choices_)
-    in_.fail(fmt::format("state {} has {} choice{} where state 0 has {}: state-dependent choices are not "
-                         "supported yet", state_, choices_, choices_ == 1 ? "" : "s", first_choices_));
-  rows_.builder.end_state();
+  rows_.end_state(in_, state_, choices_);
   if (state_ + 1 < next) in_.fail(fmt::format("state {} has no choices (no line starts with it)", state_ + 1));
   state_ = next;
   choices_ = 0;
@@ -118,8 +113,7 @@ void TraReader::read(Model& m) {
   if (header && (rows_.rows != declared_choices || rows_.nnz != declared_nnz))
     in_.fail_at(1, fmt::format("the header declares {} choices and {} transitions but the file lists {} and {} "
                                "(last line {})", declared_choices, declared_nnz, rows_.rows, rows_.nnz, last_line));
-  m.transitions = rows_.builder.finish_checked();
-  m.factors = {Factor{"action", names_.values(first_choices_), 1}};
+  m.factors = {Factor{"action", names_.values(rows_.finish(m)), 1}};
   m.states = index_names(states);
 }
 
@@ -144,7 +138,8 @@ void read_state_rewards(const fs::path& path, bool storm, Model& m) {
     check_reward(in, v);
     if (first[s]) in.fail(fmt::format("state {} has a second reward (first at line {})", s, first[s]));
     first[s] = in.line();
-    for (std::uint64_t a = 0; a < A; ++a) m.reward[s * A + a] += v;
+    for (std::uint64_t a = 0; a < A; ++a)
+      if (m.is_available(s * A + a)) m.reward[s * A + a] += v;  // an unavailable pair keeps reward 0
     ++seen;
   }
   if (!storm && seen != declared)
@@ -180,7 +175,11 @@ void read_transition_rewards(const fs::path& path, bool storm, bool mdp, Model& 
     const std::uint64_t t = in.index(in.tok[fields - 2], "the target state");
     const double v = in.number(in.tok[fields - 1], "the reward");
     if (s >= S) in.fail(state_index_problem(std::to_string(s), S));
-    if (c >= A) in.fail(fmt::format("state {} has no choice {} (it has {})", s, c, A));
+    if (c >= A || !m.is_available(s * A + c)) {  // a state's choices are the first rows of its group
+      std::uint64_t has = 0;
+      while (has < A && m.is_available(s * A + has)) ++has;
+      in.fail(fmt::format("state {} has no choice {} (it has {})", s, c, has));
+    }
     check_reward(in, v);
     const std::uint64_t row = s * A + c;
     const auto begin = P.column().begin() + static_cast<std::ptrdiff_t>(P.row_start()[row]);

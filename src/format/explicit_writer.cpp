@@ -100,6 +100,9 @@ void write_explicit_model(const Model& m, const fs::path& path, ExplicitDialect 
   const std::string where = path.string();
   const std::uint32_t S = m.num_states(), A = m.num_actions();
   if (chain && A != 1) throw std::invalid_argument("a Markov chain has one action");
+  if (m.has_mask())  // docs/algorithms.md, "State-dependent choices"
+    throw InputError(where, "", "writing PRISM's or Storm's files of a model with unavailable pairs (\"next\": null) "
+                                "is not supported yet; fa-mdp/1 and the binary container hold them");
   for (double r : m.reward)
     if (r < 0)
       throw InputError(where, "", fmt::format("the model has a negative reward ({}): explicit reward structures are "

@@ -102,6 +102,7 @@ private:
   void read_next(const json& next, const Ptr& at, double& reward);
   void claim(std::uint32_t id, bool all_states, std::uint32_t state);
   void build();
+  void build_mask();
 
   std::uint32_t state_ref(const json& ref, const Ptr& at) const;
   std::uint32_t value_ref(std::uint32_t k, const json& ref, const Ptr& at) const;
@@ -136,6 +137,8 @@ private:
   Blocks<double> rule_prob_;
   std::uint64_t next_check_ = 0;  // rule entries at which the memory guard runs again
   std::vector<double> rule_reward_;
+  std::vector<bool> rule_null_;  // per rule: "next": null, its pairs are not available
+  bool any_null_ = false;
   std::vector<Successor> scratch_;
   std::vector<std::uint32_t> digits_, wild_, counter_;
   bool streaming_ = false, declined_ = false, initial_done_ = false;
@@ -464,9 +467,18 @@ void ModelReader::read_rule(std::uint32_t id, const json& rule, const Ptr& at) {
   double reward = 0.0;
   if (const json* r = check_.find(rule, "reward")) reward = check_.finite(*r, at_reward, "reward");
   const Ptr at_next(at, "next");
-  read_next(check_.need(rule, "next", at), at_next, reward);
+  const json& next = check_.need(rule, "next", at);
+  const bool unavailable = next.is_null();
+  if (unavailable) {  // contract: the matched pairs are not available; no successors, no reward
+    if (check_.find(rule, "reward"))
+      check_.fail(at_reward, "a rule with \"next\": null makes its pairs unavailable and takes no reward");
+    any_null_ = true;
+  } else {
+    read_next(next, at_next, reward);
+  }
   if (!std::isfinite(reward)) check_.fail(at_next, "the expected reward of this rule overflows");
   rule_reward_.push_back(reward);
+  rule_null_.push_back(unavailable);
   rule_begin_.push_back(rule_column_.size());
   if (rule_column_.size() >= next_check_) {  // the rules are held outside the document
     next_check_ = rule_column_.size() + Blocks<double>::kBlock;
@@ -585,6 +597,7 @@ void ModelReader::build() {
   check_memory(what(), b, limit_);
 
   const std::uint64_t A = num_actions_;
+  build_mask();
   if (in_order) {
     TransitionMatrix::Arrays P;
     P.group_start.resize(num_states_ + 1);
@@ -614,6 +627,26 @@ void ModelReader::build() {
     builder.end_state();
   }
   m_.transitions = builder.finish_checked();  // the rules were checked as they streamed in
+}
+
+// The pairs whose first matching rule has "next": null; each state keeps one available pair.
+void ModelReader::build_mask() {
+  if (!any_null_) return;
+  const std::uint64_t A = num_actions_;
+  m_.available.assign(pairs_, true);
+  bool masked = false;
+  for (std::uint64_t r = 0; r < pairs_; ++r)
+    if (rule_null_[owner_[r]]) m_.available[r] = false, masked = true;
+  if (!masked) return m_.available.clear();  // the null rules matched no pair first
+  for (std::uint64_t s = 0; s < num_states_; ++s) {
+    bool any = false;
+    for (std::uint64_t a = 0; a < A && !any; ++a) any = m_.available[s * A + a];
+    if (!any)
+      check_.fail(Ptr(Ptr(root_, "transitions"), owner_[s * A]),
+                  fmt::format("state {} has no available joint action: every pair of it is matched first by a rule "
+                              "with \"next\": null (this one matches {}); every state keeps at least one",
+                              quote(m_.states[s]), pair_label(s * A)));
+  }
 }
 
 std::uint32_t ModelReader::state_ref(const json& ref, const Ptr& at) const {

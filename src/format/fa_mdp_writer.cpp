@@ -60,6 +60,8 @@ public:
   json rule(std::uint32_t s, std::uint32_t a, std::span<const std::uint32_t> column,
             std::span<const double> value, double reward) {
     schedule_.decode(a, digits_);
+    // An empty row is an unavailable pair (ModelSink): the contract's "next": null, no reward.
+    if (column.empty()) return json{{"state", names_[s]}, {"action", digits_}, {"next", nullptr}};
     json next = json::object();
     for (std::size_t j = 0; j < column.size(); ++j) next[names_[column[j]]] = value[j];
     return json{{"state", names_[s]}, {"action", digits_}, {"next", std::move(next)}, {"reward", reward}};

@@ -1,5 +1,7 @@
 #include "apsolve/mpi/partition.hpp"
 
+#include "apsolve/errors.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 #include <string>
@@ -13,6 +15,9 @@ namespace {
 // The slice of `rows` (global successor numbering), with the header fields of `model`: the
 // ghosts are the successors outside the range, and columns are renumbered in place.
 RowSlice make_slice(const Model& model, ModelRows rows, std::vector<std::string> names) {
+  if (model.has_mask() || !rows.available.empty())  // docs/algorithms.md, "State-dependent choices"
+    throw InputError(model.name, "", "apsolve-mpi does not honour state-dependent choices (\"next\": null) yet; "
+                                     "apsolve's ap-pi and ap-vi do");
   RowSlice sl;
   const std::uint32_t first = rows.first, count = rows.count;
   sl.first = first, sl.count = count;
@@ -151,6 +156,7 @@ Model renumber_states(const Model& model, const std::vector<std::uint32_t>& orde
   const std::uint32_t S = model.num_states();
   const std::uint64_t A = model.num_actions();
   if (order.size() != S) throw std::invalid_argument("renumber_states: the order has the wrong size");
+  if (model.has_mask()) throw std::invalid_argument("renumber_states: a model with unavailable pairs is not supported yet");
   std::vector<std::uint32_t> new_of(S, S);
   for (std::uint32_t i = 0; i < S; ++i) {
     if (order[i] >= S || new_of[order[i]] != S) throw std::invalid_argument("renumber_states: not a permutation");

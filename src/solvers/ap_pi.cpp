@@ -25,6 +25,7 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
   res.method = "ap-pi";
   res.policy = options.initial_policy_seed ? ops.layout().random_policy(*options.initial_policy_seed)
                                            : ops.layout().initial_policy();
+  ops.layout().make_available(model, res.policy);  // pi^0 takes available actions only
   ValueTables W = ops.layout().zero_tables();
   PhaseOperators::Workspace ws = ops.workspace();
   SerialEngine engine(ops, ws);

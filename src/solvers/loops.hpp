@@ -239,7 +239,7 @@ std::vector<double> ap_vi(E& e, const SolveOptions& options, PeriodicPolicy& pi,
     res.outcome.status = Status::sweep_limit;
   res.evaluation_seconds = since(start);
   const auto t_imp = clock::now();
-  pi = e.local().layout().initial_policy();
+  pi = e.local().layout().initial_policy();  // every entry is overwritten (no incumbent)
   for (std::uint32_t t = 0; t < L; ++t) e.improve_phase(t, W, pi, 0.0, false);
   res.improvement_seconds = since(t_imp);
   std::vector<double> values(W[0].begin(), W[0].begin() + e.owned_states());

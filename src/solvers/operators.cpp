@@ -40,6 +40,9 @@ std::uint64_t PhaseOperators::q_row(const PhaseTables& next, std::uint32_t s, co
                next.fixed_count, next.fixed_of.data(), q);
   const auto& rs = model_->transitions.row_start();
   const std::uint64_t A = model_->num_actions();
+  if (model_->has_mask())  // an unavailable pair is never a candidate (contract, "next": null)
+    for (std::uint64_t a = 0, r = s * A; a < A; ++a, ++r)
+      if (!model_->available[r]) q[a] = -std::numeric_limits<double>::infinity();
   return rs[(s + 1) * A] - rs[s * A];  // the group's entries, every one read by the kernel
 }
 
@@ -56,6 +59,10 @@ PhaseOperators::PhaseOperators(const Model& model, unsigned threads, std::uint32
     class_of_[t] = it->second;
   }
   max_row_nnz_ = model.transitions.max_row_length();
+  if (model.has_mask()) {
+    every_action_.resize(sc.num_actions());
+    for (std::uint32_t a = 0; a < sc.num_actions(); ++a) every_action_[a] = a;
+  }
   for (double r : model.reward) max_abs_reward_ = std::max(max_abs_reward_, std::abs(r));
 }
 
@@ -171,7 +178,7 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
 }
 
 bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, std::uint64_t max_bytes) const {
-  layout_.check(pi);
+  layout_.check(pi, true, model_);
   const Model& m = *model_;
   const auto& rs = m.transitions.row_start();
   const std::uint64_t A = m.num_actions(), S = m.num_states();
@@ -245,9 +252,18 @@ SweepStats PhaseOperators::reduce_phase(std::uint32_t t, const double* Wn, Works
     SweepStats st;
     st.entries = q_row(next, s, Wn, q);
     st.candidates = std::uint64_t{cur.fixed_count} * cur.free_count;
+    double released = NAN;  // the max over the state's row, once a hold is released
     for (std::uint32_t x = 0; x < cur.fixed_count; ++x) {
       const FreeParts c{cur.free_offset.data(), cur.free_count, cur.fixed_base[x]};
-      entry(std::uint64_t{s} * cur.fixed_count + x, q, c, best_value(q, c), st);
+      const double best = best_value(q, c);
+      if (best == -std::numeric_limits<double>::infinity() && !every_action_.empty()) {
+        // No available free part keeps x (only under a mask): every available action is a candidate.
+        const FreeParts all{every_action_.data(), static_cast<std::uint32_t>(every_action_.size()), 0};
+        if (std::isnan(released)) released = best_value(q, all), st.candidates += all.count;
+        entry(std::uint64_t{s} * cur.fixed_count + x, q, all, released, st);
+        continue;
+      }
+      entry(std::uint64_t{s} * cur.fixed_count + x, q, c, best, st);
     }
     return st;
   });
@@ -309,6 +325,9 @@ SweepStats PhaseOperators::improve_phase_plain(std::uint32_t t, const ValueTable
         const std::uint32_t a = sc.project_action(t, prev, proposal);
         if (q[a] > best) best = q[a], best_a = a;
       }
+      // No available action keeps prev's fixed factors (a mask): the hold is released.
+      for (std::uint32_t a = 0; a < A && best == -std::numeric_limits<double>::infinity(); ++a)
+        if (q[a] > best) best = q[a], best_a = a;
       std::uint32_t& slot = act[std::uint64_t{s} * X + sc.fixed_part(t, prev)];
       st.changed += slot != best_a;
       slot = best_a;

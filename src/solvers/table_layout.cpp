@@ -63,7 +63,28 @@ void TableLayout::check(const ValueTables& W) const {
                                               t, W[t].size(), offset_[t + 1] - offset_[t], columns_, fixed_count_[t]));
 }
 
-void TableLayout::check(const PeriodicPolicy& pi, bool entries) const {
+void TableLayout::make_available(const Model& model, PeriodicPolicy& pi) const {
+  if (!model.has_mask()) return;
+  check(pi, false);
+  const std::uint32_t A = schedule_->num_actions();
+  for (std::uint32_t t = 0; t < period(); ++t) {
+    const std::uint32_t X = fixed_count_[t], F = schedule_->free_count(t);
+    for (std::uint32_t s = 0; s < states_; ++s)
+      for (std::uint32_t x = 0; x < X; ++x) {
+        std::uint32_t& a = pi.actions[t][std::uint64_t{s} * X + x];
+        if (is_candidate(model, t, s, x, a)) continue;
+        std::uint32_t best = A;
+        for (std::uint32_t f = 0; f < F && best == A; ++f)  // free parts ascend with the action
+          if (model.is_available(model.row(s, schedule_->compose(t, x, f)))) best = schedule_->compose(t, x, f);
+        for (std::uint32_t b = 0; b < A && best == A; ++b)  // released: the state's first available
+          if (model.is_available(model.row(s, b))) best = b;
+        a = best;
+      }
+  }
+}
+
+void TableLayout::check(const PeriodicPolicy& pi, bool entries, const Model* model) const {
+  const bool masked = model && model->has_mask();
   if (pi.period() != period())
     throw std::invalid_argument(fmt::format("the policy has {} phases, the period is {}", pi.period(), period()));
   for (std::uint32_t t = 0; t < period(); ++t) {
@@ -75,7 +96,11 @@ void TableLayout::check(const PeriodicPolicy& pi, bool entries) const {
     for (std::uint64_t i = 0; entries && i < table.size(); ++i) {
       if (table[i] >= schedule_->num_actions())
         throw std::invalid_argument(fmt::format("phase {} entry {} is action {}, out of range", t, i, table[i]));
-      if (schedule_->fixed_part(t, table[i]) != i % X)
+      const auto st = static_cast<std::uint32_t>(i / X), x = static_cast<std::uint32_t>(i % X);
+      if (masked && !model->is_available(model->row(st, table[i])))
+        throw std::invalid_argument(fmt::format("phase {} entry {} is action {}, not available in state {}", t, i,
+                                                table[i], model->states[st]));
+      if (schedule_->fixed_part(t, table[i]) != x && !(masked && hold_released(*model, t, st, x)))
         throw std::invalid_argument(fmt::format(
             "phase {} entry {} changes a factor that is not free at that phase", t, i));
     }

@@ -23,8 +23,10 @@ def executed_actions(sizes, persistence):
     return exe
 
 
-def persistent_optimum(P, R, discount, sizes, persistence, tol=1e-13):
-    """P (A, S, S), R (S, A): the optimal values V*(s) at phase 0."""
+def persistent_optimum(P, R, discount, sizes, persistence, tol=1e-13, available=None):
+    """P (A, S, S), R (S, A): the optimal values V*(s) at phase 0. available (S, A) booleans:
+    the contract's "next": null, where an (s, prev) with no available proposal that keeps the
+    held values takes the max over every available action of s (the hold released)."""
     A, S, _ = P.shape
     exe = executed_actions(sizes, persistence)
     L = exe.shape[0]
@@ -34,7 +36,12 @@ def persistent_optimum(P, R, discount, sizes, persistence, tol=1e-13):
         for t in reversed(range(L)):
             nxt = V[(t + 1) % L]  # (S', executed action)
             q = R + discount * np.einsum("bsu,ub->sb", P, nxt)  # q[s, executed b]
-            V[t] = np.max(q[:, exe[t]], axis=2)  # over proposals, for each prev
+            if available is None:
+                V[t] = np.max(q[:, exe[t]], axis=2)  # over proposals, for each prev
+            else:
+                q = np.where(available, q, -np.inf)
+                held = np.max(q[:, exe[t]], axis=2)
+                V[t] = np.where(np.isneginf(held), np.max(q, axis=1, keepdims=True), held)
         if np.max(np.abs(V - old)) * discount / (1 - discount) < tol:
             return V[0][:, 0]
 

@@ -42,6 +42,7 @@ std::string model_differences(const apsolve::Model& a, const apsolve::Model& b) 
   same(same_bits(p.value(), q.value()), "transitions.value()");
   same(same_bits(a.reward, b.reward), "reward");
   same(same_bits(a.initial, b.initial), "initial");
+  same(a.available == b.available, "available");
   same(a.schedule.sizes() == b.schedule.sizes() && a.schedule.persistence() == b.schedule.persistence(),
        "schedule");
   same(a.period() == b.period(), "period");

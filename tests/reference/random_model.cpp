@@ -46,4 +46,30 @@ apsolve::Model random_model(std::uint32_t S, std::vector<std::uint32_t> sizes,
   return m;
 }
 
+apsolve::Model with_random_mask(apsolve::Model m, double fraction, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  auto u01 = [&] { return double(rng() >> 11) * 0x1.0p-53; };
+  const std::uint32_t S = m.num_states(), A = m.num_actions();
+  m.available.assign(std::uint64_t{S} * A, true);
+  for (std::uint32_t s = 0; s < S; ++s) {
+    const auto keep = static_cast<std::uint32_t>(rng() % A);  // one pair of each state stays
+    for (std::uint32_t a = 0; a < A; ++a)
+      if (a != keep && u01() < fraction) m.available[std::uint64_t{s} * A + a] = false;
+  }
+  const auto& P = m.transitions;
+  apsolve::TransitionBuilder b;
+  for (std::uint32_t s = 0; s < S; ++s) {
+    for (std::uint64_t r = std::uint64_t{s} * A; r < std::uint64_t{s + 1} * A; ++r) {
+      if (m.available[r])
+        for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j) b.add_entry(P.column()[j], P.value()[j]);
+      else
+        m.reward[r] = 0.0;
+      b.end_row();
+    }
+    b.end_state();
+  }
+  m.transitions = b.finish(m.available);
+  return m;
+}
+
 }  // namespace ref

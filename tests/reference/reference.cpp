@@ -67,6 +67,13 @@ Digits::Digits(const apsolve::Model& m) {
   const std::uint64_t period = lcm_of(c);
   if (period > (1u << 20)) throw std::invalid_argument("reference: period too large");
   L = static_cast<std::uint32_t>(period);
+  available = m.available;
+}
+
+bool Digits::keeps(std::uint32_t t, std::uint32_t s, std::uint32_t prev) const {
+  for (std::uint32_t q = 0; q < A; ++q)
+    if (is_available(s, project(t, prev, q))) return true;
+  return false;
 }
 
 std::vector<std::uint32_t> Digits::split(std::uint32_t a) const { return digits(a, n); }
@@ -151,7 +158,7 @@ std::uint32_t proposal(const apsolve::PeriodicPolicy& pi, const Digits& d, std::
 
 Rule deterministic_rule(const apsolve::PeriodicPolicy& pi, const Digits& d) {
   return [&pi, &d](std::uint32_t t, std::uint32_t s, std::uint32_t prev, Executed& out) {
-    out.assign(1, {d.project(t, prev, proposal(pi, d, t, s, prev)), 1.0});
+    out.assign(1, {d.executed(t, s, prev, proposal(pi, d, t, s, prev)), 1.0});
   };
 }
 
@@ -249,7 +256,7 @@ FiniteMemoryPolicy embed(const apsolve::PeriodicPolicy& pi, const Digits& d, std
 
 Rule finite_memory_rule(const FiniteMemoryPolicy& p, const Digits& d) {
   return [&p, &d](std::uint32_t t, std::uint32_t s, std::uint32_t prev, Executed& out) {
-    out.assign(1, {d.project(t, prev, p.at(t, s, prev)), 1.0});
+    out.assign(1, {d.executed(t, s, prev, p.at(t, s, prev)), 1.0});
   };
 }
 
@@ -326,7 +333,11 @@ Optimum augmented_optimum(const apsolve::Model& m, const Digits& d) {
       for (std::uint32_t s = 0; s < S; ++s)
         for (std::uint32_t p = 0; p < A; ++p) {
           double best = -INFINITY;
-          for (std::uint32_t q = 0; q < A; ++q) best = std::max(best, Q[s * A + proj[t][p * A + q]]);
+          for (std::uint32_t q = 0; q < A; ++q)
+            if (d.is_available(s, proj[t][p * A + q])) best = std::max(best, Q[s * A + proj[t][p * A + q]]);
+          if (best == -INFINITY)  // no available completion of p: the hold is released
+            for (std::uint32_t a = 0; a < A; ++a)
+              if (d.is_available(s, a)) best = std::max(best, Q[s * A + a]);
           o.V[t][s * A + p] = best;
         }
     }

@@ -45,6 +45,10 @@ apsolve::Model random_model(std::uint32_t S, std::vector<std::uint32_t> sizes,
                             std::vector<std::uint32_t> persistence, std::uint32_t succ,
                             double gamma, std::uint64_t seed);
 
+// The same model with each pair unavailable with probability `fraction` (its row emptied,
+// reward 0), every state keeping at least one available pair: state-dependent choices.
+apsolve::Model with_random_mask(apsolve::Model m, double fraction, std::uint64_t seed);
+
 // Definition 1 and Eq. 4 on mixed-radix joint actions, first factor most significant.
 struct Digits {
   std::vector<std::uint32_t> n, c;  // values and persistence per factor, from Model::factors
@@ -61,6 +65,16 @@ struct Digits {
   std::uint32_t fixed_index(std::uint32_t t, std::uint32_t a) const;  // mixed radix of fixed digits
   std::uint32_t free_index(std::uint32_t t, std::uint32_t a) const;   // mixed radix of free digits
   std::uint32_t compose(std::uint32_t t, std::uint32_t x, std::uint32_t f) const;
+
+  // The contract's rule "next": null, from the model's mask (copied; empty: all available).
+  // executed(t, s, prev, q): Gamma_{t,prev}(q) where some proposal keeps prev's fixed digits on
+  // an available pair, else q itself (the hold released); keeps(t, s, prev) says which.
+  std::vector<bool> available;
+  bool is_available(std::uint32_t s, std::uint32_t a) const { return available.empty() || available[std::uint64_t{s} * A + a]; }
+  bool keeps(std::uint32_t t, std::uint32_t s, std::uint32_t prev) const;
+  std::uint32_t executed(std::uint32_t t, std::uint32_t s, std::uint32_t prev, std::uint32_t q) const {
+    return keeps(t, s, prev) ? project(t, prev, q) : q;
+  }
 };
 
 // Deterministic L-periodic policies in the library's layout (actions[t][s * X_t + x]), built

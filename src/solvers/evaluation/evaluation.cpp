@@ -28,7 +28,7 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
                                  std::uint64_t memory_limit, PhaseOperators::Workspace& ws,
                                  const std::function<void(const EvaluationStep&)>& on_cycle) {
   // O(entries), once per evaluation: the direct and Krylov systems read pi unchecked.
-  ops.layout().check(pi);
+  ops.layout().check(pi, true, &ops.model());
   memory_limit = memory_limit_or_default(memory_limit);
   if (choice.method == Evaluation::automatic)
     throw std::invalid_argument("evaluate_in_place: the choice must be resolved (choose_evaluation)");
@@ -37,7 +37,7 @@ EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy
 
 EvaluationResult evaluate_policy(const Model& model, const PeriodicPolicy& policy,
                                  const EvaluationOptions& options) {
-  TableLayout(model.schedule, model.num_states()).check(policy);
+  TableLayout(model.schedule, model.num_states()).check(policy, true, &model);
   check_memory("evaluating the policy", solver_bytes(model, options.limits), options.limits.memory_bytes());
   const PhaseOperators ops(model, options.limits.threads);
   return evaluate_policy(ops, policy, options);
