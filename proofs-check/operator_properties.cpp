@@ -497,10 +497,14 @@ void complexity(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally&
   count(double(w.optimal_phases), (it + 1) * L, false, "AP-PI: at most one certifying cycle per iteration, and the last");
   count(double(L), double(w.optimal_phases), false, "AP-PI: at least one certifying cycle");
   count(double(w.optimal_phases % L), 0.0, true, "AP-PI: certifying cycles are whole");
-  count(double(w.improvement_entries), double(w.improvement_phases) * nnz, true, "AP-PI: nnz entries per improvement phase");
+  // Action elimination skips what it proved suboptimal; read and skipped make up the whole.
+  count(double(w.improvement_entries + w.eliminated_entries), double(w.improvement_phases) * nnz, true,
+        "AP-PI: nnz entries per improvement phase, read or eliminated");
   count(double(w.optimal_entries), double(w.optimal_phases) * nnz, true, "AP-PI: nnz entries per optimality phase");
-  count(double(w.candidates), double(w.improvement_phases + w.optimal_phases) * SA, true,
-        "AP-PI: |S||A| candidates per improvement or optimality phase");
+  count(double(w.candidates + w.eliminated_candidates), double(w.improvement_phases + w.optimal_phases) * SA, true,
+        "AP-PI: |S||A| candidates per improvement or optimality phase, compared or eliminated");
+  count(double(w.improvement_candidates), double(w.candidates) - double(w.optimal_phases) * SA, true,
+        "AP-PI: the improvement's candidates are the total less the optimality phases'");
   count(double(w.evaluation_entries), sw * cycle_rows * max_row, false,
         "AP-PI: evaluation entries at most sweeps x sum_t |S| X_t x longest row");
   count(sw * cycle_rows * min_row, double(w.evaluation_entries), false,

@@ -224,6 +224,64 @@ void front_door(const Model& m, std::mt19937_64&, const Context&, Tally& tally) 
   }
 }
 
+// Action elimination (docs/algorithms.md): every candidate AP-PI eliminated (tolerances 1e-9
+// and 1e-4, each evaluation) is strictly below the optimum of its entry, Q*_t(s, a) <
+// W*_t(s, x(a)), by the reference's value iteration; with elimination on, the values match the
+// optimum within the bound as with it off; every improvement phase reads or skips each entry
+// and candidate exactly once. The number eliminated is counted (a property that eliminated
+// nothing anywhere would check nothing: the counts say).
+void action_elimination(const Model& m, std::mt19937_64&, const Context& ctx, Tally& tally) {
+  const ref::Digits d(m);
+  const ref::Optimum opt = ref::augmented_optimum(m, d);
+  const std::uint32_t L = d.L, S = m.num_states(), A = d.A, B = (A + 7) / 8;
+  const apsolve::TransitionMatrix& P = m.transitions;
+  for (const double tol : {1e-9, 1e-4})
+    for (Evaluation e : {Evaluation::sweeps, Evaluation::direct, Evaluation::krylov}) {
+      const std::string name = fmt::format("AP-PI/{} at {:g}", apsolve::to_string(e), tol);
+      const apsolve::SolveResult r = apsolve::solve_ap_pi(*ctx.operators(m), options(tol, e));
+      tally.check(r.outcome.converged(), r.outcome.converged() ? -INFINITY : INFINITY,
+                  [&] { return fmt::format("{} with elimination stopped with '{}'", name, apsolve::to_string(r.outcome.status)); });
+      for (std::uint32_t s = 0; s < S; ++s) {
+        const double vs = opt.at(0, s, 0), allowed = r.outcome.error_bound + opt.bound0 + slack(vs);
+        const double err = std::abs(r.values[s] - vs);
+        tally.check(err <= allowed, err / allowed, [&] {
+          return fmt::format("{} with elimination: V({}) = {:.17g}, optimum {:.17g} (bound {:.3g})", name, s, r.values[s],
+                             vs, r.outcome.error_bound);
+        });
+      }
+      const apsolve::WorkCounts& w = r.work;
+      const bool accounted = w.improvement_entries + w.eliminated_entries == w.improvement_phases * P.nnz() &&
+                             w.improvement_candidates + w.eliminated_candidates == w.improvement_phases * std::uint64_t{S} * A;
+      tally.check(accounted, accounted ? 1.0 : INFINITY, [&] {
+        return fmt::format("{}: {} + {} eliminated entries, {} + {} candidates in {} improvement phases of nnz {}", name,
+                           w.improvement_entries, w.eliminated_entries, w.improvement_candidates, w.eliminated_candidates,
+                           w.improvement_phases, P.nnz());
+      });
+      if (r.eliminated.size() != L) {
+        tally.check(false, INFINITY, [&] { return fmt::format("{}: {} elimination masks for L = {}", name, r.eliminated.size(), L); });
+        continue;
+      }
+      for (std::uint32_t t = 0; t < L; ++t)
+        for (std::uint32_t s = 0; s < S; ++s)
+          for (std::uint32_t a = 0; a < A; ++a) {
+            if (r.eliminated[t].size() != std::uint64_t{S} * B || !(r.eliminated[t][std::uint64_t{s} * B + a / 8] >> (a % 8) & 1))
+              continue;
+            tally.count("candidates eliminated");
+            const std::uint64_t row = std::uint64_t{s} * A + a;
+            double acc = 0.0;
+            for (std::uint64_t j = P.row_start()[row]; j < P.row_start()[row + 1]; ++j)
+              acc += P.value()[j] * opt.at(t + 1, P.column()[j], a);
+            const double q = m.reward[row] + m.discount * acc;
+            const double best = opt.at(t, s, a);  // W*_t(s, x) for a's own fixed part x
+            const double allowed = 2 * opt.bound + slack(best), gap = best - q;
+            tally.check(gap > allowed, allowed / std::max(gap, 0.0), [&] {
+              return fmt::format("{} eliminated action {} at (t={}, s={}): Q* = {:.17g}, its entry's optimum {:.17g}",
+                                 name, a, t, s, q, best);
+            });
+          }
+    }
+}
+
 }  // namespace
 
 std::vector<Property> solver_properties() {
@@ -231,6 +289,8 @@ std::vector<Property> solver_properties() {
       {"Theorem 3 (returned policies)",
        "AP-PI's and AP-VI's policies, evaluated on the chain, are optimal at every (t, s, prev)",
        Scope::family, returned_policies},
+      {"Action elimination", "every candidate AP-PI eliminates is strictly below its entry's optimum (reference)",
+       Scope::family, action_elimination},
       {"Corollary 1 (direct, Krylov)",
        "the direct and Krylov solves alone give Eq. 7's values at every (t, s, prev)", Scope::family,
        evaluation_solves},

@@ -288,14 +288,18 @@ int main(int argc, char** argv) {
     }
 
     // Total solve times.
-    fmt::print("\nsolve to a certified bound of 1e-6\n");
-    fmt::print("  {:<16} {:>10} {:>7} {:>8} {:>14} {:>11}  {}\n", "method", "seconds", "iters", "sweeps", "objective", "bound", "status");
-    struct M { const char* name; bool vi; Evaluation ev; };
-    for (const M m : {M{"ap-pi/sweeps", false, Evaluation::sweeps}, M{"ap-pi/krylov", false, Evaluation::krylov},
-                      M{"ap-pi/direct", false, Evaluation::direct}, M{"ap-vi", true, Evaluation::automatic}}) {
+    fmt::print("\nsolve to a certified bound of 1e-6 (-e: without action elimination)\n");
+    // elim: the share of the improvement's entries (and candidates) that action elimination skipped.
+    fmt::print("  {:<16} {:>10} {:>7} {:>8} {:>14} {:>11} {:>13}  {}\n", "method", "seconds", "iters", "sweeps", "objective",
+               "bound", "elim entr/cand", "status");
+    struct M { const char* name; bool vi; Evaluation ev; bool elimination; };
+    for (const M m : {M{"ap-pi/sweeps", false, Evaluation::sweeps, true}, M{"ap-pi/sweeps -e", false, Evaluation::sweeps, false},
+                      M{"ap-pi/krylov", false, Evaluation::krylov, true}, M{"ap-pi/direct", false, Evaluation::direct, true},
+                      M{"ap-vi", true, Evaluation::automatic, true}}) {
       SolveOptions o;
       o.limits.tolerance = 1e-6;
       o.evaluation = m.ev;  // AP-VI has none: automatic, which it accepts
+      o.elimination = m.elimination;
       o.limits.threads = threads;
       SolveResult r;
       try {
@@ -305,8 +309,8 @@ int main(int argc, char** argv) {
         continue;
       }
       const Outcome& out = r.outcome;
-      fmt::print("  {:<16} {:>10.3f} {:>7} {:>8} {:>14.8f} {:>11.2e}  {}\n", m.name, out.seconds, out.iterations,
-                 out.sweeps, r.objective, out.error_bound, to_string(out.status));
+      fmt::print("  {:<16} {:>10.3f} {:>7} {:>8} {:>14.8f} {:>11.2e} {:>13}  {}\n", m.name, out.seconds, out.iterations,
+                 out.sweeps, r.objective, out.error_bound, cli::eliminated_share(r.work), to_string(out.status));
     }
     print_property_solves(model, threads);
     return 0;

@@ -54,6 +54,9 @@ struct SweepStats {
   double max_gain = 0.0;      // max over entries of best - incumbent (improvement only)
   std::uint64_t entries = 0;     // transition entries the phase's backups read
   std::uint64_t candidates = 0;  // Q values its maxima compared (optimal phase, improvement)
+  // Improvement under action elimination: entries and candidates it did not compute, because
+  // they were proved never optimal (entries + eliminated_entries is the full nnz).
+  std::uint64_t eliminated_entries = 0, eliminated_candidates = 0;
 };
 
 // The work of the phase calls made with one workspace, as counted in their loops, so that
@@ -63,6 +66,21 @@ struct WorkCounts {
   std::uint64_t evaluation_phases = 0, optimal_phases = 0, improvement_phases = 0;
   std::uint64_t evaluation_entries = 0, optimal_entries = 0, improvement_entries = 0;
   std::uint64_t candidates = 0;  // optimal and improvement phases together
+  std::uint64_t improvement_candidates = 0;  // the improvement phases' share of candidates
+  // Improvement phases under action elimination: what they skipped (docs/algorithms.md).
+  std::uint64_t eliminated_entries = 0, eliminated_candidates = 0;
+};
+
+// Action elimination (docs/algorithms.md, "Action elimination"): per phase t and state s one
+// bit per action a, i.e. per candidate (fixed part of a, free part of a) of Eq. 8, set once a
+// is proved never optimal there (Q*_t(s, a) < W*_t(s, x)). An improvement pass records in
+// `pending` each candidate's gap below its entry's best (a byte, solvers/elimination.hpp);
+// settle_elimination sets the bits of the gaps that the pass's own enclosure of W* proves.
+struct Elimination {
+  std::uint32_t bytes_per_state = 0;  // ceil(|A| / 8); 0: elimination is off
+  double threshold = std::numeric_limits<double>::infinity();  // the last pass's (information)
+  std::vector<std::vector<std::uint8_t>> eliminated, pending;  // per phase: |S| bytes_per_state; |S||A| gap codes
+  bool enabled() const { return bytes_per_state != 0; }
 };
 
 // The rows a policy selects, copied phase by phase into row-grouped CSR: group s of phase t
@@ -102,6 +120,7 @@ public:
     std::vector<double> rows;     // threads * |A|
     std::vector<double> scratch;  // columns doubles when L = 1
     SelectedRows selected;        // evaluate_in_place's copy of the policy's rows, reused per solve
+    Elimination elimination;      // off unless enable_elimination (AP-PI)
     WorkCounts work;              // what the phase calls made with this workspace did
   };
   Workspace workspace() const;
@@ -135,9 +154,24 @@ public:
   // at unavailable pairs, and an (s, x) without an available free part takes the max over the
   // state's row (the hold released, once per state: still O(|S||A|)). The one tie rule
   // (src/solvers/reduction.hpp): the incumbent stays unless beaten by more than `tie`;
-  // otherwise the lowest index within `tie` of the max wins. W is not modified.
+  // otherwise the lowest index within `tie` of the max wins. W is not modified. Returns in
+  // `change` the range of max_free Q_t - W_t (what an optimality backup would change).
   virtual SweepStats improve_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi,
                                    double tie, bool keep_incumbent, Workspace& ws) const;
+  // Action elimination for the improve_phase calls made with `ws` (docs/algorithms.md): a
+  // pass skips the rows of the candidates proved never optimal (the incumbent's row is always
+  // read) and records the gaps of the others; settle_elimination(ws, elimination_threshold(...))
+  // after the pass over all phases eliminates those the pass proved. optimal_phase never eliminates anything.
+  void enable_elimination(Workspace& ws) const;
+  // The gap below the best Q_t(s, .) beyond which a candidate is never optimal, from the
+  // enclosure of W* - W that one improvement pass over all phases gives: `delta` is the range
+  // of max_free Q_t - W_t over every phase and entry (SweepStats::change of improve_phase),
+  // `table_bound` the evaluation's bound on |W - W^pi|, `rounding` rounding_allowance(max |W|).
+  // Virtual: proofs-check's over-eager mutant overrides it.
+  virtual double elimination_threshold(const ChangeRange& delta, double table_bound, double rounding) const;
+  // Eliminates the candidates whose recorded gap (rounded down) exceeds `threshold`, this
+  // pass's elimination_threshold. Returns whether any gap could.
+  bool settle_elimination(Workspace& ws, double threshold) const;
   // Eq. 8 as the paper writes it: for every previous action abar (all |A| of them), the max
   // over all |A| proposals a' of Q_t(s, Gamma_{t,abar}(a')): O(|S||A|^2). For benchmarks and
   // for checking the factored version; returns the same policy.
@@ -187,7 +221,8 @@ private:
   template <class RowFn>
   SweepStats for_states(Workspace& ws, RowFn&& fn) const;
   template <class EntryFn>
-  SweepStats reduce_phase(std::uint32_t t, const double* Wn, Workspace& ws, EntryFn&& entry) const;
+  SweepStats reduce_phase(std::uint32_t t, const double* Wn, Workspace& ws, EntryFn&& entry,
+                          const std::uint32_t* incumbents = nullptr) const;
 
   const Model* model_;
   unsigned threads_;
@@ -201,6 +236,8 @@ private:
   const double* snapshot(std::span<const double> table, Workspace& ws) const;
   void check_phase(std::uint32_t t, const ValueTables& W, const PeriodicPolicy* pi) const;
   std::uint64_t q_row(const PhaseTables& next, std::uint32_t s, const double* Wn, double* q) const;
+  void q_row_surviving(const PhaseTables& next, std::uint32_t s, const double* Wn, const std::uint8_t* gone,
+                       const std::uint32_t* incumbents, std::uint32_t X, double* q, SweepStats& st) const;
 };
 
 }  // namespace apsolve

@@ -100,6 +100,9 @@ struct SolveOptions {
   Evaluation evaluation = Evaluation::automatic;  // AP-PI only
   double tie_tolerance = kDefaultTieTolerance;    // AP-PI only
   std::optional<std::uint64_t> initial_policy_seed;  // random pi^0 (Algorithm 1); AP-PI only
+  // Action elimination in the improvement (docs/algorithms.md): skips candidates proved never
+  // optimal; the policy (up to ties) and the certified bound do not depend on it. AP-PI only.
+  bool elimination = true;
 };
 
 // The options of evaluate_policy: it has no improvement step, hence no ties and no pi^0.
@@ -151,6 +154,9 @@ struct SolveResult {
   double evaluation_seconds = 0.0, improvement_seconds = 0.0;  // parts of outcome.seconds
   std::vector<IterationRecord> history;
   WorkCounts work;             // what the phase operators did during this solve (serial solvers only)
+  // AP-PI with elimination (serial): the candidates proved never optimal, per phase t one
+  // Elimination::bytes_per_state-byte mask per state (bit a: action a); empty otherwise.
+  std::vector<std::vector<std::uint8_t>> eliminated;
 };
 
 struct EvaluationResult {

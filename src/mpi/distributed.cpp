@@ -188,10 +188,15 @@ SweepStats DistributedOperators::improve_phase(std::uint32_t t, ValueTables& W, 
                                                double tie, bool keep_incumbent) const {
   exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
   SweepStats st = ops_->improve_phase(t, W, pi, tie, keep_incumbent, ws_);
+  st.change = range(st.change);
   st.changed = sum(st.changed);
   st.max_gain = max(st.max_gain);
   return st;
 }
+
+void DistributedOperators::enable_elimination() const { ops_->enable_elimination(ws_); }
+
+void DistributedOperators::settle_elimination(double threshold) const { ops_->settle_elimination(ws_, threshold); }
 
 ChangeRange DistributedOperators::range(const ChangeRange& local) const {
   return ChangeRange{-max(-local.low), max(local.high)};

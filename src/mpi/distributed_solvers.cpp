@@ -30,6 +30,7 @@ public:
   SweepStats improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie, bool keep_incumbent) const {
     return ops_.improve_phase(t, W, pi, tie, keep_incumbent);
   }
+  void settle_elimination(double threshold) const { ops_.settle_elimination(threshold); }
   bool reports() const { return ops_.rank() == 0; }
 
 private:
@@ -77,6 +78,7 @@ SolveResult solve_ap_pi(const DistributedOperators& ops, const SolveOptions& opt
     throw std::invalid_argument("apsolve-mpi's AP-PI starts from the lowest-index policy; it takes no initial-policy seed");
   const auto start = loops::clock::now();
   const PhaseOperators& local = ops.local();
+  if (options.elimination) ops.enable_elimination();
   MpiEngine engine(ops);
   SolveResult res;
   res.method = "ap-pi";

@@ -28,6 +28,7 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
   ops.layout().make_available(model, res.policy);  // pi^0 takes available actions only
   ValueTables W = ops.layout().zero_tables();
   PhaseOperators::Workspace ws = ops.workspace();
+  if (options.elimination) ops.enable_elimination(ws);
   SerialEngine engine(ops, ws);
   res.caps = solve_caps(model, options.limits);
   res.evaluation = options.evaluation == Evaluation::automatic
@@ -40,6 +41,7 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
   res.values = std::move(cert.values);
   for (std::uint32_t s = 0; s < model.num_states(); ++s) res.objective += model.initial[s] * res.values[s];
   res.work = ws.work;
+  res.eliminated = std::move(ws.elimination.eliminated);
   res.outcome.seconds = loops::since(start);
   return res;
 }

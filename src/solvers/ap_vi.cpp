@@ -19,10 +19,11 @@ void check_ap_vi_options(const SolveOptions& options) {
     unused += fmt::format("{}an evaluation method ({})", unused.empty() ? "" : ", ", to_string(options.evaluation));
   if (options.tie_tolerance != SolveOptions{}.tie_tolerance)
     unused += fmt::format("{}a tie tolerance ({:g})", unused.empty() ? "" : ", ", options.tie_tolerance);
+  if (!options.elimination) unused += fmt::format("{}an elimination switch", unused.empty() ? "" : ", ");
   if (options.initial_policy_seed)
     unused += fmt::format("{}an initial-policy seed ({})", unused.empty() ? "" : ", ", *options.initial_policy_seed);
   if (!unused.empty())
-    throw std::invalid_argument("AP-VI has no policy evaluation, improvement ties or initial policy, "
+    throw std::invalid_argument("AP-VI has no policy evaluation, improvement ties, action elimination or initial policy, "
                                 "but was given " + unused + " (these are AP-PI's options)");
 }
 

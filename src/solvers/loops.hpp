@@ -29,6 +29,7 @@ namespace apsolve::loops {
 //   evaluation_cycle(pi, W), optimal_cycle(W)   W_0 new - old over all rows
 //   select_rows(pi)           may copy pi's rows for the next cycles of pi
 //   improve_phase(t, W, pi, tie, keep_incumbent)   stats over all rows
+//   settle_elimination(threshold)   commits what an improvement pass proved (PhaseOperators')
 //   reports()                 this engine calls options.progress
 //   kFinishInterrupted        certify and finish after an interruption
 template <class E>
@@ -47,6 +48,7 @@ concept Engine = requires(E& e, const E& c, const PeriodicPolicy& pi, PeriodicPo
   { e.optimal_cycle(W) } -> std::same_as<ChangeRange>;
   e.select_rows(pi);
   { e.improve_phase(t, W, policy, x, b) } -> std::same_as<SweepStats>;
+  e.settle_elimination(x);
   { c.reports() } -> std::convertible_to<bool>;
   { E::kFinishInterrupted } -> std::convertible_to<bool>;
 };
@@ -178,11 +180,17 @@ Certificate ap_pi(E& e, const SolveOptions& options, PeriodicPolicy& pi, ValueTa
     const auto t_imp = clock::now();
     std::uint64_t changed = 0;
     gain = 0.0;
+    ChangeRange delta;  // max_free Q_t - W_t over every phase: the pass's enclosure of W*
     for (std::uint32_t t = 0; t < L; ++t) {
       const SweepStats st = e.improve_phase(t, W, pi, tie, true);
       changed += st.changed;
       gain = std::max(gain, st.max_gain);
+      delta.low = std::min(delta.low, st.change.low), delta.high = std::max(delta.high, st.change.high);
     }
+    // Action elimination (docs/algorithms.md): what this pass marked is committed if its own
+    // enclosure proves it; the certificate below never depends on it (optimal_cycle reads all).
+    if (options.elimination)
+      e.settle_elimination(e.local().elimination_threshold(delta, ev.table_bound, e.rounding_allowance(e.max_abs(W))));
     res.improvement_seconds += since(t_imp);
 
     certified = false;

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "apsolve/backup.hpp"
+#include "solvers/elimination.hpp"
 #include "solvers/reduction.hpp"
 
 namespace apsolve {
@@ -44,6 +45,30 @@ std::uint64_t PhaseOperators::q_row(const PhaseTables& next, std::uint32_t s, co
     for (std::uint64_t a = 0, r = s * A; a < A; ++a, ++r)
       if (!model_->available[r]) q[a] = -std::numeric_limits<double>::infinity();
   return rs[(s + 1) * A] - rs[s * A];  // the group's entries, every one read by the kernel
+}
+
+// Q_t(s, a) for the actions not eliminated (`gone`: their bits) and the incumbents; -inf for
+// the rest, which no max or choice then picks.
+void PhaseOperators::q_row_surviving(const PhaseTables& next, std::uint32_t s, const double* Wn, const std::uint8_t* gone,
+                                     const std::uint32_t* incumbents, std::uint32_t X, double* q, SweepStats& st) const {
+  const Model& m = *model_;
+  const TransitionMatrix& P = m.transitions;
+  const auto& rs = P.row_start();
+  const std::uint32_t A = m.num_actions();
+  const std::uint64_t r0 = std::uint64_t{s} * A;
+  const auto row = [&](std::uint32_t a) {
+    q[a] = backup_row(P, m.reward.data(), m.discount, r0 + a, Wn + next.fixed_of[a], next.fixed_count);
+    st.entries += rs[r0 + a + 1] - rs[r0 + a];
+    ++st.candidates;
+  };
+  for (std::uint32_t a = 0; a < A; ++a) {
+    if (gone[a >> 3] >> (a & 7) & 1u) q[a] = -std::numeric_limits<double>::infinity();
+    else row(a);
+  }
+  for (std::uint32_t x = 0; x < X; ++x)  // an eliminated incumbent is still compared: its gain is real
+    if (const std::uint32_t a = incumbents[x]; gone[a >> 3] >> (a & 7) & 1u) row(a);
+  st.eliminated_entries = rs[r0 + A] - rs[r0] - st.entries;
+  st.eliminated_candidates = A - st.candidates;
 }
 
 PhaseOperators::PhaseOperators(const Model& model, unsigned threads, std::uint32_t columns)
@@ -87,8 +112,10 @@ std::uint64_t PhaseOperators::workspace_bytes(const Model& model, unsigned threa
   const Schedule& sc = model.schedule;
   const std::uint64_t per_class = (std::uint64_t{sc.num_actions()} * 3 + 2) * 4;
   const std::uint64_t classes = std::min<std::uint64_t>(sc.period(), 64);
+  // Elimination: a ceil(|A| / 8)-byte mask and |A| gap codes per phase and state.
+  const std::uint64_t masks = ((std::uint64_t{sc.num_actions()} + 7) / 8 + sc.num_actions()) * sc.period() * model.num_states();
   return std::uint64_t{std::max(threads, 2u)} * sc.num_actions() * 8 + classes * per_class +
-         std::uint64_t{model.num_states()} * 8;
+         std::uint64_t{model.num_states()} * 8 + masks;
 }
 
 // O(1) per phase call (L may be 10^6): the tables this phase reads and writes have the
@@ -114,11 +141,11 @@ SweepStats PhaseOperators::for_states(Workspace& ws, RowFn&& fn) const {
   if (ws.rows.size() < threads_ * A)
     throw std::invalid_argument("the workspace was not made by these operators' workspace()");
   double low = std::numeric_limits<double>::infinity(), high = -low, max_gain = 0.0;
-  std::uint64_t changed = 0, entries = 0, candidates = 0;
+  std::uint64_t changed = 0, entries = 0, candidates = 0, el_entries = 0, el_candidates = 0;
   // Small phases run on one thread: a parallel region costs more than their whole sweep.
   const bool parallel = threads_ > 1 && model_->transitions.nnz() >= kParallelEntries;
 #pragma omp parallel if (parallel) num_threads(threads_) reduction(min : low) reduction(max : high, max_gain) \
-    reduction(+ : changed, entries, candidates)
+    reduction(+ : changed, entries, candidates, el_entries, el_candidates)
   {
     double* q = ws.rows.data() + std::uint64_t(omp_get_thread_num()) * A;
 #pragma omp for schedule(static)
@@ -129,9 +156,11 @@ SweepStats PhaseOperators::for_states(Workspace& ws, RowFn&& fn) const {
       changed += st.changed;
       entries += st.entries;
       candidates += st.candidates;
+      el_entries += st.eliminated_entries;
+      el_candidates += st.eliminated_candidates;
     }
   }
-  return {ChangeRange{low, high}, changed, max_gain, entries, candidates};
+  return {ChangeRange{low, high}, changed, max_gain, entries, candidates, el_entries, el_candidates};
 }
 
 SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi,
@@ -244,14 +273,25 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
 // The one per-phase reduction of Eq. 8 and Eq. 11: Q_t(s, .) = T_t W_{t+1} row by row, then for
 // every (state s, fixed part x) entry i = s X_t + x the max over its free parts, handed with
 // the row and the candidates to `entry(i, q, candidates, best, stats)`, the backend.
+// With `incumbents` (improvement) and elimination on in `ws`, the rows of eliminated
+// candidates are not read (q_row_surviving).
 template <class EntryFn>
-SweepStats PhaseOperators::reduce_phase(std::uint32_t t, const double* Wn, Workspace& ws, EntryFn&& entry) const {
+SweepStats PhaseOperators::reduce_phase(std::uint32_t t, const double* Wn, Workspace& ws, EntryFn&& entry,
+                                        const std::uint32_t* incumbents) const {
   const PhaseTables& next = phase_tables(next_phase(t));
   const PhaseTables& cur = phase_tables(t);
+  const std::uint32_t B = ws.elimination.bytes_per_state;
+  const std::uint8_t* gone = incumbents && B ? ws.elimination.eliminated.at(t).data() : nullptr;
   return for_states(ws, [&](std::uint32_t s, double* q) {
     SweepStats st;
-    st.entries = q_row(next, s, Wn, q);
-    st.candidates = std::uint64_t{cur.fixed_count} * cur.free_count;
+    // Elimination's row skipping is for unmasked models (a masked one reads every row).
+    const std::uint8_t* g = gone && !model_->has_mask() ? gone + std::uint64_t{s} * B : nullptr;
+    if (g && std::any_of(g, g + B, [](std::uint8_t b) { return b != 0; })) {
+      q_row_surviving(next, s, Wn, g, incumbents + std::uint64_t{s} * cur.fixed_count, cur.fixed_count, q, st);
+    } else {
+      st.entries = q_row(next, s, Wn, q);
+      st.candidates = std::uint64_t{cur.fixed_count} * cur.free_count;
+    }
     double released = NAN;  // the max over the state's row, once a hold is released
     for (std::uint32_t x = 0; x < cur.fixed_count; ++x) {
       const FreeParts c{cur.free_offset.data(), cur.free_count, cur.fixed_base[x]};
@@ -288,17 +328,30 @@ SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
                                          bool keep_incumbent, Workspace& ws) const {
   check_phase(t, W, &pi);
   std::uint32_t* act = pi.actions[t].data();
+  const double* Wt = W[t].data();
+  // Elimination records every candidate's gap below the best (one gap code per action, so a
+  // pass rewrites all of its state's codes); settle_elimination compares them with the pass's
+  // threshold.
+  Elimination& el = ws.elimination;
+  std::uint8_t* gaps = el.enabled() ? el.pending.at(t).data() : nullptr;
+  const std::uint32_t A = model_->num_actions(), X = fixed_count(t);
   // Choice backend: pi_t(x, s) <- the choice under the one tie rule.
   const SweepStats all = reduce_phase(t, W[next_phase(t)].data(), ws,
-                      [act, tie, keep_incumbent](std::uint64_t i, const double* q, const FreeParts& c,
-                                                 double best, SweepStats& st) {
+                      [&](std::uint64_t i, const double* q, const FreeParts& c, double best, SweepStats& st) {
     std::uint32_t& a = act[i];
+    st.change.add(best - Wt[i]);
     st.max_gain = std::max(st.max_gain, best - q[a]);
+    if (gaps) {
+      std::uint8_t* g = gaps + (i / X) * A;
+      for (std::uint32_t f = 0; f < c.count; ++f) g[c[f]] = gap_code(best - q[c[f]]);
+    }
     const std::uint32_t chosen = choose(q, c, best, keep_incumbent ? a : kNoIncumbent, tie);
     st.changed += chosen != a;
     a = chosen;
-  });
+  }, el.enabled() ? act : nullptr);
   ++ws.work.improvement_phases, ws.work.improvement_entries += all.entries, ws.work.candidates += all.candidates;
+  ws.work.improvement_candidates += all.candidates;
+  ws.work.eliminated_entries += all.eliminated_entries, ws.work.eliminated_candidates += all.eliminated_candidates;
   return all;
 }
 

@@ -34,6 +34,7 @@ public:
     if (selected_for_ == &pi) selected_for_ = nullptr;
     return ops_.improve_phase(t, W, pi, tie, keep_incumbent, ws_);
   }
+  void settle_elimination(double threshold) { ops_.settle_elimination(ws_, threshold); }
   bool reports() const { return true; }
 
 private:

@@ -2,7 +2,7 @@
 // and solved by AP-PI at tolerance 1e-3, in this process, one stage at a time, with the peak
 // resident memory of each stage (the high-water mark is reset between stages). Entries per
 // second count what the solve touched: every evaluation cycle visits L phases x S rows of the
-// policy, every improvement L x nnz entries; the random-gather bound is measured in the same run.
+// policy, every improvement L x nnz entries less those action elimination skipped (its share is printed); the random-gather bound is measured in the same run.
 // The load's peak is counted above what the process held before it (code, libraries, pools).
 #include "ladder.hpp"
 
@@ -65,14 +65,16 @@ void run_rung(const Rung& rung, const LadderOptions& o) {
   const Outcome& out = r.outcome;
   const double solve_peak = double(cli::peak_rss_bytes());
   const double L = m.period(), k = double(nnz) / double(pairs);
-  const double entries = double(out.sweeps) * L * double(S) * k + double(out.iterations) * L * double(nnz);
+  // What the improvements read: their full nnz less what action elimination skipped.
+  const double entries = double(out.sweeps) * L * double(S) * k + double(out.iterations) * L * double(nnz) -
+                         double(r.work.eliminated_entries);
   const double per_core = entries / out.seconds / o.threads;
   const double g1 = gather_rate(S, 1, 3), gn = gather_rate(S, o.threads, 3);
   fmt::print("{:<28} {:>9} {:>10} {:>11} | {:>6.1f} {:>8.1f} {:>6.0f} | {:>6.2f} {:>8.1f} {:>8.1f} {:>5.2f} | "
-             "{:>7.2f} {:>5} {:>6} {:>8.0f} {:>8.1f} | {:>6.0f} {:>6.0f} {:>4.0f}%  {}\n",
+             "{:>7.2f} {:>5} {:>6} {:>8.0f} {:>8.1f} {:>13} | {:>6.0f} {:>6.0f} {:>4.0f}%  {}\n",
              rung.label, S, pairs, nnz, gen_s, mib(gen_peak), mib(file_bytes), load_s,
              mib(model_bytes), mib(load_peak), load_peak / model_bytes, out.seconds, out.iterations,
-             out.sweeps, per_core / 1e6, mib(solve_peak), g1 / 1e6, gn / 1e6,
+             out.sweeps, per_core / 1e6, mib(solve_peak), cli::eliminated_share(r.work), g1 / 1e6, gn / 1e6,
              100.0 * per_core * o.threads / gn, out.converged() ? "converged" : "NOT CONVERGED");
   std::fflush(stdout);
 }
@@ -107,9 +109,9 @@ int run_ladder(const LadderOptions& o) {
   }
   fmt::print("scale ladder: AP-PI at tolerance 1e-3 (gamma 0.9 for the random rungs), {} thread(s)\n",
              o.threads);
-  fmt::print("{:<28} {:>9} {:>10} {:>11} | {:>6} {:>8} {:>6} | {:>6} {:>8} {:>8} {:>5} | {:>7} {:>5} {:>6} {:>8} {:>8} | {:>6} {:>6} {:>5}\n",
+  fmt::print("{:<28} {:>9} {:>10} {:>11} | {:>6} {:>8} {:>6} | {:>6} {:>8} {:>8} {:>5} | {:>7} {:>5} {:>6} {:>8} {:>8} {:>13} | {:>6} {:>6} {:>5}\n",
              "rung", "states", "pairs", "entries", "gen s", "gen MiB", "MiB", "load s", "model", "load", "ratio",
-             "solve s", "iters", "sweeps", "M/s/core", "solveMiB", "g1 M/s", "gN M/s", "of gN");
+             "solve s", "iters", "sweeps", "M/s/core", "solveMiB", "elim entr/cand", "g1 M/s", "gN M/s", "of gN");
   for (const Rung& rung : rungs) run_rung(rung, o);
   return 0;
 }

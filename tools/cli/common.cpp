@@ -157,6 +157,9 @@ void add_common_options(CLI::App& app, CommonOptions& o, bool with_seed, bool so
   app.add_option_function<std::string>("--memory-limit", [&limits](const std::string& s) { limits.memory_limit = parse_bytes(s); },
                                        fmt::format("refuse work needing more memory (default: 3/4 of RAM, here {}), e.g. 8G",
                                                    format_bytes(default_memory_limit())));
+  if (solving)
+    app.add_flag_callback("--no-elimination", [&r] { r.elimination = false; },
+                          "AP-PI: no action elimination (every improvement reads every candidate's row; same policy up to ties, same bound)");
   app.add_flag("--progress", o.progress, "progress line on stderr even when it is not a terminal");
   if (with_seed)
     app.add_option_function<std::string>(

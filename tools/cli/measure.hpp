@@ -5,9 +5,23 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
+#include "apsolve/operators.hpp"
+
 namespace apsolve::cli {
+
+// "entries% / candidates%": the share of the improvement's work that action elimination skipped.
+inline std::string eliminated_share(const WorkCounts& w) {
+  const auto pct = [](std::uint64_t skipped, std::uint64_t done) {
+    return skipped + done ? 100.0 * double(skipped) / double(skipped + done) : 0.0;
+  };
+  return fmt::format("{:.0f}%/{:.0f}%", pct(w.eliminated_entries, w.improvement_entries),
+                     pct(w.eliminated_candidates, w.improvement_candidates));
+}
 
 // The median, ignoring NaNs (NaN when nothing is left).
 inline double median(std::vector<double> v) {

@@ -70,6 +70,9 @@ public:
   SweepStats optimal_phase(std::uint32_t t, ValueTables& W) const;
   SweepStats improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie,
                            bool keep_incumbent = true) const;
+  // Action elimination on this rank's rows (PhaseOperators'); the threshold is global.
+  void enable_elimination() const;
+  void settle_elimination(double threshold) const;
   // One L-cycle; max |W_0 new - old| over all ranks.
   ChangeRange evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const;
   ChangeRange optimal_cycle(ValueTables& W) const;
