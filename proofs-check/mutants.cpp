@@ -93,15 +93,13 @@ public:
   }
 };
 
-// Over-eager action elimination: the enclosure of W* - W taken as the pass's per-step change
-// range itself, without the 1 / (1 - gamma) of the contraction (a gain read as an error).
-class EliminationNoContraction final : public PhaseOperators {
+// Over-eager action elimination: a threshold of rounding only, as if the tables were exact
+// (W* - W taken as 0): every candidate below its entry's best is eliminated after one pass.
+class EliminationNoEnclosure final : public PhaseOperators {
 public:
   using PhaseOperators::PhaseOperators;
-  double elimination_threshold(const apsolve::ChangeRange& delta, double table_bound, double rounding) const override {
-    if (delta.empty()) return std::numeric_limits<double>::infinity();
-    const double g = model().discount;
-    return g * (std::max(delta.high, 0.0) - std::max(std::min(delta.low, 0.0), -table_bound)) + 2.0 * rounding;
+  double elimination_threshold(const apsolve::ChangeRange& delta, double, double rounding) const override {
+    return delta.empty() ? std::numeric_limits<double>::infinity() : 2.0 * rounding;
   }
 };
 
@@ -124,9 +122,9 @@ const std::vector<Mutant>& mutants() {
        factory<NextPhaseIsT>()},
       {"bound-discount-power", "the certified bound uses gamma^(2L) instead of gamma^L",
        factory<BoundDiscountPower>()},
-      {"elimination-no-contraction",
-       "action elimination's enclosure of W* - W drops the 1 / (1 - gamma) of the contraction (over-eager)",
-       factory<EliminationNoContraction>()},
+      {"elimination-no-enclosure",
+       "action elimination takes the tables as exact (threshold: rounding only), so it is over-eager",
+       factory<EliminationNoEnclosure>()},
       {"improve-argmin", "improvement (Eq. 8) picks the worst free part instead of the best",
        factory<ImproveArgmin>()},
   };

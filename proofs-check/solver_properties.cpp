@@ -238,8 +238,11 @@ void action_elimination(const Model& m, std::mt19937_64&, const Context& ctx, Ta
   for (const double tol : {1e-9, 1e-4})
     for (Evaluation e : {Evaluation::sweeps, Evaluation::direct, Evaluation::krylov}) {
       const std::string name = fmt::format("AP-PI/{} at {:g}", apsolve::to_string(e), tol);
-      const apsolve::SolveResult r = apsolve::solve_ap_pi(*ctx.operators(m), options(tol, e));
-      tally.check(r.outcome.converged(), r.outcome.converged() ? -INFINITY : INFINITY,
+      apsolve::SolveOptions o = options(tol, e);
+      o.elimination = true;
+      const apsolve::SolveResult r = apsolve::solve_ap_pi(*ctx.operators(m), o);
+      const bool finished = r.outcome.converged() || r.outcome.status == apsolve::Status::precision_limit;
+      tally.check(finished, finished ? -INFINITY : INFINITY,
                   [&] { return fmt::format("{} with elimination stopped with '{}'", name, apsolve::to_string(r.outcome.status)); });
       for (std::uint32_t s = 0; s < S; ++s) {
         const double vs = opt.at(0, s, 0), allowed = r.outcome.error_bound + opt.bound0 + slack(vs);

@@ -52,7 +52,7 @@ TEST_CASE("action elimination: the optimum with and without it, in every AP-PI c
       CAPTURE(seed);
       if (cfg.value_iteration) {  // AP-VI has no improvement to eliminate from: refused, not ignored
         SolveOptions o;
-        o.elimination = false;
+        o.elimination = true;
         CHECK_THROWS_AS(solve_ap_vi(m, o), std::invalid_argument);
         continue;
       }
@@ -62,6 +62,7 @@ TEST_CASE("action elimination: the optimum with and without it, in every AP-PI c
         o.limits.tolerance = tol;
         o.evaluation = cfg.evaluation;
         o.limits.max_iterations = 100000;
+        o.elimination = true;
         const SolveResult on = solve_ap_pi(m, o);
         o.elimination = false;
         const SolveResult off = solve_ap_pi(m, o);
@@ -111,6 +112,7 @@ TEST_CASE("action elimination skips most of the improvement work on a larger sta
   SolveOptions o;
   o.limits.tolerance = 1e-8;
   o.evaluation = Evaluation::sweeps;
+  o.elimination = true;
   const SolveResult on = solve_ap_pi(m, o);
   o.elimination = false;
   const SolveResult off = solve_ap_pi(m, o);

@@ -288,14 +288,14 @@ int main(int argc, char** argv) {
     }
 
     // Total solve times.
-    fmt::print("\nsolve to a certified bound of 1e-6 (-e: without action elimination)\n");
+    fmt::print("\nsolve to a certified bound of 1e-6 (+e: with action elimination)\n");
     // elim: the share of the improvement's entries (and candidates) that action elimination skipped.
     fmt::print("  {:<16} {:>10} {:>7} {:>8} {:>14} {:>11} {:>13}  {}\n", "method", "seconds", "iters", "sweeps", "objective",
                "bound", "elim entr/cand", "status");
     struct M { const char* name; bool vi; Evaluation ev; bool elimination; };
-    for (const M m : {M{"ap-pi/sweeps", false, Evaluation::sweeps, true}, M{"ap-pi/sweeps -e", false, Evaluation::sweeps, false},
-                      M{"ap-pi/krylov", false, Evaluation::krylov, true}, M{"ap-pi/direct", false, Evaluation::direct, true},
-                      M{"ap-vi", true, Evaluation::automatic, true}}) {
+    for (const M m : {M{"ap-pi/sweeps", false, Evaluation::sweeps, false}, M{"ap-pi/sweeps +e", false, Evaluation::sweeps, true},
+                      M{"ap-pi/krylov", false, Evaluation::krylov, false}, M{"ap-pi/direct", false, Evaluation::direct, false},
+                      M{"ap-vi", true, Evaluation::automatic, false}}) {
       SolveOptions o;
       o.limits.tolerance = 1e-6;
       o.evaluation = m.ev;  // AP-VI has none: automatic, which it accepts

@@ -33,7 +33,7 @@ struct Request {
   Limits limits;                 // tolerance, caps, threads, memory limit, stop flag, progress
   Evaluation evaluation = Evaluation::automatic;  // AP-PI only
   double tie_tolerance = kDefaultTieTolerance;    // AP-PI only
-  bool elimination = true;  // AP-PI only: action elimination in the improvement (docs/algorithms.md)
+  bool elimination = false;  // AP-PI only: action elimination in the improvement (docs/algorithms.md)
   // AP-PI: a random initial policy pi^0 (Algorithm 1); the stationary baseline: its search.
   std::optional<std::uint64_t> seed;
   // Baselines: bytes the problem a method builds may take (unset: the memory limit).

@@ -101,8 +101,9 @@ struct SolveOptions {
   double tie_tolerance = kDefaultTieTolerance;    // AP-PI only
   std::optional<std::uint64_t> initial_policy_seed;  // random pi^0 (Algorithm 1); AP-PI only
   // Action elimination in the improvement (docs/algorithms.md): skips candidates proved never
-  // optimal; the policy (up to ties) and the certified bound do not depend on it. AP-PI only.
-  bool elimination = true;
+  // optimal; the policy (up to ties) and the certified bound do not depend on it. AP-PI only;
+  // off by default until its bookkeeping costs less than the rows it saves (docs/algorithms.md).
+  bool elimination = false;
 };
 
 // The options of evaluate_policy: it has no improvement step, hence no ties and no pi^0.

@@ -71,7 +71,7 @@ void admit_request(const Request& r) {
                                      r.method, kPropertyBaseline));
     if (r.evaluation != Evaluation::automatic) add(fmt::format("an evaluation method ({})", to_string(r.evaluation)));
     if (r.tie_tolerance != kDefaultTieTolerance) add(fmt::format("a tie tolerance ({:g})", r.tie_tolerance));
-    if (!r.elimination) add("an elimination switch");
+    if (r.elimination) add("action elimination");
     if (r.seed) add(fmt::format("a seed ({})", *r.seed));
     if (r.budget && r.method != kPropertyBaseline) add("a budget (it bounds the augmented baseline)");
     if (!unused.empty())
@@ -97,9 +97,9 @@ void admit_request(const Request& r) {
       throw RequestError(e.what());
     }
   }
-  if (is_baseline(r.method) && !r.elimination)
+  if (is_baseline(r.method) && r.elimination)
     throw RequestError(fmt::format("the {} baseline has no AP-PI improvement to eliminate actions from, but was given "
-                                   "an elimination switch", r.method));
+                                   "action elimination", r.method));
   if (is_baseline(r.method) && (r.evaluation != Evaluation::automatic || r.tie_tolerance != kDefaultTieTolerance))
     throw RequestError(fmt::format("the {} baseline has no AP-PI evaluation or improvement ties, but was given {}",
                                    r.method, r.evaluation != Evaluation::automatic

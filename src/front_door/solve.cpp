@@ -129,7 +129,7 @@ Answer evaluate(const Model& model, const PeriodicPolicy& policy, const Request&
   Request r = request;
   r.method = "ap-pi";  // the options of an evaluation are AP-PI's: limits and evaluation
   admit_request(r);
-  if (request.seed || request.budget || request.tie_tolerance != kDefaultTieTolerance || !request.elimination)
+  if (request.seed || request.budget || request.tie_tolerance != kDefaultTieTolerance || request.elimination)
     throw RequestError("an evaluation has no initial policy, budget, improvement ties or action elimination");
   admit_model(model, source);
   EvaluationResult ev = evaluate_policy(model, policy, EvaluationOptions{request.limits, request.evaluation});
@@ -155,7 +155,7 @@ Comparison compare(const Model& model, const Request& request, const std::string
     } else {  // AP-PI's own options stay with AP-PI
       r.evaluation = Evaluation::automatic;
       r.tie_tolerance = kDefaultTieTolerance;
-      r.elimination = true;
+      r.elimination = false;
     }
     CompareRow row;
     row.method = name;

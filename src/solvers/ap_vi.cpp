@@ -19,7 +19,7 @@ void check_ap_vi_options(const SolveOptions& options) {
     unused += fmt::format("{}an evaluation method ({})", unused.empty() ? "" : ", ", to_string(options.evaluation));
   if (options.tie_tolerance != SolveOptions{}.tie_tolerance)
     unused += fmt::format("{}a tie tolerance ({:g})", unused.empty() ? "" : ", ", options.tie_tolerance);
-  if (!options.elimination) unused += fmt::format("{}an elimination switch", unused.empty() ? "" : ", ");
+  if (options.elimination) unused += fmt::format("{}action elimination", unused.empty() ? "" : ", ");
   if (options.initial_policy_seed)
     unused += fmt::format("{}an initial-policy seed ({})", unused.empty() ? "" : ", ", *options.initial_policy_seed);
   if (!unused.empty())

@@ -158,8 +158,8 @@ void add_common_options(CLI::App& app, CommonOptions& o, bool with_seed, bool so
                                        fmt::format("refuse work needing more memory (default: 3/4 of RAM, here {}), e.g. 8G",
                                                    format_bytes(default_memory_limit())));
   if (solving)
-    app.add_flag_callback("--no-elimination", [&r] { r.elimination = false; },
-                          "AP-PI: no action elimination (every improvement reads every candidate's row; same policy up to ties, same bound)");
+    app.add_flag_callback("--elimination", [&r] { r.elimination = true; },
+                          "AP-PI: action elimination (improvements skip the rows of candidates proved never optimal; same policy up to ties, same bound)");
   app.add_flag("--progress", o.progress, "progress line on stderr even when it is not a terminal");
   if (with_seed)
     app.add_option_function<std::string>(
