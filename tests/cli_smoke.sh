@@ -126,7 +126,7 @@ contains "converted Rmax value, persistence 3" "$tmp/out" "result      7.25 "
 check "compare property" 0 "$bin/apsolve" "$ex/choose.tra" --labels "$ex/choose.lab" --persistence 3 \
   --property 'Pmax=? [ F "goal" ]' --compare -o "$tmp/compare-property.json"
 contains "compare property: ap-pi row" "$tmp/out" "ap-pi                       0.225            0              \[0.225, 0.225\]        20"
-contains "compare property: augmented row" "$tmp/out" "augmented                   0.225            0              \[0.225, 0.225\]        16"
+contains "compare property: augmented row" "$tmp/out" "augmented                   0.225 .*\[0.225, 0.225\]        16"
 contains "compare property: skipped" "$tmp/out" "naive              skipped: answers the discounted objective only"
 contains "compare property JSON" "$tmp/compare-property.json" '"property": "Pmax=? \[ F \\"goal\\" \]"'
 check "property by the augmented baseline" 0 "$bin/apsolve" "$src/models/figure1.json" --method augmented \

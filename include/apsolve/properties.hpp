@@ -5,8 +5,9 @@
 // policy table entry (docs/algorithms.md, "Properties").
 //
 // Unbounded properties are certified: graph precomputation (probability 0 and 1), end
-// components collapsed, then interval iteration (probabilities, long-run averages) or optimistic
-// value iteration (expected rewards); `lower` <= value <= `upper` for the optimum. Bounded ones
+// components collapsed, then policy iteration whose bounds one sweep checks (P[F], P[U], R[F]),
+// else interval iteration (probabilities, long-run averages) or optimistic value iteration
+// (expected rewards); `lower` <= value <= `upper` for the optimum. Bounded ones
 // (F<=k, U<=k, C<=k) are backward induction, exact up to rounding, one decision rule per step.
 #pragma once
 #include <cstdint>

@@ -90,6 +90,17 @@ struct Iteration {
   Status status = Status::iteration_limit;
   std::uint64_t sweeps = 0;
 };
+// One Gauss-Seidel sweep G of x over the system with the given constants; returns max |change|.
+// best (if not null) receives each class's optimal candidate.
+double sweep(const System& sys, const std::vector<double>& constant, bool maximise, std::vector<double>& x,
+             std::vector<std::uint64_t>* best);
+
+// Policy iteration (policy_iteration.cpp) from a proper (attractor) policy, each policy solved
+// by BiCGSTAB; on success `it` holds lo <= optimum <= hi, checked by G(lo) >= lo, G(hi) <= hi
+// (lo no lower than `floor`), its best candidates and the sweeps spent. False: no certificate
+// (LRA's stay rows, no proper policy, a solve that failed, a check that failed, the stop flag).
+bool policy_iteration(const System& sys, bool maximise, double floor, const Limits& limits, Iteration& it);
+
 // Interval iteration (Gauss-Seidel) of x = opt_rows(constant + P x), lo from lo0. hi from hi0
 // when `hi0_sound` (an a-priori upper bound), else (expected rewards) from the sound bound of
 // k-step reward and stay probability once the lower iterates settle (iteration.cpp). Stops when

@@ -63,10 +63,6 @@ System make_system(const Product& p, const std::vector<std::uint32_t>& cls, std:
   return sys;
 }
 
-namespace {
-
-// One Gauss-Seidel sweep of x over the system with the given constants; returns max |change|.
-// best (if not null) receives each class's optimal candidate.
 double sweep(const System& sys, const std::vector<double>& constant, bool maximise,
              std::vector<double>& x, std::vector<std::uint64_t>* best) {
   double change = 0.0;
@@ -86,6 +82,8 @@ double sweep(const System& sys, const std::vector<double>& constant, bool maximi
   }
   return change;
 }
+
+namespace {
 
 // A sound upper bound for expected rewards (the quotient's classes all leave it almost surely:
 // every policy for max, the given proper policy `best` for min). After k Jacobi steps from 0,
@@ -145,6 +143,10 @@ Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool
   it.best.assign(C, 0);
   bool have_hi = hi0_sound;
   if (have_hi) it.hi.assign(C, hi0);
+  if (policy_iteration(sys, maximise, lo0, limits, it)) {  // certified bounds from its solution
+    for (std::uint32_t c = 0; c < C && have_hi; ++c) it.hi[c] = std::min(it.hi[c], hi0);  // both sound
+    have_hi = true;
+  }
   std::uint64_t bound_budget = 1000;  // steps of the upper bound's attempt, doubled on failure
   double settle_at = tol;  // rewards: bound from above once the lower iterates change by less
   auto width = [&] {
