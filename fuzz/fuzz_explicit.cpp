@@ -74,7 +74,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const Model again = load_explicit_model(back, options);
     if (again.num_states() != model->num_states() || again.num_actions() != model->num_actions() ||
-        again.transitions.value() != model->transitions.value() || again.reward != model->reward)
+        again.transitions.value() != model->transitions.value() || again.reward != model->reward ||
+        again.available != model->available)
       fuzz::fail(kName, "the written model reads back differently");
   });
   return 0;

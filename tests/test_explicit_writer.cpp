@@ -48,6 +48,7 @@ void check_same(const Model& m, const Model& b, ExplicitDialect dialect) {
   CHECK(b.transitions.value() == m.transitions.value());  // bit for bit
   CHECK(b.reward == m.reward);
   CHECK(b.initial == m.initial);
+  CHECK(b.available == m.available);
   REQUIRE(b.factors.size() == 1);
   for (std::uint32_t a = 0; a < m.num_actions(); ++a)
     CHECK(b.factors[0].values[a] == (dialect == ExplicitDialect::storm ? std::to_string(a)
@@ -99,6 +100,42 @@ TEST_CASE("explicit writers: random models with non-round doubles, every bit pre
       INFO("seed ", seed, " dialect ", static_cast<int>(d));
       check_same(m, round_trip(m, d, dir.path), d);
     }
+  }
+}
+
+TEST_CASE("explicit writers: state-dependent choices are a state's first choices, written and read back") {
+  support::TempDir dir("explicit-write-masks");
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    Model m = ref::with_random_mask(ref::random_model(9, {4}, {1}, 3, 0.9, seed), 0.5, seed, true);
+    for (double& r : m.reward) r = std::max(r, 0.0);
+    m.initial.assign(m.num_states(), 0.0);
+    m.initial[1] = 1.0;
+    REQUIRE(m.has_mask());
+    for (ExplicitDialect d : kDialects) {
+      INFO("seed ", seed, " dialect ", static_cast<int>(d));
+      check_same(m, round_trip(m, d, dir.path), d);
+    }
+  }
+  // Another mask: each state's available rows become its choices 0 ... k-1 in order, a
+  // faithful MDP whose choices are numbered anew.
+  Model m = ref::with_random_mask(ref::random_model(9, {4}, {1}, 3, 0.9, 7), 0.5, 7);
+  for (double& r : m.reward) r = std::max(r, 0.0);
+  m.initial.assign(m.num_states(), 0.0);
+  m.initial[0] = 1.0;
+  const Model b = round_trip(m, ExplicitDialect::prism, dir.path);
+  const std::uint32_t A = m.num_actions();
+  REQUIRE(b.num_actions() <= A);
+  for (std::uint32_t s = 0; s < m.num_states(); ++s) {
+    std::uint32_t c = 0;
+    for (std::uint32_t a = 0; a < A; ++a) {
+      if (!m.is_available(m.row(s, a))) continue;
+      INFO("state ", s, " action ", a, " choice ", c);
+      REQUIRE(b.is_available(b.row(s, c)));
+      CHECK(b.reward[b.row(s, c)] == m.reward[m.row(s, a)]);
+      CHECK(b.transitions.row_length(b.row(s, c)) == m.transitions.row_length(m.row(s, a)));
+      ++c;
+    }
+    for (; c < b.num_actions(); ++c) CHECK_FALSE(b.is_available(b.row(s, c)));
   }
 }
 

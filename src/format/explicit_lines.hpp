@@ -225,12 +225,10 @@ private:
 class ChoiceNames {
 public:
   void see(std::uint64_t state, std::uint64_t choice, std::string_view name) {
-    if (state == 0) {
-      if (names_.size() <= choice) names_.resize(choice + 1);
-      names_[choice] = name;
-    } else if (choice >= names_.size() || names_[choice] != name) {
-      agree_ = false;
-    }
+    (void)state;  // a state with fewer choices names only its first ones
+    if (names_.size() <= choice) names_.resize(choice + 1);
+    if (names_[choice].empty()) names_[choice] = name;
+    else if (names_[choice] != name) agree_ = false;
   }
   void unnamed() { all_named_ = false; }
   std::vector<std::string> values(std::uint64_t choices) const {
@@ -243,7 +241,7 @@ public:
   }
 
 private:
-  std::vector<std::string> names_;  // state 0's
+  std::vector<std::string> names_;  // choice j's name, from the first state that has it
   bool all_named_ = true, agree_ = true;
 };
 

@@ -100,9 +100,6 @@ void write_explicit_model(const Model& m, const fs::path& path, ExplicitDialect 
   const std::string where = path.string();
   const std::uint32_t S = m.num_states(), A = m.num_actions();
   if (chain && A != 1) throw std::invalid_argument("a Markov chain has one action");
-  if (m.has_mask())  // docs/algorithms.md, "State-dependent choices"
-    throw InputError(where, "", "writing PRISM's or Storm's files of a model with unavailable pairs (\"next\": null) "
-                                "is not supported yet; fa-mdp/1 and the binary container hold them");
   for (double r : m.reward)
     if (r < 0)
       throw InputError(where, "", fmt::format("the model has a negative reward ({}): explicit reward structures are "
@@ -121,6 +118,15 @@ void write_explicit_model(const Model& m, const fs::path& path, ExplicitDialect 
   const auto entries = [&](std::uint64_t row, auto&& f) {
     for (std::uint64_t k = P.row_start()[row]; k < P.row_start()[row + 1]; ++k) f(P.column()[k], P.value()[k]);
   };
+  // A state's choices are its available rows, numbered 0 ... k-1 in the order of the joint
+  // actions (docs/formats.md, "State-dependent choices"): a mask that keeps each state's first
+  // actions, as the readers make it, reads back to the same model.
+  std::uint64_t choices = 0;
+  for (std::uint64_t row = 0; row < P.num_rows(); ++row) choices += m.is_available(row);
+  const auto each_choice = [&](std::uint32_t s, auto&& f) {
+    for (std::uint32_t a = 0, c = 0; a < A; ++a)
+      if (m.is_available(m.row(s, a))) f(a, c++);
+  };
   // Per state, the ids of the labels it carries.
   std::vector<std::vector<std::uint32_t>> carried(S);
   for (std::uint32_t id = 0; id < labels.size(); ++id)
@@ -134,36 +140,37 @@ void write_explicit_model(const Model& m, const fs::path& path, ExplicitDialect 
     std::replace_if(name.begin(), name.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
     const bool rewards = std::any_of(m.reward.begin(), m.reward.end(), [](double r) { return r != 0; });
     o.print("// {} (written by apsolve)\n@type: {}\n@parameters\n\n@reward_models\n{}\n@nr_states\n{}\n@nr_choices\n{}\n"
-            "@model\n", name, chain ? "DTMC" : "MDP", rewards ? "reward" : "", S, P.num_rows());
+            "@model\n", name, chain ? "DTMC" : "MDP", rewards ? "reward" : "", S, choices);
     for (std::uint32_t s = 0; s < S; ++s) {
       o.print("state {}", s);
       if (rewards && chain) o.print(" [{}]", m.reward[s]);
       for (std::uint32_t id : carried[s]) o.print(" {}", labels[id].name);
       o.print("\n");
-      for (std::uint32_t a = 0; a < A; ++a) {
+      each_choice(s, [&](std::uint32_t a, std::uint32_t) {
         o.print("\taction {}", actions[a]);
         if (rewards && !chain) o.print(" [{}]", m.reward[m.row(s, a)]);
         o.print("\n");
         entries(m.row(s, a), [&](std::uint32_t t, double p) { o.print("\t\t{} : {}\n", t, p); });
-      }
+      });
     }
   } else {
     const bool prism = dialect == ExplicitDialect::prism;
     Out& tra = *outs[0];
     if (prism) {
       if (chain) tra.print("{} {}\n", S, P.nnz());
-      else tra.print("{} {} {}\n", S, P.num_rows(), P.nnz());
+      else tra.print("{} {} {}\n", S, choices, P.nnz());
     } else {
       tra.print("{}\n", chain ? "dtmc" : "mdp");
     }
     for (std::uint32_t s = 0; s < S; ++s)
-      for (std::uint32_t a = 0; a < A; ++a)
+      each_choice(s, [&](std::uint32_t a, std::uint32_t c) {
         entries(m.row(s, a), [&](std::uint32_t t, double p) {
           if (chain) tra.print("{} {} {}", s, t, p);
-          else tra.print("{} {} {} {}", s, a, t, p);
+          else tra.print("{} {} {} {}", s, c, t, p);
           if (prism && named) tra.print(" {}\n", actions[a]);
           else tra.print("\n");
         });
+      });
     Out& lab = *outs[1];
     if (prism) {
       for (std::uint32_t id = 0; id < labels.size(); ++id) lab.print("{}{}=\"{}\"", id ? " " : "", id, labels[id].name);
@@ -189,19 +196,20 @@ void write_explicit_model(const Model& m, const fs::path& path, ExplicitDialect 
       // as that reward itself, so the double comes back exactly.
       std::uint64_t n = 0;
       for (std::uint32_t s = 0; s < S; ++s)
-        for (std::uint32_t a = 0; a < A; ++a)
+        each_choice(s, [&](std::uint32_t a, std::uint32_t) {
           if (m.reward[m.row(s, a)] != 0) n += chain ? 1 : P.row_length(m.row(s, a));
+        });
       if (prism) {
         if (chain) rew.print("{} {}\n", S, n);
-        else rew.print("{} {} {}\n", S, P.num_rows(), n);
+        else rew.print("{} {} {}\n", S, choices, n);
       }
       for (std::uint32_t s = 0; s < S; ++s)
-        for (std::uint32_t a = 0; a < A; ++a) {
+        each_choice(s, [&](std::uint32_t a, std::uint32_t c) {
           const double r = m.reward[m.row(s, a)];
-          if (r == 0) continue;
+          if (r == 0) return;
           if (chain) rew.print("{} {}\n", s, r);
-          else entries(m.row(s, a), [&](std::uint32_t t, double) { rew.print("{} {} {} {}\n", s, a, t, r); });
-        }
+          else entries(m.row(s, a), [&](std::uint32_t t, double) { rew.print("{} {} {} {}\n", s, c, t, r); });
+        });
     }
     if (files.size() > next) {  // .sta: the names as they are where none has a blank, else the indices
       Out& sta = *outs[next];

@@ -32,6 +32,12 @@ System make_system(const Product& p, const std::vector<std::uint32_t>& cls, std:
   for (std::uint64_t v = 0; v < p.nodes(); ++v)
     if (cls[v] != kNone) members[fill[cls[v]]++] = v;
 
+  // At most the product's rows and entries (and one stay row per class): reserved once, as
+  // growing by doubling moves and faults in up to twice the system at 10^7 entries.
+  const std::uint64_t rows = p.M.num_rows() + (stay_lo.empty() ? 0 : classes);
+  sys.entry_class.reserve(p.M.nnz()), sys.entry_p.reserve(p.M.nnz());
+  sys.entry_start.reserve(rows + 1), sys.constant_lo.reserve(rows), sys.constant_hi.reserve(rows);
+  sys.source_row.reserve(rows), sys.class_start.reserve(classes + 1);
   for (std::uint32_t c = 0; c < classes; ++c) {
     for (std::uint64_t m = member_start[c]; m < member_start[c + 1]; ++m) {
       const std::uint64_t v = members[m];

@@ -21,19 +21,36 @@ namespace {
 
 using Matrix = Eigen::SparseMatrix<double, Eigen::RowMajor, std::int64_t>;
 
-// I - P_pi over the classes, pi[c] the chosen candidate of class c.
-Matrix leaving_matrix(const System& sys, const std::vector<std::uint64_t>& pi) {
+// I - P_pi over the classes, pi[c] the chosen candidate of class c, written straight into the
+// compressed rows (no triplets: at 10^7 entries their sort and conversion cost more than the
+// solves), each row's columns sorted, self-loops merged into the diagonal.
+void leaving_matrix(const System& sys, const std::vector<std::uint64_t>& pi, Matrix& M) {
   const std::uint32_t C = sys.classes();
-  std::vector<Eigen::Triplet<double, std::int64_t>> t;
+  std::uint64_t nnz = C;
+  for (std::uint32_t c = 0; c < C; ++c)
+    if (sys.class_start[c] != sys.class_start[c + 1]) nnz += sys.entry_start[pi[c] + 1] - sys.entry_start[pi[c]];
+  M.resize(C, C);
+  M.resizeNonZeros(static_cast<Eigen::Index>(nnz));
+  std::int64_t* outer = M.outerIndexPtr();
+  std::int64_t* inner = M.innerIndexPtr();
+  double* value = M.valuePtr();
+  std::int64_t k = 0;
   for (std::uint32_t c = 0; c < C; ++c) {
-    t.emplace_back(c, c, 1.0);
+    outer[c] = k;
+    const std::int64_t diagonal = k++;
+    inner[diagonal] = c, value[diagonal] = 1.0;
     if (sys.class_start[c] == sys.class_start[c + 1]) continue;
-    for (std::uint64_t j = sys.entry_start[pi[c]]; j < sys.entry_start[pi[c] + 1]; ++j)
-      t.emplace_back(c, sys.entry_class[j], -sys.entry_p[j]);
+    for (std::uint64_t j = sys.entry_start[pi[c]]; j < sys.entry_start[pi[c] + 1]; ++j) {
+      if (sys.entry_class[j] == c) value[diagonal] -= sys.entry_p[j];
+      else inner[k] = sys.entry_class[j], value[k++] = -sys.entry_p[j];
+    }
+    // Sort the row by column (rows are short: insertion sort, values alongside).
+    for (std::int64_t a = diagonal + 1; a < k; ++a)
+      for (std::int64_t b = a; b > diagonal && inner[b - 1] > inner[b]; --b)
+        std::swap(inner[b - 1], inner[b]), std::swap(value[b - 1], value[b]);
   }
-  Matrix M(C, C);
-  M.setFromTriplets(t.begin(), t.end());  // duplicates (the diagonal) are summed
-  return M;
+  outer[C] = k;
+  M.data().resize(k);
 }
 
 // A proper policy: classes attracted backwards from the candidates that leave the system with
@@ -100,7 +117,7 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
     if (!changed) tight = true, solver.setTolerance(1e-14);  // stable: solve it once more, tightly
     if (improvements++ >= cap) return false;
     for (std::uint32_t c = 0; c < C; ++c) b[c] = sys.class_start[c] == sys.class_start[c + 1] ? 0.0 : sys.constant_lo[pi[c]];
-    if (changed) M = leaving_matrix(sys, pi), solver.compute(M);
+    if (changed) leaving_matrix(sys, pi, M), solver.compute(M);
     x = solver.solveWithGuess(b, x);
     if (!x.allFinite()) return false;  // not proper after all, or BiCGSTAB broke down
     std::vector<double> xv(x.data(), x.data() + C);

@@ -46,7 +46,7 @@ apsolve::Model random_model(std::uint32_t S, std::vector<std::uint32_t> sizes,
   return m;
 }
 
-apsolve::Model with_random_mask(apsolve::Model m, double fraction, std::uint64_t seed) {
+apsolve::Model with_random_mask(apsolve::Model m, double fraction, std::uint64_t seed, bool prefix) {
   std::mt19937_64 rng(seed);
   auto u01 = [&] { return double(rng() >> 11) * 0x1.0p-53; };
   const std::uint32_t S = m.num_states(), A = m.num_actions();
@@ -54,7 +54,10 @@ apsolve::Model with_random_mask(apsolve::Model m, double fraction, std::uint64_t
   for (std::uint32_t s = 0; s < S; ++s) {
     const auto keep = static_cast<std::uint32_t>(rng() % A);  // one pair of each state stays
     for (std::uint32_t a = 0; a < A; ++a)
-      if (a != keep && u01() < fraction) m.available[std::uint64_t{s} * A + a] = false;
+      if (prefix ? a > keep && u01() < fraction : a != keep && u01() < fraction) m.available[std::uint64_t{s} * A + a] = false;
+    if (prefix)  // the state's first actions, as PRISM's and Storm's choices are
+      for (std::uint32_t a = 1; a < A; ++a)
+        m.available[std::uint64_t{s} * A + a] = m.available[std::uint64_t{s} * A + a] && m.available[std::uint64_t{s} * A + a - 1];
   }
   const auto& P = m.transitions;
   apsolve::TransitionBuilder b;

@@ -46,8 +46,9 @@ apsolve::Model random_model(std::uint32_t S, std::vector<std::uint32_t> sizes,
                             double gamma, std::uint64_t seed);
 
 // The same model with each pair unavailable with probability `fraction` (its row emptied,
-// reward 0), every state keeping at least one available pair: state-dependent choices.
-apsolve::Model with_random_mask(apsolve::Model m, double fraction, std::uint64_t seed);
+// reward 0), every state keeping at least one available pair: state-dependent choices. With
+// `prefix`, each state keeps its first actions only (as PRISM's and Storm's choices are).
+apsolve::Model with_random_mask(apsolve::Model m, double fraction, std::uint64_t seed, bool prefix = false);
 
 // Definition 1 and Eq. 4 on mixed-radix joint actions, first factor most significant.
 struct Digits {
