@@ -90,7 +90,8 @@ struct HorizonOptions {
 struct PropertyOptions {
   // tolerance: the width the enclosure [lower, upper] of every phase-0 value must reach;
   // max_iterations caps the sweeps of each iterative phase (unset: 10^7); memory_limit bounds
-  // the product; stop interrupts. threads and progress do not apply (the solver is serial).
+  // the product; stop interrupts; threads split policy iteration's improvement steps (the
+  // sweeps are serial). progress does not apply.
   Limits limits = limits_with_tolerance(1e-6);
   HorizonOptions horizon;
 };

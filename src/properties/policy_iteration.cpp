@@ -13,6 +13,8 @@
 #include <cmath>
 #include <deque>
 
+#include <omp.h>
+
 #include "detail.hpp"
 
 namespace apsolve::property_detail {
@@ -110,6 +112,8 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
   solver.setTolerance(1e-9);  // loose while the policy changes; the last solve is tightened
   solver.setMaxIterations(std::max<Eigen::Index>(1000, 20 * static_cast<Eigen::Index>(std::sqrt(double(C)))));
   Matrix M;
+  std::vector<double> xv;
+  const int threads = limits.threads ? static_cast<int>(limits.threads) : std::max(1, omp_get_max_threads());
   const std::uint64_t cap = std::min<std::uint64_t>(limits.max_iterations.value_or(1000), 1000);
   std::uint64_t improvements = 0;
   for (bool changed = true, tight = false; changed || !tight;) {
@@ -120,8 +124,11 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
     if (changed) leaving_matrix(sys, pi, M), solver.compute(M);
     x = solver.solveWithGuess(b, x);
     if (!x.allFinite()) return false;  // not proper after all, or BiCGSTAB broke down
-    std::vector<double> xv(x.data(), x.data() + C);
+    xv.assign(x.data(), x.data() + C);
     changed = false;
+    // Each class improves on its own (a Jacobi step over x): the classes split across threads.
+#pragma omp parallel for if (threads > 1 && sys.entry_class.size() >= (1u << 18)) num_threads(threads) \
+    schedule(static) reduction(|| : changed)
     for (std::uint32_t c = 0; c < C; ++c) {
       if (sys.class_start[c] == sys.class_start[c + 1]) continue;
       const double keep = row_value(sys, pi[c], xv), margin = 1e-12 * (1.0 + std::abs(keep));
@@ -132,11 +139,12 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
       }
     }
   }
-  // Certificate: w ~ expected steps to leave under pi, d from the residual of x.
-  solver.compute(M);
+  // Certificate: w ~ expected steps to leave under pi, d from the residual of x. w need not be
+  // exact (the sweep below checks the bounds it gives), so its solve is loose.
+  solver.setTolerance(1e-6);
   Eigen::VectorXd w = solver.solveWithGuess(ones, ones);
   if (!w.allFinite()) return false;
-  std::vector<double> xv(x.data(), x.data() + C);
+  xv.assign(x.data(), x.data() + C);
   double residual = 0.0;
   for (std::uint32_t c = 0; c < C; ++c) {
     if (sys.class_start[c] == sys.class_start[c + 1]) continue;
