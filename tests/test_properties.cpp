@@ -16,6 +16,7 @@
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
 #include "apsolve/properties.hpp"
+#include "apsolve/request.hpp"
 #include "apsolve/solvers.hpp"
 #include "property_reference.hpp"
 #include "reference.hpp"

@@ -14,6 +14,7 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/generators.hpp"
 #include "apsolve/properties.hpp"
+#include "apsolve/request.hpp"
 #include "apsolve/report.hpp"
 #include "apsolve/solvers.hpp"
 #include "test_support.hpp"

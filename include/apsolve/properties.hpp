@@ -142,13 +142,10 @@ struct PropertyMdp {
 PropertyResult check_property_on(const Model& model, const Property& property, PropertyMdp mdp,
                                  const PropertyOptions& options = {});
 
-// The ap-solution/1 of a property run: method "property", objective = result, values; extra
-// holds "property", "result", "bounds" ([lo, hi], "inf" strings when infinite) and, for bounded
-// properties, "step_policy" (docs/formats.md).
-Solution property_solution(const Model& model, const PropertyResult& result);
-
-// The decision rules of a solution's extra "step_policy" (property_solution's layout), checked
-// against the model: InputError(file, "/step_policy/...", ...) for a missing or malformed rule.
+// A bounded property's decision rules as an ap-solution/1's extra "step_policy" (docs/formats.md:
+// layout "step-state-fixed", one entry per step), and back, checked against the model:
+// InputError(file, "/step_policy/...", ...) for a missing or malformed rule.
+nlohmann::json step_policy_json(const Model& model, const StepPolicy& policy);
 StepPolicy step_policy_from_json(const nlohmann::json& step_policy, const Model& model,
                                  const std::string& file);
 

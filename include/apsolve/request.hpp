@@ -87,6 +87,10 @@ struct Answer {
 Answer solve(const Model& model, const Request& request, const std::string& source = "");
 // The Answer of an AP-PI or AP-VI result that an engine produced (apsolve-mpi runs its own).
 Answer answer_from(const Model& model, SolveResult result, const Request& request);
+// The ap-solution/1 of a property run: method "property", objective = result; extra holds
+// "property", "result", "bounds" ([lo, hi], "inf" strings when infinite) and, for bounded
+// properties, "step_policy" (docs/formats.md).
+Solution property_solution(const Model& model, const PropertyResult& result);
 
 // The exact value of a stored policy under the request's limits and evaluation (apsolve
 // evaluate, Python's evaluate): solution.extra holds evaluation_error_bound; `method` is the

@@ -58,6 +58,17 @@ Answer answer_from_baseline(const Model& model, BaselineResult r) {
 
 }  // namespace
 
+Solution property_solution(const Model& model, const PropertyResult& r) {
+  auto number = [](double v) { return std::isinf(v) ? nlohmann::json("inf") : nlohmann::json(v); };
+  Solution s = base_solution(model, "property", r.outcome, r.result, r.values, r.policy);
+  s.error_bound = r.outcome.error_bound;
+  s.extra["property"] = r.property.text;
+  s.extra["result"] = number(r.result);
+  s.extra["bounds"] = nlohmann::json::array({number(r.lower), number(r.upper)});
+  if (r.property.bounded()) s.extra["step_policy"] = step_policy_json(model, r.steps);
+  return s;
+}
+
 Answer answer_from(const Model& model, SolveResult r, const Request& request) {
   Answer a;
   a.outcome = r.outcome;

@@ -460,40 +460,19 @@ PropertyResult check_property(const Model& model, const std::string& text, const
   return check_property(model, parse_property(text), options);
 }
 
-Solution property_solution(const Model& model, const PropertyResult& r) {
-  auto number = [](double v) { return std::isinf(v) ? nlohmann::json("inf") : nlohmann::json(v); };
-  Solution sol;
-  sol.model = model.name;
-  sol.method = "property";
-  sol.discount = model.discount;
-  sol.persistence = model.schedule.persistence();
-  sol.period = model.period();
-  sol.converged = r.outcome.converged();
-  sol.objective = r.result;
-  sol.states = model.states;
-  sol.values = r.values;
-  sol.error_bound = r.outcome.error_bound;
-  sol.policy = r.policy;
-  sol.seconds = r.outcome.seconds;
-  sol.iterations = r.outcome.iterations;
-  sol.extra["property"] = r.property.text;
-  sol.extra["result"] = number(r.result);
-  sol.extra["bounds"] = nlohmann::json::array({number(r.lower), number(r.upper)});
-  if (r.property.bounded()) {
-    const Schedule& sc = model.schedule;
-    nlohmann::json steps = nlohmann::json::array();
-    for (std::uint32_t i = 0; i < r.steps.steps(); ++i) {
-      const std::uint32_t t = i % sc.period(), X = sc.fixed_count(t);
-      nlohmann::json actions = nlohmann::json::array();
-      for (std::uint32_t s = 0; s < model.num_states(); ++s) {
-        const auto first = r.steps.actions[i].begin() + static_cast<std::ptrdiff_t>(std::uint64_t{s} * X);
-        actions.push_back(std::vector<std::uint32_t>(first, first + X));
-      }
-      steps.push_back({{"step", i}, {"phase", t}, {"fixed_count", X}, {"actions", std::move(actions)}});
+nlohmann::json step_policy_json(const Model& model, const StepPolicy& policy) {
+  const Schedule& sc = model.schedule;
+  nlohmann::json steps = nlohmann::json::array();
+  for (std::uint32_t i = 0; i < policy.steps(); ++i) {
+    const std::uint32_t t = i % sc.period(), X = sc.fixed_count(t);
+    nlohmann::json actions = nlohmann::json::array();
+    for (std::uint32_t s = 0; s < model.num_states(); ++s) {
+      const auto first = policy.actions[i].begin() + static_cast<std::ptrdiff_t>(std::uint64_t{s} * X);
+      actions.push_back(std::vector<std::uint32_t>(first, first + X));
     }
-    sol.extra["step_policy"] = {{"layout", "step-state-fixed"}, {"steps", std::move(steps)}};
+    steps.push_back({{"step", i}, {"phase", t}, {"fixed_count", X}, {"actions", std::move(actions)}});
   }
-  return sol;
+  return {{"layout", "step-state-fixed"}, {"steps", std::move(steps)}};
 }
 
 StepPolicy step_policy_from_json(const nlohmann::json& doc, const Model& model, const std::string& file) {
