@@ -12,7 +12,8 @@ written after each evaluation, removed when the run ends), so an interrupted gri
 resumes where each run stopped. Variants (VARIANTS below): "fixed" runs every task and method
 with the issue-19 fixes; "paper" adds, on --paper-tasks, the earlier variant (relaxed Concrete
 actions and density, alpha over every factor) for the methods it changes; "authors" adds, on
---authors-tasks, every method under the authors' settings (docs/apac.md, "Settings"). The
+--authors-tasks, every method under the authors' settings (docs/apac.md, "Settings"; on
+sumo-2x2 their scenario, --sumo-scenario sumo-rl). The
 settings can also be set one by one for the whole grid (--start-steps ... --critic). With
 --commit, each run that finishes is committed (its CSV, policy and CPU time), and only then;
 --nice runs apac-train at that niceness. Then, per task and
@@ -55,8 +56,10 @@ VARIANTS = {
               lambda task, method: True),
     "paper": ("-paper", ["--discrete-policy", "relaxed", "--entropy-scope", "all"],
               lambda task, method: method == "ap-ac" or task in DISCRETE_TASKS),
-    # SAC v1's value network for the baselines (SAC.py, LSAC.py); AP-AC is twin-Q there too.
-    "authors": ("-authors", lambda task, method: AUTHORS + ([] if method == "ap-ac" else ["--critic", "sac-v1"]),
+    # SAC v1's value network for the baselines (SAC.py, LSAC.py); AP-AC is twin-Q there too;
+    # on SUMO their scenario, SUMO-RL's 2x2grid (envs/ap_sumo2x2grid.py).
+    "authors": ("-authors", lambda task, method: AUTHORS + ([] if method == "ap-ac" else ["--critic", "sac-v1"])
+                + (["--sumo-scenario", "sumo-rl"] if task in DISCRETE_TASKS else []),
                 lambda task, method: True),
 }
 # The grid's settings, passed to every run when given: (option, what it sets).

@@ -180,6 +180,7 @@ int main(int argc, char** argv) {
     TaskSettings task_settings;
     app.add_option("--decision-seconds", task_settings.decision_seconds, "sumo-2x2: simulated seconds per decision (default 3)")->check(CLI::Range(1, 3600));
     app.add_option("--yellow-seconds", task_settings.yellow_seconds, "sumo-2x2: yellow seconds before a red (default 2)")->check(CLI::Range(0, 3600));
+    app.add_option("--sumo-scenario", task_settings.sumo_scenario, "sumo-2x2: paper (the paper's text, default) or sumo-rl (the authors' code: SUMO-RL's 2x2grid network, flows and minimum greens)");
     app.add_option("--checkpoint", o.checkpoint, "checkpoint file: written every --checkpoint-every steps, resumed from when it exists");
     app.add_option("--checkpoint-every", o.checkpoint_every, "steps between checkpoints (0: after each evaluation)")->capture_default_str();
     bool no_buffer = false;

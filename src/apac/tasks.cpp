@@ -73,10 +73,13 @@ std::vector<std::string> builtin_task_names() {
 }
 
 EnvFactory task_factory(const std::string& task, const TaskSettings& settings) {
-  const bool sumo_settings = settings.decision_seconds || settings.yellow_seconds;
+  const bool sumo_settings =
+      settings.decision_seconds || settings.yellow_seconds || settings.sumo_scenario;
   if (sumo_settings && task != "sumo-2x2")
     throw std::invalid_argument(fmt::format(
-        "--decision-seconds and --yellow-seconds apply to sumo-2x2 only, not '{}'", task));
+        "--decision-seconds, --yellow-seconds and --sumo-scenario apply to sumo-2x2 only, "
+        "not '{}'",
+        task));
   std::string path = task.starts_with("tabular:") ? task.substr(8) : task;
   if (task.starts_with("tabular:") || is_model_path(task)) {
     auto model = std::make_shared<const Model>(load_model(path));
@@ -93,6 +96,7 @@ EnvFactory task_factory(const std::string& task, const TaskSettings& settings) {
 #ifdef APSOLVE_WITH_SUMO_TASK
   if (task == "sumo-2x2") {
     SumoTaskOptions o;
+    if (settings.sumo_scenario) o.scenario = parse_sumo_scenario(*settings.sumo_scenario);
     o.decision_seconds = settings.decision_seconds.value_or(o.decision_seconds);
     o.yellow_seconds = settings.yellow_seconds.value_or(o.yellow_seconds);
     make_sumo_task(o);  // bad options or a missing or failing SUMO fail here

@@ -79,6 +79,17 @@ for alg in sac sac-l; do
 done
 echo "apac_smoke: the authors' settings ok"
 
+# The authors' SUMO scenario (SUMO-RL's 2x2grid, docs/sumo-task.md): a 300-step run.
+if grep -qx sumo-2x2 <<< "$tasks"; then
+  start=$SECONDS
+  "$bin" --task sumo-2x2 --sumo-scenario sumo-rl --algorithm ap-ac --steps 300 --start-steps 100 \
+    --update-after 100 --eval-every 150 --eval-episodes 1 --seed 2 --quiet --csv "$out/sumo-rl.csv" ||
+    fail "sumo-rl scenario exited $?"
+  [ "$(($(wc -l < "$out/sumo-rl.csv") - 1))" -eq 2 ] || fail "sumo-rl scenario: evaluation rows"
+  if grep -qiE "nan|inf" "$out/sumo-rl.csv"; then fail "sumo-rl scenario: non-finite numbers"; fi
+  echo "apac_smoke: sumo-2x2 --sumo-scenario sumo-rl ok ($((SECONDS - start)) s): $(tail -1 "$out/sumo-rl.csv" | cut -d, -f1-5)"
+fi
+
 # A JSON config sets options; the command line wins.
 printf '{"steps": 120, "eval-every": 60, "start-steps": 20, "update-after": 20, "eval-episodes": 1, "hidden": [16, 16]}\n' > "$out/config.json"
 "$bin" --config "$out/config.json" --task "$src/models/figure1.json" --steps 180 --quiet --csv "$out/config.csv"
@@ -109,6 +120,10 @@ expect2 "bad hidden" "$bin" --task "$first" --hidden 10,x --quiet
 expect2 "unknown discrete policy" "$bin" --task "$first" --discrete-policy hard --quiet
 expect2 "unknown entropy scope" "$bin" --task "$first" --entropy-scope some --quiet
 expect2 "decision seconds off SUMO" "$bin" --task "$first" --decision-seconds 3 --quiet
+expect2 "SUMO scenario off SUMO" "$bin" --task "$src/models/figure1.json" --sumo-scenario sumo-rl --quiet
+if grep -qx sumo-2x2 <<< "$tasks"; then
+  expect2 "unknown SUMO scenario" "$bin" --task sumo-2x2 --sumo-scenario sumo-rl-v2 --quiet
+fi
 expect2 "unknown std" "$bin" --task "$first" --std wide --quiet
 expect2 "unknown time limit" "$bin" --task "$first" --time-limit sometimes --quiet
 expect2 "sac-v1 for ap-ac" "$bin" --task "$first" --critic sac-v1 --quiet

@@ -1,6 +1,7 @@
 // The SUMO 2x2-grid task: layout and persistence as in docs/sumo-task.md, bounded rewards
 // that match the waiting times, seeded determinism, the light setting in the observation and
-// in SUMO's signal, two instances interleaved, reset, and a (reported, not asserted) speed.
+// in SUMO's signal, two instances interleaved, reset, and a (reported, not asserted) speed of
+// both scenarios.
 #include <doctest/doctest.h>
 
 #ifdef APSOLVE_WITH_SUMO_TASK
@@ -20,6 +21,7 @@ namespace {
 
 using apsolve::apac::Env;
 using apsolve::apac::make_sumo_task;
+using apsolve::apac::SumoScenario;
 using apsolve::apac::SumoTask;
 using apsolve::apac::SumoTaskOptions;
 
@@ -297,27 +299,34 @@ TEST_CASE("sumo-2x2: a dead SUMO is an error naming its log, not the end of the 
 }
 
 TEST_CASE("sumo-2x2: speed (reported, not asserted)") {
-  using clock = std::chrono::steady_clock;
-  const auto t0 = clock::now();
-  auto env = make_sumo_task();
-  const auto t1 = clock::now();
-  std::vector<float> obs(84);
-  std::mt19937_64 rng(1);
-  double reset_s = 0.0;
-  int steps = 0;
-  const auto t2 = clock::now();
-  for (int episode = 0; episode < 3; ++episode) {
-    const auto r0 = clock::now();
-    env->reset(obs);
-    reset_s += std::chrono::duration<double>(clock::now() - r0).count();
-    for (std::uint32_t t = 0; t < env->max_episode_steps(); ++t, ++steps)
-      env->step(random_action(rng), obs);
+  // Both scenarios in one run, so that their ratio is measured under the same load.
+  for (const auto scenario : {SumoScenario::paper, SumoScenario::sumo_rl}) {
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
+    SumoTaskOptions options;
+    options.scenario = scenario;
+    auto env = make_sumo_task(options);
+    const auto t1 = clock::now();
+    std::vector<float> obs(84);
+    std::mt19937_64 rng(1);
+    double reset_s = 0.0;
+    int steps = 0;
+    const auto t2 = clock::now();
+    for (int episode = 0; episode < 3; ++episode) {
+      const auto r0 = clock::now();
+      env->reset(obs);
+      reset_s += std::chrono::duration<double>(clock::now() - r0).count();
+      for (std::uint32_t t = 0; t < env->max_episode_steps(); ++t, ++steps)
+        env->step(random_action(rng), obs);
+    }
+    const double total = std::chrono::duration<double>(clock::now() - t2).count();
+    std::printf("sumo-2x2 (%s): construction %.3f s, reset %.2f ms, %.0f steps/s (random "
+                "actions, incl. resets)\n",
+                apsolve::apac::sumo_scenario_name(scenario),
+                std::chrono::duration<double>(t1 - t0).count(), 1e3 * reset_s / 3,
+                steps / total);
+    CHECK(steps == 3000);
   }
-  const double total = std::chrono::duration<double>(clock::now() - t2).count();
-  std::printf("sumo-2x2: construction %.3f s, reset %.2f ms, %.0f steps/s (random actions, "
-              "incl. resets)\n",
-              std::chrono::duration<double>(t1 - t0).count(), 1e3 * reset_s / 3, steps / total);
-  CHECK(steps == 3000);
 }
 
 #endif  // APSOLVE_WITH_SUMO_TASK

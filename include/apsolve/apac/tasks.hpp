@@ -17,6 +17,7 @@ namespace apsolve::apac {
 struct TaskSettings {
   std::optional<std::uint32_t> decision_seconds;  // sumo-2x2: simulated seconds per decision
   std::optional<std::uint32_t> yellow_seconds;    // sumo-2x2: yellow before a red
+  std::optional<std::string> sumo_scenario;       // sumo-2x2: "paper" or "sumo-rl"
 };
 
 // Builds a factory for the task, loading a model file once. Throws apsolve::InputError for a

@@ -3,8 +3,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <random>
 #include <stdexcept>
+#include <unordered_map>
 
 #include <fmt/format.h>
 #include <libsumo/libtraci.h>
@@ -59,6 +61,27 @@ struct Junction {
   double waiting = 0.0;
 };
 
+bool is_sumo_rl(const SumoTaskOptions& o) { return o.scenario == SumoScenario::sumo_rl; }
+
+// SUMO-RL's waiting time of a junction (traffic_signal.py's get_waiting_time in the version of
+// the authors' API): each vehicle's accumulated waiting time, of which the part already
+// booked to its earlier edges is subtracted, summed over the vehicles on the junction's
+// incoming lanes. Booked at decisions only, as there.
+class WaitingBook {
+public:
+  void clear() { booked_.clear(); }
+  double add(const std::string& vehicle, const std::string& edge, double accumulated) {
+    auto& edges = booked_[vehicle];
+    double earlier = 0.0;
+    for (const auto& [e, w] : edges)
+      if (e != edge) earlier += w;
+    return edges[edge] = accumulated - earlier;
+  }
+
+private:
+  std::map<std::string, std::map<std::string, double>> booked_;
+};
+
 std::vector<ActionFactor> factors_of(const SumoTaskOptions& o) {
   static constexpr const char* kPlace[] = {"top-left", "top-right", "bottom-left",
                                            "bottom-right"};
@@ -67,6 +90,21 @@ std::vector<ActionFactor> factors_of(const SumoTaskOptions& o) {
     f.push_back({kPlace[k], SumoTask::kSettings, o.persistence[k]});
   return f;
 }
+
+}  // namespace
+
+SumoScenario parse_sumo_scenario(const std::string& name) {
+  if (name == "paper") return SumoScenario::paper;
+  if (name == "sumo-rl") return SumoScenario::sumo_rl;
+  throw std::invalid_argument(
+      fmt::format("unknown SUMO scenario '{}' (paper, sumo-rl)", name));
+}
+
+const char* sumo_scenario_name(SumoScenario scenario) {
+  return scenario == SumoScenario::sumo_rl ? "sumo-rl" : "paper";
+}
+
+namespace {
 
 void check(const SumoTaskOptions& o) {
   const auto bad = [](const std::string& what) {
@@ -78,7 +116,13 @@ void check(const SumoTaskOptions& o) {
   if (o.decision_seconds == 0 || o.decision_seconds > 3600)
     bad("decision_seconds must be 1..3600");
   if (o.yellow_seconds > 3600) bad("yellow_seconds must be 0..3600");
-  if (!(o.elapsed_normaliser > 0.0)) bad("elapsed_normaliser must be positive");
+  if (o.elapsed_normaliser && !(*o.elapsed_normaliser > 0.0))
+    bad("elapsed_normaliser must be positive");
+  if (o.min_green_seconds)
+    for (auto m : *o.min_green_seconds)
+      if (m > 3600) bad("min_green_seconds must be 0..3600");
+  if (o.warmup_seconds && *o.warmup_seconds > 100000) bad("warmup_seconds must be 0..100000");
+  if (is_sumo_rl(o) && o.lanes != 2) bad("the sumo-rl scenario has 2 lanes per direction");
   if (o.initial_setting >= SumoTask::kSettings) bad("initial_setting must be 0..3");
   if (!(o.grid_length >= 20.0 && o.grid_length <= 10000.0)) bad("grid_length outside [20, 10000]");
   if (o.lanes < 1 || o.lanes > 2) bad("lanes must be 1 or 2 (8 observed lanes per junction)");
@@ -109,16 +153,29 @@ class SumoGridTask final : public SumoTask {
 public:
   explicit SumoGridTask(const SumoTaskOptions& o)
       : options_((check(o), o)), space_(factors_of(o)), dir_(o.work_dir) {
+    // The scenario's defaults for what is unset (sumo_task.hpp, docs/sumo-task.md).
+    const bool rl = is_sumo_rl(o);
+    for (std::size_t k = 0; k < 4; ++k)
+      min_green_[k] = o.min_green_seconds ? (*o.min_green_seconds)[k]
+                      : rl                ? o.decision_seconds * o.persistence[k]
+                                          : 0;
+    elapsed_normaliser_ = o.elapsed_normaliser.value_or(rl ? 30.0 : 60.0);
+    warmup_ = o.warmup_seconds.value_or(rl ? 120 : 0);
     net_ = sumo::generate_network(options_, dir_.path);
     const std::string binary = options_.sumo_binary.empty() ? APSOLVE_SUMO_BINARY
                                                             : options_.sumo_binary;
     server_ = std::make_unique<SumoServer>(binary, sumo_args(0, false), dir_.path + "/sumo.log");
     try {
       const auto session = server_->session();
-      const auto layouts = sumo::read_junctions(options_.grid_length);
-      for (std::size_t k = 0; k < 4; ++k) junctions_[k].layout = layouts[k];
-      routes_ = sumo::write_routes(sumo::read_demand(options_.grid_length),
-                                   options_.arrival_probability, dir_.path);
+      const auto layouts = sumo::read_junctions(options_.grid_length, options_.scenario);
+      for (std::uint32_t k = 0; k < 4; ++k) {
+        junctions_[k].layout = layouts[k];
+        for (std::size_t i = 0; i < layouts[k].lanes.size(); ++i)
+          incoming_[layouts[k].lanes[i]] = {k, layouts[k].edges[i]};
+      }
+      routes_ = rl ? sumo::write_sumo_rl_routes(options_.arrival_probability, dir_.path)
+                   : sumo::write_routes(sumo::read_demand(options_.grid_length),
+                                        options_.arrival_probability, dir_.path);
     } catch (const std::exception& e) {
       server_->fail(fmt::format("reading the network {}", net_), e);
     }
@@ -137,18 +194,31 @@ public:
     try {
       const auto session = server_->session();
       libtraci::Simulation::load(sumo_args(sumo_seed, true));
+      // The warm-up runs the network's own program (sumo_rl: the authors' 32 s / 2 s cycle).
+      if (warmup_ > 0) libtraci::Simulation::step(static_cast<double>(warmup_));
       for (auto& j : junctions_) {
         for (const auto& lane : j.layout.lanes)
           libtraci::Lane::subscribe(lane, {libsumo::LAST_STEP_VEHICLE_NUMBER,
                                            libsumo::LAST_STEP_VEHICLE_HALTING_NUMBER,
                                            libsumo::VAR_WAITING_TIME});
-        j.setting = options_.initial_setting;
+        if (is_sumo_rl(options_)) {
+          const auto& id = j.layout.id;
+          // The program's green (or the yellow after it) goes on: SUMO-RL's phase // 2.
+          j.setting = static_cast<std::uint32_t>(libtraci::TrafficLight::getPhase(id)) / 2;
+          j.shown = libtraci::TrafficLight::getRedYellowGreenState(id);
+        } else {
+          j.setting = options_.initial_setting;
+          j.shown = j.layout.states[j.setting];
+        }
         j.elapsed = 0;
         j.yellow_left = 0;
-        j.shown = j.layout.states[j.setting];
         libtraci::TrafficLight::setRedYellowGreenState(j.layout.id, j.shown);
       }
-      read_lanes();
+      libtraci::Simulation::subscribe(std::vector<int>{libsumo::VAR_DEPARTED_VEHICLES_IDS});
+      time_ = warmup_;
+      waiting_book_.clear();
+      departures_.clear();
+      read_lanes(false);
     } catch (const std::exception& e) {
       server_->fail("reset", e);
     }
@@ -170,11 +240,22 @@ public:
         const auto slice = action.subspan(space_.offset(k), kSettings);
         const auto s = static_cast<std::uint32_t>(
             std::max_element(slice.begin(), slice.end()) - slice.begin());
-        if (s != j.setting) {
+        // A change before the minimum green is refused: the setting is kept and ages.
+        if (s != j.setting && j.elapsed >= min_green_[k]) {
           j.setting = s;
           j.elapsed = 0;
         }
       }
+      time_ += options_.decision_seconds;
+      // sumo_rl: every vehicle (3 L around the top-left junction covers the network) with its
+      // lane and accumulated waiting time, for SUMO-RL's waiting time, at the decision's end
+      // only: results for every second would double the step's time.
+      if (is_sumo_rl(options_))
+        libtraci::Junction::subscribeContext(
+            junctions_[0].layout.id, libsumo::CMD_GET_VEHICLE_VARIABLE,
+            3.0 * options_.grid_length,
+            {libsumo::VAR_LANE_ID, libsumo::VAR_ACCUMULATED_WAITING_TIME}, double(time_),
+            double(time_));
       // One decision holds for decision_seconds simulated seconds; the yellow runs per second.
       for (std::uint32_t second = 0; second < options_.decision_seconds; ++second) {
         for (auto& j : junctions_) {
@@ -186,12 +267,13 @@ public:
           }
         }
         libtraci::Simulation::step();
+        count_departures();
         for (auto& j : junctions_) {
           ++j.elapsed;
           if (j.yellow_left > 0) --j.yellow_left;
         }
       }
-      read_lanes();
+      read_lanes(true);
     } catch (const std::exception& e) {
       server_->fail("step", e);
     }
@@ -222,6 +304,9 @@ public:
     return query([&] { return libtraci::TrafficLight::getRedYellowGreenState(id); });
   }
   double junction_waiting_time(std::uint32_t k) const override { return junctions_.at(k).waiting; }
+  std::uint32_t light_elapsed(std::uint32_t k) const override { return junctions_.at(k).elapsed; }
+  const std::map<std::string, std::uint64_t>& departures() const override { return departures_; }
+  SumoScenario scenario() const override { return options_.scenario; }
   const std::string& work_dir() const override { return dir_.path; }
   int sumo_pid() const override { return static_cast<int>(server_->pid()); }
 
@@ -229,6 +314,10 @@ private:
   std::vector<std::string> sumo_args(std::uint32_t seed, bool with_routes) const {
     std::vector<std::string> a{"--net-file", net_};
     if (with_routes) a.insert(a.end(), {"--route-files", routes_});
+    // sumo_rl: the authors' max_depart_delay = 0 (a vehicle that cannot enter at once is
+    // dropped) and SUMO-RL's --waiting-time-memory 10000 (accumulated waiting times).
+    if (is_sumo_rl(options_))
+      a.insert(a.end(), {"--max-depart-delay", "0", "--waiting-time-memory", "10000"});
     a.insert(a.end(),
              {"--seed", std::to_string(seed), "--step-length", "1", "--begin", "0",
               "--time-to-teleport", fmt::format("{}", options_.time_to_teleport),
@@ -254,7 +343,37 @@ private:
       throw std::invalid_argument(fmt::format("SUMO-2x2: {} of {}, expected {}", what, got, want));
   }
 
-  void read_lanes() {
+  // Vehicles inserted in the last second, per flow (a flow's vehicle is "<flow>.<n>").
+  void count_departures() {
+    const auto r = libtraci::Simulation::getSubscriptionResults();
+    const auto it = r.find(libsumo::VAR_DEPARTED_VEHICLES_IDS);
+    if (it == r.end()) return;
+    if (const auto* ids = dynamic_cast<const libsumo::TraCIStringList*>(it->second.get()))
+      for (const auto& v : ids->value) ++departures_[v.substr(0, v.rfind('.'))];
+  }
+
+  // sumo_rl: SUMO-RL's waiting time of each junction, from the context subscriptions.
+  void book_waiting() {
+    for (auto& j : junctions_) j.waiting = 0.0;
+    for (const auto& [vehicle, vars] :
+         libtraci::Junction::getContextSubscriptionResults(junctions_[0].layout.id)) {
+      const auto lane_it = vars.find(libsumo::VAR_LANE_ID);
+      const auto wait_it = vars.find(libsumo::VAR_ACCUMULATED_WAITING_TIME);
+      const auto* wait = wait_it == vars.end()
+                             ? nullptr
+                             : dynamic_cast<const libsumo::TraCIDouble*>(wait_it->second.get());
+      if (lane_it == vars.end() || wait == nullptr)
+        throw std::runtime_error(fmt::format("no lane or waiting time for {}", vehicle));
+      const auto at = incoming_.find(lane_it->second->getString());
+      if (at == incoming_.end()) continue;  // inside a junction or leaving the grid
+      junctions_[at->second.first].waiting +=
+          waiting_book_.add(vehicle, at->second.second, wait->value);
+    }
+  }
+
+  // The lanes' values and each junction's waiting time; sumo_rl books it at decisions only,
+  // as SUMO-RL computes it for the reward only.
+  void read_lanes(bool decision) {
     const auto all = libtraci::Lane::getAllSubscriptionResults();
     const auto value = [&](const std::string& lane, int var) {
       const libsumo::TraCIResult* v = nullptr;
@@ -276,6 +395,11 @@ private:
         j.waiting += value(lane, libsumo::VAR_WAITING_TIME);
       }
     }
+    if (is_sumo_rl(options_)) {
+      if (decision) book_waiting();
+      else
+        for (auto& j : junctions_) j.waiting = 0.0;
+    }
   }
 
   // Per junction: one-hot setting (4), elapsed time (1), vehicle and halting densities per
@@ -286,7 +410,7 @@ private:
       const Junction& j = junctions_[k];
       float* p = o.data() + k * kJunctionObservation;
       p[j.setting] = 1.0f;
-      p[kSettings] = static_cast<float>(std::min(1.0, j.elapsed / options_.elapsed_normaliser));
+      p[kSettings] = static_cast<float>(std::min(1.0, j.elapsed / elapsed_normaliser_));
       for (std::size_t i = 0; i < j.layout.lanes.size(); ++i) {
         const double cap = j.layout.capacity[i];
         p[kSettings + 1 + i] = static_cast<float>(std::min(1.0, j.vehicles[i] / cap));
@@ -302,6 +426,14 @@ private:
   std::string net_, routes_;
   std::unique_ptr<SumoServer> server_;
   std::array<Junction, 4> junctions_;
+  std::array<std::uint32_t, 4> min_green_{};
+  double elapsed_normaliser_ = 60.0;
+  std::uint32_t warmup_ = 0;
+  std::uint64_t time_ = 0;  // simulated seconds at the end of the last step
+  WaitingBook waiting_book_;
+  // Incoming lane -> (its junction, its edge).
+  std::unordered_map<std::string, std::pair<std::uint32_t, std::string>> incoming_;
+  std::map<std::string, std::uint64_t> departures_;
   std::mt19937_64 rng_{0};
   bool in_episode_ = false;
 };

@@ -70,13 +70,16 @@ int free_port() {
 
 }  // namespace
 
-int run_program(const std::string& binary, const std::vector<std::string>& args,
-                const std::string& log_path) {
+void run_program(const std::string& binary, const std::vector<std::string>& args,
+                 const std::string& log_path) {
   const pid_t pid = spawn(binary, args, log_path);
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0)
     if (errno != EINTR) throw std::runtime_error(fmt::format("waiting for '{}' failed", binary));
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  if (rc != 0)
+    throw std::runtime_error(fmt::format("SUMO task: '{}' failed (exit {}); its log ({}):\n{}",
+                                         binary, rc, log_path, file_tail(log_path)));
 }
 
 std::string file_tail(const std::string& path, std::size_t max_chars) {

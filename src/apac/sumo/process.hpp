@@ -9,10 +9,10 @@
 
 namespace apsolve::apac::sumo {
 
-// Runs `binary args...` with stdout and stderr written to `log_path`; waits for it. Returns
-// the exit status; throws std::runtime_error when the binary cannot be started.
-int run_program(const std::string& binary, const std::vector<std::string>& args,
-                const std::string& log_path);
+// Runs `binary args...` with stdout and stderr written to `log_path`; waits for it. Throws
+// std::runtime_error when the binary cannot be started or exits non-zero (quoting its log).
+void run_program(const std::string& binary, const std::vector<std::string>& args,
+                 const std::string& log_path);
 
 // The last `max_chars` characters of a file ("" when unreadable), for error messages.
 std::string file_tail(const std::string& path, std::size_t max_chars = 2000);

@@ -40,7 +40,22 @@ bool north_south(const std::string& lane) {
   return std::abs(b.y - a.y) > std::abs(b.x - a.x);
 }
 
-JunctionLayout read_junction(const std::string& id) {
+// sumo_rl: the program's green phases (no yellow, not all red), as SUMO-RL's build_phases.
+std::array<std::string, 4> program_greens(const std::string& id,
+                                          const libsumo::TraCILogic& logic) {
+  std::vector<std::string> greens;
+  for (const auto& phase : logic.phases) {
+    const std::string& s = phase->state;
+    if (s.find('y') == std::string::npos && s.find_first_of("Gg") != std::string::npos)
+      greens.push_back(s);
+  }
+  if (greens.size() != 4)
+    throw std::runtime_error(fmt::format("traffic light {}: {} green phases, expected 4", id,
+                                         greens.size()));
+  return {greens[0], greens[1], greens[2], greens[3]};
+}
+
+JunctionLayout read_junction(const std::string& id, SumoScenario scenario) {
   JunctionLayout j;
   j.id = id;
   const auto pos = libtraci::Junction::getPosition(id);
@@ -58,6 +73,7 @@ JunctionLayout read_junction(const std::string& id) {
     const std::string& lane = links[l].front().fromLane;
     if (std::find(j.lanes.begin(), j.lanes.end(), lane) == j.lanes.end()) {
       j.lanes.push_back(lane);
+      j.edges.push_back(Lane::getEdgeID(lane));
       j.capacity.push_back(Lane::getLength(lane) / kVehicleSpace);
     }
     // The default program's green for this link: 'G' for through and right turns, 'g' for
@@ -79,13 +95,14 @@ JunctionLayout read_junction(const std::string& id) {
     throw std::runtime_error(fmt::format(
         "junction {}: not a 4-way junction with at most {} incoming lanes ({} lanes)", id,
         SumoTask::kLanesObserved, j.lanes.size()));
-  j.states = states;
+  j.states = scenario == SumoScenario::sumo_rl ? program_greens(id, logics.front()) : states;
   return j;
 }
 
 }  // namespace
 
 std::string generate_network(const SumoTaskOptions& o, const std::string& dir) {
+  if (o.scenario == SumoScenario::sumo_rl) return generate_sumo_rl_network(o, dir);
   const std::string net = dir + "/grid.net.xml";
   const std::string log = dir + "/netgenerate.log";
   const std::string binary = o.netgenerate_binary.empty() ? APSOLVE_NETGENERATE_BINARY
@@ -98,19 +115,16 @@ std::string generate_network(const SumoTaskOptions& o, const std::string& dir) {
       "--default.lanenumber", std::to_string(o.lanes), "--no-turnarounds", "true",
       "--tls.guess", "true", "--tls.guess.threshold", "0", "--seed", "0",
       "--output-file", net};
-  const int rc = run_program(binary, args, log);
-  if (rc != 0)
-    throw std::runtime_error(fmt::format("SUMO task: '{}' failed (exit {}); its log ({}):\n{}",
-                                         binary, rc, log, file_tail(log)));
+  run_program(binary, args, log);
   return net;
 }
 
-std::array<JunctionLayout, 4> read_junctions(double grid_length) {
+std::array<JunctionLayout, 4> read_junctions(double grid_length, SumoScenario scenario) {
   const auto ids = TrafficLight::getIDList();
   if (ids.size() != 4)
     throw std::runtime_error(fmt::format("{} traffic lights, expected 4", ids.size()));
   std::array<JunctionLayout, 4> js;
-  for (std::size_t i = 0; i < 4; ++i) js[i] = read_junction(ids[i]);
+  for (std::size_t i = 0; i < 4; ++i) js[i] = read_junction(ids[i], scenario);
   // Top row first (larger y), left to right: the factor order of the persistence vector.
   std::sort(js.begin(), js.end(), [](const auto& a, const auto& b) {
     return a.y != b.y ? a.y > b.y : a.x < b.x;
