@@ -85,6 +85,10 @@ TEST_CASE("sumo-rl: the generated network has SUMO-RL's 2x2grid geometry, links 
   // Junctions 1, 2, 5, 6 (the authors' ts_ids, factor order) 150 m apart.
   const std::map<std::string, std::pair<double, double>> at{
       {"1", {300, 600}}, {"2", {450, 600}}, {"5", {300, 450}}, {"6", {450, 450}}};
+  CHECK(env->name() == "SUMO-2x2-sumo-rl");
+  CHECK(task.scenario() == SumoScenario::sumo_rl);
+  CHECK(env->observation_size() == 84);
+  CHECK(env->action_space().width() == 16);
   const std::vector<std::string> order{"1", "2", "5", "6"};
   for (std::uint32_t k = 0; k < 4; ++k) CHECK(task.junction_id(k) == order[k]);
   int signals = 0, dead_ends = 0;

@@ -181,7 +181,10 @@ public:
     }
   }
 
-  std::string name() const override { return "SUMO-2x2"; }
+  // The scenario is in the name, so that a saved policy says which one it was trained on.
+  std::string name() const override {
+    return is_sumo_rl(options_) ? "SUMO-2x2-sumo-rl" : "SUMO-2x2";
+  }
   std::uint32_t observation_size() const override { return 4 * kJunctionObservation; }
   const ActionSpace& action_space() const override { return space_; }
   std::uint32_t max_episode_steps() const override { return options_.episode_steps; }
