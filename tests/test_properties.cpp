@@ -309,6 +309,41 @@ TEST_CASE("properties: long-run average on a multichain model") {
   CHECK(mn.values[0] == doctest::Approx(1.0).epsilon(1e-8));
   CHECK(mn.values[3] == doctest::Approx(1.0).epsilon(1e-8));
   CHECK(mn.values[1] == doctest::Approx(2.0).epsilon(1e-8));
+  // Classes {1}, {2} and the cycle {3, 4}: no single gain, so no relative values.
+  CHECK(mx.recurrent_classes == 3);
+  CHECK(std::isnan(mx.policy_gain));
+  CHECK(mx.relative_values.empty());
+}
+
+TEST_CASE("properties: LRA's relative values solve h + g = r + P h for the policy's unichain chain") {
+  // pymdptoolbox's small example: the optimal policy (1, 0) runs 0 -> 1 (reward 10) and
+  // 1 -> 0 w.p. 0.8 (reward -1); stationary (4/9, 5/9), g = 35/9, h(0) = 0, h(1) = g - 10.
+  const Model small = hand_model(2, 2, [](std::uint32_t s, std::uint32_t a) -> support::Row {
+    if (s == 0) return a == 0 ? support::Row{{0, 0.5}, {1, 0.5}} : support::Row{{1, 1.0}};
+    return a == 0 ? support::Row{{0, 0.8}, {1, 0.2}} : support::Row{{0, 0.1}, {1, 0.9}};
+  }, [](std::uint32_t s, std::uint32_t a) { return s == 0 ? (a == 0 ? 5.0 : 10.0) : (a == 0 ? -1.0 : 2.0); });
+  const PropertyResult r = check(small, "Rmax=? [ LRA ]");
+  CHECK(r.policy.actions[0] == std::vector<std::uint32_t>{1, 0});
+  CHECK(r.recurrent_classes == 1);
+  CHECK(std::abs(r.policy_gain - 35.0 / 9.0) <= 1e-13);
+  REQUIRE(r.relative_values.size() == 2);
+  CHECK(r.relative_values[0] == 0.0);
+  CHECK(std::abs(r.relative_values[1] - (35.0 / 9.0 - 10.0)) <= 1e-13);
+  CHECK(r.lower <= r.policy_gain);
+  CHECK(r.policy_gain <= r.upper);
+  // A periodic chain (0 -> 1 -> 0, rewards 1 and 3), where relative value iteration itself
+  // oscillates without the aperiodicity transform: g = 2, h(1) = h(0) + g - 1 = 1.
+  const Model cycle = hand_model(2, 1, [](std::uint32_t s, std::uint32_t) -> support::Row { return {{1 - s, 1.0}}; },
+                                 [](std::uint32_t s, std::uint32_t) { return s == 0 ? 1.0 : 3.0; });
+  const PropertyResult c = check(cycle, "Rmax=? [ LRA ]");
+  CHECK(c.recurrent_classes == 1);
+  CHECK(std::abs(c.policy_gain - 2.0) <= 1e-14);
+  REQUIRE(c.relative_values.size() == 2);
+  CHECK(std::abs(c.relative_values[1] - 1.0) <= 1e-14);
+  // Other properties leave them unset.
+  const PropertyResult f = check(small, "Rmax=? [ C<=3 ]");
+  CHECK(f.recurrent_classes == 0);
+  CHECK(f.relative_values.empty());
 }
 
 TEST_CASE("properties: the long-run average is the limit of (1 - gamma) V_gamma on a unichain model") {

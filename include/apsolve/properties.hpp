@@ -11,6 +11,7 @@
 // (F<=k, U<=k, C<=k) are backward induction, exact up to rounding, one decision rule per step.
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -114,6 +115,13 @@ struct PropertyResult {
   // horizon.keep_values: k + 1 tables, step_values[i][s * X_t + x] the value at step i (t = i mod
   // L, x the held values), step k's the terminal reward.
   std::vector<std::vector<double>> step_values;
+  // R[LRA] (check_property's own product): the chain `policy` induces on the nodes (t, s, x), its
+  // recurrent classes and, when it has one, its exact gain and relative values (bias) h solving
+  // h + g = R_pi + P_pi h, normalised h = 0 at (phase 0, state 0), by one sparse LU solve:
+  // relative_values[s] is h at phase 0. A multichain chain: policy_gain NaN, relative_values empty.
+  std::uint32_t recurrent_classes = 0;
+  double policy_gain = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> relative_values;
   // status: converged when every width <= tolerance; error_bound: max width over phase-0
   // values (0 for exact ones); iterations: sweeps; seconds: the whole check.
   Outcome outcome;

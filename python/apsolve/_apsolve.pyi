@@ -71,17 +71,18 @@ def solve(model: Model, method: str = "ap-pi", evaluation: Optional[str] = None,
           tolerance: Optional[float] = None, max_iterations: Optional[int] = None,
           max_sweeps: Optional[int] = None, threads: Optional[int] = None,
           seed: Optional[int] = None, memory_limit: Optional[int] = None,
-          budget: Optional[int] = None) -> Dict[str, Any]: ...
+          budget: Optional[int] = None, elimination: Optional[bool] = None
+          ) -> Dict[str, Any]: ...
 def evaluate(model: Model, policy: Sequence[npt.ArrayLike], evaluation: Optional[str] = None,
              tolerance: Optional[float] = None, max_sweeps: Optional[int] = None,
              threads: Optional[int] = None, memory_limit: Optional[int] = None
              ) -> Dict[str, Any]: ...
-def simulate(model: Model, policy: Sequence[npt.ArrayLike], episodes: int = 1000,
-             horizon: int = 1000, seed: int = 1) -> Dict[str, Any]: ...
+def simulate(model: Model, policy: Sequence[npt.ArrayLike], episodes: Optional[int] = None,
+             horizon: Optional[int] = None, seed: Optional[int] = None) -> Dict[str, Any]: ...
 def compare(model: Model, tolerance: Optional[float] = None,
             max_iterations: Optional[int] = None, threads: Optional[int] = None,
-            seed: Optional[int] = None, budget: Optional[int] = None
-            ) -> List[Dict[str, Any]]: ...
+            seed: Optional[int] = None, budget: Optional[int] = None,
+            elimination: Optional[bool] = None) -> List[Dict[str, Any]]: ...
 def check(model: Model, property: str, tolerance: Optional[float] = None,
           max_iterations: Optional[int] = None, threads: Optional[int] = None,
           memory_limit: Optional[int] = None, discount: Optional[float] = None,

@@ -29,6 +29,7 @@ class Result:
     number, factor order) are x; X_0 = 1, so policy[0][:, 0] is the action at phase 0.
     error_bound: certified bound on max_s |V(s) - V*(s)| (None for a baseline, whose
     evaluation_error_bound bounds the error of its own objective).
+    eliminated_entries: transition entries AP-PI's improvements skipped under elimination=True.
     """
     method: str
     status: str
@@ -45,6 +46,7 @@ class Result:
     evaluation_seconds: float = 0.0
     improvement_seconds: float = 0.0
     evaluation_error_bound: Optional[float] = None
+    eliminated_entries: int = 0
     policy_exact: bool = True
     solved: Optional[dict] = None
     extra: dict = field(default_factory=dict)
@@ -78,7 +80,8 @@ _DEFAULTS = _apsolve.defaults()
 
 
 def solve(model, method="ap-pi", evaluation=None, tolerance=None, threads=None,
-          max_iterations=None, max_sweeps=None, seed=None, memory_limit=None, budget=None):
+          max_iterations=None, max_sweeps=None, seed=None, memory_limit=None, budget=None,
+          elimination=None):
     """Solve `model` for the optimal L-periodic policy (ap-pi, ap-vi) or run a baseline.
 
     Every keyword left None takes the library's default, exactly as the CLI does:
@@ -89,13 +92,16 @@ def solve(model, method="ap-pi", evaluation=None, tolerance=None, threads=None,
     returns status "iteration limit reached" and converged False. threads: 1 to {max_threads}
     (default: all cores). memory_limit: bytes (default 3/4 of RAM, here {memory_limit}).
     seed: AP-PI's random initial policy; the stationary baseline's search. budget (baselines):
-    bytes the built problem may take (default: the memory limit). AP-VI has no evaluation and
-    no initial policy, and raises ValueError when given either; every refusal of the CLI
+    bytes the built problem may take (default: the memory limit). elimination (AP-PI): action
+    elimination in the improvement, True or False (default {elimination}; the CLI's
+    --elimination; the policy and the certified bound are the same either way, up to ties).
+    AP-VI has no evaluation, no initial policy and no elimination, and raises ValueError when
+    given one; a baseline refuses elimination too; every refusal of the CLI
     (a model whose values would overflow, options a method does not use) is a ValueError.
     The GIL is released; Ctrl-C stops the solve and raises KeyboardInterrupt.
     """
     d = _apsolve.solve(model, method, evaluation, tolerance, max_iterations, max_sweeps, threads,
-                       seed, memory_limit, budget)
+                       seed, memory_limit, budget, elimination)
     if "history" in d:
         d["history"] = [IterationRecord(int(r[0]), int(r[1]), int(r[2]), r[3], r[4], r[5])
                         for r in d["history"].tolist()]
@@ -113,7 +119,10 @@ class PropertyCheck:
     certified enclosure `bounds`; per state (phase 0) the value and its enclosure; the
     optimising L-periodic policy (Result.policy's layout) and, for step-bounded properties
     (F<=k, U<=k, C<=k), `step_policy`: one table per step i, shape (S, X_{i mod L}). An infinite
-    value is inf."""
+    value is inf. For LRA: `recurrent_classes` of the chain `policy` induces and, when it has
+    one (unichain), that policy's exact gain `policy_gain` and relative values (bias)
+    `relative_values[s]` at phase 0, h + g = R + P h normalised h[0] = 0 (one sparse LU solve);
+    multichain: policy_gain nan and relative_values None. Other properties: all three None."""
     property: str
     result: float
     bounds: tuple
@@ -127,6 +136,9 @@ class PropertyCheck:
     iterations: int
     seconds: float
     product_nodes: int
+    recurrent_classes: Optional[int] = None
+    policy_gain: Optional[float] = None
+    relative_values: Optional[np.ndarray] = None
 
 
 def check(model, property, tolerance=None, max_iterations=None, threads=None, memory_limit=None):
@@ -163,20 +175,32 @@ def evaluate(model, policy, tolerance=None, threads=None, max_sweeps=None, memor
 evaluate.__doc__ = evaluate.__doc__.format(**_DEFAULTS)
 
 
-def simulate(model, policy, episodes=1000, horizon=1000, seed=1):
-    """Mean discounted return of `episodes` runs of `horizon` steps, with a 95% interval."""
+def simulate(model, policy, episodes=None, horizon=None, seed=None):
+    """Mean discounted return of `episodes` runs of `horizon` steps, with a 95% interval.
+
+    None takes the library's defaults, as the CLI's simulate does: {episodes} episodes of
+    {horizon} steps, seed {seed}.
+    """
     return Simulation(**_apsolve.simulate(model, _policy_tables(policy), episodes, horizon, seed))
 
 
-def compare(model, tolerance=None, max_iterations=None, threads=None, seed=None, budget=None):
+simulate.__doc__ = simulate.__doc__.format(**_DEFAULTS)
+
+
+def compare(model, tolerance=None, max_iterations=None, threads=None, seed=None, budget=None,
+            elimination=None):
     """AP-PI and every baseline, one dict per method (the rows of apsolve --compare).
 
-    The keywords are solve()'s, with the library's defaults; budget bounds every method.
+    The keywords are solve()'s, with the library's defaults; budget bounds every method and
+    elimination applies to AP-PI's row (default {elimination}).
     Keys: method, objective, gap (AP-PI's objective minus this one), relative_gap, states,
     actions, entries (the size of what the method solved), seconds, converged; or method and
     skipped (why it did not fit the budget). pandas.DataFrame(rows) makes a table of them.
     """
-    return _apsolve.compare(model, tolerance, max_iterations, threads, seed, budget)
+    return _apsolve.compare(model, tolerance, max_iterations, threads, seed, budget, elimination)
+
+
+compare.__doc__ = compare.__doc__.format(**_DEFAULTS)
 
 
 def table(rows):

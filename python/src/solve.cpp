@@ -26,6 +26,8 @@
 
 namespace apsolve::python {
 
+using OptU = std::optional<std::uint64_t>;
+
 namespace {
 
 // The stop flag of the solve running on the main thread (at most one at a time).
@@ -85,6 +87,7 @@ struct Options {
   std::optional<std::string> evaluation;
   std::optional<double> tolerance;
   std::optional<std::uint64_t> max_iterations, max_sweeps, memory_limit, budget, threads, seed;
+  std::optional<bool> elimination;  // AP-PI only
 };
 
 // The front door's request for these keywords. Values the library would read as "unset" (0
@@ -112,6 +115,7 @@ Request make_request(const Options& o, const std::atomic<bool>* stop) {
   }
   r.budget = o.budget;
   r.seed = o.seed;
+  if (o.elimination) r.elimination = *o.elimination;
   r.limits.stop = stop;
   return r;
 }
@@ -160,6 +164,7 @@ py::dict answer_dict(const Model& model, const Answer& a) {
     d["evaluation_seconds"] = a.evaluation_seconds;
     d["improvement_seconds"] = a.improvement_seconds;
     d["history"] = history_array(a.history);
+    d["eliminated_entries"] = a.work.eliminated_entries;  // 0 unless elimination skipped some
   }
   return d;
 }
@@ -198,16 +203,22 @@ py::dict evaluate(const ModelPtr& model, const py::sequence& policy_tables, cons
   return d;
 }
 
-py::dict simulate_policy(const ModelPtr& model, const py::sequence& policy_tables,
-                         std::uint64_t episodes, std::uint64_t horizon, std::uint64_t seed) {
+// None (unset) takes SimulationOptions' defaults, as the CLI's simulate does.
+py::dict simulate_policy(const ModelPtr& model, const py::sequence& policy_tables, OptU episodes, OptU horizon,
+                         OptU seed) {
   const PeriodicPolicy policy = policy_from_python(policy_tables);
   TableLayout(model->schedule, model->num_states()).check(policy);
-  if (episodes == 0 || horizon == 0) throw py::value_error("episodes and horizon must be positive");
+  SimulationOptions options;
+  if (episodes) options.episodes = *episodes;
+  if (horizon) options.horizon = *horizon;
+  if (seed) options.seed = *seed;
+  if (options.episodes == 0 || options.horizon == 0) throw py::value_error("episodes and horizon must be positive");
   Interruptible guard;  // Ctrl-C stops the simulation through its stop flag
+  options.stop = guard.flag();
   SimulationResult r;
   {
     py::gil_scoped_release release;
-    r = simulate(*model, policy, {episodes, horizon, seed, guard.flag()});
+    r = simulate(*model, policy, options);
   }
   guard.raise_if_interrupted();
   if (r.interrupted) {  // stopped, and the script's own SIGINT handler raised nothing
@@ -298,6 +309,10 @@ py::dict check(const ModelPtr& model, const std::string& property, const Options
   d["iterations"] = r.outcome.iterations;
   d["seconds"] = r.outcome.seconds;
   d["product_nodes"] = r.product_nodes;
+  const bool lra = r.property.path == PathOperator::long_run && !r.property.bounded();
+  d["recurrent_classes"] = lra ? py::cast(r.recurrent_classes) : py::none();
+  d["policy_gain"] = lra ? py::cast(r.policy_gain) : py::none();
+  d["relative_values"] = lra && !r.relative_values.empty() ? py::object(numpy(r.relative_values)) : py::none();
   return d;
 }
 
@@ -322,6 +337,9 @@ py::dict defaults() {
   d["evaluation"] = std::string(to_string(r.evaluation));
   d["tolerance"] = r.limits.tolerance;
   d["tie_tolerance"] = r.tie_tolerance;
+  d["elimination"] = r.elimination;
+  const SimulationOptions sim;
+  d["episodes"] = sim.episodes, d["horizon"] = sim.horizon, d["seed"] = sim.seed;
   d["memory_limit"] = default_memory_limit();
   d["max_threads"] = kMaxThreads;
   return d;
@@ -329,34 +347,33 @@ py::dict defaults() {
 
 }  // namespace
 
-using OptU = std::optional<std::uint64_t>;
-
 void register_solve(py::module_& m) {
   g_main_thread =
       py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
   m.def("solve", [](const ModelPtr& model, std::string method, std::optional<std::string> evaluation,
                     std::optional<double> tolerance, OptU max_iterations, OptU max_sweeps, OptU threads,
-                    OptU seed, OptU memory_limit, OptU budget) {
+                    OptU seed, OptU memory_limit, OptU budget, std::optional<bool> elimination) {
     return solve(model, {std::move(method), std::move(evaluation), tolerance, max_iterations, max_sweeps,
-                         memory_limit, budget, threads, seed});
+                         memory_limit, budget, threads, seed, elimination});
   }, py::arg("model"), py::arg("method") = "ap-pi", py::arg("evaluation") = py::none(),
      py::arg("tolerance") = py::none(), py::arg("max_iterations") = py::none(),
      py::arg("max_sweeps") = py::none(), py::arg("threads") = py::none(), py::arg("seed") = py::none(),
-     py::arg("memory_limit") = py::none(), py::arg("budget") = py::none());
+     py::arg("memory_limit") = py::none(), py::arg("budget") = py::none(), py::arg("elimination") = py::none());
   m.def("evaluate", [](const ModelPtr& model, const py::sequence& policy, std::optional<std::string> evaluation,
                        std::optional<double> tolerance, OptU max_sweeps, OptU threads, OptU memory_limit) {
     return evaluate(model, policy, {"ap-pi", std::move(evaluation), tolerance, std::nullopt, max_sweeps,
-                                    memory_limit, std::nullopt, threads, std::nullopt});
+                                    memory_limit, std::nullopt, threads, std::nullopt, std::nullopt});
   }, py::arg("model"), py::arg("policy"), py::arg("evaluation") = py::none(), py::arg("tolerance") = py::none(),
      py::arg("max_sweeps") = py::none(), py::arg("threads") = py::none(), py::arg("memory_limit") = py::none());
   m.def("simulate", &simulate_policy, py::arg("model"), py::arg("policy"),
-        py::arg("episodes") = 1000, py::arg("horizon") = 1000, py::arg("seed") = 1);
+        py::arg("episodes") = py::none(), py::arg("horizon") = py::none(), py::arg("seed") = py::none());
   m.def("compare", [](const ModelPtr& model, std::optional<double> tolerance, OptU max_iterations,
-                      OptU threads, OptU seed, OptU budget) {
+                      OptU threads, OptU seed, OptU budget, std::optional<bool> elimination) {
     return compare(model, {"ap-pi", std::nullopt, tolerance, max_iterations, std::nullopt, std::nullopt,
-                           budget, threads, seed});
+                           budget, threads, seed, elimination});
   }, py::arg("model"), py::arg("tolerance") = py::none(), py::arg("max_iterations") = py::none(),
-     py::arg("threads") = py::none(), py::arg("seed") = py::none(), py::arg("budget") = py::none());
+     py::arg("threads") = py::none(), py::arg("seed") = py::none(), py::arg("budget") = py::none(),
+     py::arg("elimination") = py::none());
   m.def("check", [](const ModelPtr& model, const std::string& property, std::optional<double> tolerance,
                     OptU max_iterations, OptU threads, OptU memory_limit, std::optional<double> discount,
                     std::optional<std::vector<double>> terminal, bool step_values) {
@@ -365,7 +382,7 @@ void register_solve(py::module_& m) {
     if (terminal) horizon.terminal = std::move(*terminal);
     horizon.keep_values = step_values;
     return check(model, property, {"ap-pi", std::nullopt, tolerance, max_iterations, std::nullopt, memory_limit,
-                                   std::nullopt, threads, std::nullopt}, horizon);
+                                   std::nullopt, threads, std::nullopt, std::nullopt}, horizon);
   }, py::arg("model"), py::arg("property"), py::arg("tolerance") = py::none(), py::arg("max_iterations") = py::none(),
      py::arg("threads") = py::none(), py::arg("memory_limit") = py::none(), py::arg("discount") = py::none(),
      py::arg("terminal") = py::none(), py::arg("step_values") = false);
@@ -374,7 +391,7 @@ void register_solve(py::module_& m) {
   m.def("cpp_solve_loop", [](const std::vector<ModelPtr>& models, std::string method,
                              std::optional<double> tolerance, OptU threads) {
     return cpp_solve_loop(models, {std::move(method), std::nullopt, tolerance, std::nullopt, std::nullopt,
-                                   std::nullopt, std::nullopt, threads, std::nullopt});
+                                   std::nullopt, std::nullopt, threads, std::nullopt, std::nullopt});
   }, py::arg("models"), py::arg("method") = "ap-pi", py::arg("tolerance") = py::none(),
      py::arg("threads") = py::none(), "Seconds to solve every model through the C++ API (the benchmark)");
 }

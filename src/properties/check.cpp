@@ -385,8 +385,9 @@ void admit_property(const Model& model, const Property& prop, const HorizonOptio
   check_horizon(model, prop, horizon);
 }
 
+// own_product: p is build_product's (one node per (t, s, x)), so its chain is the policy's.
 PropertyResult solve_on(const Model& model, const Property& prop, const Product& p, const PropertyOptions& options,
-                        std::chrono::steady_clock::time_point t0) {
+                        std::chrono::steady_clock::time_point t0, bool own_product) {
   const Limits& limits = options.limits;
   const std::vector<char> goal_states = satisfying_states(model, prop.goal);
   const std::vector<char> hold_states = satisfying_states(model, prop.hold);
@@ -413,6 +414,13 @@ PropertyResult solve_on(const Model& model, const Property& prop, const Product&
     else if (prop.measure == Measure::reward) nv = reach_reward(p, goal, maximise, limits);
     else nv = reach(p, goal, hold, maximise, limits);
     res.policy = policy_of(model, p, nv);
+    if (prop.path == PathOperator::long_run && own_product) {
+      ChainBias b = chain_bias(p, nv.choice, p.start[0], limits.memory_bytes());
+      res.recurrent_classes = b.recurrent_classes;
+      res.policy_gain = b.gain;
+      for (std::uint32_t s = 0; s < model.num_states() && !b.h.empty(); ++s)
+        res.relative_values.push_back(b.h[p.start[s]]);
+    }
   }
 
   const std::uint32_t S = model.num_states();
@@ -446,14 +454,14 @@ PropertyResult solve_on(const Model& model, const Property& prop, const Product&
 PropertyResult check_property(const Model& model, const Property& prop, const PropertyOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   admit_property(model, prop, options.horizon);
-  return solve_on(model, prop, build_product(model, options.limits), options, t0);
+  return solve_on(model, prop, build_product(model, options.limits), options, t0, true);
 }
 
 PropertyResult check_property_on(const Model& model, const Property& prop, PropertyMdp mdp,
                                  const PropertyOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   admit_property(model, prop, options.horizon);
-  return solve_on(model, prop, finish_product(model, std::move(mdp)), options, t0);
+  return solve_on(model, prop, finish_product(model, std::move(mdp)), options, t0, false);
 }
 
 PropertyResult check_property(const Model& model, const std::string& text, const PropertyOptions& options) {

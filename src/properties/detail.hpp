@@ -3,6 +3,7 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "apsolve/model.hpp"
@@ -59,6 +60,18 @@ Mask prob1_exists(const Product& p, const Mask& target, const Mask& allowed,
 // its component id or kNone. Iterated SCC decomposition (Boost.Graph strong_components).
 std::vector<std::uint32_t> end_components(const Product& p, const Mask& inside, const Mask& row_ok,
                                           std::uint32_t& count);
+
+// The chain that one row per node induces (`choice`; kNoRow: the node's first row), bias.cpp:
+// its recurrent classes (the end components of those rows) and, when there is exactly one, its
+// gain g and relative values h, h + g = r + P h with h[ref] = 0, by one sparse LU solve
+// (UMFPACK; ResourceError over memory_limit). Otherwise gain is NaN and h empty.
+struct ChainBias {
+  std::uint32_t recurrent_classes = 0;
+  double gain = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> h;
+};
+ChainBias chain_bias(const Product& p, const std::vector<std::uint64_t>& choice, std::uint64_t ref,
+                     std::uint64_t memory_limit);
 
 // A quotient system: unknown classes, each with candidate rows; a row's value is
 // constant + sum_j p_j x[class_j]. Nodes outside it have fixed values.

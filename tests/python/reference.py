@@ -94,6 +94,44 @@ def stationary_gain(P, R, policy):
     return float(pi @ Rpi)
 
 
+def stationary_relative_values(P, R, policy):
+    """pymdptoolbox's relative values of a stationary policy on a unichain model: g and h with
+    h + g = R_pi + P_pi h and h[S-1] = g (its normalisation), one dense solve."""
+    S = P.shape[1]
+    Ppi = P[policy, np.arange(S), :]
+    Rpi = R[np.arange(S), policy]
+    return chain_relative_values(Ppi, Rpi, S - 1)
+
+
+def chain_relative_values(Pc, Rc, ref):
+    """(g, h) of a unichain chain: h + g = Rc + Pc h with h[ref] = g."""
+    N = len(Rc)
+    M = np.zeros((N + 1, N + 1))
+    M[:N, :N] = np.eye(N) - Pc
+    M[:N, N] = 1.0
+    M[N, ref], M[N, N] = 1.0, -1.0
+    x = np.linalg.solve(M, np.r_[Rc, 0.0])
+    return float(x[N]), x[:N]
+
+
+def persistent_relative_values(P, R, c, policy):
+    """One factor held for c steps: the chain of the phase-0 decisions `policy` over (phase 0,
+    state) and (phase t > 0, state, held action); its (g, h at phase 0), h[S-1] = g."""
+    A, S, _ = P.shape
+    N = S + (c - 1) * S * A
+    node = lambda t, s, a: s if t == 0 else S + ((t - 1) * S + s) * A + a  # noqa: E731
+    Pc, Rc = np.zeros((N, N)), np.zeros(N)
+    for t in range(c):
+        for s in range(S):
+            for a in ([policy[s]] if t == 0 else range(A)):
+                v = node(t, s, a)
+                Rc[v] = R[s, a]
+                for s2 in range(S):
+                    Pc[v, node((t + 1) % c, s2, a)] += P[a, s, s2]
+    g, h = chain_relative_values(Pc, Rc, S - 1)
+    return g, h[:S]
+
+
 def persistent_gain(P, R, sizes, persistence, tol=1e-12, max_cycles=200000):
     """Optimal average reward per step under persistence: relative value iteration on
     (phase, state, previous action) with the aperiodicity transform (half a self-loop per

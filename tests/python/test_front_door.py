@@ -110,6 +110,38 @@ def test_help_shows_the_library_defaults():
     assert d["tolerance"] == 1e-8 and d["evaluation"] == "auto"
     assert f"default {d['tolerance']:g}" in apsolve.solve.__doc__
     assert "default auto" in apsolve.solve.__doc__
+    assert d["elimination"] is False
+    assert "elimination (AP-PI)" in apsolve.solve.__doc__ and "(default False;" in apsolve.solve.__doc__
+    assert "elimination applies to AP-PI's row (default False)" in apsolve.compare.__doc__
+    assert (d["episodes"], d["horizon"], d["seed"]) == (1000, 1000, 1)
+    assert "1000 episodes of" in apsolve.simulate.__doc__ and "seed 1." in apsolve.simulate.__doc__
+    m = apsolve.load(str(SOURCE / "models" / "figure1.json"))
+    r = apsolve.solve(m)
+    assert apsolve.simulate(m, r) == apsolve.simulate(m, r, episodes=1000, horizon=1000, seed=1)
+
+
+def test_elimination_from_python_is_the_clis(models):
+    proc = subprocess.run([str(CLI), str(models["random-300"]), "--elimination", "-q", "-o", "-"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    sol = json.loads(proc.stdout)
+    m = apsolve.load(str(models["random-300"]))
+    on, off, unset = (apsolve.solve(m, elimination=e) for e in (True, False, None))
+    assert on.objective == sol["objective"] and on.iterations == sol["iterations"]
+    assert on.error_bound == sol["error_bound"]
+    for t, phase in enumerate(sol["policy"]["phases"]):
+        np.testing.assert_array_equal(np.array(phase["actions"]), on.policy[t])
+    # It ran: improvements skipped entries; unset is the library's default (off).
+    assert on.eliminated_entries > 0 and off.eliminated_entries == unset.eliminated_entries == 0
+    assert unset.objective == off.objective and unset.iterations == off.iterations
+    assert abs(on.objective - off.objective) <= on.error_bound + off.error_bound
+    rows = apsolve.compare(m, elimination=True)
+    assert rows[0]["method"] == "ap-pi" and rows[0]["objective"] == on.objective
+    for method in ("ap-vi", "naive"):
+        message = cli_error(models["random-300"], "--method", method, "--elimination")
+        with pytest.raises(ValueError) as e:
+            apsolve.solve(m, method=method, elimination=True)
+        assert str(e.value) == message
 
 
 @pytest.mark.skipif(not MPI.exists(), reason="apsolve-mpi is not built (APSOLVE_WITH_PETSC=OFF)")

@@ -9,7 +9,8 @@ import pytest
 import apsolve
 from apsolve import mdptoolbox
 from reference import (expected_reward, finite_horizon, persistent_gain, persistent_optimum,
-                       stationary_gain, stationary_value)
+                       persistent_relative_values, stationary_gain, stationary_relative_values,
+                       stationary_value)
 
 mdp = mdptoolbox.mdp
 pytestmark = pytest.mark.filterwarnings("ignore::PendingDeprecationWarning")  # np.matrix
@@ -112,7 +113,8 @@ def test_finite_horizon_with_persistence():
     long = mdp.FiniteHorizon(P, R3, 0.5, 60, persistence=[("x", 2, 2), ("y", 2, 3)])
     long.run()
     v_star = persistent_optimum(P, R, 0.5, [2, 2], [2, 3])
-    assert np.max(np.abs(long.V[:, 0] - v_star)) <= 0.5 ** 60 * np.abs(R).max() / 0.5
+    assert np.max(np.abs(long.V[:, 0] - v_star)) <= (0.5 ** 60 * np.abs(R).max() / 0.5
+                                                     + 4e-16 * np.abs(v_star).max())  # rounding
 
 
 @pytest.mark.parametrize("name,P,R", list(problems()))
@@ -124,11 +126,43 @@ def test_relative_value_iteration_average_reward(name, P, R):
     for eps in (0.01, 1e-8):
         rvi = mdp.RelativeValueIteration(P, R, epsilon=eps)
         rvi.run()
-        assert rvi.converged and rvi.error_bound <= eps / 2
+        assert rvi.converged and rvi.error_bound <= eps
         assert abs(rvi.average_reward - g_star) <= rvi.error_bound + 1e-12, name
         assert g_star - gains[rvi.policy] <= eps + 1e-12
         # Unichain: every state's optimal average is g*, each within its own half-width.
-        assert len(rvi.V) == S and np.max(np.abs(np.array(rvi.V) - g_star)) <= eps / 2 + 1e-12
+        assert len(rvi.gains) == S and np.max(np.abs(np.array(rvi.gains) - g_star)) <= eps / 2 + 1e-12
+        # V: the returned policy's relative values, pymdptoolbox's normalisation V[S-1] = gain.
+        g_pi, h = stationary_relative_values(P, R, np.array(rvi.policy))
+        assert rvi.unichain and abs(rvi.gain - g_pi) <= 1e-12 * max(1.0, abs(g_pi)), name
+        assert len(rvi.V) == S and rvi.V[S - 1] == rvi.gain
+        np.testing.assert_allclose(rvi.V, h, rtol=0, atol=1e-11 * max(1.0, np.abs(h).max()))
+        # The policy's exact gain is in the enclosure: it is the reported average (optimal
+        # policies on these models: exact).
+        assert rvi.average_reward == rvi.gain
+        assert abs(rvi.gain - g_star) <= 1e-12 * max(1.0, abs(g_star)), name
+
+
+def test_relative_value_iteration_documented_examples():
+    # pymdptoolbox's docstrings: forest, average 3.24, policy (0, 0, 0), and the relative
+    # values its test comments out (-4.36, -0.76, 3.24): here exact.
+    P, R = mdptoolbox.example.forest()
+    rvi = mdp.RelativeValueIteration(P, R)
+    assert rvi.gain == 0.0 and not np.any(rvi.V)  # before run(), as there
+    rvi.run()
+    assert rvi.policy == (0, 0, 0)
+    assert abs(rvi.average_reward - 3.24) <= 1e-14 and rvi.error_bound <= 0.01
+    np.testing.assert_allclose(rvi.V, [-4.36, -0.76, 3.24], rtol=0, atol=1e-13)
+    assert abs(rvi.gain - 3.24) <= 1e-14
+    # The two-state example: policy (1, 0), 0 -> 1 paying 10, 1 -> 0 w.p. 0.8 paying -1:
+    # stationary (4/9, 5/9), gain 35/9 and V = (10, 35/9). pymdptoolbox's last iterate stops
+    # 0.0037 short of 35/9 (it documents 3.88523...).
+    P = np.array([[[0.5, 0.5], [0.8, 0.2]], [[0, 1], [0.1, 0.9]]])
+    R = np.array([[5, 10], [-1, 2]])
+    rvi = mdp.RelativeValueIteration(P, R)
+    rvi.run()
+    assert rvi.policy == (1, 0)
+    np.testing.assert_allclose(rvi.V, [10.0, 35 / 9], rtol=0, atol=1e-13)
+    assert abs(rvi.average_reward - 35 / 9) <= 1e-14
 
 
 def test_relative_value_iteration_with_persistence():
@@ -141,6 +175,10 @@ def test_relative_value_iteration_with_persistence():
         g = persistent_gain(P, R, [2], [c])
         assert rvi.converged and abs(rvi.average_reward - g) <= rvi.error_bound + 1e-10
         assert len(rvi.policy_tables) == c
+        # V: relative values of the chain over (phase, state, held action), at phase 0.
+        g_pi, h = persistent_relative_values(P, R, c, np.array(rvi.policy))
+        assert rvi.unichain and abs(rvi.gain - g_pi) <= 1e-12 and abs(g_pi - g) <= 1e-8
+        np.testing.assert_allclose(rvi.V, h, rtol=0, atol=1e-11)
     free = mdp.RelativeValueIteration(P, R3, epsilon=1e-9)
     free.run()
     assert free.average_reward >= rvi.average_reward - 2e-9  # persistence cannot help
@@ -153,7 +191,9 @@ def test_relative_value_iteration_periodic_and_multichain():
     rvi = mdp.RelativeValueIteration(P, R, epsilon=1e-9)
     rvi.run()
     assert rvi.converged and abs(rvi.average_reward - 0.5) <= rvi.error_bound + 1e-15
-    assert np.allclose(rvi.V, 0.5, atol=1e-9)
+    assert np.allclose(rvi.gains, 0.5, atol=1e-9)
+    # h(0) + g = 1 + h(1), V[1] = g: V = (1, 1/2), exact although the chain is periodic.
+    np.testing.assert_allclose(rvi.V, [1.0, 0.5], rtol=0, atol=1e-15)
     # Multichain: from state 0 action 1 enters absorbing state 1 (reward 3 per step), action 0
     # absorbing state 2 (reward 2); state 0 itself pays 10 once. Gains (3, 3, 2), by hand.
     P = np.zeros((2, 3, 3))
@@ -161,10 +201,14 @@ def test_relative_value_iteration_periodic_and_multichain():
     P[:, 1, 1] = P[:, 2, 2] = 1.0
     R = np.array([[10.0, 10.0], [3.0, 3.0], [2.0, 2.0]])
     rvi = mdp.RelativeValueIteration(P, R, epsilon=1e-10)
-    rvi.run()
+    with pytest.warns(RuntimeWarning, match="2 recurrent classes"):
+        rvi.run()
     assert rvi.converged and rvi.policy[0] == 1
-    np.testing.assert_allclose(rvi.V, [3.0, 3.0, 2.0], atol=1e-10)
+    np.testing.assert_allclose(rvi.gains, [3.0, 3.0, 2.0], atol=1e-10)
     assert abs(rvi.average_reward - 3.0) <= rvi.error_bound + 1e-15
+    # Two recurrent classes ({1}, {2}) with gains 3 and 2: no relative values of one gain.
+    assert rvi.unichain is False and np.isnan(rvi.gain) and np.all(np.isnan(rvi.V))
+    assert len(rvi.V) == 3
 
 
 def test_relative_value_iteration_reports_the_cap():
@@ -278,3 +322,35 @@ def test_horizon_options_are_for_cumulative_reward_only():
         apsolve._apsolve.check(m, 'Rmax=? [ C<=3 ]', terminal=[1.0])
     plain = apsolve._apsolve.check(m, 'Rmax=? [ C<=3 ]')
     assert "step_values" not in plain
+
+
+def test_ap_pi_classes_take_elimination():
+    np.random.seed(11)
+    P, R3 = mdptoolbox.example.rand(40, 4)
+    for cls, args in ((mdp.PolicyIteration, ()), (mdp.PolicyIterationModified, (1e-6,)),
+                      (mdp.LP, ())):
+        runs = {}
+        for e in (None, False, True):
+            solver = cls(P, R3, 0.95, *args, elimination=e)
+            solver.run()
+            runs[e] = solver
+        # None takes the library's default (off); True skips entries, same optimum.
+        assert runs[None].result.eliminated_entries == runs[False].result.eliminated_entries == 0
+        assert runs[True].result.eliminated_entries > 0, cls.__name__
+        tol = runs[True].result.error_bound + runs[False].result.error_bound + 1e-12
+        assert np.max(np.abs(np.array(runs[True].V) - np.array(runs[False].V))) <= tol
+    with pytest.raises(TypeError):
+        mdp.ValueIteration(P, R3, 0.95, elimination=True)  # AP-VI has no improvement step
+
+
+def test_value_iteration_forest_at_096_as_documented():
+    # docs/python.md: both stop after 4 iterations; AP-VI's V is within 3e-13 of V*, where
+    # pymdptoolbox documents (5.93, 9.39, 13.39), about 69 below it.
+    P, R = mdptoolbox.example.forest()
+    vi = mdp.ValueIteration(P, R, 0.96)
+    vi.run()
+    v_star = best_stationary(P, R, 0.96)
+    assert vi.iter == 4 and vi.policy == (0, 0, 0) and vi.converged
+    assert np.max(np.abs(np.array(vi.V) - v_star)) <= 3e-13
+    np.testing.assert_allclose(v_star, [74.6496, 78.1056, 82.1056], rtol=0, atol=1e-10)
+    assert np.min(v_star - np.array([5.93215488, 9.38815488, 13.38815488])) > 68

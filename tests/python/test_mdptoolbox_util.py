@@ -150,3 +150,43 @@ def test_rand_honours_the_mask(is_sparse):
             np.testing.assert_allclose(Pa.sum(axis=1), 1.0, rtol=0, atol=1e-12)
     with pytest.raises(ValueError, match="mask"):
         mdptoolbox.example.rand(S, A, mask=np.ones((S, S + 1)))
+
+
+def test_rand_draws_as_pymdptoolbox_documents():
+    # pymdptoolbox's docstring of rand: numpy.random.seed(0), rand(4, 3), first rows.
+    np.random.seed(0)
+    P, R = mdptoolbox.example.rand(4, 3)
+    np.testing.assert_allclose(P[0, 0], [0.21977283, 0.14889403, 0.30343592, 0.32789723], atol=5e-9)
+    np.testing.assert_allclose(P[0, 1], [1, 0, 0, 0], atol=0)
+    np.testing.assert_allclose(P[2, 3], [0, 0, 1, 0], atol=0)
+    np.testing.assert_allclose(R[0, 0], [-0.23311696, 0.58345008, 0.05778984, 0.13608912], atol=5e-9)
+    np.testing.assert_allclose(R[2, 3], [0, 0, 0.55810204, 0], atol=5e-9)
+    # Sparse: rand(100, 5, is_sparse=True) after seed 0 has 3296 entries in P[0] and R[0].
+    np.random.seed(0)
+    Ps, Rs = mdptoolbox.example.rand(100, 5, is_sparse=True)
+    assert Ps[0].nnz == Rs[0].nnz == 3296 and all(p.nnz == r.nnz for p, r in zip(Ps, Rs))
+    assert util.check(Ps, Rs) is None
+    # The same seed, the same problem; the next draw another.
+    np.random.seed(0)
+    again, _ = mdptoolbox.example.rand(4, 3)
+    assert np.array_equal(again, P)
+    assert not np.array_equal(mdptoolbox.example.rand(4, 3)[0], P)
+
+
+def test_example_arguments_raise_what_pymdptoolbox_raises():
+    for call in (lambda: mdptoolbox.example.forest(S=1), lambda: mdptoolbox.example.forest(r1=0),
+                 lambda: mdptoolbox.example.forest(p=1.5), lambda: mdptoolbox.example.rand(0, 2),
+                 lambda: mdptoolbox.example.rand(3, 2, mask=np.ones((3, 6, 9)))):
+        with pytest.raises(AssertionError):
+            call()
+        with pytest.raises(ValueError):
+            call()
+    with pytest.raises(TypeError):
+        mdptoolbox.example.rand(3, 2, mask=True)
+    mask = np.array([[1, 0, 0], [0, 1, 1], [1, 0, 1]])
+    import scipy.sparse
+    for m in (mask, scipy.sparse.csr_matrix(mask), np.zeros((3, 3))):
+        for is_sparse in (False, True):
+            P, R = mdptoolbox.example.rand(3, 2, is_sparse=is_sparse, mask=m)
+            assert util.check(P, R) is None
+    assert np.array_equal(mask, [[1, 0, 0], [0, 1, 1], [1, 0, 1]])  # the caller's mask is kept

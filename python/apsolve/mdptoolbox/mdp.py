@@ -26,6 +26,7 @@ lists every difference):
   the array index.
 """
 import time as _time
+import warnings as _warnings
 
 import numpy as _np
 
@@ -124,13 +125,15 @@ class PolicyIteration(MDP):
     0 or "matrix" (the default) every evaluation is a sparse LU solve (UMFPACK), as
     pymdptoolbox's linear solve; 1 or "iterative" evaluates by certified sweeps (V within
     1e-8). policy0 is checked (S actions) but AP-PI starts from its own initial policy; the
-    optimum does not depend on it. iter counts improvements."""
+    optimum does not depend on it. iter counts improvements. elimination: AP-PI's action
+    elimination, True or False (None: the library's default, apsolve.solve's)."""
 
     _discounted = True
 
     def __init__(self, transitions, reward, discount, policy0=None, max_iter=1000, eval_type=0,
-                 skip_check=False, persistence=None):
+                 skip_check=False, persistence=None, elimination=None):
         super().__init__(transitions, reward, discount, None, max_iter, skip_check, persistence)
+        self.elimination = elimination
         self.policy0 = None if policy0 is None else _check_policy0(policy0, self.S, self.A)
         # Before run(), as in pymdptoolbox: policy0, or the best immediate reward; V zero.
         self.policy = (self.policy0 if self.policy0 is not None
@@ -147,21 +150,25 @@ class PolicyIteration(MDP):
 
     def run(self):
         evaluation = "direct" if self.eval_type == "matrix" else "sweeps"
-        self._run("ap-pi", 1e-8, self.max_iter, evaluation=evaluation)
+        self._run("ap-pi", 1e-8, self.max_iter, evaluation=evaluation,
+                  elimination=self.elimination)
 
 
 class PolicyIterationModified(MDP):
     """Modified policy iteration: AP-PI with partial (sweep) evaluation, V within epsilon.
-    max_iter caps the improvements (pymdptoolbox: the sweeps of each evaluation)."""
+    max_iter caps the improvements (pymdptoolbox: the sweeps of each evaluation). elimination:
+    as PolicyIteration's."""
 
     _discounted = True
 
     def __init__(self, transitions, reward, discount, epsilon=0.01, max_iter=10, skip_check=False,
-                 persistence=None):
+                 persistence=None, elimination=None):
         super().__init__(transitions, reward, discount, epsilon, max_iter, skip_check, persistence)
+        self.elimination = elimination
 
     def run(self):
-        self._run("ap-pi", self.epsilon, self.max_iter, evaluation="sweeps")
+        self._run("ap-pi", self.epsilon, self.max_iter, evaluation="sweeps",
+                  elimination=self.elimination)
 
 
 class ValueIteration(MDP):
@@ -195,15 +202,18 @@ class ValueIterationGS(ValueIteration):
 class LP(MDP):
     """The linear program's solution (min sum V subject to V >= R_a + discount P_a V), found
     exactly without an LP solver (pymdptoolbox needs cvxopt): its unique solution is V*, which
-    AP-PI with exact evaluation (UMFPACK) computes, with the optimal policy."""
+    AP-PI with exact evaluation (UMFPACK) computes, with the optimal policy. elimination: as
+    PolicyIteration's."""
 
     _discounted = True
 
-    def __init__(self, transitions, reward, discount, skip_check=False, persistence=None):
+    def __init__(self, transitions, reward, discount, skip_check=False, persistence=None,
+                 elimination=None):
         super().__init__(transitions, reward, discount, None, None, skip_check, persistence)
+        self.elimination = elimination
 
     def run(self):
-        self._run("ap-pi", 1e-8, None, evaluation="direct")
+        self._run("ap-pi", 1e-8, None, evaluation="direct", elimination=self.elimination)
 
 
 class QLearning(MDP):
@@ -310,12 +320,22 @@ class RelativeValueIteration(MDP):
     relative value iteration on each end component, made aperiodic, then interval iteration
     to reach them), certified for every model, multichain and periodic ones included.
 
-    average_reward is the optimum at the model's initial distribution (state 0), the middle
-    of a certified enclosure of half-width ``error_bound`` <= epsilon / 2; max_iter caps the
-    sweeps of each iterative phase, and reaching it leaves ``converged`` False. V holds each
-    state's optimal average reward (pymdptoolbox: relative values, normalised its own way;
-    for a unichain model every entry equals average_reward). With persistence the average is
-    per step and policy_tables holds the L-periodic policy; iter counts sweeps.
+    average_reward is the optimum at the model's initial distribution (state 0) within
+    ``error_bound`` <= epsilon, certified: the returned policy's exact gain where its chain is
+    unichain and that gain lies in the library's enclosure [lo, hi] of the optimum
+    (error_bound = max(hi - gain, gain - lo); exact when the policy is optimal, as it is on
+    pymdptoolbox's examples), else the middle of the enclosure (error_bound its half-width).
+    max_iter caps the sweeps of each iterative phase, and reaching it leaves ``converged``
+    False. ``gains`` holds each state's optimal average reward (enclosure middles).
+
+    V holds the relative values as pymdptoolbox normalises them: V = h - h[S-1] + gain, where
+    gain and h solve h + gain = R_pi + P_pi h for the returned policy's chain (exact, one
+    sparse LU solve in the library), so V[S-1] == gain, the policy's exact average reward.
+    pymdptoolbox's V is its last iterate, an approximation of the same. This needs the chain
+    to be unichain (one recurrent class; ``unichain``): on a multichain chain h is not fixed by
+    one gain, V and gain are NaN and run() warns (RuntimeWarning; use ``gains``). With
+    persistence the chain is over (phase, state, held values), the average per step, V the
+    phase-0 relative values, and policy_tables the L-periodic policy; iter counts sweeps.
     """
 
     def __init__(self, transitions, reward, epsilon=0.01, max_iter=1000, skip_check=False,
@@ -325,8 +345,12 @@ class RelativeValueIteration(MDP):
             raise ValueError(f"epsilon must be positive, got {epsilon}")
         if int(max_iter) < 1:
             raise ValueError(f"max_iter must be positive, got {max_iter}")
+        self.V = _np.zeros(self.S)  # before run(), as in pymdptoolbox
+        self.gain = 0.0
         self.average_reward = None
         self.error_bound = None
+        self.gains = None
+        self.unichain = None
 
     def run(self):
         start = _time.time()
@@ -335,7 +359,22 @@ class RelativeValueIteration(MDP):
         low, high = d["bounds"]
         self.average_reward = float(d["result"])
         self.error_bound = (high - low) / 2
-        self.V = tuple(d["values"].tolist())
+        self.gains = tuple(d["values"].tolist())
+        self.unichain = d["recurrent_classes"] == 1 and d["relative_values"] is not None
+        if self.unichain:
+            h = d["relative_values"]
+            self.gain = float(d["policy_gain"])
+            self.V = tuple((h - h[self.S - 1] + self.gain).tolist())
+            if low <= self.gain <= high:  # exact where the policy is optimal, still certified
+                self.average_reward = self.gain
+                self.error_bound = max(high - self.gain, self.gain - low)
+        else:
+            self.gain = float("nan")
+            self.V = (float("nan"),) * self.S
+            _warnings.warn(f"RelativeValueIteration: the optimal policy's chain has "
+                           f"{d['recurrent_classes']} recurrent classes, so its relative values "
+                           "are not determined by one gain: V is NaN; gains holds each state's "
+                           "optimal average reward", RuntimeWarning, stacklevel=2)
         self.policy_tables = [table.astype(_np.int64) for table in d["policy"]]
         self.policy = tuple(int(a) for a in self.policy_tables[0][:, 0])
         self.iter = d["iterations"]

@@ -16,10 +16,8 @@ namespace {
 constexpr double kDirectFlopLimit = 2e11;
 }  // namespace
 
-void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W,
-                  std::uint64_t memory_limit) {
-  CyclicSystem sys = assemble_cyclic_system(ops, pi);
-  ops.layout().check(W);
+bool solve_sparse_lu(CyclicSystem& sys, double* x, std::uint64_t memory_limit, const std::string& what,
+                     const std::string& advice) {
   // UMFPACK takes CSC: transpose the CSR by a counting pass (factorising A^T instead would
   // order the columns differently and fill in several times more on these systems).
   const std::size_t nz = sys.val.size();
@@ -45,21 +43,29 @@ void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTabl
     const double flops = lu.info(UMFPACK_FLOPS_ESTIMATE);
     if (flops > kDirectFlopLimit)
       throw ResourceError(fmt::format(
-          "the direct (UMFPACK) evaluation of {} unknowns would need {:.2g} floating-point "
-          "operations and {} (limit {:.0g} operations); use --evaluation sweeps or krylov",
-          sys.n, flops, format_bytes(static_cast<std::uint64_t>(peak)), kDirectFlopLimit));
+          "{} of {} unknowns would need {:.2g} floating-point operations and {} (limit {:.0g} operations){}",
+          what, sys.n, flops, format_bytes(static_cast<std::uint64_t>(peak)), kDirectFlopLimit, advice));
     if (peak > double(memory_limit))
-      throw ResourceError(fmt::format("the direct (UMFPACK) evaluation of {} unknowns", sys.n),
-                          static_cast<std::uint64_t>(peak), memory_limit);
+      throw ResourceError(fmt::format("{} of {} unknowns", what, sys.n), static_cast<std::uint64_t>(peak),
+                          memory_limit);
   }
   if (st == UMFPACK_OK) st = lu.factorise();
-  // The unknowns are the tables: the solution lands in W's own storage.
-  if (st == UMFPACK_OK) st = lu.solve(W.flat().data(), sys.rhs.data());
+  if (st == UMFPACK_OK) st = lu.solve(x, sys.rhs.data());
   if (st == UMFPACK_ERROR_out_of_memory)
-    throw ResourceError("the direct (UMFPACK) evaluation",
-                        static_cast<std::uint64_t>(lu.info(UMFPACK_PEAK_MEMORY) * lu.info(UMFPACK_SIZE_OF_UNIT)), memory_limit);
+    throw ResourceError(what, static_cast<std::uint64_t>(lu.info(UMFPACK_PEAK_MEMORY) * lu.info(UMFPACK_SIZE_OF_UNIT)),
+                        memory_limit);
   if (st != UMFPACK_OK && st != UMFPACK_WARNING_singular_matrix)
     throw std::runtime_error(fmt::format("UMFPACK failed with status {}", st));
+  return st == UMFPACK_OK;
+}
+
+void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W,
+                  std::uint64_t memory_limit) {
+  CyclicSystem sys = assemble_cyclic_system(ops, pi);
+  ops.layout().check(W);
+  // The unknowns are the tables: the solution lands in W's own storage.
+  (void)solve_sparse_lu(sys, W.flat().data(), memory_limit, "the direct (UMFPACK) evaluation",
+                        "; use --evaluation sweeps or krylov");
 }
 
 }  // namespace apsolve

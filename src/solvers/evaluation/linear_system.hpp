@@ -6,6 +6,7 @@
 #include <SuiteSparse_config.h>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "apsolve/operators.hpp"
@@ -24,6 +25,12 @@ struct CyclicSystem {
 // Throws std::invalid_argument when the operators' tables hold ghost columns (a distributed
 // rank's) or their phase tables disagree with their layout. pi must have passed layout().check.
 CyclicSystem assemble_cyclic_system(const PhaseOperators& ops, const PeriodicPolicy& pi);
+
+// x <- A^-1 rhs for sys's n x n matrix (CSR rows sorted, duplicate-free; consumed) by one
+// UMFPACK LU. ResourceError naming `what` (plus `advice` for the operation count) when the
+// predicted factorisation exceeds memory_limit or about a minute of work. False: singular.
+bool solve_sparse_lu(CyclicSystem& sys, double* x, std::uint64_t memory_limit, const std::string& what,
+                     const std::string& advice = "");
 
 // Upper bound on the system's nonzeros: every unknown has one row of P plus the diagonal.
 std::uint64_t cyclic_system_nnz(const Model& model);
