@@ -354,3 +354,20 @@ def test_value_iteration_forest_at_096_as_documented():
     assert np.max(np.abs(np.array(vi.V) - v_star)) <= 3e-13
     np.testing.assert_allclose(v_star, [74.6496, 78.1056, 82.1056], rtol=0, atol=1e-10)
     assert np.min(v_star - np.array([5.93215488, 9.38815488, 13.38815488])) > 68
+
+
+def test_check_returns_the_lra_policys_relative_values():
+    # docs/python.md, "Properties": forest, undiscounted, with a label.
+    P, R = mdptoolbox.example.forest()
+    m = apsolve.model(P, R, None, labels={"old": [2]})
+    c = apsolve.check(m, 'Pmax=? [ F<=2 "old" ]')
+    assert abs(c.result - 0.81) <= 1e-15
+    np.testing.assert_allclose(c.values, [0.81, 0.9, 1.0], rtol=0, atol=1e-15)
+    assert c.recurrent_classes is None and c.policy_gain is None and c.relative_values is None
+    c = apsolve.check(m, "Rmax=? [ LRA ]")
+    policy = c.policy[0][:, 0].astype(int)
+    g, h = stationary_relative_values(P, R, policy)  # normalised h[S-1] = g; here h[0] = 0
+    assert c.recurrent_classes == 1 and abs(c.policy_gain - g) <= 1e-14
+    assert c.bounds[0] <= c.policy_gain <= c.bounds[1]
+    np.testing.assert_allclose(c.relative_values, h - h[0], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(c.relative_values, [0.0, 3.6, 7.6], rtol=0, atol=1e-13)

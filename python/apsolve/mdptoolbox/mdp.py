@@ -371,10 +371,12 @@ class RelativeValueIteration(MDP):
         else:
             self.gain = float("nan")
             self.V = (float("nan"),) * self.S
-            _warnings.warn(f"RelativeValueIteration: the optimal policy's chain has "
-                           f"{d['recurrent_classes']} recurrent classes, so its relative values "
-                           "are not determined by one gain: V is NaN; gains holds each state's "
-                           "optimal average reward", RuntimeWarning, stacklevel=2)
+            why = (f"has {d['recurrent_classes']} recurrent classes, so its relative values are "
+                   "not determined by one gain" if d["recurrent_classes"] != 1 else
+                   "gave a numerically singular system")
+            _warnings.warn(f"RelativeValueIteration: the optimal policy's chain {why}: V is NaN; "
+                           "gains holds each state's optimal average reward", RuntimeWarning,
+                           stacklevel=2)
         self.policy_tables = [table.astype(_np.int64) for table in d["policy"]]
         self.policy = tuple(int(a) for a in self.policy_tables[0][:, 0])
         self.iter = d["iterations"]
