@@ -123,3 +123,18 @@ TEST_CASE("action elimination skips most of the improvement work on a larger sta
   CHECK(on.work.eliminated_entries * 3 > on.work.improvement_entries);  // more than a quarter skipped
   CHECK(std::abs(on.objective - off.objective) <= on.outcome.error_bound + off.outcome.error_bound);
 }
+
+TEST_CASE("action elimination: its masks are counted in the workspace only where it is on") {
+  // L = 2, |A| = 12: a 2-byte mask and 12 gap codes per phase and state.
+  const Model m = ref::random_model(100, {3, 4}, {1, 2}, 3, 0.9, 36);
+  const std::uint64_t off = PhaseOperators::workspace_bytes(m, 2), on = PhaseOperators::workspace_bytes(m, 2, true);
+  CHECK(on - off == std::uint64_t{2 + 12} * 2 * 100);
+  CHECK(solver_bytes(m, Limits{}, true) - solver_bytes(m, Limits{}) == on - off);
+  // What enable_elimination allocates is what the count adds.
+  const PhaseOperators ops(m, 2);
+  PhaseOperators::Workspace ws = ops.workspace();
+  ops.enable_elimination(ws);
+  std::uint64_t bytes = 0;
+  for (std::uint32_t t = 0; t < m.period(); ++t) bytes += ws.elimination.eliminated[t].size() + ws.elimination.pending[t].size();
+  CHECK(bytes == on - off);
+}

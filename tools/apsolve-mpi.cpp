@@ -153,7 +153,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
       slice = mpi::slice_rows(model, range.first, range.count);
     }
     if (file) admit_model(slice.local, model_path);  // each rank its own rows
-    std::uint64_t bytes = PhaseOperators::workspace_bytes(slice.local, opts.limits.threads);
+    std::uint64_t bytes = PhaseOperators::workspace_bytes(slice.local, opts.limits.threads, opts.elimination);
     for (std::uint32_t t = 0; t < model.period(); ++t)
       bytes = add_sat(bytes, mul_sat(model.schedule.fixed_count(t), 8ull * slice.columns() + 4ull * slice.count));
     check_memory(fmt::format("rank {}'s value and policy tables", rank), bytes, limit);

@@ -130,7 +130,8 @@ public:
   // The shapes of the tables and policies these operators read and write; it makes and checks them.
   const TableLayout& layout() const { return layout_; }
   unsigned threads() const { return threads_; }
-  static std::uint64_t workspace_bytes(const Model& model, unsigned threads);
+  // The workspace's bytes; the elimination masks only where `elimination` (enable_elimination) is on.
+  static std::uint64_t workspace_bytes(const Model& model, unsigned threads, bool elimination = false);
 
   // The schedule as the operators use it. next_phase is the head of Eq. 5, Q_t = T_t W_{(t+1) mod L};
   // phase_tables(t) the free/fixed split of Eq. 4 at phase t; contraction_modulus the gamma^L of
@@ -218,11 +219,13 @@ public:
   double rounding_allowance(double scale) const;
 
 private:
+  // `snap` (L = 1: the table the phase reads and writes) is first copied into ws.scratch by
+  // the same threads, so the phase reads the copy race-free.
   template <class RowFn>
-  SweepStats for_states(Workspace& ws, RowFn&& fn) const;
+  SweepStats for_states(Workspace& ws, RowFn&& fn, std::span<const double> snap = {}) const;
   template <class EntryFn>
   SweepStats reduce_phase(std::uint32_t t, const double* Wn, Workspace& ws, EntryFn&& entry,
-                          const std::uint32_t* incumbents = nullptr) const;
+                          const std::uint32_t* incumbents = nullptr, std::span<const double> snap = {}) const;
 
   const Model* model_;
   unsigned threads_;
@@ -233,7 +236,7 @@ private:
   double max_abs_reward_ = 0.0;
   // 0, 1, ..., |A| - 1 with a mask (else empty): the candidates where a hold is released.
   std::vector<std::uint32_t> every_action_;
-  const double* snapshot(std::span<const double> table, Workspace& ws) const;
+  const double* snapshot(std::span<const double> table, Workspace& ws) const;  // ws.scratch, checked
   void check_phase(std::uint32_t t, const ValueTables& W, const PeriodicPolicy* pi) const;
   std::uint64_t q_row(const PhaseTables& next, std::uint32_t s, const double* Wn, double* q) const;
   void q_row_surviving(const PhaseTables& next, std::uint32_t s, const double* Wn, const std::uint8_t* gone,

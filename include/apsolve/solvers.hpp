@@ -169,7 +169,7 @@ struct EvaluationResult {
 
 // Memory the solvers need besides the model; checked against the limit before allocating.
 std::uint64_t value_table_bytes(const Model& model);
-std::uint64_t solver_bytes(const Model& model, const Limits& limits);
+std::uint64_t solver_bytes(const Model& model, const Limits& limits, bool elimination = false);  // AP-PI's masks with `elimination`
 
 SolveResult solve_ap_pi(const Model& model, const SolveOptions& options = {});
 SolveResult solve_ap_vi(const Model& model, const SolveOptions& options = {});

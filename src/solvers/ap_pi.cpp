@@ -11,7 +11,7 @@ static_assert(apsolve::loops::Engine<apsolve::SerialEngine>);  // the loops' con
 namespace apsolve {
 
 SolveResult solve_ap_pi(const Model& model, const SolveOptions& options) {
-  check_memory("AP-PI's value and policy tables", solver_bytes(model, options.limits),
+  check_memory("AP-PI's value and policy tables", solver_bytes(model, options.limits, options.elimination),
                options.limits.memory_bytes());
   const PhaseOperators ops(model, options.limits.threads);
   return solve_ap_pi(ops, options);

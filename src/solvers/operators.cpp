@@ -24,15 +24,30 @@ constexpr std::uint64_t kParallelEntries = 1u << 15;
 constexpr std::uint32_t kPrefetchAhead = 6;
 
 // always_inline: GCC 12 finds an out-of-line prefetch-only function pure and deletes its calls.
+[[gnu::always_inline]] inline void prefetch_row(const TransitionMatrix& P, std::uint64_t r) {
+  const std::uint64_t j0 = P.row_start()[r], j1 = P.row_start()[r + 1];
+  if (j0 == j1) return;
+  for (std::uint64_t j = j0; j < j1; j += 16) __builtin_prefetch(P.column().data() + j);
+  for (std::uint64_t j = j0; j < j1; j += 8) __builtin_prefetch(P.value().data() + j);
+  __builtin_prefetch(P.column().data() + j1 - 1), __builtin_prefetch(P.value().data() + j1 - 1);  // a row's last line
+}
 [[gnu::always_inline]] inline void prefetch_rows(const TransitionMatrix& P, std::uint64_t first_row, const std::uint32_t* actions,
                    std::uint32_t count) {
-  for (std::uint32_t k = 0; k < count; ++k) {
-    const std::uint64_t r = first_row + actions[k];
-    const std::uint64_t j0 = P.row_start()[r], j1 = P.row_start()[r + 1];
-    for (std::uint64_t j = j0; j < j1; j += 16) __builtin_prefetch(P.column().data() + j);
-    for (std::uint64_t j = j0; j < j1; j += 8) __builtin_prefetch(P.value().data() + j);
-  }
+  for (std::uint32_t k = 0; k < count; ++k) prefetch_row(P, first_row + actions[k]);
 }
+
+// One state's (or thread's) sweep statistics into a phase's.
+void merge(SweepStats& into, const SweepStats& st) {
+  into.change.low = std::min(into.change.low, st.change.low), into.change.high = std::max(into.change.high, st.change.high);
+  into.max_gain = std::max(into.max_gain, st.max_gain);
+  into.changed += st.changed, into.entries += st.entries, into.candidates += st.candidates;
+  into.eliminated_entries += st.eliminated_entries, into.eliminated_candidates += st.eliminated_candidates;
+}
+
+// The per-thread row buffers start a cache-line pair apart: adjacent threads writing q[] into
+// one line would make every state's backup a coherence miss (false sharing).
+constexpr std::uint64_t kRowStride = 16;  // doubles: 128 bytes
+std::uint64_t row_stride(std::uint64_t actions) { return (actions + kRowStride - 1) / kRowStride * kRowStride; }
 }  // namespace
 
 // Q_t(s, .) for every action from the next phase's table (the kernel over a whole group).
@@ -93,28 +108,29 @@ PhaseOperators::PhaseOperators(const Model& model, unsigned threads, std::uint32
 
 PhaseOperators::Workspace PhaseOperators::workspace() const {
   Workspace ws;
-  ws.rows.assign(std::uint64_t{threads_} * model_->num_actions(), 0.0);
+  ws.rows.assign(std::uint64_t{threads_} * row_stride(model_->num_actions()), 0.0);
   if (period() == 1) ws.scratch.resize(layout_.columns());
   return ws;
 }
 
 double PhaseOperators::contraction_modulus() const { return std::pow(model_->discount, period()); }
 
-// With L = 1 a phase reads the table it writes; a snapshot keeps the sweep race-free.
+// With L = 1 a phase reads the table it writes; a snapshot keeps the sweep race-free. for_states
+// fills it on the sweep's own threads (a serial copy of W_0 cost the cycle a few percent).
 const double* PhaseOperators::snapshot(std::span<const double> table, Workspace& ws) const {
   if (ws.scratch.size() < table.size())
     throw std::invalid_argument("the workspace was not made by these operators' workspace()");
-  std::copy(table.begin(), table.end(), ws.scratch.begin());
   return ws.scratch.data();
 }
 
-std::uint64_t PhaseOperators::workspace_bytes(const Model& model, unsigned threads) {
+std::uint64_t PhaseOperators::workspace_bytes(const Model& model, unsigned threads, bool elimination) {
   const Schedule& sc = model.schedule;
   const std::uint64_t per_class = (std::uint64_t{sc.num_actions()} * 3 + 2) * 4;
   const std::uint64_t classes = std::min<std::uint64_t>(sc.period(), 64);
   // Elimination: a ceil(|A| / 8)-byte mask and |A| gap codes per phase and state.
-  const std::uint64_t masks = ((std::uint64_t{sc.num_actions()} + 7) / 8 + sc.num_actions()) * sc.period() * model.num_states();
-  return std::uint64_t{std::max(threads, 2u)} * sc.num_actions() * 8 + classes * per_class +
+  const std::uint64_t masks =
+      elimination ? ((std::uint64_t{sc.num_actions()} + 7) / 8 + sc.num_actions()) * sc.period() * model.num_states() : 0;
+  return std::uint64_t{std::max(threads, 2u)} * row_stride(sc.num_actions()) * 8 + classes * per_class +
          std::uint64_t{model.num_states()} * 8 + masks;
 }
 
@@ -135,32 +151,35 @@ void PhaseOperators::check_phase(std::uint32_t t, const ValueTables& W, const Pe
 
 // Runs fn(s, q) for every state in parallel; fn returns the stats of its state.
 template <class RowFn>
-SweepStats PhaseOperators::for_states(Workspace& ws, RowFn&& fn) const {
+SweepStats PhaseOperators::for_states(Workspace& ws, RowFn&& fn, std::span<const double> snap) const {
   const std::int64_t S = model_->num_states();
-  const std::uint64_t A = model_->num_actions();
+  const std::uint64_t A = row_stride(model_->num_actions());
   if (ws.rows.size() < threads_ * A)
     throw std::invalid_argument("the workspace was not made by these operators' workspace()");
-  double low = std::numeric_limits<double>::infinity(), high = -low, max_gain = 0.0;
-  std::uint64_t changed = 0, entries = 0, candidates = 0, el_entries = 0, el_candidates = 0;
-  // Small phases run on one thread: a parallel region costs more than their whole sweep.
-  const bool parallel = threads_ > 1 && model_->transitions.nnz() >= kParallelEntries;
-#pragma omp parallel if (parallel) num_threads(threads_) reduction(min : low) reduction(max : high, max_gain) \
-    reduction(+ : changed, entries, candidates, el_entries, el_candidates)
-  {
-    double* q = ws.rows.data() + std::uint64_t(omp_get_thread_num()) * A;
-#pragma omp for schedule(static)
-    for (std::int64_t s = 0; s < S; ++s) {
-      const SweepStats st = fn(static_cast<std::uint32_t>(s), q);
-      low = std::min(low, st.change.low), high = std::max(high, st.change.high);
-      max_gain = std::max(max_gain, st.max_gain);
-      changed += st.changed;
-      entries += st.entries;
-      candidates += st.candidates;
-      el_entries += st.eliminated_entries;
-      el_candidates += st.eliminated_candidates;
-    }
+  SweepStats all;
+  // Small phases run on one thread, outside any parallel region: entering one (even with one
+  // thread) costs more than their whole sweep, and a tiny solve makes hundreds of them.
+  if (threads_ == 1 || model_->transitions.nnz() < kParallelEntries) {
+    if (!snap.empty()) std::copy(snap.begin(), snap.end(), ws.scratch.begin());
+    for (std::int64_t s = 0; s < S; ++s) merge(all, fn(static_cast<std::uint32_t>(s), ws.rows.data()));
+    return all;
   }
-  return {ChangeRange{low, high}, changed, max_gain, entries, candidates, el_entries, el_candidates};
+#pragma omp parallel num_threads(threads_)
+  {
+    SweepStats mine;  // merged in any order: minima, maxima and integer sums
+    double* q = ws.rows.data() + std::uint64_t(omp_get_thread_num()) * A;
+    if (!snap.empty()) {
+      const std::int64_t n = std::int64_t(snap.size());
+      double* to = ws.scratch.data();
+#pragma omp for schedule(static)
+      for (std::int64_t i = 0; i < n; ++i) to[i] = snap[i];  // the implied barrier: copied before read
+    }
+#pragma omp for schedule(static) nowait
+    for (std::int64_t s = 0; s < S; ++s) merge(mine, fn(static_cast<std::uint32_t>(s), q));
+#pragma omp critical(apsolve_for_states)
+    merge(all, mine);
+  }
+  return all;
 }
 
 SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy& pi,
@@ -172,6 +191,7 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
   const Model& m = *model_;
   const std::uint64_t A = m.num_actions();
   const double* Wn = u == t ? snapshot(W[u], ws) : W[u].data();
+  const std::span<const double> snap = u == t ? std::span<const double>(W[u]) : std::span<const double>();
   double* Wt = W[t].data();
   const std::uint32_t* act = pi.actions[t].data();
   const std::uint32_t S = m.num_states();
@@ -201,7 +221,7 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
       Wt[i] = v;
     }
     return st;
-  });
+  }, snap);
   ++ws.work.evaluation_phases, ws.work.evaluation_entries += all.entries;
   return all;
 }
@@ -272,21 +292,31 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
 
 // The one per-phase reduction of Eq. 8 and Eq. 11: Q_t(s, .) = T_t W_{t+1} row by row, then for
 // every (state s, fixed part x) entry i = s X_t + x the max over its free parts, handed with
-// the row and the candidates to `entry(i, q, candidates, best, stats)`, the backend.
+// the row and the candidates to `entry(s, i, q, candidates, best, stats)`, the backend.
 // With `incumbents` (improvement) and elimination on in `ws`, the rows of eliminated
 // candidates are not read (q_row_surviving).
 template <class EntryFn>
 SweepStats PhaseOperators::reduce_phase(std::uint32_t t, const double* Wn, Workspace& ws, EntryFn&& entry,
-                                        const std::uint32_t* incumbents) const {
+                                        const std::uint32_t* incumbents, std::span<const double> snap) const {
   const PhaseTables& next = phase_tables(next_phase(t));
   const PhaseTables& cur = phase_tables(t);
   const std::uint32_t B = ws.elimination.bytes_per_state;
   const std::uint8_t* gone = incumbents && B ? ws.elimination.eliminated.at(t).data() : nullptr;
+  const std::uint32_t S = model_->num_states(), A = model_->num_actions();
+  const auto any_gone = [B](const std::uint8_t* g) { return std::any_of(g, g + B, [](std::uint8_t b) { return b != 0; }); };
   return for_states(ws, [&](std::uint32_t s, double* q) {
     SweepStats st;
     // Elimination's row skipping is for unmasked models (a masked one reads every row).
     const std::uint8_t* g = gone && !model_->has_mask() ? gone + std::uint64_t{s} * B : nullptr;
-    if (g && std::any_of(g, g + B, [](std::uint8_t b) { return b != 0; })) {
+    // The surviving rows are one or two of a state's group, so the hardware prefetcher loses
+    // the stream at each: fetch a later state's survivors now (its whole group streams anyway).
+    if (g && s + kPrefetchAhead < S) {
+      const std::uint8_t* ga = g + std::uint64_t{kPrefetchAhead} * B;
+      if (any_gone(ga))
+        for (std::uint32_t a = 0; a < A; ++a)
+          if (!(ga[a >> 3] >> (a & 7) & 1u)) prefetch_row(model_->transitions, std::uint64_t{s + kPrefetchAhead} * A + a);
+    }
+    if (g && any_gone(g)) {
       q_row_surviving(next, s, Wn, g, incumbents + std::uint64_t{s} * cur.fixed_count, cur.fixed_count, q, st);
     } else {
       st.entries = q_row(next, s, Wn, q);
@@ -300,25 +330,26 @@ SweepStats PhaseOperators::reduce_phase(std::uint32_t t, const double* Wn, Works
         // No available free part keeps x (only under a mask): every available action is a candidate.
         const FreeParts all{every_action_.data(), static_cast<std::uint32_t>(every_action_.size()), 0};
         if (std::isnan(released)) released = best_value(q, all), st.candidates += all.count;
-        entry(std::uint64_t{s} * cur.fixed_count + x, q, all, released, st);
+        entry(s, std::uint64_t{s} * cur.fixed_count + x, q, all, released, st);
         continue;
       }
-      entry(std::uint64_t{s} * cur.fixed_count + x, q, c, best, st);
+      entry(s, std::uint64_t{s} * cur.fixed_count + x, q, c, best, st);
     }
     return st;
-  });
+  }, snap);
 }
 
 SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W, Workspace& ws) const {
   check_phase(t, W, nullptr);
   const std::uint32_t u = next_phase(t);
   const double* Wn = u == t ? snapshot(W[u], ws) : W[u].data();
+  const std::span<const double> snap = u == t ? std::span<const double>(W[u]) : std::span<const double>();
   double* Wt = W[t].data();
   // Value backend: W_t(s, x) <- the max.
-  const SweepStats all = reduce_phase(t, Wn, ws, [Wt](std::uint64_t i, const double*, const FreeParts&, double best, SweepStats& st) {
+  const SweepStats all = reduce_phase(t, Wn, ws, [Wt](std::uint32_t, std::uint64_t i, const double*, const FreeParts&, double best, SweepStats& st) {
     st.change.add(best - Wt[i]);
     Wt[i] = best;
-  });
+  }, nullptr, snap);
   ++ws.work.optimal_phases, ws.work.optimal_entries += all.entries, ws.work.candidates += all.candidates;
   return all;
 }
@@ -334,15 +365,15 @@ SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
   // threshold.
   Elimination& el = ws.elimination;
   std::uint8_t* gaps = el.enabled() ? el.pending.at(t).data() : nullptr;
-  const std::uint32_t A = model_->num_actions(), X = fixed_count(t);
+  const std::uint32_t A = model_->num_actions();
   // Choice backend: pi_t(x, s) <- the choice under the one tie rule.
   const SweepStats all = reduce_phase(t, W[next_phase(t)].data(), ws,
-                      [&](std::uint64_t i, const double* q, const FreeParts& c, double best, SweepStats& st) {
+                      [&](std::uint32_t s, std::uint64_t i, const double* q, const FreeParts& c, double best, SweepStats& st) {
     std::uint32_t& a = act[i];
     st.change.add(best - Wt[i]);
     st.max_gain = std::max(st.max_gain, best - q[a]);
     if (gaps) {
-      std::uint8_t* g = gaps + (i / X) * A;
+      std::uint8_t* g = gaps + std::uint64_t{s} * A;
       for (std::uint32_t f = 0; f < c.count; ++f) g[c[f]] = gap_code(best - q[c[f]]);
     }
     const std::uint32_t chosen = choose(q, c, best, keep_incumbent ? a : kNoIncumbent, tie);

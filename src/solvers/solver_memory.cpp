@@ -10,9 +10,9 @@ std::uint64_t value_table_bytes(const Model& model) {
   return mul_sat(entries, 8 + 4);  // one double value and one policy entry each
 }
 
-std::uint64_t solver_bytes(const Model& model, const Limits& limits) {
+std::uint64_t solver_bytes(const Model& model, const Limits& limits, bool elimination) {
   return add_sat(value_table_bytes(model),
-                 PhaseOperators::workspace_bytes(model, limits.threads ? limits.threads : 2));
+                 PhaseOperators::workspace_bytes(model, limits.threads ? limits.threads : 2, elimination));
 }
 
 }  // namespace apsolve
