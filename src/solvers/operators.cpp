@@ -241,10 +241,15 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
     const std::int64_t n = std::int64_t(S * X);
     const std::uint32_t* act = pi.actions[t].data();
     std::uint64_t e = 0;
-#pragma omp parallel for if (parallel) num_threads(threads_) schedule(static) reduction(+ : e)
-    for (std::int64_t k = 0; k < n; ++k) {
+    const auto count = [&](std::int64_t k) {
       const std::uint64_t r = (std::uint64_t(k) / X) * A + act[k];
-      e += rs[r + 1] - rs[r];
+      return rs[r + 1] - rs[r];
+    };
+    if (parallel) {
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(+ : e)
+      for (std::int64_t k = 0; k < n; ++k) e += count(k);
+    } else {  // no OpenMP region (see for_states)
+      for (std::int64_t k = 0; k < n; ++k) e += count(k);
     }
     entries[t] = e;
     // columns and probabilities; row offsets, rewards and column offsets; group offsets
@@ -276,14 +281,19 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
     }
     const auto& col = m.transitions.column();
     const auto& val = m.transitions.value();
-#pragma omp parallel for if (parallel) num_threads(threads_) schedule(static)
-    for (std::int64_t k = 0; k < n; ++k) {
+    const auto copy = [&](std::int64_t k) {
       const std::uint32_t a = act[k];
       const std::uint64_t r = (std::uint64_t(k) / X) * A + a, j0 = rs[r], j1 = rs[r + 1], j = Q.row_start[k];
       std::copy(col.begin() + j0, col.begin() + j1, Q.column.begin() + j);
       std::copy(val.begin() + j0, val.begin() + j1, Q.value.begin() + j);
       ph.reward[k] = m.reward[r];
       ph.next_fixed[k] = next.fixed_of[a];
+    };
+    if (parallel) {
+#pragma omp parallel for num_threads(threads_) schedule(static)
+      for (std::int64_t k = 0; k < n; ++k) copy(k);
+    } else {
+      for (std::int64_t k = 0; k < n; ++k) copy(k);
     }
     ph.rows = TransitionMatrix::from_checked_arrays(std::move(Q));
   }
