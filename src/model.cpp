@@ -203,6 +203,17 @@ bool is_candidate(const Model& model, std::uint32_t t, std::uint32_t s, std::uin
   return model.schedule.fixed_part(t, a) == x || hold_released(model, t, s, x);
 }
 
+void candidates(const Model& model, std::uint32_t t, std::uint32_t s, std::uint32_t x,
+                std::vector<std::uint32_t>& out) {
+  const Schedule& sc = model.schedule;
+  out.clear();
+  for (std::uint32_t f = 0, F = sc.free_count(t); f < F; ++f)
+    if (model.is_available(model.row(s, sc.compose(t, x, f)))) out.push_back(sc.compose(t, x, f));
+  if (!out.empty()) return;
+  for (std::uint32_t a = 0; a < sc.num_actions(); ++a)  // released (hold_released)
+    if (model.is_available(model.row(s, a))) out.push_back(a);
+}
+
 std::vector<std::string> index_names(std::uint64_t n) {
   std::vector<std::string> names;
   names.reserve(n);

@@ -1,5 +1,6 @@
-// Shared by the property tests (test_properties.cpp, test_property_routes.cpp): the models
-// with labels and no discount they check, and the containment of a reference in an enclosure.
+// Shared by the property tests (test_properties.cpp, test_property_routes.cpp,
+// test_masked_properties.cpp): the models with labels and no discount they check, the
+// containment of a reference in an enclosure, and the two routes of --compare.
 #pragma once
 #include <cmath>
 #include <functional>
@@ -8,8 +9,10 @@
 
 #include <doctest/doctest.h>
 
+#include "apsolve/baselines.hpp"
 #include "apsolve/generators.hpp"
 #include "apsolve/properties.hpp"
+#include "apsolve/request.hpp"
 #include "reference.hpp"
 #include "test_support.hpp"
 
@@ -126,6 +129,67 @@ inline RandomCase random_case(std::uint64_t seed) {
   rc.goal[0] = 1;
   for (std::uint32_t s : rc.m.labels[1].states) rc.safe[s] = 1;
   return rc;
+}
+
+inline apsolve::Request property_request(const std::string& text, double tol) {
+  apsolve::Request r;
+  r.limits.tolerance = tol;
+  r.property = text;
+  return r;
+}
+
+// --compare on a property: rows ap-pi and augmented with overlapping enclosures (equal values
+// where exact), the other baselines skipped with their reason. Returns the two rows.
+inline std::vector<apsolve::CompareRow> compare_routes(const Model& m, const std::string& text, double tol) {
+  const apsolve::Comparison c = apsolve::compare(m, property_request(text, tol));
+  REQUIRE(c.rows.size() == 1 + apsolve::baseline_names().size());
+  std::vector<apsolve::CompareRow> routes;
+  for (const apsolve::CompareRow& row : c.rows) {
+    if (row.method == "ap-pi" || row.method == apsolve::kPropertyBaseline) {
+      CHECK(row.skipped.empty());
+      CHECK(row.converged);
+      routes.push_back(row);
+    } else {
+      CHECK(row.skipped == "answers the discounted objective only");
+    }
+  }
+  REQUIRE(routes.size() == 2);
+  const apsolve::CompareRow &ap = routes[0], &aug = routes[1];
+  CHECK(ap.method == "ap-pi");
+  INFO(text, ": ap-pi [", ap.lower, ", ", ap.upper, "], augmented [", aug.lower, ", ", aug.upper, "]");
+  if (std::isinf(ap.objective) || std::isinf(aug.objective)) {
+    CHECK(ap.objective == aug.objective);
+  } else {
+    CHECK(ap.lower <= aug.upper + 1e-12);  // one true value lies in both
+    CHECK(aug.lower <= ap.upper + 1e-12);
+    CHECK(ap.upper - ap.lower <= tol);
+    CHECK(aug.upper - aug.lower <= tol);
+  }
+  CHECK(c.reference.method == "property");
+  return routes;
+}
+
+// apsolve simulate on a property's result: its policy, and where bounded the step rules read
+// back from the solution's JSON (the stored form, as simulate reads them); 4000 episodes.
+inline apsolve::SimulationResult simulate_stored(const Model& m, const PropertyResult& r, std::uint64_t horizon,
+                                                 std::uint64_t seed) {
+  apsolve::SimulationOptions so;
+  so.episodes = 4000, so.horizon = horizon, so.seed = seed;
+  const apsolve::Solution sol = apsolve::property_solution(m, r);
+  apsolve::StepPolicy steps;
+  if (r.property.bounded()) steps = apsolve::step_policy_from_json(sol.extra.at("step_policy"), m, "solution");
+  if (r.property.bounded()) CHECK(steps.actions == r.steps.actions);
+  return apsolve::simulate_property(m, r.property, r.policy, steps, so);
+}
+
+// The properties the simulation tests estimate on random models, both directions.
+inline std::vector<std::string> simulated_properties() {
+  std::vector<std::string> out;
+  for (const char* dir : {"max", "min"})
+    for (std::string p : {"P@=? [ F \"goal\" ]", "P@=? [ \"safe\" U \"goal\" ]", "P@=? [ \"safe\" U<=9 \"goal\" ]",
+                          "R@=? [ F \"goal\" ]", "R@=? [ C<=9 ]"})
+      out.push_back(p.replace(p.find('@'), 1, dir));
+  return out;
 }
 
 }  // namespace property_support

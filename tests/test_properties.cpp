@@ -545,16 +545,7 @@ TEST_CASE("properties: the corpus's label and discount models, through the libra
 // from phase 0, estimates the property; the exact value lies in the 95% interval (fixed seeds).
 TEST_CASE("properties: simulating the returned policy agrees with the exact value") {
   using apsolve::SimulationVerdict;
-  auto simulate = [](const Model& m, const PropertyResult& r, std::uint64_t horizon, std::uint64_t seed) {
-    apsolve::SimulationOptions so;
-    so.episodes = 4000, so.horizon = horizon, so.seed = seed;
-    // The stored form: the step rules read back from the solution's JSON, as simulate does.
-    const apsolve::Solution sol = apsolve::property_solution(m, r);
-    apsolve::StepPolicy steps;
-    if (r.property.bounded()) steps = apsolve::step_policy_from_json(sol.extra.at("step_policy"), m, "solution");
-    if (r.property.bounded()) CHECK(steps.actions == r.steps.actions);
-    return apsolve::simulate_property(m, r.property, r.policy, steps, so);
-  };
+  const auto simulate = simulate_stored;
   auto verdict = [](const apsolve::SimulationResult& s, const PropertyResult& r) {
     return apsolve::property_simulation_verdict(s, r.lower, r.upper);
   };
@@ -592,22 +583,17 @@ TEST_CASE("properties: simulating the returned policy agrees with the exact valu
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     const Model m = property_model(6, {2, 2}, seed % 2 ? std::vector<std::uint32_t>{2, 3} : std::vector<std::uint32_t>{1, 2},
                                    2 + seed % 2, seed);
-    for (const char* dir : {"max", "min"}) {
-      for (const std::string body : {"P@=? [ F \"goal\" ]", "P@=? [ \"safe\" U \"goal\" ]", "P@=? [ \"safe\" U<=9 \"goal\" ]",
-                                     "R@=? [ F \"goal\" ]", "R@=? [ C<=9 ]"}) {
-        std::string p = body;
-        p.replace(p.find('@'), 1, dir);
-        INFO("seed ", seed, ": ", p);
-        const PropertyResult r = check(m, p);
-        const apsolve::SimulationResult s = simulate(m, r, 400, 100 + seed);
-        const SimulationVerdict v = verdict(s, r);
-        agreed += v == SimulationVerdict::agrees;
-        ++checked;
-        if (!std::isinf(r.result) && !std::isinf(s.bias_high) && s.std_error > 0) {  // a wrong value is caught
-          CHECK(apsolve::property_simulation_verdict(s, s.ci_high + s.bias_high + 0.05, s.ci_high + s.bias_high + 0.05) ==
-                SimulationVerdict::disagrees);
-          CHECK(apsolve::property_simulation_verdict(s, s.ci_low - 0.05, s.ci_low - 0.05) == SimulationVerdict::disagrees);
-        }
+    for (const std::string& p : simulated_properties()) {
+      INFO("seed ", seed, ": ", p);
+      const PropertyResult r = check(m, p);
+      const apsolve::SimulationResult s = simulate(m, r, 400, 100 + seed);
+      const SimulationVerdict v = verdict(s, r);
+      agreed += v == SimulationVerdict::agrees;
+      ++checked;
+      if (!std::isinf(r.result) && !std::isinf(s.bias_high) && s.std_error > 0) {  // a wrong value is caught
+        CHECK(apsolve::property_simulation_verdict(s, s.ci_high + s.bias_high + 0.05, s.ci_high + s.bias_high + 0.05) ==
+              SimulationVerdict::disagrees);
+        CHECK(apsolve::property_simulation_verdict(s, s.ci_low - 0.05, s.ci_low - 0.05) == SimulationVerdict::disagrees);
       }
     }
   }

@@ -13,50 +13,8 @@
 #include "property_reference.hpp"
 #include "property_support.hpp"
 
-namespace {
-
 using apsolve::Model;
 using namespace property_support;
-
-apsolve::Request property_request(const std::string& text, double tol) {
-  apsolve::Request r;
-  r.limits.tolerance = tol;
-  r.property = text;
-  return r;
-}
-
-// --compare on a property: rows ap-pi and augmented with overlapping enclosures (equal values
-// where exact), the other baselines skipped with their reason. Returns the two rows.
-std::vector<apsolve::CompareRow> compare_routes(const Model& m, const std::string& text, double tol) {
-  const apsolve::Comparison c = apsolve::compare(m, property_request(text, tol));
-  REQUIRE(c.rows.size() == 1 + apsolve::baseline_names().size());
-  std::vector<apsolve::CompareRow> routes;
-  for (const apsolve::CompareRow& row : c.rows) {
-    if (row.method == "ap-pi" || row.method == apsolve::kPropertyBaseline) {
-      CHECK(row.skipped.empty());
-      CHECK(row.converged);
-      routes.push_back(row);
-    } else {
-      CHECK(row.skipped == "answers the discounted objective only");
-    }
-  }
-  REQUIRE(routes.size() == 2);
-  const apsolve::CompareRow &ap = routes[0], &aug = routes[1];
-  CHECK(ap.method == "ap-pi");
-  INFO(text, ": ap-pi [", ap.lower, ", ", ap.upper, "], augmented [", aug.lower, ", ", aug.upper, "]");
-  if (std::isinf(ap.objective) || std::isinf(aug.objective)) {
-    CHECK(ap.objective == aug.objective);
-  } else {
-    CHECK(ap.lower <= aug.upper + 1e-12);  // one true value lies in both
-    CHECK(aug.lower <= ap.upper + 1e-12);
-    CHECK(ap.upper - ap.lower <= tol);
-    CHECK(aug.upper - aug.lower <= tol);
-  }
-  CHECK(c.reference.method == "property");
-  return routes;
-}
-
-}  // namespace
 
 TEST_CASE("property routes: Figure 1 under (2, 3), exact numbers on both routes") {
   const Model m = figure1();

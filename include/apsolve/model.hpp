@@ -135,6 +135,11 @@ struct Model {
 // available action of s is a candidate. O(F_t) per call, for code outside the hot loops.
 bool hold_released(const Model& model, std::uint32_t t, std::uint32_t s, std::uint32_t x);
 bool is_candidate(const Model& model, std::uint32_t t, std::uint32_t s, std::uint32_t x, std::uint32_t a);
+// The candidates of (t, s, x) in the rule's order, into `out`: compose(t, x, f) for the free
+// parts f = 0 .. F_t - 1 that are available, or, where the hold is released, every available
+// action of s in index order. Without a mask: compose(t, x, 0 .. F_t - 1). O(F_t) or O(|A|).
+void candidates(const Model& model, std::uint32_t t, std::uint32_t s, std::uint32_t x,
+                std::vector<std::uint32_t>& out);
 
 // Default names "0".."n-1".
 std::vector<std::string> index_names(std::uint64_t n);

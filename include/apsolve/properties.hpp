@@ -136,8 +136,9 @@ PropertyResult check_property(const Model& model, const std::string& text,
 // A standard MDP whose nodes stand for (phase, state, fixed part): check_property builds the
 // product (one node per triple); the augmented baseline builds (phase, state, previous action),
 // several nodes per triple, reached ones only (the product route of --compare). Nodes come in
-// phase order; node v's rows are its free parts f = 0 .. F_t - 1 (joint action
-// compose(t, fixed[v], f)); start[s] is state s's node at phase 0 (X_0 = 1).
+// phase order; node v's rows are its candidates, candidates(model, t, state[v], fixed[v])
+// in that order (model.hpp: the free parts f = 0 .. F_t - 1, joint action compose(t, fixed[v],
+// f), without a mask); start[s] is state s's node at phase 0 (X_0 = 1).
 struct PropertyMdp {
   TransitionMatrix transitions;
   std::vector<double> reward;                       // per row

@@ -88,6 +88,10 @@ public:
   // O(sum_t |S| X_t), and O(F_t) more per entry whose hold is released.
   void check(const ValueTables& W) const;
   void check(const PeriodicPolicy& pi, bool entries = true, const Model* model = nullptr) const;
+  // The same for one decision rule of phase t (a policy table, or a step's rule of a bounded
+  // property's StepPolicy).
+  void check_rule(std::uint32_t t, std::span<const std::uint32_t> rule, bool entries = true,
+                  const Model* model = nullptr) const;
 
 private:
   const Schedule* schedule_;

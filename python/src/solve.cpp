@@ -183,7 +183,7 @@ py::dict solve(const ModelPtr& model, const Options& o) {
 
 py::dict evaluate(const ModelPtr& model, const py::sequence& policy_tables, const Options& o) {
   const PeriodicPolicy policy = policy_from_python(policy_tables);
-  TableLayout(model->schedule, model->num_states()).check(policy);  // std::invalid_argument: ValueError
+  TableLayout(model->schedule, model->num_states()).check(policy, true, &*model);  // std::invalid_argument: ValueError
   Interruptible guard;
   const Request request = make_request(o, guard.flag());
   Answer a;
@@ -207,7 +207,7 @@ py::dict evaluate(const ModelPtr& model, const py::sequence& policy_tables, cons
 py::dict simulate_policy(const ModelPtr& model, const py::sequence& policy_tables, OptU episodes, OptU horizon,
                          OptU seed) {
   const PeriodicPolicy policy = policy_from_python(policy_tables);
-  TableLayout(model->schedule, model->num_states()).check(policy);
+  TableLayout(model->schedule, model->num_states()).check(policy, true, &*model);  // under a mask, released holds
   SimulationOptions options;
   if (episodes) options.episodes = *episodes;
   if (horizon) options.horizon = *horizon;

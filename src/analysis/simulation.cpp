@@ -183,13 +183,18 @@ std::vector<char> goal_reachable(const Model& model, const std::vector<char>& go
 
 SimulationResult simulate_property(const Model& model, const Property& prop, const PeriodicPolicy& policy,
                                    const StepPolicy& steps, const SimulationOptions& options) {
-  if (model.has_mask())  // as the property solvers (docs/algorithms.md, "State-dependent choices")
-    throw std::invalid_argument("simulating a property does not honour state-dependent choices (\"next\": null) yet");
   const bool bounded = prop.bounded();
   const std::uint64_t H = bounded ? *prop.step_bound : options.horizon;
   if (bounded && steps.steps() < H)
     throw std::invalid_argument(fmt::format("the property has {} steps but the policy {} decision rules", H,
                                             steps.steps()));
+  // Under a mask the rules executed must be too (an unavailable row has no successor).
+  if (model.has_mask()) {
+    const TableLayout layout(model.schedule, model.num_states());
+    if (!bounded) layout.check(policy, true, &model);
+    for (std::uint64_t i = 0; bounded && i < H; ++i)
+      layout.check_rule(static_cast<std::uint32_t>(i % model.period()), steps.actions[i], true, &model);
+  }
   if (options.episodes > 0 && H > kMaxSimulationSteps / options.episodes)
     throw std::invalid_argument(fmt::format(
         "{} episodes x {} steps is more than the {} steps a simulation may take", options.episodes, H,

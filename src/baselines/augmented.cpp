@@ -12,6 +12,8 @@
 // is the exact evaluation of the written policy, so it only counts reached nodes' choices.
 // A property (solve_augmented_property) is answered on the same reached nodes, from every
 // state, by the property solvers: the product route that --compare checks the AP route against.
+// Under a mask the reached nodes and a property's rows follow the persistence rule: a node's
+// actions are the candidates of (t, s, fixed_t(prev)) (`candidates`, model.hpp).
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/breadth_first_search.hpp>
 #include <chrono>
@@ -129,12 +131,12 @@ Reached reach_augmented(const Model& model, const std::vector<char>& seed) {
   const std::uint64_t N = std::uint64_t{L} * S * A;
   using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
   Graph g(N + 1);  // vertex N: a source joined to the seeded nodes
+  std::vector<std::uint32_t> actions;
   for (std::uint32_t t = 0; t < L; ++t)
     for (std::uint32_t s = 0; s < S; ++s)
       for (std::uint32_t prev = 0; prev < A; ++prev) {
-        const std::uint32_t x = sc.fixed_part(t, prev);
-        for (std::uint32_t f = 0; f < sc.free_count(t); ++f) {
-          const std::uint32_t a = sc.compose(t, x, f);
+        candidates(model, t, s, sc.fixed_part(t, prev), actions);  // the persistence rule under a mask
+        for (const std::uint32_t a : actions) {
           const std::uint64_t r = model.row(s, a);
           for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
             if (P.value()[j] > 0)
@@ -209,11 +211,12 @@ AugmentedPropertyResult solve_augmented_property(const Model& model, const Prope
     }
   PropertyMdp mdp;
   TransitionBuilder b;
+  std::vector<std::uint32_t> actions;
   for (const Node& n : nodes) {
     const std::uint32_t x = sc.fixed_part(n.t, n.prev);
     mdp.phase.push_back(n.t), mdp.state.push_back(n.s), mdp.fixed.push_back(x);
-    for (std::uint32_t f = 0; f < sc.free_count(n.t); ++f) {
-      const std::uint32_t a = sc.compose(n.t, x, f);
+    candidates(model, n.t, n.s, x, actions);  // the rows check_property_on expects
+    for (const std::uint32_t a : actions) {
       const std::uint64_t r = model.row(n.s, a);
       for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
         if (P.value()[j] > 0) b.add_entry(number[node_id(model, (n.t + 1) % L, P.column()[j], a)], P.value()[j]);

@@ -198,7 +198,7 @@ void SolutionReader::read_policy(Solution& out) {
     read_phase(t, phases[t], at_t, out);
   }
   try {
-    TableLayout(model_.schedule, model_.num_states()).check(out.policy);
+    TableLayout(model_.schedule, model_.num_states()).check(out.policy, true, &model_);  // a released hold's entry too
   } catch (const std::invalid_argument& e) {
     check_.fail(at, e.what());
   }
@@ -242,7 +242,10 @@ void SolutionReader::read_phase(std::uint32_t t, const json& phase, const Ptr& a
       const Ptr ax(as, x);
       const auto a = static_cast<std::uint32_t>(
           check_.integer(row[x], ax, "a joint action", 0, sc.num_actions() - 1));
-      if (sc.fixed_part(t, a) != x)
+      if (!model_.is_available(model_.row(s, a)))
+        check_.fail(ax, fmt::format("action {} {} is not available in state \"{}\"", a, model_.action_label(a),
+                                    model_.states[s]));
+      if (!is_candidate(model_, t, s, x, a))  // under a mask a released hold may change it
         check_.fail(ax, fmt::format("action {} {} changes a factor that is fixed at phase {} "
                                     "(its fixed part is {}, not {})",
                                     a, model_.action_label(a), t, sc.fixed_part(t, a), x));
@@ -272,7 +275,7 @@ json solution_to_json(const Solution& solution, const Model& model) {
                                             solution.values.size(), S));
   if (!solution.states.empty() && solution.states != model.states)
     throw std::invalid_argument("the solution's states are not the model's");
-  TableLayout(model.schedule, S).check(solution.policy);
+  TableLayout(model.schedule, S).check(solution.policy, true, &model);  // under a mask, released holds
   // JSON has no NaN or infinity: NaN would come back as null and fail to load; +infinity (a
   // property's infinite expected reward) is written as the string "inf".
   auto writable = [](double v) { return std::isfinite(v) || (std::isinf(v) && v > 0); };

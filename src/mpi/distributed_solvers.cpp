@@ -83,6 +83,7 @@ SolveResult solve_ap_pi(const DistributedOperators& ops, const SolveOptions& opt
   SolveResult res;
   res.method = "ap-pi";
   PeriodicPolicy pi = local.layout().initial_policy();
+  local.layout().make_available(local.model(), pi);  // pi^0 takes available actions only (as ap_pi.cpp)
   ValueTables W = local.layout().zero_tables();
   res.caps = global_caps(ops, options);
   // The MatShell system is matrix-free: only the contraction rule decides, not memory.

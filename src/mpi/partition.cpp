@@ -15,9 +15,6 @@ namespace {
 // The slice of `rows` (global successor numbering), with the header fields of `model`: the
 // ghosts are the successors outside the range, and columns are renumbered in place.
 RowSlice make_slice(const Model& model, ModelRows rows, std::vector<std::string> names) {
-  if (model.has_mask() || !rows.available.empty())  // docs/algorithms.md, "State-dependent choices"
-    throw InputError(model.name, "", "apsolve-mpi does not honour state-dependent choices (\"next\": null) yet; "
-                                     "apsolve's ap-pi and ap-vi do");
   RowSlice sl;
   const std::uint32_t first = rows.first, count = rows.count;
   sl.first = first, sl.count = count;
@@ -27,6 +24,7 @@ RowSlice make_slice(const Model& model, ModelRows rows, std::vector<std::string>
   m.states = std::move(names);
   m.reward = std::move(rows.reward);
   m.initial = std::move(rows.initial);
+  m.available = std::move(rows.available);  // whole states: local row s * |A| + a is global (first + s, a)
   // The columns renumbered in place; the renumbering is one to one, so rows stay valid.
   TransitionMatrix::Arrays arrays = std::move(rows.transitions).release();
   std::vector<std::uint32_t>& column = arrays.column;
@@ -62,6 +60,7 @@ RowSlice slice_rows(const Model& model, std::uint32_t first, std::uint32_t count
   rows.transitions = TransitionMatrix::from_checked_arrays(std::move(L));
   rows.reward.assign(model.reward.begin() + r0, model.reward.begin() + r1);
   rows.initial.assign(model.initial.begin() + first, model.initial.begin() + first + count);
+  if (model.has_mask()) rows.available.assign(model.available.begin() + r0, model.available.begin() + r1);
   return make_slice(model, std::move(rows), {model.states.begin() + first, model.states.begin() + first + count});
 }
 
@@ -106,6 +105,7 @@ RowSlice read_slice(BinaryModelFile& file, const std::vector<std::uint32_t>& ord
     }
     T.group_start.push_back(T.row_start.size() - 1);
     rows.reward.insert(rows.reward.end(), one.reward.begin(), one.reward.end());
+    rows.available.insert(rows.available.end(), one.available.begin(), one.available.end());  // empty: no mask
     rows.initial.push_back(one.initial[0]);
     names.push_back(h.states[order[i]]);
   }
@@ -156,7 +156,6 @@ Model renumber_states(const Model& model, const std::vector<std::uint32_t>& orde
   const std::uint32_t S = model.num_states();
   const std::uint64_t A = model.num_actions();
   if (order.size() != S) throw std::invalid_argument("renumber_states: the order has the wrong size");
-  if (model.has_mask()) throw std::invalid_argument("renumber_states: a model with unavailable pairs is not supported yet");
   std::vector<std::uint32_t> new_of(S, S);
   for (std::uint32_t i = 0; i < S; ++i) {
     if (order[i] >= S || new_of[order[i]] != S) throw std::invalid_argument("renumber_states: not a permutation");
@@ -166,6 +165,7 @@ Model renumber_states(const Model& model, const std::vector<std::uint32_t>& orde
   m.name = model.name, m.description = model.description, m.discount = model.discount;
   m.factors = model.factors, m.schedule = model.schedule;
   m.states.resize(S), m.initial.resize(S), m.reward.resize(model.reward.size());
+  if (model.has_mask()) m.available.resize(model.available.size());
   const TransitionMatrix& P = model.transitions;
   TransitionBuilder b;
   b.reserve(S, P.num_rows(), P.nnz());
@@ -175,13 +175,14 @@ Model renumber_states(const Model& model, const std::vector<std::uint32_t>& orde
     for (std::uint64_t a = 0; a < A; ++a) {
       const std::uint64_t r = std::uint64_t{s} * A + a;
       m.reward[std::uint64_t{i} * A + a] = model.reward[r];
+      if (model.has_mask()) m.available[std::uint64_t{i} * A + a] = model.available[r];
       // Entries keep their order, so every row sums in the same order as before.
       for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j) b.add_entry(new_of[P.column()[j]], P.value()[j]);
       b.end_row();
     }
     b.end_state();
   }
-  m.transitions = b.finish();
+  m.transitions = b.finish(m.available);
   return m;
 }
 

@@ -251,6 +251,14 @@ NodeValues long_run(const Product& p, bool maximise, const Limits& limits) {
   return nv;
 }
 
+// pi^0 made executable under the model's mask: the entries no node decides.
+PeriodicPolicy available_initial_policy(const Model& model) {
+  const TableLayout layout(model.schedule, model.num_states());
+  PeriodicPolicy pi = layout.initial_policy();
+  layout.make_available(model, pi);
+  return pi;
+}
+
 // Bounded properties: backward induction over the steps k-1 .. 0, phase i mod L at step i.
 struct Induction {
   std::vector<double> values;  // per node, at step 0 (phase-0 nodes meaningful)
@@ -283,6 +291,7 @@ Induction induction(const Model& model, const Product& p, const Property& prop, 
     next[v] = reward ? (horizon.terminal.empty() ? 0.0 : horizon.terminal[p.state[v]]) : (goal[v] ? 1.0 : 0.0);
   Induction out;
   out.steps.actions.resize(k);
+  const PeriodicPolicy base = available_initial_policy(model);
   auto keep = [&](std::uint64_t i, const std::vector<double>& at) {
     if (!horizon.keep_values) return;
     const std::uint32_t t = static_cast<std::uint32_t>(i % p.period);
@@ -295,15 +304,13 @@ Induction induction(const Model& model, const Product& p, const Property& prop, 
     if (limits.stop && limits.stop->load()) throw Interrupted();
     const std::uint32_t t = static_cast<std::uint32_t>(i % p.period), X = sc.fixed_count(t);
     auto& rule = out.steps.actions[i];
-    rule.resize(std::uint64_t{p.states} * X);
-    for (std::uint64_t e = 0; e < rule.size(); ++e) rule[e] = sc.compose(t, static_cast<std::uint32_t>(e % X), 0);
+    rule = base.actions[t];  // what no node decides: pi^0's (available) entry
     decided.assign(rule.size(), 0);
     for (std::uint64_t v = p.offset[t]; v < p.offset[t + 1]; ++v) {
       const std::uint64_t e = std::uint64_t{p.state[v]} * X + p.fixed[v];
-      const std::uint32_t x = p.fixed[v];
       if (!reward && (goal[v] || !hold[v])) { cur[v] = goal[v] ? 1.0 : 0.0; continue; }
       double opt = maximise ? -kInf : kInf;
-      std::uint32_t arg = 0;
+      std::uint64_t arg = gs[v];
       for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
         double q = reward ? p.reward[r] : 0.0;
         if (horizon.discount == 1.0) {  // PRISM's C<=k, summed in this order since it existed
@@ -313,10 +320,10 @@ Induction induction(const Model& model, const Product& p, const Property& prop, 
           for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) expect += val[j] * next[col[j]];
           q += horizon.discount * expect;
         }
-        if (maximise ? q > opt : q < opt) opt = q, arg = static_cast<std::uint32_t>(r - gs[v]);
+        if (maximise ? q > opt : q < opt) opt = q, arg = r;
       }
       cur[v] = opt;
-      if (!decided[e]) rule[e] = sc.compose(t, x, arg), decided[e] = 1;  // a triple's first node decides
+      if (!decided[e]) rule[e] = p.action[arg], decided[e] = 1;  // a triple's first node decides
     }
     keep(i, cur);
     std::swap(cur, next);
@@ -327,7 +334,7 @@ Induction induction(const Model& model, const Product& p, const Property& prop, 
 
 PeriodicPolicy policy_of(const Model& model, const Product& p, const NodeValues& nv) {
   const Schedule& sc = model.schedule;
-  PeriodicPolicy pi = TableLayout(sc, model.num_states()).initial_policy();
+  PeriodicPolicy pi = available_initial_policy(model);
   for (std::uint32_t t = 0; t < p.period; ++t) {
     const std::uint32_t X = sc.fixed_count(t);
     Mask decided(pi.actions[t].size(), 0);
@@ -335,7 +342,7 @@ PeriodicPolicy policy_of(const Model& model, const Product& p, const NodeValues&
       const std::uint64_t e = std::uint64_t{p.state[v]} * X + p.fixed[v], r = nv.choice[v];
       if (r == kNoRow || decided[e]) continue;  // a triple's first node decides
       decided[e] = 1;
-      pi.actions[t][e] = sc.compose(t, p.fixed[v], static_cast<std::uint32_t>(r - p.M.group_start()[v]));
+      pi.actions[t][e] = p.action[r];
     }
   }
   return pi;
@@ -405,7 +412,7 @@ PropertyResult solve_on(const Model& model, const Property& prop, const Product&
     nv.hi = std::move(ind.values);
     res.steps = std::move(ind.steps);
     res.step_values = std::move(ind.step_values);
-    res.policy = TableLayout(model.schedule, model.num_states()).initial_policy();
+    res.policy = available_initial_policy(model);
     for (std::uint32_t t = 0; t < p.period && t < res.steps.steps(); ++t) res.policy.actions[t] = res.steps.actions[t];
     nv.status = Status::converged;
     nv.sweeps = *prop.step_bound;
@@ -513,7 +520,10 @@ StepPolicy step_policy_from_json(const nlohmann::json& doc, const Model& model, 
         if (!row[x].is_number_unsigned() || row[x].get<std::uint64_t>() >= A)
           fail(fmt::format("{}/actions/{}/{}", at, s, x), fmt::format("expected a joint action below {}", A));
         const auto a = row[x].get<std::uint32_t>();
-        if (sc.fixed_part(t, a) != x)  // a c-persistent rule keeps the held values
+        if (!model.is_available(model.row(s, a)))
+          fail(fmt::format("{}/actions/{}/{}", at, s, x),
+               fmt::format("joint action {} is not available in state \"{}\"", a, model.states[s]));
+        if (!is_candidate(model, t, s, x, a))  // a c-persistent rule keeps the held values
           fail(fmt::format("{}/actions/{}/{}", at, s, x),
                fmt::format("joint action {} changes a factor that is held at phase {}", a, t));
         rule.push_back(a);

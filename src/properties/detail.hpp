@@ -16,8 +16,9 @@ inline constexpr std::uint32_t kNone = UINT32_MAX;
 using Mask = std::vector<char>;  // one byte per node (or row)
 
 // Nodes (t, s, x) numbered offset[t] + s * X_t + x (the phase tables' layout); node group g of
-// M holds F_t rows, row f taking the joint action compose(t, x, f) to the successor nodes
-// (t + 1 mod L, s', fixed_part(t + 1 mod L, a)). Zero-probability entries are dropped.
+// M holds a row per candidate a of (t, s, x) (`candidates`, model.hpp: compose(t, x, f) for
+// every f without a mask), taking a to the successor nodes (t + 1 mod L, s', fixed_part(t + 1
+// mod L, a)), so an unavailable pair is no row at all. Zero-probability entries are dropped.
 // Any PropertyMdp becomes one (finish_product): nodes in phase order, offset[t] the first of
 // phase t; the augmented baseline's nodes (t, s, prev) share (t, s, x) with each other.
 struct Product {
@@ -27,6 +28,7 @@ struct Product {
   std::vector<std::uint32_t> fixed;    // per node: its fixed part x at its phase
   std::vector<std::uint64_t> start;    // per state: its node at phase 0
   std::vector<std::uint32_t> row_node; // per row: its node
+  std::vector<std::uint32_t> action;   // per row: its joint action
   TransitionMatrix M;
   std::vector<double> reward;          // per row: R(s, a)
   // Rows into each node, for the backward searches: pred_row[pred_start[v] ..).

@@ -23,11 +23,22 @@ std::uint32_t Product::phase_of(std::uint64_t node) const {
 std::uint64_t product_bytes(const Model& model) {
   const Schedule& sc = model.schedule;
   const std::uint64_t nodes = TableLayout(sc, model.num_states()).entries();  // saturating
-  const std::uint64_t rows = mul_sat(mul_sat(sc.period(), model.num_states()), sc.num_actions());
-  const std::uint64_t entries = mul_sat(sc.period(), model.transitions.nnz());
+  std::uint64_t rows = mul_sat(mul_sat(sc.period(), model.num_states()), sc.num_actions());
+  std::uint64_t entries = mul_sat(sc.period(), model.transitions.nnz());
+  if (model.has_mask() && nodes < (1ull << 32)) {  // a released hold has up to |A| rows: count them
+    rows = entries = 0;
+    std::vector<std::uint32_t> actions;
+    for (std::uint32_t t = 0; t < sc.period(); ++t)
+      for (std::uint32_t s = 0; s < model.num_states(); ++s)
+        for (std::uint32_t x = 0; x < sc.fixed_count(t); ++x) {
+          candidates(model, t, s, x, actions);
+          rows += actions.size();
+          for (const std::uint32_t a : actions) entries += model.transitions.row_length(model.row(s, a));
+        }
+  }
   // CSR and node arrays, predecessor lists, and the working vectors of a solve (about four
   // doubles per node and two per row, plus a quotient copy of the rows).
-  return add_sat(add_sat(mul_sat(nodes, 8 + 4 + 8 + 48), mul_sat(rows, 8 + 4 + 8 + 40)),
+  return add_sat(add_sat(mul_sat(nodes, 8 + 4 + 8 + 48), mul_sat(rows, 8 + 4 + 4 + 8 + 40)),
                  mul_sat(entries, 4 + 8 + 8 + 12));
 }
 
@@ -47,14 +58,15 @@ Product build_product(const Model& model, const Limits& limits) {
   const std::uint64_t rows = std::uint64_t{L} * S * sc.num_actions();
   b.reserve(N, rows, std::uint64_t{L} * P.nnz());
   mdp.reward.reserve(rows);
+  std::vector<std::uint32_t> actions;
   for (std::uint32_t t = 0; t < L; ++t) {
-    const std::uint32_t u = (t + 1) % L, X = sc.fixed_count(t), F = sc.free_count(t), Xn = sc.fixed_count(u);
+    const std::uint32_t u = (t + 1) % L, X = sc.fixed_count(t), Xn = sc.fixed_count(u);
     for (std::uint32_t s = 0; s < S; ++s)
       for (std::uint32_t x = 0; x < X; ++x) {
         const std::uint64_t node = layout.offset(t) + std::uint64_t{s} * X + x;
         mdp.phase[node] = t, mdp.state[node] = s, mdp.fixed[node] = x;
-        for (std::uint32_t f = 0; f < F; ++f) {
-          const std::uint32_t a = sc.compose(t, x, f);
+        candidates(model, t, s, x, actions);  // the persistence rule under a mask
+        for (const std::uint32_t a : actions) {
           const std::uint64_t r = model.row(s, a), xn = sc.fixed_part(u, a);
           for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
             if (P.value()[j] > 0)
@@ -83,6 +95,8 @@ Product finish_product(const Model& model, PropertyMdp mdp) {
   const auto& gs = p.M.group_start();
   auto bad = [](const std::string& what) { throw std::invalid_argument("property MDP: " + what); };
   if (N >= kNone) throw ResourceError("the property's MDP has more than 2^32 - 1 nodes");
+  std::vector<std::uint32_t> actions;
+  p.action.reserve(p.M.num_rows());
   if (p.state.size() != N || mdp.state.size() != N || mdp.fixed.size() != N || p.reward.size() != p.M.num_rows() ||
       mdp.start.size() != p.states)
     bad("the per-node, per-row and per-state arrays do not match the matrix");
@@ -90,8 +104,10 @@ Product finish_product(const Model& model, PropertyMdp mdp) {
   for (std::uint64_t v = 0; v < N; ++v) {
     const std::uint32_t t = p.state[v];
     if (t >= p.period || (v > 0 && t < p.state[v - 1])) bad("nodes are not in phase order");
-    if (mdp.state[v] >= p.states || mdp.fixed[v] >= sc.fixed_count(t) || gs[v + 1] - gs[v] != sc.free_count(t))
-      bad("a node's state, fixed part or number of rows does not fit its phase");
+    if (mdp.state[v] >= p.states || mdp.fixed[v] >= sc.fixed_count(t)) bad("a node's state or fixed part does not fit its phase");
+    candidates(model, t, mdp.state[v], mdp.fixed[v], actions);
+    if (gs[v + 1] - gs[v] != actions.size()) bad("a node's rows are not its candidates");
+    p.action.insert(p.action.end(), actions.begin(), actions.end());
     ++p.offset[t + 1];
   }
   for (std::uint32_t t = 0; t < p.period; ++t) p.offset[t + 1] += p.offset[t];

@@ -84,26 +84,28 @@ void TableLayout::make_available(const Model& model, PeriodicPolicy& pi) const {
 }
 
 void TableLayout::check(const PeriodicPolicy& pi, bool entries, const Model* model) const {
-  const bool masked = model && model->has_mask();
   if (pi.period() != period())
     throw std::invalid_argument(fmt::format("the policy has {} phases, the period is {}", pi.period(), period()));
-  for (std::uint32_t t = 0; t < period(); ++t) {
-    const std::uint32_t X = fixed_count_[t];
-    const auto& table = pi.actions[t];
-    if (table.size() != std::uint64_t{states_} * X)
-      throw std::invalid_argument(fmt::format("phase {} has {} entries, expected {}", t, table.size(),
-                                              std::uint64_t{states_} * X));
-    for (std::uint64_t i = 0; entries && i < table.size(); ++i) {
-      if (table[i] >= schedule_->num_actions())
-        throw std::invalid_argument(fmt::format("phase {} entry {} is action {}, out of range", t, i, table[i]));
-      const auto st = static_cast<std::uint32_t>(i / X), x = static_cast<std::uint32_t>(i % X);
-      if (masked && !model->is_available(model->row(st, table[i])))
-        throw std::invalid_argument(fmt::format("phase {} entry {} is action {}, not available in state {}", t, i,
-                                                table[i], model->states[st]));
-      if (schedule_->fixed_part(t, table[i]) != x && !(masked && hold_released(*model, t, st, x)))
-        throw std::invalid_argument(fmt::format(
-            "phase {} entry {} changes a factor that is not free at that phase", t, i));
-    }
+  for (std::uint32_t t = 0; t < period(); ++t) check_rule(t, pi.actions[t], entries, model);
+}
+
+void TableLayout::check_rule(std::uint32_t t, std::span<const std::uint32_t> table, bool entries,
+                             const Model* model) const {
+  const bool masked = model && model->has_mask();
+  const std::uint32_t X = fixed_count_[t];
+  if (table.size() != std::uint64_t{states_} * X)
+    throw std::invalid_argument(fmt::format("phase {} has {} entries, expected {}", t, table.size(),
+                                            std::uint64_t{states_} * X));
+  for (std::uint64_t i = 0; entries && i < table.size(); ++i) {
+    if (table[i] >= schedule_->num_actions())
+      throw std::invalid_argument(fmt::format("phase {} entry {} is action {}, out of range", t, i, table[i]));
+    const auto st = static_cast<std::uint32_t>(i / X), x = static_cast<std::uint32_t>(i % X);
+    if (masked && !model->is_available(model->row(st, table[i])))
+      throw std::invalid_argument(fmt::format("phase {} entry {} is action {}, not available in state {}", t, i,
+                                              table[i], model->states[st]));
+    if (schedule_->fixed_part(t, table[i]) != x && !(masked && hold_released(*model, t, st, x)))
+      throw std::invalid_argument(fmt::format(
+          "phase {} entry {} changes a factor that is not free at that phase", t, i));
   }
 }
 

@@ -1,7 +1,7 @@
 # The distributed engine's tests: the doctest suites under mpirun with 1, 2 and 3 ranks, and the
 # apsolve-mpi command line against apsolve.
 add_executable(apsolve_mpi_tests main.cpp test_partition.cpp test_slice_reader.cpp test_agreement.cpp test_failure.cpp)
-target_link_libraries(apsolve_mpi_tests PRIVATE apsolve_mpi doctest::doctest fmt::fmt apsolve_warnings)
+target_link_libraries(apsolve_mpi_tests PRIVATE apsolve_mpi apsolve_reference doctest::doctest fmt::fmt apsolve_warnings)
 target_compile_definitions(apsolve_mpi_tests PRIVATE APSOLVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Open MPI refuses to run as root without these (CI containers run as root).
 set(APSOLVE_MPI_ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1)

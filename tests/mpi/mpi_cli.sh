@@ -78,6 +78,39 @@ done
 check "summary fab" 0 mpi 2 "$tmp/random.fab"
 grep -q "^sizes       300 states, 6 joint actions, 1800 (s,a) pairs, 7200 transition entries" "$tmp/out" && ok || bad "summary of a range-read .fab"
 
+# State-dependent choices: about a quarter of random.json's pairs made unavailable ("next":
+# null; every state keeps [0,0]; in every fifth state a2=1 is gone, so phase 1 releases a held
+# a2=1 there), as a .fab of version 2 whose available section every rank reads for its range.
+# The same answer as apsolve on the same file, the same policy (released entries included).
+/usr/bin/python3 - "$tmp/random.json" "$tmp/masked.json" <<'PY' || bad "write the masked model"
+import json, sys
+doc = json.load(open(sys.argv[1]))
+for rule in doc["transitions"]:
+    a1, a2 = rule["action"]
+    s = int(rule["state"])
+    if [a1, a2] != [0, 0] and ((s % 5 == 1 and a2 == 1) or (s * 7 + a1 * 3 + a2) % 4 == 1):
+        rule["next"] = None
+        rule.pop("reward", None)
+doc["name"] = "random-masked"
+json.dump(doc, open(sys.argv[2], "w"))
+PY
+"$bin/apsolve" convert "$tmp/masked.json" "$tmp/masked.fab" >/dev/null || bad "convert masked"
+for model in "$tmp/masked.json" "$tmp/masked.fab"; do
+  name=$(basename "$model")
+  check "apsolve $name" 0 "$bin/apsolve" "$model" -q --threads 1 -o "$tmp/serial.json"
+  for spec in "1:" "2:--order rcm" "3:" "3:--method ap-vi"; do
+    n=${spec%%:*}; opts=${spec#*:}
+    ref="$tmp/serial.json"
+    if [ "$opts" = "--method ap-vi" ]; then
+      check "apsolve $name ap-vi" 0 "$bin/apsolve" "$model" -q --threads 1 --method ap-vi -o "$tmp/serial-vi.json"
+      ref="$tmp/serial-vi.json"
+    fi
+    # shellcheck disable=SC2086
+    check "apsolve-mpi -n $n $name $opts" 0 mpi "$n" "$model" -q $opts -o "$tmp/dist.json"
+    if result=$(compare "$ref" "$tmp/dist.json"); then ok; else bad "-n $n $name $opts: $result"; fi
+  done
+done
+
 # The summary: the same lines as apsolve's plus the exchange figures.
 check "summary" 0 mpi 2 "$src/models/figure1.json"
 grep -q "objective   14.70183781" "$tmp/out" && ok || bad "summary objective"

@@ -1,5 +1,5 @@
 // apsolve-mpi's solvers against the serial ones that `apsolve` runs, on the shipped models and
-// generated ones of every family: objective and values within the sum of both certified
+// generated ones of every family, masked ones among them: objective and values within the sum of both certified
 // bounds, and the same policy wherever no action is within a margin of the best one (a tie,
 // where either answer is optimal); with the slices from the whole model and, for .fab files,
 // read by range. Run under mpirun -n 1, 2 and 3.
@@ -18,6 +18,7 @@
 #include "apsolve/mpi/distributed.hpp"
 #include "apsolve/mpi/partition.hpp"
 #include "apsolve/solvers.hpp"
+#include "reference.hpp"
 
 using namespace apsolve;
 
@@ -45,6 +46,9 @@ std::vector<Case> cases() {
   c.push_back({"random 30 L=1", [=] { return random(30, {3, 2}, {1, 1}, 4, 2); }});
   c.push_back({"random 2 states", [=] { return random(2, {2, 2}, {2, 3}, 2, 1); }});
   c.push_back({"random 1 state", [=] { return random(1, {2}, {2}, 1, 1); }});
+  // State-dependent choices: the slices carry the mask, and released holds are exercised.
+  c.push_back({"random 60 L=2 masked", [=] { return ref::with_random_mask(random(60, {2, 3}, {1, 2}, 3, 5), 0.4, 11); }});
+  c.push_back({"random 45 L=6 masked", [=] { return ref::with_random_mask(random(45, {2, 2, 2}, {1, 2, 3}, 2, 8), 0.4, 12); }});
   c.push_back({"portfolio", [] { return make_portfolio({}); }});
   c.push_back({"traffic 1x2", [] {
                  TrafficOptions o;

@@ -15,6 +15,7 @@
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
 #include "apsolve/mpi/partition.hpp"
+#include "reference.hpp"
 
 using namespace apsolve;
 using namespace apsolve::mpi;
@@ -40,6 +41,7 @@ void check_same(const RowSlice& a, const RowSlice& b) {
   CHECK(x.transitions.value() == y.transitions.value());
   CHECK(x.reward == y.reward);
   CHECK(x.initial == y.initial);
+  CHECK(x.available == y.available);
 }
 
 // Empty ranges (first, middle, end), single states, the whole model, and every rank's range
@@ -59,6 +61,7 @@ std::vector<std::pair<std::string, Model>> models() {
   RandomOptions r;
   r.states = 97, r.sizes = {2, 3}, r.persistence = {1, 2}, r.successors = 5, r.seed = 4;
   out.emplace_back("random-97", make_random(r));
+  out.emplace_back("random-97-masked", ref::with_random_mask(make_random(r), 0.4, 5));  // the available section
   r.states = 40, r.sizes = {2, 2, 2}, r.persistence = {1, 2, 3}, r.successors = 1, r.seed = 8;
   out.emplace_back("random-40-deterministic", make_random(r));
   out.emplace_back("portfolio", make_portfolio({}));
@@ -137,12 +140,7 @@ TEST_CASE("a damaged .fab read by ranges reports load_model's error") {
     for (std::uint32_t ranks : {1u, 2u, 3u, 5u}) {
       CAPTURE(ranks);
       const std::string got = first_error([&] { return BinaryModelFile(path); }, ranks);
-      // A damaged mask: a rank whose own range is sound may first refuse the masked model
-      // (apsolve-mpi does not honour state-dependent choices yet), which is as clear.
-      if (whole.find("available") != std::string::npos && got != whole)
-        CHECK(got.find("does not honour state-dependent choices") != std::string::npos);
-      else
-        CHECK(got == whole);
+      CHECK(got == whole);
     }
     ++cases;
   }

@@ -12,8 +12,9 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The augmented MDP: node (t, s, prev) = (t * S + s) * A + prev; a node's actions are the
-// distinct executed actions Gamma_{t,prev}(q) over all proposals q; the successor of
-// (node, a) on s' is (t + 1 mod L, s', a).
+// distinct executed actions Gamma_{t,prev}(q) over all proposals q (under a mask the available
+// ones of Digits::executed: q itself where no proposal keeps prev's digits on an available
+// pair); the successor of (node, a) on s' is (t + 1 mod L, s', a).
 struct Augmented {
   const apsolve::Model& m;
   Digits d;
@@ -24,7 +25,8 @@ struct Augmented {
     actions.resize(nodes());
     for (std::uint64_t v = 0; v < nodes(); ++v)
       for (std::uint32_t q = 0; q < A; ++q) {
-        const std::uint32_t a = d.project(phase(v), prev(v), q);
+        const std::uint32_t a = d.executed(phase(v), state(v), prev(v), q);
+        if (!d.is_available(state(v), a)) continue;
         if (std::find(actions[v].begin(), actions[v].end(), a) == actions[v].end()) actions[v].push_back(a);
       }
   }
