@@ -182,6 +182,20 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     return 128 + sig;
   }
   int rc = res.outcome.converged() ? kExitSolved : kExitNotConverged;
+  // A .fab's header holds no mask: rank 0 gathers the ranks' bits (collectively, in the slices'
+  // order), so that the written policy is checked against the mask as apsolve's is.
+  Model masked_header;
+  if (file && ops.any(ops.slice().local.has_mask())) {
+    const std::vector<bool>& own = ops.slice().local.available;
+    const std::vector<std::uint32_t> bits = ops.gather(std::vector<std::uint32_t>(own.begin(), own.end()), model.num_actions());
+    if (rank == 0) {
+      const std::uint64_t A = model.num_actions();
+      masked_header = model;
+      masked_header.available.resize(bits.size());
+      for (std::uint64_t i = 0; i < bits.size(); ++i)  // new state i is the file's perm[i] (--order rcm)
+        masked_header.available[(perm.empty() ? i / A : perm[i / A]) * A + i % A] = bits[i] != 0;
+    }
+  }
   Answer answer;
   if (rank == 0) {
     if (!perm.empty()) {
@@ -196,7 +210,8 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
       answer = answer_from(model, std::move(res), request);
       Solution& sol = answer.solution;
       sol.extra["ranks"] = size;
-      if (!output.empty()) write_solution(sol, model, output, opts.limits.memory_limit);
+      if (!output.empty())
+        write_solution(sol, masked_header.has_mask() ? masked_header : model, output, opts.limits.memory_limit);
     } catch (const std::exception& e) {
       fmt::print(stderr, "error: {}\n", e.what());
       rc = kExitFailure;
