@@ -38,6 +38,11 @@ def test_masked_model_matches_the_reference_optimum(sizes, persistence):
     assert (lengths[~mask] == 0).all() and (lengths[mask] > 0).all()
     back = pickle.loads(pickle.dumps(m))
     assert apsolve.solve(back, tolerance=1e-10).objective == r.objective
+    # The optimal policy, released holds included, is taken back by evaluate and simulate.
+    ev = apsolve.evaluate(m, r.policy, tolerance=1e-11)
+    assert np.max(np.abs(np.asarray(ev.values) - expect)) <= ev.error_bound + r.error_bound + 1e-9
+    sim = apsolve.simulate(m, r.policy, episodes=200, horizon=50)
+    assert sim.episodes == 200
 
 
 def test_from_csr_takes_the_same_mask():
