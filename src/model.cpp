@@ -214,6 +214,19 @@ void candidates(const Model& model, std::uint32_t t, std::uint32_t s, std::uint3
     if (model.is_available(model.row(s, a))) out.push_back(a);
 }
 
+std::uint32_t executed_action(const Model& model, std::uint32_t t, std::uint32_t s, std::uint32_t x,
+                              std::uint32_t q) {
+  const Schedule& sc = model.schedule;
+  const std::uint32_t gamma = sc.compose(t, x, sc.free_part(t, q));
+  if (model.is_available(model.row(s, gamma))) return gamma;
+  const bool released = hold_released(model, t, s, x);
+  if (released && model.is_available(model.row(s, q))) return q;
+  for (std::uint32_t f = 0, F = sc.free_count(t); f < F && !released; ++f)
+    if (const std::uint32_t a = sc.compose(t, x, f); model.is_available(model.row(s, a))) return a;
+  for (std::uint32_t a = 0;; ++a)  // every state keeps an available action
+    if (model.is_available(model.row(s, a))) return a;
+}
+
 std::vector<std::string> index_names(std::uint64_t n) {
   std::vector<std::string> names;
   names.reserve(n);

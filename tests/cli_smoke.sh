@@ -47,6 +47,20 @@ check "evaluate help" 0 "$bin/apsolve" evaluate --help
 check "compare baselines" 0 "$bin/apsolve" "$src/models/figure1.json" --compare -o "$tmp/compare.json"
 contains "compare lists naive" "$tmp/out" "naive"
 contains "compare JSON" "$tmp/compare.json" "augmented-history"
+# State-dependent choices: s1 offers only x=0; with c = 2 the held x=1 is released there. Every
+# baseline honours the mask, and all of them reach V(s0) = 1 / (1 - 0.81) = 5.263157895.
+cat > "$tmp/masked.json" <<'JSON'
+{"format": "fa-mdp/1", "name": "release", "discount": 0.9, "states": ["s0", "s1"],
+ "factors": [{"name": "x", "values": 2, "persistence": 2}],
+ "transitions": [{"state": "s1", "action": [1], "next": null},
+                 {"state": "s0", "action": [1], "next": {"s1": 1}, "reward": 1},
+                 {"state": "*", "action": "*", "next": {"s0": 1}}]}
+JSON
+check "compare a masked model" 0 "$bin/apsolve" "$tmp/masked.json" --compare -o "$tmp/compare-masked.json"
+for method in ap-pi exhaustive augmented augmented-history naive stationary; do
+  contains "masked compare: $method" "$tmp/out" "^$method  *5.263157"
+done
+if grep -q skipped "$tmp/compare-masked.json"; then bad "masked compare skipped a method"; else ok; fi
 check "budget refusal" 2 "$bin/apsolve" "$src/models/figure1.json" --method augmented-history --budget 1000
 check "augmented baseline" 0 "$bin/apsolve" "$src/models/figure1.json" --method augmented -o "$tmp/aug.json"
 check "evaluate augmented policy" 0 "$bin/apsolve" evaluate "$src/models/figure1.json" "$tmp/aug.json"

@@ -238,11 +238,11 @@ TEST_CASE("masks: PRISM's .tra with fewer choices in some states reads into the 
                        doctest::Contains("state 1 has no choice 1 (it has 1)"), InputError);
 }
 
-TEST_CASE("masks: surfaces that do not honour masks yet refuse a masked model") {
+TEST_CASE("masks: the front door answers a masked model with a baseline, a property and AP-VI") {
   const Model m = model_from_json(json::parse(kRelease), "release.json");
   Request r;
-  r.method = "naive";
-  CHECK_THROWS_WITH_AS(solve(m, r), doctest::Contains("does not honour state-dependent choices"), InputError);
+  r.method = "naive";  // every baseline does (tests/test_masked_baselines.cpp)
+  CHECK(solve(m, r).solution.objective == doctest::Approx(1.0 / 0.19).epsilon(1e-8));
   r.method = "ap-vi";
   CHECK(solve(m, r).solution.objective == doctest::Approx(1.0 / 0.19).epsilon(1e-8));
 }

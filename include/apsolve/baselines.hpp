@@ -32,6 +32,9 @@ namespace apsolve {
 // apply (they are there for the baselines, which pass their limits on whole).
 struct StandardPiOptions {
   Limits limits = limits_with_tolerance(1e-10);
+  // The rows that may be chosen, one bit per row (Model::available); null: every row. Every
+  // group keeps at least one.
+  const std::vector<bool>* available = nullptr;
 };
 
 struct StandardPiResult {
@@ -54,6 +57,10 @@ struct BaselineOptions {
   // stationary: enumerate all |A|^|S| policies up to this many, else local search.
   std::uint64_t enumeration_limit = 4096;
   std::uint32_t restarts = 4;   // stationary local search: random restarts besides `naive`
+  // stationary local search without --max-iterations or --max-sweeps: the transition entries
+  // its evaluations may read in all (a few seconds of sweeps), after which it stops with
+  // status sweep_limit and extra["search_cap"] says so; 0: no default cap.
+  std::uint64_t search_entries = 1'000'000'000;
   std::uint64_t seed = 1;
 };
 

@@ -140,6 +140,11 @@ bool is_candidate(const Model& model, std::uint32_t t, std::uint32_t s, std::uin
 // action of s in index order. Without a mask: compose(t, x, 0 .. F_t - 1). O(F_t) or O(|A|).
 void candidates(const Model& model, std::uint32_t t, std::uint32_t s, std::uint32_t x,
                 std::vector<std::uint32_t>& out);
+// The action the rule executes for a proposal q at (t, s, x): Eq. 4's Gamma (x with q's free
+// part) where that is available; where the hold is released, q itself if available; else the
+// lowest-index candidate. Without a mask it is Gamma; a candidate proposal runs as itself.
+std::uint32_t executed_action(const Model& model, std::uint32_t t, std::uint32_t s, std::uint32_t x,
+                              std::uint32_t q);
 
 // Default names "0".."n-1".
 std::vector<std::string> index_names(std::uint64_t n);

@@ -12,6 +12,8 @@
 
 namespace apsolve {
 
+struct Model;
+
 struct PeriodicPolicy {
   std::vector<std::vector<std::uint32_t>> actions;  // one table per phase
 
@@ -30,5 +32,8 @@ struct PeriodicPolicy {
 // every phase proposes pi(s) and Gamma keeps the factors that are not free.
 PeriodicPolicy stationary_policy(const Schedule& schedule,
                                  const std::vector<std::uint32_t>& action_of_state);
+// The same under a model's mask: the entry (t, s, x) is executed_action(model, t, s, x, pi(s))
+// (model.hpp), so that no entry takes an unavailable pair; without a mask, the one above.
+PeriodicPolicy stationary_policy(const Model& model, const std::vector<std::uint32_t>& action_of_state);
 
 }  // namespace apsolve

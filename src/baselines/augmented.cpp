@@ -5,9 +5,11 @@
 //   augmented-history  node (t, s, h): h = the last L joint actions (oldest first, zeros at
 //                      the start); reachable part by a hashed BFS (the full space is
 //                      L|S||A|^L). Exponential in L by design: the extra history is redundant.
-// A node's actions are compose(t, fixed_t(prev), f) for every free part f, so each node has
-// F_t rows. The optimal action depends on prev only through its fixed part at t, so the
-// solution maps to pi_t(x, s) directly: pi_t[s * X_t + fixed_t(prev)] = the node's choice.
+// A node's actions are the rule's candidates at (t, s, fixed_t(prev)) (candidates,
+// model.hpp): compose(t, fixed_t(prev), f) for every free part f, F_t rows, or under a mask the
+// available ones, and every available action of s where the hold is released. The optimal
+// action depends on prev only through its fixed part at t, so the solution maps to pi_t(x, s)
+// directly: pi_t[s * X_t + fixed_t(prev)] = the node's choice.
 // Entries of pi that no reached node decides keep initial_policy()'s default; the objective
 // is the exact evaluation of the written policy, so it only counts reached nodes' choices.
 // A property (solve_augmented_property) is answered on the same reached nodes, from every
@@ -38,6 +40,40 @@ std::uint64_t free_sum(const Schedule& sc) {  // sum_t F_t
   return f;
 }
 
+// The rows and entries of the full (t, s, prev) space and its widest node: sum_t F_t rows per
+// (s, prev) without a mask; under one, counted from the candidates (a released hold offers
+// every available action of s, more than F_t), O(L |S| |A|).
+struct NodeRows {
+  std::uint64_t rows = 0, entries = 0, widest = 0;
+};
+NodeRows node_rows(const Model& model) {
+  const Schedule& sc = model.schedule;
+  NodeRows z;
+  if (!model.has_mask()) {
+    z.rows = mul_sat(mul_sat(model.num_states(), sc.num_actions()), free_sum(sc));
+    z.entries = mul_sat(model.transitions.nnz(), free_sum(sc));
+    for (std::uint32_t t = 0; t < sc.period(); ++t) z.widest = std::max<std::uint64_t>(z.widest, sc.free_count(t));
+    return z;
+  }
+  const TransitionMatrix& P = model.transitions;
+  for (std::uint32_t s = 0; s < model.num_states(); ++s) {
+    std::uint64_t all_rows = 0, all_entries = 0;  // the state's available actions: a released hold's
+    for (std::uint32_t a = 0; a < sc.num_actions(); ++a)
+      if (model.is_available(model.row(s, a))) ++all_rows, all_entries += P.row_length(model.row(s, a));
+    for (std::uint32_t t = 0; t < sc.period(); ++t)
+      for (std::uint32_t x = 0, F = sc.free_count(t); x < sc.fixed_count(t); ++x) {
+        std::uint64_t rows = 0, entries = 0;
+        for (std::uint32_t f = 0; f < F; ++f)
+          if (const std::uint64_t r = model.row(s, sc.compose(t, x, f)); model.is_available(r)) ++rows, entries += P.row_length(r);
+        if (rows == 0) rows = all_rows, entries = all_entries;
+        z.rows = add_sat(z.rows, mul_sat(F, rows));  // F_t previous actions share the fixed part x
+        z.entries = add_sat(z.entries, mul_sat(F, entries));
+        z.widest = std::max(z.widest, rows);
+      }
+  }
+  return z;
+}
+
 // Builds the reached nodes' MDP (successor(i, a, s') gives the node index; the first
 // `initial_count` nodes are the initial ones), solves it and fills res with the mapped policy
 // and its exact evaluation.
@@ -48,11 +84,11 @@ void build_and_solve(const Model& model, const BaselineOptions& o, const std::ve
   const TransitionMatrix& P = model.transitions;
   TransitionBuilder b;
   std::vector<double> reward;
+  std::vector<std::uint32_t> cand;
   for (std::uint64_t i = 0; i < nodes.size(); ++i) {
     const Node& n = nodes[i];
-    const std::uint32_t x = sc.fixed_part(n.t, n.prev);
-    for (std::uint32_t f = 0; f < sc.free_count(n.t); ++f) {
-      const std::uint32_t a = sc.compose(n.t, x, f);
+    candidates(model, n.t, n.s, sc.fixed_part(n.t, n.prev), cand);
+    for (const std::uint32_t a : cand) {
       const std::uint64_t r = model.row(n.s, a);
       for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
         if (P.value()[j] > 0) b.add_entry(successor(i, a, P.column()[j]), P.value()[j]);
@@ -77,9 +113,13 @@ void build_and_solve(const Model& model, const BaselineOptions& o, const std::ve
     const Node& n = nodes[i];
     const std::uint32_t x = sc.fixed_part(n.t, n.prev);
     const std::uint64_t e = std::uint64_t{n.s} * sc.fixed_count(n.t) + x;
-    if (!set[n.t][e]) set[n.t][e] = 1, res.policy.actions[n.t][e] = sc.compose(n.t, x, pi.choice[i]);
+    if (!set[n.t][e]) {
+      candidates(model, n.t, n.s, x, cand);
+      set[n.t][e] = 1, res.policy.actions[n.t][e] = cand[pi.choice[i]];
+    }
     if (i < initial_count) own += model.initial[n.s] * pi.values[i];
   }
+  TableLayout(sc, model.num_states()).make_available(model, res.policy);  // the entries no node decides
   res.extra["augmented_states"] = nodes.size();
   res.extra["augmented_objective"] = own;  // the augmented MDP's own optimum
   evaluate_into(model, o, pi.outcome, res);
@@ -101,8 +141,9 @@ BaselineSize augmented_size(const Model& model) {
   const Schedule& sc = model.schedule;
   BaselineSize z;
   z.states = mul_sat(mul_sat(sc.period(), model.num_states()), sc.num_actions());
-  z.actions = mul_sat(mul_sat(model.num_states(), sc.num_actions()), free_sum(sc));
-  z.entries = mul_sat(model.transitions.nnz(), free_sum(sc));
+  const NodeRows rows = node_rows(model);
+  z.actions = rows.rows;
+  z.entries = rows.entries;
   // The BFS graph (a 24-byte edge list per vertex, 8-byte edges with vector slack), its colour
   // map, the index and node lists (4 + 4 + 12 per vertex), plus the MDP itself.
   z.bytes = add_sat(add_sat(mul_sat(z.states, 24 + 20), mul_sat(z.entries, 24)),
@@ -245,9 +286,7 @@ BaselineSize augmented_history_size(const Model& model) {
   for (std::uint32_t k = 0; k < L; ++k) hist = mul_sat(hist, sc.num_actions());
   BaselineSize z;
   z.states = mul_sat(mul_sat(L, model.num_states()), hist);
-  std::uint64_t max_free = 0;
-  for (std::uint32_t t = 0; t < L; ++t) max_free = std::max<std::uint64_t>(max_free, sc.free_count(t));
-  z.actions = mul_sat(z.states, max_free);
+  z.actions = mul_sat(z.states, node_rows(model).widest);
   z.entries = mul_sat(z.actions, model.transitions.max_row_length());
   // Each key (L + 2 words on the heap behind a 24-byte vector, ~16 bytes of malloc overhead)
   // is held twice, in the hash map (node, hash, bucket: ~40 more) and in the key list, plus a
@@ -292,11 +331,11 @@ BaselineResult solve_augmented_history(const Model& model, const BaselineOptions
       k[1] = s;
       visit(std::move(k));
     }
+  std::vector<std::uint32_t> cand;
   for (std::uint64_t i = 0; i < keys.size(); ++i) {  // BFS: keys grows as nodes are found
     const Node n = nodes[i];
-    const std::uint32_t x = sc.fixed_part(n.t, n.prev);
-    for (std::uint32_t f = 0; f < sc.free_count(n.t); ++f) {
-      const std::uint32_t a = sc.compose(n.t, x, f);
+    candidates(model, n.t, n.s, sc.fixed_part(n.t, n.prev), cand);
+    for (const std::uint32_t a : cand) {
       const std::uint64_t r = model.row(n.s, a);
       for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
         if (P.value()[j] > 0) visit(next_key(keys[i], a, P.column()[j]));

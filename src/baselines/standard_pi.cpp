@@ -27,6 +27,9 @@ StandardPiResult solve_standard_pi(const TransitionMatrix& P, const std::vector<
   for (std::uint32_t s = 0; s < S; ++s) widest = std::max(widest, P.group_size(s));
   std::vector<double> q(widest);
   std::vector<double>& V = res.values;
+  const std::vector<bool>* mask = options.available && !options.available->empty() ? options.available : nullptr;
+  for (std::uint32_t s = 0; s < S && mask; ++s)  // start from each state's first row that may be chosen
+    while (!(*mask)[P.group_start()[s] + res.choice[s]]) ++res.choice[s];
   const double g = discount, one_minus = 1.0 - g;
   // Evaluation stops when the Gauss-Seidel change implies about tolerance/4 of error; the
   // final bound does not rely on this: it is the optimality residual, valid for any V.
@@ -60,6 +63,8 @@ StandardPiResult solve_standard_pi(const TransitionMatrix& P, const std::vector<
     ChangeRange residual;  // the Bellman optimality residual T* V - V
     for (std::uint32_t s = 0; s < S; ++s) {
       backup_state(P, reward.data(), g, s, V.data(), 1, nullptr, q.data());
+      for (std::uint64_t k = 0, n = P.group_size(s); mask && k < n; ++k)
+        if (!(*mask)[P.group_start()[s] + k]) q[k] = -std::numeric_limits<double>::infinity();
       // The reduction and tie rule of AP-PI's improvement, over all of the state's rows.
       const AllRows rows{static_cast<std::uint32_t>(P.group_size(s))};
       const double best = best_value(q.data(), rows);

@@ -89,20 +89,8 @@ Answer answer_from(const Model& model, SolveResult r, const Request& request) {
   return a;
 }
 
-// The surfaces that do not follow the persistence rule under a mask yet refuse a masked model
-// (docs/algorithms.md, "State-dependent choices") rather than answer for pairs that do not exist.
-void admit_mask(const Model& model, const Request& request, const std::string& source) {
-  if (!model.has_mask()) return;
-  const std::string what = !request.property && is_baseline(request.method) ? "the " + request.method + " baseline" : "";
-  if (what.empty()) return;
-  throw InputError(source.empty() ? model.name : source, "",
-                   what + " does not honour state-dependent choices (pairs with \"next\": null) yet; "
-                          "ap-pi, ap-vi, evaluation and properties do");
-}
-
 Answer solve(const Model& model, const Request& request, const std::string& source) {
   admit_request(request);
-  admit_mask(model, request, source);
   if (request.property) {  // undiscounted: the discount and its overflow rule do not apply
     const Property prop = parse_property(*request.property);
     Answer a;

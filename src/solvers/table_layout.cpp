@@ -66,19 +66,12 @@ void TableLayout::check(const ValueTables& W) const {
 void TableLayout::make_available(const Model& model, PeriodicPolicy& pi) const {
   if (!model.has_mask()) return;
   check(pi, false);
-  const std::uint32_t A = schedule_->num_actions();
   for (std::uint32_t t = 0; t < period(); ++t) {
-    const std::uint32_t X = fixed_count_[t], F = schedule_->free_count(t);
+    const std::uint32_t X = fixed_count_[t];
     for (std::uint32_t s = 0; s < states_; ++s)
       for (std::uint32_t x = 0; x < X; ++x) {
         std::uint32_t& a = pi.actions[t][std::uint64_t{s} * X + x];
-        if (is_candidate(model, t, s, x, a)) continue;
-        std::uint32_t best = A;
-        for (std::uint32_t f = 0; f < F && best == A; ++f)  // free parts ascend with the action
-          if (model.is_available(model.row(s, schedule_->compose(t, x, f)))) best = schedule_->compose(t, x, f);
-        for (std::uint32_t b = 0; b < A && best == A; ++b)  // released: the state's first available
-          if (model.is_available(model.row(s, b))) best = b;
-        a = best;
+        if (!is_candidate(model, t, s, x, a)) a = executed_action(model, t, s, x, a);
       }
   }
 }

@@ -45,6 +45,10 @@ int run_baseline(const Model& model, const Request& request, const BaselineRun& 
                a.solved.states, a.solved.actions, a.solved.entries, format_bytes(a.solved.bytes));
     fmt::print("status      {} after {} iteration(s), {:.3f} s\n",
                to_string(o.status), o.iterations, o.seconds);
+    if (sol.extra.contains("search_cap") && sol.extra["search_cap"]["reached"].get<bool>())
+      fmt::print("search      stopped at the default cap of {} evaluation sweeps ({} transition entries), "
+                 "before no single change helped; raise it with --max-sweeps or --max-iterations\n",
+                 sol.extra["search_cap"]["sweeps"].get<std::uint64_t>(), sol.extra["search_cap"]["entries"].get<std::uint64_t>());
     fmt::print("objective   {:.10g}   exact value of the produced policy under persistence "
                "(evaluation bound {:.3g})\n", sol.objective, o.error_bound);
     print_values(model, sol.values, run.show);
