@@ -282,12 +282,13 @@ BaselineResult solve_stationary(const Model& model, const BaselineOptions& optio
   const bool enumerate = count <= options.enumeration_limit;
   if (enumerate) {
     std::vector<std::uint32_t> a(S, 0);
-    ValueTables W = search.ops().layout().zero_tables();
+    ValueTables W;
     double v = 0;
     for (std::uint64_t code = 0; code < count && search.may_evaluate(); ++code) {
       std::uint64_t c = code;
       for (std::uint32_t s = 0; s < S; ++s) a[s] = avail[s][c % avail[s].size()], c /= avail[s].size();
-      if (!search.score(stationary_policy(model, a), W, &v)) break;  // warm-started from the previous code's
+      W = search.ops().layout().zero_tables();  // from zero: ties between policies resolve alike on every run
+      if (!search.score(stationary_policy(model, a), W, &v)) break;
       if (best.empty() || v > best_value + 1e-12 * std::max(1.0, std::abs(best_value))) best_value = v, best = a;
     }
   } else {
