@@ -238,7 +238,7 @@ TEST_CASE("masks: PRISM's .tra with fewer choices in some states reads into the 
                        doctest::Contains("state 1 has no choice 1 (it has 1)"), InputError);
 }
 
-TEST_CASE("masks: the front door answers a masked model with a baseline, a property and AP-VI") {
+TEST_CASE("masks: the front door answers a masked model with a baseline and AP-VI") {
   const Model m = model_from_json(json::parse(kRelease), "release.json");
   Request r;
   r.method = "naive";  // every baseline does (tests/test_masked_baselines.cpp)
