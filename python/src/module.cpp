@@ -146,7 +146,8 @@ PYBIND11_MODULE(_apsolve, m) {
       "factor order; 0 where every factor is free), the index x of the policy's tables")
       .def("stationary_policy", [](const Model& md, const py::sequence& proposals) {
         // The policy that proposes proposals[s] in state s at every step: at phase t it takes
-        // the proposal's free factors and keeps the held ones (Gamma_t of Eq. 4).
+        // the proposal's free factors and keeps the held ones (Gamma_t of Eq. 4), under a mask
+        // as the persistence rule executes it (executed_action).
         const PeriodicPolicy given = policy_from_python(py::make_tuple(proposals));
         const std::size_t S = md.num_states();
         if (given.actions[0].size() != S)
@@ -156,19 +157,12 @@ PYBIND11_MODULE(_apsolve, m) {
           if (given.actions[0][s] >= md.num_actions())
             throw py::value_error(fmt::format("policy[{}] = {} is not one of the {} joint actions",
                                               s, given.actions[0][s], md.num_actions()));
-        PeriodicPolicy policy;
-        for (std::uint32_t t = 0; t < md.period(); ++t) {
-          const std::uint32_t X = md.schedule.fixed_count(t);
-          auto& table = policy.actions.emplace_back(S * X);
-          for (std::size_t s = 0; s < S; ++s)
-            for (std::uint32_t x = 0; x < X; ++x)
-              table[s * X + x] =
-                  md.schedule.compose(t, x, md.schedule.free_part(t, given.actions[0][s]));
-        }
+        const PeriodicPolicy policy = stationary_policy(md, given.actions[0]);
         return policy_to_python(md, policy);
       }, py::arg("proposals"),
       "One (S, X_t) table per phase executing proposals[s] in state s at every step, with the "
-      "held factors kept (the layout of Result.policy)")
+      "held factors kept (the layout of Result.policy); under a mask, a proposal the state does not "
+      "offer is executed as the persistence rule says")
       .def("save", [](const Model& md, const std::string& path) {
         py::gil_scoped_release release;
         write_model(md, path);

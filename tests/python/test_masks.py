@@ -43,6 +43,11 @@ def test_masked_model_matches_the_reference_optimum(sizes, persistence):
     assert np.max(np.abs(np.asarray(ev.values) - expect)) <= ev.error_bound + r.error_bound + 1e-9
     sim = apsolve.simulate(m, r.policy, episodes=200, horizon=50)
     assert sim.episodes == 200
+    # A stationary proposal the state does not offer is executed by the rule: every entry of
+    # stationary_policy is evaluable, and its value is at most the optimum.
+    proposals = [int(np.flatnonzero(~mask[s])[0]) if (~mask[s]).any() else 0 for s in range(S)]
+    st = apsolve.evaluate(m, m.stationary_policy(proposals), tolerance=1e-11)
+    assert (np.asarray(st.values) <= expect + st.error_bound + r.error_bound + 1e-9).all()
 
 
 def test_from_csr_takes_the_same_mask():
