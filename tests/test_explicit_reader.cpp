@@ -1,6 +1,7 @@
 // PRISM's and Storm's explicit files (apsolve/explicit.hpp): the hand-written fixtures of
 // tests/explicit in both dialects, their property values derived by hand (below), the
 // round trip through fa-mdp/1, --persistence, and each malformed line refused with its place.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -111,6 +112,19 @@ TEST_CASE("explicit: Markov chains in both dialects") {
     CHECK(m.num_states() == 4);
     CHECK(property(m, "Pmax=? [ F \"goal\" ]") == doctest::Approx(1.0 / 3).epsilon(1e-9));
   }
+}
+
+TEST_CASE("explicit: an init label with no state names state 0, the initial state, and writes back") {
+  support::TempDir dir("explicit-empty-init");
+  const fs::path tra = write(dir.path, "m.tra", "2 2 2\n0 0 1 1\n1 0 1 1\n");
+  const fs::path lab = write(dir.path, "m.lab", "0=\"init\" 1=\"deadlock\"\n1: 1\n");
+  const Model m = apsolve::load_explicit_model({tra, lab, {}, {}, {}});
+  CHECK(m.initial == std::vector<double>{1, 0});
+  const auto init = std::find_if(m.labels.begin(), m.labels.end(), [](const auto& l) { return l.name == "init"; });
+  REQUIRE(init != m.labels.end());
+  CHECK(init->states == std::vector<std::uint32_t>{0});
+  apsolve::write_explicit_model(m, dir.path / "w.tra", apsolve::ExplicitDialect::prism);
+  CHECK(apsolve::load_explicit_model({dir.path / "w.tra", dir.path / "w.lab", {}, {}, {}}).initial == m.initial);
 }
 
 TEST_CASE("explicit: gzip-compressed files read as the plain ones (where the build has zlib)") {

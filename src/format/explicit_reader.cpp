@@ -343,8 +343,9 @@ Model load_explicit_model(const ExplicitFiles& files, const LoadOptions& options
   const auto init = std::find_if(m.labels.begin(), m.labels.end(), [](const Label& l) { return l.name == "init"; });
   if (init != m.labels.end() && !init->states.empty()) {
     for (std::uint32_t s : init->states) m.initial[s] = 1.0 / static_cast<double>(init->states.size());
-  } else {
+  } else {  // no "init" states: state 0, as PRISM takes it; a declared empty label then names it
     m.initial[0] = 1.0;
+    if (init != m.labels.end()) init->states = {0};
   }
   return m;
 }
