@@ -1,4 +1,5 @@
 add_library(apsolve
+  big_memory.cpp
   errors.cpp
   limits.cpp
   output_file.cpp

@@ -23,6 +23,7 @@
 
 #include <fmt/format.h>
 
+#include "apsolve/big_memory.hpp"
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/limits.hpp"
@@ -500,19 +501,19 @@ Model BinaryReader::read() {
   open(true);
   TransitionMatrix::Arrays P;
   auto none = [](std::uint64_t, std::uint64_t) {};
-  P.group_start.resize(S_ + 1);
+  resize_big(P.group_start, S_ + 1, 0);
   read_array(1, P.group_start.data(), none);
-  P.row_start.resize(pairs_ + 1);
+  resize_big(P.row_start, pairs_ + 1, 0);
   read_array(2, P.row_start.data(), none);
   check_groups(P.group_start.data(), 0, S_);
   read_mask(0, pairs_, true);
   rs_ = P.row_start.data(), rs_base_ = 0;
   check_offsets(0, pairs_);
-  P.column.resize(nnz_);
+  resize_big(P.column, nnz_, 0);
   col_ = P.column.data(), entry_base_ = 0;
   row_ = 0;
   read_array(3, P.column.data(), [&](std::uint64_t a, std::uint64_t b) { check_columns(a, b); });
-  P.value.resize(nnz_);
+  resize_big(P.value, nnz_, 0);
   val_ = P.value.data();
   row_ = 0, sum_ = 0.0;
   read_array(4, P.value.data(), [&](std::uint64_t a, std::uint64_t b) {
@@ -520,9 +521,9 @@ Model BinaryReader::read() {
     if (b == nnz_ && !deferred_) close_row();  // the last row ends with the array
   });
   m_.transitions = TransitionMatrix::from_checked_arrays(std::move(P));  // checked above, in chunks
-  m_.reward.resize(pairs_);
+  resize_big(m_.reward, pairs_, 0);
   read_array(5, m_.reward.data(), [&](std::uint64_t a, std::uint64_t b) { check_rewards(m_.reward.data(), 0, a, b); });
-  m_.initial.resize(S_);
+  resize_big(m_.initial, S_, 0);
   double sum = 0.0;
   read_array(6, m_.initial.data(), [&](std::uint64_t a, std::uint64_t b) { check_initial(m_.initial.data(), 0, a, b, &sum); });
   if (const std::string problem = probability_sum_problem(sum, "the initial probabilities"); !problem.empty())
@@ -544,31 +545,31 @@ ModelRows BinaryReader::read_rows(std::uint32_t first, std::uint32_t count) {
   ModelRows out;
   out.first = first, out.count = count;
   TransitionMatrix::Arrays P;
-  P.group_start.resize(count + 1);
+  resize_big(P.group_start, count + 1, 0);
   read_range(1, s0, s1 + 1, P.group_start.data(), [](std::uint64_t, std::uint64_t) {});
   check_groups(P.group_start.data(), s0, s1);
-  P.row_start.resize(r1 - r0 + 1);
+  resize_big(P.row_start, r1 - r0 + 1, 0);
   read_range(2, r0, r1 + 1, P.row_start.data(), [](std::uint64_t, std::uint64_t) {});
   read_mask(r0, r1, false);
   rs_ = P.row_start.data(), rs_base_ = r0;
   check_offsets(r0, r1);
   const std::uint64_t j0 = rs(r0), j1 = rs(r1);
   check_memory(what, add_sat(fixed, mul_sat(j1 - j0, 12)), limit);
-  P.column.resize(j1 - j0);
+  resize_big(P.column, j1 - j0, 0);
   col_ = P.column.data(), entry_base_ = j0;
   row_ = r0;
   read_range(3, j0, j1, P.column.data(), [&](std::uint64_t a, std::uint64_t b) { check_columns(a, b); });
-  P.value.resize(j1 - j0);
+  resize_big(P.value, j1 - j0, 0);
   val_ = P.value.data();
   row_ = r0, sum_ = 0.0;
   read_range(4, j0, j1, P.value.data(), [&](std::uint64_t a, std::uint64_t b) {
     check_values(a, b);
     if (b == j1 && !deferred_) close_row();  // the range's last row ends with it
   });
-  out.reward.resize(r1 - r0);
+  resize_big(out.reward, r1 - r0, 0);
   read_range(5, r0, r1, out.reward.data(),
              [&](std::uint64_t a, std::uint64_t b) { check_rewards(out.reward.data(), r0, a, b); });
-  out.initial.resize(count);
+  resize_big(out.initial, count, 0);
   read_range(6, s0, s1, out.initial.data(),
              [&](std::uint64_t a, std::uint64_t b) { check_initial(out.initial.data(), s0, a, b, nullptr); });
   rs_ = nullptr, col_ = nullptr, val_ = nullptr;

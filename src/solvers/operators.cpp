@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "apsolve/backup.hpp"
+#include "apsolve/big_memory.hpp"
 #include "solvers/elimination.hpp"
 #include "solvers/reduction.hpp"
 
@@ -267,13 +268,14 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
     const PhaseTables& next = phase_tables(next_phase(t));
     SelectedRows::Phase& ph = rows.phase[t];
     TransitionMatrix::Arrays Q = std::move(ph.rows).release();  // copies of checked rows
-    Q.group_start.resize(S + 1);
+    const unsigned touch = parallel ? threads_ : 1;  // the threads that fault a new array in
+    resize_big(Q.group_start, S + 1, touch);
     for (std::uint64_t s = 0; s <= S; ++s) Q.group_start[s] = s * X;
-    Q.row_start.resize(S * X + 1);
-    Q.column.resize(entries[t]);
-    Q.value.resize(entries[t]);
-    ph.reward.resize(S * X);
-    ph.next_fixed.resize(S * X);
+    resize_big(Q.row_start, S * X + 1, touch);
+    resize_big(Q.column, entries[t], touch);
+    resize_big(Q.value, entries[t], touch);
+    resize_big(ph.reward, S * X, touch);
+    resize_big(ph.next_fixed, S * X, touch);
     Q.row_start[0] = 0;
     for (std::int64_t k = 0; k < n; ++k) {
       const std::uint64_t r = (std::uint64_t(k) / X) * A + act[k];

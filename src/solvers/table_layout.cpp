@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "apsolve/big_memory.hpp"
 #include "apsolve/limits.hpp"
 
 namespace apsolve {
@@ -23,7 +24,7 @@ TableLayout::TableLayout(const Schedule& schedule, std::uint32_t states, std::ui
 
 ValueTables TableLayout::zero_tables() const {
   ValueTables W;
-  W.data_.assign(entries(), 0.0);
+  resize_big(W.data_, entries(), 0);  // zeros
   W.offset_ = offset_;
   return W;
 }
