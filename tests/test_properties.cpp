@@ -265,6 +265,29 @@ TEST_CASE("properties: a long R[F] horizon, where the sound upper bound needs it
   }
 }
 
+TEST_CASE("properties: policy iteration on a long chain, whose proper policy needs the backward search") {
+  // States 0 .. 29 in a line, goal 29: action 0 moves on with 1/2 for reward 1 (2 per state),
+  // action 1 with 1/4 for 0.4 (1.6 per state). Each forward pass of the attractor reaches one
+  // more state, so the first policy needs the backward search on the predecessor lists; policy
+  // iteration still solves it in a few steps (value iteration would take thousands of sweeps).
+  const std::uint32_t S = 30;
+  Model m = hand_model(S, 2, [&](std::uint32_t s, std::uint32_t a) -> support::Row {
+    if (s == S - 1) return support::Row{{s, 1.0}};
+    return a == 0 ? support::Row{{s, 0.5}, {s + 1, 0.5}} : support::Row{{s, 0.75}, {s + 1, 0.25}};
+  }, [](std::uint32_t, std::uint32_t a) { return a == 0 ? 1.0 : 0.4; });
+  m.labels = {{"goal", {S - 1}}};
+  for (const auto& [p, per_state] : {std::pair{"Rmin=? [ F \"goal\" ]", 1.6}, std::pair{"Rmax=? [ F \"goal\" ]", 2.0}}) {
+    INFO(p);
+    const PropertyResult r = check(m, p, 1e-6);
+    const double exact = per_state * (S - 1);
+    CHECK(r.outcome.converged());
+    CHECK(r.lower <= exact + 1e-9);
+    CHECK(r.upper >= exact - 1e-9);
+    CHECK(r.upper - r.lower <= 1e-6);
+    CHECK(r.outcome.sweeps < 50);
+  }
+}
+
 TEST_CASE("properties: Pmax collapses the end components among the undecided states") {
   // States 0 <-> 1 are an end component (action 0) beside state 2, undecided too; action 1
   // reaches the goal 3 with 0.5 from 0, 0.25 from 1, 0.125 from 2 (else the trap 4), and

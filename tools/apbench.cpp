@@ -88,7 +88,8 @@ using bench::gather_rate;
 
 namespace {
 // Property solves (issue 30's speed target: Pmax [F] and Rmin [F] within 3x the default
-// discounted AP-PI solve to the same tolerance), on the same model in the same run. The goal
+// discounted AP-PI solve to the same tolerance; Pmin and Rmax beside them, so that none
+// regresses unseen), on the same model in the same run. The goal
 // is the model's "goal" label, else its last state; R[F] takes |R| where rewards are negative.
 void print_property_solves(const Model& model, unsigned threads) {
   Model m = model;
@@ -104,7 +105,8 @@ void print_property_solves(const Model& model, unsigned threads) {
              labelled ? "the label \"goal\"" : "state " + m.states.back(), negative ? "; R[F] with |R|" : "",
              d.outcome.seconds, to_string(d.outcome.status));
   fmt::print("  {:<22} {:>10} {:>8} {:>8} {:>28}  {}\n", "property", "seconds", "x AP-PI", "sweeps", "enclosure", "status");
-  for (const char* text : {"Pmax=? [ F \"goal\" ]", "Rmin=? [ F \"goal\" ]"}) {
+  for (const char* text :
+       {"Pmax=? [ F \"goal\" ]", "Pmin=? [ F \"goal\" ]", "Rmin=? [ F \"goal\" ]", "Rmax=? [ F \"goal\" ]"}) {
     PropertyOptions po;
     po.limits = o.limits;
     try {

@@ -133,7 +133,7 @@ NodeValues reach(const Product& p, const Mask& goal, Mask hold, bool maximise, c
     }
   }
   const std::uint32_t C = classes_of(unknown, ec, ec_count, cls);
-  const System sys = make_system(p, cls, C, fixed, {}, false);
+  const System sys = make_system(p, cls, C, fixed, {}, false, limits.threads);
   take(p, sys, iterate(sys, maximise, 0.0, 1.0, true, limits), nv);
   return nv;
 }
@@ -184,7 +184,7 @@ NodeValues reach_reward(const Product& p, const Mask& goal, bool maximise, const
     unknown[v] = finite[v] && !goal[v];
   }
   const std::uint32_t C = classes_of(unknown, ec, ec_count, cls);
-  const System sys = make_system(p, cls, C, fixed, row_ok, true);
+  const System sys = make_system(p, cls, C, fixed, row_ok, true, limits.threads);
   take(p, sys, iterate(sys, maximise, 0.0, 0.0, false, limits), nv);
   return nv;
 }
@@ -243,7 +243,7 @@ NodeValues long_run(const Product& p, bool maximise, const Limits& limits) {
     slo[m] = glo[m], shi[m] = ghi[m];
     lo0 = std::min(lo0, glo[m]), hi0 = std::max(hi0, ghi[m]);
   }
-  const System sys = make_system(p, cls, C, std::vector<double>(N, 0.0), {}, false, slo, shi);
+  const System sys = make_system(p, cls, C, std::vector<double>(N, 0.0), {}, false, limits.threads, slo, shi);
   Iteration it = iterate(sys, maximise, lo0, hi0, true, limits);
   take(p, sys, it, nv, &stay_choice);
   if (status != Status::converged) nv.status = status;
@@ -468,7 +468,7 @@ PropertyResult check_property_on(const Model& model, const Property& prop, Prope
                                  const PropertyOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   admit_property(model, prop, options.horizon);
-  return solve_on(model, prop, finish_product(model, std::move(mdp)), options, t0, false);
+  return solve_on(model, prop, finish_product(model, std::move(mdp), options.limits.threads), options, t0, false);
 }
 
 PropertyResult check_property(const Model& model, const std::string& text, const PropertyOptions& options) {

@@ -41,8 +41,9 @@ struct Product {
 };
 std::uint64_t product_bytes(const Model& model);
 Product build_product(const Model& model, const Limits& limits);
-// Checks the layout of `mdp` (properties.hpp) and adds the offsets and predecessor lists.
-Product finish_product(const Model& model, PropertyMdp mdp);
+// Checks the layout of `mdp` (properties.hpp) and adds the offsets and predecessor lists
+// (threads: those that prefault their big arrays, big_memory.hpp).
+Product finish_product(const Model& model, PropertyMdp mdp, unsigned threads);
 
 // Node masks lifted from state masks.
 Mask lift(const Product& p, const std::vector<char>& state_mask);
@@ -95,8 +96,9 @@ inline constexpr std::uint64_t kNoRow = UINT64_MAX;
 // a row is an end component's, which the quotient replaces by the class itself. with_reward: the row's reward adds to its
 // constant. `stay` (empty: none) gives class c a row without successors whose constant is
 // [stay_lo[c], stay_hi[c]] (NaN: none), the long-run average's "remain in this component".
+// threads (0: OpenMP's default) split its two passes over the classes.
 System make_system(const Product& p, const std::vector<std::uint32_t>& cls, std::uint32_t classes,
-                   const std::vector<double>& fixed, const Mask& row_ok, bool with_reward,
+                   const std::vector<double>& fixed, const Mask& row_ok, bool with_reward, unsigned threads,
                    const std::vector<double>& stay_lo = {}, const std::vector<double>& stay_hi = {});
 
 struct Iteration {

@@ -7,12 +7,15 @@
 #include <cmath>
 #include <limits>
 
+#include <omp.h>
+
+#include "apsolve/big_memory.hpp"
 #include "detail.hpp"
 
 namespace apsolve::property_detail {
 
 System make_system(const Product& p, const std::vector<std::uint32_t>& cls, std::uint32_t classes,
-                   const std::vector<double>& fixed, const Mask& row_ok, bool with_reward,
+                   const std::vector<double>& fixed, const Mask& row_ok, bool with_reward, unsigned threads,
                    const std::vector<double>& stay_lo, const std::vector<double>& stay_hi) {
   const auto& gs = p.M.group_start();
   const auto& rs = p.M.row_start();
@@ -23,48 +26,72 @@ System make_system(const Product& p, const std::vector<std::uint32_t>& cls, std:
   sys.fixed = fixed;
   // Members of each class, in node order.
   std::vector<std::uint64_t> member_start(classes + 1, 0), members;
-  std::vector<std::uint32_t> size(classes, 0);
   for (std::uint64_t v = 0; v < p.nodes(); ++v)
-    if (cls[v] != kNone) ++member_start[cls[v] + 1], ++size[cls[v]];
+    if (cls[v] != kNone) ++member_start[cls[v] + 1];
   for (std::uint32_t c = 0; c < classes; ++c) member_start[c + 1] += member_start[c];
   members.resize(member_start[classes]);
   std::vector<std::uint64_t> fill(member_start.begin(), member_start.end() - 1);
   for (std::uint64_t v = 0; v < p.nodes(); ++v)
     if (cls[v] != kNone) members[fill[cls[v]]++] = v;
 
-  // At most the product's rows and entries (and one stay row per class): reserved once, as
-  // growing by doubling moves and faults in up to twice the system at 10^7 entries.
-  const std::uint64_t rows = p.M.num_rows() + (stay_lo.empty() ? 0 : classes);
-  sys.entry_class.reserve(p.M.nnz()), sys.entry_p.reserve(p.M.nnz());
-  sys.entry_start.reserve(rows + 1), sys.constant_lo.reserve(rows), sys.constant_hi.reserve(rows);
-  sys.source_row.reserve(rows), sys.class_start.reserve(classes + 1);
+  // A candidate: an allowed row that does not stay in its class (such a row is a cycle the
+  // quotient drops).
+  auto candidate = [&](std::uint32_t c, std::uint64_t r) {
+    if (!row_ok.empty() && !row_ok[r]) return false;
+    for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j)
+      if (cls[col[j]] != c) return true;
+    return false;
+  };
+  const bool stays = !stay_lo.empty();
+  // Two passes over the classes, split across threads: count each class's candidates and
+  // their entries into unknowns, then write them at the offsets the counts give (no growing
+  // arrays, which at 10^7 entries move and fault in up to twice the system).
+  const int nt = threads ? static_cast<int>(threads) : std::max(1, omp_get_max_threads());
+  const bool parallel = nt > 1 && p.M.nnz() >= (1u << 18);
+  std::vector<std::uint64_t> class_entries(classes + 1, 0);
+  sys.class_start.assign(classes + 1, 0);
+#pragma omp parallel for if (parallel) num_threads(nt) schedule(static)
   for (std::uint32_t c = 0; c < classes; ++c) {
-    for (std::uint64_t m = member_start[c]; m < member_start[c + 1]; ++m) {
-      const std::uint64_t v = members[m];
-      for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
-        if (!row_ok.empty() && !row_ok[r]) continue;
-        bool internal = true;  // a row that stays in its class: a cycle the quotient drops
-        for (std::uint64_t j = rs[r]; j < rs[r + 1] && internal; ++j) internal = cls[col[j]] == c;
-        if (internal) continue;
+    std::uint64_t rows = stays && !std::isnan(stay_lo[c]) ? 1 : 0, entries = 0;
+    for (std::uint64_t m = member_start[c]; m < member_start[c + 1]; ++m)
+      for (std::uint64_t r = gs[members[m]]; r < gs[members[m] + 1]; ++r) {
+        if (!candidate(c, r)) continue;
+        ++rows;
+        for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) entries += cls[col[j]] != kNone;
+      }
+    sys.class_start[c + 1] = rows, class_entries[c + 1] = entries;
+  }
+  for (std::uint32_t c = 0; c < classes; ++c)
+    sys.class_start[c + 1] += sys.class_start[c], class_entries[c + 1] += class_entries[c];
+  const std::uint64_t R = sys.class_start[classes];
+  const std::uint64_t E = class_entries[classes];
+  resize_big(sys.entry_class, E, threads), resize_big(sys.entry_p, E, threads);
+  sys.entry_start.clear(), resize_big(sys.entry_start, R + 1, threads);
+  resize_big(sys.constant_lo, R, threads), resize_big(sys.constant_hi, R, threads);
+  resize_big(sys.source_row, R, threads);
+  sys.entry_start[0] = 0;
+#pragma omp parallel for if (parallel) num_threads(nt) schedule(static)
+  for (std::uint32_t c = 0; c < classes; ++c) {
+    std::uint64_t q = sys.class_start[c], e = class_entries[c];
+    for (std::uint64_t m = member_start[c]; m < member_start[c + 1]; ++m)
+      for (std::uint64_t r = gs[members[m]]; r < gs[members[m] + 1]; ++r) {
+        if (!candidate(c, r)) continue;
         double k = with_reward ? p.reward[r] : 0.0;
         for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) {
           const std::uint32_t d = cls[col[j]];
           if (d == kNone) k += val[j] * fixed[col[j]];
-          else sys.entry_class.push_back(d), sys.entry_p.push_back(val[j]);
+          else sys.entry_class[e] = d, sys.entry_p[e++] = val[j];
         }
-        sys.entry_start.push_back(sys.entry_class.size());
-        sys.constant_lo.push_back(k);
-        sys.constant_hi.push_back(k);
-        sys.source_row.push_back(r);
+        sys.entry_start[q + 1] = e;
+        sys.constant_lo[q] = sys.constant_hi[q] = k;
+        sys.source_row[q++] = r;
       }
+    if (stays && !std::isnan(stay_lo[c])) {
+      sys.entry_start[q + 1] = e;
+      sys.constant_lo[q] = stay_lo[c];
+      sys.constant_hi[q] = stay_hi[c];
+      sys.source_row[q++] = kNoRow;
     }
-    if (!stay_lo.empty() && !std::isnan(stay_lo[c])) {
-      sys.entry_start.push_back(sys.entry_class.size());
-      sys.constant_lo.push_back(stay_lo[c]);
-      sys.constant_hi.push_back(stay_hi[c]);
-      sys.source_row.push_back(kNoRow);
-    }
-    sys.class_start.push_back(sys.source_row.size());
   }
   return sys;
 }

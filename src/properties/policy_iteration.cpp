@@ -15,6 +15,7 @@
 
 #include <omp.h>
 
+#include "apsolve/big_memory.hpp"
 #include "detail.hpp"
 
 namespace apsolve::property_detail {
@@ -25,7 +26,9 @@ using Matrix = Eigen::SparseMatrix<double, Eigen::RowMajor, std::int64_t>;
 
 // I - P_pi over the classes, pi[c] the chosen candidate of class c, written straight into the
 // compressed rows (no triplets: at 10^7 entries their sort and conversion cost more than the
-// solves), each row's columns sorted, self-loops merged into the diagonal.
+// solves), self-loops merged into the diagonal. The columns stay in the system's order, not
+// sorted: BiCGSTAB and its diagonal preconditioner only take products and find the diagonal
+// by a scan, which neither needs.
 void leaving_matrix(const System& sys, const std::vector<std::uint64_t>& pi, Matrix& M) {
   const std::uint32_t C = sys.classes();
   std::uint64_t nnz = C;
@@ -46,10 +49,6 @@ void leaving_matrix(const System& sys, const std::vector<std::uint64_t>& pi, Mat
       if (sys.entry_class[j] == c) value[diagonal] -= sys.entry_p[j];
       else inner[k] = sys.entry_class[j], value[k++] = -sys.entry_p[j];
     }
-    // Sort the row by column (rows are short: insertion sort, values alongside).
-    for (std::int64_t a = diagonal + 1; a < k; ++a)
-      for (std::int64_t b = a; b > diagonal && inner[b - 1] > inner[b]; --b)
-        std::swap(inner[b - 1], inner[b]), std::swap(value[b - 1], value[b]);
   }
   outer[C] = k;
   M.data().resize(k);
@@ -57,8 +56,35 @@ void leaving_matrix(const System& sys, const std::vector<std::uint64_t>& pi, Mat
 
 // A proper policy: classes attracted backwards from the candidates that leave the system with
 // positive probability (their entries sum below 1). False when some class is not attracted.
+// Forward passes in class order first (each takes a row into a class attracted before it, so
+// the order of attraction makes the policy proper), which on well-mixed systems finish in a
+// few passes without the predecessor lists; a system still growing after them (long chains)
+// finishes by the backward search on those lists.
 bool attractor_policy(const System& sys, std::vector<std::uint64_t>& pi) {
   const std::uint32_t C = sys.classes();
+  Mask in(C, 0);
+  std::uint32_t count = 0;
+  for (std::uint32_t c = 0; c < C; ++c) {
+    if (sys.class_start[c] == sys.class_start[c + 1]) { in[c] = 1, ++count; continue; }
+    for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1] && !in[c]; ++r) {
+      double stay = 0.0;
+      for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j) stay += sys.entry_p[j];
+      if (stay < 1.0 - 1e-12) pi[c] = r, in[c] = 1, ++count;
+    }
+  }
+  constexpr int kForwardPasses = 8;
+  bool grew = true;
+  for (int pass = 0; pass < kForwardPasses && grew && count < C; ++pass) {
+    grew = false;
+    for (std::uint32_t c = 0; c < C; ++c) {
+      if (in[c]) continue;
+      for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1] && !in[c]; ++r)
+        for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j)
+          if (in[sys.entry_class[j]]) { pi[c] = r, in[c] = 1, ++count, grew = true; break; }
+    }
+  }
+  if (count == C) return true;
+  if (!grew) return false;  // a pass that attracts nothing: the rest is never attracted
   std::vector<std::uint64_t> pred_start(C + 1, 0), pred_row;
   std::vector<std::uint32_t> row_class(sys.source_row.size());
   for (std::uint32_t c = 0; c < C; ++c)
@@ -71,27 +97,31 @@ bool attractor_policy(const System& sys, std::vector<std::uint64_t>& pi) {
   std::vector<std::uint64_t> fill(pred_start.begin(), pred_start.end() - 1);
   for (std::uint64_t r = 0; r < row_class.size(); ++r)
     for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j) pred_row[fill[sys.entry_class[j]]++] = r;
-  Mask in(C, 0);
   std::deque<std::uint32_t> queue;
-  for (std::uint32_t c = 0; c < C; ++c) {
-    if (sys.class_start[c] == sys.class_start[c + 1]) { in[c] = 1, queue.push_back(c); continue; }
-    for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1] && !in[c]; ++r) {
-      double stay = 0.0;
-      for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j) stay += sys.entry_p[j];
-      if (stay < 1.0 - 1e-12) pi[c] = r, in[c] = 1, queue.push_back(c);
-    }
-  }
+  for (std::uint32_t c = 0; c < C; ++c)
+    if (in[c]) queue.push_back(c);
   while (!queue.empty()) {
     const std::uint32_t d = queue.front();
     queue.pop_front();
     for (std::uint64_t k = pred_start[d]; k < pred_start[d + 1]; ++k) {
       const std::uint64_t r = pred_row[k];
       const std::uint32_t c = row_class[r];
-      if (!in[c]) pi[c] = r, in[c] = 1, queue.push_back(c);
+      if (!in[c]) pi[c] = r, in[c] = 1, ++count, queue.push_back(c);
     }
   }
-  return std::all_of(in.begin(), in.end(), [](char b) { return b != 0; });
+  return count == C;
 }
+
+// Eigen parallelises each sparse product over omp_get_max_threads() threads: one region per
+// BiCGSTAB product (a few ms each) loses to one thread (measured 3x on the shared 2-core
+// machine), so the solves run on one. nthreads-var is per thread: other solves are unaffected.
+struct SerialEigen {
+  const int saved = omp_get_max_threads();
+  SerialEigen() { omp_set_num_threads(1); }
+  ~SerialEigen() { omp_set_num_threads(saved); }
+  SerialEigen(const SerialEigen&) = delete;
+  SerialEigen& operator=(const SerialEigen&) = delete;
+};
 
 double row_value(const System& sys, std::uint64_t r, const std::vector<double>& x) {
   double q = sys.constant_lo[r];
@@ -109,9 +139,21 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
   if (!attractor_policy(sys, pi)) return false;
   Eigen::VectorXd x = Eigen::VectorXd::Zero(C), b(C), ones = Eigen::VectorXd::Ones(C);
   Eigen::BiCGSTAB<Matrix> solver;
-  solver.setTolerance(1e-9);  // loose while the policy changes; the last solve is tightened
+  solver.setTolerance(1e-6);  // loose while the policy changes; the last solve is tightened
   solver.setMaxIterations(std::max<Eigen::Index>(1000, 20 * static_cast<Eigen::Index>(std::sqrt(double(C)))));
-  Matrix M;
+  // The matrix's storage, reserved once for any policy (a class's longest candidate), so no
+  // step reallocates it (and faults it in again).
+  Matrix M(C, C);
+  std::uint64_t most = C;
+  for (std::uint32_t c = 0; c < C; ++c) {
+    std::uint64_t longest = 0;
+    for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1]; ++r)
+      longest = std::max(longest, sys.entry_start[r + 1] - sys.entry_start[r]);
+    most += longest;
+  }
+  M.reserve(static_cast<Eigen::Index>(most));
+  prepare_big_block(M.valuePtr(), most * sizeof(double), limits.threads);
+  prepare_big_block(M.innerIndexPtr(), most * sizeof(std::int64_t), limits.threads);
   std::vector<double> xv;
   const int threads = limits.threads ? static_cast<int>(limits.threads) : std::max(1, omp_get_max_threads());
   const std::uint64_t cap = std::min<std::uint64_t>(limits.max_iterations.value_or(1000), 1000);
@@ -122,7 +164,10 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
     if (improvements++ >= cap) return false;
     for (std::uint32_t c = 0; c < C; ++c) b[c] = sys.class_start[c] == sys.class_start[c + 1] ? 0.0 : sys.constant_lo[pi[c]];
     if (changed) leaving_matrix(sys, pi, M), solver.compute(M);
-    x = solver.solveWithGuess(b, x);
+    {
+      const SerialEigen serial;
+      x = solver.solveWithGuess(b, x);
+    }
     if (!x.allFinite()) return false;  // not proper after all, or BiCGSTAB broke down
     xv.assign(x.data(), x.data() + C);
     changed = false;
@@ -139,32 +184,47 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
       }
     }
   }
-  // Certificate: w ~ expected steps to leave under pi, d from the residual of x. w need not be
-  // exact (the sweep below checks the bounds it gives), so its solve is loose.
-  solver.setTolerance(1e-6);
-  Eigen::VectorXd w = solver.solveWithGuess(ones, ones);
-  if (!w.allFinite()) return false;
+  // Certificate: w ~ expected steps to leave under pi, d from the residual of x.
   xv.assign(x.data(), x.data() + C);
-  double residual = 0.0;
+  double residual = 0.0, least = HUGE_VAL;  // least: the smallest constant of a chosen row
   for (std::uint32_t c = 0; c < C; ++c) {
     if (sys.class_start[c] == sys.class_start[c + 1]) continue;
     residual = std::max(residual, std::abs(row_value(sys, pi[c], xv) - xv[c]));
-    w[c] = std::max(w[c], 1.0);
+    least = std::min(least, sys.constant_lo[pi[c]]);
   }
   const double d = 2.0 * residual + 1e-15 * x.cwiseAbs().maxCoeff() + 1e-300;
-  // The relative 1e-12 covers the rounding of the sweep that checks them (values >= 0).
-  std::vector<double> lo(C), hi(C);
-  for (std::uint32_t c = 0; c < C; ++c) {
-    lo[c] = std::max(floor, (xv[c] - d * w[c]) * (1.0 - 1e-12));
-    hi[c] = (xv[c] + d * w[c]) * (1.0 + 1e-12) + 1e-300;
+  // lo = x - d w, hi = x + d w, kept only if one sweep G maps them inside themselves.
+  auto certify = [&](const Eigen::VectorXd& w) {
+    if (!w.allFinite()) return false;
+    // The relative 1e-12 covers the rounding of the sweep that checks them (values >= 0).
+    std::vector<double> lo(C), hi(C);
+    for (std::uint32_t c = 0; c < C; ++c) {
+      const double wc = std::max(w[c], 1.0);
+      lo[c] = std::max(floor, (xv[c] - d * wc) * (1.0 - 1e-12));
+      hi[c] = (xv[c] + d * wc) * (1.0 + 1e-12) + 1e-300;
+    }
+    std::vector<double> glo = lo, ghi = hi;
+    std::vector<std::uint64_t> best(C, 0);
+    sweep(sys, sys.constant_lo, maximise, glo, &best);
+    sweep(sys, sys.constant_hi, maximise, ghi, nullptr);
+    for (std::uint32_t c = 0; c < C; ++c)
+      if (!(glo[c] >= lo[c]) || !(ghi[c] <= hi[c])) return false;
+    it.lo = std::move(glo), it.hi = std::move(ghi), it.best = std::move(best);
+    return true;
+  };
+  // Where every chosen row costs at least `least` > 0, x / least bounds the expected steps
+  // (x = c + P x >= least + P x) at no solve; used when the enclosure it gives is narrow
+  // enough. Otherwise (probabilities, zero rewards), or when its check fails, w solves
+  // (I - P) w = 1 loosely: w need not be exact, the sweep checks the bounds it gives.
+  bool certified = false;
+  if (least > 0.0 && 2.0 * d * std::max(1.0, x.maxCoeff() / least) <= 0.25 * limits.tolerance)
+    certified = certify(x / least);
+  if (!certified) {
+    solver.setTolerance(1e-6);
+    const SerialEigen serial;
+    certified = certify(solver.solveWithGuess(ones, ones));
   }
-  std::vector<double> glo = lo, ghi = hi;
-  std::vector<std::uint64_t> best(C, 0);
-  sweep(sys, sys.constant_lo, maximise, glo, &best);
-  sweep(sys, sys.constant_hi, maximise, ghi, nullptr);
-  for (std::uint32_t c = 0; c < C; ++c)
-    if (!(glo[c] >= lo[c]) || !(ghi[c] <= hi[c])) return false;  // not certified: iterate instead
-  it.lo = std::move(glo), it.hi = std::move(ghi), it.best = std::move(best);
+  if (!certified) return false;  // not certified: iterate instead
   it.sweeps += improvements + 1;
   return true;
 }

@@ -11,6 +11,7 @@
 
 #include "apsolve/table_layout.hpp"
 #include "apsolve/errors.hpp"
+#include "apsolve/big_memory.hpp"
 #include "apsolve/limits.hpp"
 #include "detail.hpp"
 
@@ -54,10 +55,22 @@ Product build_product(const Model& model, const Limits& limits) {
   PropertyMdp mdp;
   mdp.phase.resize(N), mdp.state.resize(N), mdp.fixed.resize(N), mdp.start.resize(S);
   for (std::uint32_t s = 0; s < S; ++s) mdp.start[s] = layout.offset(0) + s;
-  TransitionBuilder b;
-  const std::uint64_t rows = std::uint64_t{L} * S * sc.num_actions();
-  b.reserve(N, rows, std::uint64_t{L} * P.nnz());
+  // The arrays are written through pointers into storage sized for the entries (a builder's
+  // call and growth check per entry cost as much as the whole solve at 10^7 entries; under a
+  // mask, where a node may have more rows, it grows per row), then trimmed to the positive ones.
+  const std::uint64_t rows = std::uint64_t{L} * S * sc.num_actions(), most = std::uint64_t{L} * P.nnz();
+  const unsigned threads = limits.threads;
+  TransitionMatrix::Arrays a;
+  resize_big(a.column, most, threads), resize_big(a.value, most, threads);
+  a.row_start.clear(), a.row_start.reserve(rows + 1);
+  prepare_big_block(a.row_start.data(), (rows + 1) * sizeof(std::uint64_t), threads);
+  a.row_start.push_back(0);
   mdp.reward.reserve(rows);
+  prepare_big_block(mdp.reward.data(), rows * sizeof(double), threads);
+  a.group_start.reserve(N + 1);
+  std::uint32_t* column = a.column.data();
+  double* value = a.value.data();
+  std::uint64_t k = 0;
   std::vector<std::uint32_t> actions;
   for (std::uint32_t t = 0; t < L; ++t) {
     const std::uint32_t u = (t + 1) % L, X = sc.fixed_count(t), Xn = sc.fixed_count(u);
@@ -66,24 +79,29 @@ Product build_product(const Model& model, const Limits& limits) {
         const std::uint64_t node = layout.offset(t) + std::uint64_t{s} * X + x;
         mdp.phase[node] = t, mdp.state[node] = s, mdp.fixed[node] = x;
         candidates(model, t, s, x, actions);  // the persistence rule under a mask
-        for (const std::uint32_t a : actions) {
-          const std::uint64_t r = model.row(s, a), xn = sc.fixed_part(u, a);
+        for (const std::uint32_t act : actions) {
+          const std::uint64_t r = model.row(s, act), xn = sc.fixed_part(u, act);
+          const std::uint64_t base = layout.offset(u) + xn;
+          if (k + P.row_length(r) > a.column.size()) {  // a mask's released holds: more rows
+            a.column.resize(2 * (k + P.row_length(r))), a.value.resize(a.column.size());
+            column = a.column.data(), value = a.value.data();
+          }
           for (std::uint64_t j = P.row_start()[r]; j < P.row_start()[r + 1]; ++j)
             if (P.value()[j] > 0)
-              b.add_entry(static_cast<std::uint32_t>(layout.offset(u) + std::uint64_t{P.column()[j]} * Xn + xn),
-                          P.value()[j]);
-          b.end_row();
+              column[k] = static_cast<std::uint32_t>(base + std::uint64_t{P.column()[j]} * Xn), value[k++] = P.value()[j];
+          a.row_start.push_back(k);
           mdp.reward.push_back(model.reward[r]);
         }
-        b.end_state();
+        a.group_start.push_back(a.row_start.size() - 1);
       }
   }
+  a.column.resize(k), a.value.resize(k);
   // Dropping zeros keeps each row stochastic; the successors stay distinct and in range.
-  mdp.transitions = b.finish_checked();
-  return finish_product(model, std::move(mdp));
+  mdp.transitions = TransitionMatrix::from_checked_arrays(std::move(a));
+  return finish_product(model, std::move(mdp), threads);
 }
 
-Product finish_product(const Model& model, PropertyMdp mdp) {
+Product finish_product(const Model& model, PropertyMdp mdp, unsigned threads) {
   const Schedule& sc = model.schedule;
   Product p;
   p.period = sc.period();
@@ -97,6 +115,7 @@ Product finish_product(const Model& model, PropertyMdp mdp) {
   if (N >= kNone) throw ResourceError("the property's MDP has more than 2^32 - 1 nodes");
   std::vector<std::uint32_t> actions;
   p.action.reserve(p.M.num_rows());
+  prepare_big_block(p.action.data(), p.M.num_rows() * sizeof(std::uint32_t), threads);
   if (p.state.size() != N || mdp.state.size() != N || mdp.fixed.size() != N || p.reward.size() != p.M.num_rows() ||
       mdp.start.size() != p.states)
     bad("the per-node, per-row and per-state arrays do not match the matrix");
@@ -116,7 +135,7 @@ Product finish_product(const Model& model, PropertyMdp mdp) {
   p.state = std::move(mdp.state);
   p.fixed = std::move(mdp.fixed);
   p.start = std::move(mdp.start);
-  p.row_node.resize(p.rows());
+  resize_big(p.row_node, p.rows(), threads);
   for (std::uint64_t v = 0; v < N; ++v)
     for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) p.row_node[r] = static_cast<std::uint32_t>(v);
   const auto& rs = p.M.row_start();
@@ -124,7 +143,7 @@ Product finish_product(const Model& model, PropertyMdp mdp) {
   p.pred_start.assign(N + 1, 0);
   for (std::uint32_t c : col) ++p.pred_start[c + 1];
   for (std::uint64_t v = 0; v < N; ++v) p.pred_start[v + 1] += p.pred_start[v];
-  p.pred_row.resize(col.size());
+  resize_big(p.pred_row, col.size(), threads);
   std::vector<std::uint64_t> fill(p.pred_start.begin(), p.pred_start.end() - 1);
   for (std::uint64_t r = 0; r < p.rows(); ++r)
     for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) p.pred_row[fill[col[j]]++] = r;
