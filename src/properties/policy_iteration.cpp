@@ -59,18 +59,24 @@ void leaving_matrix(const System& sys, const std::vector<std::uint64_t>& pi, Mat
 // Forward passes in class order first (each takes a row into a class attracted before it, so
 // the order of attraction makes the policy proper), which on well-mixed systems finish in a
 // few passes without the predecessor lists; a system still growing after them (long chains)
-// finishes by the backward search on those lists.
-bool attractor_policy(const System& sys, std::vector<std::uint64_t>& pi) {
+// finishes by the backward search on those lists. Among a class's qualifying rows the forward
+// passes take the best constant (least for a minimiser): a start nearer the optimum (on the
+// 10^7-entry model of docs/benchmarks.md one policy step fewer).
+bool attractor_policy(const System& sys, bool maximise, std::vector<std::uint64_t>& pi) {
   const std::uint32_t C = sys.classes();
   Mask in(C, 0);
   std::uint32_t count = 0;
+  auto better = [&](std::uint64_t r, std::uint64_t than) {
+    return maximise ? sys.constant_lo[r] > sys.constant_lo[than] : sys.constant_lo[r] < sys.constant_lo[than];
+  };
   for (std::uint32_t c = 0; c < C; ++c) {
     if (sys.class_start[c] == sys.class_start[c + 1]) { in[c] = 1, ++count; continue; }
-    for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1] && !in[c]; ++r) {
+    for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1]; ++r) {
       double stay = 0.0;
       for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j) stay += sys.entry_p[j];
-      if (stay < 1.0 - 1e-12) pi[c] = r, in[c] = 1, ++count;
+      if (stay < 1.0 - 1e-12 && (!in[c] || better(r, pi[c]))) pi[c] = r, in[c] = 1;
     }
+    count += in[c];
   }
   constexpr int kForwardPasses = 8;
   bool grew = true;
@@ -78,9 +84,14 @@ bool attractor_policy(const System& sys, std::vector<std::uint64_t>& pi) {
     grew = false;
     for (std::uint32_t c = 0; c < C; ++c) {
       if (in[c]) continue;
-      for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1] && !in[c]; ++r)
+      bool found = false;
+      for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1]; ++r)
         for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j)
-          if (in[sys.entry_class[j]]) { pi[c] = r, in[c] = 1, ++count, grew = true; break; }
+          if (in[sys.entry_class[j]]) {
+            if (!found || better(r, pi[c])) pi[c] = r, found = true;
+            break;
+          }
+      if (found) in[c] = 1, ++count, grew = true;
     }
   }
   if (count == C) return true;
@@ -136,7 +147,7 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
   if (C == 0 || sys.constant_lo != sys.constant_hi) return false;  // LRA's stay rows: interval iteration
   std::vector<std::uint64_t> pi(C, 0);
   for (std::uint32_t c = 0; c < C; ++c) pi[c] = sys.class_start[c];
-  if (!attractor_policy(sys, pi)) return false;
+  if (!attractor_policy(sys, maximise, pi)) return false;
   Eigen::VectorXd x = Eigen::VectorXd::Zero(C), b(C), ones = Eigen::VectorXd::Ones(C);
   Eigen::BiCGSTAB<Matrix> solver;
   solver.setTolerance(1e-6);  // loose while the policy changes; the last solve is tightened
