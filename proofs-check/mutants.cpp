@@ -103,6 +103,16 @@ public:
   }
 };
 
+// Over-eager pass-local skipping: the allowance forgets that the tables moved since the last
+// pass (only its tie and rounding), so a row that became the best can be skipped.
+class SkipIgnoresMove final : public PhaseOperators {
+public:
+  using PhaseOperators::PhaseOperators;
+  double skip_allowance(const apsolve::ChangeRange& moved, double last_tie, double rounding) const override {
+    return moved.empty() || !std::isfinite(last_tie) ? std::numeric_limits<double>::infinity() : last_tie + 4.0 * rounding;
+  }
+};
+
 template <class Ops>
 OperatorFactory factory() {
   return [](const Model& m) -> std::unique_ptr<PhaseOperators> { return std::make_unique<Ops>(m, 1); };
@@ -125,6 +135,9 @@ const std::vector<Mutant>& mutants() {
       {"elimination-no-enclosure",
        "action elimination takes the tables as exact (threshold: rounding only), so it is over-eager",
        factory<EliminationNoEnclosure>()},
+      {"elimination-skip-ignores-move",
+       "a pass skips rows by their last gap alone, as if the tables had not moved since (over-eager)",
+       factory<SkipIgnoresMove>()},
       {"improve-argmin", "improvement (Eq. 8) picks the worst free part instead of the best",
        factory<ImproveArgmin>()},
   };

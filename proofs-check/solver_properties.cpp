@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "apsolve/operators.hpp"
 #include "apsolve/request.hpp"
@@ -283,6 +284,32 @@ void action_elimination(const Model& m, std::mt19937_64&, const Context& ctx, Ta
             });
           }
     }
+
+  // Step 5: the rows a pass skips as not its max or choice change nothing in that pass. Policy
+  // iteration with partial evaluations (the tables move by varying amounts between passes),
+  // the same operators with and without elimination (never settled: only the pass-local test
+  // skips): every phase's policy and change must be the same.
+  const std::unique_ptr<apsolve::PhaseOperators> ops = ctx.operators(m);
+  apsolve::PhaseOperators::Workspace on = ops->workspace(), off = ops->workspace();
+  ops->enable_elimination(on);
+  PeriodicPolicy pon = ops->layout().initial_policy(), poff = pon;
+  apsolve::ValueTables W = ops->layout().zero_tables();
+  for (std::uint64_t pass = 0, cycles = 5; pass < 10; ++pass) {
+    cycles = cycles * 13 % 41 + 1;
+    for (std::uint64_t k = 0; k < cycles; ++k) ops->evaluation_cycle(poff, W, off);
+    for (std::uint32_t t = 0; t < L; ++t) {
+      const apsolve::SweepStats a = ops->improve_phase(t, W, pon, 1e-12, true, on);
+      const apsolve::SweepStats b = ops->improve_phase(t, W, poff, 1e-12, true, off);
+      tally.count("rows skipped by the pass-local test", double(a.eliminated_entries) / double(P.nnz()));
+      const bool same = pon.actions[t] == poff.actions[t] && a.change.low == b.change.low && a.change.high == b.change.high;
+      tally.check(same, same ? -INFINITY : INFINITY, [&] {
+        return fmt::format("pass {} phase {}: skipping {} of {} entries changed the pass (range [{:.17g}, {:.17g}] "
+                           "against [{:.17g}, {:.17g}] without)", pass, t, a.eliminated_entries, P.nnz(), a.change.low,
+                           a.change.high, b.change.low, b.change.high);
+      });
+      if (!same) return;
+    }
+  }
 }
 
 }  // namespace
@@ -292,7 +319,8 @@ std::vector<Property> solver_properties() {
       {"Theorem 3 (returned policies)",
        "AP-PI's and AP-VI's policies, evaluated on the chain, are optimal at every (t, s, prev)",
        Scope::family, returned_policies},
-      {"Action elimination", "every candidate AP-PI eliminates is strictly below its entry's optimum (reference)",
+      {"Action elimination",
+       "every candidate AP-PI eliminates is strictly below its entry's optimum (reference); a pass's skips change nothing in it",
        Scope::family, action_elimination},
       {"Corollary 1 (direct, Krylov)",
        "the direct and Krylov solves alone give Eq. 7's values at every (t, s, prev)", Scope::family,

@@ -105,6 +105,67 @@ TEST_CASE("action elimination: the optimum with and without it, in every AP-PI c
   CHECK(eliminated_total > 0);  // the soundness checks above are not vacuous
 }
 
+TEST_CASE("action elimination: a pass's skipped rows change nothing in that pass, and every gap code stays a floor") {
+  // Policy iteration with partial evaluations (1 to 40 cycles, so the tables move by varying
+  // amounts between passes), once with elimination's skipping and gap codes (never settled: only
+  // the pass-local test skips) and once without: every pass must give the same policy, range
+  // and gain; every recorded gap code's floor is at most the candidate's true gap below its
+  // entry's best (from the full Q table).
+  struct Shape {
+    std::uint32_t S;
+    std::vector<std::uint32_t> n, c;
+    std::uint32_t succ;
+    double g;
+  };
+  const std::vector<Shape> shapes{{300, {5}, {1}, 6, 0.9}, {120, {3, 3}, {1, 2}, 4, 0.9}, {60, {2, 2, 3}, {1, 2, 3}, 3, 0.95}};
+  std::uint64_t seed = 3510, skipped = 0;
+  for (const Shape& sh : shapes) {
+    const Model m = ref::random_model(sh.S, sh.n, sh.c, sh.succ, sh.g, seed++);
+    const PhaseOperators ops(m, 1);
+    PhaseOperators::Workspace on = ops.workspace(), off = ops.workspace();
+    ops.enable_elimination(on);
+    const std::uint32_t L = m.period(), S = m.num_states(), A = m.num_actions();
+    PeriodicPolicy pon = ops.layout().initial_policy(), poff = pon;
+    ValueTables W = ops.layout().zero_tables();
+    std::uint64_t cycles = 7;
+    for (int pass = 0; pass < 12; ++pass) {
+      CAPTURE(seed);
+      CAPTURE(pass);
+      cycles = cycles * 13 % 41 + 1;
+      for (std::uint64_t k = 0; k < cycles; ++k) ops.evaluation_cycle(poff, W, off);
+      const double tie = pass % 3 == 0 ? 1e-3 : 1e-12;
+      for (std::uint32_t t = 0; t < L; ++t) {
+        const SweepStats a = ops.improve_phase(t, W, pon, tie, true, on);
+        const SweepStats b = ops.improve_phase(t, W, poff, tie, true, off);
+        REQUIRE(pon.actions[t] == poff.actions[t]);
+        CHECK(a.change.low == b.change.low);
+        CHECK(a.change.high == b.change.high);
+        CHECK(a.max_gain == b.max_gain);
+        CHECK(a.changed == b.changed);
+        CHECK(a.entries + a.eliminated_entries == b.entries);
+        skipped += a.eliminated_entries;
+        // The codes: floors of the gaps below the entry's best.
+        std::vector<double> Q;
+        ops.q_table(t, W, Q);
+        const PhaseTables& pt = ops.phase_tables(t);
+        for (std::uint32_t s = 0; s < S; ++s)
+          for (std::uint32_t x = 0; x < pt.fixed_count; ++x) {
+            double best = -INFINITY;
+            for (std::uint32_t f = 0; f < pt.free_count; ++f) best = std::max(best, Q[std::uint64_t{s} * A + pt.fixed_base[x] + pt.free_offset[f]]);
+            for (std::uint32_t f = 0; f < pt.free_count; ++f) {
+              const std::uint32_t act = pt.fixed_base[x] + pt.free_offset[f];
+              const int code = on.elimination.pending[t][std::uint64_t{s} * A + act];
+              if (code == 0) continue;
+              CAPTURE(act);
+              CHECK(std::exp2((code - 130) / 2.0) <= (best - Q[std::uint64_t{s} * A + act]) * (1 + 1e-12));
+            }
+          }
+      }
+    }
+  }
+  CHECK(skipped > 0);  // the pass-local test skipped rows: the equalities above are not vacuous
+}
+
 TEST_CASE("action elimination skips most of the improvement work on a larger standard MDP") {
   // 2000 states, 5 actions, 10 successors: after the first improvements most candidates are far
   // below the best, so most rows of the later passes are skipped.
@@ -125,16 +186,20 @@ TEST_CASE("action elimination skips most of the improvement work on a larger sta
 }
 
 TEST_CASE("action elimination: its masks are counted in the workspace only where it is on") {
-  // L = 2, |A| = 12: a 2-byte mask and 12 gap codes per phase and state.
+  // L = 2, |A| = 12: two 2-byte masks (eliminated, chosen) and 12 gap codes per phase and
+  // state, and a copy of the tables: phase 0 frees both factors (X_0 = 1), phase 1 keeps the
+  // 4-valued one (X_1 = 4), so 5 doubles per state.
   const Model m = ref::random_model(100, {3, 4}, {1, 2}, 3, 0.9, 36);
   const std::uint64_t off = PhaseOperators::workspace_bytes(m, 2), on = PhaseOperators::workspace_bytes(m, 2, true);
-  CHECK(on - off == std::uint64_t{2 + 12} * 2 * 100);
+  CHECK(on - off == std::uint64_t{2 * 2 + 12} * 2 * 100 + std::uint64_t{1 + 4} * 100 * 8);
   CHECK(solver_bytes(m, Limits{}, true) - solver_bytes(m, Limits{}) == on - off);
   // What enable_elimination allocates is what the count adds.
   const PhaseOperators ops(m, 2);
   PhaseOperators::Workspace ws = ops.workspace();
   ops.enable_elimination(ws);
   std::uint64_t bytes = 0;
-  for (std::uint32_t t = 0; t < m.period(); ++t) bytes += ws.elimination.eliminated[t].size() + ws.elimination.pending[t].size();
+  for (std::uint32_t t = 0; t < m.period(); ++t)
+    bytes += ws.elimination.eliminated[t].size() + ws.elimination.pending[t].size() + ws.elimination.chosen[t].size();
+  bytes += ws.elimination.previous.flat().size() * sizeof(double);
   CHECK(bytes == on - off);
 }

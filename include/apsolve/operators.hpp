@@ -76,12 +76,21 @@ struct WorkCounts {
 // is proved never optimal there (Q*_t(s, a) < W*_t(s, x)). An improvement pass records in
 // `pending` each candidate's gap below its entry's best (a byte, solvers/elimination.hpp);
 // settle_elimination sets the bits of the gaps that the pass's own enclosure of W* proves.
+// Between passes a gap code stays a lower bound on the candidate's gap below its entry's best:
+// a later pass that does not read the candidate's row lowers it by skip_allowance ("Action
+// elimination", step 5: rows proved not to be this pass's choice are skipped too).
 struct Elimination {
   std::uint32_t bytes_per_state = 0;  // ceil(|A| / 8); 0: elimination is off
   double threshold = std::numeric_limits<double>::infinity();  // the last pass's (information)
   std::vector<std::vector<std::uint8_t>> eliminated, pending;  // per phase: |S| bytes_per_state; |S||A| gap codes
+  // Per phase, the last pass's choice of every entry (one bit per action, as `eliminated`), the
+  // tie it chose under, and per table the values that pass read (a copy of W_u).
+  std::vector<std::vector<std::uint8_t>> chosen;
+  std::vector<double> last_tie;  // NaN: no pass yet
+  ValueTables previous;
   bool enabled() const { return bytes_per_state != 0; }
 };
+struct RowSkips;  // which rows of a state an improvement pass skips (solvers/elimination.hpp)
 
 // The rows a policy selects, copied phase by phase into row-grouped CSR: group s of phase t
 // holds the X_t rows (s, pi_t(x, s)) in table order, with their rewards and the next phase's
@@ -160,8 +169,9 @@ public:
   virtual SweepStats improve_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi,
                                    double tie, bool keep_incumbent, Workspace& ws) const;
   // Action elimination for the improve_phase calls made with `ws` (docs/algorithms.md): a
-  // pass skips the rows of the candidates proved never optimal (the incumbent's row is always
-  // read) and records the gaps of the others; settle_elimination(ws, elimination_threshold(...))
+  // pass skips the rows of the candidates proved never optimal and of those proved not to be
+  // its own max or choice (the incumbent's row is always read: the pass's result is the full
+  // pass's), and records the gaps of all; settle_elimination(ws, elimination_threshold(...))
   // after the pass over all phases eliminates those the pass proved. optimal_phase never eliminates anything.
   void enable_elimination(Workspace& ws) const;
   // The gap below the best Q_t(s, .) beyond which a candidate is never optimal, from the
@@ -170,6 +180,12 @@ public:
   // `table_bound` the evaluation's bound on |W - W^pi|, `rounding` rounding_allowance(max |W|).
   // Virtual: proofs-check's over-eager mutant overrides it.
   virtual double elimination_threshold(const ChangeRange& delta, double table_bound, double rounding) const;
+  // How far a candidate's gap below its entry's incumbent can shrink between two passes over
+  // phase t: `moved` is the range of W_{t+1} now - as the last pass read it, `last_tie` that
+  // pass's tie, `rounding` rounding_allowance(max |W|). A row whose recorded gap minus this
+  // exceeds the pass's tie is not read (it can be neither the max nor the choice). Virtual:
+  // proofs-check's over-eager mutant overrides it.
+  virtual double skip_allowance(const ChangeRange& moved, double last_tie, double rounding) const;
   // Eliminates the candidates whose recorded gap (rounded down) exceeds `threshold`, this
   // pass's elimination_threshold. Returns whether any gap could.
   bool settle_elimination(Workspace& ws, double threshold) const;
@@ -225,7 +241,7 @@ private:
   SweepStats for_states(Workspace& ws, RowFn&& fn, std::span<const double> snap = {}) const;
   template <class EntryFn>
   SweepStats reduce_phase(std::uint32_t t, const double* Wn, Workspace& ws, EntryFn&& entry,
-                          const std::uint32_t* incumbents = nullptr, std::span<const double> snap = {}) const;
+                          const RowSkips* skips = nullptr, std::span<const double> snap = {}) const;
 
   const Model* model_;
   unsigned threads_;
@@ -239,8 +255,10 @@ private:
   const double* snapshot(std::span<const double> table, Workspace& ws) const;  // ws.scratch, checked
   void check_phase(std::uint32_t t, const ValueTables& W, const PeriodicPolicy* pi) const;
   std::uint64_t q_row(const PhaseTables& next, std::uint32_t s, const double* Wn, double* q) const;
-  void q_row_surviving(const PhaseTables& next, std::uint32_t s, const double* Wn, const std::uint8_t* gone,
-                       const std::uint32_t* incumbents, std::uint32_t X, double* q, SweepStats& st) const;
+  void q_row_surviving(const PhaseTables& next, std::uint32_t s, const double* Wn, const RowSkips& skips, bool local,
+                       double* q, SweepStats& st) const;
+  // The range of W_u - previous[u] (ws.elimination) and max |W_u|, then previous[u] = W_u.
+  ChangeRange advance_previous(std::uint32_t u, const ValueTables& W, Workspace& ws, double& scale) const;
 };
 
 }  // namespace apsolve

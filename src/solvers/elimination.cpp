@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "apsolve/model_checks.hpp"
 #include "apsolve/operators.hpp"
@@ -20,6 +21,38 @@ void PhaseOperators::enable_elimination(Workspace& ws) const {
   const std::uint64_t n = std::uint64_t{el.bytes_per_state} * model_->num_states();
   el.eliminated.assign(period(), std::vector<std::uint8_t>(n, 0));
   el.pending.assign(period(), std::vector<std::uint8_t>(std::uint64_t{model_->num_actions()} * model_->num_states(), 0));
+  el.chosen.assign(period(), std::vector<std::uint8_t>(n, 0));
+  el.last_tie.assign(period(), std::numeric_limits<double>::quiet_NaN());
+  el.previous = layout_.zero_tables();
+}
+
+// Q_t(s, a) = r + gamma P_a W_u moves by gamma P_a D, D = W_u - previous in [moved.low,
+// moved.high] (rows sum to 1 within eta), for the candidate and for the incumbent alike; the
+// incumbent was within last_tie of the last pass's best. Rounding: two rows in each pass.
+double PhaseOperators::skip_allowance(const ChangeRange& moved, double last_tie, double rounding) const {
+  if (moved.empty() || !std::isfinite(last_tie)) return std::numeric_limits<double>::infinity();
+  const double g = model_->discount, eta = kProbabilitySumTolerance;
+  return g * (moved.high - moved.low) + g * eta * (std::abs(moved.high) + std::abs(moved.low)) + last_tie + 4.0 * rounding;
+}
+
+ChangeRange PhaseOperators::advance_previous(std::uint32_t u, const ValueTables& W, Workspace& ws, double& scale) const {
+  const double* now = W[u].data();
+  ValueTables& P = ws.elimination.previous;
+  if (P.size() != W.size() || P[u].size() != W[u].size())
+    throw std::invalid_argument("the elimination workspace was not made for these tables");
+  double* prev = P[u].data();
+  const std::int64_t n = std::int64_t(W[u].size());
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo, big = 0.0;
+#pragma omp parallel for if (threads_ > 1 && n >= (1 << 20)) num_threads(threads_) schedule(static) \
+    reduction(min : lo) reduction(max : hi, big)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double d = now[i] - prev[i];
+    lo = std::min(lo, d), hi = std::max(hi, d);
+    big = std::max({big, std::abs(now[i]), std::abs(prev[i])});
+    prev[i] = now[i];
+  }
+  scale = big;
+  return ChangeRange{lo, hi};
 }
 
 // W* - W lies in [lo, hi] with hi = max(delta)+ / (1 - g) and lo = max(min(delta)- / (1 - g),

@@ -3,6 +3,7 @@
 // the pass's own threshold, known only after the pass, can decide which gaps prove enough.
 #pragma once
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -26,5 +27,39 @@ inline std::uint8_t gap_code(double gap) {
 }
 
 inline double gap_floor(std::uint8_t code) { return std::exp2((int(code) - kGapCodeOffset) / 2.0); }
+
+inline bool action_bit(const std::uint8_t* bits, std::uint32_t a) { return bits[a >> 3] >> (a & 7) & 1u; }
+
+// The rows of one phase that an improvement pass does not read (docs/algorithms.md, "Action
+// elimination", steps 4 and 5): those eliminated, and, where every incumbent of the state is
+// the last pass's choice (so its gap then was at most that pass's tie), those whose gap code
+// `skip` marks: recorded gap - skip_allowance > this pass's tie. `next` lowers a skipped
+// row's code by the allowance (still a floor of its gap below this pass's best).
+struct RowSkips {
+  const std::uint8_t *gone, *codes, *chosen;  // B, A, B bytes per state
+  const std::uint32_t* incumbents;             // X per state
+  std::uint32_t A, B, X;
+  bool local = false;  // a last pass to compare with: skip and next hold
+  std::array<bool, 256> skip{};
+  std::array<std::uint8_t, 256> next{};
+
+  // Whether the pass-local test applies at state s (every incumbent was the last choice).
+  bool local_at(std::uint32_t s) const {
+    if (!local) return false;
+    const std::uint32_t* inc = incumbents + std::uint64_t{s} * X;
+    const std::uint8_t* c = chosen + std::uint64_t{s} * B;
+    for (std::uint32_t x = 0; x < X; ++x)
+      if (!action_bit(c, inc[x])) return false;
+    return true;
+  }
+  bool skipped(std::uint32_t s, std::uint32_t a, bool at_s) const {
+    return action_bit(gone + std::uint64_t{s} * B, a) || (at_s && skip[codes[std::uint64_t{s} * A + a]]);
+  }
+  bool any(std::uint32_t s, bool at_s) const {
+    for (std::uint32_t a = 0; a < A; ++a)
+      if (skipped(s, a, at_s)) return true;
+    return false;
+  }
+};
 
 }  // namespace apsolve

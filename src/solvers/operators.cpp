@@ -63,10 +63,10 @@ std::uint64_t PhaseOperators::q_row(const PhaseTables& next, std::uint32_t s, co
   return rs[(s + 1) * A] - rs[s * A];  // the group's entries, every one read by the kernel
 }
 
-// Q_t(s, a) for the actions not eliminated (`gone`: their bits) and the incumbents; -inf for
-// the rest, which no max or choice then picks.
-void PhaseOperators::q_row_surviving(const PhaseTables& next, std::uint32_t s, const double* Wn, const std::uint8_t* gone,
-                                     const std::uint32_t* incumbents, std::uint32_t X, double* q, SweepStats& st) const {
+// Q_t(s, a) for the actions `skips` does not skip at s (`local`: its pass-local test applies)
+// and the incumbents; -inf for the rest, which no max or choice then picks.
+void PhaseOperators::q_row_surviving(const PhaseTables& next, std::uint32_t s, const double* Wn, const RowSkips& skips,
+                                     bool local, double* q, SweepStats& st) const {
   const Model& m = *model_;
   const TransitionMatrix& P = m.transitions;
   const auto& rs = P.row_start();
@@ -78,11 +78,12 @@ void PhaseOperators::q_row_surviving(const PhaseTables& next, std::uint32_t s, c
     ++st.candidates;
   };
   for (std::uint32_t a = 0; a < A; ++a) {
-    if (gone[a >> 3] >> (a & 7) & 1u) q[a] = -std::numeric_limits<double>::infinity();
+    if (skips.skipped(s, a, local)) q[a] = -std::numeric_limits<double>::infinity();
     else row(a);
   }
-  for (std::uint32_t x = 0; x < X; ++x)  // an eliminated incumbent is still compared: its gain is real
-    if (const std::uint32_t a = incumbents[x]; gone[a >> 3] >> (a & 7) & 1u) row(a);
+  const std::uint32_t* incumbents = skips.incumbents + std::uint64_t{s} * skips.X;
+  for (std::uint32_t x = 0; x < skips.X; ++x)  // an eliminated incumbent is still compared: its gain is real
+    if (const std::uint32_t a = incumbents[x]; skips.skipped(s, a, local)) row(a);
   st.eliminated_entries = rs[r0 + A] - rs[r0] - st.entries;
   st.eliminated_candidates = A - st.candidates;
 }
@@ -128,9 +129,13 @@ std::uint64_t PhaseOperators::workspace_bytes(const Model& model, unsigned threa
   const Schedule& sc = model.schedule;
   const std::uint64_t per_class = (std::uint64_t{sc.num_actions()} * 3 + 2) * 4;
   const std::uint64_t classes = std::min<std::uint64_t>(sc.period(), 64);
-  // Elimination: a ceil(|A| / 8)-byte mask and |A| gap codes per phase and state.
-  const std::uint64_t masks =
-      elimination ? ((std::uint64_t{sc.num_actions()} + 7) / 8 + sc.num_actions()) * sc.period() * model.num_states() : 0;
+  // Elimination: two ceil(|A| / 8)-byte masks (eliminated, chosen) and |A| gap codes per phase
+  // and state, and a copy of the value tables (sum over phases of |S| X_t doubles).
+  std::uint64_t masks = 0;
+  if (elimination) {
+    masks = (2 * ((std::uint64_t{sc.num_actions()} + 7) / 8) + sc.num_actions()) * sc.period() * model.num_states();
+    for (std::uint32_t t = 0; t < sc.period(); ++t) masks += std::uint64_t{model.num_states()} * sc.fixed_count(t) * 8;
+  }
   return std::uint64_t{std::max(threads, 2u)} * row_stride(sc.num_actions()) * 8 + classes * per_class +
          std::uint64_t{model.num_states()} * 8 + masks;
 }
@@ -305,31 +310,29 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
 // The one per-phase reduction of Eq. 8 and Eq. 11: Q_t(s, .) = T_t W_{t+1} row by row, then for
 // every (state s, fixed part x) entry i = s X_t + x the max over its free parts, handed with
 // the row and the candidates to `entry(s, i, q, candidates, best, stats)`, the backend.
-// With `incumbents` (improvement) and elimination on in `ws`, the rows of eliminated
-// candidates are not read (q_row_surviving).
+// With `skips` (improvement under elimination), the rows it skips are not read (q_row_surviving).
 template <class EntryFn>
 SweepStats PhaseOperators::reduce_phase(std::uint32_t t, const double* Wn, Workspace& ws, EntryFn&& entry,
-                                        const std::uint32_t* incumbents, std::span<const double> snap) const {
+                                        const RowSkips* skips, std::span<const double> snap) const {
   const PhaseTables& next = phase_tables(next_phase(t));
   const PhaseTables& cur = phase_tables(t);
-  const std::uint32_t B = ws.elimination.bytes_per_state;
-  const std::uint8_t* gone = incumbents && B ? ws.elimination.eliminated.at(t).data() : nullptr;
+  // Elimination's row skipping is for unmasked models (a masked one reads every row).
+  if (model_->has_mask()) skips = nullptr;
   const std::uint32_t S = model_->num_states(), A = model_->num_actions();
-  const auto any_gone = [B](const std::uint8_t* g) { return std::any_of(g, g + B, [](std::uint8_t b) { return b != 0; }); };
   return for_states(ws, [&](std::uint32_t s, double* q) {
     SweepStats st;
-    // Elimination's row skipping is for unmasked models (a masked one reads every row).
-    const std::uint8_t* g = gone && !model_->has_mask() ? gone + std::uint64_t{s} * B : nullptr;
     // The surviving rows are one or two of a state's group, so the hardware prefetcher loses
     // the stream at each: fetch a later state's survivors now (its whole group streams anyway).
-    if (g && s + kPrefetchAhead < S) {
-      const std::uint8_t* ga = g + std::uint64_t{kPrefetchAhead} * B;
-      if (any_gone(ga))
+    if (skips && s + kPrefetchAhead < S) {
+      const std::uint32_t s6 = s + kPrefetchAhead;
+      const bool local6 = skips->local_at(s6);
+      if (skips->any(s6, local6))
         for (std::uint32_t a = 0; a < A; ++a)
-          if (!(ga[a >> 3] >> (a & 7) & 1u)) prefetch_row(model_->transitions, std::uint64_t{s + kPrefetchAhead} * A + a);
+          if (!skips->skipped(s6, a, local6)) prefetch_row(model_->transitions, std::uint64_t{s6} * A + a);
     }
-    if (g && any_gone(g)) {
-      q_row_surviving(next, s, Wn, g, incumbents + std::uint64_t{s} * cur.fixed_count, cur.fixed_count, q, st);
+    const bool local = skips && skips->local_at(s);
+    if (skips && skips->any(s, local)) {
+      q_row_surviving(next, s, Wn, *skips, local, q, st);
     } else {
       st.entries = q_row(next, s, Wn, q);
       st.candidates = std::uint64_t{cur.fixed_count} * cur.free_count;
@@ -373,25 +376,51 @@ SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
   std::uint32_t* act = pi.actions[t].data();
   const double* Wt = W[t].data();
   // Elimination records every candidate's gap below the best (one gap code per action, so a
-  // pass rewrites all of its state's codes); settle_elimination compares them with the pass's
-  // threshold.
+  // pass rewrites all of its state's codes; a skipped row's code is lowered by the allowance)
+  // and each entry's choice; settle_elimination compares the codes with the pass's threshold.
   Elimination& el = ws.elimination;
-  std::uint8_t* gaps = el.enabled() ? el.pending.at(t).data() : nullptr;
   const std::uint32_t A = model_->num_actions();
+  RowSkips skips{};
+  if (el.enabled()) {
+    const std::uint32_t u = next_phase(t);
+    double scale = 0.0;
+    const ChangeRange moved = advance_previous(u, W, ws, scale);
+    const double allowance = skip_allowance(moved, el.last_tie.at(t), rounding_allowance(scale));
+    skips = RowSkips{el.eliminated.at(t).data(), el.pending.at(t).data(), el.chosen.at(t).data(), act, A,
+                     el.bytes_per_state, fixed_count(t)};
+    skips.local = std::isfinite(allowance);
+    for (int c = 0; c < 256; ++c) {
+      const double floor = c == 0 ? 0.0 : gap_floor(std::uint8_t(c)) - allowance;
+      skips.skip[c] = skips.local && floor > tie;
+      skips.next[c] = skips.local ? gap_code(floor) : std::uint8_t(c);
+    }
+  }
+  std::uint8_t* gaps = el.enabled() ? el.pending.at(t).data() : nullptr;
+  std::uint8_t* chosen_bits = el.enabled() ? el.chosen.at(t).data() : nullptr;
+  const PhaseTables& cur = phase_tables(t);
   // Choice backend: pi_t(x, s) <- the choice under the one tie rule.
   const SweepStats all = reduce_phase(t, W[next_phase(t)].data(), ws,
                       [&](std::uint32_t s, std::uint64_t i, const double* q, const FreeParts& c, double best, SweepStats& st) {
     std::uint32_t& a = act[i];
     st.change.add(best - Wt[i]);
     st.max_gain = std::max(st.max_gain, best - q[a]);
+    const std::uint32_t chosen = choose(q, c, best, keep_incumbent ? a : kNoIncumbent, tie);
     if (gaps) {
       std::uint8_t* g = gaps + std::uint64_t{s} * A;
-      for (std::uint32_t f = 0; f < c.count; ++f) g[c[f]] = gap_code(best - q[c[f]]);
+      std::uint8_t* bits = chosen_bits + std::uint64_t{s} * el.bytes_per_state;
+      if (i == std::uint64_t{s} * cur.fixed_count)  // the state's first entry: its choices are rewritten
+        std::fill(bits, bits + el.bytes_per_state, std::uint8_t{0});
+      for (std::uint32_t f = 0; f < c.count; ++f) {
+        const std::uint32_t b = c[f];
+        const std::uint8_t fresh = gap_code(best - q[b]);
+        g[b] = q[b] == -std::numeric_limits<double>::infinity() ? skips.next[g[b]] : fresh;
+      }
+      bits[chosen >> 3] |= std::uint8_t(1u << (chosen & 7));
     }
-    const std::uint32_t chosen = choose(q, c, best, keep_incumbent ? a : kNoIncumbent, tie);
     st.changed += chosen != a;
     a = chosen;
-  }, el.enabled() ? act : nullptr);
+  }, el.enabled() ? &skips : nullptr);
+  if (el.enabled()) el.last_tie[t] = tie;
   ++ws.work.improvement_phases, ws.work.improvement_entries += all.entries, ws.work.candidates += all.candidates;
   ws.work.improvement_candidates += all.candidates;
   ws.work.eliminated_entries += all.eliminated_entries, ws.work.eliminated_candidates += all.eliminated_candidates;
