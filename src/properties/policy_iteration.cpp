@@ -150,7 +150,6 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
   if (!attractor_policy(sys, maximise, pi)) return false;
   Eigen::VectorXd x = Eigen::VectorXd::Zero(C), b(C), ones = Eigen::VectorXd::Ones(C);
   Eigen::BiCGSTAB<Matrix> solver;
-  solver.setTolerance(1e-6);  // loose while the policy changes; the last solve is tightened
   solver.setMaxIterations(std::max<Eigen::Index>(1000, 20 * static_cast<Eigen::Index>(std::sqrt(double(C)))));
   // The matrix's storage, reserved once for any policy (a class's longest candidate), so no
   // step reallocates it (and faults it in again).
@@ -171,7 +170,12 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
   std::uint64_t improvements = 0;
   for (bool changed = true, tight = false; changed || !tight;) {
     if (limits.stop && limits.stop->load()) return false;
-    if (!changed) tight = true, solver.setTolerance(1e-14);  // stable: solve it once more, tightly
+    // Inexact while the policy changes (1e-2, tenfold tighter each step, down to 1e-9: the
+    // first policies are far from optimal, their values need few digits, and the later ones
+    // are solved closely enough that noise cannot flip rows back and forth; fewer BiCGSTAB
+    // iterations on the 10^7-entry model); once it is stable, solved once more, tightly.
+    if (!changed) tight = true, solver.setTolerance(1e-14);
+    else solver.setTolerance(std::max(1e-9, 1e-2 * std::pow(0.1, static_cast<double>(improvements))));
     if (improvements++ >= cap) return false;
     for (std::uint32_t c = 0; c < C; ++c) b[c] = sys.class_start[c] == sys.class_start[c + 1] ? 0.0 : sys.constant_lo[pi[c]];
     if (changed) leaving_matrix(sys, pi, M), solver.compute(M);
