@@ -200,14 +200,18 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
     }
   }
   // Certificate: w ~ expected steps to leave under pi, d from the residual of x.
-  xv.assign(x.data(), x.data() + C);
-  double residual = 0.0, least = HUGE_VAL;  // least: the smallest constant of a chosen row
-  for (std::uint32_t c = 0; c < C; ++c) {
-    if (sys.class_start[c] == sys.class_start[c + 1]) continue;
-    residual = std::max(residual, std::abs(row_value(sys, pi[c], xv) - xv[c]));
-    least = std::min(least, sys.constant_lo[pi[c]]);
-  }
-  const double d = 2.0 * residual + 1e-15 * x.cwiseAbs().maxCoeff() + 1e-300;
+  double least = HUGE_VAL, d = 0.0;  // least: the smallest constant of a chosen row
+  for (std::uint32_t c = 0; c < C; ++c)
+    if (sys.class_start[c] != sys.class_start[c + 1]) least = std::min(least, sys.constant_lo[pi[c]]);
+  auto measure = [&] {  // xv = x, and d from its residual
+    xv.assign(x.data(), x.data() + C);
+    double residual = 0.0;
+    for (std::uint32_t c = 0; c < C; ++c)
+      if (sys.class_start[c] != sys.class_start[c + 1])
+        residual = std::max(residual, std::abs(row_value(sys, pi[c], xv) - xv[c]));
+    d = 2.0 * residual + 1e-15 * x.cwiseAbs().maxCoeff() + 1e-300;
+  };
+  measure();
   // lo = x - d w, hi = x + d w, kept only if one sweep G maps them inside themselves.
   auto certify = [&](const Eigen::VectorXd& w) {
     if (!w.allFinite()) return false;
@@ -232,14 +236,44 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
   // enough. Otherwise (probabilities, zero rewards), or when its check fails, w solves
   // (I - P) w = 1 loosely: w need not be exact, the sweep checks the bounds it gives.
   bool certified = false;
+  Eigen::VectorXd w;
   if (least > 0.0 && 2.0 * d * std::max(1.0, x.maxCoeff() / least) <= 0.25 * limits.tolerance)
-    certified = certify(x / least);
+    certified = certify(w = x / least);
   if (!certified) {
     solver.setTolerance(1e-6);
     const SerialEigen serial;
-    certified = certify(solver.solveWithGuess(ones, ones));
+    certified = certify(w = solver.solveWithGuess(ones, ones));
   }
   if (!certified) return false;  // not certified: iterate instead
+  // Sound but wider than the tolerance (large values, where x from a double solve keeps a
+  // residual above rounding): iterative refinement, the residual c + P x - x summed in long
+  // double, its correction solved by BiCGSTAB, the bounds checked again (a failed check keeps
+  // the last certified ones). At most three rounds; interval iteration finishes the rest.
+  auto width = [&] {
+    double most = 0.0;
+    for (std::uint32_t c = 0; c < C; ++c) most = std::max(most, it.hi[c] - it.lo[c]);
+    return most;
+  };
+  for (int round = 0; round < 3 && width() > limits.tolerance; ++round) {
+    Eigen::VectorXd r(C);
+    for (std::uint32_t c = 0; c < C; ++c) {
+      if (sys.class_start[c] == sys.class_start[c + 1]) { r[c] = 0.0; continue; }
+      long double q = sys.constant_lo[pi[c]];
+      for (std::uint64_t j = sys.entry_start[pi[c]]; j < sys.entry_start[pi[c] + 1]; ++j)
+        q += static_cast<long double>(sys.entry_p[j]) * x[sys.entry_class[j]];
+      r[c] = static_cast<double>(q - x[c]);
+    }
+    solver.setTolerance(1e-10);
+    Eigen::VectorXd e;
+    {
+      const SerialEigen serial;
+      e = solver.solveWithGuess(r, Eigen::VectorXd::Zero(C));
+    }
+    if (!e.allFinite()) break;
+    x += e;
+    measure();
+    if (!certify(w)) break;
+  }
   it.sweeps += improvements + 1;
   return true;
 }
