@@ -187,11 +187,11 @@ TEST_CASE("action elimination skips most of the improvement work on a larger sta
 
 TEST_CASE("action elimination: its masks are counted in the workspace only where it is on") {
   // L = 2, |A| = 12: two 2-byte masks (eliminated, chosen) and 12 gap codes per phase and
-  // state, and a copy of the tables: phase 0 frees both factors (X_0 = 1), phase 1 keeps the
+  // state, 12 codes per state a pass writes, and a copy of the tables: phase 0 frees both factors (X_0 = 1), phase 1 keeps the
   // 4-valued one (X_1 = 4), so 5 doubles per state.
   const Model m = ref::random_model(100, {3, 4}, {1, 2}, 3, 0.9, 36);
   const std::uint64_t off = PhaseOperators::workspace_bytes(m, 2), on = PhaseOperators::workspace_bytes(m, 2, true);
-  CHECK(on - off == std::uint64_t{2 * 2 + 12} * 2 * 100 + std::uint64_t{1 + 4} * 100 * 8);
+  CHECK(on - off == std::uint64_t{2 * 2 + 12} * 2 * 100 + std::uint64_t{12} * 100 + std::uint64_t{1 + 4} * 100 * 8);
   CHECK(solver_bytes(m, Limits{}, true) - solver_bytes(m, Limits{}) == on - off);
   // What enable_elimination allocates is what the count adds.
   const PhaseOperators ops(m, 2);
@@ -200,6 +200,6 @@ TEST_CASE("action elimination: its masks are counted in the workspace only where
   std::uint64_t bytes = 0;
   for (std::uint32_t t = 0; t < m.period(); ++t)
     bytes += ws.elimination.eliminated[t].size() + ws.elimination.pending[t].size() + ws.elimination.chosen[t].size();
-  bytes += ws.elimination.previous.flat().size() * sizeof(double);
+  bytes += ws.elimination.fresh.size() + ws.elimination.previous.flat().size() * sizeof(double);
   CHECK(bytes == on - off);
 }

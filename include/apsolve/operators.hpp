@@ -86,6 +86,10 @@ struct Elimination {
   // Per phase, the last pass's choice of every entry (one bit per action, as `eliminated`), the
   // tie it chose under, and per table the values that pass read (a copy of W_u).
   std::vector<std::vector<std::uint8_t>> chosen;
+  // A pass writes its codes here and then swaps them into `pending`, so that while it runs the
+  // last pass's codes stay unchanged for every thread (a state's test reads those of states
+  // ahead, which another thread may be deciding).
+  std::vector<std::uint8_t> fresh;
   std::vector<double> last_tie;  // NaN: no pass yet
   ValueTables previous;
   bool enabled() const { return bytes_per_state != 0; }

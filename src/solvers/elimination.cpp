@@ -22,6 +22,7 @@ void PhaseOperators::enable_elimination(Workspace& ws) const {
   el.eliminated.assign(period(), std::vector<std::uint8_t>(n, 0));
   el.pending.assign(period(), std::vector<std::uint8_t>(std::uint64_t{model_->num_actions()} * model_->num_states(), 0));
   el.chosen.assign(period(), std::vector<std::uint8_t>(n, 0));
+  el.fresh.assign(std::uint64_t{model_->num_actions()} * model_->num_states(), 0);
   el.last_tie.assign(period(), std::numeric_limits<double>::quiet_NaN());
   el.previous = layout_.zero_tables();
 }

@@ -130,10 +130,12 @@ std::uint64_t PhaseOperators::workspace_bytes(const Model& model, unsigned threa
   const std::uint64_t per_class = (std::uint64_t{sc.num_actions()} * 3 + 2) * 4;
   const std::uint64_t classes = std::min<std::uint64_t>(sc.period(), 64);
   // Elimination: two ceil(|A| / 8)-byte masks (eliminated, chosen) and |A| gap codes per phase
-  // and state, and a copy of the value tables (sum over phases of |S| X_t doubles).
+  // and state, |A| codes per state that a pass writes, and a copy of the value tables (sum over
+  // phases of |S| X_t doubles).
   std::uint64_t masks = 0;
   if (elimination) {
-    masks = (2 * ((std::uint64_t{sc.num_actions()} + 7) / 8) + sc.num_actions()) * sc.period() * model.num_states();
+    masks = (2 * ((std::uint64_t{sc.num_actions()} + 7) / 8) + sc.num_actions()) * sc.period() * model.num_states() +
+            std::uint64_t{sc.num_actions()} * model.num_states();  // the codes a pass writes
     for (std::uint32_t t = 0; t < sc.period(); ++t) masks += std::uint64_t{model.num_states()} * sc.fixed_count(t) * 8;
   }
   return std::uint64_t{std::max(threads, 2u)} * row_stride(sc.num_actions()) * 8 + classes * per_class +
@@ -324,11 +326,13 @@ SweepStats PhaseOperators::reduce_phase(std::uint32_t t, const double* Wn, Works
     // The surviving rows are one or two of a state's group, so the hardware prefetcher loses
     // the stream at each: fetch a later state's survivors now (its whole group streams anyway).
     if (skips && s + kPrefetchAhead < S) {
+      // Only what no thread writes during the pass is read here (the masks, the last codes):
+      // the incumbents ahead may be another thread's to change, so the pass-local test is
+      // taken to apply (a wrong guess costs a prefetch, never a result).
       const std::uint32_t s6 = s + kPrefetchAhead;
-      const bool local6 = skips->local_at(s6);
-      if (skips->any(s6, local6))
+      if (skips->any(s6, skips->local))
         for (std::uint32_t a = 0; a < A; ++a)
-          if (!skips->skipped(s6, a, local6)) prefetch_row(model_->transitions, std::uint64_t{s6} * A + a);
+          if (!skips->skipped(s6, a, skips->local)) prefetch_row(model_->transitions, std::uint64_t{s6} * A + a);
     }
     const bool local = skips && skips->local_at(s);
     if (skips && skips->any(s, local)) {
@@ -395,7 +399,8 @@ SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
       skips.next[c] = skips.local ? gap_code(floor) : std::uint8_t(c);
     }
   }
-  std::uint8_t* gaps = el.enabled() ? el.pending.at(t).data() : nullptr;
+  const std::uint8_t* last = el.enabled() ? el.pending.at(t).data() : nullptr;
+  std::uint8_t* gaps = el.enabled() ? el.fresh.data() : nullptr;
   std::uint8_t* chosen_bits = el.enabled() ? el.chosen.at(t).data() : nullptr;
   const PhaseTables& cur = phase_tables(t);
   // Choice backend: pi_t(x, s) <- the choice under the one tie rule.
@@ -407,20 +412,21 @@ SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
     const std::uint32_t chosen = choose(q, c, best, keep_incumbent ? a : kNoIncumbent, tie);
     if (gaps) {
       std::uint8_t* g = gaps + std::uint64_t{s} * A;
+      const std::uint8_t* g0 = last + std::uint64_t{s} * A;
       std::uint8_t* bits = chosen_bits + std::uint64_t{s} * el.bytes_per_state;
       if (i == std::uint64_t{s} * cur.fixed_count)  // the state's first entry: its choices are rewritten
         std::fill(bits, bits + el.bytes_per_state, std::uint8_t{0});
       for (std::uint32_t f = 0; f < c.count; ++f) {
         const std::uint32_t b = c[f];
         const std::uint8_t fresh = gap_code(best - q[b]);
-        g[b] = q[b] == -std::numeric_limits<double>::infinity() ? skips.next[g[b]] : fresh;
+        g[b] = q[b] == -std::numeric_limits<double>::infinity() ? skips.next[g0[b]] : fresh;
       }
       bits[chosen >> 3] |= std::uint8_t(1u << (chosen & 7));
     }
     st.changed += chosen != a;
     a = chosen;
   }, el.enabled() ? &skips : nullptr);
-  if (el.enabled()) el.last_tie[t] = tie;
+  if (el.enabled()) el.last_tie[t] = tie, el.pending[t].swap(el.fresh);
   ++ws.work.improvement_phases, ws.work.improvement_entries += all.entries, ws.work.candidates += all.candidates;
   ws.work.improvement_candidates += all.candidates;
   ws.work.eliminated_entries += all.eliminated_entries, ws.work.eliminated_candidates += all.eliminated_candidates;
