@@ -5,13 +5,17 @@
 # 200-state random model (gamma 0.95, 8 actions, 5 successors; the pymdptoolbox comparison of
 # docs/algorithms.md), fastest of 20 solves on one thread. The ladder needs about 19 GiB of memory
 # and 13 GB of disk under DIR; it writes each model there and removes it after loading.
+# It first brings the three tools in build/ up to date with the sources (a no-op when they are):
+# timing an apsolve older than the tree measured the wrong code.
 # Usage: bash bench/idle-ladder.sh [DIR]   (default /work/big; results are printed, nothing committed)
 set -euo pipefail
 dir=${1:-/work/big}
 bin=build/bin
-for b in apbench apgen apsolve; do
-  [[ -x $bin/$b ]] || { echo "idle-ladder.sh: $bin/$b is missing: build first (cmake --build build)" >&2; exit 2; }
-done
+[[ -f build/CMakeCache.txt ]] || { echo "idle-ladder.sh: no build/ here: configure a Release build first (cmake -S . -B build -DCMAKE_BUILD_TYPE=Release)" >&2; exit 2; }
+[[ $(sed -n 's/^CMAKE_BUILD_TYPE:STRING=//p' build/CMakeCache.txt) == Release ]] ||
+  { echo "idle-ladder.sh: build/ is not a Release build: the timings would not be the library's" >&2; exit 2; }
+cmake --build build --target apbench_tool apgen_tool apsolve_tool >&2 ||
+  { echo "idle-ladder.sh: building apbench, apgen and apsolve in build/ failed" >&2; exit 2; }
 mkdir -p "$dir"
 echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), main at $(git rev-parse --short HEAD), load: $(cut -d' ' -f1-3 /proc/loadavg)"
 

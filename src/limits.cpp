@@ -6,10 +6,15 @@
 
 namespace apsolve {
 
+// Read once per process: sysconf(_SC_PHYS_PAGES) is a sysinfo system call, and every solve,
+// evaluation and reader resolves an unset limit (a 200-state solve takes 0.2 ms).
 std::uint64_t default_memory_limit() {
-  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
-  if (pages <= 0 || page <= 0) return 4ull << 30;
-  return mul_sat(static_cast<std::uint64_t>(pages), static_cast<std::uint64_t>(page)) / 4 * 3;
+  static const std::uint64_t limit = [] {
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+    if (pages <= 0 || page <= 0) return std::uint64_t{4} << 30;
+    return mul_sat(static_cast<std::uint64_t>(pages), static_cast<std::uint64_t>(page)) / 4 * 3;
+  }();
+  return limit;
 }
 
 void check_memory(const std::string& what, std::uint64_t bytes, std::uint64_t limit) {

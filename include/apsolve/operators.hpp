@@ -254,6 +254,7 @@ private:
   std::vector<PhaseTables> tables_;
   std::uint64_t max_row_nnz_ = 0;
   double max_abs_reward_ = 0.0;
+  double modulus_ = 1.0;  // gamma^L
   // 0, 1, ..., |A| - 1 with a mask (else empty): the candidates where a hold is released.
   std::vector<std::uint32_t> every_action_;
   const double* snapshot(std::span<const double> table, Workspace& ws) const;  // ws.scratch, checked

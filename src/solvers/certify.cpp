@@ -34,10 +34,15 @@ void centre_tables(ValueTables& W, double discount, double centre) {
   }
 }
 
+// Four running maxima: one chain of dependent maxsd is latency-bound (every cycle's bound
+// takes max |W_0|). The same value: max is exact in any order (a NaN is skipped either way).
 double max_abs_table(std::span<const double> table) {
-  double m = 0.0;
-  for (double v : table) m = std::max(m, std::abs(v));
-  return m;
+  double m[4] = {0.0, 0.0, 0.0, 0.0};
+  const std::size_t n = table.size(), n4 = n - n % 4;
+  for (std::size_t i = 0; i < n4; i += 4)
+    for (std::size_t k = 0; k < 4; ++k) m[k] = std::max(m[k], std::abs(table[i + k]));
+  for (std::size_t i = n4; i < n; ++i) m[0] = std::max(m[0], std::abs(table[i]));
+  return std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
 }
 
 double max_abs_tables(const ValueTables& W) { return max_abs_table(W.flat()); }

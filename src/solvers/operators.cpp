@@ -37,6 +37,12 @@ constexpr std::uint32_t kPrefetchAhead = 6;
   for (std::uint32_t k = 0; k < count; ++k) prefetch_row(P, first_row + actions[k]);
 }
 
+// The model row of policy entry k = s X + x (pi's action a at state s): s |A| + a. X = 1 (every
+// factor free) needs no division, which small models' row copies would wait on.
+std::uint64_t model_row(std::int64_t k, std::uint64_t X, std::uint64_t A, const std::uint32_t* act) {
+  return (X == 1 ? std::uint64_t(k) : std::uint64_t(k) / X) * A + act[k];
+}
+
 // One state's (or thread's) sweep statistics into a phase's.
 void merge(SweepStats& into, const SweepStats& st) {
   into.change.low = std::min(into.change.low, st.change.low), into.change.high = std::max(into.change.high, st.change.high);
@@ -106,6 +112,7 @@ PhaseOperators::PhaseOperators(const Model& model, unsigned threads, std::uint32
     for (std::uint32_t a = 0; a < sc.num_actions(); ++a) every_action_[a] = a;
   }
   for (double r : model.reward) max_abs_reward_ = std::max(max_abs_reward_, std::abs(r));
+  modulus_ = std::pow(model.discount, model.period());  // every cycle's bound needs it
 }
 
 PhaseOperators::Workspace PhaseOperators::workspace() const {
@@ -115,7 +122,7 @@ PhaseOperators::Workspace PhaseOperators::workspace() const {
   return ws;
 }
 
-double PhaseOperators::contraction_modulus() const { return std::pow(model_->discount, period()); }
+double PhaseOperators::contraction_modulus() const { return modulus_; }
 
 // With L = 1 a phase reads the table it writes; a snapshot keeps the sweep race-free. for_states
 // fills it on the sweep's own threads (a serial copy of W_0 cost the cycle a few percent).
@@ -169,8 +176,9 @@ SweepStats PhaseOperators::for_states(Workspace& ws, RowFn&& fn, std::span<const
   // thread) costs more than their whole sweep, and a tiny solve makes hundreds of them.
   if (threads_ == 1 || model_->transitions.nnz() < kParallelEntries) {
     if (!snap.empty()) std::copy(snap.begin(), snap.end(), ws.scratch.begin());
-    for (std::int64_t s = 0; s < S; ++s) merge(all, fn(static_cast<std::uint32_t>(s), ws.rows.data()));
-    return all;
+    SweepStats mine;  // not the returned object, so its fields can stay in registers
+    for (std::int64_t s = 0; s < S; ++s) merge(mine, fn(static_cast<std::uint32_t>(s), ws.rows.data()));
+    return mine;
   }
 #pragma omp parallel num_threads(threads_)
   {
@@ -207,7 +215,9 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
   if (sel && sel->rows.num_rows() != std::uint64_t{S} * X)
     throw std::invalid_argument(fmt::format("phase {}: the selected rows do not match the policy's layout", t));
   const auto& rs = m.transitions.row_start();
-  const SweepStats all = for_states(ws, [&](std::uint32_t s, double* q) {
+  // Inlined into for_states' loops (GCC 12 keeps it out of line): a call and a returned
+  // SweepStats per state cost as much as a short row's backup (20 % of a 200-state solve).
+  const SweepStats all = for_states(ws, [&](std::uint32_t s, double* q) __attribute__((always_inline)) {
     const std::uint64_t i0 = std::uint64_t{s} * X;
     SweepStats st;
     if (sel) {
@@ -250,7 +260,7 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
     const std::uint32_t* act = pi.actions[t].data();
     std::uint64_t e = 0;
     const auto count = [&](std::int64_t k) {
-      const std::uint64_t r = (std::uint64_t(k) / X) * A + act[k];
+      const std::uint64_t r = model_row(k, X, A, act);
       return rs[r + 1] - rs[r];
     };
     if (parallel) {
@@ -284,17 +294,20 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
     resize_big(ph.reward, S * X, touch);
     resize_big(ph.next_fixed, S * X, touch);
     Q.row_start[0] = 0;
-    for (std::int64_t k = 0; k < n; ++k) {
-      const std::uint64_t r = (std::uint64_t(k) / X) * A + act[k];
-      Q.row_start[k + 1] = Q.row_start[k] + (rs[r + 1] - rs[r]);
+    for (std::uint64_t k = 0, j = 0; k < std::uint64_t(n); ++k) {
+      const std::uint64_t r = model_row(std::int64_t(k), X, A, act);
+      Q.row_start[k + 1] = j += rs[r + 1] - rs[r];
     }
-    const auto& col = m.transitions.column();
-    const auto& val = m.transitions.value();
+    const std::uint32_t* col = m.transitions.column().data();
+    const double* val = m.transitions.value().data();
+    std::uint32_t* to_col = Q.column.data();
+    double* to_val = Q.value.data();
     const auto copy = [&](std::int64_t k) {
       const std::uint32_t a = act[k];
-      const std::uint64_t r = (std::uint64_t(k) / X) * A + a, j0 = rs[r], j1 = rs[r + 1], j = Q.row_start[k];
-      std::copy(col.begin() + j0, col.begin() + j1, Q.column.begin() + j);
-      std::copy(val.begin() + j0, val.begin() + j1, Q.value.begin() + j);
+      const std::uint64_t r = model_row(k, X, A, act), j0 = rs[r], len = rs[r + 1] - j0, j = Q.row_start[k];
+      // An element loop: rows are a few entries long, where two memmove calls per row cost
+      // more than the copy (a third of a 200-state solve's copies).
+      for (std::uint64_t e = 0; e < len; ++e) to_col[j + e] = col[j0 + e], to_val[j + e] = val[j0 + e];
       ph.reward[k] = m.reward[r];
       ph.next_fixed[k] = next.fixed_of[a];
     };

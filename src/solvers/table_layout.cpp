@@ -90,17 +90,21 @@ void TableLayout::check_rule(std::uint32_t t, std::span<const std::uint32_t> tab
   if (table.size() != std::uint64_t{states_} * X)
     throw std::invalid_argument(fmt::format("phase {} has {} entries, expected {}", t, table.size(),
                                             std::uint64_t{states_} * X));
-  for (std::uint64_t i = 0; entries && i < table.size(); ++i) {
-    if (table[i] >= schedule_->num_actions())
-      throw std::invalid_argument(fmt::format("phase {} entry {} is action {}, out of range", t, i, table[i]));
-    const auto st = static_cast<std::uint32_t>(i / X), x = static_cast<std::uint32_t>(i % X);
-    if (masked && !model->is_available(model->row(st, table[i])))
-      throw std::invalid_argument(fmt::format("phase {} entry {} is action {}, not available in state {}", t, i,
-                                              table[i], model->states[st]));
-    if (schedule_->fixed_part(t, table[i]) != x && !(masked && hold_released(*model, t, st, x)))
-      throw std::invalid_argument(fmt::format(
-          "phase {} entry {} changes a factor that is not free at that phase", t, i));
-  }
+  // Once per evaluation (twice with its copy of the rows): no division per entry, and with
+  // X = 1 (every factor free at t) every action's fixed part is 0, so that test is skipped.
+  const std::uint32_t A = schedule_->num_actions();
+  for (std::uint32_t st = 0; entries && st < states_; ++st)
+    for (std::uint32_t x = 0; x < X; ++x) {
+      const std::uint64_t i = std::uint64_t{st} * X + x;
+      if (table[i] >= A)
+        throw std::invalid_argument(fmt::format("phase {} entry {} is action {}, out of range", t, i, table[i]));
+      if (masked && !model->is_available(model->row(st, table[i])))
+        throw std::invalid_argument(fmt::format("phase {} entry {} is action {}, not available in state {}", t, i,
+                                                table[i], model->states[st]));
+      if (X > 1 && schedule_->fixed_part(t, table[i]) != x && !(masked && hold_released(*model, t, st, x)))
+        throw std::invalid_argument(fmt::format(
+            "phase {} entry {} changes a factor that is not free at that phase", t, i));
+    }
 }
 
 }  // namespace apsolve
