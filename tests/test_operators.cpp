@@ -2,6 +2,8 @@
 // improvement equals Eq. 8's plain O(|S||A|^2) maximisation, and Theorem 2 (monotone).
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <thread>
 #include <tuple>
 
@@ -108,6 +110,47 @@ TEST_CASE("evaluation over the selected rows equals the sweep over the model and
       }
       for (std::uint32_t t = 0; t < m.period(); ++t)
         for (std::size_t i = 0; i < E[t].size(); ++i) CHECK(B[t][i] == doctest::Approx(E[t][i]).epsilon(1e-13));
+    }
+  }
+}
+
+// The evaluation copies the policy's rows only where the predicted cycles repay it
+// (SerialEngine's rule); copied or not, it must compute the same tables, bound and cycles: the
+// same kernel over the same rows. A memory limit that leaves no room beside the model and the
+// tables forces the sweeps over the model's rows; a tight tolerance predicts enough cycles for
+// the copy. Random and masked models (a masked state's rows are shorter or empty), on the
+// parallel path (over 32768 entries) and on one thread.
+TEST_CASE("an evaluation gives the same tables whether it copies the policy's rows or sweeps them in place") {
+  const Model plain = ref::random_model(3000, {2, 3}, {1, 2}, 4, 0.95, 21);
+  const Model masked = ref::with_random_mask(plain, 0.4, 22);
+  for (const Model* m : {&plain, &masked}) {
+    CAPTURE(m->has_mask());
+    REQUIRE(m->transitions.nnz() > 32768);
+    for (unsigned threads : {1u, 2u}) {
+      CAPTURE(threads);
+      PhaseOperators ops(*m, threads);
+      PeriodicPolicy pi = ops.layout().random_policy(23);
+      ops.layout().make_available(*m, pi);
+      const EvaluationChoice sweeps{Evaluation::sweeps, "requested"};
+      const std::uint64_t no_room = m->bytes() + value_table_bytes(*m);
+      PhaseOperators::Workspace copied_ws = ops.workspace(), in_place_ws = ops.workspace();
+      ValueTables copied = ops.layout().zero_tables(), in_place = copied;
+      const EvaluationStep a = evaluate_in_place(ops, pi, copied, sweeps, 1e-11, 10000, nullptr, std::uint64_t{1} << 34, copied_ws);
+      const EvaluationStep b = evaluate_in_place(ops, pi, in_place, sweeps, 1e-11, 10000, nullptr, no_room, in_place_ws);
+      CHECK(copied_ws.work.row_copies == 1);
+      CHECK(in_place_ws.work.row_copies == 0);
+      CHECK(copied_ws.work.evaluation_entries == in_place_ws.work.evaluation_entries);
+      CHECK(a.sweeps == b.sweeps);
+      CHECK(a.status == b.status);
+      CHECK(a.bound == doctest::Approx(b.bound).epsilon(1e-12));
+      for (std::uint32_t t = 0; t < m->period(); ++t)
+        for (std::size_t i = 0; i < copied[t].size(); ++i) CHECK(copied[t][i] == doctest::Approx(in_place[t][i]).epsilon(1e-12));
+      // And both are the policy's values: the Bellman equation of Eq. 5 holds to the bound.
+      ValueTables next = copied;
+      ops.evaluation_cycle(pi, next);
+      double worst = 0;
+      for (std::size_t i = 0; i < next[0].size(); ++i) worst = std::max(worst, std::abs(next[0][i] - copied[0][i]));
+      CHECK(worst <= 2 * a.table_bound + 1e-12);
     }
   }
 }

@@ -69,6 +69,8 @@ struct WorkCounts {
   std::uint64_t improvement_candidates = 0;  // the improvement phases' share of candidates
   // Improvement phases under action elimination: what they skipped (docs/algorithms.md).
   std::uint64_t eliminated_entries = 0, eliminated_candidates = 0;
+  // Copies of a policy's rows the evaluation made (select_rows; SerialEngine's cost rule).
+  std::uint64_t row_copies = 0;
 };
 
 // Action elimination (docs/algorithms.md, "Action elimination"): per phase t and state s one

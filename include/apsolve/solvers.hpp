@@ -142,6 +142,9 @@ SolveCaps solve_caps(const Model& model, const Limits& limits);  // explicit cap
 struct IterationRecord {
   std::uint64_t iteration, sweeps, changed;
   double residual, bound, seconds;
+  // AP-PI: where this iteration's seconds went (the evaluation's include its copy of the
+  // policy's rows, select_rows; the certificate's cycle is run only when the policy is stable).
+  double evaluation_seconds = 0.0, selection_seconds = 0.0, improvement_seconds = 0.0, certificate_seconds = 0.0;
 };
 
 struct SolveResult {
@@ -194,6 +197,7 @@ struct EvaluationStep {
   double residual;     // max |W_0 new - old| of the last cycle
   std::uint64_t sweeps;
   double contraction = 1.0;  // the last cycle's half-width over the one before (1: unknown)
+  double selection_seconds = 0.0;  // spent copying the policy's rows (select_rows)
 };
 EvaluationStep evaluate_in_place(const PhaseOperators& ops, const PeriodicPolicy& policy,
                                  ValueTables& W, Evaluation method, double tolerance,

@@ -37,7 +37,9 @@ nlohmann::json history_json(const std::vector<IterationRecord>& history) {
     out.push_back({{"iteration", h.iteration}, {"sweeps", h.sweeps}, {"changed", h.changed},
                    {"residual", h.residual},
                    {"bound", std::isfinite(h.bound) ? nlohmann::json(h.bound) : nlohmann::json()},
-                   {"seconds", h.seconds}});
+                   {"seconds", h.seconds}, {"evaluation_seconds", h.evaluation_seconds},
+                   {"selection_seconds", h.selection_seconds}, {"improvement_seconds", h.improvement_seconds},
+                   {"certificate_seconds", h.certificate_seconds}});
   return out;
 }
 

@@ -24,7 +24,7 @@ public:
   double max_abs(std::span<const double> v) const { return ops_.max_abs(v); }
   double max_abs(const ValueTables& W) const { return ops_.max_abs(W); }
   double rounding_allowance(double scale) const { return ops_.rounding_allowance(scale); }
-  void select_rows(const PeriodicPolicy&) const {}  // the ranks sweep the model's rows
+  void select_rows(const PeriodicPolicy&, double) const {}  // the ranks sweep the model's rows
   ChangeRange evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const { return ops_.evaluation_cycle(pi, W); }
   ChangeRange optimal_cycle(ValueTables& W) const { return ops_.optimal_cycle(W); }
   SweepStats improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie, bool keep_incumbent) const {

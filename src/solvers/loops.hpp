@@ -27,7 +27,7 @@ namespace apsolve::loops {
 //   max_abs(v), max_abs(W)    over owned rows
 //   rounding_allowance(scale) for the whole model
 //   evaluation_cycle(pi, W), optimal_cycle(W)   W_0 new - old over all rows
-//   select_rows(pi)           may copy pi's rows for the next cycles of pi
+//   select_rows(pi, cycles)   may copy pi's rows for the `cycles` more cycles predicted of pi
 //   improve_phase(t, W, pi, tie, keep_incumbent)   stats over all rows
 //   settle_elimination(threshold)   commits what an improvement pass proved (PhaseOperators')
 //   reports()                 this engine calls options.progress
@@ -46,7 +46,7 @@ concept Engine = requires(E& e, const E& c, const PeriodicPolicy& pi, PeriodicPo
   { c.rounding_allowance(x) } -> std::convertible_to<double>;
   { e.evaluation_cycle(pi, W) } -> std::same_as<ChangeRange>;
   { e.optimal_cycle(W) } -> std::same_as<ChangeRange>;
-  e.select_rows(pi);
+  e.select_rows(pi, x);
   { e.improve_phase(t, W, policy, x, b) } -> std::same_as<SweepStats>;
   e.settle_elimination(x);
   { c.reports() } -> std::convertible_to<bool>;
@@ -73,8 +73,17 @@ EvaluationStep sweep(E& e, const PeriodicPolicy& pi, ValueTables& W, double tole
   double last_width = 0.0;
   while (step.sweeps < budget) {
     if (stopped(e, stop)) return step.status = Status::interrupted, step;
-    // Copying the policy's rows takes about one cycle: only once a first cycle has not settled it.
-    if (step.sweeps == done + 1) e.select_rows(pi);
+    // Copying the policy's rows costs about a cycle (several into fresh memory): the engine
+    // decides from the cycles still to run, predicted once two cycles have measured the
+    // contraction of the bound (the span contracts by at most gamma^L per cycle).
+    if (step.sweeps >= done + 2) {
+      const double c = std::min(step.contraction, gL);
+      const double left = double(budget - step.sweeps);
+      const double needed = c > 0.0 ? std::ceil(std::log(tolerance / step.bound) / std::log(c)) : 1.0;
+      const auto t0 = clock::now();
+      e.select_rows(pi, std::clamp(needed, 1.0, left));
+      step.selection_seconds += since(t0);
+    }
     const ChangeRange change = e.evaluation_cycle(pi, W);
     ++step.sweeps;
     step.residual = change.residual();
@@ -121,10 +130,12 @@ EvaluationStep evaluate(E& e, const EvaluationChoice& choice, const PeriodicPoli
   }
   if (choice.method != Evaluation::sweeps) solve(pi, W, tolerance);
   // The certifying sweeps go on counting from the probe's.
-  return sweep(e, pi, W, tolerance, budget, probe.sweeps, stop, [&](const EvaluationStep& s) {
+  EvaluationStep last = sweep(e, pi, W, tolerance, budget, probe.sweeps, stop, [&](const EvaluationStep& s) {
     report(s);
     return true;
   });
+  last.selection_seconds += probe.selection_seconds;
+  return last;
 }
 
 // W_0* - W_0 lies in [low, high] / (1 - gamma^L) for d = G* W_0 - W_0 in [low, high] (+ rounding):
@@ -166,7 +177,9 @@ Certificate ap_pi(E& e, const SolveOptions& options, PeriodicPolicy& pi, ValueTa
     const auto t_eval = clock::now();
     const double eval_tol = std::max(floor_tol, kGainFraction * gain);
     const EvaluationStep ev = evaluate(pi, W, eval_tol, res.caps.sweeps - res.outcome.sweeps);
-    res.evaluation_seconds += since(t_eval);
+    IterationRecord record{};
+    record.evaluation_seconds = since(t_eval), record.selection_seconds = ev.selection_seconds;
+    res.evaluation_seconds += record.evaluation_seconds;
     res.outcome.sweeps += ev.sweeps;
     const bool at_floor = ev.status == Status::precision_limit;
     if (ev.status != Status::converged && !at_floor) { res.outcome.status = ev.status; break; }
@@ -191,16 +204,21 @@ Certificate ap_pi(E& e, const SolveOptions& options, PeriodicPolicy& pi, ValueTa
     // enclosure proves it; the certificate below never depends on it (optimal_cycle reads all).
     if (options.elimination)
       e.settle_elimination(e.local().elimination_threshold(delta, ev.table_bound, e.rounding_allowance(e.max_abs(W))));
-    res.improvement_seconds += since(t_imp);
+    record.improvement_seconds = since(t_imp);
+    res.improvement_seconds += record.improvement_seconds;
 
     certified = false;
     double bound = INFINITY;
     if (changed == 0 && precise) {
+      const auto t_cert = clock::now();
       cert = certify(e, W);
+      record.certificate_seconds = since(t_cert);
       certified = true;
       bound = cert.bound;
     }
-    res.history.push_back({res.outcome.iterations, res.outcome.sweeps, changed, ev.residual, bound, since(start)});
+    record.iteration = res.outcome.iterations, record.sweeps = res.outcome.sweeps, record.changed = changed;
+    record.residual = ev.residual, record.bound = bound, record.seconds = since(start);
+    res.history.push_back(record);
     if (options.limits.progress && e.reports())
       options.limits.progress({"ap-pi", res.outcome.iterations, res.outcome.sweeps, ev.residual, bound, since(start), changed});
     if (changed == 0) {

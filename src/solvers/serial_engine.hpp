@@ -1,18 +1,32 @@
 // The serial engine of the solver loops (solvers/loops.hpp): the PhaseOperators' cycles on the
 // caller's workspace, and reductions that are the identity (one process holds every row). Its
 // evaluation cycles stream the copy select_rows made of the policy's rows (ws.selected) when
-// that copy fits in `rows_budget` bytes, for as long as the policy is not changed through it.
+// that copy fits in `rows_budget` bytes and the cycles still to run repay it, for as long as
+// the policy is not changed through it. Either way the cycles compute the same numbers (the
+// same kernel over the same rows in the same order); only their speed differs.
 #pragma once
 #include "apsolve/operators.hpp"
 #include "solvers/certify.hpp"
 
 namespace apsolve {
 
+// What a copy of the policy's rows costs and saves, in cycles over the model's rows, from the
+// 10^5- and 10^6-state random models (5 actions, 20 successors; bench/results/evaluation-sweep.md):
+// a cycle over the copy takes 0.5-0.7 of one over the model's rows; the copy takes 0.7-0.8 of
+// such a cycle into the arrays of an earlier copy, and about 6 into fresh memory, whose first
+// touch is what costs (a solve's first copy).
+inline constexpr double kCopySavingPerCycle = 0.4;
+inline constexpr double kCopyCost = 0.8, kFreshCopyCost = 6.0;
+
+// The rule: copy when `cycles` more cycles repay it; `always` copies regardless (tests).
+enum class RowCopy { when_it_pays, always };
+
 class SerialEngine {
 public:
   static constexpr bool kFinishInterrupted = true;  // the bound is reported however a solve ends
-  SerialEngine(const PhaseOperators& ops, PhaseOperators::Workspace& ws, std::uint64_t rows_budget = 0)
-      : ops_(ops), ws_(ws), rows_budget_(rows_budget) {}
+  SerialEngine(const PhaseOperators& ops, PhaseOperators::Workspace& ws, std::uint64_t rows_budget = 0,
+               RowCopy rule = RowCopy::when_it_pays)
+      : ops_(ops), ws_(ws), rows_budget_(rows_budget), rule_(rule) {}
 
   const PhaseOperators& local() const { return ops_; }
   std::uint32_t owned_states() const { return ops_.model().num_states(); }
@@ -22,9 +36,13 @@ public:
   double max_abs(std::span<const double> v) const { return max_abs_table(v); }
   double max_abs(const ValueTables& W) const { return max_abs_tables(W); }
   double rounding_allowance(double scale) const { return ops_.rounding_allowance(scale); }
-  void select_rows(const PeriodicPolicy& pi) {
-    if (selected_for_ == &pi) return;  // still the copy of this policy (a probe made it)
-    selected_for_ = rows_budget_ && ops_.select_rows(pi, ws_.selected, rows_budget_) ? &pi : nullptr;
+  void select_rows(const PeriodicPolicy& pi, double cycles) {
+    if (selected_for_ == &pi || refused_for_ == &pi || !rows_budget_) return;  // copied, or over budget
+    const double cost = ws_.selected.phase.empty() ? kFreshCopyCost : kCopyCost;
+    if (rule_ == RowCopy::when_it_pays && cycles * kCopySavingPerCycle < cost) return;
+    const bool copied = ops_.select_rows(pi, ws_.selected, rows_budget_);
+    (copied ? selected_for_ : refused_for_) = &pi;
+    if (copied) ++ws_.work.row_copies;
   }
   ChangeRange evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) {
     return ops_.evaluation_cycle(pi, W, ws_, selected_for_ == &pi ? &ws_.selected : nullptr);
@@ -32,6 +50,7 @@ public:
   ChangeRange optimal_cycle(ValueTables& W) { return ops_.optimal_cycle(W, ws_); }
   SweepStats improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie, bool keep_incumbent) {
     if (selected_for_ == &pi) selected_for_ = nullptr;
+    if (refused_for_ == &pi) refused_for_ = nullptr;
     return ops_.improve_phase(t, W, pi, tie, keep_incumbent, ws_);
   }
   void settle_elimination(double threshold) { ops_.settle_elimination(ws_, threshold); }
@@ -41,7 +60,9 @@ private:
   const PhaseOperators& ops_;
   PhaseOperators::Workspace& ws_;
   std::uint64_t rows_budget_;
+  RowCopy rule_;
   const PeriodicPolicy* selected_for_ = nullptr;  // the policy ws_.selected was copied from
+  const PeriodicPolicy* refused_for_ = nullptr;   // the policy whose copy exceeded the budget
 };
 
 }  // namespace apsolve
