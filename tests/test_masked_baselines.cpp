@@ -18,25 +18,12 @@ using namespace apsolve;
 
 namespace {
 
-struct Shape {
-  std::uint32_t S;
-  std::vector<std::uint32_t> n, c;
-  std::uint32_t succ;
-  double g, fraction;
-};
-
 // Masked random models: one factor (every unavailable held value releases), coprime and
 // nested persistences, deterministic (succ = 1) and stochastic ones.
-const std::vector<Shape> kShapes{
+const std::vector<ref::MaskedShape> kShapes{
     {5, {3}, {3}, 2, 0.9, 0.5},    {6, {2, 2}, {2, 3}, 2, 0.95, 0.4}, {5, {3, 2}, {2, 4}, 3, 0.9, 0.6},
     {4, {2, 2, 2}, {1, 2, 4}, 2, 0.8, 0.3}, {6, {2, 2}, {2, 3}, 1, 0.9, 0.5}, {5, {3, 2}, {1, 2}, 1, 0.85, 0.6},
 };
-
-Model masked(const Shape& sh, std::uint64_t seed) {
-  Model m = ref::with_random_mask(ref::random_model(sh.S, sh.n, sh.c, sh.succ, sh.g, seed), sh.fraction, seed + 1);
-  m.check_consistency();
-  return m;
-}
 
 double ap_pi_objective(const Model& m) {
   SolveOptions o;
@@ -76,9 +63,9 @@ BaselineOptions tight() {
 
 TEST_CASE("masked baselines: augmented and augmented-history reach AP-PI's and the reference's optimum") {
   std::uint64_t seed = 700;
-  for (const Shape& sh : kShapes) {
+  for (const ref::MaskedShape& sh : kShapes) {
     for (int rep = 0; rep < 2; ++rep, seed += 2) {
-      const Model m = masked(sh, seed);
+      const Model m = ref::masked_random_model(sh, seed);
       CAPTURE(seed);
       const double opt = ref::dot_initial(m, ref::augmented_optimum(m)), pi = ap_pi_objective(m);
       CHECK(std::abs(pi - opt) <= 1e-8 * (1 + std::abs(opt)));
@@ -96,9 +83,9 @@ TEST_CASE("masked baselines: augmented and augmented-history reach AP-PI's and t
 
 TEST_CASE("masked baselines: exhaustive is exact on deterministic models, open-loop below on stochastic ones") {
   std::uint64_t seed = 800;
-  for (const Shape& sh : kShapes) {
+  for (const ref::MaskedShape& sh : kShapes) {
     for (int rep = 0; rep < 2; ++rep, seed += 2) {
-      const Model m = masked(sh, seed);
+      const Model m = ref::masked_random_model(sh, seed);
       CAPTURE(seed);
       const double opt = ref::dot_initial(m, ref::augmented_optimum(m));
       const BaselineResult r = solve_exhaustive(m, tight());
@@ -117,9 +104,9 @@ TEST_CASE("masked baselines: exhaustive is exact on deterministic models, open-l
 
 TEST_CASE("masked baselines: naive and stationary stay below the optimum and report their policy's value") {
   std::uint64_t seed = 900;
-  for (const Shape& sh : kShapes) {
+  for (const ref::MaskedShape& sh : kShapes) {
     for (int rep = 0; rep < 2; ++rep, seed += 2) {
-      const Model m = masked(sh, seed);
+      const Model m = ref::masked_random_model(sh, seed);
       CAPTURE(seed);
       const double opt = ref::dot_initial(m, ref::augmented_optimum(m));
       BaselineOptions enumerate = tight(), ascend = tight();
@@ -216,7 +203,7 @@ TEST_CASE("stationary: without a cap of the user's, the default work cap stops t
 }
 
 TEST_CASE("masked baselines: --compare's front door runs every method on a masked model") {
-  const Model m = masked(kShapes[1], 77);
+  const Model m = ref::masked_random_model(kShapes[1], 77);
   Request request;
   request.limits.tolerance = 1e-10;
   const Comparison c = compare(m, request, "masked.json", {});

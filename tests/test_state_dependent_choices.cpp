@@ -153,24 +153,17 @@ TEST_CASE("masks: the released hold gives the hand-derived values in every solve
 }
 
 TEST_CASE("masks: random masked models agree with the mask-aware augmented optimum and chain") {
-  struct Shape {
-    std::uint32_t S;
-    std::vector<std::uint32_t> n, c;
-    std::uint32_t succ;
-    double g, fraction;
-  };
-  const std::vector<Shape> shapes{
+  const std::vector<ref::MaskedShape> shapes{
       {5, {3}, {3}, 2, 0.9, 0.5},             // one factor: every hold of an unavailable value releases
       {6, {2, 2}, {2, 3}, 2, 0.95, 0.4},      // coprime
       {5, {3, 2}, {2, 4}, 3, 0.9, 0.6},       // non-coprime, many releases
       {4, {2, 2, 2}, {1, 2, 4}, 2, 0.8, 0.3}, // three factors, nested
   };
   std::uint64_t seed = 500;
-  for (const Shape& sh : shapes) {
-    const Model m = ref::with_random_mask(ref::random_model(sh.S, sh.n, sh.c, sh.succ, sh.g, seed), sh.fraction, seed + 1);
+  for (const ref::MaskedShape& sh : shapes) {
+    const Model m = ref::masked_random_model(sh, seed);
     ++seed;
     REQUIRE(m.has_mask());
-    m.check_consistency();
     const ref::Digits d(m);
     const std::vector<double> expect = ref::augmented_optimum(m);
     for (const auto& cfg : ref::all_configs()) {

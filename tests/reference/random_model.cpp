@@ -75,4 +75,10 @@ apsolve::Model with_random_mask(apsolve::Model m, double fraction, std::uint64_t
   return m;
 }
 
+apsolve::Model masked_random_model(const MaskedShape& shape, std::uint64_t seed) {
+  apsolve::Model m = with_random_mask(random_model(shape.S, shape.n, shape.c, shape.succ, shape.g, seed), shape.fraction, seed + 1);
+  m.check_consistency();
+  return m;
+}
+
 }  // namespace ref

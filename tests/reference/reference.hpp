@@ -50,6 +50,17 @@ apsolve::Model random_model(std::uint32_t S, std::vector<std::uint32_t> sizes,
 // `prefix`, each state keeps its first actions only (as PRISM's and Storm's choices are).
 apsolve::Model with_random_mask(apsolve::Model m, double fraction, std::uint64_t seed, bool prefix = false);
 
+// The shape of a masked random model (the tests of state-dependent choices): S states, factor
+// sizes n with persistences c, succ successors per row, discount g, the unavailable fraction.
+struct MaskedShape {
+  std::uint32_t S;
+  std::vector<std::uint32_t> n, c;
+  std::uint32_t succ;
+  double g, fraction;
+};
+// with_random_mask(random_model(shape, seed), fraction, seed + 1), checked for consistency.
+apsolve::Model masked_random_model(const MaskedShape& shape, std::uint64_t seed);
+
 // Definition 1 and Eq. 4 on mixed-radix joint actions, first factor most significant.
 struct Digits {
   std::vector<std::uint32_t> n, c;  // values and persistence per factor, from Model::factors
