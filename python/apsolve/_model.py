@@ -18,7 +18,7 @@ def _is_explicit(path):
     return name.endswith((".tra", ".drn"))
 
 
-def load(path, memory_limit=0):
+def load(path, memory_limit=None):
     """Load a model like the CLI: fa-mdp/1 (JSON, CBOR or MessagePack by the file ending), or an
     explicit model (a name ending in .tra or .drn, optionally .gz: ``load_explicit`` without
     companion files)."""
@@ -28,7 +28,7 @@ def load(path, memory_limit=0):
 
 
 def load_explicit(transitions, labels=None, state_rewards=None, transition_rewards=None, states=None,
-                  reward_model=None, persistence=None, memory_limit=0):
+                  reward_model=None, persistence=None, memory_limit=None):
     """Load PRISM's or Storm's explicit files (``transitions``: the .tra, with the companions
     ``labels`` .lab, ``state_rewards`` .srew, ``transition_rewards`` .trew and ``states`` .sta) or
     a Storm DRN file (``transitions``: the .drn; ``reward_model``: which of its reward models

@@ -3,7 +3,9 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <cstdint>
 #include <memory>
+#include <optional>
 
 #include "apsolve/model.hpp"
 #include "apsolve/policy.hpp"
@@ -17,6 +19,10 @@ using ModelPtr = std::shared_ptr<Model>;
 void register_arrays(py::module_& m);
 // solve.cpp: solve, evaluate, simulate, compare, and the C++ loop of the overhead benchmark.
 void register_solve(py::module_& m);
+
+// memory_limit as every function takes it: None for the default (docs/python.md), else a
+// positive number of bytes; 0 raises ValueError (it is no limit anywhere).
+std::optional<std::uint64_t> memory_limit_argument(std::optional<std::uint64_t> bytes);
 
 // A read-only numpy view of `data` kept alive by `owner`.
 template <class T>

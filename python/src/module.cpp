@@ -179,23 +179,26 @@ PYBIND11_MODULE(_apsolve, m) {
                 parse_document(bytes, Encoding::cbor, "<pickle>"), "<pickle>"));
           }));
 
-  m.def("load", [](const std::string& path, std::uint64_t memory_limit) {
+  // LoadOptions' memory_limit 0 is the default, which Python spells None.
+  m.def("load", [](const std::string& path, std::optional<std::uint64_t> memory_limit) {
+    const std::uint64_t limit = memory_limit_argument(memory_limit).value_or(0);
     py::gil_scoped_release release;
-    return std::make_shared<Model>(load_model(path, {memory_limit}));
-  }, py::arg("path"), py::arg("memory_limit") = 0,
+    return std::make_shared<Model>(load_model(path, {limit}));
+  }, py::arg("path"), py::arg("memory_limit") = py::none(),
   "Loads fa-mdp/1 (JSON, CBOR or MessagePack by the file's ending) with the CLI's loader");
 
   m.def("load_explicit", [](const std::string& transitions, const std::string& labels, const std::string& state_rewards,
                             const std::string& transition_rewards, const std::string& states,
                             const std::string& reward_model, const std::vector<std::uint32_t>& persistence,
-                            std::uint64_t memory_limit) {
+                            std::optional<std::uint64_t> memory_limit) {
+    const std::uint64_t limit = memory_limit_argument(memory_limit).value_or(0);
     py::gil_scoped_release release;
     ExplicitFiles files{transitions, labels, state_rewards, transition_rewards, states, reward_model};
-    auto model = std::make_shared<Model>(load_explicit_model(files, {memory_limit}));
+    auto model = std::make_shared<Model>(load_explicit_model(files, {limit}));
     if (!persistence.empty()) set_persistence(*model, persistence);  // std::invalid_argument: ValueError
     return model;
   }, py::arg("transitions"), py::arg("labels"), py::arg("state_rewards"), py::arg("transition_rewards"),
-  py::arg("states"), py::arg("reward_model"), py::arg("persistence"), py::arg("memory_limit"),
+  py::arg("states"), py::arg("reward_model"), py::arg("persistence"), py::arg("memory_limit") = py::none(),
   "Loads PRISM's or Storm's explicit files or a DRN file with the CLI's reader (\"\": no such file)");
 
   register_arrays(m);

@@ -109,10 +109,7 @@ Request make_request(const Options& o, const std::atomic<bool>* stop) {
       throw py::value_error(fmt::format("threads must be from 1 to {} (None: all cores), got {}", kMaxThreads, *o.threads));
     r.limits.threads = static_cast<unsigned>(*o.threads);
   }
-  if (o.memory_limit) {
-    if (*o.memory_limit == 0) throw py::value_error("memory_limit must be a positive number of bytes (None: the default), got 0");
-    r.limits.memory_limit = *o.memory_limit;
-  }
+  if (const auto m = memory_limit_argument(o.memory_limit)) r.limits.memory_limit = *m;
   r.budget = o.budget;
   r.seed = o.seed;
   if (o.elimination) r.elimination = *o.elimination;
@@ -394,6 +391,15 @@ void register_solve(py::module_& m) {
                                    std::nullopt, std::nullopt, threads, std::nullopt, std::nullopt});
   }, py::arg("models"), py::arg("method") = "ap-pi", py::arg("tolerance") = py::none(),
      py::arg("threads") = py::none(), "Seconds to solve every model through the C++ API (the benchmark)");
+}
+
+}  // namespace apsolve::python
+
+namespace apsolve::python {
+
+std::optional<std::uint64_t> memory_limit_argument(std::optional<std::uint64_t> bytes) {
+  if (bytes && *bytes == 0) throw py::value_error("memory_limit must be a positive number of bytes (None: the default), got 0");
+  return bytes;
 }
 
 }  // namespace apsolve::python

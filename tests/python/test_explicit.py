@@ -40,3 +40,17 @@ def test_refusals_name_the_file_and_line():
         apsolve.load(SOURCE / "tests" / "bad-models" / "explicit-state-order.tra")
     with pytest.raises(ValueError, match="--persistence"):
         prism(persistence=[3, 2])
+
+
+def test_memory_limit_is_one_rule_for_loading_and_solving():
+    figure1 = SOURCE / "models" / "figure1.json"
+    for load in (lambda **kw: apsolve.load(figure1, **kw), lambda **kw: apsolve.load(EX / "walk.drn", **kw),
+                 lambda **kw: apsolve.load_explicit(EX / "choose.tra", labels=EX / "choose.lab", **kw)):
+        assert load(memory_limit=None).num_states == load().num_states  # None: the default
+        with pytest.raises(ValueError, match="memory_limit must be a positive number of bytes"):
+            load(memory_limit=0)
+        assert load(memory_limit=1 << 30).num_states > 0
+    with pytest.raises(apsolve.ResourceError, match="memory limit is 64 B"):
+        apsolve.load(figure1, memory_limit=64)  # the explicit readers check every 2^20 entries
+    with pytest.raises(ValueError, match="memory_limit must be a positive number of bytes"):
+        apsolve.solve(apsolve.load(figure1), memory_limit=0)
