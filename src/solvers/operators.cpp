@@ -118,7 +118,10 @@ PhaseOperators::PhaseOperators(const Model& model, unsigned threads, std::uint32
 PhaseOperators::Workspace PhaseOperators::workspace() const {
   Workspace ws;
   ws.rows.assign(std::uint64_t{threads_} * row_stride(model_->num_actions()), 0.0);
-  if (period() == 1) ws.scratch.resize(layout_.columns());
+  // Huge pages as for W itself: with 4 KiB pages the evaluation's random gathers from the
+  // snapshot (80 MB at 10^7 states) miss the TLB at nearly every entry, the improvement's
+  // gathers from W do not (bench/results/evaluation-sweep.md, session 18).
+  if (period() == 1) resize_big(ws.scratch, layout_.columns(), threads_);
   return ws;
 }
 
