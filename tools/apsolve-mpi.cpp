@@ -20,6 +20,7 @@
 #include "apsolve/limits.hpp"
 #include "apsolve/mpi/distributed.hpp"
 #include "apsolve/mpi/partition.hpp"
+#include "apsolve/properties.hpp"
 #include "apsolve/version.hpp"
 #include "cli/common.hpp"
 
@@ -34,18 +35,26 @@ mpi::Failure classify(const std::exception& e) {
   return {input ? kExitBadInput : kExitFailure, e.what()};
 }
 
-// Back to the model's own state numbering after --order rcm: new state i is order[i].
+// Back to the model's own state numbering after --order rcm: new state i is order[i], and a
+// table holds X entries per state.
+template <class T>
+void restore_order(const std::vector<std::uint32_t>& order, std::uint64_t X, std::vector<T>& table) {
+  std::vector<T> out(table.size());
+  for (std::size_t i = 0; i < order.size(); ++i) std::copy_n(table.begin() + i * X, X, out.begin() + order[i] * X);
+  table = std::move(out);
+}
+void restore_order(const std::vector<std::uint32_t>& order, const Schedule& sc, PeriodicPolicy& policy) {
+  for (std::uint32_t t = 0; t < policy.period(); ++t) restore_order(order, sc.fixed_count(t), policy.actions[t]);
+}
 void restore_order(const std::vector<std::uint32_t>& order, const Schedule& sc, SolveResult& res) {
-  std::vector<double> values(res.values.size());
-  for (std::size_t i = 0; i < order.size(); ++i) values[order[i]] = res.values[i];
-  res.values = std::move(values);
-  for (std::uint32_t t = 0; t < res.policy.period(); ++t) {
-    const std::uint64_t X = sc.fixed_count(t);
-    std::vector<std::uint32_t> table(res.policy.actions[t].size());
-    for (std::size_t i = 0; i < order.size(); ++i)
-      std::copy_n(res.policy.actions[t].begin() + i * X, X, table.begin() + order[i] * X);
-    res.policy.actions[t] = std::move(table);
-  }
+  restore_order(order, 1, res.values);
+  restore_order(order, sc, res.policy);
+}
+void restore_order(const std::vector<std::uint32_t>& order, const Schedule& sc, PropertyResult& res) {
+  restore_order(order, 1, res.values), restore_order(order, 1, res.lower_values), restore_order(order, 1, res.upper_values);
+  restore_order(order, sc, res.policy);
+  for (std::uint32_t i = 0; i < res.steps.steps(); ++i)
+    restore_order(order, sc.fixed_count(i % sc.period()), res.steps.actions[i]);
 }
 
 int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
@@ -64,7 +73,8 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   app.add_flag("-q,--quiet", quiet, "print nothing but errors");
   app.add_option("--show", show, "how many state values to print (default 10)");
   std::string property;
-  app.add_option("--property", property, "not distributed: refused with exit 2 (use apsolve MODEL --property; docs/mpi.md)");
+  app.add_option("--property", property, "check a step-bounded property (F<=k, U<=k, C<=k) instead of the discounted "
+                 "objective, distributed; the unbounded ones are refused with exit 2 (docs/mpi.md)");
   add_common_options(app, common, false);
   app.get_option("--evaluation")->description("AP-PI policy evaluation: auto (default: sweeps or krylov from gamma^L and the row length), sweeps, or krylov (PETSc KSP BiCGStab)");
   app.get_option("--threads")->description("OpenMP threads per rank (default 1)");
@@ -81,26 +91,26 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     if (rank == 0) fmt::print(stderr, "apsolve-mpi: error: {}\nRun 'apsolve-mpi --help' for usage.\n", e.what());
     return kExitBadInput;
   }
-  if (app.count("--property")) {  // refused, not ignored: the property solvers are serial
-    if (rank == 0)
-      fmt::print(stderr, "apsolve-mpi: error: properties are not distributed: their solvers build the explicit "
-                 "product over (phase, state, held values) whole on one process and run serial graph searches "
-                 "on it (the probability-0/1 sets and the end components need every node's predecessors); "
-                 "the MPI engine distributes the discounted backup only. Run apsolve MODEL --property '...' "
-                 "on one machine (docs/mpi.md)\n");
-    return kExitBadInput;
-  }
   if (common.request.evaluation == Evaluation::direct) {
     if (rank == 0) fmt::print(stderr, "apsolve-mpi: error: --evaluation direct is serial only; use sweeps or krylov\n");
     return kExitBadInput;
   }
   Request request = make_request(common);
   request.method = method;
+  if (app.count("--property")) request.property = property;
+  std::optional<Property> prop;
   try {
     admit_request(request);  // the front door's refusals, before the model is read
-  } catch (const RequestError& e) {
+    if (request.property) prop = parse_property(*request.property);
+  } catch (const std::exception& e) {  // RequestError; PropertyError cannot follow admit_request's parse
     if (rank == 0) fmt::print(stderr, "error: {}\n", e.what());
     return kExitBadInput;
+  }
+  if (prop) {
+    if (auto why = mpi::undistributed(*prop)) {  // refused, not ignored
+      if (rank == 0) fmt::print(stderr, "apsolve-mpi: error: {}\n", *why);
+      return kExitBadInput;
+    }
   }
   SolveOptions opts = solve_options(request);
   const std::uint64_t limit = opts.limits.memory_bytes();
@@ -125,7 +135,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
       if (order == "rcm" && rank == 0) perm = mpi::cuthill_mckee_order(load_model(model_path, {limit}));
     } else {
       loaded = load_model(model_path, {limit});
-      admit_model(loaded, model_path);  // the message apsolve gives
+      if (!prop) admit_model(loaded, model_path);  // the message apsolve gives (a property needs no discount)
       if (order == "rcm") {
         perm = mpi::cuthill_mckee_order(loaded);
         loaded = mpi::renumber_states(loaded, perm);
@@ -152,7 +162,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     } else {
       slice = mpi::slice_rows(model, range.first, range.count);
     }
-    if (file) admit_model(slice.local, model_path);  // each rank its own rows
+    if (file && !prop) admit_model(slice.local, model_path);  // each rank its own rows
     std::uint64_t bytes = PhaseOperators::workspace_bytes(slice.local, opts.limits.threads, opts.elimination);
     for (std::uint32_t t = 0; t < model.period(); ++t)
       bytes = add_sat(bytes, mul_sat(model.schedule.fixed_count(t), 8ull * slice.columns() + 4ull * slice.count));
@@ -169,19 +179,14 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   if (auto code = mpi::agree_on_failure(comm, failure)) return *code;
 
   const mpi::DistributedOperators ops(comm, std::move(slice), model.num_states(), opts.limits.threads);
-  ProgressLine progress(rank == 0 && !quiet && (common.progress || isatty(STDERR_FILENO)));
-  opts.limits.progress = [&](const Progress& p) { progress.update(p); };
-  SolveResult res = method == "ap-pi" ? mpi::solve_ap_pi(ops, opts) : mpi::solve_ap_vi(ops, opts);
-  progress.finish();
-  if (res.outcome.status == Status::interrupted) {
+  auto interrupted = [&] {
     // The ranks stop together; the one that got the signal names it (0 on the others).
     int sig = received_signal();
     MPI_Allreduce(MPI_IN_PLACE, &sig, 1, MPI_INT, MPI_MAX, comm);
     if (sig == 0) sig = SIGINT;
     if (rank == 0) return interrupted_exit(sig);
     return 128 + sig;
-  }
-  int rc = res.outcome.converged() ? kExitSolved : kExitNotConverged;
+  };
   // A .fab's header holds no mask: rank 0 gathers the ranks' bits (collectively, in the slices'
   // order), so that the written policy is checked against the mask as apsolve's is.
   Model masked_header;
@@ -196,22 +201,66 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
         masked_header.available[(perm.empty() ? i / A : perm[i / A]) * A + i % A] = bits[i] != 0;
     }
   }
-  Answer answer;
-  if (rank == 0) {
-    if (!perm.empty()) {
-      restore_order(perm, model.schedule, res);
-      if (!file) {  // a .fab's header kept the model's own order
-        std::vector<std::uint32_t> inverse(perm.size());
-        for (std::uint32_t i = 0; i < perm.size(); ++i) inverse[perm[i]] = i;
-        loaded = mpi::renumber_states(loaded, inverse);
+  const Model& written = masked_header.has_mask() ? masked_header : model;
+  auto restore_loaded = [&] {  // rank 0, --order rcm: a .fab's header kept the model's own order
+    if (perm.empty() || file) return;
+    std::vector<std::uint32_t> inverse(perm.size());
+    for (std::uint32_t i = 0; i < perm.size(); ++i) inverse[perm[i]] = i;
+    loaded = mpi::renumber_states(loaded, inverse);
+  };
+  if (prop) {
+    PropertyOptions popts;
+    popts.limits = opts.limits;
+    PropertyResult r;
+    try {
+      r = mpi::check_property(ops, *prop, popts);
+    } catch (const mpi::ReportedFailure& f) {
+      return f.status();
+    } catch (const Interrupted&) {
+      return interrupted();
+    }
+    int rc = r.outcome.converged() ? kExitSolved : kExitNotConverged;
+    if (rank == 0) {
+      if (!perm.empty()) restore_order(perm, model.schedule, r), restore_loaded();
+      try {
+        Solution sol = property_solution(model, r);
+        sol.extra["ranks"] = size;
+        if (!output.empty()) write_solution(sol, written, output, opts.limits.memory_limit);
+        if (!quiet && output != "-") {
+          print_model_summary(model, model_path, entries);
+          fmt::print("property    {}\n", r.property.text);
+          if (prop->bounded())
+            fmt::print("method      backward induction, {} rank(s), one exchange per step\n", size);
+          else
+            fmt::print("method      probability-0/1 fixpoints and interval iteration, {} rank(s)\n", size);
+          print_property_status(r);
+          print_values(model, sol.values, show);
+          if (prop->bounded()) fmt::print("policy      one decision rule per step, {} step(s)\n", r.steps.steps());
+          if (!output.empty()) fmt::print("wrote       {}\n", output);
+        }
+      } catch (const std::exception& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        rc = kExitFailure;
       }
     }
+    MPI_Bcast(&rc, 1, MPI_INT, 0, comm);
+    return rc;
+  }
+  ProgressLine progress(rank == 0 && !quiet && (common.progress || isatty(STDERR_FILENO)));
+  opts.limits.progress = [&](const Progress& p) { progress.update(p); };
+  SolveResult res = method == "ap-pi" ? mpi::solve_ap_pi(ops, opts) : mpi::solve_ap_vi(ops, opts);
+  progress.finish();
+  if (res.outcome.status == Status::interrupted) return interrupted();
+  int rc = res.outcome.converged() ? kExitSolved : kExitNotConverged;
+  Answer answer;
+  if (rank == 0) {
+    if (!perm.empty()) restore_order(perm, model.schedule, res), restore_loaded();
     try {
       answer = answer_from(model, std::move(res), request);
       Solution& sol = answer.solution;
       sol.extra["ranks"] = size;
       if (!output.empty())
-        write_solution(sol, masked_header.has_mask() ? masked_header : model, output, opts.limits.memory_limit);
+        write_solution(sol, written, output, opts.limits.memory_limit);
     } catch (const std::exception& e) {
       fmt::print(stderr, "error: {}\n", e.what());
       rc = kExitFailure;

@@ -43,15 +43,12 @@ int report_property(const Model& model, const std::string& model_path, const Ans
   if (!dot_path.empty()) write_policy_dot(model, sol.policy, dot_path, memory_limit, quiet);
   if (!report_path.empty()) write_solution_report(model, sol, model_path, report_path);
   if (!quiet) {
-    auto number = [](double v) { return std::isinf(v) ? std::string("inf") : fmt::format("{:.10g}", v); };
     print_model_summary(model, model_path);
     fmt::print("property    {}\n", r.property.text);
     if (sol.extra.contains("route"))
       fmt::print("method      {} (baseline): the reached product over (phase, state, previous action)\n",
                  sol.extra["route"].get<std::string>());
-    fmt::print("status      {} after {} sweep(s), {:.3f} s (product: {} nodes, {} rows)\n",
-               to_string(r.outcome.status), r.outcome.iterations, r.outcome.seconds, r.product_nodes, r.product_rows);
-    fmt::print("result      {}   certified enclosure [{}, {}]\n", number(r.result), number(r.lower), number(r.upper));
+    print_property_status(r);
     print_values(model, sol.values, show);
     if (r.property.bounded())
       fmt::print("policy      one decision rule per step, {} step(s)\n", r.steps.steps());

@@ -12,14 +12,35 @@
 namespace apsolve::mpi {
 
 namespace {
+// The labels of `model` restricted to the new states first .. first+count-1, numbered from 0
+// (new_of: the new number of each old state; empty: the same). Every label stays, empty or
+// not, so that a property names the same labels on every rank.
+std::vector<Label> slice_labels(const Model& model, std::uint32_t first, std::uint32_t count,
+                                const std::vector<std::uint32_t>& new_of) {
+  std::vector<Label> out;
+  for (const Label& l : model.labels) {
+    Label k{l.name, {}};
+    for (const std::uint32_t s : l.states) {
+      const std::uint32_t n = new_of.empty() ? s : new_of[s];
+      if (n >= first && n - first < count) k.states.push_back(n - first);
+    }
+    std::sort(k.states.begin(), k.states.end());
+    out.push_back(std::move(k));
+  }
+  return out;
+}
+
 // The slice of `rows` (global successor numbering), with the header fields of `model`: the
 // ghosts are the successors outside the range, and columns are renumbered in place.
-RowSlice make_slice(const Model& model, ModelRows rows, std::vector<std::string> names) {
+RowSlice make_slice(const Model& model, ModelRows rows, std::vector<std::string> names,
+                    const std::vector<std::uint32_t>& new_of = {}) {
   RowSlice sl;
   const std::uint32_t first = rows.first, count = rows.count;
   sl.first = first, sl.count = count;
   Model& m = sl.local;
   m.name = model.name, m.description = model.description, m.discount = model.discount;
+  m.has_discount = model.has_discount;
+  m.labels = slice_labels(model, first, count, new_of);
   m.factors = model.factors, m.schedule = model.schedule;
   m.states = std::move(names);
   m.reward = std::move(rows.reward);
@@ -110,7 +131,7 @@ RowSlice read_slice(BinaryModelFile& file, const std::vector<std::uint32_t>& ord
     names.push_back(h.states[order[i]]);
   }
   rows.transitions = TransitionMatrix::from_checked_arrays(std::move(T));
-  return make_slice(h, std::move(rows), std::move(names));
+  return make_slice(h, std::move(rows), std::move(names), new_of);
 }
 
 RowRange block_range(std::uint32_t states, std::uint32_t ranks, std::uint32_t rank) {
@@ -163,6 +184,8 @@ Model renumber_states(const Model& model, const std::vector<std::uint32_t>& orde
   }
   Model m;
   m.name = model.name, m.description = model.description, m.discount = model.discount;
+  m.has_discount = model.has_discount;
+  m.labels = slice_labels(model, 0, S, new_of);
   m.factors = model.factors, m.schedule = model.schedule;
   m.states.resize(S), m.initial.resize(S), m.reward.resize(model.reward.size());
   if (model.has_mask()) m.available.resize(model.available.size());

@@ -15,6 +15,18 @@ namespace apsolve {
 
 using namespace property_detail;
 
+// A row of node v none of whose successors is in `set` (exists where forall_reach left v out).
+std::uint64_t property_detail::row_avoiding(const Product& p, std::uint64_t v, const Mask& set) {
+  const auto& gs = p.M.group_start();
+  const auto& rs = p.M.row_start();
+  for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
+    bool avoids = true;
+    for (std::uint64_t j = rs[r]; j < rs[r + 1] && avoids; ++j) avoids = !set[p.M.column()[j]];
+    if (avoids) return r;
+  }
+  return kNoRow;
+}
+
 namespace {
 
 constexpr double kInf = HUGE_VAL;
@@ -89,17 +101,6 @@ std::uint32_t classes_of(const Mask& unknown, const std::vector<std::uint32_t>& 
   return C;
 }
 
-// A row of node v none of whose successors is in `set` (exists where forall_reach left v out).
-std::uint64_t row_avoiding(const Product& p, std::uint64_t v, const Mask& set) {
-  const auto& gs = p.M.group_start();
-  const auto& rs = p.M.row_start();
-  for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
-    bool avoids = true;
-    for (std::uint64_t j = rs[r]; j < rs[r + 1] && avoids; ++j) avoids = !set[p.M.column()[j]];
-    if (avoids) return r;
-  }
-  return kNoRow;
-}
 
 // P[hold U goal], unbounded.
 NodeValues reach(const Product& p, const Mask& goal, Mask hold, bool maximise, const Limits& limits) {
@@ -251,35 +252,35 @@ NodeValues long_run(const Product& p, bool maximise, const Limits& limits) {
   return nv;
 }
 
+}  // namespace
+
 // pi^0 made executable under the model's mask: the entries no node decides.
-PeriodicPolicy available_initial_policy(const Model& model) {
+PeriodicPolicy property_detail::available_initial_policy(const Model& model) {
   const TableLayout layout(model.schedule, model.num_states());
   PeriodicPolicy pi = layout.initial_policy();
   layout.make_available(model, pi);
   return pi;
 }
 
-// Bounded properties: backward induction over the steps k-1 .. 0, phase i mod L at step i.
-struct Induction {
-  std::vector<double> values;  // per node, at step 0 (phase-0 nodes meaningful)
-  StepPolicy steps;
-  std::vector<std::vector<double>> step_values;  // horizon.keep_values: steps 0 .. k
-};
+std::uint64_t property_detail::rule_bytes(const Schedule& sc, std::uint32_t states, std::uint64_t k) {
+  std::uint64_t rule_entries = 0;
+  for (std::uint64_t i = 0; i < k && rule_entries <= (1ull << 40); ++i)
+    rule_entries += std::uint64_t{states} * sc.fixed_count(static_cast<std::uint32_t>(i % sc.period()));
+  return mul_sat(rule_entries, 4);
+}
 
-Induction induction(const Model& model, const Product& p, const Property& prop, const Mask& goal,
-                    const Mask& hold, bool maximise, const Limits& limits, const HorizonOptions& horizon) {
+Induction property_detail::induction(const Model& model, const Product& p, const Property& prop, const Mask& goal,
+                                     const Mask& hold, bool maximise, const Limits& limits,
+                                     const HorizonOptions& horizon, const Halo* halo) {
   const Schedule& sc = model.schedule;
   const std::uint64_t k = *prop.step_bound, N = p.nodes();
   auto phase_nodes = [&](std::uint64_t i) { return p.offset[i % p.period + 1] - p.offset[i % p.period]; };
-  std::uint64_t rule_entries = 0;
-  for (std::uint64_t i = 0; i < k && rule_entries <= (1ull << 40); ++i)
-    rule_entries += std::uint64_t{p.states} * sc.fixed_count(static_cast<std::uint32_t>(i % p.period));
   std::uint64_t value_entries = 0;
   for (std::uint64_t i = 0; horizon.keep_values && i <= k && value_entries <= (1ull << 40); ++i)
     value_entries += phase_nodes(i);
   check_memory(horizon.keep_values ? "the property's decision rules and values (one per step)"
                                    : "the property's decision rules (one per step)",
-               add_sat(mul_sat(rule_entries, 4), mul_sat(value_entries, 8)), limits.memory_bytes());
+               add_sat(rule_bytes(sc, p.states, k), mul_sat(value_entries, 8)), limits.memory_bytes());
   const bool reward = prop.measure == Measure::reward;
   const auto& gs = p.M.group_start();
   const auto& rs = p.M.row_start();
@@ -287,8 +288,10 @@ Induction induction(const Model& model, const Product& p, const Property& prop, 
   const auto& val = p.M.value();
   std::vector<double> next(N), cur(N);
   Mask decided;
-  for (std::uint64_t v = 0; v < N; ++v)
-    next[v] = reward ? (horizon.terminal.empty() ? 0.0 : horizon.terminal[p.state[v]]) : (goal[v] ? 1.0 : 0.0);
+  for (std::uint64_t v = 0; v < N; ++v)  // a ghost's value comes from its owner
+    next[v] = p.ghost(v) ? 0.0
+              : reward   ? (horizon.terminal.empty() ? 0.0 : horizon.terminal[p.state[v]])
+                         : (goal[v] ? 1.0 : 0.0);
   Induction out;
   out.steps.actions.resize(k);
   const PeriodicPolicy base = available_initial_policy(model);
@@ -303,10 +306,15 @@ Induction induction(const Model& model, const Product& p, const Property& prop, 
   for (std::uint64_t i = k; i-- > 0;) {
     if (limits.stop && limits.stop->load()) throw Interrupted();
     const std::uint32_t t = static_cast<std::uint32_t>(i % p.period), X = sc.fixed_count(t);
+    if (halo) {  // step i reads step i + 1's values, of phase u, the ghosts' from their owners
+      const std::uint32_t u = (t + 1) % p.period;
+      halo->exchange(u, std::span<double>(next.data() + p.offset[u], p.offset[u + 1] - p.offset[u]));
+    }
     auto& rule = out.steps.actions[i];
     rule = base.actions[t];  // what no node decides: pi^0's (available) entry
     decided.assign(rule.size(), 0);
     for (std::uint64_t v = p.offset[t]; v < p.offset[t + 1]; ++v) {
+      if (p.ghost(v)) continue;  // another rank's
       const std::uint64_t e = std::uint64_t{p.state[v]} * X + p.fixed[v];
       if (!reward && (goal[v] || !hold[v])) { cur[v] = goal[v] ? 1.0 : 0.0; continue; }
       double opt = maximise ? -kInf : kInf;
@@ -332,14 +340,15 @@ Induction induction(const Model& model, const Product& p, const Property& prop, 
   return out;
 }
 
-PeriodicPolicy policy_of(const Model& model, const Product& p, const NodeValues& nv) {
+PeriodicPolicy property_detail::policy_of(const Model& model, const Product& p, const std::vector<std::uint64_t>& choice) {
   const Schedule& sc = model.schedule;
   PeriodicPolicy pi = available_initial_policy(model);
   for (std::uint32_t t = 0; t < p.period; ++t) {
     const std::uint32_t X = sc.fixed_count(t);
     Mask decided(pi.actions[t].size(), 0);
     for (std::uint64_t v = p.offset[t]; v < p.offset[t + 1]; ++v) {
-      const std::uint64_t e = std::uint64_t{p.state[v]} * X + p.fixed[v], r = nv.choice[v];
+      if (p.ghost(v)) continue;  // another rank's
+      const std::uint64_t e = std::uint64_t{p.state[v]} * X + p.fixed[v], r = choice[v];
       if (r == kNoRow || decided[e]) continue;  // a triple's first node decides
       decided[e] = 1;
       pi.actions[t][e] = p.action[r];
@@ -347,6 +356,8 @@ PeriodicPolicy policy_of(const Model& model, const Product& p, const NodeValues&
   }
   return pi;
 }
+
+namespace {
 
 void check_rewards(const Model& model, const Property& prop) {
   for (std::uint64_t r = 0; r < model.reward.size(); ++r)
@@ -377,8 +388,36 @@ void check_horizon(const Model& model, const Property& prop, const HorizonOption
                                               model.states[s], h.terminal[s]));
 }
 
-// Everything about the input, before anything large is built.
-void admit_property(const Model& model, const Property& prop, const HorizonOptions& horizon) {
+}  // namespace
+
+void property_detail::summarise(const std::vector<double>& initial, const std::vector<double>& lo,
+                                const std::vector<double>& hi, Status status, std::uint64_t sweeps, double tolerance,
+                                PropertyResult& res) {
+  const std::size_t S = initial.size();
+  res.values.resize(S), res.lower_values.resize(S), res.upper_values.resize(S);
+  res.result = res.lower = res.upper = 0.0;
+  double width = 0.0;
+  bool infinite = false;
+  for (std::size_t s = 0; s < S; ++s) {
+    res.lower_values[s] = lo[s], res.upper_values[s] = hi[s];
+    res.values[s] = std::isinf(lo[s]) ? kInf : lo[s] + 0.5 * (hi[s] - lo[s]);
+    if (!std::isinf(lo[s])) width = std::max(width, hi[s] - lo[s]);
+    if (initial[s] > 0) {
+      infinite = infinite || std::isinf(lo[s]);
+      res.result += initial[s] * res.values[s];
+      res.lower += initial[s] * lo[s];
+      res.upper += initial[s] * hi[s];
+    }
+  }
+  if (infinite) res.result = res.lower = res.upper = kInf;
+  res.outcome.status = status;
+  if (status == Status::converged && width > tolerance) res.outcome.status = Status::iteration_limit;
+  res.outcome.error_bound = width;
+  res.outcome.iterations = sweeps;
+  res.outcome.sweeps = sweeps;
+}
+
+void property_detail::admit_property(const Model& model, const Property& prop, const HorizonOptions& horizon) {
   (void)satisfying_states(model, prop.goal);  // an unknown label is refused here
   (void)satisfying_states(model, prop.hold);
   if (prop.direction == Direction::unique && model.num_actions() > 1)
@@ -391,6 +430,8 @@ void admit_property(const Model& model, const Property& prop, const HorizonOptio
   if (prop.measure == Measure::reward && prop.path == PathOperator::eventually) check_rewards(model, prop);
   check_horizon(model, prop, horizon);
 }
+
+namespace {
 
 // own_product: p is build_product's (one node per (t, s, x)), so its chain is the policy's.
 PropertyResult solve_on(const Model& model, const Property& prop, const Product& p, const PropertyOptions& options,
@@ -420,7 +461,7 @@ PropertyResult solve_on(const Model& model, const Property& prop, const Product&
     if (prop.path == PathOperator::long_run) nv = long_run(p, maximise, limits);
     else if (prop.measure == Measure::reward) nv = reach_reward(p, goal, maximise, limits);
     else nv = reach(p, goal, hold, maximise, limits);
-    res.policy = policy_of(model, p, nv);
+    res.policy = policy_of(model, p, nv.choice);
     if (prop.path == PathOperator::long_run && own_product) {
       ChainBias b = chain_bias(p, nv.choice, p.start[0], limits.memory_bytes());
       res.recurrent_classes = b.recurrent_classes;
@@ -430,28 +471,9 @@ PropertyResult solve_on(const Model& model, const Property& prop, const Product&
     }
   }
 
-  const std::uint32_t S = model.num_states();
-  res.values.resize(S), res.lower_values.resize(S), res.upper_values.resize(S);
-  double width = 0.0;
-  bool infinite = false;
-  for (std::uint32_t s = 0; s < S; ++s) {
-    const double lo = nv.lo[p.start[s]], hi = nv.hi[p.start[s]];
-    res.lower_values[s] = lo, res.upper_values[s] = hi;
-    res.values[s] = std::isinf(lo) ? kInf : lo + 0.5 * (hi - lo);
-    if (!std::isinf(lo)) width = std::max(width, hi - lo);
-    if (model.initial[s] > 0) {
-      infinite = infinite || std::isinf(lo);
-      res.result += model.initial[s] * res.values[s];
-      res.lower += model.initial[s] * lo;
-      res.upper += model.initial[s] * hi;
-    }
-  }
-  if (infinite) res.result = res.lower = res.upper = kInf;
-  res.outcome.status = nv.status;
-  if (nv.status == Status::converged && width > limits.tolerance) res.outcome.status = Status::iteration_limit;
-  res.outcome.error_bound = width;
-  res.outcome.iterations = nv.sweeps;
-  res.outcome.sweeps = nv.sweeps;
+  std::vector<double> lo(model.num_states()), hi(model.num_states());
+  for (std::uint32_t s = 0; s < model.num_states(); ++s) lo[s] = nv.lo[p.start[s]], hi[s] = nv.hi[p.start[s]];
+  summarise(model.initial, lo, hi, nv.status, nv.sweeps, limits.tolerance, res);
   res.outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

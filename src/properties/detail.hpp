@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include "apsolve/model.hpp"
@@ -21,8 +22,11 @@ using Mask = std::vector<char>;  // one byte per node (or row)
 // mod L, a)), so an unavailable pair is no row at all. Zero-probability entries are dropped.
 // Any PropertyMdp becomes one (finish_product): nodes in phase order, offset[t] the first of
 // phase t; the augmented baseline's nodes (t, s, prev) share (t, s, x) with each other.
+// A rank's product (src/mpi) is built on its slice with columns = owned + ghost states: the
+// nodes of states >= `states` are ghosts, without rows, whose values a Halo fills.
 struct Product {
   std::uint32_t period = 1, states = 0;
+  std::uint32_t columns = 0;           // states plus ghost states (no ghosts: = states)
   std::vector<std::uint64_t> offset;   // L + 1
   std::vector<std::uint32_t> state;    // per node
   std::vector<std::uint32_t> fixed;    // per node: its fixed part x at its phase
@@ -36,17 +40,58 @@ struct Product {
   std::vector<std::uint64_t> pred_row;
 
   std::uint64_t nodes() const { return M.num_states(); }
+  bool ghost(std::uint64_t node) const { return state[node] >= states; }
   std::uint64_t rows() const { return M.num_rows(); }
   std::uint32_t phase_of(std::uint64_t node) const;
 };
-std::uint64_t product_bytes(const Model& model);
-Product build_product(const Model& model, const Limits& limits);
+// columns (0: the model's states): the successor states' range; columns > |S| adds the ghost
+// nodes (columns - |S| states, their nodes laid out as the owned ones, phase by phase), so that
+// phase t's nodes are a table of columns * X_t values with the ghost rows last, the layout of a
+// rank's value table W_t (docs/mpi.md).
+std::uint64_t product_bytes(const Model& model, std::uint32_t columns = 0);
+Product build_product(const Model& model, const Limits& limits, std::uint32_t columns = 0);
 // Checks the layout of `mdp` (properties.hpp) and adds the offsets and predecessor lists
-// (threads: those that prefault their big arrays, big_memory.hpp).
-Product finish_product(const Model& model, PropertyMdp mdp, unsigned threads);
+// (threads: those that prefault their big arrays, big_memory.hpp). Nodes of states >= |S| (up
+// to columns) are ghosts and have no rows.
+Product finish_product(const Model& model, PropertyMdp mdp, unsigned threads, std::uint32_t columns = 0);
 
-// Node masks lifted from state masks.
+// Node masks lifted from state masks (ghost nodes: 0).
 Mask lift(const Product& p, const std::vector<char>& state_mask);
+
+// The values of other ranks' nodes: exchange(t, block) fills the ghost rows of phase t's block
+// of a node vector (columns * X_t values) from their owners. The serial solvers pass none.
+struct Halo {
+  virtual ~Halo() = default;
+  virtual void exchange(std::uint32_t t, std::span<double> block) const = 0;
+};
+
+// Everything about the input, before anything large is built (InputError / PropertyError).
+void admit_property(const Model& model, const Property& prop, const HorizonOptions& horizon);
+// The per-state fields of `res` (values the middle of [lo, hi]) and result, lower, upper (their
+// sums weighted by the initial distribution; +inf when any is), the outcome's status (converged
+// only when every width <= tolerance), error bound (the largest finite width) and sweeps.
+void summarise(const std::vector<double>& initial, const std::vector<double>& lo, const std::vector<double>& hi,
+               Status status, std::uint64_t sweeps, double tolerance, PropertyResult& res);
+// A row of node v none of whose successors is in `set` (kNoRow: none).
+std::uint64_t row_avoiding(const Product& p, std::uint64_t v, const Mask& set);
+// The L-periodic policy of one product row per node (kNoRow: pi^0's available entry); a
+// triple's first node decides; ghost nodes decide nothing.
+PeriodicPolicy policy_of(const Model& model, const Product& p, const std::vector<std::uint64_t>& choice);
+// pi^0 made executable under the model's mask: the entries no node decides.
+PeriodicPolicy available_initial_policy(const Model& model);
+
+// Bounded properties: backward induction over the steps k-1 .. 0, phase i mod L at step i, on
+// the owned nodes; with a halo, the ghost rows of step i + 1's phase are exchanged before step i.
+struct Induction {
+  std::vector<double> values;  // per node, at step 0 (phase-0 nodes meaningful)
+  StepPolicy steps;
+  std::vector<std::vector<double>> step_values;  // horizon.keep_values: steps 0 .. k
+};
+// The bytes of k decision rules over `states` states (one per step, phase i mod L).
+std::uint64_t rule_bytes(const Schedule& sc, std::uint32_t states, std::uint64_t k);
+Induction induction(const Model& model, const Product& p, const Property& prop, const Mask& goal,
+                    const Mask& hold, bool maximise, const Limits& limits, const HorizonOptions& horizon,
+                    const Halo* halo = nullptr);
 
 // Backward searches from `target` through `allowed` nodes. exists: some row reaches the set
 // with positive probability; forall: every row does. `row_ok` (empty: all) restricts the rows

@@ -21,9 +21,9 @@ std::uint32_t Product::phase_of(std::uint64_t node) const {
   return static_cast<std::uint32_t>(std::upper_bound(offset.begin(), offset.end(), node) - offset.begin() - 1);
 }
 
-std::uint64_t product_bytes(const Model& model) {
+std::uint64_t product_bytes(const Model& model, std::uint32_t columns) {
   const Schedule& sc = model.schedule;
-  const std::uint64_t nodes = TableLayout(sc, model.num_states()).entries();  // saturating
+  const std::uint64_t nodes = TableLayout(sc, std::max(columns, model.num_states())).entries();  // saturating
   std::uint64_t rows = mul_sat(mul_sat(sc.period(), model.num_states()), sc.num_actions());
   std::uint64_t entries = mul_sat(sc.period(), model.transitions.nnz());
   if (model.has_mask() && nodes < (1ull << 32)) {  // a released hold has up to |A| rows: count them
@@ -43,13 +43,14 @@ std::uint64_t product_bytes(const Model& model) {
                  mul_sat(entries, 4 + 8 + 8 + 12));
 }
 
-Product build_product(const Model& model, const Limits& limits) {
-  check_memory("the property's product MDP (phase, state, held values)", product_bytes(model),
+Product build_product(const Model& model, const Limits& limits, std::uint32_t columns) {
+  check_memory("the property's product MDP (phase, state, held values)", product_bytes(model, columns),
                limits.memory_bytes());
   const Schedule& sc = model.schedule;
   const TransitionMatrix& P = model.transitions;
   const std::uint32_t L = sc.period(), S = model.num_states();
-  const TableLayout layout(sc, S);  // the product's nodes are the phase tables' entries
+  columns = std::max(columns, S);
+  const TableLayout layout(sc, columns);  // the product's nodes are the phase tables' entries
   const std::uint64_t N = layout.entries();
   if (N >= kNone) throw ResourceError("the property's product has more than 2^32 - 1 nodes");
   PropertyMdp mdp;
@@ -74,10 +75,14 @@ Product build_product(const Model& model, const Limits& limits) {
   std::vector<std::uint32_t> actions;
   for (std::uint32_t t = 0; t < L; ++t) {
     const std::uint32_t u = (t + 1) % L, X = sc.fixed_count(t), Xn = sc.fixed_count(u);
-    for (std::uint32_t s = 0; s < S; ++s)
+    for (std::uint32_t s = 0; s < columns; ++s)
       for (std::uint32_t x = 0; x < X; ++x) {
         const std::uint64_t node = layout.offset(t) + std::uint64_t{s} * X + x;
         mdp.phase[node] = t, mdp.state[node] = s, mdp.fixed[node] = x;
+        if (s >= S) {  // a ghost: another rank's node, no rows here
+          a.group_start.push_back(a.row_start.size() - 1);
+          continue;
+        }
         candidates(model, t, s, x, actions);  // the persistence rule under a mask
         for (const std::uint32_t act : actions) {
           const std::uint64_t r = model.row(s, act), xn = sc.fixed_part(u, act);
@@ -98,14 +103,15 @@ Product build_product(const Model& model, const Limits& limits) {
   a.column.resize(k), a.value.resize(k);
   // Dropping zeros keeps each row stochastic; the successors stay distinct and in range.
   mdp.transitions = TransitionMatrix::from_checked_arrays(std::move(a));
-  return finish_product(model, std::move(mdp), threads);
+  return finish_product(model, std::move(mdp), threads, columns);
 }
 
-Product finish_product(const Model& model, PropertyMdp mdp, unsigned threads) {
+Product finish_product(const Model& model, PropertyMdp mdp, unsigned threads, std::uint32_t columns) {
   const Schedule& sc = model.schedule;
   Product p;
   p.period = sc.period();
   p.states = model.num_states();
+  p.columns = std::max(columns, p.states);
   p.M = std::move(mdp.transitions);
   p.reward = std::move(mdp.reward);
   p.state = std::move(mdp.phase);  // checked below, then replaced by the states
@@ -123,8 +129,9 @@ Product finish_product(const Model& model, PropertyMdp mdp, unsigned threads) {
   for (std::uint64_t v = 0; v < N; ++v) {
     const std::uint32_t t = p.state[v];
     if (t >= p.period || (v > 0 && t < p.state[v - 1])) bad("nodes are not in phase order");
-    if (mdp.state[v] >= p.states || mdp.fixed[v] >= sc.fixed_count(t)) bad("a node's state or fixed part does not fit its phase");
-    candidates(model, t, mdp.state[v], mdp.fixed[v], actions);
+    if (mdp.state[v] >= p.columns || mdp.fixed[v] >= sc.fixed_count(t)) bad("a node's state or fixed part does not fit its phase");
+    if (mdp.state[v] >= p.states) actions.clear();  // a ghost has no rows
+    else candidates(model, t, mdp.state[v], mdp.fixed[v], actions);
     if (gs[v + 1] - gs[v] != actions.size()) bad("a node's rows are not its candidates");
     p.action.insert(p.action.end(), actions.begin(), actions.end());
     ++p.offset[t + 1];
@@ -152,7 +159,7 @@ Product finish_product(const Model& model, PropertyMdp mdp, unsigned threads) {
 
 Mask lift(const Product& p, const std::vector<char>& state_mask) {
   Mask m(p.nodes());
-  for (std::uint64_t v = 0; v < p.nodes(); ++v) m[v] = state_mask[p.state[v]];
+  for (std::uint64_t v = 0; v < p.nodes(); ++v) m[v] = !p.ghost(v) && state_mask[p.state[v]];
   return m;
 }
 

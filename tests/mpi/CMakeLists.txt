@@ -1,6 +1,7 @@
 # The distributed engine's tests: the doctest suites under mpirun with 1, 2 and 3 ranks, and the
 # apsolve-mpi command line against apsolve.
-add_executable(apsolve_mpi_tests main.cpp test_partition.cpp test_slice_reader.cpp test_agreement.cpp test_failure.cpp)
+add_executable(apsolve_mpi_tests main.cpp test_partition.cpp test_slice_reader.cpp test_agreement.cpp test_failure.cpp
+                                 test_properties.cpp)
 target_link_libraries(apsolve_mpi_tests PRIVATE apsolve_mpi apsolve_reference doctest::doctest fmt::fmt apsolve_warnings)
 target_compile_definitions(apsolve_mpi_tests PRIVATE APSOLVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Open MPI refuses to run as root without these (CI containers run as root).
@@ -22,4 +23,8 @@ if(APSOLVE_BUILD_TOOLS)
                                           ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE} ${part})
     set_tests_properties(mpi_cli_${part} PROPERTIES ENVIRONMENT "${APSOLVE_MPI_ENV}" LABELS mpi TIMEOUT 180)
   endforeach()
+  # apsolve-mpi --property against apsolve --property (the step-bounded ones; the rest refused).
+  add_test(NAME mpi_cli_properties COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_properties.sh ${PROJECT_BINARY_DIR}/bin
+                                           ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi_cli_properties PROPERTIES ENVIRONMENT "${APSOLVE_MPI_ENV}" LABELS mpi TIMEOUT 300)
 endif()

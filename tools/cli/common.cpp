@@ -240,6 +240,13 @@ std::string evaluation_label(const Answer& a, const Request& request) {
   return fmt::format(" (evaluation: {})", to_string(a.evaluation.method));
 }
 
+void print_property_status(const PropertyResult& r) {
+  auto number = [](double v) { return std::isinf(v) ? std::string("inf") : fmt::format("{:.10g}", v); };
+  fmt::print("status      {} after {} sweep(s), {:.3f} s (product: {} nodes, {} rows)\n",
+             to_string(r.outcome.status), r.outcome.iterations, r.outcome.seconds, r.product_nodes, r.product_rows);
+  fmt::print("result      {}   certified enclosure [{}, {}]\n", number(r.result), number(r.lower), number(r.upper));
+}
+
 void print_solve_status(const Answer& a) {
   const Outcome& o = a.outcome;
   fmt::print("status      {} after {} iteration(s), {} sweep(s), {:.3f} s "

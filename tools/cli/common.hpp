@@ -105,6 +105,8 @@ private:
 std::string evaluation_label(const Answer& answer, const Request& request);
 // The status and objective lines of an AP-PI or AP-VI summary.
 void print_solve_status(const Answer& answer);
+// The status, result and (bounded) policy lines of a property's summary (apsolve, apsolve-mpi).
+void print_property_status(const PropertyResult& r);
 
 // --report FILE.html: the solution's page, naming the model file (compare rows: `compare`).
 void write_solution_report(const Model& model, const Solution& solution, const std::string& model_path,

@@ -17,6 +17,7 @@
 
 #include "apsolve/mpi/partition.hpp"
 #include "apsolve/operators.hpp"
+#include "apsolve/properties.hpp"
 #include "apsolve/solvers.hpp"
 
 namespace apsolve::mpi {
@@ -31,6 +32,17 @@ struct Failure {
   std::string message;
 };
 std::optional<int> agree_on_failure(MPI_Comm comm, const std::optional<Failure>& mine);
+// Thrown on every rank by a collective call whose agree_on_failure reported a failure (rank 0
+// has printed the message); status is the exit status to return.
+class ReportedFailure : public std::exception {
+public:
+  explicit ReportedFailure(int status) : status_(status) {}
+  int status() const noexcept { return status_; }
+  const char* what() const noexcept override { return "a failure that rank 0 has reported"; }
+
+private:
+  int status_;
+};
 
 // PetscLayout's contiguous ownership ranges (PETSC_DECIDE) of `states` over `comm`.
 RowRange row_range(MPI_Comm comm, std::uint32_t states);
@@ -105,5 +117,18 @@ private:
 // rank 0 (in the slices' global numbering) and empty elsewhere; the scalars agree on every rank.
 SolveResult solve_ap_pi(const DistributedOperators& ops, const SolveOptions& options);
 SolveResult solve_ap_vi(const DistributedOperators& ops, const SolveOptions& options);
+
+// Properties (src/mpi/distributed_properties.cpp, docs/mpi.md "Properties"). undistributed:
+// why apsolve-mpi does not check `prop` (nullopt: it does: F<=k, U<=k, C<=k; Pmin and P of F
+// and U). check_property: collective, on each rank's product nodes (its states' (t, s, x), with
+// its ghost states' nodes filled by the value tables' exchange): bounded ones by the library's
+// backward induction (one exchange per step), Pmin by the probability-0/1 sets as fixpoints of
+// sweeps (a global "changed" each pass) and interval iteration to a width <= the tolerance. The
+// bad input that check_property refuses serially (labels, P=? with choices, the memory limit)
+// is agreed on and throws ReportedFailure on every rank. The result's per-state fields, step
+// rules and policy are gathered on rank 0 (empty elsewhere); the product sizes on every rank.
+// The horizon options are refused (std::invalid_argument), as is an undistributed property.
+std::optional<std::string> undistributed(const Property& prop);
+PropertyResult check_property(const DistributedOperators& ops, const Property& prop, const PropertyOptions& options);
 
 }  // namespace apsolve::mpi

@@ -1,0 +1,125 @@
+#!/usr/bin/env bash
+# apsolve-mpi --property against apsolve --property under mpirun -n 1, 2, 3: the step-bounded
+# properties (F<=k, U<=k, C<=k, max and min) on Figure 1, random models with labels (L = 2 and
+# L = 6, one with state-dependent choices), as JSON (every rank loads it) and as .fab (every
+# rank reads its range), with --order rcm: the same result, bounds and values to 1e-12 and the
+# same step rules and policy; the written solution accepted by apsolve simulate; the unbounded
+# properties refused with exit 2 naming what is not distributed, bad input exit 2, nothing written.
+set -u
+bin="$1"; src="$2"; mpirun="$3"
+. "$(dirname "${BASH_SOURCE[0]}")/../lib.sh"
+mpi() { local n="$1"; shift; "$mpirun" -n "$n" --oversubscribe "$bin/apsolve-mpi" "$@"; }
+
+# compare SERIAL DISTRIBUTED: the same property solution. Bounded: result, bounds, values to
+# 1e-12, policy and step rules equal. Unbounded: the enclosures overlap, each within the
+# tolerance 1e-6, and the values agree to it.
+compare() {
+  /usr/bin/python3 - "$1" "$2" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+problems = []
+bounded = "step_policy" in a
+if set(a) - set(b) - {"threads"}: problems.append(f"keys missing: {sorted(set(a) - set(b))}")
+for k in ("format", "method", "property", "state_order", "converged") + (("policy", "step_policy") if bounded else ()):
+    if a.get(k) != b.get(k): problems.append(f"{k} differs")
+def gap(x, y): return 0.0 if x == y else abs(x - y)
+tol = 1e-12 if bounded else 1e-6
+if gap(a["result"], b["result"]) > tol: problems.append(f"result {a['result']} vs {b['result']}")
+(al, ah), (bl, bh) = a["bounds"], b["bounds"]
+if bounded and max(gap(al, bl), gap(ah, bh)) > tol: problems.append("bounds differ")
+if not bounded and (bl > ah + 1e-12 or al > bh + 1e-12 or bh - bl > tol): problems.append(f"enclosures {a['bounds']} {b['bounds']}")
+worst = max(gap(a["values"][s], b["values"][s]) for s in a["state_order"])
+if worst > tol: problems.append(f"values differ by {worst}")
+if b.get("ranks") is None: problems.append("no ranks")
+print("; ".join(problems) if problems else f"ok: result {b['result']:.12g}, worst value gap {worst:.2g}")
+sys.exit(1 if problems else 0)
+PY
+}
+
+# Labels for a generated model: goal every 7th state, safe all but every 3rd, as state indices.
+label() {
+  /usr/bin/python3 - "$1" "$2" "${3:-}" <<'PY'
+import json, sys
+doc = json.load(open(sys.argv[1]))
+n = doc["states"] if isinstance(doc["states"], int) else len(doc["states"])
+doc["labels"] = {"goal": [s for s in range(n) if s % 7 == 3], "safe": [s for s in range(n) if s % 3 != 1]}
+if sys.argv[3] == "mask":  # state-dependent choices: about a quarter of the pairs unavailable
+    for rule in doc["transitions"]:
+        s, a = int(rule["state"]), rule["action"]
+        if any(a) and (s * 7 + sum((i + 2) * v for i, v in enumerate(a))) % 4 == 1:
+            rule["next"] = None
+            rule.pop("reward", None)
+json.dump(doc, open(sys.argv[2], "w"))
+PY
+}
+
+"$bin/apgen" -q -o "$tmp/r2.json" random --states 200 --sizes 2,3 --persistence 1,2 --successors 4 --seed 3 || bad "apgen r2"
+"$bin/apgen" -q -o "$tmp/r6.json" random --states 120 --sizes 2,2 --persistence 2,3 --successors 3 --seed 5 || bad "apgen r6"
+label "$tmp/r2.json" "$tmp/rand2.json" || bad "label r2"
+label "$tmp/r6.json" "$tmp/rand6.json" || bad "label r6"
+label "$tmp/r2.json" "$tmp/masked.json" mask || bad "label masked"
+"$bin/apsolve" convert "$tmp/rand6.json" "$tmp/rand6.fab" >/dev/null || bad "convert rand6"
+"$bin/apsolve" convert "$tmp/masked.json" "$tmp/masked.fab" >/dev/null || bad "convert masked"
+
+f1="$src/models/figure1.json"
+props_f1=('Pmax=? [ F<=5 "goal" ]' 'Pmax=? [ F<=6 "goal" ]' 'Pmin=? [ F<=9 "goal" ]' 'Rmax=? [ C<=7 ]' 'Rmin=? [ C<=4 ]'
+          'Pmax=? [ !"deadlock" U<=6 "goal" ]' 'Pmin=? [ F "goal" ]')
+props_r=('Pmax=? [ F<=8 "goal" ]' 'Pmin=? [ F<=5 "goal" | !"safe" ]' 'Pmax=? [ "safe" U<=7 "goal" ]'
+         'Pmin=? [ "safe" U<=4 "goal" ]' 'Rmax=? [ C<=6 ]' 'Rmin=? [ C<=9 ]' 'Pmin=? [ "safe" U "goal" ]'
+         'Pmin=? [ F "goal" | !"safe" ]')
+specs=("1:" "2:" "3:" "3:--order rcm" "2:--order rcm")
+k=0
+run_case() {  # run_case MODEL PROPERTY
+  local model="$1" prop="$2" name spec n opts
+  name="$(basename "$model") $prop"
+  check "apsolve $name" 0 "$bin/apsolve" "$model" -q --threads 1 --property "$prop" -o "$tmp/serial.json"
+  spec="${specs[$((k % 5))]}"; n=${spec%%:*}; opts=${spec#*:}
+  # shellcheck disable=SC2086
+  check "apsolve-mpi -n $n $name $opts" 0 mpi "$n" "$model" -q $opts --property "$prop" -o "$tmp/dist.json"
+  if result=$(compare "$tmp/serial.json" "$tmp/dist.json"); then ok; else bad "-n $n $name $opts: $result"; fi
+  k=$((k + 1))
+}
+for p in "${props_f1[@]}"; do run_case "$f1" "$p"; done
+for model in "$tmp/rand2.json" "$tmp/rand6.fab" "$tmp/masked.json" "$tmp/masked.fab"; do
+  for p in "${props_r[@]}"; do run_case "$model" "$p"; done
+done
+
+# Figure 1 under persistence (2, 3): the goal is certain by step 6, not by step 5 (README).
+check "figure1 F<=6 on 3 ranks" 0 mpi 3 "$f1" --property 'Pmax=? [ F<=6 "goal" ]' -o "$tmp/f1.json"
+contains "figure1 F<=6 result" "$tmp/out" "^result      1   certified enclosure \[1, 1\]"
+contains "figure1 F<=6 product" "$tmp/out" "product: 60 nodes, 96 rows"
+[ "$(grep -c "^result" "$tmp/out")" -eq 1 ] && ok || bad "only rank 0 prints"
+# The written solution is a property solution that apsolve simulates (its step rules).
+check "simulate the distributed solution" 0 "$bin/apsolve" simulate "$f1" "$tmp/f1.json" --episodes 2000 --seed 1
+contains "simulation agrees" "$tmp/out" "exact value inside the 95% interval"
+check "masked C<=6 on 2 ranks" 0 mpi 2 "$tmp/masked.fab" -q --property 'Rmax=? [ C<=6 ]' -o "$tmp/m.json"
+check "simulate the masked solution" 0 "$bin/apsolve" simulate "$tmp/masked.json" "$tmp/m.json" --episodes 2000 --seed 2
+contains "masked simulation agrees" "$tmp/out" "exact value inside the 95% interval"
+check "masked Pmin U on 3 ranks" 0 mpi 3 "$tmp/masked.fab" -q --property 'Pmin=? [ "safe" U "goal" ]' -o "$tmp/u.json"
+check "simulate the unbounded solution" 0 "$bin/apsolve" simulate "$tmp/masked.json" "$tmp/u.json" --episodes 4000 --seed 3
+contains "unbounded simulation agrees" "$tmp/out" "exact value inside the 95% interval"
+check "evaluate the unbounded solution" 0 "$bin/apsolve" evaluate "$tmp/masked.json" "$tmp/u.json" -q
+
+# Refused: the unbounded properties, each naming what is not distributed; bad input.
+for spec in 'Pmax=? [ F "goal" ]:unbounded maximal reachability' 'Pmax=? [ !"deadlock" U "goal" ]:unbounded maximal reachability' \
+            'Rmin=? [ F "goal" ]:expected reward until a goal' 'Rmax=? [ LRA ]:long-run average' \
+            'Rmin=? [ S ]:long-run average'; do
+  p=${spec%%:*}; want=${spec#*:}
+  check "refused $p" 2 mpi 2 "$f1" --property "$p" -o "$tmp/never.json"
+  contains "refusal of $p names it" "$tmp/err" "$want (.*) is not distributed"
+  [ ! -e "$tmp/never.json" ] && ok || bad "output written for refused $p"
+done
+check "unknown label" 2 mpi 3 "$f1" --property 'Pmax=? [ F<=3 "nowhere" ]' -o "$tmp/never.json"
+contains "unknown label message" "$tmp/err" 'at column 15: the model defines no label "nowhere"'
+[ "$(grep -c "error:" "$tmp/err")" -eq 1 ] && ok || bad "one message for the unknown label"
+check "malformed property" 2 mpi 2 "$f1" --property 'Pmax=? [ F<= "goal" ]' -o "$tmp/never.json"
+contains "malformed property message" "$tmp/err" "at column"
+check "P=? with choices" 2 mpi 2 "$tmp/rand2.json" --property 'P=? [ F<=3 "goal" ]' -o "$tmp/never.json"
+contains "P=? message" "$tmp/err" "needs a Markov chain"
+check "property with ap-vi" 2 mpi 2 "$f1" --method ap-vi --property 'Pmax=? [ F<=3 "goal" ]' -o "$tmp/never.json"
+check "property over the memory limit" 2 mpi 2 "$tmp/rand2.json" --memory-limit 200K --property 'Pmax=? [ F<=5000 "goal" ]' \
+  -o "$tmp/never.json"
+contains "memory limit message" "$tmp/err" "decision rules"
+[ ! -e "$tmp/never.json" ] && ok || bad "output written on bad input"
+
+finish "mpi_properties"

@@ -1,0 +1,107 @@
+// mpi::check_property against the independent reference (tests/reference/property_reference.hpp)
+// and against the serial check_property, on Figure 1 and random models with labels (one with
+// state-dependent choices), run under mpirun -n 1, 2 and 3: the bounded properties equal the
+// serial ones to 1e-12 and the reference to 1e-9; Pmin of F and U: the distributed enclosure
+// contains the reference value, meets the tolerance and agrees with the serial one, and the
+// returned policy achieves it (the reference's value of the chain it induces).
+#include <doctest/doctest.h>
+#include <petscsys.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "apsolve/format.hpp"
+#include "apsolve/generators.hpp"
+#include "apsolve/mpi/distributed.hpp"
+#include "apsolve/mpi/partition.hpp"
+#include "apsolve/properties.hpp"
+#include "property_reference.hpp"
+#include "reference.hpp"
+
+using namespace apsolve;
+
+namespace {
+
+Model labelled(Model m) {
+  Label goal{"goal", {}}, safe{"safe", {}};
+  for (std::uint32_t s = 0; s < m.num_states(); ++s) {
+    if (s % 7 == 3) goal.states.push_back(s);
+    if (s % 3 != 1) safe.states.push_back(s);
+  }
+  m.labels = {goal, safe};
+  return m;
+}
+
+Model random_labelled(std::uint32_t states, std::vector<std::uint32_t> sizes, std::vector<std::uint32_t> c,
+                      std::uint32_t successors, std::uint64_t seed) {
+  RandomOptions o;
+  o.states = states, o.sizes = std::move(sizes), o.persistence = std::move(c);
+  o.successors = successors, o.seed = seed, o.uniform_initial = true;
+  return labelled(make_random(o));
+}
+
+}  // namespace
+
+TEST_CASE("distributed properties agree with the reference and the serial check") {
+  int rank = 0;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  const Model models[] = {load_model(std::string(APSOLVE_SOURCE_DIR) + "/models/figure1.json"),
+                          random_labelled(60, {2, 3}, {1, 2}, 3, 5),
+                          random_labelled(45, {2, 2}, {2, 3}, 2, 8),
+                          ref::with_random_mask(random_labelled(60, {2, 3}, {1, 2}, 3, 5), 0.4, 11)};
+  const char* bounded[] = {"Pmax=? [ F<=6 \"goal\" ]", "Pmin=? [ F<=7 \"goal\" ]", "Rmax=? [ C<=5 ]",
+                           "Rmin=? [ C<=4 ]"};
+  const char* unbounded[] = {"Pmin=? [ F \"goal\" ]", "Pmin=? [ !\"deadlock\" U \"goal\" ]"};
+  const char* labelled_only[] = {"Pmax=? [ \"safe\" U<=5 \"goal\" ]", "Pmin=? [ \"safe\" U \"goal\" ]",
+                                 "Pmin=? [ F \"goal\" | !\"safe\" ]"};
+  int checked = 0;
+  for (const Model& model : models) {
+    const mpi::RowRange g = mpi::row_range(PETSC_COMM_WORLD, model.num_states());
+    const mpi::DistributedOperators ops(PETSC_COMM_WORLD, mpi::slice_rows(model, g.first, g.count), model.num_states(), 1);
+    std::vector<std::string> props(std::begin(bounded), std::end(bounded));
+    props.insert(props.end(), std::begin(unbounded), std::end(unbounded));
+    if (model.labels.size() > 1) props.insert(props.end(), std::begin(labelled_only), std::end(labelled_only));
+    for (const std::string& text : props) {
+      CAPTURE(model.name);
+      CAPTURE(text);
+      const Property prop = parse_property(text);
+      PropertyOptions o;
+      o.limits.threads = 1;
+      const PropertyResult d = mpi::check_property(ops, prop, o);
+      if (rank != 0) continue;
+      const PropertyResult s = check_property(model, prop, o);
+      const std::vector<char> goal = satisfying_states(model, prop.goal), hold = satisfying_states(model, prop.hold);
+      const bool maximise = prop.direction == Direction::max;
+      const bool reward = prop.measure == Measure::reward;
+      CHECK(d.outcome.converged());
+      CHECK(d.product_nodes == s.product_nodes);
+      CHECK(d.product_rows == s.product_rows);
+      if (prop.bounded()) {
+        const ref::PropertyValues r = ref::bounded(model, reward ? std::vector<char>(model.num_states(), 1) : hold, goal,
+                                                   static_cast<std::uint32_t>(*prop.step_bound), reward, maximise);
+        CHECK(std::abs(d.result - s.result) <= 1e-12);
+        for (std::uint32_t st = 0; st < model.num_states(); ++st) {
+          CHECK(std::abs(d.values[st] - s.values[st]) <= 1e-12);
+          CHECK(std::abs(d.values[st] - r.values[st]) <= 1e-9);
+        }
+        CHECK(d.steps.actions == s.steps.actions);
+        CHECK(d.policy.actions == s.policy.actions);
+      } else {
+        const ref::PropertyValues r = ref::reach_probability(model, hold, goal, false);
+        const std::vector<double> achieved = ref::policy_reach_probability(model, d.policy, hold, goal);
+        CHECK(d.outcome.error_bound <= o.limits.tolerance);
+        for (std::uint32_t st = 0; st < model.num_states(); ++st) {
+          CHECK(d.lower_values[st] <= r.values[st] + 1e-12);
+          CHECK(r.values[st] <= d.upper_values[st] + 1e-12);
+          CHECK(s.lower_values[st] <= r.values[st] + 1e-12);
+          CHECK(r.values[st] <= s.upper_values[st] + 1e-12);
+          CHECK(std::abs(d.values[st] - s.values[st]) <= o.limits.tolerance);
+          CHECK(std::abs(achieved[st] - r.values[st]) <= 1e-5);
+        }
+      }
+      ++checked;
+    }
+  }
+  if (rank == 0) CHECK(checked == 4 * 6 + 3 * 3);
+}
