@@ -80,6 +80,11 @@ run_case() {  # run_case MODEL PROPERTY
   k=$((k + 1))
 }
 for p in "${props_f1[@]}"; do run_case "$f1" "$p"; done
+# A Markov chain's P=? (min and max agree; the min route, no end components to collapse).
+"$bin/apsolve" convert "$src/tests/explicit/walk.tra" --labels "$src/tests/explicit/walk.lab" "$tmp/walk.fab" >/dev/null ||
+  bad "convert walk"
+run_case "$tmp/walk.fab" 'P=? [ F "goal" ]'
+run_case "$tmp/walk.fab" 'P=? [ !"deadlock" U "goal" ]' 
 for model in "$tmp/rand2.json" "$tmp/rand6.fab" "$tmp/masked.json" "$tmp/masked.fab"; do
   for p in "${props_r[@]}"; do run_case "$model" "$p"; done
 done
