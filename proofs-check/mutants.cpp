@@ -59,10 +59,23 @@ SweepStats improve_by(const PhaseOperators& ops, std::uint32_t t, const ValueTab
   return st;
 }
 
+// AP-PI's fused pass with a faulty choice: the mutant's improve_phase, then the true write of
+// the max (optimal_phase reads the same table, so this is the fused phase of that choice).
+SweepStats improve_then_write(const PhaseOperators& ops, std::uint32_t t, ValueTables& W, PeriodicPolicy& pi,
+                              double tie, PhaseOperators::Workspace& ws) {
+  SweepStats st = ops.improve_phase(t, W, pi, tie, true, ws);
+  st.change = ops.optimal_phase(t, W, ws).change;
+  return st;
+}
+
 // The maximum of Eq. 8 taken over all |A| joint actions instead of the free factors only.
 class ImproveAllFactors final : public PhaseOperators {
 public:
   using PhaseOperators::PhaseOperators;
+  SweepStats improve_optimal_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie,
+                                   Workspace& ws) const override {
+    return improve_then_write(*this, t, W, pi, tie, ws);
+  }
   SweepStats improve_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi, double tie,
                            bool keep_incumbent, Workspace&) const override {
     const std::uint32_t A = model().num_actions();
@@ -79,6 +92,10 @@ public:
 class ImproveArgmin final : public PhaseOperators {
 public:
   using PhaseOperators::PhaseOperators;
+  SweepStats improve_optimal_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie,
+                                   Workspace& ws) const override {
+    return improve_then_write(*this, t, W, pi, tie, ws);
+  }
   SweepStats improve_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi, double,
                            bool, Workspace&) const override {
     const PhaseTables& cur = phase_tables(t);

@@ -339,25 +339,31 @@ void theorem2(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally& t
   const std::uint32_t L = m.period();
   const double g = m.discount;
   std::vector<double> Q1, Q2;
-  for (int start = 0; start < 2; ++start) {
+  for (int start = 0; start < 4; ++start) {
+    const bool fused = start % 2 == 1;  // AP-PI's pass, or improve_phase over one W (AP-VI's greedy step)
     PeriodicPolicy pi = ref::random_policy(m, d, rng);
     ValueTables W;
     auto step = evaluate(ops, pi, W, apsolve::Evaluation::direct, 1e-11, tally);
     for (int iteration = 0; iteration < 4; ++iteration) {
+      // AP-PI's improvement pass (improve_optimal_phase, t = L-1 .. 0): it writes U = G* W and
+      // phase t chooses for T_t R_{t+1}, R the tables it read (W_0, then the pass's U_1 ..).
       PeriodicPolicy next = pi;
+      ValueTables R = W;
       std::uint64_t changed = 0;
-      for (std::uint32_t t = 0; t < L; ++t) changed += ops.improve_phase(t, W, next, 0.0).changed;
+      for (std::uint32_t t = L; t-- > 0;)
+        changed += (fused ? ops.improve_optimal_phase(t, R, next, 0.0) : ops.improve_phase(t, W, next, 0.0)).changed;
+      std::copy(W[0].begin(), W[0].end(), R[0].begin());
       tally.count("improvement steps");
-      // Eq. 8 by the reference: each new entry is greedy for T_t W_{t+1}; gain[t][i] is what it
-      // promises over the incumbent (0 where the incumbent was greedy).
+      // Eq. 8 by the reference: each new entry is greedy for T_t R_{t+1}; gain[t][i] is what it
+      // promises over the incumbent's W (0 where the incumbent was greedy for exact tables).
       std::vector<std::vector<double>> gain(L);
       for (std::uint32_t t = 0; t < L; ++t) {
         const std::uint32_t X = d.fixed_count(t), F = d.free_count(t);
         for (std::uint32_t i = 0; i < W[t].size(); ++i) {
           const std::uint32_t s = i / X, x = i % X;
           double best = -INFINITY;
-          for (std::uint32_t f = 0; f < F; ++f) best = std::max(best, reference_q(m, d, W, t, s, d.compose(t, x, f)));
-          const double got = reference_q(m, d, W, t, s, next.actions[t][i]);
+          for (std::uint32_t f = 0; f < F; ++f) best = std::max(best, reference_q(m, d, R, t, s, d.compose(t, x, f)));
+          const double got = reference_q(m, d, R, t, s, next.actions[t][i]);
           const double allowed = slack(best);
           tally.check(best - got <= allowed, (best - got) / allowed, [&] {
             return fmt::format("step {}: the improved entry ({}, {}) has Q = {:.17g}, the greedy one {:.17g}",
@@ -494,8 +500,11 @@ void complexity(const Model& m, std::mt19937_64& rng, const Context& ctx, Tally&
   const double it = double(pi_r.outcome.iterations), sw = double(pi_r.outcome.sweeps);
   count(double(w.improvement_phases), it * L, true, "AP-PI: L improvement phases per iteration");
   count(double(w.evaluation_phases), sw * L, true, "AP-PI: L evaluation phases per sweep");
-  count(double(w.optimal_phases), (it + 1) * L, false, "AP-PI: at most one certifying cycle per iteration, and the last");
-  count(double(L), double(w.optimal_phases), false, "AP-PI: at least one certifying cycle");
+  // The last improvement pass is the certificate's optimality cycle; certify runs its own only
+  // where the loop ends otherwise.
+  if (pi_r.outcome.converged())
+    count(double(w.optimal_phases), 0.0, true, "AP-PI: converged on its improvement pass's certificate, no cycle of its own");
+  count(double(w.optimal_phases), double(L), false, "AP-PI: at most one certifying cycle");
   count(double(w.optimal_phases % L), 0.0, true, "AP-PI: certifying cycles are whole");
   // Action elimination skips what it proved suboptimal; read and skipped make up the whole.
   count(double(w.improvement_entries + w.eliminated_entries), double(w.improvement_phases) * nnz, true,
@@ -530,7 +539,7 @@ std::vector<Property> operator_properties() {
        Scope::family, corollary1},
       {"Lemma 1", "k-fold T_t...T_{t+k-1} Q equals the expectation over all k-step trajectories",
        Scope::family, lemma1},
-      {"Theorem 2", "improvement (Eq. 8) on exact tables never lowers any W_t or Q_t entry",
+      {"Theorem 2", "improvement (Eq. 8; AP-PI's fused pass and improve_phase) on exact tables never lowers any W_t or Q_t entry",
        Scope::family, theorem2},
       {"Lemma 2", "H*_t is a gamma^L-contraction: ||H* W1 - H* W2|| / ||W1 - W2|| <= gamma^L",
        Scope::family, lemma2},

@@ -2,6 +2,8 @@
 file(GLOB APSOLVE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(apsolve_tests main.cpp ${APSOLVE_TEST_SOURCES})
 target_link_libraries(apsolve_tests PRIVATE apsolve apsolve_reference doctest::doctest fmt::fmt Eigen3::Eigen apsolve_warnings)
+# The solver loops (src/solvers/loops.hpp) are header templates: test_improvement_pass drives them.
+target_include_directories(apsolve_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(apsolve_tests PRIVATE
   APSOLVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   APSOLVE_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -231,7 +231,10 @@ TEST_CASE("the simulation's returns are drawn as their histogram with the exact 
 }
 
 TEST_CASE("the convergence is drawn per evaluation cycle too, where cycles and iterations differ") {
-  const Model m = make_figure1();
+  // Figure 1's chain is evaluated in one cycle per iteration; a random model needs several.
+  RandomOptions ro;
+  ro.states = 200;
+  const Model m = make_random(ro);
   SolveOptions o;
   o.evaluation = Evaluation::sweeps;
   const SolveResult r = solve_ap_pi(m, o);

@@ -93,6 +93,7 @@ struct Elimination {
   // ahead, which another thread may be deciding).
   std::vector<std::uint8_t> fresh;
   std::vector<double> last_tie;  // NaN: no pass yet
+  bool any_eliminated = false;   // some candidate's bit is set (settle_elimination)
   ValueTables previous;
   bool enabled() const { return bytes_per_state != 0; }
 };
@@ -174,6 +175,13 @@ public:
   // `change` the range of max_free Q_t - W_t (what an optimality backup would change).
   virtual SweepStats improve_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi,
                                    double tie, bool keep_incumbent, Workspace& ws) const;
+  // improve_phase (incumbent kept) and optimal_phase in one reduction: pi_t from Q_t = T_t W_{t+1}
+  // as improve_phase chooses it, then W_t <- max_free Q_t as optimal_phase writes it (with
+  // L = 1 both read the snapshot of W_0). Called for t = L-1, ..., 0 it is AP-PI's improvement
+  // pass and an optimality cycle at once (docs/algorithms.md, "The improvement pass"): phase
+  // 0's `change` is then optimal_cycle's, G* W_0 - W_0. Elimination as in improve_phase.
+  virtual SweepStats improve_optimal_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie,
+                                           Workspace& ws) const;
   // Action elimination for the improve_phase calls made with `ws` (docs/algorithms.md): a
   // pass skips the rows of the candidates proved never optimal and of those proved not to be
   // its own max or choice (the incumbent's row is always read: the pass's result is the full
@@ -181,9 +189,11 @@ public:
   // after the pass over all phases eliminates those the pass proved. optimal_phase never eliminates anything.
   void enable_elimination(Workspace& ws) const;
   // The gap below the best Q_t(s, .) beyond which a candidate is never optimal, from the
-  // enclosure of W* - W that one improvement pass over all phases gives: `delta` is the range
-  // of max_free Q_t - W_t over every phase and entry (SweepStats::change of improve_phase),
-  // `table_bound` the evaluation's bound on |W - W^pi|, `rounding` rounding_allowance(max |W|).
+  // enclosure of W* - Y that one improvement pass over all phases gives, Y the tables its
+  // phases read: `delta` is the range of max_free Q_t - Y_t over every phase and entry (for
+  // the fused pass of improve_optimal_phase, t = L-1 .. 0, phase 0's change: the other phases
+  // wrote what the next one read), `table_bound` the evaluation's bound on |W - W^pi|,
+  // `rounding` rounding_allowance(max |Y|).
   // Virtual: proofs-check's over-eager mutant overrides it.
   virtual double elimination_threshold(const ChangeRange& delta, double table_bound, double rounding) const;
   // How far a candidate's gap below its entry's incumbent can shrink between two passes over
@@ -193,7 +203,8 @@ public:
   // proofs-check's over-eager mutant overrides it.
   virtual double skip_allowance(const ChangeRange& moved, double last_tie, double rounding) const;
   // Eliminates the candidates whose recorded gap (rounded down) exceeds `threshold`, this
-  // pass's elimination_threshold. Returns whether any gap could.
+  // pass's elimination_threshold. Returns whether any candidate is eliminated (by this or an
+  // earlier pass): from then on a pass's maxima skip those rows, so they are not G*'s.
   bool settle_elimination(Workspace& ws, double threshold) const;
   // Eq. 8 as the paper writes it: for every previous action abar (all |A| of them), the max
   // over all |A| proposals a' of Q_t(s, Gamma_{t,abar}(a')): O(|S||A|^2). For benchmarks and
@@ -224,6 +235,10 @@ public:
     Workspace ws = workspace();
     return improve_phase(t, W, pi, tie, keep_incumbent, ws);
   }
+  SweepStats improve_optimal_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie) const {
+    Workspace ws = workspace();
+    return improve_optimal_phase(t, W, pi, tie, ws);
+  }
   SweepStats improve_phase_plain(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi) const {
     Workspace ws = workspace();
     return improve_phase_plain(t, W, pi, ws);
@@ -248,6 +263,10 @@ private:
   template <class EntryFn>
   SweepStats reduce_phase(std::uint32_t t, const double* Wn, Workspace& ws, EntryFn&& entry,
                           const RowSkips* skips = nullptr, std::span<const double> snap = {}) const;
+  // improve_phase's choice backend on reduce_phase; `write` (improve_optimal_phase) adds
+  // optimal_phase's write of the max into W_t.
+  SweepStats choice_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi, double tie, bool keep_incumbent,
+                          Workspace& ws, double* write) const;
 
   const Model* model_;
   unsigned threads_;

@@ -194,9 +194,21 @@ SweepStats DistributedOperators::improve_phase(std::uint32_t t, ValueTables& W, 
   return st;
 }
 
+SweepStats DistributedOperators::improve_optimal_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi,
+                                                       double tie) const {
+  exchange(ops_->next_phase(t), W[ops_->next_phase(t)]);
+  SweepStats st = ops_->improve_optimal_phase(t, W, pi, tie, ws_);
+  st.change = range(st.change);
+  st.changed = sum(st.changed);
+  st.max_gain = max(st.max_gain);
+  return st;
+}
+
 void DistributedOperators::enable_elimination() const { ops_->enable_elimination(ws_); }
 
-void DistributedOperators::settle_elimination(double threshold) const { ops_->settle_elimination(ws_, threshold); }
+bool DistributedOperators::settle_elimination(double threshold) const {
+  return any(ops_->settle_elimination(ws_, threshold));
+}
 
 ChangeRange DistributedOperators::range(const ChangeRange& local) const {
   return ChangeRange{-max(-local.low), max(local.high)};

@@ -30,7 +30,10 @@ public:
   SweepStats improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie, bool keep_incumbent) const {
     return ops_.improve_phase(t, W, pi, tie, keep_incumbent);
   }
-  void settle_elimination(double threshold) const { ops_.settle_elimination(threshold); }
+  SweepStats improve_optimal_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie) const {
+    return ops_.improve_optimal_phase(t, W, pi, tie);
+  }
+  bool settle_elimination(double threshold) const { return ops_.settle_elimination(threshold); }
   bool reports() const { return ops_.rank() == 0; }
 
 private:

@@ -24,6 +24,7 @@ void PhaseOperators::enable_elimination(Workspace& ws) const {
   el.chosen.assign(period(), std::vector<std::uint8_t>(n, 0));
   el.fresh.assign(std::uint64_t{model_->num_actions()} * model_->num_states(), 0);
   el.last_tie.assign(period(), std::numeric_limits<double>::quiet_NaN());
+  el.any_eliminated = false;
   el.previous = layout_.zero_tables();
 }
 
@@ -70,22 +71,23 @@ double PhaseOperators::elimination_threshold(const ChangeRange& delta, double ta
 bool PhaseOperators::settle_elimination(Workspace& ws, double threshold) const {
   Elimination& el = ws.elimination;
   el.threshold = threshold;
-  if (!el.enabled() || !std::isfinite(threshold)) return false;
+  if (!el.enabled() || !std::isfinite(threshold)) return el.any_eliminated;
   // The gaps this pass recorded prove what lies above this pass's own threshold.
   int first = 1;
   while (first < 256 && !(gap_floor(std::uint8_t(first)) > threshold)) ++first;
-  if (first == 256) return false;
+  if (first == 256) return el.any_eliminated;
   const std::uint32_t A = model_->num_actions(), B = el.bytes_per_state;
   const std::int64_t S = model_->num_states();
+  bool any = false;
   for (std::uint32_t t = 0; t < period(); ++t) {
     std::uint8_t* e = el.eliminated[t].data();
     const std::uint8_t* g = el.pending[t].data();
-#pragma omp parallel for if (threads_ > 1 && S * A >= (1 << 20)) num_threads(threads_) schedule(static)
+#pragma omp parallel for if (threads_ > 1 && S * A >= (1 << 20)) num_threads(threads_) schedule(static) reduction(|| : any)
     for (std::int64_t s = 0; s < S; ++s)
       for (std::uint32_t a = 0; a < A; ++a)
-        if (g[std::uint64_t(s) * A + a] >= first) e[std::uint64_t(s) * B + a / 8] |= std::uint8_t(1u << (a % 8));
+        if (g[std::uint64_t(s) * A + a] >= first) e[std::uint64_t(s) * B + a / 8] |= std::uint8_t(1u << (a % 8)), any = true;
   }
-  return true;
+  return el.any_eliminated = el.any_eliminated || any;
 }
 
 }  // namespace apsolve

@@ -29,7 +29,9 @@ namespace apsolve::loops {
 //   evaluation_cycle(pi, W), optimal_cycle(W)   W_0 new - old over all rows
 //   select_rows(pi, cycles)   may copy pi's rows for the `cycles` more cycles predicted of pi
 //   improve_phase(t, W, pi, tie, keep_incumbent)   stats over all rows
-//   settle_elimination(threshold)   commits what an improvement pass proved (PhaseOperators')
+//   improve_optimal_phase(t, W, pi, tie)   the same, writing W_t <- the max (stats over all rows)
+//   settle_elimination(threshold)   commits what an improvement pass proved (PhaseOperators');
+//                             whether any candidate is eliminated, on any engine
 //   reports()                 this engine calls options.progress
 //   kFinishInterrupted        certify and finish after an interruption
 template <class E>
@@ -48,7 +50,8 @@ concept Engine = requires(E& e, const E& c, const PeriodicPolicy& pi, PeriodicPo
   { e.optimal_cycle(W) } -> std::same_as<ChangeRange>;
   e.select_rows(pi, x);
   { e.improve_phase(t, W, policy, x, b) } -> std::same_as<SweepStats>;
-  e.settle_elimination(x);
+  { e.improve_optimal_phase(t, W, policy, x) } -> std::same_as<SweepStats>;
+  { e.settle_elimination(x) } -> std::convertible_to<bool>;
   { c.reports() } -> std::convertible_to<bool>;
   { E::kFinishInterrupted } -> std::convertible_to<bool>;
 };
@@ -139,20 +142,47 @@ EvaluationStep evaluate(E& e, const EvaluationChoice& choice, const PeriodicPoli
 }
 
 // W_0* - W_0 lies in [low, high] / (1 - gamma^L) for d = G* W_0 - W_0 in [low, high] (+ rounding):
-// values = owned rows of W_0 before the cycle, centred, within the half-width. Leaves G* W,
-// centred, in W.
+// the certificate of an optimality cycle just run on W (optimal_cycle, or AP-PI's fused
+// improvement pass): `values` the owned rows of W_0 before it, `change` its d. Returns them
+// centred, within the half-width; leaves G* W, centred, in W.
 template <Engine E>
-Certificate certify(E& e, ValueTables& W) {
-  const std::uint32_t n = e.owned_states();
+Certificate cycle_certificate(E& e, std::vector<double> values, const ChangeRange& change, ValueTables& W) {
   Certificate c;
-  c.values.assign(W[0].begin(), W[0].begin() + n);
-  const ChangeRange change = e.optimal_cycle(W);
+  c.values = std::move(values);
   c.residual = change.residual();
   const CycleBound b = certified_bound(e.local().contraction_modulus(), change, e.rounding_allowance(e.max_abs(W)));
   c.bound = b.table_bound;
   for (double& v : c.values) v += b.centre;
   centre_tables(W, e.local().model().discount, b.centre);
   return c;
+}
+
+// The certificate by a cycle of its own (Lemma 2).
+template <Engine E>
+Certificate certify(E& e, ValueTables& W) {
+  std::vector<double> values(W[0].begin(), W[0].begin() + e.owned_states());
+  const ChangeRange change = e.optimal_cycle(W);
+  return cycle_certificate(e, std::move(values), change, W);
+}
+
+// AP-PI's improvement pass fused with an optimality cycle (docs/algorithms.md, "The improvement
+// pass"): phases t = L-1, ..., 0, each choosing pi_t for the Q_t it reads (the one tie rule,
+// incumbent kept within `tie`) and writing W_t <- max_free Q_t, so that W becomes G* W.
+struct ImprovementPass {
+  std::uint64_t changed = 0;  // policy entries changed
+  double gain = 0.0;          // max over entries of best - incumbent
+  ChangeRange change;         // phase 0's: G* W_0 - W_0, the cycle's change
+};
+template <Engine E>
+ImprovementPass improvement_pass(E& e, PeriodicPolicy& pi, ValueTables& W, double tie) {
+  ImprovementPass p;
+  for (std::uint32_t t = e.local().period(); t-- > 0;) {
+    const SweepStats st = e.improve_optimal_phase(t, W, pi, tie);
+    p.changed += st.changed;
+    p.gain = std::max(p.gain, st.max_gain);
+    p.change = st.change;
+  }
+  return p;
 }
 
 constexpr double kGainFraction = 0.01;
@@ -163,9 +193,8 @@ constexpr double kGainFraction = 0.01;
 template <Engine E, class Evaluate>
 Certificate ap_pi(E& e, const SolveOptions& options, PeriodicPolicy& pi, ValueTables& W,
                   SolveResult& res, clock::time_point start, Evaluate&& evaluate) {
-  const std::uint32_t L = e.local().period();
   Certificate cert;
-  bool certified = false;
+  bool certified = false, pruned = false;  // pruned: some candidate is eliminated
   // Inexact evaluation (as in modified/inexact PI): while the policy still changes a lot,
   // evaluating it to full precision is wasted work, so the target follows the last
   // improvement's gain; `floor_tol` is the target once the policy is stable, and it shrinks
@@ -188,30 +217,33 @@ Certificate ap_pi(E& e, const SolveOptions& options, PeriodicPolicy& pi, ValueTa
     // Ties within the evaluation error are not improvements: that keeps PI from cycling once
     // the evaluation is precise; loose early evaluations only use the user's tie tolerance.
     const bool precise = eval_tol <= floor_tol;
-    const double tie = std::max(options.tie_tolerance * std::max(1.0, e.max_abs(W)),
-                                precise ? 2.0 * ev.table_bound : 0.0);
+    const double scale = e.max_abs(W);
+    const double tie = std::max(options.tie_tolerance * std::max(1.0, scale), precise ? 2.0 * ev.table_bound : 0.0);
     const auto t_imp = clock::now();
-    std::uint64_t changed = 0;
-    gain = 0.0;
-    ChangeRange delta;  // max_free Q_t - W_t over every phase: the pass's enclosure of W*
-    for (std::uint32_t t = 0; t < L; ++t) {
-      const SweepStats st = e.improve_phase(t, W, pi, tie, true);
-      changed += st.changed;
-      gain = std::max(gain, st.max_gain);
-      delta.low = std::min(delta.low, st.change.low), delta.high = std::max(delta.high, st.change.high);
-    }
+    // The pass is an optimality cycle too: where it may certify, W_0's rows before it are the
+    // certificate's values (as certify keeps them).
+    std::vector<double> before;
+    if (precise) before.assign(W[0].begin(), W[0].begin() + e.owned_states());
+    const ImprovementPass pass = improvement_pass(e, pi, W, tie);
+    const std::uint64_t changed = pass.changed;
+    gain = pass.gain;
     // Action elimination (docs/algorithms.md): what this pass marked is committed if its own
-    // enclosure proves it; the certificate below never depends on it (optimal_cycle reads all).
+    // enclosure proves it (the tables it read: W_0 and the pass's W_1 .. W_{L-1}; phase 0's
+    // change is the whole of its stacked change). A pass after a commit skips eliminated rows,
+    // so its maxima are not G*'s: the certificate then takes a cycle of its own.
+    const bool pruned_before = pruned;
     if (options.elimination)
-      e.settle_elimination(e.local().elimination_threshold(delta, ev.table_bound, e.rounding_allowance(e.max_abs(W))));
+      pruned = e.settle_elimination(e.local().elimination_threshold(
+          pass.change, ev.table_bound, e.rounding_allowance(std::max(scale, e.max_abs(W)))));
     record.improvement_seconds = since(t_imp);
     res.improvement_seconds += record.improvement_seconds;
 
+    // Otherwise the next evaluation starts from G* W: one Bellman sweep done (modified PI).
     certified = false;
     double bound = INFINITY;
     if (changed == 0 && precise) {
       const auto t_cert = clock::now();
-      cert = certify(e, W);
+      cert = pruned_before ? certify(e, W) : cycle_certificate(e, std::move(before), pass.change, W);
       record.certificate_seconds = since(t_cert);
       certified = true;
       bound = cert.bound;

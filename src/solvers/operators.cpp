@@ -374,16 +374,23 @@ SweepStats PhaseOperators::reduce_phase(std::uint32_t t, const double* Wn, Works
   }, snap);
 }
 
+namespace {
+// The value backend's write (Eq. 11): W_t(s, x) <- the max, its change recorded. Shared by
+// optimal_phase and improve_optimal_phase, so that the fused pass writes what the cycle writes.
+inline void write_max(double* Wt, std::uint64_t i, double best, SweepStats& st) {
+  st.change.add(best - Wt[i]);
+  Wt[i] = best;
+}
+}  // namespace
+
 SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W, Workspace& ws) const {
   check_phase(t, W, nullptr);
   const std::uint32_t u = next_phase(t);
   const double* Wn = u == t ? snapshot(W[u], ws) : W[u].data();
   const std::span<const double> snap = u == t ? std::span<const double>(W[u]) : std::span<const double>();
   double* Wt = W[t].data();
-  // Value backend: W_t(s, x) <- the max.
   const SweepStats all = reduce_phase(t, Wn, ws, [Wt](std::uint32_t, std::uint64_t i, const double*, const FreeParts&, double best, SweepStats& st) {
-    st.change.add(best - Wt[i]);
-    Wt[i] = best;
+    write_max(Wt, i, best, st);
   }, nullptr, snap);
   ++ws.work.optimal_phases, ws.work.optimal_entries += all.entries, ws.work.candidates += all.candidates;
   return all;
@@ -392,9 +399,24 @@ SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W, Worksp
 SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
                                          PeriodicPolicy& pi, double tie,
                                          bool keep_incumbent, Workspace& ws) const {
+  return choice_phase(t, W, pi, tie, keep_incumbent, ws, nullptr);
+}
+
+SweepStats PhaseOperators::improve_optimal_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie,
+                                                 Workspace& ws) const {
+  return choice_phase(t, W, pi, tie, true, ws, W[t].data());
+}
+
+SweepStats PhaseOperators::choice_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi, double tie,
+                                        bool keep_incumbent, Workspace& ws, double* write) const {
   check_phase(t, W, &pi);
   std::uint32_t* act = pi.actions[t].data();
   const double* Wt = W[t].data();
+  const std::uint32_t u = next_phase(t);
+  // Writing with L = 1, the phase reads the table it writes: from the snapshot, as optimal_phase.
+  const bool snapped = write && u == t;
+  const double* Wn = snapped ? snapshot(W[u], ws) : W[u].data();
+  const std::span<const double> snap = snapped ? std::span<const double>(W[u]) : std::span<const double>();
   // Elimination records every candidate's gap below the best (one gap code per action, so a
   // pass rewrites all of its state's codes; a skipped row's code is lowered by the allowance)
   // and each entry's choice; settle_elimination compares the codes with the pass's threshold.
@@ -402,8 +424,8 @@ SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
   const std::uint32_t A = model_->num_actions();
   RowSkips skips{};
   if (el.enabled()) {
-    const std::uint32_t u = next_phase(t);
     double scale = 0.0;
+    // W_u as this phase reads it (the fused pass has not written it yet in this phase).
     const ChangeRange moved = advance_previous(u, W, ws, scale);
     const double allowance = skip_allowance(moved, el.last_tie.at(t), rounding_allowance(scale));
     skips = RowSkips{el.eliminated.at(t).data(), el.pending.at(t).data(), el.chosen.at(t).data(), act, A,
@@ -419,11 +441,12 @@ SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
   std::uint8_t* gaps = el.enabled() ? el.fresh.data() : nullptr;
   std::uint8_t* chosen_bits = el.enabled() ? el.chosen.at(t).data() : nullptr;
   const PhaseTables& cur = phase_tables(t);
-  // Choice backend: pi_t(x, s) <- the choice under the one tie rule.
-  const SweepStats all = reduce_phase(t, W[next_phase(t)].data(), ws,
+  // Choice backend: pi_t(x, s) <- the choice under the one tie rule (and, writing, W_t <- the max).
+  const SweepStats all = reduce_phase(t, Wn, ws,
                       [&](std::uint32_t s, std::uint64_t i, const double* q, const FreeParts& c, double best, SweepStats& st) {
     std::uint32_t& a = act[i];
-    st.change.add(best - Wt[i]);
+    if (write) write_max(write, i, best, st);
+    else st.change.add(best - Wt[i]);
     st.max_gain = std::max(st.max_gain, best - q[a]);
     const std::uint32_t chosen = choose(q, c, best, keep_incumbent ? a : kNoIncumbent, tie);
     if (gaps) {
@@ -441,7 +464,7 @@ SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
     }
     st.changed += chosen != a;
     a = chosen;
-  }, el.enabled() ? &skips : nullptr);
+  }, el.enabled() ? &skips : nullptr, snap);
   if (el.enabled()) el.last_tie[t] = tie, el.pending[t].swap(el.fresh);
   ++ws.work.improvement_phases, ws.work.improvement_entries += all.entries, ws.work.candidates += all.candidates;
   ws.work.improvement_candidates += all.candidates;

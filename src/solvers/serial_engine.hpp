@@ -49,14 +49,21 @@ public:
   }
   ChangeRange optimal_cycle(ValueTables& W) { return ops_.optimal_cycle(W, ws_); }
   SweepStats improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie, bool keep_incumbent) {
-    if (selected_for_ == &pi) selected_for_ = nullptr;
-    if (refused_for_ == &pi) refused_for_ = nullptr;
+    changing(pi);
     return ops_.improve_phase(t, W, pi, tie, keep_incumbent, ws_);
   }
-  void settle_elimination(double threshold) { ops_.settle_elimination(ws_, threshold); }
+  SweepStats improve_optimal_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie) {
+    changing(pi);
+    return ops_.improve_optimal_phase(t, W, pi, tie, ws_);
+  }
+  bool settle_elimination(double threshold) { return ops_.settle_elimination(ws_, threshold); }
   bool reports() const { return true; }
 
 private:
+  void changing(const PeriodicPolicy& pi) {  // the copy of pi's rows is stale once pi changes
+    if (selected_for_ == &pi) selected_for_ = nullptr;
+    if (refused_for_ == &pi) refused_for_ = nullptr;
+  }
   const PhaseOperators& ops_;
   PhaseOperators::Workspace& ws_;
   std::uint64_t rows_budget_;

@@ -82,9 +82,13 @@ public:
   SweepStats optimal_phase(std::uint32_t t, ValueTables& W) const;
   SweepStats improve_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie,
                            bool keep_incumbent = true) const;
+  // improve_phase writing W_t <- the max (PhaseOperators::improve_optimal_phase): its ghosts
+  // are exchanged first, as optimal_cycle's, so a pass over t = L-1 .. 0 is that cycle.
+  SweepStats improve_optimal_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie) const;
   // Action elimination on this rank's rows (PhaseOperators'); the threshold is global.
+  // settle_elimination returns whether any rank has an eliminated candidate.
   void enable_elimination() const;
-  void settle_elimination(double threshold) const;
+  bool settle_elimination(double threshold) const;
   // One L-cycle; max |W_0 new - old| over all ranks.
   ChangeRange evaluation_cycle(const PeriodicPolicy& pi, ValueTables& W) const;
   ChangeRange optimal_cycle(ValueTables& W) const;
