@@ -143,7 +143,8 @@ struct IterationRecord {
   std::uint64_t iteration, sweeps, changed;
   double residual, bound, seconds;
   // AP-PI: where this iteration's seconds went (the evaluation's include its copy of the
-  // policy's rows, select_rows; the certificate's cycle is run only when the policy is stable).
+  // policy's rows, select_rows; the certificate's only when the policy is stable: its bound
+  // from the improvement pass, or a cycle of its own once elimination has removed candidates).
   double evaluation_seconds = 0.0, selection_seconds = 0.0, improvement_seconds = 0.0, certificate_seconds = 0.0;
 };
 
