@@ -92,12 +92,16 @@ std::uint64_t draw_seed_of(const ModelCase& c) {
 // One property on one model. The random draws depend on the run's seed, the property and
 // the model's own seed only, so a shrunk model (same recipe seed) replays the same kind of
 // draws. An exception from the library while checking a claim counts as a violation.
-Tally run_case(const Property& p, const ModelCase& c, const Context& ctx) {
+std::mt19937_64 case_rng(const Property& p, const ModelCase& c, const Context& ctx) {
   const std::uint64_t model_seed = draw_seed_of(c);
   const std::uint64_t name = fnv1a(p.name);
   std::seed_seq seq{std::uint32_t(ctx.seed), std::uint32_t(ctx.seed >> 32), std::uint32_t(name),
                     std::uint32_t(name >> 32), std::uint32_t(model_seed), std::uint32_t(model_seed >> 32)};
-  std::mt19937_64 rng(seq);
+  return std::mt19937_64(seq);
+}
+
+Tally run_case(const Property& p, const ModelCase& c, const Context& ctx) {
+  std::mt19937_64 rng = case_rng(p, c, ctx);
   Tally t;
   try {
     p.check(c.model, rng, ctx, t);
@@ -189,7 +193,12 @@ std::vector<PropertyResult> run_properties(const Suite& su, const Context& ctx, 
       if (violation.rfind(small.label + ": ", 0) == 0) violation.erase(0, small.label.size() + 2);
       res.counterexample_model = small.label;
       const Replay replay{p.name, small.label, o.mutant, violation, o.seed, draw_seed_of(small), o.inject_fault, small.model.name};
-      res.counterexample_file = write_counterexample(small, res, replay, o.counterexample_dir).string();
+      ModelCase written = small;
+      if (p.as_checked) {
+        std::mt19937_64 rng = case_rng(p, small, ctx);
+        written.model = p.as_checked(small.model, rng);
+      }
+      res.counterexample_file = write_counterexample(written, res, replay, o.counterexample_dir).string();
       notes.push_back(fmt::format("{}: {} violation(s); the first: {}\n  shrunk (tried {} smaller model{}) to: {}\n"
                                   "  where: {}\n  counterexample written to {}",
                                   p.name, res.tally.violations, res.tally.first, res.shrink_tries,
@@ -254,6 +263,7 @@ int replay(const Options& o) {
   std::vector<Property> all = operator_properties();
   for (Property& p : optimality_properties()) all.push_back(std::move(p));
   for (Property& p : solver_properties()) all.push_back(std::move(p));
+  for (Property& p : temporal_properties()) all.push_back(std::move(p));
   const auto p = std::find_if(all.begin(), all.end(), [&](const Property& q) { return q.name == r.property; });
   const Mutant* mutant = r.mutant.empty() ? nullptr : find_mutant(r.mutant);
   if (p == all.end() || (!r.mutant.empty() && !mutant)) {

@@ -65,6 +65,9 @@ struct Property {
   std::string statement;  // one line: what is checked
   Scope scope = Scope::family;
   std::function<void(const apsolve::Model&, std::mt19937_64&, const Context&, Tally&)> check;
+  // The model the checks read when the property draws more of it (labels, rewards), from the
+  // same draws as `check`: what a counterexample file holds, so that apsolve replays it too.
+  std::function<apsolve::Model(const apsolve::Model&, std::mt19937_64&)> as_checked = {};
 };
 
 std::vector<Property> operator_properties();    // operator_properties.cpp: Thm 1, Cor 1, Lem 1, Thm 2, Lem 2, Remark

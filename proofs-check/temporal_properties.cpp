@@ -32,7 +32,9 @@ PropertyResult check(const Model& m, const std::string& text) {
 }
 
 // The model with rewards |R| (R[F] needs them non-negative) and labels "goal" (non-empty) and
-// "safe" drawn at random; the masks per state come back too.
+// "safe" drawn at random, or the model's own where it has them (a written counterexample,
+// which carries the drawn ones: the draws are made either way, so the later ones replay);
+// the masks per state come back too.
 struct Labelled {
   Model m;
   std::vector<char> goal, safe, all;
@@ -42,16 +44,26 @@ Labelled labelled(const Model& base, std::mt19937_64& rng) {
   const std::uint32_t S = base.num_states();
   for (double& r : l.m.reward) r = std::abs(r);
   l.goal.assign(S, 0), l.safe.assign(S, 0), l.all.assign(S, 1);
-  apsolve::Label goal{"goal", {}}, safe{"safe", {}};
   for (std::uint32_t s = 0; s < S; ++s) {
-    if (uniform(rng, 0, 1) < 0.3) l.goal[s] = 1, goal.states.push_back(s);
-    if (uniform(rng, 0, 1) < 0.6) l.safe[s] = 1, safe.states.push_back(s);
+    if (uniform(rng, 0, 1) < 0.3) l.goal[s] = 1;
+    if (uniform(rng, 0, 1) < 0.6) l.safe[s] = 1;
   }
-  if (goal.states.empty()) {
-    const auto s = static_cast<std::uint32_t>(rng() % S);
-    l.goal[s] = 1, goal.states.push_back(s);
+  if (std::find(l.goal.begin(), l.goal.end(), 1) == l.goal.end()) l.goal[rng() % S] = 1;
+  std::vector<apsolve::Label> labels;
+  for (auto [name, mask] : {std::pair{"goal", &l.goal}, std::pair{"safe", &l.safe}}) {
+    const auto own = std::find_if(base.labels.begin(), base.labels.end(), [&](const auto& x) { return x.name == name; });
+    apsolve::Label label{name, {}};
+    if (own != base.labels.end()) {
+      label = *own;
+      mask->assign(S, 0);
+      for (std::uint32_t s : label.states) (*mask)[s] = 1;
+    } else {
+      for (std::uint32_t s = 0; s < S; ++s)
+        if ((*mask)[s]) label.states.push_back(s);
+    }
+    labels.push_back(std::move(label));
   }
-  l.m.labels = {goal, safe};
+  l.m.labels = std::move(labels);
   return l;
 }
 
@@ -75,7 +87,7 @@ void contains(const std::string& what, const PropertyResult& r, const std::vecto
       });
       continue;
     }
-    // Inside [lo, hi] up to the reference's rounding (its LU solves: 1e-9 relative).
+    // Inside [lo, hi] up to rounding (the reference's eliminations are good to a few ulps).
     const double allowed = 0.5 * (hi - lo) + 1e-9 * (1.0 + std::abs(x));
     const double err = std::abs(x - 0.5 * (lo + hi));
     tally.check(err <= allowed && hi - lo <= kTolerance + slack(x), err / allowed, [&] {
@@ -104,6 +116,8 @@ void reference_bounds(const Model& base, std::mt19937_64& rng, const Context&, T
   }
   tally.count("models checked against the reference");
 }
+
+Model as_checked(const Model& base, std::mt19937_64& rng) { return labelled(base, rng).m; }
 
 // Pmin <= Pmax per state; the step-bounded values never fall as k grows and stay below the
 // unbounded enclosure's upper end (F<=k is a sub-event of F).
@@ -226,12 +240,12 @@ std::vector<Property> temporal_properties() {
   return {
       {"Properties (reference)",
        "P/R max/min of F, U, U<=k, C<=k with random labels: the bounds contain the reference's values",
-       Scope::family, reference_bounds},
+       Scope::family, reference_bounds, as_checked},
       {"Properties (bounded rise)", "Pmin <= Pmax; P[safe U<=k goal] rises in k, below the unbounded value",
-       Scope::family, bounded_rise},
+       Scope::family, bounded_rise, as_checked},
       {"Properties (coarser c_k)",
        "c'_k multiples of c_k: Pmax, Rmax [C<=k], Rmax [LRA] no higher; Pmin, Rmin [F] no lower",
-       Scope::family, coarser_persistence},
+       Scope::family, coarser_persistence, as_checked},
       {"Properties (LRA limit)", "on unichain models (1 - gamma) V_gamma tends to R[LRA] as gamma -> 1",
        Scope::family, lra_limit},
   };

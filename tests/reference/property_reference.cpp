@@ -1,6 +1,7 @@
 #include "property_reference.hpp"
 
-#include <Eigen/Dense>
+#include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -76,15 +77,16 @@ std::vector<char> closure(const Augmented& g, std::vector<char> set, const std::
 // Exact value of the chain the policy induces: x = b + P x on `unknown` nodes, x = fixed
 // elsewhere. Nodes of `unknown` that cannot reach a node with fixed value != 0 get 0
 // (probabilities) or must not exist (rewards, where the chain must leave `unknown`).
+// The system is solved by state elimination in the Grassmann-Taksar-Heyman way: a node's
+// outflow is the sum of its (non-negative) off-diagonal entries and exits, never 1 - p_vv, so
+// no step subtracts and each value keeps its relative accuracy however small the exit
+// probabilities (1e-12 rows make I - P condition 1e12; an LU solve loses 4 digits there).
 std::vector<double> evaluate(const Augmented& g, const std::vector<std::uint32_t>& policy,
                              const std::vector<char>& unknown, const std::vector<double>& fixed,
                              bool reward) {
   const std::uint64_t N = g.nodes();
   std::vector<char> live(N, 0);  // unknown nodes whose value is determined by the system
-  for (std::uint64_t v = 0; v < N; ++v) live[v] = !unknown[v] && fixed[v] != 0.0;
-  if (reward) {
-    for (std::uint64_t v = 0; v < N; ++v) live[v] = !unknown[v];
-  }
+  for (std::uint64_t v = 0; v < N; ++v) live[v] = !unknown[v] && (reward || fixed[v] != 0.0);
   for (bool changed = true; changed;) {
     changed = false;
     for (std::uint64_t v = 0; v < N; ++v) {
@@ -95,21 +97,53 @@ std::vector<double> evaluate(const Augmented& g, const std::vector<std::uint32_t
     }
   }
   std::vector<std::int64_t> index(N, -1);
-  std::int64_t n = 0;
+  std::vector<std::uint64_t> node;
   for (std::uint64_t v = 0; v < N; ++v)
-    if (unknown[v] && live[v]) index[v] = n++;
+    if (unknown[v] && live[v]) index[v] = static_cast<std::int64_t>(node.size()), node.push_back(v);
     else if (unknown[v] && reward) throw std::runtime_error("reference: improper policy in the finite region");
-  Eigen::MatrixXd M = Eigen::MatrixXd::Identity(n, n);
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
-  for (std::uint64_t v = 0; v < N; ++v) {
-    if (index[v] < 0) continue;
-    if (reward) b[index[v]] += g.reward(v, policy[v]);
-    g.successors(v, policy[v], [&](std::uint64_t w, double p) {
-      if (index[w] >= 0) M(index[v], index[w]) -= p;
-      else if (!unknown[w]) b[index[v]] += p * fixed[w];
+  const std::size_t n = node.size();
+  // a(i, j), j != i: the mass from i to unknown j; exit(i): to fixed nodes; c(i): what the
+  // exits and the reward contribute. Accumulated in the same order, so c <= exit holds in
+  // floating point where fixed values are at most 1 (and then no value exceeds 1).
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+  std::vector<double> exit(n, 0.0), c(n, 0.0), q(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (reward) c[i] = g.reward(node[i], policy[node[i]]);
+    g.successors(node[i], policy[node[i]], [&](std::uint64_t w, double p) {
+      if (index[w] >= 0) {
+        if (static_cast<std::size_t>(index[w]) != i) a(i, index[w]) += p;
+      } else {  // a fixed node, or an unknown one of value 0 (it cannot reach a live node)
+        exit[i] += p, c[i] += unknown[w] ? 0.0 : p * fixed[w];
+      }
     });
   }
-  const Eigen::VectorXd x = M.fullPivLu().solve(b);
+  // Eliminate k = n-1 .. 0 into the nodes below it; a self-loop an elimination makes is
+  // dropped (it only rescales the row), so each outflow q(k) is a sum of positive terms.
+  std::vector<std::size_t> cols, rows;
+  for (std::size_t k = n; k-- > 0;) {
+    cols.clear(), rows.clear();
+    double out = 0.0;
+    for (std::size_t j = 0; j < k; ++j)
+      if (a(k, j) != 0.0) cols.push_back(j), out += a(k, j);
+    q[k] = out + exit[k];
+    if (!(q[k] > 0.0)) throw std::logic_error("reference: a live node without outflow");
+    for (std::size_t i = 0; i < k; ++i)
+      if (a(i, k) != 0.0) rows.push_back(i);
+    for (std::size_t i : rows) {
+      const double f = a(i, k) / q[k];
+      a(i, k) = 0.0;
+      for (std::size_t j : cols)
+        if (j != i) a(i, j) += f * a(k, j);
+      exit[i] += f * exit[k], c[i] += f * c[k];
+    }
+  }
+  std::vector<double> x(n);
+  for (std::size_t k = 0; k < n; ++k) {  // back substitution, the same order of summation as q(k)
+    double num = 0.0;
+    for (std::size_t j = 0; j < k; ++j)
+      if (a(k, j) != 0.0) num += a(k, j) * x[j];
+    x[k] = (num + c[k]) / q[k];
+  }
   std::vector<double> out = fixed;
   for (std::uint64_t v = 0; v < N; ++v)
     if (unknown[v]) out[v] = index[v] >= 0 ? x[index[v]] : 0.0;
@@ -117,7 +151,9 @@ std::vector<double> evaluate(const Augmented& g, const std::vector<std::uint32_t
 }
 
 // Policy iteration on `unknown` nodes with actions restricted to `usable` successors (null:
-// all), from `policy`; switches only on a gain above the tie margin.
+// all), from `policy`. The gain of an action is sum_w p_w (x_w - x_v) (+ its reward), the
+// self-loop left out, so a 1e-12 step towards a better value is seen; it switches only where
+// the gain is above the rounding of that sum (relative 1e-11 of its terms' size).
 PropertyValues policy_iteration(const Augmented& g, std::vector<std::uint32_t> policy,
                                 const std::vector<char>& unknown, const std::vector<double>& fixed,
                                 bool reward, bool maximise, const std::vector<char>* usable) {
@@ -129,20 +165,22 @@ PropertyValues policy_iteration(const Augmented& g, std::vector<std::uint32_t> p
     bool changed = false;
     for (std::uint64_t v = 0; v < g.nodes(); ++v) {
       if (!unknown[v]) continue;
-      const double margin = 1e-12 * (1.0 + std::abs(x[v]));
-      double best = x[v];
+      double best = 0.0;  // the gain of the current action, which is 0
       for (std::uint32_t a : g.actions[v]) {
+        if (a == policy[v]) continue;
         bool inside = true;
-        double q = reward ? g.reward(v, a) : 0.0;
+        double gain = reward ? g.reward(v, a) : 0.0, size = gain;
         g.successors(v, a, [&](std::uint64_t w, double p) {
-          q += p * x[w];
           if (usable) inside = inside && (*usable)[w];
+          if (w != v) gain += p * (x[w] - x[v]), size += p * (std::abs(x[w]) + std::abs(x[v]));
         });
         if (!inside) continue;
-        if (maximise ? q > best + margin : q < best - margin) policy[v] = a, best = q, changed = true;
+        const double margin = 1e-11 * size;
+        if (maximise ? gain > best + margin : gain < best - margin) policy[v] = a, best = gain, changed = true;
       }
     }
-    if (!changed || out.iterations > 500) break;
+    if (!changed) break;
+    if (out.iterations >= 1000) throw std::runtime_error("reference: policy iteration did not settle");
   }
   for (std::uint32_t s = 0; s < g.S; ++s) out.values.push_back(x[g.node0(s)]);
   return out;
@@ -167,43 +205,53 @@ std::vector<char> prob1_max(const Augmented& g, const std::vector<char>& goal,
   }
 }
 
+// Pmin(hold U goal) = 1: no policy reaches, through hold, a node where some policy avoids
+// goal for ever (Pmin = 0: outside the nodes from which every action reaches goal).
+std::vector<char> prob1_min(const Augmented& g, const std::vector<char>& goal, const std::vector<char>& hold) {
+  const std::vector<char> positive = closure(g, goal, hold, true);
+  std::vector<char> zero(g.nodes());
+  for (std::uint64_t v = 0; v < g.nodes(); ++v) zero[v] = !positive[v];
+  std::vector<char> fails = closure(g, zero, hold, false);
+  for (char& f : fails) f = !f;
+  return fails;
+}
+
 }  // namespace
 
+// The probability-0 and probability-1 nodes come from the graph alone (Pmax > 0, Pmin > 0:
+// closures; Pmax = 1, Pmin = 1: the nested fixed points), so a 1e-12 path counts exactly.
+// What is left has values strictly inside (0, 1): policy iteration with exact evaluation.
 PropertyValues reach_probability(const apsolve::Model& m, const std::vector<char>& hold_states,
                                  const std::vector<char>& goal_states, bool maximise) {
   const Augmented g(m);
+  const std::uint64_t N = g.nodes();
   const std::vector<char> goal = node_mask(g, goal_states);
   std::vector<char> hold = node_mask(g, hold_states);
-  for (std::uint64_t v = 0; v < g.nodes(); ++v) hold[v] = hold[v] && !goal[v];
+  for (std::uint64_t v = 0; v < N; ++v) hold[v] = hold[v] && !goal[v];
   const std::vector<char> positive = closure(g, goal, hold, !maximise);
-  std::vector<char> unknown(g.nodes());
-  std::vector<double> fixed(g.nodes(), 0.0);
-  for (std::uint64_t v = 0; v < g.nodes(); ++v) {
-    unknown[v] = hold[v] && positive[v];
-    fixed[v] = goal[v] ? 1.0 : 0.0;
+  std::vector<std::uint32_t> policy(N);
+  for (std::uint64_t v = 0; v < N; ++v) policy[v] = g.actions[v][0];
+  const std::vector<char> one = maximise ? prob1_max(g, goal, hold, policy) : prob1_min(g, goal, hold);
+  std::vector<char> unknown(N);
+  std::vector<double> fixed(N, 0.0);
+  for (std::uint64_t v = 0; v < N; ++v) {
+    unknown[v] = hold[v] && positive[v] && !one[v];
+    fixed[v] = one[v] ? 1.0 : 0.0;  // goal nodes are in `one`
   }
-  std::vector<std::uint32_t> policy(g.nodes());
-  for (std::uint64_t v = 0; v < g.nodes(); ++v) policy[v] = g.actions[v][0];
   return policy_iteration(g, policy, unknown, fixed, false, maximise, nullptr);
 }
 
+// Finite exactly where goal is reached almost surely (every policy: Rmax; some policy: Rmin,
+// which starts from that proper policy; strict improvements keep it proper).
 PropertyValues reach_reward(const apsolve::Model& m, const std::vector<char>& goal_states, bool maximise) {
   const Augmented g(m);
   const std::uint64_t N = g.nodes();
   const std::vector<char> goal = node_mask(g, goal_states);
-  std::vector<char> hold(N), finite(N);
+  std::vector<char> hold(N);
   for (std::uint64_t v = 0; v < N; ++v) hold[v] = !goal[v];
   std::vector<std::uint32_t> policy(N);
   for (std::uint64_t v = 0; v < N; ++v) policy[v] = g.actions[v][0];
-  if (maximise) {  // finite where every policy reaches goal almost surely
-    const std::vector<char> positive = closure(g, goal, hold, true);
-    std::vector<char> zero(N);
-    for (std::uint64_t v = 0; v < N; ++v) zero[v] = !positive[v];
-    const std::vector<char> fails = closure(g, zero, hold, false);
-    for (std::uint64_t v = 0; v < N; ++v) finite[v] = !fails[v];
-  } else {  // finite where some policy does; start from that policy (it is proper)
-    finite = prob1_max(g, goal, hold, policy);
-  }
+  const std::vector<char> finite = maximise ? prob1_min(g, goal, hold) : prob1_max(g, goal, hold, policy);
   std::vector<char> unknown(N);
   std::vector<double> fixed(N, 0.0);
   for (std::uint64_t v = 0; v < N; ++v) {

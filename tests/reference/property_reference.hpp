@@ -1,9 +1,10 @@
-// The properties' reference (tests/test_properties.cpp): written without apsolve's schedule,
-// product, graph algorithms or iteration. It works on the full augmented MDP over
-// (phase t, state s, previous joint action prev) with Eq. 4 by digits (ref::Digits), finds
-// its probability-0/1 sets by its own fixed points and solves the rest by policy iteration
-// with exact dense evaluation (Eigen LU): the values it returns are the linear systems'
-// solutions, up to rounding, not iterates.
+// The properties' reference (tests/test_properties.cpp, proofs-check): written without
+// apsolve's schedule, product, graph algorithms or iteration. It works on the full augmented MDP
+// over (phase t, state s, previous joint action prev) with Eq. 4 by digits (ref::Digits), finds
+// its probability-0/1 sets by its own graph fixed points (no threshold on any number) and
+// solves the rest by policy iteration with exact evaluation by subtraction-free state
+// elimination (Grassmann-Taksar-Heyman): the values it returns are the linear systems'
+// solutions to a few ulps relative, also where probabilities are as small as 1e-12.
 #pragma once
 #include <cstdint>
 #include <vector>

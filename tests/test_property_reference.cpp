@@ -1,0 +1,136 @@
+// The properties' reference (tests/reference/property_reference.*) on probabilities as small as
+// 1e-12: the shrunk proofs-check case (a held 1e-12 loop to the goal, where the reference
+// said 0 and then 1.00006), values strictly inside (0, 1) behind such loops, and Pmax <= 1
+// exactly with the library's certified bounds around the reference on the zero-probs twist.
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <doctest/doctest.h>
+
+#include "apsolve/generators.hpp"
+#include "property_reference.hpp"
+#include "property_support.hpp"
+
+namespace {
+
+using apsolve::Model;
+using namespace property_support;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+const double kTiny = std::ldexp(1.0, -40);  // 9.1e-13, rows with it sum to 1 exactly
+
+Model held(Model m, std::uint32_t c) {
+  m.factors[0].persistence = c;
+  m.rebuild_schedule();
+  return m;
+}
+
+// proofs-check's shrunk counterexample (seed 1, random #36 zero-probs): state 0 is the goal;
+// in state 1 action 0 loops for ever and action 1 reaches the goal with p, else loops.
+Model loop_case(double p, std::uint32_t c) {
+  Model m = hand_model(
+      2, 2,
+      [&](std::uint32_t s, std::uint32_t a) -> support::Row {
+        if (s == 0) return {{a == 0 ? 1u : 0u, 1.0}};
+        if (a == 0) return {{1, 1.0}};
+        return {{0, p}, {1, 1.0 - p}};
+      },
+      [](std::uint32_t s, std::uint32_t) { return s == 1 ? 1.0 : 0.0; });
+  m.labels = {{"goal", {0}}};
+  return held(m, c);
+}
+
+}  // namespace
+
+TEST_CASE("property reference: a held 1e-12 loop to the goal reaches it with probability 1") {
+  const std::vector<char> all{1, 1}, goal{1, 0};
+  for (std::uint32_t c : {1u, 2u, 4u}) {
+    INFO("c = ", c);
+    const Model shrunk = loop_case(1e-12, c);
+    // The geometric argument: (1 - p)^n -> 0, so holding action 1 reaches the goal surely.
+    CHECK(ref::reach_probability(shrunk, all, goal, true).values == std::vector<double>{1.0, 1.0});
+    CHECK(ref::reach_probability(shrunk, all, goal, false).values == std::vector<double>{1.0, 0.0});
+    // Rmin: 1 per step, the expected number of steps is 1/p = 2^40 (p exact, rows sum to 1).
+    const Model exact = loop_case(kTiny, c);
+    const std::vector<double> rmin = ref::reach_reward(exact, goal, false).values;
+    CHECK(rmin[0] == 0.0);
+    CHECK(rmin[1] == doctest::Approx(std::ldexp(1.0, 40)).epsilon(1e-13));
+    CHECK(ref::reach_reward(exact, goal, true).values[1] == kInf);  // action 0 never arrives
+    // The library agrees on both.
+    check_contains(check(shrunk, "Pmax=? [ F \"goal\" ]"), {1.0, 1.0}, 1e-9);
+  }
+}
+
+TEST_CASE("property reference: values strictly inside (0, 1) behind 1e-12 exits") {
+  // 0 goal, 1 trap (both absorbing); in 2 action 0 falls into the trap, action 1 exits to the
+  // goal and to the trap with 2^-40 each and loops otherwise: Pmax = 1/2 exactly, Pmin = 0.
+  Model m = hand_model(
+      3, 2,
+      [](std::uint32_t s, std::uint32_t a) -> support::Row {
+        if (s < 2) return {{s, 1.0}};
+        if (a == 0) return {{1, 1.0}};
+        return {{0, kTiny}, {1, kTiny}, {2, 1.0 - 2 * kTiny}};
+      },
+      [](std::uint32_t, std::uint32_t a) { return a == 1 ? 0.5 : 2.0; });
+  m.labels = {{"goal", {0}}};
+  const std::vector<char> all{1, 1, 1}, goal{1, 0, 0};
+  for (std::uint32_t c : {1u, 3u}) {
+    INFO("c = ", c);
+    const Model h = held(m, c);
+    CHECK(ref::reach_probability(h, all, goal, true).values == std::vector<double>{1.0, 0.0, 0.5});
+    CHECK(ref::reach_probability(h, all, goal, false).values == std::vector<double>{1.0, 0.0, 0.0});
+    // The policy that holds action 1 attains 1/2 too (the reference's own chain evaluation).
+    apsolve::PeriodicPolicy hold1;  // phase t > 0 has a column per held value (2 of them)
+    for (std::uint32_t t = 0; t < h.period(); ++t) hold1.actions.emplace_back(t == 0 ? 3 : 6, 1u);
+    CHECK(ref::policy_reach_probability(h, hold1, all, goal)[2] == 0.5);
+  }
+}
+
+TEST_CASE("property reference: Pmax <= 1 and the certified bounds contain it on 1e-12 rows") {
+  // proofs-check's zero-probs twist on random models: in each row the first successor's mass
+  // moves to the second, a third gets 1e-12 (so rows sum to 1 only up to rounding).
+  std::uint32_t checked = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    apsolve::RandomOptions o;
+    o.states = 4 + seed % 2, o.sizes = {2, 2}, o.persistence = seed % 2 ? std::vector<std::uint32_t>{2, 4}
+                                                                        : std::vector<std::uint32_t>{1, 3};
+    o.successors = 3, o.seed = 11362942038928708221ull + seed, o.reward_min = 0.0;
+    Model base = apsolve::make_random(o);
+    const std::uint32_t S = base.num_states(), A = base.num_actions();
+    apsolve::TransitionBuilder b;
+    for (std::uint32_t s = 0; s < S; ++s) {
+      for (std::uint32_t a = 0; a < A; ++a) {
+        support::Row row = support::row_of(base, s, a);
+        if (row.size() >= 3) {
+          row[1].second += row[0].second, row[0].second = 0.0;
+          row[1].second += row[2].second - 1e-12, row[2].second = 1e-12;
+        }
+        b.add_row(row);
+      }
+      b.end_state();
+    }
+    base.transitions = b.finish();
+    base.has_discount = false, base.discount = 1.0;
+    for (std::uint32_t mask = 1; mask < (1u << S); mask += 3) {  // goal sets
+      Model m = base;
+      std::vector<char> goal(S, 0), all(S, 1);
+      m.labels = {{"goal", {}}};
+      for (std::uint32_t s = 0; s < S; ++s)
+        if (mask >> s & 1) goal[s] = 1, m.labels[0].states.push_back(s);
+      INFO("seed ", o.seed, ", goal mask ", mask);
+      const std::vector<double> mx = ref::reach_probability(m, all, goal, true).values;
+      const std::vector<double> mn = ref::reach_probability(m, all, goal, false).values;
+      for (std::uint32_t s = 0; s < S; ++s) {
+        CHECK(mx[s] <= 1.0);
+        CHECK(mn[s] >= 0.0);
+        CHECK(mn[s] <= mx[s]);
+      }
+      check_contains(check(m, "Pmax=? [ F \"goal\" ]"), mx, 1e-9);
+      check_contains(check(m, "Pmin=? [ F \"goal\" ]"), mn, 1e-9);
+      ++checked;
+    }
+  }
+  CHECK(checked >= 60);
+}
