@@ -6,6 +6,12 @@
 #include <system_error>
 #include <thread>
 
+// glibc 2.36 (Debian 12) lacks the name; Linux 6.1's value (asm-generic/mman-common.h). An older
+// kernel refuses it with EINVAL, which prepare_big_block shrugs off.
+#if defined(__linux__) && !defined(MADV_COLLAPSE)
+#define MADV_COLLAPSE 25
+#endif
+
 namespace apsolve {
 
 namespace {
@@ -14,7 +20,7 @@ std::uintptr_t round_down(std::uintptr_t x, std::uintptr_t to) { return x & ~(to
 std::uintptr_t round_up(std::uintptr_t x, std::uintptr_t to) { return round_down(x + to - 1, to); }
 }  // namespace
 
-BigBlockAdvice prepare_big_block(void* p, std::size_t bytes, unsigned threads) {
+BigBlockAdvice prepare_big_block(void* p, std::size_t bytes, unsigned threads, BigAccess access) {
   BigBlockAdvice advice;
   if (p == nullptr || bytes < kBigBlockBytes) return advice;
   const auto begin = reinterpret_cast<std::uintptr_t>(p), end = begin + bytes;
@@ -43,6 +49,15 @@ BigBlockAdvice prepare_big_block(void* p, std::size_t bytes, unsigned threads) {
   populate(0);
   for (std::thread& t : helpers) t.join();
   advice.prefaulted = std::all_of(ok.begin(), ok.end(), [](int x) { return x != 0; });
+#endif
+#ifdef MADV_COLLAPSE
+  // The prefault's huge-page faults fall back to 4 KiB pages where compaction fails (a 12 GiB
+  // model fragments memory); the synchronous collapse compacts again and copies the pages (all
+  // zero here) into huge ones. On ranges that already are huge pages it only checks them, so a
+  // second try (its failures are often transient: EAGAIN) costs little.
+  if (access == BigAccess::gathered && advice.huge)
+    for (int attempt = 0; attempt < 2 && !advice.collapsed; ++attempt)
+      advice.collapsed = madvise(reinterpret_cast<void*>(h0), h1 - h0, MADV_COLLAPSE) == 0;
 #endif
   return advice;
 }

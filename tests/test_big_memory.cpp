@@ -1,7 +1,7 @@
 // The large-array layer (apsolve/big_memory.hpp): resize_big keeps a vector's contents and
 // value-initialises the rest like resize; prepare_big_block changes no byte, advises exactly the
-// 2 MiB-aligned part of a big block (checked in /proc/self/smaps), leaves small blocks alone and
-// shrugs off a kernel's refusal.
+// 2 MiB-aligned part of a big block (checked in /proc/self/smaps), collapses a gathered one into
+// huge pages where the kernel can, leaves small blocks alone and shrugs off a kernel's refusal.
 #include <doctest/doctest.h>
 
 #include <sys/mman.h>
@@ -19,8 +19,9 @@
 using namespace apsolve;
 
 namespace {
-// The VmFlags of the mapping that holds address a (empty: none holds it).
-std::string vm_flags(std::uintptr_t a) {
+// The line starting with `field` in the /proc/self/smaps entry of the mapping that holds
+// address a (empty: none holds it).
+std::string smaps_line(std::uintptr_t a, const std::string& field) {
   std::ifstream in("/proc/self/smaps");
   std::string line;
   bool inside = false;
@@ -30,13 +31,20 @@ std::string vm_flags(std::uintptr_t a) {
     std::istringstream head(line);
     if (head >> std::hex >> lo >> dash >> hi && dash == '-') {
       inside = lo <= a && a < hi;
-    } else if (inside && line.rfind("VmFlags:", 0) == 0) {
+    } else if (inside && line.rfind(field, 0) == 0) {
       return line;
     }
   }
   return {};
 }
-bool advised_huge(std::uintptr_t a) { return vm_flags(a).find(" hg") != std::string::npos; }
+bool advised_huge(std::uintptr_t a) { return smaps_line(a, "VmFlags:").find(" hg") != std::string::npos; }
+// AnonHugePages of the mapping that holds address a, in bytes (0: none holds it).
+std::uint64_t anon_huge_bytes(std::uintptr_t a) {
+  const std::string line = smaps_line(a, "AnonHugePages:");
+  std::uint64_t kb = 0;
+  if (!line.empty()) std::istringstream(line.substr(14)) >> kb;  // after "AnonHugePages:"
+  return kb * 1024;
+}
 bool thp_enabled() {
   std::ifstream in("/sys/kernel/mm/transparent_hugepage/enabled");
   std::string s;
@@ -105,4 +113,34 @@ TEST_CASE("big memory: small blocks are left alone, and a refusing kernel is no 
   const auto* p = static_cast<const unsigned char*>(m);
   CHECK(std::all_of(p, p + bytes, [](unsigned char c) { return c == 0; }));
   munmap(m, bytes);
+}
+
+TEST_CASE("big memory: a gathered block is collapsed into huge pages where the kernel can, and no byte changes") {
+  // As above, but with pages written at 4 KiB before the advice (the fault took small pages):
+  // the collapse copies them, so their bytes must survive it.
+  const std::size_t span = 6 * kHugePageBytes;
+  void* m = mmap(nullptr, span, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  REQUIRE(m != MAP_FAILED);
+  REQUIRE(madvise(m, span, MADV_NOHUGEPAGE) == 0);  // the writes below fault 4 KiB pages
+  const auto base = reinterpret_cast<std::uintptr_t>(m);
+  const std::uintptr_t h = (base + kHugePageBytes - 1) & ~(kHugePageBytes - 1);
+  auto* block = reinterpret_cast<unsigned char*>(h + 12 * 1024);
+  const std::size_t bytes = 3 * kHugePageBytes + 5000;
+  for (std::size_t i = 0; i < bytes; i += 4096) block[i] = static_cast<unsigned char>(i / 4096 + 7);
+  REQUIRE(anon_huge_bytes(h + kHugePageBytes) == 0);
+  const BigBlockAdvice advice = prepare_big_block(block, bytes, 2, BigAccess::gathered);
+  if (advice.collapsed) {  // both whole huge pages inside are now huge, the partial ones not
+    CHECK(advice.huge);
+    CHECK(anon_huge_bytes(h + kHugePageBytes) >= 2 * kHugePageBytes);
+  } else {
+    MESSAGE("MADV_COLLAPSE not taken here (kernel before 6.1, THP off, or no free huge page)");
+  }
+  // A streamed block is not collapsed.
+  std::vector<double> streamed;
+  streamed.reserve(kBigBlockBytes);
+  CHECK_FALSE(prepare_big_block(streamed.data(), kBigBlockBytes * sizeof(double), 2).collapsed);
+  std::size_t wrong = 0;
+  for (std::size_t i = 0; i < bytes; ++i) wrong += block[i] != (i % 4096 == 0 ? static_cast<unsigned char>(i / 4096 + 7) : 0);
+  CHECK(wrong == 0);
+  munmap(m, span);
 }

@@ -149,12 +149,13 @@ public:
   std::uint64_t size() const override { return size_; }
   bool read(std::uint64_t offset, void* dst, std::size_t n) override {
     if (offset + n > size_) return false;
+    static const std::uint64_t page = static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
+    const std::uint64_t lo = offset / page * page, hi = (offset + n) / page * page;
     if (map_) {
       if (!mapped::copy(dst, map_ + offset, n)) return false;
       // The copy is what stays: drop the mapped pages so resident memory is the model alone.
-      static const std::uint64_t page = static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
-      const std::uint64_t lo = offset / page * page, hi = (offset + n) / page * page;
       if (hi > lo) ::madvise(const_cast<char*>(map_) + lo, hi - lo, MADV_DONTNEED);
+      drop_cached(lo, hi);
       return true;
     }
     auto* out = static_cast<char*>(dst);
@@ -165,6 +166,7 @@ public:
       if (r == 0) return false;
       done += static_cast<std::size_t>(r);
     }
+    drop_cached(lo, hi);
     return true;
   }
   std::string changed() const override {
@@ -178,6 +180,17 @@ public:
   }
 
 private:
+  // A big file's page cache would fill the memory beside the model it was copied into (a
+  // 13 GB file beside a 12 GiB model on 24 GiB), and reclaiming it page by page later leaves
+  // the memory too fragmented for the solver's huge pages (bench/results/ladder.md, run 11):
+  // drop the pages of [lo, hi) once copied. Small files keep their cache (a re-read is cheap,
+  // and dropping freshly written pages would start their writeback).
+  void drop_cached(std::uint64_t lo, std::uint64_t hi) const {
+    if (size_ >= kDropCacheBytes && hi > lo)
+      ::posix_fadvise(fd_, static_cast<off_t>(lo), static_cast<off_t>(hi - lo), POSIX_FADV_DONTNEED);
+  }
+  static constexpr std::uint64_t kDropCacheBytes = std::uint64_t{256} << 20;
+
   std::string name_;
   int fd_ = -1;
   std::uint64_t size_ = 0;

@@ -118,10 +118,10 @@ PhaseOperators::PhaseOperators(const Model& model, unsigned threads, std::uint32
 PhaseOperators::Workspace PhaseOperators::workspace() const {
   Workspace ws;
   ws.rows.assign(std::uint64_t{threads_} * row_stride(model_->num_actions()), 0.0);
-  // Huge pages as for W itself: with 4 KiB pages the evaluation's random gathers from the
-  // snapshot (80 MB at 10^7 states) miss the TLB at nearly every entry, the improvement's
-  // gathers from W do not (bench/results/evaluation-sweep.md, session 18).
-  if (period() == 1) resize_big(ws.scratch, layout_.columns(), threads_);
+  // Huge pages as for W itself, collapsed where the faults did not get them: with 4 KiB pages
+  // the sweeps' and the pass's random gathers from the snapshot (80 MB at 10^7 states) miss
+  // the TLB at nearly every entry (bench/results/evaluation-sweep.md, ladder.md run 11).
+  if (period() == 1) resize_big(ws.scratch, layout_.columns(), threads_, BigAccess::gathered);
   return ws;
 }
 

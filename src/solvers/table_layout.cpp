@@ -24,7 +24,7 @@ TableLayout::TableLayout(const Schedule& schedule, std::uint32_t states, std::ui
 
 ValueTables TableLayout::zero_tables() const {
   ValueTables W;
-  resize_big(W.data_, entries(), 0);  // zeros
+  resize_big(W.data_, entries(), 0, BigAccess::gathered);  // zeros; the sweeps gather from it
   W.offset_ = offset_;
   return W;
 }
