@@ -63,6 +63,33 @@ TEST_CASE("property reference: a held 1e-12 loop to the goal reaches it with pro
   }
 }
 
+TEST_CASE("property reference: expected rewards of 1e12 that differ by 2 between actions") {
+  // proofs-check's shrunk Rmin case (random #36 zero-probs), exits 2^-40: goal 1; from 0 and 2
+  // action 1 goes to 3 (action 0: to the goal, resp. a loop), reward 1; 3 leaves for 4 with
+  // 2^-40 under either action, reward 1 (action 0) or 0 (action 1); 4 goes to the goal at 0.
+  const Model m = held(hand_model(
+                           5, 2,
+                           [](std::uint32_t s, std::uint32_t a) -> support::Row {
+                             if (s == 0) return {{a == 0 ? 1u : 3u, 1.0}};
+                             if (s == 1) return {{a == 0 ? 1u : 2u, 1.0}};
+                             if (s == 2) return {{a == 0 ? 2u : 3u, 1.0}};
+                             if (s == 3) return {{a, 0.0}, {3, 1.0 - kTiny}, {4, kTiny}};
+                             return {{1, 1.0}};
+                           },
+                           [](std::uint32_t s, std::uint32_t a) { return s == 4 || (s == 3 && a == 1) ? 0.0 : 1.0; }),
+                       2);
+  const std::vector<char> goal{0, 1, 0, 0, 0};
+  // Rmin: into 3 for 1 and hold action 1 there (free of charge): the reference once kept
+  // action 0 (2^40) because its gain of -2 was below a tie margin relative to 1e12.
+  CHECK(ref::reach_reward(m, goal, false).values == std::vector<double>{1.0, 0.0, 1.0, 0.0, 0.0});
+  // Rmax: 2 may loop for ever (infinite); 3 pays 1 per step for 2^40 expected steps.
+  const std::vector<double> rmax = ref::reach_reward(m, goal, true).values;
+  CHECK(rmax[2] == kInf);
+  CHECK(rmax[3] == doctest::Approx(std::ldexp(1.0, 40)).epsilon(1e-13));
+  // From 0: 1 into 3, arriving at phase 1 with action 1 held (free), then 2^40 - 1 more.
+  CHECK(rmax[0] == doctest::Approx(std::ldexp(1.0, 40)).epsilon(1e-13));
+}
+
 TEST_CASE("property reference: values strictly inside (0, 1) behind 1e-12 exits") {
   // 0 goal, 1 trap (both absorbing); in 2 action 0 falls into the trap, action 1 exits to the
   // goal and to the trap with 2^-40 each and loops otherwise: Pmax = 1/2 exactly, Pmin = 0.

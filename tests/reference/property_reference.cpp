@@ -153,7 +153,8 @@ std::vector<double> evaluate(const Augmented& g, const std::vector<std::uint32_t
 // Policy iteration on `unknown` nodes with actions restricted to `usable` successors (null:
 // all), from `policy`. The gain of an action is sum_w p_w (x_w - x_v) (+ its reward), the
 // self-loop left out, so a 1e-12 step towards a better value is seen; it switches only where
-// the gain is above the rounding of that sum (relative 1e-11 of its terms' size).
+// the gain is above the rounding of that sum (values good to a few ulps: 1e-14 of its terms'
+// size; an expected reward of 1e12 can differ by a gain of 2 between actions).
 PropertyValues policy_iteration(const Augmented& g, std::vector<std::uint32_t> policy,
                                 const std::vector<char>& unknown, const std::vector<double>& fixed,
                                 bool reward, bool maximise, const std::vector<char>* usable) {
@@ -165,17 +166,17 @@ PropertyValues policy_iteration(const Augmented& g, std::vector<std::uint32_t> p
     bool changed = false;
     for (std::uint64_t v = 0; v < g.nodes(); ++v) {
       if (!unknown[v]) continue;
-      double best = 0.0;  // the gain of the current action, which is 0
+      long double best = 0.0;  // the gain of the current action, which is 0
       for (std::uint32_t a : g.actions[v]) {
         if (a == policy[v]) continue;
         bool inside = true;
-        double gain = reward ? g.reward(v, a) : 0.0, size = gain;
+        long double gain = reward ? g.reward(v, a) : 0.0, size = gain;
         g.successors(v, a, [&](std::uint64_t w, double p) {
           if (usable) inside = inside && (*usable)[w];
-          if (w != v) gain += p * (x[w] - x[v]), size += p * (std::abs(x[w]) + std::abs(x[v]));
+          if (w != v) gain += p * (static_cast<long double>(x[w]) - x[v]), size += p * (std::abs(x[w]) + std::abs(x[v]));
         });
         if (!inside) continue;
-        const double margin = 1e-11 * size;
+        const long double margin = 1e-14L * size;
         if (maximise ? gain > best + margin : gain < best - margin) policy[v] = a, best = gain, changed = true;
       }
     }
