@@ -29,7 +29,7 @@ Model held(Model m, std::uint32_t c) {
 
 // proofs-check's shrunk counterexample (seed 1, random #36 zero-probs): state 0 is the goal;
 // in state 1 action 0 loops for ever and action 1 reaches the goal with p, else loops.
-Model loop_case(double p, std::uint32_t c) {
+Model loop_case(double p, std::uint32_t c, double loop_reward = 1.0) {
   Model m = hand_model(
       2, 2,
       [&](std::uint32_t s, std::uint32_t a) -> support::Row {
@@ -37,7 +37,7 @@ Model loop_case(double p, std::uint32_t c) {
         if (a == 0) return {{1, 1.0}};
         return {{0, p}, {1, 1.0 - p}};
       },
-      [](std::uint32_t s, std::uint32_t) { return s == 1 ? 1.0 : 0.0; });
+      [&](std::uint32_t s, std::uint32_t a) { return s == 1 ? (a == 1 ? loop_reward : 1.0) : 0.0; });
   m.labels = {{"goal", {0}}};
   return held(m, c);
 }
@@ -58,8 +58,12 @@ TEST_CASE("property reference: a held 1e-12 loop to the goal reaches it with pro
     CHECK(rmin[0] == 0.0);
     CHECK(rmin[1] == doctest::Approx(std::ldexp(1.0, 40)).epsilon(1e-13));
     CHECK(ref::reach_reward(exact, goal, true).values[1] == kInf);  // action 0 never arrives
-    // The library agrees on both.
+    // The library agrees; a free 1e-12 loop makes Rmin 0, certified (its proper policy is
+    // found on the graph: the loop's sum of entries, 1 - 1e-12, did not count as leaving).
     check_contains(check(shrunk, "Pmax=? [ F \"goal\" ]"), {1.0, 1.0}, 1e-9);
+    const Model free_loop = loop_case(1e-12, c, 0.0);
+    CHECK(ref::reach_reward(free_loop, goal, false).values == std::vector<double>{0.0, 0.0});
+    check_contains(check(free_loop, "Rmin=? [ F \"goal\" ]"), {0.0, 0.0}, 1e-9);
   }
 }
 

@@ -129,6 +129,7 @@ struct System {
   std::vector<std::uint64_t> class_start{0};  // candidate rows of class c
   std::vector<std::uint64_t> source_row;   // per candidate: the product row (kNoRow: a stay row)
   std::vector<double> constant_lo, constant_hi;
+  std::vector<char> leaves;  // per candidate: a positive entry to a fixed node (a stay row: 1)
   std::vector<std::uint64_t> entry_start{0};
   std::vector<std::uint32_t> entry_class;
   std::vector<double> entry_p;

@@ -68,7 +68,7 @@ System make_system(const Product& p, const std::vector<std::uint32_t>& cls, std:
   resize_big(sys.entry_class, E, threads), resize_big(sys.entry_p, E, threads);
   sys.entry_start.clear(), resize_big(sys.entry_start, R + 1, threads);
   resize_big(sys.constant_lo, R, threads), resize_big(sys.constant_hi, R, threads);
-  resize_big(sys.source_row, R, threads);
+  resize_big(sys.source_row, R, threads), resize_big(sys.leaves, R, threads);
   sys.entry_start[0] = 0;
 #pragma omp parallel for if (parallel) num_threads(nt) schedule(static)
   for (std::uint32_t c = 0; c < classes; ++c) {
@@ -77,11 +77,13 @@ System make_system(const Product& p, const std::vector<std::uint32_t>& cls, std:
       for (std::uint64_t r = gs[members[m]]; r < gs[members[m] + 1]; ++r) {
         if (!candidate(c, r)) continue;
         double k = with_reward ? p.reward[r] : 0.0;
+        bool leaves = false;
         for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) {
           const std::uint32_t d = cls[col[j]];
-          if (d == kNone) k += val[j] * fixed[col[j]];
+          if (d == kNone) k += val[j] * fixed[col[j]], leaves = leaves || val[j] > 0.0;
           else sys.entry_class[e] = d, sys.entry_p[e++] = val[j];
         }
+        sys.leaves[q] = leaves;
         sys.entry_start[q + 1] = e;
         sys.constant_lo[q] = sys.constant_hi[q] = k;
         sys.source_row[q++] = r;
@@ -90,6 +92,7 @@ System make_system(const Product& p, const std::vector<std::uint32_t>& cls, std:
       sys.entry_start[q + 1] = e;
       sys.constant_lo[q] = stay_lo[c];
       sys.constant_hi[q] = stay_hi[c];
+      sys.leaves[q] = 1;
       sys.source_row[q++] = kNoRow;
     }
   }

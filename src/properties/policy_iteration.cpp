@@ -55,7 +55,8 @@ void leaving_matrix(const System& sys, const std::vector<std::uint64_t>& pi, Mat
 }
 
 // A proper policy: classes attracted backwards from the candidates that leave the system with
-// positive probability (their entries sum below 1). False when some class is not attracted.
+// positive probability (an entry to a fixed node, from the graph: a sum of entries compared
+// with 1 misses an exit of 1e-12). False when some class is not attracted.
 // Forward passes in class order first (each takes a row into a class attracted before it, so
 // the order of attraction makes the policy proper), which on well-mixed systems finish in a
 // few passes without the predecessor lists; a system still growing after them (long chains)
@@ -71,11 +72,8 @@ bool attractor_policy(const System& sys, bool maximise, std::vector<std::uint64_
   };
   for (std::uint32_t c = 0; c < C; ++c) {
     if (sys.class_start[c] == sys.class_start[c + 1]) { in[c] = 1, ++count; continue; }
-    for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1]; ++r) {
-      double stay = 0.0;
-      for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j) stay += sys.entry_p[j];
-      if (stay < 1.0 - 1e-12 && (!in[c] || better(r, pi[c]))) pi[c] = r, in[c] = 1;
-    }
+    for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1]; ++r)
+      if (sys.leaves[r] && (!in[c] || better(r, pi[c]))) pi[c] = r, in[c] = 1;
     count += in[c];
   }
   constexpr int kForwardPasses = 8;
@@ -203,12 +201,19 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
   double least = HUGE_VAL, d = 0.0;  // least: the smallest constant of a chosen row
   for (std::uint32_t c = 0; c < C; ++c)
     if (sys.class_start[c] != sys.class_start[c + 1]) least = std::min(least, sys.constant_lo[pi[c]]);
+  Eigen::VectorXd need(C);  // per class: its residual and the rounding of its own row
   auto measure = [&] {  // xv = x, and d from its residual
     xv.assign(x.data(), x.data() + C);
     double residual = 0.0;
-    for (std::uint32_t c = 0; c < C; ++c)
-      if (sys.class_start[c] != sys.class_start[c + 1])
-        residual = std::max(residual, std::abs(row_value(sys, pi[c], xv) - xv[c]));
+    for (std::uint32_t c = 0; c < C; ++c) {
+      need[c] = 1e-300;
+      if (sys.class_start[c] == sys.class_start[c + 1]) continue;
+      const double r = std::abs(row_value(sys, pi[c], xv) - xv[c]);
+      double size = std::abs(xv[c]) + std::abs(sys.constant_lo[pi[c]]);
+      for (std::uint64_t j = sys.entry_start[pi[c]]; j < sys.entry_start[pi[c] + 1]; ++j)
+        size += sys.entry_p[j] * std::abs(xv[sys.entry_class[j]]);
+      residual = std::max(residual, r), need[c] += 2.0 * r + 1e-15 * size;
+    }
     d = 2.0 * residual + 1e-15 * x.cwiseAbs().maxCoeff() + 1e-300;
   };
   measure();
@@ -254,6 +259,22 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
     for (std::uint32_t c = 0; c < C; ++c) most = std::max(most, it.hi[c] - it.lo[c]);
     return most;
   };
+  // Still too wide where a slow exit (a 1e-12 loop: w ~ 1e12) meets the uniform d of the
+  // largest values: the right-hand side weighted by each class's own need (d_c / d), so
+  // classes whose residual and values are tiny get a tiny margin; kept if narrower.
+  if (width() > limits.tolerance) {
+    const std::vector<double> lo = it.lo, hi = it.hi;
+    const std::vector<std::uint64_t> best = it.best;
+    const double before = width();
+    solver.setTolerance(1e-6);
+    Eigen::VectorXd u = need / d, wu;
+    {
+      const SerialEigen serial;
+      wu = solver.solveWithGuess(u, u);
+    }
+    if (certify(wu) && width() < before) w = wu;
+    else it.lo = lo, it.hi = hi, it.best = best;
+  }
   for (int round = 0; round < 3 && width() > limits.tolerance; ++round) {
     Eigen::VectorXd r(C);
     for (std::uint32_t c = 0; c < C; ++c) {
