@@ -5,6 +5,10 @@
 // solves the rest by policy iteration with exact evaluation by subtraction-free state
 // elimination (Grassmann-Taksar-Heyman): the values it returns are the linear systems'
 // solutions to a few ulps relative, also where probabilities are as small as 1e-12.
+// Rows are read normalised: a node's outflow is the sum of its other entries, so its
+// self-loop is 1 minus that (not the stored value). Where a row sums to 1 only up to
+// rounding (1e-16) and its exit is 1e-12, the stored chain itself differs by about 1e-4
+// relative; no solver can be closer to "the" value than that.
 #pragma once
 #include <cstdint>
 #include <vector>
