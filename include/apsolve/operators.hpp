@@ -263,10 +263,12 @@ private:
   template <class EntryFn>
   SweepStats reduce_phase(std::uint32_t t, const double* Wn, Workspace& ws, EntryFn&& entry,
                           const RowSkips* skips = nullptr, std::span<const double> snap = {}) const;
-  // improve_phase's choice backend on reduce_phase; `write` (improve_optimal_phase) adds
-  // optimal_phase's write of the max into W_t.
-  SweepStats choice_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi, double tie, bool keep_incumbent,
-                          Workspace& ws, double* write) const;
+  // improve_phase's choice backend on reduce_phase. Tables = const ValueTables reads W only
+  // (improve_phase); Tables = ValueTables (improve_optimal_phase) adds optimal_phase's write of
+  // the max into W_t.
+  template <class Tables>
+  SweepStats choice_phase(std::uint32_t t, Tables& W, PeriodicPolicy& pi, double tie, bool keep_incumbent,
+                          Workspace& ws) const;
 
   const Model* model_;
   unsigned threads_;

@@ -1,9 +1,10 @@
 // Property checking over MPI (docs/mpi.md, "Properties"): each rank builds the library's product
 // over (phase, state, held values) for its own states, with its ghost states as row-less ghost
 // nodes. Bounded properties: the library's backward induction on it, the ghost rows of each
-// step's values through the phase tables' VecScatter, one exchange per step. Pmin of F and U:
-// the probability-0/1 sets as distributed fixpoints, then interval iteration. Rank 0 gathers
-// the values and the policy and sums the result as check_property does.
+// step's values through the phase tables' VecScatter, one exchange per step. Pmin and Pmax of
+// F and U: the probability-0/1 sets as distributed fixpoints, for Pmax the end components of
+// the undecided part (gathered, components.cpp), then the library's interval iteration with a
+// halo. Rank 0 gathers the values and the policy and sums the result as check_property does.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -17,6 +18,7 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/limits.hpp"
 #include "apsolve/mpi/distributed.hpp"
+#include "components.hpp"
 #include "properties/detail.hpp"
 
 namespace apsolve::mpi {
@@ -70,8 +72,10 @@ public:
   }
 
   // The nodes that reach `target` through `allowed` ones with positive probability, by some
-  // row (every = false: exists_reach) or by every row (forall_reach). Ghost entries valid too.
-  Mask reach(const Mask& target, const Mask& allowed, bool every) const {
+  // row (every = false: exists_reach, rows restricted to row_ok unless empty, `via` the row
+  // that added a node, one towards the target) or by every row (forall_reach). Ghosts valid.
+  Mask reach(const Mask& target, const Mask& allowed, bool every, const Mask& row_ok = {},
+             std::vector<std::uint64_t>* via = nullptr) const {
     const auto& gs = p_.M.group_start();
     const auto& rs = p_.M.row_start();
     const auto& col = p_.M.column();
@@ -83,21 +87,46 @@ public:
       for (std::uint64_t v = 0; v < p_.nodes(); ++v) {
         if (p_.ghost(v) || in[v] != 0.0 || !allowed[v] || gs[v] == gs[v + 1]) continue;
         bool hit = every;
+        std::uint64_t by = kNoRow;
         for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
+          if (!every && !row_ok.empty() && !row_ok[r]) continue;
           bool row_hits = false;
           for (std::uint64_t j = rs[r]; j < rs[r + 1] && !row_hits; ++j) row_hits = in[col[j]] != 0.0;
           if (row_hits != every) {
-            hit = row_hits;
+            hit = row_hits, by = r;
             break;
           }
         }
-        if (hit) in[v] = 1.0, mine = true;
+        if (hit) {
+          in[v] = 1.0, mine = true;
+          if (via) (*via)[v] = by;
+        }
       }
       changed = ops_.any(mine);
     }
     Mask out(p_.nodes());
     for (std::uint64_t v = 0; v < p_.nodes(); ++v) out[v] = in[v] != 0.0;
     return out;
+  }
+
+  // prob1_exists (product.cpp) with these sweeps: U = reach(target); repeat with only the rows
+  // that stay in U until U holds, a global decision.
+  Mask prob1_exists(const Mask& target, const Mask& allowed, std::vector<std::uint64_t>& via) const {
+    const auto& rs = p_.M.row_start();
+    const auto& col = p_.M.column();
+    Mask U = reach(target, allowed, false);
+    Mask row_ok(p_.rows()), allowed_u(p_.nodes());
+    for (;;) {
+      for (std::uint64_t r = 0; r < p_.rows(); ++r) {
+        bool ok = true;
+        for (std::uint64_t j = rs[r]; j < rs[r + 1] && ok; ++j) ok = U[col[j]];
+        row_ok[r] = ok;
+      }
+      for (std::uint64_t v = 0; v < p_.nodes(); ++v) allowed_u[v] = allowed[v] && U[v];
+      Mask R = reach(target, allowed_u, false, row_ok, &via);
+      if (!ops_.any(R != U)) return U;
+      U = std::move(R);
+    }
   }
 
 private:
@@ -110,26 +139,67 @@ private:
 
 std::optional<std::string> undistributed(const Property& prop) {
   if (prop.bounded()) return std::nullopt;
-  // Pmin needs no end components (a policy staying in one has probability 0: in the 0 set);
-  // P=? is a Markov chain's, where min and max agree.
-  if (prop.measure == Measure::probability && prop.direction != Direction::max && prop.path != PathOperator::long_run)
-    return std::nullopt;
+  if (prop.measure == Measure::probability && prop.path != PathOperator::long_run) return std::nullopt;
   const char* what = prop.path == PathOperator::long_run ? "the long-run average (LRA, S)"
-                     : prop.measure == Measure::reward   ? "the expected reward until a goal (R[F])"
-                                                         : "unbounded maximal reachability (Pmax, P of F and U)";
-  return fmt::format("{} is not distributed: it needs the maximal end components of the product (an SCC "
-                     "decomposition), which apsolve-mpi does not split over ranks; the step-bounded properties "
-                     "(F<=k, U<=k, C<=k) and Pmin of F and U are. Run apsolve MODEL --property '{}' (docs/mpi.md)",
+                                                         : "the expected reward until a goal (R[F])";
+  return fmt::format("{} is not distributed: it needs the gains or the reward handling of the product's end "
+                     "components, which apsolve-mpi does not compute; the step-bounded properties (F<=k, U<=k, "
+                     "C<=k) and Pmin and Pmax of F and U are. Run apsolve MODEL --property '{}' (docs/mpi.md)",
                      what, prop.text);
 }
 
 namespace {
 
-// Pmin(hold U goal) as check.cpp's `reach` poses it for min: positive = forall_reach(goal, hold),
-// zero = the rest, fails = exists_reach(zero, hold); fixed 0 on fails outside positive, 1 off
-// fails, and interval iteration from [0, 1] on the rest (no end component there: staying in one
-// avoids the goal, so its nodes are in zero), phases L-1 .. 0 per sweep, lo and hi exchanged
-// before each phase reads its successor phase. choice: the rows the policy takes.
+// The distributed difference of the library's interval iteration (property_detail::iterate):
+// classes are numbered phase by phase, L-1 .. 0, so that before the segment of phase t the
+// values of phase t + 1's ghost nodes (the inputs) come from their owners through the phase
+// tables' VecScatter; the end components (shared classes, one per component on every rank)
+// are merged by one reduction a sweep.
+class ReachHalo final : public SweepHalo {
+public:
+  ReachHalo(const DistributedOperators& ops, const Product& p, const System& sys, const std::atomic<bool>* stop)
+      : ops_(ops), p_(p), sys_(sys), stop_(stop), buffer_(p.nodes(), 0.0) {}
+
+  void refresh(std::size_t segment, std::vector<double>& x) const override {
+    const std::uint32_t t = p_.period - 1 - static_cast<std::uint32_t>(segment), u = (t + 1) % p_.period;
+    const std::uint32_t C = sys_.classes();
+    for (std::uint64_t v = p_.offset[u]; v < p_.offset[u + 1]; ++v) {
+      if (p_.ghost(v)) continue;
+      const std::uint32_t c = sys_.class_of[v];
+      buffer_[v] = c == kNone ? sys_.fixed[v] : x[c];
+    }
+    ops_.exchange(u, block(p_, buffer_, u));
+    for (std::uint64_t v = p_.offset[u]; v < p_.offset[u + 1]; ++v) {
+      const std::uint32_t c = sys_.class_of[v];
+      if (p_.ghost(v) && c != kNone && c >= C) x[c] = buffer_[v];
+    }
+  }
+
+  double merge(const System& sys, bool maximise, std::vector<double>& part, std::vector<double>& x) const override {
+    if (part.empty()) return 0.0;
+    MPI_Allreduce(MPI_IN_PLACE, part.data(), static_cast<int>(part.size()), MPI_DOUBLE, maximise ? MPI_MAX : MPI_MIN,
+                  ops_.comm());
+    const std::uint32_t own = sys.classes() - sys.shared;
+    double change = 0.0;
+    for (std::uint32_t m = 0; m < sys.shared; ++m) {
+      const double v = std::isinf(part[m]) && (part[m] < 0) == maximise ? 0.0 : part[m];  // no candidate anywhere
+      change = std::max(change, std::abs(v - x[own + m]));
+      x[own + m] = v;
+    }
+    return change;
+  }
+
+  double max(double local) const override { return ops_.max(local); }
+  bool stopped() const override { return ops_.any(stop_ && stop_->load()); }
+
+private:
+  const DistributedOperators& ops_;
+  const Product& p_;
+  const System& sys_;
+  const std::atomic<bool>* stop_;
+  mutable std::vector<double> buffer_;
+};
+
 struct Enclosure {
   std::vector<double> lo, hi;
   std::vector<std::uint64_t> choice;
@@ -137,56 +207,98 @@ struct Enclosure {
   std::uint64_t sweeps = 0;
 };
 
-Enclosure min_reach(const DistributedOperators& ops, const Product& p, const Mask& goal, Mask hold,
-                    const Limits& limits) {
+// P[hold U goal] as check.cpp's `reach` poses it: the probability-0/1 sets (distributed
+// fixpoints; their ghost entries valid), for max the end components of the undecided nodes
+// (gathered, components.cpp) as shared classes, then the library's interval iteration from
+// [0, 1] with a ReachHalo. The policy: check.cpp's rows on the fixed nodes, the classes' best
+// candidates, and inside a component a walk to the exit with the best lower value over all ranks.
+Enclosure unbounded_reach(const DistributedOperators& ops, const Product& p, const Mask& goal, Mask hold,
+                          bool maximise, const Limits& limits) {
   const std::uint64_t N = p.nodes();
   for (std::uint64_t v = 0; v < N; ++v) hold[v] = hold[v] && !goal[v];
   const Fixpoints fix(ops, p, limits.stop);
-  const Mask positive = fix.reach(goal, hold, true);
-  Mask zero(N);
-  for (std::uint64_t v = 0; v < N; ++v) zero[v] = !positive[v];
-  const Mask fails = fix.reach(zero, hold, false);
   Enclosure e;
-  e.lo.assign(N, 0.0), e.hi.assign(N, 0.0), e.choice.assign(N, kNoRow);
+  e.choice.assign(N, kNoRow);
+  std::vector<double> fixed(N, 0.0);
   Mask unknown(N, 0);
+  if (maximise) {
+    const Mask can = fix.reach(goal, hold, false);
+    std::vector<std::uint64_t> via(N, kNoRow);
+    const Mask one = fix.prob1_exists(goal, hold, via);
+    for (std::uint64_t v = 0; v < N; ++v) {
+      fixed[v] = one[v] ? 1.0 : 0.0;
+      unknown[v] = can[v] && !one[v];
+      if (!p.ghost(v) && one[v] && !goal[v]) e.choice[v] = via[v];
+    }
+  } else {
+    const Mask positive = fix.reach(goal, hold, true);
+    Mask zero(N);
+    for (std::uint64_t v = 0; v < N; ++v) zero[v] = !positive[v];
+    const Mask fails = fix.reach(zero, hold, false);
+    for (std::uint64_t v = 0; v < N; ++v) {
+      fixed[v] = fails[v] ? 0.0 : 1.0;
+      unknown[v] = positive[v] && fails[v];
+      if (!p.ghost(v) && zero[v] && hold[v]) e.choice[v] = row_avoiding(p, v, positive);
+    }
+  }
+  GatheredComponents ec;  // Pmin needs none: a policy staying in one never reaches the goal
+  if (maximise) {
+    const std::uint64_t held = product_bytes(ops.slice().local, ops.slice().columns());
+    ec = gather_end_components(ops, p, unknown, held, limits.memory_bytes());
+  }
+  // Classes: the owned nodes outside components, phase by phase from L - 1; the components;
+  // then the inputs, the ghost nodes outside components.
+  std::vector<std::uint32_t> cls(N, kNone);
+  std::vector<std::uint32_t> segments;
+  std::uint32_t C = 0;
+  auto component = [&](std::uint64_t v) { return ec.of_node.empty() ? kNone : ec.of_node[v]; };
+  for (std::uint32_t t = p.period; t-- > 0;) {
+    segments.push_back(C);
+    for (std::uint64_t v = p.offset[t]; v < p.offset[t + 1]; ++v)
+      if (!p.ghost(v) && unknown[v] && component(v) == kNone) cls[v] = C++;
+  }
+  const std::uint32_t own = C;
+  C += ec.count;
+  std::uint32_t inputs = 0;
+  for (std::uint64_t v = 0; v < N; ++v) {
+    if (!unknown[v]) continue;
+    if (component(v) != kNone) cls[v] = own + component(v);
+    else if (p.ghost(v)) cls[v] = C + inputs++;
+  }
+  System sys = make_system(p, cls, C, fixed, {}, false, limits.threads);
+  sys.inputs = inputs, sys.shared = ec.count;
+  ReachHalo halo(ops, p, sys, limits.stop);
+  halo.segments = std::move(segments);
+  const Iteration it = iterate(sys, maximise, 0.0, 1.0, true, limits, &halo);
+  if (it.status == Status::interrupted) throw Interrupted();
+  e.status = it.status, e.sweeps = it.sweeps;
+  e.lo.assign(N, 0.0), e.hi.assign(N, 0.0);
   for (std::uint64_t v = 0; v < N; ++v) {
     if (p.ghost(v)) continue;
-    unknown[v] = positive[v] && fails[v];
-    e.lo[v] = fails[v] ? 0.0 : 1.0, e.hi[v] = unknown[v] ? 1.0 : e.lo[v];
-    if (zero[v] && hold[v]) e.choice[v] = row_avoiding(p, v, positive);
+    const std::uint32_t c = cls[v];
+    e.lo[v] = c == kNone ? fixed[v] : it.lo[c], e.hi[v] = c == kNone ? fixed[v] : it.hi[c];
+    if (c != kNone && c < own && sys.class_start[c] < sys.class_start[c + 1]) e.choice[v] = sys.source_row[it.best[c]];
   }
-  const auto& gs = p.M.group_start();
-  const auto& rs = p.M.row_start();
-  const auto& col = p.M.column();
-  const auto& val = p.M.value();
-  const std::uint64_t cap = limits.max_iterations.value_or(10'000'000);
-  while (e.sweeps < cap) {
-    if (ops.any(limits.stop && limits.stop->load())) throw Interrupted();
-    ++e.sweeps;
-    double width = 0.0;
-    for (std::uint32_t t = p.period; t-- > 0;) {
-      const std::uint32_t u = (t + 1) % p.period;
-      ops.exchange(u, block(p, e.lo, u)), ops.exchange(u, block(p, e.hi, u));
-      for (std::uint64_t v = p.offset[t]; v < p.offset[t + 1]; ++v) {
-        if (!unknown[v]) continue;
-        double lo = HUGE_VAL, hi = HUGE_VAL;
-        std::uint64_t arg = gs[v];
-        for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
-          double ql = 0.0, qh = 0.0;
-          for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) ql += val[j] * e.lo[col[j]], qh += val[j] * e.hi[col[j]];
-          if (ql < lo) lo = ql, arg = r;
-          hi = std::min(hi, qh);
-        }
-        e.lo[v] = lo, e.hi[v] = std::max(hi, lo);  // both stay sound; rounding may cross them where they meet
-        e.choice[v] = arg;
-        width = std::max(width, e.hi[v] - e.lo[v]);
-      }
+  if (ec.count == 0) return e;
+  // Each component's exit: its best candidate by the lower values over all ranks (the lowest
+  // node id among equals), set by its owner; the other members walk to it.
+  std::vector<double> best(ec.count, -HUGE_VAL);
+  std::vector<std::uint64_t> arg(ec.count, kNoRow), exit(ec.count, UINT64_MAX);
+  for (std::uint32_t m = 0; m < ec.count; ++m)
+    for (std::uint64_t r = sys.class_start[own + m]; r < sys.class_start[own + m + 1]; ++r) {
+      double q = sys.constant_lo[r];
+      for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j) q += sys.entry_p[j] * it.lo[sys.entry_class[j]];
+      if (q > best[m]) best[m] = q, arg[m] = sys.source_row[r];
     }
-    if (ops.max(width) <= limits.tolerance) {
-      e.status = Status::converged;
-      break;
-    }
-  }
+  std::vector<double> top = best;
+  MPI_Allreduce(MPI_IN_PLACE, top.data(), static_cast<int>(ec.count), MPI_DOUBLE, MPI_MAX, ops.comm());
+  const std::vector<std::uint64_t> gid = global_nodes(ops, p);
+  for (std::uint32_t m = 0; m < ec.count; ++m)
+    if (arg[m] != kNoRow && best[m] == top[m]) exit[m] = gid[p.row_node[arg[m]]];
+  MPI_Allreduce(MPI_IN_PLACE, exit.data(), static_cast<int>(ec.count), MPI_UINT64_T, MPI_MIN, ops.comm());
+  for (std::uint32_t m = 0; m < ec.count; ++m)
+    if (arg[m] != kNoRow && exit[m] == gid[p.row_node[arg[m]]]) e.choice[p.row_node[arg[m]]] = arg[m];
+  walk_in_components(ec, exit, e.choice);
   return e;
 }
 
@@ -237,7 +349,8 @@ PropertyResult check_property(const DistributedOperators& ops, const Property& p
   PropertyResult res;
   res.property = prop;
   if (!prop.bounded()) {
-    const Enclosure e = min_reach(ops, p, goal, hold, limits);
+    // A chain's P=? takes the min route: min and max agree, and it needs no end components.
+    const Enclosure e = unbounded_reach(ops, p, goal, hold, prop.direction == Direction::max, limits);
     gather_result(ops, p, e.lo, e.hi, policy_of(local, p, e.choice), e.status, e.sweeps, limits.tolerance, res);
     res.outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;

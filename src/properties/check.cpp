@@ -27,6 +27,25 @@ std::uint64_t property_detail::row_avoiding(const Product& p, std::uint64_t v, c
   return kNoRow;
 }
 
+void property_detail::walk_to_exits(const Product& p, const std::vector<std::uint32_t>& class_of, Mask& placed,
+                                    std::deque<std::uint64_t>& queue, std::vector<std::uint64_t>& choice) {
+  const auto& rs = p.M.row_start();
+  const auto& col = p.M.column();
+  while (!queue.empty()) {
+    const std::uint64_t v = queue.front();
+    queue.pop_front();
+    const std::uint32_t c = class_of[v];
+    for (std::uint64_t k = p.pred_start[v]; k < p.pred_start[v + 1]; ++k) {
+      const std::uint64_t r = p.pred_row[k], u = p.row_node[r];
+      if (placed[u] || class_of[u] != c) continue;
+      bool stays = true;
+      for (std::uint64_t j = rs[r]; j < rs[r + 1] && stays; ++j) stays = class_of[col[j]] == c;
+      if (!stays) continue;
+      choice[u] = r, placed[u] = 1, queue.push_back(u);
+    }
+  }
+}
+
 namespace {
 
 constexpr double kInf = HUGE_VAL;
@@ -53,8 +72,6 @@ NodeValues fixed_values(const Product& p) {
 void take(const Product& p, const System& sys, const Iteration& it, NodeValues& nv,
           const std::vector<std::uint64_t>* stay_choice = nullptr) {
   const std::uint64_t N = p.nodes();
-  const auto& rs = p.M.row_start();
-  const auto& col = p.M.column();
   std::deque<std::uint64_t> queue;
   Mask placed(N, 0);
   for (std::uint64_t v = 0; v < N; ++v) {
@@ -73,19 +90,7 @@ void take(const Product& p, const System& sys, const Iteration& it, NodeValues& 
       nv.choice[v] = r, placed[v] = 1, queue.push_back(v);
     }
   }
-  while (!queue.empty()) {
-    const std::uint64_t v = queue.front();
-    queue.pop_front();
-    const std::uint32_t c = sys.class_of[v];
-    for (std::uint64_t k = p.pred_start[v]; k < p.pred_start[v + 1]; ++k) {
-      const std::uint64_t r = p.pred_row[k], u = p.row_node[r];
-      if (placed[u] || sys.class_of[u] != c) continue;
-      bool stays = true;
-      for (std::uint64_t j = rs[r]; j < rs[r + 1] && stays; ++j) stays = sys.class_of[col[j]] == c;
-      if (!stays) continue;
-      nv.choice[u] = r, placed[u] = 1, queue.push_back(u);
-    }
-  }
+  walk_to_exits(p, sys.class_of, placed, queue, nv.choice);
   nv.status = it.status;
   nv.sweeps += it.sweeps;
 }

@@ -3,6 +3,7 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <deque>
 #include <limits>
 #include <span>
 #include <vector>
@@ -124,7 +125,7 @@ ChainBias chain_bias(const Product& p, const std::vector<std::uint64_t>& choice,
 // A quotient system: unknown classes, each with candidate rows; a row's value is
 // constant + sum_j p_j x[class_j]. Nodes outside it have fixed values.
 struct System {
-  std::vector<std::uint32_t> class_of;     // per node: class or kNone (fixed)
+  std::vector<std::uint32_t> class_of;     // per node: class, input or kNone (fixed)
   std::vector<double> fixed;               // per node: its value when fixed
   std::vector<std::uint64_t> class_start{0};  // candidate rows of class c
   std::vector<std::uint64_t> source_row;   // per candidate: the product row (kNoRow: a stay row)
@@ -133,11 +134,16 @@ struct System {
   std::vector<std::uint64_t> entry_start{0};
   std::vector<std::uint32_t> entry_class;
   std::vector<double> entry_p;
+  // Distributed (src/mpi) only, 0 serially: `inputs` unknowns after the classes (other ranks'
+  // nodes, x[classes() ..]) that a SweepHalo fills; the last `shared` classes are end
+  // components several ranks hold, each rank sweeping its members' candidates, merged after.
+  std::uint32_t inputs = 0, shared = 0;
   std::uint32_t classes() const { return static_cast<std::uint32_t>(class_start.size() - 1); }
 };
 inline constexpr std::uint64_t kNoRow = UINT64_MAX;
 
-// Builds a system: `cls` per node (kNone: fixed at fixed[node]); a node's candidate rows are
+// Builds a system: `cls` per node (kNone: fixed at fixed[node]; >= classes: an input, read
+// but not swept); a node's candidate rows are
 // its rows with row_ok (empty: all) that do not stay in its class (all successors in it): such
 // a row is an end component's, which the quotient replaces by the class itself. with_reward: the row's reward adds to its
 // constant. `stay` (empty: none) gives class c a row without successors whose constant is
@@ -153,10 +159,25 @@ struct Iteration {
   Status status = Status::iteration_limit;
   std::uint64_t sweeps = 0;
 };
+// What a distributed iteration adds to the serial one (src/mpi; the serial solvers pass none):
+// before the sweep reaches class segments[i], refresh(i, x) fills the inputs it reads (the
+// ghost nodes of the phase after segment i's); after it, merge() combines the shared classes'
+// per-rank values (max or min over the ranks that have candidates; 0 where none has) and
+// returns their largest change; max() and stopped() are agreed over all ranks.
+struct SweepHalo {
+  std::vector<std::uint32_t> segments;
+  virtual ~SweepHalo() = default;
+  virtual void refresh(std::size_t segment, std::vector<double>& x) const = 0;
+  virtual double merge(const System& sys, bool maximise, std::vector<double>& part, std::vector<double>& x) const = 0;
+  virtual double max(double local) const = 0;
+  virtual bool stopped() const = 0;
+};
+
 // One Gauss-Seidel sweep G of x over the system with the given constants; returns max |change|.
-// best (if not null) receives each class's optimal candidate.
+// best (if not null) receives each class's optimal candidate. With a halo, x also holds the
+// inputs, and the shared classes are swept Jacobi-style (each rank's part, then merged).
 double sweep(const System& sys, const std::vector<double>& constant, bool maximise, std::vector<double>& x,
-             std::vector<std::uint64_t>* best);
+             std::vector<std::uint64_t>* best, const SweepHalo* halo = nullptr);
 
 // Policy iteration (policy_iteration.cpp) from a proper (attractor) policy, each policy solved
 // by BiCGSTAB; on success `it` holds lo <= optimum <= hi, checked by G(lo) >= lo, G(hi) <= hi
@@ -168,7 +189,17 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
 // when `hi0_sound` (an a-priori upper bound), else (expected rewards) from the sound bound of
 // k-step reward and stay probability once the lower iterates settle (iteration.cpp). Stops when
 // every hi - lo <= tolerance.
+// With a halo (distributed): no policy iteration (it solves the whole system at once) and an
+// a-priori upper bound only (hi0_sound); widths, changes and the stop flag over all ranks.
 Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool hi0_sound,
-                  const Limits& limits);
+                  const Limits& limits, const SweepHalo* halo = nullptr);
+
+// The policy inside collapsed end components: from the nodes already `placed` (the exits,
+// queued in `queue`), a backward search over rows that stay in the node's class gives every
+// other member of the class a row towards its exit (choice[node]).
+void walk_to_exits(const Product& p, const std::vector<std::uint32_t>& class_of, Mask& placed,
+                   std::deque<std::uint64_t>& queue, std::vector<std::uint64_t>& choice);
+// The predecessor lists of p's rows (pred_start, pred_row), from its matrix and row_node.
+void add_predecessors(Product& p, unsigned threads);
 
 }  // namespace apsolve::property_detail

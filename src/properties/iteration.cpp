@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include <omp.h>
 
@@ -27,12 +28,12 @@ System make_system(const Product& p, const std::vector<std::uint32_t>& cls, std:
   // Members of each class, in node order.
   std::vector<std::uint64_t> member_start(classes + 1, 0), members;
   for (std::uint64_t v = 0; v < p.nodes(); ++v)
-    if (cls[v] != kNone) ++member_start[cls[v] + 1];
+    if (cls[v] < classes) ++member_start[cls[v] + 1];  // an input (>= classes) has no rows here
   for (std::uint32_t c = 0; c < classes; ++c) member_start[c + 1] += member_start[c];
   members.resize(member_start[classes]);
   std::vector<std::uint64_t> fill(member_start.begin(), member_start.end() - 1);
   for (std::uint64_t v = 0; v < p.nodes(); ++v)
-    if (cls[v] != kNone) members[fill[cls[v]]++] = v;
+    if (cls[v] < classes) members[fill[cls[v]]++] = v;
 
   // A candidate: an allowed row that does not stay in its class (such a row is a cycle the
   // quotient drops).
@@ -100,9 +101,13 @@ System make_system(const Product& p, const std::vector<std::uint32_t>& cls, std:
 }
 
 double sweep(const System& sys, const std::vector<double>& constant, bool maximise,
-             std::vector<double>& x, std::vector<std::uint64_t>* best) {
+             std::vector<double>& x, std::vector<std::uint64_t>* best, const SweepHalo* halo) {
   double change = 0.0;
+  const std::uint32_t own = sys.classes() - sys.shared;
+  std::vector<double> part(sys.shared);  // the shared classes' values from this rank's candidates
+  std::size_t segment = 0;
   for (std::uint32_t c = 0; c < sys.classes(); ++c) {
+    while (halo && segment < halo->segments.size() && c == halo->segments[segment]) halo->refresh(segment++, x);
     double opt = maximise ? -HUGE_VAL : HUGE_VAL;
     std::uint64_t arg = sys.class_start[c];
     for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1]; ++r) {
@@ -111,11 +116,17 @@ double sweep(const System& sys, const std::vector<double>& constant, bool maximi
         q += sys.entry_p[j] * x[sys.entry_class[j]];
       if (maximise ? q > opt : q < opt) opt = q, arg = r;
     }
+    if (best) (*best)[c] = arg;
+    if (c >= own) {  // merged below; no candidate here: the merge's neutral (+-inf)
+      part[c - own] = opt;
+      continue;
+    }
     if (sys.class_start[c] == sys.class_start[c + 1]) opt = 0.0;  // no candidate: nothing to gain
     change = std::max(change, std::abs(opt - x[c]));
     x[c] = opt;
-    if (best) (*best)[c] = arg;
   }
+  while (halo && segment < halo->segments.size()) halo->refresh(segment++, x);  // every rank exchanges every phase
+  if (halo) change = halo->max(std::max(change, halo->merge(sys, maximise, part, x)));
   return change;
 }
 
@@ -170,16 +181,17 @@ std::vector<double> reward_upper_bound(const System& sys, bool maximise, const s
 }  // namespace
 
 Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool hi0_sound,
-                  const Limits& limits) {
+                  const Limits& limits, const SweepHalo* halo) {
   const std::uint32_t C = sys.classes();
   const double tol = limits.tolerance;
   const std::uint64_t cap = limits.max_iterations.value_or(10'000'000);
+  if (halo && !hi0_sound) throw std::logic_error("the distributed interval iteration needs an a-priori upper bound");
   Iteration it;
-  it.lo.assign(C, lo0);
+  it.lo.assign(C + sys.inputs, lo0);
   it.best.assign(C, 0);
   bool have_hi = hi0_sound;
-  if (have_hi) it.hi.assign(C, hi0);
-  if (policy_iteration(sys, maximise, lo0, limits, it)) {  // certified bounds from its solution
+  if (have_hi) it.hi.assign(C + sys.inputs, hi0);
+  if (!halo && policy_iteration(sys, maximise, lo0, limits, it)) {  // certified bounds from its solution
     for (std::uint32_t c = 0; c < C && have_hi; ++c) it.hi[c] = std::min(it.hi[c], hi0);  // both sound
     have_hi = true;
   }
@@ -188,15 +200,15 @@ Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool
   auto width = [&] {
     double w = 0.0;
     for (std::uint32_t c = 0; c < C; ++c) w = std::max(w, it.hi[c] - it.lo[c]);
-    return w;
+    return halo ? halo->max(w) : w;
   };
   if (have_hi && width() <= tol) return it.status = Status::converged, it;
   while (it.sweeps < cap) {
-    if (limits.stop && limits.stop->load()) return it.status = Status::interrupted, it;
+    if (halo ? halo->stopped() : limits.stop && limits.stop->load()) return it.status = Status::interrupted, it;
     ++it.sweeps;
-    const double dlo = sweep(sys, sys.constant_lo, maximise, it.lo, &it.best);
+    const double dlo = sweep(sys, sys.constant_lo, maximise, it.lo, &it.best, halo);
     if (have_hi) {
-      sweep(sys, sys.constant_hi, maximise, it.hi, nullptr);
+      sweep(sys, sys.constant_hi, maximise, it.hi, nullptr, halo);
       // Both stay sound; rounding may cross them by an ulp where they meet.
       for (std::uint32_t c = 0; c < C; ++c) it.hi[c] = std::max(it.hi[c], it.lo[c]);
       if (width() <= tol) return it.status = Status::converged, it;
@@ -213,7 +225,7 @@ Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool
         bound_budget *= 2;
       }
     }
-    if (C == 0) return it.status = Status::converged, it;
+    if (!halo && C == 0) return it.status = Status::converged, it;  // distributed: the width decides
   }
   if (!have_hi) it.hi.assign(C, HUGE_VAL);
   return it;

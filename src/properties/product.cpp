@@ -145,6 +145,12 @@ Product finish_product(const Model& model, PropertyMdp mdp, unsigned threads, st
   resize_big(p.row_node, p.rows(), threads);
   for (std::uint64_t v = 0; v < N; ++v)
     for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) p.row_node[r] = static_cast<std::uint32_t>(v);
+  add_predecessors(p, threads);
+  return p;
+}
+
+void add_predecessors(Product& p, unsigned threads) {
+  const std::uint64_t N = p.nodes();
   const auto& rs = p.M.row_start();
   const auto& col = p.M.column();
   p.pred_start.assign(N + 1, 0);
@@ -154,7 +160,6 @@ Product finish_product(const Model& model, PropertyMdp mdp, unsigned threads, st
   std::vector<std::uint64_t> fill(p.pred_start.begin(), p.pred_start.end() - 1);
   for (std::uint64_t r = 0; r < p.rows(); ++r)
     for (std::uint64_t j = rs[r]; j < rs[r + 1]; ++j) p.pred_row[fill[col[j]]++] = r;
-  return p;
 }
 
 Mask lift(const Product& p, const std::vector<char>& state_mask) {

@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <stdexcept>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -396,20 +397,12 @@ SweepStats PhaseOperators::optimal_phase(std::uint32_t t, ValueTables& W, Worksp
   return all;
 }
 
-SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
-                                         PeriodicPolicy& pi, double tie,
-                                         bool keep_incumbent, Workspace& ws) const {
-  return choice_phase(t, W, pi, tie, keep_incumbent, ws, nullptr);
-}
-
-SweepStats PhaseOperators::improve_optimal_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie,
-                                                 Workspace& ws) const {
-  return choice_phase(t, W, pi, tie, true, ws, W[t].data());
-}
-
-SweepStats PhaseOperators::choice_phase(std::uint32_t t, const ValueTables& W, PeriodicPolicy& pi, double tie,
-                                        bool keep_incumbent, Workspace& ws, double* write) const {
+template <class Tables>
+SweepStats PhaseOperators::choice_phase(std::uint32_t t, Tables& W, PeriodicPolicy& pi, double tie,
+                                        bool keep_incumbent, Workspace& ws) const {
   check_phase(t, W, &pi);
+  double* write = nullptr;  // W_t, when the tables may be written
+  if constexpr (!std::is_const_v<Tables>) write = W[t].data();
   std::uint32_t* act = pi.actions[t].data();
   const double* Wt = W[t].data();
   const std::uint32_t u = next_phase(t);
@@ -470,6 +463,17 @@ SweepStats PhaseOperators::choice_phase(std::uint32_t t, const ValueTables& W, P
   ws.work.improvement_candidates += all.candidates;
   ws.work.eliminated_entries += all.eliminated_entries, ws.work.eliminated_candidates += all.eliminated_candidates;
   return all;
+}
+
+SweepStats PhaseOperators::improve_phase(std::uint32_t t, const ValueTables& W,
+                                         PeriodicPolicy& pi, double tie,
+                                         bool keep_incumbent, Workspace& ws) const {
+  return choice_phase(t, W, pi, tie, keep_incumbent, ws);
+}
+
+SweepStats PhaseOperators::improve_optimal_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie,
+                                                 Workspace& ws) const {
+  return choice_phase(t, W, pi, tie, true, ws);
 }
 
 SweepStats PhaseOperators::improve_phase_plain(std::uint32_t t, const ValueTables& W,

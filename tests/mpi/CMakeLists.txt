@@ -23,8 +23,8 @@ if(APSOLVE_BUILD_TOOLS)
                                           ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE} ${part})
     set_tests_properties(mpi_cli_${part} PROPERTIES ENVIRONMENT "${APSOLVE_MPI_ENV}" LABELS mpi TIMEOUT 180)
   endforeach()
-  # apsolve-mpi --property against apsolve --property (the step-bounded ones; the rest refused).
+  # apsolve-mpi --property against apsolve --property (bounded, Pmin and Pmax; R[F], LRA and S refused).
   add_test(NAME mpi_cli_properties COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_properties.sh ${PROJECT_BINARY_DIR}/bin
                                            ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
-  set_tests_properties(mpi_cli_properties PROPERTIES ENVIRONMENT "${APSOLVE_MPI_ENV}" LABELS mpi TIMEOUT 300)
+  set_tests_properties(mpi_cli_properties PROPERTIES ENVIRONMENT "${APSOLVE_MPI_ENV}" LABELS mpi TIMEOUT 600)
 endif()

@@ -3,8 +3,10 @@
 # properties (F<=k, U<=k, C<=k, max and min) on Figure 1, random models with labels (L = 2 and
 # L = 6, one with state-dependent choices), as JSON (every rank loads it) and as .fab (every
 # rank reads its range), with --order rcm: the same result, bounds and values to 1e-12 and the
-# same step rules and policy; the written solution accepted by apsolve simulate; the unbounded
-# properties refused with exit 2 naming what is not distributed, bad input exit 2, nothing written.
+# same step rules and policy; Pmin and Pmax of F and U there and on a model whose end components
+# span the ranks: enclosures that overlap and meet the tolerance; the written solutions accepted
+# by apsolve simulate; R[F], LRA and S refused with exit 2 naming what is not distributed, bad
+# input exit 2, nothing written.
 set -u
 bin="$1"; src="$2"; mpirun="$3"
 . "$(dirname "${BASH_SOURCE[0]}")/../lib.sh"
@@ -53,20 +55,51 @@ json.dump(doc, open(sys.argv[2], "w"))
 PY
 }
 
+# rings SOURCE OUT: end components among the undecided states for Pmax (as two_rings in
+# test_properties.cpp): state 0 the goal, 1 a trap; joint action 0 walks one of two rings (each
+# spans the ranks), every other action reaches the goal with q, the other ring with r, else the trap.
+rings() {
+  /usr/bin/python3 - "$1" "$2" <<'PY'
+import json, sys
+doc = json.load(open(sys.argv[1]))
+n = doc["states"] if isinstance(doc["states"], int) else len(doc["states"])
+sizes = [f["values"] if isinstance(f["values"], int) else len(f["values"]) for f in doc["factors"]]
+h = 2 + (n - 2) // 2
+rules = []
+for s in range(n):
+    for a in range(sizes[0] * sizes[1]):
+        act = [a // sizes[1], a % sizes[1]]
+        if s <= 1: nxt = {str(s): 1.0}
+        elif a == 0: nxt = {str(2 if s + 1 == h else h if s + 1 == n else s + 1): 1.0}
+        else:
+            q, r = 0.05 + 0.4 * ((s * 7 + a * 13) % 11) / 10, 0.1 + 0.3 * ((s * 5 + a * 3) % 7) / 6
+            other = h + (s - 2) % (n - h) if s < h else 2 + (s - h) % (h - 2)
+            nxt = {"0": q, "1": 1 - q - r, str(other): r}
+        rules.append({"state": s, "action": act, "next": nxt})
+doc["transitions"] = rules
+doc["labels"] = {"goal": [0], "safe": [s for s in range(n) if s % 5 != 4]}
+doc["initial"] = {str(s): 1 / n for s in range(n)}
+json.dump(doc, open(sys.argv[2], "w"))
+PY
+}
+
 "$bin/apgen" -q -o "$tmp/r2.json" random --states 200 --sizes 2,3 --persistence 1,2 --successors 4 --seed 3 || bad "apgen r2"
 "$bin/apgen" -q -o "$tmp/r6.json" random --states 120 --sizes 2,2 --persistence 2,3 --successors 3 --seed 5 || bad "apgen r6"
 label "$tmp/r2.json" "$tmp/rand2.json" || bad "label r2"
 label "$tmp/r6.json" "$tmp/rand6.json" || bad "label r6"
 label "$tmp/r2.json" "$tmp/masked.json" mask || bad "label masked"
+rings "$tmp/r6.json" "$tmp/rings.json" || bad "rings"
 "$bin/apsolve" convert "$tmp/rand6.json" "$tmp/rand6.fab" >/dev/null || bad "convert rand6"
 "$bin/apsolve" convert "$tmp/masked.json" "$tmp/masked.fab" >/dev/null || bad "convert masked"
 
 f1="$src/models/figure1.json"
 props_f1=('Pmax=? [ F<=5 "goal" ]' 'Pmax=? [ F<=6 "goal" ]' 'Pmin=? [ F<=9 "goal" ]' 'Rmax=? [ C<=7 ]' 'Rmin=? [ C<=4 ]'
-          'Pmax=? [ !"deadlock" U<=6 "goal" ]' 'Pmin=? [ F "goal" ]')
+          'Pmax=? [ !"deadlock" U<=6 "goal" ]' 'Pmin=? [ F "goal" ]' 'Pmax=? [ F "goal" ]')
 props_r=('Pmax=? [ F<=8 "goal" ]' 'Pmin=? [ F<=5 "goal" | !"safe" ]' 'Pmax=? [ "safe" U<=7 "goal" ]'
          'Pmin=? [ "safe" U<=4 "goal" ]' 'Rmax=? [ C<=6 ]' 'Rmin=? [ C<=9 ]' 'Pmin=? [ "safe" U "goal" ]'
-         'Pmin=? [ F "goal" | !"safe" ]')
+         'Pmin=? [ F "goal" | !"safe" ]' 'Pmax=? [ "safe" U "goal" ]')
+props_rings=('Pmax=? [ F "goal" ]' 'Pmax=? [ "safe" U "goal" ]' 'Pmin=? [ F "goal" ]' 'Pmax=? [ F<=9 "goal" ]'
+             'Pmax=? [ !"deadlock" U "goal" ]')
 specs=("1:" "2:" "3:" "3:--order rcm" "2:--order rcm")
 k=0
 run_case() {  # run_case MODEL PROPERTY
@@ -88,6 +121,8 @@ run_case "$tmp/walk.fab" 'P=? [ !"deadlock" U "goal" ]'
 for model in "$tmp/rand2.json" "$tmp/rand6.fab" "$tmp/masked.json" "$tmp/masked.fab"; do
   for p in "${props_r[@]}"; do run_case "$model" "$p"; done
 done
+# The end components (two rings) span the ranks: five cases, so every spec of ranks and order.
+for p in "${props_rings[@]}"; do run_case "$tmp/rings.json" "$p"; done
 
 # Figure 1 under persistence (2, 3): the goal is certain by step 6, not by step 5 (README).
 check "figure1 F<=6 on 3 ranks" 0 mpi 3 "$f1" --property 'Pmax=? [ F<=6 "goal" ]' -o "$tmp/f1.json"
@@ -104,10 +139,18 @@ check "masked Pmin U on 3 ranks" 0 mpi 3 "$tmp/masked.fab" -q --property 'Pmin=?
 check "simulate the unbounded solution" 0 "$bin/apsolve" simulate "$tmp/masked.json" "$tmp/u.json" --episodes 4000 --seed 3
 contains "unbounded simulation agrees" "$tmp/out" "exact value inside the 95% interval"
 check "evaluate the unbounded solution" 0 "$bin/apsolve" evaluate "$tmp/masked.json" "$tmp/u.json" -q
+# Pmax with end components across 3 ranks: the written policy walks each ring to its best exit.
+check "rings Pmax F on 3 ranks" 0 mpi 3 "$tmp/rings.json" -q --property 'Pmax=? [ F "goal" ]' -o "$tmp/x.json"
+check "simulate the end-component policy" 0 "$bin/apsolve" simulate "$tmp/rings.json" "$tmp/x.json" --episodes 4000 --seed 4
+contains "end-component simulation agrees" "$tmp/out" "exact value inside the 95% interval"
+check "gathered part over the memory limit" 2 mpi 3 "$tmp/rings.json" --memory-limit 300K --property 'Pmax=? [ F "goal" ]' \
+  -o "$tmp/never.json"
+contains "gathered memory message" "$tmp/err" "undecided part of the product gathered on every rank"
+[ "$(grep -c "error:" "$tmp/err")" -eq 1 ] && ok || bad "one message for the gathered part"
+[ ! -e "$tmp/never.json" ] && ok || bad "output written over the gathered memory limit"
 
-# Refused: the unbounded properties, each naming what is not distributed; bad input.
-for spec in 'Pmax=? [ F "goal" ]:unbounded maximal reachability' 'Pmax=? [ !"deadlock" U "goal" ]:unbounded maximal reachability' \
-            'Rmin=? [ F "goal" ]:expected reward until a goal' 'Rmax=? [ LRA ]:long-run average' \
+# Refused: the end-component properties not distributed, each naming what; bad input.
+for spec in 'Rmin=? [ F "goal" ]:expected reward until a goal' 'Rmax=? [ LRA ]:long-run average' \
             'Rmin=? [ S ]:long-run average'; do
   p=${spec%%:*}; want=${spec#*:}
   check "refused $p" 2 mpi 2 "$f1" --property "$p" -o "$tmp/never.json"

@@ -41,6 +41,38 @@ Model random_labelled(std::uint32_t states, std::vector<std::uint32_t> sizes, st
   return labelled(make_random(o));
 }
 
+// End components among the undecided states for Pmax: state 0 the goal, 1 a trap (both
+// absorbing); joint action 0 walks a ring (states 2 .. h-1 and h .. S-1, h the middle), so
+// each ring is an end component spread over the ranks; every other action reaches the goal
+// with q, the other ring's state opposite with r, else the trap (q, r vary with s and a).
+Model two_rings(std::uint32_t states, std::vector<std::uint32_t> sizes, std::vector<std::uint32_t> c,
+                std::uint64_t seed) {
+  Model m = random_labelled(states, std::move(sizes), std::move(c), 2, seed);
+  const std::uint32_t S = m.num_states(), h = 2 + (S - 2) / 2;
+  TransitionBuilder b;
+  for (std::uint32_t s = 0; s < S; ++s) {
+    for (std::uint32_t a = 0; a < m.num_actions(); ++a) {
+      if (s <= 1) {
+        b.add_entry(s, 1.0);
+      } else if (a == 0) {
+        b.add_entry(s + 1 == h ? 2 : s + 1 == S ? h : s + 1, 1.0);
+      } else {
+        const double q = 0.05 + 0.4 * ((s * 7 + a * 13) % 11) / 10.0, r = 0.1 + 0.3 * ((s * 5 + a * 3) % 7) / 6.0;
+        const std::uint32_t other = s < h ? h + (s - 2) % (S - h) : 2 + (s - h) % (h - 2);
+        b.add_entry(0, q), b.add_entry(1, 1.0 - q - r), b.add_entry(other, r);
+      }
+      b.end_row();
+    }
+    b.end_state();
+  }
+  m.transitions = b.finish();
+  m.labels = {{"goal", {0}}, {"safe", {}}};
+  for (std::uint32_t s = 0; s < S; ++s)
+    if (s % 5 != 4) m.labels[1].states.push_back(s);
+  m.initial.assign(S, 1.0 / S);
+  return m;
+}
+
 }  // namespace
 
 TEST_CASE("distributed properties agree with the reference and the serial check") {
@@ -49,19 +81,23 @@ TEST_CASE("distributed properties agree with the reference and the serial check"
   const Model models[] = {load_model(std::string(APSOLVE_SOURCE_DIR) + "/models/figure1.json"),
                           random_labelled(60, {2, 3}, {1, 2}, 3, 5),
                           random_labelled(45, {2, 2}, {2, 3}, 2, 8),
-                          ref::with_random_mask(random_labelled(60, {2, 3}, {1, 2}, 3, 5), 0.4, 11)};
+                          ref::with_random_mask(random_labelled(60, {2, 3}, {1, 2}, 3, 5), 0.4, 11),
+                          two_rings(26, {2, 2}, {2, 3}, 4)};
   const char* bounded[] = {"Pmax=? [ F<=6 \"goal\" ]", "Pmin=? [ F<=7 \"goal\" ]", "Rmax=? [ C<=5 ]",
                            "Rmin=? [ C<=4 ]"};
-  const char* unbounded[] = {"Pmin=? [ F \"goal\" ]", "Pmin=? [ !\"deadlock\" U \"goal\" ]"};
+  const char* unbounded[] = {"Pmin=? [ F \"goal\" ]", "Pmin=? [ !\"deadlock\" U \"goal\" ]", "Pmax=? [ F \"goal\" ]",
+                             "Pmax=? [ !\"deadlock\" U \"goal\" ]"};
   const char* labelled_only[] = {"Pmax=? [ \"safe\" U<=5 \"goal\" ]", "Pmin=? [ \"safe\" U \"goal\" ]",
-                                 "Pmin=? [ F \"goal\" | !\"safe\" ]"};
+                                 "Pmin=? [ F \"goal\" | !\"safe\" ]", "Pmax=? [ \"safe\" U \"goal\" ]"};
   int checked = 0;
   for (const Model& model : models) {
     const mpi::RowRange g = mpi::row_range(PETSC_COMM_WORLD, model.num_states());
     const mpi::DistributedOperators ops(PETSC_COMM_WORLD, mpi::slice_rows(model, g.first, g.count), model.num_states(), 1);
-    std::vector<std::string> props(std::begin(bounded), std::end(bounded));
-    props.insert(props.end(), std::begin(unbounded), std::end(unbounded));
-    if (model.labels.size() > 1) props.insert(props.end(), std::begin(labelled_only), std::end(labelled_only));
+    std::vector<std::string> props;
+    for (const char* t : bounded) props.emplace_back(t);
+    for (const char* t : unbounded) props.emplace_back(t);
+    for (const char* t : labelled_only)
+      if (model.labels.size() > 1) props.emplace_back(t);
     for (const std::string& text : props) {
       CAPTURE(model.name);
       CAPTURE(text);
@@ -88,7 +124,7 @@ TEST_CASE("distributed properties agree with the reference and the serial check"
         CHECK(d.steps.actions == s.steps.actions);
         CHECK(d.policy.actions == s.policy.actions);
       } else {
-        const ref::PropertyValues r = ref::reach_probability(model, hold, goal, false);
+        const ref::PropertyValues r = ref::reach_probability(model, hold, goal, maximise);
         const std::vector<double> achieved = ref::policy_reach_probability(model, d.policy, hold, goal);
         CHECK(d.outcome.error_bound <= o.limits.tolerance);
         for (std::uint32_t st = 0; st < model.num_states(); ++st) {
@@ -103,5 +139,5 @@ TEST_CASE("distributed properties agree with the reference and the serial check"
       ++checked;
     }
   }
-  if (rank == 0) CHECK(checked == 4 * 6 + 3 * 3);
+  if (rank == 0) CHECK(checked == 5 * 8 + 4 * 4);
 }

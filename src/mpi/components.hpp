@@ -1,0 +1,42 @@
+// Internal to src/mpi: the maximal end components of the undecided part of the distributed
+// product, found by gathering that part on every rank and running the serial decomposition
+// (property_detail::end_components) on it (docs/mpi.md, "End components, gathered").
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "apsolve/mpi/distributed.hpp"
+#include "properties/detail.hpp"
+
+namespace apsolve::mpi {
+
+// Global node ids: the node (t, s, x) of global state s numbered as a serial product's.
+std::vector<std::uint64_t> global_nodes(const DistributedOperators& ops, const property_detail::Product& p);
+
+struct GatheredComponents {
+  std::uint32_t count = 0;             // components, ids 0 .. count - 1, the same on every rank
+  std::vector<std::uint32_t> of_node;  // per local node (owned and ghost): its component or kNone
+  // The gathered subgraph, the same on every rank: the `inside` nodes of all ranks (rank order)
+  // with their rows that stay inside, and each row's number on its owner.
+  property_detail::Product graph;
+  std::vector<std::uint32_t> graph_class;  // per graph node: its component or kNone
+  std::vector<std::uint64_t> graph_gid, owner_row;
+  std::uint64_t first = 0;                 // this rank's first graph node
+  std::vector<std::uint64_t> local_node;   // this rank's graph nodes, as local nodes
+};
+// The bytes that gathering `nodes`, `rows` and `entries` (totals over all ranks) takes on each
+// rank, with the decomposition's work arrays.
+std::uint64_t gathered_bytes(std::uint64_t nodes, std::uint64_t rows, std::uint64_t entries);
+// Collective. `inside` valid on the ghost nodes too. Where the gathered part beside `held` (the
+// bytes the rank holds already: its product) exceeds memory_limit on some rank, or the part
+// exceeds MPI's int counts: ReportedFailure on every rank (agree_on_failure, exit status 2).
+GatheredComponents gather_end_components(const DistributedOperators& ops, const property_detail::Product& p,
+                                         const property_detail::Mask& inside, std::uint64_t held,
+                                         std::uint64_t memory_limit);
+// The policy inside the components: exit[m] the global node id of component m's exit (whose
+// row its owner has put in `choice`); every other member a row towards it (walk_to_exits on the
+// gathered graph), written into `choice` for this rank's members.
+void walk_in_components(const GatheredComponents& g, const std::vector<std::uint64_t>& exit,
+                        std::vector<std::uint64_t>& choice);
+
+}  // namespace apsolve::mpi
