@@ -195,11 +195,15 @@ check "solution read against the limit" 2 "$bin/apsolve" evaluate "$m" "$d/padde
 contains "the solution is named" "$tmp/err" "padded.json"
 
 # Writing a solution counts against the limit: L = 988,027 (persistences 997, 991) solves in
-# about 135 MB but its ap-solution/1 tree and text need over 1 GB (measured 1.17 GB).
+# about 135 MB; its CBOR is built as a tree, which with its encoding needs over 1 GB (measured
+# 1.17 GB for the JSON tree and text), while JSON is streamed a phase at a time.
 printf '{"format": "fa-mdp/1", "discount": 0.9, "states": ["s"], "factors": [{"name": "x", "values": ["0", "1"], "persistence": 997}, {"name": "y", "values": ["0", "1"], "persistence": 991}], "transitions": [{"state": "s", "action": "*", "next": {"s": 1.0}, "reward": 1.0}]}' >"$d/bigL.json"
-check "large solution against the limit" 2 "$bin/apsolve" "$d/bigL.json" -q -o "$d/bigL-sol.json" --memory-limit 400M
+check "large solution against the limit" 2 "$bin/apsolve" "$d/bigL.json" -q -o "$d/bigL-sol.cbor" --memory-limit 400M
 contains "writing refused" "$tmp/err" "writing the solution to"
-[ ! -e "$d/bigL-sol.json" ] && ok || bad "a refused solution was written"
+[ ! -e "$d/bigL-sol.cbor" ] && ok || bad "a refused solution was written"
+check "large solution streamed within the limit" 0 "$bin/apsolve" "$d/bigL.json" -q -o "$d/bigL-sol.json" --memory-limit 400M
+[ "$(grep -c '"phase":' "$d/bigL-sol.json")" -eq 988027 ] && ok || bad "the streamed solution lacks phases"
+rm -f "$d/bigL-sol.json"
 
 # Rewards of +-1e308: at discount 0.95 the values would overflow (refused at load, exit 2);
 # at discount 0 they are the rewards themselves, certified to 16 digits (a bound of 8.9e292,

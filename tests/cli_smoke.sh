@@ -119,6 +119,25 @@ for sig in INT TERM; do
   if ls "$tmp" | grep -q interrupted; then bad "SIG$sig left $(ls "$tmp" | grep interrupted)"; else ok; fi
 done
 
+# SIGINT during an unbounded property check (issue 30): 130, the one message, no output and no
+# temporary. a <-> b swap with probability 1e-12 a step, so relative value iteration's gain
+# bracket narrows by a factor 1 - 1e-12 a sweep: 1e-6 takes some 1e13 sweeps (hours), and the cap
+# is lifted. The signal goes once the check shows its progress line (the sweeps are running)
+# and the handler is installed (/proc), never after a sleep.
+printf '%s' '{"format": "fa-mdp/1", "name": "slow-swap", "states": ["a", "b"],
+  "factors": [{"name": "x", "values": 2, "persistence": 2}],
+  "transitions": [{"state": "a", "action": "*", "next": {"a": 0.999999999999, "b": 1e-12}, "reward": 0},
+                  {"state": "b", "action": "*", "next": {"b": 0.999999999999, "a": 1e-12}, "reward": 1}]}' >"$tmp/swap.json"
+: >"$tmp/err"
+"$bin/apsolve" "$tmp/swap.json" --property 'Rmax=? [ LRA ]' --tolerance 1e-6 --max-iterations 1000000000000000 \
+  --progress -o "$tmp/interrupted-lra.json" >"$tmp/out" 2>"$tmp/err" & pid=$!
+wait_text "$pid" "$tmp/err" "relative value iteration: iteration "; wait_caught "$pid" 2; kill -INT "$pid"; wait "$pid"; got=$?
+[ "$got" -eq 130 ] && ok || { bad "property SIGINT: exit $got, expected 130"; cat "$tmp/err"; }
+contains "property progress shown" "$tmp/err" "relative value iteration: iteration [0-9]* sweeps"
+contains "property SIGINT message" "$tmp/err" "interrupted by SIGINT: stopped cleanly, nothing written"
+if ls -a "$tmp" | grep -q interrupted; then bad "property SIGINT left $(ls -a "$tmp" | grep interrupted)"; else ok; fi
+[ ! -s "$tmp/out" ] && ok || bad "property SIGINT printed a summary: $(cat "$tmp/out")"
+
 # PRISM's explicit files (tests/explicit/choose.*, values derived in tests/test_explicit_reader.cpp):
 # Pmax 0.9, and 0.225 when the choice is held for 3 steps; convert to fa-mdp/1 and back.
 ex="$src/tests/explicit"

@@ -1,5 +1,6 @@
-# Sourced by the shell tests (cli_smoke.sh, cli_output_safety.sh, mpi/mpi_cli.sh): a scratch
-# directory $tmp removed on exit, the pass/fail counters and the checks that count.
+# Sourced by the shell tests (cli_smoke.sh, cli_output_safety.sh, robustness.sh, mpi/mpi_cli.sh):
+# a scratch directory $tmp removed on exit, the pass/fail counters, the checks that count and
+# the waits on a process's observable state (never on the clock).
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail=0; passed=0
 ok() { passed=$((passed+1)); }
@@ -15,4 +16,17 @@ contains() {  # contains NAME FILE TEXT
 finish() {  # finish [LABEL]: the summary line; fails when a check failed or none ran
   echo "${1:+$1: }$passed passed, $fail failed"
   [ "$fail" -eq 0 ] && [ "$passed" -gt 0 ]
+}
+# wait_caught PID SIG: until PID catches SIG (its handler is installed) or has ended.
+wait_caught() {
+  local bit=$((1 << ($2 - 1))) mask
+  while kill -0 "$1" 2>/dev/null; do
+    mask=$(awk '/^SigCgt:/ {print $2}' "/proc/$1/status" 2>/dev/null) || return
+    [ -n "$mask" ] && [ $((16#$mask & bit)) -ne 0 ] && return
+    sleep 0.02
+  done
+}
+# wait_text PID FILE TEXT: until FILE contains TEXT or PID has ended.
+wait_text() {
+  while kill -0 "$1" 2>/dev/null && ! grep -q -- "$3" "$2"; do sleep 0.05; done
 }

@@ -175,9 +175,10 @@ inline apsolve::SimulationResult simulate_stored(const Model& m, const PropertyR
                                                  std::uint64_t seed) {
   apsolve::SimulationOptions so;
   so.episodes = 4000, so.horizon = horizon, so.seed = seed;
-  const apsolve::Solution sol = apsolve::property_solution(m, r);
+  const apsolve::Solution sol = apsolve::solution_from_json(
+      apsolve::solution_to_json(apsolve::property_solution(m, r), m), "solution", m);
   apsolve::StepPolicy steps;
-  if (r.property.bounded()) steps = apsolve::step_policy_from_json(sol.extra.at("step_policy"), m, "solution");
+  if (r.property.bounded()) steps = sol.step_policy.value();
   if (r.property.bounded()) CHECK(steps.actions == r.steps.actions);
   return apsolve::simulate_property(m, r.property, r.policy, steps, so);
 }

@@ -12,20 +12,6 @@ bin="$1"; src="$2"
 m="$src/models/figure1.json"
 "$bin/apsolve" "$m" -q -o "$tmp/fig-sol.json" || bad "reference solve"
 
-# wait_caught PID SIG: until PID catches SIG (its handler is installed) or has ended.
-wait_caught() {
-  local bit=$((1 << ($2 - 1))) mask
-  while kill -0 "$1" 2>/dev/null; do
-    mask=$(awk '/^SigCgt:/ {print $2}' "/proc/$1/status" 2>/dev/null) || return
-    [ -n "$mask" ] && [ $((16#$mask & bit)) -ne 0 ] && return
-    sleep 0.02
-  done
-}
-# wait_text PID FILE TEXT: until FILE contains TEXT or PID has ended.
-wait_text() {
-  while kill -0 "$1" 2>/dev/null && ! grep -q -- "$3" "$2"; do sleep 0.05; done
-}
-
 # 1. A .fab truncated while apsolve reads it: exit 0 with the complete output (the cut came
 # after the read) or exit 2 naming the change (or the truncation, when it came first), never a
 # signal, and no output on failure. The converted .fab is byte for byte the original.

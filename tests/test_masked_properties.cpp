@@ -165,7 +165,7 @@ TEST_CASE("masked properties: simulating the returned policy agrees with the exa
 TEST_CASE("masked properties: a rule that takes an unavailable pair is refused") {
   const Model m = apsolve::model_from_json(nlohmann::json::parse(kHeld), "held.json");
   const PropertyResult r = check(m, "Pmax=? [ F<=2 \"goal\" ]");
-  nlohmann::json doc = apsolve::property_solution(m, r).extra.at("step_policy");
+  nlohmann::json doc = apsolve::step_policy_json(m, r.steps);
   doc["steps"][1]["actions"][1][1] = 1u;  // step 1, s1 holding x=1: x=1 is not available there
   CHECK_THROWS_WITH_AS(apsolve::step_policy_from_json(doc, m, "sol.json"),
                        doctest::Contains("/step_policy/steps/1/actions/1/1: joint action 1 is not available in state \"s1\""),

@@ -209,12 +209,13 @@ TEST_CASE("a step-bounded property's report has a state x step table; a broken o
     cells.push_back(s1.substr(at, s1.find("</td>", at) - at));
   REQUIRE(cells.size() == 8);
   CHECK(cells[0] != cells[6]);
-  // A discounted solution has no such section; a malformed rule names the solution file.
+  // A discounted solution has no such section; a stored one comes back with its rules, and a
+  // malformed rule is refused as the solution is read, naming the file.
   CHECK(render_report(m, solution_of(m, solve_ap_pi(m))).find("step-policy") == std::string::npos);
-  sol.extra["step_policy"]["steps"][2]["actions"][0] = {9};
-  ReportExtras extras;
-  extras.solution_path = "stored.json";
-  CHECK_THROWS_WITH_AS(render_report(m, sol, extras), doctest::Contains("stored.json: at /step_policy/steps/2/actions/0"),
+  nlohmann::json doc = solution_to_json(sol, m);
+  CHECK(solution_from_json(doc, "stored.json", m).step_policy.value().actions == r.steps.actions);
+  doc["step_policy"]["steps"][2]["actions"][0] = {9};
+  CHECK_THROWS_WITH_AS(solution_from_json(doc, "stored.json", m), doctest::Contains("stored.json: at /step_policy/steps/2/actions/0"),
                        InputError);
 }
 

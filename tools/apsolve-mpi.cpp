@@ -211,14 +211,19 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
   if (prop) {
     PropertyOptions popts;
     popts.limits = opts.limits;
+    ProgressLine progress(rank == 0 && !quiet && (common.progress || isatty(STDERR_FILENO)));
+    popts.limits.progress = [&](const Progress& p) { progress.update(p); };
     PropertyResult r;
     try {
       r = mpi::check_property(ops, *prop, popts);
     } catch (const mpi::ReportedFailure& f) {
+      progress.finish();
       return f.status();
     } catch (const Interrupted&) {
+      progress.finish();
       return interrupted();
     }
+    progress.finish();
     int rc = r.outcome.converged() ? kExitSolved : kExitNotConverged;
     if (rank == 0) {
       if (!perm.empty()) restore_order(perm, model.schedule, r), restore_loaded();

@@ -247,9 +247,9 @@ int simulate_property_solution(const Model& model, const std::string& model_path
   }
   StepPolicy steps;
   if (prop.bounded()) {
-    if (!stored.extra.contains("step_policy"))
+    if (!stored.step_policy)
       throw InputError(solution_path, "/step_policy", "a step-bounded property's solution needs its step_policy");
-    steps = step_policy_from_json(stored.extra["step_policy"], model, solution_path);
+    steps = *stored.step_policy;  // checked against the model as it was read
     if (steps.steps() != *prop.step_bound)
       throw InputError(solution_path, "/step_policy/steps",
                        fmt::format("{} has {} steps but {} decision rules", text, *prop.step_bound, steps.steps()));

@@ -110,17 +110,38 @@ struct Solution {
   std::vector<double> values;
   std::optional<double> error_bound;  // null where the method has none
   PeriodicPolicy policy;
+  std::optional<StepPolicy> step_policy;  // a step-bounded property's rules ("step_policy")
   double seconds = 0.0;
   std::uint64_t iterations = 0;
   nlohmann::json extra = nlohmann::json::object();  // more documented keys (statistics, ...)
 };
 
+// The whole document as a tree (CBOR, MessagePack, tests); JSON files are written by
+// save_solution without one.
 nlohmann::json solution_to_json(const Solution& solution, const Model& model);
+// Writes ap-solution/1 through OutputFile (atomic for a regular file, in place for a FIFO,
+// device or "-"). JSON is streamed: the small members as write_document lays them out, the
+// per-state arrays (values, state_order, policy, step_policy) member by member with the same
+// layout and number text, so the bytes equal write_document(solution_to_json(...)) and memory
+// stays at the sort of the state names plus a 1 MiB buffer; CBOR and MessagePack go through
+// the tree. A rule that breaks the model throws std::invalid_argument before anything is written.
+void save_solution(const Solution& solution, const Model& model, const std::filesystem::path& path,
+                   const OutputOptions& options = {});
+// What save_solution holds in memory at most for this path's encoding (the CLI's memory check).
+std::uint64_t solution_write_bytes(const Solution& solution, const Model& model,
+                                   const std::filesystem::path& path);
 // Reads ap-solution/1 and checks it against the model (persistence, period, policy shape).
 Solution load_solution(const std::filesystem::path& path, const Model& model,
                        const LoadOptions& options = {});
 Solution solution_from_json(const nlohmann::json& doc, const std::string& file,
                             const Model& model);
+
+// A bounded property's decision rules as ap-solution/1's "step_policy" (docs/formats.md:
+// layout "step-state-fixed", one entry per step), and back, checked against the model:
+// InputError(file, "/step_policy/...", ...) for a missing or malformed rule.
+nlohmann::json step_policy_json(const Model& model, const StepPolicy& policy);
+StepPolicy step_policy_from_json(const nlohmann::json& step_policy, const Model& model,
+                                 const std::string& file);
 
 // Writes bytes through OutputFile (apsolve/output_file.hpp): a regular or missing target is
 // replaced atomically, a FIFO, device or "-" (stdout) written in place.

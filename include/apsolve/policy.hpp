@@ -28,6 +28,13 @@ struct PeriodicPolicy {
   std::uint64_t bytes() const;
 };
 
+// One decision rule per step (a step-bounded property): actions[i][s * X_t + x] with
+// t = i mod L, the joint action executed at step i (the layout of the table of phase t).
+struct StepPolicy {
+  std::vector<std::vector<std::uint32_t>> actions;
+  std::uint32_t steps() const { return static_cast<std::uint32_t>(actions.size()); }
+};
+
 // The c-persistent policy induced by a stationary deterministic policy pi(s) (Sec. 3):
 // every phase proposes pi(s) and Gamma keeps the factors that are not free.
 PeriodicPolicy stationary_policy(const Schedule& schedule,

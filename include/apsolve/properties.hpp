@@ -92,16 +92,10 @@ struct PropertyOptions {
   // tolerance: the width the enclosure [lower, upper] of every phase-0 value must reach;
   // max_iterations caps the sweeps of each iterative phase (unset: 10^7); memory_limit bounds
   // the product; stop interrupts; threads split policy iteration's improvement steps (the
-  // sweeps are serial). progress does not apply.
+  // sweeps are serial). progress: after every sweep of the iterations (interval, optimistic,
+  // relative value iteration), the enclosure's width as residual and bound.
   Limits limits = limits_with_tolerance(1e-6);
   HorizonOptions horizon;
-};
-
-// One decision rule per step: actions[i][s * X_t + x] with t = i mod L, the joint action
-// executed at step i (the layout of PeriodicPolicy's table of phase t).
-struct StepPolicy {
-  std::vector<std::vector<std::uint32_t>> actions;
-  std::uint32_t steps() const { return static_cast<std::uint32_t>(actions.size()); }
 };
 
 struct PropertyResult {
@@ -151,12 +145,6 @@ struct PropertyMdp {
 PropertyResult check_property_on(const Model& model, const Property& property, PropertyMdp mdp,
                                  const PropertyOptions& options = {});
 
-// A bounded property's decision rules as an ap-solution/1's extra "step_policy" (docs/formats.md:
-// layout "step-state-fixed", one entry per step), and back, checked against the model:
-// InputError(file, "/step_policy/...", ...) for a missing or malformed rule.
-nlohmann::json step_policy_json(const Model& model, const StepPolicy& policy);
-StepPolicy step_policy_from_json(const nlohmann::json& step_policy, const Model& model,
-                                 const std::string& file);
 
 // Monte Carlo estimate of `property` under a c-persistent policy, executed from phase 0 (App. D's
 // execution; the held values need no random start since X_0 = 1). Bounded properties run their

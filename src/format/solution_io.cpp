@@ -10,6 +10,7 @@
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
 #include "json_check.hpp"
+#include "solution_json.hpp"
 
 namespace apsolve {
 
@@ -17,43 +18,12 @@ namespace {
 
 using namespace format_detail;
 
-constexpr const char* kLayout = "phase-state-fixed";
 constexpr double kDiscountTolerance = 1e-12;
-
-// Property results (docs/formats.md): an infinite value or objective is the string "inf".
-json number_or_inf(double v) { return std::isinf(v) && v > 0 ? json("inf") : json(v); }
-
-std::vector<std::string> factor_names(const Model& model, std::uint32_t phase, bool free) {
-  std::vector<std::string> names;
-  for (std::uint32_t k = 0; k < model.schedule.num_factors(); ++k)
-    if (model.schedule.is_free(k, phase) == free) names.push_back(model.factors[k].name);
-  return names;
-}
-
-json policy_to_json(const PeriodicPolicy& policy, const Model& model) {
-  const Schedule& sc = model.schedule;
-  json phases = json::array();
-  for (std::uint32_t t = 0; t < sc.period(); ++t) {
-    const std::uint32_t X = sc.fixed_count(t);
-    json actions = json::array();
-    actions.get_ref<json::array_t&>().reserve(model.num_states());
-    for (std::uint64_t s = 0; s < model.num_states(); ++s) {
-      const auto first = policy.actions[t].begin() + static_cast<std::ptrdiff_t>(s * X);
-      actions.push_back(std::vector<std::uint32_t>(first, first + X));
-    }
-    phases.push_back({{"phase", t},
-                      {"free_factors", factor_names(model, t, true)},
-                      {"fixed_factors", factor_names(model, t, false)},
-                      {"fixed_count", X},
-                      {"actions", std::move(actions)}});
-  }
-  return {{"layout", kLayout}, {"phases", std::move(phases)}};
-}
 
 class SolutionReader {
 public:
   SolutionReader(const json& doc, const std::string& file, const Model& model)
-      : doc_(doc), check_(file), model_(model) {}
+      : doc_(doc), file_(file), check_(file), model_(model) {}
   Solution read();
 
 private:
@@ -68,6 +38,7 @@ private:
                    std::string_view what) const;
 
   const json& doc_;
+  std::string file_;
   Checker check_;
   const Model& model_;
   const Ptr root_;
@@ -124,6 +95,8 @@ Solution SolutionReader::read() {
     if (*out.error_bound < 0.0) check_.fail(at_bound, "error_bound must not be negative");
   }
   read_policy(out);
+  if (const json* steps = check_.find(doc_, "step_policy"))
+    out.step_policy = step_policy_from_json(*steps, model_, file_);
 
   const Ptr at_seconds(root_, "seconds");
   out.seconds = check_.finite(check_.need(doc_, "seconds", root_), at_seconds, "seconds");
@@ -134,7 +107,7 @@ Solution SolutionReader::read() {
   static const char* const known[] = {"format",    "model",      "method",      "discount",
                                       "persistence", "period",   "converged",   "objective",
                                       "values",    "state_order", "error_bound", "policy",
-                                      "seconds",   "iterations"};
+                                      "seconds",   "iterations", "step_policy"};
   for (const auto& [key, value] : doc_.get_ref<const json::object_t&>()) {
     bool is_known = false;
     for (const char* k : known) is_known = is_known || key == k;
@@ -184,8 +157,8 @@ void SolutionReader::read_policy(Solution& out) {
   check_.object(policy, at, "policy");
   const Ptr at_layout(at, "layout");
   const json& layout = check_.need(policy, "layout", at);
-  if (!layout.is_string() || layout.get_ref<const std::string&>() != kLayout)
-    check_.fail(at_layout, fmt::format("layout must be the string \"{}\", got {}", kLayout,
+  if (!layout.is_string() || layout.get_ref<const std::string&>() != kPolicyLayout)
+    check_.fail(at_layout, fmt::format("layout must be the string \"{}\", got {}", kPolicyLayout,
                                        describe(layout)));
   const Ptr at_phases(at, "phases");
   const auto& phases = check_.list(check_.need(policy, "phases", at), at_phases, "phases");
@@ -269,53 +242,15 @@ void SolutionReader::names_match(const json& v, const Ptr& at,
 }  // namespace
 
 json solution_to_json(const Solution& solution, const Model& model) {
-  const std::uint32_t S = model.num_states();
-  if (solution.values.size() != S)
-    throw std::invalid_argument(fmt::format("the solution has {} values, the model {} states",
-                                            solution.values.size(), S));
-  if (!solution.states.empty() && solution.states != model.states)
-    throw std::invalid_argument("the solution's states are not the model's");
-  TableLayout(model.schedule, S).check(solution.policy, true, &model);  // under a mask, released holds
-  // JSON has no NaN or infinity: NaN would come back as null and fail to load; +infinity (a
-  // property's infinite expected reward) is written as the string "inf".
-  auto writable = [](double v) { return std::isfinite(v) || (std::isinf(v) && v > 0); };
-  for (std::uint32_t s = 0; s < S; ++s)
-    if (!writable(solution.values[s]))
-      throw std::invalid_argument(fmt::format("the value of state {} is not finite", s));
-  if (!writable(solution.objective) || !std::isfinite(solution.seconds))
-    throw std::invalid_argument("the objective and the seconds must be finite");
-
-  json doc = json::object();
-  doc["format"] = "ap-solution/1";
-  doc["model"] = solution.model.empty() ? model.name : solution.model;
-  doc["method"] = solution.method;
-  // The model is the authority on gamma, c and L; readers check them against it.
-  doc["discount"] = model.discount;
-  doc["persistence"] = model.schedule.persistence();
-  doc["period"] = model.period();
-  doc["converged"] = solution.converged;
-  doc["objective"] = number_or_inf(solution.objective);
+  json doc = solution_head(solution, model);
   json values = json::object();
-  for (std::uint32_t s = 0; s < S; ++s) values[model.states[s]] = number_or_inf(solution.values[s]);
+  for (std::uint32_t s = 0; s < model.num_states(); ++s) values[model.states[s]] = number_or_inf(solution.values[s]);
   doc["values"] = std::move(values);
   doc["state_order"] = model.states;
-  // A bound that is not finite certifies nothing: written as null, like a missing one.
-  if (solution.error_bound && std::isfinite(*solution.error_bound))
-    doc["error_bound"] = *solution.error_bound;
-  else
-    doc["error_bound"] = nullptr;
-  doc["policy"] = policy_to_json(solution.policy, model);
-  doc["seconds"] = solution.seconds;
-  doc["iterations"] = solution.iterations;
-  if (!solution.extra.is_null()) {
-    if (!solution.extra.is_object())
-      throw std::invalid_argument("Solution::extra must be a JSON object");
-    for (const auto& [key, value] : solution.extra.items()) {
-      if (doc.contains(key))
-        throw std::invalid_argument("Solution::extra must not redefine the key \"" + key + "\"");
-      doc[key] = value;
-    }
-  }
+  json phases = json::array();
+  for (std::uint32_t t = 0; t < model.period(); ++t) phases.push_back(phase_json(solution.policy, model, t));
+  doc["policy"] = {{"layout", kPolicyLayout}, {"phases", std::move(phases)}};
+  if (solution.step_policy) doc["step_policy"] = step_policy_json(model, *solution.step_policy);
   return doc;
 }
 

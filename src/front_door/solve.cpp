@@ -67,7 +67,7 @@ Solution property_solution(const Model& model, const PropertyResult& r) {
   s.extra["property"] = r.property.text;
   s.extra["result"] = number(r.result);
   s.extra["bounds"] = nlohmann::json::array({number(r.lower), number(r.upper)});
-  if (r.property.bounded()) s.extra["step_policy"] = step_policy_json(model, r.steps);
+  if (r.property.bounded()) s.step_policy = r.steps;
   return s;
 }
 

@@ -216,6 +216,7 @@ NodeValues long_run(const Product& p, bool maximise, const Limits& limits) {
   const std::uint64_t cap = limits.max_iterations.value_or(10'000'000);
   Status status = Status::converged;
   std::uint64_t sweeps = 0;
+  const auto start = std::chrono::steady_clock::now();
   for (std::uint32_t m = 0; m < M; ++m) {
     for (std::uint64_t it = 0;; ++it) {
       if (limits.stop && limits.stop->load()) { status = Status::interrupted; break; }
@@ -238,6 +239,7 @@ NodeValues long_run(const Product& p, bool maximise, const Limits& limits) {
       glo[m] = lo, ghi[m] = hi;
       const double ref = hn[members[m][0]];
       for (std::uint64_t v : members[m]) h[v] = hn[v] - ref;
+      report_sweep(limits, "relative value iteration", sweeps, start, [&] { return hi - lo; });
       if (hi - lo <= 0.5 * limits.tolerance) break;
     }
   }
@@ -500,64 +502,6 @@ PropertyResult check_property_on(const Model& model, const Property& prop, Prope
 
 PropertyResult check_property(const Model& model, const std::string& text, const PropertyOptions& options) {
   return check_property(model, parse_property(text), options);
-}
-
-nlohmann::json step_policy_json(const Model& model, const StepPolicy& policy) {
-  const Schedule& sc = model.schedule;
-  nlohmann::json steps = nlohmann::json::array();
-  for (std::uint32_t i = 0; i < policy.steps(); ++i) {
-    const std::uint32_t t = i % sc.period(), X = sc.fixed_count(t);
-    nlohmann::json actions = nlohmann::json::array();
-    for (std::uint32_t s = 0; s < model.num_states(); ++s) {
-      const auto first = policy.actions[i].begin() + static_cast<std::ptrdiff_t>(std::uint64_t{s} * X);
-      actions.push_back(std::vector<std::uint32_t>(first, first + X));
-    }
-    steps.push_back({{"step", i}, {"phase", t}, {"fixed_count", X}, {"actions", std::move(actions)}});
-  }
-  return {{"layout", "step-state-fixed"}, {"steps", std::move(steps)}};
-}
-
-StepPolicy step_policy_from_json(const nlohmann::json& doc, const Model& model, const std::string& file) {
-  const Schedule& sc = model.schedule;
-  const std::uint32_t S = model.num_states(), A = model.num_actions();
-  auto fail = [&](const std::string& where, const std::string& what) {
-    throw InputError(file, "/step_policy" + where, what);
-  };
-  if (!doc.is_object() || doc.value("layout", "") != "step-state-fixed" || !doc.contains("steps") ||
-      !doc["steps"].is_array())
-    fail("", "expected {\"layout\": \"step-state-fixed\", \"steps\": [...]}");
-  StepPolicy out;
-  const auto& steps = doc["steps"];
-  out.actions.resize(steps.size());
-  for (std::size_t i = 0; i < steps.size(); ++i) {
-    const std::string at = fmt::format("/steps/{}", i);
-    const auto& st = steps[i];
-    const std::uint32_t t = static_cast<std::uint32_t>(i % sc.period()), X = sc.fixed_count(t);
-    if (!st.is_object() || !st.contains("actions") || !st["actions"].is_array() || st["actions"].size() != S)
-      fail(at, fmt::format("expected an object whose \"actions\" holds one list per state ({})", S));
-    if (st.value("phase", t + 1) != t || st.value("fixed_count", X + 1) != X)
-      fail(at, fmt::format("step {} has phase {} with {} fixed part(s) under this model's persistence", i, t, X));
-    auto& rule = out.actions[i];
-    rule.reserve(std::uint64_t{S} * X);
-    for (std::uint32_t s = 0; s < S; ++s) {
-      const auto& row = st["actions"][s];
-      if (!row.is_array() || row.size() != X)
-        fail(fmt::format("{}/actions/{}", at, s), fmt::format("expected {} joint action(s)", X));
-      for (std::uint32_t x = 0; x < X; ++x) {
-        if (!row[x].is_number_unsigned() || row[x].get<std::uint64_t>() >= A)
-          fail(fmt::format("{}/actions/{}/{}", at, s, x), fmt::format("expected a joint action below {}", A));
-        const auto a = row[x].get<std::uint32_t>();
-        if (!model.is_available(model.row(s, a)))
-          fail(fmt::format("{}/actions/{}/{}", at, s, x),
-               fmt::format("joint action {} is not available in state \"{}\"", a, model.states[s]));
-        if (!is_candidate(model, t, s, x, a))  // a c-persistent rule keeps the held values
-          fail(fmt::format("{}/actions/{}/{}", at, s, x),
-               fmt::format("joint action {} changes a factor that is held at phase {}", a, t));
-        rule.push_back(a);
-      }
-    }
-  }
-  return out;
 }
 
 }  // namespace apsolve

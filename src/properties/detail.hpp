@@ -2,6 +2,7 @@
 // over a quotient system. docs/algorithms.md, "Properties", maps each to its source.
 #pragma once
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <limits>
@@ -15,6 +16,17 @@
 namespace apsolve::property_detail {
 
 inline constexpr std::uint32_t kNone = UINT32_MAX;
+
+// Limits::progress after a sweep of a property's iteration (the CLI's --progress line), the
+// enclosure's width (`width()`, computed only when a callback is set) as residual and bound.
+template <class Width>
+void report_sweep(const Limits& limits, const char* method, std::uint64_t sweeps,
+                  std::chrono::steady_clock::time_point start, Width&& width) {
+  if (!limits.progress) return;
+  const double w = width();
+  limits.progress({method, sweeps, sweeps, w, w,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0});
+}
 using Mask = std::vector<char>;  // one byte per node (or row)
 
 // Nodes (t, s, x) numbered offset[t] + s * X_t + x (the phase tables' layout); node group g of

@@ -195,6 +195,7 @@ Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool
     for (std::uint32_t c = 0; c < C && have_hi; ++c) it.hi[c] = std::min(it.hi[c], hi0);  // both sound
     have_hi = true;
   }
+  const auto start = std::chrono::steady_clock::now();
   std::uint64_t bound_budget = 1000;  // steps of the upper bound's attempt, doubled on failure
   double settle_at = tol;  // rewards: bound from above once the lower iterates change by less
   auto width = [&] {
@@ -211,18 +212,23 @@ Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool
       sweep(sys, sys.constant_hi, maximise, it.hi, nullptr, halo);
       // Both stay sound; rounding may cross them by an ulp where they meet.
       for (std::uint32_t c = 0; c < C; ++c) it.hi[c] = std::max(it.hi[c], it.lo[c]);
-      if (width() <= tol) return it.status = Status::converged, it;
-    } else if (dlo <= settle_at) {
-      // The lower iterates have settled: bound from above (for min along their greedy policy).
-      std::vector<double> bound = reward_upper_bound(sys, maximise, it.best, std::min(cap, bound_budget));
-      if (!bound.empty()) {
-        it.hi = std::move(bound);
-        have_hi = true;
-        for (std::uint32_t c = 0; c < C; ++c) it.hi[c] = std::max(it.hi[c], it.lo[c]);
-        if (width() <= tol) return it.status = Status::converged, it;
-      } else {
-        settle_at *= 0.5;  // not yet a proper policy (or a slow one): iterate closer first
-        bound_budget *= 2;
+      const double w = width();  // distributed: reduced over the ranks, so every rank reports it
+      report_sweep(limits, "interval iteration", it.sweeps, start, [w] { return w; });
+      if (w <= tol) return it.status = Status::converged, it;
+    } else {
+      report_sweep(limits, "value iteration", it.sweeps, start, [] { return HUGE_VAL; });
+      if (dlo <= settle_at) {
+        // The lower iterates have settled: bound from above (for min along their greedy policy).
+        std::vector<double> bound = reward_upper_bound(sys, maximise, it.best, std::min(cap, bound_budget));
+        if (!bound.empty()) {
+          it.hi = std::move(bound);
+          have_hi = true;
+          for (std::uint32_t c = 0; c < C; ++c) it.hi[c] = std::max(it.hi[c], it.lo[c]);
+          if (width() <= tol) return it.status = Status::converged, it;
+        } else {
+          settle_at *= 0.5;  // not yet a proper policy (or a slow one): iterate closer first
+          bound_budget *= 2;
+        }
       }
     }
     if (!halo && C == 0) return it.status = Status::converged, it;  // distributed: the width decides

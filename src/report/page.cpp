@@ -322,7 +322,7 @@ std::string render_report(const Model& model, const Solution& solution, const Re
   out += summary(model, extras);
   out += convergence(solution, options);
   out += policy_section(model, solution, options);
-  out += step_policy_section(model, solution, extras.solution_path.empty() ? "solution" : extras.solution_path, options);
+  out += step_policy_section(model, solution, options);
   out += chain_section(model, solution, options);
   out += values(model, solution, options);
   if (!extras.compare.is_null()) out += comparison(compare_rows(extras.compare, extras.compare_source));

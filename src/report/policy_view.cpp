@@ -129,10 +129,9 @@ std::string policy_section(const Model& model, const Solution& solution, const R
   return out + "</div>\n</section>\n";
 }
 
-std::string step_policy_section(const Model& model, const Solution& solution, const std::string& source,
-                                const ReportOptions& options) {
-  if (!solution.extra.contains("step_policy")) return "";
-  const StepPolicy steps = step_policy_from_json(solution.extra["step_policy"], model, source);
+std::string step_policy_section(const Model& model, const Solution& solution, const ReportOptions& options) {
+  if (!solution.step_policy) return "";
+  const StepPolicy& steps = *solution.step_policy;
   const Schedule& sc = model.schedule;
   const std::uint32_t S = model.num_states(), k = steps.steps();
   const std::uint32_t shown = std::min(k, std::max(1u, options.table_phases));

@@ -10,11 +10,10 @@ namespace apsolve::report_detail {
 // The periodic policy: a state x phase table (sampled for large models) and, per phase, the
 // distribution of the free factors' choices.
 std::string policy_section(const Model& model, const Solution& solution, const ReportOptions& options);
-// A step-bounded property's rules (the solution's extra "step_policy"): a state x step table,
-// the first ReportOptions::table_phases steps. "" when the solution has none; a malformed one is
-// an InputError naming `source` and its pointer.
-std::string step_policy_section(const Model& model, const Solution& solution, const std::string& source,
-                                const ReportOptions& options);
+// A step-bounded property's rules (Solution::step_policy, checked against the model when a
+// stored solution is read): a state x step table, the first ReportOptions::table_phases steps.
+// "" when the solution has none.
+std::string step_policy_section(const Model& model, const Solution& solution, const ReportOptions& options);
 // The reached (phase, state) chain as an SVG graph, phases as columns; when it is too large,
 // only its size.
 std::string chain_section(const Model& model, const Solution& solution, const ReportOptions& options);

@@ -173,6 +173,30 @@ kill -INT "$(echo "$pids" | tail -1)" 2>/dev/null
 wait "$job"; got=$?
 [ "$got" -eq 130 ] && ok || { bad "SIGINT: exit $got, expected 130"; cat "$tmp/err"; }
 [ ! -e "$tmp/never.json" ] && ok || bad "output written after SIGINT"
+
+# SIGINT during an unbounded property check (issue 30), on 1 and 2 ranks: 130, the message,
+# no output, no temporary. Pmin of reaching the goal from a, which leaves for the goal or the
+# sink with probability 1e-12 each a step: interval iteration narrows by 1 - 2e-12 a sweep, so
+# 1e-6 takes some 1e13 sweeps (hours), and the cap is lifted. The signal goes once rank 0 shows
+# the progress line (the sweeps are running on every rank) and the rank has its handler.
+printf '%s' '{"format": "fa-mdp/1", "name": "leak", "states": ["a", "goal", "sink"],
+  "factors": [{"name": "x", "values": 2, "persistence": 2}], "labels": {"goal": ["goal"]},
+  "transitions": [{"state": "a", "action": "*", "next": {"a": 0.999999999998, "goal": 1e-12, "sink": 1e-12}, "reward": 0},
+                  {"state": "goal", "action": "*", "next": {"goal": 1}, "reward": 0},
+                  {"state": "sink", "action": "*", "next": {"sink": 1}, "reward": 0}]}' >"$tmp/leak.json"
+for n in 1 2; do
+  : >"$tmp/err"
+  "$mpirun" -n "$n" --oversubscribe "$bin/apsolve-mpi" "$tmp/leak.json" --property 'Pmin=? [ F "goal" ]' --tolerance 1e-6 \
+    --max-iterations 1000000000000000 --progress -o "$tmp/interrupted-pmin.json" >"$tmp/out" 2>"$tmp/err" &
+  job=$!
+  wait_text "$job" "$tmp/err" "interval iteration: iteration "
+  rank=$(pgrep -P "$job" -f apsolve-mpi | tail -1)
+  wait_caught "$rank" 2; kill -INT "$rank" 2>/dev/null
+  wait "$job"; got=$?
+  [ "$got" -eq 130 ] && ok || { bad "property SIGINT -n $n: exit $got, expected 130"; cat "$tmp/err"; }
+  contains "property SIGINT -n $n message" "$tmp/err" "interrupted by SIGINT: stopped cleanly, nothing written"
+  if ls -a "$tmp" | grep -q interrupted; then bad "property SIGINT -n $n left $(ls -a "$tmp" | grep interrupted)"; else ok; fi
+done
 fi
 
 finish "mpi_cli $part"

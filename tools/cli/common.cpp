@@ -221,7 +221,9 @@ int guarded_main(const std::function<int()>& body) {
 }
 
 void ProgressLine::update(const Progress& p) {
-  if (!enabled_ || p.seconds < 1.0) return;
+  // At most ten lines a second: a property's sweeps of a small model come millions a second.
+  if (!enabled_ || p.seconds < 1.0 || (shown_ && p.seconds < last_ + 0.1)) return;
+  last_ = p.seconds;
   fmt::print(stderr, "\r{}: iteration {} sweeps {} residual {:.3g} bound {:.3g} changed {} [{:.1f} s]\033[K",
              p.method, p.iteration, p.sweeps, p.residual, p.bound, p.changed, p.seconds);
   std::fflush(stderr);
@@ -303,19 +305,9 @@ void write_policy_dot(const Model& model, const PeriodicPolicy& policy, const st
 
 void write_solution(const Solution& solution, const Model& model, const std::string& path,
                     std::uint64_t memory_limit) {
-  // The JSON tree and its text are held at once: 16 bytes a value and at least two of text
-  // an entry, 40 an array per (phase, state), 1 KiB a phase object (its five keys, factor
-  // lists and text; measured: 1.17 GB for the 988,027 phases of persistences 997 and 991).
-  std::uint64_t entries = 0;
-  for (const auto& table : solution.policy.actions) entries += table.size();
-  const std::uint64_t phases = solution.policy.actions.size();
-  const std::uint64_t lists = mul_sat(phases, model.num_states());
-  const std::uint64_t bytes =
-      add_sat(add_sat(mul_sat(entries, 18), mul_sat(lists, 40)),
-              add_sat(mul_sat(phases, 1024), mul_sat(model.num_states(), 64)));
-  check_memory(fmt::format("writing the solution to {}", path), bytes,
+  check_memory(fmt::format("writing the solution to {}", path), solution_write_bytes(solution, model, path),
                memory_limit_or_default(memory_limit));
-  write_document(solution_to_json(solution, model), path, output_options());
+  save_solution(solution, model, path, output_options());
 }
 
 void add_model_input_options(CLI::App& app, ModelInputOptions& options) {
