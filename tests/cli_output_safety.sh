@@ -26,10 +26,13 @@ type_is "FIFO kept" "$d/f.json" "fifo"
 contains "FIFO reader got the solution" "$tmp/read.json" '"format": "ap-solution/1"'
 [ "$(grep -c . "$tmp/read.json")" -eq "$(grep -c . "$tmp/ref.json")" ] && ok || bad "FIFO reader got a partial solution"
 
-# A FIFO nobody reads: the wait for a reader ends on SIGTERM with 143.
+# A FIFO nobody reads: the wait for a reader ends on SIGTERM with 143. The signal goes once
+# the open waits for a reader (the kernel's wait_for_partner in /proc/PID/wchan).
 mkfifo "$d/unread.json"
 "$bin/apsolve" "$m" -q -o "$d/unread.json" 2>"$tmp/err" & pid=$!
-sleep 0.5; kill -TERM "$pid"; wait "$pid"; got=$?
+wait_caught "$pid" 15
+while kill -0 "$pid" 2>/dev/null && [ "$(cat "/proc/$pid/wchan" 2>/dev/null)" != wait_for_partner ]; do sleep 0.02; done
+kill -TERM "$pid"; wait "$pid"; got=$?
 [ "$got" -eq 143 ] && ok || bad "SIGTERM while waiting for a FIFO reader: exit $got"
 
 # Character devices (clones of null and full made here): written in place, never replaced;
@@ -135,7 +138,7 @@ no_temps "after dot failed" "$d"
 printf '#!/bin/sh\necho $$ >"%s"\nexec sleep 600\n' "$tmp/dot.pid" >"$fake/dot"; chmod +x "$fake/dot"
 PATH="$fake:$PATH" "$bin/apsolve" "$m" -q --dot "$d/hang.dot" 2>"$tmp/err" & pid=$!
 for _ in $(seq 50); do [ -s "$tmp/dot.pid" ] && break; sleep 0.1; done
-sleep 0.2; kill -TERM "$pid"; wait "$pid"; got=$?
+wait_caught "$pid" 15; kill -TERM "$pid"; wait "$pid"; got=$?
 [ "$got" -eq 143 ] && ok || bad "SIGTERM during rendering: exit $got"
 sleep 0.2
 if [ -s "$tmp/dot.pid" ] && kill -0 "$(cat "$tmp/dot.pid")" 2>/dev/null; then bad "dot still running"; kill "$(cat "$tmp/dot.pid")"; else ok; fi
@@ -236,13 +239,18 @@ check "evaluate --help" 0 "$bin/apsolve" evaluate --help
 grep -q -- "--seed" "$tmp/out" && bad "evaluate's help lists --seed" || ok
 contains "evaluate's tolerance bounds V^pi" "$tmp/out" "V^pi"
 
-# SIGHUP and SIGINT during a solve that writes: 129/130, nothing written, no temporary.
+# SIGHUP and SIGINT during a solve that writes: 129/130, nothing written, no temporary. The
+# signal goes once the endless solve shows its progress line and has its handler (/proc).
 python3 "$src/tests/endless_model.py" "$tmp/long.json"
 for sig in HUP INT; do
   want=129; [ "$sig" = INT ] && want=130
   mkdir "$tmp/w$sig"
-  "$bin/apsolve" "$tmp/long.json" --method ap-vi --tolerance 1e-6 --max-iterations 100000000 -o "$tmp/w$sig/out.json" 2>"$tmp/err" & pid=$!
-  sleep 1; kill -"$sig" "$pid"; wait "$pid"; got=$?
+  : >"$tmp/err"
+  "$bin/apsolve" "$tmp/long.json" --method ap-vi --tolerance 1e-6 --max-iterations 1000000000000000 --progress \
+    -o "$tmp/w$sig/out.json" 2>"$tmp/err" & pid=$!
+  wait_text "$pid" "$tmp/err" "ap-vi: iteration "; wait_caught "$pid" "$(kill -l "$sig")"
+  kill -"$sig" "$pid"; wait "$pid"; got=$?
+  contains "SIG$sig: progress shown" "$tmp/err" "ap-vi: iteration [0-9]* sweeps"
   [ "$got" -eq "$want" ] && ok || bad "SIG$sig: exit $got, expected $want"
   [ -z "$(ls -A "$tmp/w$sig")" ] && ok || bad "SIG$sig left $(ls -A "$tmp/w$sig")"
 done

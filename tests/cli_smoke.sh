@@ -105,15 +105,17 @@ check "model from an odd name" 0 "$bin/apsolve" "$odd model.json" -q -o "$odd ou
 
 # SIGINT and SIGTERM during a long solve: a clean stop, 130/143, and no output file. The model
 # (tests/endless_model.py) cannot be solved to 1e-6 in hours on any machine, and the cap is
-# lifted, so the solve is running whenever the signal comes.
+# lifted. The signal goes once the solve shows its progress line (the cycles are running) and
+# the handler is installed (/proc), never after a sleep.
 python3 "$src/tests/endless_model.py" "$tmp/long.json"
 for sig in INT TERM; do
   want=130; [ "$sig" = TERM ] && want=143
-  "$bin/apsolve" "$tmp/long.json" --method ap-vi --tolerance 1e-6 --max-iterations 100000000 -o "$tmp/interrupted.json" >"$tmp/out" 2>"$tmp/err" &
-  pid=$!
-  sleep 1.5
-  kill -"$sig" "$pid"
+  : >"$tmp/err"
+  "$bin/apsolve" "$tmp/long.json" --method ap-vi --tolerance 1e-6 --max-iterations 1000000000000000 --progress \
+    -o "$tmp/interrupted.json" >"$tmp/out" 2>"$tmp/err" & pid=$!
+  wait_text "$pid" "$tmp/err" "ap-vi: iteration "; wait_caught "$pid" "$(kill -l "$sig")"; kill -"$sig" "$pid"
   wait "$pid"; got=$?
+  contains "SIG$sig: progress shown" "$tmp/err" "ap-vi: iteration [0-9]* sweeps"
   [ "$got" -eq "$want" ] && ok || { bad "SIG$sig: exit $got, expected $want"; cat "$tmp/err"; }
   contains "SIG$sig message" "$tmp/err" "interrupted by SIG$sig: stopped cleanly, nothing written"
   if ls "$tmp" | grep -q interrupted; then bad "SIG$sig left $(ls "$tmp" | grep interrupted)"; else ok; fi

@@ -158,19 +158,20 @@ grep -q "^error: rank 0: reading 150 states from state 0 of .*random.fab would n
 check "iteration cap" 1 mpi 2 "$src/models/figure1.json" -q --max-iterations 1 -o "$tmp/capped.json"
 grep -q '"converged": false' "$tmp/capped.json" && ok || bad "capped run reported"
 
-# SIGINT to one rank stops every rank: exit 130, nothing written.
-# gamma = 0.99999 and one successor per pair (closed cycles, where the span bound gains
-# nothing): AP-VI needs millions of cycles, far longer than the test waits.
-"$bin/apgen" -q -o "$tmp/slow.json" random --states 500 --sizes 2,2 --persistence 1,2 --successors 1 --discount 0.99999 --seed 1
-"$mpirun" -n 2 --oversubscribe "$bin/apsolve-mpi" "$tmp/slow.json" -q --method ap-vi --max-iterations 100000000 -o "$tmp/never.json" >"$tmp/out" 2>"$tmp/err" &
+# SIGINT to one rank stops every rank: exit 130, nothing written. The model
+# (tests/endless_model.py) cannot be solved to 1e-6 in hours on any machine, and the cap is
+# lifted. The signal goes once rank 0 shows the progress line (the cycles are running on every
+# rank) and the last rank has its handler (/proc), never after a sleep.
+python3 "$src/tests/endless_model.py" "$tmp/slow.json"
+: >"$tmp/err"
+"$mpirun" -n 2 --oversubscribe "$bin/apsolve-mpi" "$tmp/slow.json" --method ap-vi --tolerance 1e-6 \
+  --max-iterations 1000000000000000 --progress -o "$tmp/never.json" >"$tmp/out" 2>"$tmp/err" &
 job=$!
-for _ in $(seq 100); do
-  pids=$(pgrep -P "$job" -f apsolve-mpi || true)
-  [ "$(echo "$pids" | wc -w)" -ge 2 ] && break; sleep 0.1
-done
-sleep 1.5
-kill -INT "$(echo "$pids" | tail -1)" 2>/dev/null
+wait_text "$job" "$tmp/err" "ap-vi: iteration "
+rank=$(pgrep -P "$job" -f apsolve-mpi | tail -1)
+wait_caught "$rank" 2; kill -INT "$rank" 2>/dev/null
 wait "$job"; got=$?
+contains "SIGINT: progress shown" "$tmp/err" "ap-vi: iteration [0-9]* sweeps"
 [ "$got" -eq 130 ] && ok || { bad "SIGINT: exit $got, expected 130"; cat "$tmp/err"; }
 [ ! -e "$tmp/never.json" ] && ok || bad "output written after SIGINT"
 
