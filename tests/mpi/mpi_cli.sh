@@ -158,6 +158,15 @@ grep -q "^error: rank 0: reading 150 states from state 0 of .*random.fab would n
 check "iteration cap" 1 mpi 2 "$src/models/figure1.json" -q --max-iterations 1 -o "$tmp/capped.json"
 grep -q '"converged": false' "$tmp/capped.json" && ok || bad "capped run reported"
 
+# SIGINT to the last rank of mpirun job $1 once its stderr file $2 shows $3 and that rank has
+# its handler; the job's exit status lands in $got.
+interrupt_last_rank() {
+  wait_text "$1" "$2" "$3"
+  local rank; rank=$(pgrep -P "$1" -f apsolve-mpi | tail -1)
+  wait_caught "$rank" 2; kill -INT "$rank" 2>/dev/null
+  wait "$1"; got=$?
+}
+
 # SIGINT to one rank stops every rank: exit 130, nothing written. The model
 # (tests/endless_model.py) cannot be solved to 1e-6 in hours on any machine, and the cap is
 # lifted. The signal goes once rank 0 shows the progress line (the cycles are running on every
@@ -166,11 +175,7 @@ python3 "$src/tests/endless_model.py" "$tmp/slow.json"
 : >"$tmp/err"
 "$mpirun" -n 2 --oversubscribe "$bin/apsolve-mpi" "$tmp/slow.json" --method ap-vi --tolerance 1e-6 \
   --max-iterations 1000000000000000 --progress -o "$tmp/never.json" >"$tmp/out" 2>"$tmp/err" &
-job=$!
-wait_text "$job" "$tmp/err" "ap-vi: iteration "
-rank=$(pgrep -P "$job" -f apsolve-mpi | tail -1)
-wait_caught "$rank" 2; kill -INT "$rank" 2>/dev/null
-wait "$job"; got=$?
+interrupt_last_rank $! "$tmp/err" "ap-vi: iteration "
 contains "SIGINT: progress shown" "$tmp/err" "ap-vi: iteration [0-9]* sweeps"
 [ "$got" -eq 130 ] && ok || { bad "SIGINT: exit $got, expected 130"; cat "$tmp/err"; }
 [ ! -e "$tmp/never.json" ] && ok || bad "output written after SIGINT"
@@ -189,11 +194,7 @@ for n in 1 2; do
   : >"$tmp/err"
   "$mpirun" -n "$n" --oversubscribe "$bin/apsolve-mpi" "$tmp/leak.json" --property 'Pmin=? [ F "goal" ]' --tolerance 1e-6 \
     --max-iterations 1000000000000000 --progress -o "$tmp/interrupted-pmin.json" >"$tmp/out" 2>"$tmp/err" &
-  job=$!
-  wait_text "$job" "$tmp/err" "interval iteration: iteration "
-  rank=$(pgrep -P "$job" -f apsolve-mpi | tail -1)
-  wait_caught "$rank" 2; kill -INT "$rank" 2>/dev/null
-  wait "$job"; got=$?
+  interrupt_last_rank $! "$tmp/err" "interval iteration: iteration "
   [ "$got" -eq 130 ] && ok || { bad "property SIGINT -n $n: exit $got, expected 130"; cat "$tmp/err"; }
   contains "property SIGINT -n $n message" "$tmp/err" "interrupted by SIGINT: stopped cleanly, nothing written"
   if ls -a "$tmp" | grep -q interrupted; then bad "property SIGINT -n $n left $(ls -a "$tmp" | grep interrupted)"; else ok; fi
