@@ -155,6 +155,41 @@ TEST_CASE("an evaluation gives the same tables whether it copies the policy's ro
   }
 }
 
+// A sweep whose table is beyond the caches (at least 32 MiB) prefetches the gathers of the rows
+// a few states ahead (src/solvers/operators.cpp, kGatherAhead): a hint only, so it must compute
+// the tables of the sweep that does not. Tables of 4.2 * 10^6 columns (33.6 MB; the model's
+// 3000 states read only the first 3000, as a distributed rank's ghost columns) take that path;
+// the same operators over 3000 columns do not. Over the model's rows and over the copy, on the
+// parallel path and on one thread; the last states (nothing ahead to prefetch) included.
+TEST_CASE("an evaluation sweep prefetching its gathers computes the tables of one that does not") {
+  const Model m = ref::random_model(3000, {5}, {1}, 20, 0.9, 31);
+  REQUIRE(m.transitions.nnz() > 32768);
+  const std::uint32_t wide = 4200000;
+  for (unsigned threads : {1u, 2u}) {
+    CAPTURE(threads);
+    const PhaseOperators near(m, threads), far(m, threads, wide);
+    REQUIRE(far.layout().table_size(0) * sizeof(double) >= (std::uint64_t{32} << 20));
+    REQUIRE(near.layout().table_size(0) * sizeof(double) < (std::uint64_t{32} << 20));
+    PhaseOperators::Workspace near_ws = near.workspace(), far_ws = far.workspace();
+    const PeriodicPolicy pi = near.layout().random_policy(32);
+    SelectedRows near_rows, far_rows;
+    REQUIRE(near.select_rows(pi, near_rows, ~std::uint64_t{0}));
+    REQUIRE(far.select_rows(pi, far_rows, ~std::uint64_t{0}));
+    ValueTables a = near.layout().zero_tables(), b = far.layout().zero_tables();
+    for (int cycle = 0; cycle < 6; ++cycle) {
+      CAPTURE(cycle);
+      const bool copy = cycle % 2 == 1;
+      const ChangeRange ra = near.evaluation_cycle(pi, a, near_ws, copy ? &near_rows : nullptr);
+      const ChangeRange rb = far.evaluation_cycle(pi, b, far_ws, copy ? &far_rows : nullptr);
+      CHECK(ra.low == rb.low);
+      CHECK(ra.high == rb.high);
+      REQUIRE(std::equal(a[0].begin(), a[0].end(), b[0].begin()));
+      CHECK(std::all_of(b[0].begin() + m.num_states(), b[0].end(), [](double v) { return v == 0.0; }));
+    }
+    CHECK(a[0][0] != 0.0);
+  }
+}
+
 TEST_CASE("select_rows refuses a copy over its byte limit, and a copy of another layout is rejected") {
   const Model m = ref::random_model(30, {2, 2}, {1, 2}, 3, 0.9, 5);
   PhaseOperators ops(m, 1);

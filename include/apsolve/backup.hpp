@@ -25,6 +25,15 @@ inline double backup_row(const TransitionMatrix& P, const double* reward, double
   return reward[r] + gamma * acc;
 }
 
+// Fetches into cache the entries of w that backup_row(P, ..., r, w, next_stride) gathers: called
+// for a row some states ahead of the sweep, it overlaps the gathers' DRAM latency.
+[[gnu::always_inline]] inline void prefetch_gathers(const TransitionMatrix& P, std::uint64_t r, const double* w,
+                                                    std::uint32_t next_stride) {
+  const std::uint32_t* col = P.column().data();
+  for (std::uint64_t j = P.row_start()[r], je = P.row_start()[r + 1]; j < je; ++j)
+    __builtin_prefetch(w + std::uint64_t{col[j]} * next_stride);
+}
+
 // All rows of state s: q[a] for every action a of the group.
 inline void backup_state(const TransitionMatrix& P, const double* reward, double gamma,
                          std::uint32_t s, const double* W, std::uint32_t next_stride,

@@ -24,6 +24,15 @@ constexpr std::uint64_t kParallelEntries = 1u << 15;
 // States ahead of the evaluation sweep whose selected rows are prefetched: enough to cover
 // DRAM latency at about 20 entries per row, few enough to stay in L1.
 constexpr std::uint32_t kPrefetchAhead = 6;
+// Where the table an evaluation sweep gathers from is beyond the caches (10^7 states: 80 MB),
+// the gathers of the rows kGatherAhead states ahead are prefetched: the out-of-order window
+// holds about three states' 20 gathers, too few to cover DRAM latency; 2-4 states ahead made
+// the sweep 20-25 % faster at 10^7 states, 6 less, and at 10^6 states (8 MB, in cache) the
+// prefetches cost a quarter more CPU time (bench/results/ladder.md, run 13). The rows
+// themselves are then prefetched kGatherAhead states further ahead, so that the gathers'
+// columns are in cache when their prefetch reads them.
+constexpr std::uint32_t kGatherAhead = 4;
+constexpr std::uint64_t kGatherPrefetchBytes = std::uint64_t{32} << 20;
 
 // always_inline: GCC 12 finds an out-of-line prefetch-only function pure and deletes its calls.
 [[gnu::always_inline]] inline void prefetch_row(const TransitionMatrix& P, std::uint64_t r) {
@@ -219,18 +228,25 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
   if (sel && sel->rows.num_rows() != std::uint64_t{S} * X)
     throw std::invalid_argument(fmt::format("phase {}: the selected rows do not match the policy's layout", t));
   const auto& rs = m.transitions.row_start();
+  const std::uint32_t ahead = W[u].size() * sizeof(double) >= kGatherPrefetchBytes ? kGatherAhead : 0;
   // Inlined into for_states' loops (GCC 12 keeps it out of line): a call and a returned
   // SweepStats per state cost as much as a short row's backup (20 % of a 200-state solve).
   const SweepStats all = for_states(ws, [&](std::uint32_t s, double* q) __attribute__((always_inline)) {
     const std::uint64_t i0 = std::uint64_t{s} * X;
     SweepStats st;
     if (sel) {
+      if (ahead && s + ahead < S)
+        for (std::uint64_t r = std::uint64_t{s + ahead} * X, re = r + X; r < re; ++r)
+          prefetch_gathers(sel->rows, r, Wn + sel->next_fixed[r], next.fixed_count);
       backup_state(sel->rows, sel->reward.data(), m.discount, s, Wn, next.fixed_count, sel->next_fixed.data() + i0, q);
       st.entries += sel->rows.row_start()[i0 + X] - sel->rows.row_start()[i0];
     } else {
       // The policy picks one row in every group, so the rows it reads are not contiguous and
       // the hardware prefetcher loses the stream at each: fetch a later state's rows now.
-      if (s + kPrefetchAhead < S) prefetch_rows(m.transitions, (s + kPrefetchAhead) * A, act + std::uint64_t{s + kPrefetchAhead} * X, X);
+      if (const std::uint32_t far = s + kPrefetchAhead + ahead; far < S) prefetch_rows(m.transitions, std::uint64_t{far} * A, act + std::uint64_t{far} * X, X);
+      if (ahead && s + ahead < S)
+        for (std::uint64_t k = std::uint64_t{s + ahead} * X, ke = k + X; k < ke; ++k)
+          prefetch_gathers(m.transitions, std::uint64_t{s + ahead} * A + act[k], Wn + next.fixed_of[act[k]], next.fixed_count);
       for (std::uint32_t x = 0; x < X; ++x) {
         const std::uint32_t a = act[i0 + x];
         q[x] = backup_row(m.transitions, m.reward.data(), m.discount, s * A + a, Wn + next.fixed_of[a], next.fixed_count);
