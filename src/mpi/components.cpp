@@ -69,15 +69,15 @@ std::vector<T> all_gather(MPI_Comm comm, const std::vector<T>& mine, std::uint64
 }  // namespace
 
 GatheredComponents gather_end_components(const DistributedOperators& ops, const Product& p, const Mask& inside,
-                                         std::uint64_t held, std::uint64_t memory_limit) {
+                                         std::uint64_t held, std::uint64_t memory_limit, const Mask& row_ok) {
   const auto& gs = p.M.group_start();
   const auto& rs = p.M.row_start();
   const auto& col = p.M.column();
   const auto& val = p.M.value();
   const std::vector<std::uint64_t> gid = global_nodes(ops, p);
   GatheredComponents g;
-  // This rank's part: its inside nodes, their rows whose successors are all inside (no other
-  // row can belong to an end component inside), the successors as global ids.
+  // This rank's part: its inside nodes, their rows (with row_ok) whose successors are all
+  // inside (no other row can belong to an end component inside), the successors as global ids.
   std::vector<std::uint64_t> node_gid, node_rows, row_entries, entry_gid;
   std::vector<double> entry_p;
   for (std::uint64_t v = 0; v < p.nodes(); ++v) {
@@ -85,7 +85,7 @@ GatheredComponents gather_end_components(const DistributedOperators& ops, const 
     g.local_node.push_back(v), node_gid.push_back(gid[v]);
     std::uint64_t kept = 0;
     for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
-      bool in = true;
+      bool in = row_ok.empty() || row_ok[r];
       for (std::uint64_t j = rs[r]; j < rs[r + 1] && in; ++j) in = inside[col[j]];
       if (!in) continue;
       ++kept, row_entries.push_back(rs[r + 1] - rs[r]), g.owner_row.push_back(r);

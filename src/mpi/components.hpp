@@ -27,12 +27,13 @@ struct GatheredComponents {
 // The bytes that gathering `nodes`, `rows` and `entries` (totals over all ranks) takes on each
 // rank, with the decomposition's work arrays.
 std::uint64_t gathered_bytes(std::uint64_t nodes, std::uint64_t rows, std::uint64_t entries);
-// Collective. `inside` valid on the ghost nodes too. Where the gathered part beside `held` (the
+// Collective. `inside` valid on the ghost nodes too; `row_ok` (empty: all) the rows an end
+// component may use (R[F]'s zero-reward rows). Where the gathered part beside `held` (the
 // bytes the rank holds already: its product) exceeds memory_limit on some rank, or the part
 // exceeds MPI's int counts: ReportedFailure on every rank (agree_on_failure, exit status 2).
 GatheredComponents gather_end_components(const DistributedOperators& ops, const property_detail::Product& p,
                                          const property_detail::Mask& inside, std::uint64_t held,
-                                         std::uint64_t memory_limit);
+                                         std::uint64_t memory_limit, const property_detail::Mask& row_ok = {});
 // The policy inside the components: exit[m] the global node id of component m's exit (whose
 // row its owner has put in `choice`); every other member a row towards it (walk_to_exits on the
 // gathered graph), written into `choice` for this rank's members.

@@ -2,9 +2,9 @@
 // over (phase, state, held values) for its own states, with its ghost states as row-less ghost
 // nodes. Bounded properties: the library's backward induction on it, the ghost rows of each
 // step's values through the phase tables' VecScatter, one exchange per step. Pmin and Pmax of
-// F and U: the probability-0/1 sets as distributed fixpoints, for Pmax the end components of
-// the undecided part (gathered, components.cpp), then the library's interval iteration with a
-// halo. Rank 0 gathers the values and the policy and sums the result as check_property does.
+// F and U, Rmin and Rmax of F: the probability-0/1 sets as distributed fixpoints, for Pmax (and
+// Rmin's zero-reward ones) the end components of the undecided part (gathered, components.cpp),
+// then the library's interval iteration with a halo. Rank 0 gathers the values and the policy and sums the result as check_property does.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -138,14 +138,12 @@ private:
 }  // namespace
 
 std::optional<std::string> undistributed(const Property& prop) {
-  if (prop.bounded()) return std::nullopt;
-  if (prop.measure == Measure::probability && prop.path != PathOperator::long_run) return std::nullopt;
-  const char* what = prop.path == PathOperator::long_run ? "the long-run average (LRA, S)"
-                                                         : "the expected reward until a goal (R[F])";
-  return fmt::format("{} is not distributed: it needs the gains or the reward handling of the product's end "
+  if (prop.path != PathOperator::long_run) return std::nullopt;
+  return fmt::format("the long-run average (LRA, S) is not distributed: it needs the gains of the product's end "
                      "components, which apsolve-mpi does not compute; the step-bounded properties (F<=k, U<=k, "
-                     "C<=k) and Pmin and Pmax of F and U are. Run apsolve MODEL --property '{}' (docs/mpi.md)",
-                     what, prop.text);
+                     "C<=k), Pmin and Pmax of F and U and Rmin and Rmax of F are. Run apsolve MODEL --property "
+                     "'{}' (docs/mpi.md)",
+                     prop.text);
 }
 
 namespace {
@@ -189,6 +187,19 @@ public:
     return change;
   }
 
+  std::vector<char> holds_optimum(bool maximise, const std::vector<double>& part) const override {
+    struct Located {
+      double value;
+      int rank;
+    };
+    std::vector<Located> at(part.size());
+    for (std::size_t m = 0; m < part.size(); ++m) at[m] = {part[m], ops_.rank()};
+    MPI_Allreduce(MPI_IN_PLACE, at.data(), static_cast<int>(at.size()), MPI_DOUBLE_INT, maximise ? MPI_MAXLOC : MPI_MINLOC,
+                  ops_.comm());  // the lowest rank among equals
+    std::vector<char> holds(part.size());
+    for (std::size_t m = 0; m < part.size(); ++m) holds[m] = at[m].rank == ops_.rank() && std::isfinite(part[m]);
+    return holds;
+  }
   double max(double local) const override { return ops_.max(local); }
   bool stopped() const override { return ops_.any(stop_ && stop_->load()); }
 
@@ -207,11 +218,76 @@ struct Enclosure {
   std::uint64_t sweeps = 0;
 };
 
+// The undecided nodes' system and its interval iteration, for P[U] and R[F]: classes are the
+// owned `unknown` nodes outside components, phase by phase from L - 1; the components (shared
+// classes); then the inputs, the ghost nodes outside components. The library's iteration from
+// 0 with a ReachHalo (an a-priori upper bound hi0 where hi0_sound). The policy (beside the rows
+// already in e.choice): the classes' best candidates, and inside a component a walk to the exit
+// with the best lower value over all ranks.
+void solve_unknown(const DistributedOperators& ops, const Product& p, const Mask& unknown,
+                   const std::vector<double>& fixed, const Mask& row_ok, bool with_reward,
+                   const GatheredComponents& ec, bool maximise, double hi0, bool hi0_sound, const Limits& limits,
+                   Enclosure& e) {
+  const std::uint64_t N = p.nodes();
+  std::vector<std::uint32_t> cls(N, kNone);
+  std::vector<std::uint32_t> segments;
+  std::uint32_t C = 0;
+  auto component = [&](std::uint64_t v) { return ec.of_node.empty() ? kNone : ec.of_node[v]; };
+  for (std::uint32_t t = p.period; t-- > 0;) {
+    segments.push_back(C);
+    for (std::uint64_t v = p.offset[t]; v < p.offset[t + 1]; ++v)
+      if (!p.ghost(v) && unknown[v] && component(v) == kNone) cls[v] = C++;
+  }
+  const std::uint32_t own = C;
+  C += ec.count;
+  std::uint32_t inputs = 0;
+  for (std::uint64_t v = 0; v < N; ++v) {
+    if (!unknown[v]) continue;
+    if (component(v) != kNone) cls[v] = own + component(v);
+    else if (p.ghost(v)) cls[v] = C + inputs++;
+  }
+  System sys = make_system(p, cls, C, fixed, row_ok, with_reward, limits.threads);
+  sys.inputs = inputs, sys.shared = ec.count;
+  ReachHalo halo(ops, p, sys, limits.stop);
+  halo.segments = std::move(segments);
+  const Iteration it = iterate(sys, maximise, 0.0, hi0, hi0_sound, limits, &halo);
+  if (it.status == Status::interrupted) throw Interrupted();
+  e.status = it.status, e.sweeps = it.sweeps;
+  e.lo.assign(N, 0.0), e.hi.assign(N, 0.0);
+  for (std::uint64_t v = 0; v < N; ++v) {
+    if (p.ghost(v)) continue;
+    const std::uint32_t c = cls[v];
+    e.lo[v] = c == kNone ? fixed[v] : it.lo[c], e.hi[v] = c == kNone ? fixed[v] : it.hi[c];
+    if (c != kNone && c < own && sys.class_start[c] < sys.class_start[c + 1]) e.choice[v] = sys.source_row[it.best[c]];
+  }
+  if (ec.count == 0) return;
+  // Each component's exit: its best candidate by the lower values over all ranks (the lowest
+  // node id among equals), set by its owner; the other members walk to it.
+  const double worst = maximise ? -HUGE_VAL : HUGE_VAL;
+  std::vector<double> best(ec.count, worst);
+  std::vector<std::uint64_t> arg(ec.count, kNoRow), exit(ec.count, UINT64_MAX);
+  for (std::uint32_t m = 0; m < ec.count; ++m)
+    for (std::uint64_t r = sys.class_start[own + m]; r < sys.class_start[own + m + 1]; ++r) {
+      double q = sys.constant_lo[r];
+      for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j) q += sys.entry_p[j] * it.lo[sys.entry_class[j]];
+      if (maximise ? q > best[m] : q < best[m]) best[m] = q, arg[m] = sys.source_row[r];
+    }
+  std::vector<double> top = best;
+  MPI_Allreduce(MPI_IN_PLACE, top.data(), static_cast<int>(ec.count), MPI_DOUBLE, maximise ? MPI_MAX : MPI_MIN,
+                ops.comm());
+  const std::vector<std::uint64_t> gid = global_nodes(ops, p);
+  for (std::uint32_t m = 0; m < ec.count; ++m)
+    if (arg[m] != kNoRow && best[m] == top[m]) exit[m] = gid[p.row_node[arg[m]]];
+  MPI_Allreduce(MPI_IN_PLACE, exit.data(), static_cast<int>(ec.count), MPI_UINT64_T, MPI_MIN, ops.comm());
+  for (std::uint32_t m = 0; m < ec.count; ++m)
+    if (arg[m] != kNoRow && exit[m] == gid[p.row_node[arg[m]]]) e.choice[p.row_node[arg[m]]] = arg[m];
+  walk_in_components(ec, exit, e.choice);
+}
+
 // P[hold U goal] as check.cpp's `reach` poses it: the probability-0/1 sets (distributed
 // fixpoints; their ghost entries valid), for max the end components of the undecided nodes
-// (gathered, components.cpp) as shared classes, then the library's interval iteration from
-// [0, 1] with a ReachHalo. The policy: check.cpp's rows on the fixed nodes, the classes' best
-// candidates, and inside a component a walk to the exit with the best lower value over all ranks.
+// (gathered, components.cpp), then solve_unknown from [0, 1]. The policy on the fixed nodes:
+// check.cpp's rows.
 Enclosure unbounded_reach(const DistributedOperators& ops, const Product& p, const Mask& goal, Mask hold,
                           bool maximise, const Limits& limits) {
   const std::uint64_t N = p.nodes();
@@ -246,59 +322,59 @@ Enclosure unbounded_reach(const DistributedOperators& ops, const Product& p, con
     const std::uint64_t held = product_bytes(ops.slice().local, ops.slice().columns());
     ec = gather_end_components(ops, p, unknown, held, limits.memory_bytes());
   }
-  // Classes: the owned nodes outside components, phase by phase from L - 1; the components;
-  // then the inputs, the ghost nodes outside components.
-  std::vector<std::uint32_t> cls(N, kNone);
-  std::vector<std::uint32_t> segments;
-  std::uint32_t C = 0;
-  auto component = [&](std::uint64_t v) { return ec.of_node.empty() ? kNone : ec.of_node[v]; };
-  for (std::uint32_t t = p.period; t-- > 0;) {
-    segments.push_back(C);
-    for (std::uint64_t v = p.offset[t]; v < p.offset[t + 1]; ++v)
-      if (!p.ghost(v) && unknown[v] && component(v) == kNone) cls[v] = C++;
-  }
-  const std::uint32_t own = C;
-  C += ec.count;
-  std::uint32_t inputs = 0;
-  for (std::uint64_t v = 0; v < N; ++v) {
-    if (!unknown[v]) continue;
-    if (component(v) != kNone) cls[v] = own + component(v);
-    else if (p.ghost(v)) cls[v] = C + inputs++;
-  }
-  System sys = make_system(p, cls, C, fixed, {}, false, limits.threads);
-  sys.inputs = inputs, sys.shared = ec.count;
-  ReachHalo halo(ops, p, sys, limits.stop);
-  halo.segments = std::move(segments);
-  const Iteration it = iterate(sys, maximise, 0.0, 1.0, true, limits, &halo);
-  if (it.status == Status::interrupted) throw Interrupted();
-  e.status = it.status, e.sweeps = it.sweeps;
-  e.lo.assign(N, 0.0), e.hi.assign(N, 0.0);
-  for (std::uint64_t v = 0; v < N; ++v) {
-    if (p.ghost(v)) continue;
-    const std::uint32_t c = cls[v];
-    e.lo[v] = c == kNone ? fixed[v] : it.lo[c], e.hi[v] = c == kNone ? fixed[v] : it.hi[c];
-    if (c != kNone && c < own && sys.class_start[c] < sys.class_start[c + 1]) e.choice[v] = sys.source_row[it.best[c]];
-  }
-  if (ec.count == 0) return e;
-  // Each component's exit: its best candidate by the lower values over all ranks (the lowest
-  // node id among equals), set by its owner; the other members walk to it.
-  std::vector<double> best(ec.count, -HUGE_VAL);
-  std::vector<std::uint64_t> arg(ec.count, kNoRow), exit(ec.count, UINT64_MAX);
-  for (std::uint32_t m = 0; m < ec.count; ++m)
-    for (std::uint64_t r = sys.class_start[own + m]; r < sys.class_start[own + m + 1]; ++r) {
-      double q = sys.constant_lo[r];
-      for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j) q += sys.entry_p[j] * it.lo[sys.entry_class[j]];
-      if (q > best[m]) best[m] = q, arg[m] = sys.source_row[r];
+  solve_unknown(ops, p, unknown, fixed, {}, false, ec, maximise, 1.0, true, limits, e);
+  return e;
+}
+
+// R[F goal] as check.cpp's `reach_reward` poses it: infinite where the goal is not reached
+// almost surely (Rmax: Pmin < 1, Rmin: Pmax < 1, distributed fixpoints); for Rmin only the rows
+// that keep Pmax = 1, and its zero-reward end components collapsed (gathered: only the nodes
+// with a zero-reward row inside travel); then solve_unknown with the rewards' sound upper bound.
+Enclosure reach_reward(const DistributedOperators& ops, const Product& p, const Mask& own_goal, bool maximise,
+                       const Limits& limits) {
+  const std::uint64_t N = p.nodes();
+  const auto& rs = p.M.row_start();
+  const auto& col = p.M.column();
+  const Fixpoints fix(ops, p, limits.stop);
+  const Mask none(N, 0);
+  const Mask goal = fix.reach(own_goal, none, false);  // the ghosts' flags from their owners
+  Mask hold(N), finite(N), unknown(N), row_ok;
+  for (std::uint64_t v = 0; v < N; ++v) hold[v] = !goal[v];
+  Enclosure e;
+  e.choice.assign(N, kNoRow);
+  std::vector<std::uint64_t> via(N, kNoRow);
+  if (maximise) {  // finite iff Pmin(F goal) = 1; no end component outside the goal there
+    const Mask positive = fix.reach(goal, hold, true);
+    Mask zero(N);
+    for (std::uint64_t v = 0; v < N; ++v) zero[v] = !positive[v];
+    const Mask fails = fix.reach(zero, hold, false, {}, &via);
+    for (std::uint64_t v = 0; v < N; ++v) {
+      finite[v] = !fails[v];
+      if (p.ghost(v) || !hold[v]) continue;
+      if (zero[v]) e.choice[v] = row_avoiding(p, v, positive);
+      else if (fails[v]) e.choice[v] = via[v];  // towards the avoiding nodes
     }
-  std::vector<double> top = best;
-  MPI_Allreduce(MPI_IN_PLACE, top.data(), static_cast<int>(ec.count), MPI_DOUBLE, MPI_MAX, ops.comm());
-  const std::vector<std::uint64_t> gid = global_nodes(ops, p);
-  for (std::uint32_t m = 0; m < ec.count; ++m)
-    if (arg[m] != kNoRow && best[m] == top[m]) exit[m] = gid[p.row_node[arg[m]]];
-  MPI_Allreduce(MPI_IN_PLACE, exit.data(), static_cast<int>(ec.count), MPI_UINT64_T, MPI_MIN, ops.comm());
-  for (std::uint32_t m = 0; m < ec.count; ++m)
-    if (arg[m] != kNoRow && exit[m] == gid[p.row_node[arg[m]]]) e.choice[p.row_node[arg[m]]] = arg[m];
-  walk_in_components(ec, exit, e.choice);
+  } else {
+    finite = fix.prob1_exists(goal, hold, via);
+    row_ok.assign(p.rows(), 0);
+  }
+  for (std::uint64_t v = 0; v < N; ++v) unknown[v] = finite[v] && !goal[v];
+  GatheredComponents ec;
+  if (!maximise) {
+    Mask zero_row(p.rows(), 0), has_zero(N, 0);
+    for (std::uint64_t r = 0; r < p.rows(); ++r) {
+      bool ok = true, in = true;
+      for (std::uint64_t j = rs[r]; j < rs[r + 1] && ok; ++j) ok = finite[col[j]], in = in && unknown[col[j]];
+      row_ok[r] = ok;
+      zero_row[r] = ok && p.reward[r] == 0.0;
+      if (zero_row[r] && in && unknown[p.row_node[r]]) has_zero[p.row_node[r]] = 1;
+    }
+    const std::uint64_t held = product_bytes(ops.slice().local, ops.slice().columns());
+    ec = gather_end_components(ops, p, fix.reach(has_zero, none, false), held, limits.memory_bytes(), zero_row);
+  }
+  std::vector<double> fixed(N);
+  for (std::uint64_t v = 0; v < N; ++v) fixed[v] = finite[v] ? 0.0 : HUGE_VAL;
+  solve_unknown(ops, p, unknown, fixed, row_ok, true, ec, maximise, 0.0, false, limits, e);
   return e;
 }
 
@@ -349,8 +425,11 @@ PropertyResult check_property(const DistributedOperators& ops, const Property& p
   PropertyResult res;
   res.property = prop;
   if (!prop.bounded()) {
-    // A chain's P=? takes the min route: min and max agree, and it needs no end components.
-    const Enclosure e = unbounded_reach(ops, p, goal, hold, prop.direction == Direction::max, limits);
+    // A chain's P=? takes the min route, its R=? the max route (as apsolve): min and max agree,
+    // and neither needs end components.
+    const Enclosure e = prop.measure == Measure::reward
+                            ? reach_reward(ops, p, goal, prop.direction != Direction::min, limits)
+                            : unbounded_reach(ops, p, goal, hold, prop.direction == Direction::max, limits);
     gather_result(ops, p, e.lo, e.hi, policy_of(local, p, e.choice), e.status, e.sweeps, limits.tolerance, res);
     res.outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;

@@ -175,12 +175,15 @@ struct Iteration {
 // before the sweep reaches class segments[i], refresh(i, x) fills the inputs it reads (the
 // ghost nodes of the phase after segment i's); after it, merge() combines the shared classes'
 // per-rank values (max or min over the ranks that have candidates; 0 where none has) and
-// returns their largest change; max() and stopped() are agreed over all ranks.
+// returns their largest change; max() and stopped() are agreed over all ranks. holds_optimum
+// tells, per shared class, whether this rank's value in `part` (+-inf: none) is the optimum
+// over the ranks (the first such rank; none where no rank has a value).
 struct SweepHalo {
   std::vector<std::uint32_t> segments;
   virtual ~SweepHalo() = default;
   virtual void refresh(std::size_t segment, std::vector<double>& x) const = 0;
   virtual double merge(const System& sys, bool maximise, std::vector<double>& part, std::vector<double>& x) const = 0;
+  virtual std::vector<char> holds_optimum(bool maximise, const std::vector<double>& part) const = 0;
   virtual double max(double local) const = 0;
   virtual bool stopped() const = 0;
 };
@@ -201,8 +204,8 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
 // when `hi0_sound` (an a-priori upper bound), else (expected rewards) from the sound bound of
 // k-step reward and stay probability once the lower iterates settle (iteration.cpp). Stops when
 // every hi - lo <= tolerance.
-// With a halo (distributed): no policy iteration (it solves the whole system at once) and an
-// a-priori upper bound only (hi0_sound); widths, changes and the stop flag over all ranks.
+// With a halo (distributed): no policy iteration (it solves the whole system at once); the
+// rewards' upper bound is taken over all ranks, as are widths, changes and the stop flag.
 Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool hi0_sound,
                   const Limits& limits, const SweepHalo* halo = nullptr);
 

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
+#include <optional>
 
 #include <omp.h>
 
@@ -137,45 +137,69 @@ namespace {
 // x_k bounds the reward of the first k steps and y_k the probability of still being inside;
 // for every class V <= x_k + y_k sup V, so with ymax = max y_k < 1, sup V <= max x_k / (1 - ymax)
 // and V <= x_k + y_k max x_k / (1 - ymax) (Quatmann & Katoen's sound value iteration, in its
-// simplest form). For min, V* <= V^best, bounded the same way along `best`. Empty when the
-// probability to remain does not fall below 1/2 within `budget` steps (best not proper).
-std::vector<double> reward_upper_bound(const System& sys, bool maximise, const std::vector<std::uint64_t>& best,
-                                       std::uint64_t budget) {
-  const std::uint32_t C = sys.classes();
-  std::vector<double> x(C, 0.0), y(C, 1.0), xn(C), yn(C);
+// simplest form). The invariant V <= x + y sup V survives a step through any one row per class
+// (for min: V* is at most any row's value), so for min each class follows `best`; with a halo a
+// shared class follows the rank whose best candidate is optimal by the lower values `lo`, and
+// for max takes the largest x and y over the ranks. None when the probability to remain does
+// not fall below 1/2 within `budget` steps (best not proper).
+std::optional<std::vector<double>> reward_upper_bound(const System& sys, bool maximise, const std::vector<std::uint64_t>& best,
+                                       const std::vector<double>& lo, std::uint64_t budget, const SweepHalo* halo) {
+  const std::uint32_t C = sys.classes(), own = C - sys.shared;
+  auto value = [&](const std::vector<double>& x, std::uint64_t r, double constant) {
+    for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j) constant += sys.entry_p[j] * x[sys.entry_class[j]];
+    return constant;
+  };
+  auto has_rows = [&](std::uint32_t c) { return sys.class_start[c] < sys.class_start[c + 1]; };
+  std::vector<char> follows(sys.shared, 1);  // min: this rank's best candidate is the shared class's
+  if (halo && !maximise) {
+    std::vector<double> score(sys.shared, HUGE_VAL);
+    for (std::uint32_t m = 0; m < sys.shared; ++m)
+      if (has_rows(own + m)) score[m] = value(lo, best[own + m], sys.constant_lo[best[own + m]]);
+    follows = halo->holds_optimum(maximise, score);
+  }
+  std::vector<double> x(C + sys.inputs, 0.0), y(C + sys.inputs, 1.0), xn(C + sys.inputs), yn(C + sys.inputs);
+  std::vector<double> px(sys.shared), py(sys.shared);
   for (std::uint64_t k = 0; k < budget; ++k) {
+    for (std::size_t s = 0; halo && s < halo->segments.size(); ++s) halo->refresh(s, x), halo->refresh(s, y);
     double ymax = 0.0, xmax = 0.0;
     for (std::uint32_t c = 0; c < C; ++c) {
       double bx = 0.0, by = 0.0;
       bool first = true;
       auto row = [&](std::uint64_t r) {
-        double qx = sys.constant_hi[r], qy = 0.0;
-        for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j)
-          qx += sys.entry_p[j] * x[sys.entry_class[j]], qy += sys.entry_p[j] * y[sys.entry_class[j]];
+        const double qx = value(x, r, sys.constant_hi[r]), qy = value(y, r, 0.0);
         bx = first ? qx : std::max(bx, qx), by = first ? qy : std::max(by, qy);
         first = false;
       };
-      if (sys.class_start[c] == sys.class_start[c + 1]) {
+      if (!has_rows(c)) {
         by = 0.0;
       } else if (maximise) {
         for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1]; ++r) row(r);
-      } else {
+      } else if (c < own || follows[c - own]) {
         row(best[c]);
       }
+      if (c >= own) {  // merged below; the merge's neutral where this rank has no row to follow
+        px[c - own] = first ? -HUGE_VAL : bx, py[c - own] = first ? -HUGE_VAL : by;
+        continue;
+      }
       xn[c] = bx, yn[c] = std::min(1.0, by);
-      ymax = std::max(ymax, yn[c]), xmax = std::max(xmax, bx);
     }
+    if (halo) halo->merge(sys, true, px, xn), halo->merge(sys, true, py, yn);
+    for (std::uint32_t c = 0; c < C; ++c) {
+      yn[c] = std::min(1.0, yn[c]);
+      ymax = std::max(ymax, yn[c]), xmax = std::max(xmax, xn[c]);
+    }
+    if (halo) ymax = halo->max(ymax), xmax = halo->max(xmax);
     x.swap(xn), y.swap(yn);
     if (ymax <= 0.5) {
       // Rounding: every product and sum above is within a relative 1e-12 of exact (rows are
       // short and non-negative); the margin covers it many times over.
       const double B = xmax / (1.0 - ymax) * (1.0 + 1e-9) + 1e-300;
-      std::vector<double> hi(C);
+      std::vector<double> hi(C + sys.inputs, 0.0);
       for (std::uint32_t c = 0; c < C; ++c) hi[c] = (x[c] + y[c] * B) * (1.0 + 1e-9) + 1e-300;
       return hi;
     }
   }
-  return {};
+  return std::nullopt;
 }
 
 }  // namespace
@@ -185,7 +209,6 @@ Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool
   const std::uint32_t C = sys.classes();
   const double tol = limits.tolerance;
   const std::uint64_t cap = limits.max_iterations.value_or(10'000'000);
-  if (halo && !hi0_sound) throw std::logic_error("the distributed interval iteration needs an a-priori upper bound");
   Iteration it;
   it.lo.assign(C + sys.inputs, lo0);
   it.best.assign(C, 0);
@@ -219,9 +242,10 @@ Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool
       report_sweep(limits, "value iteration", it.sweeps, start, [] { return HUGE_VAL; });
       if (dlo <= settle_at) {
         // The lower iterates have settled: bound from above (for min along their greedy policy).
-        std::vector<double> bound = reward_upper_bound(sys, maximise, it.best, std::min(cap, bound_budget));
-        if (!bound.empty()) {
-          it.hi = std::move(bound);
+        std::optional<std::vector<double>> bound =
+            reward_upper_bound(sys, maximise, it.best, it.lo, std::min(cap, bound_budget), halo);
+        if (bound) {
+          it.hi = std::move(*bound);
           have_hi = true;
           for (std::uint32_t c = 0; c < C; ++c) it.hi[c] = std::max(it.hi[c], it.lo[c]);
           if (width() <= tol) return it.status = Status::converged, it;

@@ -4,9 +4,10 @@
 # L = 6, one with state-dependent choices), as JSON (every rank loads it) and as .fab (every
 # rank reads its range), with --order rcm: the same result, bounds and values to 1e-12 and the
 # same step rules and policy; Pmin and Pmax of F and U there and on a model whose end components
-# span the ranks: enclosures that overlap and meet the tolerance; the written solutions accepted
-# by apsolve simulate; R[F], LRA and S refused with exit 2 naming what is not distributed, bad
-# input exit 2, nothing written.
+# span the ranks, and Rmin and Rmax of F there and on a model with zero-reward end components
+# across the ranks and infinite values: enclosures that overlap and meet the tolerance, "inf"
+# where apsolve has it; the written solutions accepted by apsolve simulate; LRA and S refused
+# with exit 2 naming what is not distributed, bad input exit 2, nothing written.
 set -u
 bin="$1"; src="$2"; mpirun="$3"
 . "$(dirname "${BASH_SOURCE[0]}")/../lib.sh"
@@ -24,16 +25,17 @@ bounded = "step_policy" in a
 if set(a) - set(b) - {"threads"}: problems.append(f"keys missing: {sorted(set(a) - set(b))}")
 for k in ("format", "method", "property", "state_order", "converged") + (("policy", "step_policy") if bounded else ()):
     if a.get(k) != b.get(k): problems.append(f"{k} differs")
-def gap(x, y): return 0.0 if x == y else abs(x - y)
+def gap(x, y): return 0.0 if x == y else abs(float(x) - float(y))  # "inf": infinite, both or neither
 tol = 1e-12 if bounded else 1e-6
 if gap(a["result"], b["result"]) > tol: problems.append(f"result {a['result']} vs {b['result']}")
-(al, ah), (bl, bh) = a["bounds"], b["bounds"]
+(al, ah), (bl, bh) = ([float(x) for x in d["bounds"]] for d in (a, b))
 if bounded and max(gap(al, bl), gap(ah, bh)) > tol: problems.append("bounds differ")
-if not bounded and (bl > ah + 1e-12 or al > bh + 1e-12 or bh - bl > tol): problems.append(f"enclosures {a['bounds']} {b['bounds']}")
+if not bounded and (bl > ah + 1e-12 or al > bh + 1e-12 or bh - bl > tol or (al == ah) != (bl == bh) and ah == float("inf")):
+    problems.append(f"enclosures {a['bounds']} {b['bounds']}")
 worst = max(gap(a["values"][s], b["values"][s]) for s in a["state_order"])
 if worst > tol: problems.append(f"values differ by {worst}")
 if b.get("ranks") is None: problems.append("no ranks")
-print("; ".join(problems) if problems else f"ok: result {b['result']:.12g}, worst value gap {worst:.2g}")
+print("; ".join(problems) if problems else f"ok: result {float(b['result']):.12g}, worst value gap {worst:.2g}")
 sys.exit(1 if problems else 0)
 PY
 }
@@ -83,21 +85,47 @@ json.dump(doc, open(sys.argv[2], "w"))
 PY
 }
 
+# zrings SOURCE OUT: rings with zero-reward walks (Rmin's end components across the ranks) and
+# infinite values (as zero_rings in test_properties.cpp): the walk earns 0, the other actions 1
+# .. 2; where (s + a) % 3 == 0 the share beside goal and ring goes to the trap, else along the ring.
+zrings() {
+  /usr/bin/python3 - "$1" "$2" <<'PY'
+import json, sys
+doc = json.load(open(sys.argv[1]))
+n = len(doc["initial"])
+h = 2 + (n - 2) // 2
+for rule in doc["transitions"]:
+    s, a = int(rule["state"]), rule["action"][0] * 2 + rule["action"][1]
+    nxt = rule["next"]
+    if s > 1 and a > 0:
+        step = str(2 if s + 1 == h else h if s + 1 == n else s + 1)
+        share = nxt.pop("1")
+        if (s + a) % 3 == 0: nxt["1"] = share
+        else: nxt[step] = nxt.get(step, 0.0) + share
+        rule["reward"] = 1 + ((s * 3 + a) % 5) / 4
+json.dump(doc, open(sys.argv[2], "w"))
+PY
+}
+
 "$bin/apgen" -q -o "$tmp/r2.json" random --states 200 --sizes 2,3 --persistence 1,2 --successors 4 --seed 3 || bad "apgen r2"
 "$bin/apgen" -q -o "$tmp/r6.json" random --states 120 --sizes 2,2 --persistence 2,3 --successors 3 --seed 5 || bad "apgen r6"
 label "$tmp/r2.json" "$tmp/rand2.json" || bad "label r2"
 label "$tmp/r6.json" "$tmp/rand6.json" || bad "label r6"
 label "$tmp/r2.json" "$tmp/masked.json" mask || bad "label masked"
 rings "$tmp/r6.json" "$tmp/rings.json" || bad "rings"
+zrings "$tmp/rings.json" "$tmp/zrings.json" || bad "zrings"
+"$bin/apgen" -q -o "$tmp/r1.json" random --states 150 --sizes 3,2 --successors 3 --seed 7 || bad "apgen r1"
+label "$tmp/r1.json" "$tmp/rand1.json" || bad "label r1"
 "$bin/apsolve" convert "$tmp/rand6.json" "$tmp/rand6.fab" >/dev/null || bad "convert rand6"
 "$bin/apsolve" convert "$tmp/masked.json" "$tmp/masked.fab" >/dev/null || bad "convert masked"
 
 f1="$src/models/figure1.json"
 props_f1=('Pmax=? [ F<=5 "goal" ]' 'Pmax=? [ F<=6 "goal" ]' 'Pmin=? [ F<=9 "goal" ]' 'Rmax=? [ C<=7 ]' 'Rmin=? [ C<=4 ]'
-          'Pmax=? [ !"deadlock" U<=6 "goal" ]' 'Pmin=? [ F "goal" ]' 'Pmax=? [ F "goal" ]')
+          'Pmax=? [ !"deadlock" U<=6 "goal" ]' 'Pmin=? [ F "goal" ]' 'Pmax=? [ F "goal" ]' 'Rmin=? [ F "goal" ]'
+          'Rmax=? [ F "goal" ]')
 props_r=('Pmax=? [ F<=8 "goal" ]' 'Pmin=? [ F<=5 "goal" | !"safe" ]' 'Pmax=? [ "safe" U<=7 "goal" ]'
          'Pmin=? [ "safe" U<=4 "goal" ]' 'Rmax=? [ C<=6 ]' 'Rmin=? [ C<=9 ]' 'Pmin=? [ "safe" U "goal" ]'
-         'Pmin=? [ F "goal" | !"safe" ]' 'Pmax=? [ "safe" U "goal" ]')
+         'Pmin=? [ F "goal" | !"safe" ]' 'Pmax=? [ "safe" U "goal" ]' 'Rmin=? [ F "goal" ]' 'Rmax=? [ F "goal" ]')
 props_rings=('Pmax=? [ F "goal" ]' 'Pmax=? [ "safe" U "goal" ]' 'Pmin=? [ F "goal" ]' 'Pmax=? [ F<=9 "goal" ]'
              'Pmax=? [ !"deadlock" U "goal" ]')
 specs=("1:" "2:" "3:" "3:--order rcm" "2:--order rcm")
@@ -123,6 +151,13 @@ for model in "$tmp/rand2.json" "$tmp/rand6.fab" "$tmp/masked.json" "$tmp/masked.
 done
 # The end components (two rings) span the ranks: five cases, so every spec of ranks and order.
 for p in "${props_rings[@]}"; do run_case "$tmp/rings.json" "$p"; done
+# R[F]: zero-reward rings across the ranks (Rmin), infinite values (the trap; Rmax on the rings),
+# a model without persistence, a chain's R=?.
+for p in 'Rmin=? [ F "goal" ]' 'Rmax=? [ F "goal" ]' 'Rmin=? [ F "goal" | "safe" ]'; do
+  run_case "$tmp/rings.json" "$p"; run_case "$tmp/zrings.json" "$p"
+done
+for p in 'Rmin=? [ F "goal" ]' 'Rmax=? [ F "goal" ]'; do run_case "$tmp/rand1.json" "$p"; done
+run_case "$tmp/walk.fab" 'R=? [ F "goal" ]'
 
 # Figure 1 under persistence (2, 3): the goal is certain by step 6, not by step 5 (README).
 check "figure1 F<=6 on 3 ranks" 0 mpi 3 "$f1" --property 'Pmax=? [ F<=6 "goal" ]' -o "$tmp/f1.json"
@@ -132,26 +167,35 @@ contains "figure1 F<=6 product" "$tmp/out" "product: 60 nodes, 96 rows"
 # The written solution is a property solution that apsolve simulates (its step rules).
 check "simulate the distributed solution" 0 "$bin/apsolve" simulate "$f1" "$tmp/f1.json" --episodes 2000 --seed 1
 contains "simulation agrees" "$tmp/out" "exact value inside the 95% interval"
-check "masked C<=6 on 2 ranks" 0 mpi 2 "$tmp/masked.fab" -q --property 'Rmax=? [ C<=6 ]' -o "$tmp/m.json"
-check "simulate the masked solution" 0 "$bin/apsolve" simulate "$tmp/masked.json" "$tmp/m.json" --episodes 2000 --seed 2
-contains "masked simulation agrees" "$tmp/out" "exact value inside the 95% interval"
-check "masked Pmin U on 3 ranks" 0 mpi 3 "$tmp/masked.fab" -q --property 'Pmin=? [ "safe" U "goal" ]' -o "$tmp/u.json"
-check "simulate the unbounded solution" 0 "$bin/apsolve" simulate "$tmp/masked.json" "$tmp/u.json" --episodes 4000 --seed 3
-contains "unbounded simulation agrees" "$tmp/out" "exact value inside the 95% interval"
-check "evaluate the unbounded solution" 0 "$bin/apsolve" evaluate "$tmp/masked.json" "$tmp/u.json" -q
+# simulated NAME N SOURCE SOLVED PROPERTY SEED: apsolve-mpi -n N on SOLVED (the model, or its
+# .fab) writes $tmp/sol.json, which apsolve simulate of SOURCE finds in its 95% interval.
+simulated() {
+  check "$1 on $2 ranks" 0 mpi "$2" "$4" -q --property "$5" -o "$tmp/sol.json"
+  check "simulate $1" 0 "$bin/apsolve" simulate "$3" "$tmp/sol.json" --episodes 4000 --seed "$6"
+  contains "$1: simulation agrees" "$tmp/out" "exact value inside the 95% interval"
+}
+simulated "masked C<=6" 2 "$tmp/masked.json" "$tmp/masked.fab" 'Rmax=? [ C<=6 ]' 2
+simulated "masked Pmin U" 3 "$tmp/masked.json" "$tmp/masked.fab" 'Pmin=? [ "safe" U "goal" ]' 3
+check "evaluate the unbounded solution" 0 "$bin/apsolve" evaluate "$tmp/masked.json" "$tmp/sol.json" -q
 # Pmax with end components across 3 ranks: the written policy walks each ring to its best exit.
-check "rings Pmax F on 3 ranks" 0 mpi 3 "$tmp/rings.json" -q --property 'Pmax=? [ F "goal" ]' -o "$tmp/x.json"
-check "simulate the end-component policy" 0 "$bin/apsolve" simulate "$tmp/rings.json" "$tmp/x.json" --episodes 4000 --seed 4
-contains "end-component simulation agrees" "$tmp/out" "exact value inside the 95% interval"
+simulated "rings Pmax F" 3 "$tmp/rings.json" "$tmp/rings.json" 'Pmax=? [ F "goal" ]' 4
+# Rmin with zero-reward end components across 3 ranks: the written policy leaves each ring.
+simulated "zrings Rmin F" 3 "$tmp/zrings.json" "$tmp/zrings.json" 'Rmin=? [ F "goal" | "safe" ]' 5
+simulated "masked Rmin F" 2 "$tmp/masked.json" "$tmp/masked.fab" 'Rmin=? [ F "goal" ]' 6
 check "gathered part over the memory limit" 2 mpi 3 "$tmp/rings.json" --memory-limit 300K --property 'Pmax=? [ F "goal" ]' \
   -o "$tmp/never.json"
 contains "gathered memory message" "$tmp/err" "undecided part of the product gathered on every rank"
 [ "$(grep -c "error:" "$tmp/err")" -eq 1 ] && ok || bad "one message for the gathered part"
 [ ! -e "$tmp/never.json" ] && ok || bad "output written over the gathered memory limit"
 
-# Refused: the end-component properties not distributed, each naming what; bad input.
-for spec in 'Rmin=? [ F "goal" ]:expected reward until a goal' 'Rmax=? [ LRA ]:long-run average' \
-            'Rmin=? [ S ]:long-run average'; do
+"$bin/apgen" -q -o "$tmp/neg.json" random --states 40 --sizes 2 --persistence 1 --successors 2 --reward-min -1 --seed 2 || bad "apgen neg"
+label "$tmp/neg.json" "$tmp/negl.json" || bad "label neg"
+check "R[F] with negative rewards" 2 mpi 2 "$tmp/negl.json" --property 'Rmin=? [ F "goal" ]' -o "$tmp/never.json"
+contains "negative reward message" "$tmp/err" "R\[F\] needs rewards that are not negative"
+[ "$(grep -c "error:" "$tmp/err")" -eq 1 ] && ok || bad "one message for the negative reward"
+
+# Refused: the long-run average is not distributed, naming it; bad input.
+for spec in 'Rmax=? [ LRA ]:long-run average' 'Rmin=? [ S ]:long-run average'; do
   p=${spec%%:*}; want=${spec#*:}
   check "refused $p" 2 mpi 2 "$f1" --property "$p" -o "$tmp/never.json"
   contains "refusal of $p names it" "$tmp/err" "$want (.*) is not distributed"
