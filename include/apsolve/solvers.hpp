@@ -62,6 +62,25 @@ struct Progress {
   std::uint64_t changed;  // policy entries changed in the last improvement (AP-PI)
 };
 
+// Which Progress reports to pass on: at most ten a second (a property's sweeps of a small model
+// come millions a second), none before `after` seconds. A report whose seconds go back (the
+// next method of a comparison, the next phase of a property) starts afresh. The CLI's
+// --progress line (after 1 s) and Python's progress callback (from the first report) use it.
+class ProgressRate {
+public:
+  explicit ProgressRate(double after = 0.0) : after_(after) {}
+  bool due(double seconds) {
+    if (seconds < after_ || (passed_ && seconds >= last_ && seconds < last_ + 0.1)) return false;
+    last_ = seconds;
+    passed_ = true;
+    return true;
+  }
+
+private:
+  double after_, last_ = 0.0;
+  bool passed_ = false;
+};
+
 // What bounds a solve: one struct inside every options struct (SolveOptions,
 // EvaluationOptions, StandardPiOptions, BaselineOptions), handed on whole to the solvers a
 // solver calls. Each solver's header says which fields do not apply to it.

@@ -10,10 +10,10 @@ Gymnasium's tabular environments and ``evaluate_stationary`` gives a learned pol
 from ._apsolve import InputError, Model, ResourceError, __version__
 from ._gymnasium import evaluate_stationary, from_gymnasium
 from ._model import from_csr, load, load_explicit, model
-from ._solve import (METHODS, Evaluation, IterationRecord, PropertyCheck, Result, Simulation, check,
-                     compare, evaluate, simulate, solve, table)
+from ._solve import (METHODS, Evaluation, IterationRecord, Progress, PropertyCheck, Result,
+                     Simulation, check, compare, evaluate, simulate, solve, table)
 
 __all__ = ["Model", "InputError", "ResourceError", "model", "from_csr", "from_gymnasium",
            "evaluate_stationary", "load", "load_explicit", "solve", "check", "PropertyCheck",
            "evaluate", "simulate", "compare", "table", "Result", "Evaluation", "Simulation",
-           "IterationRecord", "METHODS", "__version__"]
+           "IterationRecord", "Progress", "METHODS", "__version__"]

@@ -19,6 +19,21 @@ IterationRecord.__doc__ = ("One outer iteration: AP-PI improvement or AP-VI cycl
                            "cycles so far, policy entries changed, residual, certified bound, "
                            "seconds so far")
 
+Progress = namedtuple("Progress", "method iteration sweeps residual bound changed seconds")
+Progress.__doc__ = ("A progress report (the CLI's --progress line): the method running, its outer "
+                    "iteration (a property: its sweep), the evaluation sweeps so far, residual, "
+                    "certified bound (a property: the enclosure's width, both), policy entries "
+                    "changed (AP-PI), seconds since the method started")
+
+
+def _progress(callback):
+    """The extension's progress argument: `callback` receives Progress tuples."""
+    if callback is None:
+        return None
+    if not callable(callback):
+        raise TypeError(f"progress must be callable or None, got {type(callback).__name__}")
+    return lambda *report: callback(Progress(*report))
+
 
 @dataclass
 class Result:
@@ -81,7 +96,7 @@ _DEFAULTS = _apsolve.defaults()
 
 def solve(model, method="ap-pi", evaluation=None, tolerance=None, threads=None,
           max_iterations=None, max_sweeps=None, seed=None, memory_limit=None, budget=None,
-          elimination=None):
+          elimination=None, progress=None):
     """Solve `model` for the optimal L-periodic policy (ap-pi, ap-vi) or run a baseline.
 
     Every keyword left None takes the library's default, exactly as the CLI does:
@@ -99,9 +114,12 @@ def solve(model, method="ap-pi", evaluation=None, tolerance=None, threads=None,
     given one; a baseline refuses elimination too; every refusal of the CLI
     (a model whose values would overflow, options a method does not use) is a ValueError.
     The GIL is released; Ctrl-C stops the solve and raises KeyboardInterrupt.
+    progress: None or a callable given an apsolve.Progress at the first outer iteration and then
+    at most ten times a second, with the GIL held; an exception it raises stops the solve and
+    propagates from solve().
     """
     d = _apsolve.solve(model, method, evaluation, tolerance, max_iterations, max_sweeps, threads,
-                       seed, memory_limit, budget, elimination)
+                       seed, memory_limit, budget, elimination, _progress(progress))
     if "history" in d:
         d["history"] = [IterationRecord(int(r[0]), int(r[1]), int(r[2]), r[3], r[4], r[5])
                         for r in d["history"].tolist()]
@@ -141,7 +159,8 @@ class PropertyCheck:
     relative_values: Optional[np.ndarray] = None
 
 
-def check(model, property, tolerance=None, max_iterations=None, threads=None, memory_limit=None):
+def check(model, property, tolerance=None, max_iterations=None, threads=None, memory_limit=None,
+          progress=None):
     """Check a property over the c-persistent policies, in PRISM/Storm syntax, e.g.
     check(m, 'Pmax=? [ F "goal" ]'): reachability (F, U, F<=k, U<=k), expected reward until a goal
     (R [F]), cumulative reward (C<=k) and long-run average (LRA, S); docs/cli.md lists the syntax.
@@ -149,9 +168,10 @@ def check(model, property, tolerance=None, max_iterations=None, threads=None, me
     tolerance bounds the enclosure's width (default {tolerance:g}); a malformed property or an
     undefined label is an apsolve.InputError (a ValueError) naming the column. The model's labels
     come from the file or from model(..., labels=...); "init" and "deadlock" are predefined.
+    progress: as for solve(), once per sweep at most ten times a second.
     """
     return PropertyCheck(**_apsolve.check(model, property, tolerance, max_iterations, threads,
-                                          memory_limit))
+                                          memory_limit, progress=_progress(progress)))
 
 
 check.__doc__ = check.__doc__.format(**_DEFAULTS)
@@ -162,14 +182,14 @@ def _policy_tables(policy):
 
 
 def evaluate(model, policy, tolerance=None, threads=None, max_sweeps=None, memory_limit=None,
-             evaluation=None):
+             evaluation=None, progress=None):
     """The exact value V^pi of an L-periodic policy (a Result or one array per phase).
 
     The keywords are solve()'s, with the library's defaults (tolerance {tolerance:g},
-    evaluation {evaluation}); tolerance bounds max_s |V(s) - V^pi(s)|.
+    evaluation {evaluation}); tolerance bounds max_s |V(s) - V^pi(s)|; progress as for solve().
     """
     return Evaluation(**_apsolve.evaluate(model, _policy_tables(policy), evaluation, tolerance,
-                                          max_sweeps, threads, memory_limit))
+                                          max_sweeps, threads, memory_limit, _progress(progress)))
 
 
 evaluate.__doc__ = evaluate.__doc__.format(**_DEFAULTS)
@@ -188,7 +208,7 @@ simulate.__doc__ = simulate.__doc__.format(**_DEFAULTS)
 
 
 def compare(model, tolerance=None, max_iterations=None, threads=None, seed=None, budget=None,
-            elimination=None):
+            elimination=None, progress=None):
     """AP-PI and every baseline, one dict per method (the rows of apsolve --compare).
 
     The keywords are solve()'s, with the library's defaults; budget bounds every method and
@@ -196,8 +216,10 @@ def compare(model, tolerance=None, max_iterations=None, threads=None, seed=None,
     Keys: method, objective, gap (AP-PI's objective minus this one), relative_gap, states,
     actions, entries (the size of what the method solved), seconds, converged; or method and
     skipped (why it did not fit the budget). pandas.DataFrame(rows) makes a table of them.
+    progress: as for solve(), for each method in turn (Progress.method names it).
     """
-    return _apsolve.compare(model, tolerance, max_iterations, threads, seed, budget, elimination)
+    return _apsolve.compare(model, tolerance, max_iterations, threads, seed, budget, elimination,
+                            _progress(progress))
 
 
 compare.__doc__ = compare.__doc__.format(**_DEFAULTS)

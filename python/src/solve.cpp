@@ -4,6 +4,8 @@
 // thread a SIGINT handler sets the library's stop flag and chains to Python's own C handler;
 // afterwards PyErr_CheckSignals runs the Python-level handler (KeyboardInterrupt by default).
 // Two sigaction calls per solve, against a worker thread and a new OpenMP team per call.
+// The progress callback is Limits::progress, thinned by ProgressRate and called with the GIL
+// taken back; what it raises sets the same stop flag and is raised when the solve returns.
 #include <pybind11/stl.h>
 
 #include <pythread.h>
@@ -12,7 +14,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -41,10 +45,11 @@ extern "C" void on_sigint(int sig, siginfo_t* info, void* context) {
   else g_python_sigint.sa_handler(sig);
 }
 
+// The stop flag of one solve, set by Ctrl-C or by an exception from the progress callback.
 // Held with the GIL; the solve itself runs inside a gil_scoped_release.
 class Interruptible {
 public:
-  Interruptible() {
+  explicit Interruptible(py::object progress = py::none()) : progress_(std::move(progress)) {
     if (PyThread_get_thread_ident() != g_main_thread) return;
     if (sigaction(SIGINT, nullptr, &g_python_sigint) != 0) return;
     const bool python_handles = (g_python_sigint.sa_flags & SA_SIGINFO) ||
@@ -64,13 +69,31 @@ public:
   Interruptible& operator=(const Interruptible&) = delete;
 
   const std::atomic<bool>* flag() const { return &stop_; }
-  // After the solve, with the GIL: runs the Python handler of a Ctrl-C that stopped it.
+  // The request's stop flag and, when a callback was given, its progress hook.
+  void watch(Limits& limits) {
+    limits.stop = &stop_;
+    if (!progress_.is_none()) limits.progress = [this](const Progress& p) { report(p); };
+  }
+  // After the solve, with the GIL: raises what the callback raised, else runs the Python
+  // handler of a Ctrl-C that stopped it.
   void raise_if_interrupted() {
     release();
+    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
     if (stop_.load() && PyErr_CheckSignals() != 0) throw py::error_already_set();
   }
 
 private:
+  // On the solve's thread, without the GIL. After an exception the callback is not called again.
+  void report(const Progress& p) {
+    if (error_ || !rate_.due(p.seconds)) return;
+    py::gil_scoped_acquire gil;
+    try {
+      progress_(p.method, p.iteration, p.sweeps, p.residual, p.bound, p.changed, p.seconds);
+    } catch (...) {
+      error_ = std::current_exception();
+      stop_.store(true);
+    }
+  }
   void release() {
     if (!installed_) return;
     sigaction(SIGINT, &g_python_sigint, nullptr);
@@ -79,6 +102,9 @@ private:
   }
   std::atomic<bool> stop_{false};
   bool installed_ = false;
+  py::object progress_;
+  ProgressRate rate_;
+  std::exception_ptr error_;
 };
 
 // The Python API's keywords; None (unset) takes the library's default, as the CLI does.
@@ -88,11 +114,12 @@ struct Options {
   std::optional<double> tolerance;
   std::optional<std::uint64_t> max_iterations, max_sweeps, memory_limit, budget, threads, seed;
   std::optional<bool> elimination;  // AP-PI only
+  py::object progress = py::none();  // called (method, iteration, sweeps, residual, bound, changed, seconds)
 };
 
 // The front door's request for these keywords. Values the library would read as "unset" (0
 // threads, a 0 memory limit) are refused here, since Python's unset is None.
-Request make_request(const Options& o, const std::atomic<bool>* stop) {
+Request make_request(const Options& o, Interruptible* guard) {
   Request r;
   r.method = o.method;
   if (o.evaluation) {
@@ -113,7 +140,7 @@ Request make_request(const Options& o, const std::atomic<bool>* stop) {
   r.budget = o.budget;
   r.seed = o.seed;
   if (o.elimination) r.elimination = *o.elimination;
-  r.limits.stop = stop;
+  if (guard) guard->watch(r.limits);
   return r;
 }
 
@@ -167,8 +194,8 @@ py::dict answer_dict(const Model& model, const Answer& a) {
 }
 
 py::dict solve(const ModelPtr& model, const Options& o) {
-  Interruptible guard;
-  const Request request = make_request(o, guard.flag());
+  Interruptible guard(o.progress);
+  const Request request = make_request(o, &guard);
   Answer a;
   {
     py::gil_scoped_release release;
@@ -181,8 +208,8 @@ py::dict solve(const ModelPtr& model, const Options& o) {
 py::dict evaluate(const ModelPtr& model, const py::sequence& policy_tables, const Options& o) {
   const PeriodicPolicy policy = policy_from_python(policy_tables);
   TableLayout(model->schedule, model->num_states()).check(policy, true, &*model);  // std::invalid_argument: ValueError
-  Interruptible guard;
-  const Request request = make_request(o, guard.flag());
+  Interruptible guard(o.progress);
+  const Request request = make_request(o, &guard);
   Answer a;
   {
     py::gil_scoped_release release;
@@ -232,8 +259,8 @@ py::dict simulate_policy(const ModelPtr& model, const py::sequence& policy_table
 // AP-PI, then every baseline: the front door's compare, one dict per row (the rows of apsolve
 // --compare, without the CLI's peak-memory column).
 py::list compare(const ModelPtr& model, const Options& o) {
-  Interruptible guard;
-  const Request request = make_request(o, guard.flag());
+  Interruptible guard(o.progress);
+  const Request request = make_request(o, &guard);
   admit_request(request);
   Comparison c;
   {
@@ -263,8 +290,8 @@ py::list compare(const ModelPtr& model, const Options& o) {
 // A property through the front door (apsolve.check): the enclosure, per-state bounds, the
 // periodic policy and, for step-bounded properties, one decision rule per step.
 py::dict check(const ModelPtr& model, const std::string& property, const Options& o, const HorizonOptions& horizon) {
-  Interruptible guard;
-  Request request = make_request(o, guard.flag());
+  Interruptible guard(o.progress);
+  Request request = make_request(o, &guard);
   request.property = property;
   request.horizon = horizon;
   Answer a;
@@ -349,46 +376,52 @@ void register_solve(py::module_& m) {
       py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
   m.def("solve", [](const ModelPtr& model, std::string method, std::optional<std::string> evaluation,
                     std::optional<double> tolerance, OptU max_iterations, OptU max_sweeps, OptU threads,
-                    OptU seed, OptU memory_limit, OptU budget, std::optional<bool> elimination) {
+                    OptU seed, OptU memory_limit, OptU budget, std::optional<bool> elimination,
+                    py::object progress) {
     return solve(model, {std::move(method), std::move(evaluation), tolerance, max_iterations, max_sweeps,
-                         memory_limit, budget, threads, seed, elimination});
+                         memory_limit, budget, threads, seed, elimination, std::move(progress)});
   }, py::arg("model"), py::arg("method") = "ap-pi", py::arg("evaluation") = py::none(),
      py::arg("tolerance") = py::none(), py::arg("max_iterations") = py::none(),
      py::arg("max_sweeps") = py::none(), py::arg("threads") = py::none(), py::arg("seed") = py::none(),
-     py::arg("memory_limit") = py::none(), py::arg("budget") = py::none(), py::arg("elimination") = py::none());
+     py::arg("memory_limit") = py::none(), py::arg("budget") = py::none(), py::arg("elimination") = py::none(),
+     py::arg("progress") = py::none());
   m.def("evaluate", [](const ModelPtr& model, const py::sequence& policy, std::optional<std::string> evaluation,
-                       std::optional<double> tolerance, OptU max_sweeps, OptU threads, OptU memory_limit) {
+                       std::optional<double> tolerance, OptU max_sweeps, OptU threads, OptU memory_limit,
+                       py::object progress) {
     return evaluate(model, policy, {"ap-pi", std::move(evaluation), tolerance, std::nullopt, max_sweeps,
-                                    memory_limit, std::nullopt, threads, std::nullopt, std::nullopt});
+                                    memory_limit, std::nullopt, threads, std::nullopt, std::nullopt,
+                                    std::move(progress)});
   }, py::arg("model"), py::arg("policy"), py::arg("evaluation") = py::none(), py::arg("tolerance") = py::none(),
-     py::arg("max_sweeps") = py::none(), py::arg("threads") = py::none(), py::arg("memory_limit") = py::none());
+     py::arg("max_sweeps") = py::none(), py::arg("threads") = py::none(), py::arg("memory_limit") = py::none(),
+     py::arg("progress") = py::none());
   m.def("simulate", &simulate_policy, py::arg("model"), py::arg("policy"),
         py::arg("episodes") = py::none(), py::arg("horizon") = py::none(), py::arg("seed") = py::none());
   m.def("compare", [](const ModelPtr& model, std::optional<double> tolerance, OptU max_iterations,
-                      OptU threads, OptU seed, OptU budget, std::optional<bool> elimination) {
+                      OptU threads, OptU seed, OptU budget, std::optional<bool> elimination,
+                      py::object progress) {
     return compare(model, {"ap-pi", std::nullopt, tolerance, max_iterations, std::nullopt, std::nullopt,
-                           budget, threads, seed, elimination});
+                           budget, threads, seed, elimination, std::move(progress)});
   }, py::arg("model"), py::arg("tolerance") = py::none(), py::arg("max_iterations") = py::none(),
      py::arg("threads") = py::none(), py::arg("seed") = py::none(), py::arg("budget") = py::none(),
-     py::arg("elimination") = py::none());
+     py::arg("elimination") = py::none(), py::arg("progress") = py::none());
   m.def("check", [](const ModelPtr& model, const std::string& property, std::optional<double> tolerance,
                     OptU max_iterations, OptU threads, OptU memory_limit, std::optional<double> discount,
-                    std::optional<std::vector<double>> terminal, bool step_values) {
+                    std::optional<std::vector<double>> terminal, bool step_values, py::object progress) {
     HorizonOptions horizon;  // R[C<=k] only (FiniteHorizon): None keeps PRISM's C<=k
     if (discount) horizon.discount = *discount;
     if (terminal) horizon.terminal = std::move(*terminal);
     horizon.keep_values = step_values;
     return check(model, property, {"ap-pi", std::nullopt, tolerance, max_iterations, std::nullopt, memory_limit,
-                                   std::nullopt, threads, std::nullopt, std::nullopt}, horizon);
+                                   std::nullopt, threads, std::nullopt, std::nullopt, std::move(progress)}, horizon);
   }, py::arg("model"), py::arg("property"), py::arg("tolerance") = py::none(), py::arg("max_iterations") = py::none(),
      py::arg("threads") = py::none(), py::arg("memory_limit") = py::none(), py::arg("discount") = py::none(),
-     py::arg("terminal") = py::none(), py::arg("step_values") = false);
+     py::arg("terminal") = py::none(), py::arg("step_values") = false, py::arg("progress") = py::none());
   m.def("baseline_names", &baseline_names);
   m.def("defaults", &defaults, "The library's defaults (tolerance, evaluation, memory limit, ...)");
   m.def("cpp_solve_loop", [](const std::vector<ModelPtr>& models, std::string method,
                              std::optional<double> tolerance, OptU threads) {
     return cpp_solve_loop(models, {std::move(method), std::nullopt, tolerance, std::nullopt, std::nullopt,
-                                   std::nullopt, std::nullopt, threads, std::nullopt, std::nullopt});
+                                   std::nullopt, std::nullopt, threads, std::nullopt, std::nullopt, py::none()});
   }, py::arg("models"), py::arg("method") = "ap-pi", py::arg("tolerance") = py::none(),
      py::arg("threads") = py::none(), "Seconds to solve every model through the C++ API (the benchmark)");
 }

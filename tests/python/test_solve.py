@@ -170,27 +170,88 @@ def test_gil_is_released_during_a_solve():
 
 
 def test_ctrl_c_raises_keyboard_interrupt_and_the_interpreter_goes_on():
+    # SIGINT is sent only once the solve has reported progress (it has started), by a thread
+    # that waits for that report, on a model that cannot finish: so the signal always lands
+    # inside the solve, while C++ runs without the GIL or while the callback runs, on any
+    # machine. How long it took is not asserted (the machine's speed); an endless solve that
+    # ignored the signal is caught by the subprocess timeout.
     script = textwrap.dedent(f"""
-        import os, signal, sys, threading, time
+        import os, signal, sys, threading
         sys.path[:0] = [{str(BUILD / 'python')!r}, {str(SOURCE / 'tests' / 'python')!r}]
         import apsolve
         from test_solve import endless_model
         m = endless_model()
-        threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT)).start()
-        t0 = time.time()
+        started = threading.Event()
+        def interrupt():
+            started.wait()
+            os.kill(os.getpid(), signal.SIGINT)
+        threading.Thread(target=interrupt).start()
+        r = None
         try:
-            apsolve.solve(m, method="ap-vi", tolerance=1e-6, max_iterations=10**15, max_sweeps=10**15)
-            print("not interrupted")
+            r = apsolve.solve(m, method="ap-vi", tolerance=1e-6, max_iterations=10**15,
+                              max_sweeps=10**15, progress=lambda p: started.set())
+            print("not interrupted", r.status)
         except KeyboardInterrupt:
-            print(f"KeyboardInterrupt after {{time.time() - t0:.1f}} s")
+            print("KeyboardInterrupt after progress" if started.is_set() else "too early")
+        print("result", r)
         r = apsolve.solve(apsolve.model([[[1.0]]], [[1.0]], 0.5))
         print("objective", round(r.objective, 6))
     """)
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                           timeout=120)
     assert proc.returncode == 0, proc.stderr
-    lines = proc.stdout.splitlines()
-    # No bound on how long the interrupt took: that is the machine's speed, not a property of
-    # the binding (an endless solve that ignored the signal is caught by the subprocess timeout).
-    assert lines[0].startswith("KeyboardInterrupt after"), proc.stdout
-    assert lines[1] == "objective 2.0"
+    # The interrupt, no partial result, and the interpreter and the library still work.
+    assert proc.stdout.splitlines() == ["KeyboardInterrupt after progress", "result None",
+                                        "objective 2.0"], proc.stdout
+
+
+class StopSolve(Exception):
+    pass
+
+
+def test_progress_reports_rise_and_an_exception_from_the_callback_propagates():
+    m = endless_model()  # never converges: the callback's exception is what ends it
+    reports = []
+
+    def callback(p):
+        reports.append(p)
+        if len(reports) == 3:
+            raise StopSolve("enough")
+
+    with pytest.raises(StopSolve, match="enough"):
+        apsolve.solve(m, method="ap-vi", tolerance=1e-6, max_iterations=10**15,
+                      max_sweeps=10**15, threads=1, progress=callback)
+    assert len(reports) == 3  # not called again after it raised
+    assert all(isinstance(p, apsolve.Progress) and p.method == "ap-vi" for p in reports)
+    for before, after in zip(reports, reports[1:]):
+        assert after.iteration > before.iteration and after.sweeps > before.sweeps
+        assert after.seconds >= before.seconds + 0.1  # ten reports a second at most
+    assert all(0 < p.residual < p.bound < float("inf") for p in reports)
+    # The model and the interpreter are fine afterwards.
+    assert apsolve.solve(m, method="ap-vi", max_iterations=2, threads=1).iterations == 2
+
+
+def test_a_progress_callback_sees_the_solve_and_changes_nothing():
+    rng = np.random.default_rng(5)
+    P, R = random_model(rng, 8, 4)
+    m = apsolve.model(P, R, 0.95, factors=[("x", 2, 2), ("y", 2, 3)])
+    reports = []
+    with_callback = apsolve.solve(m, tolerance=1e-10, threads=1, progress=reports.append)
+    plain = apsolve.solve(m, tolerance=1e-10, threads=1)
+    # The first report always comes (no delay); it is AP-PI's first iteration.
+    assert reports and reports[0].method == "ap-pi" and reports[0].iteration == 1
+    assert reports[-1].iteration <= with_callback.iterations
+    np.testing.assert_array_equal(with_callback.values, plain.values)
+    assert (with_callback.iterations, with_callback.sweeps) == (plain.iterations, plain.sweeps)
+    # evaluate, compare and check report through the same callback.
+    seen = []
+    apsolve.evaluate(m, plain, evaluation="sweeps", progress=seen.append)
+    assert seen and seen[0].method == "evaluation"
+    seen.clear()
+    apsolve.compare(m, progress=seen.append)
+    assert seen[0].method == "ap-pi" and len({p.method for p in seen}) > 1
+    seen.clear()
+    apsolve.check(apsolve.model(P, R, None), "Rmax=? [ LRA ]", progress=seen.append)
+    assert seen and seen[0].method == "relative value iteration"
+    with pytest.raises(TypeError, match="progress must be callable"):
+        apsolve.solve(m, progress=3)

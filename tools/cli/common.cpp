@@ -221,9 +221,7 @@ int guarded_main(const std::function<int()>& body) {
 }
 
 void ProgressLine::update(const Progress& p) {
-  // At most ten lines a second: a property's sweeps of a small model come millions a second.
-  if (!enabled_ || p.seconds < 1.0 || (shown_ && p.seconds < last_ + 0.1)) return;
-  last_ = p.seconds;
+  if (!enabled_ || !rate_.due(p.seconds)) return;
   fmt::print(stderr, "\r{}: iteration {} sweeps {} residual {:.3g} bound {:.3g} changed {} [{:.1f} s]\033[K",
              p.method, p.iteration, p.sweeps, p.residual, p.bound, p.changed, p.seconds);
   std::fflush(stderr);

@@ -99,7 +99,7 @@ public:
 
 private:
   bool enabled_, shown_ = false;
-  double last_ = 0.0;  // seconds of the last line shown
+  ProgressRate rate_{1.0};
 };
 
 // " (evaluation: sweeps, auto: REASON)" for AP-PI, "" otherwise: the method line's middle.
