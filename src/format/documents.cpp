@@ -69,14 +69,14 @@ std::string utf8_problem(const std::string& s, const char* what) {
 // (the default keeps the last one silently, so {"s1": 0.5, "s1": 0.5} would lose mass) and
 // remembers where it is, so that every error carries a JSON Pointer. It also counts the
 // bytes the tree holds (libstdc++ sizes; a little under the truth, so a refusal is certain)
-// and stops before the tree outgrows the memory limit. With a hook, each element of the
-// top-level "transitions" array is handed over as soon as it is complete and then dropped
-// (its bytes no longer count), until the hook declines one: then it and the rest stay.
+// and stops before the tree outgrows the memory limit. With an ElementStream, each element of
+// a streamed container is handed over as soon as it is complete and then dropped (its bytes no
+// longer count), until the stream declines one: then it and the rest of that container stay.
 class DomBuilder {
 public:
   DomBuilder(json& root, std::uint64_t held, std::uint64_t limit,
-             const format_detail::ElementHook* hook = nullptr)
-      : root_(root), bytes_(held), limit_(limit), hook_(hook) {}
+             const format_detail::ElementStream* stream = nullptr)
+      : root_(root), bytes_(held), limit_(limit), stream_(stream) {}
 
   using number_integer_t = json::number_integer_t;
   using number_unsigned_t = json::number_unsigned_t;
@@ -103,11 +103,12 @@ public:
     // A map node: links and colour (32), the key string (32, more when long), the value (16).
     seen();
     if (std::string problem = utf8_problem(k, "a key"); !problem.empty()) return stop(std::move(problem));
-    if (!count(80 + heap_string(k.size()))) return false;
     Frame& f = frames_.back();
+    if (f.tag) element_start_ = bytes_;
+    if (!count(80 + heap_string(k.size()))) return false;
     f.key = std::move(k);
     f.has_key = true;
-    if (frames_.back().node->contains(f.key))
+    if (!f.tag && f.node->contains(f.key))
       return stop(fmt::format("duplicate key \"{}\" (each key may appear once per object)", f.key));
     return true;
   }
@@ -138,6 +139,8 @@ private:
     std::size_t index = 0;  // arrays: element being parsed
     std::string key;        // objects: member being parsed
     bool has_key = false;
+    std::optional<std::uint64_t> tag;  // a streamed container's
+    bool inside = false;               // within an element of a streamed container
   };
 
   static std::uint64_t heap_string(std::size_t n) { return n > 15 ? n + 1 : 0; }
@@ -155,7 +158,7 @@ private:
       auto& a = f.node->get_ref<json::array_t&>();
       // 16 bytes an element; a vector grown by doubling holds up to twice that.
       if (a.size() == a.capacity()) count(16 * std::max<std::size_t>(1, a.size()));
-      if (frames_.size() == 2) element_start_ = bytes_;
+      if (f.tag) element_start_ = bytes_;
       a.emplace_back();
       return &a.back();
     }
@@ -178,9 +181,12 @@ private:
     seen();
     if (frames_.size() >= kMaxDepth)
       return stop(fmt::format("nesting deeper than {} levels", kMaxDepth));
+    const bool inside = !frames_.empty() && (frames_.back().tag || frames_.back().inside);
+    std::optional<std::uint64_t> tag;
+    if (stream_ && !inside) tag = stream_->container(pointer_here(), container.is_array());
     json* node = slot();
     *node = std::move(container);
-    frames_.push_back(Frame{node, 0, {}, false});
+    frames_.push_back(Frame{node, 0, {}, false, tag, inside});
     return !over_limit_;
   }
   bool close() {
@@ -190,28 +196,36 @@ private:
     advance();
     return true;
   }
+  // The JSON Pointer of the value being parsed.
+  std::string pointer_here() const {
+    std::string p;
+    for (const Frame& f : frames_) {
+      if (f.node->is_array()) p += "/" + std::to_string(f.index);
+      else if (f.has_key) p += "/" + pointer_token(f.key);
+    }
+    return p;
+  }
   bool stop(std::string problem) {
     if (!problem_.empty()) return false;  // the first problem is the one reported
-    for (const Frame& f : frames_) {
-      if (f.node->is_array()) pointer_ += "/" + std::to_string(f.index);
-      else if (f.has_key) pointer_ += "/" + pointer_token(f.key);
-    }
+    pointer_ = pointer_here();
     problem_ = std::move(problem);
     return false;
   }
 
-  // Called when an element at depth 2 is complete (frames_: the root, an array).
+  // Called when a value is complete: an element of a streamed container goes to the stream.
   void hand_over() {
-    if (!hook_ || frames_.size() != 2) return;
-    const Frame& top = frames_[0];
-    Frame& rules = frames_[1];
-    if (!top.node->is_object() || top.key != "transitions" || !rules.node->is_array()) return;
-    auto& a = rules.node->get_ref<json::array_t&>();
-    if (!(*hook_)(root_, a.back(), rules.index)) {
-      hook_ = nullptr;
-      return;
+    if (frames_.empty() || !frames_.back().tag) return;
+    Frame& f = frames_.back();
+    if (f.node->is_array()) {
+      auto& a = f.node->get_ref<json::array_t&>();
+      if (!stream_->element(root_, *f.tag, a.back(), f.index, f.key)) return f.tag.reset();
+      a.pop_back();
+    } else {
+      auto& o = f.node->get_ref<json::object_t&>();
+      const auto it = o.find(f.key);
+      if (!stream_->element(root_, *f.tag, it->second, f.index, f.key)) return f.tag.reset();
+      o.erase(it);
     }
-    a.pop_back();
     bytes_ = element_start_;
   }
 
@@ -220,7 +234,7 @@ private:
   std::string pointer_, problem_;
   std::uint64_t bytes_, limit_;
   bool over_limit_ = false;
-  const format_detail::ElementHook* hook_;
+  const format_detail::ElementStream* stream_;
   std::uint64_t element_start_ = 0;
   const std::uint64_t* input_read_ = nullptr;
   std::uint64_t token_read_ = 0;
@@ -474,14 +488,16 @@ json parse_document(const std::string& bytes, Encoding encoding, const std::stri
 namespace format_detail {
 
 void stream_document(const fs::path& path, std::uint64_t memory_limit, json& root,
-                     const ElementHook& rules, const std::atomic<bool>* stop) {
+                     const ElementStream& stream, const std::atomic<bool>* stop) {
   const std::uint64_t limit = memory_limit_or_default(memory_limit);
   const std::string file = display_name(path);
-  DomBuilder builder(root, 0, limit, &rules);
+  DomBuilder builder(root, 0, limit, &stream);
   InputBuffer buffer(path, file, stop);
+  // Otherwise no refusal from the file's size: the streamed elements are handed over and
+  // dropped as they arrive, so a model's text may be larger than the limit its arrays fit in.
+  if (stream.refuse_over_limit && buffer.regular() && buffer.size() > limit)
+    throw ResourceError(fmt::format("reading {} ({} on disk)", file, format_bytes(buffer.size())), buffer.size(), limit);
   const Encoding encoding = path == "-" ? Encoding::json : encoding_for(path);
-  // No refusal from the file's size: the rules are handed over and dropped as they arrive,
-  // so a model's text may be larger than the limit its arrays fit in.
   const std::string input_size = buffer.regular()
       ? fmt::format("{} of {}", format_bytes(buffer.size()), encoding_name(encoding))
       : fmt::format("a stream of {}", encoding_name(encoding));

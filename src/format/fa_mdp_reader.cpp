@@ -733,9 +733,15 @@ Model load_model(const std::filesystem::path& path, const LoadOptions& options) 
   if (encoding_for(path) == Encoding::binary) return load_binary_model(path, options);
   json doc;
   ModelReader reader(doc, path == "-" ? "<stdin>" : path.string(), options);
-  stream_document(path, options.memory_limit, doc,
-                  [&](const json&, json& rule, std::uint64_t i) { return reader.stream_rule(rule, i); },
-                  options.stop);
+  const ElementStream rules{
+      [](const std::string& pointer, bool array) {
+        return pointer == "/transitions" && array ? std::optional<std::uint64_t>(0) : std::nullopt;
+      },
+      [&](const json&, std::uint64_t, json& rule, std::uint64_t i, const std::string&) {
+        return reader.stream_rule(rule, i);
+      },
+      false};
+  stream_document(path, options.memory_limit, doc, rules, options.stop);
   return reader.finish();
 }
 

@@ -91,13 +91,24 @@ private:
 // members of others one per line, `indent` spaces in.
 void write_text(const json& j, std::size_t indent, std::string& out);
 
-// Receives each element of the top-level "transitions" array as soon as the parser has it
-// (the document parsed so far, the element, its index); true: the element is consumed and
-// dropped from the document, false: it and every later one stay in the document.
-using ElementHook = std::function<bool(const json& root, json& element, std::uint64_t index)>;
-// read_document, streaming from the file (or standard input) into `root`, with the hook.
+// Containers whose elements the parser hands over as soon as each is complete and then drops
+// (their bytes no longer count against the memory limit): fa-mdp/1's rules, ap-solution/1's
+// per-state members. `container` is asked at each array or object that opens outside a
+// streamed one, with its JSON Pointer: a tag streams its elements, nullopt keeps it whole.
+// `element` receives the document parsed so far, the container's tag, the element and its
+// index (its key, for an object's member); false: it and every later element of that
+// container stay in the document. Keys of a streamed object are not checked for duplicates.
+struct ElementStream {
+  std::function<std::optional<std::uint64_t>(const std::string& pointer, bool array)> container;
+  std::function<bool(const json& root, std::uint64_t tag, json& element, std::uint64_t index,
+                     const std::string& key)> element;
+  // A regular file larger than the memory limit is refused from its size, unread (solutions:
+  // as when they were read whole; a model's text may outgrow the limit its arrays fit in).
+  bool refuse_over_limit = false;
+};
+// read_document, streaming from the file (or standard input) into `root`, any encoding.
 // A set stop flag ends a wait for input with Interrupted.
 void stream_document(const std::filesystem::path& path, std::uint64_t memory_limit, json& root,
-                     const ElementHook& rules, const std::atomic<bool>* stop = nullptr);
+                     const ElementStream& stream, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace apsolve::format_detail

@@ -1,5 +1,5 @@
 // ap-solution/1's parts as trees (src/format/solution_json.hpp): the head, one phase, one step,
-// and the step_policy's JSON form both ways.
+// the step_policy and the whole document (read back by solution_io.cpp).
 #include <cmath>
 #include <stdexcept>
 
@@ -114,47 +114,18 @@ json step_policy_json(const Model& model, const StepPolicy& policy) {
   return {{"layout", format_detail::kStepLayout}, {"steps", std::move(steps)}};
 }
 
-StepPolicy step_policy_from_json(const nlohmann::json& doc, const Model& model, const std::string& file) {
-  const Schedule& sc = model.schedule;
-  const std::uint32_t S = model.num_states(), A = model.num_actions();
-  auto fail = [&](const std::string& where, const std::string& what) {
-    throw InputError(file, "/step_policy" + where, what);
-  };
-  if (!doc.is_object() || doc.value("layout", "") != format_detail::kStepLayout || !doc.contains("steps") ||
-      !doc["steps"].is_array())
-    fail("", "expected {\"layout\": \"step-state-fixed\", \"steps\": [...]}");
-  StepPolicy out;
-  const auto& steps = doc["steps"];
-  out.actions.resize(steps.size());
-  for (std::size_t i = 0; i < steps.size(); ++i) {
-    const std::string at = fmt::format("/steps/{}", i);
-    const auto& st = steps[i];
-    const std::uint32_t t = static_cast<std::uint32_t>(i % sc.period()), X = sc.fixed_count(t);
-    if (!st.is_object() || !st.contains("actions") || !st["actions"].is_array() || st["actions"].size() != S)
-      fail(at, fmt::format("expected an object whose \"actions\" holds one list per state ({})", S));
-    if (st.value("phase", t + 1) != t || st.value("fixed_count", X + 1) != X)
-      fail(at, fmt::format("step {} has phase {} with {} fixed part(s) under this model's persistence", i, t, X));
-    auto& rule = out.actions[i];
-    rule.reserve(std::uint64_t{S} * X);
-    for (std::uint32_t s = 0; s < S; ++s) {
-      const auto& row = st["actions"][s];
-      if (!row.is_array() || row.size() != X)
-        fail(fmt::format("{}/actions/{}", at, s), fmt::format("expected {} joint action(s)", X));
-      for (std::uint32_t x = 0; x < X; ++x) {
-        if (!row[x].is_number_unsigned() || row[x].get<std::uint64_t>() >= A)
-          fail(fmt::format("{}/actions/{}/{}", at, s, x), fmt::format("expected a joint action below {}", A));
-        const auto a = row[x].get<std::uint32_t>();
-        if (!model.is_available(model.row(s, a)))
-          fail(fmt::format("{}/actions/{}/{}", at, s, x),
-               fmt::format("joint action {} is not available in state \"{}\"", a, model.states[s]));
-        if (!is_candidate(model, t, s, x, a))  // a c-persistent rule keeps the held values
-          fail(fmt::format("{}/actions/{}/{}", at, s, x),
-               fmt::format("joint action {} changes a factor that is held at phase {}", a, t));
-        rule.push_back(a);
-      }
-    }
-  }
-  return out;
+json solution_to_json(const Solution& solution, const Model& model) {
+  using namespace format_detail;
+  json doc = solution_head(solution, model);
+  json values = json::object();
+  for (std::uint32_t s = 0; s < model.num_states(); ++s) values[model.states[s]] = number_or_inf(solution.values[s]);
+  doc["values"] = std::move(values);
+  doc["state_order"] = model.states;
+  json phases = json::array();
+  for (std::uint32_t t = 0; t < model.period(); ++t) phases.push_back(phase_json(solution.policy, model, t));
+  doc["policy"] = {{"layout", kPolicyLayout}, {"phases", std::move(phases)}};
+  if (solution.step_policy) doc["step_policy"] = step_policy_json(model, *solution.step_policy);
+  return doc;
 }
 
 }  // namespace apsolve
