@@ -24,11 +24,63 @@ constexpr double kTolerance = 1e-9;
 // The reference solves dense systems over (t, s, prev): models past this many nodes are skipped.
 constexpr std::uint64_t kReferenceNodes = 1500;
 
+// What doubles allow: probabilities lie in [0, 1], where an absolute 1e-9 is millions of ulps;
+// R[F] values reach 1e12 (behind 1e-12 exits), whose ulp is 1e-4, so their width is asked
+// relative to the value (Storm's --relative). Bounded ones are exact either way.
+apsolve::ToleranceKind rule_of(const std::string& text) {
+  const apsolve::Property p = apsolve::parse_property(text);
+  return p.measure == apsolve::Measure::reward && p.path == apsolve::PathOperator::eventually
+             ? apsolve::ToleranceKind::relative
+             : apsolve::ToleranceKind::absolute;
+}
+
 PropertyResult check(const Model& m, const std::string& text) {
   apsolve::PropertyOptions o;
   o.limits.tolerance = kTolerance;
+  o.limits.tolerance_kind = rule_of(text);
   o.limits.max_iterations = 2'000'000;
   return apsolve::check_property(m, text, o);
+}
+
+// An independent bound of the width a double-precision certificate can reach on R[F] (what
+// apsolve's precision_limit claims, docs/algorithms.md): one rounding u per row of magnitude
+// at most 2 X + r_max (X the largest finite reference value), accumulated over the expected
+// steps to the goal, at most X / r_min under an optimal policy (each step earns r_min or more);
+// 64 covers the certificate's factors (2 d w, d = 2 residual + 4.5 u size). 0 where no bound is
+// known (a reward 0: no bound on the steps; Pmax: its end components), so that a
+// precision_limit there is a violation.
+double floor_of(double magnitude, double steps) {
+  const double u = std::ldexp(1.0, -52);
+  if (64.0 * u * steps >= 1.0) return INFINITY;  // the rounding reaches the value: nothing certifiable
+  return 64.0 * u * magnitude * steps;
+}
+double certifiable_width(const Model& m, const std::vector<char>& goal, const std::vector<double>& reference,
+                         bool reward) {
+  if (!reward) return 0.0;
+  double X = 0.0, rmin = INFINITY, rmax = 0.0;
+  for (double x : reference)
+    if (std::isfinite(x)) X = std::max(X, x);
+  for (std::uint32_t s = 0; s < m.num_states(); ++s)
+    for (std::uint32_t a = 0; a < m.num_actions() && !goal[s]; ++a) {
+      const double r = m.reward[m.row(s, a)];
+      rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+    }
+  if (!(rmin > 0.0)) return 0.0;
+  return floor_of(2.0 * X + rmax, std::max(1.0, X / rmin));
+}
+// Pmin [hold U goal]: from a state with Pmin > 0 every policy leaves the undecided states almost
+// surely (one that stays for ever in them has probability 0), so the reference's Rmax of one per
+// step until goal, a state outside hold or one with Pmin = 0 bounds the expected steps; rows of
+// magnitude at most 3 (values and constants in [0, 1]).
+double certifiable_pmin_width(const Model& m, const std::vector<char>& hold, const std::vector<char>& goal,
+                              const std::vector<double>& reference) {
+  Model unit = m;
+  for (double& r : unit.reward) r = 1.0;
+  std::vector<char> done(m.num_states());
+  for (std::uint32_t s = 0; s < m.num_states(); ++s) done[s] = goal[s] || !hold[s] || reference[s] == 0.0;
+  double steps = 1.0;
+  for (double t : ref::reach_reward(unit, done, true).values) steps = std::max(steps, t);
+  return std::isfinite(steps) ? floor_of(3.0, steps) : 0.0;
 }
 
 // The model with rewards |R| (R[F] needs them non-negative) and labels "goal" (non-empty) and
@@ -74,10 +126,22 @@ bool reference_fits(const Model& m, Tally& tally) {
   return false;
 }
 
-// Every state's reference value lies in the enclosure, whose width meets the tolerance.
-void contains(const std::string& what, const PropertyResult& r, const std::vector<double>& reference, Tally& tally) {
-  tally.check(r.outcome.converged(), r.outcome.converged() ? -INFINITY : INFINITY,
-              [&] { return fmt::format("{}: stopped with '{}'", what, apsolve::to_string(r.outcome.status)); });
+// Every state's reference value lies in the enclosure, whose width meets the stopping rule
+// asked for (converged), or, where apsolve says the rule is below what doubles certify
+// (precision_limit), is within the independent `floor` (certifiable_width) while the rule
+// asked for less than it somewhere.
+void contains(const std::string& what, const PropertyResult& r, const std::vector<double>& reference, double floor,
+              Tally& tally) {
+  const bool at_floor = r.outcome.status == apsolve::Status::precision_limit;
+  bool below = false;  // some state's rule asks for less than the floor
+  for (std::size_t s = 0; s < reference.size(); ++s)
+    below = below || (std::isfinite(reference[s]) &&
+                      apsolve::allowed_width(r.tolerance_kind, r.tolerance, r.lower_values[s], r.upper_values[s]) < floor);
+  const bool finished = r.outcome.converged() || (at_floor && below);
+  tally.check(finished, finished ? -INFINITY : INFINITY, [&] {
+    return fmt::format("{}: stopped with '{}'{}", what, apsolve::to_string(r.outcome.status),
+                       at_floor ? fmt::format(" where every state's rule is above the certifiable width {:.3g}", floor) : "");
+  });
   for (std::size_t s = 0; s < reference.size(); ++s) {
     const double lo = r.lower_values[s], hi = r.upper_values[s], x = reference[s];
     if (std::isinf(x) || std::isinf(lo)) {
@@ -87,11 +151,22 @@ void contains(const std::string& what, const PropertyResult& r, const std::vecto
       });
       continue;
     }
+    if (std::isinf(hi)) {  // no upper bound (precision_limit): the lower one must hold
+      tally.check(at_floor && lo <= x + slack(x), at_floor && lo <= x + slack(x) ? -INFINITY : INFINITY, [&] {
+        return fmt::format("{}: state {}: reference {:.17g}, bounds [{:.17g}, inf] ('{}')", what, s, x, lo,
+                           apsolve::to_string(r.outcome.status));
+      });
+      continue;
+    }
     // Inside [lo, hi] up to rounding (the reference's eliminations are good to a few ulps).
     const double allowed = 0.5 * (hi - lo) + 1e-9 * (1.0 + std::abs(x));
     const double err = std::abs(x - 0.5 * (lo + hi));
-    tally.check(err <= allowed && hi - lo <= kTolerance + slack(x), err / allowed, [&] {
-      return fmt::format("{}: state {}: reference {:.17g}, bounds [{:.17g}, {:.17g}]", what, s, x, lo, hi);
+    const double wide = at_floor ? std::max(floor, apsolve::allowed_width(r.tolerance_kind, r.tolerance, lo, hi))
+                                 : apsolve::allowed_width(r.tolerance_kind, r.tolerance, lo, hi);
+    tally.check(err <= allowed && hi - lo <= wide + slack(x), err / allowed, [&] {
+      return fmt::format("{}: state {}: reference {:.17g}, bounds [{:.17g}, {:.17g}] ({} rule {:g}{})", what, s, x,
+                         lo, hi, apsolve::to_string(r.tolerance_kind), r.tolerance,
+                         at_floor ? fmt::format(", certifiable {:.3g}", floor) : "");
     });
   }
 }
@@ -103,16 +178,24 @@ void reference_bounds(const Model& base, std::mt19937_64& rng, const Context&, T
   const std::string ks = std::to_string(k);
   for (bool mx : {true, false}) {
     const std::string d = mx ? "max" : "min";
-    contains("P" + d + " [F goal]", check(l.m, "P" + d + "=? [ F \"goal\" ]"),
-             ref::reach_probability(l.m, l.all, l.goal, mx).values, tally);
-    contains("P" + d + " [safe U goal]", check(l.m, "P" + d + "=? [ \"safe\" U \"goal\" ]"),
-             ref::reach_probability(l.m, l.safe, l.goal, mx).values, tally);
-    contains("R" + d + " [F goal]", check(l.m, "R" + d + "=? [ F \"goal\" ]"),
-             ref::reach_reward(l.m, l.goal, mx).values, tally);
-    contains("P" + d + " [safe U<=" + ks + " goal]", check(l.m, "P" + d + "=? [ \"safe\" U<=" + ks + " \"goal\" ]"),
-             ref::bounded(l.m, l.safe, l.goal, k, false, mx).values, tally);
-    contains("R" + d + " [C<=" + ks + "]", check(l.m, "R" + d + "=? [ C<=" + ks + " ]"),
-             ref::bounded(l.m, l.all, l.goal, k, true, mx).values, tally);
+    auto against = [&](const std::string& what, const std::string& text, const std::vector<double>& reference,
+                       bool reward) {
+      contains(what, check(l.m, text), reference, certifiable_width(l.m, l.goal, reference, reward), tally);
+    };
+    auto probability = [&](const std::string& what, const std::string& text, const std::vector<char>& hold) {
+      const std::vector<double> reference = ref::reach_probability(l.m, hold, l.goal, mx).values;
+      const PropertyResult r = check(l.m, text);
+      // The steps' bound costs a reference solve: only where apsolve says precision_limit.
+      const bool at_floor = r.outcome.status == apsolve::Status::precision_limit;
+      contains(what, r, reference, at_floor && !mx ? certifiable_pmin_width(l.m, hold, l.goal, reference) : 0.0, tally);
+    };
+    probability("P" + d + " [F goal]", "P" + d + "=? [ F \"goal\" ]", l.all);
+    probability("P" + d + " [safe U goal]", "P" + d + "=? [ \"safe\" U \"goal\" ]", l.safe);
+    against("R" + d + " [F goal]", "R" + d + "=? [ F \"goal\" ]", ref::reach_reward(l.m, l.goal, mx).values, true);
+    against("P" + d + " [safe U<=" + ks + " goal]", "P" + d + "=? [ \"safe\" U<=" + ks + " \"goal\" ]",
+            ref::bounded(l.m, l.safe, l.goal, k, false, mx).values, false);
+    against("R" + d + " [C<=" + ks + "]", "R" + d + "=? [ C<=" + ks + " ]",
+            ref::bounded(l.m, l.all, l.goal, k, true, mx).values, false);
   }
   tally.count("models checked against the reference");
 }

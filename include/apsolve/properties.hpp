@@ -89,7 +89,8 @@ struct HorizonOptions {
 };
 
 struct PropertyOptions {
-  // tolerance: the width the enclosure [lower, upper] of every phase-0 value must reach;
+  // tolerance: the width the enclosure [lower, upper] of every phase-0 value must reach
+  // (tolerance_kind relative: tolerance times the value's magnitude, Storm's --relative);
   // max_iterations caps the sweeps of each iterative phase (unset: 10^7); memory_limit bounds
   // the product; stop interrupts; threads split policy iteration's improvement steps (the
   // sweeps are serial). progress: after every sweep of the iterations (interval, optimistic,
@@ -116,8 +117,13 @@ struct PropertyResult {
   std::uint32_t recurrent_classes = 0;
   double policy_gain = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> relative_values;
-  // status: converged when every width <= tolerance; error_bound: max width over phase-0
+  // The stopping rule asked for (Limits::tolerance, read as tolerance_kind says, solvers.hpp).
+  // status: converged when every phase-0 enclosure meets it; precision_limit when a target lies
+  // below what a double-precision certificate reaches (docs/algorithms.md, "Stopping rule of
+  // property solves"), the enclosure still certified; error_bound: max width over phase-0
   // values (0 for exact ones); iterations: sweeps; seconds: the whole check.
+  double tolerance = 0.0;
+  ToleranceKind tolerance_kind = ToleranceKind::absolute;
   Outcome outcome;
   std::uint64_t product_nodes = 0, product_rows = 0, product_entries = 0;  // what was solved
 };

@@ -81,11 +81,22 @@ private:
   bool passed_ = false;
 };
 
+// How a property check reads Limits::tolerance (docs/algorithms.md, "Stopping rule of property
+// solves"). absolute: every phase-0 enclosure [lo, hi] has hi - lo <= tolerance. relative (Storm's
+// and PRISM's --relative): per state, hi - lo <= tolerance * lo where lo > 0, <= tolerance * |hi|
+// where hi < 0, and lo == hi where the enclosure holds 0. The discounted solvers certify an
+// absolute bound only: a relative request without a property is refused (RequestError).
+enum class ToleranceKind { absolute, relative };
+const char* to_string(ToleranceKind k);
+// The widest enclosure of a value the rule accepts (0 where it needs lo == hi).
+double allowed_width(ToleranceKind kind, double tolerance, double lo, double hi);
+
 // What bounds a solve: one struct inside every options struct (SolveOptions,
 // EvaluationOptions, StandardPiOptions, BaselineOptions), handed on whole to the solvers a
 // solver calls. Each solver's header says which fields do not apply to it.
 struct Limits {
   double tolerance = 1e-8;  // target for the certified bound
+  ToleranceKind tolerance_kind = ToleranceKind::absolute;  // property checks only (above)
   // Caps, never overridden; unset: derived from the tolerance and gamma^L (default_caps).
   std::optional<std::uint64_t> max_iterations;  // improvements or value-iteration cycles
   std::optional<std::uint64_t> max_sweeps;      // evaluation cycles over the whole solve

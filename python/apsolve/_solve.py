@@ -157,21 +157,25 @@ class PropertyCheck:
     recurrent_classes: Optional[int] = None
     policy_gain: Optional[float] = None
     relative_values: Optional[np.ndarray] = None
+    stopping_rule: Optional[dict] = None
 
 
 def check(model, property, tolerance=None, max_iterations=None, threads=None, memory_limit=None,
-          progress=None):
+          progress=None, relative=False):
     """Check a property over the c-persistent policies, in PRISM/Storm syntax, e.g.
     check(m, 'Pmax=? [ F "goal" ]'): reachability (F, U, F<=k, U<=k), expected reward until a goal
     (R [F]), cumulative reward (C<=k) and long-run average (LRA, S); docs/cli.md lists the syntax.
 
-    tolerance bounds the enclosure's width (default {tolerance:g}); a malformed property or an
+    tolerance bounds the enclosure's width (default {tolerance:g}); relative=True reads it per
+    state as a fraction of the value (Storm's --relative); `stopping_rule` says which rule was
+    asked for and whether it was met (status "tolerance below certifiable precision" where
+    doubles cannot certify it, docs/algorithms.md). A malformed property or an
     undefined label is an apsolve.InputError (a ValueError) naming the column. The model's labels
     come from the file or from model(..., labels=...); "init" and "deadlock" are predefined.
     progress: as for solve(), once per sweep at most ten times a second.
     """
     return PropertyCheck(**_apsolve.check(model, property, tolerance, max_iterations, threads,
-                                          memory_limit, progress=_progress(progress)))
+                                          memory_limit, progress=_progress(progress), relative=relative))
 
 
 check.__doc__ = check.__doc__.format(**_DEFAULTS)

@@ -115,6 +115,7 @@ struct Options {
   std::optional<std::uint64_t> max_iterations, max_sweeps, memory_limit, budget, threads, seed;
   std::optional<bool> elimination;  // AP-PI only
   py::object progress = py::none();  // called (method, iteration, sweeps, residual, bound, changed, seconds)
+  bool relative = false;             // check only: Limits::tolerance_kind relative
 };
 
 // The front door's request for these keywords. Values the library would read as "unset" (0
@@ -129,6 +130,7 @@ Request make_request(const Options& o, Interruptible* guard) {
     r.evaluation = *ev;
   }
   if (o.tolerance) r.limits.tolerance = *o.tolerance;
+  if (o.relative) r.limits.tolerance_kind = ToleranceKind::relative;
   r.limits.max_iterations = o.max_iterations;
   r.limits.max_sweeps = o.max_sweeps;
   if (o.threads) {
@@ -330,6 +332,10 @@ py::dict check(const ModelPtr& model, const std::string& property, const Options
   }
   d["status"] = std::string(to_string(r.outcome.status));
   d["converged"] = r.outcome.converged();
+  py::dict rule;  // ap-solution/1's stopping_rule
+  rule["kind"] = std::string(to_string(r.tolerance_kind)), rule["tolerance"] = r.tolerance;
+  rule["met"] = r.outcome.converged();
+  d["stopping_rule"] = rule;
   d["iterations"] = r.outcome.iterations;
   d["seconds"] = r.outcome.seconds;
   d["product_nodes"] = r.product_nodes;
@@ -406,16 +412,16 @@ void register_solve(py::module_& m) {
      py::arg("elimination") = py::none(), py::arg("progress") = py::none());
   m.def("check", [](const ModelPtr& model, const std::string& property, std::optional<double> tolerance,
                     OptU max_iterations, OptU threads, OptU memory_limit, std::optional<double> discount,
-                    std::optional<std::vector<double>> terminal, bool step_values, py::object progress) {
+                    std::optional<std::vector<double>> terminal, bool step_values, py::object progress, bool relative) {
     HorizonOptions horizon;  // R[C<=k] only (FiniteHorizon): None keeps PRISM's C<=k
     if (discount) horizon.discount = *discount;
     if (terminal) horizon.terminal = std::move(*terminal);
     horizon.keep_values = step_values;
     return check(model, property, {"ap-pi", std::nullopt, tolerance, max_iterations, std::nullopt, memory_limit,
-                                   std::nullopt, threads, std::nullopt, std::nullopt, std::move(progress)}, horizon);
+                                   std::nullopt, threads, std::nullopt, std::nullopt, std::move(progress), relative}, horizon);
   }, py::arg("model"), py::arg("property"), py::arg("tolerance") = py::none(), py::arg("max_iterations") = py::none(),
      py::arg("threads") = py::none(), py::arg("memory_limit") = py::none(), py::arg("discount") = py::none(),
-     py::arg("terminal") = py::none(), py::arg("step_values") = false, py::arg("progress") = py::none());
+     py::arg("terminal") = py::none(), py::arg("step_values") = false, py::arg("progress") = py::none(), py::arg("relative") = false);
   m.def("baseline_names", &baseline_names);
   m.def("defaults", &defaults, "The library's defaults (tolerance, evaluation, memory limit, ...)");
   m.def("cpp_solve_loop", [](const std::vector<ModelPtr>& models, std::string method,

@@ -88,6 +88,9 @@ void admit_request(const Request& r) {
   }
   if (!r.horizon.is_default())
     throw RequestError("a discount, terminal reward or per-step values are options of an R[C<=k] property");
+  if (r.limits.tolerance_kind != ToleranceKind::absolute)
+    throw RequestError("a relative tolerance is a stopping rule of property checks (--property); the discounted "
+                       "solvers certify an absolute bound on max_s |V(s) - V*(s)|");
   if (r.method == "ap-vi") {
     SolveOptions o = solve_options(r);
     o.initial_policy_seed = r.seed;  // AP-VI has none: refused, not ignored

@@ -67,6 +67,10 @@ Solution property_solution(const Model& model, const PropertyResult& r) {
   s.extra["property"] = r.property.text;
   s.extra["result"] = number(r.result);
   s.extra["bounds"] = nlohmann::json::array({number(r.lower), number(r.upper)});
+  s.extra["status"] = to_string(r.outcome.status);
+  s.extra["stopping_rule"] = {{"kind", to_string(r.tolerance_kind)},
+                              {"tolerance", r.tolerance},
+                              {"met", r.outcome.converged()}};
   if (r.property.bounded()) s.step_policy = r.steps;
   return s;
 }

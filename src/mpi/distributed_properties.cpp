@@ -381,7 +381,7 @@ Enclosure reach_reward(const DistributedOperators& ops, const Product& p, const 
 // Rank 0's result from every rank's phase-0 enclosures and policy tables (gathered).
 void gather_result(const DistributedOperators& ops, const Product& p, const std::vector<double>& lo,
                    const std::vector<double>& hi, const PeriodicPolicy& policy, Status status, std::uint64_t sweeps,
-                   double tolerance, PropertyResult& res) {
+                   const Limits& limits, PropertyResult& res) {
   const Model& local = ops.slice().local;
   std::uint64_t owned_nodes = 0;
   for (std::uint64_t v = 0; v < p.nodes(); ++v) owned_nodes += !p.ghost(v);
@@ -396,7 +396,7 @@ void gather_result(const DistributedOperators& ops, const Product& p, const std:
   res.policy.actions.resize(policy.period());
   for (std::uint32_t t = 0; t < policy.period(); ++t)
     res.policy.actions[t] = ops.gather(policy.actions[t], local.schedule.fixed_count(t));
-  if (ops.rank() == 0) summarise(initial, all_lo, all_hi, status, sweeps, tolerance, res);
+  if (ops.rank() == 0) summarise(initial, all_lo, all_hi, status, sweeps, limits, res);
 }
 
 }  // namespace
@@ -430,7 +430,7 @@ PropertyResult check_property(const DistributedOperators& ops, const Property& p
     const Enclosure e = prop.measure == Measure::reward
                             ? reach_reward(ops, p, goal, prop.direction != Direction::min, limits)
                             : unbounded_reach(ops, p, goal, hold, prop.direction == Direction::max, limits);
-    gather_result(ops, p, e.lo, e.hi, policy_of(local, p, e.choice), e.status, e.sweeps, limits.tolerance, res);
+    gather_result(ops, p, e.lo, e.hi, policy_of(local, p, e.choice), e.status, e.sweeps, limits, res);
     res.outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;
   }
@@ -448,7 +448,7 @@ PropertyResult check_property(const DistributedOperators& ops, const Property& p
   // The periodic policy: steps 0 .. L-1, pi^0 (available) where the horizon is shorter.
   PeriodicPolicy periodic = available_initial_policy(local);
   for (std::uint32_t t = 0; t < sc.period() && t < ind.steps.steps(); ++t) periodic.actions[t] = ind.steps.actions[t];
-  gather_result(ops, p, ind.values, ind.values, periodic, Status::converged, *prop.step_bound, limits.tolerance, res);
+  gather_result(ops, p, ind.values, ind.values, periodic, Status::converged, *prop.step_bound, limits, res);
   res.outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

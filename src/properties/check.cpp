@@ -240,7 +240,7 @@ NodeValues long_run(const Product& p, bool maximise, const Limits& limits) {
       const double ref = hn[members[m][0]];
       for (std::uint64_t v : members[m]) h[v] = hn[v] - ref;
       report_sweep(limits, "relative value iteration", sweeps, start, [&] { return hi - lo; });
-      if (hi - lo <= 0.5 * limits.tolerance) break;
+      if (hi - lo <= 0.5 * allowed_width(limits.tolerance_kind, limits.tolerance, lo, hi)) break;
     }
   }
   std::vector<std::uint32_t> cls;
@@ -398,17 +398,21 @@ void check_horizon(const Model& model, const Property& prop, const HorizonOption
 }  // namespace
 
 void property_detail::summarise(const std::vector<double>& initial, const std::vector<double>& lo,
-                                const std::vector<double>& hi, Status status, std::uint64_t sweeps, double tolerance,
+                                const std::vector<double>& hi, Status status, std::uint64_t sweeps, const Limits& limits,
                                 PropertyResult& res) {
   const std::size_t S = initial.size();
   res.values.resize(S), res.lower_values.resize(S), res.upper_values.resize(S);
   res.result = res.lower = res.upper = 0.0;
+  res.tolerance = limits.tolerance, res.tolerance_kind = limits.tolerance_kind;
   double width = 0.0;
-  bool infinite = false;
+  bool infinite = false, met = true;
   for (std::size_t s = 0; s < S; ++s) {
     res.lower_values[s] = lo[s], res.upper_values[s] = hi[s];
     res.values[s] = std::isinf(lo[s]) ? kInf : lo[s] + 0.5 * (hi[s] - lo[s]);
-    if (!std::isinf(lo[s])) width = std::max(width, hi[s] - lo[s]);
+    if (!std::isinf(lo[s])) {
+      width = std::max(width, hi[s] - lo[s]);
+      met = met && hi[s] - lo[s] <= allowed_width(limits.tolerance_kind, limits.tolerance, lo[s], hi[s]);
+    }
     if (initial[s] > 0) {
       infinite = infinite || std::isinf(lo[s]);
       res.result += initial[s] * res.values[s];
@@ -418,7 +422,7 @@ void property_detail::summarise(const std::vector<double>& initial, const std::v
   }
   if (infinite) res.result = res.lower = res.upper = kInf;
   res.outcome.status = status;
-  if (status == Status::converged && width > tolerance) res.outcome.status = Status::iteration_limit;
+  if (status == Status::converged && !met) res.outcome.status = Status::iteration_limit;
   res.outcome.error_bound = width;
   res.outcome.iterations = sweeps;
   res.outcome.sweeps = sweeps;
@@ -480,7 +484,7 @@ PropertyResult solve_on(const Model& model, const Property& prop, const Product&
 
   std::vector<double> lo(model.num_states()), hi(model.num_states());
   for (std::uint32_t s = 0; s < model.num_states(); ++s) lo[s] = nv.lo[p.start[s]], hi[s] = nv.hi[p.start[s]];
-  summarise(model.initial, lo, hi, nv.status, nv.sweeps, limits.tolerance, res);
+  summarise(model.initial, lo, hi, nv.status, nv.sweeps, limits, res);
   res.outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

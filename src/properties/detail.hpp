@@ -83,8 +83,9 @@ void admit_property(const Model& model, const Property& prop, const HorizonOptio
 // The per-state fields of `res` (values the middle of [lo, hi]) and result, lower, upper (their
 // sums weighted by the initial distribution; +inf when any is), the outcome's status (converged
 // only when every width <= tolerance), error bound (the largest finite width) and sweeps.
+// The stopping rule is limits' (tolerance and its kind, properties.hpp); res records it.
 void summarise(const std::vector<double>& initial, const std::vector<double>& lo, const std::vector<double>& hi,
-               Status status, std::uint64_t sweeps, double tolerance, PropertyResult& res);
+               Status status, std::uint64_t sweeps, const Limits& limits, PropertyResult& res);
 // A row of node v none of whose successors is in `set` (kNoRow: none).
 std::uint64_t row_avoiding(const Product& p, std::uint64_t v, const Mask& set);
 // The L-periodic policy of one product row per node (kNoRow: pi^0's available entry); a
@@ -170,7 +171,17 @@ struct Iteration {
   std::vector<std::uint64_t> best;  // per class: the chosen candidate (index into source_row)
   Status status = Status::iteration_limit;
   std::uint64_t sweeps = 0;
+  // Policy iteration only: some class's target width lies below its rounding floor (a lower
+  // bound of (I - P_pi)^-1 u s, docs/algorithms.md): the stopping rule cannot be met in doubles.
+  bool below_floor = false;
+  // Policy iteration only: the expected steps to leave exceed what doubles resolve (2^48): no
+  // certificate; the iteration answers its a-priori enclosure with precision_limit.
+  bool undetermined = false;
 };
+// How far the enclosures miss the stopping rule: max over classes of (hi - lo) minus the width
+// the rule allows (allowed_width); <= 0: met.
+double rule_excess(const Limits& limits, const std::vector<double>& lo, const std::vector<double>& hi,
+                   std::uint32_t classes);
 // What a distributed iteration adds to the serial one (src/mpi; the serial solvers pass none):
 // before the sweep reaches class segments[i], refresh(i, x) fills the inputs it reads (the
 // ghost nodes of the phase after segment i's); after it, merge() combines the shared classes'
@@ -203,7 +214,10 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
 // Interval iteration (Gauss-Seidel) of x = opt_rows(constant + P x), lo from lo0. hi from hi0
 // when `hi0_sound` (an a-priori upper bound), else (expected rewards) from the sound bound of
 // k-step reward and stay probability once the lower iterates settle (iteration.cpp). Stops when
-// every hi - lo <= tolerance.
+// every class meets the stopping rule (converged); precision_limit where policy iteration's
+// certificate finds a target below its rounding floor, or where a sweep changes neither lo nor
+// hi (an exact fixed point in doubles: more sweeps repeat it) before the rule is met, and with
+// [lo0, hi0] ([lo0, inf) without hi0_sound) where policy iteration finds the value undetermined.
 // With a halo (distributed): no policy iteration (it solves the whole system at once); the
 // rewards' upper bound is taken over all ranks, as are widths, changes and the stop flag.
 Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool hi0_sound,

@@ -204,6 +204,14 @@ std::optional<std::vector<double>> reward_upper_bound(const System& sys, bool ma
 
 }  // namespace
 
+double rule_excess(const Limits& limits, const std::vector<double>& lo, const std::vector<double>& hi,
+                   std::uint32_t classes) {
+  double most = -HUGE_VAL;
+  for (std::uint32_t c = 0; c < classes; ++c)
+    most = std::max(most, (hi[c] - lo[c]) - allowed_width(limits.tolerance_kind, limits.tolerance, lo[c], hi[c]));
+  return most;
+}
+
 Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool hi0_sound,
                   const Limits& limits, const SweepHalo* halo) {
   const std::uint32_t C = sys.classes();
@@ -217,6 +225,12 @@ Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool
   if (!halo && policy_iteration(sys, maximise, lo0, limits, it)) {  // certified bounds from its solution
     for (std::uint32_t c = 0; c < C && have_hi; ++c) it.hi[c] = std::min(it.hi[c], hi0);  // both sound
     have_hi = true;
+    // A target below the rounding floor: no sweep in doubles gets there (it would spin to the cap).
+    if (it.below_floor && rule_excess(limits, it.lo, it.hi, C) > 0.0) return it.status = Status::precision_limit, it;
+  } else if (it.undetermined) {  // beyond double precision: the a-priori enclosure, honestly
+    it.lo.assign(C + sys.inputs, lo0);  // what its certificate wrote is not a bound
+    it.hi.assign(C + sys.inputs, have_hi ? hi0 : HUGE_VAL);
+    return it.status = Status::precision_limit, it;
   }
   const auto start = std::chrono::steady_clock::now();
   std::uint64_t bound_budget = 1000;  // steps of the upper bound's attempt, doubled on failure
@@ -226,18 +240,25 @@ Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool
     for (std::uint32_t c = 0; c < C; ++c) w = std::max(w, it.hi[c] - it.lo[c]);
     return halo ? halo->max(w) : w;
   };
-  if (have_hi && width() <= tol) return it.status = Status::converged, it;
+  // The stopping rule (absolute or relative, solvers.hpp), agreed over the ranks.
+  auto met = [&] {
+    const double e = rule_excess(limits, it.lo, it.hi, C);
+    return (halo ? halo->max(e) : e) <= 0.0;
+  };
+  if (have_hi && met()) return it.status = Status::converged, it;
   while (it.sweeps < cap) {
     if (halo ? halo->stopped() : limits.stop && limits.stop->load()) return it.status = Status::interrupted, it;
     ++it.sweeps;
     const double dlo = sweep(sys, sys.constant_lo, maximise, it.lo, &it.best, halo);
     if (have_hi) {
-      sweep(sys, sys.constant_hi, maximise, it.hi, nullptr, halo);
+      const double dhi = sweep(sys, sys.constant_hi, maximise, it.hi, nullptr, halo);
       // Both stay sound; rounding may cross them by an ulp where they meet.
       for (std::uint32_t c = 0; c < C; ++c) it.hi[c] = std::max(it.hi[c], it.lo[c]);
       const double w = width();  // distributed: reduced over the ranks, so every rank reports it
       report_sweep(limits, "interval iteration", it.sweeps, start, [w] { return w; });
-      if (w <= tol) return it.status = Status::converged, it;
+      if (met()) return it.status = Status::converged, it;
+      // Neither end moved (changes agreed over the ranks): every further sweep is this one.
+      if (dlo == 0.0 && dhi == 0.0) return it.status = Status::precision_limit, it;
     } else {
       report_sweep(limits, "value iteration", it.sweeps, start, [] { return HUGE_VAL; });
       if (dlo <= settle_at) {
@@ -248,7 +269,7 @@ Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool
           it.hi = std::move(*bound);
           have_hi = true;
           for (std::uint32_t c = 0; c < C; ++c) it.hi[c] = std::max(it.hi[c], it.lo[c]);
-          if (width() <= tol) return it.status = Status::converged, it;
+          if (met()) return it.status = Status::converged, it;
         } else {
           settle_at *= 0.5;  // not yet a proper policy (or a slow one): iterate closer first
           bound_budget *= 2;

@@ -172,8 +172,9 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
     // first policies are far from optimal, their values need few digits, and the later ones
     // are solved closely enough that noise cannot flip rows back and forth; fewer BiCGSTAB
     // iterations on the 10^7-entry model); once it is stable, solved once more, tightly.
-    if (!changed) tight = true, solver.setTolerance(1e-14);
-    else solver.setTolerance(std::max(1e-9, 1e-2 * std::pow(0.1, static_cast<double>(improvements))));
+    // Tight stays tight: its finer margin (below) needs values solved that closely.
+    if (!changed) tight = true;
+    solver.setTolerance(tight ? 1e-14 : std::max(1e-9, 1e-2 * std::pow(0.1, static_cast<double>(improvements))));
     if (improvements++ >= cap) return false;
     for (std::uint32_t c = 0; c < C; ++c) b[c] = sys.class_start[c] == sys.class_start[c + 1] ? 0.0 : sys.constant_lo[pi[c]];
     if (changed) leaving_matrix(sys, pi, M), solver.compute(M);
@@ -185,11 +186,16 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
     xv.assign(x.data(), x.data() + C);
     changed = false;
     // Each class improves on its own (a Jacobi step over x): the classes split across threads.
+    // A row replaces the current one only where it gains more than the margin: 1e-12 of the
+    // value while the solves are loose (their noise must not flip rows); after the tight solve
+    // 1e-15, just above a row value's rounding (4 u of its terms) and at most the certificate's
+    // d (>= 1e-15 max |x|), so a gain left unseen cannot break G(hi) <= hi: at values of 1e12
+    // (1e-12 exits) actions differ by a reward of 1, which a 1e-12 margin (1.0) would hide.
 #pragma omp parallel for if (threads > 1 && sys.entry_class.size() >= (1u << 18)) num_threads(threads) \
     schedule(static) reduction(|| : changed)
     for (std::uint32_t c = 0; c < C; ++c) {
       if (sys.class_start[c] == sys.class_start[c + 1]) continue;
-      const double keep = row_value(sys, pi[c], xv), margin = 1e-12 * (1.0 + std::abs(keep));
+      const double keep = row_value(sys, pi[c], xv), margin = (tight ? 1e-15 : 1e-12) * (1.0 + std::abs(keep));
       double top = keep;  // the current row stays unless another beats it by the margin
       for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1]; ++r) {
         const double q = row_value(sys, r, xv);
@@ -201,18 +207,18 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
   double least = HUGE_VAL, d = 0.0;  // least: the smallest constant of a chosen row
   for (std::uint32_t c = 0; c < C; ++c)
     if (sys.class_start[c] != sys.class_start[c + 1]) least = std::min(least, sys.constant_lo[pi[c]]);
-  Eigen::VectorXd need(C);  // per class: its residual and the rounding of its own row
+  Eigen::VectorXd need(C), size(C);  // per class: its residual and the rounding of its own row
   auto measure = [&] {  // xv = x, and d from its residual
     xv.assign(x.data(), x.data() + C);
     double residual = 0.0;
     for (std::uint32_t c = 0; c < C; ++c) {
-      need[c] = 1e-300;
+      need[c] = 1e-300, size[c] = 0.0;
       if (sys.class_start[c] == sys.class_start[c + 1]) continue;
       const double r = std::abs(row_value(sys, pi[c], xv) - xv[c]);
-      double size = std::abs(xv[c]) + std::abs(sys.constant_lo[pi[c]]);
+      size[c] = std::abs(xv[c]) + std::abs(sys.constant_lo[pi[c]]);
       for (std::uint64_t j = sys.entry_start[pi[c]]; j < sys.entry_start[pi[c] + 1]; ++j)
-        size += sys.entry_p[j] * std::abs(xv[sys.entry_class[j]]);
-      residual = std::max(residual, r), need[c] += 2.0 * r + 1e-15 * size;
+        size[c] += sys.entry_p[j] * std::abs(xv[sys.entry_class[j]]);
+      residual = std::max(residual, r), need[c] += 2.0 * r + 1e-15 * size[c];
     }
     d = 2.0 * residual + 1e-15 * x.cwiseAbs().maxCoeff() + 1e-300;
   };
@@ -240,29 +246,36 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
   // (x = c + P x >= least + P x) at no solve; used when the enclosure it gives is narrow
   // enough. Otherwise (probabilities, zero rewards), or when its check fails, w solves
   // (I - P) w = 1 loosely: w need not be exact, the sweep checks the bounds it gives.
+  auto width = [&] { return rule_excess(limits, it.lo, it.hi, C); };  // > 0: the rule is not met
   bool certified = false;
   Eigen::VectorXd w;
-  if (least > 0.0 && 2.0 * d * std::max(1.0, x.maxCoeff() / least) <= 0.25 * limits.tolerance)
-    certified = certify(w = x / least);
+  bool narrow = least > 0.0;  // the enclosure x / least gives meets a quarter of the rule
+  const double half = narrow ? d * std::max(1.0, x.maxCoeff() / least) : 0.0;
+  for (std::uint32_t c = 0; c < C && narrow; ++c) {
+    narrow = 2.0 * half <= 0.25 * allowed_width(limits.tolerance_kind, limits.tolerance, xv[c] - half, xv[c] + half);
+  }
+  if (narrow) certified = certify(w = x / least);
   if (!certified) {
     solver.setTolerance(1e-6);
     const SerialEigen serial;
     certified = certify(w = solver.solveWithGuess(ones, ones));
   }
   if (!certified) return false;  // not certified: iterate instead
+  // Expected steps to leave beyond 2^48 (w estimates them, x / least bounds them where the
+  // rewards do: a w solved on such a system is itself noise): one rounding per row, amplified
+  // over them, reaches 1/16 of the values, and the double-precision sweep proves nothing (two
+  // 1e-12 exits in a row, 1e24 steps, "certified" 2.4e74 for 2e24): undetermined in doubles.
+  const double u = std::ldexp(1.0, -52);
+  const double steps = std::max(w.maxCoeff(), least > 0.0 ? x.maxCoeff() / least : 0.0);
+  if (u * steps > 1.0 / 16) return it.undetermined = true, false;
   // Sound but wider than the tolerance (large values, where x from a double solve keeps a
   // residual above rounding): iterative refinement, the residual c + P x - x summed in long
   // double, its correction solved by BiCGSTAB, the bounds checked again (a failed check keeps
   // the last certified ones). At most three rounds; interval iteration finishes the rest.
-  auto width = [&] {
-    double most = 0.0;
-    for (std::uint32_t c = 0; c < C; ++c) most = std::max(most, it.hi[c] - it.lo[c]);
-    return most;
-  };
   // Still too wide where a slow exit (a 1e-12 loop: w ~ 1e12) meets the uniform d of the
   // largest values: the right-hand side weighted by each class's own need (d_c / d), so
   // classes whose residual and values are tiny get a tiny margin; kept if narrower.
-  if (width() > limits.tolerance) {
+  if (width() > 0.0) {
     const std::vector<double> lo = it.lo, hi = it.hi;
     const std::vector<std::uint64_t> best = it.best;
     const double before = width();
@@ -275,7 +288,7 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
     if (certify(wu) && width() < before) w = wu;
     else it.lo = lo, it.hi = hi, it.best = best;
   }
-  for (int round = 0; round < 3 && width() > limits.tolerance; ++round) {
+  for (int round = 0; round < 3 && width() > 0.0; ++round) {
     Eigen::VectorXd r(C);
     for (std::uint32_t c = 0; c < C; ++c) {
       if (sys.class_start[c] == sys.class_start[c + 1]) { r[c] = 0.0; continue; }
@@ -294,6 +307,30 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
     x += e;
     measure();
     if (!certify(w)) break;
+  }
+  // Still not met: is some target below the rounding floor f = (I - P)^-1 u s (u = 2^-52, s the
+  // magnitude of each class's row), the error one rounding per row accumulates along the
+  // expected path to leaving? f' from a loose solve, scaled by alpha so that (I - P) alpha f' <= u s
+  // (summed in long double, 1 % to spare): then alpha f' <= f, since (I - P)^-1 >= 0 (pi proper).
+  if (width() > 0.0) {
+    Eigen::VectorXd b = u * size, f;
+    solver.setTolerance(1e-6);
+    {
+      const SerialEigen serial;
+      f = solver.solveWithGuess(b, b);
+    }
+    double alpha = f.allFinite() ? HUGE_VAL : 0.0;
+    for (std::uint32_t c = 0; c < C && alpha > 0.0; ++c) {
+      if (!(f[c] >= 0.0)) alpha = 0.0;
+      if (sys.class_start[c] == sys.class_start[c + 1] || alpha == 0.0) continue;
+      long double q = f[c];
+      for (std::uint64_t j = sys.entry_start[pi[c]]; j < sys.entry_start[pi[c] + 1]; ++j)
+        q -= static_cast<long double>(sys.entry_p[j]) * f[sys.entry_class[j]];
+      if (q > 0.0L) alpha = std::min(alpha, static_cast<double>(b[c] / q));
+    }
+    alpha = std::isfinite(alpha) ? 0.99 * alpha : 0.0;
+    for (std::uint32_t c = 0; c < C && !it.below_floor; ++c)
+      it.below_floor = allowed_width(limits.tolerance_kind, limits.tolerance, it.lo[c], it.hi[c]) < alpha * f[c];
   }
   it.sweeps += improvements + 1;
   return true;

@@ -32,4 +32,13 @@ const char* to_string(Status s) {
   return "?";
 }
 
+const char* to_string(ToleranceKind k) { return k == ToleranceKind::relative ? "relative" : "absolute"; }
+
+double allowed_width(ToleranceKind kind, double tolerance, double lo, double hi) {
+  if (kind == ToleranceKind::absolute) return tolerance;
+  if (lo > 0.0) return tolerance * lo;
+  if (hi < 0.0) return tolerance * -hi;
+  return 0.0;  // the enclosure holds 0: no relative width but none
+}
+
 }  // namespace apsolve

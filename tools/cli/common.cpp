@@ -158,6 +158,9 @@ void add_common_options(CLI::App& app, CommonOptions& o, bool with_seed, bool so
                                        fmt::format("refuse work needing more memory (default: 3/4 of RAM, here {}), e.g. 8G",
                                                    format_bytes(default_memory_limit())));
   if (solving)
+    app.add_flag_callback("--relative", [&limits] { limits.tolerance_kind = ToleranceKind::relative; },
+                          "--property: --tolerance is relative, per state width <= tolerance * |value| (Storm's --relative)");
+  if (solving)
     app.add_flag_callback("--elimination", [&r] { r.elimination = true; },
                           "AP-PI: action elimination (improvements skip the rows of candidates proved never optimal; same policy up to ties, same bound)");
   app.add_flag("--progress", o.progress, "progress line on stderr even when it is not a terminal");
@@ -245,6 +248,11 @@ void print_property_status(const PropertyResult& r) {
   fmt::print("status      {} after {} sweep(s), {:.3f} s (product: {} nodes, {} rows)\n",
              to_string(r.outcome.status), r.outcome.iterations, r.outcome.seconds, r.product_nodes, r.product_rows);
   fmt::print("result      {}   certified enclosure [{}, {}]\n", number(r.result), number(r.lower), number(r.upper));
+  // The stopping rule, where it is not the plain absolute width that was met.
+  if (r.tolerance_kind == ToleranceKind::relative || r.outcome.status == Status::precision_limit)
+    fmt::print("rule        per state width <= {:g}{} ({}): {}\n", r.tolerance,
+               r.tolerance_kind == ToleranceKind::relative ? " * |value|" : "", to_string(r.tolerance_kind),
+               r.outcome.converged() ? "met" : "not met");
 }
 
 void print_solve_status(const Answer& a) {

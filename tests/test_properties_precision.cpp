@@ -1,0 +1,173 @@
+// The stopping rule of property solves (docs/algorithms.md, "Stopping rule of property
+// solves"): absolute or relative (Storm's --relative), precision_limit where the rule lies below
+// what a double-precision certificate reaches, the a-priori enclosure where the expected steps
+// exceed what doubles resolve, and policy iteration's margin at values of 1e12. The models are
+// proofs-check's shrunk counterexamples (seed 1, zero-probs twist).
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <doctest/doctest.h>
+
+#include "apsolve/request.hpp"
+#include "property_reference.hpp"
+#include "property_support.hpp"
+
+namespace {
+
+using apsolve::Model;
+using apsolve::Status;
+using apsolve::ToleranceKind;
+using namespace property_support;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+apsolve::PropertyOptions rule(double tol, ToleranceKind kind) {
+  apsolve::PropertyOptions o = options(tol);
+  o.limits.tolerance_kind = kind;
+  o.limits.max_iterations = 2'000'000;
+  return o;
+}
+
+// State 0 is the goal; state 1: action 0 loops (reward 0.6), action 1 reaches the goal with
+// 1e-12, else loops (reward r). Rmin from 1 is r / (1 - p_loop): 3.1e10 at r = 0.0312.
+Model exit_case(double r) {
+  Model m = hand_model(
+      2, 2,
+      [](std::uint32_t s, std::uint32_t a) -> support::Row {
+        if (s == 0) return {{a == 0 ? 1u : 0u, 1.0}};
+        if (a == 0) return {{1, 1.0}};
+        return {{0, 1e-12}, {1, 0.999999999999}};
+      },
+      [r](std::uint32_t s, std::uint32_t a) { return s == 1 ? (a == 1 ? r : 0.6) : 0.5; });
+  m.labels = {{"goal", {0}}};
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("property precision: an absolute 1e-9 on a 3e10 value behind a 1e-12 exit ends precision_limit") {
+  const double r = 0.031218185179556546;
+  const Model m = exit_case(r);
+  const double stored = r / (1.0 - 0.999999999999), normalised = r / 1e-12;  // 3.12154e10, 3.12182e10
+  const double reference = ref::reach_reward(m, {1, 0}, false).values[1];
+  CHECK(reference == doctest::Approx(normalised).epsilon(1e-12));
+  for (ToleranceKind kind : {ToleranceKind::absolute, ToleranceKind::relative}) {
+    CAPTURE(apsolve::to_string(kind));
+    const PropertyResult a = apsolve::check_property(m, "Rmin=? [ F \"goal\" ]", rule(1e-9, kind));
+    // Before: 2,000,000 sweeps to the cap. Now: policy iteration's certificate, then the floor.
+    CHECK(a.outcome.status == Status::precision_limit);
+    CHECK(a.outcome.sweeps < 10);
+    CHECK(a.tolerance == 1e-9);
+    CHECK(a.tolerance_kind == kind);
+    const double lo = a.lower_values[1], hi = a.upper_values[1];
+    CHECK(lo <= stored);
+    CHECK(stored <= hi);
+    CHECK(lo <= reference);
+    CHECK(reference <= hi);
+    // About 2e-3 relative: 9 times the rounding floor u (2 x) 1e12 = 4.4e-4 of the value.
+    CHECK(hi - lo > 1e-4 * stored);
+    CHECK(hi - lo < 1e-2 * stored);
+  }
+  // What doubles allow, asked relatively, is met.
+  const PropertyResult met = apsolve::check_property(m, "Rmin=? [ F \"goal\" ]", rule(1e-2, ToleranceKind::relative));
+  CHECK(met.outcome.converged());
+  CHECK(met.upper_values[1] - met.lower_values[1] <= 1e-2 * met.lower_values[1]);
+  CHECK(met.lower_values[1] <= reference);
+  CHECK(reference <= met.upper_values[1]);
+  // The same 1e-2 asked absolutely is below the floor (4.4e-4 * 3e10 = 1.4e7).
+  CHECK(apsolve::check_property(m, "Rmin=? [ F \"goal\" ]", rule(1e-2, ToleranceKind::absolute)).outcome.status ==
+        Status::precision_limit);
+}
+
+TEST_CASE("property precision: the relative rule is Storm's, per state") {
+  using apsolve::allowed_width;
+  CHECK(allowed_width(ToleranceKind::relative, 1e-6, 2.0, 3.0) == 2e-6);
+  CHECK(allowed_width(ToleranceKind::relative, 1e-6, -3.0, -2.0) == 2e-6);
+  CHECK(allowed_width(ToleranceKind::relative, 1e-6, -1.0, 1.0) == 0.0);
+  CHECK(allowed_width(ToleranceKind::relative, 1e-6, 0.0, 0.0) == 0.0);
+  CHECK(allowed_width(ToleranceKind::absolute, 1e-6, 1e12, 2e12) == 1e-6);
+  // Probabilities of 1/2 and 1e-3: a relative 1e-6 asks 5e-7 and 1e-9 of them.
+  const Model m = exit_case(1.0);
+  const PropertyResult p = apsolve::check_property(m, "Pmax=? [ F \"goal\" ]", rule(1e-6, ToleranceKind::relative));
+  CHECK(p.outcome.converged());
+  CHECK(p.lower_values[1] == 1.0);  // 1e-12 held for ever reaches it surely (graph)
+}
+
+TEST_CASE("property precision: two 1e-12 exits in a row are beyond doubles: 0 to inf, not a 1e74 certificate") {
+  // proofs-check's shrunk Rmin case (seed 1, 200 models, random #146 zero-probs): goal 3; 0 pays
+  // 1 to reach 1; 1 pays 1 and reaches 2 with 1e-12, else returns to 0; 2 pays 1 and reaches
+  // the goal with 1e-12, else returns to 0 (the other actions: free moves back). Some 1e24
+  // expected steps, beyond 1 / u: the old certificate passed its sweep with [0.75, -1.8e74].
+  const Model m = hand_model(
+      4, 2,
+      [](std::uint32_t s, std::uint32_t a) -> support::Row {
+        if (s == 0) return {{a == 0 ? 0u : 1u, 1.0}};
+        if (s == 1) return a == 0 ? support::Row{{0, 0.999999999999}, {2, 1e-12}} : support::Row{{0, 1.0}};
+        if (s == 2) return a == 0 ? support::Row{{0, 0.999999999999}, {3, 1e-12}} : support::Row{{1, 1.0}};
+        return {{0, 1.0}};
+      },
+      [](std::uint32_t s, std::uint32_t a) { return s == 3 ? (a == 1 ? 1.0 : 0.0) : (a == 0 ? (s == 0 ? 0.0 : 1.0) : (s == 0 ? 1.0 : 0.0)); });
+  Model labelled = m;
+  labelled.labels = {{"goal", {3}}};
+  const double reference = ref::reach_reward(labelled, {0, 0, 0, 1}, false).values[0];
+  CHECK(std::isfinite(reference));
+  CHECK(reference > 1e23);
+  const PropertyResult r =
+      apsolve::check_property(labelled, "Rmin=? [ F \"goal\" ]", rule(1e-9, ToleranceKind::relative));
+  CHECK(r.outcome.status == Status::precision_limit);
+  for (std::uint32_t s = 0; s < 3; ++s) {
+    CAPTURE(s);
+    CHECK(r.lower_values[s] == 0.0);
+    CHECK(r.upper_values[s] == kInf);
+  }
+  CHECK(r.lower_values[3] == 0.0);
+  CHECK(r.upper_values[3] == 0.0);
+}
+
+TEST_CASE("property precision: Rmax of 6.7e11 whose actions differ by a reward of 1 is certified") {
+  // proofs-check's shrunk Rmax case (random #146 zero-probs, c = 3): goal 0; from 1 and 2 the
+  // actions 1 and 2 pay 1 and leave with 1e-12, action 0 pays 0 and goes to the goal. Policy
+  // iteration's 1e-12 margin (1.0 at these values) kept a policy whose certificate failed, and
+  // value iteration could not bound it: [2e6, inf) after 2,000,000 sweeps.
+  Model m = hand_model(
+      3, 3,
+      [](std::uint32_t s, std::uint32_t a) -> support::Row {
+        if (s == 0) return {{a == 0 ? 0u : 1u, 1.0}};
+        if (s == 1) return a == 0 ? support::Row{{0, 1.0}} : support::Row{{0, 1e-12}, {1, 0.999999999999}};
+        if (a == 0) return {{0, 1.0}};
+        return a == 1 ? support::Row{{0, 1e-12}, {1, 0.999999999999}} : support::Row{{1, 1.0}};
+      },
+      [](std::uint32_t s, std::uint32_t a) { return s == 0 ? (a == 1 ? 0.0 : 1.0) : (a == 0 ? 0.0 : 1.0); });
+  m.factors[0].persistence = 3;
+  m.rebuild_schedule();
+  m.labels = {{"goal", {0}}};
+  const std::vector<double> reference = ref::reach_reward(m, {1, 0, 0}, true).values;
+  CHECK(reference[1] == doctest::Approx(1e12).epsilon(1e-3));
+  const PropertyResult r = apsolve::check_property(m, "Rmax=? [ F \"goal\" ]", rule(1e-9, ToleranceKind::relative));
+  CHECK(r.outcome.sweeps < 20);
+  CHECK((r.outcome.status == Status::converged || r.outcome.status == Status::precision_limit));
+  for (std::uint32_t s = 1; s < 3; ++s) {
+    CAPTURE(s);
+    CHECK(std::isfinite(r.upper_values[s]));
+    CHECK(r.lower_values[s] <= reference[s]);
+    CHECK(reference[s] <= r.upper_values[s]);
+    CHECK(r.upper_values[s] - r.lower_values[s] < 1e-2 * reference[s]);
+  }
+}
+
+TEST_CASE("property precision: --relative is a property rule, and the solution says which rule and whether met") {
+  apsolve::Request q;
+  q.limits.tolerance_kind = ToleranceKind::relative;
+  CHECK_THROWS_AS(apsolve::admit_request(q), apsolve::RequestError);
+  q.property = "Rmin=? [ F \"goal\" ]";
+  q.limits.tolerance = 1e-2;
+  const apsolve::Answer a = apsolve::solve(exit_case(0.031218185179556546), q);
+  CHECK(a.solution.extra["stopping_rule"]["kind"] == "relative");
+  CHECK(a.solution.extra["stopping_rule"]["tolerance"] == 1e-2);
+  CHECK(a.solution.extra["stopping_rule"]["met"] == true);
+  CHECK(a.solution.extra["status"] == "converged");
+  q.limits.tolerance_kind = ToleranceKind::absolute;
+  const apsolve::Answer b = apsolve::solve(exit_case(0.031218185179556546), q);
+  CHECK(b.solution.extra["stopping_rule"]["met"] == false);
+  CHECK(b.solution.extra["status"] == "tolerance below certifiable precision");
+}
