@@ -26,9 +26,10 @@ constexpr std::uint64_t kParallelEntries = 1u << 15;
 constexpr std::uint32_t kPrefetchAhead = 6;
 // Where the table an evaluation sweep gathers from is beyond the caches (10^7 states: 80 MB),
 // the gathers of the rows kGatherAhead states ahead are prefetched: the out-of-order window
-// holds about three states' 20 gathers, too few to cover DRAM latency; 2-4 states ahead made
-// the sweep 20-25 % faster at 10^7 states, 6 less, and at 10^6 states (8 MB, in cache) the
-// prefetches cost a quarter more CPU time (bench/results/ladder.md, run 13). The rows
+// holds about three states' 20 gathers, too few to cover DRAM latency; 2-4 states ahead took
+// 12 % less CPU time per sweep over the model's rows at 10^7 states and 20 % over the copy, 6
+// and 10 ahead less, and at 10^6 states (8 MB, in cache) the prefetches cost a quarter more
+// CPU time (bench/results/ladder.md, run 13). The rows
 // themselves are then prefetched kGatherAhead states further ahead, so that the gathers'
 // columns are in cache when their prefetch reads them.
 constexpr std::uint32_t kGatherAhead = 4;
