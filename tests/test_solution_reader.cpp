@@ -15,6 +15,7 @@
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
 #include "apsolve/request.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -75,12 +76,6 @@ std::optional<InputError> tree_error(const json& doc, const Model& m, const std:
   return std::nullopt;
 }
 
-Model random_model(std::uint32_t states, std::vector<std::uint32_t> sizes, std::vector<std::uint32_t> c) {
-  apsolve::RandomOptions o;
-  o.states = states, o.sizes = std::move(sizes), o.persistence = std::move(c), o.seed = 5;
-  return apsolve::make_random(o);
-}
-
 }  // namespace
 
 TEST_CASE("solution reader: the streamed read is the tree's on the shipped models, in every encoding") {
@@ -109,7 +104,7 @@ TEST_CASE("solution reader: the streamed read is the tree's on the shipped model
 
 TEST_CASE("solution reader: each malformed member is refused with the tree's message and pointer") {
   // L = 6 (persistence 1, 2, 3): phases with 1, 2, 3 and 6 fixed parts; a 4-step step policy.
-  const Model m = random_model(5, {2, 2, 3}, {1, 2, 3});
+  const Model m = support::random_model(5, {2, 2, 3}, {1, 2, 3}, 5);
   const json good = apsolve::solution_to_json(solved(m, "Rmax=? [ C<=4 ]"), m);
   REQUIRE(good.contains("step_policy"));
   const std::vector<std::pair<const char*, std::function<void(json&)>>> edits{
@@ -160,7 +155,7 @@ TEST_CASE("solution reader: each malformed member is refused with the tree's mes
 }
 
 TEST_CASE("solution reader: a repeated state and a cut-off file are refused where they are") {
-  const Model m = random_model(4, {3}, {2});
+  const Model m = support::random_model(4, {3}, {2}, 5);
   const Solution sol = solved(m);
   Scratch scratch;
   const fs::path file = scratch.dir / "sol.json";

@@ -20,6 +20,7 @@
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
 #include "apsolve/request.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -61,12 +62,6 @@ Solution solved(const Model& m, const char* property = nullptr) {
   return apsolve::solve(m, request).solution;
 }
 
-Model random_model(std::uint32_t states, std::vector<std::uint32_t> sizes, std::vector<std::uint32_t> c) {
-  apsolve::RandomOptions o;
-  o.states = states, o.sizes = std::move(sizes), o.persistence = std::move(c), o.seed = 7;
-  return apsolve::make_random(o);
-}
-
 }  // namespace
 
 TEST_CASE("solution writer: the streamed bytes are the tree's on every layout") {
@@ -74,14 +69,14 @@ TEST_CASE("solution writer: the streamed bytes are the tree's on every layout") 
   same_bytes(solved(fig), fig, "figure1, tree-sized");
   same_bytes(solved(fig, "Rmax=? [ C<=8 ]"), fig, "figure1 step policy");
   // 120 states: values, state_order and every phase and step one member per line.
-  const Model big = random_model(120, {2, 3}, {1, 2});
+  const Model big = support::random_model(120, {2, 3}, {1, 2}, 7);
   same_bytes(solved(big), big, "120 states");
   same_bytes(solved(big, "Rmax=? [ C<=5 ]"), big, "120 states, step policy");
   // 20 states x 3 fixed parts: some phases just over the tree size, others under.
-  const Model mid = random_model(20, {3, 2}, {2, 1});
+  const Model mid = support::random_model(20, {3, 2}, {2, 1}, 7);
   same_bytes(solved(mid, "Rmin=? [ C<=4 ]"), mid, "20 states");
   // 40 values held for 2 steps: a row of 40 actions is longer than its line.
-  const Model wide = random_model(2, {40, 2}, {2, 1});
+  const Model wide = support::random_model(2, {40, 2}, {2, 1}, 7);
   same_bytes(solved(wide, "Rmax=? [ C<=3 ]"), wide, "rows over a line");
 }
 
@@ -104,7 +99,7 @@ TEST_CASE("solution writer: escaped names, inf and awkward doubles come out as t
 }
 
 TEST_CASE("solution writer: every double is read back bit for bit") {
-  const Model m = random_model(3000, {2}, {1});
+  const Model m = support::random_model(3000, {2}, {1}, 7);
   Solution sol = solved(m);
   std::mt19937_64 rng(11);
   for (double& v : sol.values) {
@@ -123,7 +118,7 @@ TEST_CASE("solution writer: every double is read back bit for bit") {
 }
 
 TEST_CASE("solution writer: a step policy comes back from the file, and an interrupted write changes nothing") {
-  const Model m = random_model(200, {2, 2}, {1, 3});
+  const Model m = support::random_model(200, {2, 2}, {1, 3}, 7);
   const Solution sol = solved(m, "Rmax=? [ C<=6 ]");
   REQUIRE(sol.step_policy.has_value());
   Scratch scratch;

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "apsolve/generators.hpp"
 #include "apsolve/model.hpp"
 
 namespace support {
@@ -32,6 +33,14 @@ struct TempDir {
     return names;
   }
 };
+
+// apgen's random model with its default successors and discount.
+inline apsolve::Model random_model(std::uint32_t states, std::vector<std::uint32_t> sizes,
+                                   std::vector<std::uint32_t> persistence, std::uint64_t seed) {
+  apsolve::RandomOptions o;
+  o.states = states, o.sizes = std::move(sizes), o.persistence = std::move(persistence), o.seed = seed;
+  return apsolve::make_random(o);
+}
 
 using Row = std::vector<std::pair<std::uint32_t, double>>;
 
