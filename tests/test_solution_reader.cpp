@@ -9,7 +9,6 @@
 #include <string>
 
 #include <doctest/doctest.h>
-#include <unistd.h>
 
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
@@ -24,12 +23,6 @@ using apsolve::InputError;
 using apsolve::Model;
 using apsolve::Solution;
 using nlohmann::json;
-
-struct Scratch {
-  fs::path dir = fs::temp_directory_path() / ("apsolve-solreader-" + std::to_string(::getpid()));
-  Scratch() { fs::create_directories(dir); }
-  ~Scratch() { fs::remove_all(dir); }
-};
 
 Solution solved(const Model& m, const char* property = nullptr) {
   apsolve::Request request;
@@ -79,7 +72,7 @@ std::optional<InputError> tree_error(const json& doc, const Model& m, const std:
 }  // namespace
 
 TEST_CASE("solution reader: the streamed read is the tree's on the shipped models, in every encoding") {
-  Scratch scratch;
+  const support::TempDir scratch("solreader");
   std::vector<fs::path> shipped;
   for (const auto& entry : fs::directory_iterator(fs::path(APSOLVE_SOURCE_DIR) / "models"))
     if (entry.path().extension() == ".json") shipped.push_back(entry.path());
@@ -90,7 +83,7 @@ TEST_CASE("solution reader: the streamed read is the tree's on the shipped model
     cases.push_back(solved(m, "Rmax=? [ C<=5 ]"));  // with a step_policy
     for (const Solution& sol : cases) {
       for (const char* ext : {".json", ".cbor", ".msgpack"}) {
-        const fs::path file = scratch.dir / (path.stem().string() + ext);
+        const fs::path file = scratch.path / (path.stem().string() + ext);
         apsolve::save_solution(sol, m, file);
         const Solution streamed = apsolve::load_solution(file, m);
         const Solution tree = apsolve::solution_from_json(apsolve::read_document(file), file.string(), m);
@@ -136,12 +129,12 @@ TEST_CASE("solution reader: each malformed member is refused with the tree's mes
          d["policy"]["phases"][0]["actions"][0] = json::array();
        }},
   };
-  Scratch scratch;
+  const support::TempDir scratch("solreader");
   for (const auto& [what, edit] : edits) {
     json doc = good;
     edit(doc);
     for (const char* ext : {".json", ".cbor", ".msgpack"}) {
-      const fs::path file = scratch.dir / (std::string("bad") + ext);
+      const fs::path file = scratch.path / (std::string("bad") + ext);
       const auto tree = tree_error(doc, m, file.string());
       const auto streamed = streamed_error(doc, m, file);
       INFO(what, " ", ext);
@@ -157,8 +150,8 @@ TEST_CASE("solution reader: each malformed member is refused with the tree's mes
 TEST_CASE("solution reader: a repeated state and a cut-off file are refused where they are") {
   const Model m = support::random_model(4, {3}, {2}, 5);
   const Solution sol = solved(m);
-  Scratch scratch;
-  const fs::path file = scratch.dir / "sol.json";
+  const support::TempDir scratch("solreader");
+  const fs::path file = scratch.path / "sol.json";
   apsolve::save_solution(sol, m, file);
   std::ifstream in(file, std::ios::binary);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -14,7 +14,6 @@
 
 #include <doctest/doctest.h>
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include "apsolve/errors.hpp"
 #include "apsolve/format.hpp"
@@ -29,12 +28,6 @@ using apsolve::Model;
 using apsolve::Solution;
 using nlohmann::json;
 
-struct Scratch {
-  fs::path dir = fs::temp_directory_path() / ("apsolve-solwriter-" + std::to_string(::getpid()));
-  Scratch() { fs::create_directories(dir); }
-  ~Scratch() { fs::remove_all(dir); }
-};
-
 std::string bytes_of(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream s;
@@ -44,9 +37,9 @@ std::string bytes_of(const fs::path& p) {
 
 // save_solution's file against write_document's of the whole tree, for JSON and CBOR.
 void same_bytes(const Solution& sol, const Model& m, const std::string& what) {
-  Scratch scratch;
+  const support::TempDir scratch("solwriter");
   for (const char* ext : {".json", ".cbor"}) {
-    const fs::path streamed = scratch.dir / (std::string("streamed") + ext), tree = scratch.dir / (std::string("tree") + ext);
+    const fs::path streamed = scratch.path / (std::string("streamed") + ext), tree = scratch.path / (std::string("tree") + ext);
     apsolve::save_solution(sol, m, streamed);
     apsolve::write_document(apsolve::solution_to_json(sol, m), tree);
     const std::string a = bytes_of(streamed), b = bytes_of(tree);
@@ -107,9 +100,9 @@ TEST_CASE("solution writer: every double is read back bit for bit") {
     while (!std::isfinite(v));
   }
   sol.values[0] = -0.0, sol.values[1] = 5e-324, sol.values[2] = std::numeric_limits<double>::max();
-  Scratch scratch;
-  apsolve::save_solution(sol, m, scratch.dir / "bits.json");
-  const Solution back = apsolve::load_solution(scratch.dir / "bits.json", m);
+  const support::TempDir scratch("solwriter");
+  apsolve::save_solution(sol, m, scratch.path / "bits.json");
+  const Solution back = apsolve::load_solution(scratch.path / "bits.json", m);
   REQUIRE(back.values.size() == sol.values.size());
   std::size_t same = 0;
   for (std::size_t s = 0; s < sol.values.size(); ++s)
@@ -121,8 +114,8 @@ TEST_CASE("solution writer: a step policy comes back from the file, and an inter
   const Model m = support::random_model(200, {2, 2}, {1, 3}, 7);
   const Solution sol = solved(m, "Rmax=? [ C<=6 ]");
   REQUIRE(sol.step_policy.has_value());
-  Scratch scratch;
-  const fs::path out = scratch.dir / "sol.json";
+  const support::TempDir scratch("solwriter");
+  const fs::path out = scratch.path / "sol.json";
   apsolve::save_solution(sol, m, out);
   const Solution back = apsolve::load_solution(out, m);
   REQUIRE(back.step_policy.has_value());
@@ -135,11 +128,11 @@ TEST_CASE("solution writer: a step policy comes back from the file, and an inter
   CHECK_THROWS_AS(apsolve::save_solution(solved(m), m, out, {&stop}), apsolve::Interrupted);
   CHECK(bytes_of(out) == before);
   std::size_t files = 0;
-  for ([[maybe_unused]] const auto& e : fs::directory_iterator(scratch.dir)) ++files;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(scratch.path)) ++files;
   CHECK(files == 1);  // no temporary left
   // A step policy that does not fit the model is refused before anything is written.
   Solution broken = sol;
   broken.step_policy->actions[2].pop_back();
-  CHECK_THROWS_AS(apsolve::save_solution(broken, m, scratch.dir / "never.json"), std::invalid_argument);
-  CHECK(!fs::exists(scratch.dir / "never.json"));
+  CHECK_THROWS_AS(apsolve::save_solution(broken, m, scratch.path / "never.json"), std::invalid_argument);
+  CHECK(!fs::exists(scratch.path / "never.json"));
 }
