@@ -34,12 +34,23 @@ apsolve::ToleranceKind rule_of(const std::string& text) {
              : apsolve::ToleranceKind::absolute;
 }
 
-PropertyResult check(const Model& m, const std::string& text) {
+// The sweep cap of every solve here. Where a correct solve converges on this family it needs
+// few sweeps (at most 90 on 5000 models, seed 1: policy iteration certifies the unbounded
+// properties, its sweeps are its policy steps); the others stop at any cap (a long-run average's
+// slow components). 10^5 leaves a thousand times that, and keeps a faulty sweep that never
+// converges (the source mutant properties-sweep-min-as-max) from spinning: at 2 * 10^6 sweeps a
+// solve, proofs-check --models 12 ran past the mutation script's 300 s. The largest count of a
+// converged solve is recorded (maxima), so a solver that comes near the cap shows.
+constexpr std::uint64_t kSweepCap = 100'000;
+
+PropertyResult check(const Model& m, const std::string& text, Tally& tally) {
   apsolve::PropertyOptions o;
   o.limits.tolerance = kTolerance;
   o.limits.tolerance_kind = rule_of(text);
-  o.limits.max_iterations = 2'000'000;
-  return apsolve::check_property(m, text, o);
+  o.limits.max_iterations = kSweepCap;
+  PropertyResult r = apsolve::check_property(m, text, o);
+  if (r.outcome.converged()) tally.record_max("sweeps of a converged solve", static_cast<double>(r.outcome.sweeps));
+  return r;
 }
 
 // An independent bound of the width a double-precision certificate can reach on R[F] (what
@@ -180,11 +191,11 @@ void reference_bounds(const Model& base, std::mt19937_64& rng, const Context&, T
     const std::string d = mx ? "max" : "min";
     auto against = [&](const std::string& what, const std::string& text, const std::vector<double>& reference,
                        bool reward) {
-      contains(what, check(l.m, text), reference, certifiable_width(l.m, l.goal, reference, reward), tally);
+      contains(what, check(l.m, text, tally), reference, certifiable_width(l.m, l.goal, reference, reward), tally);
     };
     auto probability = [&](const std::string& what, const std::string& text, const std::vector<char>& hold) {
       const std::vector<double> reference = ref::reach_probability(l.m, hold, l.goal, mx).values;
-      const PropertyResult r = check(l.m, text);
+      const PropertyResult r = check(l.m, text, tally);
       // The steps' bound costs a reference solve: only where apsolve says precision_limit.
       const bool at_floor = r.outcome.status == apsolve::Status::precision_limit;
       contains(what, r, reference, at_floor && !mx ? certifiable_pmin_width(l.m, hold, l.goal, reference) : 0.0, tally);
@@ -207,7 +218,8 @@ Model as_checked(const Model& base, std::mt19937_64& rng) { return labelled(base
 void bounded_rise(const Model& base, std::mt19937_64& rng, const Context&, Tally& tally) {
   const Labelled l = labelled(base, rng);
   const std::uint32_t S = l.m.num_states();
-  const PropertyResult mx = check(l.m, "Pmax=? [ \"safe\" U \"goal\" ]"), mn = check(l.m, "Pmin=? [ \"safe\" U \"goal\" ]");
+  const PropertyResult mx = check(l.m, "Pmax=? [ \"safe\" U \"goal\" ]", tally),
+                       mn = check(l.m, "Pmin=? [ \"safe\" U \"goal\" ]", tally);
   for (std::uint32_t s = 0; s < S; ++s) {
     const double gap = mn.lower_values[s] - mx.upper_values[s];
     tally.check(gap <= slack(1.0), gap / slack(1.0), [&] {
@@ -218,7 +230,7 @@ void bounded_rise(const Model& base, std::mt19937_64& rng, const Context&, Tally
     const std::string d = unbounded == &mx ? "max" : "min";
     std::vector<double> last(S, 0.0);
     for (std::uint32_t k = 0; k <= 48; k += 1 + static_cast<std::uint32_t>(rng() % 8)) {
-      const PropertyResult b = check(l.m, "P" + d + "=? [ \"safe\" U<=" + std::to_string(k) + " \"goal\" ]");
+      const PropertyResult b = check(l.m, "P" + d + "=? [ \"safe\" U<=" + std::to_string(k) + " \"goal\" ]", tally);
       for (std::uint32_t s = 0; s < S; ++s) {
         const double fall = last[s] - b.values[s], over = b.values[s] - unbounded->upper_values[s];
         tally.check(fall <= slack(1.0) && over <= slack(1.0), std::max(fall, over) / slack(1.0), [&] {
@@ -250,14 +262,14 @@ void coarser_persistence(const Model& base, std::mt19937_64& rng, const Context&
   const auto k = std::to_string(rng() % 10);
   for (const std::string& p : std::vector<std::string>{"Pmax=? [ F \"goal\" ]", "Pmax=? [ \"safe\" U<=" + k + " \"goal\" ]",
                                                       "Rmax=? [ C<=" + k + " ]", "Rmax=? [ LRA ]"}) {
-    const PropertyResult c = check(coarse, p), f = check(l.m, p);
+    const PropertyResult c = check(coarse, p, tally), f = check(l.m, p, tally);
     const double gain = c.lower - f.upper, allowed = slack(f.upper);
     tally.check(gain <= allowed, gain / allowed, [&] {
       return fmt::format("{}: coarser persistence gives at least {:.17g}, the finer at most {:.17g}", p, c.lower, f.upper);
     });
   }
   for (const std::string p : {"Pmin=? [ \"safe\" U \"goal\" ]", "Rmin=? [ F \"goal\" ]"}) {
-    const PropertyResult c = check(coarse, p), f = check(l.m, p);
+    const PropertyResult c = check(coarse, p, tally), f = check(l.m, p, tally);
     if (std::isinf(f.lower) || std::isinf(c.lower)) {
       const bool ok = !std::isinf(f.lower) || std::isinf(c.lower);
       tally.check(ok, ok ? -INFINITY : INFINITY, [&] { return p + ": infinite for the finer persistence only"; });
@@ -293,7 +305,7 @@ void lra_limit(const Model& base, std::mt19937_64&, const Context&, Tally& tally
   double rmin = INFINITY, rmax = -INFINITY;
   for (double r : m.reward) rmin = std::min(rmin, r), rmax = std::max(rmax, r);
   for (bool mx : {true, false}) {
-    const PropertyResult g = check(m, mx ? "Rmax=? [ LRA ]" : "Rmin=? [ LRA ]");
+    const PropertyResult g = check(m, mx ? "Rmax=? [ LRA ]" : "Rmin=? [ LRA ]", tally);
     Model neg = m;  // Rmin: the maximiser of -R
     if (!mx)
       for (double& r : neg.reward) r = -r;

@@ -1,14 +1,16 @@
 // The stopping rule of property solves (docs/algorithms.md, "Stopping rule of property
 // solves"): absolute or relative (Storm's --relative), precision_limit where the rule lies below
 // what a double-precision certificate reaches, the a-priori enclosure where the expected steps
-// exceed what doubles resolve, and policy iteration's margin at values of 1e12. The models are
-// proofs-check's shrunk counterexamples (seed 1, zero-probs twist).
+// exceed what doubles resolve, policy iteration's margin at values of 1e12, and its UMFPACK run
+// where BiCGSTAB breaks down. The models are proofs-check's counterexamples (seed 1, zero-probs
+// twist): shrunk ones by hand, whole ones in tests/precision/.
 #include <cmath>
 #include <limits>
 #include <vector>
 
 #include <doctest/doctest.h>
 
+#include "apsolve/format.hpp"
 #include "apsolve/request.hpp"
 #include "property_reference.hpp"
 #include "property_support.hpp"
@@ -40,6 +42,16 @@ Model exit_case(double r) {
       },
       [r](std::uint32_t s, std::uint32_t a) { return s == 1 ? (a == 1 ? r : 0.6) : 0.5; });
   m.labels = {{"goal", {0}}};
+  return m;
+}
+
+// A model of tests/precision/ and its "goal" label as a state mask.
+Model precision_model(const std::string& name, std::vector<char>& goal) {
+  const Model m = apsolve::load_model(std::string(APSOLVE_SOURCE_DIR) + "/tests/precision/" + name);
+  goal.assign(m.num_states(), 0);
+  for (const apsolve::Label& l : m.labels)
+    if (l.name == "goal")
+      for (std::uint32_t s : l.states) goal[s] = 1;
   return m;
 }
 
@@ -170,4 +182,63 @@ TEST_CASE("property precision: --relative is a property rule, and the solution s
   const apsolve::Answer b = apsolve::solve(exit_case(0.031218185179556546), q);
   CHECK(b.solution.extra["stopping_rule"]["met"] == false);
   CHECK(b.solution.extra["status"] == "tolerance below certifiable precision");
+}
+
+TEST_CASE("property precision: where BiCGSTAB breaks down, policy iteration's UMFPACK run certifies Rmax of 1.1e12") {
+  // Before: BiCGSTAB's values reached 1e148 on the second policy, no certificate, and value
+  // iteration stopped at its cap (2,000,000 sweeps) with [7e5, inf) against 2.3e11.
+  std::vector<char> goal;
+  const Model m = precision_model("random-146-rmax-1e12.json", goal);
+  const std::vector<double> reference = ref::reach_reward(m, goal, true).values;
+  CHECK(reference[4] == doctest::Approx(1.1485842390915798e12).epsilon(1e-12));
+  const PropertyResult r = apsolve::check_property(m, "Rmax=? [ F \"goal\" ]", rule(1e-9, ToleranceKind::relative));
+  // Certified, wider than a relative 1e-9: about the rounding floor u (2 x) 1e12 of 1e12 values
+  // behind 1e-12 exits, 4e9 where the values are 1e12 and 2e11 alike (a state of 1.2: 0.0065).
+  CHECK(r.outcome.status == Status::precision_limit);
+  CHECK(r.outcome.sweeps < 20);
+  for (std::uint32_t s = 0; s < m.num_states(); ++s) {
+    CAPTURE(s);
+    CHECK(r.lower_values[s] <= reference[s] * (1.0 + 1e-12));
+    CHECK(reference[s] * (1.0 - 1e-12) <= r.upper_values[s]);
+    CHECK(r.upper_values[s] - r.lower_values[s] <= 5e-3 * reference[4]);
+  }
+  CHECK(r.upper_values[7] - r.lower_values[7] < 1e-2);
+  CHECK(r.upper_values[4] - r.lower_values[4] > 1e-9 * reference[4]);
+  // Rmin on the same model needs no exit of 1e-12 and converges.
+  const PropertyResult mn = apsolve::check_property(m, "Rmin=? [ F \"goal\" ]", rule(1e-9, ToleranceKind::relative));
+  CHECK(mn.outcome.converged());
+  const std::vector<double> least = ref::reach_reward(m, goal, false).values;
+  for (std::uint32_t s = 0; s < m.num_states(); ++s) {
+    CAPTURE(s);
+    CHECK(mn.lower_values[s] <= least[s] + 1e-12);
+    CHECK(least[s] <= mn.upper_values[s] + 1e-12);
+  }
+}
+
+TEST_CASE("property precision: Rmax of 3e23 and 4e23: the UMFPACK run cycles or finds I - P singular: 0 to inf") {
+  // Before: 2,000,000 sweeps to the cap. Now: the direct run's answers lose every digit (values
+  // beyond 2^48 times the largest reward while its improvement cycles; a singular factorisation),
+  // so the a-priori enclosure with precision_limit, in a few policy steps.
+  for (const char* name : {"random-454-rmax-3e23.json", "random-971-rmax-4e23.json"}) {
+    CAPTURE(name);
+    std::vector<char> goal;
+    const Model m = precision_model(name, goal);
+    const std::vector<double> reference = ref::reach_reward(m, goal, true).values;
+    const PropertyResult r = apsolve::check_property(m, "Rmax=? [ F \"goal\" ]", rule(1e-9, ToleranceKind::relative));
+    CHECK(r.outcome.status == Status::precision_limit);
+    CHECK(r.outcome.sweeps == 0);
+    std::uint32_t huge = 0;
+    for (std::uint32_t s = 0; s < m.num_states(); ++s) {
+      CAPTURE(s);
+      if (goal[s]) {
+        CHECK(r.lower_values[s] == 0.0);
+        CHECK(r.upper_values[s] == 0.0);
+        continue;
+      }
+      huge += reference[s] > 1e23;
+      CHECK(r.lower_values[s] == 0.0);
+      CHECK(r.upper_values[s] == kInf);
+    }
+    CHECK(huge >= 3);
+  }
 }

@@ -6,17 +6,24 @@
 // the residual) are checked by one Gauss-Seidel sweep G of the iteration itself:
 // G(hi) <= hi and G(lo) >= lo make them bounds of the optimum, since G is monotone and its
 // iterates converge to the unique fixed point from any start (end components collapsed,
-// probability-0 sets removed). A check that fails leaves the caller's interval iteration.
+// probability-0 sets removed). Where BiCGSTAB breaks down or stalls (chains of 1e-12 exits make
+// I - P condition 1e12 and more) or its answer does not certify, the same iteration runs again
+// with each policy's system factorised by UMFPACK (SparseLu, the direct evaluation's), its
+// answer checked by the same sweep. A check that fails leaves the caller's interval iteration.
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <memory>
+#include <utility>
 
 #include <omp.h>
 
 #include "apsolve/big_memory.hpp"
+#include "apsolve/errors.hpp"
 #include "detail.hpp"
+#include "solvers/evaluation/linear_system.hpp"
 
 namespace apsolve::property_detail {
 
@@ -132,23 +139,81 @@ struct SerialEigen {
   SerialEigen& operator=(const SerialEigen&) = delete;
 };
 
+// The linear solves of one policy's system M = I - P_pi: BiCGSTAB, or (direct) one UMFPACK LU
+// of M, factorised at the first solve after the policy changed and reused for every right-hand
+// side after (the certificate's w, refinement, the rounding floor). A Krylov solve that breaks
+// down or stalls (not finite, or not converged with a relative residual above 1e-8: a near miss
+// of a 1e-14 target stays usable, as the certificate checks it anyway) asks for the direct run.
+class Solves {
+public:
+  Solves(bool direct, std::uint64_t memory, Eigen::Index max_iterations) : direct_(direct), memory_(memory) {
+    krylov_.setMaxIterations(max_iterations);
+  }
+  bool direct() const { return direct_; }
+  void policy_changed(const Matrix& M) {
+    if (direct_) lu_.reset();
+    else krylov_.compute(M);
+  }
+  // x <- M^-1 b (Krylov: to `tolerance`, from `guess`). False: no usable solution.
+  bool solve(const Matrix& M, const Eigen::VectorXd& b, const Eigen::VectorXd& guess, double tolerance,
+             Eigen::VectorXd& x) {
+    if (!direct_) {
+      krylov_.setTolerance(tolerance);
+      const SerialEigen serial;
+      x = krylov_.solveWithGuess(b, guess);
+      return x.allFinite() && (krylov_.info() == Eigen::Success || krylov_.error() <= 1e-8);
+    }
+    if (!lu_) lu_ = factorise(M);
+    x.resize(b.size());
+    return lu_->solve(x.data(), b.data()) && x.allFinite();
+  }
+
+private:
+  // M's rows sorted and duplicate-free (two entries into one collapsed class), as UMFPACK needs.
+  std::unique_ptr<SparseLu> factorise(const Matrix& M) const {
+    CyclicSystem cs;
+    cs.n = static_cast<std::uint64_t>(M.rows());
+    cs.start.assign(cs.n + 1, 0);
+    cs.index.reserve(static_cast<std::size_t>(M.nonZeros())), cs.val.reserve(static_cast<std::size_t>(M.nonZeros()));
+    std::vector<std::pair<SuiteSparse_long, double>> row;
+    for (Eigen::Index r = 0; r < M.rows(); ++r) {
+      row.clear();
+      for (std::int64_t k = M.outerIndexPtr()[r]; k < M.outerIndexPtr()[r + 1]; ++k)
+        row.emplace_back(SuiteSparse_long(M.innerIndexPtr()[k]), M.valuePtr()[k]);
+      std::sort(row.begin(), row.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      for (std::size_t k = 0; k < row.size(); ++k) {
+        if (k > 0 && row[k].first == row[k - 1].first) cs.val.back() += row[k].second;
+        else cs.index.push_back(row[k].first), cs.val.push_back(row[k].second);
+      }
+      cs.start[r + 1] = SuiteSparse_long(cs.index.size());
+    }
+    return std::make_unique<SparseLu>(cs, memory_, "policy iteration's sparse LU (UMFPACK)");
+  }
+
+  bool direct_;
+  std::uint64_t memory_;
+  Eigen::BiCGSTAB<Matrix> krylov_;
+  std::unique_ptr<SparseLu> lu_;
+};
+
 double row_value(const System& sys, std::uint64_t r, const std::vector<double>& x) {
   double q = sys.constant_lo[r];
   for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j) q += sys.entry_p[j] * x[sys.entry_class[j]];
   return q;
 }
 
-}  // namespace
+enum class Run { certified, retry_direct, failed };
 
-bool policy_iteration(const System& sys, bool maximise, double floor, const Limits& limits, Iteration& it) {
+// One run of policy iteration from the proper policy `pi`, its solves Krylov or direct;
+// `improvements` counts the policy steps of both runs (one cap for both). retry_direct (a Krylov
+// solve that was not usable, or a certificate that failed) comes before anything is written to `it`.
+Run run(const System& sys, bool maximise, double floor, const Limits& limits, std::vector<std::uint64_t> pi,
+        bool direct, std::uint64_t& improvements, Iteration& it) {
   const std::uint32_t C = sys.classes();
-  if (C == 0 || sys.constant_lo != sys.constant_hi) return false;  // LRA's stay rows: interval iteration
-  std::vector<std::uint64_t> pi(C, 0);
-  for (std::uint32_t c = 0; c < C; ++c) pi[c] = sys.class_start[c];
-  if (!attractor_policy(sys, maximise, pi)) return false;
+  const Run unusable = direct ? Run::failed : Run::retry_direct;
   Eigen::VectorXd x = Eigen::VectorXd::Zero(C), b(C), ones = Eigen::VectorXd::Ones(C);
-  Eigen::BiCGSTAB<Matrix> solver;
-  solver.setMaxIterations(std::max<Eigen::Index>(1000, 20 * static_cast<Eigen::Index>(std::sqrt(double(C)))));
+  Solves solver(direct, limits.memory_bytes(),
+                std::max<Eigen::Index>(1000, 20 * static_cast<Eigen::Index>(std::sqrt(double(C)))));
   // The matrix's storage, reserved once for any policy (a class's longest candidate), so no
   // step reallocates it (and faults it in again).
   Matrix M(C, C);
@@ -165,24 +230,40 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
   std::vector<double> xv;
   const int threads = limits.threads ? static_cast<int>(limits.threads) : std::max(1, omp_get_max_threads());
   const std::uint64_t cap = std::min<std::uint64_t>(limits.max_iterations.value_or(1000), 1000);
-  std::uint64_t improvements = 0;
-  for (bool changed = true, tight = false; changed || !tight;) {
-    if (limits.stop && limits.stop->load()) return false;
+  // A direct solve that has lost every digit: a value of the wrong sign (I - P_pi is an
+  // M-matrix, its inverse and the constants are >= 0), or for a maximiser values beyond 2^48
+  // times the largest constant (its values only rise, so the optimum's expected steps to leave
+  // are beyond 2^48 too, or the solve's error is as large as its answer): beyond doubles.
+  double top = 0.0;  // the largest constant of any candidate
+  for (double k : sys.constant_lo) top = std::max(top, k);
+  auto lost = [&](const Eigen::VectorXd& v) {
+    const double most = v.cwiseAbs().maxCoeff();
+    return v.minCoeff() < -1e-3 * most || (maximise && top > 0.0 && most > std::ldexp(top, 48));
+  };
+  // Policies seen by the direct run (hashes): with errors that large its improvement cycles
+  // (2.5, 1.6e12, 2.2e12, 4.9e16, 2.5, ...); on a revisit it stops, to certify what it has.
+  std::vector<std::uint64_t> seen;
+  bool cycling = false;
+  // Direct solves are tight from the start: there is no cheaper inexact one.
+  for (bool changed = true, tight = direct; changed || !tight;) {
+    if (limits.stop && limits.stop->load()) return Run::failed;
     // Inexact while the policy changes (1e-2, tenfold tighter each step, down to 1e-9: the
     // first policies are far from optimal, their values need few digits, and the later ones
     // are solved closely enough that noise cannot flip rows back and forth; fewer BiCGSTAB
     // iterations on the 10^7-entry model); once it is stable, solved once more, tightly.
     // Tight stays tight: its finer margin (below) needs values solved that closely.
     if (!changed) tight = true;
-    solver.setTolerance(tight ? 1e-14 : std::max(1e-9, 1e-2 * std::pow(0.1, static_cast<double>(improvements))));
-    if (improvements++ >= cap) return false;
+    const double tolerance = tight ? 1e-14 : std::max(1e-9, 1e-2 * std::pow(0.1, static_cast<double>(improvements)));
+    if (improvements++ >= cap) return Run::failed;
     for (std::uint32_t c = 0; c < C; ++c) b[c] = sys.class_start[c] == sys.class_start[c + 1] ? 0.0 : sys.constant_lo[pi[c]];
-    if (changed) leaving_matrix(sys, pi, M), solver.compute(M);
-    {
-      const SerialEigen serial;
-      x = solver.solveWithGuess(b, x);
-    }
-    if (!x.allFinite()) return false;  // not proper after all, or BiCGSTAB broke down
+    if (changed) leaving_matrix(sys, pi, M), solver.policy_changed(M);
+    // Krylov: a breakdown, or not proper after all. Direct: every policy here is proper in exact
+    // arithmetic (end components collapsed or removed; PI keeps it proper), so a singular or
+    // non-finite factorisation, as a lost answer, says I - P_pi is singular in doubles.
+    const bool solved = solver.solve(M, b, x, tolerance, x);
+    if (direct && (!solved || lost(x))) return it.undetermined = true, Run::failed;
+    if (!solved) return unusable;
+    if (cycling) break;
     xv.assign(x.data(), x.data() + C);
     changed = false;
     // Each class improves on its own (a Jacobi step over x): the classes split across threads.
@@ -196,11 +277,17 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
     for (std::uint32_t c = 0; c < C; ++c) {
       if (sys.class_start[c] == sys.class_start[c + 1]) continue;
       const double keep = row_value(sys, pi[c], xv), margin = (tight ? 1e-15 : 1e-12) * (1.0 + std::abs(keep));
-      double top = keep;  // the current row stays unless another beats it by the margin
+      double best = keep;  // the current row stays unless another beats it by the margin
       for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1]; ++r) {
         const double q = row_value(sys, r, xv);
-        if (maximise ? q > std::max(top, keep + margin) : q < std::min(top, keep - margin)) pi[c] = r, top = q, changed = true;
+        if (maximise ? q > std::max(best, keep + margin) : q < std::min(best, keep - margin)) pi[c] = r, best = q, changed = true;
       }
+    }
+    if (direct && changed) {
+      std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the choices
+      for (std::uint64_t r : pi) h = (h ^ r) * 1099511628211ull;
+      cycling = std::find(seen.begin(), seen.end(), h) != seen.end();
+      seen.push_back(h);
     }
   }
   // Certificate: w ~ expected steps to leave under pi, d from the residual of x.
@@ -255,19 +342,24 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
     narrow = 2.0 * half <= 0.25 * allowed_width(limits.tolerance_kind, limits.tolerance, xv[c] - half, xv[c] + half);
   }
   if (narrow) certified = certify(w = x / least);
-  if (!certified) {
-    solver.setTolerance(1e-6);
-    const SerialEigen serial;
-    certified = certify(w = solver.solveWithGuess(ones, ones));
-  }
-  if (!certified) return false;  // not certified: iterate instead
+  const bool solved = !certified && solver.solve(M, ones, ones, 1e-6, w);
+  if (!certified) certified = solved && certify(w);
   // Expected steps to leave beyond 2^48 (w estimates them, x / least bounds them where the
   // rewards do: a w solved on such a system is itself noise): one rounding per row, amplified
   // over them, reaches 1/16 of the values, and the double-precision sweep proves nothing (two
   // 1e-12 exits in a row, 1e24 steps, "certified" 2.4e74 for 2e24): undetermined in doubles.
   const double u = std::ldexp(1.0, -52);
   const double steps = std::max(w.maxCoeff(), least > 0.0 ? x.maxCoeff() / least : 0.0);
-  if (u * steps > 1.0 / 16) return it.undetermined = true, false;
+  if (!certified) {
+    // The direct solve's answer fails its check. Where it has lost every digit (`lost`, or a
+    // step count below 1: w >= 1 in exact arithmetic), or its steps are beyond 2^48, the LU's
+    // forward error (about u times the condition of I - P_pi, at most 2 max w) reached the
+    // solution itself: the system is beyond doubles, undetermined as below; else iterate.
+    if (direct && solved && (w.minCoeff() < 0.5 || lost(x) || u * steps > 1.0 / 16))
+      return it.undetermined = true, Run::failed;
+    return unusable;  // not certified: the direct run, or iterate instead
+  }
+  if (u * steps > 1.0 / 16) return it.undetermined = true, Run::failed;
   // Sound but wider than the tolerance (large values, where x from a double solve keeps a
   // residual above rounding): iterative refinement, the residual c + P x - x summed in long
   // double, its correction solved by BiCGSTAB, the bounds checked again (a failed check keeps
@@ -279,13 +371,8 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
     const std::vector<double> lo = it.lo, hi = it.hi;
     const std::vector<std::uint64_t> best = it.best;
     const double before = width();
-    solver.setTolerance(1e-6);
     Eigen::VectorXd u = need / d, wu;
-    {
-      const SerialEigen serial;
-      wu = solver.solveWithGuess(u, u);
-    }
-    if (certify(wu) && width() < before) w = wu;
+    if (solver.solve(M, u, u, 1e-6, wu) && certify(wu) && width() < before) w = wu;
     else it.lo = lo, it.hi = hi, it.best = best;
   }
   for (int round = 0; round < 3 && width() > 0.0; ++round) {
@@ -297,13 +384,8 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
         q += static_cast<long double>(sys.entry_p[j]) * x[sys.entry_class[j]];
       r[c] = static_cast<double>(q - x[c]);
     }
-    solver.setTolerance(1e-10);
     Eigen::VectorXd e;
-    {
-      const SerialEigen serial;
-      e = solver.solveWithGuess(r, Eigen::VectorXd::Zero(C));
-    }
-    if (!e.allFinite()) break;
+    if (!solver.solve(M, r, Eigen::VectorXd::Zero(C), 1e-10, e)) break;
     x += e;
     measure();
     if (!certify(w)) break;
@@ -314,12 +396,7 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
   // (summed in long double, 1 % to spare): then alpha f' <= f, since (I - P)^-1 >= 0 (pi proper).
   if (width() > 0.0) {
     Eigen::VectorXd b = u * size, f;
-    solver.setTolerance(1e-6);
-    {
-      const SerialEigen serial;
-      f = solver.solveWithGuess(b, b);
-    }
-    double alpha = f.allFinite() ? HUGE_VAL : 0.0;
+    double alpha = solver.solve(M, b, b, 1e-6, f) ? HUGE_VAL : 0.0;
     for (std::uint32_t c = 0; c < C && alpha > 0.0; ++c) {
       if (!(f[c] >= 0.0)) alpha = 0.0;
       if (sys.class_start[c] == sys.class_start[c + 1] || alpha == 0.0) continue;
@@ -333,7 +410,29 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
       it.below_floor = allowed_width(limits.tolerance_kind, limits.tolerance, it.lo[c], it.hi[c]) < alpha * f[c];
   }
   it.sweeps += improvements + 1;
-  return true;
+  return Run::certified;
+}
+
+}  // namespace
+
+bool policy_iteration(const System& sys, bool maximise, double floor, const Limits& limits, Iteration& it) {
+  const std::uint32_t C = sys.classes();
+  if (C == 0 || sys.constant_lo != sys.constant_hi) return false;  // LRA's stay rows: interval iteration
+  std::vector<std::uint64_t> pi(C, 0);
+  for (std::uint32_t c = 0; c < C; ++c) pi[c] = sys.class_start[c];
+  if (!attractor_policy(sys, maximise, pi)) return false;
+  std::uint64_t improvements = 0;
+  Run r = run(sys, maximise, floor, limits, pi, false, improvements, it);
+  if (r != Run::retry_direct) return r == Run::certified;
+  // Direct where UMFPACK can: a factorisation over the memory limit or about a minute of work
+  // (SparseLu's ResourceError, thrown at the first solve, before any certificate) leaves the
+  // caller's interval iteration, as before.
+  try {
+    r = run(sys, maximise, floor, limits, std::move(pi), true, improvements, it);
+  } catch (const ResourceError&) {
+    return false;
+  }
+  return r == Run::certified;
 }
 
 }  // namespace apsolve::property_detail

@@ -6,6 +6,7 @@
 #include <SuiteSparse_config.h>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,9 +27,26 @@ struct CyclicSystem {
 // rank's) or their phase tables disagree with their layout. pi must have passed layout().check.
 CyclicSystem assemble_cyclic_system(const PhaseOperators& ops, const PeriodicPolicy& pi);
 
-// x <- A^-1 rhs for sys's n x n matrix (CSR rows sorted, duplicate-free; consumed) by one
-// UMFPACK LU. ResourceError naming `what` (plus `advice` for the operation count) when the
-// predicted factorisation exceeds memory_limit or about a minute of work. False: singular.
+// One UMFPACK LU of sys's n x n matrix (CSR rows sorted, duplicate-free; consumed; sys.rhs is
+// not read), for as many right-hand sides as wanted. ResourceError naming `what` (plus `advice`
+// for the operation count) when the predicted factorisation exceeds memory_limit or about a
+// minute of work.
+class SparseLu {
+public:
+  SparseLu(CyclicSystem& sys, std::uint64_t memory_limit, const std::string& what, const std::string& advice = "");
+  ~SparseLu();
+  SparseLu(const SparseLu&) = delete;
+  SparseLu& operator=(const SparseLu&) = delete;
+  // x <- A^-1 b (UMFPACK's iterative refinement included). False: A is singular (x untouched
+  // or not a solution).
+  bool solve(double* x, const double* b);
+
+private:
+  struct Factors;
+  std::unique_ptr<Factors> f_;
+};
+
+// x <- A^-1 rhs by one SparseLu. False: singular.
 bool solve_sparse_lu(CyclicSystem& sys, double* x, std::uint64_t memory_limit, const std::string& what,
                      const std::string& advice = "");
 
