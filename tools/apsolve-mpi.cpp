@@ -106,12 +106,6 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
     if (rank == 0) fmt::print(stderr, "error: {}\n", e.what());
     return kExitBadInput;
   }
-  if (prop) {
-    if (auto why = mpi::undistributed(*prop)) {  // refused, not ignored
-      if (rank == 0) fmt::print(stderr, "apsolve-mpi: error: {}\n", *why);
-      return kExitBadInput;
-    }
-  }
   SolveOptions opts = solve_options(request);
   const std::uint64_t limit = opts.limits.memory_bytes();
 

@@ -4,7 +4,9 @@
 // step's values through the phase tables' VecScatter, one exchange per step. Pmin and Pmax of
 // F and U, Rmin and Rmax of F: the probability-0/1 sets as distributed fixpoints, for Pmax (and
 // Rmin's zero-reward ones) the end components of the undecided part (gathered, components.cpp),
-// then the library's interval iteration with a halo. Rank 0 gathers the values and the policy and sums the result as check_property does.
+// then the library's interval iteration with a halo. LRA: the end components of the whole
+// product's graph (gathered on rank 0), their gains by distributed relative value iteration,
+// then the same interval iteration with a stay row per component. Rank 0 gathers the values and the policy and sums the result as check_property does.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -135,19 +137,6 @@ private:
   const std::atomic<bool>* stop_;
 };
 
-}  // namespace
-
-std::optional<std::string> undistributed(const Property& prop) {
-  if (prop.path != PathOperator::long_run) return std::nullopt;
-  return fmt::format("the long-run average (LRA, S) is not distributed: it needs the gains of the product's end "
-                     "components, which apsolve-mpi does not compute; the step-bounded properties (F<=k, U<=k, "
-                     "C<=k), Pmin and Pmax of F and U and Rmin and Rmax of F are. Run apsolve MODEL --property "
-                     "'{}' (docs/mpi.md)",
-                     prop.text);
-}
-
-namespace {
-
 // The distributed difference of the library's interval iteration (property_detail::iterate):
 // classes are numbered phase by phase, L-1 .. 0, so that before the segment of phase t the
 // values of phase t + 1's ghost nodes (the inputs) come from their owners through the phase
@@ -224,10 +213,13 @@ struct Enclosure {
 // 0 with a ReachHalo (an a-priori upper bound hi0 where hi0_sound). The policy (beside the rows
 // already in e.choice): the classes' best candidates, and inside a component a walk to the exit
 // with the best lower value over all ranks.
+// LRA (`gains`): every node unknown, each component with its "stay" row of the gains' bracket
+// (on every rank: a shared class's merge is a max or min, so a repeated row changes nothing),
+// from [lo0, hi0]; a component whose best candidate is the stay row stays on gains->stay_choice.
 void solve_unknown(const DistributedOperators& ops, const Product& p, const Mask& unknown,
                    const std::vector<double>& fixed, const Mask& row_ok, bool with_reward,
-                   const GatheredComponents& ec, bool maximise, double hi0, bool hi0_sound, const Limits& limits,
-                   Enclosure& e) {
+                   const GatheredComponents& ec, bool maximise, double lo0, double hi0, bool hi0_sound,
+                   const Limits& limits, Enclosure& e, const Gains* gains = nullptr) {
   const std::uint64_t N = p.nodes();
   std::vector<std::uint32_t> cls(N, kNone);
   std::vector<std::uint32_t> segments;
@@ -246,11 +238,16 @@ void solve_unknown(const DistributedOperators& ops, const Product& p, const Mask
     if (component(v) != kNone) cls[v] = own + component(v);
     else if (p.ghost(v)) cls[v] = C + inputs++;
   }
-  System sys = make_system(p, cls, C, fixed, row_ok, with_reward, limits.threads);
+  std::vector<double> stay_lo, stay_hi;
+  if (gains) {
+    stay_lo.assign(C, std::nan("")), stay_hi.assign(C, std::nan(""));
+    for (std::uint32_t m = 0; m < ec.count; ++m) stay_lo[own + m] = gains->lo[m], stay_hi[own + m] = gains->hi[m];
+  }
+  System sys = make_system(p, cls, C, fixed, row_ok, with_reward, limits.threads, stay_lo, stay_hi);
   sys.inputs = inputs, sys.shared = ec.count;
   ReachHalo halo(ops, p, sys, limits.stop);
   halo.segments = std::move(segments);
-  const Iteration it = iterate(sys, maximise, 0.0, hi0, hi0_sound, limits, &halo);
+  const Iteration it = iterate(sys, maximise, lo0, hi0, hi0_sound, limits, &halo);
   if (it.status == Status::interrupted) throw Interrupted();
   e.status = it.status, e.sweeps = it.sweeps;
   e.lo.assign(N, 0.0), e.hi.assign(N, 0.0);
@@ -258,7 +255,10 @@ void solve_unknown(const DistributedOperators& ops, const Product& p, const Mask
     if (p.ghost(v)) continue;
     const std::uint32_t c = cls[v];
     e.lo[v] = c == kNone ? fixed[v] : it.lo[c], e.hi[v] = c == kNone ? fixed[v] : it.hi[c];
-    if (c != kNone && c < own && sys.class_start[c] < sys.class_start[c + 1]) e.choice[v] = sys.source_row[it.best[c]];
+    if (c == kNone || c >= own || sys.class_start[c] == sys.class_start[c + 1]) continue;
+    // Not a row of v where the iteration stopped before its first sweep (LRA: all gains within
+    // the tolerance already); check.cpp's `take` skips it likewise.
+    if (const std::uint64_t r = sys.source_row[it.best[c]]; r != kNoRow && p.row_node[r] == v) e.choice[v] = r;
   }
   if (ec.count == 0) return;
   // Each component's exit: its best candidate by the lower values over all ranks (the lowest
@@ -281,7 +281,10 @@ void solve_unknown(const DistributedOperators& ops, const Product& p, const Mask
   MPI_Allreduce(MPI_IN_PLACE, exit.data(), static_cast<int>(ec.count), MPI_UINT64_T, MPI_MIN, ops.comm());
   for (std::uint32_t m = 0; m < ec.count; ++m)
     if (arg[m] != kNoRow && exit[m] == gid[p.row_node[arg[m]]]) e.choice[p.row_node[arg[m]]] = arg[m];
-  walk_in_components(ec, exit, e.choice);
+  walk_in_components(ops, ec, exit, e.choice);
+  if (!gains) return;
+  for (std::uint64_t v = 0; v < N; ++v)  // no exit anywhere: the stay row was best
+    if (!p.ghost(v) && component(v) != kNone && exit[component(v)] == UINT64_MAX) e.choice[v] = gains->stay_choice[v];
 }
 
 // P[hold U goal] as check.cpp's `reach` poses it: the probability-0/1 sets (distributed
@@ -322,7 +325,7 @@ Enclosure unbounded_reach(const DistributedOperators& ops, const Product& p, con
     const std::uint64_t held = product_bytes(ops.slice().local, ops.slice().columns());
     ec = gather_end_components(ops, p, unknown, held, limits.memory_bytes());
   }
-  solve_unknown(ops, p, unknown, fixed, {}, false, ec, maximise, 1.0, true, limits, e);
+  solve_unknown(ops, p, unknown, fixed, {}, false, ec, maximise, 0.0, 1.0, true, limits, e);
   return e;
 }
 
@@ -374,7 +377,62 @@ Enclosure reach_reward(const DistributedOperators& ops, const Product& p, const 
   }
   std::vector<double> fixed(N);
   for (std::uint64_t v = 0; v < N; ++v) fixed[v] = finite[v] ? 0.0 : HUGE_VAL;
-  solve_unknown(ops, p, unknown, fixed, row_ok, true, ec, maximise, 0.0, false, limits, e);
+  solve_unknown(ops, p, unknown, fixed, row_ok, true, ec, maximise, 0.0, 0.0, false, limits, e);
+  return e;
+}
+
+// component_gains' distributed difference: h's ghost nodes through the phase tables' exchange
+// (every phase), the brackets and reference values by three reductions per sweep, the stop
+// flag OR-reduced.
+class GainExchange final : public GainHalo {
+public:
+  GainExchange(const DistributedOperators& ops, const Product& p, const std::atomic<bool>* stop)
+      : ops_(ops), p_(p), stop_(stop) {}
+  void refresh(std::vector<double>& h) const override {
+    for (std::uint32_t t = 0; t < p_.period; ++t) ops_.exchange(t, block(p_, h, t));
+  }
+  void agree(std::vector<double>& lo, std::vector<double>& hi, std::vector<double>& at_ref) const override {
+    const int n = static_cast<int>(lo.size());
+    MPI_Allreduce(MPI_IN_PLACE, lo.data(), n, MPI_DOUBLE, MPI_MIN, ops_.comm());
+    MPI_Allreduce(MPI_IN_PLACE, hi.data(), n, MPI_DOUBLE, MPI_MAX, ops_.comm());
+    MPI_Allreduce(MPI_IN_PLACE, at_ref.data(), n, MPI_DOUBLE, MPI_SUM, ops_.comm());  // one nonzero term
+  }
+  bool stopped() const override { return ops_.any(stop_ && stop_->load()); }
+
+private:
+  const DistributedOperators& ops_;
+  const Product& p_;
+  const std::atomic<bool>* stop_;
+};
+
+// R[LRA] as check.cpp's `long_run` poses it: the maximal end components of the whole product
+// (its graph gathered on rank 0, over the memory limit: exit 2), each component's gain by the
+// library's relative value iteration with a GainExchange (distributed: a component may be the
+// whole product), then solve_unknown on every node with a stay row per component.
+Enclosure long_run(const DistributedOperators& ops, const Product& p, bool maximise, const Limits& limits) {
+  const std::uint64_t N = p.nodes();
+  const std::uint64_t held = product_bytes(ops.slice().local, ops.slice().columns());
+  const GatheredComponents ec =
+      gather_end_components(ops, p, Mask(N, 1), held, limits.memory_bytes(), {}, GatherAt::root);
+  // Each component's reference node: its lowest global node, the serial first member.
+  const std::vector<std::uint64_t> gid = global_nodes(ops, p);
+  std::vector<std::uint64_t> lowest(ec.count, UINT64_MAX), ref(ec.count, kNoRow);
+  for (std::uint64_t v = 0; v < N; ++v)
+    if (!p.ghost(v) && ec.of_node[v] != kNone) lowest[ec.of_node[v]] = std::min(lowest[ec.of_node[v]], gid[v]);
+  MPI_Allreduce(MPI_IN_PLACE, lowest.data(), static_cast<int>(ec.count), MPI_UINT64_T, MPI_MIN, ops.comm());
+  for (std::uint64_t v = 0; v < N; ++v)
+    if (!p.ghost(v) && ec.of_node[v] != kNone && gid[v] == lowest[ec.of_node[v]]) ref[ec.of_node[v]] = v;
+  const GainExchange exchange(ops, p, limits.stop);
+  const Gains gains = component_gains(p, ec.of_node, ec.count, ref, maximise, limits, &exchange);
+  if (gains.status == Status::interrupted) throw Interrupted();
+  double lo0 = HUGE_VAL, hi0 = -HUGE_VAL;
+  for (std::uint32_t m = 0; m < ec.count; ++m) lo0 = std::min(lo0, gains.lo[m]), hi0 = std::max(hi0, gains.hi[m]);
+  Enclosure e;
+  e.choice.assign(N, kNoRow);
+  solve_unknown(ops, p, Mask(N, 1), std::vector<double>(N, 0.0), {}, false, ec, maximise, lo0, hi0, true, limits, e,
+                &gains);
+  if (gains.status != Status::converged) e.status = gains.status;
+  e.sweeps += gains.sweeps;
   return e;
 }
 
@@ -403,7 +461,6 @@ void gather_result(const DistributedOperators& ops, const Product& p, const std:
 
 PropertyResult check_property(const DistributedOperators& ops, const Property& prop, const PropertyOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (auto why = undistributed(prop)) throw std::invalid_argument(*why);
   const Model& local = ops.slice().local;
   const Limits& limits = options.limits;
   if (!options.horizon.is_default())
@@ -427,7 +484,8 @@ PropertyResult check_property(const DistributedOperators& ops, const Property& p
   if (!prop.bounded()) {
     // A chain's P=? takes the min route, its R=? the max route (as apsolve): min and max agree,
     // and neither needs end components.
-    const Enclosure e = prop.measure == Measure::reward
+    const Enclosure e = prop.path == PathOperator::long_run ? long_run(ops, p, prop.direction != Direction::min, limits)
+                        : prop.measure == Measure::reward
                             ? reach_reward(ops, p, goal, prop.direction != Direction::min, limits)
                             : unbounded_reach(ops, p, goal, hold, prop.direction == Direction::max, limits);
     gather_result(ops, p, e.lo, e.hi, policy_of(local, p, e.choice), e.status, e.sweeps, limits, res);

@@ -46,6 +46,80 @@ void property_detail::walk_to_exits(const Product& p, const std::vector<std::uin
   }
 }
 
+// Relative value iteration on each component (made aperiodic by tau = 1/2; the gain bracketed
+// by min/max of T h - h over the component's nodes, h normalised at its reference node), all
+// components in one Jacobi sweep each until each meets the stopping rule: they are independent,
+// so each takes the iterations it would take alone. A halo (src/mpi) refreshes the ghost nodes'
+// h and agrees on the brackets and the reference values.
+Gains property_detail::component_gains(const Product& p, const std::vector<std::uint32_t>& ec, std::uint32_t M,
+                                       const std::vector<std::uint64_t>& ref, bool maximise, const Limits& limits,
+                                       const GainHalo* halo) {
+  const std::uint64_t N = p.nodes();
+  const auto& gs = p.M.group_start();
+  const auto& rs = p.M.row_start();
+  const auto& col = p.M.column();
+  const auto& val = p.M.value();
+  std::vector<std::uint64_t> member_start(M + 1, 0), members;
+  for (std::uint64_t v = 0; v < N; ++v)
+    if (!p.ghost(v) && ec[v] != kNone) ++member_start[ec[v] + 1];
+  for (std::uint32_t m = 0; m < M; ++m) member_start[m + 1] += member_start[m];
+  members.resize(member_start[M]);
+  std::vector<std::uint64_t> fill(member_start.begin(), member_start.end() - 1);
+  for (std::uint64_t v = 0; v < N; ++v)
+    if (!p.ghost(v) && ec[v] != kNone) members[fill[ec[v]]++] = v;
+  Gains g;
+  g.lo.assign(M, 0.0), g.hi.assign(M, 0.0);
+  g.stay_choice.assign(N, kNoRow);
+  std::vector<double> h(N, 0.0), hn(N, 0.0), lo, hi, at_ref;
+  std::vector<std::uint32_t> active(M);
+  for (std::uint32_t m = 0; m < M; ++m) active[m] = m;
+  const double tau = 0.5, inf = HUGE_VAL;
+  const std::uint64_t cap = limits.max_iterations.value_or(10'000'000);
+  const auto start = std::chrono::steady_clock::now();
+  for (std::uint64_t it = 0; !active.empty(); ++it) {
+    if (halo ? halo->stopped() : limits.stop && limits.stop->load()) { g.status = Status::interrupted; break; }
+    if (it >= cap) { g.status = Status::iteration_limit; break; }
+    if (halo) halo->refresh(h);
+    const std::size_t n = active.size();
+    lo.assign(n, inf), hi.assign(n, -inf), at_ref.assign(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t m = active[i];
+      for (std::uint64_t k = member_start[m]; k < member_start[m + 1]; ++k) {
+        const std::uint64_t v = members[k];
+        double opt = maximise ? -inf : inf;
+        for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
+          bool stays = true;
+          double q = p.reward[r] + (1 - tau) * h[v];
+          for (std::uint64_t j = rs[r]; j < rs[r + 1] && stays; ++j)
+            stays = ec[col[j]] == m, q += tau * val[j] * h[col[j]];
+          if (!stays) continue;
+          if (maximise ? q > opt : q < opt) opt = q, g.stay_choice[v] = r;
+        }
+        hn[v] = opt;
+        lo[i] = std::min(lo[i], opt - h[v]), hi[i] = std::max(hi[i], opt - h[v]);
+      }
+      if (ref[m] != kNoRow) at_ref[i] = hn[ref[m]];  // elsewhere: another rank's
+    }
+    if (halo) halo->agree(lo, hi, at_ref);
+    g.sweeps += n;
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t m = active[i];
+      for (std::uint64_t k = member_start[m]; k < member_start[m + 1]; ++k) h[members[k]] = hn[members[k]] - at_ref[i];
+      g.lo[m] = lo[i], g.hi[m] = hi[i];
+      if (!(hi[i] - lo[i] <= 0.5 * allowed_width(limits.tolerance_kind, limits.tolerance, lo[i], hi[i])))
+        active[kept++] = m;
+    }
+    active.resize(kept);
+    report_sweep(limits, "relative value iteration", g.sweeps, start, [&] {
+      double w = 0.0;
+      for (std::uint32_t m = 0; m < M; ++m) w = std::max(w, g.hi[m] - g.lo[m]);
+      return w;
+    });
+  }
+  return g;
+}
+
 namespace {
 
 constexpr double kInf = HUGE_VAL;
@@ -195,67 +269,30 @@ NodeValues reach_reward(const Product& p, const Mask& goal, bool maximise, const
   return nv;
 }
 
-// R[LRA]: the best gain of each maximal end component (relative value iteration on it, made
-// aperiodic by tau = 1/2, bracketed by min/max of T h - h), then the best reachability-weighted
-// gain on the quotient where each component may "stay" for its gain.
+// R[LRA]: the best gain of each maximal end component (component_gains), then the best
+// reachability-weighted gain on the quotient where each component may "stay" for its gain.
 NodeValues long_run(const Product& p, bool maximise, const Limits& limits) {
   const std::uint64_t N = p.nodes();
-  const auto& gs = p.M.group_start();
-  const auto& rs = p.M.row_start();
-  const auto& col = p.M.column();
-  const auto& val = p.M.value();
   NodeValues nv = fixed_values(p);
   std::uint32_t M = 0;
   const std::vector<std::uint32_t> ec = end_components(p, Mask(N, 1), {}, M);
-  std::vector<std::vector<std::uint64_t>> members(M);
-  for (std::uint64_t v = 0; v < N; ++v)
-    if (ec[v] != kNone) members[ec[v]].push_back(v);
-  std::vector<double> glo(M), ghi(M), h(N, 0.0), hn(N, 0.0);
-  std::vector<std::uint64_t> stay_choice(N, kNoRow);
-  const double tau = 0.5;
-  const std::uint64_t cap = limits.max_iterations.value_or(10'000'000);
-  Status status = Status::converged;
-  std::uint64_t sweeps = 0;
-  const auto start = std::chrono::steady_clock::now();
-  for (std::uint32_t m = 0; m < M; ++m) {
-    for (std::uint64_t it = 0;; ++it) {
-      if (limits.stop && limits.stop->load()) { status = Status::interrupted; break; }
-      if (it >= cap) { status = Status::iteration_limit; break; }
-      ++sweeps;
-      double lo = kInf, hi = -kInf;
-      for (std::uint64_t v : members[m]) {
-        double opt = maximise ? -kInf : kInf;
-        for (std::uint64_t r = gs[v]; r < gs[v + 1]; ++r) {
-          bool stays = true;
-          double q = p.reward[r] + (1 - tau) * h[v];
-          for (std::uint64_t j = rs[r]; j < rs[r + 1] && stays; ++j)
-            stays = ec[col[j]] == m, q += tau * val[j] * h[col[j]];
-          if (!stays) continue;
-          if (maximise ? q > opt : q < opt) opt = q, stay_choice[v] = r;
-        }
-        hn[v] = opt;
-        lo = std::min(lo, opt - h[v]), hi = std::max(hi, opt - h[v]);
-      }
-      glo[m] = lo, ghi[m] = hi;
-      const double ref = hn[members[m][0]];
-      for (std::uint64_t v : members[m]) h[v] = hn[v] - ref;
-      report_sweep(limits, "relative value iteration", sweeps, start, [&] { return hi - lo; });
-      if (hi - lo <= 0.5 * allowed_width(limits.tolerance_kind, limits.tolerance, lo, hi)) break;
-    }
-  }
+  std::vector<std::uint64_t> ref(M, kNoRow);  // each component's first node
+  for (std::uint64_t v = N; v-- > 0;)
+    if (ec[v] != kNone) ref[ec[v]] = v;
+  const Gains g = component_gains(p, ec, M, ref, maximise, limits);
   std::vector<std::uint32_t> cls;
   const std::uint32_t C = classes_of(Mask(N, 1), ec, M, cls);
   std::vector<double> slo(C, std::nan("")), shi(C, std::nan(""));
   double lo0 = kInf, hi0 = -kInf;
   for (std::uint32_t m = 0; m < M; ++m) {
-    slo[m] = glo[m], shi[m] = ghi[m];
-    lo0 = std::min(lo0, glo[m]), hi0 = std::max(hi0, ghi[m]);
+    slo[m] = g.lo[m], shi[m] = g.hi[m];
+    lo0 = std::min(lo0, g.lo[m]), hi0 = std::max(hi0, g.hi[m]);
   }
   const System sys = make_system(p, cls, C, std::vector<double>(N, 0.0), {}, false, limits.threads, slo, shi);
   Iteration it = iterate(sys, maximise, lo0, hi0, true, limits);
-  take(p, sys, it, nv, &stay_choice);
-  if (status != Status::converged) nv.status = status;
-  nv.sweeps += sweeps;
+  take(p, sys, it, nv, &g.stay_choice);
+  if (g.status != Status::converged) nv.status = g.status;
+  nv.sweeps += g.sweeps;
   return nv;
 }
 

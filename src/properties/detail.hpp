@@ -123,6 +123,29 @@ Mask prob1_exists(const Product& p, const Mask& target, const Mask& allowed,
 std::vector<std::uint32_t> end_components(const Product& p, const Mask& inside, const Mask& row_ok,
                                           std::uint32_t& count);
 
+// R[LRA]'s gains: relative value iteration on each maximal end component m of `ec` (M of them,
+// check.cpp), over the rows that stay in it; ref[m] its reference node (h = 0 there; kNoRow:
+// on another rank). Per component the bracket [lo, hi] of its optimal gain, per node the row
+// the last sweep chose (stay_choice), the status and the sweeps summed over the components.
+// The distributed difference (src/mpi): refresh fills the ghost nodes' h (every phase) before a
+// sweep; agree takes, over the ranks, the min of lo, the max of hi and the sum of at_ref (the
+// reference node's owner has its value, every other rank 0), per active component.
+struct GainHalo {
+  virtual ~GainHalo() = default;
+  virtual void refresh(std::vector<double>& h) const = 0;
+  virtual void agree(std::vector<double>& lo, std::vector<double>& hi, std::vector<double>& at_ref) const = 0;
+  virtual bool stopped() const = 0;
+};
+struct Gains {
+  std::vector<double> lo, hi;
+  std::vector<std::uint64_t> stay_choice;
+  Status status = Status::converged;
+  std::uint64_t sweeps = 0;
+};
+Gains component_gains(const Product& p, const std::vector<std::uint32_t>& ec, std::uint32_t M,
+                      const std::vector<std::uint64_t>& ref, bool maximise, const Limits& limits,
+                      const GainHalo* halo = nullptr);
+
 // The chain that one row per node induces (`choice`; kNoRow: the node's first row), bias.cpp:
 // its recurrent classes (the end components of those rows) and, when there is exactly one, its
 // gain g and relative values h, h + g = r + P h with h[ref] = 0, by one sparse LU solve

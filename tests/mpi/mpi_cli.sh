@@ -145,9 +145,6 @@ done
 check "missing model" 2 mpi 2 "$tmp/nope.json"
 check "unknown option" 2 mpi 2 "$src/models/figure1.json" --no-such-option
 check "direct refused" 2 mpi 2 "$src/models/figure1.json" --evaluation direct
-check "property refused" 2 mpi 2 "$src/models/figure1.json" --property 'Rmax=? [ LRA ]' -o "$tmp/never.json"
-contains "property refusal says why" "$tmp/err" "the long-run average (LRA, S) is not distributed"
-[ ! -e "$tmp/never.json" ] && ok || bad "output written for a refused property"
 check "memory limit per rank" 2 mpi 2 "$tmp/random.json" --memory-limit 4K -o "$tmp/never.json"
 [ ! -e "$tmp/never.json" ] && ok || bad "output written over the memory limit"
 # A .fab range is checked against the limit before it is read (the names fit in 40 KiB).

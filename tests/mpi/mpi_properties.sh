@@ -6,8 +6,10 @@
 # same step rules and policy; Pmin and Pmax of F and U there and on a model whose end components
 # span the ranks, and Rmin and Rmax of F there and on a model with zero-reward end components
 # across the ranks and infinite values: enclosures that overlap and meet the tolerance, "inf"
-# where apsolve has it; the written solutions accepted by apsolve simulate; LRA and S refused
-# with exit 2 naming what is not distributed, bad input exit 2, nothing written.
+# where apsolve has it; Rmax and Rmin of LRA and S on multichain models (with and without
+# persistence, masked, JSON and .fab) and a chain's R=? [ S ]: enclosures that overlap and meet
+# the tolerance; the written solutions accepted by apsolve simulate; the graph gathered for
+# LRA over the memory limit and bad input exit 2, nothing written.
 set -u
 bin="$1"; src="$2"; mpirun="$3"
 . "$(dirname "${BASH_SOURCE[0]}")/../lib.sh"
@@ -159,6 +161,34 @@ done
 for p in 'Rmin=? [ F "goal" ]' 'Rmax=? [ F "goal" ]'; do run_case "$tmp/rand1.json" "$p"; done
 run_case "$tmp/walk.fab" 'R=? [ F "goal" ]'
 
+# R[LRA] and R[S]: multichain models (deterministic random ones: many cycles with different
+# gains; the rings with absorbing goal and trap), with and without persistence, masked, JSON
+# and .fab, every spec of ranks and order; a chain's R=? [ S ].
+# grings: zrings with gains: the goal earns 2 a step, the trap 1, the ring walk 0 (an end
+# component across the ranks), so the states' optimal gains differ (multichain).
+/usr/bin/python3 - "$tmp/zrings.json" "$tmp/grings.json" <<'PY' || bad "grings"
+import json, sys
+doc = json.load(open(sys.argv[1]))
+for rule in doc["transitions"]:
+    if int(rule["state"]) <= 1: rule["reward"] = 2.0 - int(rule["state"])
+json.dump(doc, open(sys.argv[2], "w"))
+PY
+"$bin/apgen" -q -o "$tmp/d2.json" random --states 90 --sizes 2,3 --persistence 1,2 --successors 1 --seed 4 || bad "apgen d2"
+"$bin/apgen" -q -o "$tmp/d1.json" random --states 80 --sizes 2,2 --successors 1 --seed 8 || bad "apgen d1"
+"$bin/apsolve" convert "$tmp/d2.json" "$tmp/d2.fab" >/dev/null || bad "convert d2"
+for model in "$f1" "$tmp/d2.json" "$tmp/d2.fab" "$tmp/d1.json" "$tmp/rand6.fab" "$tmp/masked.json" "$tmp/masked.fab" \
+             "$tmp/rings.json" "$tmp/grings.json"; do
+  for p in 'Rmax=? [ LRA ]' 'Rmin=? [ S ]' 'Rmax=? [ S ]' 'Rmin=? [ LRA ]' 'Rmax=? [ LRA ]'; do run_case "$model" "$p"; done
+done
+run_case "$tmp/walk.fab" 'R=? [ S ]'
+# The multichain gains differ from state to state.
+check "grings LRA on 3 ranks" 0 mpi 3 "$tmp/grings.json" -q --property 'Rmin=? [ LRA ]' -o "$tmp/glra.json"
+/usr/bin/python3 - "$tmp/glra.json" <<'PY' && ok || bad "grings: a single gain, not multichain"
+import json, sys
+v = [float(x) for x in json.load(open(sys.argv[1]))["values"].values()]
+sys.exit(0 if max(v) - min(v) > 1e-2 else 1)
+PY
+
 # Figure 1 under persistence (2, 3): the goal is certain by step 6, not by step 5 (README).
 check "figure1 F<=6 on 3 ranks" 0 mpi 3 "$f1" --property 'Pmax=? [ F<=6 "goal" ]' -o "$tmp/f1.json"
 contains "figure1 F<=6 result" "$tmp/out" "^result      1   certified enclosure \[1, 1\]"
@@ -167,11 +197,13 @@ contains "figure1 F<=6 product" "$tmp/out" "product: 60 nodes, 96 rows"
 # The written solution is a property solution that apsolve simulates (its step rules).
 check "simulate the distributed solution" 0 "$bin/apsolve" simulate "$f1" "$tmp/f1.json" --episodes 2000 --seed 1
 contains "simulation agrees" "$tmp/out" "exact value inside the 95% interval"
-# simulated NAME N SOURCE SOLVED PROPERTY SEED: apsolve-mpi -n N on SOLVED (the model, or its
-# .fab) writes $tmp/sol.json, which apsolve simulate of SOURCE finds in its 95% interval.
+# simulated NAME N SOURCE SOLVED PROPERTY SEED [EPISODES HORIZON]: apsolve-mpi -n N on SOLVED
+# (the model, or its .fab) writes $tmp/sol.json, which apsolve simulate of SOURCE finds in its
+# 95% interval.
 simulated() {
   check "$1 on $2 ranks" 0 mpi "$2" "$4" -q --property "$5" -o "$tmp/sol.json"
-  check "simulate $1" 0 "$bin/apsolve" simulate "$3" "$tmp/sol.json" --episodes 4000 --seed "$6"
+  check "simulate $1" 0 "$bin/apsolve" simulate "$3" "$tmp/sol.json" --episodes "${7:-4000}" --seed "$6" \
+    ${8:+--horizon "$8"}
   contains "$1: simulation agrees" "$tmp/out" "exact value inside the 95% interval"
 }
 simulated "masked C<=6" 2 "$tmp/masked.json" "$tmp/masked.fab" 'Rmax=? [ C<=6 ]' 2
@@ -182,6 +214,11 @@ simulated "rings Pmax F" 3 "$tmp/rings.json" "$tmp/rings.json" 'Pmax=? [ F "goal
 # Rmin with zero-reward end components across 3 ranks: the written policy leaves each ring.
 simulated "zrings Rmin F" 3 "$tmp/zrings.json" "$tmp/zrings.json" 'Rmin=? [ F "goal" | "safe" ]' 5
 simulated "masked Rmin F" 2 "$tmp/masked.json" "$tmp/masked.fab" 'Rmin=? [ F "goal" ]' 6
+# R[LRA]: the written policies (phase 0 at step 0, periodic) simulated over 20,000 steps (an
+# H-step average is off the gain by about span(h) / H; the rings' optimal policies take
+# thousands of steps to be absorbed, so they are simulated on the fast-mixing random model).
+simulated "rand6 Rmax LRA" 3 "$tmp/rand6.json" "$tmp/rand6.fab" 'Rmax=? [ LRA ]' 4 400 20000
+simulated "rand6 Rmin S" 2 "$tmp/rand6.json" "$tmp/rand6.json" 'Rmin=? [ S ]' 5 400 20000
 check "gathered part over the memory limit" 2 mpi 3 "$tmp/rings.json" --memory-limit 300K --property 'Pmax=? [ F "goal" ]' \
   -o "$tmp/never.json"
 contains "gathered memory message" "$tmp/err" "undecided part of the product gathered on every rank"
@@ -194,13 +231,19 @@ check "R[F] with negative rewards" 2 mpi 2 "$tmp/negl.json" --property 'Rmin=? [
 contains "negative reward message" "$tmp/err" "R\[F\] needs rewards that are not negative"
 [ "$(grep -c "error:" "$tmp/err")" -eq 1 ] && ok || bad "one message for the negative reward"
 
-# Refused: the long-run average is not distributed, naming it; bad input.
-for spec in 'Rmax=? [ LRA ]:long-run average' 'Rmin=? [ S ]:long-run average'; do
-  p=${spec%%:*}; want=${spec#*:}
-  check "refused $p" 2 mpi 2 "$f1" --property "$p" -o "$tmp/never.json"
-  contains "refusal of $p names it" "$tmp/err" "$want (.*) is not distributed"
-  [ ! -e "$tmp/never.json" ] && ok || bad "output written for refused $p"
-done
+# LRA (and S): the whole product's graph gathered on rank 0 over the memory limit; a malformed
+# long-run property.
+check "LRA graph over the memory limit" 2 mpi 3 "$tmp/rand2.json" --memory-limit 600K --property 'Rmax=? [ LRA ]' \
+  -o "$tmp/never.json"
+contains "LRA gathered memory message" "$tmp/err" "rank 0: the graph of the product gathered on rank 0 for its end components"
+[ "$(grep -c "error:" "$tmp/err")" -eq 1 ] && ok || bad "one message for the LRA graph"
+[ ! -e "$tmp/never.json" ] && ok || bad "output written over the LRA graph's memory limit"
+check "R=? [ S ] with choices" 2 mpi 2 "$f1" --property 'R=? [ S ]' -o "$tmp/never.json"
+contains "R=? [ S ] message" "$tmp/err" "needs a Markov chain"
+check "malformed LRA" 2 mpi 2 "$f1" --property 'Rmax=? [ LRA "goal" ]' -o "$tmp/never.json"
+contains "malformed LRA message" "$tmp/err" "at column"
+[ ! -e "$tmp/never.json" ] && ok || bad "output written for a bad LRA property"
+# Bad input.
 check "unknown label" 2 mpi 3 "$f1" --property 'Pmax=? [ F<=3 "nowhere" ]' -o "$tmp/never.json"
 contains "unknown label message" "$tmp/err" 'at column 15: the model defines no label "nowhere"'
 [ "$(grep -c "error:" "$tmp/err")" -eq 1 ] && ok || bad "one message for the unknown label"

@@ -5,7 +5,9 @@
 // enclosure contains the reference value, meets the tolerance and agrees with the serial one,
 // and the returned policy achieves it (the reference's value of the chain it induces); Rmin
 // and Rmax of F, also with zero-reward end components across the ranks and infinite values:
-// enclosures that contain the reference value and meet the tolerance, infinite where it is.
+// enclosures that contain the reference value and meet the tolerance, infinite where it is;
+// Rmax and Rmin of LRA (S) on multichain models: enclosures that contain the reference's
+// multichain policy iteration value (ref::long_run_average), as the serial ones do.
 #include <doctest/doctest.h>
 #include <petscsys.h>
 
@@ -244,4 +246,41 @@ TEST_CASE("distributed properties agree with the reference and the serial check"
   int rank = 0;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   if (rank == 0) CHECK(checked == 5 * 8 + 4 * 4);
+}
+
+TEST_CASE("distributed R[LRA] agrees with the reference and the serial check on multichain models") {
+  // Deterministic random models (one successor) are multichain: many cycles, different gains;
+  // two_rings has absorbing goal and trap and rings across the ranks; one masked model, one
+  // without persistence, Figure 1.
+  const Model models[] = {load_model(std::string(APSOLVE_SOURCE_DIR) + "/models/figure1.json"),
+                          random_labelled(24, {2, 3}, {1, 2}, 1, 3),
+                          random_labelled(20, {2, 3}, {1, 2}, 2, 5),
+                          random_labelled(40, {2, 2}, {1, 1}, 1, 7),
+                          ref::with_random_mask(random_labelled(20, {2, 3}, {1, 2}, 1, 5), 0.4, 11),
+                          two_rings(12, {2, 2}, {2, 3}, 4)};
+  int multichain = 0;
+  const int checked = on_all_ranks(
+      models, [](const Model&) { return std::vector<std::string>{"Rmax=? [ LRA ]", "Rmin=? [ S ]"}; },
+      [&](const Model& model, const Property& prop, const PropertyOptions& o, const PropertyResult& d,
+          const PropertyResult& s) {
+        const ref::PropertyValues r = ref::long_run_average(model, prop.direction != Direction::min);
+        CHECK(d.outcome.error_bound <= o.limits.tolerance);
+        const auto [lo, hi] = std::minmax_element(r.values.begin(), r.values.end());
+        multichain += *hi - *lo > 1e-3;
+        for (std::uint32_t st = 0; st < model.num_states(); ++st) {
+          CAPTURE(st);
+          const double slack = 1e-9 * (1.0 + std::abs(r.values[st]));
+          CHECK(d.lower_values[st] <= r.values[st] + slack);
+          CHECK(r.values[st] <= d.upper_values[st] + slack);
+          CHECK(s.lower_values[st] <= r.values[st] + slack);
+          CHECK(r.values[st] <= s.upper_values[st] + slack);
+          CHECK(std::abs(d.values[st] - s.values[st]) <= o.limits.tolerance);
+        }
+      });
+  int rank = 0;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  if (rank == 0) {
+    CHECK(checked == 6 * 2);
+    CHECK(multichain >= 5);  // different gains in different end components
+  }
 }

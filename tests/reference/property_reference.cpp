@@ -1,6 +1,7 @@
 #include "property_reference.hpp"
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -304,6 +305,123 @@ std::vector<double> policy_reach_probability(const apsolve::Model& m, const apso
   const std::vector<double> x = evaluate(g, chosen, unknown, fixed, false);
   std::vector<double> out;
   for (std::uint32_t s = 0; s < g.S; ++s) out.push_back(x[g.node0(s)]);
+  return out;
+}
+
+namespace {
+
+// The gain g and bias h of the chain `policy` induces on the nodes `node` (indices into the
+// augmented MDP; `index` maps back): (I - P) g = 0 and g + (I - P) h = r, with h = 0 at the
+// lowest node of each recurrent class in place of that node's gain equation (there it is
+// implied: a class's stationary distribution sums its gain equations to 0), which makes the
+// 2n x 2n system nonsingular (Puterman, Markov Decision Processes, 9.2); one dense LU.
+void gain_and_bias(const Augmented& g, const std::vector<std::uint64_t>& node, const std::vector<std::int64_t>& index,
+                   const std::vector<std::uint32_t>& policy, double sign, std::vector<double>& gain,
+                   std::vector<double>& bias) {
+  const std::size_t n = node.size();
+  std::vector<std::vector<std::size_t>> succ(n);
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  Eigen::VectorXd r(static_cast<Eigen::Index>(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    r(static_cast<Eigen::Index>(i)) = sign * g.reward(node[i], policy[i]);
+    g.successors(node[i], policy[i], [&](std::uint64_t w, double p) {
+      const auto j = static_cast<std::size_t>(index[w]);
+      P(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) += p;
+      succ[i].push_back(j);
+    });
+  }
+  // reach[i]: the nodes i reaches; i is recurrent iff every node it reaches reaches it back.
+  std::vector<std::vector<char>> reach(n, std::vector<char>(n, 0));
+  for (std::size_t i = 0; i < n; ++i) {
+    std::vector<std::size_t> stack{i};
+    reach[i][i] = 1;
+    while (!stack.empty()) {
+      const std::size_t u = stack.back();
+      stack.pop_back();
+      for (std::size_t w : succ[u])
+        if (!reach[i][w]) reach[i][w] = 1, stack.push_back(w);
+    }
+  }
+  const auto N2 = static_cast<Eigen::Index>(2 * n);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N2, N2);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(N2);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto I = static_cast<Eigen::Index>(i), H = static_cast<Eigen::Index>(n + i);
+    bool recurrent = true, lowest = true;
+    for (std::size_t j = 0; j < n && recurrent; ++j) recurrent = !reach[i][j] || reach[j][i];
+    for (std::size_t j = 0; j < i && recurrent && lowest; ++j) lowest = !(reach[i][j] && reach[j][i]);
+    if (recurrent && lowest) {
+      A(I, H) = 1.0;  // h = 0 at the class's lowest node
+    } else {
+      A(I, I) += 1.0;
+      for (std::size_t j = 0; j < n; ++j) A(I, static_cast<Eigen::Index>(j)) -= P(I, static_cast<Eigen::Index>(j));
+    }
+    A(H, I) = 1.0, A(H, H) += 1.0, b(H) = r(I);
+    for (std::size_t j = 0; j < n; ++j) A(H, static_cast<Eigen::Index>(n + j)) -= P(I, static_cast<Eigen::Index>(j));
+  }
+  const Eigen::VectorXd x = A.partialPivLu().solve(b);
+  if (!((A * x - b).cwiseAbs().maxCoeff() <= 1e-9 * (1.0 + b.cwiseAbs().maxCoeff())))
+    throw std::runtime_error("reference: the gain and bias system is singular");
+  gain.assign(x.data(), x.data() + n);
+  bias.assign(x.data() + n, x.data() + 2 * n);
+}
+
+}  // namespace
+
+PropertyValues long_run_average(const apsolve::Model& m, bool maximise) {
+  const Augmented g(m);
+  // The nodes reached from phase 0 under any action, numbered densely.
+  std::vector<std::int64_t> index(g.nodes(), -1);
+  std::vector<std::uint64_t> node;
+  for (std::uint32_t s = 0; s < g.S; ++s) {
+    if (index[g.node0(s)] >= 0) continue;
+    index[g.node0(s)] = static_cast<std::int64_t>(node.size()), node.push_back(g.node0(s));
+    for (std::size_t k = node.size() - 1; k < node.size(); ++k)
+      for (std::uint32_t a : g.actions[node[k]])
+        g.successors(node[k], a, [&](std::uint64_t w, double) {
+          if (index[w] < 0) index[w] = static_cast<std::int64_t>(node.size()), node.push_back(w);
+        });
+  }
+  if (node.size() > 600) throw std::runtime_error("reference: the long-run average is for small models (dense LU)");
+  const std::size_t n = node.size();
+  const double sign = maximise ? 1.0 : -1.0;  // min: the max of -r
+  std::vector<std::uint32_t> policy(n);
+  for (std::size_t i = 0; i < n; ++i) policy[i] = g.actions[node[i]][0];
+  std::vector<double> gain, bias;
+  PropertyValues out;
+  // Multichain policy iteration: improve the gain (sum_w p_w g_w), and where no node can,
+  // the bias (r + sum_w p_w h_w) among the gain-optimal actions; keep the current action on
+  // ties (margin 1e-12 of the values' size), which makes it terminate.
+  for (;;) {
+    gain_and_bias(g, node, index, policy, sign, gain, bias);
+    if (++out.iterations > 1000) throw std::runtime_error("reference: multichain policy iteration did not settle");
+    double size = 1.0;
+    for (std::size_t i = 0; i < n; ++i) size = std::max({size, std::abs(gain[i]), std::abs(bias[i])});
+    const double margin = 1e-12 * size;
+    auto expect = [&](std::size_t i, std::uint32_t a, const std::vector<double>& x) {
+      double e = 0.0;
+      g.successors(node[i], a, [&](std::uint64_t w, double p) { e += p * x[static_cast<std::size_t>(index[w])]; });
+      return e;
+    };
+    bool changed = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      double best = expect(i, policy[i], gain);
+      for (std::uint32_t a : g.actions[node[i]])
+        if (const double e = expect(i, a, gain); e > best + margin) best = e, policy[i] = a, changed = true;
+    }
+    if (changed) continue;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double top = expect(i, policy[i], gain);
+      double best = sign * g.reward(node[i], policy[i]) + expect(i, policy[i], bias);
+      for (std::uint32_t a : g.actions[node[i]]) {
+        if (expect(i, a, gain) < top - margin) continue;
+        if (const double q = sign * g.reward(node[i], a) + expect(i, a, bias); q > best + margin)
+          best = q, policy[i] = a, changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+  for (std::uint32_t s = 0; s < g.S; ++s) out.values.push_back(sign * gain[static_cast<std::size_t>(index[g.node0(s)])]);
   return out;
 }
 

@@ -32,6 +32,12 @@ PropertyValues reach_reward(const apsolve::Model& m, const std::vector<char>& go
 PropertyValues bounded(const apsolve::Model& m, const std::vector<char>& hold,
                        const std::vector<char>& goal, std::uint32_t k, bool reward, bool maximise);
 
+// max/min long-run average reward per step (multichain included), per state at phase 0: multichain
+// policy iteration (gain, then bias among the gain-optimal actions) on the augmented MDP's
+// nodes reached from phase 0, each policy's gain and bias by one dense LU; small models only
+// (at most 600 such nodes, else std::runtime_error).
+PropertyValues long_run_average(const apsolve::Model& m, bool maximise);
+
 // The probability of (hold U goal) under a library policy (executed by Eq. 4 with digits), per
 // state at phase 0: the exact value of the chain it induces on the augmented MDP.
 std::vector<double> policy_reach_probability(const apsolve::Model& m, const apsolve::PeriodicPolicy& policy,

@@ -122,20 +122,20 @@ private:
 SolveResult solve_ap_pi(const DistributedOperators& ops, const SolveOptions& options);
 SolveResult solve_ap_vi(const DistributedOperators& ops, const SolveOptions& options);
 
-// Properties (src/mpi/distributed_properties.cpp, docs/mpi.md "Properties"). undistributed:
-// why apsolve-mpi does not check `prop` (nullopt: it does: F<=k, U<=k, C<=k; Pmin, Pmax and P
-// of F and U; Rmin, Rmax and R of F; not LRA or S). check_property: collective, on each rank's
-// product nodes (its states' (t, s, x), with its ghost states' nodes filled by the value
-// tables' exchange): bounded ones by the library's backward induction (one exchange per step),
-// the unbounded ones by the probability-0/1 sets as fixpoints of sweeps (a global "changed"
-// each pass), for Pmax (and Rmin's zero-reward ones) the end components of the undecided part
-// gathered on every rank (over the memory limit: exit 2), and the library's interval iteration
-// to a width <= the tolerance (R[F]: from the sound upper bound over all ranks). The
-// bad input that check_property refuses serially (labels, P=? with choices, the memory limit)
-// is agreed on and throws ReportedFailure on every rank. The result's per-state fields, step
-// rules and policy are gathered on rank 0 (empty elsewhere); the product sizes on every rank.
-// The horizon options are refused (std::invalid_argument), as is an undistributed property.
-std::optional<std::string> undistributed(const Property& prop);
+// Properties (src/mpi/distributed_properties.cpp, docs/mpi.md "Properties"): check_property,
+// collective, on each rank's product nodes (its states' (t, s, x), with its ghost states' nodes
+// filled by the value tables' exchange): bounded ones by the library's backward induction (one
+// exchange per step), P[F], P[U] and R[F] by the probability-0/1 sets as fixpoints of sweeps (a
+// global "changed" each pass), for Pmax (and Rmin's zero-reward ones) the end components of the
+// undecided part gathered on every rank, for LRA those of the whole product's graph gathered on
+// rank 0 and their gains by distributed relative value iteration (over the memory limit: exit
+// 2), then the library's interval iteration to a width <= the tolerance (R[F]: from the sound
+// upper bound over all ranks). The bad input that check_property refuses serially (labels, P=?
+// with choices, the memory limit) is agreed on and throws ReportedFailure on every rank. The
+// result's per-state fields, step rules and policy are gathered on rank 0 (empty elsewhere); the
+// product sizes on every rank. LRA leaves recurrent_classes, policy_gain and relative_values
+// unset (the serial chain_bias is one UMFPACK solve). The horizon options are refused
+// (std::invalid_argument).
 PropertyResult check_property(const DistributedOperators& ops, const Property& prop, const PropertyOptions& options);
 
 }  // namespace apsolve::mpi
