@@ -37,11 +37,12 @@ apsolve::ToleranceKind rule_of(const std::string& text) {
 // The sweep cap of every solve here. Where a correct solve converges on this family it needs
 // few sweeps (at most 90 on 5000 models, seed 1: policy iteration certifies the unbounded
 // properties, its sweeps are its policy steps); the others stop at any cap (a long-run average's
-// slow components). 10^5 leaves a thousand times that, and keeps a faulty sweep that never
+// slow components). 10^4 leaves a hundred times that, and keeps a faulty sweep that never
 // converges (the source mutant properties-sweep-min-as-max) from spinning: at 2 * 10^6 sweeps a
-// solve, proofs-check --models 12 ran past the mutation script's 300 s. The largest count of a
+// solve (and as many steps for each attempt at the rewards' upper bound), proofs-check --models
+// 12 ran past the mutation script's 300 s; at 10^4 it fails in 8 s. The largest count of a
 // converged solve is recorded (maxima), so a solver that comes near the cap shows.
-constexpr std::uint64_t kSweepCap = 100'000;
+constexpr std::uint64_t kSweepCap = 10'000;
 
 PropertyResult check(const Model& m, const std::string& text, Tally& tally) {
   apsolve::PropertyOptions o;
