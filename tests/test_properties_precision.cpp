@@ -45,14 +45,24 @@ Model exit_case(double r) {
   return m;
 }
 
-// A model of tests/precision/ and its "goal" label as a state mask.
-Model precision_model(const std::string& name, std::vector<char>& goal) {
-  const Model m = apsolve::load_model(std::string(APSOLVE_SOURCE_DIR) + "/tests/precision/" + name);
-  goal.assign(m.num_states(), 0);
-  for (const apsolve::Label& l : m.labels)
+// A model of tests/precision/, its "goal" label as a state mask, the reference's Rmax [F goal]
+// and apsolve's, to a relative 1e-9 (proofs-check's rule).
+struct PrecisionCase {
+  Model m;
+  std::vector<char> goal;
+  std::vector<double> reference;
+  PropertyResult r;
+};
+PrecisionCase rmax_case(const std::string& name) {
+  PrecisionCase c;
+  c.m = apsolve::load_model(std::string(APSOLVE_SOURCE_DIR) + "/tests/precision/" + name);
+  c.goal.assign(c.m.num_states(), 0);
+  for (const apsolve::Label& l : c.m.labels)
     if (l.name == "goal")
-      for (std::uint32_t s : l.states) goal[s] = 1;
-  return m;
+      for (std::uint32_t s : l.states) c.goal[s] = 1;
+  c.reference = ref::reach_reward(c.m, c.goal, true).values;
+  c.r = apsolve::check_property(c.m, "Rmax=? [ F \"goal\" ]", rule(1e-9, ToleranceKind::relative));
+  return c;
 }
 
 }  // namespace
@@ -187,11 +197,11 @@ TEST_CASE("property precision: --relative is a property rule, and the solution s
 TEST_CASE("property precision: where BiCGSTAB breaks down, policy iteration's UMFPACK run certifies Rmax of 1.1e12") {
   // Before: BiCGSTAB's values reached 1e148 on the second policy, no certificate, and value
   // iteration stopped at its cap (2,000,000 sweeps) with [7e5, inf) against 2.3e11.
-  std::vector<char> goal;
-  const Model m = precision_model("random-146-rmax-1e12.json", goal);
-  const std::vector<double> reference = ref::reach_reward(m, goal, true).values;
+  const PrecisionCase c = rmax_case("random-146-rmax-1e12.json");
+  const Model& m = c.m;
+  const std::vector<double>& reference = c.reference;
+  const PropertyResult& r = c.r;
   CHECK(reference[4] == doctest::Approx(1.1485842390915798e12).epsilon(1e-12));
-  const PropertyResult r = apsolve::check_property(m, "Rmax=? [ F \"goal\" ]", rule(1e-9, ToleranceKind::relative));
   // Certified, wider than a relative 1e-9: about the rounding floor u (2 x) 1e12 of 1e12 values
   // behind 1e-12 exits, 4e9 where the values are 1e12 and 2e11 alike (a state of 1.2: 0.0065).
   CHECK(r.outcome.status == Status::precision_limit);
@@ -207,7 +217,7 @@ TEST_CASE("property precision: where BiCGSTAB breaks down, policy iteration's UM
   // Rmin on the same model needs no exit of 1e-12 and converges.
   const PropertyResult mn = apsolve::check_property(m, "Rmin=? [ F \"goal\" ]", rule(1e-9, ToleranceKind::relative));
   CHECK(mn.outcome.converged());
-  const std::vector<double> least = ref::reach_reward(m, goal, false).values;
+  const std::vector<double> least = ref::reach_reward(m, c.goal, false).values;
   for (std::uint32_t s = 0; s < m.num_states(); ++s) {
     CAPTURE(s);
     CHECK(mn.lower_values[s] <= least[s] + 1e-12);
@@ -221,14 +231,14 @@ TEST_CASE("property precision: Rmax of 3e23 and 4e23: the UMFPACK run cycles or 
   // so the a-priori enclosure with precision_limit, in a few policy steps.
   for (const char* name : {"random-454-rmax-3e23.json", "random-971-rmax-4e23.json"}) {
     CAPTURE(name);
-    std::vector<char> goal;
-    const Model m = precision_model(name, goal);
-    const std::vector<double> reference = ref::reach_reward(m, goal, true).values;
-    const PropertyResult r = apsolve::check_property(m, "Rmax=? [ F \"goal\" ]", rule(1e-9, ToleranceKind::relative));
+    const PrecisionCase c = rmax_case(name);
+    const std::vector<char>& goal = c.goal;
+    const std::vector<double>& reference = c.reference;
+    const PropertyResult& r = c.r;
     CHECK(r.outcome.status == Status::precision_limit);
     CHECK(r.outcome.sweeps == 0);
     std::uint32_t huge = 0;
-    for (std::uint32_t s = 0; s < m.num_states(); ++s) {
+    for (std::uint32_t s = 0; s < c.m.num_states(); ++s) {
       CAPTURE(s);
       if (goal[s]) {
         CHECK(r.lower_values[s] == 0.0);
@@ -240,5 +250,23 @@ TEST_CASE("property precision: Rmax of 3e23 and 4e23: the UMFPACK run cycles or 
       CHECK(r.upper_values[s] == kInf);
     }
     CHECK(huge >= 3);
+  }
+}
+
+TEST_CASE("property precision: Rmax of 5.5e11 below its rounding floor ends precision_limit, not at the sweep cap") {
+  // The floor's loose solve had an entry of -2.6e-14 beside 2.5e8; a negative entry made the
+  // floor unknown, and interval iteration swept the certified enclosure to its cap.
+  const PrecisionCase c = rmax_case("random-2676-rmax-6e11.json");
+  const std::vector<double>& reference = c.reference;
+  const PropertyResult& r = c.r;
+  CHECK(reference[0] == doctest::Approx(553982936051.10376).epsilon(1e-12));
+  CHECK(r.outcome.status == Status::precision_limit);
+  CHECK(r.outcome.sweeps < 20);
+  for (std::uint32_t s = 0; s < 2; ++s) {
+    CAPTURE(s);
+    CHECK(r.lower_values[s] <= reference[s]);
+    CHECK(reference[s] <= r.upper_values[s]);
+    CHECK(r.upper_values[s] - r.lower_values[s] > 1e-9 * reference[s]);   // the rule is below the floor
+    CHECK(r.upper_values[s] - r.lower_values[s] < 1e-2 * reference[s]);   // about 3e-3
   }
 }

@@ -141,9 +141,11 @@ struct SerialEigen {
 
 // The linear solves of one policy's system M = I - P_pi: BiCGSTAB, or (direct) one UMFPACK LU
 // of M, factorised at the first solve after the policy changed and reused for every right-hand
-// side after (the certificate's w, refinement, the rounding floor). A Krylov solve that breaks
-// down or stalls (not finite, or not converged with a relative residual above 1e-8: a near miss
-// of a 1e-14 target stays usable, as the certificate checks it anyway) asks for the direct run.
+// side after (the certificate's w, refinement, the rounding floor). A Krylov solve of a policy's
+// values that breaks down or stalls (not finite, or not converged with a relative residual above
+// 1e-8: a near miss of a 1e-14 target stays usable, as the certificate checks it anyway) asks for
+// the direct run; one whose answer is `checked` afterwards (w, refinement, the floor's f: each
+// is kept only where a sweep or an exact inequality accepts it) needs only be finite.
 class Solves {
 public:
   Solves(bool direct, std::uint64_t memory, Eigen::Index max_iterations) : direct_(direct), memory_(memory) {
@@ -156,12 +158,12 @@ public:
   }
   // x <- M^-1 b (Krylov: to `tolerance`, from `guess`). False: no usable solution.
   bool solve(const Matrix& M, const Eigen::VectorXd& b, const Eigen::VectorXd& guess, double tolerance,
-             Eigen::VectorXd& x) {
+             Eigen::VectorXd& x, bool checked = false) {
     if (!direct_) {
       krylov_.setTolerance(tolerance);
       const SerialEigen serial;
       x = krylov_.solveWithGuess(b, guess);
-      return x.allFinite() && (krylov_.info() == Eigen::Success || krylov_.error() <= 1e-8);
+      return x.allFinite() && (checked || krylov_.info() == Eigen::Success || krylov_.error() <= 1e-8);
     }
     if (!lu_) lu_ = factorise(M);
     x.resize(b.size());
@@ -342,7 +344,7 @@ Run run(const System& sys, bool maximise, double floor, const Limits& limits, st
     narrow = 2.0 * half <= 0.25 * allowed_width(limits.tolerance_kind, limits.tolerance, xv[c] - half, xv[c] + half);
   }
   if (narrow) certified = certify(w = x / least);
-  const bool solved = !certified && solver.solve(M, ones, ones, 1e-6, w);
+  const bool solved = !certified && solver.solve(M, ones, ones, 1e-6, w, true);
   if (!certified) certified = solved && certify(w);
   // Expected steps to leave beyond 2^48 (w estimates them, x / least bounds them where the
   // rewards do: a w solved on such a system is itself noise): one rounding per row, amplified
@@ -372,7 +374,7 @@ Run run(const System& sys, bool maximise, double floor, const Limits& limits, st
     const std::vector<std::uint64_t> best = it.best;
     const double before = width();
     Eigen::VectorXd u = need / d, wu;
-    if (solver.solve(M, u, u, 1e-6, wu) && certify(wu) && width() < before) w = wu;
+    if (solver.solve(M, u, u, 1e-6, wu, true) && certify(wu) && width() < before) w = wu;
     else it.lo = lo, it.hi = hi, it.best = best;
   }
   for (int round = 0; round < 3 && width() > 0.0; ++round) {
@@ -385,7 +387,7 @@ Run run(const System& sys, bool maximise, double floor, const Limits& limits, st
       r[c] = static_cast<double>(q - x[c]);
     }
     Eigen::VectorXd e;
-    if (!solver.solve(M, r, Eigen::VectorXd::Zero(C), 1e-10, e)) break;
+    if (!solver.solve(M, r, Eigen::VectorXd::Zero(C), 1e-10, e, true)) break;
     x += e;
     measure();
     if (!certify(w)) break;
@@ -394,12 +396,14 @@ Run run(const System& sys, bool maximise, double floor, const Limits& limits, st
   // magnitude of each class's row), the error one rounding per row accumulates along the
   // expected path to leaving? f' from a loose solve, scaled by alpha so that (I - P) alpha f' <= u s
   // (summed in long double, 1 % to spare): then alpha f' <= f, since (I - P)^-1 >= 0 (pi proper).
+  // That needs no sign of f': its entries below 0 (a loose solve's -3e-14 beside 2e8) are set to
+  // 0, where they would have made the floor unknown and the solve sweep to its cap.
   if (width() > 0.0) {
     Eigen::VectorXd b = u * size, f;
-    double alpha = solver.solve(M, b, b, 1e-6, f) ? HUGE_VAL : 0.0;
+    double alpha = solver.solve(M, b, b, 1e-6, f, true) ? HUGE_VAL : 0.0;
+    if (alpha > 0.0) f = f.cwiseMax(0.0);
     for (std::uint32_t c = 0; c < C && alpha > 0.0; ++c) {
-      if (!(f[c] >= 0.0)) alpha = 0.0;
-      if (sys.class_start[c] == sys.class_start[c + 1] || alpha == 0.0) continue;
+      if (sys.class_start[c] == sys.class_start[c + 1]) continue;
       long double q = f[c];
       for (std::uint64_t j = sys.entry_start[pi[c]]; j < sys.entry_start[pi[c] + 1]; ++j)
         q -= static_cast<long double>(sys.entry_p[j]) * f[sys.entry_class[j]];
