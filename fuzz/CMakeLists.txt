@@ -1,5 +1,5 @@
 # libFuzzer harnesses (APSOLVE_FUZZ, clang only): fa-mdp/1 in JSON, CBOR and MessagePack, the
-# binary container, ap-solution/1, and the explicit models of PRISM and Storm (.tra and companions, DRN). tools/fuzz.sh builds them, writes the seeds and runs each for a bounded time.
+# binary container, ap-solution/1 in JSON, CBOR and MessagePack, and the explicit models of PRISM and Storm (.tra and companions, DRN). tools/fuzz.sh builds them, writes the seeds and runs each for a bounded time.
 foreach(encoding json cbor msgpack)
   add_executable(fuzz_model_${encoding} fuzz_model.cpp)
   target_compile_definitions(fuzz_model_${encoding} PRIVATE APSOLVE_FUZZ_ENCODING=apsolve::Encoding::${encoding})
@@ -7,9 +7,11 @@ foreach(encoding json cbor msgpack)
 endforeach()
 add_executable(fuzz_model_binary fuzz_model_binary.cpp)
 list(APPEND APSOLVE_FUZZERS fuzz_model_binary)
-add_executable(fuzz_solution_json fuzz_solution.cpp)
-target_compile_definitions(fuzz_solution_json PRIVATE APSOLVE_FUZZ_ENCODING=apsolve::Encoding::json)
-list(APPEND APSOLVE_FUZZERS fuzz_solution_json)
+foreach(encoding json cbor msgpack)
+  add_executable(fuzz_solution_${encoding} fuzz_solution.cpp)
+  target_compile_definitions(fuzz_solution_${encoding} PRIVATE APSOLVE_FUZZ_ENCODING=apsolve::Encoding::${encoding})
+  list(APPEND APSOLVE_FUZZERS fuzz_solution_${encoding})
+endforeach()
 # The explicit readers: PRISM's and Storm's files (split at "%%" lines), and DRN.
 add_executable(fuzz_explicit_tra fuzz_explicit.cpp)
 add_executable(fuzz_explicit_drn fuzz_explicit.cpp)

@@ -18,6 +18,10 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace apsolve;
   constexpr const char* kName = "fuzz_solution";
+  // The file's ending selects the streamed reader's encoding.
+  constexpr const char* kEnding = APSOLVE_FUZZ_ENCODING == Encoding::cbor      ? ".cbor"
+                                  : APSOLVE_FUZZ_ENCODING == Encoding::msgpack ? ".msgpack"
+                                                                               : ".json";
   static const Model model = make_figure1();
   const std::string bytes(reinterpret_cast<const char*>(data), size);
   const auto solution = fuzz::load_or_refuse(kName, "reading", [&] {
@@ -25,7 +29,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   });
   static const struct Scratch {  // one file per process, removed at exit
     std::filesystem::path path =
-        std::filesystem::temp_directory_path() / ("fuzz_solution-" + std::to_string(::getpid()) + ".json");
+        std::filesystem::temp_directory_path() / ("fuzz_solution-" + std::to_string(::getpid()) + kEnding);
     ~Scratch() { std::filesystem::remove(path); }
   } scratch;
   const std::filesystem::path& file = scratch.path;

@@ -2,7 +2,8 @@
 // into model_json/ and, when it parses, re-encoded into model_cbor/ and model_msgpack/ (so the
 // binary harnesses start from the same shapes, bad ones included) and, when it loads, into
 // model_binary/; files in another encoding seed their own harness as they are; Figure 1's
-// AP-PI solution goes into solution_json/.
+// AP-PI solution and a step-bounded property's go into solution_json/, solution_cbor/ and
+// solution_msgpack/.
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -70,8 +71,18 @@ int main(int argc, char** argv) {
   }
   const apsolve::Model model = apsolve::make_figure1();
   const apsolve::Solution s = apsolve::solve(model, apsolve::Request{}).solution;  // the front door
-  put(out / "solution_json" / "figure1-ap-pi.json", apsolve::solution_to_json(s, model).dump(1));
+  const json doc = apsolve::solution_to_json(s, model);
+  put(out / "solution_json" / "figure1-ap-pi.json", doc.dump(1));
+  put(out / "solution_cbor" / "figure1-ap-pi.cbor", to_string(json::to_cbor(doc)));
+  put(out / "solution_msgpack" / "figure1-ap-pi.msgpack", to_string(json::to_msgpack(doc)));
+  // A step-bounded property's: a step_policy with its rows.
+  apsolve::Request bounded;
+  bounded.property = "Rmax=? [ C<=4 ]";
+  const json steps = apsolve::solution_to_json(apsolve::solve(model, bounded).solution, model);
+  put(out / "solution_json" / "figure1-c4.json", steps.dump(1));
+  put(out / "solution_cbor" / "figure1-c4.cbor", to_string(json::to_cbor(steps)));
+  put(out / "solution_msgpack" / "figure1-c4.msgpack", to_string(json::to_msgpack(steps)));
   std::printf("make_seeds: %d model seeds as JSON, %d also as CBOR and MessagePack, %d binary "
-              "as they are, 1 solution\n", copied, encoded, binary);
+              "as they are, 2 solutions in each encoding\n", copied, encoded, binary);
   return 0;
 }

@@ -197,16 +197,34 @@ contains "sparse tail reported" "$tmp/err" "data after the document"
 check "solution read against the limit" 2 "$bin/apsolve" evaluate "$m" "$d/padded.json" --memory-limit 1M
 contains "the solution is named" "$tmp/err" "padded.json"
 
-# Writing a solution counts against the limit: L = 988,027 (persistences 997, 991) solves in
-# about 135 MB; its CBOR is built as a tree, which with its encoding needs over 1 GB (measured
-# 1.17 GB for the JSON tree and text), while JSON is streamed a phase at a time.
-printf '{"format": "fa-mdp/1", "discount": 0.9, "states": ["s"], "factors": [{"name": "x", "values": ["0", "1"], "persistence": 997}, {"name": "y", "values": ["0", "1"], "persistence": 991}], "transitions": [{"state": "s", "action": "*", "next": {"s": 1.0}, "reward": 1.0}]}' >"$d/bigL.json"
-check "large solution against the limit" 2 "$bin/apsolve" "$d/bigL.json" -q -o "$d/bigL-sol.cbor" --memory-limit 400M
+# Writing a solution counts against the limit (the sort of the state names and a 1 MiB buffer):
+# under 1 MiB it is refused before anything is written.
+check "solution write against the limit" 2 "$bin/apsolve" "$m" -q -o "$d/limited.cbor" --memory-limit 1M
 contains "writing refused" "$tmp/err" "writing the solution to"
-[ ! -e "$d/bigL-sol.cbor" ] && ok || bad "a refused solution was written"
-check "large solution streamed within the limit" 0 "$bin/apsolve" "$d/bigL.json" -q -o "$d/bigL-sol.json" --memory-limit 400M
-[ "$(grep -c '"phase":' "$d/bigL-sol.json")" -eq 988027 ] && ok || bad "the streamed solution lacks phases"
-rm -f "$d/bigL-sol.json"
+[ ! -e "$d/limited.cbor" ] && ok || bad "a refused solution was written"
+# L = 988,027 (persistences 997, 991) solves in about 135 MB; every encoding is streamed a
+# phase at a time within 400 MB (as a tree with its encoding it took 1.16 GB).
+printf '{"format": "fa-mdp/1", "discount": 0.9, "states": ["s"], "factors": [{"name": "x", "values": ["0", "1"], "persistence": 997}, {"name": "y", "values": ["0", "1"], "persistence": 991}], "transitions": [{"state": "s", "action": "*", "next": {"s": 1.0}, "reward": 1.0}]}' >"$d/bigL.json"
+for e in json cbor msgpack; do
+  check "large solution streamed within the limit ($e)" 0 "$bin/apsolve" "$d/bigL.json" -q -o "$d/bigL-sol.$e" --memory-limit 400M
+  [ "$(grep -ao fixed_factors "$d/bigL-sol.$e" | wc -l)" -eq 988027 ] && ok || bad "the streamed $e solution lacks phases"
+  rm -f "$d/bigL-sol.$e"
+done
+
+# A write cut off past its first chunk (a file size limit: EFBIG) is exit 3 and leaves neither
+# the file nor a temporary, in every encoding; so is a CBOR solution onto a full device.
+"$bin/apgen" random --states 100000 --sizes 2,2 --persistence 1,2 --successors 3 -o "$d/r1e5.fab" || bad "apgen r1e5"
+mkdir "$d/capped"
+for e in json cbor msgpack; do
+  (trap '' XFSZ; ulimit -f 1024; exec "$bin/apsolve" "$d/r1e5.fab" -q -o "$d/capped/sol.$e") 2>"$tmp/err"; got=$?
+  [ "$got" -eq 3 ] && ok || bad "$e solution over the file size limit: exit $got"
+  contains "$e: the cut-off write named" "$tmp/err" "sol.$e: File too large"
+done
+[ -z "$(ls -A "$d/capped")" ] && ok || bad "a cut-off write left $(ls -A "$d/capped")"
+ln -s full "$d/onfull.cbor"
+check "CBOR solution onto a full device" 3 "$bin/apsolve" "$m" -q -o "$d/onfull.cbor"
+contains "CBOR failure named" "$tmp/err" "onfull.cbor: No space left on device"
+type_is "full device behind the CBOR kept" "$d/full" "character special file"
 
 # Rewards of +-1e308: at discount 0.95 the values would overflow (refused at load, exit 2);
 # at discount 0 they are the rewards themselves, certified to 16 digits (a bound of 8.9e292,

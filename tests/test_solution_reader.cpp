@@ -119,6 +119,20 @@ TEST_CASE("solution reader: each malformed member is refused with the tree's mes
       {"a step action out of range", [](json& d) { d["step_policy"]["steps"][3]["actions"][1][0] = 1000; }},
       {"a step's rows short", [](json& d) { d["step_policy"]["steps"][1]["actions"].erase(0); }},
       {"a step's phase", [](json& d) { d["step_policy"]["steps"][1]["phase"] = 5; }},
+      // Rows that are not lists of unsigned integers leave the parser's row path for the tree.
+      {"an action negative", [](json& d) { d["policy"]["phases"][1]["actions"][1][1] = -1; }},
+      {"an action a fraction", [](json& d) { d["policy"]["phases"][3]["actions"][2][0] = 1.5; }},
+      {"an action a string", [](json& d) { d["policy"]["phases"][0]["actions"][3][0] = "0"; }},
+      {"an action a list", [](json& d) { d["policy"]["phases"][5]["actions"][0][2] = json::array({0}); }},
+      {"a row long", [](json& d) { d["policy"]["phases"][2]["actions"][1].push_back(0); }},
+      {"a step action negative", [](json& d) { d["step_policy"]["steps"][1]["actions"][4][0] = -3; }},
+      {"a step action null", [](json& d) { d["step_policy"]["steps"][2]["actions"][3][1] = nullptr; }},
+      {"a step's held factor changed", [](json& d) {
+         auto& row = d["step_policy"]["steps"][1]["actions"][0];
+         row[0] = row[1];
+       }},
+      {"a state name a list of numbers", [](json& d) { d["state_order"][2] = json::array({1, 2}); }},
+      {"a value a list of numbers", [](json& d) { d["values"][d["state_order"][0].get<std::string>()] = json::array({1}); }},
       // Two problems: the head's is the one the tree reports first, wherever the rows stand.
       {"the period and a row", [](json& d) {
          d["period"] = 2;
@@ -144,6 +158,43 @@ TEST_CASE("solution reader: each malformed member is refused with the tree's mes
       CHECK(streamed->file() == file.string());
       CHECK(streamed->pointer() == tree->pointer());
     }
+  }
+}
+
+TEST_CASE("solution reader: a file cut off at any byte is refused as the tree's parser refuses it") {
+  // Rows of 1, 2, 3 and 6 actions and a step policy; every prefix, in every encoding.
+  const Model m = support::random_model(3, {2, 2, 3}, {1, 2, 3}, 5);
+  const json doc = apsolve::solution_to_json(solved(m, "Rmax=? [ C<=2 ]"), m);
+  const support::TempDir scratch("solreader");
+  for (const char* ext : {".json", ".cbor", ".msgpack"}) {
+    const fs::path whole = scratch.path / (std::string("whole") + ext), cut = scratch.path / (std::string("cut") + ext);
+    apsolve::write_document(doc, whole);
+    std::ifstream in(whole, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    int refused = 0;
+    for (std::size_t n = 0; n < bytes.size(); ++n) {
+      fs::remove(cut);  // a new file: rewriting one truncated makes ext4 flush it at close
+      std::ofstream(cut, std::ios::binary) << bytes.substr(0, n);
+      std::optional<InputError> tree, streamed;
+      try {
+        apsolve::solution_from_json(apsolve::read_document(cut), cut.string(), m);
+      } catch (const InputError& e) {
+        tree = e;
+      }
+      try {
+        apsolve::load_solution(cut, m);
+      } catch (const InputError& e) {
+        streamed = e;
+      }
+      INFO(std::string(ext), " cut at ", n, " of ", bytes.size());
+      REQUIRE(streamed.has_value() == tree.has_value());  // JSON without its final newline is whole
+      if (!tree) continue;
+      CHECK(streamed->pointer() == tree->pointer());
+      CHECK(streamed->problem() == tree->problem());
+      ++refused;
+    }
+    CHECK(refused + 1 >= static_cast<int>(bytes.size()));
+    CHECK(refused > 300);
   }
 }
 
@@ -187,4 +238,19 @@ TEST_CASE("solution reader: a repeated state and a cut-off file are refused wher
     CHECK(e.pointer() == "/policy/phases/1/actions/1");
     CHECK(e.problem().find("syntax error") != std::string::npos);
   }
+}
+
+TEST_CASE("solution reader: a streamed row's bytes are dropped with it, so the limit bounds the tables") {
+  // 21 tables of 20,000 rows: 1.7 MB of tables and 0.4 million rows in a 1.2 MB CBOR file. Each
+  // row's own 24 bytes (its array) once stayed counted after it was dropped: 10 MB.
+  const Model m = support::random_model(20000, {2}, {1}, 5);
+  const Solution sol = solved(m, "Rmax=? [ C<=20 ]");
+  REQUIRE(sol.step_policy.has_value());
+  const support::TempDir scratch("solreader");
+  const fs::path file = scratch.path / "rows.cbor";
+  apsolve::save_solution(sol, m, file);
+  REQUIRE(fs::file_size(file) < (2u << 20));
+  const Solution back = apsolve::load_solution(file, m, {.memory_limit = 4u << 20});
+  CHECK(back.step_policy->actions == sol.step_policy->actions);
+  CHECK_THROWS_AS(apsolve::load_solution(file, m, {.memory_limit = 3u << 19}), apsolve::ResourceError);  // 1.5 MiB
 }

@@ -1,7 +1,8 @@
-// save_solution streams ap-solution/1: the same bytes as the tree written by write_document, for
-// every layout case (one-line and per-member containers, long rows, escaped names, "inf"),
-// every double back bit for bit, and the output rules of OutputFile (an interrupted write
-// leaves the target as it was).
+// save_solution streams ap-solution/1: the same bytes as the tree written by write_document, in
+// JSON, CBOR and MessagePack, for every layout case (one-line and per-member containers, long
+// rows, escaped names, "inf"), every shipped model and generator, every double back bit for
+// bit, and the output rules of OutputFile (an interrupted write leaves the target as it was).
+#include <algorithm>
 #include <atomic>
 #include <bit>
 #include <cmath>
@@ -16,9 +17,12 @@
 #include <fmt/format.h>
 
 #include "apsolve/errors.hpp"
+#include "apsolve/explicit.hpp"
 #include "apsolve/format.hpp"
 #include "apsolve/generators.hpp"
 #include "apsolve/request.hpp"
+#include "format/binary_encoding.hpp"
+#include "property_support.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -35,17 +39,20 @@ std::string bytes_of(const fs::path& p) {
   return s.str();
 }
 
-// save_solution's file against write_document's of the whole tree, for JSON and CBOR.
+// save_solution's file against write_document's of the whole tree, in every encoding.
 void same_bytes(const Solution& sol, const Model& m, const std::string& what) {
   const support::TempDir scratch("solwriter");
-  for (const char* ext : {".json", ".cbor"}) {
+  for (const char* ext : {".json", ".cbor", ".msgpack", ".mpk"}) {
     const fs::path streamed = scratch.path / (std::string("streamed") + ext), tree = scratch.path / (std::string("tree") + ext);
     apsolve::save_solution(sol, m, streamed);
     apsolve::write_document(apsolve::solution_to_json(sol, m), tree);
     const std::string a = bytes_of(streamed), b = bytes_of(tree);
     CHECK_MESSAGE(a.size() == b.size(), what, ext);
     CHECK_MESSAGE(a == b, what, ext);
-    CHECK(apsolve::load_solution(streamed, m).values.size() == m.num_states());
+    const Solution back = apsolve::load_solution(streamed, m);
+    CHECK(back.policy.actions == sol.policy.actions);
+    CHECK(back.step_policy.has_value() == sol.step_policy.has_value());
+    if (back.step_policy && sol.step_policy) CHECK(back.step_policy->actions == sol.step_policy->actions);
   }
 }
 
@@ -71,6 +78,69 @@ TEST_CASE("solution writer: the streamed bytes are the tree's on every layout") 
   // 40 values held for 2 steps: a row of 40 actions is longer than its line.
   const Model wide = support::random_model(2, {40, 2}, {2, 1}, 7);
   same_bytes(solved(wide, "Rmax=? [ C<=3 ]"), wide, "rows over a line");
+}
+
+TEST_CASE("solution writer: every shipped model and generator, discounted and per-step, in every encoding") {
+  std::vector<Model> models;
+  for (const auto& e : fs::directory_iterator(fs::path(APSOLVE_SOURCE_DIR) / "models"))
+    if (e.path().extension() == ".json") models.push_back(apsolve::load_model(e.path()));
+  const fs::path prism = fs::path(APSOLVE_SOURCE_DIR) / "models" / "prism";
+  models.push_back(apsolve::load_explicit_model({prism / "choose.tra", prism / "choose.lab", {}, {}, {}}));
+  models.push_back(apsolve::make_figure1());
+  models.push_back(apsolve::make_random({.states = 300, .sizes = {2, 3}, .persistence = {1, 2}, .seed = 3}));
+  models.push_back(apsolve::make_traffic({.rows = 1, .cols = 2, .persistence = {2, 3}, .capacity = 2}));
+  models.push_back(apsolve::make_portfolio({}));
+  models.push_back(property_support::property_model(80, {2, 2}, {1, 3}, 3, 5));  // labels goal and safe
+  REQUIRE(models.size() >= 9);
+  int runs = 0;
+  for (const Model& m : models) {
+    INFO("model ", m.name, " with ", m.num_states(), " states");
+    if (m.has_discount) same_bytes(solved(m), m, m.name + " discounted"), ++runs;
+    same_bytes(solved(m, "Rmax=? [ C<=6 ]"), m, m.name + " C<=6"), ++runs;
+    const bool goal = std::any_of(m.labels.begin(), m.labels.end(), [](const auto& l) { return l.name == "goal"; });
+    if (!goal) continue;
+    same_bytes(solved(m, "Pmax=? [ F<=5 \"goal\" ]"), m, m.name + " F<=5"), ++runs;
+    same_bytes(solved(m, "Pmin=? [ F \"goal\" ]"), m, m.name + " F"), ++runs;
+  }
+  CHECK(runs >= 20);
+}
+
+TEST_CASE("solution writer: CBOR and MessagePack pieces are nlohmann's at every width boundary") {
+  using apsolve::Encoding;
+  namespace fd = apsolve::format_detail;
+  for (const Encoding e : {Encoding::cbor, Encoding::msgpack}) {
+    INFO((e == Encoding::cbor ? "CBOR" : "MessagePack"));
+    for (const std::uint64_t v : {0ull, 1ull, 23ull, 24ull, 127ull, 128ull, 255ull, 256ull, 65535ull, 65536ull,
+                                  4294967295ull, 4294967296ull, 18446744073709551615ull}) {
+      std::string mine, theirs;
+      fd::encode_unsigned(e, v, mine);
+      fd::encode(e, json(v), theirs);
+      CHECK_MESSAGE(mine == theirs, v);
+    }
+    for (const std::size_t n : {0u, 1u, 15u, 16u, 23u, 24u, 31u, 32u, 255u, 256u, 65535u, 65536u}) {
+      const std::string text(n, 'x');
+      std::string mine, theirs;
+      fd::encode_string(e, text, mine);
+      fd::encode(e, json(text), theirs);
+      CHECK_MESSAGE(mine == theirs, "string of ", n);
+      // Containers of n items: the head, then each item's encoding.
+      json list = json::array(), object = json::object();
+      std::string list_mine, object_mine;
+      fd::container_head(e, false, n, list_mine);
+      fd::container_head(e, true, n, object_mine);
+      for (std::size_t i = 0; i < n; ++i) {
+        list.push_back(nullptr), fd::encode(e, json(nullptr), list_mine);
+        object[fmt::format("k{:06}", i)] = i;  // keys in sorted order
+        fd::encode_string(e, fmt::format("k{:06}", i), object_mine), fd::encode_unsigned(e, i, object_mine);
+      }
+      std::string list_theirs, object_theirs;
+      fd::encode(e, list, list_theirs), fd::encode(e, object, object_theirs);
+      CHECK_MESSAGE(list_mine == list_theirs, "list of ", n);
+      CHECK_MESSAGE(object_mine == object_theirs, "object of ", n);
+    }
+  }
+  std::string out;
+  CHECK_THROWS_AS(fd::container_head(Encoding::msgpack, false, 4294967296ull, out), std::runtime_error);
 }
 
 TEST_CASE("solution writer: escaped names, inf and awkward doubles come out as the tree has them") {
@@ -123,16 +193,26 @@ TEST_CASE("solution writer: a step policy comes back from the file, and an inter
   CHECK(back.policy.actions == sol.policy.actions);
   CHECK(!back.extra.contains("step_policy"));
 
-  const std::string before = bytes_of(out);
-  std::atomic<bool> stop{true};
-  CHECK_THROWS_AS(apsolve::save_solution(solved(m), m, out, {&stop}), apsolve::Interrupted);
-  CHECK(bytes_of(out) == before);
-  std::size_t files = 0;
-  for ([[maybe_unused]] const auto& e : fs::directory_iterator(scratch.path)) ++files;
-  CHECK(files == 1);  // no temporary left
-  // A step policy that does not fit the model is refused before anything is written.
+  // In every encoding: an interrupted write leaves the target as it was and no temporary; a
+  // step policy that does not fit the model is refused before anything is written.
   Solution broken = sol;
   broken.step_policy->actions[2].pop_back();
-  CHECK_THROWS_AS(apsolve::save_solution(broken, m, scratch.path / "never.json"), std::invalid_argument);
-  CHECK(!fs::exists(scratch.path / "never.json"));
+  const Solution other = solved(m);
+  for (const char* ext : {".json", ".cbor", ".msgpack"}) {
+    INFO(ext);
+    const fs::path target = scratch.path / (std::string("sol") + ext);
+    if (!fs::exists(target)) apsolve::save_solution(sol, m, target);
+    const std::string before = bytes_of(target);
+    std::atomic<bool> stop{true};
+    CHECK_THROWS_AS(apsolve::save_solution(other, m, target, {&stop}), apsolve::Interrupted);
+    CHECK(bytes_of(target) == before);
+    const fs::path never = scratch.path / (std::string("never") + ext);
+    CHECK_THROWS_AS(apsolve::save_solution(broken, m, never), std::invalid_argument);
+    CHECK(!fs::exists(never));
+  }
+  CHECK_THROWS_AS(apsolve::save_solution(sol, m, scratch.path / "never.fab"), std::runtime_error);
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(scratch.path)) files.push_back(e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  CHECK(files == std::vector<std::string>{"sol.cbor", "sol.json", "sol.msgpack"});  // no temporary left
 }

@@ -3,7 +3,7 @@
 # the seeds (models/, tests/bad-models/, their CBOR/MessagePack forms, Figure 1's solution)
 # plus the corpus earlier runs grew. Then replays fuzz/regressions/ (inputs that once crashed).
 # Exits non-zero when a harness crashes; the crashing input is left in $FUZZ_BUILD/crashes/.
-#   usage: tools/fuzz.sh SECONDS [HARNESS...]     (default: all seven)
+#   usage: tools/fuzz.sh SECONDS [HARNESS...]     (default: all nine)
 #   FUZZ_BUILD (default build-fuzz), FUZZ_JOBS (build parallelism, default 2)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,7 +11,7 @@ seconds=${1:?usage: tools/fuzz.sh SECONDS [HARNESS...]}
 shift
 harnesses=("$@")
 [ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_model_json fuzz_model_cbor fuzz_model_msgpack fuzz_model_binary fuzz_solution_json \
-  fuzz_explicit_tra fuzz_explicit_drn)
+  fuzz_solution_cbor fuzz_solution_msgpack fuzz_explicit_tra fuzz_explicit_drn)
 build=${FUZZ_BUILD:-build-fuzz}
 
 if [ ! -f "$build/CMakeCache.txt" ]; then

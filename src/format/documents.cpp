@@ -72,6 +72,9 @@ std::string utf8_problem(const std::string& s, const char* what) {
 // and stops before the tree outgrows the memory limit. With an ElementStream, each element of
 // a streamed container is handed over as soon as it is complete and then dropped (its bytes no
 // longer count), until the stream declines one: then it and the rest of that container stay.
+// With its `row`, an element of a streamed array that is a list of unsigned integers is
+// gathered in one reused buffer, counted as its tree would be, and never built (a "row" frame);
+// anything else in it turns the values so far into the tree, and the parse goes on as usual.
 class DomBuilder {
 public:
   DomBuilder(json& root, std::uint64_t held, std::uint64_t limit,
@@ -87,15 +90,23 @@ public:
   bool null() { return put(json(nullptr)); }
   bool boolean(bool v) { return put(json(v)); }
   bool number_integer(number_integer_t v) { return put(json(v)); }
-  bool number_unsigned(number_unsigned_t v) { return put(json(v)); }
   bool number_float(number_float_t v, const string_t&) { return put(json(v)); }
   bool string(string_t& v) {
     if (std::string problem = utf8_problem(v, "the string"); !problem.empty()) return stop(std::move(problem));
     return count(heap_string(v.size())) && put(json(std::move(v)));
   }
+  bool number_unsigned(number_unsigned_t v) {
+    if (frames_.empty() || !frames_.back().row) return put(json(v));
+    seen();
+    // As slot() counts a tree's array: 16 bytes an element, with the vector's doubling slack.
+    if (row_.size() == row_capacity_) count(16 * std::max<std::size_t>(1, row_.size())), row_capacity_ += std::max<std::size_t>(1, row_.size());
+    row_.push_back(v);
+    ++frames_.back().index;
+    return !over_limit_;
+  }
   bool binary(binary_t& v) { return count(32 + v.size()) && put(json::binary(std::move(v))); }
-  bool start_object(std::size_t) { return count(48) && open(json::object()); }  // the std::map
-  bool start_array(std::size_t) { return count(24) && open(json::array()); }    // the std::vector
+  bool start_object(std::size_t) { return open(json::object(), 48); }  // the std::map
+  bool start_array(std::size_t) { return open(json::array(), 24); }    // the std::vector
   bool end_object() { return close(); }
   bool end_array() { return close(); }
 
@@ -141,7 +152,9 @@ private:
     bool has_key = false;
     std::optional<std::uint64_t> tag;  // a streamed container's
     bool inside = false;               // within an element of a streamed container
+    bool row = false;                  // a list gathered in row_, its node still null
   };
+  static bool is_array(const Frame& f) { return f.row || f.node->is_array(); }
 
   static std::uint64_t heap_string(std::size_t n) { return n > 15 ? n + 1 : 0; }
   bool count(std::uint64_t n) {
@@ -153,6 +166,7 @@ private:
 
   json* slot() {
     if (frames_.empty()) return &root_;
+    if (frames_.back().row) materialize();
     Frame& f = frames_.back();
     if (f.node->is_array()) {
       auto& a = f.node->get_ref<json::array_t&>();
@@ -165,7 +179,15 @@ private:
     return &f.node->get_ref<json::object_t&>()[f.key];
   }
   void advance() {
-    if (!frames_.empty() && frames_.back().node->is_array()) ++frames_.back().index;
+    if (!frames_.empty() && is_array(frames_.back())) ++frames_.back().index;
+  }
+  // A row frame becomes the tree it stands for (already counted: the same doubling).
+  void materialize() {
+    Frame& f = frames_.back();
+    *f.node = json::array();
+    auto& a = f.node->get_ref<json::array_t&>();
+    for (const std::uint64_t v : row_) a.emplace_back(v);
+    f.row = false;
   }
   void seen() {
     if (input_read_) token_read_ = *input_read_;
@@ -177,22 +199,30 @@ private:
     advance();
     return !over_limit_;
   }
-  bool open(json container) {
+  // `bytes`: the container's own, counted once its slot is made (so that an element of a
+  // streamed container counts them within the element and drops them with it).
+  bool open(json container, std::uint64_t bytes) {
     seen();
     if (frames_.size() >= kMaxDepth)
       return stop(fmt::format("nesting deeper than {} levels", kMaxDepth));
     const bool inside = !frames_.empty() && (frames_.back().tag || frames_.back().inside);
     std::optional<std::uint64_t> tag;
     if (stream_ && !inside) tag = stream_->container(pointer_here(), container.is_array());
+    const bool row = stream_ && stream_->row && container.is_array() && !frames_.empty() && frames_.back().tag &&
+                     frames_.back().node->is_array();
     json* node = slot();
-    *node = std::move(container);
-    frames_.push_back(Frame{node, 0, {}, false, tag, inside});
+    if (!count(bytes)) return false;
+    if (row) row_.clear(), row_capacity_ = 0;
+    else *node = std::move(container);
+    frames_.push_back(Frame{node, 0, {}, false, tag, inside, row});
     return !over_limit_;
   }
   bool close() {
     seen();
+    const bool row = frames_.back().row;
     frames_.pop_back();
-    hand_over();
+    if (row) hand_over_row();
+    else hand_over();
     advance();
     return true;
   }
@@ -200,7 +230,7 @@ private:
   std::string pointer_here() const {
     std::string p;
     for (const Frame& f : frames_) {
-      if (f.node->is_array()) p += "/" + std::to_string(f.index);
+      if (is_array(f)) p += "/" + std::to_string(f.index);
       else if (f.has_key) p += "/" + pointer_token(f.key);
     }
     return p;
@@ -228,6 +258,13 @@ private:
     }
     bytes_ = element_start_;
   }
+  // A row frame closed: its values go to the stream; its slot (null) is dropped.
+  void hand_over_row() {
+    Frame& f = frames_.back();
+    stream_->row(*f.tag, row_, f.index);
+    f.node->get_ref<json::array_t&>().pop_back();
+    bytes_ = element_start_;
+  }
 
   json& root_;
   std::vector<Frame> frames_;
@@ -238,6 +275,8 @@ private:
   std::uint64_t element_start_ = 0;
   const std::uint64_t* input_read_ = nullptr;
   std::uint64_t token_read_ = 0;
+  std::vector<std::uint64_t> row_;  // the open row frame's values
+  std::size_t row_capacity_ = 0;    // the capacity its tree would have
 };
 
 json::input_format_t input_format(Encoding encoding, const std::string& file) {

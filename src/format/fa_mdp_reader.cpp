@@ -740,7 +740,8 @@ Model load_model(const std::filesystem::path& path, const LoadOptions& options) 
       [&](const json&, std::uint64_t, json& rule, std::uint64_t i, const std::string&) {
         return reader.stream_rule(rule, i);
       },
-      false};
+      false,
+      {}};  // rules are objects: no rows
   stream_document(path, options.memory_limit, doc, rules, options.stop);
   return reader.finish();
 }

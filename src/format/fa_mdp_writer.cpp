@@ -14,6 +14,7 @@
 #include "apsolve/model_sink.hpp"
 #include "apsolve/output_file.hpp"
 #include "binary_container.hpp"
+#include "binary_encoding.hpp"
 #include "json_check.hpp"
 
 namespace apsolve {
@@ -73,30 +74,8 @@ private:
   std::vector<std::uint32_t> digits_;
 };
 
-// Appends the head of a CBOR or MessagePack map (`map`) or array of n items, in the shortest
-// form, as nlohmann's to_cbor and to_msgpack write it.
-void container_head(Encoding e, bool map, std::uint64_t n, std::string& out) {
-  auto big_endian = [&](std::uint64_t v, int bytes) {
-    for (int i = bytes - 1; i >= 0; --i) out += static_cast<char>((v >> (8 * i)) & 0xff);
-  };
-  if (e == Encoding::cbor) {
-    const int major = map ? 0xa0 : 0x80;
-    if (n <= 23) return void(out += static_cast<char>(major + n));
-    const int bytes = n <= 0xff ? 1 : n <= 0xffff ? 2 : n <= 0xffffffffu ? 4 : 8;
-    out += static_cast<char>(major + (bytes == 1 ? 24 : bytes == 2 ? 25 : bytes == 4 ? 26 : 27));
-    return big_endian(n, bytes);
-  }
-  if (n <= 15) return void(out += static_cast<char>((map ? 0x80 : 0x90) + n));
-  if (n > 0xffffffffu) throw std::runtime_error("MessagePack holds at most 2^32-1 items in an array");
-  const bool wide = n > 0xffff;
-  out += static_cast<char>(map ? (wide ? 0xdf : 0xde) : (wide ? 0xdd : 0xdc));
-  big_endian(n, wide ? 4 : 2);
-}
-
-void encode(Encoding e, const json& j, std::string& out) {
-  if (e == Encoding::cbor) json::to_cbor(j, nlohmann::detail::output_adapter<char>(out));
-  else json::to_msgpack(j, nlohmann::detail::output_adapter<char>(out));
-}
+using format_detail::container_head;
+using format_detail::encode;
 
 // The document model_to_json builds, written member by member and rule by rule, never held:
 // JSON as write_text lays it out (the top level and the rule list are never short enough

@@ -7,6 +7,7 @@
 #include <functional>
 #include <initializer_list>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -105,6 +106,11 @@ struct ElementStream {
   // A regular file larger than the memory limit is refused from its size, unread (solutions:
   // as when they were read whole; a model's text may outgrow the limit its arrays fit in).
   bool refuse_over_limit = false;
+  // Optional: an element of a streamed array that is a list of unsigned integers (a policy
+  // row) comes here as its values, with the container's tag and its index, instead of being
+  // built as a tree for `element`; it is always taken. A list holding anything else goes to
+  // `element` as a tree.
+  std::function<void(std::uint64_t tag, std::span<const std::uint64_t> row, std::uint64_t index)> row;
 };
 // read_document, streaming from the file (or standard input) into `root`, any encoding.
 // A set stop flag ends a wait for input with Interrupted.

@@ -10,7 +10,9 @@
 //   policy.phases[t].actions[s][x] = PeriodicPolicy::actions[t][s * X_t + x].
 #include <cmath>
 #include <exception>
+#include <algorithm>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string_view>
 
@@ -44,6 +46,7 @@ public:
   // ElementStream's halves: which containers stream, and each element of one.
   std::optional<std::uint64_t> container(const std::string& pointer, bool array);
   bool element(std::uint64_t tag, const json& e, std::uint64_t index, const std::string& key);
+  void row(std::uint64_t tag, std::span<const std::uint64_t> values, std::uint64_t index);
 
   Solution read(const json& doc);
   StepPolicy read_steps(const json& doc);  // "step_policy"
@@ -66,6 +69,7 @@ private:
   void take_state(std::uint64_t s, const json& v);
   void take_row(std::uint32_t t, std::uint64_t s, const json& row);
   void take_step_row(std::uint64_t i, std::uint64_t s, const json& row);
+  bool stores(std::uint32_t t, std::uint64_t s, std::span<const std::uint64_t> row, std::vector<std::uint32_t>& table) const;
 
   void read_values(const json& doc, Solution& out);
   void read_policy(const json& doc, Solution& out);
@@ -162,6 +166,36 @@ bool SolutionReader::element(std::uint64_t tag, const json& e, std::uint64_t ind
   } catch (const InputError&) {
     sec.problem = std::current_exception();
   }
+  return true;
+}
+
+// A row the parser gathered without a tree (ElementStream::row): stored at once when it is
+// right; anything else goes to element() as the tree it stands for, so every message is the
+// tree reader's.
+void SolutionReader::row(std::uint64_t tag, std::span<const std::uint64_t> values, std::uint64_t index) {
+  if (tag >= kPhases && index < S_ && !sections_[tag].problem) {
+    const bool step = tag >= kPhases + L_;
+    const std::uint64_t i = tag - kPhases - (step ? L_ : 0);
+    const auto t = static_cast<std::uint32_t>(step ? i % L_ : i);
+    if (stores(t, index, values, step ? steps_[i] : policy_.actions[t])) return void(++sections_[tag].count);
+  }
+  element(tag, json(std::vector<std::uint64_t>(values.begin(), values.end())), index, {});
+}
+
+// Whether row s of a phase-t table has X_t entries, each an action that is available in s and
+// keeps its fixed part (what take_row and take_step_row accept from unsigned integers); if so
+// it is stored.
+bool SolutionReader::stores(std::uint32_t t, std::uint64_t s, std::span<const std::uint64_t> row,
+                            std::vector<std::uint32_t>& table) const {
+  const std::uint32_t X = model_.schedule.fixed_count(t), A = model_.num_actions();
+  if (row.size() != X) return false;
+  const auto state = static_cast<std::uint32_t>(s);
+  for (std::uint32_t x = 0; x < X; ++x) {
+    if (row[x] >= A) return false;
+    const auto a = static_cast<std::uint32_t>(row[x]);
+    if (!model_.is_available(model_.row(state, a)) || !is_candidate(model_, t, state, x, a)) return false;
+  }
+  std::copy(row.begin(), row.end(), table.begin() + static_cast<std::ptrdiff_t>(s * X));
   return true;
 }
 
@@ -458,7 +492,8 @@ Solution load_solution(const std::filesystem::path& path, const Model& model, co
       [&](const json&, std::uint64_t tag, json& e, std::uint64_t index, const std::string& key) {
         return reader.element(tag, e, index, key);
       },
-      true};
+      true,
+      [&](std::uint64_t tag, std::span<const std::uint64_t> row, std::uint64_t index) { reader.row(tag, row, index); }};
   json doc;
   stream_document(path, options.memory_limit, doc, stream, options.stop);
   return reader.read(doc);
