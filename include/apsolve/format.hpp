@@ -116,15 +116,16 @@ struct Solution {
   nlohmann::json extra = nlohmann::json::object();  // more documented keys (statistics, ...)
 };
 
-// The whole document as a tree (CBOR, MessagePack, tests); JSON files are written by
-// save_solution without one.
+// The whole document as a tree (tests, the fuzz harness); files are written by save_solution
+// without one.
 nlohmann::json solution_to_json(const Solution& solution, const Model& model);
 // Writes ap-solution/1 through OutputFile (atomic for a regular file, in place for a FIFO,
-// device or "-"). JSON is streamed: the small members as write_document lays them out, the
-// per-state arrays (values, state_order, policy, step_policy) member by member with the same
-// layout and number text, so the bytes equal write_document(solution_to_json(...)) and memory
-// stays at the sort of the state names plus a 1 MiB buffer; CBOR and MessagePack go through
-// the tree. A rule that breaks the model throws std::invalid_argument before anything is written.
+// device or "-"). Every encoding is streamed: the small members as write_document encodes
+// them, the per-state arrays (values, state_order, policy, step_policy) member by member with
+// the same layout, number text and binary heads, so the bytes equal
+// write_document(solution_to_json(...)) and memory stays at the sort of the state names plus a
+// 1 MiB buffer. A rule that breaks the model throws std::invalid_argument before anything is
+// opened; a .fab path is std::runtime_error (the container holds models only).
 void save_solution(const Solution& solution, const Model& model, const std::filesystem::path& path,
                    const OutputOptions& options = {});
 // What save_solution holds in memory at most for this path's encoding (the CLI's memory check).
