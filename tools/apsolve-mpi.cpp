@@ -230,6 +230,9 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
           fmt::print("property    {}\n", r.property.text);
           if (prop->bounded())
             fmt::print("method      backward induction, {} rank(s), one exchange per step\n", size);
+          else if (prop->path == PathOperator::long_run)
+            fmt::print("method      end components gathered on rank 0, relative value iteration and interval "
+                       "iteration, {} rank(s)\n", size);
           else
             fmt::print("method      probability-0/1 fixpoints and interval iteration, {} rank(s)\n", size);
           print_property_status(r);
