@@ -33,7 +33,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     ~Scratch() { std::filesystem::remove(path); }
   } scratch;
   const std::filesystem::path& file = scratch.path;
-  std::ofstream(file, std::ios::binary | std::ios::trunc) << bytes;
+  std::filesystem::remove(file);  // a new file: one rewritten after truncation makes ext4 flush it at close
+  std::ofstream(file, std::ios::binary) << bytes;
   const auto streamed = fuzz::load_or_refuse(kName, "streaming", [&] {
     return load_solution(file, model);  // the default limit, as parse_document above
   });
