@@ -18,13 +18,22 @@ std::uint64_t TransitionMatrix::bytes() const {
 }
 
 TransitionMatrix::TransitionMatrix(Arrays arrays) : a_(std::move(arrays)) {
-  for (std::uint64_t r = 0; r < num_rows(); ++r) max_row_length_ = std::max(max_row_length_, row_length(r));
+  for (std::uint64_t s = 0; s + 1 < a_.group_start.size(); ++s) {
+    std::uint64_t longest = 0;
+    for (std::uint64_t r = a_.group_start[s]; r < a_.group_start[s + 1]; ++r) {
+      const std::uint64_t n = row_length(r);
+      uniform_groups_ = uniform_groups_ && (r == a_.group_start[s] || n == longest);
+      longest = std::max(longest, n);
+    }
+    max_row_length_ = std::max(max_row_length_, longest), longest_rows_ += longest;
+  }
+  for (std::uint64_t r = a_.group_start.empty() ? 0 : a_.group_start.back(); r < num_rows(); ++r) max_row_length_ = std::max(max_row_length_, row_length(r));
 }
 
 TransitionMatrix TransitionMatrix::from_checked_arrays(Arrays arrays) { return TransitionMatrix(std::move(arrays)); }
 
 TransitionMatrix::Arrays TransitionMatrix::release() && {
-  max_row_length_ = 0;
+  max_row_length_ = 0, longest_rows_ = 0, uniform_groups_ = true;
   return std::exchange(a_, {});
 }
 

@@ -55,12 +55,17 @@ public:
   std::uint64_t group_size(std::uint32_t s) const { return a_.group_start[s + 1] - a_.group_start[s]; }
   std::uint64_t row_length(std::uint64_t r) const { return a_.row_start[r + 1] - a_.row_start[r]; }
   std::uint64_t max_row_length() const { return max_row_length_; }  // 0 without rows
+  // Sum over groups of the group's longest row: room for any one row of every group.
+  std::uint64_t longest_rows() const { return longest_rows_; }
+  // Every group's rows have one length (so any choice of one row per group takes longest_rows()).
+  bool uniform_groups() const { return uniform_groups_; }
   std::uint64_t bytes() const;  // memory held by the four arrays
 
 private:
   explicit TransitionMatrix(Arrays arrays);
   Arrays a_;
-  std::uint64_t max_row_length_ = 0;
+  std::uint64_t max_row_length_ = 0, longest_rows_ = 0;
+  bool uniform_groups_ = true;
 };
 
 // Appends rows state by state, for code that builds a matrix (generators, tests, the

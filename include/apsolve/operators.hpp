@@ -69,7 +69,8 @@ struct WorkCounts {
   std::uint64_t improvement_candidates = 0;  // the improvement phases' share of candidates
   // Improvement phases under action elimination: what they skipped (docs/algorithms.md).
   std::uint64_t eliminated_entries = 0, eliminated_candidates = 0;
-  // Copies of a policy's rows the evaluation made (select_rows; SerialEngine's cost rule).
+  // Copies of a policy's rows made for the evaluation (select_rows, or an improvement pass
+  // copying its choices; SerialEngine's rule).
   std::uint64_t row_copies = 0;
 };
 
@@ -104,14 +105,27 @@ struct RowSkips;  // which rows of a state an improvement pass skips (solvers/el
 // column offset of their action. The model's groups hold |A| rows each, so the sweep over the
 // policy's rows skips through memory and the hardware prefetcher loses the stream at every
 // row; over this copy the same backup kernel streams as the optimality backup does. Built
-// once per policy (PhaseOperators::select_rows), reused by all of its sweeps.
+// once per policy, reused by all of its sweeps: by PhaseOperators::select_rows, or by the
+// improvement pass that chose the policy (Workspace::copy_choices), which writes each row while
+// it is in cache. Either way a phase's rows are a function of the actions recorded with them.
 struct SelectedRows {
   struct Phase {
     TransitionMatrix rows;
     std::vector<double> reward;
     std::vector<std::uint32_t> next_fixed;  // next_phase's fixed_of[a] for the row's action a
+    std::vector<std::uint32_t> actions;     // the pi_t these rows were copied from
   };
   std::vector<Phase> phase;  // empty: not built (the sweep reads the model's rows)
+  // A pass's copy, where the model's groups have rows of different lengths: per state s, the
+  // sum of the longest row of every state before s (where a thread's first state's rows go).
+  std::vector<std::uint64_t> longest_before;
+  // Whether these are pi's rows: every phase copied from pi's actions as they are now.
+  bool of(const PeriodicPolicy& pi) const {
+    if (phase.size() != pi.period()) return false;
+    for (std::uint32_t t = 0; t < pi.period(); ++t)
+      if (phase[t].actions != pi.actions[t]) return false;
+    return true;
+  }
 };
 
 // The solvers (AP-PI, AP-VI, evaluation, certification) see the schedule and the operators
@@ -136,6 +150,9 @@ public:
     std::vector<double> rows;     // threads * |A|
     std::vector<double> scratch;  // columns doubles when L = 1
     SelectedRows selected;        // evaluate_in_place's copy of the policy's rows, reused per solve
+    // improve_optimal_phase(t) also writes the rows it chooses into `selected` (phase t of
+    // select_rows(pi)); at most pass_copy_bytes() (SerialEngine's rule sets it).
+    bool copy_choices = false;
     Elimination elimination;      // off unless enable_elimination (AP-PI)
     WorkCounts work;              // what the phase calls made with this workspace did
   };
@@ -164,6 +181,9 @@ public:
   // Copies the rows pi selects into `rows` (reusing its capacity) unless that copy would take
   // more than max_bytes; returns whether it did (rows left empty otherwise).
   bool select_rows(const PeriodicPolicy& pi, SelectedRows& rows, std::uint64_t max_bytes) const;
+  // The bytes an improvement pass's copy of its choices holds (Workspace::copy_choices): a
+  // select_rows copy with room for the longest row of every group.
+  std::uint64_t pass_copy_bytes() const;
   // W_t <- max_free(T_t W_{t+1}): optimality backup (Eq. 11).
   virtual SweepStats optimal_phase(std::uint32_t t, ValueTables& W, Workspace& ws) const;
   // pi_t(x, s) <- argmax_f Q_t(s, compose(t, x, f)) with Q_t = T_t W_{t+1} (Eq. 8, factored:
@@ -180,6 +200,7 @@ public:
   // L = 1 both read the snapshot of W_0). Called for t = L-1, ..., 0 it is AP-PI's improvement
   // pass and an optimality cycle at once (docs/algorithms.md, "The improvement pass"): phase
   // 0's `change` is then optimal_cycle's, G* W_0 - W_0. Elimination as in improve_phase.
+  // With ws.copy_choices, phase t of ws.selected becomes select_rows(pi)'s, bit for bit.
   virtual SweepStats improve_optimal_phase(std::uint32_t t, ValueTables& W, PeriodicPolicy& pi, double tie,
                                            Workspace& ws) const;
   // Action elimination for the improve_phase calls made with `ws` (docs/algorithms.md): a

@@ -217,9 +217,9 @@ EvaluationResult evaluate_policy(const PhaseOperators& ops, const PeriodicPolicy
                                  const EvaluationOptions& options = {});
 
 // Lower-level evaluation used by AP-PI: improves `W` in place until its certified bound is at
-// most `tolerance`, spending at most `sweep_budget` cycles. From the second cycle the sweeps
-// read a copy of the policy's rows (select_rows) held in `workspace` (a local one if null),
-// where it fits in memory_limit beside the model and the tables. `on_cycle`, when set, sees the
+// most `tolerance`, spending at most `sweep_budget` cycles. The sweeps read `workspace`'s copy of
+// the policy's rows (a local one if null) where it is the policy's (AP-PI's pass wrote it), else one
+// select_rows makes where it pays and fits in memory_limit beside the model and the tables. `on_cycle`, when set, sees the
 // step after every cycle (evaluate_policy's progress).
 struct EvaluationStep {
   Status status;

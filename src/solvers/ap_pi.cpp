@@ -3,6 +3,7 @@
 // solvers/loops.hpp's, on the serial engine.
 #include "apsolve/limits.hpp"
 #include "apsolve/solvers.hpp"
+#include "solvers/evaluation/evaluation_paths.hpp"
 #include "solvers/loops.hpp"
 #include "solvers/serial_engine.hpp"
 
@@ -29,11 +30,12 @@ SolveResult solve_ap_pi(const PhaseOperators& ops, const SolveOptions& options) 
   ValueTables W = ops.layout().zero_tables();
   PhaseOperators::Workspace ws = ops.workspace();
   if (options.elimination) ops.enable_elimination(ws);
-  SerialEngine engine(ops, ws);
   res.caps = solve_caps(model, options.limits);
   res.evaluation = options.evaluation == Evaluation::automatic
                        ? choose_evaluation(model, limit)
                        : EvaluationChoice{options.evaluation, "requested"};
+  // The passes copy the rows they choose for the evaluations, within the evaluation's budget.
+  SerialEngine engine(ops, ws, row_copy_budget(model, res.evaluation, limit));
   Certificate cert = loops::ap_pi(engine, options, res.policy, W, res, start,
                                   [&](const PeriodicPolicy& pi, ValueTables& tables, double target, std::uint64_t budget) {
     return evaluate_in_place(ops, pi, tables, res.evaluation, target, budget, options.limits.stop, limit, ws);

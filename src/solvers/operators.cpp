@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <type_traits>
 
@@ -265,13 +266,60 @@ SweepStats PhaseOperators::evaluate_phase(std::uint32_t t, const PeriodicPolicy&
   return all;
 }
 
+namespace {
+// Where a copy of the policy's rows (SelectedRows::Phase) is written.
+struct CopyTarget {
+  std::uint32_t* column;
+  double* value;
+  double* reward;
+  std::uint32_t* next_fixed;
+  std::uint32_t* actions;
+};
+
+// Phase t's copy for S states of X rows with room for `entries` entries, in the arrays of the
+// previous copy (fresh ones would page-fault through all of it again, every iteration).
+CopyTarget shape_copy(TransitionMatrix::Arrays& Q, SelectedRows::Phase& ph, std::uint64_t S, std::uint64_t X,
+                      std::uint64_t entries, unsigned touch) {
+  resize_big(Q.group_start, S + 1, touch);
+  for (std::uint64_t s = 0; s <= S; ++s) Q.group_start[s] = s * X;
+  resize_big(Q.row_start, S * X + 1, touch);
+  resize_big(Q.column, entries, touch);
+  resize_big(Q.value, entries, touch);
+  resize_big(ph.reward, S * X, touch);
+  resize_big(ph.next_fixed, S * X, touch);
+  resize_big(ph.actions, S * X, touch);
+  Q.row_start[0] = 0;
+  return {Q.column.data(), Q.value.data(), ph.reward.data(), ph.next_fixed.data(), ph.actions.data()};
+}
+
+// The one copy of a selected row: model row r (action a) as entry k of the copy, its entries
+// from j on; returns their number. An element loop: rows are a few entries long, where two
+// memmove calls per row cost more than the copy (a third of a 200-state solve's copies).
+inline std::uint64_t copy_row(const Model& m, const PhaseTables& next, std::uint64_t r, std::uint32_t a,
+                              std::uint64_t k, std::uint64_t j, const CopyTarget& to) {
+  const std::uint64_t j0 = m.transitions.row_start()[r], len = m.transitions.row_start()[r + 1] - j0;
+  const std::uint32_t* col = m.transitions.column().data();
+  const double* val = m.transitions.value().data();
+  for (std::uint64_t e = 0; e < len; ++e) to.column[j + e] = col[j0 + e], to.value[j + e] = val[j0 + e];
+  to.reward[k] = m.reward[r];
+  to.next_fixed[k] = next.fixed_of[a];
+  to.actions[k] = a;
+  return len;
+}
+
+// The bytes of a copy of X_t rows per state holding `entries` entries: columns and
+// probabilities; row offsets, rewards, column offsets and actions; group offsets.
+std::uint64_t copy_bytes(std::uint64_t entries, std::uint64_t S, std::uint64_t X) {
+  return entries * 12 + (S * X + 1) * 24 + (S + 1) * 8;
+}
+}  // namespace
+
 bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, std::uint64_t max_bytes) const {
   layout_.check(pi, true, model_);
   const Model& m = *model_;
   const auto& rs = m.transitions.row_start();
   const std::uint64_t A = m.num_actions(), S = m.num_states();
-  // At 10^9 entries the copy is gigabytes: it runs on the sweeps' threads, into the arrays of
-  // the previous copy (fresh ones would page-fault through all of it again, every iteration).
+  // At 10^9 entries the copy is gigabytes: it runs on the sweeps' threads.
   const bool parallel = threads_ > 1 && m.transitions.nnz() >= kParallelEntries;
   std::vector<std::uint64_t> entries(period(), 0);
   std::uint64_t bytes = 0;
@@ -291,8 +339,7 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
       for (std::int64_t k = 0; k < n; ++k) e += count(k);
     }
     entries[t] = e;
-    // columns and probabilities; row offsets, rewards and column offsets; group offsets
-    bytes += e * 12 + (S * X + 1) * 20 + (S + 1) * 8;
+    bytes += copy_bytes(e, S, X);
   }
   if (bytes > max_bytes) {
     rows.phase.clear();
@@ -306,32 +353,12 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
     const PhaseTables& next = phase_tables(next_phase(t));
     SelectedRows::Phase& ph = rows.phase[t];
     TransitionMatrix::Arrays Q = std::move(ph.rows).release();  // copies of checked rows
-    const unsigned touch = parallel ? threads_ : 1;  // the threads that fault a new array in
-    resize_big(Q.group_start, S + 1, touch);
-    for (std::uint64_t s = 0; s <= S; ++s) Q.group_start[s] = s * X;
-    resize_big(Q.row_start, S * X + 1, touch);
-    resize_big(Q.column, entries[t], touch);
-    resize_big(Q.value, entries[t], touch);
-    resize_big(ph.reward, S * X, touch);
-    resize_big(ph.next_fixed, S * X, touch);
-    Q.row_start[0] = 0;
+    const CopyTarget to = shape_copy(Q, ph, S, X, entries[t], parallel ? threads_ : 1);
     for (std::uint64_t k = 0, j = 0; k < std::uint64_t(n); ++k) {
       const std::uint64_t r = model_row(std::int64_t(k), X, A, act);
       Q.row_start[k + 1] = j += rs[r + 1] - rs[r];
     }
-    const std::uint32_t* col = m.transitions.column().data();
-    const double* val = m.transitions.value().data();
-    std::uint32_t* to_col = Q.column.data();
-    double* to_val = Q.value.data();
-    const auto copy = [&](std::int64_t k) {
-      const std::uint32_t a = act[k];
-      const std::uint64_t r = model_row(k, X, A, act), j0 = rs[r], len = rs[r + 1] - j0, j = Q.row_start[k];
-      // An element loop: rows are a few entries long, where two memmove calls per row cost
-      // more than the copy (a third of a 200-state solve's copies).
-      for (std::uint64_t e = 0; e < len; ++e) to_col[j + e] = col[j0 + e], to_val[j + e] = val[j0 + e];
-      ph.reward[k] = m.reward[r];
-      ph.next_fixed[k] = next.fixed_of[a];
-    };
+    const auto copy = [&](std::int64_t k) { copy_row(m, next, model_row(k, X, A, act), act[k], k, Q.row_start[k], to); };
     if (parallel) {
 #pragma omp parallel for num_threads(threads_) schedule(static)
       for (std::int64_t k = 0; k < n; ++k) copy(k);
@@ -342,6 +369,106 @@ bool PhaseOperators::select_rows(const PeriodicPolicy& pi, SelectedRows& rows, s
   }
   return true;
 }
+
+std::uint64_t PhaseOperators::pass_copy_bytes() const {
+  const TransitionMatrix& P = model_->transitions;
+  const std::uint64_t S = model_->num_states();
+  std::uint64_t bytes = P.uniform_groups() ? 0 : (S + 1) * 8;  // SelectedRows::longest_before
+  for (std::uint32_t t = 0; t < period(); ++t) bytes += copy_bytes(fixed_count(t) * P.longest_rows(), S, fixed_count(t));
+  return bytes;
+}
+
+namespace {
+// An improvement pass's copy of the rows it chooses (Workspace::copy_choices): select_rows'
+// phase t, bit for bit, each row written while the pass has it in cache. The pass's threads
+// take contiguous ranges of states (for_states); a range from state s packs its rows from
+// X * longest(s) on, longest(s) the sum of the longest row of every state before s: where
+// select_rows puts them when every group's rows have one length (the random models: nothing
+// more to do; and over an earlier copy only the changed entries), else past them, and
+// finish() moves each range down to close the gaps.
+class PassCopy {
+public:
+  PassCopy(const Model& m, const PhaseTables& next, std::uint32_t X, unsigned threads, SelectedRows& rows,
+           std::uint32_t t, unsigned touch)
+      : m_(m), next_(next), X_(X), ranges_(threads), rows_(rows), t_(t) {
+    const TransitionMatrix& P = m.transitions;
+    const std::uint32_t S = m.num_states();
+    if (!P.uniform_groups() && rows.longest_before.size() != S + std::size_t{1}) {
+      rows.longest_before.assign(S + std::size_t{1}, 0);
+      for (std::uint32_t s = 0; s < S; ++s) {
+        std::uint64_t longest = 0;
+        for (std::uint64_t r = P.group_start()[s]; r < P.group_start()[s + 1]; ++r) longest = std::max(longest, P.row_length(r));
+        rows.longest_before[s + 1] = rows.longest_before[s] + longest;
+      }
+    }
+    if (rows.phase.size() != m.period()) rows.phase.resize(m.period());
+    SelectedRows::Phase& ph = rows.phase[t];
+    // Where every group's rows have one length, a row's place does not depend on the choice:
+    // over an earlier copy of phase t only the entries whose action changed are written.
+    update_ = P.uniform_groups() && ph.actions.size() == std::uint64_t{S} * X && ph.rows.nnz() == X * P.longest_rows();
+    if (!update_) ph.actions.clear();  // no policy's until finish()
+    Q_ = std::move(ph.rows).release();
+    to_ = update_ ? CopyTarget{Q_.column.data(), Q_.value.data(), ph.reward.data(), ph.next_fixed.data(), ph.actions.data()}
+                  : shape_copy(Q_, ph, S, X, X * P.longest_rows(), touch);
+  }
+  // Entry i = s X + x of the thread with `slot` (its row buffer's index) chose action a.
+  void write(unsigned slot, std::uint32_t s, std::uint64_t i, std::uint32_t a) {
+    if (update_) {
+      if (to_.actions[i] != a) copy_row(m_, next_, m_.row(s, a), a, i, Q_.row_start[i], to_);
+      return;
+    }
+    std::vector<Range>& mine = ranges_[slot];
+    // A state's entries come in order from one thread: at its first, the thread's first state or a new range.
+    if (i == std::uint64_t{s} * X_ && (mine.empty() || mine.back().next != s)) {
+      const std::uint64_t j = X_ * longest(s);
+      mine.push_back({s, s, j, j});
+    }
+    Range& r = mine.back();
+    r.next = s + 1;
+    r.end += copy_row(m_, next_, m_.row(s, a), a, i, r.end, to_);
+    Q_.row_start[i + 1] = r.end;
+  }
+  void finish() {
+    if (update_) {
+      rows_.phase[t_].rows = TransitionMatrix::from_checked_arrays(std::move(Q_));
+      return;
+    }
+    std::vector<Range> all;
+    for (const auto& mine : ranges_) all.insert(all.end(), mine.begin(), mine.end());
+    std::sort(all.begin(), all.end(), [](const Range& a, const Range& b) { return a.first < b.first; });
+    std::uint64_t end = 0;  // where the rows of the states before this range end
+    for (const Range& r : all) {
+      if (const std::uint64_t shift = r.begin - end; shift != 0) {
+        std::copy(Q_.column.begin() + r.begin, Q_.column.begin() + r.end, Q_.column.begin() + end);
+        std::copy(Q_.value.begin() + r.begin, Q_.value.begin() + r.end, Q_.value.begin() + end);
+        for (std::uint64_t i = std::uint64_t{r.first} * X_; i < std::uint64_t{r.next} * X_; ++i) Q_.row_start[i + 1] -= shift;
+      }
+      end += r.end - r.begin;
+    }
+    Q_.column.resize(end), Q_.value.resize(end);
+    rows_.phase[t_].rows = TransitionMatrix::from_checked_arrays(std::move(Q_));
+  }
+
+private:
+  struct alignas(64) Range {  // a cache line each: every entry writes its thread's
+    std::uint32_t first, next;  // states [first, next)
+    std::uint64_t begin, end;   // their entries
+  };
+  std::uint64_t longest(std::uint32_t s) const {
+    const TransitionMatrix& P = m_.transitions;
+    return P.uniform_groups() ? P.row_start()[P.group_start()[s]] / m_.num_actions() : rows_.longest_before[s];
+  }
+  const Model& m_;
+  const PhaseTables& next_;
+  std::uint64_t X_;
+  std::vector<std::vector<Range>> ranges_;  // per thread
+  SelectedRows& rows_;
+  std::uint32_t t_;
+  bool update_ = false;  // only the changed entries are written
+  TransitionMatrix::Arrays Q_;
+  CopyTarget to_;
+};
+}  // namespace
 
 // The one per-phase reduction of Eq. 8 and Eq. 11: Q_t(s, .) = T_t W_{t+1} row by row, then for
 // every (state s, fixed part x) entry i = s X_t + x the max over its free parts, handed with
@@ -447,6 +574,13 @@ SweepStats PhaseOperators::choice_phase(std::uint32_t t, Tables& W, PeriodicPoli
       skips.next[c] = skips.local ? gap_code(floor) : std::uint8_t(c);
     }
   }
+  // The copy of the rows this pass chooses, for the evaluation after it (writing only).
+  std::optional<PassCopy> copy;
+  if (write && ws.copy_choices)
+    copy.emplace(*model_, phase_tables(u), fixed_count(t), threads_, ws.selected, t,
+                 threads_ > 1 && model_->transitions.nnz() >= kParallelEntries ? threads_ : 1);
+  const double* rows0 = ws.rows.data();
+  const std::uint64_t stride = row_stride(A);
   const std::uint8_t* last = el.enabled() ? el.pending.at(t).data() : nullptr;
   std::uint8_t* gaps = el.enabled() ? el.fresh.data() : nullptr;
   std::uint8_t* chosen_bits = el.enabled() ? el.chosen.at(t).data() : nullptr;
@@ -474,7 +608,9 @@ SweepStats PhaseOperators::choice_phase(std::uint32_t t, Tables& W, PeriodicPoli
     }
     st.changed += chosen != a;
     a = chosen;
+    if (copy) copy->write(unsigned((q - rows0) / stride), s, i, chosen);  // q is the thread's row buffer
   }, el.enabled() ? &skips : nullptr, snap);
+  if (copy) copy->finish();
   if (el.enabled()) el.last_tie[t] = tie, el.pending[t].swap(el.fresh);
   ++ws.work.improvement_phases, ws.work.improvement_entries += all.entries, ws.work.candidates += all.candidates;
   ws.work.improvement_candidates += all.candidates;

@@ -16,6 +16,9 @@ void solve_direct(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTabl
 // W <- BiCGSTAB (Eigen, krylov_solve.cpp) from W, to a residual tied to `target`; W is kept
 // where the iteration diverged.
 void solve_krylov(const PhaseOperators& ops, const PeriodicPolicy& pi, ValueTables& W, double target);
+// The bytes a copy of the policy's rows (ws.selected) may take: the memory limit less the
+// model, the tables and the linear system `choice` may build.
+std::uint64_t row_copy_budget(const Model& m, const EvaluationChoice& choice, std::uint64_t memory_limit);
 // The evaluation as `choice` says on the serial engine (serial_evaluation.cpp): solver loops'
 // evaluate() with the two solves above as its linear-solve hook, ending with the sweeps
 // (Corollary 1) that certify its bound.
