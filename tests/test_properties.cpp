@@ -323,7 +323,9 @@ TEST_CASE("properties: long-run average on a multichain model") {
       default: return {{s, 1.0}};
     }
   }, [](std::uint32_t s, std::uint32_t) { return s == 1 ? 2.0 : s == 2 ? 1.0 : s == 3 ? 4.0 : 0.0; });
-  const PropertyResult mx = check(m, "Rmax=? [ LRA ]");
+  apsolve::PropertyOptions with_chain = options();
+  with_chain.chain_bias = true;
+  const PropertyResult mx = apsolve::check_property(m, "Rmax=? [ LRA ]", with_chain);
   CHECK(mx.lower_values[0] <= 1.5);
   CHECK(mx.upper_values[0] >= 1.5);
   CHECK(mx.values[3] == doctest::Approx(2.0).epsilon(1e-8));
@@ -345,8 +347,18 @@ TEST_CASE("properties: LRA's relative values solve h + g = r + P h for the polic
     if (s == 0) return a == 0 ? support::Row{{0, 0.5}, {1, 0.5}} : support::Row{{1, 1.0}};
     return a == 0 ? support::Row{{0, 0.8}, {1, 0.2}} : support::Row{{0, 0.1}, {1, 0.9}};
   }, [](std::uint32_t s, std::uint32_t a) { return s == 0 ? (a == 0 ? 5.0 : 10.0) : (a == 0 ? -1.0 : 2.0); });
-  const PropertyResult r = check(small, "Rmax=? [ LRA ]");
+  apsolve::PropertyOptions with_chain = options();
+  with_chain.chain_bias = true;
+  const PropertyResult r = apsolve::check_property(small, "Rmax=? [ LRA ]", with_chain);
   CHECK(r.policy.actions[0] == std::vector<std::uint32_t>{1, 0});
+  // Not asked for (the CLI's default): the same enclosure and policy, no chain solved.
+  const PropertyResult plain = check(small, "Rmax=? [ LRA ]");
+  CHECK(plain.lower == r.lower);
+  CHECK(plain.upper == r.upper);
+  CHECK(plain.policy.actions == r.policy.actions);
+  CHECK(plain.recurrent_classes == 0);
+  CHECK(std::isnan(plain.policy_gain));
+  CHECK(plain.relative_values.empty());
   CHECK(r.recurrent_classes == 1);
   CHECK(std::abs(r.policy_gain - 35.0 / 9.0) <= 1e-13);
   REQUIRE(r.relative_values.size() == 2);
@@ -358,7 +370,7 @@ TEST_CASE("properties: LRA's relative values solve h + g = r + P h for the polic
   // oscillates without the aperiodicity transform: g = 2, h(1) = h(0) + g - 1 = 1.
   const Model cycle = hand_model(2, 1, [](std::uint32_t s, std::uint32_t) -> support::Row { return {{1 - s, 1.0}}; },
                                  [](std::uint32_t s, std::uint32_t) { return s == 0 ? 1.0 : 3.0; });
-  const PropertyResult c = check(cycle, "Rmax=? [ LRA ]");
+  const PropertyResult c = apsolve::check_property(cycle, "Rmax=? [ LRA ]", with_chain);
   CHECK(c.recurrent_classes == 1);
   CHECK(std::abs(c.policy_gain - 2.0) <= 1e-14);
   REQUIRE(c.relative_values.size() == 2);

@@ -97,6 +97,10 @@ struct PropertyOptions {
   // relative value iteration), the enclosure's width as residual and bound.
   Limits limits = limits_with_tolerance(1e-6);
   HorizonOptions horizon;
+  // R[LRA]: also the returned policy's chain (recurrent_classes, policy_gain, relative_values
+  // below), one sparse LU solve over the whole product: off unless asked for (Python's check,
+  // mdptoolbox's RelativeValueIteration), since the LU of a large chain is refused or slow.
+  bool chain_bias = false;
 };
 
 struct PropertyResult {
@@ -110,7 +114,7 @@ struct PropertyResult {
   // horizon.keep_values: k + 1 tables, step_values[i][s * X_t + x] the value at step i (t = i mod
   // L, x the held values), step k's the terminal reward.
   std::vector<std::vector<double>> step_values;
-  // R[LRA] (check_property's own product): the chain `policy` induces on the nodes (t, s, x), its
+  // R[LRA] with chain_bias (check_property's own product): the chain `policy` induces on the nodes (t, s, x), its
   // recurrent classes and, when it has one, its exact gain and relative values (bias) h solving
   // h + g = R_pi + P_pi h, normalised h = 0 at (phase 0, state 0), by one sparse LU solve:
   // relative_values[s] is h at phase 0. A multichain chain: policy_gain NaN, relative_values empty.

@@ -45,6 +45,8 @@ struct Request {
   // With an R[C<=k] property only: its discount, terminal reward and per-step values
   // (pymdptoolbox's FiniteHorizon; apsolve/properties.hpp).
   HorizonOptions horizon;
+  // With an R[LRA] property only: PropertyOptions::chain_bias (the policy's gain and bias).
+  bool chain_bias = false;
 };
 
 const std::vector<std::string>& method_names();  // ap-pi, ap-vi, then the baselines

@@ -296,6 +296,7 @@ py::dict check(const ModelPtr& model, const std::string& property, const Options
   Request request = make_request(o, &guard);
   request.property = property;
   request.horizon = horizon;
+  request.chain_bias = true;  // the result's recurrent_classes, policy_gain, relative_values
   Answer a;
   {
     py::gil_scoped_release release;

@@ -109,6 +109,7 @@ Answer solve(const Model& model, const Request& request, const std::string& sour
       PropertyOptions options;
       options.limits = request.limits;
       options.horizon = request.horizon;
+      options.chain_bias = request.chain_bias;
       r = check_property(model, prop, options);
     }
     a.outcome = r.outcome;

@@ -510,7 +510,7 @@ PropertyResult solve_on(const Model& model, const Property& prop, const Product&
     else if (prop.measure == Measure::reward) nv = reach_reward(p, goal, maximise, limits);
     else nv = reach(p, goal, hold, maximise, limits);
     res.policy = policy_of(model, p, nv.choice);
-    if (prop.path == PathOperator::long_run && own_product) {
+    if (prop.path == PathOperator::long_run && own_product && options.chain_bias) {
       ChainBias b = chain_bias(p, nv.choice, p.start[0], limits.memory_bytes());
       res.recurrent_classes = b.recurrent_classes;
       res.policy_gain = b.gain;
