@@ -206,7 +206,8 @@ TEST_CASE("properties: Figure 1, the goal is reached surely, but not before step
   // reaches s3 exists), although s0, s1, s2 have zero-reward cycles; infinite for Rmax.
   const PropertyResult rmin = check(m, "Rmin=? [ F \"goal\" ]");
   CHECK(rmin.lower == 0.0);
-  CHECK(rmin.upper <= 1e-9);
+  CHECK(rmin.upper == 0.0);  // decided on the graph, not iterated to a rounding term
+  CHECK(ref::policy_reach_probability(m, rmin.policy, {1, 1, 1, 1}, {0, 0, 0, 1})[0] == doctest::Approx(1.0).epsilon(1e-12));
   CHECK(std::isinf(check(m, "Rmax=? [ F \"goal\" ]").result));
   const PropertyResult lra = check(m, "Rmax=? [ LRA ]");
   CHECK(lra.lower <= 1.0);
@@ -244,6 +245,34 @@ TEST_CASE("properties: end components where plain value iteration has the wrong 
   CHECK(check(lm, "Rmax=? [ F \"done\" ]").result == kInf);  // a policy cycles forever
   const PropertyResult rmax_goal = check(lm, "Rmin=? [ F \"goal\" ]");
   CHECK(std::isinf(rmax_goal.result));  // the trap: no policy reaches the goal surely
+}
+
+TEST_CASE("properties: R[F] is exactly 0 where no reward is earned on the way") {
+  // 0 -a0-> 1 -> goal 3 for free; 0 -a1-> 2, which earns 1 (a0) or 2 (a1) on its way to 3.
+  // Rmin: 0 at states 0 and 1 (through 1), 1 at 2; Rmax: 2 at states 0 and 2, 0 at state 1
+  // (nothing earning is reachable from it).
+  Model m = hand_model(4, 2, [](std::uint32_t s, std::uint32_t a) -> support::Row {
+    if (s == 0) return {{a == 0 ? 1u : 2u, 1.0}};
+    return {{3, 1.0}};
+  }, [](std::uint32_t s, std::uint32_t a) { return s == 2 ? 1.0 + a : 0.0; });
+  m.labels = {{"goal", {3}}};
+  const PropertyResult rmin = check(m, "Rmin=? [ F \"goal\" ]");
+  CHECK(rmin.upper_values == std::vector<double>{0.0, 0.0, 1.0, 0.0});
+  CHECK(rmin.lower_values == std::vector<double>{0.0, 0.0, 1.0, 0.0});
+  CHECK(rmin.policy.actions[0][0] == 0);
+  const PropertyResult rmax = check(m, "Rmax=? [ F \"goal\" ]");
+  CHECK(rmax.lower_values[1] == 0.0);
+  CHECK(rmax.upper_values[1] == 0.0);
+  CHECK(rmax.values[0] == doctest::Approx(2.0));
+  CHECK(rmax.policy.actions[0][0] == 1);
+  for (bool mx : {true, false}) {
+    const std::vector<double> x = ref::reach_reward(m, {0, 0, 0, 1}, mx).values;
+    const PropertyResult& r = mx ? rmax : rmin;
+    for (std::uint32_t s = 0; s < 4; ++s) {
+      CHECK(r.lower_values[s] <= x[s]);
+      CHECK(x[s] <= r.upper_values[s]);
+    }
+  }
 }
 
 TEST_CASE("properties: a long R[F] horizon, where the sound upper bound needs its geometric sum") {

@@ -225,13 +225,16 @@ Mask complement(const Mask& m) {
 }
 
 // R[F goal]: infinite where the goal is not reached almost surely (Rmin: by no policy, Rmax: by
-// some policy), otherwise optimistic value iteration on the rest.
+// some policy); exactly 0 where no reward can be earned on the way (Rmax: no positive-reward
+// row is reachable before the goal; Rmin: some policy reaches the goal almost surely on
+// zero-reward rows), decided on the graph as the infinite ones are, so that no iteration's
+// rounding term enters their enclosure; optimistic value iteration on the rest.
 NodeValues reach_reward(const Product& p, const Mask& goal, bool maximise, const Limits& limits) {
   const std::uint64_t N = p.nodes();
   const Mask hold = complement(goal);
   NodeValues nv = fixed_values(p);
   std::vector<double> fixed(N, 0.0);
-  Mask finite(N), unknown(N), row_ok;
+  Mask finite(N), unknown(N), row_ok, free;  // free: value 0, outside the goal
   std::vector<std::uint32_t> ec, cls;
   std::uint32_t ec_count = 0;
   if (maximise) {  // finite iff Pmin(F goal) = 1; no end component outside the goal there
@@ -239,8 +242,13 @@ NodeValues reach_reward(const Product& p, const Mask& goal, bool maximise, const
     const Mask zero = complement(positive);
     std::vector<std::uint64_t> via(N, kNoRow);
     const Mask fails = exists_reach(p, zero, hold, {}, &via);
+    Mask earns(N, 0);
+    for (std::uint64_t r = 0; r < p.rows(); ++r) earns[p.row_node[r]] |= hold[p.row_node[r]] && p.reward[r] > 0.0;
+    const Mask earning = exists_reach(p, earns, hold);
+    free.assign(N, 0);
     for (std::uint64_t v = 0; v < N; ++v) {
       finite[v] = !fails[v];
+      free[v] = finite[v] && hold[v] && !earning[v];
       if (zero[v] && hold[v]) nv.choice[v] = row_avoiding(p, v, positive);
       else if (fails[v] && hold[v]) nv.choice[v] = via[v];  // towards the avoiding nodes
     }
@@ -256,12 +264,18 @@ NodeValues reach_reward(const Product& p, const Mask& goal, bool maximise, const
       row_ok[r] = ok;
       zero_row[r] = ok && p.reward[r] == 0.0;
     }
-    for (std::uint64_t v = 0; v < N; ++v) inside[v] = finite[v] && !goal[v];
+    std::vector<std::uint64_t> free_via(N, kNoRow);
+    free = prob1_exists(p, goal, hold, free_via, zero_row);
+    for (std::uint64_t v = 0; v < N; ++v) {
+      free[v] = free[v] && hold[v];
+      if (free[v]) nv.choice[v] = free_via[v];
+      inside[v] = finite[v] && hold[v] && !free[v];
+    }
     ec = end_components(p, inside, zero_row, ec_count);
   }
   for (std::uint64_t v = 0; v < N; ++v) {
     fixed[v] = finite[v] ? 0.0 : kInf;
-    unknown[v] = finite[v] && !goal[v];
+    unknown[v] = finite[v] && !goal[v] && !free[v];
   }
   const std::uint32_t C = classes_of(unknown, ec, ec_count, cls);
   const System sys = make_system(p, cls, C, fixed, row_ok, true, limits.threads);

@@ -114,9 +114,10 @@ Mask exists_reach(const Product& p, const Mask& target, const Mask& allowed,
                   const Mask& row_ok = {}, std::vector<std::uint64_t>* via = nullptr);
 Mask forall_reach(const Product& p, const Mask& target, const Mask& allowed);
 // Pmax(allowed U target) = 1: the nested fixed point nu U. mu R (Prob1E); `via` gets, for each
-// node in the result outside target, a row that keeps in U and moves towards target.
+// node in the result outside target, a row that keeps in U and moves towards target. `rows`
+// (empty: all) restricts the policies to those rows.
 Mask prob1_exists(const Product& p, const Mask& target, const Mask& allowed,
-                  std::vector<std::uint64_t>& via);
+                  std::vector<std::uint64_t>& via, const Mask& rows = {});
 
 // Maximal end components inside `inside` using the rows in `row_ok` (empty: all): per node
 // its component id or kNone. Iterated SCC decomposition (Boost.Graph strong_components).

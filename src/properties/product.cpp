@@ -209,14 +209,14 @@ Mask forall_reach(const Product& p, const Mask& target, const Mask& allowed) {
 }
 
 Mask prob1_exists(const Product& p, const Mask& target, const Mask& allowed,
-                  std::vector<std::uint64_t>& via) {
+                  std::vector<std::uint64_t>& via, const Mask& rows) {
   const auto& rs = p.M.row_start();
   const auto& col = p.M.column();
-  Mask U = exists_reach(p, target, allowed);
+  Mask U = exists_reach(p, target, allowed, rows);
   Mask row_ok(p.rows());
   for (;;) {
     for (std::uint64_t r = 0; r < p.rows(); ++r) {
-      bool ok = true;
+      bool ok = rows.empty() || rows[r];
       for (std::uint64_t j = rs[r]; j < rs[r + 1] && ok; ++j) ok = U[col[j]];
       row_ok[r] = ok;
     }
