@@ -16,6 +16,12 @@ set_target_properties(proofs_check PROPERTIES OUTPUT_NAME proofs-check
 if(APSOLVE_BUILD_TESTS)
   add_test(NAME proofs_check_small COMMAND proofs_check --models 12 --seed 1)
   set_tests_properties(proofs_check_small PROPERTIES TIMEOUT 300)
+  # Written counterexamples that once failed, replayed (exit 1 while one still fails):
+  # random #3369 (seed 1, 5000 models): Pmin [F goal] needs 1e12 steps through held nodes
+  # whose state has phase-0 Pmin = 0; the certifiable width once counted 1.
+  add_test(NAME proofs_check_replay_pmin_steps
+           COMMAND proofs_check --replay ${PROJECT_SOURCE_DIR}/tests/precision/random-3369-pmin-1e12.json)
+  set_tests_properties(proofs_check_replay_pmin_steps PROPERTIES TIMEOUT 60)
   # Every known fault (proofs-check --list-mutants) must be caught by some property.
   add_test(NAME proofs_check_mutants COMMAND proofs_check --all-mutants --models 8 --seed 1)
   set_tests_properties(proofs_check_mutants PROPERTIES TIMEOUT 600)

@@ -80,19 +80,15 @@ double certifiable_width(const Model& m, const std::vector<char>& goal, const st
   if (!(rmin > 0.0)) return 0.0;
   return floor_of(2.0 * X + rmax, std::max(1.0, X / rmin));
 }
-// Pmin [hold U goal]: from a state with Pmin > 0 every policy leaves the undecided states almost
-// surely (one that stays for ever in them has probability 0), so the reference's Rmax of one per
-// step until goal, a state outside hold or one with Pmin = 0 bounds the expected steps; rows of
-// magnitude at most 3 (values and constants in [0, 1]).
-double certifiable_pmin_width(const Model& m, const std::vector<char>& hold, const std::vector<char>& goal,
-                              const std::vector<double>& reference) {
-  Model unit = m;
-  for (double& r : unit.reward) r = 1.0;
-  std::vector<char> done(m.num_states());
-  for (std::uint32_t s = 0; s < m.num_states(); ++s) done[s] = goal[s] || !hold[s] || reference[s] == 0.0;
-  double steps = 1.0;
-  for (double t : ref::reach_reward(unit, done, true).values) steps = std::max(steps, t);
-  return std::isfinite(steps) ? floor_of(3.0, steps) : 0.0;
+// Pmin [hold U goal], on the augmented MDP over (t, s, prev) as apsolve's product decides it:
+// from a node with Pmin > 0 every policy leaves the undecided nodes almost surely (one that stays
+// for ever in them has probability 0), so the reference's largest maximal expected steps until
+// goal, a node outside hold or one with Pmin = 0 (ref::pmin_steps) bounds the certifying
+// policy's, and apsolve's undecided nodes are among these; rows of magnitude at most 3 (values
+// and constants in [0, 1]). Pmin = 0 is per node: a state whose phase-0 Pmin is 0 can be
+// undecided at phase t > 0 under a held action (random #3369, seed 1: 1e12 steps, counted 1 by state).
+double certifiable_pmin_width(const Model& m, const std::vector<char>& hold, const std::vector<char>& goal) {
+  return floor_of(3.0, std::max(1.0, ref::pmin_steps(m, hold, goal)));
 }
 
 // The model with rewards |R| (R[F] needs them non-negative) and labels "goal" (non-empty) and
@@ -199,7 +195,7 @@ void reference_bounds(const Model& base, std::mt19937_64& rng, const Context&, T
       const PropertyResult r = check(l.m, text, tally);
       // The steps' bound costs a reference solve: only where apsolve says precision_limit.
       const bool at_floor = r.outcome.status == apsolve::Status::precision_limit;
-      contains(what, r, reference, at_floor && !mx ? certifiable_pmin_width(l.m, hold, l.goal, reference) : 0.0, tally);
+      contains(what, r, reference, at_floor && !mx ? certifiable_pmin_width(l.m, hold, l.goal) : 0.0, tally);
     };
     probability("P" + d + " [F goal]", "P" + d + "=? [ F \"goal\" ]", l.all);
     probability("P" + d + " [safe U goal]", "P" + d + "=? [ \"safe\" U \"goal\" ]", l.safe);

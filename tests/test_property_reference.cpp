@@ -1,7 +1,10 @@
 // The properties' reference (tests/reference/property_reference.*) on probabilities as small as
 // 1e-12: the shrunk proofs-check case (a held 1e-12 loop to the goal, where the reference
 // said 0 and then 1.00006), values strictly inside (0, 1) behind such loops, and Pmax <= 1
-// exactly with the library's certified bounds around the reference on the zero-probs twist.
+// exactly with the library's certified bounds around the reference on the zero-probs twist;
+// Pmin's expected steps per node (pmin_steps) where a held node is undecided at a state whose
+// phase-0 Pmin is 0.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -164,4 +167,38 @@ TEST_CASE("property reference: Pmax <= 1 and the certified bounds contain it on 
     }
   }
   CHECK(checked >= 60);
+}
+
+TEST_CASE("property reference: Pmin's expected steps count the held nodes whose state has phase-0 Pmin = 0") {
+  // 0 goal, 4 trap (absorbing); from 1 action 0 goes to 2, action 1 to 3; in 2 action 0 exits
+  // to the goal and to the trap with 2^-40 each and returns to 1 otherwise, action 1 falls
+  // into the trap; 3 is 2 with the actions swapped. Free at 2 and 3 (c = 1), the minimiser
+  // falls into the trap: Pmin = 0 everywhere but the goal. Held (c = 2), the action chosen at
+  // 1 is the one that exits at phase 1: Pmin(1) = 1/2, while 2 and 3 keep phase-0 Pmin = 0.
+  Model m = hand_model(
+      5, 2,
+      [](std::uint32_t s, std::uint32_t a) -> support::Row {
+        if (s == 0 || s == 4) return {{s, 1.0}};
+        if (s == 1) return {{2 + a, 1.0}};
+        if (a == (s == 2 ? 0u : 1u)) return {{0, kTiny}, {4, kTiny}, {1, 1.0 - 2 * kTiny}};
+        return {{4, 1.0}};
+      },
+      [](std::uint32_t, std::uint32_t) { return 1.0; });
+  m.labels = {{"goal", {0}}};
+  const std::vector<char> all(5, 1), goal{1, 0, 0, 0, 0};
+  CHECK(ref::reach_probability(m, all, goal, false).values == std::vector<double>{1.0, 0.0, 0.0, 0.0, 0.0});
+  CHECK(ref::pmin_steps(m, all, goal) == 0.0);  // nothing undecided
+  const Model h = held(m, 2);
+  const std::vector<double> pmin = ref::reach_probability(h, all, goal, false).values;
+  CHECK(pmin[1] == doctest::Approx(0.5).epsilon(1e-15));
+  CHECK(pmin[2] == 0.0);
+  CHECK(pmin[3] == 0.0);
+  // Undecided: (0, 1, *), (1, 2, held 0), (1, 3, held 1). From (0, 1): T = 2 + (1 - 2p) T, so
+  // T = 1 / p = 2^40 steps. Marking the states 2 and 3 decided (their phase-0 Pmin) at every
+  // phase, as proofs-check once did, counts 1.
+  CHECK(ref::pmin_steps(h, all, goal) == doctest::Approx(std::ldexp(1.0, 40)).epsilon(1e-13));
+  const std::vector<double> state_level = ref::reach_reward(h, {1, 0, 1, 1, 1}, true).values;
+  CHECK(*std::max_element(state_level.begin(), state_level.end()) == 1.0);
+  // Outside hold, 2 decides (1, 2, held 0): Pmin(1) = 0, and (1, 3, held 1) leaves in 1 step.
+  CHECK(ref::pmin_steps(h, {1, 1, 0, 1, 1}, goal) == 1.0);
 }

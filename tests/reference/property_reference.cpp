@@ -156,9 +156,11 @@ std::vector<double> evaluate(const Augmented& g, const std::vector<std::uint32_t
 // self-loop left out, so a 1e-12 step towards a better value is seen; it switches only where
 // the gain is above the rounding of that sum (values good to a few ulps: 1e-14 of its terms'
 // size; an expected reward of 1e12 can differ by a gain of 2 between actions).
+// `nodes` (if given) gets the values of every node, not only phase 0's.
 PropertyValues policy_iteration(const Augmented& g, std::vector<std::uint32_t> policy,
                                 const std::vector<char>& unknown, const std::vector<double>& fixed,
-                                bool reward, bool maximise, const std::vector<char>* usable) {
+                                bool reward, bool maximise, const std::vector<char>* usable,
+                                std::vector<double>* nodes = nullptr) {
   PropertyValues out;
   std::vector<double> x;
   for (;;) {
@@ -185,6 +187,7 @@ PropertyValues policy_iteration(const Augmented& g, std::vector<std::uint32_t> p
     if (out.iterations >= 1000) throw std::runtime_error("reference: policy iteration did not settle");
   }
   for (std::uint32_t s = 0; s < g.S; ++s) out.values.push_back(x[g.node0(s)]);
+  if (nodes) *nodes = std::move(x);
   return out;
 }
 
@@ -218,6 +221,19 @@ std::vector<char> prob1_min(const Augmented& g, const std::vector<char>& goal, c
   return fails;
 }
 
+// The nodes of (hold U goal): goal, hold without goal, and where the probability is positive
+// (Pmax > 0: some policy; Pmin > 0: every policy), from the graph alone.
+struct Until {
+  std::vector<char> goal, hold, positive;
+};
+Until until(const Augmented& g, const std::vector<char>& hold_states, const std::vector<char>& goal_states,
+            bool maximise) {
+  Until u{node_mask(g, goal_states), node_mask(g, hold_states), {}};
+  for (std::uint64_t v = 0; v < g.nodes(); ++v) u.hold[v] = u.hold[v] && !u.goal[v];
+  u.positive = closure(g, u.goal, u.hold, !maximise);
+  return u;
+}
+
 }  // namespace
 
 // The probability-0 and probability-1 nodes come from the graph alone (Pmax > 0, Pmin > 0:
@@ -227,10 +243,7 @@ PropertyValues reach_probability(const apsolve::Model& m, const std::vector<char
                                  const std::vector<char>& goal_states, bool maximise) {
   const Augmented g(m);
   const std::uint64_t N = g.nodes();
-  const std::vector<char> goal = node_mask(g, goal_states);
-  std::vector<char> hold = node_mask(g, hold_states);
-  for (std::uint64_t v = 0; v < N; ++v) hold[v] = hold[v] && !goal[v];
-  const std::vector<char> positive = closure(g, goal, hold, !maximise);
+  const auto [goal, hold, positive] = until(g, hold_states, goal_states, maximise);
   std::vector<std::uint32_t> policy(N);
   for (std::uint64_t v = 0; v < N; ++v) policy[v] = g.actions[v][0];
   const std::vector<char> one = maximise ? prob1_max(g, goal, hold, policy) : prob1_min(g, goal, hold);
@@ -241,6 +254,25 @@ PropertyValues reach_probability(const apsolve::Model& m, const std::vector<char
     fixed[v] = one[v] ? 1.0 : 0.0;  // goal nodes are in `one`
   }
   return policy_iteration(g, policy, unknown, fixed, false, maximise, nullptr);
+}
+
+// Every node of U (in hold, not goal, Pmin > 0) entered the closure `positive` through actions
+// that all reach a node entered earlier (goal first), so every policy leaves U within |U| steps
+// with probability at least (its least entry)^|U|: the maximal expected steps are finite, and
+// policy iteration on unit rewards (a copy of the model) finds them.
+double pmin_steps(const apsolve::Model& m, const std::vector<char>& hold_states, const std::vector<char>& goal_states) {
+  apsolve::Model unit = m;
+  for (double& r : unit.reward) r = 1.0;
+  const Augmented g(unit);
+  const std::uint64_t N = g.nodes();
+  const Until u = until(g, hold_states, goal_states, false);
+  std::vector<char> unknown(N);
+  for (std::uint64_t v = 0; v < N; ++v) unknown[v] = u.hold[v] && u.positive[v];
+  std::vector<std::uint32_t> policy(N);
+  for (std::uint64_t v = 0; v < N; ++v) policy[v] = g.actions[v][0];
+  std::vector<double> steps;
+  policy_iteration(g, policy, unknown, std::vector<double>(N, 0.0), true, true, nullptr, &steps);
+  return *std::max_element(steps.begin(), steps.end());
 }
 
 // Finite exactly where goal is reached almost surely (every policy: Rmax; some policy: Rmin,

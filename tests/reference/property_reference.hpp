@@ -26,6 +26,11 @@ struct PropertyValues {
 // max/min probability of (hold U goal); hold, goal: one byte per state.
 PropertyValues reach_probability(const apsolve::Model& m, const std::vector<char>& hold,
                                  const std::vector<char>& goal, bool maximise);
+// The largest over all nodes (t, s, prev) of the maximal expected number of steps until goal,
+// a node outside hold or one where Pmin(hold U goal) = 0 (0 where every node is such a node).
+// Pmin = 0 is a node's own: at phase t > 0 with a held action it can be positive where the
+// state's phase-0 value is 0, and the other way round.
+double pmin_steps(const apsolve::Model& m, const std::vector<char>& hold, const std::vector<char>& goal);
 // max/min expected reward until goal (the PRISM/Storm infinity conventions); rewards >= 0.
 PropertyValues reach_reward(const apsolve::Model& m, const std::vector<char>& goal, bool maximise);
 // Step-bounded: (hold U<=k goal) probability, or (reward) the expected reward of steps 0..k-1.
