@@ -22,6 +22,9 @@ if(APSOLVE_BUILD_TESTS)
   add_test(NAME proofs_check_replay_pmin_steps
            COMMAND proofs_check --replay ${PROJECT_SOURCE_DIR}/tests/precision/random-3369-pmin-1e12.json)
   set_tests_properties(proofs_check_replay_pmin_steps PROPERTIES TIMEOUT 60)
+  add_test(NAME proofs_check_counterexamples
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/counterexamples_test.sh $<TARGET_FILE:proofs_check>)
+  set_tests_properties(proofs_check_counterexamples PROPERTIES TIMEOUT 120)
   # Every known fault (proofs-check --list-mutants) must be caught by some property.
   add_test(NAME proofs_check_mutants COMMAND proofs_check --all-mutants --models 8 --seed 1)
   set_tests_properties(proofs_check_mutants PROPERTIES TIMEOUT 600)

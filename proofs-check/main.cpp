@@ -68,7 +68,7 @@ int guarded(const std::function<int()>& body) {
 
 struct Options {
   std::uint64_t seed = 1;
-  std::uint32_t models = 50;
+  std::uint32_t models = 50, counterexamples = 1;
   std::string only, output, models_dir, counterexample_dir = ".";
   std::string mutant, replay;
   bool inject_fault = false, list = false, list_mutants = false, all_mutants = false;
@@ -177,33 +177,50 @@ std::vector<PropertyResult> run_properties(const Suite& su, const Context& ctx, 
         p.scope == Scope::family ? su.family : p.scope == Scope::parallel ? su.parallel : one;
     PropertyResult res;
     res.name = p.name, res.statement = p.statement, res.models = cases.size();
-    const ModelCase* failing = nullptr;
+    std::vector<const ModelCase*> failing;
     for (const ModelCase& c : cases) {
       const Tally t = run_case(p, c, ctx);
-      if (t.violations && !failing) failing = &c;
+      if (t.violations) failing.push_back(&c), res.failing.push_back({c.label, t.first, t.violations});
       res.tally.merge(t);
     }
-    if (failing && shrink_failures) {
+    const std::size_t written_count = shrink_failures ? std::min<std::size_t>(failing.size(), o.counterexamples) : 0;
+    for (std::size_t k = 0; k < written_count; ++k) {
       // Figure 1's model is the paper's: a smaller one would not be the claim's model.
-      const ModelCase small = p.scope == Scope::figure1 ? *failing : shrink(
-          *failing, [&](const ModelCase& c) { return run_case(p, c, ctx).violations > 0; }, draw_seed_of(*failing),
-          &res.shrink_tries);
+      std::uint32_t tries = 0;
+      const ModelCase small = p.scope == Scope::figure1 ? *failing[k] : shrink(
+          *failing[k], [&](const ModelCase& c) { return run_case(p, c, ctx).violations > 0; }, draw_seed_of(*failing[k]),
+          &tries);
       // The smallest model's own first violation, without the label run_case puts in front.
       std::string violation = run_case(p, small, ctx).first;
       if (violation.rfind(small.label + ": ", 0) == 0) violation.erase(0, small.label.size() + 2);
-      res.counterexample_model = small.label;
       const Replay replay{p.name, small.label, o.mutant, violation, o.seed, draw_seed_of(small), o.inject_fault, small.model.name};
       ModelCase written = small;
       if (p.as_checked) {
         std::mt19937_64 rng = case_rng(p, small, ctx);
         written.model = p.as_checked(small.model, rng);
       }
-      res.counterexample_file = write_counterexample(written, res, replay, o.counterexample_dir).string();
-      notes.push_back(fmt::format("{}: {} violation(s); the first: {}\n  shrunk (tried {} smaller model{}) to: {}\n"
-                                  "  where: {}\n  counterexample written to {}",
-                                  p.name, res.tally.violations, res.tally.first, res.shrink_tries,
-                                  res.shrink_tries == 1 ? "" : "s", small.label, violation, res.counterexample_file));
+      const std::string file =
+          write_counterexample(written, res, replay, o.counterexample_dir, static_cast<std::uint32_t>(k + 1)).string();
+      if (k == 0) {
+        res.counterexample_model = small.label, res.counterexample_file = file, res.shrink_tries = tries;
+        notes.push_back(fmt::format("{}: {} violation(s) in {} model(s); the first: {}\n  shrunk (tried {} smaller "
+                                    "model{}) to: {}\n  where: {}\n  counterexample written to {}",
+                                    p.name, res.tally.violations, failing.size(), res.tally.first, tries,
+                                    tries == 1 ? "" : "s", small.label, violation, file));
+      } else {
+        res.more_files.push_back(file);
+        notes.push_back(fmt::format("  counterexample {} ({}, shrunk to {}): {}\n    written to {}", k + 1,
+                                    failing[k]->label, small.label, violation, file));
+      }
     }
+    // Every failing model, so that each can be looked at (--counterexamples N writes N).
+    constexpr std::size_t kListed = 20;
+    if (shrink_failures && written_count == 0 && !failing.empty())
+      notes.push_back(fmt::format("{}: {} violation(s) in {} model(s)", p.name, res.tally.violations, failing.size()));
+    for (std::size_t k = written_count; k < failing.size() && shrink_failures && k < kListed; ++k)
+      notes.push_back(fmt::format("  also failing: {}", res.failing[k].first));
+    if (shrink_failures && failing.size() > kListed)
+      notes.push_back(fmt::format("  ... and {} more failing model(s) (--output lists every one)", failing.size() - kListed));
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     results.push_back(std::move(res));
   }
@@ -354,6 +371,10 @@ int main(int argc, char** argv) {
         ->check(CLI::ExistingDirectory);
     app.add_option("--counterexample-dir", o.counterexample_dir,
                    "where proofs-check-counterexample-<property>.json is written (default: .)");
+    app.add_option("--counterexamples", o.counterexamples,
+                   "shrink and write the first N failing models of each property (default 1; the k-th file, k > 1, "
+                   "ends -k.json); the rest are listed")
+        ->check(CLI::Range(0u, 1000u));
     app.add_flag("--inject-fault", o.inject_fault,
                  "deliberately claim half of Theorem 1's modulus, to see a failure, the shrinking and the file");
     app.add_flag("--list", o.list, "list the properties and exit");

@@ -90,6 +90,10 @@ nlohmann::json report_json(const std::vector<PropertyResult>& results, const Run
     p["first_counterexample"] = r.tally.violations ? nlohmann::json(r.tally.first) : nlohmann::json(nullptr);
     p["counterexample_model"] = r.counterexample_model.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.counterexample_model);
     p["counterexample_file"] = r.counterexample_file.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.counterexample_file);
+    p["more_counterexample_files"] = r.more_files;
+    p["failing_models"] = nlohmann::json::array();
+    for (const auto& f : r.failing)
+      p["failing_models"].push_back({{"model", f.label}, {"violations", f.violations}, {"first", f.first}});
     p["counts"] = r.tally.counts;
     p["maxima"] = r.tally.maxima;
     p["seconds"] = r.seconds;
@@ -102,7 +106,7 @@ nlohmann::json report_json(const std::vector<PropertyResult>& results, const Run
 }
 
 std::filesystem::path write_counterexample(const ModelCase& c, const PropertyResult& result, const Replay& replay,
-                                           const std::filesystem::path& dir) {
+                                           const std::filesystem::path& dir, std::uint32_t k) {
   apsolve::Model m = c.model;
   m.name = "proofs-check-counterexample-" + slug(result.name);
   const nlohmann::json record = {{"property", replay.property}, {"label", replay.label},
@@ -112,7 +116,7 @@ std::filesystem::path write_counterexample(const ModelCase& c, const PropertyRes
   m.description = fmt::format("proofs-check counterexample for {} ({}). Model: {}. Violation: {}\n{}{}", result.name,
                               result.statement, c.label, replay.violation, kReplayMarker, record.dump());
   std::filesystem::create_directories(dir);
-  const std::filesystem::path path = dir / (m.name + ".json");
+  const std::filesystem::path path = dir / (m.name + (k > 1 ? "-" + std::to_string(k) : "") + ".json");
   apsolve::write_model(m, path);
   return path;
 }

@@ -22,6 +22,12 @@ struct PropertyResult {
   std::string counterexample_file;   // written fa-mdp/1 file, empty when none
   std::uint32_t shrink_tries = 0;
   double seconds = 0.0;
+  struct Failing {  // a model with violations: its label, how many, its first (unshrunk)
+    std::string label, first;
+    std::uint64_t violations = 0;
+  };
+  std::vector<Failing> failing;  // every failing model, in the family's order
+  std::vector<std::string> more_files;  // --counterexamples N: the 2nd .. Nth files
 };
 
 struct RunInfo {
@@ -39,7 +45,8 @@ std::string format_margin(double margin);
 void print_table(std::FILE* out, const std::vector<PropertyResult>& results);
 nlohmann::json report_json(const std::vector<PropertyResult>& results, const RunInfo& info);
 
-// Writes the model as proofs-check-counterexample-<slug>.json under `dir`; returns the path.
+// Writes the model as proofs-check-counterexample-<slug>.json under `dir` (the k-th of a
+// property, k > 1: -<slug>-k.json); returns the path.
 // `violation` (what fails on this model) goes into the model's description.
 // What --replay needs to rerun the violation exactly; stored at the end of the written model's
 // description after kReplayMarker (the fa-mdp/1 format itself is not extended).
@@ -51,7 +58,7 @@ struct Replay {
 };
 inline constexpr const char* kReplayMarker = "proofs-check-replay/1 ";
 std::filesystem::path write_counterexample(const ModelCase& c, const PropertyResult& result, const Replay& replay,
-                                           const std::filesystem::path& dir);
+                                           const std::filesystem::path& dir, std::uint32_t k = 1);
 // The replay record of a counterexample file's description; throws std::invalid_argument.
 Replay read_replay(const std::string& description);
 
