@@ -270,3 +270,33 @@ TEST_CASE("property precision: Rmax of 5.5e11 below its rounding floor ends prec
     CHECK(r.upper_values[s] - r.lower_values[s] < 1e-2 * reference[s]);   // about 3e-3
   }
 }
+
+TEST_CASE("property precision: Pmax of 1e-12 whose best action gains 1e-24 is certified, not swept to the cap") {
+  // proofs-check's #4909 (seed 1, 5000 models), shrunk. Under persistence 2, state 5 at phase 0
+  // may exit to 0 (action 1) or hold action 0 through a 1e-12 loop with state 2 that reaches the
+  // goal at rate 1e-12 (value 5e-13); at the exit's values that action gains 1e-24, under policy
+  // iteration's improvement margin of 1e-15, so the certificate's sweep failed and interval
+  // iteration, 1e-12 per sweep, stopped at the cap with [1e-20, 1] (10^4 sweeps, proofs-check's).
+  Model m = apsolve::load_model(std::string(APSOLVE_SOURCE_DIR) + "/tests/precision/random-4909-pmax-1e-12.json");
+  std::vector<char> goal(m.num_states(), 0), safe(m.num_states(), 0);
+  for (const apsolve::Label& l : m.labels)
+    for (std::uint32_t s : l.states) (l.name == "goal" ? goal : safe)[s] = 1;
+  const std::vector<double> reference = ref::reach_probability(m, safe, goal, true).values;
+  CHECK(reference[5] == doctest::Approx(5e-13).epsilon(1e-9));
+  CHECK(reference[4] == doctest::Approx(1.5e-12).epsilon(1e-9));
+  apsolve::PropertyOptions o = rule(1e-9, ToleranceKind::absolute);
+  o.limits.max_iterations = 10'000;
+  const PropertyResult r = apsolve::check_property(m, "Pmax=? [ \"safe\" U \"goal\" ]", o);
+  CHECK(r.outcome.status == Status::converged);
+  CHECK(r.outcome.sweeps < 20);
+  // The returned policy achieves the optimum: its exact value on the augmented chain lies inside.
+  const std::vector<double> achieved = ref::policy_reach_probability(m, r.policy, safe, goal);
+  for (std::uint32_t s = 0; s < m.num_states(); ++s) {
+    CAPTURE(s);
+    CHECK(r.lower_values[s] <= reference[s] * (1.0 + 1e-12));
+    CHECK(reference[s] * (1.0 - 1e-12) <= r.upper_values[s]);
+    CHECK(r.upper_values[s] - r.lower_values[s] <= 1e-9);
+    CHECK(r.lower_values[s] <= achieved[s] * (1.0 + 1e-12));
+    CHECK(achieved[s] == doctest::Approx(reference[s]).epsilon(1e-6));
+  }
+}

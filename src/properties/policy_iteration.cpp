@@ -204,6 +204,10 @@ double row_value(const System& sys, std::uint64_t r, const std::vector<double>& 
   return q;
 }
 
+// How much a row must gain over the current one at x to replace it in an improvement step
+// (run(), below); a row within it of the current one ties.
+double margin_of(double keep, bool tight) { return (tight ? 1e-15 : 1e-12) * (1.0 + std::abs(keep)); }
+
 enum class Run { certified, retry_direct, failed };
 
 // One run of policy iteration from the proper policy `pi`, its solves Krylov or direct;
@@ -278,7 +282,7 @@ Run run(const System& sys, bool maximise, double floor, const Limits& limits, st
     schedule(static) reduction(|| : changed)
     for (std::uint32_t c = 0; c < C; ++c) {
       if (sys.class_start[c] == sys.class_start[c + 1]) continue;
-      const double keep = row_value(sys, pi[c], xv), margin = (tight ? 1e-15 : 1e-12) * (1.0 + std::abs(keep));
+      const double keep = row_value(sys, pi[c], xv), margin = margin_of(keep, tight);
       double best = keep;  // the current row stays unless another beats it by the margin
       for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1]; ++r) {
         const double q = row_value(sys, r, xv);
@@ -294,8 +298,12 @@ Run run(const System& sys, bool maximise, double floor, const Limits& limits, st
   }
   // Certificate: w ~ expected steps to leave under pi, d from the residual of x.
   double least = HUGE_VAL, d = 0.0;  // least: the smallest constant of a chosen row
-  for (std::uint32_t c = 0; c < C; ++c)
-    if (sys.class_start[c] != sys.class_start[c + 1]) least = std::min(least, sys.constant_lo[pi[c]]);
+  auto find_least = [&] {
+    least = HUGE_VAL;
+    for (std::uint32_t c = 0; c < C; ++c)
+      if (sys.class_start[c] != sys.class_start[c + 1]) least = std::min(least, sys.constant_lo[pi[c]]);
+  };
+  find_least();
   Eigen::VectorXd need(C), size(C);  // per class: its residual and the rounding of its own row
   auto measure = [&] {  // xv = x, and d from its residual
     xv.assign(x.data(), x.data() + C);
@@ -313,15 +321,19 @@ Run run(const System& sys, bool maximise, double floor, const Limits& limits, st
   };
   measure();
   // lo = x - d w, hi = x + d w, kept only if one sweep G maps them inside themselves.
-  auto certify = [&](const Eigen::VectorXd& w) {
-    if (!w.allFinite()) return false;
-    // The relative 1e-12 covers the rounding of the sweep that checks them (values >= 0).
-    std::vector<double> lo(C), hi(C);
+  // The relative 1e-12 covers the rounding of the sweep that checks them (values >= 0).
+  auto bounds = [&](const Eigen::VectorXd& w, std::vector<double>& lo, std::vector<double>& hi) {
+    lo.resize(C), hi.resize(C);
     for (std::uint32_t c = 0; c < C; ++c) {
       const double wc = std::max(w[c], 1.0);
       lo[c] = std::max(floor, (xv[c] - d * wc) * (1.0 - 1e-12));
       hi[c] = (xv[c] + d * wc) * (1.0 + 1e-12) + 1e-300;
     }
+  };
+  auto certify = [&](const Eigen::VectorXd& w) {
+    if (!w.allFinite()) return false;
+    std::vector<double> lo, hi;
+    bounds(w, lo, hi);
     std::vector<double> glo = lo, ghi = hi;
     std::vector<std::uint64_t> best(C, 0);
     sweep(sys, sys.constant_lo, maximise, glo, &best);
@@ -344,8 +356,50 @@ Run run(const System& sys, bool maximise, double floor, const Limits& limits, st
     narrow = 2.0 * half <= 0.25 * allowed_width(limits.tolerance_kind, limits.tolerance, xv[c] - half, xv[c] + half);
   }
   if (narrow) certified = certify(w = x / least);
-  const bool solved = !certified && solver.solve(M, ones, ones, 1e-6, w, true);
+  bool solved = !certified && solver.solve(M, ones, ones, 1e-6, w, true);
   if (!certified) certified = solved && certify(w);
+  // The bound that every row must respect (hi for a maximiser, lo for a minimiser) is pi's value
+  // for the constants moved by d per step (x +- d w). A row that ties with pi's at x (within the
+  // margin, so also a gain the margin hid) but stays longer (larger w) beats pi there by d per
+  // extra step, and the check fails: a 1e-12 loop's stay against its exit to 0 at values 0.5
+  // (by 7e-16), a gain of 1e-24 at values 1e-12. Among the rows that tie, pi takes the one best
+  // at that bound (the longest stay for a maximiser's hi), solved again, until it certifies; rows
+  // worse at x are not taken (their longer stays would buy width, not value). Ties can close
+  // into a loop whose only exits are 1e-24 leaks (a near end component, its value far below):
+  // a step whose values leave the old [lo, hi] (or whose solve fails) is undone, and the check
+  // has failed as before.
+  constexpr int kBoundSteps = 8;
+  for (int step = 0; !certified && solved && step < kBoundSteps; ++step) {
+    std::vector<double> lo, hi;
+    bounds(w, lo, hi);
+    const std::vector<std::uint64_t> pi_before = pi;
+    const Eigen::VectorXd x_before = x, w_before = w;
+    const std::vector<double>& at = maximise ? hi : lo;
+    bool moved = false;
+    for (std::uint32_t c = 0; c < C; ++c) {
+      if (sys.class_start[c] == sys.class_start[c + 1]) continue;
+      const double keep = row_value(sys, pi[c], xv), margin = margin_of(keep, true);
+      double best = row_value(sys, pi[c], at);
+      for (std::uint64_t r = sys.class_start[c]; r < sys.class_start[c + 1]; ++r) {
+        const double qx = row_value(sys, r, xv), q = row_value(sys, r, at);
+        const bool ties = maximise ? qx >= keep - margin : qx <= keep + margin;
+        if (ties && (maximise ? q > best : q < best)) pi[c] = r, best = q, moved = true;
+      }
+    }
+    if (!moved || improvements++ >= cap) break;
+    for (std::uint32_t c = 0; c < C; ++c) b[c] = sys.class_start[c] == sys.class_start[c + 1] ? 0.0 : sys.constant_lo[pi[c]];
+    leaving_matrix(sys, pi, M), solver.policy_changed(M);
+    bool kept = solver.solve(M, b, x, 1e-14, x) && !lost(x);
+    for (std::uint32_t c = 0; c < C && kept; ++c) kept = maximise ? x[c] >= lo[c] : x[c] <= hi[c];
+    if (!kept) {  // back to the policy before (M, the solver: only certified runs use them again)
+      pi = pi_before, x = x_before, w = w_before;
+      measure(), find_least();
+      break;
+    }
+    measure(), find_least();
+    solved = solver.solve(M, ones, ones, 1e-6, w, true);
+    certified = solved && certify(w);
+  }
   // Expected steps to leave beyond 2^48 (w estimates them, x / least bounds them where the
   // rewards do: a w solved on such a system is itself noise): one rounding per row, amplified
   // over them, reaches 1/16 of the values, and the double-precision sweep proves nothing (two
