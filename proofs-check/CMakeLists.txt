@@ -22,6 +22,12 @@ if(APSOLVE_BUILD_TESTS)
   add_test(NAME proofs_check_replay_pmin_steps
            COMMAND proofs_check --replay ${PROJECT_SOURCE_DIR}/tests/precision/random-3369-pmin-1e12.json)
   set_tests_properties(proofs_check_replay_pmin_steps PROPERTIES TIMEOUT 60)
+  # random #2731 (seed 2, 5000 models, unshrunk): Rmax [F goal] of 9.8986e11 behind 1e-12
+  # exits, where actions differ by gains of 0.01; the reference's policy iteration, whose
+  # margin was 1e-14 of the terms (0.02), stopped 2.3e-3 below it, outside apsolve's bounds.
+  add_test(NAME proofs_check_replay_rmax_margin
+           COMMAND proofs_check --replay ${PROJECT_SOURCE_DIR}/tests/precision/random-2731-rmax-1e12.json)
+  set_tests_properties(proofs_check_replay_rmax_margin PROPERTIES TIMEOUT 60)
   add_test(NAME proofs_check_counterexamples
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/counterexamples_test.sh $<TARGET_FILE:proofs_check>)
   set_tests_properties(proofs_check_counterexamples PROPERTIES TIMEOUT 120)

@@ -154,8 +154,11 @@ std::vector<double> evaluate(const Augmented& g, const std::vector<std::uint32_t
 // Policy iteration on `unknown` nodes with actions restricted to `usable` successors (null:
 // all), from `policy`. The gain of an action is sum_w p_w (x_w - x_v) (+ its reward), the
 // self-loop left out, so a 1e-12 step towards a better value is seen; it switches only where
-// the gain is above the rounding of that sum (values good to a few ulps: 1e-14 of its terms'
-// size; an expected reward of 1e12 can differ by a gain of 2 between actions).
+// the gain is above the rounding of that sum (values good to a few ulps: 1e-15 of its terms'
+// size, about 4 ulps of each). Not coarser: behind 1e-12 exits values of
+// 1e12 differ by gains of 0.01 between actions, each worth 1e10 (seed 2, random #2731: at
+// 1e-14, 0.02 there, it stopped 2.3e-3 below the optimum, 9.8985642285113e11 by 60-digit
+// policy iteration on the normalised rows).
 // `nodes` (if given) gets the values of every node, not only phase 0's.
 PropertyValues policy_iteration(const Augmented& g, std::vector<std::uint32_t> policy,
                                 const std::vector<char>& unknown, const std::vector<double>& fixed,
@@ -179,7 +182,7 @@ PropertyValues policy_iteration(const Augmented& g, std::vector<std::uint32_t> p
           if (w != v) gain += p * (static_cast<long double>(x[w]) - x[v]), size += p * (std::abs(x[w]) + std::abs(x[v]));
         });
         if (!inside) continue;
-        const long double margin = 1e-14L * size;
+        const long double margin = 1e-15L * size;
         if (maximise ? gain > best + margin : gain < best - margin) policy[v] = a, best = gain, changed = true;
       }
     }
