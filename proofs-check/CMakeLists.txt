@@ -28,6 +28,12 @@ if(APSOLVE_BUILD_TESTS)
   add_test(NAME proofs_check_replay_rmax_margin
            COMMAND proofs_check --replay ${PROJECT_SOURCE_DIR}/tests/precision/random-2731-rmax-1e12.json)
   set_tests_properties(proofs_check_replay_rmax_margin PROPERTIES TIMEOUT 60)
+  # random #4909 (seed 1, 5000 models), shrunk: Pmax [F goal] on a loop with 1e-12 exits ends
+  # precision_limit with [0.4996, 0.5004] after 1e12 expected steps; Pmax's certifiable width
+  # was 0 (now its policy's steps).
+  add_test(NAME proofs_check_replay_pmax_steps
+           COMMAND proofs_check --replay ${PROJECT_SOURCE_DIR}/tests/precision/random-4909-pmax-precision-limit.json)
+  set_tests_properties(proofs_check_replay_pmax_steps PROPERTIES TIMEOUT 60)
   add_test(NAME proofs_check_counterexamples
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/counterexamples_test.sh $<TARGET_FILE:proofs_check>)
   set_tests_properties(proofs_check_counterexamples PROPERTIES TIMEOUT 120)

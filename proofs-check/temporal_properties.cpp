@@ -59,8 +59,8 @@ PropertyResult check(const Model& m, const std::string& text, Tally& tally) {
 // at most 2 X + r_max (X the largest finite reference value), accumulated over the expected
 // steps to the goal, at most X / r_min under an optimal policy (each step earns r_min or more);
 // 64 covers the certificate's factors (2 d w, d = 2 residual + 4.5 u size). 0 where no bound is
-// known (a reward 0: no bound on the steps; Pmax: its end components), so that a
-// precision_limit there is a violation.
+// known (a reward 0: no bound on the steps), so that a precision_limit there is a violation;
+// Pmin and Pmax have their own (below).
 double floor_of(double magnitude, double steps) {
   const double u = std::ldexp(1.0, -52);
   if (64.0 * u * steps >= 1.0) return INFINITY;  // the rounding reaches the value: nothing certifiable
@@ -89,6 +89,20 @@ double certifiable_width(const Model& m, const std::vector<char>& goal, const st
 // undecided at phase t > 0 under a held action (random #3369, seed 1: 1e12 steps, counted 1 by state).
 double certifiable_pmin_width(const Model& m, const std::vector<char>& hold, const std::vector<char>& goal) {
   return floor_of(3.0, std::max(1.0, ref::pmin_steps(m, hold, goal)));
+}
+// Pmax [hold U goal]: where an optimal policy may stay for ever (end components) no bound on the
+// steps of all policies exists, so the floor is the returned policy's: apsolve's certificate
+// bounds the rounding by its certifying policy's expected steps to a fixed node (Pmax 0 or 1,
+// goal, outside hold) in the collapsed system, and the returned policy is that one with each
+// collapsed end component walked to its exit, which takes at least as many steps
+// (ref::policy_steps on the augmented MDP). A policy that may stay for ever among the others
+// certifies nothing and is not optimal there (its value is below Pmax > 0): floor 0, so that a
+// precision_limit with it is a violation. Random #4909 (seed 1, shrunk): a 2-state loop with
+// 1e-12 exits, 1e12 steps, [0.4996, 0.5004] at a floor of 0.04.
+double certifiable_pmax_width(const Model& m, const apsolve::PeriodicPolicy& policy, const std::vector<char>& hold,
+                              const std::vector<char>& goal) {
+  const double steps = ref::policy_steps(m, policy, hold, goal);
+  return std::isinf(steps) ? 0.0 : floor_of(3.0, std::max(1.0, steps));
 }
 
 // The model with rewards |R| (R[F] needs them non-negative) and labels "goal" (non-empty) and
@@ -195,7 +209,10 @@ void reference_bounds(const Model& base, std::mt19937_64& rng, const Context&, T
       const PropertyResult r = check(l.m, text, tally);
       // The steps' bound costs a reference solve: only where apsolve says precision_limit.
       const bool at_floor = r.outcome.status == apsolve::Status::precision_limit;
-      contains(what, r, reference, at_floor && !mx ? certifiable_pmin_width(l.m, hold, l.goal) : 0.0, tally);
+      const double floor = !at_floor ? 0.0
+                           : mx      ? certifiable_pmax_width(l.m, r.policy, hold, l.goal)
+                                     : certifiable_pmin_width(l.m, hold, l.goal);
+      contains(what, r, reference, floor, tally);
     };
     probability("P" + d + " [F goal]", "P" + d + "=? [ F \"goal\" ]", l.all);
     probability("P" + d + " [safe U goal]", "P" + d + "=? [ \"safe\" U \"goal\" ]", l.safe);

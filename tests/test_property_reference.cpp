@@ -202,3 +202,34 @@ TEST_CASE("property reference: Pmin's expected steps count the held nodes whose 
   // Outside hold, 2 decides (1, 2, held 0): Pmin(1) = 0, and (1, 3, held 1) leaves in 1 step.
   CHECK(ref::pmin_steps(h, {1, 1, 0, 1, 1}, goal) == 1.0);
 }
+
+TEST_CASE("property reference: a policy's expected steps until Pmax decides (policy_steps)") {
+  // As above, but action 0 in state 2 loops there for ever (an end component, Pmax = 1/2):
+  // holding action 1 leaves the undecided state 2 with probability 2 * 2^-40 per step.
+  Model m = hand_model(
+      3, 2,
+      [](std::uint32_t s, std::uint32_t a) -> support::Row {
+        if (s < 2) return {{s, 1.0}};
+        if (a == 0) return {{2, 1.0}};
+        return {{0, kTiny}, {1, kTiny}, {2, 1.0 - 2 * kTiny}};
+      },
+      [](std::uint32_t, std::uint32_t) { return 1.0; });
+  m.labels = {{"goal", {0}}};
+  const std::vector<char> all{1, 1, 1}, goal{1, 0, 0};
+  for (std::uint32_t c : {1u, 3u}) {
+    INFO("c = ", c);
+    const Model h = held(m, c);
+    const ref::Digits d(h);
+    const apsolve::PeriodicPolicy hold0 = ref::stationary_policy(h, d, {0, 0, 0});
+    const apsolve::PeriodicPolicy hold1 = ref::stationary_policy(h, d, {1, 1, 1});
+    CHECK(ref::policy_steps(h, hold0, all, goal) == kInf);  // stays in state 2
+    // T = 1 + (1 - 2e) T: T = 1 / (2e) = 2^39 from every node that executes action 1; with c = 3,
+    // (phase 1, state 2, held 0) executes 0 twice first: 2^39 + 2.
+    CHECK(ref::policy_steps(h, hold1, all, goal) == doctest::Approx(std::ldexp(1.0, 39) + (c == 3 ? 2 : 0)).epsilon(1e-15));
+    // Outside hold state 2 is decided (Pmax = 0): nothing undecided.
+    CHECK(ref::policy_steps(h, hold0, {1, 1, 0}, goal) == 0.0);
+    // The library's policy is the one that leaves (the end component walked to its exit).
+    const PropertyResult r = check(h, "Pmax=? [ F \"goal\" ]");
+    CHECK(ref::policy_steps(h, r.policy, all, goal) == doctest::Approx(std::ldexp(1.0, 39) + (c == 3 ? 2 : 0)).epsilon(1e-15));
+  }
+}

@@ -75,6 +75,21 @@ std::vector<char> closure(const Augmented& g, std::vector<char> set, const std::
   return set;
 }
 
+// `set` and the nodes of `within` from which the policy's chain reaches it with positive probability.
+std::vector<char> reaching(const Augmented& g, const std::vector<std::uint32_t>& policy, std::vector<char> set,
+                           const std::vector<char>& within) {
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::uint64_t v = 0; v < g.nodes(); ++v) {
+      if (set[v] || !within[v]) continue;
+      bool hits = false;
+      g.successors(v, policy[v], [&](std::uint64_t w, double) { hits = hits || set[w]; });
+      if (hits) set[v] = 1, changed = true;
+    }
+  }
+  return set;
+}
+
 // Exact value of the chain the policy induces: x = b + P x on `unknown` nodes, x = fixed
 // elsewhere. Nodes of `unknown` that cannot reach a node with fixed value != 0 get 0
 // (probabilities) or must not exist (rewards, where the chain must leave `unknown`).
@@ -88,15 +103,7 @@ std::vector<double> evaluate(const Augmented& g, const std::vector<std::uint32_t
   const std::uint64_t N = g.nodes();
   std::vector<char> live(N, 0);  // unknown nodes whose value is determined by the system
   for (std::uint64_t v = 0; v < N; ++v) live[v] = !unknown[v] && (reward || fixed[v] != 0.0);
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (std::uint64_t v = 0; v < N; ++v) {
-      if (live[v] || !unknown[v]) continue;
-      bool hits = false;
-      g.successors(v, policy[v], [&](std::uint64_t w, double) { hits = hits || live[w]; });
-      if (hits) live[v] = 1, changed = true;
-    }
-  }
+  live = reaching(g, policy, std::move(live), unknown);
   std::vector<std::int64_t> index(N, -1);
   std::vector<std::uint64_t> node;
   for (std::uint64_t v = 0; v < N; ++v)
@@ -324,16 +331,49 @@ PropertyValues bounded(const apsolve::Model& m, const std::vector<char>& hold_st
   return out;
 }
 
+namespace {
+// The action a library policy executes at each node of the augmented MDP (Eq. 4 by digits).
+std::vector<std::uint32_t> executed_policy(const Augmented& g, const apsolve::PeriodicPolicy& pi) {
+  std::vector<std::uint32_t> chosen(g.nodes());
+  for (std::uint64_t v = 0; v < g.nodes(); ++v) {
+    const std::uint32_t t = g.phase(v);
+    chosen[v] = pi.actions[t][std::uint64_t{g.state(v)} * g.d.fixed_count(t) + g.d.fixed_index(t, g.prev(v))];
+  }
+  return chosen;
+}
+}  // namespace
+
+// The policy's chain, one step costing 1, until it is done: every node outside U (goal, outside
+// hold, Pmax = 0, Pmax = 1, all from the graph) is worth 0; a node of U from which the chain
+// may stay in U for ever makes the answer infinite.
+double policy_steps(const apsolve::Model& m, const apsolve::PeriodicPolicy& pi, const std::vector<char>& hold_states,
+                    const std::vector<char>& goal_states) {
+  apsolve::Model unit = m;
+  for (double& r : unit.reward) r = 1.0;
+  const Augmented g(unit);
+  const std::uint64_t N = g.nodes();
+  const Until u = until(g, hold_states, goal_states, true);
+  std::vector<std::uint32_t> witness(N, 0);
+  const std::vector<char> one = prob1_max(g, u.goal, u.hold, witness);
+  std::vector<char> unknown(N), done(N);
+  for (std::uint64_t v = 0; v < N; ++v) unknown[v] = u.hold[v] && u.positive[v] && !one[v], done[v] = !unknown[v];
+  const std::vector<std::uint32_t> chosen = executed_policy(g, pi);
+  // Almost surely done from every node of U iff every node of U reaches `done` (a finite chain).
+  const std::vector<char> leaves = reaching(g, chosen, done, unknown);
+  if (std::find(leaves.begin(), leaves.end(), 0) != leaves.end()) return kInf;
+  const std::vector<double> steps = evaluate(g, chosen, unknown, std::vector<double>(N, 0.0), true);
+  return *std::max_element(steps.begin(), steps.end());
+}
+
 std::vector<double> policy_reach_probability(const apsolve::Model& m, const apsolve::PeriodicPolicy& pi,
                                              const std::vector<char>& hold_states,
                                              const std::vector<char>& goal_states) {
   const Augmented g(m);
-  std::vector<std::uint32_t> chosen(g.nodes());
+  const std::vector<std::uint32_t> chosen = executed_policy(g, pi);
   std::vector<char> unknown(g.nodes());
   std::vector<double> fixed(g.nodes(), 0.0);
   for (std::uint64_t v = 0; v < g.nodes(); ++v) {
-    const std::uint32_t t = g.phase(v), s = g.state(v);
-    chosen[v] = pi.actions[t][std::uint64_t{s} * g.d.fixed_count(t) + g.d.fixed_index(t, g.prev(v))];
+    const std::uint32_t s = g.state(v);
     unknown[v] = hold_states[s] && !goal_states[s];
     fixed[v] = goal_states[s] ? 1.0 : 0.0;
   }

@@ -31,6 +31,12 @@ PropertyValues reach_probability(const apsolve::Model& m, const std::vector<char
 // Pmin = 0 is a node's own: at phase t > 0 with a held action it can be positive where the
 // state's phase-0 value is 0, and the other way round.
 double pmin_steps(const apsolve::Model& m, const std::vector<char>& hold, const std::vector<char>& goal);
+// The largest over all nodes (t, s, prev) of the library policy's expected number of steps until
+// goal, a node outside hold, or one where Pmax(hold U goal) is 0 or 1 (the nodes policy iteration
+// for Pmax leaves; 0 where every node is such a node); +infinity where its chain can stay for
+// ever among the others.
+double policy_steps(const apsolve::Model& m, const apsolve::PeriodicPolicy& policy, const std::vector<char>& hold,
+                    const std::vector<char>& goal);
 // max/min expected reward until goal (the PRISM/Storm infinity conventions); rewards >= 0.
 PropertyValues reach_reward(const apsolve::Model& m, const std::vector<char>& goal, bool maximise);
 // Step-bounded: (hold U<=k goal) probability, or (reward) the expected reward of steps 0..k-1.
