@@ -34,6 +34,11 @@ if(APSOLVE_BUILD_TESTS)
   add_test(NAME proofs_check_replay_pmax_steps
            COMMAND proofs_check --replay ${PROJECT_SOURCE_DIR}/tests/precision/random-4909-pmax-precision-limit.json)
   set_tests_properties(proofs_check_replay_pmax_steps PROPERTIES TIMEOUT 60)
+  # random #2731 shrunk (a reward 0): Rmax [F goal] of 1.2e12 at precision_limit, width 4e9,
+  # once a violation for want of a certifiable width (X / r_min has no r_min > 0).
+  add_test(NAME proofs_check_replay_rmax_steps
+           COMMAND proofs_check --replay ${PROJECT_SOURCE_DIR}/tests/precision/random-2731-rmax-zero-reward.json)
+  set_tests_properties(proofs_check_replay_rmax_steps PROPERTIES TIMEOUT 60)
   add_test(NAME proofs_check_counterexamples
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/counterexamples_test.sh $<TARGET_FILE:proofs_check>)
   set_tests_properties(proofs_check_counterexamples PROPERTIES TIMEOUT 120)

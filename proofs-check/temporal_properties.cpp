@@ -58,16 +58,19 @@ PropertyResult check(const Model& m, const std::string& text, Tally& tally) {
 // apsolve's precision_limit claims, docs/algorithms.md): one rounding u per row of magnitude
 // at most 2 X + r_max (X the largest finite reference value), accumulated over the expected
 // steps to the goal, at most X / r_min under an optimal policy (each step earns r_min or more);
-// 64 covers the certificate's factors (2 d w, d = 2 residual + 4.5 u size). 0 where no bound is
-// known (a reward 0: no bound on the steps), so that a precision_limit there is a violation;
-// Pmin and Pmax have their own (below).
+// 64 covers the certificate's factors (2 d w, d = 2 residual + 4.5 u size). Rmax with a reward
+// 0: where it is finite every policy reaches the goal almost surely, so the certifying one's
+// steps are at most the largest maximal expected steps (ref::pmin_steps over all states: from a
+// node with Pmin (F goal) = 1 no node with Pmin = 0 is reachable). 0 where no bound is known
+// (Rmin with a reward 0: its proper policies' steps), so that a precision_limit there is a
+// violation; Pmin and Pmax have their own (below).
 double floor_of(double magnitude, double steps) {
   const double u = std::ldexp(1.0, -52);
   if (64.0 * u * steps >= 1.0) return INFINITY;  // the rounding reaches the value: nothing certifiable
   return 64.0 * u * magnitude * steps;
 }
 double certifiable_width(const Model& m, const std::vector<char>& goal, const std::vector<double>& reference,
-                         bool reward) {
+                         bool reward, bool maximise) {
   if (!reward) return 0.0;
   double X = 0.0, rmin = INFINITY, rmax = 0.0;
   for (double x : reference)
@@ -77,8 +80,9 @@ double certifiable_width(const Model& m, const std::vector<char>& goal, const st
       const double r = m.reward[m.row(s, a)];
       rmin = std::min(rmin, r), rmax = std::max(rmax, r);
     }
-  if (!(rmin > 0.0)) return 0.0;
-  return floor_of(2.0 * X + rmax, std::max(1.0, X / rmin));
+  if (rmin > 0.0) return floor_of(2.0 * X + rmax, std::max(1.0, X / rmin));
+  if (!maximise) return 0.0;
+  return floor_of(2.0 * X + rmax, std::max(1.0, ref::pmin_steps(m, std::vector<char>(m.num_states(), 1), goal)));
 }
 // Pmin [hold U goal], on the augmented MDP over (t, s, prev) as apsolve's product decides it:
 // from a node with Pmin > 0 every policy leaves the undecided nodes almost surely (one that stays
@@ -202,7 +206,10 @@ void reference_bounds(const Model& base, std::mt19937_64& rng, const Context&, T
     const std::string d = mx ? "max" : "min";
     auto against = [&](const std::string& what, const std::string& text, const std::vector<double>& reference,
                        bool reward) {
-      contains(what, check(l.m, text, tally), reference, certifiable_width(l.m, l.goal, reference, reward), tally);
+      const PropertyResult r = check(l.m, text, tally);
+      // The steps' bound may cost a reference solve: only where apsolve says precision_limit.
+      const bool at_floor = r.outcome.status == apsolve::Status::precision_limit;
+      contains(what, r, reference, at_floor ? certifiable_width(l.m, l.goal, reference, reward, mx) : 0.0, tally);
     };
     auto probability = [&](const std::string& what, const std::string& text, const std::vector<char>& hold) {
       const std::vector<double> reference = ref::reach_probability(l.m, hold, l.goal, mx).values;
