@@ -234,7 +234,7 @@ int run(int argc, char** argv, MPI_Comm comm, int rank, int size) {
             fmt::print("method      end components gathered on rank 0, relative value iteration and interval "
                        "iteration, {} rank(s)\n", size);
           else
-            fmt::print("method      probability-0/1 fixpoints and interval iteration, {} rank(s)\n", size);
+            fmt::print("method      probability-0/1 fixpoints, policy iteration (KSP) or interval iteration, {} rank(s)\n", size);
           print_property_status(r);
           print_values(model, sol.values, show);
           if (prop->bounded()) fmt::print("policy      one decision rule per step, {} step(s)\n", r.steps.steps());

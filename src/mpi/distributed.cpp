@@ -234,104 +234,137 @@ ChangeRange DistributedOperators::optimal_cycle(ValueTables& W) const {
 
 namespace {
 
-// y = (I - gamma M_pi) x over the stacked owned rows of W_0 .. W_{L-1}: one Jacobi application
-// of the phases' evaluation backups (T_t^pi x_{t+1} = R_t + gamma M_t x_{t+1}).
+// The MatShell's operator.
 struct ShellContext {
-  const DistributedOperators* ops;
-  const PeriodicPolicy* pi;
-  ValueTables* T;
-  std::vector<double> saved0;
-  std::vector<std::uint64_t> offset, length;
-  std::vector<double> rhs;
+  const DistributedOperators::LinearMap* apply;
 };
 
 PetscErrorCode shell_mult(Mat A, Vec x, Vec y) {
   ShellContext* c = nullptr;
   PetscCall(MatShellGetContext(A, &c));
-  const PhaseOperators& local = c->ops->local();
-  const std::uint32_t L = local.period();
-  ValueTables& T = *c->T;
   const PetscScalar* xa;
-  PetscCall(VecGetArrayRead(x, &xa));
-  for (std::uint32_t t = 0; t < L; ++t) std::copy(xa + c->offset[t], xa + c->offset[t] + c->length[t], T[t].begin());
-  c->saved0.assign(T[0].begin(), T[0].end());
-  // Ascending phases read x_{t+1} before it is overwritten; the last one reads the saved x_0.
-  for (std::uint32_t t = 0; t < L; ++t) {
-    const bool wrap = L > 1 && local.next_phase(t) == 0;
-    if (wrap) std::swap_ranges(T[0].begin(), T[0].end(), c->saved0.begin());
-    c->ops->exchange(local.next_phase(t), T[local.next_phase(t)]);
-    local.evaluate_phase(t, *c->pi, T);
-    if (wrap) std::swap_ranges(T[0].begin(), T[0].end(), c->saved0.begin());
-  }
   PetscScalar* ya;
+  PetscCall(VecGetArrayRead(x, &xa));
   PetscCall(VecGetArray(y, &ya));
-  for (std::uint32_t t = 0; t < L; ++t)
-    for (std::uint64_t i = 0; i < c->length[t]; ++i) {
-      const std::uint64_t k = c->offset[t] + i;
-      ya[k] = xa[k] - (T[t][i] - c->rhs[k]);
-    }
+  (*c->apply)(xa, ya);
   PetscCall(VecRestoreArray(y, &ya));
   PetscCall(VecRestoreArrayRead(x, &xa));
   return 0;
 }
 
+// ||v||_2 over the ranks, as PETSc's VecNorm computes it.
+double norm2(MPI_Comm comm, std::span<const double> v) {
+  const std::uint64_t n = v.size();
+  std::uint64_t N = 0;
+  MPI_Allreduce(&n, &N, 1, MPI_UINT64_T, MPI_SUM, comm);
+  Vec w;
+  ok(VecCreateMPIWithArray(comm, 1, PetscInt(n), PetscInt(N), v.data(), &w), "VecCreateMPIWithArray");
+  PetscReal norm = 0;
+  ok(VecNorm(w, NORM_2, &norm), "VecNorm");
+  VecDestroy(&w);
+  return norm;
+}
+
 }  // namespace
 
-std::uint64_t DistributedOperators::krylov_solve(const PeriodicPolicy& pi, ValueTables& W, double target) const {
-  const std::uint32_t L = ops_->period();
-  ValueTables T = ops_->layout().zero_tables();
-  ShellContext c{this, &pi, &T, {}, {}, {}, {}};
-  std::uint64_t n = 0, N = 0;
-  for (std::uint32_t t = 0; t < L; ++t) {
-    c.offset.push_back(n);
-    c.length.push_back(std::uint64_t{slice_.count} * ops_->fixed_count(t));
-    n += c.length.back(), N += std::uint64_t{global_states_} * ops_->fixed_count(t);
+DistributedOperators::KrylovRun DistributedOperators::krylov(const LinearMap& apply, std::span<const double> diagonal,
+                                                             std::span<double> b, std::span<double> x, double rtol,
+                                                             std::uint64_t max_iterations) const {
+  const std::uint64_t n = b.size(), N = sum(n);
+  petsc_int(N, "the Krylov solve's system");
+  // Jacobi on the right, by hand: A D^-1 y = b, x = D^-1 y, so that KSP measures the true
+  // residual (as Eigen's BiCGSTAB does) and no PC object is set up.
+  std::vector<double> scaled;
+  const LinearMap right = [&](const double* y, double* out) {
+    for (std::uint64_t i = 0; i < n; ++i) scaled[i] = y[i] / diagonal[i];
+    apply(scaled.data(), out);
+  };
+  if (!diagonal.empty()) {
+    scaled.resize(n);
+    for (std::uint64_t i = 0; i < n; ++i) x[i] *= diagonal[i];
   }
-  petsc_int(N, "the L-cyclic system of the Krylov evaluation");
-  // R_t = T_t^pi 0, phase by phase on zero tables.
-  c.rhs.resize(n);
-  for (std::uint32_t t = 0; t < L; ++t) {
-    ops_->evaluate_phase(t, pi, T);
-    std::copy(T[t].begin(), T[t].begin() + c.length[t], c.rhs.begin() + c.offset[t]);
-    std::fill(T[t].begin(), T[t].end(), 0.0);
-  }
+  ShellContext c{diagonal.empty() ? &apply : &right};
   Mat A;
-  Vec b, x;
+  Vec bv, xv;
   KSP ksp;
   PC pc;
   ok(MatCreateShell(comm_, PetscInt(n), PetscInt(n), PetscInt(N), PetscInt(N), &c, &A), "MatCreateShell");
   ok(MatShellSetOperation(A, MATOP_MULT, reinterpret_cast<void (*)(void)>(shell_mult)), "MatShellSetOperation");
-  ok(VecCreateMPIWithArray(comm_, 1, PetscInt(n), PetscInt(N), c.rhs.data(), &b), "VecCreateMPIWithArray");
-  ok(VecCreateMPI(comm_, PetscInt(n), PetscInt(N), &x), "VecCreateMPI");
-  PetscScalar* xa;
-  ok(VecGetArray(x, &xa), "VecGetArray");
-  for (std::uint32_t t = 0; t < L; ++t) std::copy(W[t].begin(), W[t].begin() + c.length[t], xa + c.offset[t]);
-  ok(VecRestoreArray(x, &xa), "VecRestoreArray");
-  PetscReal bnorm = 0;
-  ok(VecNorm(b, NORM_2, &bnorm), "VecNorm");
-  // As the serial Krylov evaluation: ||W - W^pi||_inf <= ||r|| / (1 - gamma); the certifying
-  // sweeps that follow polish the last digits.
-  const double rtol = std::clamp(target * (1.0 - slice_.local.discount) / std::max<double>(bnorm, 1e-300), 1e-12, 1e-2);
+  ok(VecCreateMPIWithArray(comm_, 1, PetscInt(n), PetscInt(N), b.data(), &bv), "VecCreateMPIWithArray");
+  ok(VecCreateMPIWithArray(comm_, 1, PetscInt(n), PetscInt(N), x.data(), &xv), "VecCreateMPIWithArray");
   ok(KSPCreate(comm_, &ksp), "KSPCreate");
   ok(KSPSetOperators(ksp, A, A), "KSPSetOperators");
   ok(KSPSetType(ksp, KSPBCGS), "KSPSetType");
   ok(KSPGetPC(ksp, &pc), "KSPGetPC");
   ok(PCSetType(pc, PCNONE), "PCSetType");
-  ok(KSPSetTolerances(ksp, rtol, 0.0, PETSC_DEFAULT, 1000), "KSPSetTolerances");
+  ok(KSPSetTolerances(ksp, rtol, 0.0, PETSC_DEFAULT, PetscInt(max_iterations)), "KSPSetTolerances");
   ok(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE), "KSPSetInitialGuessNonzero");
-  ok(KSPSolve(ksp, b, x), "KSPSolve");
+  ok(KSPSolve(ksp, bv, xv), "KSPSolve");
   PetscInt its = 0;
+  KSPConvergedReason reason;
+  PetscReal rnorm = 0, bnorm = 0;
   ok(KSPGetIterationNumber(ksp, &its), "KSPGetIterationNumber");
-  const PetscScalar* r;
-  ok(VecGetArrayRead(x, &r), "VecGetArrayRead");
+  ok(KSPGetConvergedReason(ksp, &reason), "KSPGetConvergedReason");
+  ok(KSPGetResidualNorm(ksp, &rnorm), "KSPGetResidualNorm");
+  ok(VecNorm(bv, NORM_2, &bnorm), "VecNorm");
+  KSPDestroy(&ksp), MatDestroy(&A), VecDestroy(&bv), VecDestroy(&xv);
+  for (std::uint64_t i = 0; i < n && !diagonal.empty(); ++i) x[i] /= diagonal[i];
   bool finite = true;
-  for (std::uint64_t i = 0; i < n; ++i) finite = finite && std::isfinite(r[i]);
+  for (double v : x) finite = finite && std::isfinite(v);
+  KrylovRun run;
+  run.iterations = std::uint64_t(its);
+  run.finite = !any(!finite);
+  run.converged = reason > 0;
+  run.relative_residual = bnorm > 0 ? rnorm / bnorm : rnorm;
+  return run;
+}
+
+std::uint64_t DistributedOperators::krylov_solve(const PeriodicPolicy& pi, ValueTables& W, double target) const {
+  const std::uint32_t L = ops_->period();
+  ValueTables T = ops_->layout().zero_tables();
+  std::vector<std::uint64_t> offset, length;
+  std::uint64_t n = 0;
+  for (std::uint32_t t = 0; t < L; ++t) {
+    offset.push_back(n);
+    length.push_back(std::uint64_t{slice_.count} * ops_->fixed_count(t));
+    n += length.back();
+  }
+  // R_t = T_t^pi 0, phase by phase on zero tables.
+  std::vector<double> rhs(n), x(n), saved0;
+  for (std::uint32_t t = 0; t < L; ++t) {
+    ops_->evaluate_phase(t, pi, T);
+    std::copy(T[t].begin(), T[t].begin() + length[t], rhs.begin() + offset[t]);
+    std::fill(T[t].begin(), T[t].end(), 0.0);
+  }
+  // y = (I - gamma M_pi) x over the stacked owned rows of W_0 .. W_{L-1}: one Jacobi application
+  // of the phases' evaluation backups (T_t^pi x_{t+1} = R_t + gamma M_t x_{t+1}).
+  const LinearMap apply = [&](const double* xa, double* ya) {
+    for (std::uint32_t t = 0; t < L; ++t) std::copy(xa + offset[t], xa + offset[t] + length[t], T[t].begin());
+    saved0.assign(T[0].begin(), T[0].end());
+    // Ascending phases read x_{t+1} before it is overwritten; the last one reads the saved x_0.
+    for (std::uint32_t t = 0; t < L; ++t) {
+      const bool wrap = L > 1 && ops_->next_phase(t) == 0;
+      if (wrap) std::swap_ranges(T[0].begin(), T[0].end(), saved0.begin());
+      exchange(ops_->next_phase(t), T[ops_->next_phase(t)]);
+      ops_->evaluate_phase(t, pi, T);
+      if (wrap) std::swap_ranges(T[0].begin(), T[0].end(), saved0.begin());
+    }
+    for (std::uint32_t t = 0; t < L; ++t)
+      for (std::uint64_t i = 0; i < length[t]; ++i) {
+        const std::uint64_t k = offset[t] + i;
+        ya[k] = xa[k] - (T[t][i] - rhs[k]);
+      }
+  };
+  for (std::uint32_t t = 0; t < L; ++t) std::copy(W[t].begin(), W[t].begin() + length[t], x.begin() + offset[t]);
+  const double bnorm = norm2(comm_, rhs);
+  // As the serial Krylov evaluation: ||W - W^pi||_inf <= ||r|| / (1 - gamma); the certifying
+  // sweeps that follow polish the last digits.
+  const double rtol = std::clamp(target * (1.0 - slice_.local.discount) / std::max<double>(bnorm, 1e-300), 1e-12, 1e-2);
+  const KrylovRun run = krylov(apply, {}, rhs, x, rtol, 1000);
   // A stalled solve still leaves a usable warm start, unless it diverged somewhere.
-  if (!any(!finite))
-    for (std::uint32_t t = 0; t < L; ++t) std::copy(r + c.offset[t], r + c.offset[t] + c.length[t], W[t].begin());
-  ok(VecRestoreArrayRead(x, &r), "VecRestoreArrayRead");
-  KSPDestroy(&ksp), MatDestroy(&A), VecDestroy(&b), VecDestroy(&x);
-  return std::uint64_t(its);
+  if (run.finite)
+    for (std::uint32_t t = 0; t < L; ++t) std::copy(x.begin() + offset[t], x.begin() + offset[t] + length[t], W[t].begin());
+  return run.iterations;
 }
 
 namespace {

@@ -4,7 +4,9 @@
 // step's values through the phase tables' VecScatter, one exchange per step. Pmin and Pmax of
 // F and U, Rmin and Rmax of F: the probability-0/1 sets as distributed fixpoints, for Pmax (and
 // Rmin's zero-reward ones) the end components of the undecided part (gathered, components.cpp),
-// then the library's interval iteration with a halo. LRA: the end components of the whole
+// then the library's iteration with a halo: policy iteration over the ranks first
+// (policy_iteration.cpp, KSP solves, the serial certificate), interval iteration where it does
+// not certify. LRA: the end components of the whole
 // product's graph (gathered on rank 0), their gains by distributed relative value iteration,
 // then the same interval iteration with a stay row per component. Rank 0 gathers the values and the policy and sums the result as check_property does.
 #include <algorithm>
@@ -21,6 +23,7 @@
 #include "apsolve/limits.hpp"
 #include "apsolve/mpi/distributed.hpp"
 #include "components.hpp"
+#include "policy_iteration.hpp"
 #include "properties/detail.hpp"
 
 namespace apsolve::mpi {
@@ -191,6 +194,10 @@ public:
   }
   double max(double local) const override { return ops_.max(local); }
   bool stopped() const override { return ops_.any(stop_ && stop_->load()); }
+  bool policy_iteration(const System& sys, bool maximise, double floor, const Limits& limits,
+                        Iteration& it) const override {
+    return distributed_policy_iteration(ops_, sys, *this, maximise, floor, limits, it);
+  }
 
 private:
   const DistributedOperators& ops_;

@@ -221,6 +221,11 @@ struct SweepHalo {
   virtual std::vector<char> holds_optimum(bool maximise, const std::vector<double>& part) const = 0;
   virtual double max(double local) const = 0;
   virtual bool stopped() const = 0;
+  // Policy iteration over the ranks (src/mpi/policy_iteration.cpp), collective; as the serial
+  // policy_iteration below, false where it does not certify (none by default).
+  virtual bool policy_iteration(const System&, bool /*maximise*/, double /*floor*/, const Limits&, Iteration&) const {
+    return false;
+  }
 };
 
 // One Gauss-Seidel sweep G of x over the system with the given constants; returns max |change|.
@@ -234,6 +239,13 @@ double sweep(const System& sys, const std::vector<double>& constant, bool maximi
 // (lo no lower than `floor`), its best candidates and the sweeps spent. False: no certificate
 // (LRA's stay rows, no proper policy, a solve that failed, a check that failed, the stop flag).
 bool policy_iteration(const System& sys, bool maximise, double floor, const Limits& limits, Iteration& it);
+// Policy iteration's certificate: lo = max(floor, x - d w), hi = x + d w (w at least 1; a
+// relative 1e-12 for the checking sweep's rounding), kept in `it` (lo, hi, best) where one sweep
+// G gives G(lo) >= lo and G(hi) <= hi on every class. x and w: per class (with a halo also the
+// inputs, which the halo's sweep refreshes; x, w and d the same on every rank where they meet),
+// the check and w's finiteness agreed over the ranks.
+bool certify_enclosure(const System& sys, bool maximise, double floor, std::span<const double> x,
+                       std::span<const double> w, double d, Iteration& it, const SweepHalo* halo = nullptr);
 
 // Interval iteration (Gauss-Seidel) of x = opt_rows(constant + P x), lo from lo0. hi from hi0
 // when `hi0_sound` (an a-priori upper bound), else (expected rewards) from the sound bound of
@@ -242,8 +254,8 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
 // certificate finds a target below its rounding floor, or where a sweep changes neither lo nor
 // hi (an exact fixed point in doubles: more sweeps repeat it) before the rule is met, and with
 // [lo0, hi0] ([lo0, inf) without hi0_sound) where policy iteration finds the value undetermined.
-// With a halo (distributed): no policy iteration (it solves the whole system at once); the
-// rewards' upper bound is taken over all ranks, as are widths, changes and the stop flag.
+// With a halo (distributed): the halo's policy iteration (KSP solves) instead of the serial one;
+// the rewards' upper bound is taken over all ranks, as are widths, changes and the stop flag.
 Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool hi0_sound,
                   const Limits& limits, const SweepHalo* halo = nullptr);
 

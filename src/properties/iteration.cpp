@@ -222,11 +222,16 @@ Iteration iterate(const System& sys, bool maximise, double lo0, double hi0, bool
   it.best.assign(C, 0);
   bool have_hi = hi0_sound;
   if (have_hi) it.hi.assign(C + sys.inputs, hi0);
-  if (!halo && policy_iteration(sys, maximise, lo0, limits, it)) {  // certified bounds from its solution
+  // Certified bounds from policy iteration's solution (distributed: the halo's, over the ranks).
+  if (halo ? halo->policy_iteration(sys, maximise, lo0, limits, it) : policy_iteration(sys, maximise, lo0, limits, it)) {
     for (std::uint32_t c = 0; c < C && have_hi; ++c) it.hi[c] = std::min(it.hi[c], hi0);  // both sound
     have_hi = true;
     // A target below the rounding floor: no sweep in doubles gets there (it would spin to the cap).
-    if (it.below_floor && rule_excess(limits, it.lo, it.hi, C) > 0.0) return it.status = Status::precision_limit, it;
+    // (below_floor is agreed over the ranks; so is the excess, distributed.)
+    if (it.below_floor) {
+      const double e = rule_excess(limits, it.lo, it.hi, C);
+      if ((halo ? halo->max(e) : e) > 0.0) return it.status = Status::precision_limit, it;
+    }
   } else if (it.undetermined) {  // beyond double precision: the a-priori enclosure, honestly
     it.lo.assign(C + sys.inputs, lo0);  // what its certificate wrote is not a bound
     it.hi.assign(C + sys.inputs, have_hi ? hi0 : HUGE_VAL);

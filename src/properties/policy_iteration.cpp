@@ -16,6 +16,7 @@
 #include <cmath>
 #include <deque>
 #include <memory>
+#include <span>
 #include <utility>
 
 #include <omp.h>
@@ -204,6 +205,18 @@ double row_value(const System& sys, std::uint64_t r, const std::vector<double>& 
   return q;
 }
 
+// The certificate's candidate bounds lo = max(floor, x - d w), hi = x + d w (w at least 1); the
+// relative 1e-12 covers the rounding of the sweep that checks them (values >= 0).
+void certificate_bounds(std::span<const double> x, std::span<const double> w, double d, double floor,
+                        std::vector<double>& lo, std::vector<double>& hi) {
+  lo.resize(x.size()), hi.resize(x.size());
+  for (std::size_t c = 0; c < x.size(); ++c) {
+    const double wc = std::max(w[c], 1.0);
+    lo[c] = std::max(floor, (x[c] - d * wc) * (1.0 - 1e-12));
+    hi[c] = (x[c] + d * wc) * (1.0 + 1e-12) + 1e-300;
+  }
+}
+
 // How much a row must gain over the current one at x to replace it in an improvement step
 // (run(), below); a row within it of the current one ties.
 double margin_of(double keep, bool tight) { return (tight ? 1e-15 : 1e-12) * (1.0 + std::abs(keep)); }
@@ -321,27 +334,11 @@ Run run(const System& sys, bool maximise, double floor, const Limits& limits, st
   };
   measure();
   // lo = x - d w, hi = x + d w, kept only if one sweep G maps them inside themselves.
-  // The relative 1e-12 covers the rounding of the sweep that checks them (values >= 0).
   auto bounds = [&](const Eigen::VectorXd& w, std::vector<double>& lo, std::vector<double>& hi) {
-    lo.resize(C), hi.resize(C);
-    for (std::uint32_t c = 0; c < C; ++c) {
-      const double wc = std::max(w[c], 1.0);
-      lo[c] = std::max(floor, (xv[c] - d * wc) * (1.0 - 1e-12));
-      hi[c] = (xv[c] + d * wc) * (1.0 + 1e-12) + 1e-300;
-    }
+    certificate_bounds(xv, {w.data(), static_cast<std::size_t>(w.size())}, d, floor, lo, hi);
   };
   auto certify = [&](const Eigen::VectorXd& w) {
-    if (!w.allFinite()) return false;
-    std::vector<double> lo, hi;
-    bounds(w, lo, hi);
-    std::vector<double> glo = lo, ghi = hi;
-    std::vector<std::uint64_t> best(C, 0);
-    sweep(sys, sys.constant_lo, maximise, glo, &best);
-    sweep(sys, sys.constant_hi, maximise, ghi, nullptr);
-    for (std::uint32_t c = 0; c < C; ++c)
-      if (!(glo[c] >= lo[c]) || !(ghi[c] <= hi[c])) return false;
-    it.lo = std::move(glo), it.hi = std::move(ghi), it.best = std::move(best);
-    return true;
+    return certify_enclosure(sys, maximise, floor, xv, {w.data(), static_cast<std::size_t>(w.size())}, d, it);
   };
   // Where every chosen row costs at least `least` > 0, x / least bounds the expected steps
   // (x = c + P x >= least + P x) at no solve; used when the enclosure it gives is narrow
@@ -472,6 +469,25 @@ Run run(const System& sys, bool maximise, double floor, const Limits& limits, st
 }
 
 }  // namespace
+
+bool certify_enclosure(const System& sys, bool maximise, double floor, std::span<const double> x,
+                       std::span<const double> w, double d, Iteration& it, const SweepHalo* halo) {
+  const std::uint32_t C = sys.classes();
+  bool finite = true;
+  for (double v : w) finite = finite && std::isfinite(v);
+  if (halo ? halo->max(finite ? 0.0 : 1.0) > 0.0 : !finite) return false;
+  std::vector<double> lo, hi;
+  certificate_bounds(x, w, d, floor, lo, hi);
+  std::vector<double> glo = lo, ghi = hi;
+  std::vector<std::uint64_t> best(C, 0);
+  sweep(sys, sys.constant_lo, maximise, glo, &best, halo);
+  sweep(sys, sys.constant_hi, maximise, ghi, nullptr, halo);
+  bool holds = true;
+  for (std::uint32_t c = 0; c < C && holds; ++c) holds = glo[c] >= lo[c] && ghi[c] <= hi[c];
+  if (halo ? halo->max(holds ? 0.0 : 1.0) > 0.0 : !holds) return false;
+  it.lo = std::move(glo), it.hi = std::move(ghi), it.best = std::move(best);
+  return true;
+}
 
 bool policy_iteration(const System& sys, bool maximise, double floor, const Limits& limits, Iteration& it) {
   const std::uint32_t C = sys.classes();

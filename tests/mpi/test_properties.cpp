@@ -5,7 +5,8 @@
 // enclosure contains the reference value, meets the tolerance and agrees with the serial one,
 // and the returned policy achieves it (the reference's value of the chain it induces); Rmin
 // and Rmax of F, also with zero-reward end components across the ranks and infinite values:
-// enclosures that contain the reference value and meet the tolerance, infinite where it is;
+// enclosures that contain the reference value and meet the tolerance, infinite where it is,
+// and by policy iteration over the ranks in a few sweeps where interval iteration needs 10^5;
 // Rmax and Rmin of LRA (S) on multichain models: enclosures that contain the reference's
 // multichain policy iteration value (ref::long_run_average), as the serial ones do.
 #include <doctest/doctest.h>
@@ -119,11 +120,23 @@ Model goal_every(Model m, std::uint32_t k) {
   return m;
 }
 
+// State st's reference value `exact` lies in the distributed (d) and the serial (s) enclosures,
+// give or take `slack`, and the two midpoints agree to the tolerance.
+void check_encloses(double exact, const PropertyResult& d, const PropertyResult& s, std::uint32_t st, double slack,
+                    double tolerance) {
+  CHECK(d.lower_values[st] <= exact + slack);
+  CHECK(exact <= d.upper_values[st] + slack);
+  CHECK(s.lower_values[st] <= exact + slack);
+  CHECK(exact <= s.upper_values[st] + slack);
+  CHECK(std::abs(d.values[st] - s.values[st]) <= tolerance);
+}
+
 // Checks props(model) of every model with apsolve-mpi on all ranks and, on rank 0, serially
 // with the same options: both converged, the same product, then compare(model, prop, options,
 // distributed, serial). Returns the properties compared (on rank 0; 0 elsewhere).
 template <class Props, class Compare>
-int on_all_ranks(std::span<const Model> models, Props&& props, Compare&& compare) {
+int on_all_ranks(std::span<const Model> models, Props&& props, Compare&& compare, PropertyOptions o = {}) {
+  o.limits.threads = 1;
   int rank = 0, checked = 0;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   for (const Model& model : models) {
@@ -133,8 +146,6 @@ int on_all_ranks(std::span<const Model> models, Props&& props, Compare&& compare
       CAPTURE(model.name);
       CAPTURE(text);
       const Property prop = parse_property(text);
-      PropertyOptions o;
-      o.limits.threads = 1;
       const PropertyResult d = mpi::check_property(ops, prop, o);
       if (rank != 0) continue;
       const PropertyResult s = check_property(model, prop, o);
@@ -178,11 +189,7 @@ TEST_CASE("distributed R[F] agrees with the reference and the serial check") {
             continue;
           }
           ++finite;
-          CHECK(d.lower_values[st] <= r.values[st] + slack);
-          CHECK(r.values[st] <= d.upper_values[st] + slack);
-          CHECK(s.lower_values[st] <= r.values[st] + slack);
-          CHECK(r.values[st] <= s.upper_values[st] + slack);
-          CHECK(std::abs(d.values[st] - s.values[st]) <= o.limits.tolerance);
+          check_encloses(r.values[st], d, s, st, slack, o.limits.tolerance);
         }
       });
   int rank = 0;
@@ -191,6 +198,48 @@ TEST_CASE("distributed R[F] agrees with the reference and the serial check") {
     CHECK(checked == 8 * 2);
     CHECK(infinite > 0);  // both conventions occur
     CHECK(finite > 0);
+  }
+}
+
+// Policy iteration over the ranks (src/mpi/policy_iteration.cpp) answers R[F] in a few policy
+// steps where the interval iteration needs 10^5 sweeps and more: Rmax of the first random model
+// is 39096 (docs/mpi.md: 1.57e6 sweeps from the interval iteration at 1e-6, 9.95e4 at 1e-4), so
+// with the sweeps capped at 10^4 only a certified policy iteration converges. Also on the
+// zero-reward end components across the ranks (shared classes) and with persistence (1, 2),
+// (2, 3): enclosures that contain the reference value and the serial one's midpoint.
+TEST_CASE("distributed R[F] by policy iteration: few sweeps, enclosures around the reference") {
+  const Model models[] = {random_labelled(60, {2, 3}, {1, 2}, 3, 5),
+                          random_labelled(40, {2, 2}, {2, 3}, 3, 7),
+                          zero_rings(26, {2, 2}, {2, 3}, 4),
+                          zero_rings(31, {2, 2}, {1, 1}, 6)};
+  PropertyOptions options;
+  options.limits = limits_with_tolerance(1e-4);
+  options.limits.max_iterations = 10'000;
+  int checked_finite = 0;
+  const int checked = on_all_ranks(
+      models, [](const Model&) { return std::vector<std::string>{"Rmin=? [ F \"goal\" ]", "Rmax=? [ F \"goal\" ]"}; },
+      [&](const Model& model, const Property& prop, const PropertyOptions& o, const PropertyResult& d,
+          const PropertyResult& s) {
+        const ref::PropertyValues r =
+            ref::reach_reward(model, satisfying_states(model, prop.goal), prop.direction == Direction::max);
+        CHECK(d.outcome.error_bound <= o.limits.tolerance);
+        CHECK(d.outcome.iterations <= 40);  // policy steps (+ a few sweeps), not 10^4
+        for (std::uint32_t st = 0; st < model.num_states(); ++st) {
+          CAPTURE(st);
+          if (std::isinf(r.values[st])) {
+            CHECK(std::isinf(d.lower_values[st]));
+            continue;
+          }
+          ++checked_finite;
+          check_encloses(r.values[st], d, s, st, 1e-9 * (1.0 + std::abs(r.values[st])), o.limits.tolerance);
+        }
+      },
+      options);
+  int rank = 0;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  if (rank == 0) {
+    CHECK(checked == 4 * 2);
+    CHECK(checked_finite > 0);
   }
 }
 
@@ -234,11 +283,7 @@ TEST_CASE("distributed properties agree with the reference and the serial check"
       const std::vector<double> achieved = ref::policy_reach_probability(model, d.policy, hold, goal);
       CHECK(d.outcome.error_bound <= o.limits.tolerance);
       for (std::uint32_t st = 0; st < model.num_states(); ++st) {
-        CHECK(d.lower_values[st] <= r.values[st] + 1e-12);
-        CHECK(r.values[st] <= d.upper_values[st] + 1e-12);
-        CHECK(s.lower_values[st] <= r.values[st] + 1e-12);
-        CHECK(r.values[st] <= s.upper_values[st] + 1e-12);
-        CHECK(std::abs(d.values[st] - s.values[st]) <= o.limits.tolerance);
+        check_encloses(r.values[st], d, s, st, 1e-12, o.limits.tolerance);
         CHECK(std::abs(achieved[st] - r.values[st]) <= 1e-5);
       }
     }
@@ -270,11 +315,7 @@ TEST_CASE("distributed R[LRA] agrees with the reference and the serial check on 
         for (std::uint32_t st = 0; st < model.num_states(); ++st) {
           CAPTURE(st);
           const double slack = 1e-9 * (1.0 + std::abs(r.values[st]));
-          CHECK(d.lower_values[st] <= r.values[st] + slack);
-          CHECK(r.values[st] <= d.upper_values[st] + slack);
-          CHECK(s.lower_values[st] <= r.values[st] + slack);
-          CHECK(r.values[st] <= s.upper_values[st] + slack);
-          CHECK(std::abs(d.values[st] - s.values[st]) <= o.limits.tolerance);
+          check_encloses(r.values[st], d, s, st, slack, o.limits.tolerance);
         }
       });
   int rank = 0;

@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -96,6 +97,18 @@ public:
   // KSP (BiCGStab, no preconditioner) on the MatShell of (I - gamma M_pi), warm-started from W,
   // to a residual tied to `target` as in the serial Krylov evaluation. Returns KSP iterations.
   std::uint64_t krylov_solve(const PeriodicPolicy& pi, ValueTables& W, double target) const;
+  // The one KSP of the engine: BiCGStab on a MatShell y = A x over this rank's entries of b and
+  // x (apply: collective, called by every rank together), unpreconditioned, or with a diagonal
+  // (no zeros) Jacobi on the right; x in: the warm start, out: KSP's answer. Collective; finite
+  // is agreed.
+  using LinearMap = std::function<void(const double* x, double* y)>;
+  struct KrylovRun {
+    std::uint64_t iterations = 0;
+    bool converged = false, finite = true;
+    double relative_residual = 0.0;  // ||b - A x|| / ||b|| as KSP measured it
+  };
+  KrylovRun krylov(const LinearMap& apply, std::span<const double> diagonal, std::span<double> b, std::span<double> x,
+                   double rtol, std::uint64_t max_iterations) const;
 
   // Rank 0 receives every rank's owned rows, in global order; others get an empty vector.
   std::vector<double> gather(const std::vector<double>& table, std::uint32_t per_state) const;
@@ -129,8 +142,9 @@ SolveResult solve_ap_vi(const DistributedOperators& ops, const SolveOptions& opt
 // global "changed" each pass), for Pmax (and Rmin's zero-reward ones) the end components of the
 // undecided part gathered on every rank, for LRA those of the whole product's graph gathered on
 // rank 0 and their gains by distributed relative value iteration (over the memory limit: exit
-// 2), then the library's interval iteration to a width <= the tolerance (R[F]: from the sound
-// upper bound over all ranks). The bad input that check_property refuses serially (labels, P=?
+// 2), then (not LRA) policy iteration over the ranks with KSP solves and the serial certificate,
+// and where that does not certify the library's interval iteration to a width <= the tolerance
+// (R[F]: from the sound upper bound over all ranks). The bad input that check_property refuses serially (labels, P=?
 // with choices, the memory limit) is agreed on and throws ReportedFailure on every rank. The
 // result's per-state fields, step rules and policy are gathered on rank 0 (empty elsewhere); the
 // product sizes on every rank. LRA leaves recurrent_classes, policy_gain and relative_values
