@@ -179,12 +179,13 @@ contains "SIGINT: progress shown" "$tmp/err" "ap-vi: iteration [0-9]* sweeps"
 
 # SIGINT during an unbounded property check (issue 30), on 1 and 2 ranks: 130, the message,
 # no output, no temporary. Pmin of reaching the goal from a, which leaves for the goal or the
-# sink with probability 1e-12 each a step: interval iteration narrows by 1 - 2e-12 a sweep, so
-# 1e-6 takes some 1e13 sweeps (hours), and the cap is lifted. The signal goes once rank 0 shows
-# the progress line (the sweeps are running on every rank) and the rank has its handler.
+# sink with probability 1e-15 each a step: policy iteration does not certify it (5e14 expected
+# steps, beyond the 2^48 doubles resolve), and interval iteration narrows by 1 - 2e-15 a sweep,
+# so 1e-6 takes some 1e16 sweeps (days), and the cap is lifted. The signal goes once rank 0
+# shows the progress line (the sweeps are running on every rank) and the rank has its handler.
 printf '%s' '{"format": "fa-mdp/1", "name": "leak", "states": ["a", "goal", "sink"],
   "factors": [{"name": "x", "values": 2, "persistence": 2}], "labels": {"goal": ["goal"]},
-  "transitions": [{"state": "a", "action": "*", "next": {"a": 0.999999999998, "goal": 1e-12, "sink": 1e-12}, "reward": 0},
+  "transitions": [{"state": "a", "action": "*", "next": {"a": 0.999999999999998, "goal": 1e-15, "sink": 1e-15}, "reward": 0},
                   {"state": "goal", "action": "*", "next": {"goal": 1}, "reward": 0},
                   {"state": "sink", "action": "*", "next": {"sink": 1}, "reward": 0}]}' >"$tmp/leak.json"
 for n in 1 2; do
