@@ -71,6 +71,12 @@ TEST_CASE("properties: the syntax of the contract parses into its parts") {
   CHECK(parse_property("R=? [ S ]").path == PathOperator::long_run);
   CHECK(parse_property("Rmax=? [LRA]").direction == Direction::max);
   CHECK(parse_property("P=? [ true U \"x\" | \"y\" & \"z\" ]").goal.kind == StateFormula::Kind::disjunction);
+  // & binds tighter than | on either side: "a" & "b" | "c" is (a & b) | c.
+  p = parse_property("P=? [ F \"a\" & \"b\" | \"c\" ]");
+  CHECK(p.goal.kind == StateFormula::Kind::disjunction);
+  REQUIRE(p.goal.operands.size() == 2);
+  CHECK(p.goal.operands[0].kind == StateFormula::Kind::conjunction);
+  CHECK(p.goal.operands[1].label == "c");
 }
 
 TEST_CASE("properties: a malformed property names its column") {

@@ -177,6 +177,37 @@ TEST_CASE("property precision: Rmax of 6.7e11 whose actions differ by a reward o
   }
 }
 
+TEST_CASE("property precision: a gain of 0.5 on values of 1e12 is taken after the tight solve (the 1e-15 margin)") {
+  // Goal 0; from 1, action 0 pays 1 and leaves with 1e-12 (the proper policy the attractor
+  // starts from: action 1 does not leave), action 1 pays 0.5 and moves to 2, which pays 1 and
+  // leaves with 1e-12, else returns to 1. Rmax from 1 is 1.5e12 (action 1), 1e12 under action 0:
+  // the improvement's gain 0.5 + V(2) - V(1) = 0.5 lies below the loose solves' margin 1e-12 of
+  // the value (1.0) and above the tight one's (1e-3). Kept with the loose margin, the certificate
+  // fails (G(hi) exceeds hi at 1 by 0.5) and value iteration cannot bound 1e12 behind 1e-12 exits.
+  Model m = hand_model(
+      3, 2,
+      [](std::uint32_t s, std::uint32_t a) -> support::Row {
+        if (s == 0) return {{0, 1.0}};
+        if (s == 1 && a == 1) return {{2, 1.0}};
+        return {{0, 1e-12}, {1, 0.999999999999}};
+      },
+      [](std::uint32_t s, std::uint32_t a) { return s == 0 ? 0.0 : (s == 1 && a == 1 ? 0.5 : 1.0); });
+  m.labels = {{"goal", {0}}};
+  const std::vector<double> reference = ref::reach_reward(m, {1, 0, 0}, true).values;
+  CHECK(reference[1] == doctest::Approx(1.5e12).epsilon(1e-3));
+  const PropertyResult r = apsolve::check_property(m, "Rmax=? [ F \"goal\" ]", rule(1e-9, ToleranceKind::relative));
+  CHECK(r.outcome.sweeps < 20);
+  CHECK((r.outcome.status == Status::converged || r.outcome.status == Status::precision_limit));
+  CHECK(r.policy.actions[0][1] == 1);
+  for (std::uint32_t s = 1; s < 3; ++s) {
+    CAPTURE(s);
+    CHECK(std::isfinite(r.upper_values[s]));
+    CHECK(r.lower_values[s] <= reference[s]);
+    CHECK(reference[s] <= r.upper_values[s]);
+    CHECK(r.upper_values[s] - r.lower_values[s] < 1e-2 * reference[s]);
+  }
+}
+
 TEST_CASE("property precision: --relative is a property rule, and the solution says which rule and whether met") {
   apsolve::Request q;
   q.limits.tolerance_kind = ToleranceKind::relative;
