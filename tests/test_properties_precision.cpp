@@ -331,3 +331,31 @@ TEST_CASE("property precision: Pmax of 1e-12 whose best action gains 1e-24 is ce
     CHECK(achieved[s] == doctest::Approx(reference[s]).epsilon(1e-6));
   }
 }
+
+TEST_CASE("property precision: Pmin whose Krylov enclosure is wide gets the direct run's, not the cap") {
+  // proofs-check's #190 (seed 3, 5000 models), shrunk: Pmin [F goal] of 5e-13 at state 4 behind
+  // 1e-12 loops (states 4 and 6, persistence 2). BiCGSTAB's answer certifies, but its residual
+  // (1.3e-13 on condition 1e12) times the expected steps (1.5e11) gave [0, 0.019], while the rounding
+  // floor is 3.7e-10: the rule 1e-9 is certifiable, and interval iteration (1e-12 per sweep) ran
+  // to the cap. The direct run's residual is rounding: its enclosure meets the rule.
+  Model m = apsolve::load_model(std::string(APSOLVE_SOURCE_DIR) + "/tests/precision/random-s3-190-pmin-1e-12.json");
+  std::vector<char> goal(m.num_states(), 0), all(m.num_states(), 1);
+  for (const apsolve::Label& l : m.labels)
+    if (l.name == "goal")
+      for (std::uint32_t s : l.states) goal[s] = 1;
+  const std::vector<double> reference = ref::reach_probability(m, all, goal, false).values;
+  CHECK(reference[4] == doctest::Approx(5e-13).epsilon(1e-4));
+  apsolve::PropertyOptions o = rule(1e-9, ToleranceKind::absolute);
+  o.limits.max_iterations = 10'000;
+  const PropertyResult r = apsolve::check_property(m, "Pmin=? [ F \"goal\" ]", o);
+  CHECK(r.outcome.status == Status::converged);
+  CHECK(r.outcome.sweeps < 100);
+  for (std::uint32_t s = 0; s < m.num_states(); ++s) {
+    CAPTURE(s);
+    CHECK(r.upper_values[s] - r.lower_values[s] <= 1e-9);
+    // The reference reads rows normalised, apsolve as stored: they differ by the rows' defect
+    // (2.2e-17) times the expected steps (1e12): 5.00011e-13 against 5e-13 at state 4.
+    CHECK(r.lower_values[s] <= reference[s] * (1.0 + 1e-4));
+    CHECK(reference[s] * (1.0 - 1e-4) <= r.upper_values[s]);
+  }
+}

@@ -497,6 +497,21 @@ bool policy_iteration(const System& sys, bool maximise, double floor, const Limi
   if (!attractor_policy(sys, maximise, pi)) return false;
   std::uint64_t improvements = 0;
   Run r = run(sys, maximise, floor, limits, pi, false, improvements, it);
+  // Certified, but wider than the rule with no rounding floor in the way: what limits it is the
+  // residual of BiCGSTAB's answer (on condition 1e12: a 0.019 enclosure of 0.0097, where the
+  // floor is 3.7e-10), not doubles. The direct run's residual is rounding: kept if narrower.
+  if (r == Run::certified && !it.below_floor && rule_excess(limits, it.lo, it.hi, C) > 0.0) {
+    const double krylov_excess = rule_excess(limits, it.lo, it.hi, C);
+    Iteration krylov = it;
+    Run direct = Run::failed;
+    try {
+      direct = run(sys, maximise, floor, limits, pi, true, improvements, it);
+    } catch (const ResourceError&) {  // past the memory limit or a minute of work
+    }
+    if (direct != Run::certified || !(it.below_floor || rule_excess(limits, it.lo, it.hi, C) < krylov_excess))
+      it = std::move(krylov);
+    return true;
+  }
   if (r != Run::retry_direct) return r == Run::certified;
   // Direct where UMFPACK can: a factorisation over the memory limit or about a minute of work
   // (SparseLu's ResourceError, thrown at the first solve, before any certificate) leaves the
