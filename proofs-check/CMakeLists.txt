@@ -39,6 +39,14 @@ if(APSOLVE_BUILD_TESTS)
   add_test(NAME proofs_check_replay_rmax_steps
            COMMAND proofs_check --replay ${PROJECT_SOURCE_DIR}/tests/precision/random-2731-rmax-zero-reward.json)
   set_tests_properties(proofs_check_replay_rmax_steps PROPERTIES TIMEOUT 60)
+  # random #674 and #3435 (seed 2, 5000 models), shrunk: precision_limit on Pmax [safe U goal]
+  # and Rmin [F goal] behind 1e-12 exits (1e12 steps, a reward 0: once no certifiable width),
+  # and on Rmax [F goal] of 1e24 with a reward 0 (steps 1e36: nothing certifiable in doubles).
+  add_test(NAME proofs_check_replay_rmin_steps
+           COMMAND proofs_check --replay ${PROJECT_SOURCE_DIR}/tests/precision/random-674-precision-limit.json)
+  add_test(NAME proofs_check_replay_rmax_beyond_doubles
+           COMMAND proofs_check --replay ${PROJECT_SOURCE_DIR}/tests/precision/random-3435-rmax-zero-reward.json)
+  set_tests_properties(proofs_check_replay_rmin_steps proofs_check_replay_rmax_beyond_doubles PROPERTIES TIMEOUT 60)
   add_test(NAME proofs_check_counterexamples
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/counterexamples_test.sh $<TARGET_FILE:proofs_check>)
   set_tests_properties(proofs_check_counterexamples PROPERTIES TIMEOUT 120)

@@ -61,16 +61,18 @@ PropertyResult check(const Model& m, const std::string& text, Tally& tally) {
 // 64 covers the certificate's factors (2 d w, d = 2 residual + 4.5 u size). Rmax with a reward
 // 0: where it is finite every policy reaches the goal almost surely, so the certifying one's
 // steps are at most the largest maximal expected steps (ref::pmin_steps over all states: from a
-// node with Pmin (F goal) = 1 no node with Pmin = 0 is reachable). 0 where no bound is known
-// (Rmin with a reward 0: its proper policies' steps), so that a precision_limit there is a
-// violation; Pmin and Pmax have their own (below).
+// node with Pmin (F goal) = 1 no node with Pmin = 0 is reachable). Rmin with a reward 0: an
+// optimal policy may stay in zero-reward end components, so the steps are the returned policy's
+// (as for Pmax below: ref::policy_reward_steps until goal or an infinite node, at least its
+// certificate's), and one that may never arrive certifies nothing (0: a precision_limit there
+// is a violation). Pmin and Pmax have their own (below).
 double floor_of(double magnitude, double steps) {
   const double u = std::ldexp(1.0, -52);
   if (64.0 * u * steps >= 1.0) return INFINITY;  // the rounding reaches the value: nothing certifiable
   return 64.0 * u * magnitude * steps;
 }
 double certifiable_width(const Model& m, const std::vector<char>& goal, const std::vector<double>& reference,
-                         bool reward, bool maximise) {
+                         bool reward, bool maximise, const apsolve::PeriodicPolicy& policy) {
   if (!reward) return 0.0;
   double X = 0.0, rmin = INFINITY, rmax = 0.0;
   for (double x : reference)
@@ -80,9 +82,10 @@ double certifiable_width(const Model& m, const std::vector<char>& goal, const st
       const double r = m.reward[m.row(s, a)];
       rmin = std::min(rmin, r), rmax = std::max(rmax, r);
     }
-  if (rmin > 0.0) return floor_of(2.0 * X + rmax, std::max(1.0, X / rmin));
-  if (!maximise) return 0.0;
-  return floor_of(2.0 * X + rmax, std::max(1.0, ref::pmin_steps(m, std::vector<char>(m.num_states(), 1), goal)));
+  const double steps = rmin > 0.0  ? X / rmin
+                       : maximise  ? ref::pmin_steps(m, std::vector<char>(m.num_states(), 1), goal)
+                                   : ref::policy_reward_steps(m, policy, goal);
+  return std::isinf(steps) ? 0.0 : floor_of(2.0 * X + rmax, std::max(1.0, steps));
 }
 // Pmin [hold U goal], on the augmented MDP over (t, s, prev) as apsolve's product decides it:
 // from a node with Pmin > 0 every policy leaves the undecided nodes almost surely (one that stays
@@ -209,7 +212,7 @@ void reference_bounds(const Model& base, std::mt19937_64& rng, const Context&, T
       const PropertyResult r = check(l.m, text, tally);
       // The steps' bound may cost a reference solve: only where apsolve says precision_limit.
       const bool at_floor = r.outcome.status == apsolve::Status::precision_limit;
-      contains(what, r, reference, at_floor ? certifiable_width(l.m, l.goal, reference, reward, mx) : 0.0, tally);
+      contains(what, r, reference, at_floor ? certifiable_width(l.m, l.goal, reference, reward, mx, r.policy) : 0.0, tally);
     };
     auto probability = [&](const std::string& what, const std::string& text, const std::vector<char>& hold) {
       const std::vector<double> reference = ref::reach_probability(l.m, hold, l.goal, mx).values;

@@ -3,7 +3,8 @@
 // said 0 and then 1.00006), values strictly inside (0, 1) behind such loops, and Pmax <= 1
 // exactly with the library's certified bounds around the reference on the zero-probs twist;
 // Pmin's expected steps per node (pmin_steps) where a held node is undecided at a state whose
-// phase-0 Pmin is 0.
+// phase-0 Pmin is 0; a policy's expected steps until Pmax or R[F] is decided (policy_steps,
+// policy_reward_steps: Rmin).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -231,5 +232,22 @@ TEST_CASE("property reference: a policy's expected steps until Pmax decides (pol
     // The library's policy is the one that leaves (the end component walked to its exit).
     const PropertyResult r = check(h, "Pmax=? [ F \"goal\" ]");
     CHECK(ref::policy_steps(h, r.policy, all, goal) == doctest::Approx(std::ldexp(1.0, 39) + (c == 3 ? 2 : 0)).epsilon(1e-15));
+  }
+}
+
+TEST_CASE("property reference: a policy's expected steps until the goal (policy_reward_steps, Rmin)") {
+  // loop_case: in state 1 action 1 reaches the goal with 2^-40 (1 per step), action 0 loops.
+  const std::vector<char> goal{1, 0};
+  for (std::uint32_t c : {1u, 2u}) {
+    INFO("c = ", c);
+    const Model h = loop_case(kTiny, c);
+    const ref::Digits d(h);
+    const double T = std::ldexp(1.0, 40) + (c == 2 ? 1 : 0);  // c = 2: (phase 1, held 0) loops once first
+    CHECK(ref::policy_reward_steps(h, ref::stationary_policy(h, d, {0, 1}), goal) == doctest::Approx(T).epsilon(1e-15));
+    CHECK(ref::policy_reward_steps(h, ref::stationary_policy(h, d, {0, 0}), goal) == kInf);
+    // With state 1 the goal too nothing is undecided.
+    CHECK(ref::policy_reward_steps(h, ref::stationary_policy(h, d, {0, 0}), {1, 1}) == 0.0);
+    const PropertyResult r = check(h, "Rmin=? [ F \"goal\" ]");
+    CHECK(ref::policy_reward_steps(h, r.policy, goal) == doctest::Approx(T).epsilon(1e-15));
   }
 }

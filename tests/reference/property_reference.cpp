@@ -343,26 +343,53 @@ std::vector<std::uint32_t> executed_policy(const Augmented& g, const apsolve::Pe
 }
 }  // namespace
 
-// The policy's chain, one step costing 1, until it is done: every node outside U (goal, outside
-// hold, Pmax = 0, Pmax = 1, all from the graph) is worth 0; a node of U from which the chain
-// may stay in U for ever makes the answer infinite.
-double policy_steps(const apsolve::Model& m, const apsolve::PeriodicPolicy& pi, const std::vector<char>& hold_states,
-                    const std::vector<char>& goal_states) {
+namespace {
+// The policy's chain, one step costing 1, until it leaves the nodes undecided(g) marks (the
+// others are worth 0): the largest expected steps, +infinity where the chain may stay among
+// them for ever.
+template <class Undecided>
+double steps_until(const apsolve::Model& m, const apsolve::PeriodicPolicy& pi, Undecided&& undecided) {
   apsolve::Model unit = m;
   for (double& r : unit.reward) r = 1.0;
   const Augmented g(unit);
   const std::uint64_t N = g.nodes();
-  const Until u = until(g, hold_states, goal_states, true);
-  std::vector<std::uint32_t> witness(N, 0);
-  const std::vector<char> one = prob1_max(g, u.goal, u.hold, witness);
-  std::vector<char> unknown(N), done(N);
-  for (std::uint64_t v = 0; v < N; ++v) unknown[v] = u.hold[v] && u.positive[v] && !one[v], done[v] = !unknown[v];
+  const std::vector<char> unknown = undecided(g);
+  std::vector<char> done(N);
+  for (std::uint64_t v = 0; v < N; ++v) done[v] = !unknown[v];
   const std::vector<std::uint32_t> chosen = executed_policy(g, pi);
-  // Almost surely done from every node of U iff every node of U reaches `done` (a finite chain).
+  // Almost surely done from every undecided node iff each reaches `done` (a finite chain).
   const std::vector<char> leaves = reaching(g, chosen, done, unknown);
   if (std::find(leaves.begin(), leaves.end(), 0) != leaves.end()) return kInf;
   const std::vector<double> steps = evaluate(g, chosen, unknown, std::vector<double>(N, 0.0), true);
   return *std::max_element(steps.begin(), steps.end());
+}
+}  // namespace
+
+// Undecided: in hold, not goal, Pmax strictly between 0 and 1 (all from the graph).
+double policy_steps(const apsolve::Model& m, const apsolve::PeriodicPolicy& pi, const std::vector<char>& hold_states,
+                    const std::vector<char>& goal_states) {
+  return steps_until(m, pi, [&](const Augmented& g) {
+    const Until u = until(g, hold_states, goal_states, true);
+    std::vector<std::uint32_t> witness(g.nodes(), 0);
+    const std::vector<char> one = prob1_max(g, u.goal, u.hold, witness);
+    std::vector<char> unknown(g.nodes());
+    for (std::uint64_t v = 0; v < g.nodes(); ++v) unknown[v] = u.hold[v] && u.positive[v] && !one[v];
+    return unknown;
+  });
+}
+
+// Undecided: not goal, finite Rmin [F] (the goal almost surely under some policy).
+double policy_reward_steps(const apsolve::Model& m, const apsolve::PeriodicPolicy& pi,
+                           const std::vector<char>& goal_states) {
+  return steps_until(m, pi, [&](const Augmented& g) {
+    const std::vector<char> goal = node_mask(g, goal_states);
+    std::vector<char> hold(g.nodes());
+    for (std::uint64_t v = 0; v < g.nodes(); ++v) hold[v] = !goal[v];
+    std::vector<std::uint32_t> witness(g.nodes(), 0);
+    std::vector<char> unknown = prob1_max(g, goal, hold, witness);
+    for (std::uint64_t v = 0; v < g.nodes(); ++v) unknown[v] = unknown[v] && hold[v];
+    return unknown;
+  });
 }
 
 std::vector<double> policy_reach_probability(const apsolve::Model& m, const apsolve::PeriodicPolicy& pi,

@@ -37,6 +37,10 @@ double pmin_steps(const apsolve::Model& m, const std::vector<char>& hold, const 
 // ever among the others.
 double policy_steps(const apsolve::Model& m, const apsolve::PeriodicPolicy& policy, const std::vector<char>& hold,
                     const std::vector<char>& goal);
+// The same for Rmin [F goal]: until goal or a node whose Rmin is infinite (the nodes of value 0
+// that apsolve fixes on the graph count too: at least its certificate's steps).
+double policy_reward_steps(const apsolve::Model& m, const apsolve::PeriodicPolicy& policy,
+                           const std::vector<char>& goal);
 // max/min expected reward until goal (the PRISM/Storm infinity conventions); rewards >= 0.
 PropertyValues reach_reward(const apsolve::Model& m, const std::vector<char>& goal, bool maximise);
 // Step-bounded: (hold U<=k goal) probability, or (reward) the expected reward of steps 0..k-1.
