@@ -206,6 +206,8 @@ void front_door(const Model& m, std::mt19937_64&, const Context&, Tally& tally) 
     request.method = method;
     request.limits.threads = 1;
     request.limits.tolerance = 1e-9;
+    request.limits.max_iterations = 500;  // as above: a faulty kernel that never certifies ends here
+    request.limits.max_sweeps = 200000;
     const apsolve::Answer a = apsolve::solve(m, request);
     const apsolve::SolveResult direct = request.method == "ap-pi" ? apsolve::solve_ap_pi(m, apsolve::solve_options(request))
                                                                   : apsolve::solve_ap_vi(m, apsolve::solve_options(request));

@@ -338,6 +338,8 @@ void lra_limit(const Model& base, std::mt19937_64&, const Context&, Tally& tally
       apsolve::SolveOptions o;
       o.limits.tolerance = 1e-10;
       o.limits.threads = 1;
+      o.limits.max_iterations = 500;  // a faulty kernel that never certifies ends here; AP-PI needs a few
+      o.limits.max_sweeps = 200000;
       const apsolve::SolveResult v = apsolve::solve_ap_pi(neg, o);
       for (std::uint32_t s = 0; s < S; ++s) {
         const double limit = (mx ? 1.0 : -1.0) * (1 - gamma) * v.values[s];
