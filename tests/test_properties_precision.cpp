@@ -146,6 +146,22 @@ TEST_CASE("property precision: two 1e-12 exits in a row are beyond doubles: 0 to
   CHECK(r.upper_values[3] == 0.0);
 }
 
+namespace {
+// A 1e12 value behind 1e-12 exits (states 1 and 2): certified in a few policy steps, finite,
+// around the reference and within 1 % of it.
+void check_long_stay(const PropertyResult& r, const std::vector<double>& reference) {
+  CHECK(r.outcome.sweeps < 20);
+  CHECK((r.outcome.status == Status::converged || r.outcome.status == Status::precision_limit));
+  for (std::uint32_t s = 1; s < 3; ++s) {
+    CAPTURE(s);
+    CHECK(std::isfinite(r.upper_values[s]));
+    CHECK(r.lower_values[s] <= reference[s]);
+    CHECK(reference[s] <= r.upper_values[s]);
+    CHECK(r.upper_values[s] - r.lower_values[s] < 1e-2 * reference[s]);
+  }
+}
+}  // namespace
+
 TEST_CASE("property precision: Rmax of 6.7e11 whose actions differ by a reward of 1 is certified") {
   // proofs-check's shrunk Rmax case (random #146 zero-probs, c = 3): goal 0; from 1 and 2 the
   // actions 1 and 2 pay 1 and leave with 1e-12, action 0 pays 0 and goes to the goal. Policy
@@ -166,15 +182,7 @@ TEST_CASE("property precision: Rmax of 6.7e11 whose actions differ by a reward o
   const std::vector<double> reference = ref::reach_reward(m, {1, 0, 0}, true).values;
   CHECK(reference[1] == doctest::Approx(1e12).epsilon(1e-3));
   const PropertyResult r = apsolve::check_property(m, "Rmax=? [ F \"goal\" ]", rule(1e-9, ToleranceKind::relative));
-  CHECK(r.outcome.sweeps < 20);
-  CHECK((r.outcome.status == Status::converged || r.outcome.status == Status::precision_limit));
-  for (std::uint32_t s = 1; s < 3; ++s) {
-    CAPTURE(s);
-    CHECK(std::isfinite(r.upper_values[s]));
-    CHECK(r.lower_values[s] <= reference[s]);
-    CHECK(reference[s] <= r.upper_values[s]);
-    CHECK(r.upper_values[s] - r.lower_values[s] < 1e-2 * reference[s]);
-  }
+  check_long_stay(r, reference);
 }
 
 TEST_CASE("property precision: a gain of 0.5 on values of 1e12 is taken after the tight solve (the 1e-15 margin)") {
@@ -196,16 +204,8 @@ TEST_CASE("property precision: a gain of 0.5 on values of 1e12 is taken after th
   const std::vector<double> reference = ref::reach_reward(m, {1, 0, 0}, true).values;
   CHECK(reference[1] == doctest::Approx(1.5e12).epsilon(1e-3));
   const PropertyResult r = apsolve::check_property(m, "Rmax=? [ F \"goal\" ]", rule(1e-9, ToleranceKind::relative));
-  CHECK(r.outcome.sweeps < 20);
-  CHECK((r.outcome.status == Status::converged || r.outcome.status == Status::precision_limit));
   CHECK(r.policy.actions[0][1] == 1);
-  for (std::uint32_t s = 1; s < 3; ++s) {
-    CAPTURE(s);
-    CHECK(std::isfinite(r.upper_values[s]));
-    CHECK(r.lower_values[s] <= reference[s]);
-    CHECK(reference[s] <= r.upper_values[s]);
-    CHECK(r.upper_values[s] - r.lower_values[s] < 1e-2 * reference[s]);
-  }
+  check_long_stay(r, reference);
 }
 
 TEST_CASE("property precision: --relative is a property rule, and the solution says which rule and whether met") {
