@@ -131,6 +131,25 @@ void check_encloses(double exact, const PropertyResult& d, const PropertyResult&
   CHECK(std::abs(d.values[st] - s.values[st]) <= tolerance);
 }
 
+// R[F] at every state against the reference: infinite on both sides where it is (counted in
+// `infinite`), else check_encloses (counted in `finite`).
+void check_reward_states(const Model& model, const Property& prop, const PropertyResult& d, const PropertyResult& s,
+                         double tolerance, int& infinite, int& finite) {
+  const ref::PropertyValues r =
+      ref::reach_reward(model, satisfying_states(model, prop.goal), prop.direction == Direction::max);
+  for (std::uint32_t st = 0; st < model.num_states(); ++st) {
+    CAPTURE(st);
+    if (std::isinf(r.values[st])) {
+      CHECK(std::isinf(d.lower_values[st]));
+      CHECK(std::isinf(s.lower_values[st]));
+      ++infinite;
+      continue;
+    }
+    ++finite;
+    check_encloses(r.values[st], d, s, st, 1e-9 * (1.0 + std::abs(r.values[st])), tolerance);
+  }
+}
+
 // Checks props(model) of every model with apsolve-mpi on all ranks and, on rank 0, serially
 // with the same options: both converged, the same product, then compare(model, prop, options,
 // distributed, serial). Returns the properties compared (on rank 0; 0 elsewhere).
@@ -175,22 +194,9 @@ TEST_CASE("distributed R[F] agrees with the reference and the serial check") {
       models, [](const Model&) { return std::vector<std::string>{"Rmin=? [ F \"goal\" ]", "Rmax=? [ F \"goal\" ]"}; },
       [&](const Model& model, const Property& prop, const PropertyOptions& o, const PropertyResult& d,
           const PropertyResult& s) {
-        const ref::PropertyValues r =
-            ref::reach_reward(model, satisfying_states(model, prop.goal), prop.direction == Direction::max);
         CHECK(d.outcome.error_bound <= o.limits.tolerance);
         CHECK((std::isinf(d.result) == std::isinf(s.result)));
-        for (std::uint32_t st = 0; st < model.num_states(); ++st) {
-          CAPTURE(st);
-          const double slack = 1e-9 * (1.0 + std::abs(r.values[st]));
-          if (std::isinf(r.values[st])) {
-            CHECK(std::isinf(d.lower_values[st]));
-            CHECK(std::isinf(s.lower_values[st]));
-            ++infinite;
-            continue;
-          }
-          ++finite;
-          check_encloses(r.values[st], d, s, st, slack, o.limits.tolerance);
-        }
+        check_reward_states(model, prop, d, s, o.limits.tolerance, infinite, finite);
       });
   int rank = 0;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
@@ -215,24 +221,14 @@ TEST_CASE("distributed R[F] by policy iteration: few sweeps, enclosures around t
   PropertyOptions options;
   options.limits = limits_with_tolerance(1e-4);
   options.limits.max_iterations = 10'000;
-  int checked_finite = 0;
+  int checked_infinite = 0, checked_finite = 0;
   const int checked = on_all_ranks(
       models, [](const Model&) { return std::vector<std::string>{"Rmin=? [ F \"goal\" ]", "Rmax=? [ F \"goal\" ]"}; },
       [&](const Model& model, const Property& prop, const PropertyOptions& o, const PropertyResult& d,
           const PropertyResult& s) {
-        const ref::PropertyValues r =
-            ref::reach_reward(model, satisfying_states(model, prop.goal), prop.direction == Direction::max);
         CHECK(d.outcome.error_bound <= o.limits.tolerance);
         CHECK(d.outcome.iterations <= 40);  // policy steps (+ a few sweeps), not 10^4
-        for (std::uint32_t st = 0; st < model.num_states(); ++st) {
-          CAPTURE(st);
-          if (std::isinf(r.values[st])) {
-            CHECK(std::isinf(d.lower_values[st]));
-            continue;
-          }
-          ++checked_finite;
-          check_encloses(r.values[st], d, s, st, 1e-9 * (1.0 + std::abs(r.values[st])), o.limits.tolerance);
-        }
+        check_reward_states(model, prop, d, s, o.limits.tolerance, checked_infinite, checked_finite);
       },
       options);
   int rank = 0;
