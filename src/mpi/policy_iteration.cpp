@@ -62,11 +62,7 @@ public:
     if (root_) std::copy(part_.begin(), part_.end(), out + own_);
   }
 
-  double row(std::uint64_t r, const std::vector<double>& x) const {
-    double q = sys_.constant_lo[r];
-    for (std::uint64_t j = sys_.entry_start[r]; j < sys_.entry_start[r + 1]; ++j) q += sys_.entry_p[j] * x[sys_.entry_class[j]];
-    return q;
-  }
+  double row(std::uint64_t r, const std::vector<double>& x) const { return row_value(sys_, r, x); }
 
   // y = (I - P_pi) x, collective.
   void apply(const double* x, double* y) {
@@ -151,7 +147,7 @@ public:
     bool changed = false;
     for (std::uint32_t c = 0; c < own_; ++c) {
       if (pi_[c] == kNoRow) continue;
-      const double keep = row(pi_[c], full_), margin = (tight ? 1e-15 : 1e-12) * (1.0 + std::abs(keep));
+      const double keep = row(pi_[c], full_), margin = margin_of(keep, tight);
       double best = keep;
       for (std::uint64_t r = sys_.class_start[c]; r < sys_.class_start[c + 1]; ++r) {
         const double q = row(r, full_);
@@ -174,7 +170,7 @@ public:
       agree(at);
       for (std::uint32_t m = 0; m < shared_; ++m) {
         if (holder_[m] < 0) continue;
-        const double margin = (tight ? 1e-15 : 1e-12) * (1.0 + std::abs(keep[m]));
+        const double margin = margin_of(keep[m], tight);
         if (!(maximise_ ? at[m].value > keep[m] + margin : at[m].value < keep[m] - margin)) continue;
         holder_[m] = at[m].rank, changed = true;
         pi_[own_ + m] = at[m].rank == ops_.rank() ? arg[m] : kNoRow;
@@ -245,7 +241,7 @@ bool distributed_policy_iteration(const DistributedOperators& ops, const System&
   for (bool changed = true, tight = false; changed || !tight;) {
     if (halo.stopped()) return false;  // the caller's iteration reports the interruption
     if (!changed) tight = true;
-    const double tolerance = tight ? 1e-14 : std::max(1e-9, 1e-2 * std::pow(0.1, static_cast<double>(improvements)));
+    const double tolerance = solve_tolerance(improvements, tight);
     if (improvements++ >= cap) return false;
     if (changed) part.constants(b.data()), part.diagonal(diagonal.data());
     if (local_max(b, true) == 0.0) {
@@ -262,7 +258,7 @@ bool distributed_policy_iteration(const DistributedOperators& ops, const System&
   // least `least` > 0 and the enclosure it gives is narrow enough, else (I - P) w = 1 loosely.
   const std::vector<double> xs = part.full();
   const double least = part.least(), xmax = local_max(x, false);
-  const double d = 2.0 * part.residual() + 1e-15 * local_max(x, true) + 1e-300;
+  const double d = certificate_d(part.residual(), local_max(x, true));
   bool narrow = least > 0.0;
   const double half = narrow ? d * std::max(1.0, xmax / least) : 0.0;
   for (std::uint32_t c = 0; c < sys.classes() && narrow; ++c)
@@ -307,7 +303,7 @@ bool distributed_policy_iteration(const DistributedOperators& ops, const System&
     std::vector<double> res(n);
     part.per_class(res.data(), 0.0, [&](std::uint32_t c, std::uint64_t r) { return std::abs(part.row(r, f) - f[c]); });
     for (std::uint64_t i = 0; i < n; ++i) need[i] = 1e-300 + 2.0 * res[i] + 1e-15 * size[i];
-    return 2.0 * part.residual() + 1e-15 * local_max(xl, true) + 1e-300;
+    return certificate_d(part.residual(), local_max(xl, true));
   };
   if (width() > 0.0) {
     const double dd = measure();

@@ -239,6 +239,15 @@ double sweep(const System& sys, const std::vector<double>& constant, bool maximi
 // (lo no lower than `floor`), its best candidates and the sweeps spent. False: no certificate
 // (LRA's stay rows, no proper policy, a solve that failed, a check that failed, the stop flag).
 bool policy_iteration(const System& sys, bool maximise, double floor, const Limits& limits, Iteration& it);
+// The rules one policy-iteration step follows, serially and over the ranks (src/mpi):
+// a candidate's value c_r + sum_j p_j x_j; the gain a row needs over the current one to replace
+// it (loose while the solves are inexact, tight after the final one); the solves' tolerance
+// (1e-2, tenfold tighter per step, down to 1e-9, then 1e-14); the certificate's d from the
+// largest residual and |x| (rounding included).
+double row_value(const System& sys, std::uint64_t r, const std::vector<double>& x);
+double margin_of(double keep, bool tight);
+double solve_tolerance(std::uint64_t improvements, bool tight);
+inline double certificate_d(double residual, double max_abs) { return 2.0 * residual + 1e-15 * max_abs + 1e-300; }
 // Policy iteration's certificate: lo = max(floor, x - d w), hi = x + d w (w at least 1; a
 // relative 1e-12 for the checking sweep's rounding), kept in `it` (lo, hi, best) where one sweep
 // G gives G(lo) >= lo and G(hi) <= hi on every class. x and w: per class (with a halo also the

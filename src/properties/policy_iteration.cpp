@@ -199,11 +199,6 @@ private:
   std::unique_ptr<SparseLu> lu_;
 };
 
-double row_value(const System& sys, std::uint64_t r, const std::vector<double>& x) {
-  double q = sys.constant_lo[r];
-  for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j) q += sys.entry_p[j] * x[sys.entry_class[j]];
-  return q;
-}
 
 // The certificate's candidate bounds lo = max(floor, x - d w), hi = x + d w (w at least 1); the
 // relative 1e-12 covers the rounding of the sweep that checks them (values >= 0).
@@ -217,9 +212,6 @@ void certificate_bounds(std::span<const double> x, std::span<const double> w, do
   }
 }
 
-// How much a row must gain over the current one at x to replace it in an improvement step
-// (run(), below); a row within it of the current one ties.
-double margin_of(double keep, bool tight) { return (tight ? 1e-15 : 1e-12) * (1.0 + std::abs(keep)); }
 
 enum class Run { certified, retry_direct, failed };
 
@@ -272,7 +264,7 @@ Run run(const System& sys, bool maximise, double floor, const Limits& limits, st
     // iterations on the 10^7-entry model); once it is stable, solved once more, tightly.
     // Tight stays tight: its finer margin (below) needs values solved that closely.
     if (!changed) tight = true;
-    const double tolerance = tight ? 1e-14 : std::max(1e-9, 1e-2 * std::pow(0.1, static_cast<double>(improvements)));
+    const double tolerance = solve_tolerance(improvements, tight);
     if (improvements++ >= cap) return Run::failed;
     for (std::uint32_t c = 0; c < C; ++c) b[c] = sys.class_start[c] == sys.class_start[c + 1] ? 0.0 : sys.constant_lo[pi[c]];
     if (changed) leaving_matrix(sys, pi, M), solver.policy_changed(M);
@@ -330,7 +322,7 @@ Run run(const System& sys, bool maximise, double floor, const Limits& limits, st
         size[c] += sys.entry_p[j] * std::abs(xv[sys.entry_class[j]]);
       residual = std::max(residual, r), need[c] += 2.0 * r + 1e-15 * size[c];
     }
-    d = 2.0 * residual + 1e-15 * x.cwiseAbs().maxCoeff() + 1e-300;
+    d = certificate_d(residual, x.cwiseAbs().maxCoeff());
   };
   measure();
   // lo = x - d w, hi = x + d w, kept only if one sweep G maps them inside themselves.
@@ -487,6 +479,17 @@ bool certify_enclosure(const System& sys, bool maximise, double floor, std::span
   if (halo ? halo->max(holds ? 0.0 : 1.0) > 0.0 : !holds) return false;
   it.lo = std::move(glo), it.hi = std::move(ghi), it.best = std::move(best);
   return true;
+}
+
+double row_value(const System& sys, std::uint64_t r, const std::vector<double>& x) {
+  double q = sys.constant_lo[r];
+  for (std::uint64_t j = sys.entry_start[r]; j < sys.entry_start[r + 1]; ++j) q += sys.entry_p[j] * x[sys.entry_class[j]];
+  return q;
+}
+// A row within the margin of the current one ties (run(): the improvement, the bound steps).
+double margin_of(double keep, bool tight) { return (tight ? 1e-15 : 1e-12) * (1.0 + std::abs(keep)); }
+double solve_tolerance(std::uint64_t improvements, bool tight) {
+  return tight ? 1e-14 : std::max(1e-9, 1e-2 * std::pow(0.1, static_cast<double>(improvements)));
 }
 
 bool policy_iteration(const System& sys, bool maximise, double floor, const Limits& limits, Iteration& it) {
